@@ -1,0 +1,1 @@
+"""Fieldbus drivers behind one abstract interface, picked by name from the project."""

@@ -1,0 +1,162 @@
+"""The abstract driver: what every fieldbus device looks like to the runtime.
+
+Life of a driver, driven by the PLC:
+
+1. ``__init__(name, settings, image, report)``: keep settings, resolve the process-image
+   variables it fills (inputs) and drains (outputs). No I/O yet.
+2. ``open()``: connect and configure the device (may block, bounded by the settings'
+   timeouts). Called once before the first cycle.
+3. Each cycle of the task that owns the device: ``read_inputs(now_s)`` at the start
+   (latch what arrived, mark stale what did not; never wait past the configured
+   timeout), then the blocks, then ``write_outputs(now_s)``.
+   On the virtual clock, ``await_inputs(timeout_s)`` is called before
+   ``read_inputs`` so that the answers owed for the previous cycle are in, which
+   makes a run reproducible.
+4. ``enter_safe_state()`` when the PLC goes to ERROR or STOP; ``acknowledge()`` on
+   the operator's ack (fault reset); ``close()`` at the end, always.
+
+Faults are raised through the ``report`` callback, never by an exception out of the
+cycle methods: a driver that loses its device marks its inputs BAD, reports, and
+keeps returning.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from runtime.faults import Fault, Severity
+from runtime.process_image import ProcessImage, Quality, Variable
+from runtime.schema import Record
+
+FaultReport = Callable[[Fault], None]
+
+
+@dataclass
+class DriverStats:
+    """Counters of one driver, readable while running.
+
+    Attributes
+    ----------
+    reads, writes
+        Cycles whose input latch or output publish completed.
+    timeouts
+        Exchanges that did not complete within the timeout.
+    errors
+        Protocol or transport errors.
+    reconnects
+        Successful reconnections after a loss.
+    last_exchange_ms
+        Real time spent in the last read plus write (ms).
+    """
+
+    reads: int = 0
+    writes: int = 0
+    timeouts: int = 0
+    errors: int = 0
+    reconnects: int = 0
+    last_exchange_ms: float = 0.0
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly form."""
+        return dict(self.__dict__)
+
+
+class Driver(ABC):
+    """Base class of every fieldbus driver.
+
+    Parameters
+    ----------
+    name
+        Device name from the project.
+    settings
+        The device's validated settings from YAML (driver-specific keys).
+    image
+        The process image whose variables the driver fills and drains.
+    report
+        Callback to raise a fault with the PLC.
+    """
+
+    kind: ClassVar[str] = ""
+    """Name under which projects select this driver (``driver: canopen``)."""
+
+    settings_schema: ClassVar[Record] = Record({})
+    """Shape of the driver's settings in YAML (keys beside ``driver`` and ``task``)."""
+
+    @classmethod
+    def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
+        """Process-image variables this device owns, created before the driver.
+
+        Named ``<device>.<channel>`` (e.g. ``drives.winch1.position_counts``) so that
+        function blocks wire to them by name. Called by the project builder and by
+        ``plc validate``, so it must not do I/O.
+        """
+        return []
+
+    def __init__(
+        self,
+        name: str,
+        settings: Mapping[str, Any],
+        image: ProcessImage,
+        report: FaultReport,
+    ) -> None:
+        self.name = name
+        self.settings = settings
+        self.image = image
+        self._report = report
+        self.quality = Quality.BAD
+        self.stats = DriverStats()
+        self.now_s = 0.0
+        self.cycle = 0
+
+    def report(self, code: str, message: str, severity: Severity = Severity.ERROR) -> None:
+        """Raise a fault tagged with this device's name and the last cycle time."""
+        self._report(Fault(self.name, code, message, severity, self.now_s, self.cycle))
+
+    @abstractmethod
+    def open(self) -> None:
+        """Connect and configure the device; may block within the configured timeouts.
+
+        Raises
+        ------
+        DriverError
+            When the device cannot be reached or configured.
+        """
+
+    @abstractmethod
+    def read_inputs(self, now_s: float) -> None:
+        """Latch what the device sent into the input variables, with quality and time."""
+
+    @abstractmethod
+    def write_outputs(self, now_s: float) -> None:
+        """Send the output variables to the device without waiting for an answer."""
+
+    def await_inputs(self, timeout_s: float) -> bool:
+        """Virtual clock only: wait until the answers owed for the last cycle are in.
+
+        Returns
+        -------
+        bool
+            False when they did not arrive within ``timeout_s`` of real time.
+        """
+        return True
+
+    def enter_safe_state(self) -> None:
+        """Bring the device to its safe state (quick stop, disable, safe outputs)."""
+
+    def acknowledge(self) -> None:
+        """Operator acknowledge: reset device faults so it can be enabled again."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Release the bus or socket; must be safe to call more than once."""
+
+    def status(self) -> dict[str, Any]:
+        """JSON-friendly status for the HMI and the report."""
+        return {
+            "kind": self.kind,
+            "quality": self.quality.name,
+            "stats": self.stats.as_dict(),
+        }

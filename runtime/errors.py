@@ -1,0 +1,46 @@
+"""One exception tree for the whole PLC.
+
+Vendor errors (python-can, canopen, pymodbus, PyYAML, OS) are wrapped in one of these
+with ``raise ... from err`` so that callers handle a single family.
+"""
+
+from __future__ import annotations
+
+
+class PlcError(Exception):
+    """Base of every error raised on purpose by this project."""
+
+
+class ConfigError(PlcError):
+    """A project, a ``--set`` override or a calibration file is invalid.
+
+    Parameters
+    ----------
+    issues
+        One entry per problem, each already formatted as
+        ``FILE:LINE:COL: key.path: message``.
+    """
+
+    def __init__(self, issues: list[str]) -> None:
+        self.issues = list(issues)
+        super().__init__("\n".join(self.issues) if self.issues else "invalid configuration")
+
+
+class DriverError(PlcError):
+    """A fieldbus device could not be opened, read or written."""
+
+
+class DriverTimeout(DriverError):
+    """A device did not answer within its configured timeout."""
+
+
+class WatchdogError(PlcError):
+    """A task exceeded its watchdog time."""
+
+
+class StateError(PlcError):
+    """A lifecycle command was given in a state that does not accept it."""
+
+
+class BindingError(PlcError):
+    """A function block port or a driver channel cannot be bound to a variable."""
