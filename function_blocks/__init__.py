@@ -1,0 +1,1 @@
+"""Function blocks: IEC standard blocks, acquisition, filters, magnetics, CDPR, tracking."""

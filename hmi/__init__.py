@@ -1,0 +1,1 @@
+"""Web HMI: server and page reading snapshots of the process image."""

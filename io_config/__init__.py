@@ -1,0 +1,1 @@
+"""YAML projects: schema, loader with file:line:col errors, builder, shipped projects."""

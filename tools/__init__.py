@@ -1,0 +1,1 @@
+"""The plc command line, simulators, the physics twin, benchmarks and experiment runners."""

@@ -1,0 +1,1 @@
+"""Physics twin: magnet, Hall array and cable robot with the standard error model."""
