@@ -60,9 +60,9 @@ class IecType(Enum):
         if self is IecType.STRING:
             return (float("-inf"), float("inf"))
         if self.is_integer:
-            info = np.iinfo(self.dtype)
+            info = np.iinfo(self.dtype)  # type: ignore[type-var]
             return (float(info.min), float(info.max))
-        finfo = np.finfo(self.dtype)
+        finfo = np.finfo(self.dtype)  # type: ignore[type-var]
         return (float(finfo.min), float(finfo.max))
 
     def coerce(self, value: object) -> bool | int | float | str:
@@ -94,7 +94,9 @@ class IecType(Enum):
                     raise ValueError(f"expected an integer for {self.value}, found {value!r}")
                 value = int(value)
             if not lo <= value <= hi:
-                raise ValueError(f"{value} is outside the {self.value} range [{int(lo)}, {int(hi)}]")
+                raise ValueError(
+                    f"{value} is outside the {self.value} range [{int(lo)}, {int(hi)}]"
+                )
             return int(value)
         fvalue = float(value)
         if np.isfinite(fvalue) and not lo <= fvalue <= hi:

@@ -28,7 +28,7 @@ class Quality(IntEnum):
     BAD = 2
 
 
-Value = bool | int | float | np.ndarray
+Value = bool | int | float | str | np.ndarray
 
 
 @dataclass
@@ -61,6 +61,12 @@ class Variable:
         Optional limits enforced on external writes (HMI, ``--set``).
     writable
         Whether the HMI may write it.
+    description
+        One line for the HMI and traces.
+    initial
+        Value at start and after a cold reset (defaults to zero / FALSE).
+    safe_value
+        Value an output takes in STOP and ERROR (defaults to ``initial``).
     """
 
     name: str
@@ -77,6 +83,7 @@ class Variable:
     writable: bool = False
     description: str = ""
     initial: Any = None
+    safe_value: Any = None
 
     def __post_init__(self) -> None:
         if self.shape:
@@ -121,6 +128,8 @@ class Variable:
             self._check_limits(float(out.min()), float(out.max()))
             return out
         v = self.iec_type.coerce(value)
+        if isinstance(v, str):
+            return v
         self._check_limits(float(v), float(v))
         return v
 
@@ -172,6 +181,10 @@ class ProcessImage:
     def in_area(self, area: Area) -> list[Variable]:
         """The variables of one area, in declaration order."""
         return [v for v in self.variables.values() if v.area is area]
+
+    def in_area_output(self) -> list[Variable]:
+        """The output variables (their initial values are their safe values)."""
+        return self.in_area(Area.OUTPUT)
 
     def snapshot(self) -> dict[str, tuple[Any, int, float]]:
         """Copy of every value as ``name -> (value, quality, timestamp_s)``.

@@ -18,9 +18,11 @@ class Scalar:
     Parameters
     ----------
     kind
-        ``"int"``, ``"float"``, ``"bool"``, ``"str"`` or ``"any"``.
+        ``"int"``, ``"float"``, ``"bool"``, ``"str"``, ``"path"`` (a file path, resolved
+        against the project file's folder and checked to exist) or ``"any"``.
     default
-        Value used when the key is absent; ``REQUIRED`` makes the key mandatory.
+        Value used when the key is absent (list the key in the parent ``Record``'s
+        ``required`` to make it mandatory).
     minimum, maximum
         Inclusive numeric range.
     choices

@@ -95,6 +95,17 @@ class Driver(ABC):
         """
         return []
 
+    @classmethod
+    def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+        """Checks beyond the schema (overlapping registers, missing objects...).
+
+        Returns
+        -------
+        list of (key path relative to the device, message)
+            Empty when the settings are consistent. Called by ``plc validate``; no I/O.
+        """
+        return []
+
     def __init__(
         self,
         name: str,
@@ -145,9 +156,11 @@ class Driver(ABC):
 
     def enter_safe_state(self) -> None:
         """Bring the device to its safe state (quick stop, disable, safe outputs)."""
+        return None
 
     def acknowledge(self) -> None:
         """Operator acknowledge: reset device faults so it can be enabled again."""
+        return None
 
     @abstractmethod
     def close(self) -> None:

@@ -1,0 +1,1 @@
+"""ADC acquisition: raw Hall-sensor counts to a calibrated, baseline-free field (mT)."""

@@ -1,0 +1,1 @@
+"""Digital filters as function blocks (low-pass on the Hall channels)."""

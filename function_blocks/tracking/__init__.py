@@ -1,0 +1,1 @@
+"""Magnet tracking: decide where the cable robot's EE goes from the estimated pose."""

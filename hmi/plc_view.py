@@ -1,0 +1,89 @@
+"""The read/command interface the HMI needs from a PLC.
+
+The HMI never touches the process image: it reads immutable snapshots made by the
+cycle thread and hands commands and writes to the PLC, which applies them at a cycle
+boundary. ``runtime.plc.Plc`` satisfies this protocol; tests use a fake.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from typing import Any, Protocol, runtime_checkable
+
+SnapshotValue = tuple[Any, int, float]
+"""One variable in a snapshot: (value, quality 0/1/2 = GOOD/STALE/BAD, timestamp_s).
+
+Arrays arrive as lists."""
+
+Snapshot = tuple[float, int, dict[str, SnapshotValue]]
+"""(time_s, cycle, {variable name: SnapshotValue})."""
+
+
+class PlcCommand(Enum):
+    """Lifecycle commands the HMI may send (``POST /api/command``)."""
+
+    START = "start"
+    STOP = "stop"
+    QUICK_STOP = "quick_stop"
+    ACK = "ack"
+
+
+@runtime_checkable
+class PlcView(Protocol):
+    """What the HMI server calls on the PLC; every method is called off the cycle thread."""
+
+    def status(self) -> dict[str, Any]:
+        """Lifecycle state, clock, faults, task statistics and device health.
+
+        Returns
+        -------
+        dict
+            ``{"plc_state": "RUN"|"STOP"|"ERROR", "time_s": float, "cycles": int,
+            "faults": [{"source", "code", "message", "severity", "time_s", "cycle",
+            "acknowledged"}], "tasks": {name: {"interval_ms", "cycles", "overruns",
+            "watchdog_trips", "exec_ms": {"last", "min", "mean", "max", "p50", "p99"},
+            "lateness_ms": {...}, "histogram": {"edges_ms": [...], "counts": [...]}}},
+            "devices": {name: {"kind", "quality", "stats": {...}}}}``
+        """
+        ...
+
+    def snapshot(self) -> Snapshot:
+        """An immutable copy of the process image made by the cycle thread."""
+        ...
+
+    def variable_info(self) -> dict[str, dict[str, Any]]:
+        """Static description of every variable.
+
+        Returns
+        -------
+        dict
+            name -> ``{"type": "LREAL", "shape": [25] or [], "area": "I"|"Q"|"M",
+            "unit": str, "writable": bool, "min": float|None, "max": float|None}``
+        """
+        ...
+
+    def command(self, name: str) -> None:
+        """Queue a lifecycle command (``"start"``, ``"stop"``, ``"quick_stop"``, ``"ack"``).
+
+        Raises
+        ------
+        ValueError
+            Unknown command.
+        runtime.errors.StateError
+            Not allowed in the current state.
+        """
+        ...
+
+    def write_variable(self, name: str, value: Any) -> None:
+        """Check a value now and apply it at the next cycle boundary.
+
+        Raises
+        ------
+        ValueError
+            Wrong type or out of the declared limits (the message says which).
+        runtime.errors.BindingError
+            Unknown variable name.
+        PermissionError
+            The variable is not writable from the HMI.
+        """
+        ...

@@ -1,0 +1,226 @@
+"""The HMI web server: aiohttp on its own event loop in a background thread.
+
+The server only reads the PLC's snapshots and status and queues commands and writes;
+the cycle thread never waits for it. JSON encoding happens on the server's thread.
+
+Example
+-------
+>>> server = HmiServer(plc, layout, port=0)       # doctest: +SKIP
+>>> server.start()                                # returns once listening
+>>> print(server.url, server.token)
+>>> server.stop()
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import threading
+from collections.abc import Mapping
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from aiohttp import web
+
+from hmi.api import HmiApi
+from hmi.auth import resolve_token
+from hmi.layout import HmiLayout
+from hmi.plc_view import PlcView
+from hmi.stream import StreamHub
+from runtime.errors import PlcError
+
+_log = logging.getLogger(__name__)
+
+STATIC_DIR = Path(__file__).with_name("static")
+"""The page: ``index.html`` and its script and style sheet."""
+
+START_TIMEOUT_S = 10.0
+STOP_TIMEOUT_S = 10.0
+
+_SECURITY_HEADERS = {
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",
+    "Content-Security-Policy": (
+        "default-src 'self'; connect-src 'self' ws: wss:; img-src 'self' data:; "
+        "style-src 'self'; script-src 'self'; frame-ancestors 'none'"
+    ),
+}
+
+
+class HmiServer:
+    """Web HMI of one PLC.
+
+    Parameters
+    ----------
+    plc
+        The PLC to show and command.
+    layout
+        An :class:`~hmi.layout.HmiLayout`, or the parsed ``hmi:`` mapping of the
+        project, or ``None`` for no views beyond overview, variables and controls.
+    host
+        Interface to bind; loopback unless told otherwise.
+    port
+        TCP port; 0 picks a free one (read it back from :attr:`port`).
+    token
+        Bearer token for POSTs; else ``$PLC_HMI_TOKEN``; else a random one.
+    stream_hz
+        Rate of the live stream (messages per second).
+
+    Raises
+    ------
+    hmi.layout.LayoutError
+        ``layout`` is a mapping with invalid keys (a ``ValueError``).
+    """
+
+    def __init__(
+        self,
+        plc: PlcView,
+        layout: HmiLayout | Mapping[str, Any] | None = None,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        token: str | None = None,
+        stream_hz: float = 10.0,
+    ) -> None:
+        if not 0 <= port <= 65535:
+            raise ValueError(f"expected a TCP port in 0..65535, found {port}")
+        self._plc = plc
+        self.layout = layout if isinstance(layout, HmiLayout) else HmiLayout.from_dict(layout)
+        self.host = host
+        self._requested_port = port
+        self.token = resolve_token(token)
+        """Bearer token every POST must carry (print it when the PLC starts)."""
+        self._api = HmiApi(plc, self.layout, self.token)
+        self.stream = StreamHub(plc, self.layout.names(), rate_hz=stream_hz)
+        self._port: int | None = None
+        self._thread: threading.Thread | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._runner: web.AppRunner | None = None
+        self._ready = threading.Event()
+        self._start_error: BaseException | None = None
+
+    @property
+    def port(self) -> int:
+        """The port listened on (the one picked when constructed with port 0)."""
+        if self._port is None:
+            raise PlcError("the HMI server is not running: call start() first")
+        return self._port
+
+    @property
+    def url(self) -> str:
+        """Address of the page, e.g. ``http://127.0.0.1:8080/``."""
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}/"
+
+    @property
+    def running(self) -> bool:
+        """Whether the server thread is up and listening."""
+        return self._port is not None and self._thread is not None and self._thread.is_alive()
+
+    def make_app(self) -> web.Application:
+        """The aiohttp application (page, API, stream); usable with aiohttp's test tools."""
+        app = web.Application(client_max_size=64 * 1024)
+        self._api.add_routes(app)
+        self.stream.add_routes(app)
+        app.router.add_get("/", self._index)
+        app.router.add_static("/static/", STATIC_DIR, show_index=False)
+        app.on_response_prepare.append(self._add_headers)
+        return app
+
+    def start(self) -> None:
+        """Start the server thread; return once it listens.
+
+        Raises
+        ------
+        runtime.errors.PlcError
+            Already started, or the address cannot be bound (in use, not local, ...).
+        """
+        if self._thread is not None:
+            raise PlcError("the HMI server is already started")
+        self._ready.clear()
+        self._start_error = None
+        self._thread = threading.Thread(target=self._serve, name="hmi-server", daemon=True)
+        self._thread.start()
+        if not self._ready.wait(START_TIMEOUT_S):
+            self.stop()
+            raise PlcError(f"the HMI server did not start within {START_TIMEOUT_S} s")
+        if self._start_error is not None:
+            error = self._start_error
+            self._thread.join(STOP_TIMEOUT_S)
+            self._thread = None
+            raise PlcError(
+                f"the HMI cannot listen on {self.host}:{self._requested_port}: {error}"
+            ) from error
+        _log.info("HMI listening on %s", self.url)
+
+    def stop(self) -> None:
+        """Close every connection, stop the thread and release the socket; idempotent."""
+        loop, thread = self._loop, self._thread
+        if loop is not None and thread is not None and thread.is_alive():
+            future = asyncio.run_coroutine_threadsafe(self._shutdown(), loop)
+            try:
+                future.result(STOP_TIMEOUT_S)
+            except Exception:
+                _log.exception("HMI server did not shut down cleanly")
+            loop.call_soon_threadsafe(loop.stop)
+        if thread is not None:
+            thread.join(STOP_TIMEOUT_S)
+        self._thread = None
+        self._port = None
+
+    def __enter__(self) -> HmiServer:
+        self.start()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.stop()
+
+    def _serve(self) -> None:
+        """Body of the server thread: own event loop, run until stop()."""
+        loop = asyncio.new_event_loop()
+        self._loop = loop
+        try:
+            try:
+                loop.run_until_complete(self._startup())
+            except BaseException as err:  # handed to start(), which raises it
+                self._start_error = err
+                loop.run_until_complete(self._shutdown())
+                return
+            finally:
+                self._ready.set()
+            loop.run_forever()
+        finally:
+            loop.run_until_complete(loop.shutdown_asyncgens())
+            loop.close()
+            self._loop = None
+
+    async def _startup(self) -> None:
+        runner = web.AppRunner(
+            self.make_app(), access_log=None, handle_signals=False, shutdown_timeout=1.0
+        )
+        self._runner = runner
+        await runner.setup()
+        site = web.TCPSite(runner, self.host, self._requested_port)
+        await site.start()
+        address = runner.addresses[0]
+        self._port = int(address[1])
+
+    async def _shutdown(self) -> None:
+        runner, self._runner = self._runner, None
+        if runner is not None:
+            await runner.cleanup()
+
+    async def _index(self, request: web.Request) -> web.FileResponse:
+        return web.FileResponse(STATIC_DIR / "index.html")
+
+    async def _add_headers(self, request: web.Request, response: web.StreamResponse) -> None:
+        for key, value in _SECURITY_HEADERS.items():
+            response.headers.setdefault(key, value)
+        if not request.path.startswith("/api"):
+            # The page is small; never let a browser keep an old script across upgrades.
+            response.headers.setdefault("Cache-Control", "no-cache")

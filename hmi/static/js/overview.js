@@ -1,0 +1,153 @@
+// Overview: PLC state in the header, the fault list, task statistics and devices.
+import { el, setText, formatNumber } from "./format.js";
+import { prepareCanvas, COLORS, niceTicks } from "./canvas.js";
+
+export class Overview {
+  constructor() {
+    this.badge = document.getElementById("plc-state");
+    this.time = document.getElementById("plc-time");
+    this.cycles = document.getElementById("plc-cycles");
+    this.faultCount = document.getElementById("plc-fault-count");
+    this.faultsBody = document.getElementById("faults-body");
+    this.tasks = document.getElementById("tasks");
+    this.devices = document.getElementById("devices");
+    this.taskCards = new Map();
+    this.faultsKey = "";
+    this.devicesKey = "";
+  }
+
+  update(status) {
+    if (!status) return;
+    const state = String(status.plc_state ?? "?");
+    setText(this.badge, state);
+    const cls = `state-badge state-${["RUN", "STOP", "ERROR"].includes(state) ? state : "unknown"}`;
+    if (this.badge.className !== cls) this.badge.className = cls;
+    setText(this.time, `${formatNumber(status.time_s ?? 0, 2)} s`);
+    setText(this.cycles, String(status.cycles ?? "—"));
+    const faults = status.faults ?? [];
+    const open = faults.filter((f) => !f.acknowledged).length;
+    setText(this.faultCount, faults.length ? `${open} open / ${faults.length}` : "0");
+    this.renderFaults(faults);
+    this.renderTasks(status.tasks ?? {});
+    this.renderDevices(status.devices ?? {});
+  }
+
+  renderFaults(faults) {
+    const key = JSON.stringify(faults);
+    if (key === this.faultsKey) return;
+    this.faultsKey = key;
+    const rows = [];
+    // Newest first: that is the one the operator is looking for.
+    for (const f of [...faults].reverse()) {
+      const sev = String(f.severity ?? "");
+      rows.push(el("tr", { class: f.acknowledged ? "acked" : "" },
+        el("td", { class: "num" }, formatNumber(f.time_s ?? 0, 2)),
+        el("td", { class: `sev-${sev}` }, sev),
+        el("td", {}, String(f.source ?? "")),
+        el("td", { class: "mono" }, String(f.code ?? "")),
+        el("td", {}, String(f.message ?? "")),
+        el("td", {}, f.acknowledged ? "yes" : "no")));
+    }
+    if (!rows.length) rows.push(el("tr", { class: "empty" }, el("td", { colspan: 6 }, "no faults")));
+    this.faultsBody.replaceChildren(...rows);
+  }
+
+  renderTasks(tasks) {
+    for (const [name, t] of Object.entries(tasks)) {
+      let card = this.taskCards.get(name);
+      if (!card) {
+        card = this.makeTaskCard(name);
+        this.taskCards.set(name, card);
+        this.tasks.append(card.root);
+      }
+      setText(card.meta, `${formatNumber(t.interval_ms ?? 0, 1)} ms · ${t.cycles ?? 0} cycles`);
+      const ex = t.exec_ms ?? {};
+      const late = t.lateness_ms ?? {};
+      const cells = {
+        "exec last": ex.last, "exec mean": ex.mean, "exec p99": ex.p99, "exec max": ex.max,
+        "late p99": late.p99, "late max": late.max, overruns: t.overruns, "watchdog trips": t.watchdog_trips,
+      };
+      for (const [k, v] of Object.entries(cells)) {
+        const isCount = k === "overruns" || k === "watchdog trips";
+        setText(card.cells[k], v === undefined || v === null ? "—" : isCount ? String(v) : `${formatNumber(v, 3)} ms`);
+      }
+      drawHistogram(card.canvas, t.histogram ?? {}, t.interval_ms);
+    }
+  }
+
+  makeTaskCard(name) {
+    const meta = el("span", { class: "task-meta" });
+    const canvas = el("canvas", { "aria-label": `execution time histogram of ${name}` });
+    const table = el("table", { class: "task-stats" });
+    const cells = {};
+    const keys = ["exec last", "exec mean", "exec p99", "exec max", "late p99", "late max", "overruns", "watchdog trips"];
+    for (let i = 0; i < keys.length; i += 2) {
+      const row = el("tr");
+      for (const k of keys.slice(i, i + 2)) {
+        cells[k] = el("td", { class: "num" }, "—");
+        row.append(el("td", { class: "k" }, k), cells[k]);
+      }
+      table.append(row);
+    }
+    const root = el("div", { class: "task", "data-task": name },
+      el("div", { class: "task-head" }, el("span", { class: "task-name" }, name), meta),
+      el("div", { class: "task-body" }, table, canvas));
+    return { root, meta, cells, canvas };
+  }
+
+  renderDevices(devices) {
+    const key = JSON.stringify(Object.entries(devices).map(([n, d]) => [n, d.kind, d.quality]));
+    if (key === this.devicesKey) return;
+    this.devicesKey = key;
+    const items = Object.entries(devices).map(([name, d]) => {
+      const q = String(d.quality ?? "BAD");
+      return el("span", { class: "device", title: JSON.stringify(d.stats ?? {}) },
+        el("span", { class: `q q-${q}` }, q), ` ${name}`, el("span", { class: "kind" }, String(d.kind ?? "")));
+    });
+    if (!items.length) items.push(el("span", { class: "muted" }, "no devices"));
+    this.devices.replaceChildren(...items);
+  }
+}
+
+// Execution-time histogram: bars over edges_ms, the task interval as a red line if in range.
+function drawHistogram(canvas, hist, intervalMs) {
+  const { ctx, w, h } = prepareCanvas(canvas);
+  const edges = hist.edges_ms ?? [];
+  const counts = hist.counts ?? [];
+  if (edges.length < 2 || counts.length < 1) {
+    ctx.fillStyle = COLORS.muted;
+    ctx.font = "11px sans-serif";
+    ctx.fillText("no histogram", 6, h / 2);
+    return;
+  }
+  const pad = { l: 4, r: 4, t: 4, b: 16 };
+  const lo = edges[0];
+  const hi = edges[edges.length - 1];
+  const max = Math.max(1, ...counts);
+  const x = (v) => pad.l + ((v - lo) / (hi - lo || 1)) * (w - pad.l - pad.r);
+  ctx.fillStyle = COLORS.accent;
+  for (let i = 0; i < counts.length && i + 1 < edges.length; i++) {
+    const x0 = x(edges[i]);
+    const x1 = x(edges[i + 1]);
+    // Square root height keeps rare long cycles visible beside the bulk.
+    const bh = (Math.sqrt(counts[i]) / Math.sqrt(max)) * (h - pad.t - pad.b);
+    ctx.fillRect(x0 + 0.5, h - pad.b - bh, Math.max(1, x1 - x0 - 1), bh);
+  }
+  ctx.strokeStyle = COLORS.frame;
+  ctx.beginPath(); ctx.moveTo(pad.l, h - pad.b + 0.5); ctx.lineTo(w - pad.r, h - pad.b + 0.5); ctx.stroke();
+  ctx.fillStyle = COLORS.muted;
+  ctx.font = "10px sans-serif";
+  ctx.textBaseline = "top";
+  for (const t of niceTicks(lo, hi, 4)) {
+    const tx = x(t);
+    ctx.textAlign = tx < 12 ? "left" : tx > w - 12 ? "right" : "center";
+    ctx.fillText(`${formatNumber(t, 1)}`, tx, h - pad.b + 3);
+  }
+  ctx.textAlign = "right";
+  ctx.textBaseline = "top";
+  ctx.fillText("exec ms (√count)", w - pad.r, pad.t);
+  if (intervalMs > lo && intervalMs < hi) {
+    ctx.strokeStyle = "#f25f5c";
+    ctx.beginPath(); ctx.moveTo(x(intervalMs), pad.t); ctx.lineTo(x(intervalMs), h - pad.b); ctx.stroke();
+  }
+}

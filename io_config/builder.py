@@ -1,0 +1,133 @@
+"""Turn a validated :class:`~io_config.project.Project` into a runnable PLC."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from io_config.project import Project
+from runtime.binding import BlockCall, PortBinding
+from runtime.clock import Clock, RealClock, VirtualClock
+from runtime.drivers.base import Driver
+from runtime.errors import ConfigError, PlcError
+from runtime.faults import Fault
+from runtime.plc import Plc, PlcSettings
+from runtime.process_image import ProcessImage
+from runtime.realtime import RealtimeSettings
+from runtime.task import Task, TaskBudgets, TaskConfig, WatchdogReaction
+from runtime.trace import TraceRecorder
+
+
+def plc_settings(project: Project) -> PlcSettings:
+    """The ``plc:`` section as :class:`PlcSettings`."""
+    s = project.section("plc")
+    rt = s.get("realtime", {})
+    return PlcSettings(
+        base_tick_s=float(s.get("base_tick_ms", 1.0)) * 1e-3,
+        watchdog_reaction=WatchdogReaction(s.get("watchdog_reaction", "warn")),
+        autostart=bool(s.get("autostart", True)),
+        snapshot_interval_s=float(s.get("snapshot_interval_ms", 50.0)) * 1e-3,
+        realtime=RealtimeSettings(
+            sched_fifo=bool(rt.get("sched_fifo", False)),
+            priority=int(rt.get("priority", 50)),
+            lock_memory=bool(rt.get("lock_memory", False)),
+            gc_freeze=bool(rt.get("gc_freeze", True)),
+        ),
+    )
+
+
+def make_clock(project: Project, virtual: bool) -> Clock:
+    """A virtual clock, or the real clock with the project's spin time."""
+    if virtual:
+        return VirtualClock()
+    spin_us = float(project.section("plc").get("realtime", {}).get("spin_us", 200.0))
+    return RealClock(spin_s=spin_us * 1e-6)
+
+
+def _no_report(fault: Fault) -> None:
+    """Placeholder until the PLC takes over fault reporting."""
+
+
+def build_plc(project: Project, clock: Clock | None = None) -> Plc:
+    """Create the process image, drivers, blocks and tasks of a project.
+
+    No device is opened here; :meth:`Plc.open` (or :meth:`Plc.run`) does that.
+
+    Raises
+    ------
+    ConfigError
+        When a driver or a block refuses its settings at construction.
+    """
+    image = ProcessImage()
+    for var in project.variables.values():
+        image.add(var)
+    drivers: dict[str, Driver] = {}
+    for name, dev in project.devices.items():
+        try:
+            drivers[name] = dev.driver(name, dev.settings, image, _no_report)
+        except (PlcError, ValueError, TypeError, KeyError) as err:
+            loc = project.diagnostics.locate(dev.path)
+            raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: devices.{name}: "
+                               f"cannot create the driver: {err}"]) from err
+    tasks: list[Task] = []
+    for tname, spec in project.tasks.items():
+        s = spec.settings
+        b = s.get("budgets", {})
+        config = TaskConfig(
+            name=tname,
+            interval_s=float(s.get("interval_ms", 10.0)) * 1e-3,
+            priority=int(s.get("priority", 10)),
+            watchdog_s=float(s.get("watchdog_ms", s.get("interval_ms", 10.0))) * 1e-3,
+            watchdog_sensitivity=int(s.get("watchdog_sensitivity", 3)),
+            budgets=TaskBudgets(
+                exec_p99_ms=b.get("exec_p99_ms"), exec_max_ms=b.get("exec_max_ms"),
+                lateness_p99_ms=b.get("lateness_p99_ms"),
+                lateness_max_ms=b.get("lateness_max_ms"), overruns=b.get("overruns"),
+                exec_p50_ms=b.get("exec_p50_ms"),
+            ),
+        )
+        calls = [_block_call(project, image, bname) for bname in spec.blocks]
+        task_drivers = [drivers[d] for d in spec.devices]
+        tasks.append(Task(config, task_drivers, calls, _no_report))
+    return Plc(image, tasks, list(drivers.values()), plc_settings(project),
+               clock or RealClock())
+
+
+def _block_call(project: Project, image: ProcessImage, name: str) -> BlockCall:
+    spec = project.blocks[name]
+    block = spec.cls(name, spec.params, spec.shapes)
+    inputs = [
+        PortBinding(port, tuple(image[n] for n in wire.names), wire.constant, wire.gather,
+                    wire.negate)
+        for port, wire in spec.inputs.items()
+    ]
+    outputs = [
+        PortBinding(port, tuple(image[n] for n in wire.names), None, wire.gather)
+        for port, wire in spec.outputs.items()
+    ]
+    return BlockCall(block, inputs, outputs)
+
+
+def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRecorder | None:
+    """Record the project's ``trace:`` variables every N cycles to ``path``.
+
+    ``path`` overrides the project's ``trace.path``; without either, no trace.
+    """
+    trace: dict[str, Any] = project.section("trace")
+    target = path or trace.get("path")
+    if not target:
+        return None
+    names = trace.get("variables") or [v.name for v in plc.image]
+    variables = [plc.image[n] for n in names]
+    recorder = TraceRecorder.for_variables(target, variables)
+    every = int(trace.get("every_cycles", 1))
+    task_name = trace.get("task") or (plc.tasks[0].name if plc.tasks else "")
+    task = next(t for t in plc.tasks if t.name == task_name)
+
+    def observe(t: Task, now_s: float) -> None:
+        if t.cycles % every == 0:
+            recorder.sample(now_s, t.cycles)
+
+    task.cycle_observers.append(observe)
+    plc.end_hooks.append(recorder.close)
+    return recorder

@@ -1,0 +1,88 @@
+"""Configuration diagnostics: every problem of a file, each with file, line and key path."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from runtime.errors import ConfigError
+
+KeyPath = tuple[str | int, ...]
+
+
+def format_path(path: Sequence[str | int]) -> str:
+    """``("devices", "can0", "drives", 0)`` -> ``devices.can0.drives[0]``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<root>"
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where a value came from: a file position (1-based line and column)."""
+
+    file: str
+    line: int
+    column: int
+
+
+@dataclass
+class Diagnostics:
+    """Collects problems and formats them as ``FILE:LINE:COL: key.path: message``.
+
+    Parameters
+    ----------
+    marks
+        Location of every key path seen in the source document(s).
+    default_file
+        File named when a path has no recorded location.
+    """
+
+    marks: dict[KeyPath, Location] = field(default_factory=dict)
+    default_file: str = "<config>"
+    issues: list[str] = field(default_factory=list)
+
+    def locate(self, path: KeyPath) -> Location:
+        """The location of ``path`` or of its nearest recorded ancestor."""
+        p = tuple(path)
+        while p:
+            if p in self.marks:
+                return self.marks[p]
+            p = p[:-1]
+        return self.marks.get((), Location(self.default_file, 1, 1))
+
+    def add(self, path: KeyPath, message: str) -> None:
+        """Record one problem at ``path``."""
+        loc = self.locate(path)
+        self.issues.append(f"{loc.file}:{loc.line}:{loc.column}: {format_path(path)}: {message}")
+
+    def raise_if_any(self) -> None:
+        """Raise one ConfigError carrying every problem, in file order."""
+        if self.issues:
+            raise ConfigError(sorted(set(self.issues), key=_sort_key))
+
+    def __bool__(self) -> bool:
+        return bool(self.issues)
+
+
+def _sort_key(issue: str) -> tuple[str, int, int, str]:
+    parts = issue.split(":", 3)
+    try:
+        return (parts[0], int(parts[1]), int(parts[2]), issue)
+    except (IndexError, ValueError):
+        return (issue, 0, 0, issue)
+
+
+def describe(value: object) -> str:
+    """Short description of a found value for messages: ``'abc' (a string)``."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+             list: "a list", dict: "a mapping", type(None): "nothing"}
+    kind = kinds.get(type(value), type(value).__name__)
+    text = repr(value)
+    if len(text) > 40:
+        text = text[:37] + "..."
+    return kind if value is None or isinstance(value, (list, dict)) else f"{text} ({kind})"

@@ -1,0 +1,117 @@
+"""The schema of a project file's top-level sections.
+
+Device settings beyond ``driver`` and ``task`` are checked against the selected
+driver's own ``settings_schema``; block parameters against the block's declared
+ports. Sections owned by other layers (``simulation``, ``hmi``) are checked against
+schemas those layers pass in.
+"""
+
+from __future__ import annotations
+
+from runtime.schema import ListOf, MapOf, Record, Scalar
+
+NAME_DOC = "letters, digits, '_' and '.'"
+
+BUDGETS = Record(
+    {
+        "exec_p50_ms": Scalar("float", minimum=0.0, doc="median execution time limit"),
+        "exec_p99_ms": Scalar("float", minimum=0.0, doc="99th percentile execution time"),
+        "exec_max_ms": Scalar("float", minimum=0.0, doc="worst execution time"),
+        "lateness_p99_ms": Scalar("float", minimum=0.0, doc="99th percentile start lateness"),
+        "lateness_max_ms": Scalar("float", minimum=0.0, doc="worst start lateness"),
+        "overruns": Scalar("int", minimum=0, doc="watchdog overruns allowed"),
+    }
+)
+
+TASK = Record(
+    {
+        "interval_ms": Scalar("float", 10.0, minimum=0.001, maximum=60_000.0),
+        "priority": Scalar("int", 10, minimum=0, maximum=255),
+        "watchdog_ms": Scalar("float", minimum=0.001),
+        "watchdog_sensitivity": Scalar("int", 3, minimum=1, maximum=1000),
+        "budgets": BUDGETS,
+        "blocks": ListOf(Scalar("str"), doc="block instances in execution order"),
+        "description": Scalar("str"),
+    }
+)
+
+VARIABLE = Record(
+    {
+        "type": Scalar("str", doc="IEC type: LREAL, DINT, BOOL, ... or ARRAY[0..24] OF LREAL"),
+        "area": Scalar("str", "memory", choices=("input", "output", "memory")),
+        "address": Scalar("str", doc="IEC direct address, e.g. %IW10"),
+        "initial": Scalar("any"),
+        "safe_value": Scalar("any"),
+        "unit": Scalar("str"),
+        "min": Scalar("float"),
+        "max": Scalar("float"),
+        "writable": Scalar("bool", False),
+        "description": Scalar("str"),
+    },
+    required=("type",),
+)
+
+BLOCK = Record(
+    {
+        "type": Scalar("str", doc="standard name (TON, ...) or package.module:ClassName"),
+        "task": Scalar("str"),
+        "params": MapOf(Scalar("any")),
+        "params_file": Scalar("path", doc="YAML file of extra parameters (calibration)"),
+        "inputs": MapOf(Scalar("any")),
+        "outputs": MapOf(Scalar("any")),
+        "description": Scalar("str"),
+    },
+    required=("type",),
+)
+
+TRACE = Record(
+    {
+        "path": Scalar("str", doc="CSV file to write (the --trace option overrides it)"),
+        "task": Scalar("str"),
+        "variables": ListOf(Scalar("str"), min_items=1),
+        "every_cycles": Scalar("int", 1, minimum=1),
+    }
+)
+
+REALTIME = Record(
+    {
+        "sched_fifo": Scalar("bool", False),
+        "priority": Scalar("int", 50, minimum=1, maximum=99),
+        "lock_memory": Scalar("bool", False),
+        "gc_freeze": Scalar("bool", True),
+        "spin_us": Scalar("float", 200.0, minimum=0.0, maximum=5000.0),
+    }
+)
+
+PLC = Record(
+    {
+        "base_tick_ms": Scalar("float", 1.0, minimum=0.001, maximum=1000.0),
+        "watchdog_reaction": Scalar("str", "warn", choices=("warn", "stop", "safe_state")),
+        "autostart": Scalar("bool", True),
+        "snapshot_interval_ms": Scalar("float", 50.0, minimum=1.0),
+        "realtime": REALTIME,
+    }
+)
+
+PROJECT_INFO = Record(
+    {"name": Scalar("str"), "description": Scalar("str"), "version": Scalar("str")}
+)
+
+DEVICE_COMMON = ("driver", "task", "description", "enabled")
+
+
+def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:
+    """The schema of the whole file; ``extra`` adds sections owned by other layers."""
+    fields: dict[str, object] = {
+        "project": PROJECT_INFO,
+        "plc": PLC,
+        "tasks": MapOf(TASK, min_items=1),
+        "variables": MapOf(VARIABLE),
+        "devices": MapOf(Scalar("any")),
+        "blocks": MapOf(BLOCK),
+        "trace": TRACE,
+        "hmi": MapOf(Scalar("any")),
+        "simulation": MapOf(Scalar("any")),
+    }
+    fields.update(extra or {})
+    return Record(fields, required=("tasks",))  # type: ignore[arg-type]

@@ -1,0 +1,143 @@
+"""Read YAML into plain data plus the file position of every key path.
+
+PyYAML's composer gives the node tree with marks; we turn it into dicts, lists and
+scalars ourselves so that duplicate keys are errors (PyYAML silently keeps the last),
+recursive or exploding aliases are refused instead of hanging, and every problem is
+reported with its line and column.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from io_config.diagnostics import Diagnostics, KeyPath, Location
+
+MAX_NODES = 200_000
+"""Refuse documents that expand (through aliases) to more nodes than this."""
+
+
+class _Builder:
+    def __init__(self, file: str, diag: Diagnostics, loader: yaml.SafeLoader) -> None:
+        self.file = file
+        self.diag = diag
+        self.loader = loader
+        self.count = 0
+        self.active: set[int] = set()
+
+    def mark(self, path: KeyPath, node: yaml.Node) -> None:
+        m = node.start_mark
+        self.diag.marks.setdefault(path, Location(self.file, m.line + 1, m.column + 1))
+
+    def build(self, node: yaml.Node, path: KeyPath) -> Any:
+        self.count += 1
+        if self.count > MAX_NODES:
+            raise _TooLarge
+        self.mark(path, node)
+        if id(node) in self.active:
+            self.diag.add(path, "expected a value, found a recursive alias")
+            return None
+        if isinstance(node, yaml.MappingNode):
+            self.active.add(id(node))
+            try:
+                return self._mapping(node, path)
+            finally:
+                self.active.discard(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            self.active.add(id(node))
+            try:
+                return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
+            finally:
+                self.active.discard(id(node))
+        try:
+            return self.loader.construct_object(node, deep=True)
+        except yaml.YAMLError as err:
+            self.diag.add(path, f"expected a scalar value, found an invalid one ({err})")
+            return None
+
+    def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                self.diag.marks.setdefault(path, Location(self.file, 1, 1))
+                self.diag.add(path, "expected plain keys, found a YAML merge key '<<'")
+                continue
+            if not isinstance(key_node, yaml.ScalarNode):
+                m = key_node.start_mark
+                self.diag.marks.setdefault((*path, "<key>"),
+                                           Location(self.file, m.line + 1, m.column + 1))
+                self.diag.add((*path, "<key>"), "expected a text key, found a complex key")
+                continue
+            key = str(key_node.value)
+            kpath = (*path, key)
+            if key in out:
+                m = key_node.start_mark
+                loc = Location(self.file, m.line + 1, m.column + 1)
+                self.diag.issues.append(
+                    f"{loc.file}:{loc.line}:{loc.column}: "
+                    f"{'.'.join(str(p) for p in kpath)}: duplicate key {key!r}"
+                )
+                continue
+            m = key_node.start_mark
+            self.diag.marks[kpath] = Location(self.file, m.line + 1, m.column + 1)
+            out[key] = self.build(value_node, kpath)
+        return out
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def load_yaml_text(text: str, file: str, diag: Diagnostics) -> Any:
+    """Parse YAML text; problems go to ``diag``; returns the data or None.
+
+    Parameters
+    ----------
+    text
+        The document.
+    file
+        File name used in messages.
+    diag
+        Collector that also receives the position of every key path.
+    """
+    diag.marks.setdefault((), Location(file, 1, 1))
+    try:
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                diag.add((), "expected a YAML mapping, found an empty document")
+                return None
+            return _Builder(file, diag, loader).build(node, ())
+        finally:
+            loader.dispose()
+    except _TooLarge:
+        diag.add((), f"expected a document of at most {MAX_NODES} nodes (aliases expand)")
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        problem = err.problem or err.context or "invalid YAML"
+        diag.issues.append(f"{file}:{line}:{col}: <syntax>: {problem}")
+    except yaml.YAMLError as err:
+        diag.issues.append(f"{file}:1:1: <syntax>: {err}")
+    except RecursionError:
+        diag.add((), "expected a document nested less deeply")
+    return None
+
+
+def load_yaml_file(path: Path, diag: Diagnostics) -> Any:
+    """Read and parse a YAML file; a missing or unreadable file is a diagnostic."""
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        diag.issues.append(f"{path}:1:1: <file>: cannot read: {err.strerror or err}")
+        return None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        diag.issues.append(f"{path}:1:1: <file>: expected UTF-8 text, found byte "
+                           f"0x{raw[err.start]:02x} at offset {err.start}")
+        return None
+    return load_yaml_text(text, str(path), diag)

@@ -1,0 +1,110 @@
+"""Process-image variables a CiA 402 drive exposes, whatever bus carries it.
+
+Every drive ``<drive>`` of device ``<device>`` owns the variables
+``<device>.<drive>.<role>`` listed in :class:`DriveRole`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from runtime.address import Area
+from runtime.drivers.cia402.state import UNKNOWN_STATE_CODE
+from runtime.iec_types import IecType
+from runtime.process_image import ProcessImage, Variable
+
+
+class DriveRole(Enum):
+    """Roles of the variables of one CiA 402 drive (the value is the name suffix)."""
+
+    ENABLE = "enable"
+    TARGET_POSITION = "target_position"
+    POSITION_ACTUAL = "position_actual"
+    STATUSWORD = "statusword"
+    STATE = "state"
+    OPERATION_ENABLED = "operation_enabled"
+    FAULT = "fault"
+    ERROR_CODE = "error_code"
+
+
+@dataclass(frozen=True)
+class RoleSpec:
+    """Area, type, unit and description of one role."""
+
+    area: Area
+    iec_type: IecType
+    unit: str
+    description: str
+    writable: bool = False
+
+
+ROLE_SPECS: dict[DriveRole, RoleSpec] = {
+    DriveRole.ENABLE: RoleSpec(
+        Area.OUTPUT, IecType.BOOL, "", "request OPERATION_ENABLED", writable=True),
+    DriveRole.TARGET_POSITION: RoleSpec(
+        Area.OUTPUT, IecType.DINT, "counts", "CSP target position 0x607A"),
+    DriveRole.POSITION_ACTUAL: RoleSpec(
+        Area.INPUT, IecType.DINT, "counts", "position actual value 0x6064"),
+    DriveRole.STATUSWORD: RoleSpec(
+        Area.INPUT, IecType.UINT, "", "statusword 0x6041"),
+    DriveRole.STATE: RoleSpec(
+        Area.INPUT, IecType.INT, "",
+        f"CiA 402 state (Cia402State value, {UNKNOWN_STATE_CODE} when undecodable)"),
+    DriveRole.OPERATION_ENABLED: RoleSpec(
+        Area.INPUT, IecType.BOOL, "", "drive is in OPERATION_ENABLED"),
+    DriveRole.FAULT: RoleSpec(
+        Area.INPUT, IecType.BOOL, "",
+        "drive fault, lost communication or a master-side axis fault"),
+    DriveRole.ERROR_CODE: RoleSpec(
+        Area.INPUT, IecType.UINT, "", "last EMCY error code / 0x603F (0 = none)"),
+}
+
+
+def drive_variable_name(device: str, drive: str, role: DriveRole) -> str:
+    """``<device>.<drive>.<role>``."""
+    return f"{device}.{drive}.{role.value}"
+
+
+def declare_drive_variables(device: str, drive: str) -> list[Variable]:
+    """Fresh process-image variables for every role of one drive, in role order."""
+    out: list[Variable] = []
+    for role, spec in ROLE_SPECS.items():
+        initial = UNKNOWN_STATE_CODE if role is DriveRole.STATE else None
+        out.append(Variable(
+            name=drive_variable_name(device, drive, role),
+            area=spec.area,
+            iec_type=spec.iec_type,
+            value=initial,
+            unit=spec.unit,
+            writable=spec.writable,
+            description=spec.description,
+        ))
+    return out
+
+
+@dataclass
+class DriveVariables:
+    """The variables of one drive, resolved from a process image."""
+
+    enable: Variable
+    target_position: Variable
+    position_actual: Variable
+    statusword: Variable
+    state: Variable
+    operation_enabled: Variable
+    fault: Variable
+    error_code: Variable
+
+    @classmethod
+    def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:
+        """Look up every role of ``drive`` in ``image``.
+
+        Raises
+        ------
+        BindingError
+            When a role variable is missing from the image.
+        """
+        found = {role.value: image[drive_variable_name(device, drive, role)]
+                 for role in DriveRole}
+        return cls(**found)

@@ -1,0 +1,351 @@
+"""The worker thread that owns one Modbus client: bounded exchanges, background reconnect.
+
+The cycle never touches the socket. It hands the link one *job* (a function of the
+client, e.g. "read 25 input registers") and either waits for the outcome with a bound
+(sync read) or takes it at the next cycle (prefetch). At most one job is in flight: a
+cycle that finds the previous job still running gets ``BUSY`` instead of queueing
+behind it, so a slow or silent device can never make the cycle wait past its timeout.
+
+When the connection is lost, the next job tries to reconnect at once, and after a
+failed attempt at most once per ``reconnect_ms``; a job that arrives in between fails
+at once with ``DISCONNECTED``. A connection attempt blocks the worker, never the cycle.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+from pymodbus.client.base import ModbusBaseSyncClient
+from pymodbus.exceptions import ConnectionException, ModbusException, ModbusIOException
+
+from runtime.errors import DriverError
+
+Job = Callable[[ModbusBaseSyncClient], Any]
+"""One exchange run on the worker thread; returns a pymodbus response or a value."""
+
+TIMEOUTS_BEFORE_RECONNECT = 3
+"""Consecutive unanswered requests after which the connection is dropped and reopened
+(a device or gateway that lost the session answers again only on a new one)."""
+
+
+class Failure(Enum):
+    """Why an exchange gave no usable answer."""
+
+    TIMEOUT = "timeout"
+    """No answer within the timeout."""
+    EXCEPTION = "exception"
+    """The device answered with a Modbus exception response."""
+    DISCONNECTED = "disconnected"
+    """No connection (refused, closed by the peer, or waiting to reconnect)."""
+    BUSY = "busy"
+    """The previous exchange is still running."""
+    PROTOCOL = "protocol"
+    """A malformed or unexpected answer, or a local error."""
+
+
+@dataclass
+class Outcome:
+    """Result of one job.
+
+    Attributes
+    ----------
+    value
+        What the job returned (a pymodbus response, or the job's own value) when ok.
+    failure
+        None when ok.
+    message
+        Human-readable reason on failure.
+    exception_code
+        Modbus exception code (1 = illegal function, 2 = illegal address, ...) for
+        ``Failure.EXCEPTION``.
+    duration_ms
+        Real time the job took on the worker (ms).
+    """
+
+    value: Any = None
+    failure: Failure | None = None
+    message: str = ""
+    exception_code: int = 0
+    duration_ms: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        """True when the job completed with an answer."""
+        return self.failure is None
+
+
+class ExchangeError(Exception):
+    """Raised inside a job to fail it with a given :class:`Failure` (never leaves the link)."""
+
+    def __init__(self, failure: Failure, message: str, exception_code: int = 0) -> None:
+        super().__init__(message)
+        self.failure = failure
+        self.exception_code = exception_code
+
+
+def checked(response: Any, what: str) -> Any:
+    """Return a pymodbus response, or raise :class:`ExchangeError` for an error response.
+
+    Parameters
+    ----------
+    response
+        What a pymodbus client call returned.
+    what
+        Description of the request for the message (``"read input registers 0..24"``).
+    """
+    if response is None:
+        raise ExchangeError(Failure.PROTOCOL, f"{what}: no response object")
+    if response.isError():
+        code = int(getattr(response, "exception_code", 0) or 0)
+        name = _EXCEPTION_NAMES.get(code, "unknown")
+        raise ExchangeError(Failure.EXCEPTION, f"{what}: exception response {code} ({name})", code)
+    return response
+
+
+_EXCEPTION_NAMES = {
+    1: "illegal function",
+    2: "illegal data address",
+    3: "illegal data value",
+    4: "server device failure",
+    5: "acknowledge",
+    6: "server device busy",
+    8: "memory parity error",
+    10: "gateway path unavailable",
+    11: "gateway target failed to respond",
+}
+
+
+class ModbusLink:
+    """One client, one worker thread, one job in flight.
+
+    Parameters
+    ----------
+    client
+        A created, not yet connected pymodbus sync client (see ``transport.make_client``).
+    reconnect_ms
+        Least interval between two connection attempts (ms).
+    name
+        Thread name suffix and message prefix (the device).
+    """
+
+    def __init__(self, client: ModbusBaseSyncClient, reconnect_ms: float, name: str) -> None:
+        self._client = client
+        self._reconnect_s = reconnect_ms / 1000.0
+        self.name = name
+        self._cond = threading.Condition()
+        self._job: Job | None = None
+        self._outcome: Outcome | None = None
+        self._in_flight = False
+        self._stop = False
+        self._thread: threading.Thread | None = None
+        self._last_attempt_s = float("-inf")
+        self._consecutive_timeouts = 0
+        self.connected = False
+        self.reconnects = 0
+        self._ever_connected = False
+
+    def start(self) -> None:
+        """Start the worker thread (idempotent)."""
+        if self._thread is not None:
+            return
+        self._stop = False
+        self._thread = threading.Thread(
+            target=self._run, name=f"modbus-link-{self.name}", daemon=True
+        )
+        self._thread.start()
+
+    def stop(self, join_timeout_s: float = 5.0) -> None:
+        """Stop the worker, close the client; safe to call more than once."""
+        with self._cond:
+            self._stop = True
+            self._cond.notify_all()
+        thread, self._thread = self._thread, None
+        if thread is not None:
+            thread.join(join_timeout_s)
+        self._close_client()
+
+    # -- cycle side ---------------------------------------------------------------
+
+    def submit(self, job: Job) -> bool:
+        """Hand a job to the worker without waiting.
+
+        Returns
+        -------
+        bool
+            False when the previous job is still in flight (the job is dropped) or the
+            link is stopped.
+        """
+        with self._cond:
+            if self._in_flight or self._stop or self._thread is None:
+                return False
+            self._job = job
+            self._outcome = None
+            self._in_flight = True
+            self._cond.notify_all()
+            return True
+
+    def take(self, wait_s: float = 0.0) -> Outcome | None:
+        """The outcome of the last submitted job, waiting at most ``wait_s`` (s).
+
+        Returns None when nothing was submitted since the last take, or when the job
+        is still running after ``wait_s`` (it keeps running; its outcome is taken
+        later or dropped at the next successful take).
+        """
+        deadline = time.monotonic() + max(wait_s, 0.0)
+        with self._cond:
+            while self._outcome is None and self._in_flight:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return None
+                self._cond.wait(remaining)
+            outcome, self._outcome = self._outcome, None
+            return outcome
+
+    def wait_idle(self, wait_s: float) -> bool:
+        """Wait at most ``wait_s`` (s) until no job is in flight, keeping its outcome.
+
+        Returns
+        -------
+        bool
+            False when a job is still running after ``wait_s``.
+        """
+        deadline = time.monotonic() + max(wait_s, 0.0)
+        with self._cond:
+            while self._in_flight:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self._cond.wait(remaining)
+            return True
+
+    @property
+    def in_flight(self) -> bool:
+        """True while a submitted job has not produced its outcome."""
+        with self._cond:
+            return self._in_flight
+
+    def run_blocking(self, job: Job, wait_s: float) -> Outcome:
+        """Submit and wait (for ``open()`` and tools, never the cycle of a running task)."""
+        if not self.submit(job):
+            return Outcome(
+                failure=Failure.BUSY, message=f"{self.name}: previous exchange still running"
+            )
+        outcome = self.take(wait_s)
+        if outcome is None:
+            return Outcome(
+                failure=Failure.TIMEOUT,
+                message=f"{self.name}: no answer within {wait_s * 1000:.1f} ms",
+            )
+        return outcome
+
+    # -- worker side --------------------------------------------------------------
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                while self._job is None and not self._stop:
+                    self._cond.wait()
+                if self._stop:
+                    self._in_flight = False
+                    self._cond.notify_all()
+                    return
+                job, self._job = self._job, None
+            assert job is not None
+            outcome = self._execute(job)
+            with self._cond:
+                self._outcome = outcome
+                self._in_flight = False
+                self._cond.notify_all()
+
+    def _execute(self, job: Job) -> Outcome:
+        t0 = time.perf_counter()
+        outcome = self._execute_timed(job)
+        outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
+        return outcome
+
+    def _execute_timed(self, job: Job) -> Outcome:
+        if not self.connected and not self._connect():
+            return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
+        try:
+            value = job(self._client)
+        except ExchangeError as err:
+            if err.failure is Failure.TIMEOUT:
+                return self._timed_out(str(err))
+            self._consecutive_timeouts = 0
+            return Outcome(failure=err.failure, message=str(err), exception_code=err.exception_code)
+        except ConnectionException as err:
+            self._close_client()
+            return Outcome(
+                failure=Failure.DISCONNECTED, message=f"{self.name}: connection lost: {err}"
+            )
+        except ModbusIOException as err:
+            # pymodbus raises ModbusIOException for "no response received".
+            return self._timed_out(f"{self.name}: no answer: {err}")
+        except ModbusException as err:
+            self._close_client()
+            return Outcome(failure=Failure.PROTOCOL, message=f"{self.name}: {err}")
+        except OSError as err:
+            self._close_client()
+            return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: {err}")
+        except Exception as err:  # the worker must survive any job error
+            return Outcome(
+                failure=Failure.PROTOCOL, message=f"{self.name}: {type(err).__name__}: {err}"
+            )
+        self._consecutive_timeouts = 0
+        if not getattr(self._client, "connected", True):
+            # pymodbus closes the socket itself when the peer closed it.
+            self._close_client()
+        return Outcome(value=value)
+
+    def _timed_out(self, message: str) -> Outcome:
+        self._consecutive_timeouts += 1
+        if self._consecutive_timeouts >= TIMEOUTS_BEFORE_RECONNECT:
+            self._consecutive_timeouts = 0
+            self._close_client()
+        return Outcome(failure=Failure.TIMEOUT, message=message)
+
+    def _connect(self) -> bool:
+        now = time.monotonic()
+        if now - self._last_attempt_s < self._reconnect_s:
+            return False
+        self._last_attempt_s = now
+        try:
+            ok = bool(self._client.connect())
+        except Exception:  # pymodbus logs and returns False for socket errors; be defensive
+            ok = False
+        if ok:
+            self.connected = True
+            self._consecutive_timeouts = 0
+            if self._ever_connected:
+                self.reconnects += 1
+            self._ever_connected = True
+        return ok
+
+    def _close_client(self) -> None:
+        if self.connected:
+            # The first attempt after a loss is immediate (the peer may be back at
+            # once, e.g. a restarted server); later ones wait reconnect_ms.
+            self._last_attempt_s = float("-inf")
+        self.connected = False
+        # Closing a broken socket may raise; it is gone either way.
+        closer: Callable[[], None] = self._client.close
+        with contextlib.suppress(Exception):
+            closer()
+
+    def connect_now(self) -> None:
+        """Connect from the caller's thread before the worker starts (``open()``).
+
+        Raises
+        ------
+        DriverError
+            When the device cannot be reached.
+        """
+        self._last_attempt_s = float("-inf")
+        if not self._connect():
+            raise DriverError(f"{self.name}: cannot connect")

@@ -1,0 +1,433 @@
+"""The PLC: lifecycle, fault reaction, commands at cycle boundaries, snapshots.
+
+States (``PlcState``): STOP (I/O runs, blocks do not, outputs at their safe values),
+RUN, ERROR (the safe state: drivers quick-stopped and disabled, outputs at their safe
+values, waiting for an acknowledge). Commands from other threads (HMI, Ctrl-C) are
+queued and applied by the cycle thread between cycles, so nothing outside the cycle
+ever touches its data in place.
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from runtime.clock import Clock, RealClock
+from runtime.drivers.base import Driver
+from runtime.errors import BindingError, DriverError, PlcError, StateError
+from runtime.faults import Fault, Severity
+from runtime.function_block import FunctionBlock
+from runtime.process_image import ProcessImage, Variable
+from runtime.realtime import (
+    RealtimeReport,
+    RealtimeSettings,
+    apply_realtime,
+    collect_in_idle,
+    release_realtime,
+)
+from runtime.scheduler import Scheduler
+from runtime.task import Task, WatchdogReaction
+
+
+class PlcState(Enum):
+    """Lifecycle state of the PLC."""
+
+    STOP = "STOP"
+    RUN = "RUN"
+    ERROR = "ERROR"
+
+
+class PlcCommand(Enum):
+    """Operator commands, applied at the next cycle boundary."""
+
+    START = "start"
+    STOP = "stop"
+    QUICK_STOP = "quick_stop"
+    ACK = "ack"
+    RESET = "reset"
+
+
+@dataclass
+class PlcSettings:
+    """PLC-wide settings.
+
+    Attributes
+    ----------
+    base_tick_s
+        Base tick (s) of the scheduler.
+    watchdog_reaction
+        What a tripped watchdog does.
+    autostart
+        Go to RUN after boot.
+    snapshot_interval_s
+        How often the cycle thread publishes a snapshot for the HMI (s).
+    realtime
+        OS real-time settings for the cycle thread.
+    """
+
+    base_tick_s: float = 0.001
+    watchdog_reaction: WatchdogReaction = WatchdogReaction.WARN
+    autostart: bool = True
+    snapshot_interval_s: float = 0.05
+    realtime: RealtimeSettings = field(default_factory=RealtimeSettings)
+
+
+Snapshot = tuple[float, int, dict[str, tuple[Any, int, float]]]
+
+
+class Plc:
+    """A soft PLC: process image, tasks, drivers and blocks, run on a clock.
+
+    Parameters
+    ----------
+    image
+        The process image.
+    tasks
+        Configured tasks (with their drivers and block calls).
+    drivers
+        All devices, in open order.
+    settings
+        PLC-wide settings.
+    clock
+        Real or virtual clock.
+    """
+
+    def __init__(
+        self,
+        image: ProcessImage,
+        tasks: list[Task],
+        drivers: list[Driver],
+        settings: PlcSettings | None = None,
+        clock: Clock | None = None,
+    ) -> None:
+        self.image = image
+        self.tasks = tasks
+        self.drivers = drivers
+        self.settings = settings or PlcSettings()
+        self.clock = clock or RealClock()
+        self.state = PlcState.STOP
+        self.faults: list[Fault] = []
+        self._incoming: collections.deque[Fault] = collections.deque()
+        self._commands: collections.deque[PlcCommand] = collections.deque()
+        self._writes: collections.deque[tuple[str, Any]] = collections.deque()
+        self._snapshot: Snapshot = (0.0, 0, {})
+        self._last_snapshot_s = -1e9
+        self._stop_event = threading.Event()
+        self._opened = False
+        self.realtime_report = RealtimeReport()
+        self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
+        self.ticks = 0
+        self.time_s = 0.0
+        self.end_hooks: list[Callable[[], None]] = []
+        self._blocks: dict[str, FunctionBlock] = {
+            c.block.name: c.block for t in tasks for c in t.calls
+        }
+        self._safe_outputs: list[tuple[Variable, Any]] = []
+        for task in tasks:
+            task.ctx.report = self.report
+        for d in drivers:
+            d._report = self.report
+
+    # -- faults -----------------------------------------------------------------
+
+    def report(self, fault: Fault) -> None:
+        """Raise a fault; thread-safe, handled at the next cycle boundary."""
+        self._incoming.append(fault)
+
+    def _handle_faults(self) -> None:
+        worst: Severity | None = None
+        while self._incoming:
+            fault = self._incoming.popleft()
+            if not fault.time_s:
+                fault.time_s = self.time_s
+            self.faults.append(fault)
+            if len(self.faults) > 1000:
+                del self.faults[:100]
+            if worst is None or fault.severity > worst:
+                worst = fault.severity
+        if worst is Severity.ERROR and self.state is not PlcState.ERROR:
+            self._enter(PlcState.ERROR)
+
+    # -- commands ---------------------------------------------------------------
+
+    def command(self, name: str) -> None:
+        """Queue an operator command by name (thread-safe).
+
+        Raises
+        ------
+        ValueError
+            For an unknown command.
+        StateError
+            When the command is not accepted in the present state.
+        """
+        try:
+            cmd = PlcCommand(name)
+        except ValueError:
+            names = ", ".join(c.value for c in PlcCommand)
+            raise ValueError(f"unknown command {name!r}; expected one of {names}") from None
+        if cmd is PlcCommand.START and self.state is PlcState.ERROR and self.active_faults():
+            raise StateError("acknowledge the faults before start")
+        self._commands.append(cmd)
+
+    def _apply_commands(self) -> None:
+        while self._commands:
+            cmd = self._commands.popleft()
+            if cmd is PlcCommand.START:
+                if self.state is PlcState.STOP or (
+                    self.state is PlcState.ERROR and not self.active_faults()
+                ):
+                    self._enter(PlcState.RUN)
+            elif cmd is PlcCommand.STOP:
+                if self.state is PlcState.RUN:
+                    self._enter(PlcState.STOP)
+            elif cmd is PlcCommand.QUICK_STOP:
+                self.report(Fault("operator", "quick_stop", "quick stop by the operator",
+                                  Severity.ERROR, self.time_s))
+                self._handle_faults()
+            elif cmd is PlcCommand.ACK:
+                for f in self.faults:
+                    f.acknowledged = True
+                for d in self.drivers:
+                    d.acknowledge()
+                if self.state is PlcState.ERROR:
+                    self._enter(PlcState.STOP)
+            elif cmd is PlcCommand.RESET:
+                self._cold_reset()
+        while self._writes:
+            name, value = self._writes.popleft()
+            self._apply_write(name, value)
+
+    def active_faults(self) -> list[Fault]:
+        """Faults of ERROR severity not yet acknowledged."""
+        return [f for f in self.faults if f.severity is Severity.ERROR and not f.acknowledged]
+
+    def _enter(self, state: PlcState) -> None:
+        if state is not PlcState.RUN:
+            for d in self.drivers:
+                try:
+                    d.enter_safe_state()
+                except PlcError as err:
+                    self.faults.append(Fault(d.name, "safe_state_failed", str(err),
+                                             Severity.WARNING, self.time_s))
+        self.state = state
+
+    def _cold_reset(self) -> None:
+        for task in self.tasks:
+            for call in task.calls:
+                call.block.reset()
+        for v in self.image:
+            v.reset()
+        self.state = PlcState.STOP
+
+    # -- writes from outside ----------------------------------------------------
+
+    def write_variable(self, name: str, value: Any) -> None:
+        """Check a write now and apply it at the next cycle boundary (thread-safe).
+
+        ``name`` is a writable variable or a block parameter ``<block>.<param>``.
+
+        Raises
+        ------
+        BindingError
+            Unknown name.
+        PermissionError
+            Not writable.
+        ValueError
+            Wrong type or outside the declared limits.
+        """
+        if name in self.image:
+            var = self.image[name]
+            if not var.writable:
+                raise PermissionError(f"{name} is not writable")
+            checked = var.checked_value(value)
+        else:
+            block, param = self._param(name)
+            checked = type(block).ports_of("param")[param].check(value)
+        self._writes.append((name, checked))
+
+    def _param(self, name: str) -> tuple[FunctionBlock, str]:
+        bname, _, pname = name.rpartition(".")
+        block = self._blocks.get(bname)
+        if block is None or pname not in type(block).ports_of("param"):
+            raise BindingError(f"unknown variable or parameter {name!r}")
+        return block, pname
+
+    def _apply_write(self, name: str, value: Any) -> None:
+        if name in self.image:
+            self.image[name].set(value, timestamp_s=self.time_s)
+        else:
+            block, param = self._param(name)
+            block.set_param(param, value)
+
+    # -- running ----------------------------------------------------------------
+
+    def open(self) -> None:
+        """Open every driver (boot the devices); closes what opened on failure.
+
+        Raises
+        ------
+        DriverError
+            When a device cannot be opened; the message names it.
+        """
+        self._safe_outputs = [
+            (v, v.initial if v.safe_value is None else v.safe_value)
+            for v in self.image.in_area_output()
+        ]
+        opened: list[Driver] = []
+        try:
+            for d in self.drivers:
+                d.open()
+                opened.append(d)
+        except PlcError:
+            for d in reversed(opened):
+                d.close()
+            raise
+        except Exception as err:  # a vendor error the driver did not wrap
+            for d in reversed(opened):
+                d.close()
+            raise DriverError(f"{self.drivers[len(opened)].name}: {err}") from err
+        self._opened = True
+
+    def close(self) -> None:
+        """Safe state, then close every driver (idempotent)."""
+        if self._opened:
+            self._enter(PlcState.STOP if self.state is not PlcState.ERROR else self.state)
+        for d in reversed(self.drivers):
+            try:
+                d.close()
+            except Exception as err:  # never let one device stop the others closing
+                self.faults.append(Fault(d.name, "close_failed", str(err), Severity.WARNING))
+        self._opened = False
+        for hook in self.end_hooks:
+            hook()
+        self.end_hooks.clear()
+        release_realtime(self.realtime_report)
+
+    def request_stop(self) -> None:
+        """Ask :meth:`run` to return after the current cycle (thread-safe)."""
+        self._stop_event.set()
+
+    def run(
+        self,
+        duration_s: float | None = None,
+        progress: Callable[[Plc], None] | None = None,
+        progress_interval_s: float = 1.0,
+    ) -> None:
+        """Run the cycles on the clock until ``duration_s`` or :meth:`request_stop`.
+
+        Parameters
+        ----------
+        duration_s
+            Clock time to run (s); None runs until stopped.
+        progress
+            Called about every ``progress_interval_s`` of real time.
+        """
+        if not self._opened:
+            self.open()
+        self.realtime_report = apply_realtime(self.settings.realtime)
+        if self.settings.autostart and self.state is PlcState.STOP and not self.faults:
+            self.state = PlcState.RUN
+        clock = self.clock
+        virtual = clock.is_virtual
+        sched = self.scheduler
+        base = self.settings.base_tick_s
+        start_s = clock.now()
+        tick = self.ticks
+        next_progress = time.perf_counter() + progress_interval_s
+        while not self._stop_event.is_set():
+            deadline = start_s + sched.deadline_s(tick)
+            if duration_s is not None and sched.deadline_s(tick) >= duration_s - 1e-12:
+                break
+            clock.sleep_until(deadline)
+            now = clock.now()
+            lateness = 0.0 if virtual else now - deadline
+            self.time_s = sched.deadline_s(tick)
+            self._handle_faults()
+            self._apply_commands()
+            for task in sched.due(tick):
+                logic = self.state is PlcState.RUN
+                if not logic:
+                    for v, safe in self._safe_outputs:
+                        v.set(safe, timestamp_s=self.time_s)
+                if task.run_cycle(self.time_s, lateness, virtual, logic):
+                    self._watchdog_tripped(task)
+                self._handle_faults()
+            if self.time_s - self._last_snapshot_s >= self.settings.snapshot_interval_s:
+                self._publish_snapshot()
+            tick = sched.next_tick(tick)
+            if not virtual:
+                tick = sched.skip_to(tick, (clock.now() - start_s) / base)
+                if self.realtime_report.gc_frozen:
+                    collect_in_idle()
+            self.ticks = tick
+            if progress is not None and time.perf_counter() >= next_progress:
+                next_progress = time.perf_counter() + progress_interval_s
+                progress(self)
+        self._publish_snapshot()
+
+    def _watchdog_tripped(self, task: Task) -> None:
+        reaction = self.settings.watchdog_reaction
+        severity = Severity.ERROR if reaction is WatchdogReaction.SAFE_STATE else Severity.WARNING
+        self.report(Fault(task.name, "watchdog",
+                          f"cycle {task.last_exec_ms:.2f} ms exceeded the watchdog "
+                          f"{task.config.watchdog_s * 1e3:g} ms", severity, self.time_s,
+                          task.cycles))
+        if reaction is WatchdogReaction.STOP and self.state is PlcState.RUN:
+            self._enter(PlcState.STOP)
+
+    # -- views for the HMI and reports ------------------------------------------
+
+    def _publish_snapshot(self) -> None:
+        values = self.image.snapshot()
+        for bname, block in self._blocks.items():
+            for pname, port in type(block).ports_of("param").items():
+                if not port.shape:
+                    values[f"{bname}.{pname}"] = (block.__dict__[pname], 0, self.time_s)
+        cycles = self.tasks[0].cycles if self.tasks else 0
+        self._snapshot = (self.time_s, cycles, values)
+        self._last_snapshot_s = self.time_s
+
+    def snapshot(self) -> Snapshot:
+        """The latest immutable copy of the process image: (time_s, cycle, values)."""
+        return self._snapshot
+
+    def status(self) -> dict[str, Any]:
+        """PLC state, faults, task and device statistics (JSON-friendly)."""
+        return {
+            "plc_state": self.state.value,
+            "time_s": round(self.time_s, 6),
+            "virtual_time": self.clock.is_virtual,
+            "cycles": self.tasks[0].cycles if self.tasks else 0,
+            "faults": [f.as_dict() for f in list(self.faults)[-50:]],
+            "tasks": {t.name: t.stats() for t in self.tasks},
+            "devices": {d.name: d.status() for d in self.drivers},
+            "realtime": self.realtime_report.as_dict(),
+        }
+
+    def variable_info(self) -> dict[str, dict[str, Any]]:
+        """Declared properties of every variable and scalar block parameter."""
+        out: dict[str, dict[str, Any]] = {}
+        for v in self.image:
+            out[v.name] = {
+                "type": v.iec_type.value, "shape": list(v.shape), "area": v.area.value,
+                "unit": v.unit, "writable": v.writable, "min": v.minimum, "max": v.maximum,
+                "description": v.description,
+            }
+        for bname, block in self._blocks.items():
+            for pname, port in type(block).ports_of("param").items():
+                if not port.shape:
+                    out[f"{bname}.{pname}"] = {
+                        "type": port.iec_type.value, "shape": [], "area": "P",
+                        "unit": port.unit, "writable": True, "min": port.minimum,
+                        "max": port.maximum, "description": port.doc,
+                    }
+        return out
+
+    def blocks(self) -> Iterable[FunctionBlock]:
+        """Every block instance."""
+        return self._blocks.values()

@@ -1,0 +1,203 @@
+"""A cyclic task: latch inputs, call blocks in order, publish outputs, watch the time.
+
+One cycle, as in TwinCAT: (1) latch inputs from the task's drivers into the process
+image, each with quality and timestamp; (2) call the task's function blocks in their
+configured order; (3) publish outputs to the drivers. The task measures its execution
+time on the real clock (also on the virtual clock, so budgets can be checked faster
+than real time) and its start lateness against the absolute deadline.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from runtime.binding import BlockCall
+from runtime.drivers.base import Driver
+from runtime.faults import Fault, Severity
+from runtime.function_block import CycleContext
+from runtime.stats import RunningStats
+
+
+class WatchdogReaction(Enum):
+    """What the PLC does when a task's watchdog trips."""
+
+    WARN = "warn"
+    STOP = "stop"
+    SAFE_STATE = "safe_state"
+
+
+@dataclass
+class TaskBudgets:
+    """Compliance limits checked by ``plc check-cycle`` (None: not checked).
+
+    All in milliseconds except ``overruns`` (a count).
+    """
+
+    exec_p50_ms: float | None = None
+    exec_p99_ms: float | None = None
+    exec_max_ms: float | None = None
+    lateness_p99_ms: float | None = None
+    lateness_max_ms: float | None = None
+    overruns: int | None = None
+
+    def as_dict(self) -> dict[str, float | int | None]:
+        """JSON-friendly form."""
+        return dict(self.__dict__)
+
+
+@dataclass
+class TaskConfig:
+    """Static settings of a task.
+
+    Attributes
+    ----------
+    name
+        Task name.
+    interval_s
+        Cycle interval (s); a multiple of the PLC's base tick.
+    priority
+        Lower number runs first when several tasks are due on the same tick.
+    watchdog_s
+        A cycle longer than this counts as an overrun.
+    watchdog_sensitivity
+        Trip after this many overruns in a row, or on one cycle longer than
+        ``watchdog_sensitivity * watchdog_s``.
+    budgets
+        Limits for ``plc check-cycle``.
+    """
+
+    name: str
+    interval_s: float = 0.010
+    priority: int = 10
+    watchdog_s: float = 0.010
+    watchdog_sensitivity: int = 3
+    budgets: TaskBudgets = field(default_factory=TaskBudgets)
+
+
+InputHook = Callable[[float], None]
+
+
+class Task:
+    """A configured cyclic task with its drivers and block calls.
+
+    Parameters
+    ----------
+    config
+        Static settings.
+    drivers
+        Devices whose inputs this task latches and whose outputs it publishes, in the
+        order given (the latch order matters for co-simulation).
+    calls
+        Block calls in execution order.
+    report
+        Fault callback of the PLC.
+    """
+
+    def __init__(
+        self,
+        config: TaskConfig,
+        drivers: list[Driver],
+        calls: list[BlockCall],
+        report: Callable[[Fault], None],
+    ) -> None:
+        self.config = config
+        self.name = config.name
+        self.drivers = drivers
+        self.calls = calls
+        self.input_hooks: list[InputHook] = []
+        self.cycle_observers: list[Callable[[Task, float], None]] = []
+        self._report = report
+        self.ctx = CycleContext(0.0, config.interval_s, 0, report)
+        self.exec_stats = RunningStats()
+        self.lateness_stats = RunningStats()
+        self.cycles = 0
+        self.overruns = 0
+        self.skipped = 0
+        self.watchdog_trips = 0
+        self._overrun_streak = 0
+        self.last_exec_ms = 0.0
+        self.await_timeout_s = 1.0
+
+    def run_cycle(self, now_s: float, lateness_s: float, virtual: bool, logic: bool) -> bool:
+        """Run one cycle.
+
+        Parameters
+        ----------
+        now_s
+            Clock time (s) of this cycle's deadline.
+        lateness_s
+            How late the cycle started on the real clock (0 on the virtual clock).
+        virtual
+            On the virtual clock, wait (bounded) for the answers the devices owe.
+        logic
+            Call the blocks (RUN); when False (STOP, ERROR) only the I/O runs, with
+            outputs at their safe values.
+
+        Returns
+        -------
+        bool
+            True when the watchdog tripped on this cycle.
+        """
+        t0 = time.perf_counter()
+        ctx = self.ctx
+        ctx.now_s = now_s
+        ctx.cycle = self.cycles
+        for d in self.drivers:
+            d.now_s = now_s
+            d.cycle = self.cycles
+            if virtual and not d.await_inputs(self.await_timeout_s):
+                d.report("await_timeout", "device owed answers did not arrive in time",
+                         Severity.WARNING)
+        for hook in self.input_hooks:
+            hook(now_s)
+        for d in self.drivers:
+            d.read_inputs(now_s)
+        if logic:
+            for call in self.calls:
+                call.load_inputs()
+                call.block.call(ctx)
+                call.store_outputs(now_s)
+        for obs in self.cycle_observers:
+            obs(self, now_s)
+        for d in self.drivers:
+            d.write_outputs(now_s)
+        exec_ms = (time.perf_counter() - t0) * 1e3
+        self.last_exec_ms = exec_ms
+        self.exec_stats.add(exec_ms)
+        if not virtual:
+            self.lateness_stats.add(max(0.0, lateness_s) * 1e3)
+        self.cycles += 1
+        return self._watchdog(exec_ms)
+
+    def _watchdog(self, exec_ms: float) -> bool:
+        wd_ms = self.config.watchdog_s * 1e3
+        if exec_ms <= wd_ms:
+            self._overrun_streak = 0
+            return False
+        self.overruns += 1
+        self._overrun_streak += 1
+        n = self.config.watchdog_sensitivity
+        if self._overrun_streak >= n or exec_ms > n * wd_ms:
+            self.watchdog_trips += 1
+            self._overrun_streak = 0
+            return True
+        return False
+
+    def stats(self) -> dict[str, Any]:
+        """Statistics readable while running (JSON-friendly)."""
+        return {
+            "interval_ms": round(self.config.interval_s * 1e3, 6),
+            "priority": self.config.priority,
+            "cycles": self.cycles,
+            "exec_ms": self.exec_stats.as_dict(),
+            "lateness_ms": self.lateness_stats.as_dict(),
+            "overruns": self.overruns,
+            "skipped": self.skipped,
+            "watchdog_trips": self.watchdog_trips,
+            "histogram": self.exec_stats.histogram(),
+            "budgets": self.config.budgets.as_dict(),
+        }

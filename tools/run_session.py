@@ -1,0 +1,162 @@
+"""``plc run``: build the PLC, start the simulated machine and the HMI, run, report."""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from io_config.builder import attach_trace, build_plc, make_clock
+from runtime.plc import Plc, PlcState
+from tools.project_loading import load
+from tools.report import base_report, summary_lines
+
+
+@dataclass
+class RunOptions:
+    """What the command line asked for."""
+
+    config: str
+    overrides: list[str] = field(default_factory=list)
+    duration_s: float | None = None
+    virtual_time: bool = False
+    scenario: str | None = None
+    report: str | None = None
+    trace: str | None = None
+    plot: str | None = None
+    hmi: str | None = "127.0.0.1:8080"
+    hmi_token: str | None = None
+    quiet: bool = False
+
+
+def run_project(opts: RunOptions) -> int:
+    """Run a project as ``plc run`` does; returns the exit code.
+
+    Exit codes: 0 when the PLC ends in RUN or STOP, 1 when it ends in ERROR,
+    2 for configuration errors (raised as ConfigError to the caller), 130 on Ctrl-C.
+    """
+    from tools.machine import SimulatedMachine
+
+    overrides = list(opts.overrides)
+    project = load(opts.config, overrides)
+    clock = make_clock(project, opts.virtual_time)
+    machine = SimulatedMachine.from_project(project, opts.scenario, clock)
+    if opts.scenario and machine is None:
+        print(f"plc: --scenario needs a project with a simulation section; "
+              f"{opts.config} has none", file=sys.stderr)
+        return 2
+    duration = opts.duration_s
+    if duration is None and machine is not None and opts.scenario:
+        duration = machine.scenario_duration_s()
+    if duration is None and opts.virtual_time:
+        print("plc: --virtual-time needs --duration or --scenario", file=sys.stderr)
+        return 2
+    plc: Plc | None = None
+    server: Any = None
+    interrupted = threading.Event()
+    try:
+        if machine is not None:
+            machine.start()
+        plc = build_plc(project, clock)
+        if machine is not None:
+            machine.attach(plc)
+        attach_trace(plc, project, opts.trace)
+        if opts.hmi:
+            server = _start_hmi(plc, project, opts)
+        previous = _install_sigint(plc, interrupted)
+        t0 = time.perf_counter()
+        if not opts.quiet:
+            print(f"plc: running {opts.config} on the {'virtual' if opts.virtual_time else 'real'}"
+                  f" clock" + (f" for {duration:g} s" if duration else " until Ctrl-C")
+                  + (f", scenario {opts.scenario}" if opts.scenario else ""), file=sys.stderr)
+        plc.run(duration, None if opts.quiet else _progress(duration), 1.0)
+        wall = time.perf_counter() - t0
+        signal.signal(signal.SIGINT, previous)
+        if not opts.quiet:
+            sys.stderr.write("\n" if sys.stderr.isatty() else "")
+        report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
+        if machine is not None:
+            report.update(machine.report())
+            if opts.plot:
+                machine.plot(opts.plot)
+                print(f"plc: wrote {opts.plot}", file=sys.stderr)
+        if opts.report:
+            Path(opts.report).write_text(json.dumps(report, indent=2, default=_json) + "\n")
+        for line in summary_lines(report):
+            print(line)
+        if opts.report:
+            print(f"report: {opts.report}")
+        if interrupted.is_set():
+            return 130
+        return 1 if plc.state is PlcState.ERROR else 0
+    finally:
+        if server is not None:
+            server.stop()
+        if plc is not None:
+            plc.close()
+        if machine is not None:
+            machine.stop()
+
+
+def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
+    from hmi.server import HmiServer
+
+    host, _, port_s = (opts.hmi or "").rpartition(":")
+    try:
+        port = int(port_s)
+    except ValueError:
+        from runtime.errors import ConfigError
+
+        raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT, found {opts.hmi!r}"]) from None
+    server = HmiServer(plc, project.section("hmi"), host=host or "127.0.0.1", port=port,
+                       token=opts.hmi_token)
+    server.start()
+    print(f"plc: HMI at {server.url}  (write token: {server.token})", file=sys.stderr)
+    return server
+
+
+def _install_sigint(plc: Plc, flag: threading.Event) -> Any:
+    def handler(signum: int, frame: FrameType | None) -> None:
+        flag.set()
+        plc.request_stop()
+
+    return signal.signal(signal.SIGINT, handler)
+
+
+def _progress(duration: float | None) -> Any:
+    from tools.cli import progress_line
+
+    def show(plc: Plc) -> None:
+        status = plc.status()
+        parts = [f"t={plc.time_s:8.2f} s"]
+        if duration:
+            parts.append(f"{100.0 * plc.time_s / duration:5.1f}%")
+        parts.append(f"state={status['plc_state']}")
+        for name, t in status["tasks"].items():
+            parts.append(f"{name}: {t['cycles']} cycles, exec p50 {t['exec_ms']['p50']:.2f} "
+                         f"p99 {t['exec_ms']['p99']:.2f} ms, overruns {t['overruns']}")
+        active = [f for f in status["faults"] if not f["acknowledged"]]
+        if active:
+            parts.append(f"faults={len(active)} (last: {active[-1]['code']})")
+        progress_line("  ".join(parts))
+
+    return show
+
+
+def _json(value: Any) -> Any:
+    try:
+        import numpy as np
+
+        if isinstance(value, np.generic):
+            return value.item()
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+    except ImportError:
+        pass
+    return str(value)

@@ -1,0 +1,38 @@
+"""Schema of a project's ``simulation:`` section (the simulated machine)."""
+
+from __future__ import annotations
+
+from runtime.schema import ListOf, MapOf, Record, Scalar
+
+MAGNET = Record({
+    "diameter_mm": Scalar("float", 20.0, minimum=0.1),
+    "height_mm": Scalar("float", 10.0, minimum=0.1),
+    "remanence_T": Scalar("float", 1.32, minimum=0.01, maximum=2.0),
+})
+
+ERROR_MODEL = Record({
+    "name": Scalar("str", "standard", choices=("standard", "none")),
+    "hall_noise_mT": Scalar("float", minimum=0.0),
+    "hall_offset_mT": Scalar("float", minimum=0.0),
+    "earth_bz_mT": Scalar("float"),
+    "hall_gain_pct": Scalar("float", minimum=0.0),
+    "anchor_sigma_mm": Scalar("float", minimum=0.0),
+    "drum_radius_error_pct": Scalar("float"),
+})
+
+SIMULATION_SCHEMA = Record({
+    "enabled": Scalar("bool", True),
+    "scenario": Scalar("str", "static",
+                       choices=("static", "helical", "rotation", "jig", "intestine")),
+    "seed": Scalar("int", 1, minimum=0),
+    "magnet": MAGNET,
+    "error_model": ERROR_MODEL,
+    "adc_device": Scalar("str", "adc", doc="device served by the simulated ADC module"),
+    "drive_devices": ListOf(Scalar("str"), doc="devices served by the simulated drives"),
+    "axis_block": Scalar("str", doc="CDPR motion-axis block (geometry source)"),
+    "estimator_block": Scalar("str", doc="pose estimator block"),
+    "tracking_block": Scalar("str", doc="tracking controller block"),
+    "intestine_speed_mm_s": Scalar("float", minimum=0.1, maximum=500.0),
+    "truth_variables": Scalar("bool", True, doc="publish the true magnet pose as sim.*"),
+    "options": MapOf(Scalar("any")),
+})
