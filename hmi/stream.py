@@ -93,6 +93,7 @@ class StreamHub:
         await ws.prepare(request)
         try:
             await ws.send_str(self.build_message(full=True))
+            self.messages_sent += 1
             # Joined only after the first send, so no tick writes to it concurrently.
             self._clients.add(ws)
             async for msg in ws:

@@ -144,6 +144,7 @@ def load_project(
     data = check(top_level(extra_sections), raw, (), diag, p.parent)
     if not isinstance(data, dict):
         diag.raise_if_any()
+        raise ConfigError([f"{p}:1:1: <root>: expected a mapping of sections"])
     project = _Checker(p, data, diag).run()
     diag.raise_if_any()
     return project
@@ -176,12 +177,15 @@ class _Checker:
     # -- tasks ------------------------------------------------------------------
 
     def _tasks(self) -> None:
-        base_ms = float(self.data.get("plc", {}).get("base_tick_ms", 1.0))
+        base_ms = self.data.get("plc", {}).get("base_tick_ms", 1.0)
         for name, t in self.data.get("tasks", {}).items():
             path = ("tasks", name)
             if not _NAME.match(name):
                 self.diag.add(path, f"expected a task name of {_doc()}, found {name!r}")
-            interval = float(t.get("interval_ms", 10.0))
+            interval = t.get("interval_ms", 10.0)
+            if not (_positive(interval) and _positive(base_ms)):
+                self.tasks[name] = TaskSpec(name, t)
+                continue  # the schema pass reported it
             ratio = interval / base_ms
             if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
                 self.diag.add((*path, "interval_ms"),
@@ -216,6 +220,8 @@ class _Checker:
             if not _NAME.match(name):
                 self.diag.add(path, f"expected a variable name of {_doc()}, found {name!r}")
                 continue
+            if "type" not in spec:
+                continue  # reported by the schema pass
             try:
                 iec_type, shape = parse_type(str(spec.get("type", "")))
             except ValueError as err:
@@ -325,6 +331,8 @@ class _Checker:
             if not _NAME.match(name):
                 self.diag.add(path, f"expected a block name of {_doc()}, found {name!r}")
                 continue
+            if "type" not in spec:
+                continue  # reported by the schema pass
             try:
                 cls = resolve_block_type(spec.get("type", ""))
             except ValueError as err:
@@ -525,6 +533,10 @@ class _Checker:
                 self._known(name, ("trace", "variables", i))
         if "task" in trace:
             self._default_task(("trace",), trace["task"])
+
+
+def _positive(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0
 
 
 def _family(t: IecType) -> str:

@@ -1,4 +1,8 @@
-"""IEC 61131-3 direct addresses such as ``%IW10``, ``%QD4`` or ``%MX0.3``."""
+"""IEC 61131-3 direct addresses such as ``%IW10``, ``%QD4`` or ``%MX0.3``.
+
+As in TwinCAT, the number is a byte offset whatever the size: ``%MW10`` covers bytes
+10-11 and overlaps ``%MD8`` (bytes 8-11) and ``%MX11.7``.
+"""
 
 from __future__ import annotations
 

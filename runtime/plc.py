@@ -336,12 +336,15 @@ class Plc:
         virtual = clock.is_virtual
         sched = self.scheduler
         base = self.settings.base_tick_s
-        start_s = clock.now()
         tick = self.ticks
+        # Deadlines are absolute from this run's first tick; a resumed run continues
+        # the tick count (task cycle numbers and PLC time go on).
+        start_s = clock.now() - sched.deadline_s(tick)
+        end_s = None if duration_s is None else sched.deadline_s(tick) + duration_s - 1e-12
         next_progress = time.perf_counter() + progress_interval_s
         while not self._stop_event.is_set():
             deadline = start_s + sched.deadline_s(tick)
-            if duration_s is not None and sched.deadline_s(tick) >= duration_s - 1e-12:
+            if end_s is not None and sched.deadline_s(tick) >= end_s:
                 break
             clock.sleep_until(deadline)
             now = clock.now()
@@ -368,6 +371,9 @@ class Plc:
             if progress is not None and time.perf_counter() >= next_progress:
                 next_progress = time.perf_counter() + progress_interval_s
                 progress(self)
+        self._stop_event.clear()
+        if virtual:
+            clock.sleep_until(start_s + sched.deadline_s(tick))
         self._publish_snapshot()
 
     def _watchdog_tripped(self, task: Task) -> None:

@@ -33,6 +33,7 @@ import atexit
 import logging
 import math
 import threading
+import time
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -45,9 +46,13 @@ import numpy as np
 import numpy.typing as npt
 
 from runtime.errors import PlcError
+from runtime.iec_types import IecType
 from runtime.process_image import Variable
 
 logger = logging.getLogger(__name__)
+
+#: Rows formatted between two yields of the writer thread (about 0.2 ms of work).
+_FORMAT_BATCH_ROWS = 32
 
 TraceValue = bool | int | float | np.generic | npt.NDArray[Any] | Sequence[float]
 SampleFn = Callable[[], Sequence[TraceValue]]
@@ -118,8 +123,8 @@ class TraceRecorder:
         Array length per column name (0 or absent: scalar). Columns not listed are
         sized from the first recorded row.
     units
-        Unit text per column name; when given, a second line ``# unit,unit,...``
-        (a CSV comment) follows the header.
+        Unit text per column name; when any is non-empty, a second line
+        ``# unit,unit,...`` (a CSV comment) follows the header.
     kinds
         Formatting per column name; columns not listed take theirs from the first row
         (bool and integer values -> :attr:`ColumnKind.INTEGER`, else REAL).
@@ -221,7 +226,7 @@ class TraceRecorder:
         self._thread = threading.Thread(target=self._run, name=f"trace-writer:{path}",
                                         daemon=True)
         self._thread.start()
-        atexit.register(self.close)
+        atexit.register(self._close_at_exit)
 
     @classmethod
     def for_variables(cls, path: str | PathLike[str], variables: Sequence[Variable],
@@ -233,11 +238,18 @@ class TraceRecorder:
         path
             CSV file to create.
         variables
-            Variables to trace, in column order.
+            Variables to trace, in column order; STRING variables are left out
+            (with a logged warning).
         **options
             Further keyword options of :class:`TraceRecorder`.
         """
-        vs = list(variables)
+        vs = []
+        for v in variables:
+            if v.iec_type is IecType.STRING:
+                # Text has no place in the numeric row buffer; leave it out, say so.
+                logger.warning("trace: STRING variable %r is not traced", v.name)
+            else:
+                vs.append(v)
         widths = {v.name: (v.shape[0] if v.shape else 0) for v in vs}
         for v in vs:
             if len(v.shape) > 1:
@@ -413,15 +425,19 @@ class TraceRecorder:
                 logger.warning("trace %s: %d rows wait for the writer (memory grows)",
                                self.path, pending)
                 self._warn_rows *= 2
-            if self._read_pos < filled:
-                block = head.data[self._read_pos:filled].tolist()
+            while self._read_pos < filled:
+                stop = min(filled, self._read_pos + _FORMAT_BATCH_ROWS)
+                block = head.data[self._read_pos:stop].tolist()
                 lines = [",".join([f(x) for f, x in zip(fmts, row, strict=True)])
                          for row in block]
                 self._file.write("\n".join(lines))
                 self._file.write("\n")
-                self.rows_written += filled - self._read_pos
-                self._read_pos = filled
+                self.rows_written += stop - self._read_pos
+                self._read_pos = stop
                 wrote = True
+                # Hand the GIL back between batches: a cycle thread waking up would
+                # otherwise wait for the interpreter's switch interval (5 ms).
+                time.sleep(0)
             if filled == self._chunk_rows and not is_tail:
                 with self._lock:
                     self._chunks.popleft()
@@ -441,7 +457,7 @@ class TraceRecorder:
             fields.extend(col.header_names())
             units.extend([col.unit] * max(col.width, 1))
         self._file.write(",".join(fields) + "\n")
-        if self._units:
+        if any(self._units.values()):
             self._file.write("# " + ",".join(units) + "\n")
         self._header_written = True
 
@@ -471,7 +487,7 @@ class TraceRecorder:
             already = self._closed
             self._closed = True
         if not already:
-            atexit.unregister(self.close)
+            atexit.unregister(self._close_at_exit)
             if self._layout is None:
                 with self._lock:
                     self._set_layout(None)
@@ -491,6 +507,13 @@ class TraceRecorder:
             self._error_reported = True
             raise TraceError(f"trace {str(self.path)!r}: writing failed after "
                              f"{self.rows_written} rows: {self._error}") from self._error
+
+    def _close_at_exit(self) -> None:
+        # Interpreter exit with the recorder still open: flush, report, never raise.
+        try:
+            self.close()
+        except TraceError as err:
+            logger.error("%s", err)
 
     def stop(self) -> None:
         """Same as :meth:`close`."""

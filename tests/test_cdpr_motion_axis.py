@@ -232,3 +232,23 @@ def test_bad_geometry_param_is_refused() -> None:
     assert axis.workspace_margin_mm == 50.0
     axis.set_param("max_cable_length_mm", 700.0)
     assert axis.geometry.max_cable_length_mm == 700.0
+
+
+def test_enabling_holds_the_pose_until_the_target_changes() -> None:
+    rig = Rig()
+    geom = rig.axis.geometry
+    rig.actual[:] = np.rint(geom.lengths_to_counts(inverse_kinematics(geom, [40.0, 25.0])))
+    rig.step(target_x_mm=-100.0, target_y_mm=0.0)
+    rig.enable()
+    ax = rig.step(50)
+    assert ax.state == AxisState.READY
+    assert (ax.cmd_x_mm, ax.cmd_y_mm) == pytest.approx((40.0, 25.0), abs=0.01)
+    rig.step(300, target_x_mm=-100.0, target_y_mm=1.0)
+    assert (ax.cmd_x_mm, ax.cmd_y_mm) == (-100.0, 1.0)
+
+
+def test_winding_sign_must_be_plus_or_minus_one() -> None:
+    with pytest.raises(ValueError, match="winding_sign: expected"):
+        CdprMotionAxis("axis", {"winding_sign": 0.5})
+    axis = CdprMotionAxis("axis", {"winding_sign": -1.0})
+    assert axis.geometry.counts_per_mm[0] < 0

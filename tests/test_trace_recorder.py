@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import subprocess
+import sys
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,7 +20,7 @@ from runtime.trace import ColumnKind, TraceError, TraceRecorder
 
 
 @pytest.fixture(autouse=True)
-def no_leaked_threads() -> Iterator[None]:
+def no_trace_writer_left() -> Iterator[None]:
     before = set(threading.enumerate())
     yield
     leaked = [t for t in threading.enumerate() if t not in before and t.is_alive()]
@@ -188,8 +190,9 @@ def test_sample_fn_and_for_variables(tmp_path: Path) -> None:
     speed = Variable("axis.speed_mm_s", Area.MEMORY, IecType.LREAL, unit="mm/s")
     bz = Variable("sensors.bz_mT", Area.INPUT, IecType.LREAL, shape=(3,), unit="mT")
     count = Variable("count", Area.MEMORY, IecType.DINT)
+    text = Variable("state_text", Area.MEMORY, IecType.STRING, value="RUN")
     path = tmp_path / "v.csv"
-    with TraceRecorder.for_variables(path, [speed, bz, count]) as rec:
+    with TraceRecorder.for_variables(path, [speed, text, bz, count]) as rec:
         for k in range(3):
             speed.set(0.1 * k)
             bz.set([k, k + 1.0, k + 2.0])
@@ -218,3 +221,19 @@ def test_float_format_option(tmp_path: Path) -> None:
     rows = read_rows(path)
     assert rows[1][2] == "0.333"
     assert rows[2][2] == "nan"
+
+
+def test_unclosed_recorder_is_flushed_at_interpreter_exit(tmp_path: Path) -> None:
+    path = tmp_path / "exit.csv"
+    script = (
+        "import sys\n"
+        "from runtime.trace import TraceRecorder\n"
+        "rec = TraceRecorder(sys.argv[1], ['v'], flush_interval_s=600.0)\n"
+        "for k in range(100):\n"
+        "    rec.record(k * 0.01, k, [float(k)])\n"
+    )
+    repo = Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, "-c", script, str(path)], cwd=repo,
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 0, done.stderr
+    assert len(read_rows(path)) == 101

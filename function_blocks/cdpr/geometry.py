@@ -239,7 +239,7 @@ class CdprGeometry:
             ),
         )
 
-    def lengths_to_counts(self, lengths_mm: FloatArray) -> FloatArray:
+    def lengths_to_counts(self, lengths_mm: npt.ArrayLike) -> FloatArray:
         """Drive position counts (relative to homing) for the given cable lengths.
 
         Parameters
@@ -256,7 +256,7 @@ class CdprGeometry:
             self.counts_per_mm
         )
 
-    def counts_to_lengths(self, counts: FloatArray) -> FloatArray:
+    def counts_to_lengths(self, counts: npt.ArrayLike) -> FloatArray:
         """Cable lengths for the given drive position counts (relative to homing).
 
         Parameters

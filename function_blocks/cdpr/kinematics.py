@@ -22,6 +22,8 @@ cable stretch, drum errors).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -120,6 +122,8 @@ def forward_kinematics(
     """
     lengths = _check_lengths(lengths_mm)
     s = forward_kinematics_closed_form(geom, lengths)
+    if lengths.ndim == 1:
+        return _refine_one(geom, s, lengths, iterations)
     c = geom.cable_constants_mm
     for _ in range(iterations):
         d = s[..., None, :] - c  # (..., 4, 2), from C_i to S
@@ -138,6 +142,43 @@ def forward_kinematics(
         s = s + step
         if float(np.max(np.abs(step))) < _GN_STEP_TOL_MM:
             break
+    return s
+
+
+def _refine_one(
+    geom: CdprGeometry, s: FloatArray, lengths: FloatArray, iterations: int
+) -> FloatArray:
+    # Scalar Gauss-Newton for one pose: numpy's per-call overhead dominates at 4 cables.
+    cx = geom.cable_constants_mm[:, 0].tolist()
+    cy = geom.cable_constants_mm[:, 1].tolist()
+    ls = lengths.tolist()
+    x = float(s[0])
+    y = float(s[1])
+    for _ in range(iterations):
+        a = b = e = gx = gy = 0.0
+        for i in range(4):
+            dx = x - cx[i]
+            dy = y - cy[i]
+            dist = max(math.hypot(dx, dy), 1e-12)
+            jx = dx / dist
+            jy = dy / dist
+            res = dist - ls[i]
+            a += jx * jx
+            b += jx * jy
+            e += jy * jy
+            gx += jx * res
+            gy += jy * res
+        det = a * e - b * b
+        if abs(det) < 1e-12:
+            break
+        step_x = -(e * gx - b * gy) / det
+        step_y = -(a * gy - b * gx) / det
+        x += step_x
+        y += step_y
+        if max(abs(step_x), abs(step_y)) < _GN_STEP_TOL_MM:
+            break
+    s[0] = x
+    s[1] = y
     return s
 
 

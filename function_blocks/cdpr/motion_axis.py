@@ -7,9 +7,10 @@ inverse kinematics of the command and the conversion to counts. The drives are c
 four drives operation enabled; in every other state ``target_position`` follows
 ``position_actual`` so that enabling never makes a drive jump.
 
-Leaving ERROR: drop ``enable`` while no drive reports a fault (like MC_Reset). After a
-quick stop the axis holds while ``quick_stop`` is set, then moves on to the current
-target.
+On enabling, the axis holds the pose it finds (or the nearest reachable one) until the
+target input changes. Leaving ERROR: drop ``enable`` while no drive reports a fault
+(like MC_Reset). After a quick stop the axis holds while ``quick_stop`` is set, then
+moves on to the current target.
 """
 
 from __future__ import annotations
@@ -137,7 +138,7 @@ class CdprMotionAxis(FunctionBlock):
             drum_radius_mm=self.drum_radius_mm,
             gear_ratio=self.gear_ratio,
             counts_per_turn=self.counts_per_turn,
-            winding_sign=1.0 if self.winding_sign >= 0.0 else -1.0,
+            winding_sign=self.winding_sign,
             home_xy_mm=np.array([self.home_x_mm, self.home_y_mm]),
             workspace_margin_mm=self.workspace_margin_mm,
             min_cable_length_mm=self.min_cable_length_mm,
@@ -203,6 +204,7 @@ class CdprMotionAxis(FunctionBlock):
                 self._to_error(ctx, "drive_fault", "a drive went to Fault while enabling")
             elif all_enabled and not feedback_bad:
                 self._enter_commanding()
+                self._hold_until_target_changes(ctx)
                 self._state = AxisState.READY
             elif ctx.now_s - self._enable_since_s > self.enable_timeout_s:
                 self._to_error(
@@ -247,9 +249,9 @@ class CdprMotionAxis(FunctionBlock):
             return
         self._offset_counts[:] = self.position_actual
         self._update_feedback()
-        self._raw_target[:] = np.nan
         if self._state is AxisState.READY:
             self._enter_commanding()
+            self._hold_until_target_changes(ctx)
 
     def _update_target(self, ctx: CycleContext) -> None:
         raw_x = float(self.target_x_mm)
@@ -288,6 +290,13 @@ class CdprMotionAxis(FunctionBlock):
         self._cmd_lengths = inverse_kinematics(self.geometry, self._ee)
         self._history[:] = self._cmd_lengths
         self._resync = False
+
+    def _hold_until_target_changes(self, ctx: CycleContext) -> None:
+        # Enabling must not move the robot: hold where it is until a new target arrives.
+        self._target[:] = self._ee
+        if not self.geometry.contains(self._target):
+            self._target[:] = nearest_reachable(self.geometry, self._ee, self.geometry.home_xy_mm)
+        self.target_clamped = False
 
     def _run_profile(self, ctx: CycleContext) -> None:
         stopping = self._state is AxisState.STOPPING or not self.enable or self.quick_stop

@@ -151,7 +151,7 @@ class LmEstimator:
             iterations += 1
             damp = np.maximum(diag, 1e-12 * float(diag.max()) + 1e-300)
             try:
-                h = np.linalg.solve(a + mu * damp * eye, -g)
+                h: FloatArray = np.asarray(np.linalg.solve(a + mu * damp * eye, -g), np.float64)
             except np.linalg.LinAlgError:
                 mu *= nu
                 nu *= 2.0
@@ -159,6 +159,11 @@ class LmEstimator:
             step_pos = float(np.max(np.abs(h[:3])))
             step_ang = float(np.max(np.abs(h[3:5])))
             if step_pos < opts.step_tol_mm and step_ang < opts.step_tol_rad:
+                # A step this small is where the linear model is exact to rounding of
+                # the noise, so it is taken without another model call.
+                pose = pose.moved(h[:3], h[3:5])
+                if n_par == 6:
+                    scale += float(h[5])
                 converged = True
                 break
             new_pose = pose.moved(h[:3], h[3:5])
@@ -275,7 +280,10 @@ def pose_covariance(pose: Pose, normal_matrix: FloatArray, sigma2: float) -> Flo
         Shape (5, 5), mm^2 / mm deg / deg^2 (the scale is marginalized out).
     """
     n_par = normal_matrix.shape[0]
-    cov_par = sigma2 * np.linalg.pinv(normal_matrix)
+    try:
+        cov_par = sigma2 * np.linalg.inv(normal_matrix)
+    except np.linalg.LinAlgError:
+        cov_par = sigma2 * np.linalg.pinv(normal_matrix)
     transform = np.zeros((5, n_par))
     transform[0:3, 0:3] = np.eye(3)
     transform[3:5, 3:5] = _RAD_TO_DEG * pose.angle_jacobian()

@@ -56,10 +56,10 @@ class EstimatorOptions:
     min_signal_factor: float = 5.0
     volume: SensingVolume = field(default_factory=SensingVolume)
     volume_margin_mm: float = 0.0
-    step_tol_mm: float = 1e-4
-    step_tol_rad: float = 1e-6
+    step_tol_mm: float = 1e-3
+    step_tol_rad: float = 1e-5
     cost_rel_tol: float = 1e-10
-    damping_init: float = 1e-3
+    damping_init: float = 1e-5
     cold_grid_step_mm: float = 10.0
     cold_candidates: int = 3
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from function_blocks.magnetics.cross_product import cross_rows
 from function_blocks.magnetics.field_model import FieldModel, FloatArray
 from function_blocks.magnetics.pose import Pose
 from function_blocks.magnetics.sensor_array import SensorArray
@@ -37,6 +38,12 @@ class MeasurementModel:
         self._jacobian = np.empty((m, N_PARAMS_MAX))
         self._axes = array.reading_axes
         self._sensor = array.reading_sensor
+        self._cross_b = np.empty((m, 3))
+        self._cross_r = np.empty((m, 3))
+        self._w = np.empty((3, 2))
+        # Bz-only arrays (the paper's board) skip the projection onto reading axes.
+        self._z_only = (not array.three_axis) and bool(
+            np.all(array.reading_axes == np.array([0.0, 0.0, 1.0])))
 
     def predict(self, pose: Pose, scale: float = 1.0) -> FloatArray:
         """Readings (mT), shape (M,), of a magnet at ``pose`` with moment ``scale``."""
@@ -73,19 +80,26 @@ class MeasurementModel:
             g = grad.reshape(-1, 3)
             b = field[self._sensor]
             r = self._r[self._sensor]
+        elif self._z_only:
+            readings = field[:, 2]
+            g = grad[:, 2, :]
+            b = field
+            r = self._r
         else:
             readings = np.einsum("mi,mi->m", self._axes, field)
             g = np.einsum("mi,mij->mj", self._axes, grad)
             b = field
             r = self._r
-        dh_dw = np.cross(b, self._axes) - np.cross(r, g)
+        dh_dw = cross_rows(b, self._axes, self._cross_b)
+        dh_dw -= cross_rows(r, g, self._cross_r)
+        # Right-handed frame (t1, t2, axis): axis x t1 = t2 and axis x t2 = -t1.
         basis = pose.tangent_basis()
-        w = np.cross(pose.axis, basis)
+        self._w[:, 0] = basis[1]
+        np.negative(basis[0], out=self._w[:, 1])
         np.negative(g, out=jac[:, 0:3])
-        np.matmul(dh_dw, w.T, out=jac[:, 3:5])
+        np.matmul(dh_dw, self._w, out=jac[:, 3:5])
         jac[:, 5] = readings
         if scale != 1.0:
             jac[:, 0:5] *= scale
-            readings = readings * scale
-        out: FloatArray = np.array(readings, dtype=np.float64)
+        out: FloatArray = readings * scale
         return out, jac

@@ -2,6 +2,8 @@
 import { el, setText, formatNumber } from "./format.js";
 import { prepareCanvas, COLORS, niceTicks } from "./canvas.js";
 
+const STAT_KEYS = ["last", "mean", "p50", "p99", "max"];
+
 export class Overview {
   constructor() {
     this.badge = document.getElementById("plc-state");
@@ -60,16 +62,13 @@ export class Overview {
         this.taskCards.set(name, card);
         this.tasks.append(card.root);
       }
-      setText(card.meta, `${formatNumber(t.interval_ms ?? 0, 1)} ms · ${t.cycles ?? 0} cycles`);
-      const ex = t.exec_ms ?? {};
-      const late = t.lateness_ms ?? {};
-      const cells = {
-        "exec last": ex.last, "exec mean": ex.mean, "exec p99": ex.p99, "exec max": ex.max,
-        "late p99": late.p99, "late max": late.max, overruns: t.overruns, "watchdog trips": t.watchdog_trips,
-      };
-      for (const [k, v] of Object.entries(cells)) {
-        const isCount = k === "overruns" || k === "watchdog trips";
-        setText(card.cells[k], v === undefined || v === null ? "—" : isCount ? String(v) : `${formatNumber(v, 3)} ms`);
+      setText(card.meta, `${formatNumber(t.interval_ms ?? 0, 1)} ms · ${t.cycles ?? 0} cycles · ` +
+        `${t.overruns ?? 0} overruns · ${t.watchdog_trips ?? 0} watchdog trips`);
+      for (const [row, stats] of [["exec", t.exec_ms ?? {}], ["late", t.lateness_ms ?? {}]]) {
+        for (const k of STAT_KEYS) {
+          const v = stats[k];
+          setText(card.cells[`${row}.${k}`], v === undefined || v === null ? "—" : formatNumber(v, 3));
+        }
       }
       drawHistogram(card.canvas, t.histogram ?? {}, t.interval_ms);
     }
@@ -80,14 +79,14 @@ export class Overview {
     const canvas = el("canvas", { "aria-label": `execution time histogram of ${name}` });
     const table = el("table", { class: "task-stats" });
     const cells = {};
-    const keys = ["exec last", "exec mean", "exec p99", "exec max", "late p99", "late max", "overruns", "watchdog trips"];
-    for (let i = 0; i < keys.length; i += 2) {
-      const row = el("tr");
-      for (const k of keys.slice(i, i + 2)) {
-        cells[k] = el("td", { class: "num" }, "—");
-        row.append(el("td", { class: "k" }, k), cells[k]);
+    table.append(el("tr", {}, el("td", { class: "k" }, "ms"), ...STAT_KEYS.map((k) => el("td", { class: "k num" }, k))));
+    for (const [row, label] of [["exec", "execution"], ["late", "lateness"]]) {
+      const tr = el("tr", {}, el("td", { class: "k" }, label));
+      for (const k of STAT_KEYS) {
+        cells[`${row}.${k}`] = el("td", { class: "num" }, "—");
+        tr.append(cells[`${row}.${k}`]);
       }
-      table.append(row);
+      table.append(tr);
     }
     const root = el("div", { class: "task", "data-task": name },
       el("div", { class: "task-head" }, el("span", { class: "task-name" }, name), meta),

@@ -28,8 +28,10 @@ export class TrendsView {
       const base = entry.replace(/\[\d+\]$/, "");
       const unit = info[base]?.unit ?? "";
       const val = el("span", { class: "val" }, "—");
-      legend.append(el("span", { "data-trend": entry },
-        el("i", { class: "sw", style: `background:${SERIES[i % SERIES.length]}` }), entry, unit ? ` (${unit})` : "", val));
+      const swatch = el("i", { class: "sw" });
+      // CSSOM, not a style attribute: the page's CSP forbids inline styles.
+      swatch.style.background = SERIES[i % SERIES.length];
+      legend.append(el("span", { "data-trend": entry }, swatch, entry, unit ? ` (${unit})` : "", val));
       return { entry, read: reader(entry), color: SERIES[i % SERIES.length], t: [], v: [], val, missing: !info[base] };
     });
     this.now = null;

@@ -21,6 +21,7 @@ A missed read keeps the last values and marks them STALE; no good read for
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from enum import Enum
 from typing import Any
@@ -219,8 +220,12 @@ class ModbusAnalogInput(Driver):
             self._miss(now_s, Failure.DISCONNECTED, f"{self.name}: driver is not open")
             return
         if self.read_mode is ReadMode.SYNC:
-            if link.submit(self._read_job):
-                outcome = link.take(self.transport.timeout_ms / 1000.0)
+            budget_s = self.transport.timeout_ms / 1000.0
+            deadline = time.monotonic() + budget_s
+            # A read left over from a late cycle ends within its own timeout: wait for
+            # it inside this cycle's budget rather than skip the cycle.
+            if link.wait_idle(budget_s) and link.submit(self._read_job):
+                outcome = link.take(max(deadline - time.monotonic(), 0.0))
                 if outcome is None:
                     outcome = Outcome(
                         failure=Failure.TIMEOUT,
@@ -255,8 +260,8 @@ class ModbusAnalogInput(Driver):
         self._pending_since_s = now_s
 
     def await_inputs(self, timeout_s: float) -> bool:
-        """Virtual clock: wait (bounded) until the prefetched read has its answer."""
-        if self.read_mode is not ReadMode.PREFETCH or self._link is None:
+        """Virtual clock: wait (bounded) until the read in flight, if any, has its answer."""
+        if self._link is None:
             return True
         return self._link.wait_idle(timeout_s)
 

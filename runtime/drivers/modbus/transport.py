@@ -13,6 +13,9 @@ from pymodbus.client.base import ModbusBaseSyncClient
 from runtime.errors import DriverError
 from runtime.schema import Node, Scalar
 
+ATTEMPT_SHARE = 0.9
+"""Share of ``timeout_ms`` given to the request attempts (the rest is margin)."""
+
 
 class TransportKind(Enum):
     """How the device is reached."""
@@ -123,8 +126,12 @@ class TransportSettings:
 
     @property
     def attempt_timeout_s(self) -> float:
-        """Wait for one attempt (s), so that all attempts fit in ``timeout_ms``."""
-        return self.timeout_ms / 1000.0 / (self.retries + 1)
+        """Wait for one attempt (s), so that all attempts end within ``timeout_ms``.
+
+        A tenth of the budget is left for pymodbus' own overhead, so that the worker
+        gives up on a silent device before the cycle stops waiting for it.
+        """
+        return ATTEMPT_SHARE * self.timeout_ms / 1000.0 / (self.retries + 1)
 
     def describe(self) -> str:
         """Endpoint text for messages, e.g. ``tcp 127.0.0.1:502 id 1``."""

@@ -1,0 +1,66 @@
+"""Shipped register maps of Modbus CiA 402 drives, and how to load one by name or path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from runtime.errors import ConfigError
+
+MAPS_DIR = Path(__file__).resolve().parent
+"""Folder of the shipped ``*.yaml`` maps."""
+
+
+def shipped_map_names() -> list[str]:
+    """Names of the shipped maps (file stems)."""
+    return sorted(p.stem for p in MAPS_DIR.glob("*.yaml"))
+
+
+def register_map_path(name_or_path: str, base_dir: Path | None = None) -> Path:
+    """The file a project's ``register_map:`` text refers to.
+
+    A bare name (``generic_cia402``) is a shipped map; anything with a slash or a
+    ``.yaml`` suffix is a path, relative to ``base_dir`` (the project's folder).
+
+    Raises
+    ------
+    ConfigError
+        When no such map exists, naming the shipped ones.
+    """
+    text = name_or_path.strip()
+    if "/" not in text and not text.endswith((".yaml", ".yml")):
+        path = MAPS_DIR / f"{text}.yaml"
+    else:
+        path = Path(text)
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+    if not path.is_file():
+        raise ConfigError(
+            [f"register map {name_or_path!r} not found; shipped maps: {shipped_map_names()}"]
+        )
+    return path
+
+
+def load_register_map(name_or_path: str, base_dir: Path | None = None) -> dict[str, Any]:
+    """Read a register map (shipped name or file) into a mapping.
+
+    The lead's loader may read the file itself to keep line numbers; this is the
+    plain form for tools and tests.
+
+    Raises
+    ------
+    ConfigError
+        When the file is missing or not a YAML mapping.
+    """
+    path = register_map_path(name_or_path, base_dir)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError([f"{path}: cannot read register map: {err}"]) from err
+    if not isinstance(data, dict):
+        raise ConfigError(
+            [f"{path}: expected a mapping with 'objects', found {type(data).__name__}"]
+        )
+    return data

@@ -1,0 +1,185 @@
+"""The SDO configuration sequence of one CiA 402 drive, built from its EDS, and its run."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+from canopen.objectdictionary import ObjectDictionary
+from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
+
+from runtime.drivers.canopen.object_dictionary import describe, find_variable, resolve_object
+from runtime.drivers.canopen.pdo_mapping import (
+    PdoDirection,
+    PdoLayout,
+    build_layout,
+    disable_unused_writes,
+    pdo_configuration_writes,
+)
+from runtime.drivers.canopen.sdo_write import SdoWrite, encoded_write
+from runtime.drivers.canopen.settings import DriveSettings, MasterSettings
+from runtime.errors import DriverError, DriverTimeout
+
+CIA402_PROFILE = 402
+SYNC_TRANSMISSION = 1
+"""PDO transmission type: synchronous, every SYNC."""
+
+CONTROLWORD = (0x6040, 0)
+TARGET_POSITION = (0x607A, 0)
+STATUSWORD = (0x6041, 0)
+POSITION_ACTUAL = (0x6064, 0)
+
+
+class SdoClientLike(Protocol):
+    """What the sequence needs of an SDO client (canopen's ``SdoClient`` fits)."""
+
+    def download(self, index: int, subindex: int, data: bytes,
+                 force_segment: bool = False) -> None: ...
+
+    def upload(self, index: int, subindex: int) -> bytes: ...
+
+
+@dataclass(frozen=True)
+class DrivePlan:
+    """What the master will write to a drive and the PDO layouts that result."""
+
+    writes: tuple[SdoWrite, ...]
+    rpdo: PdoLayout
+    tpdo: PdoLayout
+
+
+def interpolation_period(period_ms: float) -> tuple[int, int]:
+    """0x60C2 encoding of a period: (units UINT8, index INT8), period = units * 10^index s.
+
+    Raises
+    ------
+    ValueError
+        When the period is not expressible with units <= 255 and index in -6..0.
+    """
+    # Coarsest exact index first: 10 ms is (10, -3) rather than (100, -4).
+    for index in range(0, -7, -1):
+        units = period_ms / 1000.0 / 10.0 ** index
+        if abs(units - round(units)) < 1e-6 and 1 <= round(units) <= 255:
+            return round(units), index
+    raise ValueError(f"cannot express {period_ms} ms as units * 10^index s with units 1..255")
+
+
+def _require_mapped(layout: PdoLayout, node_id: int, needed: list[tuple[int, int]]) -> None:
+    for index, sub in needed:
+        if layout.position(index, sub) is None:
+            raise DriverError(f"node {node_id}: {layout.label} must map "
+                              f"{describe(index, sub)}, the mapping has "
+                              + ", ".join(describe(e.index, e.subindex) for e in layout.entries))
+
+
+def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSettings) -> DrivePlan:
+    """Check the drive's EDS and build its configuration writes, without bus traffic.
+
+    Raises
+    ------
+    DriverError
+        Naming node, index and subindex of each missing or unsuitable object.
+    """
+    n = drive.node_id
+    device_type = find_variable(od, 0x1000, 0)
+    if (device_type is not None and isinstance(device_type.default, int)
+            and device_type.default & 0xFFFF != CIA402_PROFILE):
+            raise DriverError(f"node {n}: EDS device type 0x{device_type.default:08X} is not "
+                              "a CiA 402 drive (expected profile 402 in the low 16 bits)")
+    rpdo = build_layout(od, n, PdoDirection.RPDO, 1, drive.rpdo)
+    tpdo = build_layout(od, n, PdoDirection.TPDO, 1, drive.tpdo)
+    _require_mapped(rpdo, n, [CONTROLWORD, TARGET_POSITION])
+    _require_mapped(tpdo, n, [STATUSWORD, POSITION_ACTUAL])
+    for index in (0x6040, 0x6041, 0x6060, 0x6064, 0x607A):
+        if find_variable(od, index, 0) is None:
+            raise DriverError(f"node {n}: CiA 402 object {describe(index, 0)} is not in the EDS")
+
+    w: list[SdoWrite] = []
+    if master.heartbeat_consumer_ms > 0:
+        if drive.heartbeat_ms <= 0:
+            raise DriverError(f"node {n}: heartbeat_consumer_ms is {master.heartbeat_consumer_ms}"
+                              " but the drive's heartbeat_ms is 0")
+        if drive.heartbeat_ms >= master.heartbeat_consumer_ms:
+            raise DriverError(f"node {n}: heartbeat_ms {drive.heartbeat_ms} must be shorter "
+                              f"than heartbeat_consumer_ms {master.heartbeat_consumer_ms}")
+    w.append(encoded_write(od, n, 0x1017, 0, drive.heartbeat_ms, "producer heartbeat time"))
+    sync_cob = find_variable(od, 0x1005, 0)
+    if sync_cob is not None and sync_cob.writable:
+        w.append(encoded_write(od, n, 0x1005, 0, master.sync_cob_id, "SYNC COB-ID (consumer)"))
+    cycle = find_variable(od, 0x1006, 0)
+    if cycle is not None and cycle.writable:
+        w.append(encoded_write(od, n, 0x1006, 0, round(master.sync_period_ms * 1000),
+                               "communication cycle period (us)"))
+    w += disable_unused_writes(od, n, PdoDirection.RPDO, {1})
+    w += disable_unused_writes(od, n, PdoDirection.TPDO, {1})
+    w += pdo_configuration_writes(od, n, rpdo, SYNC_TRANSMISSION)
+    w += pdo_configuration_writes(od, n, tpdo, SYNC_TRANSMISSION)
+    w.append(encoded_write(od, n, 0x6060, 0, drive.mode.value, "modes of operation"))
+    if find_variable(od, 0x60C2, 1) is not None and find_variable(od, 0x60C2, 2) is not None:
+        try:
+            units, index = interpolation_period(master.sync_period_ms)
+        except ValueError as err:
+            raise DriverError(f"node {n}: 0x60C2: {err}") from err
+        w.append(encoded_write(od, n, 0x60C2, 1, units, "interpolation time period value"))
+        w.append(encoded_write(od, n, 0x60C2, 2, index, "interpolation time index"))
+    if drive.following_error_window is not None:
+        w.append(encoded_write(od, n, 0x6065, 0, drive.following_error_window,
+                               "following error window (counts)"))
+    if drive.following_error_timeout_ms is not None:
+        w.append(encoded_write(od, n, 0x6066, 0, drive.following_error_timeout_ms,
+                               "following error time out (ms)"))
+    for extra in drive.sdo:
+        if isinstance(extra.ref, int):
+            index, sub = extra.ref, extra.subindex
+        else:
+            var = resolve_object(od, extra.ref, n) if extra.subindex == 0 else None
+            index = var.index if var is not None else int(str(extra.ref), 0)
+            sub = var.subindex if var is not None else extra.subindex
+        w.append(encoded_write(od, n, index, sub, extra.value, "user SDO"))
+    return DrivePlan(tuple(w), rpdo, tpdo)
+
+
+def check_device_type(sdo: SdoClientLike, node_id: int) -> int:
+    """Upload 0x1000 and check that the device is a CiA 402 drive.
+
+    Returns
+    -------
+    int
+        The device type read.
+
+    Raises
+    ------
+    DriverError
+        On an SDO failure or a device that is not CiA 402.
+    """
+    try:
+        raw = sdo.upload(0x1000, 0)
+    except SdoAbortedError as err:
+        raise DriverError(f"node {node_id}: reading device type 0x1000sub0 aborted: "
+                          f"{err}") from err
+    except SdoCommunicationError as err:
+        raise DriverTimeout(f"node {node_id}: no SDO answer reading 0x1000sub0: {err}") from err
+    value = int.from_bytes(raw[:4], "little")
+    if value & 0xFFFF != CIA402_PROFILE:
+        raise DriverError(f"node {node_id}: device type 0x{value:08X} is not a CiA 402 drive")
+    return value
+
+
+def apply_writes(sdo: SdoClientLike, node_id: int, writes: tuple[SdoWrite, ...]) -> None:
+    """Download each write in order; the first failure stops the sequence.
+
+    Raises
+    ------
+    DriverTimeout
+        When the drive does not answer within the SDO client's timeout.
+    DriverError
+        When the drive aborts a write (naming node, index, subindex and abort code).
+    """
+    for w in writes:
+        try:
+            sdo.download(w.index, w.subindex, w.data)
+        except SdoAbortedError as err:
+            raise DriverError(f"node {node_id}: SDO write {w.describe()} aborted: {err}") from err
+        except SdoCommunicationError as err:
+            raise DriverTimeout(f"node {node_id}: no SDO answer to {w.describe()}: "
+                                f"{err}") from err

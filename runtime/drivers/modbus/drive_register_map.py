@@ -1,0 +1,314 @@
+"""Where a CiA 402 drive keeps its objects in Modbus holding registers, and its checks.
+
+A map names each CiA 402 object the driver uses, with its register address, data type
+and byte/word order. Shipped maps live in ``io_config/register_maps/`` (read by the
+project loader, which hands the mapping to the driver); a project may give one inline.
+
+Shape of a map (YAML)::
+
+    name: generic_cia402
+    byte_order: big          # defaults for every object
+    word_order: big
+    objects:
+      controlword:      {address: 0, data_type: uint16}
+      target_position:  {address: 1, data_type: int32}
+      ...
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from runtime.drivers.modbus.data_type import ByteOrder, ModbusDataType, WordOrder
+from runtime.drivers.modbus.register_codec import decode_registers, encode_values
+from runtime.drivers.modbus.register_map import MAX_REGISTERS_PER_READ
+from runtime.schema import MapOf, Record, Scalar
+
+
+class DriveObject(Enum):
+    """CiA 402 objects a Modbus drive map may place (value: the key in the map)."""
+
+    CONTROLWORD = "controlword"
+    STATUSWORD = "statusword"
+    MODES_OF_OPERATION = "modes_of_operation"
+    MODES_OF_OPERATION_DISPLAY = "modes_of_operation_display"
+    TARGET_POSITION = "target_position"
+    POSITION_ACTUAL = "position_actual"
+    ERROR_CODE = "error_code"
+
+    @property
+    def index(self) -> int:
+        """CiA 402 object index (e.g. 0x6040)."""
+        return _INDEX[self]
+
+    @property
+    def written(self) -> bool:
+        """True for objects the master writes."""
+        return self in _WRITTEN
+
+
+_INDEX = {
+    DriveObject.CONTROLWORD: 0x6040,
+    DriveObject.STATUSWORD: 0x6041,
+    DriveObject.MODES_OF_OPERATION: 0x6060,
+    DriveObject.MODES_OF_OPERATION_DISPLAY: 0x6061,
+    DriveObject.TARGET_POSITION: 0x607A,
+    DriveObject.POSITION_ACTUAL: 0x6064,
+    DriveObject.ERROR_CODE: 0x603F,
+}
+_WRITTEN = {DriveObject.CONTROLWORD, DriveObject.MODES_OF_OPERATION, DriveObject.TARGET_POSITION}
+
+MANDATORY_OBJECTS = (
+    DriveObject.CONTROLWORD,
+    DriveObject.STATUSWORD,
+    DriveObject.MODES_OF_OPERATION,
+    DriveObject.TARGET_POSITION,
+    DriveObject.POSITION_ACTUAL,
+)
+"""Objects a map must place (CiA 402 device control and cyclic synchronous position)."""
+
+_I16 = (ModbusDataType.INT16, ModbusDataType.UINT16)
+_INTEGERS = (*_I16, ModbusDataType.INT32, ModbusDataType.UINT32)
+ALLOWED_TYPES: dict[DriveObject, tuple[ModbusDataType, ...]] = {
+    DriveObject.CONTROLWORD: _I16,
+    DriveObject.STATUSWORD: _I16,
+    DriveObject.MODES_OF_OPERATION: _I16,
+    DriveObject.MODES_OF_OPERATION_DISPLAY: _I16,
+    DriveObject.TARGET_POSITION: _INTEGERS,
+    DriveObject.POSITION_ACTUAL: _INTEGERS,
+    DriveObject.ERROR_CODE: _I16,
+}
+"""Data types accepted per object (16-bit words; positions any integer type)."""
+
+OBJECT_SCHEMA = Record(
+    {
+        "address": Scalar("int", minimum=0, maximum=65535, doc="holding register (0-based)"),
+        "data_type": Scalar("str", doc="int16, uint16, int32, uint32 (see ALLOWED_TYPES)"),
+        "byte_order": Scalar("str", choices=("big", "little"), doc="overrides the map's"),
+        "word_order": Scalar("str", choices=("big", "little"), doc="overrides the map's"),
+        "index": Scalar("any", doc="CiA 402 object index, for documentation"),
+    },
+    required=("address", "data_type"),
+)
+
+REGISTER_MAP_NODE = Record(
+    {
+        "name": Scalar("str", default="", doc="map name"),
+        "description": Scalar("str", default="", doc="what device the map is for"),
+        "byte_order": Scalar("str", default="big", choices=("big", "little")),
+        "word_order": Scalar("str", default="big", choices=("big", "little")),
+        "objects": MapOf(OBJECT_SCHEMA, min_items=1, doc="CiA 402 object -> register"),
+    },
+    required=("objects",),
+    doc="CiA 402 objects in holding registers",
+)
+"""Schema of an inline map (the checks beyond shape are in :func:`validate_register_map`)."""
+
+
+def validate_register_map(register_map: Any) -> list[tuple[str, str]]:
+    """Every problem of a drive register map, as ``(key_path, message)``.
+
+    Finds unknown keys and objects, unknown data types and orders, data types an
+    object cannot have, missing mandatory CiA 402 objects, addresses out of range and
+    overlapping registers. The key paths are relative to the map (``objects.
+    target_position.data_type``) so the loader can point at the YAML line.
+
+    Parameters
+    ----------
+    register_map
+        The mapping as read from YAML.
+    """
+    issues: list[tuple[str, str]] = []
+    if not isinstance(register_map, Mapping):
+        return [("", f"expected a mapping with 'objects', found {register_map!r}")]
+    for key in register_map:
+        if key not in REGISTER_MAP_NODE.fields:
+            issues.append(
+                (str(key), f"unknown key; expected one of {sorted(REGISTER_MAP_NODE.fields)}")
+            )
+    for key in ("byte_order", "word_order"):
+        if key in register_map and register_map[key] not in ("big", "little"):
+            issues.append((key, f"expected 'big' or 'little', found {register_map[key]!r}"))
+    objects = register_map.get("objects")
+    if not isinstance(objects, Mapping):
+        issues.append(("objects", f"expected a mapping of CiA 402 objects, found {objects!r}"))
+        return issues
+    known = {o.value for o in DriveObject}
+    spans: list[tuple[int, int, str]] = []
+    for name, spec in objects.items():
+        path = f"objects.{name}"
+        if name not in known:
+            issues.append((path, f"unknown CiA 402 object; expected one of {sorted(known)}"))
+            continue
+        obj = DriveObject(name)
+        if not isinstance(spec, Mapping):
+            issues.append((path, f"expected a mapping with address and data_type, found {spec!r}"))
+            continue
+        for key in spec:
+            if key not in OBJECT_SCHEMA.fields:
+                issues.append(
+                    (
+                        f"{path}.{key}",
+                        f"unknown key; expected one of {sorted(OBJECT_SCHEMA.fields)}",
+                    )
+                )
+        for key in ("byte_order", "word_order"):
+            if key in spec and spec[key] not in ("big", "little"):
+                issues.append((f"{path}.{key}", f"expected 'big' or 'little', found {spec[key]!r}"))
+        registers = 1
+        dtype_text = spec.get("data_type")
+        if dtype_text is None:
+            issues.append((f"{path}.data_type", "required key is missing"))
+        else:
+            try:
+                dtype = ModbusDataType.parse(str(dtype_text))
+            except ValueError as err:
+                issues.append((f"{path}.data_type", str(err)))
+            else:
+                registers = dtype.registers
+                allowed = ALLOWED_TYPES[obj]
+                if dtype not in allowed:
+                    names = ", ".join(t.value for t in allowed)
+                    issues.append(
+                        (f"{path}.data_type", f"{name} must be one of {names}, found {dtype.value}")
+                    )
+        address = spec.get("address")
+        if address is None:
+            issues.append((f"{path}.address", "required key is missing"))
+        elif isinstance(address, bool) or not isinstance(address, int):
+            issues.append(
+                (f"{path}.address", f"expected an integer register address, found {address!r}")
+            )
+        elif not 0 <= address <= 65536 - registers:
+            issues.append((f"{path}.address", f"expected 0..{65536 - registers}, found {address}"))
+        else:
+            spans.append((address, address + registers, name))
+    for obj in MANDATORY_OBJECTS:
+        if obj.value not in objects:
+            issues.append(
+                (
+                    f"objects.{obj.value}",
+                    f"mandatory CiA 402 object 0x{obj.index:04X} ({obj.value}) is missing",
+                )
+            )
+    spans.sort()
+    reach: tuple[int, int, str] | None = None  # the span reaching furthest so far
+    for b0, b1, n1 in spans:
+        if reach is not None and b0 < reach[1]:
+            a0, a1, n0 = reach
+            issues.append(
+                (
+                    f"objects.{n1}.address",
+                    f"registers {b0}..{b1 - 1} of {n1} overlap {n0} ({a0}..{a1 - 1})",
+                )
+            )
+        if reach is None or b1 > reach[1]:
+            reach = (b0, b1, n1)
+    return issues
+
+
+@dataclass(frozen=True)
+class ObjectSlot:
+    """One object's place: address, type and orders."""
+
+    obj: DriveObject
+    address: int
+    data_type: ModbusDataType
+    byte_order: ByteOrder
+    word_order: WordOrder
+
+    @property
+    def registers(self) -> int:
+        """Registers the object occupies."""
+        return self.data_type.registers
+
+    def encode(self, value: int) -> np.ndarray:
+        """Registers (uint16) holding ``value``."""
+        return encode_values(np.array([value]), self.data_type, self.byte_order, self.word_order)
+
+    def decode(self, registers: np.ndarray) -> int:
+        """The value held by this object's registers."""
+        return int(decode_registers(registers, self.data_type, self.byte_order, self.word_order)[0])
+
+
+@dataclass(frozen=True)
+class RegisterGroup:
+    """Objects in consecutive registers, exchanged in one request."""
+
+    address: int
+    count: int
+    slots: tuple[ObjectSlot, ...]
+
+
+class DriveRegisterMap:
+    """A validated drive map.
+
+    Parameters
+    ----------
+    register_map
+        The mapping (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        With every problem ``validate_register_map`` found, one per line.
+    """
+
+    def __init__(self, register_map: Mapping[str, Any]) -> None:
+        issues = validate_register_map(register_map)
+        if issues:
+            raise ValueError("; ".join(f"{p}: {m}" if p else m for p, m in issues))
+        self.name = str(register_map.get("name", ""))
+        bo = ByteOrder(register_map.get("byte_order", "big"))
+        wo = WordOrder(register_map.get("word_order", "big"))
+        self.slots: dict[DriveObject, ObjectSlot] = {}
+        for name, spec in register_map["objects"].items():
+            obj = DriveObject(name)
+            self.slots[obj] = ObjectSlot(
+                obj,
+                int(spec["address"]),
+                ModbusDataType.parse(spec["data_type"]),
+                ByteOrder(spec.get("byte_order", bo.value)),
+                WordOrder(spec.get("word_order", wo.value)),
+            )
+        cyclic_writes = (DriveObject.TARGET_POSITION, DriveObject.CONTROLWORD)
+        self.write_groups = _groups([self.slots[o] for o in cyclic_writes])
+        reads = [s for o, s in self.slots.items() if not o.written]
+        self.read_groups = _groups(reads)
+
+    def slot(self, obj: DriveObject) -> ObjectSlot | None:
+        """Where ``obj`` is, or None when the map does not place it."""
+        return self.slots.get(obj)
+
+    def spans(self) -> list[tuple[int, int]]:
+        """``(address, count)`` of every object (for simulators)."""
+        return [(s.address, s.registers) for s in self.slots.values()]
+
+
+def _groups(slots: list[ObjectSlot]) -> list[RegisterGroup]:
+    """Merge objects in consecutive registers into requests of at most 123 registers."""
+    ordered = sorted(slots, key=lambda s: s.address)
+    groups: list[RegisterGroup] = []
+    current: list[ObjectSlot] = []
+    for slot in ordered:
+        if current:
+            end = current[-1].address + current[-1].registers
+            size = end + slot.registers - current[0].address
+            if slot.address != end or size > MAX_REGISTERS_PER_READ - 2:
+                groups.append(_group(current))
+                current = []
+        current.append(slot)
+    if current:
+        groups.append(_group(current))
+    return groups
+
+
+def _group(slots: list[ObjectSlot]) -> RegisterGroup:
+    start = slots[0].address
+    end = slots[-1].address + slots[-1].registers
+    return RegisterGroup(start, end - start, tuple(slots))

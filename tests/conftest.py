@@ -1,0 +1,43 @@
+"""Shared fixtures: every test must leave no thread and no CAN bus behind."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Iterator
+
+import pytest
+
+
+def _alive() -> set[threading.Thread]:
+    return {t for t in threading.enumerate() if t.is_alive()}
+
+
+@pytest.fixture(autouse=True)
+def no_leaked_threads() -> Iterator[None]:
+    """Fail a test that leaves a thread running (closed resources end theirs)."""
+    before = _alive()
+    yield
+    deadline = time.monotonic() + 2.0
+    leaked = _alive() - before
+    while leaked and time.monotonic() < deadline:
+        time.sleep(0.02)
+        leaked = _alive() - before
+    leaked = {t for t in leaked if not t.name.startswith(("asyncio_", "ThreadPoolExecutor"))}
+    if leaked:
+        pytest.fail(f"test leaked threads: {sorted(t.name for t in leaked)}")
+
+
+@pytest.fixture(autouse=True)
+def no_leaked_can_buses() -> Iterator[None]:
+    """Fail a test that leaves a python-can virtual bus open."""
+    try:
+        from can.interfaces import virtual
+    except ImportError:
+        yield
+        return
+    before = {k: len(v) for k, v in virtual.channels.items()}
+    yield
+    after = {k: len(v) for k, v in virtual.channels.items() if len(v) > before.get(k, 0)}
+    if after:
+        pytest.fail(f"test left python-can virtual buses open on channels {sorted(after)}")
