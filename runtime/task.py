@@ -113,6 +113,7 @@ class Task:
         self._report = report
         self.ctx = CycleContext(0.0, config.interval_s, 0, report)
         self.exec_stats = RunningStats()
+        self.block_stats = [RunningStats() for _ in calls]
         self.lateness_stats = RunningStats()
         self.cycles = 0
         self.overruns = 0
@@ -157,10 +158,13 @@ class Task:
         for d in self.drivers:
             d.read_inputs(now_s)
         if logic:
-            for call in self.calls:
+            perf = time.perf_counter
+            for call, st in zip(self.calls, self.block_stats, strict=True):
+                tb = perf()
                 call.load_inputs()
                 call.block.call(ctx)
                 call.store_outputs(now_s)
+                st.add((perf() - tb) * 1e3)
         for obs in self.cycle_observers:
             obs(self, now_s)
         for d in self.drivers:
@@ -199,5 +203,7 @@ class Task:
             "skipped": self.skipped,
             "watchdog_trips": self.watchdog_trips,
             "histogram": self.exec_stats.histogram(),
+            "blocks_exec_ms": {c.block.name: st.as_dict()
+                               for c, st in zip(self.calls, self.block_stats, strict=True)},
             "budgets": self.config.budgets.as_dict(),
         }

@@ -15,7 +15,8 @@ SCALE = 40.0 / 32767
 
 
 def make(**params: object) -> AdcToField:
-    shapes = {p: (N,) for p in ("counts", "field_mT", "valid", "baseline_in_use_mT")}
+    ports = ("counts", "field_mT", "valid", "baseline_in_use_mT")
+    shapes: dict[str, tuple[int, ...]] = {p: (N,) for p in ports}
     return AdcToField("adc", params=dict(params), shapes=shapes)
 
 

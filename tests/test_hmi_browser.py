@@ -30,7 +30,6 @@ expect = sync_api.expect
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    before = set(threading.enumerate())
     with sync_api.sync_playwright() as pw:
         chromium = pw.chromium.launch(
             executable_path=CHROMIUM,
@@ -48,8 +47,14 @@ def browser() -> Iterator[Any]:
             yield chromium
         finally:
             chromium.close()
-    leaked = [t for t in threading.enumerate() if t not in before and t.is_alive()]
-    assert not leaked, f"threads left running: {leaked}"
+
+
+@pytest.fixture(autouse=True)
+def no_leaked_server_threads() -> Iterator[None]:
+    # Only our own threads: Playwright keeps helper threads for its driver process.
+    yield
+    leaked = [t for t in threading.enumerate() if t.name.startswith("hmi-")]
+    assert not leaked, f"HMI threads left running: {leaked}"
 
 
 @pytest.fixture

@@ -42,9 +42,10 @@ def test_field_matches_direct_magpylib(pos: tuple[float, float, float], theta: f
     sensors = HallArray().positions_mm()
     bz = CylinderBzField(magnet, sensors).bz_mT(np.array(pos, float), theta, phi)
     rot = Rotation.align_vectors([axis_from_angles(theta, phi)], [[0, 0, 1]])[0]
-    ref = magpy.magnet.Cylinder(polarization=(0, 0, 1.32), dimension=(0.02, 0.01),
+    ref = magpy.magnet.Cylinder(polarization=(0, 0, 1.32),  # type: ignore[no-untyped-call]
+                                dimension=(0.02, 0.01),
                                 position=np.array(pos) / 1000, orientation=rot)
-    expected = ref.getB(sensors / 1000)[:, 2] * 1000
+    expected = ref.getB(sensors / 1000)[:, 2] * 1000  # type: ignore[no-untyped-call]
     np.testing.assert_allclose(bz, expected, rtol=1e-9, atol=1e-9)
 
 

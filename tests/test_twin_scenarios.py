@@ -14,7 +14,7 @@ def test_helical_shape() -> None:
     assert plan.ee_mode is EeMode.FIXED and plan.duration_s == 40.0
     assert plan.scored == (Scored.X, Scored.Y, Scored.Z)
     t = np.linspace(0, 40, 40001)
-    pos, theta, phi = plan.poses(t)
+    pos, theta, _phi = plan.poses(t)
     assert pos[0, 2] == pytest.approx(50.0) and pos[-1, 2] == pytest.approx(35.0)
     r = np.hypot(pos[:, 0] - 10.0, pos[:, 1] + 5.0)
     assert r[0] == pytest.approx(0.0, abs=1e-12) and r.max() == pytest.approx(10.0)

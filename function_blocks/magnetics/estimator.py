@@ -146,18 +146,21 @@ class LmEstimator:
         nu = 2.0
         converged = False
         iterations = 0
-        eye = np.eye(n_par)
+        diag_index = np.arange(n_par)
         while iterations < max_iterations:
             iterations += 1
             damp = np.maximum(diag, 1e-12 * float(diag.max()) + 1e-300)
+            damped = a.copy()
+            damped[diag_index, diag_index] += mu * damp
             try:
-                h: FloatArray = np.asarray(np.linalg.solve(a + mu * damp * eye, -g), np.float64)
+                h: FloatArray = np.asarray(np.linalg.solve(damped, -g), np.float64)
             except np.linalg.LinAlgError:
                 mu *= nu
                 nu *= 2.0
                 continue
-            step_pos = float(np.max(np.abs(h[:3])))
-            step_ang = float(np.max(np.abs(h[3:5])))
+            hs = h.tolist()
+            step_pos = max(abs(hs[0]), abs(hs[1]), abs(hs[2]))
+            step_ang = max(abs(hs[3]), abs(hs[4]))
             if step_pos < opts.step_tol_mm and step_ang < opts.step_tol_rad:
                 # A step this small is where the linear model is exact to rounding of
                 # the noise, so it is taken without another model call.

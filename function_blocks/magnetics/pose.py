@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,11 +65,26 @@ class Pose:
         """Azimuth of the axis from +x (degrees, -180..180; 0 on the z axis)."""
         return math.degrees(math.atan2(float(self.axis[1]), float(self.axis[0])))
 
-    def tangent_basis(self) -> FloatArray:
-        """Two unit vectors spanning the plane normal to the axis, shape (2, 3)."""
+    @classmethod
+    def _trusted(cls, position_mm: FloatArray, axis: FloatArray) -> Pose:
+        """Pose from already checked float64 arrays (solver hot path, no validation)."""
+        pose = object.__new__(cls)
+        object.__setattr__(pose, "position_mm", position_mm)
+        object.__setattr__(pose, "axis", axis)
+        return pose
+
+    @cached_property
+    def _basis(self) -> FloatArray:
         frame = axis_frame(self.axis)
         basis: FloatArray = frame[:, :2].T.copy()
         return basis
+
+    def tangent_basis(self) -> FloatArray:
+        """Two unit vectors spanning the plane normal to the axis, shape (2, 3).
+
+        The returned array is cached; do not modify it.
+        """
+        return self._basis
 
     def moved(self, delta_mm: FloatArray, tangent_step: FloatArray) -> Pose:
         """Pose after a solver step.
@@ -88,15 +104,18 @@ class Pose:
         Pose
         """
         basis = self.tangent_basis()
-        direction = float(tangent_step[0]) * basis[0] + float(tangent_step[1]) * basis[1]
-        angle = float(np.linalg.norm(direction))
+        u1, u2 = float(tangent_step[0]), float(tangent_step[1])
+        angle = math.hypot(u1, u2)
         if angle > 0.0:
             # Rodrigues about w = axis x direction: w is normal to the axis, so the
             # rotated axis stays in the plane of axis and direction.
-            axis = self.axis * math.cos(angle) + direction * (math.sin(angle) / angle)
+            k = math.sin(angle) / angle
+            axis = self.axis * math.cos(angle) + (k * u1) * basis[0] + (k * u2) * basis[1]
+            axis /= math.sqrt(float(axis @ axis))
         else:
-            axis = self.axis
-        return Pose(self.position_mm + np.asarray(delta_mm, dtype=np.float64), axis)
+            axis = self.axis.copy()
+        position = self.position_mm + np.asarray(delta_mm, dtype=np.float64)
+        return Pose._trusted(position, axis)
 
     def angle_jacobian(self) -> FloatArray:
         """d(theta, phi)/d(tangent step), shape (2, 2), in rad/rad.
@@ -104,13 +123,13 @@ class Pose:
         The phi row is scaled by ``1/sin(theta)``, which grows without bound at the
         pole (phi is undefined there); ``sin(theta)`` is floored at 1e-12.
         """
-        t = math.radians(self.theta_deg)
-        p = math.radians(self.phi_deg)
-        e_theta = np.array([math.cos(t) * math.cos(p), math.cos(t) * math.sin(p), -math.sin(t)])
-        e_phi = np.array([-math.sin(p), math.cos(p), 0.0])
+        ax, ay, az = (float(v) for v in self.axis)
+        sin_t = math.hypot(ax, ay)
+        cos_p, sin_p = (ax / sin_t, ay / sin_t) if sin_t > 0.0 else (1.0, 0.0)
+        e_theta = np.array([az * cos_p, az * sin_p, -sin_t])
+        e_phi = np.array([-sin_p, cos_p, 0.0])
         basis = self.tangent_basis()
-        sin_t = max(math.sin(t), 1e-12)
-        out: FloatArray = np.vstack([basis @ e_theta, (basis @ e_phi) / sin_t])
+        out: FloatArray = np.array([basis @ e_theta, (basis @ e_phi) / max(sin_t, 1e-12)])
         return out
 
     def as_vector(self) -> FloatArray:
