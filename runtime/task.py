@@ -142,8 +142,13 @@ class Task:
         -------
         bool
             True when the watchdog tripped on this cycle.
+
+        Notes
+        -----
+        Execution time runs from the input latch to the end of the output publish. The
+        virtual clock's bounded waits for device answers and the input hooks of a
+        co-simulated plant come before it and are not counted.
         """
-        t0 = time.perf_counter()
         ctx = self.ctx
         ctx.now_s = now_s
         ctx.cycle = self.cycles
@@ -155,6 +160,9 @@ class Task:
                          Severity.WARNING)
         for hook in self.input_hooks:
             hook(now_s)
+        # Execution time starts at the latch: the virtual clock's waits for simulated
+        # devices and the co-simulated plant (input hooks) are not the PLC's work.
+        t0 = time.perf_counter()
         for d in self.drivers:
             d.read_inputs(now_s)
         if logic:

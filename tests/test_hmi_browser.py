@@ -188,6 +188,19 @@ def test_fault_is_listed_and_acknowledged(page: Any, server: HmiServer, plc: Dem
     expect(fault_row.locator("td").last).to_have_text("yes")
 
 
+def test_missing_views_degrade_gracefully(page: Any, plc: DemoPlc) -> None:
+    layout = {"trends": ["lm.x_mm", "ghost.var"], "parameters": ["ghost.param"]}
+    with HmiServer(plc, layout, port=0, token=TOKEN, stream_hz=20.0) as srv:
+        page.goto(srv.url)
+        expect(page.locator("#conn")).to_have_text("live")
+        expect(page.locator("#tracking")).to_be_hidden()
+        expect(page.locator("#sensors")).to_be_hidden()
+        expect(page.locator("#trends")).to_be_visible()
+        expect(page.locator('#trends-legend [data-trend="ghost.var"]')).to_contain_text("not bound")
+        expect(page.locator('.param[data-param="ghost.param"]')).to_contain_text("not bound")
+        expect(page.locator('#var-body tr[data-name="lm.x_mm"]')).to_be_visible()
+
+
 def test_screenshot_for_the_readme(browser: Any) -> None:
     plc = DemoPlc(seed=7, cycles_per_snapshot=25)
     plc.advance(500)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 from typing import Any
@@ -67,7 +67,7 @@ class OfflineSummary:
     lost: int = 0
     bad_rows: int = 0
     cold_starts: int = 0
-    messages: list[str] | None = None
+    messages: list[str] = field(default_factory=list)
 
 
 def build_estimator(settings: Mapping[str, Any] | None) -> LmEstimator:
@@ -144,8 +144,8 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
     t_col = index["t_s"]
     cols = np.array([index[name] for name in wanted])
     n_cols = len(header)
-    summary = OfflineSummary(messages=[])
-    messages: list[str] = summary.messages or []
+    summary = OfflineSummary()
+    messages = summary.messages
     data_rows = [(lineno, row) for lineno, row in enumerate(lines[1:], start=2)
                  if row and any(cell.strip() for cell in row)]
     total = len(data_rows)

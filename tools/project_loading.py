@@ -8,10 +8,10 @@ from runtime.schema import MapOf, Record
 
 def extra_sections() -> dict[str, MapOf | Record]:
     """Schemas of the ``simulation`` and ``hmi`` sections."""
-    from tools.hmi_schema import HMI_SCHEMA
+    from hmi.layout import HMI_LAYOUT_SCHEMA
     from tools.simulation_schema import SIMULATION_SCHEMA
 
-    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_SCHEMA}
+    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_LAYOUT_SCHEMA}
 
 
 def load(config: str, overrides: list[str] | None = None) -> Project:

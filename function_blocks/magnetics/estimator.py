@@ -147,6 +147,10 @@ class LmEstimator:
         converged = False
         iterations = 0
         diag_index = np.arange(n_par)
+        # A cost drop this small moves the pose by ~sqrt(cost_tol_noise) standard
+        # deviations: further steps only chase the model mismatch (a dipole fitted to
+        # a cylinder converges linearly along the flat theta-phi valley).
+        cost_floor = opts.cost_tol_noise * opts.noise_floor_mT**2
         while iterations < max_iterations:
             iterations += 1
             damp = np.maximum(diag, 1e-12 * float(diag.max()) + 1e-300)
@@ -190,7 +194,7 @@ class LmEstimator:
                 diag = np.diag(a).copy()
                 mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
                 nu = 2.0
-                if reduction <= opts.cost_rel_tol * cost_n:
+                if reduction <= max(opts.cost_rel_tol * cost_n, cost_floor):
                     converged = True
                     break
             else:

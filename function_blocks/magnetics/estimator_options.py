@@ -39,6 +39,10 @@ class EstimatorOptions:
         Converged when a step moves less than both.
     cost_rel_tol
         Converged when an accepted step lowers the cost by less than this fraction.
+    cost_tol_noise
+        Converged when an accepted step lowers the cost (mT^2) by less than this many
+        noise variances: the pose is then within ~sqrt(cost_tol_noise) standard
+        deviations of the optimum.
     damping_init
         Initial Marquardt damping, relative to ``diag(J^T J)`` (dimensionless).
     cold_grid_step_mm
@@ -59,6 +63,7 @@ class EstimatorOptions:
     step_tol_mm: float = 1e-3
     step_tol_rad: float = 1e-5
     cost_rel_tol: float = 1e-10
+    cost_tol_noise: float = 0.01
     damping_init: float = 1e-5
     cold_grid_step_mm: float = 10.0
     cold_candidates: int = 3

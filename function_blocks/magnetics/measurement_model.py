@@ -90,8 +90,14 @@ class MeasurementModel:
             g = np.einsum("mi,mij->mj", self._axes, grad)
             b = field
             r = self._r
-        dh_dw = cross_rows(b, self._axes, self._cross_b)
-        dh_dw -= cross_rows(r, g, self._cross_r)
+        if self._z_only:
+            # B x z = (By, -Bx, 0) without a general cross product.
+            dh_dw = np.negative(cross_rows(r, g, self._cross_r), out=self._cross_b)
+            dh_dw[:, 0] += b[:, 1]
+            dh_dw[:, 1] -= b[:, 0]
+        else:
+            dh_dw = cross_rows(b, self._axes, self._cross_b)
+            dh_dw -= cross_rows(r, g, self._cross_r)
         # Right-handed frame (t1, t2, axis): axis x t1 = t2 and axis x t2 = -t1.
         basis = pose.tangent_basis()
         self._w[:, 0] = basis[1]

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from runtime.drivers.modbus.drive_register_map import validate_register_map
 from runtime.errors import ConfigError
 
 MAPS_DIR = Path(__file__).resolve().parent
@@ -64,3 +66,56 @@ def load_register_map(name_or_path: str, base_dir: Path | None = None) -> dict[s
             [f"{path}: expected a mapping with 'objects', found {type(data).__name__}"]
         )
     return data
+
+
+def resolve_register_maps(
+    settings: Mapping[str, Any], base_dir: Path | None = None
+) -> dict[str, Any]:
+    """A copy of ``modbus_drives`` settings with every ``register_map`` name read in.
+
+    Applies to the device-level ``register_map`` and to each drive's override.
+
+    Raises
+    ------
+    ConfigError
+        When a named map does not exist or is not a YAML mapping.
+    """
+    out = dict(settings)
+    if isinstance(out.get("register_map"), str):
+        out["register_map"] = load_register_map(out["register_map"], base_dir)
+    drives = out.get("drives")
+    if isinstance(drives, Mapping):
+        new_drives: dict[str, Any] = {}
+        for name, spec in drives.items():
+            if isinstance(spec, Mapping) and isinstance(spec.get("register_map"), str):
+                spec = {**spec, "register_map": load_register_map(spec["register_map"], base_dir)}
+            new_drives[name] = spec
+        out["drives"] = new_drives
+    return out
+
+
+def register_map_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """Problems of every register map in resolved ``modbus_drives`` settings.
+
+    Returns ``(key_path, message)`` with paths relative to the device settings
+    (``register_map.objects.statusword.address``, ``drives.winch1.register_map...``).
+    """
+    issues: list[tuple[str, str]] = []
+    if "register_map" in settings:
+        issues.extend(
+            (_join("register_map", p), m)
+            for p, m in validate_register_map(settings["register_map"])
+        )
+    drives = settings.get("drives")
+    if isinstance(drives, Mapping):
+        for name, spec in drives.items():
+            if isinstance(spec, Mapping) and "register_map" in spec:
+                prefix = f"drives.{name}.register_map"
+                issues.extend(
+                    (_join(prefix, p), m) for p, m in validate_register_map(spec["register_map"])
+                )
+    return issues
+
+
+def _join(prefix: str, path: str) -> str:
+    return f"{prefix}.{path}" if path else prefix

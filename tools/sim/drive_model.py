@@ -210,6 +210,7 @@ class Cia402DriveModel:
         if dt_s <= 0:
             raise ValueError(f"expected a positive period, found {dt_s} s")
         lim = self.limits
+        self._limit_flag = False
         if self.state is S.NOT_READY_TO_SWITCH_ON:
             self.state = S.SWITCH_ON_DISABLED  # transition 1: self-test done
         elif self.state is S.OPERATION_ENABLED:
@@ -218,10 +219,9 @@ class Cia402DriveModel:
             if self._brake(dt_s, lim.quick_stop_deceleration_counts_s2) and \
                     lim.quick_stop_option in _QS_TO_SWITCH_ON_DISABLED:
                 self._enter(S.SWITCH_ON_DISABLED)
-        elif self.state is S.FAULT_REACTION_ACTIVE:
-            if self._brake(dt_s, lim.quick_stop_deceleration_counts_s2):
-                self.state = S.FAULT  # transition 14
-        self._limit_flag = False
+        elif self.state is S.FAULT_REACTION_ACTIVE and self._brake(
+                dt_s, lim.quick_stop_deceleration_counts_s2):
+            self.state = S.FAULT  # transition 14
         if self.state is S.OPERATION_ENABLED:
             self._supervise(dt_s)
 
@@ -285,8 +285,6 @@ class Cia402DriveModel:
         if self.state in (S.SWITCHED_ON, S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE,
                           S.FAULT_REACTION_ACTIVE):
             word |= StatusBit.VOLTAGE_ENABLED
-        if self.state is S.SWITCH_ON_DISABLED:
-            word &= ~StatusBit.QUICK_STOP
         if self.state is S.OPERATION_ENABLED and self.mode_display == CSP_MODE:
             word |= TARGET_FOLLOWED_BIT
         stopped = self.velocity_counts_s == 0.0

@@ -53,7 +53,7 @@ export class SensorsView {
     for (const [, a] of maps) if (a) for (const v of a) if (Number.isFinite(v)) vmax = Math.max(vmax, Math.abs(v));
     vmax = vmax > 0 ? vmax : 1;
 
-    const barW = 46;
+    const barW = 62;
     const gap = 18;
     const top = 22;
     const cell = Math.max(4, Math.min((w - barW - gap * (maps.length + 1)) / (maps.length * cols), (h - top - 26) / rows));

@@ -419,6 +419,10 @@ class CanopenMaster(Driver):
             link.clear_error_on_recovery = False
             link.error_code = 0
         v.position_actual.set(link.position, quality, now_s)
+        if not link.axis.operation_enabled or link.comm_lost:
+            # Follow-up: while the drive is not enabled the target output tracks the
+            # actual position, so enabling never makes the drive jump to a stale target.
+            v.target_position.set(link.position, Quality.GOOD, now_s)
         v.statusword.set(sw, quality, now_s)
         v.state.set(state_code(state), quality, now_s)
         v.operation_enabled.set(state is Cia402State.OPERATION_ENABLED and not link.comm_lost,

@@ -36,7 +36,7 @@ _OBJECT_REF = AnyOf((Scalar("int", minimum=0, maximum=0xFFFF), Scalar("str")),
 DRIVE_SCHEMA = Record(
     {
         "node_id": Scalar("int", minimum=1, maximum=127, doc="CANopen node id"),
-        "eds": Scalar("str", doc="EDS file, relative to the project file's folder"),
+        "eds": Scalar("path", doc="EDS file, relative to the project file's folder"),
         "mode": Scalar("str", default="csp", choices=("csp",), doc="mode of operation"),
         "heartbeat_ms": Scalar("int", default=10, minimum=0, maximum=65535,
                                doc="producer heartbeat time written to 0x1017 (0 = off)"),

@@ -102,10 +102,9 @@ def _record(node: Record, value: Any, path: str, issues: list[str]) -> dict[str,
             issues.append(f"{_join(path, key)}: required key is missing")
         elif isinstance(sub, Record):
             out[key] = _record(sub, {}, _join(path, key), issues)
-        elif isinstance(sub, Scalar):
+        elif isinstance(sub, Scalar) and sub.default is not None:
             out[key] = sub.default
-        else:
-            out[key] = getattr(sub, "default", None)
+        # Keys without a default stay absent, so "not given" differs from a value.
     return out
 
 

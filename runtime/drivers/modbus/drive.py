@@ -1,0 +1,506 @@
+"""``ModbusDrives``: CiA 402 winch drives over Modbus TCP, one connection per drive.
+
+Each drive has the same process-image roles as a CANopen drive
+(:mod:`runtime.drivers.cia402.roles`, ``<device>.<drive>.<role>``) and is driven by the
+same :class:`~runtime.drivers.cia402.axis.Cia402Axis`. One cycle:
+
+1. ``read_inputs``: take the answer to the exchange sent at the last publish
+   (statusword, position actual, error code), latch it; a drive whose answer is
+   missing is marked STALE and, after ``fault_after_missed_cycles`` (default 2)
+   missed cycles, BAD with one ERROR fault (``modbus_timeout``...).
+2. the blocks run.
+3. ``write_outputs``: step each axis with the latched statusword and the ``enable``
+   output, and send one exchange per drive on its link's worker: one write of
+   target position + controlword (one controlword per cycle), then the reads. The
+   cycle never waits; on the virtual clock ``await_inputs`` waits (bounded) for the
+   answers.
+
+While a drive is not OPERATION_ENABLED the target written is its actual position, so
+that enabling never makes it jump. ``enter_safe_state`` quick-stops every drive at
+once (a direct controlword write, bounded by ``timeout_ms``) and keeps commanding
+quick stop, then disable voltage, until the drive is in SWITCH_ON_DISABLED; to enable
+it again, the program's ``enable`` must go False, then True (no restart on a level
+left high). ``acknowledge`` sends a fault reset.
+
+Register maps: a mapping (see :mod:`.drive_register_map`); a shipped map name such as
+``generic_cia402`` is resolved to its mapping by the project loader with
+``io_config.register_maps.load_register_map`` before the driver is built.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from pymodbus.client.base import ModbusBaseSyncClient
+
+from runtime.drivers.base import Driver, FaultReport
+from runtime.drivers.cia402.axis import Cia402Axis
+from runtime.drivers.cia402.controlword import Command, controlword
+from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
+from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
+from runtime.drivers.modbus.drive_register_map import (
+    REGISTER_MAP_NODE,
+    DriveObject,
+    DriveRegisterMap,
+    RegisterGroup,
+)
+from runtime.drivers.modbus.link import Failure, ModbusLink, Outcome, checked
+from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
+from runtime.drivers.modbus.settings_resolver import resolve_settings
+from runtime.drivers.modbus.transport import TRANSPORT_FIELDS, TransportSettings, make_client
+from runtime.errors import ConfigError, DriverError
+from runtime.faults import Severity
+from runtime.process_image import ProcessImage, Quality, Variable
+from runtime.schema import AnyOf, MapOf, Record, Scalar
+
+MODES_OF_OPERATION = {"csp": 8}
+"""Value of 0x6060 for each supported mode."""
+
+_MAP_NODE = AnyOf(
+    (Scalar("str"), REGISTER_MAP_NODE),
+    doc="shipped map name (resolved by the loader) or an inline map",
+)
+
+_ENDPOINT_FIELDS = {k: TRANSPORT_FIELDS[k] for k in ("host", "port", "timeout_ms", "retries")}
+
+DRIVE_SCHEMA = Record(
+    {
+        "device_id": Scalar("int", default=1, minimum=0, maximum=255, doc="Modbus unit id"),
+        "host": Scalar("str", doc="overrides the device's host"),
+        "port": Scalar("int", minimum=0, maximum=65535, doc="overrides the device's port"),
+        "register_map": AnyOf(_MAP_NODE.options, doc="overrides the device's register map"),
+    },
+    doc="one drive",
+)
+
+
+@dataclass
+class _Drive:
+    """Everything the driver keeps per drive."""
+
+    name: str
+    transport: TransportSettings
+    reg_map: DriveRegisterMap
+    roles: DriveVariables
+    axis: Cia402Axis
+    health: LinkHealth
+    link: ModbusLink | None = None
+    pending: bool = False
+    stashed: Outcome | None = None
+    latched: dict[DriveObject, int] = field(default_factory=dict)
+    fresh: bool = False
+    quick_stop: bool = False
+    inhibited: bool = False
+    """Set by the safe state: enabling again needs ``enable`` to drop first."""
+    axis_fault: bool = False
+    clip_reported: bool = False
+
+
+class ModbusDrives(Driver):
+    """CiA 402 drives over Modbus TCP (see the module docstring)."""
+
+    kind = "modbus_drives"
+    settings_schema = Record(
+        {
+            **{k: TRANSPORT_FIELDS[k] for k in ("host", "port", "reconnect_ms")},
+            **{k: v for k, v in _ENDPOINT_FIELDS.items() if k not in ("host", "port")},
+            "register_map": _MAP_NODE,
+            "mode": Scalar("str", default="csp", choices=tuple(MODES_OF_OPERATION)),
+            "fault_after_missed_cycles": Scalar(
+                "int",
+                default=2,
+                minimum=1,
+                maximum=3,
+                doc="consecutive unanswered cycles after which a drive is lost",
+            ),
+            "stale_after_ms": Scalar(
+                "float", default=100.0, minimum=0.0, doc="age (ms) beyond which inputs are BAD"
+            ),
+            "enable_timeout_cycles": Scalar(
+                "int", default=50, minimum=1, doc="cycles a drive may refuse to enable"
+            ),
+            "drives": MapOf(DRIVE_SCHEMA, min_items=1, doc="drive name -> settings"),
+        },
+        required=("drives", "register_map"),
+        doc="CiA 402 drives on Modbus TCP",
+    )
+
+    @classmethod
+    def resolved(cls, name: str, settings: Mapping[str, Any]) -> dict[str, Any]:
+        """Settings with defaults, checked (raises ``ConfigError`` naming the key)."""
+        return resolve_settings(cls.settings_schema, settings, name)
+
+    @classmethod
+    def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
+        """The CiA 402 roles of every drive: ``<name>.<drive>.<role>``."""
+        drives = settings.get("drives")
+        if not isinstance(drives, Mapping) or not drives:
+            raise ConfigError(
+                [f"{name}.drives: expected a mapping of drive names, found {drives!r}"]
+            )
+        out: list[Variable] = []
+        for drive in drives:
+            out.extend(declare_drive_variables(name, str(drive)))
+        return out
+
+    def __init__(
+        self,
+        name: str,
+        settings: Mapping[str, Any],
+        image: ProcessImage,
+        report: FaultReport,
+    ) -> None:
+        resolved = self.resolved(name, settings)
+        super().__init__(name, resolved, image, report)
+        for var in self.declare_variables(name, resolved):
+            if var.name not in image:
+                image.add(var)
+        self.mode = MODES_OF_OPERATION[resolved["mode"]]
+        self.fault_after_missed = int(resolved["fault_after_missed_cycles"])
+        self._ack = False
+        self.drives: list[_Drive] = []
+        issues: list[str] = []
+        for drive_name, spec in resolved["drives"].items():
+            path = f"{name}.drives.{drive_name}"
+            raw_map = spec.get("register_map") or resolved["register_map"]
+            if isinstance(raw_map, str):
+                issues.append(
+                    f"{path}.register_map: map {raw_map!r} must be resolved to a mapping by the "
+                    "project loader (io_config.register_maps.load_register_map)"
+                )
+                continue
+            try:
+                reg_map = DriveRegisterMap(raw_map)
+            except ValueError as err:
+                issues.append(f"{path}.register_map: {err}")
+                continue
+            transport = TransportSettings(
+                host=str(spec.get("host") or resolved["host"]),
+                port=int(spec["port"] if spec.get("port") is not None else resolved["port"]),
+                device_id=int(spec["device_id"]),
+                timeout_ms=float(resolved["timeout_ms"]),
+                retries=int(resolved["retries"]),
+                reconnect_ms=float(resolved["reconnect_ms"]),
+            )
+            self.drives.append(
+                _Drive(
+                    name=str(drive_name),
+                    transport=transport,
+                    reg_map=reg_map,
+                    roles=DriveVariables.resolve(image, name, str(drive_name)),
+                    axis=Cia402Axis(
+                        f"{name}.{drive_name}",
+                        enable_timeout_cycles=int(resolved["enable_timeout_cycles"]),
+                        csp=True,
+                    ),
+                    health=LinkHealth(
+                        float(resolved["stale_after_ms"]) / 1000.0, self.fault_after_missed
+                    ),
+                )
+            )
+        if issues:
+            raise ConfigError(issues)
+        self._first_latch = True
+
+    # -- lifecycle ---------------------------------------------------------------
+
+    def open(self) -> None:
+        """Connect to every drive, set the mode of operation and latch a first reading.
+
+        Raises
+        ------
+        DriverError
+            Naming the drive and endpoint that cannot be reached or rejects the map.
+        """
+        try:
+            for drive in self.drives:
+                self._open_drive(drive)
+        except DriverError:
+            self.close()
+            raise
+        self._first_latch = True
+
+    def _open_drive(self, drive: _Drive) -> None:
+        if drive.link is not None:
+            return
+        where = f"{self.name}.{drive.name} ({drive.transport.describe()})"
+        link = ModbusLink(make_client(drive.transport), drive.transport.reconnect_ms, where)
+        try:
+            link.connect_now()
+        except DriverError as err:
+            link.stop()
+            raise DriverError(f"{where}: cannot connect") from err
+        link.start()
+        drive.link = link
+        wait_s = drive.transport.timeout_ms / 1000.0 + 0.5
+        mode_regs = drive.reg_map.slots[DriveObject.MODES_OF_OPERATION].encode(self.mode)
+        mode_address = drive.reg_map.slots[DriveObject.MODES_OF_OPERATION].address
+
+        def init_job(client: ModbusBaseSyncClient) -> dict[DriveObject, int]:
+            device_id = drive.transport.device_id
+            rr = client.write_registers(mode_address, mode_regs.tolist(), device_id=device_id)
+            checked(rr, f"write modes_of_operation = {self.mode} at {mode_address}")
+            return self._read_groups(client, drive)
+
+        outcome = link.run_blocking(init_job, wait_s)
+        if not outcome.ok:
+            raise DriverError(f"{where}: first exchange failed: {outcome.message}")
+        display = outcome.value.get(DriveObject.MODES_OF_OPERATION_DISPLAY)
+        if display is not None and display != self.mode:
+            self.report(
+                "mode_not_confirmed",
+                f"{where}: modes of operation display is {display} after writing {self.mode}",
+                Severity.WARNING,
+            )
+        self._latch(drive, outcome.value, self.now_s)
+
+    def close(self) -> None:
+        """Stop every link and close the connections (safe to call twice)."""
+        for drive in self.drives:
+            link, drive.link = drive.link, None
+            drive.pending = False
+            if link is not None:
+                link.stop()
+        self.quality = Quality.BAD
+
+    def enter_safe_state(self) -> None:
+        """Quick-stop every drive now (bounded) and keep doing so until it is disabled."""
+        waiting: list[_Drive] = []
+        word = controlword(Command.QUICK_STOP)
+        for drive in self.drives:
+            drive.quick_stop = True
+            drive.inhibited = True
+            link = drive.link
+            if link is None or drive.axis.state is not Cia402State.OPERATION_ENABLED:
+                continue
+            if not link.wait_idle(drive.transport.timeout_ms / 1000.0):
+                continue
+            if drive.pending:
+                # Keep the answer owed to the next latch.
+                drive.stashed = link.take(0.0)
+            slot = drive.reg_map.slots[DriveObject.CONTROLWORD]
+            regs = slot.encode(word).tolist()
+            device_id = drive.transport.device_id
+
+            def job(
+                client: ModbusBaseSyncClient,
+                a: int = slot.address,
+                r: list[int] = regs,
+                d: int = device_id,
+            ) -> None:
+                checked(client.write_registers(a, r, device_id=d), "write quick stop")
+
+            if link.submit(job):
+                waiting.append(drive)
+        for drive in waiting:
+            assert drive.link is not None
+            drive.link.take(drive.transport.timeout_ms / 1000.0)
+
+    def acknowledge(self) -> None:
+        """Fault reset on the next publish (rising edge of controlword bit 7)."""
+        self._ack = True
+        for drive in self.drives:
+            drive.axis_fault = False
+
+    # -- cycle -------------------------------------------------------------------
+
+    def read_inputs(self, now_s: float) -> None:
+        """Latch each drive's answer to the last exchange; mark missing ones stale."""
+        self.now_s = now_s
+        self.cycle += 1
+        if self._first_latch:
+            self._first_latch = False
+            for drive in self.drives:
+                drive.health.restart(now_s)
+        worst = Quality.GOOD
+        for drive in self.drives:
+            drive.fresh = False
+            outcome: Outcome | None = None
+            if drive.link is None:
+                outcome = Outcome(failure=Failure.DISCONNECTED, message="driver is not open")
+            elif drive.stashed is not None:
+                outcome, drive.stashed = drive.stashed, None
+                drive.pending = False
+            elif drive.pending:
+                outcome = drive.link.take(0.0)
+                drive.pending = False
+                if outcome is None:
+                    outcome = Outcome(
+                        failure=Failure.TIMEOUT,
+                        message=f"no answer within the cycle ({drive.transport.timeout_ms} ms)",
+                    )
+            if outcome is not None:
+                self.stats.last_exchange_ms = max(self.stats.last_exchange_ms, outcome.duration_ms)
+                if outcome.ok:
+                    self._latch(drive, outcome.value, now_s)
+                else:
+                    assert outcome.failure is not None
+                    self._miss(drive, outcome, now_s)
+            worst = max(worst, drive.health.quality)
+        self.quality = worst
+
+    def write_outputs(self, now_s: float) -> None:
+        """Step each axis and send its controlword and target (never waits)."""
+        self.now_s = now_s
+        ack, self._ack = self._ack, False
+        for drive in self.drives:
+            statusword = drive.latched.get(DriveObject.STATUSWORD) if drive.fresh else None
+            requested = bool(drive.roles.enable.value)
+            if not requested:
+                drive.inhibited = False
+            enable = requested and not drive.quick_stop and not drive.inhibited
+            word = drive.axis.step(statusword, enable, quick_stop=drive.quick_stop, acknowledge=ack)
+            for event in drive.axis.take_events():
+                if event.severity is Severity.ERROR:
+                    drive.axis_fault = True
+                    drive.roles.fault.set(True, drive.roles.fault.quality, now_s)
+                self.report(event.kind.value, event.message, event.severity)
+            if drive.quick_stop and drive.axis.state in (
+                Cia402State.SWITCH_ON_DISABLED,
+                Cia402State.FAULT,
+            ):
+                drive.quick_stop = False
+            if drive.axis.operation_enabled:
+                target = int(drive.roles.target_position.value)
+            else:
+                target = drive.latched.get(DriveObject.POSITION_ACTUAL, 0)
+            if drive.link is None:
+                continue
+            job = self._cycle_job(drive, word, target)
+            if drive.link.submit(job):
+                self.stats.writes += 1
+            # When the previous exchange is still running, the next latch takes its answer.
+            drive.pending = True
+
+    def await_inputs(self, timeout_s: float) -> bool:
+        """Virtual clock: wait (bounded) until every drive answered the last exchange."""
+        deadline = time.monotonic() + timeout_s
+        ok = True
+        for drive in self.drives:
+            if drive.link is not None and drive.pending:
+                ok = drive.link.wait_idle(max(deadline - time.monotonic(), 0.0)) and ok
+        return ok
+
+    def status(self) -> dict[str, Any]:
+        """Kind, quality, counters and, per drive, endpoint, state and quality."""
+        out = super().status()
+        out["drives"] = {
+            d.name: {
+                "endpoint": d.transport.describe(),
+                "state": d.axis.state.name if d.axis.state else "UNKNOWN",
+                "quality": d.health.quality.name,
+                "connected": bool(d.link and d.link.connected),
+                "last_error": d.health.last_message,
+            }
+            for d in self.drives
+        }
+        return out
+
+    # -- internals ---------------------------------------------------------------
+
+    def _cycle_job(self, drive: _Drive, word: int, target: int) -> Any:
+        slots = drive.reg_map.slots
+        target_slot = slots[DriveObject.TARGET_POSITION]
+        lo, hi = target_slot.data_type.integer_range
+        if not lo <= target <= hi:
+            if not drive.clip_reported:
+                drive.clip_reported = True
+                self.report(
+                    "target_out_of_range",
+                    f"{self.name}.{drive.name}: target {target} outside the map's "
+                    f"{target_slot.data_type.value} range, clipped",
+                    Severity.WARNING,
+                )
+            target = min(max(target, lo), hi)
+        values = {DriveObject.CONTROLWORD: word, DriveObject.TARGET_POSITION: target}
+        writes = [
+            (group.address, _encode_group(group, values).tolist())
+            for group in drive.reg_map.write_groups
+        ]
+        device_id = drive.transport.device_id
+
+        def job(client: ModbusBaseSyncClient) -> dict[DriveObject, int]:
+            for address, registers in writes:
+                rr = client.write_registers(address, registers, device_id=device_id)
+                checked(rr, f"write registers {address}..{address + len(registers) - 1}")
+            return self._read_groups(client, drive)
+
+        return job
+
+    @staticmethod
+    def _read_groups(client: ModbusBaseSyncClient, drive: _Drive) -> dict[DriveObject, int]:
+        out: dict[DriveObject, int] = {}
+        device_id = drive.transport.device_id
+        for group in drive.reg_map.read_groups:
+            rr = client.read_holding_registers(
+                group.address, count=group.count, device_id=device_id
+            )
+            what = f"read holding registers {group.address}..{group.address + group.count - 1}"
+            registers = np.asarray(checked(rr, what).registers, dtype=np.uint16)
+            if registers.shape != (group.count,):
+                raise ValueError(
+                    f"{what}: expected {group.count} registers, found {registers.size}"
+                )
+            for slot in group.slots:
+                offset = slot.address - group.address
+                out[slot.obj] = slot.decode(registers[offset : offset + slot.registers])
+        return out
+
+    def _latch(self, drive: _Drive, values: dict[DriveObject, int], stamp_s: float) -> None:
+        drive.latched = dict(values)
+        drive.fresh = True
+        roles = drive.roles
+        statusword = values[DriveObject.STATUSWORD] & 0xFFFF
+        state = decode_state(statusword)
+        faulted = state in (Cia402State.FAULT, Cia402State.FAULT_REACTION_ACTIVE)
+        roles.statusword.set(statusword, Quality.GOOD, stamp_s)
+        roles.position_actual.set(values[DriveObject.POSITION_ACTUAL], Quality.GOOD, stamp_s)
+        roles.state.set(state_code(state), Quality.GOOD, stamp_s)
+        roles.operation_enabled.set(state is Cia402State.OPERATION_ENABLED, Quality.GOOD, stamp_s)
+        roles.fault.set(faulted or drive.axis_fault, Quality.GOOD, stamp_s)
+        roles.error_code.set(values.get(DriveObject.ERROR_CODE, 0) & 0xFFFF, Quality.GOOD, stamp_s)
+        self.stats.reads += 1
+        if drive.health.good(self.now_s) is HealthEvent.RECOVERED:
+            self.report(
+                "modbus_recovered",
+                f"{self.name}.{drive.name}: {drive.transport.describe()} answers again",
+                Severity.INFO,
+            )
+
+    def _miss(self, drive: _Drive, outcome: Outcome, now_s: float) -> None:
+        assert outcome.failure is not None
+        if outcome.failure in (Failure.TIMEOUT, Failure.BUSY):
+            self.stats.timeouts += 1
+        else:
+            self.stats.errors += 1
+        event = drive.health.missed(now_s, outcome.failure, outcome.message)
+        quality = drive.health.quality
+        roles = drive.roles
+        for var in (roles.statusword, roles.position_actual, roles.state, roles.error_code):
+            var.quality = quality
+        if quality is Quality.BAD:
+            roles.operation_enabled.set(False, Quality.BAD, now_s)
+            roles.fault.set(True, Quality.BAD, now_s)
+        else:
+            roles.operation_enabled.quality = quality
+            roles.fault.quality = quality
+        if event is HealthEvent.LOST:
+            self.report(
+                FAULT_CODES[outcome.failure],
+                f"{self.name}.{drive.name}: {drive.transport.describe()} did not answer for "
+                f"{drive.health.misses} cycles ({outcome.message})",
+                Severity.ERROR,
+            )
+
+
+def _encode_group(group: RegisterGroup, values: Mapping[DriveObject, int]) -> np.ndarray:
+    """The registers of a write group holding ``values`` (uint16, ``(group.count,)``)."""
+    out = np.zeros(group.count, dtype=np.uint16)
+    for slot in group.slots:
+        offset = slot.address - group.address
+        out[offset : offset + slot.registers] = slot.encode(values[slot.obj])
+    return out
