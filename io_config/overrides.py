@@ -76,7 +76,7 @@ def apply_overrides(data: Any, overrides: list[str], diag: Diagnostics) -> Any:
                     node[part] = [] if isinstance(nxt, int) else {}
                 node = node[part]
         last = path[-1]
-        if ok and isinstance(last, int) and isinstance(node, list) and last < len(node):
+        if ok and isinstance(last, int) and isinstance(node, list) and last < len(node):  # noqa: SIM114 (each branch narrows types for mypy)
             node[last] = value
         elif ok and isinstance(last, str) and isinstance(node, dict):
             node[last] = value

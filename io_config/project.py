@@ -13,10 +13,10 @@ from typing import Any
 
 from io_config.block_types import resolve_block_type
 from io_config.diagnostics import Diagnostics, KeyPath, describe
+from io_config.extends import load_with_extends
 from io_config.overrides import apply_overrides
 from io_config.project_schema import DEVICE_COMMON, top_level
 from io_config.schema_check import check
-from io_config.yaml_source import load_yaml_file
 from runtime.address import Area, parse_address
 from runtime.drivers.base import Driver
 from runtime.drivers.registry import load_driver_class
@@ -133,7 +133,7 @@ def load_project(
     """
     p = Path(path)
     diag = Diagnostics(default_file=str(p))
-    raw = load_yaml_file(p, diag)
+    raw = load_with_extends(p, diag)
     if raw is None:
         diag.raise_if_any()
         raise ConfigError([f"{p}:1:1: <root>: expected a YAML mapping, found an empty file"])
@@ -304,6 +304,14 @@ class _Checker:
                 self.diag.add((*path, "driver"), "; ".join(err.issues))
                 continue
             own = {k: v for k, v in raw.items() if k not in DEVICE_COMMON}
+            resolver = _FILE_RESOLVERS.get(cls.kind)
+            if resolver is not None:
+                try:
+                    own = resolver(own, self.path.parent)
+                except ConfigError as err:
+                    for issue in err.issues:
+                        self.diag.add(path, issue)
+                    continue
             settings = check(cls.settings_schema, own, path, self.diag, self.path.parent)
             task = self._default_task(path, raw.get("task"))
             n_before = len(self.diag.issues)
@@ -389,8 +397,7 @@ class _Checker:
         return out
 
     def _params_file(self, file: str, path: KeyPath) -> dict[str, Any]:
-        from io_config.yaml_source import load_yaml_file
-
+        
         sub = Diagnostics(default_file=file)
         data = load_yaml_file(Path(file), sub)
         self.diag.issues.extend(sub.issues)
@@ -533,6 +540,17 @@ class _Checker:
                 self._known(name, ("trace", "variables", i))
         if "task" in trace:
             self._default_task(("trace",), trace["task"])
+
+
+def _resolve_register_maps(settings: dict[str, Any], base_dir: Path) -> dict[str, Any]:
+    from io_config.register_maps import resolve_register_maps
+
+    return resolve_register_maps(settings, base_dir)
+
+
+_FILE_RESOLVERS = {"modbus_drives": _resolve_register_maps}
+"""Drivers whose settings name files that the loader reads in (the runtime reads no
+YAML): register maps of Modbus drives."""
 
 
 def _positive(x: Any) -> bool:

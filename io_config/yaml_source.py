@@ -18,14 +18,20 @@ from io_config.diagnostics import Diagnostics, KeyPath, Location
 MAX_NODES = 200_000
 """Refuse documents that expand (through aliases) to more nodes than this."""
 
+REPLACE_TAG = "!replace"
+"""Tag of a mapping that replaces, instead of merging into, the same key of the
+project it ``extends``."""
+
 
 class _Builder:
-    def __init__(self, file: str, diag: Diagnostics, loader: yaml.SafeLoader) -> None:
+    def __init__(self, file: str, diag: Diagnostics, loader: yaml.SafeLoader,
+                 replaced: set[KeyPath] | None = None) -> None:
         self.file = file
         self.diag = diag
         self.loader = loader
         self.count = 0
         self.active: set[int] = set()
+        self.replaced = replaced if replaced is not None else set()
 
     def mark(self, path: KeyPath, node: yaml.Node) -> None:
         m = node.start_mark
@@ -40,6 +46,8 @@ class _Builder:
             self.diag.add(path, "expected a value, found a recursive alias")
             return None
         if isinstance(node, yaml.MappingNode):
+            if node.tag == REPLACE_TAG:
+                self.replaced.add(path)
             self.active.add(id(node))
             try:
                 return self._mapping(node, path)
@@ -90,7 +98,8 @@ class _TooLarge(Exception):
     pass
 
 
-def load_yaml_text(text: str, file: str, diag: Diagnostics) -> Any:
+def load_yaml_text(text: str, file: str, diag: Diagnostics,
+                   replaced: set[KeyPath] | None = None) -> Any:
     """Parse YAML text; problems go to ``diag``; returns the data or None.
 
     Parameters
@@ -110,7 +119,7 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics) -> Any:
             if node is None:
                 diag.add((), "expected a YAML mapping, found an empty document")
                 return None
-            return _Builder(file, diag, loader).build(node, ())
+            return _Builder(file, diag, loader, replaced).build(node, ())
         finally:
             loader.dispose()
     except _TooLarge:
@@ -127,8 +136,11 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics) -> Any:
     return None
 
 
-def load_yaml_file(path: Path, diag: Diagnostics) -> Any:
-    """Read and parse a YAML file; a missing or unreadable file is a diagnostic."""
+def load_yaml_file(path: Path, diag: Diagnostics, replaced: set[KeyPath] | None = None) -> Any:
+    """Read and parse a YAML file; a missing or unreadable file is a diagnostic.
+
+    ``replaced`` receives the key paths of mappings tagged ``!replace``.
+    """
     try:
         raw = path.read_bytes()
     except OSError as err:
@@ -140,4 +152,4 @@ def load_yaml_file(path: Path, diag: Diagnostics) -> Any:
         diag.issues.append(f"{path}:1:1: <file>: expected UTF-8 text, found byte "
                            f"0x{raw[err.start]:02x} at offset {err.start}")
         return None
-    return load_yaml_text(text, str(path), diag)
+    return load_yaml_text(text, str(path), diag, replaced)

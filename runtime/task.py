@@ -152,31 +152,42 @@ class Task:
         ctx = self.ctx
         ctx.now_s = now_s
         ctx.cycle = self.cycles
-        for d in self.drivers:
-            d.now_s = now_s
-            d.cycle = self.cycles
-            if virtual and not d.await_inputs(self.await_timeout_s):
-                d.report("await_timeout", "device owed answers did not arrive in time",
-                         Severity.WARNING)
-        for hook in self.input_hooks:
-            hook(now_s)
-        # Execution time starts at the latch: the virtual clock's waits for simulated
-        # devices and the co-simulated plant (input hooks) are not the PLC's work.
         t0 = time.perf_counter()
-        for d in self.drivers:
-            d.read_inputs(now_s)
-        if logic:
-            perf = time.perf_counter
-            for call, st in zip(self.calls, self.block_stats, strict=True):
-                tb = perf()
-                call.load_inputs()
-                call.block.call(ctx)
-                call.store_outputs(now_s)
-                st.add((perf() - tb) * 1e3)
-        for obs in self.cycle_observers:
-            obs(self, now_s)
-        for d in self.drivers:
-            d.write_outputs(now_s)
+        where = "input"
+        try:
+            for d in self.drivers:
+                d.now_s = now_s
+                d.cycle = self.cycles
+                if virtual and not d.await_inputs(self.await_timeout_s):
+                    d.report("await_timeout", "device owed answers did not arrive in time",
+                             Severity.WARNING)
+            for hook in self.input_hooks:
+                hook(now_s)
+            # Execution time starts at the latch: the virtual clock's waits for simulated
+            # devices and the co-simulated plant (input hooks) are not the PLC's work.
+            t0 = time.perf_counter()
+            for d in self.drivers:
+                where = f"device {d.name}"
+                d.read_inputs(now_s)
+            if logic:
+                perf = time.perf_counter
+                for call, st in zip(self.calls, self.block_stats, strict=True):
+                    where = f"block {call.block.name}"
+                    tb = perf()
+                    call.load_inputs()
+                    call.block.call(ctx)
+                    call.store_outputs(now_s)
+                    st.add((perf() - tb) * 1e3)
+            where = "cycle observer"
+            for obs in self.cycle_observers:
+                obs(self, now_s)
+            for d in self.drivers:
+                where = f"device {d.name}"
+                d.write_outputs(now_s)
+        except Exception as err:  # a PLC exception: the program stops, the machine is safe
+            self._report(Fault(self.name, "exception",
+                               f"{where} raised {type(err).__name__}: {err}",
+                               Severity.ERROR, now_s, self.cycles))
         exec_ms = (time.perf_counter() - t0) * 1e3
         self.last_exec_ms = exec_ms
         self.exec_stats.add(exec_ms)

@@ -93,7 +93,7 @@ def test_rpdo_sync_tpdo_bytes_during_enable() -> None:
     # Statusword RTSO 0x0221, SO 0x0233, OE 0x1637 (remote, voltage, target followed).
     assert tpdo[:3] == [h("21 02 04 03 02 01"), h("33 02 04 03 02 01"),
                         h("37 16 04 03 02 01")]
-    assert [d for cid, d in moved if cid == 0x201][0] == h("0f 00 14 03 02 01")
+    assert next(d for cid, d in moved if cid == 0x201) == h("0f 00 14 03 02 01")
     assert [d for cid, d in moved if cid == 0x181][-1][2:] == h("14 03 02 01")
 
 
@@ -105,8 +105,7 @@ def test_emcy_decoding_and_names() -> None:
     assert (msg.node_id, msg.error_code, msg.error_register) == (3, 0x8611, 0x21)
     assert msg.manufacturer == h("01 02 00 00 00")
     assert msg.class_name == "following error"
-    assert error_code_name(0x2311) == "continuous over-current" or \
-        error_code_name(0x2311) == "current, device output side"
+    assert error_code_name(0x2311) == "continuous over-current"  # by 0x2310
     assert error_code_name(0x4321) == "temperature"
     assert error_code_name(0x0000) == "error reset or no error"
     assert decode_emcy(1, b"\x00") is None
@@ -114,24 +113,25 @@ def test_emcy_decoding_and_names() -> None:
 
 def test_pdo_layout_pack_unpack_and_eds_checks() -> None:
     od = load_eds(DEFAULT_EDS, 5)
-    layout = build_layout(od, 5, PdoDirection.TPDO, 1, ["Statusword", "0x6064", 0x606C])
-    assert layout.cob_id == 0x185 and layout.size_bytes == 10 - 0 or layout.size_bytes == 10
-    data = layout.pack([0x1637, -2, 300])
-    assert data == h("37 16 fe ff ff ff 2c 01 00 00")
-    assert layout.unpack(data) == [0x1637, -2, 300]
-    with pytest.raises(ValueError, match="expected 10 data bytes, found 9"):
-        layout.unpack(data[:9])
+    layout = build_layout(od, 5, PdoDirection.TPDO, 1, ["Statusword", "0x6064", 0x6061])
+    assert layout.cob_id == 0x185 and layout.size_bytes == 7
+    data = layout.pack([0x1637, -2, 8])
+    assert data == h("37 16 fe ff ff ff 08")
+    assert layout.unpack(data) == [0x1637, -2, 8]
+    with pytest.raises(ValueError, match="expected 7 data bytes, found 6"):
+        layout.unpack(data[:6])
     assert resolve_object(od, "Software position limit.Max position limit", 5).subindex == 2
     assert resolve_object(od, "0x607D.1", 5).subindex == 1
     with pytest.raises(DriverError, match=r"node 5: RPDO1 entry 2: 0x6065sub0 .* not PDO-mappable"):
         build_layout(od, 5, PdoDirection.RPDO, 1, [0x6040, 0x6065])
-    with pytest.raises(DriverError, match="node 5: object 0x6077 is not in the EDS"):
+    with pytest.raises(DriverError, match="node 5: object '0x6077' is not in the EDS"):
         build_layout(od, 5, PdoDirection.TPDO, 1, ["0x6077"])
-    with pytest.raises(DriverError, match="RPDO1 entry 1: 0x6041sub0 .* an RPDO needs a writable"):
+    with pytest.raises(DriverError, match=r"RPDO1 entry 1: 0x6041sub0 .* an RPDO needs a writable"):
         build_layout(od, 5, PdoDirection.RPDO, 1, [0x6041])
     with pytest.raises(DriverError, match="more than 64"):
         build_layout(od, 5, PdoDirection.TPDO, 1, [0x6064, 0x606C, 0x6041])
-    with pytest.raises(DriverError, match="needs 0x1A02sub0"):
+    with pytest.raises(DriverError,
+                       match="node 5: TPDO3 needs 0x1802sub1, which the EDS does not have"):
         build_layout(od, 5, PdoDirection.TPDO, 3, [0x6041])
 
 
@@ -150,7 +150,7 @@ def test_open_errors_name_what_is_wrong(tmp_path: object) -> None:
     m.close()
     settings = settings_for(unique_channel(), 1, drive_extra={"eds": "/nonexistent.eds"})
     m = _master(settings)
-    with pytest.raises(DriverError, match="EDS file '/nonexistent.eds' not found"):
+    with pytest.raises(DriverError, match=r"EDS file '/nonexistent\.eds' not found"):
         m.open()
     settings = settings_for(unique_channel(), 1, interface="no_such_interface")
     m = _master(settings)

@@ -202,3 +202,27 @@ def test_cramer_rao_grows_with_noise_and_distance() -> None:
     noisy = cramer_rao_bound(model, ARRAY, Pose.from_angles([0, 0, 40.0], 20.0, 0.0), 0.02)
     assert np.all(far > near)
     np.testing.assert_allclose(noisy, 2.0 * near, rtol=1e-12)
+
+
+@pytest.mark.parametrize("model", [DipoleModel(), CylinderModel()])
+@pytest.mark.parametrize("three_axis", [False, True])
+def test_jacobian_matches_finite_differences(model: DipoleModel | CylinderModel,
+                                             three_axis: bool) -> None:
+    from function_blocks.magnetics.measurement_model import MeasurementModel
+
+    array = SensorArray.grid(5, 5, 8.0, three_axis=three_axis)
+    meas = MeasurementModel(model, array)
+    pose = Pose.from_angles([8.4, 0.2, 45.6], 14.6, 12.5)
+    _, jac = meas.evaluate(pose, 1.3)
+    jac = jac.copy()
+    h = 1e-5
+    num = np.empty_like(jac)
+    for k in range(5):
+        d = np.zeros(5)
+        d[k] = h
+        plus = meas.predict(pose.moved(d[:3], d[3:]), 1.3)
+        minus = meas.predict(pose.moved(-d[:3], -d[3:]), 1.3)
+        num[:, k] = (plus - minus) / (2 * h)
+    num[:, 5] = meas.predict(pose, 1.0)
+    err = np.abs(jac - num).max(axis=0) / np.abs(jac).max(axis=0)
+    assert err.max() < 1e-5, err

@@ -39,7 +39,10 @@ def test_missing_mandatory_objects_named(generic: dict) -> None:
     del generic["objects"]["statusword"]
     del generic["objects"]["target_position"]
     issues = validate_register_map(generic)
-    assert ("objects.statusword", "mandatory CiA 402 object 0x6041 (statusword) is missing") in issues
+    assert (
+        "objects.statusword",
+        "mandatory CiA 402 object 0x6041 (statusword) is missing",
+    ) in issues
     assert any(p == "objects.target_position" and "0x607A" in m for p, m in issues)
 
 
@@ -51,7 +54,9 @@ def test_overlap_unknown_type_and_unknown_object(generic: dict) -> None:
     bad["objects"]["velocity"] = {"address": 40, "data_type": "int32"}
     bad["colour"] = "red"
     issues = dict(validate_register_map(bad))
-    assert "overlap modes_of_operation_display (11..11)" in issues["objects.position_actual.address"]
+    assert (
+        "overlap modes_of_operation_display (11..11)" in issues["objects.position_actual.address"]
+    )
     assert "found 'int8'" in issues["objects.error_code.data_type"]
     assert "found float32" in issues["objects.target_position.data_type"]
     assert "unknown CiA 402 object" in issues["objects.velocity"]
@@ -68,12 +73,17 @@ def test_overlap_across_non_adjacent_objects() -> None:
     }
     issues = validate_register_map({"objects": objects})
     assert issues == [
-        ("objects.statusword.address", "registers 3..3 of statusword overlap target_position (2..3)")
+        (
+            "objects.statusword.address",
+            "registers 3..3 of statusword overlap target_position (2..3)",
+        )
     ]
 
 
 def test_bad_address_and_shape() -> None:
-    assert validate_register_map([1, 2]) == [("", "expected a mapping with 'objects', found [1, 2]")]
+    assert validate_register_map([1, 2]) == [
+        ("", "expected a mapping with 'objects', found [1, 2]")
+    ]
     issues = dict(
         validate_register_map(
             {"objects": {"controlword": {"address": 70000, "data_type": "uint16"}}}
@@ -83,7 +93,10 @@ def test_bad_address_and_shape() -> None:
 
 
 def test_resolve_and_issues_for_the_loader(generic: dict) -> None:
-    settings = {"register_map": "generic_cia402", "drives": {"w1": {"register_map": "generic_cia402"}}}
+    settings = {
+        "register_map": "generic_cia402",
+        "drives": {"w1": {"register_map": "generic_cia402"}},
+    }
     resolved = resolve_register_maps(settings)
     assert resolved["register_map"] == generic
     assert resolved["drives"]["w1"]["register_map"] == generic

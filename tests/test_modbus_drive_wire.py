@@ -183,9 +183,7 @@ def test_silent_drive_detected_within_3_cycles_others_quick_stopped(rig: Rig) ->
     rig.step(4)
     for d in ("winch1", "winch3", "winch4"):
         assert rig.state(d) in DISABLED
-    assert all(
-        (d, 0, (0x0002,)) in rig.sim.write_log for d in ("winch1", "winch3", "winch4")
-    )
+    assert all((d, 0, (0x0002,)) in rig.sim.write_log for d in ("winch1", "winch3", "winch4"))
     assert [f.code for f in rig.faults if f.severity is Severity.ERROR] == ["modbus_timeout"]
     # It answers again: recovery reported, drive latched again.
     rig.sim.go_silent("winch2", False)
@@ -216,9 +214,11 @@ def test_port_per_drive_and_server_restart() -> None:
         r.sim.restart("winch1")
         for _ in range(50):
             r.step()
-            if r.var("winch1", "statusword").quality is Quality.GOOD and r.driver.drives[
-                0
-            ].link is not None and r.driver.drives[0].link.reconnects >= 1:
+            if (
+                r.var("winch1", "statusword").quality is Quality.GOOD
+                and r.driver.drives[0].link is not None
+                and r.driver.drives[0].link.reconnects >= 1
+            ):
                 break
         assert r.var("winch1", "statusword").quality is Quality.GOOD
         assert r.driver.drives[0].link is not None and r.driver.drives[0].link.reconnects >= 1

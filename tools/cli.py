@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 import time
 from collections.abc import Sequence
@@ -90,6 +91,10 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``plc`` command; returns the exit code."""
     args = _parser().parse_args(argv)
+    # Device errors reach the user as PLC faults; the vendor libraries' own log lines
+    # (pymodbus prints every timeout and frame) would only repeat them noisily.
+    for name in ("pymodbus", "can", "canopen"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
         handler = _HANDLERS[args.command]
         return int(handler(args))

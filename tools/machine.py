@@ -84,7 +84,6 @@ class SimulatedMachine:
 
     def __init__(self, project: Project, scenario: str | None, clock: Clock) -> None:
         from tools.twin.error_model import ErrorModel
-        from tools.twin.hall_array import HallArray
         from tools.twin.magnet_field import CylinderMagnet
         from tools.twin.plant import PhysicsTwin
         from tools.twin.scenarios import build_scenario
@@ -124,6 +123,8 @@ class SimulatedMachine:
                                  if d.driver.kind in ("canopen", "modbus_drives")])
         self.adc_sim: Any = None
         self.drive_sims: list[DriveSimulator] = []
+        self._stepped: list[Any] = []  # simulators advanced by the harness, not by SYNC
+        self._last_step_s: float | None = None
         self.record = _Record()
         self.plc: Plc | None = None
         self._vars: dict[str, Any] = {}
@@ -188,10 +189,11 @@ class SimulatedMachine:
             elif dev.driver.kind == "modbus_drives":
                 from tools.sim.modbus_drive import SimulatedModbusDrives
 
-                sim = SimulatedModbusDrives.for_device(dev.settings, name)
-                sim.start()
-                sim.retarget(dev.settings)
-                self.drive_sims.append(sim)
+                modbus = SimulatedModbusDrives(dev.settings, "127.0.0.1", 0, name=name)
+                modbus.start()
+                dev.settings.update(modbus.master_settings())
+                self._stepped.append(modbus)
+                self.drive_sims.append(modbus)
                 continue
             else:
                 raise ConfigError([f"{self.project.path}:1:1: simulation.drive_devices: "
@@ -247,10 +249,12 @@ class SimulatedMachine:
         return np.concatenate(parts)[:4]
 
     def _step(self, now_s: float) -> None:
-        for sim in self.drive_sims:
-            step = getattr(sim, "step", None)
-            if step is not None:
-                step(now_s)
+        if self._stepped:
+            dt = 0.0 if self._last_step_s is None else now_s - self._last_step_s
+            if dt > 0.0:
+                for sim in self._stepped:
+                    sim.step(dt)
+            self._last_step_s = now_s
         truth = self.twin.step(now_s, self._positions())
         self.adc_sim.set_counts(self.twin.adc_counts())
         self._truth = truth

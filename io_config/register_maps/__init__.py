@@ -8,7 +8,6 @@ from typing import Any
 
 import yaml
 
-from runtime.drivers.modbus.drive_register_map import validate_register_map
 from runtime.errors import ConfigError
 
 MAPS_DIR = Path(__file__).resolve().parent
@@ -100,21 +99,9 @@ def register_map_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
     Returns ``(key_path, message)`` with paths relative to the device settings
     (``register_map.objects.statusword.address``, ``drives.winch1.register_map...``).
     """
-    issues: list[tuple[str, str]] = []
-    if "register_map" in settings:
-        issues.extend(
-            (_join("register_map", p), m)
-            for p, m in validate_register_map(settings["register_map"])
-        )
-    drives = settings.get("drives")
-    if isinstance(drives, Mapping):
-        for name, spec in drives.items():
-            if isinstance(spec, Mapping) and "register_map" in spec:
-                prefix = f"drives.{name}.register_map"
-                issues.extend(
-                    (_join(prefix, p), m) for p, m in validate_register_map(spec["register_map"])
-                )
-    return issues
+    from runtime.drivers.modbus.drive import ModbusDrives
+
+    return ModbusDrives.check_settings(settings)
 
 
 def _join(prefix: str, path: str) -> str:

@@ -251,9 +251,10 @@ class Cia402DriveModel:
         v_stop = math.sqrt(2.0 * a * abs(err))
         v_cmd = math.copysign(min(abs(v_cmd), v_stop, lim.max_velocity_counts_s), err)
         dv = min(max(v_cmd - self.velocity_counts_s, -a * dt_s), a * dt_s)
-        v_new = self.velocity_counts_s + dv
-        self.position_counts += 0.5 * (self.velocity_counts_s + v_new) * dt_s
-        self.velocity_counts_s = v_new
+        # Explicit step: a target within the limits is reached in one period, as a CSP
+        # drive interpolating between SYNCs does.
+        self.velocity_counts_s += dv
+        self.position_counts += self.velocity_counts_s * dt_s
 
     def _supervise(self, dt_s: float) -> None:
         lim = self.limits

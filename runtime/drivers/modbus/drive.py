@@ -47,6 +47,7 @@ from runtime.drivers.modbus.drive_register_map import (
     DriveObject,
     DriveRegisterMap,
     RegisterGroup,
+    validate_register_map,
 )
 from runtime.drivers.modbus.link import Failure, ModbusLink, Outcome, checked
 from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
@@ -133,6 +134,31 @@ class ModbusDrives(Driver):
     def resolved(cls, name: str, settings: Mapping[str, Any]) -> dict[str, Any]:
         """Settings with defaults, checked (raises ``ConfigError`` naming the key)."""
         return resolve_settings(cls.settings_schema, settings, name)
+
+    @classmethod
+    def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+        """Problems of every register map (device-level and per-drive overrides).
+
+        Key paths are relative to the device settings, e.g.
+        ``register_map.objects.statusword.address``.
+        """
+        issues: list[tuple[str, str]] = []
+        maps: list[tuple[str, Any]] = []
+        if "register_map" in settings:
+            maps.append(("register_map", settings["register_map"]))
+        drives = settings.get("drives")
+        if isinstance(drives, Mapping):
+            maps += [(f"drives.{n}.register_map", spec["register_map"])
+                     for n, spec in drives.items()
+                     if isinstance(spec, Mapping) and "register_map" in spec]
+        for prefix, reg_map in maps:
+            if isinstance(reg_map, str):
+                issues.append((prefix, f"expected a register map, found the unresolved name "
+                                       f"{reg_map!r}"))
+                continue
+            issues += [(f"{prefix}.{p}" if p else prefix, m)
+                       for p, m in validate_register_map(reg_map)]
+        return issues
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
