@@ -36,7 +36,7 @@ devices:
     device_id: 1
     timeout_ms: 5
     retries: 0
-    read_mode: sync
+    read_mode: prefetch
     stale_after_ms: 30
     registers:
       function: input
@@ -168,7 +168,9 @@ blocks:
       error: axis.error
   tracker:
     type: function_blocks.tracking.controller:TrackingController
-    params: {deadband_mm: 3.0, hysteresis_mm: 1.5, lead_time_s: 0.03}
+    # The Modbus module is read by prefetch: its sample is one cycle older than the
+    # drive feedback latched with it, so the tracker pairs it with last cycle's EE.
+    params: {deadband_mm: 3.0, hysteresis_mm: 1.5, lead_time_s: 0.03, sensor_latency_cycles: 1}
     inputs: {offset_x_mm: pose.x_mm, offset_y_mm: pose.y_mm, offset_z_mm: pose.z_mm,
              estimate_ok: pose.ok, ee_x_mm: axis.ee_x_mm, ee_y_mm: axis.ee_y_mm,
              enable: cmd.tracking}

@@ -98,6 +98,7 @@ class Project:
     devices: dict[str, DeviceSpec]
     blocks: dict[str, BlockSpec]
     diagnostics: Diagnostics
+    sections_given: frozenset[str] = frozenset()
 
     @property
     def base_dir(self) -> Path:
@@ -105,7 +106,9 @@ class Project:
         return self.path.parent
 
     def section(self, name: str) -> dict[str, Any]:
-        """A top-level section as a dict (empty when absent)."""
+        """A top-level section as a dict, defaults filled in (empty when not given)."""
+        if name not in self.sections_given:
+            return {}
         value = self.data.get(name)
         return value if isinstance(value, dict) else {}
 
@@ -147,6 +150,7 @@ def load_project(
         raise ConfigError([f"{p}:1:1: <root>: expected a mapping of sections"])
     project = _Checker(p, data, diag).run()
     diag.raise_if_any()
+    project.sections_given = frozenset(k for k, v in raw.items() if v is not None)
     return project
 
 

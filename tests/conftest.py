@@ -13,17 +13,25 @@ def _alive() -> set[threading.Thread]:
     return {t for t in threading.enumerate() if t.is_alive()}
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line(
+        "markers", "foreign_threads(prefix): threads of a third-party tool (the browser "
+        "driver) that outlive a test by design")
+
+
 @pytest.fixture(autouse=True)
-def no_leaked_threads() -> Iterator[None]:
+def no_leaked_threads(request: pytest.FixtureRequest) -> Iterator[None]:
     """Fail a test that leaves a thread running (closed resources end theirs)."""
     before = _alive()
+    marker = request.node.get_closest_marker("foreign_threads")
+    foreign: tuple[str, ...] = tuple(marker.args) if marker else ()
     yield
     deadline = time.monotonic() + 2.0
     leaked = _alive() - before
     while leaked and time.monotonic() < deadline:
         time.sleep(0.02)
         leaked = _alive() - before
-    leaked = {t for t in leaked if not t.name.startswith(("asyncio_", "ThreadPoolExecutor"))}
+    leaked = {t for t in leaked if not (foreign and t.name.startswith(foreign))}
     if leaked:
         pytest.fail(f"test leaked threads: {sorted(t.name for t in leaked)}")
 

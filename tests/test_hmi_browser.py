@@ -26,6 +26,9 @@ if not os.path.exists(CHROMIUM):
     pytest.skip(f"Chromium not found at {CHROMIUM} (CI installs it)", allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 expect = sync_api.expect
+# playwright's sync driver keeps an asyncio executor thread until the module's browser
+# fixture closes, after the last test's own check.
+pytestmark = pytest.mark.foreign_threads("asyncio_")
 
 
 @pytest.fixture(scope="module")

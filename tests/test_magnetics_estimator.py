@@ -41,7 +41,9 @@ def test_cold_start_finds_the_magnet(model: DipoleModel | CylinderModel, pos: li
     assert result.cold_started
     np.testing.assert_allclose(result.pose.position_mm, true.position_mm, atol=1e-3)
     assert angle_between_deg(result.pose.axis, true.axis) < 1e-3
-    assert result.residual_rms_mT < 1e-6
+    # Noise-free data: the solver stops once a further step would gain less than a
+    # hundredth of one noise variance (0.01 mT rms), far below the noise itself.
+    assert result.residual_rms_mT < 1e-4
 
 
 def test_warm_start_is_well_defined_at_theta_zero() -> None:

@@ -39,6 +39,12 @@ PAPER = {
 }
 """Table 1 and section 3.3 of Kim et al. 2020."""
 
+PHI_MIN_THETA_DEG = 5.0
+"""phi is scored only on samples whose true theta is at least this (deg)."""
+
+VIRTUAL_TIMEOUT_MS = 500.0
+"""Modbus timeout of the simulated devices on the virtual clock (wall ms)."""
+
 WARMUP_S = 0.5
 """Samples in the first half second (cold start, filter settling) are not scored."""
 
@@ -173,6 +179,8 @@ class SimulatedMachine:
         """Start the simulators before the PLC opens its devices."""
         from tools.sim.modbus_adc import SimulatedAdcModule
 
+        if self.clock.is_virtual:
+            self._relax_timeouts()
         adc_dev = self.project.devices[self.adc_name]
         self.adc_sim = SimulatedAdcModule(adc_dev.settings, "127.0.0.1", 0, self.adc_name)
         port = self.adc_sim.start()
@@ -201,6 +209,16 @@ class SimulatedMachine:
                                    "no simulator"])
             sim.start()
             self.drive_sims.append(sim)
+
+    def _relax_timeouts(self) -> None:
+        """On the virtual clock the simulators share this process's interpreter, so an
+        answer may take longer in wall time than a real device's would; a wall-clock
+        timeout then would make the run depend on the host's load. Every Modbus
+        timeout becomes generous (the PLC clock does not move while it waits)."""
+        for dev in self.project.devices.values():
+            if "timeout_ms" in dev.settings:
+                dev.settings["timeout_ms"] = max(float(dev.settings["timeout_ms"]),
+                                                 VIRTUAL_TIMEOUT_MS)
 
     def attach(self, plc: Plc) -> None:
         """Hook the twin into the PLC's cycle and take the baseline without the magnet."""
@@ -308,15 +326,16 @@ class SimulatedMachine:
             d = ea[mask] - ta[mask]
             loc["rmse_mm"] = {k: _rms(d[:, i]) for i, k in enumerate("xyz")}
             dth = eang[mask, 0] - tang[mask, 0]
-            dph = _wrap_deg(eang[mask, 1] - tang[mask, 1])
-            loc["rmse_deg"] = {"theta": _rms(dth), "phi": _rms(dph)}
+            # phi is undefined on the axis: score it only where the axis is tilted.
+            tilted = tang[mask, 0] >= PHI_MIN_THETA_DEG
+            dph = _wrap_deg(eang[mask, 1] - tang[mask, 1])[tilted]
+            loc["rmse_deg"] = {"theta": _rms(dth), "phi": _rms(dph) if len(dph) else None}
             loc["axis_rmse_deg"] = _rms(_axis_angle_deg(tang[mask], eang[mask]))
             loc["cramer_rao_mm_deg"] = self._crb(ta[mask], tang[mask])
             crb = loc["cramer_rao_mm_deg"]
-            loc["efficiency"] = {
-                k: (loc["rmse_mm"][k] / crb[k] if k in "xyz" else loc["rmse_deg"][k] / crb[k])
-                for k in ("x", "y", "z", "theta", "phi") if crb.get(k)
-            }
+            rmse = {**loc["rmse_mm"], **loc["rmse_deg"]}
+            loc["efficiency"] = {k: rmse[k] / crb[k] for k in ("x", "y", "z", "theta", "phi")
+                                 if crb.get(k) and rmse.get(k) is not None}
         out["localization"] = loc
         trk: dict[str, Any] = {"samples": n}
         if n:

@@ -18,6 +18,11 @@ from function_blocks.magnetics.sensor_array import SensorArray
 _RAD_TO_DEG = 180.0 / math.pi
 
 
+_GAUSS_NEWTON_MU = 1e-3
+"""Below this Marquardt damping a step is close to the Gauss-Newton step, whose
+predicted gain can be trusted to stop on."""
+
+
 class LmEstimator:
     """Fit a magnet pose to the readings of a sensor array.
 
@@ -165,9 +170,13 @@ class LmEstimator:
             hs = h.tolist()
             step_pos = max(abs(hs[0]), abs(hs[1]), abs(hs[2]))
             step_ang = max(abs(hs[3]), abs(hs[4]))
-            if step_pos < opts.step_tol_mm and step_ang < opts.step_tol_rad:
-                # A step this small is where the linear model is exact to rounding of
-                # the noise, so it is taken without another model call.
+            predicted = float(h @ (mu * damp * h - g))
+            if (step_pos < opts.step_tol_mm and step_ang < opts.step_tol_rad) or (
+                    mu <= _GAUSS_NEWTON_MU and 0.0 <= predicted <= cost_floor):
+                # A step this small (in mm and rad, or, for an all but undamped
+                # Gauss-Newton step, in what it would gain: a fraction of one noise
+                # variance) is where the linear model is exact to rounding of the
+                # noise, so it is taken without another model call.
                 pose = pose.moved(h[:3], h[3:5])
                 if n_par == 6:
                     scale += float(h[5])
@@ -183,7 +192,6 @@ class LmEstimator:
             evaluations += 1
             r_n = pred_n - y if all_valid else (pred_n - y)[ok]
             cost_n = float(r_n @ r_n)
-            predicted = float(h @ (mu * damp * h - g))
             gain = (cost - cost_n) / predicted if predicted > 0.0 else -1.0
             if gain > 0.0:
                 reduction = cost - cost_n

@@ -22,12 +22,19 @@ class PoseTracker:
         When a warm-started solve comes out LOST, run the cold start on the same
         sample at once (offline use). When False (the 10 ms cycle), the cold start
         runs at the next sample so that no cycle pays for both.
+    predict
+        Warm-start from the last position moved by the last sample-to-sample change
+        (constant velocity) instead of the last position itself: a moving magnet
+        then converges in one LM step instead of two or three.
     """
 
-    def __init__(self, estimator: LmEstimator, recover_in_same_sample: bool = False) -> None:
+    def __init__(self, estimator: LmEstimator, recover_in_same_sample: bool = False,
+                 predict: bool = True) -> None:
         self.estimator = estimator
         self.recover_in_same_sample = recover_in_same_sample
+        self.predict = predict
         self._last: Pose | None = None
+        self._velocity_mm = np.zeros(3)
         self._scale = 1.0
 
     @property
@@ -38,19 +45,26 @@ class PoseTracker:
     def reset(self) -> None:
         """Forget the track: the next sample cold-starts."""
         self._last = None
+        self._velocity_mm = np.zeros(3)
         self._scale = 1.0
 
     def step(self, measured: FloatArray,
              valid: NDArray[np.bool_] | None = None) -> EstimateResult:
         """Estimate one sample (shapes as :meth:`LmEstimator.solve`)."""
-        result = self.estimator.solve(measured, valid, self._last, self._scale)
+        start = self._last
+        if start is not None and self.predict:
+            start = Pose._trusted(start.position_mm + self._velocity_mm, start.axis)
+        result = self.estimator.solve(measured, valid, start, self._scale)
         if (result.status is EstimateStatus.LOST and self._last is not None
                 and self.recover_in_same_sample):
             result = self.estimator.solve(measured, valid, None, 1.0)
         if result.status is EstimateStatus.LOST:
-            self._last = None
-            self._scale = 1.0
+            self.reset()
         else:
+            if self._last is not None and not result.cold_started:
+                self._velocity_mm = result.pose.position_mm - self._last.position_mm
+            else:
+                self._velocity_mm = np.zeros(3)
             self._last = result.pose
             self._scale = result.scale
         return result

@@ -75,7 +75,8 @@ class _Drive:
     rpdos: list[_Pdo] = field(default_factory=list)
     tpdos: list[_Pdo] = field(default_factory=list)
     pending_rpdo: dict[int, bytes] = field(default_factory=dict)
-    subscribed: list[int] = field(default_factory=list)
+    subscribed: list[tuple[int, Callable[[int, bytearray, float], None]]] = field(
+        default_factory=list)
     heartbeat_on: bool = True
     syncs_since_heartbeat: int = 0
     next_heartbeat_s: float = 0.0
@@ -147,6 +148,7 @@ class SimulatedCanopenDrives:
         self._timer: threading.Thread | None = None
         self._started = False
         self._sync_handlers: dict[int, Callable[[int, bytearray, float], None]] = {}
+        self._network: canopen.Network | None = None
 
     @classmethod
     def from_settings(
@@ -171,13 +173,26 @@ class SimulatedCanopenDrives:
     # ------------------------------------------------------------------ lifecycle
 
     def start(self) -> None:
-        """Open one bus per drive, power the drives up (boot-up frames)."""
+        """Open the drives' bus, power the drives up (boot-up frames).
+
+        All simulated drives share one bus and one receive thread, as drives on one
+        cable share one CAN controller each: a frame from the master wakes one thread,
+        not one per drive, which keeps the simulator off the PLC's cycle.
+        """
         if self._started:
             return
         self._started = True
         try:
+            try:
+                bus = can.Bus(interface=self.interface, channel=self.channel)
+            except (can.CanError, OSError, ValueError, ImportError) as err:
+                raise DriverError(f"simulated drives: cannot open {self.interface!r} "
+                                  f"channel {self.channel!r}: {err}") from err
+            self._network = canopen.Network(bus)
+            self._network.NOTIFIER_CYCLE = NOTIFIER_POLL_S
             for d in self._drives:
-                self._open_drive(d)
+                self._open_drive(d, self._network)
+            self._network.connect()
         except BaseException:
             self.stop()
             raise
@@ -189,14 +204,7 @@ class SimulatedCanopenDrives:
                                            name="sim-canopen-heartbeat", daemon=True)
             self._timer.start()
 
-    def _open_drive(self, d: _Drive) -> None:
-        try:
-            bus = can.Bus(interface=self.interface, channel=self.channel)
-        except (can.CanError, OSError, ValueError, ImportError) as err:
-            raise DriverError(f"simulated drive {d.name}: cannot open {self.interface!r} "
-                              f"channel {self.channel!r}: {err}") from err
-        network = canopen.Network(bus)
-        network.NOTIFIER_CYCLE = NOTIFIER_POLL_S
+    def _open_drive(self, d: _Drive, network: canopen.Network) -> None:
         local = canopen.LocalNode(d.node_id, d.od)
         network.add_node(local)
         # Our NMT replaces canopen's: it goes PRE-OPERATIONAL after boot-up and times
@@ -213,7 +221,6 @@ class SimulatedCanopenDrives:
         network.subscribe(d.sync_cob_id, self._sync_handler(d))
         d.network = network
         d.local = local
-        network.connect()
 
     def stop(self) -> None:
         """Stop the timer and every bus (safe to call twice)."""
@@ -222,13 +229,14 @@ class SimulatedCanopenDrives:
             self._timer.join(timeout=2.0)
             self._timer = None
         for d in self._drives:
-            network, d.network, d.local = d.network, None, None
-            if network is not None:
-                try:
-                    network.disconnect()
-                except Exception:  # a dead notifier must not keep the bus open
-                    if network.bus is not None:
-                        network.bus.shutdown()
+            d.network, d.local = None, None
+        network, self._network = self._network, None
+        if network is not None:
+            try:
+                network.disconnect()
+            except Exception:  # a dead notifier must not keep the bus open
+                if network.bus is not None:
+                    network.bus.shutdown()
         self._started = False
 
     def __enter__(self) -> SimulatedCanopenDrives:
@@ -412,14 +420,16 @@ class SimulatedCanopenDrives:
         network = d.network
         if network is None:
             return
-        for cob in d.subscribed:
-            network.unsubscribe(cob)
+        # The drives share one network: remove only this drive's own handlers.
+        for cob, handler in d.subscribed:
+            network.unsubscribe(cob, handler)
         d.rpdos = self._read_pdos(d, 0x1400, 0x1600)
         d.tpdos = self._read_pdos(d, 0x1800, 0x1A00)
         d.subscribed = []
         for pdo in d.rpdos:
-            network.subscribe(pdo.cob_id, self._rpdo_handler(d, pdo))
-            d.subscribed.append(pdo.cob_id)
+            handler = self._rpdo_handler(d, pdo)
+            network.subscribe(pdo.cob_id, handler)
+            d.subscribed.append((pdo.cob_id, handler))
         d.pending_rpdo.clear()
         cob = self._sync_cob_id(d)
         if cob != d.sync_cob_id:

@@ -137,6 +137,7 @@ class ThreadedModbusServer:
         loop.call_soon_threadsafe(loop.stop)
         thread.join(_START_TIMEOUT_S)
         loop.run_until_complete(loop.shutdown_asyncgens())
+        loop.run_until_complete(loop.shutdown_default_executor())
         loop.close()
         self._loop = None
         self._thread = None

@@ -272,7 +272,11 @@ class ModbusDrives(Driver):
             checked(rr, f"write modes_of_operation = {self.mode} at {mode_address}")
             return self._read_groups(client, drive)
 
-        outcome = link.run_blocking(init_job, wait_s)
+        # Boot is not on the cycle: a first request lost to a busy host is tried again.
+        for _attempt in range(3):
+            outcome = link.run_blocking(init_job, wait_s)
+            if outcome.ok:
+                break
         if not outcome.ok:
             raise DriverError(f"{where}: first exchange failed: {outcome.message}")
         display = outcome.value.get(DriveObject.MODES_OF_OPERATION_DISPLAY)
