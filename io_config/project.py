@@ -17,6 +17,7 @@ from io_config.extends import load_with_extends
 from io_config.overrides import apply_overrides
 from io_config.project_schema import DEVICE_COMMON, top_level
 from io_config.schema_check import check
+from io_config.yaml_source import load_yaml_file
 from runtime.address import Area, parse_address
 from runtime.drivers.base import Driver
 from runtime.drivers.registry import load_driver_class
@@ -401,7 +402,7 @@ class _Checker:
         return out
 
     def _params_file(self, file: str, path: KeyPath) -> dict[str, Any]:
-        
+
         sub = Diagnostics(default_file=file)
         data = load_yaml_file(Path(file), sub)
         self.diag.issues.extend(sub.issues)
@@ -411,7 +412,35 @@ class _Checker:
             self.diag.add(path, f"expected a mapping of parameters in {file}, "
                                 f"found {describe(data)}")
             return {}
-        return data
+        return self._params_document(data, file)
+
+    def _params_document(self, data: dict[str, Any], file: str) -> dict[str, Any]:
+        """Block parameters from a parameter file: a plain mapping, or a Hall
+        calibration or baseline document (``kind: hall_calibration | hall_baseline``,
+        as ``plc baseline`` writes them)."""
+        from function_blocks.acquisition.calibration import (
+            BASELINE_KIND,
+            CALIBRATION_KIND,
+            CalibrationFileError,
+            parse_baseline,
+            parse_calibration,
+        )
+
+        kind = data.get("kind")
+        if kind not in (BASELINE_KIND, CALIBRATION_KIND):
+            return data
+        sub = Diagnostics(default_file=file)
+        load_yaml_file(Path(file), sub)  # positions of the document's keys
+        try:
+            if kind == BASELINE_KIND:
+                return {"baseline_mT": parse_baseline(data).baseline_mT.tolist()}
+            cal = parse_calibration(data)
+            return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist()}
+        except CalibrationFileError as err:
+            for key, message in err.problems:
+                sub.add(_split(key), message)
+            self.diag.issues.extend(sub.issues)
+            return {}
 
     def _wires(self, cls: type[FunctionBlock], wiring: dict[str, Any], kind: str,
                path: KeyPath) -> tuple[dict[str, Wire], dict[str, tuple[int, ...]]]:

@@ -73,7 +73,7 @@ def check(node: Node, value: Any, path: KeyPath, diag: Diagnostics,
 
 
 def _record(node: Record, value: Any, path: KeyPath, diag: Diagnostics,
-            base_dir: Path | None) -> dict[str, Any]:
+            base_dir: Path | None) -> Any:
     if value is None:
         value = {}
     if not isinstance(value, dict):

@@ -192,10 +192,12 @@ class Plc:
             elif cmd is PlcCommand.ACK:
                 for f in self.faults:
                     f.acknowledged = True
-                for d in self.drivers:
-                    d.acknowledge()
                 if self.state is PlcState.ERROR:
                     self._enter(PlcState.STOP)
+                # After the STOP transition: its enter_safe_state must not latch the
+                # drivers' safe state again right after the acknowledge released it.
+                for d in self.drivers:
+                    d.acknowledge()
             elif cmd is PlcCommand.RESET:
                 self._cold_reset()
         while self._writes:

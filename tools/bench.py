@@ -22,7 +22,7 @@ def _runtime(quick: bool) -> dict[str, Any]:
 def _estimator(quick: bool) -> dict[str, Any]:
     from tools.bench_estimator import run_estimator_bench
 
-    return run_estimator_bench(quick=quick)
+    return run_estimator_bench(n_samples=100 if quick else 300)
 
 
 def _canopen(quick: bool) -> dict[str, Any]:
@@ -43,12 +43,27 @@ def _capsule(quick: bool) -> dict[str, Any]:
     return bench_capsule_cycle(duration_s=3.0 if quick else 20.0)
 
 
+def _tracking_speed(quick: bool) -> dict[str, Any]:
+    from tools.bench_capsule import tracking_speed_sweep
+
+    return tracking_speed_sweep((18.53, 50.0, 100.0) if quick else
+                                (18.53, 50.0, 75.0, 100.0, 150.0))
+
+
+def _hmi(quick: bool) -> dict[str, Any]:
+    from tools.bench_hmi import bench_hmi_disturbance
+
+    return dict(bench_hmi_disturbance(duration_s=3.0 if quick else 10.0))
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
     "canopen": _canopen,
     "modbus": _modbus,
     "capsule": _capsule,
+    "tracking_speed": _tracking_speed,
+    "hmi": _hmi,
 }
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -109,6 +110,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("plc: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
+        return EXIT_FAIL
+    except Exception as err:  # a bug of ours: one line for the user, details on request
+        if os.environ.get("PLC_DEBUG"):
+            raise
+        print(f"plc: internal error: {type(err).__name__}: {err} (set PLC_DEBUG=1 for the "
+              "traceback, and please report it)", file=sys.stderr)
         return EXIT_FAIL
 
 

@@ -52,7 +52,7 @@ WARMUP_S = 0.5
 class DriveSimulator(Protocol):
     """What the machine needs of a simulated drive set (CANopen or Modbus)."""
 
-    def start(self) -> None: ...
+    def start(self) -> object: ...
     def stop(self) -> None: ...
     def positions_counts(self) -> np.ndarray: ...
 
@@ -220,8 +220,12 @@ class SimulatedMachine:
                 dev.settings["timeout_ms"] = max(float(dev.settings["timeout_ms"]),
                                                  VIRTUAL_TIMEOUT_MS)
 
-    def attach(self, plc: Plc) -> None:
-        """Hook the twin into the PLC's cycle and take the baseline without the magnet."""
+    def attach(self, plc: Plc, capture_baseline: bool = True) -> None:
+        """Hook the twin into the PLC's cycle and take the baseline without the magnet.
+
+        ``capture_baseline=False`` leaves the ADC block's baseline as configured (for
+        ``plc baseline``, which captures it through the block itself).
+        """
         self.plc = plc
         adc_task = self._task_of_device(plc, self.adc_name)
         adc_task.input_hooks.append(self._step)
@@ -230,10 +234,18 @@ class SimulatedMachine:
                      "sim.true_ee_x_mm", "sim.true_ee_y_mm"):
             if name in plc.image:
                 self._vars[name] = plc.image[name]
+        from function_blocks.magnetics.lm_block import LmPoseEstimator
+        from function_blocks.tracking.controller import TrackingController
+
         blocks = {b.name: b for b in plc.blocks()}
-        self._est = blocks[self.estimator_block]
-        self._trk = blocks[self.tracking_block]
-        self._capture_baseline(blocks)
+        est, trk = blocks[self.estimator_block], blocks[self.tracking_block]
+        if not isinstance(est, LmPoseEstimator) or not isinstance(trk, TrackingController):
+            raise ConfigError([f"{self.project.path}:1:1: simulation: the estimator and "
+                               "tracking blocks must be LmPoseEstimator and "
+                               "TrackingController"])
+        self._est, self._trk = est, trk
+        if capture_baseline:
+            self._capture_baseline(blocks)
         if self.plan.ee_mode.value == "fixed":
             for v in plc.image:
                 if v.name == "cmd.tracking":
@@ -346,12 +358,15 @@ class SimulatedMachine:
                                           "y": _rms(ee[mask, 1] - tee[mask, 1])}
         trk["ee_range_mm"] = {"x": [float(ee[:, 0].min()), float(ee[:, 0].max())],
                               "y": [float(ee[:, 1].min()), float(ee[:, 1].max())]}
-        trk["array_offset_rms_mm"] = _rms(np.hypot(tg[:, 0] - tee[:, 0], tg[:, 1] - tee[:, 1]))
+        offset = np.hypot(tg[:, 0] - tee[:, 0], tg[:, 1] - tee[:, 1])
+        trk["array_offset_rms_mm"] = _rms(offset)
+        trk["array_offset_max_mm"] = float(offset[mask].max()) if n else None
         out["tracking"] = trk
         out["sensing_area"] = self._sensing_area()
         return out
 
-    def _crb(self, true_array: np.ndarray, true_angles: np.ndarray) -> dict[str, float]:
+    def _crb(self, true_array: np.ndarray,
+             true_angles: np.ndarray) -> dict[str, float | None]:
         """RMS over the run of the Cramer-Rao bound at the true poses (every 10th)."""
         from function_blocks.magnetics.cramer_rao import cramer_rao_bound
         from function_blocks.magnetics.model_factory import make_field_model
@@ -369,8 +384,13 @@ class SimulatedMachine:
         step = max(1, len(true_array) // 200)
         bounds = [cramer_rao_bound(model, array, Pose.from_angles(list(pos), th, ph), noise)
                   for pos, (th, ph) in zip(true_array[::step], true_angles[::step], strict=True)]
-        b = np.sqrt(np.mean(np.square(bounds), axis=0))
-        return {k: float(b[i]) for i, k in enumerate(("x", "y", "z", "theta", "phi"))}
+        sq = np.square(bounds)
+        b = np.sqrt(np.mean(sq, axis=0))
+        out: dict[str, float | None] = {
+            k: float(b[i]) for i, k in enumerate(("x", "y", "z", "theta", "phi"))}
+        tilted = true_angles[::step, 0] >= PHI_MIN_THETA_DEG
+        out["phi"] = float(np.sqrt(np.mean(sq[tilted, 4]))) if tilted.any() else None
+        return out
 
     def _sensing_area(self) -> dict[str, Any]:
         """The area the robot can put the array under: its workspace polygon's box."""
@@ -449,7 +469,8 @@ def _rms(x: np.ndarray) -> float:
 
 
 def _wrap_deg(d: np.ndarray) -> np.ndarray:
-    return (d + 180.0) % 360.0 - 180.0
+    out: np.ndarray = (d + 180.0) % 360.0 - 180.0
+    return out
 
 
 def _axis_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -458,4 +479,5 @@ def _axis_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=1)
 
     dots = np.clip(np.sum(vec(a) * vec(b), axis=1), -1.0, 1.0)
-    return np.degrees(np.arccos(dots))
+    out: np.ndarray = np.degrees(np.arccos(dots))
+    return out

@@ -130,6 +130,7 @@ class CdprMotionAxis(FunctionBlock):
         self._cmd_lengths = self.geometry.home_lengths_mm.copy()
         self._lengths_actual = self.geometry.home_lengths_mm.copy()
         self._resync = False
+        self._last_cycle: int | None = None
 
     def _build_geometry(self) -> CdprGeometry:
         return CdprGeometry(
@@ -181,6 +182,13 @@ class CdprMotionAxis(FunctionBlock):
 
     def call(self, ctx: CycleContext) -> None:
         geom = self.geometry
+        if (self._last_cycle is not None and ctx.cycle > self._last_cycle + 1
+                and self._state in (AxisState.ENABLING, *_COMMANDING)):
+            # Not called for some cycles: the PLC left RUN (STOP or ERROR) and the
+            # drivers' safe state disabled the drives. Enable again from the start
+            # instead of taking the disabled drives for lost ones.
+            self._state = AxisState.DISABLED
+        self._last_cycle = ctx.cycle
         self._update_feedback()
         self._handle_home(ctx)
         self._update_target(ctx)

@@ -79,6 +79,10 @@ class LmPoseEstimator(FunctionBlock):
     z_max_mm = Param[float](IecType.LREAL, default=100.0, unit="mm")
     fit_scale = Param[bool](IecType.BOOL, default=False, doc="Also fit the moment scale")
     sensor_mode = Param[str](IecType.STRING, default="bz", doc="'bz' or 'xyz'")
+    cold_start_interval_cycles = Param[int](
+        IecType.INT, default=5, minimum=1, maximum=1000,
+        doc="After a failed cold start, cycles to wait before the next one (a cold "
+            "start costs several warm solves: retrying every cycle would overrun it)")
 
     def setup(self) -> None:
         """Build the model, array and estimator from the parameters.
@@ -121,6 +125,7 @@ class LmPoseEstimator(FunctionBlock):
         self._tracker = PoseTracker(self._estimator)
         self._reset_prev = False
         self._was_lost = False
+        self._next_cold_cycle = 0
 
     def estimator(self) -> LmEstimator:
         """The estimator built from this block's parameters (for offline use)."""
@@ -138,7 +143,15 @@ class LmPoseEstimator(FunctionBlock):
         valid = np.asarray(self.valid, dtype=bool)
         if self.input_quality("field_mT") is Quality.BAD:
             valid = np.zeros_like(valid)
+        cold = self._tracker.last_pose is None
+        if cold and ctx.cycle < self._next_cold_cycle:
+            self.status = int(EstimateStatus.LOST)
+            self.iterations = 0
+            self.ok = False
+            return
         result = self._tracker.step(self.field_mT, valid)
+        if cold and result.status is EstimateStatus.LOST:
+            self._next_cold_cycle = ctx.cycle + int(self.cold_start_interval_cycles)
         self.status = int(result.status)
         self.iterations = int(result.iterations)
         self.residual_mT = (float(result.residual_rms_mT)

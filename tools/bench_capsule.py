@@ -1,0 +1,98 @@
+"""Benchmark of the main job: the whole capsule cycle and each of its blocks, with the
+simulated devices in-process, on the virtual clock (execution timed on the real clock)
+and in real time (lateness), plus the tracking speed sweep."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from io_config.builder import build_plc, make_clock
+from tools.machine import SimulatedMachine
+from tools.project_loading import load
+
+CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
+
+
+def _run(config: Path, scenario: str, duration_s: float, virtual: bool,
+         overrides: list[str] | None = None) -> dict[str, Any]:
+    project = load(str(config), overrides or [])
+    clock = make_clock(project, virtual)
+    machine = SimulatedMachine.from_project(project, scenario, clock)
+    assert machine is not None, f"{config} has no simulation section"
+    plc = None
+    try:
+        machine.start()
+        plc = build_plc(project, clock)
+        machine.attach(plc)
+        t0 = time.perf_counter()
+        plc.run(duration_s)
+        wall = time.perf_counter() - t0
+        task = plc.tasks[0]
+        st = task.stats()
+        return {
+            "scenario": scenario,
+            "virtual_time": virtual,
+            "duration_s": duration_s,
+            "wall_s": round(wall, 3),
+            "speedup_vs_real_time": round(duration_s / wall, 2),
+            "cycles": task.cycles,
+            "exec_ms": st["exec_ms"],
+            "lateness_ms": st["lateness_ms"],
+            "overruns": st["overruns"],
+            "blocks_exec_ms": st["blocks_exec_ms"],
+            "devices": {d.name: d.stats.as_dict() for d in plc.drivers},
+            "faults": [f.as_dict() for f in plc.faults],
+            "report": machine.report(),
+        }
+    finally:
+        if plc is not None:
+            plc.close()
+        machine.stop()
+
+
+def bench_capsule_cycle(duration_s: float = 20.0, config: Path = CAPSULE) -> dict[str, Any]:
+    """The capsule task on the intestine path: virtual clock, then real time.
+
+    Returns
+    -------
+    dict
+        ``virtual`` and ``real_time`` runs, each with exec and lateness medians and
+        p99, per-block execution, speed-up against real time and the accuracy report.
+    """
+    virtual = _run(config, "intestine", duration_s, True)
+    real = _run(config, "intestine", min(duration_s, 10.0), False)
+    return {"virtual": virtual, "real_time": real}
+
+
+def tracking_speed_sweep(speeds_mm_s: tuple[float, ...] = (18.53, 50.0, 75.0, 100.0, 150.0),
+                         limit_mm: float = 2.0, config: Path = CAPSULE) -> dict[str, Any]:
+    """Intestine path at rising speeds: which speed is still tracked within ``limit_mm``.
+
+    "Tracked within 2 mm" is read as: the worst planar error of the global estimate
+    (FK(EE) + pose) against the true magnet stays below ``limit_mm`` over the scored
+    samples, and the estimator never lost the track.
+    """
+    rows = []
+    best = None
+    for speed in speeds_mm_s:
+        run = _run(config, "intestine", _path_time_s(speed), True,
+                   [f"simulation.intestine_speed_mm_s={speed}"])
+        trk = run["report"]["tracking"]
+        lost = run["report"]["localization"].get("lost_or_unconverged", 0)
+        ok = trk.get("max_error_mm", float("inf")) < limit_mm and lost == 0
+        rows.append({"speed_mm_s": speed, "rmse_mm": trk.get("rmse_mm"),
+                     "max_error_mm": trk.get("max_error_mm"),
+                     "max_array_offset_mm": trk.get("array_offset_max_mm"),
+                     "lost_samples": lost, "within_limit": ok})
+        if ok:
+            best = speed
+    return {"limit_mm": limit_mm, "runs": rows, "highest_speed_tracked_mm_s": best}
+
+
+def _path_time_s(speed_mm_s: float) -> float:
+    """Length of the intestine scenario at a speed (path 1110 mm, holds 2 s)."""
+    from tools.twin.scenarios import build_scenario
+
+    return float(build_scenario("intestine", speed_mm_s=speed_mm_s).duration_s)
