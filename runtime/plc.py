@@ -380,6 +380,11 @@ class Plc:
 
     def _watchdog_tripped(self, task: Task) -> None:
         reaction = self.settings.watchdog_reaction
+        if self.clock.is_virtual:
+            # On the virtual clock execution is still timed on the host, whose load is
+            # not the PLC's: the trip is reported, but the reaction would make the run
+            # depend on the host and so not reproducible. check-cycle runs in real time.
+            reaction = WatchdogReaction.WARN
         severity = Severity.ERROR if reaction is WatchdogReaction.SAFE_STATE else Severity.WARNING
         self.report(Fault(task.name, "watchdog",
                           f"cycle {task.last_exec_ms:.2f} ms exceeded the watchdog "

@@ -144,6 +144,11 @@ def rig() -> Iterator[Rig]:
     assert not errors, f"the PLC cycle thread failed: {errors!r}"
 
 
+def _faults(rig: Rig) -> list[str]:
+    """The PLC's faults, for failure messages."""
+    return [f"{f.source} {f.code}: {f.message}" for f in rig.plc.faults]
+
+
 def _cycles(rig: Rig) -> int:
     return int(_request(rig.url + "api/status")[1]["cycles"])
 
@@ -251,6 +256,10 @@ def test_http_commands_need_the_token_and_apply(rig: Rig) -> None:
     # I/O keeps cycling in STOP; the logic does not.
     stopped_at = _cycles(rig)
     _wait_for("cycles in STOP", lambda: _cycles(rig) > stopped_at)
+    # STOP latches the drives' safe state until an acknowledge (runtime semantics):
+    # without "ack" the axis would time out enabling them and raise an ERROR.
+    code, answer = _request(url, {"command": "ack"}, token=TOKEN)
+    assert code == 200, answer
     code, answer = _request(url, {"command": "start"}, token=TOKEN)
     assert code == 200, answer
     _wait_for("RUN", lambda: _request(rig.url + "api/status")[1]["plc_state"] == "RUN")
@@ -301,6 +310,7 @@ _CANVAS_DRAWN = """(id) => {
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"Chromium not found at {CHROMIUM}")
 def test_browser_on_the_real_plc(rig: Rig) -> None:
+    assert rig.plc.state is PlcState.RUN, _faults(rig)
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     expect = sync_api.expect
     errors: list[str] = []
@@ -345,14 +355,17 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
             cycles = page.locator("#plc-cycles").inner_text()
             expect(page.locator("#plc-cycles")).not_to_have_text(cycles)
 
-            # Stop and start from the page reach the real PLC.
+            # Stop and start from the page reach the real PLC (ack releases the drives'
+            # safe state latched by STOP, see the HTTP test).
             page.click("#cmd-stop")
             expect(page.locator("#message")).to_have_text("stop sent")
             expect(page.locator("#plc-state")).to_have_text("STOP")
             assert rig.plc.state is PlcState.STOP
+            page.click("#cmd-ack")
+            expect(page.locator("#message")).to_have_text("ack sent")
             page.click("#cmd-start")
             expect(page.locator("#plc-state")).to_have_text("RUN")
-            assert rig.plc.state is PlcState.RUN
+            assert rig.plc.state is PlcState.RUN, _faults(rig)
 
             # The README's picture: trails long enough to show the path's shape.
             t0 = page.evaluate("() => window.hmi.timeS")
@@ -364,6 +377,7 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
             page.locator("#message").evaluate("(m) => { m.textContent = ''; m.className = 'message'; }")
             SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(SCREENSHOT), full_page=True)
+            assert rig.plc.state is PlcState.RUN, _faults(rig)
             context.close()
         finally:
             browser.close()

@@ -78,8 +78,17 @@ class FakeDriver(Driver):
         self.calls.append("close")
 
 
+class JumpingRealClock(VirtualClock):
+    """Jumps to each deadline like the virtual clock but presents itself as real, so the
+    watchdog's reaction (which the virtual clock only reports) can be tested without
+    sleeping."""
+
+    is_virtual = False
+
+
 def make_plc(busy_ms: float = 0.0, reaction: WatchdogReaction = WatchdogReaction.WARN,
-             watchdog_ms: float = 10.0) -> tuple[Plc, FakeDriver, Counter, ProcessImage]:
+             watchdog_ms: float = 10.0,
+             clock: VirtualClock | None = None) -> tuple[Plc, FakeDriver, Counter, ProcessImage]:
     image = ProcessImage()
     xin = image.add(Variable("x", Area.INPUT, IecType.LREAL, (3,), [1.0, 2.0, 3.0]))
     yout = image.add(Variable("y", Area.OUTPUT, IecType.LREAL, (3,)))
@@ -90,7 +99,8 @@ def make_plc(busy_ms: float = 0.0, reaction: WatchdogReaction = WatchdogReaction
     drv = FakeDriver(image)
     task = Task(TaskConfig("main", 0.010, watchdog_s=watchdog_ms * 1e-3), [drv], [call],
                 lambda f: None)
-    plc = Plc(image, [task], [drv], PlcSettings(watchdog_reaction=reaction), VirtualClock())
+    plc = Plc(image, [task], [drv], PlcSettings(watchdog_reaction=reaction),
+              clock or VirtualClock())
     return plc, drv, block, image
 
 
@@ -133,8 +143,18 @@ def test_unknown_command_is_refused() -> None:
     plc.close()
 
 
-def test_watchdog_trips_after_sensitivity_overruns() -> None:
+def test_watchdog_on_the_virtual_clock_only_reports() -> None:
     plc, _, _, _ = make_plc(busy_ms=2.0, reaction=WatchdogReaction.SAFE_STATE, watchdog_ms=1.0)
+    plc.run(0.05)
+    assert plc.tasks[0].watchdog_trips >= 1
+    assert plc.state is PlcState.RUN
+    assert all(f.severity is Severity.WARNING for f in plc.faults if f.code == "watchdog")
+    plc.close()
+
+
+def test_watchdog_trips_after_sensitivity_overruns() -> None:
+    plc, _, _, _ = make_plc(busy_ms=2.0, reaction=WatchdogReaction.SAFE_STATE, watchdog_ms=1.0,
+                            clock=JumpingRealClock())
     plc.run(0.05)
     task = plc.tasks[0]
     assert task.overruns >= 3

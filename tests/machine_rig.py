@@ -1,0 +1,141 @@
+"""The whole simulated machine for end-to-end tests: project, virtual clock, simulators,
+physics twin and PLC, wired as ``plc run`` wires them (tools/run_session.py).
+
+Every run is on the virtual clock. The watchdog is relaxed by default
+(:data:`RELAXED_WATCHDOG`): on the virtual clock execution is still timed on the real
+clock (DESIGN.md rule 7), so on a loaded host the cold-start cycle of the estimator may
+trip the shipped 8 ms x 3 watchdog and make the outcome depend on the host, not on
+the machine under test.
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from io_config.builder import build_plc, make_clock
+from runtime.faults import Fault, Severity
+from runtime.plc import Plc, PlcState
+from tools.machine import SimulatedMachine
+from tools.project_loading import load
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIG_DIR = ROOT / "io_config"
+CAPSULE = CONFIG_DIR / "capsule_tracking.yaml"
+CAPSULE_MODBUS = CONFIG_DIR / "capsule_tracking_modbus.yaml"
+CAPSULE_HW = CONFIG_DIR / "capsule_tracking_hw.yaml"
+DEMO = CONFIG_DIR / "demo_standard_blocks.yaml"
+SHIPPED = (DEMO, CAPSULE, CAPSULE_MODBUS, CAPSULE_HW)
+
+CYCLE_S = 0.01
+"""Interval of the capsule task (s)."""
+
+CHANNELS = 25
+"""Hall sensors of the array."""
+
+WINCHES = ("winch1", "winch2", "winch3", "winch4")
+
+RELAXED_WATCHDOG = ("tasks.capsule.watchdog_ms=1000",)
+"""Overrides that keep the real-clock watchdog out of virtual-clock runs."""
+
+INT16_MAX = 32767
+
+
+@dataclass
+class Rig:
+    """A started machine and its PLC (use :func:`machine_rig`)."""
+
+    machine: SimulatedMachine
+    plc: Plc
+
+    @property
+    def cycles(self) -> int:
+        """Cycles of the capsule task so far."""
+        return self.plc.tasks[0].cycles
+
+    def step(self, n: int = 1) -> None:
+        """Run ``n`` cycles, one ``plc.run`` each (each run resumes the last one)."""
+        for _ in range(n):
+            self.plc.run(CYCLE_S)
+
+    def cycles_until(self, predicate: Callable[[], bool], max_cycles: int) -> int | None:
+        """Run cycle by cycle until ``predicate()``; the cycles it took, None if never."""
+        for k in range(1, max_cycles + 1):
+            self.step()
+            if predicate():
+                return k
+        return None
+
+    def value(self, name: str) -> Any:
+        """Present value of a process-image variable."""
+        return self.plc.image[name].value
+
+    def drive_states(self) -> dict[str, str]:
+        """CiA 402 state of each drive as the master sees it."""
+        drives = self.plc.status()["devices"]["drives"]["drives"]
+        return {name: str(d["state"]) for name, d in drives.items()}
+
+    def errors(self) -> list[Fault]:
+        """Every ERROR fault so far."""
+        return [f for f in self.plc.faults if f.severity is Severity.ERROR]
+
+    def codes(self, severity: Severity | None = None) -> set[str]:
+        """Codes of the faults so far (of one severity, or all)."""
+        return {f.code for f in self.plc.faults if severity is None or f.severity is severity}
+
+    def in_error(self) -> bool:
+        """The PLC is in its safe state."""
+        return self.plc.state is PlcState.ERROR
+
+    def adc_counts(self) -> np.ndarray:
+        """The counts the simulated module serves now, int16 ``(25,)``."""
+        regs = np.asarray(self.machine.adc_sim.registers(), dtype=np.uint16)
+        return regs.view(np.int16).copy()
+
+    def saturate(self, channels: Sequence[int]) -> Callable[[float], None]:
+        """Make ``channels`` read +32767 from now on: an input hook that runs after the
+        twin's step has loaded the module (remove it to end the saturation)."""
+
+        def hook(now_s: float) -> None:
+            counts = self.adc_counts()
+            counts[list(channels)] = INT16_MAX
+            self.machine.adc_sim.set_counts(counts)
+
+        self.plc.tasks[0].input_hooks.append(hook)
+        return hook
+
+
+@contextmanager
+def machine_rig(config: Path = CAPSULE, scenario: str | None = None,
+                overrides: Sequence[str] = RELAXED_WATCHDOG) -> Iterator[Rig]:
+    """Load, start the simulators, build and attach the PLC; stop everything after."""
+    # pymodbus logs every timeout of an injected fault; the PLC reports them as faults.
+    logging.getLogger("pymodbus").setLevel(logging.CRITICAL)
+    project = load(str(config), list(overrides))
+    clock = make_clock(project, virtual=True)
+    machine = SimulatedMachine.from_project(project, scenario, clock)
+    assert machine is not None, f"{config} has no simulation section"
+    plc: Plc | None = None
+    try:
+        machine.start()
+        plc = build_plc(project, clock)
+        machine.attach(plc)
+        yield Rig(machine, plc)
+    finally:
+        if plc is not None:
+            plc.close()
+        machine.stop()
+
+
+def free_tcp_port() -> int:
+    """A TCP port on 127.0.0.1 that was free a moment ago."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
