@@ -30,6 +30,38 @@ SEND_TIMEOUT_S = 2.0
 """A page that has not taken a message within this time is dropped."""
 
 
+def trim_histograms(status: dict[str, Any]) -> dict[str, Any]:
+    """``status`` with each task's histogram cut to its occupied bins.
+
+    A real PLC keeps hundreds of log-spaced bins (1 us .. 10 s), nearly all empty;
+    sending them every tick would multiply the message size for nothing. The PLC's
+    dictionaries are not modified: changed levels are copied.
+    """
+    tasks = status.get("tasks")
+    if not isinstance(tasks, dict):
+        return status
+    trimmed: dict[str, Any] = {}
+    for name, task in tasks.items():
+        hist = task.get("histogram") if isinstance(task, dict) else None
+        if isinstance(hist, dict):
+            task = {**task, "histogram": _trim_histogram(hist)}
+        trimmed[name] = task
+    return {**status, "tasks": trimmed}
+
+
+def _trim_histogram(hist: dict[str, Any]) -> dict[str, Any]:
+    edges, counts = hist.get("edges_ms"), hist.get("counts")
+    if not (isinstance(edges, list) and isinstance(counts, list)):
+        return hist
+    if len(edges) != len(counts) + 1:
+        return hist
+    occupied = [i for i, c in enumerate(counts) if c]
+    if not occupied:
+        return {**hist, "edges_ms": [], "counts": []}
+    first, last = occupied[0], occupied[-1]
+    return {**hist, "edges_ms": edges[first : last + 2], "counts": counts[first : last + 1]}
+
+
 class StreamHub:
     """Serves ``GET /api/stream`` and broadcasts at ``rate_hz``.
 
@@ -54,6 +86,8 @@ class StreamHub:
             raise ValueError(f"expected full_every >= 1, found {full_every}")
         self._plc = plc
         self._names = list(names)
+        self.rate_hz = rate_hz
+        """Ticks per second."""
         self._period_s = 1.0 / rate_hz
         self._full_every = full_every
         self._clients: set[web.WebSocketResponse] = set()
@@ -82,7 +116,7 @@ class StreamHub:
             "time_s": time_s,
             "cycle": cycle,
             "full": full,
-            "status": self._plc.status(),
+            "status": trim_histograms(self._plc.status()),
             "values": {n: list(sample) for n, sample in chosen.items()},
         }
         return to_json(message)

@@ -329,10 +329,13 @@ class Plc:
         progress
             Called about every ``progress_interval_s`` of real time.
         """
-        if not self._opened:
+        booting = not self._opened
+        if booting:
             self.open()
         self.realtime_report = apply_realtime(self.settings.realtime)
-        if self.settings.autostart and self.state is PlcState.STOP and not self.faults:
+        # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
+        if (booting and self.settings.autostart and self.state is PlcState.STOP
+                and not self.faults):
             self.state = PlcState.RUN
         clock = self.clock
         virtual = clock.is_virtual

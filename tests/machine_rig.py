@@ -1,11 +1,9 @@
 """The whole simulated machine for end-to-end tests: project, virtual clock, simulators,
 physics twin and PLC, wired as ``plc run`` wires them (tools/run_session.py).
 
-Every run is on the virtual clock. The watchdog is relaxed by default
-(:data:`RELAXED_WATCHDOG`): on the virtual clock execution is still timed on the real
-clock (DESIGN.md rule 7), so on a loaded host the cold-start cycle of the estimator may
-trip the shipped 8 ms x 3 watchdog and make the outcome depend on the host, not on
-the machine under test.
+Every run is on the virtual clock, with the shipped project unchanged unless a test
+passes overrides. (On the virtual clock a watchdog trip is only a WARNING, since
+execution is still timed on the loaded host, so a run's outcome does not depend on it.)
 """
 
 from __future__ import annotations
@@ -25,6 +23,8 @@ from runtime.faults import Fault, Severity
 from runtime.plc import Plc, PlcState
 from tools.machine import SimulatedMachine
 from tools.project_loading import load
+from tools.sim.canopen_drive import SimulatedCanopenDrives
+from tools.sim.modbus_drive import SimulatedModbusDrives
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG_DIR = ROOT / "io_config"
@@ -41,9 +41,6 @@ CHANNELS = 25
 """Hall sensors of the array."""
 
 WINCHES = ("winch1", "winch2", "winch3", "winch4")
-
-RELAXED_WATCHDOG = ("tasks.capsule.watchdog_ms=1000",)
-"""Overrides that keep the real-clock watchdog out of virtual-clock runs."""
 
 INT16_MAX = 32767
 
@@ -73,6 +70,18 @@ class Rig:
                 return k
         return None
 
+    def canopen_drives(self) -> SimulatedCanopenDrives:
+        """The simulated CANopen drives (CANopen projects)."""
+        sim = self.machine.drive_sims[0]
+        assert isinstance(sim, SimulatedCanopenDrives), type(sim)
+        return sim
+
+    def modbus_drives(self) -> SimulatedModbusDrives:
+        """The simulated Modbus TCP drives (the Modbus-drives project)."""
+        sim = self.machine.drive_sims[0]
+        assert isinstance(sim, SimulatedModbusDrives), type(sim)
+        return sim
+
     def value(self, name: str) -> Any:
         """Present value of a process-image variable."""
         return self.plc.image[name].value
@@ -89,6 +98,10 @@ class Rig:
     def codes(self, severity: Severity | None = None) -> set[str]:
         """Codes of the faults so far (of one severity, or all)."""
         return {f.code for f in self.plc.faults if severity is None or f.severity is severity}
+
+    def state(self) -> PlcState:
+        """Present PLC state (a call, so that type checkers do not narrow it)."""
+        return self.plc.state
 
     def in_error(self) -> bool:
         """The PLC is in its safe state."""
@@ -114,7 +127,7 @@ class Rig:
 
 @contextmanager
 def machine_rig(config: Path = CAPSULE, scenario: str | None = None,
-                overrides: Sequence[str] = RELAXED_WATCHDOG) -> Iterator[Rig]:
+                overrides: Sequence[str] = ()) -> Iterator[Rig]:
     """Load, start the simulators, build and attach the PLC; stop everything after."""
     # pymodbus logs every timeout of an injected fault; the PLC reports them as faults.
     logging.getLogger("pymodbus").setLevel(logging.CRITICAL)

@@ -100,8 +100,9 @@ def _wait_for(what: str, condition: Callable[[], bool]) -> None:
 @pytest.fixture(scope="module")
 def rig() -> Iterator[Rig]:
     # The watchdog times real execution even on the virtual clock; on a loaded test host
-    # (a browser beside the PLC) a slow cycle must not put the machine into ERROR here.
-    project = load(str(PROJECT), ["plc.watchdog_reaction=warn"])
+    # (a browser beside the PLC, on two cores) a slow cycle must neither put the machine
+    # into ERROR nor fill the fault list of the README's screenshot.
+    project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250"])
     clock = make_clock(project, virtual=True)
     machine = SimulatedMachine.from_project(project, "intestine", clock)
     assert machine is not None
@@ -116,6 +117,8 @@ def rig() -> Iterator[Rig]:
         # Opened here, not in the cycle thread, so every bus and thread exists before
         # the first test's leak check takes its inventory.
         plc.open()
+        # run() autostarts only when it opens the PLC itself; start at the first cycle.
+        plc.command("start")
         running = plc
 
         def cycle() -> None:
@@ -147,6 +150,11 @@ def rig() -> Iterator[Rig]:
 def _faults(rig: Rig) -> list[str]:
     """The PLC's faults, for failure messages."""
     return [f"{f.source} {f.code}: {f.message}" for f in rig.plc.faults]
+
+
+def _state(rig: Rig) -> PlcState:
+    """The PLC's state now (a call, so that type checkers do not narrow it)."""
+    return rig.plc.state
 
 
 def _cycles(rig: Rig) -> int:
@@ -212,7 +220,7 @@ def test_status_and_snapshot_encode_as_browser_json(rig: Rig) -> None:
     assert cycle == snapshot[1] and set(values) == set(snapshot[2])
     assert len(values["sensors.bz_mT"][0]) == 25
     # What a diverging estimator or a NumPy-typed block would hand over.
-    tampered = dict(snapshot[2])
+    tampered: dict[str, tuple[Any, Any, Any]] = dict(snapshot[2])
     tampered["pose.x_mm"] = (math.nan, 2, time_s)
     tampered["pose.y_mm"] = (np.float32(1.5), np.int64(0), np.float64(time_s))
     tampered["sensors.bz_mT"] = (np.array([np.inf, -np.inf, 1.0]), 0, time_s)
@@ -249,7 +257,7 @@ def test_http_commands_need_the_token_and_apply(rig: Rig) -> None:
     assert code == 401, answer
     code, answer = _request(url, {"command": "stop"}, token="not-the-token")
     assert code == 403, answer
-    assert rig.plc.state is PlcState.RUN
+    assert _state(rig) is PlcState.RUN
     code, answer = _request(url, {"command": "stop"}, token=TOKEN)
     assert code == 200 and answer == {"ok": True, "command": "stop"}
     _wait_for("STOP", lambda: _request(rig.url + "api/status")[1]["plc_state"] == "STOP")
@@ -310,7 +318,7 @@ _CANVAS_DRAWN = """(id) => {
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"Chromium not found at {CHROMIUM}")
 def test_browser_on_the_real_plc(rig: Rig) -> None:
-    assert rig.plc.state is PlcState.RUN, _faults(rig)
+    assert _state(rig) is PlcState.RUN, _faults(rig)
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     expect = sync_api.expect
     errors: list[str] = []
@@ -355,29 +363,27 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
             cycles = page.locator("#plc-cycles").inner_text()
             expect(page.locator("#plc-cycles")).not_to_have_text(cycles)
 
+            # The README's picture: trails long enough to show the path's shape.
+            t0 = page.evaluate("() => window.hmi.timeS")
+            page.wait_for_function(
+                "(t0) => window.hmi.timeS > Math.max(t0 + 20, 50) && window.hmi.messages > 100",
+                arg=t0,
+                timeout=WAIT_MS * 4,
+            )
+            SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(SCREENSHOT), full_page=True)
+
             # Stop and start from the page reach the real PLC (ack releases the drives'
             # safe state latched by STOP, see the HTTP test).
             page.click("#cmd-stop")
             expect(page.locator("#message")).to_have_text("stop sent")
             expect(page.locator("#plc-state")).to_have_text("STOP")
-            assert rig.plc.state is PlcState.STOP
+            assert _state(rig) is PlcState.STOP
             page.click("#cmd-ack")
             expect(page.locator("#message")).to_have_text("ack sent")
             page.click("#cmd-start")
             expect(page.locator("#plc-state")).to_have_text("RUN")
-            assert rig.plc.state is PlcState.RUN, _faults(rig)
-
-            # The README's picture: trails long enough to show the path's shape.
-            t0 = page.evaluate("() => window.hmi.timeS")
-            page.wait_for_function(
-                "(t0) => window.hmi.timeS > t0 + 20 && window.hmi.messages > 100",
-                arg=t0,
-                timeout=WAIT_MS * 3,
-            )
-            page.locator("#message").evaluate("(m) => { m.textContent = ''; m.className = 'message'; }")
-            SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=str(SCREENSHOT), full_page=True)
-            assert rig.plc.state is PlcState.RUN, _faults(rig)
+            assert _state(rig) is PlcState.RUN, _faults(rig)
             context.close()
         finally:
             browser.close()

@@ -8,11 +8,11 @@ import math
 from typing import Any
 
 import numpy as np
+from machine_rig import CHANNELS, CYCLE_S, WINCHES, machine_rig
 
 from runtime.plc import PlcState
 from runtime.process_image import Quality
 from runtime.task import Task
-from tests.machine_rig import CHANNELS, CYCLE_S, WINCHES, machine_rig
 
 
 def test_static_run_boots_drives_reads_every_channel_and_localizes() -> None:

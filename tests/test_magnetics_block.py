@@ -104,3 +104,17 @@ def test_parameters_and_shapes_are_checked() -> None:
     assert block.estimator().array.three_axis
     block.set_param("model", "dipole")
     assert block.estimator().model.name == "dipole"
+
+
+def test_failed_cold_starts_back_off() -> None:
+    block = LmPoseEstimator("lm", {"cold_start_interval_cycles": 4}, {"field_mT": (25,)})
+    faults: list[Fault] = []
+    rng = np.random.default_rng(3)
+    block.field_mT[:] = rng.normal(0.0, 2.0, 25)  # strong, but no magnet's pattern
+    searched = []
+    for cycle in range(9):
+        block.call(make_ctx(faults, cycle))
+        searched.append(block.iterations > 0)  # 0 when the cycle skipped the search
+    assert not block.ok
+    # A search at cycle 0, then none until cycle 4, then again at 4 and 8.
+    assert [c for c, s in enumerate(searched) if s] == [0, 4, 8]

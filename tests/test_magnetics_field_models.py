@@ -129,3 +129,22 @@ def test_field_is_linear_in_remanence() -> None:
 def test_bad_dimensions_are_rejected() -> None:
     with pytest.raises(ValueError, match=r"found 0\.0"):
         CylinderModel(1.32, 0.0, 10.0)
+
+
+def test_gradient_is_finite_at_the_rim_radius_and_on_the_axis() -> None:
+    # rho = a gives gamma = 0 (R_J's pole, removed by its zero weight); z -> +-h/2 there
+    # drives kc -> 0. Both must stay finite and agree with field().
+    model = CylinderModel(BR_T, D_MM, H_MM)
+    axis = np.array([0.0, 0.0, 1.0])
+    pts = np.array([[10.0, 0.0, 5.0 + 1e-9], [10.0, 0.0, 5.0], [0.0, 10.0, -5.0],
+                    [6.0, 8.0, 35.0], [10.0, 0.0, 0.0], [0.0, 0.0, 5.0], [0.0, 0.0, -30.0],
+                    [1e-300, 0.0, 30.0], [300.0, 100.0, 200.0]])
+    field, grad = model.field_and_gradient(pts, axis)
+    assert np.all(np.isfinite(field)) and np.all(np.isfinite(grad))
+    np.testing.assert_allclose(field, model.field(pts, axis), rtol=1e-12, atol=1e-12)
+    # Away from the edge itself (rows 3 and 5 on: rim radius, axis, far away) the
+    # closed form stays exact.
+    rows = [3, 5, 6, 7, 8]
+    ref = magpylib_field(pts[rows], axis)
+    err = np.linalg.norm(field[rows] - ref, axis=1) / np.linalg.norm(ref, axis=1)
+    assert err.max() < 1e-10

@@ -150,7 +150,9 @@ class LmPoseEstimator(FunctionBlock):
             self.ok = False
             return
         result = self._tracker.step(self.field_mT, valid)
-        if cold and result.status is EstimateStatus.LOST:
+        if cold and result.status is EstimateStatus.LOST and result.evaluations > 0:
+            # Only a cold start that searched and failed waits: one refused at once
+            # (no signal) costs nothing to repeat.
             self._next_cold_cycle = ctx.cycle + int(self.cold_start_interval_cycles)
         self.status = int(result.status)
         self.iterations = int(result.iterations)

@@ -108,24 +108,34 @@ export class Overview {
   }
 }
 
-// Execution-time histogram: bars over edges_ms, the task interval as a red line if in range.
+// Execution-time histogram: bars over the occupied bins of edges_ms, on a log axis when
+// they span more than a decade (a real PLC's bins are log-spaced), with the task interval
+// as a red line if in range.
 function drawHistogram(canvas, hist, intervalMs) {
   const { ctx, w, h } = prepareCanvas(canvas);
-  const edges = hist.edges_ms ?? [];
-  const counts = hist.counts ?? [];
-  if (edges.length < 2 || counts.length < 1) {
+  let edges = hist.edges_ms ?? [];
+  let counts = hist.counts ?? [];
+  const first = counts.findIndex((c) => c > 0);
+  let last = counts.length - 1;
+  while (last >= 0 && !(counts[last] > 0)) last--;
+  if (edges.length !== counts.length + 1 || first < 0) {
     ctx.fillStyle = COLORS.muted;
     ctx.font = "11px sans-serif";
     ctx.fillText("no histogram", 6, h / 2);
     return;
   }
+  edges = edges.slice(first, last + 2);
+  counts = counts.slice(first, last + 1);
   const pad = { l: 4, r: 4, t: 4, b: 16 };
   const lo = edges[0];
   const hi = edges[edges.length - 1];
+  const log = lo > 0 && hi / lo > 10;
+  const f = log ? Math.log10 : (v) => v;
+  const span = f(hi) - f(lo) || 1;
+  const x = (v) => pad.l + ((f(v) - f(lo)) / span) * (w - pad.l - pad.r);
   const max = Math.max(1, ...counts);
-  const x = (v) => pad.l + ((v - lo) / (hi - lo || 1)) * (w - pad.l - pad.r);
   ctx.fillStyle = COLORS.accent;
-  for (let i = 0; i < counts.length && i + 1 < edges.length; i++) {
+  for (let i = 0; i < counts.length; i++) {
     const x0 = x(edges[i]);
     const x1 = x(edges[i + 1]);
     // Square root height keeps rare long cycles visible beside the bulk.
@@ -137,16 +147,29 @@ function drawHistogram(canvas, hist, intervalMs) {
   ctx.fillStyle = COLORS.muted;
   ctx.font = "10px sans-serif";
   ctx.textBaseline = "top";
-  for (const t of niceTicks(lo, hi, 4)) {
+  const ticks = log ? logTicks(lo, hi) : niceTicks(lo, hi, 4);
+  for (const t of ticks) {
     const tx = x(t);
     ctx.textAlign = tx < 12 ? "left" : tx > w - 12 ? "right" : "center";
-    ctx.fillText(`${formatNumber(t, 1)}`, tx, h - pad.b + 3);
+    ctx.fillText(`${formatNumber(t, t < 1 ? 2 : 1)}`, tx, h - pad.b + 3);
   }
   ctx.textAlign = "right";
   ctx.textBaseline = "top";
-  ctx.fillText("exec ms (√count)", w - pad.r, pad.t);
+  ctx.fillText(`exec ms${log ? ", log" : ""} (√count)`, w - pad.r, pad.t);
   if (intervalMs > lo && intervalMs < hi) {
     ctx.strokeStyle = "#f25f5c";
     ctx.beginPath(); ctx.moveTo(x(intervalMs), pad.t); ctx.lineTo(x(intervalMs), h - pad.b); ctx.stroke();
   }
+}
+
+// 1-2-5 ticks inside [lo, hi] for a log axis.
+function logTicks(lo, hi) {
+  const out = [];
+  for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++) {
+    for (const m of [1, 2, 5]) {
+      const t = m * 10 ** e;
+      if (t >= lo && t <= hi) out.push(t);
+    }
+  }
+  return out.length > 6 ? out.filter((t) => String(t).replace(/[0.]/g, "").startsWith("1")) : out;
 }

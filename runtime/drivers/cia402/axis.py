@@ -139,7 +139,7 @@ class Cia402Axis:
         ----------
         statusword
             Statusword latched this cycle, or None when none arrived (the axis then
-            repeats its last controlword).
+            repeats its last controlword, or sends a quick stop when ``quick_stop``).
         enable
             The program wants the drive in OPERATION_ENABLED.
         quick_stop
@@ -157,6 +157,10 @@ class Cia402Axis:
             self._reset_edges = 0
             self._stuck_reported = False
         if statusword is None:
+            if quick_stop:
+                # No news of the drive (stale PDO, lost heartbeat): repeating the last
+                # word could keep it enabled; a quick stop is safe from every state.
+                self.last_controlword = controlword(Command.QUICK_STOP)
             return self.last_controlword
         self._observe(statusword)
         word = self._choose(enable, quick_stop)

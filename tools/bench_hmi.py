@@ -1,0 +1,252 @@
+"""How much a live HMI disturbs the capsule cycle, in real time.
+
+The capsule project runs twice on the real clock with its simulated machine
+(intestine path): once with no HMI, once with the HMI server and one page following
+the live stream at the server's default rate. The page is a headless Chromium when
+``/usr/bin/chromium`` and Playwright are there; otherwise an aiohttp WebSocket client
+subscribes to ``/api/stream`` (it decodes each message, as a page would) and the result
+says so. The first ``warmup_s`` of each run (boot, cold start of the estimator) are
+not counted.
+
+Example
+-------
+>>> from tools.bench_hmi import bench_hmi_disturbance
+>>> result = bench_hmi_disturbance(duration_s=5.0)          # doctest: +SKIP
+>>> result["difference"]["lateness_ms"]["p99"]              # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import os
+import threading
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from io_config.builder import build_plc, make_clock
+from runtime.plc import Plc
+from tools.machine import SimulatedMachine
+from tools.project_loading import load
+
+CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+KEYS = ("p50", "p99", "max")
+PAGE_TIMEOUT_MS = 20_000
+
+
+def _pick(stats: dict[str, Any]) -> dict[str, float]:
+    return {k: float(stats[k]) for k in KEYS}
+
+
+def _chromium_available() -> bool:
+    if not os.path.exists(CHROMIUM):
+        return False
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@contextlib.contextmanager
+def _chromium_page(url: str) -> Iterator[Callable[[], int]]:
+    """A headless Chromium showing ``url`` and live; yields a reader of its message count."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True,
+                                     args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1600, "height": 1250})
+            page.goto(url)
+            page.wait_for_function("() => window.hmi && window.hmi.messages > 0",
+                                   timeout=PAGE_TIMEOUT_MS)
+            yield lambda: int(page.evaluate("() => window.hmi.messages"))
+        finally:
+            browser.close()
+
+
+@contextlib.contextmanager
+def _websocket_client(url: str) -> Iterator[Callable[[], int]]:
+    """An aiohttp client on ``/api/stream`` in its own thread; yields its message count."""
+    import aiohttp
+
+    received = [0]
+    connected = threading.Event()
+    loop = asyncio.new_event_loop()
+    sockets: list[aiohttp.ClientWebSocketResponse] = []
+    errors: list[BaseException] = []
+
+    async def follow() -> None:
+        async with aiohttp.ClientSession() as session, session.ws_connect(url) as ws:
+            sockets.append(ws)
+            connected.set()
+            async for msg in ws:
+                if msg.type != aiohttp.WSMsgType.TEXT:
+                    break
+                json.loads(msg.data)  # what a page does with each message
+                received[0] += 1
+
+    def body() -> None:
+        try:
+            loop.run_until_complete(follow())
+        except Exception as err:  # reported by the caller
+            errors.append(err)
+        finally:
+            connected.set()
+            loop.close()
+
+    thread = threading.Thread(target=body, name="bench-hmi-ws", daemon=True)
+    thread.start()
+    try:
+        if not connected.wait(PAGE_TIMEOUT_MS / 1e3) or not sockets:
+            raise RuntimeError(f"the stream client did not connect to {url}: {errors!r}")
+        yield lambda: received[0]
+    finally:
+        if sockets and thread.is_alive():
+            with contextlib.suppress(Exception):
+                asyncio.run_coroutine_threadsafe(sockets[0].close(), loop).result(5.0)
+        thread.join(10.0)
+
+
+def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
+              use_browser: bool, config: Path, overrides: list[str]) -> dict[str, Any]:
+    project = load(str(config), overrides)
+    clock = make_clock(project, virtual=False)
+    machine = SimulatedMachine.from_project(project, scenario, clock)
+    if machine is None:
+        raise ValueError(f"{config} has no simulation section")
+    plc: Plc | None = None
+    server: Any = None
+    out: dict[str, Any] = {}
+    with contextlib.ExitStack() as stack:
+        machine.start()
+        stack.callback(machine.stop)
+        plc = build_plc(project, clock)
+        stack.callback(plc.close)
+        machine.attach(plc)
+        messages: Callable[[], int] | None = None
+        if with_hmi:
+            from hmi.server import HmiServer
+
+            server = HmiServer(plc, project.section("hmi"), port=0)
+            server.start()
+            stack.callback(server.stop)
+            client = (_chromium_page(f"{server.url}#token={server.token}") if use_browser
+                      else _websocket_client(f"{server.url}api/stream"))
+            messages = stack.enter_context(client)
+        # Opened only now: an opened PLC that does not cycle while the browser starts
+        # would starve the drives of SYNC and make them fault before the first cycle.
+        plc.open()
+        # run() autostarts only when it opens the PLC itself; start at the first cycle.
+        plc.command("start")
+        task = plc.tasks[0]
+        counted: dict[str, int] = {}
+
+        def start_counting(p: Plc) -> None:
+            # Called on the cycle thread between cycles, once the warm-up is over.
+            if not counted:
+                task.exec_stats.reset()
+                task.lateness_stats.reset()
+                counted["cycles"] = task.cycles
+                counted["overruns"] = task.overruns
+                counted["watchdog_trips"] = task.watchdog_trips
+                counted["faults"] = len(p.faults)
+                counted["messages"] = messages() if messages is not None else 0
+
+        plc.run(warmup_s + duration_s, start_counting, warmup_s)
+        out = {
+            "cycles": task.cycles - counted.get("cycles", 0),
+            "exec_ms": _pick(task.exec_stats.as_dict()),
+            "lateness_ms": _pick(task.lateness_stats.as_dict()),
+            "overruns": task.overruns - counted.get("overruns", 0),
+            "watchdog_trips": task.watchdog_trips - counted.get("watchdog_trips", 0),
+            "plc_state": plc.state.value,
+            "faults_in_warmup": _fault_counts(plc, 0, counted.get("faults", 0)),
+            "faults": _fault_counts(plc, counted.get("faults", 0), None),
+        }
+        if messages is not None and server is not None:
+            out["stream_messages"] = messages() - counted.get("messages", 0)
+            out["stream_hz"] = server.stream.rate_hz
+    return out
+
+
+def _fault_counts(plc: Plc, first: int, end: int | None) -> dict[str, int]:
+    """``"source code severity" -> count`` of ``plc.faults[first:end]``."""
+    counts: dict[str, int] = {}
+    for fault in plc.faults[first:end]:
+        key = f"{fault.source} {fault.code} {fault.severity.name}"
+        counts[key] = counts.get(key, 0) + 1
+    return counts
+
+
+WATCHDOG_WARN = "plc.watchdog_reaction=warn"
+"""Default override: a tripped watchdog is counted, not a reason to stop the logic (in
+the safe state the blocks stop running and the exec times would compare nothing)."""
+
+
+def bench_hmi_disturbance(duration_s: float = 5.0, warmup_s: float = 1.0,
+                          scenario: str = "intestine", config: Path = CAPSULE,
+                          overrides: tuple[str, ...] = (WATCHDOG_WARN,)) -> dict[str, Any]:
+    """Exec time and lateness of the capsule task without and with a live HMI page.
+
+    Parameters
+    ----------
+    duration_s
+        Real time counted per run (s), after ``warmup_s``.
+    warmup_s
+        Real time run first and not counted (s).
+    scenario
+        Scenario of the simulated machine.
+    config
+        Project file.
+    overrides
+        ``--set`` style overrides applied to both runs.
+
+    Returns
+    -------
+    dict
+        ``{"duration_s", "scenario", "client": "chromium"|"websocket", "client_note",
+        "without_hmi": RUN, "with_hmi": RUN, "difference": {"exec_ms": {p50, p99, max},
+        "lateness_ms": {...}}}`` where RUN is ``{"cycles", "exec_ms": {"p50", "p99",
+        "max"}, "lateness_ms": {...}, "overruns", "watchdog_trips", "plc_state", "faults_in_warmup",
+        "faults": {"source code SEVERITY": n}}`` (plus
+        ``stream_messages`` and ``stream_hz`` with the HMI); times in ms, difference
+        is with minus without.
+    """
+    use_browser = _chromium_available()
+    sets = list(overrides)
+    without = _run_once(duration_s, warmup_s, scenario, False, use_browser, config, sets)
+    with_hmi = _run_once(duration_s, warmup_s, scenario, True, use_browser, config, sets)
+    return {
+        "duration_s": duration_s,
+        "warmup_s": warmup_s,
+        "scenario": scenario,
+        "overrides": sets,
+        "client": "chromium" if use_browser else "websocket",
+        "client_note": (
+            "headless Chromium showing the HMI page" if use_browser else
+            f"Chromium or Playwright missing ({CHROMIUM}): an aiohttp WebSocket client on "
+            "/api/stream decoding each message stood in for the page"),
+        "without_hmi": without,
+        "with_hmi": with_hmi,
+        "difference": {
+            group: {k: round(with_hmi[group][k] - without[group][k], 3) for k in KEYS}
+            for group in ("exec_ms", "lateness_ms")
+        },
+    }
+
+
+if __name__ == "__main__":
+    print(json.dumps(bench_hmi_disturbance(), indent=2))
