@@ -119,6 +119,7 @@ class Plc:
         self._last_snapshot_s = -1e9
         self._stop_event = threading.Event()
         self._opened = False
+        self._booted = False
         self.realtime_report = RealtimeReport()
         self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
         self.ticks = 0
@@ -329,8 +330,9 @@ class Plc:
         progress
             Called about every ``progress_interval_s`` of real time.
         """
-        booting = not self._opened
-        if booting:
+        booting = not self._booted
+        self._booted = True
+        if not self._opened:
             self.open()
         self.realtime_report = apply_realtime(self.settings.realtime)
         # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
@@ -402,7 +404,7 @@ class Plc:
         values = self.image.snapshot()
         for bname, block in self._blocks.items():
             for pname, port in type(block).ports_of("param").items():
-                if not port.shape:
+                if port.shape == ():
                     values[f"{bname}.{pname}"] = (block.__dict__[pname], 0, self.time_s)
         cycles = self.tasks[0].cycles if self.tasks else 0
         self._snapshot = (self.time_s, cycles, values)
@@ -436,7 +438,7 @@ class Plc:
             }
         for bname, block in self._blocks.items():
             for pname, port in type(block).ports_of("param").items():
-                if not port.shape:
+                if port.shape == ():
                     out[f"{bname}.{pname}"] = {
                         "type": port.iec_type.value, "shape": [], "area": "P",
                         "unit": port.unit, "writable": True, "min": port.minimum,

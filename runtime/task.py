@@ -221,7 +221,7 @@ class Task:
             "overruns": self.overruns,
             "skipped": self.skipped,
             "watchdog_trips": self.watchdog_trips,
-            "histogram": self.exec_stats.histogram(),
+            "histogram": self.exec_stats.histogram(trim=True),
             "blocks_exec_ms": {c.block.name: st.as_dict()
                                for c, st in zip(self.calls, self.block_stats, strict=True)},
             "budgets": self.config.budgets.as_dict(),

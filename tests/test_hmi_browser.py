@@ -18,7 +18,7 @@ from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.server import HmiServer
 
 CHROMIUM = "/usr/bin/chromium"
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "hmi-screenshot.png"
+SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "hmi-demo-screenshot.png"
 TOKEN = "browser-test-token"
 WAIT_MS = 10_000
 

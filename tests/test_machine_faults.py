@@ -34,17 +34,17 @@ def _assert_resumed(rig: Rig, cycles_before: int, taken: int) -> None:
 
 
 def _assert_drives_stopped(rig: Rig, silent: int | None = None) -> None:
-    """The master latched its safe state and every drive that still listens left
-    Operation enabled (quick stop, then disabled)."""
+    """Every drive that still listens left Operation enabled (quick stop, then
+    disabled) and the PLC requests no enable (the master's own latch may already be
+    re-armed: it releases once every enable request is down and no drive is faulted)."""
     rig.step(3)
-    status = rig.plc.status()["devices"]["drives"]
-    assert status["safe_state"] is True
     sims = rig.canopen_drives()
     for node in sims.node_ids:
         if node == silent:
             continue
         state = sims.model(node).state.name
-        assert state in {"QUICK_STOP_ACTIVE", "SWITCH_ON_DISABLED", "FAULT"}, (node, state)
+        assert state in {"QUICK_STOP_ACTIVE", "SWITCH_ON_DISABLED", "READY_TO_SWITCH_ON",
+                         "FAULT"}, (node, state)
     for winch in ("winch1", "winch2", "winch3", "winch4"):
         assert not bool(rig.value(f"drives.{winch}.enable"))
 
@@ -196,12 +196,6 @@ def test_silent_modbus_drive_trips_the_plc() -> None:
             assert state in {"QUICK_STOP_ACTIVE", "SWITCH_ON_DISABLED"}, (winch, state)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "runtime/drivers/canopen/master.py: enter_safe_state() latches _safe until "
-    "acknowledge(), and Plc._enter(STOP) calls it on a plain operator stop; after "
-    "stop -> start the master keeps sending enable=False, so the CANopen drives never "
-    "re-enable (the axis would hit enable_timeout after 5 s). The Modbus drives driver "
-    "re-arms when its enable input drops (safe outputs in STOP) and does restart."))
 def test_operator_stop_then_start_reenables_the_canopen_drives() -> None:
     with machine_rig() as rig:
         _boot(rig)

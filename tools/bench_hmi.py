@@ -249,4 +249,9 @@ def bench_hmi_disturbance(duration_s: float = 5.0, warmup_s: float = 1.0,
 
 
 if __name__ == "__main__":
+    import logging
+
+    # As in ``plc``: device trouble shows as PLC faults, not as vendor log lines.
+    for _name in ("pymodbus", "can", "canopen"):
+        logging.getLogger(_name).setLevel(logging.CRITICAL)
     print(json.dumps(bench_hmi_disturbance(), indent=2))

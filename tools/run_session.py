@@ -105,19 +105,37 @@ def run_project(opts: RunOptions) -> int:
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
+    """Start the HMI on ``--hmi HOST:PORT`` and print the link that opens it authorised.
+
+    Raises
+    ------
+    ConfigError
+        ``--hmi`` is not ``HOST:PORT`` with a port in 0..65535 (exit 2).
+    PlcError
+        The address cannot be bound (port in use, host not local): one line, exit 1.
+    """
     from hmi.server import HmiServer
+    from runtime.errors import ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")
+    host = host.strip("[]")  # [::1]:8080
     try:
         port = int(port_s)
+        if not 0 <= port <= 65535:
+            raise ValueError(port)
     except ValueError:
-        from runtime.errors import ConfigError
-
-        raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT, found {opts.hmi!r}"]) from None
+        raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT with a port in 0..65535, "
+                           f"found {opts.hmi!r}"]) from None
     server = HmiServer(plc, project.section("hmi"), host=host or "127.0.0.1", port=port,
                        token=opts.hmi_token)
-    server.start()
-    print(f"plc: HMI at {server.url}  (write token: {server.token})", file=sys.stderr)
+    try:
+        server.start()
+    except PlcError as err:
+        raise PlcError(f"{err} (choose another address with --hmi HOST:PORT, or --no-hmi)"
+                       ) from err
+    # The page takes the token from the fragment (never sent to the server) and forgets
+    # it from the address bar.
+    print(f"plc: HMI at {server.url}#token={server.token}", file=sys.stderr)
     return server
 
 

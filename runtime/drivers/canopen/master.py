@@ -436,6 +436,11 @@ class CanopenMaster(Driver):
         self._heartbeat.set_clock(now_s)
         if self._network is None:
             return
+        if self._safe and self._may_rearm():
+            # Released like the Modbus drives: once every enable request is down and no
+            # drive is faulted or lost, a later rising enable may enable again (an
+            # operator STOP, then START). Faults still need the acknowledge.
+            self._safe = False
         ok = True
         for link in self._links:
             fresh = link.missed == 0 and not link.comm_lost
@@ -452,6 +457,10 @@ class CanopenMaster(Driver):
         if ok:
             self.stats.writes += 1
         self.stats.last_exchange_ms = (time.perf_counter() - self._read_started_s) * 1000.0
+
+    def _may_rearm(self) -> bool:
+        return all(not link.variables.enable.value and not link.axis_fault
+                   and not link.comm_lost and not link.axis.faulted for link in self._links)
 
     def _target_for(self, link: _Link) -> int:
         # Until the drive reports OPERATION_ENABLED the target tracks the actual position,
@@ -500,7 +509,8 @@ class CanopenMaster(Driver):
 
         Sends one quick-stop (or disable-voltage) controlword per drive and a SYNC
         immediately, so that the drives react even when no further cycle runs.
-        Latched until :meth:`acknowledge` or the next :meth:`open`.
+        Latched until :meth:`acknowledge`, the next :meth:`open`, or a cycle in which
+        every enable request is down and no drive is faulted or lost.
         """
         self._safe = True
         if self._network is None:
