@@ -25,7 +25,7 @@ tasks:
     watchdog_sensitivity: 3
     # Compliance budgets for `plc check-cycle` (simulated devices in-process).
     budgets: {exec_p50_ms: 1.5, exec_p99_ms: 3.0, lateness_p99_ms: 3.0, overruns: 0}
-    blocks: [adc_field, lowpass, pose, axis, tracker]
+    blocks: [adc_field, lowpass, pose, axis, tracker, magnet_filter]
 
 devices:
   adc:
@@ -93,6 +93,13 @@ variables:
   tracking.magnet_z_mm: {type: LREAL, unit: mm}
   tracking.active:    {type: BOOL}
   tracking.offset_mm: {type: LREAL, unit: mm}
+  magnet.x_mm:        {type: LREAL, unit: mm, description: "global magnet, Kalman-filtered"}
+  magnet.y_mm:        {type: LREAL, unit: mm}
+  magnet.z_mm:        {type: LREAL, unit: mm}
+  magnet.vx_mm_s:     {type: LREAL, unit: mm/s}
+  magnet.vy_mm_s:     {type: LREAL, unit: mm/s}
+  magnet.sigma_xy_mm: {type: LREAL, unit: mm}
+  magnet.valid:       {type: BOOL}
   cmd.enable:         {type: BOOL, initial: true, writable: true, description: enable the robot}
   cmd.tracking:       {type: BOOL, initial: true, writable: true, description: follow the magnet}
   cmd.home:           {type: BOOL, writable: true, description: rising edge sets home}
@@ -173,15 +180,29 @@ blocks:
     params: {deadband_mm: 3.0, hysteresis_mm: 1.5, lead_time_s: 0.03, sensor_latency_cycles: 1}
     inputs: {offset_x_mm: pose.x_mm, offset_y_mm: pose.y_mm, offset_z_mm: pose.z_mm,
              estimate_ok: pose.ok, ee_x_mm: axis.ee_x_mm, ee_y_mm: axis.ee_y_mm,
-             enable: cmd.tracking}
+             enable: cmd.tracking, filtered_x_mm: magnet.x_mm, filtered_y_mm: magnet.y_mm,
+             filtered_vx_mm_s: magnet.vx_mm_s, filtered_vy_mm_s: magnet.vy_mm_s,
+             filtered_valid: magnet.valid}
     outputs: {target_x_mm: tracking.target_x_mm, target_y_mm: tracking.target_y_mm,
               magnet_x_mm: tracking.magnet_x_mm, magnet_y_mm: tracking.magnet_y_mm,
               magnet_z_mm: tracking.magnet_z_mm, tracking: tracking.active,
               offset_mm: tracking.offset_mm}
+  # The reported capsule position: the global estimate weighed by the pose's own
+  # uncertainty (millimetres at 80 mm above the array, tenths at 40 mm).
+  magnet_filter:
+    type: function_blocks.tracking.kalman:MagnetKalman
+    params: {accel_noise_mm_s2: 20.0, extra_sigma_mm: 0.2}
+    inputs: {x_mm: tracking.magnet_x_mm, y_mm: tracking.magnet_y_mm, z_mm: tracking.magnet_z_mm,
+             sigma_x_mm: pose.sigma_x_mm, sigma_y_mm: pose.sigma_y_mm,
+             sigma_z_mm: pose.sigma_z_mm, ok: pose.ok}
+    outputs: {fx_mm: magnet.x_mm, fy_mm: magnet.y_mm, fz_mm: magnet.z_mm,
+              vx_mm_s: magnet.vx_mm_s, vy_mm_s: magnet.vy_mm_s,
+              fsigma_xy_mm: magnet.sigma_xy_mm, valid: magnet.valid}
 
 trace:
   variables: [sim.true_x_mm, sim.true_y_mm, sim.true_z_mm, tracking.magnet_x_mm,
-              tracking.magnet_y_mm, tracking.magnet_z_mm, pose.x_mm, pose.y_mm, pose.z_mm,
+              tracking.magnet_y_mm, tracking.magnet_z_mm, magnet.x_mm, magnet.y_mm,
+              pose.x_mm, pose.y_mm, pose.z_mm,
               pose.theta_deg, pose.phi_deg, pose.status, axis.ee_x_mm, axis.ee_y_mm,
               sim.true_ee_x_mm, sim.true_ee_y_mm, axis.cable_length_mm,
               drives.winch1.position_actual, drives.winch2.position_actual,
@@ -194,8 +215,8 @@ hmi:
     ee_size_mm: 37
     ee_x: axis.ee_x_mm
     ee_y: axis.ee_y_mm
-    magnet_x: tracking.magnet_x_mm
-    magnet_y: tracking.magnet_y_mm
+    magnet_x: magnet.x_mm
+    magnet_y: magnet.y_mm
     true_x: sim.true_x_mm
     true_y: sim.true_y_mm
   sensors: {field: sensors.bz_mT, rows: 5, cols: 5, pitch_mm: 8}
@@ -214,3 +235,5 @@ simulation:
   axis_block: axis
   estimator_block: pose
   tracking_block: tracker
+  # What the report scores as the global capsule position.
+  global_estimate: [magnet.x_mm, magnet.y_mm, magnet.z_mm]

@@ -117,3 +117,15 @@ def test_delay_line() -> None:
     assert DelayLine(0, 1).push([4.0])[0] == 4.0
     with pytest.raises(ValueError, match="delay_cycles: expected >= 0, found -1"):
         DelayLine(-1, 2)
+
+
+def test_steers_by_the_filtered_position_when_given() -> None:
+    d = Driver(deadband_mm=3.0, lead_time_s=0.0)
+    # The raw offset jumps 5 mm (noise far above the array); the filter says 1 mm: stay.
+    blk = d.step(ee_x_mm=0.0, ee_y_mm=0.0, offset_x_mm=5.0, offset_y_mm=0.0, offset_z_mm=80.0,
+                 filtered_x_mm=1.0, filtered_y_mm=0.0, filtered_valid=True)
+    assert not blk.tracking
+    assert blk.magnet_x_mm == 5.0  # the raw global estimate is still published
+    # The filter moves beyond the deadband: the target is the filtered position.
+    blk = d.step(filtered_x_mm=6.0, filtered_vx_mm_s=0.0)
+    assert blk.tracking and blk.target_x_mm == pytest.approx(6.0)

@@ -244,6 +244,8 @@ class SimulatedMachine:
                                "tracking blocks must be LmPoseEstimator and "
                                "TrackingController"])
         self._est, self._trk = est, trk
+        names = self.sim.get("global_estimate")
+        self._global = [plc.image[n] for n in names] if names else None
         if capture_baseline:
             self._capture_baseline(blocks)
         if self.plan.ee_mode.value == "fixed":
@@ -314,7 +316,11 @@ class SimulatedMachine:
         r.est_array.append((e.x_mm, e.y_mm, e.z_mm))
         r.est_angles.append((e.theta_deg, e.phi_deg))
         r.est_ok.append(bool(e.ok))
-        r.est_global.append((t.magnet_x_mm, t.magnet_y_mm, t.magnet_z_mm))
+        g3 = self._global
+        if g3 is not None:
+            r.est_global.append((g3[0].value, g3[1].value, g3[2].value))
+        else:
+            r.est_global.append((t.magnet_x_mm, t.magnet_y_mm, t.magnet_z_mm))
         r.ee.append((t.ee_x_mm, t.ee_y_mm))
 
     # -- results ----------------------------------------------------------------

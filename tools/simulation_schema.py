@@ -32,6 +32,9 @@ SIMULATION_SCHEMA = Record({
     "axis_block": Scalar("str", doc="CDPR motion-axis block (geometry source)"),
     "estimator_block": Scalar("str", doc="pose estimator block"),
     "tracking_block": Scalar("str", doc="tracking controller block"),
+    "global_estimate": ListOf(Scalar("str"), min_items=3, max_items=3,
+                              doc="variables of the scored global x, y, z (default: the "
+                                  "tracking block's magnet_x/y/z_mm)"),
     "intestine_speed_mm_s": Scalar("float", minimum=0.1, maximum=500.0),
     "truth_variables": Scalar("bool", True, doc="publish the true magnet pose as sim.*"),
     "options": MapOf(Scalar("any")),

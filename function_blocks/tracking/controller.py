@@ -40,6 +40,15 @@ class TrackingController(FunctionBlock):
     ee_x_mm = Input[float](IecType.LREAL, unit="mm", doc="EE x from FK of the feedback")
     ee_y_mm = Input[float](IecType.LREAL, unit="mm", doc="EE y from FK of the feedback")
     enable = Input[bool](IecType.BOOL, doc="track the magnet")
+    filtered_x_mm = Input[float](IecType.LREAL, unit="mm",
+                                 doc="optional: filtered global magnet x (last cycle)")
+    filtered_y_mm = Input[float](IecType.LREAL, unit="mm", doc="optional: filtered y")
+    filtered_vx_mm_s = Input[float](IecType.LREAL, unit="mm/s", doc="optional: its vx")
+    filtered_vy_mm_s = Input[float](IecType.LREAL, unit="mm/s", doc="optional: its vy")
+    filtered_valid = Input[bool](
+        IecType.BOOL, doc="steer by the filtered position (MagnetKalman) instead of the "
+                          "raw one: far from the array the raw pose's noise would make "
+                          "the robot chase it")
 
     target_x_mm = Output[float](IecType.LREAL, unit="mm", doc="EE target x for the axis")
     target_y_mm = Output[float](IecType.LREAL, unit="mm", doc="EE target y for the axis")
@@ -121,13 +130,22 @@ class TrackingController(FunctionBlock):
         elif not ok:
             self._tracking = False
         else:
-            self._decide()
+            if self.filtered_valid:
+                # The filter's output is one cycle old: bring it to this cycle.
+                dt = ctx.dt_s
+                mx = float(self.filtered_x_mm) + dt * float(self.filtered_vx_mm_s)
+                my = float(self.filtered_y_mm) + dt * float(self.filtered_vy_mm_s)
+                vx, vy = float(self.filtered_vx_mm_s), float(self.filtered_vy_mm_s)
+                self.offset_mm = math.hypot(mx - self.mount_x_mm - float(self._ee_now[0]),
+                                            my - self.mount_y_mm - float(self._ee_now[1]))
+            else:
+                mx, my = float(self._magnet[0]), float(self._magnet[1])
+                vx, vy = float(self._velocity[0]), float(self._velocity[1])
+            self._decide(math.hypot(vx, vy))
             if self._tracking:
                 lead = self.lead_time_s
-                self.target_x_mm = float(self._magnet[0] - self.mount_x_mm
-                                         + lead * self._velocity[0])
-                self.target_y_mm = float(self._magnet[1] - self.mount_y_mm
-                                         + lead * self._velocity[1])
+                self.target_x_mm = mx - self.mount_x_mm + lead * vx
+                self.target_y_mm = my - self.mount_y_mm + lead * vy
         self.tracking = self._tracking
 
     def _update_velocity(self, dt_s: float) -> None:
@@ -146,12 +164,11 @@ class TrackingController(FunctionBlock):
         if speed > self.max_speed_mm_s:
             self._velocity *= self.max_speed_mm_s / speed
 
-    def _decide(self) -> None:
+    def _decide(self, speed: float) -> None:
         offset = float(self.offset_mm)
         if not self._tracking:
             self._tracking = offset > self.deadband_mm
             return
-        speed = math.hypot(float(self._velocity[0]), float(self._velocity[1]))
         settle_mm = max(self.deadband_mm - self.hysteresis_mm, 0.0)
         if offset < settle_mm and speed < self.settle_speed_mm_s:
             self._tracking = False
