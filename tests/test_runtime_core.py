@@ -180,7 +180,7 @@ def test_writes_are_checked_now_and_applied_at_the_boundary() -> None:
 def test_snapshot_is_a_copy() -> None:
     plc, _, _, image = make_plc()
     plc.run(0.1)
-    t, cycle, values = plc.snapshot()
+    _t, _cycle, values = plc.snapshot()
     assert values["y"][0] == [2.0, 4.0, 6.0]
     image["y"].value[0] = 99.0
     assert plc.snapshot()[2]["y"][0][0] == 2.0
