@@ -43,6 +43,12 @@ def _capsule(quick: bool) -> dict[str, Any]:
     return bench_capsule_cycle(duration_s=3.0 if quick else 20.0)
 
 
+def _drive_buses(quick: bool) -> dict[str, Any]:
+    from tools.bench_capsule import bench_drive_buses
+
+    return bench_drive_buses(duration_s=2.0 if quick else 10.0)
+
+
 def _tracking_speed(quick: bool) -> dict[str, Any]:
     from tools.bench_capsule import tracking_speed_sweep
 
@@ -62,6 +68,7 @@ GROUPS: dict[str, Group] = {
     "canopen": _canopen,
     "modbus": _modbus,
     "capsule": _capsule,
+    "drive_buses": _drive_buses,
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
 }

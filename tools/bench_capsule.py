@@ -96,3 +96,54 @@ def _path_time_s(speed_mm_s: float) -> float:
     from tools.twin.scenarios import build_scenario
 
     return float(build_scenario("intestine", speed_mm_s=speed_mm_s).duration_s)
+
+
+def bench_drive_buses(duration_s: float = 5.0) -> dict[str, Any]:
+    """What one cycle's drive exchange costs on CANopen and on Modbus TCP, same run.
+
+    Runs the capsule project and its Modbus-drives variant on the virtual clock and
+    times, per cycle, the drive device's latch (``read_inputs``) plus publish
+    (``write_outputs``), which is what the cycle pays, and separately the virtual
+    clock's wait for the simulated drives' answers (``await_inputs``).
+    """
+    import numpy as np
+
+    from runtime.stats import summarize
+
+    out: dict[str, Any] = {}
+    for label, config in (("canopen", CAPSULE),
+                          ("modbus_tcp", CAPSULE.with_name("capsule_tracking_modbus.yaml"))):
+        project = load(str(config))
+        clock = make_clock(project, True)
+        machine = SimulatedMachine.from_project(project, "intestine", clock)
+        assert machine is not None
+        plc = None
+        try:
+            machine.start()
+            plc = build_plc(project, clock)
+            machine.attach(plc)
+            drives = next(d for d in plc.drivers if d.name == "drives")
+            timings: dict[str, list[float]] = {"read": [], "write": [], "await": []}
+
+            def timed(fn: Any, key: str) -> Any:
+                def wrapper(*args: Any) -> Any:
+                    t0 = time.perf_counter()
+                    result = fn(*args)
+                    timings[key].append((time.perf_counter() - t0) * 1e3)
+                    return result
+                return wrapper
+
+            drives.read_inputs = timed(drives.read_inputs, "read")  # type: ignore[method-assign]
+            drives.write_outputs = timed(drives.write_outputs, "write")  # type: ignore[method-assign]
+            drives.await_inputs = timed(drives.await_inputs, "await")  # type: ignore[method-assign]
+            plc.run(duration_s)
+            n = min(len(timings["read"]), len(timings["write"]))
+            exchange = (np.array(timings["read"][:n]) + np.array(timings["write"][:n])).tolist()
+            out[label] = {"exchange_ms": summarize(exchange),
+                          "await_answers_ms": summarize(timings["await"]),
+                          "cycles": plc.tasks[0].cycles}
+        finally:
+            if plc is not None:
+                plc.close()
+            machine.stop()
+    return out

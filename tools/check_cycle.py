@@ -68,7 +68,17 @@ def check_cycle(config: str, overrides: list[str], cycles: int, report: str | No
         duration = cycles * fastest
         print(f"check-cycle: {cycles} cycles ({duration:g} s) in real time", file=sys.stderr)
         t0 = time.perf_counter()
-        plc.run(duration)
+
+        def progress(p: Plc) -> None:
+            from tools.cli import progress_line
+
+            task = p.tasks[0]
+            progress_line(f"check-cycle: {task.cycles}/{cycles} cycles, exec p99 "
+                          f"{task.exec_stats.percentile(99.0):.3f} ms, overruns {task.overruns}")
+
+        plc.run(duration, progress, 1.0)
+        if sys.stderr.isatty():
+            sys.stderr.write("\n")
         wall = time.perf_counter() - t0
         lines, ok = evaluate(plc)
         for line in lines:
