@@ -100,6 +100,8 @@ variables:
   magnet.vy_mm_s:     {type: LREAL, unit: mm/s}
   magnet.sigma_xy_mm: {type: LREAL, unit: mm}
   magnet.valid:       {type: BOOL}
+  magnet.theta_deg:   {type: LREAL, unit: deg, description: filtered axis polar angle}
+  magnet.phi_deg:     {type: LREAL, unit: deg}
   cmd.enable:         {type: BOOL, initial: true, writable: true, description: enable the robot}
   cmd.tracking:       {type: BOOL, initial: true, writable: true, description: follow the magnet}
   cmd.home:           {type: BOOL, writable: true, description: rising edge sets home}
@@ -194,8 +196,10 @@ blocks:
     params: {accel_noise_mm_s2: 20.0, extra_sigma_mm: 0.2}
     inputs: {x_mm: tracking.magnet_x_mm, y_mm: tracking.magnet_y_mm, z_mm: tracking.magnet_z_mm,
              sigma_x_mm: pose.sigma_x_mm, sigma_y_mm: pose.sigma_y_mm,
-             sigma_z_mm: pose.sigma_z_mm, ok: pose.ok}
+             sigma_z_mm: pose.sigma_z_mm, ok: pose.ok, theta_deg: pose.theta_deg,
+             phi_deg: pose.phi_deg}
     outputs: {fx_mm: magnet.x_mm, fy_mm: magnet.y_mm, fz_mm: magnet.z_mm,
+              ftheta_deg: magnet.theta_deg, fphi_deg: magnet.phi_deg,
               vx_mm_s: magnet.vx_mm_s, vy_mm_s: magnet.vy_mm_s,
               fsigma_xy_mm: magnet.sigma_xy_mm, valid: magnet.valid}
 
@@ -237,3 +241,5 @@ simulation:
   tracking_block: tracker
   # What the report scores as the global capsule position.
   global_estimate: [magnet.x_mm, magnet.y_mm, magnet.z_mm]
+  # ... and as the capsule's orientation.
+  orientation_estimate: [magnet.theta_deg, magnet.phi_deg]

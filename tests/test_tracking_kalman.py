@@ -59,3 +59,33 @@ def test_invalid_samples_only_predict() -> None:
     block.x_mm = 999.0
     block.call(CycleContext(0.5, 0.01, 50))
     assert abs(block.fx_mm - 5.0) < 0.1
+
+
+def test_axis_is_filtered_on_the_unit_vector() -> None:
+    rng = np.random.default_rng(1)
+    block = MagnetKalman("kf", {"axis_sigma_deg": 1.0})
+    raw_err, filt_err = [], []
+    for k in range(1000):
+        theta, phi = 30.0 + rng.normal(0.0, 1.0), 40.0 + rng.normal(0.0, 2.0)
+        block.x_mm = block.y_mm = 0.0
+        block.z_mm = 40.0
+        block.sigma_x_mm = block.sigma_y_mm = block.sigma_z_mm = 0.1
+        block.theta_deg, block.phi_deg, block.ok = theta, phi, True
+        block.call(CycleContext(k * 0.01, 0.01, k))
+        if k >= 300:
+            raw_err.append((theta - 30.0, phi - 40.0))
+            filt_err.append((block.ftheta_deg - 30.0, block.fphi_deg - 40.0))
+    raw = np.sqrt(np.mean(np.square(raw_err), axis=0))
+    filt = np.sqrt(np.mean(np.square(filt_err), axis=0))
+    assert (filt < 0.5 * raw).all()
+
+
+def test_axis_along_z_stays_well_defined() -> None:
+    block = MagnetKalman("kf", {})
+    for k in range(50):
+        block.x_mm = block.y_mm = 0.0
+        block.z_mm = 40.0
+        block.sigma_x_mm = block.sigma_y_mm = block.sigma_z_mm = 0.1
+        block.theta_deg, block.phi_deg, block.ok = 0.0, 137.0 * k, True  # phi meaningless
+        block.call(CycleContext(k * 0.01, 0.01, k))
+    assert block.ftheta_deg < 1e-6

@@ -246,6 +246,8 @@ class SimulatedMachine:
         self._est, self._trk = est, trk
         names = self.sim.get("global_estimate")
         self._global = [plc.image[n] for n in names] if names else None
+        names = self.sim.get("orientation_estimate")
+        self._angles = [plc.image[n] for n in names] if names else None
         if capture_baseline:
             self._capture_baseline(blocks)
         if self.plan.ee_mode.value == "fixed":
@@ -314,7 +316,11 @@ class SimulatedMachine:
         r.true_ee.append((truth.ee_xy_mm[0], truth.ee_xy_mm[1]))
         e, t = self._est, self._trk
         r.est_array.append((e.x_mm, e.y_mm, e.z_mm))
-        r.est_angles.append((e.theta_deg, e.phi_deg))
+        a2 = self._angles
+        if a2 is not None:
+            r.est_angles.append((a2[0].value, a2[1].value))
+        else:
+            r.est_angles.append((e.theta_deg, e.phi_deg))
         r.est_ok.append(bool(e.ok))
         g3 = self._global
         if g3 is not None:

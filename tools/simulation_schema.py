@@ -35,6 +35,9 @@ SIMULATION_SCHEMA = Record({
     "global_estimate": ListOf(Scalar("str"), min_items=3, max_items=3,
                               doc="variables of the scored global x, y, z (default: the "
                                   "tracking block's magnet_x/y/z_mm)"),
+    "orientation_estimate": ListOf(Scalar("str"), min_items=2, max_items=2,
+                                   doc="variables of the scored theta, phi (default: the "
+                                       "estimator block's theta_deg, phi_deg)"),
     "intestine_speed_mm_s": Scalar("float", minimum=0.1, maximum=500.0),
     "truth_variables": Scalar("bool", True, doc="publish the true magnet pose as sim.*"),
     "options": MapOf(Scalar("any")),
