@@ -125,7 +125,7 @@ def bench_drive_buses(duration_s: float = 5.0) -> dict[str, Any]:
             drives = next(d for d in plc.drivers if d.name == "drives")
             timings: dict[str, list[float]] = {"read": [], "write": [], "await": []}
 
-            def timed(fn: Any, key: str) -> Any:
+            def timed(fn: Any, key: str, timings: dict[str, list[float]] = timings) -> Any:
                 def wrapper(*args: Any) -> Any:
                     t0 = time.perf_counter()
                     result = fn(*args)
