@@ -26,6 +26,12 @@ tasks:
     # Compliance budgets for `plc check-cycle` (simulated devices in-process).
     budgets: {exec_p50_ms: 1.5, exec_p99_ms: 3.0, lateness_p99_ms: 3.0, overruns: 0}
     blocks: [adc_field, lowpass, pose, axis, tracker, magnet_filter]
+  # What the operator looks at, computed ten times a second off the fast cycle.
+  display:
+    interval_ms: 100
+    priority: 20
+    watchdog_ms: 50
+    blocks: [fitted_field]
 
 devices:
   adc:
@@ -63,6 +69,7 @@ variables:
   sensors.bz_raw_mT:  {type: "ARRAY[0..24] OF LREAL", unit: mT, description: "calibrated field, baseline removed"}
   sensors.valid:      {type: "ARRAY[0..24] OF BOOL", description: channel usable}
   sensors.bz_mT:      {type: "ARRAY[0..24] OF LREAL", unit: mT, description: low-passed field}
+  sensors.fitted_mT:  {type: "ARRAY[0..24] OF LREAL", unit: mT, description: field of the estimated pose}
   sensors.bad_channels: {type: INT}
   sensors.ok:         {type: BOOL}
   pose.x_mm:          {type: LREAL, unit: mm, description: magnet in the array frame}
@@ -203,6 +210,14 @@ blocks:
               vx_mm_s: magnet.vx_mm_s, vy_mm_s: magnet.vy_mm_s,
               fsigma_xy_mm: magnet.sigma_xy_mm, valid: magnet.valid}
 
+  fitted_field:
+    type: function_blocks.magnetics.fitted_field:FittedField
+    params: {model: cylinder, remanence_T: 1.32, diameter_mm: 20.0, height_mm: 10.0,
+             pitch_mm: 8.0, rows: 5, cols: 5}
+    inputs: {x_mm: pose.x_mm, y_mm: pose.y_mm, z_mm: pose.z_mm, theta_deg: pose.theta_deg,
+             phi_deg: pose.phi_deg, ok: pose.ok}
+    outputs: {fitted_mT: sensors.fitted_mT}
+
 trace:
   variables: [sim.true_x_mm, sim.true_y_mm, sim.true_z_mm, tracking.magnet_x_mm,
               tracking.magnet_y_mm, tracking.magnet_z_mm, magnet.x_mm, magnet.y_mm,
@@ -223,7 +238,7 @@ hmi:
     magnet_y: magnet.y_mm
     true_x: sim.true_x_mm
     true_y: sim.true_y_mm
-  sensors: {field: sensors.bz_mT, rows: 5, cols: 5, pitch_mm: 8}
+  sensors: {field: sensors.bz_mT, fitted: sensors.fitted_mT, rows: 5, cols: 5, pitch_mm: 8}
   trends: [pose.x_mm, pose.y_mm, pose.z_mm, tracking.offset_mm, pose.residual_mT]
   parameters: [tracker.deadband_mm, tracker.hysteresis_mm, lowpass.cutoff_hz,
                axis.max_speed_mm_s]
