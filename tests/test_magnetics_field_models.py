@@ -9,6 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from function_blocks.magnetics.cylinder import CylinderModel
 from function_blocks.magnetics.dipole import DipoleModel
+from function_blocks.magnetics.field_model import FieldModel
 from function_blocks.magnetics.pose import axis_from_angles
 
 BR_T = 1.32
@@ -148,3 +149,32 @@ def test_gradient_is_finite_at_the_rim_radius_and_on_the_axis() -> None:
     ref = magpylib_field(pts[rows], axis)
     err = np.linalg.norm(field[rows] - ref, axis=1) / np.linalg.norm(ref, axis=1)
     assert err.max() < 1e-10
+
+
+@pytest.mark.parametrize("model", [CylinderModel(BR_T, D_MM, H_MM),
+                                   DipoleModel(BR_T, D_MM, H_MM)])
+def test_projected_gradient_matches_full_gradient(model: CylinderModel | DipoleModel,
+                                                  ) -> None:
+    # The narrow method must be the full gradient contracted with the sensor axes,
+    # for one shared axis (3,) and per-point axes (N, 3), at random poses.
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        pts = rng.uniform(-80.0, 80.0, (200, 3))
+        pts = pts[outside(pts, axis)]
+        # A few points on and next to the magnet axis (rho = 0 and rho ~ 1e-9 mm).
+        along = rng.uniform(20.0, 80.0, (4, 1)) * axis
+        pts = np.vstack([pts, along, along + 1e-9 * np.cross(axis, [1.0, 0.0, 0.0])])
+        field, grad = model.field_and_gradient(pts, axis)
+        tol = 1e-12 * np.abs(grad).max(axis=(1, 2))[:, None]
+        per_point = rng.normal(size=pts.shape)
+        per_point /= np.linalg.norm(per_point, axis=1)[:, None]
+        for sensor_axes in (np.array([0.0, 0.0, 1.0]), per_point[0], per_point):
+            want = np.einsum("ni,nij->nj", np.broadcast_to(sensor_axes, pts.shape), grad)
+            for f, p in (model.field_and_projected_gradient(pts, axis, sensor_axes),
+                         FieldModel.field_and_projected_gradient(model, pts, axis,
+                                                                 sensor_axes)):
+                assert f.shape == p.shape == pts.shape
+                assert np.all(np.abs(f - field) <= 1e-12 * np.abs(field).max(axis=1)[:, None])
+                assert np.all(np.abs(p - want) <= tol)

@@ -29,14 +29,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import ellipkm1, elliprj
+from scipy.special import ellipkm1, elliprd, elliprj
 
 from function_blocks.magnetics.carlson import cel_p1_landen
 from function_blocks.magnetics.field_model import FieldModel, FloatArray
-
-# Below this rho/a, B_rho/rho is replaced by its on-axis limit -dBz/dz / 2; the
-# error of that limit is O((rho/a)^2), far below the rounding of the division.
-_AXIS_RHO_REL = 1e-7
 
 
 class CylinderModel(FieldModel):
@@ -74,8 +70,12 @@ class CylinderModel(FieldModel):
         # (B_rho, B_z, dB_rho/dz, dB_z/dz) face differences, shape (4, 1).
         self._b0a = self._b0 * self._a
         self._loop2a = 2.0 * self._a * self._loop
-        self._out_scale = np.array([[self._b0a], [self._b0a], [self._loop2a],
-                                    [self._loop2a]])
+        # The first row also carries the -2/3 of cel(kc, 1, 1, -1) (see _local_terms).
+        self._out_scale = np.array([[-2.0 / 3.0 * self._b0a], [self._b0a],
+                                    [self._loop2a], [self._loop2a]])
+        self._four_a = 4.0 * self._a
+        self._face_offset = np.array([[self._b], [-self._b]])
+        self._plus_minus = np.array([[1.0], [-1.0]])
         volume_mm3 = math.pi * self._a**2 * self.height_mm
         self.dipole_moment_mT_mm3 = br_mT * volume_mm3 / (4.0 * math.pi)
 
@@ -132,6 +132,76 @@ class CylinderModel(FieldModel):
         b_z = (self._b0a / a_plus[:n]) * (t[:n] - t[n:])
         return b_rho, b_z
 
+    def _local_terms(self, rho: FloatArray, z: FloatArray) -> FloatArray:
+        """``(B_rho / rho, B_z, dB_rho/dz, dB_z/dz)`` as rows of one (4, N) array.
+
+        Same closed form as :meth:`local_field`, laid out to keep the number of numpy
+        calls low (each costs ~0.3 us at these sizes, far more than its arithmetic):
+        quantities that see the same operation share one array, e.g. ``D+`` and
+        ``D-`` of both faces are one (2, 2, N) array inverted by one call. The face
+        axis is the leading 2 (bottom ``zeta = z + b``, top ``zeta = z - b``).
+
+        ``B_rho / rho`` comes without a division by ``rho``: ``cel(kc, 1, 1, -1)``
+        carries the factor ``m = rho (4 a / D+)``, so the Landen form is divided by
+        ``rho`` analytically and the quotient is exact on and near the axis.
+        """
+        zeta = z + self._face_offset                      # (2, N)
+        a_pm = self._a + self._plus_minus * rho           # (2, N): a + rho, a - rho
+        # (2, 2, N): [D+, D-] x [bottom, top].
+        dd = (zeta * zeta) + (a_pm * a_pm)[:, None, :]
+        # The rim edge is the only zero of D-; keep it finite there (D+ >= a^2 is
+        # untouched, and flooring the whole array is one call without a view).
+        np.maximum(dd, 1e-300, out=dd)
+        inv_dd = 1.0 / dd
+        inv_d_plus = inv_dd[0]
+        kc2 = dd[1] * inv_d_plus
+        k_first = ellipkm1(kc2)
+        # Landen step of :func:`cel_p1_landen`, with k1 = rho * k1_rho.
+        kc = np.sqrt(kc2)
+        inv = 1.0 / (1.0 + kc)
+        inv2 = inv * inv
+        r1 = elliprd(0.0, kc * (4.0 * inv2), 1.0)
+        k1r1_rho = (self._four_a * inv_d_plus) * inv2
+        k1 = k1r1_rho * rho
+        k1r1_rho *= r1
+        # [I_s, I_c] of both faces in one (2, 2, N) array, so that one product with
+        # [1/D+, 1/D-] applies both loop weights.
+        isc = np.empty_like(dd)
+        i_s = isc[0]
+        np.add(1.0, k1, out=i_s)
+        np.divide(k_first, i_s, out=i_s)
+        k1 *= r1
+        k1 *= 1.0 / 3.0
+        i_s += k1
+        i_s *= inv
+        np.subtract(k_first, i_s, out=isc[1])
+        # B_z: cel(kc, gamma^2, 1, gamma) = K + (gamma - gamma^2) / 3 R_J. gamma = 0
+        # (rho = a): the principal value K, as Bulirsch's cel gives there; R_J diverges
+        # at p = 0 (scipy returns nan for p ~ 1e-300), so any finite stand-in for p
+        # lets the zero weight remove the term.
+        gamma = a_pm[1] / a_pm[0]
+        gamma2 = gamma * gamma
+        rj = elliprj(0.0, kc2, 1.0, np.where(gamma2 > 0.0, gamma2, 1.0))
+        rj *= (gamma - gamma2) * (1.0 / 3.0)
+        rj += k_first
+        isc *= inv_dd
+        inv_sq_plus = np.sqrt(inv_d_plus)
+        t = zeta * inv_sq_plus
+        terms = np.empty((4, 2, rho.shape[0]))
+        np.multiply(inv_sq_plus, inv, out=terms[0])
+        terms[0] *= k1r1_rho
+        np.multiply(t, rj, out=terms[1])
+        np.subtract(isc[1], isc[0], out=terms[2])
+        terms[2] *= t
+        # End loops, B_z: (a - rho) I_c / D- + (a + rho) I_s / D+.
+        isc *= a_pm[:, None, :]
+        np.add(isc[0], isc[1], out=terms[3])
+        terms[3] *= inv_sq_plus
+        diff = terms[:, 0] - terms[:, 1]
+        diff *= self._out_scale
+        diff[1] /= a_pm[0]
+        return diff
+
     def local_field_and_gradient(self, rho: FloatArray,
                                  z: FloatArray) -> tuple[FloatArray, ...]:
         """Field and gradient in cylindrical components, each shape (N,).
@@ -148,38 +218,8 @@ class CylinderModel(FieldModel):
             components are ``dB_z/drho = dB_rho/dz`` and
             ``dB_rho/drho = -dB_z/dz - B_rho/rho``.
         """
-        zeta, a_plus, a_minus, inv_d_plus, inv_d_minus, kc2, m = self._moduli(rho, z)
-        k_first = ellipkm1(kc2)
-        cel_rho, i_c, i_s = cel_p1_landen(kc2, m, k_first)
-        cel_z = self._cel_z(a_plus, a_minus, kc2, k_first)
-        # End loops: cel(kc, 1, c, s) = c I_c + s I_s with the loop weights
-        # c, s = 2a (a -+ rho) / D-+ (B_z) and 1 / D-, -1 / D+ (B_rho).
-        i_c *= inv_d_minus
-        i_s *= inv_d_plus
-        n = rho.shape[0]
-        inv_sq_plus = np.sqrt(inv_d_plus)
-        # Face terms of the four outputs in one (4, 2N) array: one subtraction and
-        # one scaling give all four bottom-minus-top differences.
-        terms = np.empty((4, 2 * n))
-        np.multiply(inv_sq_plus, cel_rho, out=terms[0])
-        t = zeta * inv_sq_plus
-        np.multiply(t, cel_z, out=terms[1])
-        np.multiply(t, i_c - i_s, out=terms[2])
-        np.multiply(a_minus, i_c, out=terms[3])
-        i_s *= a_plus
-        terms[3] += i_s
-        terms[3] *= inv_sq_plus
-        diff = terms[:, :n] - terms[:, n:]
-        diff *= self._out_scale
-        b_rho, b_z, dbrho_dz, dbz_dz = diff
-        b_z /= a_plus[:n]
-        near_axis = rho < _AXIS_RHO_REL * self._a
-        if bool(near_axis.any()):
-            safe_rho = np.where(near_axis, 1.0, rho)
-            brho_over_rho = np.where(near_axis, -0.5 * dbz_dz, b_rho / safe_rho)
-        else:
-            brho_over_rho = b_rho / rho
-        return b_rho, b_z, brho_over_rho, dbz_dz, dbrho_dz
+        q, b_z, dbrho_dz, dbz_dz = self._local_terms(rho, z)
+        return q * rho, b_z, q, dbz_dz, dbrho_dz
 
     # -- array frame -------------------------------------------------------------------
 
@@ -219,9 +259,9 @@ class CylinderModel(FieldModel):
         """
         axis = np.asarray(axis, dtype=np.float64)
         rho, z, u = self._cylindrical(r_mm, axis)
-        b_rho, b_z, q, dbz_dz, dbrho_dz = self.local_field_and_gradient(rho, z)
-        field: FloatArray = b_rho[:, None] * u + b_z[:, None] * axis
-        c = dbrho_dz[:, None]
+        q, b_z, c_rz, dbz_dz = self._local_terms(rho, z)
+        field: FloatArray = (q * rho)[:, None] * u + b_z[:, None] * axis
+        c = c_rz[:, None]
         # dB_rho/drho - q = -dB_z/dz - 2 q (div B = 0).
         left = (-dbz_dz - 2.0 * q)[:, None] * u + c * axis
         right = c * u + (dbz_dz - q)[:, None] * axis
@@ -229,3 +269,33 @@ class CylinderModel(FieldModel):
         grad += right[:, :, None] * axis
         grad.reshape(-1, 9)[:, ::4] += q[:, None]
         return field, grad
+
+    def field_and_projected_gradient(
+            self, r_mm: FloatArray, axis: FloatArray,
+            sensor_axes: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Field (N, 3) mT and ``s^T G`` (N, 3) mT/mm, without the (N, 3, 3) gradient.
+
+        With ``G`` as in :meth:`field_and_gradient`,
+        ``s^T G = (A s.u + C s.n) u + (C s.u + D s.n) n + q s``: a handful of (N,)
+        products replace the two outer products and the projection.
+        """
+        axis = np.asarray(axis, dtype=np.float64)
+        rho, z, u = self._cylindrical(r_mm, axis)
+        q, b_z, c_rz, dbz_dz = self._local_terms(rho, z)
+        field: FloatArray = (q * rho)[:, None] * u
+        field += b_z[:, None] * axis
+        if sensor_axes.ndim == 1:
+            s_u = u @ sensor_axes
+            s_n: FloatArray | float = float(axis @ sensor_axes)
+        else:
+            s_u = np.einsum("ni,ni->n", u, sensor_axes)
+            s_n = sensor_axes @ axis
+        # A = dB_rho/drho - q = -dB_z/dz - 2 q (div B = 0), D = dB_z/dz - q.
+        coef_u = (-dbz_dz - 2.0 * q) * s_u
+        coef_u += c_rz * s_n
+        coef_n = (dbz_dz - q) * s_n
+        coef_n += c_rz * s_u
+        projected: FloatArray = coef_u[:, None] * u
+        projected += coef_n[:, None] * axis
+        projected += q[:, None] * sensor_axes
+        return field, projected

@@ -67,3 +67,30 @@ class DipoleModel(FieldModel):
         grad[:, 2, 2] += mr
         grad *= scale5[:, None, None]
         return field, grad
+
+    def field_and_projected_gradient(
+            self, r_mm: FloatArray, axis: FloatArray,
+            sensor_axes: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Dipole field (N, 3) mT and ``s^T G`` (N, 3) mT/mm, without G itself.
+
+        Contracting the gradient of :meth:`field_and_gradient` with ``s``:
+        ``s^T G = 3 B_T ((s.r) m + (s.m) r + (m.r) s) / r^5
+        - 15 B_T (m.r) (s.r) r / r^7``.
+        """
+        r2 = np.einsum("ni,ni->n", r_mm, r_mm)
+        inv_r2 = 1.0 / r2
+        scale3 = self.dipole_moment_mT_mm3 * inv_r2 * np.sqrt(inv_r2)
+        mr = r_mm @ axis
+        field: FloatArray = scale3[:, None] * ((3.0 * mr * inv_r2)[:, None] * r_mm - axis)
+        scale5 = 3.0 * scale3 * inv_r2
+        if sensor_axes.ndim == 1:
+            sr = r_mm @ sensor_axes
+            sm: FloatArray | float = float(axis @ sensor_axes)
+        else:
+            sr = np.einsum("ni,ni->n", r_mm, sensor_axes)
+            sm = sensor_axes @ axis
+        projected: FloatArray = (sm - 5.0 * mr * sr * inv_r2)[:, None] * r_mm
+        projected += sr[:, None] * axis
+        projected += mr[:, None] * sensor_axes
+        projected *= scale5[:, None]
+        return field, projected

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dposv as _dposv
 
 from function_blocks.magnetics.cold_start import ColdStart
 from function_blocks.magnetics.estimate_result import EstimateResult, EstimateStatus
@@ -17,6 +18,9 @@ from function_blocks.magnetics.sensor_array import SensorArray
 
 _RAD_TO_DEG = 180.0 / math.pi
 
+
+_IDENTITY = {5: np.eye(5), 6: np.eye(6)}
+"""Right-hand sides of the covariance inversion, by number of parameters."""
 
 _GAUSS_NEWTON_MU = 1e-3
 """Below this Marquardt damping a step is close to the Gauss-Newton step, whose
@@ -92,12 +96,13 @@ class LmEstimator:
             When ``measured`` or ``valid`` has the wrong shape.
         """
         y, ok = self._prepare(measured, valid)
-        n_valid = int(ok.sum())
+        n_valid = int(np.count_nonzero(ok))
         if n_valid <= self._n_params:
             start = initial or Pose(np.zeros(3), np.array([0.0, 0.0, 1.0]))
             return self._lost(start, initial_scale,
                               f"{n_valid} valid readings, need more than {self._n_params}")
-        signal_rms = float(np.sqrt(np.mean(y[ok] ** 2)))
+        used = y if n_valid == y.shape[0] else y[ok]
+        signal_rms = math.sqrt(float(used @ used) / n_valid)
         if signal_rms < self.options.min_signal_factor * self.options.noise_floor_mT:
             start = initial or Pose(np.zeros(3), np.array([0.0, 0.0, 1.0]))
             return self._lost(start, initial_scale,
@@ -134,61 +139,72 @@ class LmEstimator:
         opts = self.options
         n_par = self._n_params
         all_valid = bool(ok.all())
-        pred, jac_full = self.measurement.evaluate(pose, scale)
+        evaluate = self.measurement.evaluate
+        pred, jac_full = evaluate(pose, scale)
         evaluations = 1
+        # No copy of the Jacobian: the model overwrites its buffer at the next call,
+        # but only a = J^T J and g = J^T r outlive it.
         if all_valid:
             r = pred - y
-            jac = jac_full[:, :n_par].copy()
+            jac = jac_full[:, :n_par]
         else:
             r = (pred - y)[ok]
             jac = jac_full[ok, :n_par]
         cost = float(r @ r)
         a = jac.T @ jac
         g = jac.T @ r
-        diag = np.diag(a).copy()
+        # The 5 x 5 bookkeeping runs on Python floats: each numpy call on such tiny
+        # arrays costs more than the arithmetic.
+        g_list = g.tolist()
+        damp = _marquardt_diagonal(a)
         # Marquardt scaling makes mu dimensionless (mm and rad columns differ by 1e3).
         mu = opts.damping_init
         nu = 2.0
         converged = False
         iterations = 0
-        diag_index = np.arange(n_par)
+        diag_stride = n_par + 1
         # A cost drop this small moves the pose by ~sqrt(cost_tol_noise) standard
         # deviations: further steps only chase the model mismatch (a dipole fitted to
         # a cylinder converges linearly along the flat theta-phi valley).
         cost_floor = opts.cost_tol_noise * opts.noise_floor_mT**2
+        step_tol_mm = opts.step_tol_mm
+        step_tol_rad = opts.step_tol_rad
         while iterations < max_iterations:
             iterations += 1
-            damp = np.maximum(diag, 1e-12 * float(diag.max()) + 1e-300)
+            mu_damp = [mu * d for d in damp]
             damped = a.copy()
-            damped[diag_index, diag_index] += mu * damp
-            try:
-                h: FloatArray = np.asarray(np.linalg.solve(damped, -g), np.float64)
-            except np.linalg.LinAlgError:
+            damped.flat[::diag_stride] += mu_damp
+            # The damped matrix is symmetric positive definite (mu > 0, damp > 0):
+            # one LAPACK Cholesky solve (~1 us) instead of np.linalg.solve (~4 us).
+            x, info = _dposv(damped, g)[1:]
+            if info != 0:
                 mu *= nu
                 nu *= 2.0
                 continue
-            hs = h.tolist()
+            hs = [-v for v in x.tolist()]
             step_pos = max(abs(hs[0]), abs(hs[1]), abs(hs[2]))
             step_ang = max(abs(hs[3]), abs(hs[4]))
-            predicted = float(h @ (mu * damp * h - g))
-            if (step_pos < opts.step_tol_mm and step_ang < opts.step_tol_rad) or (
+            predicted = 0.0
+            for h_k, md_k, g_k in zip(hs, mu_damp, g_list, strict=True):
+                predicted += h_k * (md_k * h_k - g_k)
+            if (step_pos < step_tol_mm and step_ang < step_tol_rad) or (
                     mu <= _GAUSS_NEWTON_MU and 0.0 <= predicted <= cost_floor):
                 # A step this small (in mm and rad, or, for an all but undamped
                 # Gauss-Newton step, in what it would gain: a fraction of one noise
                 # variance) is where the linear model is exact to rounding of the
                 # noise, so it is taken without another model call.
-                pose = pose.moved(h[:3], h[3:5])
+                pose = pose.moved(hs[0:3], hs[3:5])
                 if n_par == 6:
-                    scale += float(h[5])
+                    scale += hs[5]
                 converged = True
                 break
-            new_pose = pose.moved(h[:3], h[3:5])
-            new_scale = scale + float(h[5]) if n_par == 6 else scale
+            new_scale = scale + hs[5] if n_par == 6 else scale
             if new_scale <= 0.0:
                 mu *= nu
                 nu *= 2.0
                 continue
-            pred_n, jac_full = self.measurement.evaluate(new_pose, new_scale)
+            new_pose = pose.moved(hs[0:3], hs[3:5])
+            pred_n, jac_full = evaluate(new_pose, new_scale)
             evaluations += 1
             r_n = pred_n - y if all_valid else (pred_n - y)[ok]
             cost_n = float(r_n @ r_n)
@@ -196,10 +212,11 @@ class LmEstimator:
             if gain > 0.0:
                 reduction = cost - cost_n
                 pose, scale, r, cost = new_pose, new_scale, r_n, cost_n
-                jac = jac_full[:, :n_par].copy() if all_valid else jac_full[ok, :n_par]
+                jac = jac_full[:, :n_par] if all_valid else jac_full[ok, :n_par]
                 a = jac.T @ jac
                 g = jac.T @ r
-                diag = np.diag(a).copy()
+                g_list = g.tolist()
+                damp = _marquardt_diagonal(a)
                 mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
                 nu = 2.0
                 if reduction <= max(opts.cost_rel_tol * cost_n, cost_floor):
@@ -259,6 +276,16 @@ class LmEstimator:
                               0, False, message)
 
 
+def _marquardt_diagonal(a: FloatArray) -> list[float]:
+    """``diag(J^T J)`` floored at 1e-12 of its largest entry, as Python floats.
+
+    The floor keeps the damping positive for a parameter the readings do not see.
+    """
+    diag = a.diagonal().tolist()
+    floor = 1e-12 * max(diag) + 1e-300
+    return [d if d > floor else floor for d in diag]
+
+
 class _Fit:
     """Outcome of one LM run (internal)."""
 
@@ -295,12 +322,20 @@ def pose_covariance(pose: Pose, normal_matrix: FloatArray, sigma2: float) -> Flo
         Shape (5, 5), mm^2 / mm deg / deg^2 (the scale is marginalized out).
     """
     n_par = normal_matrix.shape[0]
-    try:
-        cov_par = sigma2 * np.linalg.inv(normal_matrix)
-    except np.linalg.LinAlgError:
-        cov_par = sigma2 * np.linalg.pinv(normal_matrix)
-    transform = np.zeros((5, n_par))
-    transform[0:3, 0:3] = np.eye(3)
-    transform[3:5, 3:5] = _RAD_TO_DEG * pose.angle_jacobian()
+    # sigma^2 (J^T J)^-1 by a Cholesky solve against the identity (J^T J is symmetric
+    # positive definite unless a parameter is unobservable); the pseudo-inverse
+    # covers that case.
+    inverse, info = _dposv(normal_matrix, _IDENTITY[n_par])[1:]
+    if info != 0:
+        inverse = np.linalg.pinv(normal_matrix)
+    cov_par = sigma2 * inverse
+    (j00, j01), (j10, j11) = pose.angle_jacobian().tolist()
+    pad = [0.0] * (n_par - 5)
+    transform = np.array([
+        [1.0, 0.0, 0.0, 0.0, 0.0, *pad],
+        [0.0, 1.0, 0.0, 0.0, 0.0, *pad],
+        [0.0, 0.0, 1.0, 0.0, 0.0, *pad],
+        [0.0, 0.0, 0.0, _RAD_TO_DEG * j00, _RAD_TO_DEG * j01, *pad],
+        [0.0, 0.0, 0.0, _RAD_TO_DEG * j10, _RAD_TO_DEG * j11, *pad]])
     out: FloatArray = transform @ cov_par @ transform.T
     return out

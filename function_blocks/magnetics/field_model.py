@@ -63,3 +63,33 @@ class FieldModel(ABC):
             B (mT), shape (N, 3), and ``G[n, i, j] = dB_i / dr_j`` (mT/mm), shape
             (N, 3, 3), symmetric and traceless outside the magnet.
         """
+
+    def field_and_projected_gradient(
+            self, r_mm: FloatArray, axis: FloatArray,
+            sensor_axes: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Flux density and the gradient contracted with sensor axes.
+
+        What a single-axis sensor array needs: the reading ``s . B`` has the spatial
+        gradient ``s^T G``, so a model can skip the full (N, 3, 3) gradient. This
+        default derives it from :meth:`field_and_gradient`; models override it with a
+        cheaper closed form.
+
+        Parameters
+        ----------
+        r_mm
+            Points minus magnet centre (mm), shape (N, 3).
+        axis
+            Unit magnetization axis, shape (3,).
+        sensor_axes
+            Unit sensing axes, shape (3,) (one axis for all points) or (N, 3).
+
+        Returns
+        -------
+        (field_mT, projected_mT_per_mm)
+            B (mT), shape (N, 3), and ``P[n, j] = sum_i s[n, i] dB_i / dr_j``
+            (mT/mm), shape (N, 3).
+        """
+        field, grad = self.field_and_gradient(r_mm, axis)
+        s = np.broadcast_to(sensor_axes, field.shape)
+        projected: FloatArray = np.einsum("ni,nij->nj", s, grad)
+        return field, projected

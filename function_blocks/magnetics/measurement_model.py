@@ -34,13 +34,30 @@ class MeasurementModel:
         self.model = model
         self.array = array
         m = array.n_readings
-        self._r = np.empty((array.n_sensors, 3))
+        n = array.n_sensors
+        self._r = np.empty((n, 3))
         self._jacobian = np.empty((m, N_PARAMS_MAX))
         self._axes = array.reading_axes
         self._sensor = array.reading_sensor
         self._cross_b = np.empty((m, 3))
         self._cross_r = np.empty((m, 3))
         self._w = np.empty((3, 2))
+        # Single-axis arrays whose sensors all share one axis (the paper's Bz board):
+        # the readings and the five pose columns of the Jacobian are linear in the
+        # products r_i g_j, B and g, so one (N, 15) @ (15, 5) product gives all five
+        # columns (see _evaluate_common_axis) instead of two cross products and a
+        # projection, each a handful of small numpy calls.
+        axes = array.reading_axes
+        self._common_axis: FloatArray | None = None
+        if not array.three_axis and bool(np.all(axes == axes[0])):
+            self._common_axis = axes[0].copy()
+            self._products = np.empty((n, 15))
+            # (N, 3, 3) view of the r_i g_j columns, so that the outer product is
+            # written in place.
+            self._outer = self._products[:, 0:9].reshape(n, 3, 3)
+            assert np.shares_memory(self._outer, self._products)
+            self._coefficients = np.zeros((15, 5))
+            self._coefficients[12:15, 0:3] = -np.eye(3)
         # Bz-only arrays (the paper's board) skip the projection onto reading axes.
         self._z_only = (not array.three_axis) and bool(
             np.all(array.reading_axes == np.array([0.0, 0.0, 1.0])))
@@ -73,37 +90,64 @@ class MeasurementModel:
             internal buffer, overwritten by the next call.
         """
         np.subtract(self.array.positions_mm, pose.position_mm, out=self._r)
-        field, grad = self.model.field_and_gradient(self._r, pose.axis)
-        jac = self._jacobian
+        if self._common_axis is not None:
+            return self._evaluate_common_axis(pose, scale, self._common_axis)
         if self.array.three_axis:
+            field, grad = self.model.field_and_gradient(self._r, pose.axis)
             readings = field.reshape(-1)
             g = grad.reshape(-1, 3)
             b = field[self._sensor]
             r = self._r[self._sensor]
-        elif self._z_only:
-            readings = field[:, 2]
-            g = grad[:, 2, :]
-            b = field
-            r = self._r
         else:
+            field, g = self.model.field_and_projected_gradient(self._r, pose.axis,
+                                                               self._axes)
             readings = np.einsum("mi,mi->m", self._axes, field)
-            g = np.einsum("mi,mij->mj", self._axes, grad)
             b = field
             r = self._r
-        if self._z_only:
-            # B x z = (By, -Bx, 0) without a general cross product.
-            dh_dw = np.negative(cross_rows(r, g, self._cross_r), out=self._cross_b)
-            dh_dw[:, 0] += b[:, 1]
-            dh_dw[:, 1] -= b[:, 0]
-        else:
-            dh_dw = cross_rows(b, self._axes, self._cross_b)
-            dh_dw -= cross_rows(r, g, self._cross_r)
+        jac = self._jacobian
+        dh_dw = cross_rows(b, self._axes, self._cross_b)
+        dh_dw -= cross_rows(r, g, self._cross_r)
         # Right-handed frame (t1, t2, axis): axis x t1 = t2 and axis x t2 = -t1.
         basis = pose.tangent_basis()
         self._w[:, 0] = basis[1]
         np.negative(basis[0], out=self._w[:, 1])
         np.negative(g, out=jac[:, 0:3])
         np.matmul(dh_dw, self._w, out=jac[:, 3:5])
+        jac[:, 5] = readings
+        if scale != 1.0:
+            jac[:, 0:5] *= scale
+        out: FloatArray = readings * scale
+        return out, jac
+
+    def _evaluate_common_axis(self, pose: Pose, scale: float,
+                              s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`evaluate` for single-axis sensors sharing the axis ``s`` (3,).
+
+        With ``g = s^T G``, ``dh/dc = -g`` and, for a rotation ``w``,
+        ``dh/dw . w = B . (s x w) - sum_ij r_i g_j eps_ijk w_k`` (the triple product
+        ``(r x g) . w``): every pose column is a fixed linear map of
+        ``[r_i g_j, B, g]``, whose (15, 5) coefficients depend on the pose only.
+        """
+        r = self._r
+        field, g = self.model.field_and_projected_gradient(r, pose.axis, s)
+        readings = field[:, 2] if self._z_only else field @ s
+        products = self._products
+        np.multiply(r[:, :, None], g[:, None, :], out=self._outer)
+        products[:, 9:12] = field
+        products[:, 12:15] = g
+        # Rotation columns: w_1 = t2, w_2 = -t1 (axis x t1 = t2, axis x t2 = -t1 in
+        # the right-handed frame (t1, t2, axis)).
+        t1, t2 = pose.tangent_basis().tolist()
+        s0, s1, s2 = s.tolist()
+        coef = self._coefficients
+        col = []
+        for w0, w1, w2 in (t2, (-t1[0], -t1[1], -t1[2])):
+            # -eps_ijk w_k, row-major (i, j), then s x w.
+            col.append((0.0, -w2, w1, w2, 0.0, -w0, -w1, w0, 0.0,
+                        s1 * w2 - s2 * w1, s2 * w0 - s0 * w2, s0 * w1 - s1 * w0))
+        coef[0:12, 3:5] = np.array(col).T
+        jac = self._jacobian
+        np.matmul(products, coef, out=jac[:, 0:5])
         jac[:, 5] = readings
         if scale != 1.0:
             jac[:, 0:5] *= scale

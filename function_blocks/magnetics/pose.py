@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -79,6 +80,10 @@ class Pose:
         basis: FloatArray = frame[:, :2].T.copy()
         return basis
 
+    @cached_property
+    def _basis_list(self) -> list[list[float]]:
+        return self._basis.tolist()  # type: ignore[no-any-return]
+
     def tangent_basis(self) -> FloatArray:
         """Two unit vectors spanning the plane normal to the axis, shape (2, 3).
 
@@ -86,7 +91,8 @@ class Pose:
         """
         return self._basis
 
-    def moved(self, delta_mm: FloatArray, tangent_step: FloatArray) -> Pose:
+    def moved(self, delta_mm: FloatArray | Sequence[float],
+              tangent_step: FloatArray | Sequence[float]) -> Pose:
         """Pose after a solver step.
 
         Parameters
@@ -103,19 +109,28 @@ class Pose:
         -------
         Pose
         """
-        basis = self.tangent_basis()
         u1, u2 = float(tangent_step[0]), float(tangent_step[1])
         angle = math.hypot(u1, u2)
+        # Three-component arithmetic on Python floats: cheaper than numpy calls on
+        # (3,) arrays, and the solver moves a pose every iteration.
         if angle > 0.0:
             # Rodrigues about w = axis x direction: w is normal to the axis, so the
             # rotated axis stays in the plane of axis and direction.
+            (t10, t11, t12), (t20, t21, t22) = self._basis_list
+            a0, a1, a2 = self.axis.tolist()
+            c = math.cos(angle)
             k = math.sin(angle) / angle
-            axis = self.axis * math.cos(angle) + (k * u1) * basis[0] + (k * u2) * basis[1]
-            axis /= math.sqrt(float(axis @ axis))
+            k1, k2 = k * u1, k * u2
+            b0 = a0 * c + k1 * t10 + k2 * t20
+            b1 = a1 * c + k1 * t11 + k2 * t21
+            b2 = a2 * c + k1 * t12 + k2 * t22
+            inv_norm = 1.0 / math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+            axis = np.array([b0 * inv_norm, b1 * inv_norm, b2 * inv_norm])
         else:
             axis = self.axis.copy()
-        position = self.position_mm + np.asarray(delta_mm, dtype=np.float64)
-        return Pose._trusted(position, axis)
+        d0, d1, d2 = (float(v) for v in delta_mm)
+        p0, p1, p2 = self.position_mm.tolist()
+        return Pose._trusted(np.array([p0 + d0, p1 + d1, p2 + d2]), axis)
 
     def angle_jacobian(self) -> FloatArray:
         """d(theta, phi)/d(tangent step), shape (2, 2), in rad/rad.
@@ -123,13 +138,17 @@ class Pose:
         The phi row is scaled by ``1/sin(theta)``, which grows without bound at the
         pole (phi is undefined there); ``sin(theta)`` is floored at 1e-12.
         """
-        ax, ay, az = (float(v) for v in self.axis)
+        ax, ay, az = self.axis.tolist()
         sin_t = math.hypot(ax, ay)
         cos_p, sin_p = (ax / sin_t, ay / sin_t) if sin_t > 0.0 else (1.0, 0.0)
-        e_theta = np.array([az * cos_p, az * sin_p, -sin_t])
-        e_phi = np.array([-sin_p, cos_p, 0.0])
-        basis = self.tangent_basis()
-        out: FloatArray = np.array([basis @ e_theta, (basis @ e_phi) / max(sin_t, 1e-12)])
+        e_theta = (az * cos_p, az * sin_p, -sin_t)
+        e_phi = (-sin_p, cos_p, 0.0)
+        inv_sin = 1.0 / max(sin_t, 1e-12)
+        rows = []
+        for e, f in ((e_theta, 1.0), (e_phi, inv_sin)):
+            rows.append([f * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
+                         for t in self._basis_list])
+        out: FloatArray = np.array(rows)
         return out
 
     def as_vector(self) -> FloatArray:
