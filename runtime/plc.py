@@ -117,6 +117,8 @@ class Plc:
         self._writes: collections.deque[tuple[str, Any]] = collections.deque()
         self._snapshot: Snapshot = (0.0, 0, {})
         self._last_snapshot_s = -1e9
+        self._last_snapshot_wall_s = -1e9
+        self._snapshot_params: list[tuple[str, FunctionBlock, str]] | None = None
         self._stop_event = threading.Event()
         self._opened = False
         self._booted = False
@@ -349,6 +351,8 @@ class Plc:
         start_s = clock.now() - sched.deadline_s(tick)
         end_s = None if duration_s is None else sched.deadline_s(tick) + duration_s - 1e-12
         next_progress = time.perf_counter() + progress_interval_s
+        interval_s = self.settings.snapshot_interval_s
+        perf = time.perf_counter
         while not self._stop_event.is_set():
             deadline = start_s + sched.deadline_s(tick)
             if end_s is not None and sched.deadline_s(tick) >= end_s:
@@ -367,7 +371,11 @@ class Plc:
                 if task.run_cycle(self.time_s, lateness, virtual, logic):
                     self._watchdog_tripped(task)
                 self._handle_faults()
-            if self.time_s - self._last_snapshot_s >= self.settings.snapshot_interval_s:
+            # The snapshot is for the HMI, which reads it in real time: on the virtual
+            # clock, whose cycles run faster than real time, one every interval of PLC
+            # time AND of wall time is as fresh as a reader can see.
+            if self.time_s - self._last_snapshot_s >= interval_s and (
+                    not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
                 self._publish_snapshot()
             tick = sched.next_tick(tick)
             if not virtual:
@@ -402,13 +410,20 @@ class Plc:
 
     def _publish_snapshot(self) -> None:
         values = self.image.snapshot()
-        for bname, block in self._blocks.items():
-            for pname, port in type(block).ports_of("param").items():
-                if port.shape == ():
-                    values[f"{bname}.{pname}"] = (block.__dict__[pname], 0, self.time_s)
+        params = self._snapshot_params
+        if params is None:
+            params = self._snapshot_params = [
+                (f"{bname}.{pname}", block, pname)
+                for bname, block in self._blocks.items()
+                for pname, port in type(block).ports_of("param").items()
+                if port.shape == ()]
+        t = self.time_s
+        for key, block, pname in params:
+            values[key] = (block.__dict__[pname], 0, t)
         cycles = self.tasks[0].cycles if self.tasks else 0
-        self._snapshot = (self.time_s, cycles, values)
-        self._last_snapshot_s = self.time_s
+        self._snapshot = (t, cycles, values)
+        self._last_snapshot_s = t
+        self._last_snapshot_wall_s = time.perf_counter()
 
     def snapshot(self) -> Snapshot:
         """The latest immutable copy of the process image: (time_s, cycle, values)."""

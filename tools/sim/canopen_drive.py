@@ -84,9 +84,16 @@ class _Drive:
     limits_dirty: bool = True
     sync_count: int = 0
     sync_cob_id: int = DEFAULT_SYNC_COB_ID
+    # 0x1006 and 0x1017 as stored, re-read at the next SYNC after a write or a boot
+    # (a SYNC is handled on every cycle: decoding them each time costs the cycle).
+    timing_dirty: bool = True
+    period_us: int = 0
+    heartbeat_ms: int = 0
+    live: dict[tuple[int, int], Callable[[], int]] = field(default_factory=dict)
 
 
 _LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D}
+_TIMING_OBJECTS = {0x1006, 0x1017}
 
 
 class SimulatedCanopenDrives:
@@ -337,8 +344,16 @@ class SimulatedCanopenDrives:
         return int(default) if isinstance(default, (int, float)) else 0
 
     def _live_value(self, d: _Drive, index: int, subindex: int) -> int | None:
-        m = d.model
-        live: dict[tuple[int, int], Callable[[], int]] = {
+        live = d.live
+        if not live:
+            live.update(self._live_getters(d.model))
+        getter = live.get((index, subindex))
+        return None if getter is None else getter()
+
+    @staticmethod
+    def _live_getters(m: Cia402DriveModel) -> dict[tuple[int, int], Callable[[], int]]:
+        """Objects the drive model holds, read live (built once per drive)."""
+        return {
             (0x6041, 0): m.statusword,
             (0x6064, 0): lambda: m.position_actual_counts,
             (0x606C, 0): lambda: m.velocity_actual_counts_s,
@@ -351,8 +366,6 @@ class SimulatedCanopenDrives:
             (0x607A, 0): lambda: m.target_counts,
             (0x6060, 0): lambda: m.mode_requested,
         }
-        getter = live.get((index, subindex))
-        return None if getter is None else getter()
 
     def _value(self, d: _Drive, index: int, subindex: int) -> int:
         live = self._live_value(d, index, subindex)
@@ -378,6 +391,8 @@ class SimulatedCanopenDrives:
                 d.config_dirty = True
             elif index in _LIMIT_OBJECTS:
                 d.limits_dirty = True
+            elif index in _TIMING_OBJECTS:
+                d.timing_dirty = True
 
     def _reload_limits(self, d: _Drive) -> None:
         lim = d.model.limits
@@ -463,6 +478,7 @@ class SimulatedCanopenDrives:
                         del d.local.data_store[index]
             d.limits_dirty = True
             d.config_dirty = True
+            d.timing_dirty = True
             d.syncs_since_heartbeat = 0
             self._send(d, HEARTBEAT_COB_BASE + d.node_id, bytes((NmtState.BOOT_UP.value,)))
             d.nmt = NmtState.PRE_OPERATIONAL
@@ -514,6 +530,8 @@ class SimulatedCanopenDrives:
                 d.model.set_mode(value)
             elif d.local is not None and find_variable(d.od, index, subindex) is not None:
                 d.local.data_store.setdefault(index, {})[subindex] = data[pos - n:pos]
+                if index in _TIMING_OBJECTS:
+                    d.timing_dirty = True
         if word is not None:
             d.model.apply_controlword(word)
 
@@ -524,12 +542,16 @@ class SimulatedCanopenDrives:
                 self._reconfigure(d)
             if d.limits_dirty:
                 self._reload_limits(d)
+            if d.timing_dirty:
+                d.period_us = self._stored(d, 0x1006, 0)
+                d.heartbeat_ms = self._stored(d, 0x1017, 0)
+                d.timing_dirty = False
             if d.nmt is NmtState.OPERATIONAL:
                 for pdo in d.rpdos:
                     data = d.pending_rpdo.pop(pdo.cob_id, None)
                     if data is not None:
                         self._apply_rpdo(d, pdo, data)
-            period_us = self._stored(d, 0x1006, 0)
+            period_us = d.period_us
             d.model.advance(period_us / 1e6 if period_us > 0 else self.sync_period_ms / 1000)
             if self.heartbeat_timing is HeartbeatTiming.SYNC_COUNT:
                 self._heartbeat_on_sync(d)
@@ -541,7 +563,7 @@ class SimulatedCanopenDrives:
         self._sync_finished(count)
 
     def _heartbeat_on_sync(self, d: _Drive) -> None:
-        period_ms = self._stored(d, 0x1017, 0)
+        period_ms = d.heartbeat_ms
         if period_ms <= 0 or not d.heartbeat_on:
             return
         d.syncs_since_heartbeat += 1

@@ -11,7 +11,9 @@ Read modes:
 - ``sync``: the input latch sends the read and waits for it, at most ``timeout_ms``.
 - ``prefetch``: the read is sent at output publish and taken at the next latch without
   waiting; the data are one cycle older, the latch never blocks. On the virtual clock
-  ``await_inputs`` waits (bounded) for that read, so runs are reproducible.
+  ``await_inputs`` waits (bounded) for that read, so runs are reproducible; there the
+  cycle thread sends the request and receives the answer itself (the link's inline
+  exchange: same frames, no hand-off to the link's worker thread).
 
 A missed read keeps the last values and marks them STALE; no good read for
 ``stale_after_ms`` makes them BAD with one ERROR fault (``modbus_timeout``,
@@ -28,10 +30,19 @@ from typing import Any
 
 import numpy as np
 from pymodbus.client.base import ModbusBaseSyncClient
+from pymodbus.pdu import ModbusPDU
+from pymodbus.pdu.register_message import ReadHoldingRegistersRequest, ReadInputRegistersRequest
 
 from runtime.address import Area
 from runtime.drivers.base import Driver, FaultReport
-from runtime.drivers.modbus.link import Failure, ModbusLink, Outcome, checked
+from runtime.drivers.modbus.link import (
+    Failure,
+    ModbusLink,
+    Outcome,
+    checked,
+    receive_response,
+    send_request,
+)
 from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
 from runtime.drivers.modbus.register_map import (
     REGISTER_MAP_SCHEMA,
@@ -165,6 +176,10 @@ class ModbusAnalogInput(Driver):
         self._pending_since_s: float | None = None
         self._read_request_s = 0.0
         self._first_latch = True
+        # Set by the first await_inputs: the task runs on the virtual clock.
+        self._virtual = False
+        spans = self.map.read_spans()
+        self._single_span: tuple[int, int] | None = spans[0] if len(spans) == 1 else None
 
     # -- lifecycle ---------------------------------------------------------------
 
@@ -254,13 +269,23 @@ class ModbusAnalogInput(Driver):
         self.now_s = now_s
         if self.read_mode is not ReadMode.PREFETCH or self._link is None:
             return
-        if self._link.submit(self._read_job):
+        link = self._link
+        if self._virtual and self._single_span is not None:
+            sent = link.send_inline(self._send_read, self._receive_read)
+        else:
+            sent = link.submit(self._read_job)
+        if sent:
             self._read_request_s = now_s
         # When the previous read is still running, the next latch takes its outcome.
         self._pending_since_s = now_s
 
     def await_inputs(self, timeout_s: float) -> bool:
-        """Virtual clock: wait (bounded) until the read in flight, if any, has its answer."""
+        """Virtual clock: wait (bounded) until the read in flight, if any, has its answer.
+
+        An inline read (sent by the cycle thread) is received here when the device's
+        timeout fits in ``timeout_s``; otherwise the reads go through the link's worker.
+        """
+        self._virtual = self.transport.timeout_ms / 1000.0 <= timeout_s
         if self._link is None:
             return True
         return self._link.wait_idle(timeout_s)
@@ -295,6 +320,27 @@ class ModbusAnalogInput(Driver):
         block = np.fromiter(
             (r for part in parts for r in part), dtype=np.uint16, count=self.map.register_count
         )
+        return self.map.decode(block)
+
+    def _send_read(self, client: ModbusBaseSyncClient) -> ModbusPDU:
+        """Inline read, first half: send the request for the single span."""
+        assert self._single_span is not None
+        address, count = self._single_span
+        request_cls = (ReadInputRegistersRequest if self.map.function is RegisterFunction.INPUT
+                       else ReadHoldingRegistersRequest)
+        request = request_cls(address=address, count=count, dev_id=self.transport.device_id)
+        return send_request(client, request)
+
+    def _receive_read(self, client: ModbusBaseSyncClient, request: ModbusPDU) -> np.ndarray:
+        """Inline read, second half: the answer, decoded as :meth:`_read_job` does."""
+        assert self._single_span is not None
+        address, count = self._single_span
+        rr = receive_response(client, request, self.transport.retries)
+        what = f"read {self.map.function.value} registers {address}..{address + count - 1}"
+        registers = checked(rr, what).registers
+        if len(registers) != count:
+            raise ValueError(f"{what}: expected {count} registers, found {len(registers)}")
+        block = np.fromiter(registers, dtype=np.uint16, count=self.map.register_count)
         return self.map.decode(block)
 
     def _apply(self, outcome: Outcome, stamp_s: float) -> None:

@@ -9,6 +9,13 @@ behind it, so a slow or silent device can never make the cycle wait past its tim
 When the connection is lost, the next job tries to reconnect at once, and after a
 failed attempt at most once per ``reconnect_ms``; a job that arrives in between fails
 at once with ``DISCONNECTED``. A connection attempt blocks the worker, never the cycle.
+
+On the virtual clock, where the cycle waits for the answer anyway, an exchange can run
+*inline* on the cycle thread instead (:meth:`ModbusLink.send_inline`): the request is
+sent at once, the answer received later by :meth:`ModbusLink.finish_inline`, with the
+same failure mapping, timeouts and reconnection as on the worker. The same frames go
+over the same socket; what is saved is two thread hand-offs per exchange, which with
+the simulated devices in-process cost more than the exchange itself.
 """
 
 from __future__ import annotations
@@ -23,11 +30,18 @@ from typing import Any
 
 from pymodbus.client.base import ModbusBaseSyncClient
 from pymodbus.exceptions import ConnectionException, ModbusException, ModbusIOException
+from pymodbus.pdu import ModbusPDU
 
 from runtime.errors import DriverError
 
 Job = Callable[[ModbusBaseSyncClient], Any]
 """One exchange run on the worker thread; returns a pymodbus response or a value."""
+
+SendJob = Callable[[ModbusBaseSyncClient], Any]
+"""First half of an inline exchange: sends the request, returns what the second needs."""
+
+ReceiveJob = Callable[[ModbusBaseSyncClient, Any], Any]
+"""Second half of an inline exchange: ``(client, what the send returned) -> value``."""
 
 TIMEOUTS_BEFORE_RECONNECT = 3
 """Consecutive unanswered requests after which the connection is dropped and reopened
@@ -108,6 +122,59 @@ def checked(response: Any, what: str) -> Any:
     return response
 
 
+def send_request(client: ModbusBaseSyncClient, request: ModbusPDU) -> ModbusPDU:
+    """Send ``request`` without waiting for the answer (first half of ``client.execute``).
+
+    Mirrors pymodbus' ``sync_execute`` up to the send: connect check, next transaction
+    id, framing. Returns the request, for :func:`receive_response`.
+
+    Raises
+    ------
+    ConnectionException
+        When the client is not connected and cannot connect.
+    """
+    if not client.connect():
+        raise ConnectionException(f"Failed to connect[{client!s}]")
+    transaction = client.transaction
+    request.transaction_id = transaction.getNextTID()
+    transaction.pdu_send(request)
+    return request
+
+
+def receive_response(client: ModbusBaseSyncClient, request: ModbusPDU,
+                     retries: int) -> ModbusPDU:
+    """Wait for the answer to a request sent by :func:`send_request` (second half).
+
+    Each attempt waits the client's timeout; an unanswered request is sent again up to
+    ``retries`` times, as pymodbus' ``sync_execute`` does.
+
+    Raises
+    ------
+    ModbusIOException
+        When no answer arrived, or one for another device or transaction.
+    """
+    transaction = client.transaction
+    for attempt in range(retries + 1):
+        if attempt:
+            transaction.pdu_send(request)
+        try:
+            response = transaction.sync_get_response(request.dev_id, request.transaction_id)
+        except TimeoutError:
+            continue
+        transaction.count_until_disconnect = transaction.max_until_disconnect
+        if (response.dev_id != request.dev_id
+                or response.transaction_id != request.transaction_id):
+            raise ModbusIOException(
+                f"answer for device {response.dev_id} transaction "
+                f"{response.transaction_id}, expected {request.dev_id} "
+                f"{request.transaction_id}", function_code=request.function_code)
+        response.retries = attempt
+        return response
+    transaction.count_until_disconnect -= 1
+    raise ModbusIOException(f"No response received after {retries} retries",
+                            function_code=request.function_code)
+
+
 _EXCEPTION_NAMES = {
     1: "illegal function",
     2: "illegal data address",
@@ -138,7 +205,11 @@ class ModbusLink:
         self._client = client
         self._reconnect_s = reconnect_ms / 1000.0
         self.name = name
-        self._cond = threading.Condition()
+        lock = threading.RLock()
+        self._cond = threading.Condition(lock)
+        # The worker waits for jobs on its own condition (same lock), so that an
+        # outcome wakes only who waits for it, and a job only the worker.
+        self._work = threading.Condition(lock)
         self._job: Job | None = None
         self._outcome: Outcome | None = None
         self._in_flight = False
@@ -149,6 +220,8 @@ class ModbusLink:
         self.connected = False
         self.reconnects = 0
         self._ever_connected = False
+        # Inline exchange sent, answer not yet received: (receive, token, ms so far).
+        self._inline: tuple[ReceiveJob, Any, float] | None = None
 
     def start(self) -> None:
         """Start the worker thread (idempotent)."""
@@ -165,9 +238,11 @@ class ModbusLink:
         with self._cond:
             self._stop = True
             self._cond.notify_all()
+            self._work.notify_all()
         thread, self._thread = self._thread, None
         if thread is not None:
             thread.join(join_timeout_s)
+        self._inline = None
         self._close_client()
 
     # -- cycle side ---------------------------------------------------------------
@@ -187,7 +262,7 @@ class ModbusLink:
             self._job = job
             self._outcome = None
             self._in_flight = True
-            self._cond.notify_all()
+            self._work.notify()
             return True
 
     def take(self, wait_s: float = 0.0) -> Outcome | None:
@@ -197,6 +272,8 @@ class ModbusLink:
         is still running after ``wait_s`` (it keeps running; its outcome is taken
         later or dropped at the next successful take).
         """
+        if wait_s > 0.0:
+            self.finish_inline()
         deadline = time.monotonic() + max(wait_s, 0.0)
         with self._cond:
             while self._outcome is None and self._in_flight:
@@ -215,6 +292,8 @@ class ModbusLink:
         bool
             False when a job is still running after ``wait_s``.
         """
+        if wait_s > 0.0:
+            self.finish_inline()
         deadline = time.monotonic() + max(wait_s, 0.0)
         with self._cond:
             while self._in_flight:
@@ -244,24 +323,75 @@ class ModbusLink:
             )
         return outcome
 
+    # -- inline exchange (cycle thread) -------------------------------------------
+
+    def send_inline(self, send: SendJob, receive: ReceiveJob) -> bool:
+        """Send a request from the caller's thread; :meth:`finish_inline` gets the answer.
+
+        For the virtual clock, whose cycle waits for the answer anyway. Counts as the
+        job in flight (a :meth:`submit` in between is refused); a failure of the send
+        (no connection, ...) is the outcome at once. The outcome is taken as usual.
+
+        Returns
+        -------
+        bool
+            False when a job is already in flight or the link is stopped.
+        """
+        with self._cond:
+            if self._in_flight or self._stop or self._thread is None:
+                return False
+            self._in_flight = True
+            self._outcome = None
+        t0 = time.perf_counter()
+        outcome = self._execute_timed(send, answer=False)
+        ms = (time.perf_counter() - t0) * 1000.0
+        if outcome.ok:
+            self._inline = (receive, outcome.value, ms)
+        else:
+            outcome.duration_ms = ms
+            self._finish(outcome)
+        return True
+
+    @property
+    def inline_pending(self) -> bool:
+        """True while an inline request waits for :meth:`finish_inline`."""
+        return self._inline is not None
+
+    def finish_inline(self) -> None:
+        """Receive the answer of the inline request, if any, on the caller's thread.
+
+        Bounded by the client's timeout per attempt (the device's ``timeout_ms`` in
+        all); the outcome is then taken with :meth:`take`.
+        """
+        pending, self._inline = self._inline, None
+        if pending is None:
+            return
+        receive, token, sent_ms = pending
+        t0 = time.perf_counter()
+        outcome = self._execute_timed(lambda client: receive(client, token), connect=False)
+        outcome.duration_ms = sent_ms + (time.perf_counter() - t0) * 1000.0
+        self._finish(outcome)
+
+    def _finish(self, outcome: Outcome) -> None:
+        with self._cond:
+            self._outcome = outcome
+            self._in_flight = False
+            self._cond.notify_all()
+
     # -- worker side --------------------------------------------------------------
 
     def _run(self) -> None:
         while True:
             with self._cond:
                 while self._job is None and not self._stop:
-                    self._cond.wait()
+                    self._work.wait()
                 if self._stop:
                     self._in_flight = False
                     self._cond.notify_all()
                     return
                 job, self._job = self._job, None
             assert job is not None
-            outcome = self._execute(job)
-            with self._cond:
-                self._outcome = outcome
-                self._in_flight = False
-                self._cond.notify_all()
+            self._finish(self._execute(job))
 
     def _execute(self, job: Job) -> Outcome:
         t0 = time.perf_counter()
@@ -269,8 +399,11 @@ class ModbusLink:
         outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
         return outcome
 
-    def _execute_timed(self, job: Job) -> Outcome:
-        if not self.connected and not self._connect():
+    def _execute_timed(self, job: Job, connect: bool = True, answer: bool = True) -> Outcome:
+        """Run ``job`` and map its errors; ``connect=False`` fails at once when not
+        connected (the answer half of an inline exchange), ``answer=False`` for a job
+        that only sent (it says nothing about the device answering)."""
+        if not self.connected and (not connect or not self._connect()):
             return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
         try:
             value = job(self._client)
@@ -297,7 +430,8 @@ class ModbusLink:
             return Outcome(
                 failure=Failure.PROTOCOL, message=f"{self.name}: {type(err).__name__}: {err}"
             )
-        self._consecutive_timeouts = 0
+        if answer:
+            self._consecutive_timeouts = 0
         if not getattr(self._client, "connected", True):
             # pymodbus closes the socket itself when the peer closed it.
             self._close_client()
