@@ -169,12 +169,16 @@ class StreamHub:
                 continue
             await self._broadcast(text)
 
+    @staticmethod
+    async def _send(ws: web.WebSocketResponse, text: str) -> None:
+        # The send is created inside the task, so a task cancelled before it starts
+        # (server shutdown) leaves no coroutine that was never awaited.
+        await asyncio.wait_for(ws.send_str(text), SEND_TIMEOUT_S)
+
     async def _broadcast(self, text: str) -> None:
         clients = list(self._clients)
         results = await asyncio.gather(
-            *(asyncio.wait_for(ws.send_str(text), SEND_TIMEOUT_S) for ws in clients),
-            return_exceptions=True,
-        )
+            *(self._send(ws, text) for ws in clients), return_exceptions=True)
         for ws, result in zip(clients, results, strict=True):
             if isinstance(result, BaseException):
                 self._clients.discard(ws)
