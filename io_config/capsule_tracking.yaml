@@ -200,7 +200,8 @@ blocks:
   # uncertainty (millimetres at 80 mm above the array, tenths at 40 mm).
   magnet_filter:
     type: function_blocks.tracking.kalman:MagnetKalman
-    params: {accel_noise_mm_s2: 20.0, extra_sigma_mm: 0.2}
+    params: {accel_noise_mm_s2: 20.0, extra_sigma_mm: 0.2, axis_sigma_deg: 1.0,
+             axis_accel_noise_deg_s2: 10.0}
     inputs: {x_mm: tracking.magnet_x_mm, y_mm: tracking.magnet_y_mm, z_mm: tracking.magnet_z_mm,
              sigma_x_mm: pose.sigma_x_mm, sigma_y_mm: pose.sigma_y_mm,
              sigma_z_mm: pose.sigma_z_mm, ok: pose.ok, theta_deg: pose.theta_deg,

@@ -160,6 +160,7 @@ class CanopenMaster(Driver):
         self._sync = SyncCounter()
         self._syncs = 0
         self._armed = False
+        self._supervision_s = 0.0
         self._safe = False
         self._bus_error_reported = False
         self._read_started_s = 0.0
@@ -336,9 +337,14 @@ class CanopenMaster(Driver):
         """Latch the TPDOs received since the last SYNC and supervise every drive."""
         self._read_started_s = time.perf_counter()
         self.now_s = now_s
-        self._heartbeat.set_clock(now_s)
+        # Heartbeats are supervised on the time of the cycles that ran: a stall of the
+        # PLC's own host (cycles skipped) must not count against a drive, whose frames
+        # wait in the receive queue meanwhile.
+        if self._armed:
+            self._supervision_s += self.config.sync_period_ms / 1000.0
+        self._heartbeat.set_clock(self._supervision_s)
         if not self._armed:
-            self._heartbeat.arm(now_s)
+            self._heartbeat.arm(self._supervision_s)
             self._armed = True
         with self._cond:
             snapshot = []
@@ -346,7 +352,7 @@ class CanopenMaster(Driver):
                 snapshot.append((link, link.rx_count, link.rx_data, link.emcy))
                 link.emcy = []
                 link.owed_base = link.rx_count - self._syncs
-        lost_nodes = set(self._heartbeat.lost(now_s))
+        lost_nodes = set(self._heartbeat.lost(self._supervision_s))
         worst = Quality.GOOD
         for link, rx_count, data, emcys in snapshot:
             worst = max(worst, self._latch(link, rx_count, data, now_s))
@@ -433,7 +439,7 @@ class CanopenMaster(Driver):
     def write_outputs(self, now_s: float) -> None:
         """One controlword per drive from its axis, the RPDOs, then the SYNC."""
         self.now_s = now_s
-        self._heartbeat.set_clock(now_s)
+        self._heartbeat.set_clock(self._supervision_s)
         if self._network is None:
             return
         if self._safe and self._may_rearm():
