@@ -78,26 +78,12 @@ class MagnetKalman(FunctionBlock):
                 self._state = [[v, 0.0, self._r(s), 0.0, 1e6] for v, s in meas]
             self._publish()
             return
-        q = self.accel_noise_mm_s2 ** 2
-        q11, q12, q22 = q * dt ** 3 / 3.0, q * dt ** 2 / 2.0, q * dt
+        noise = _process_noise(self.accel_noise_mm_s2 ** 2, dt)
         jumped = False
         for axis, (value, sigma) in zip(self._state, meas, strict=True):
-            p, v, p00, p01, p11 = axis
-            p += v * dt
-            p00 += dt * (2.0 * p01 + dt * p11) + q11
-            p01 += dt * p11 + q12
-            p11 += q22
-            if self.ok and math.isfinite(value):
-                r = self._r(sigma)
-                s = p00 + r
-                innovation = value - p
-                if innovation * innovation > self.gate_sigma ** 2 * s:
-                    jumped = True
-                k0, k1 = p00 / s, p01 / s
-                p += k0 * innovation
-                v += k1 * innovation
-                p00, p01, p11 = (1.0 - k0) * p00, (1.0 - k0) * p01, p11 - k1 * p01
-            axis[:] = [p, v, p00, p01, p11]
+            usable = self.ok and math.isfinite(value)
+            score = _cv_step(axis, value if usable else None, self._r(sigma), dt, noise)
+            jumped = jumped or score > self.gate_sigma ** 2
         if jumped:
             self.fault(ctx, "track_jump", "the magnet moved further than its model allows; "
                        "the filter restarts from the pose", Severity.INFO)
@@ -117,22 +103,9 @@ class MagnetKalman(FunctionBlock):
             if usable:
                 self._axis = [[c, 0.0, r, 0.0, 1e2] for c in measured]
             return
-        q = math.radians(self.axis_accel_noise_deg_s2) ** 2
-        q11, q12, q22 = q * dt ** 3 / 3.0, q * dt ** 2 / 2.0, q * dt
+        noise = _process_noise(math.radians(self.axis_accel_noise_deg_s2) ** 2, dt)
         for comp, value in zip(self._axis, measured, strict=True):
-            p, v, p00, p01, p11 = comp
-            p += v * dt
-            p00 += dt * (2.0 * p01 + dt * p11) + q11
-            p01 += dt * p11 + q12
-            p11 += q22
-            if usable:
-                s = p00 + r
-                k0, k1 = p00 / s, p01 / s
-                innovation = value - p
-                p += k0 * innovation
-                v += k1 * innovation
-                p00, p01, p11 = (1.0 - k0) * p00, (1.0 - k0) * p01, p11 - k1 * p01
-            comp[:] = [p, v, p00, p01, p11]
+            _cv_step(comp, value if usable else None, r, dt, noise)
         norm = math.sqrt(sum(c[0] * c[0] for c in self._axis))
         if norm > 0.0:
             for c in self._axis:
@@ -163,3 +136,36 @@ class MagnetKalman(FunctionBlock):
 
     def on_param_changed(self, key: str) -> None:
         """New tuning applies from the next cycle; the track is kept."""
+
+
+def _process_noise(q: float, dt: float) -> tuple[float, float, float]:
+    """Covariance (P00, P01, P11) that white acceleration of density ``q`` adds in ``dt``."""
+    return q * dt ** 3 / 3.0, q * dt ** 2 / 2.0, q * dt
+
+
+def _cv_step(state: list[float], value: float | None, r: float, dt: float,
+             noise: tuple[float, float, float]) -> float:
+    """Predict one constant-velocity state ``[p, v, P00, P01, P11]`` by ``dt`` and update
+    it with ``value`` (variance ``r``) when given, in place.
+
+    Returns
+    -------
+    float
+        The squared innovation in units of its variance (0 without an update).
+    """
+    p, v, p00, p01, p11 = state
+    p += v * dt
+    p00 += dt * (2.0 * p01 + dt * p11) + noise[0]
+    p01 += dt * p11 + noise[1]
+    p11 += noise[2]
+    score = 0.0
+    if value is not None:
+        s = p00 + r
+        innovation = value - p
+        score = innovation * innovation / s
+        k0, k1 = p00 / s, p01 / s
+        p += k0 * innovation
+        v += k1 * innovation
+        p00, p01, p11 = (1.0 - k0) * p00, (1.0 - k0) * p01, p11 - k1 * p01
+    state[:] = [p, v, p00, p01, p11]
+    return score
