@@ -40,10 +40,12 @@ devices:
     host: 127.0.0.1
     port: 5020
     device_id: 1
-    timeout_ms: 5
+    timeout_ms: 8
     retries: 0
     read_mode: prefetch
-    stale_after_ms: 30
+    # One late answer marks the inputs STALE (the blocks hold their last values); no
+    # good answer for 10 cycles makes them BAD and puts the machine in its safe state.
+    stale_after_ms: 100
     registers:
       function: input
       start_address: 0

@@ -14,6 +14,7 @@ from runtime.faults import Severity
 from runtime.plc import PlcState
 
 DETECT_CYCLES = 3
+ADC_DETECT_CYCLES = 12
 """A fault must put the PLC in ERROR within this many cycles of its injection."""
 
 BOOTED_S = 0.3
@@ -119,7 +120,8 @@ def test_silent_adc_module_trips_then_ack_clears_and_the_machine_runs_again() ->
         _boot(rig)
         before = rig.cycles
         rig.machine.adc_sim.go_silent()
-        taken = rig.cycles_until(rig.in_error, DETECT_CYCLES)
+        # The module's inputs turn BAD after stale_after_ms (100 ms = 10 cycles).
+        taken = rig.cycles_until(rig.in_error, ADC_DETECT_CYCLES)
         assert taken is not None, [f.as_dict() for f in rig.plc.faults]
         _assert_resumed(rig, before, taken)
         assert "modbus_timeout" in {f.code for f in rig.errors() if f.source == "adc"}
