@@ -205,9 +205,13 @@ def _finish(proc: subprocess.Popen[str]) -> tuple[int, str]:
     return proc.returncode, err
 
 
-def test_sim_adc_process_serves_the_hall_registers() -> None:
+@pytest.mark.parametrize("project", ["capsule_tracking.yaml", "capsule_tracking_hw.yaml"])
+def test_sim_adc_process_serves_the_hall_registers(project: str) -> None:
+    # The hardware project has no simulation section: the simulator still serves the
+    # field of the default magnet, for commissioning a master against it.
     port = free_tcp_port()
-    proc = _start(["sim", "adc", str(CAPSULE), "--port", str(port), "--duration", "2"])
+    proc = _start(["sim", "adc", str(CAPSULE.with_name(project)), "--port", str(port),
+                   "--duration", "2"])
     try:
         client = _connect(port, proc)
         try:

@@ -136,11 +136,15 @@ class SimulatedMachine:
         self._vars: dict[str, Any] = {}
 
     @classmethod
-    def from_project(cls, project: Project, scenario: str | None,
-                     clock: Clock) -> SimulatedMachine | None:
-        """The machine for a project with an enabled ``simulation:`` section, else None."""
+    def from_project(cls, project: Project, scenario: str | None, clock: Clock,
+                     force: bool = False) -> SimulatedMachine | None:
+        """The machine for a project with an enabled ``simulation:`` section, else None.
+
+        ``force`` builds it from the defaults even without that section (a simulator
+        serving a hardware project: ``plc sim adc`` on ``capsule_tracking_hw.yaml``).
+        """
         sim = project.section("simulation")
-        if not sim or not sim.get("enabled", True):
+        if not force and (not sim or not sim.get("enabled", True)):
             return None
         return cls(project, scenario, clock)
 

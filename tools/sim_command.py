@@ -53,7 +53,7 @@ def sim_adc(args: argparse.Namespace) -> int:
     dev = _device(project, ("modbus_ai",), "Modbus analog-input")
     port = args.port if args.port is not None else int(dev.settings.get("port", 502))
     counts_source: Any = None
-    machine = SimulatedMachine.from_project(project, args.scenario, RealClock())
+    machine = SimulatedMachine.from_project(project, args.scenario, RealClock(), force=True)
     if machine is not None:
         twin = machine.twin
 
