@@ -178,9 +178,6 @@ class Task:
                     call.block.call(ctx)
                     call.store_outputs(now_s)
                     st.add((perf() - tb) * 1e3)
-            where = "cycle observer"
-            for obs in self.cycle_observers:
-                obs(self, now_s)
             for d in self.drivers:
                 where = f"device {d.name}"
                 d.write_outputs(now_s)
@@ -189,6 +186,15 @@ class Task:
                                f"{where} raised {type(err).__name__}: {err}",
                                Severity.ERROR, now_s, self.cycles))
         exec_ms = (time.perf_counter() - t0) * 1e3
+        # Observers (trace recorder, a co-simulation's scoring) see this cycle's values
+        # after the publish, outside the measured execution, like a Scope recording.
+        try:
+            for obs in self.cycle_observers:
+                obs(self, now_s)
+        except Exception as err:
+            self._report(Fault(self.name, "exception",
+                               f"cycle observer raised {type(err).__name__}: {err}",
+                               Severity.ERROR, now_s, self.cycles))
         self.last_exec_ms = exec_ms
         self.exec_stats.add(exec_ms)
         if not virtual:
