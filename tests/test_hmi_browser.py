@@ -16,8 +16,8 @@ import pytest
 
 from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.server import HmiServer
+from tools.chromium import CHROMIUM, launch_chromium
 
-CHROMIUM = "/usr/bin/chromium"
 SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "hmi-demo-screenshot.png"
 TOKEN = "browser-test-token"
 WAIT_MS = 10_000
@@ -34,18 +34,7 @@ pytestmark = pytest.mark.foreign_threads("asyncio_")
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     with sync_api.sync_playwright() as pw:
-        chromium = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            headless=True,
-            args=[
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--no-first-run",
-            ],
-        )
+        chromium = launch_chromium(pw)
         try:
             yield chromium
         finally:

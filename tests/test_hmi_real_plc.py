@@ -30,13 +30,13 @@ from hmi.plc_view import PlcView
 from hmi.server import HmiServer
 from io_config.builder import build_plc, make_clock
 from runtime.plc import Plc, PlcState
+from tools.chromium import CHROMIUM, launch_chromium
 from tools.machine import SimulatedMachine
 from tools.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"
 SCREENSHOT = ROOT / "docs" / "hmi-screenshot.png"
-CHROMIUM = "/usr/bin/chromium"
 TOKEN = "real-plc-test-token"
 WAIT_S = 15.0
 WAIT_MS = int(WAIT_S * 1e3)
@@ -323,18 +323,7 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
     expect = sync_api.expect
     errors: list[str] = []
     with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            headless=True,
-            args=[
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--no-first-run",
-            ],
-        )
+        browser = launch_chromium(pw)
         try:
             context = browser.new_context(viewport={"width": 1600, "height": 1250})
             page = context.new_page()

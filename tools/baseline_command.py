@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.errors import ConfigError, PlcError
 from runtime.plc import PlcState
 from runtime.task import WatchdogReaction
@@ -28,7 +28,7 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
     """Run the capture and write ``output``; returns the exit code."""
     from function_blocks.acquisition.adc import AdcToField
     from function_blocks.acquisition.calibration import HallBaseline, serialize_baseline
-    from tools.machine import SimulatedMachine
+    from tools.machine import SimulatedMachine, running_plc
 
     project = load(config, [*overrides])
     adc_blocks = [b for b, spec in project.blocks.items() if issubclass(spec.cls, AdcToField)]
@@ -41,21 +41,16 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
     simulated = bool(project.section("simulation"))
     clock = make_clock(project, virtual=simulated)
     machine = SimulatedMachine.from_project(project, "static", clock)
-    plc = None
-    try:
-        if machine is not None:
-            machine.twin.set_magnet_present(False)
-            machine.start()
-        else:
-            print("plc baseline: remove the magnet from the sensing volume now; "
-                  "capturing in 3 s (Ctrl-C aborts)", file=sys.stderr)
-            time.sleep(3.0)
-        plc = build_plc(project, clock)
+    if machine is not None:
+        machine.twin.set_magnet_present(False)
+    else:
+        print("plc baseline: remove the magnet from the sensing volume now; "
+              "capturing in 3 s (Ctrl-C aborts)", file=sys.stderr)
+        time.sleep(3.0)
+    with running_plc(project, clock, machine, capture_baseline=False) as plc:
         # Commissioning: with the magnet away the estimator keeps cold-starting, whose
         # long cycles must not trip the machine into its safe state here.
         plc.settings.watchdog_reaction = WatchdogReaction.WARN
-        if machine is not None:
-            machine.attach(plc, capture_baseline=False)
         block = next(b for b in plc.blocks() if b.name == name)
         assert isinstance(block, AdcToField)
         dt = plc.tasks[0].config.interval_s
@@ -84,8 +79,3 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
               f"samples (mean {mean:+.4f} mT); use it with 'params_file: {output}' on "
               f"block {name}")
         return 0
-    finally:
-        if plc is not None:
-            plc.close()
-        if machine is not None:
-            machine.stop()

@@ -8,8 +8,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from io_config.builder import build_plc, make_clock
-from tools.machine import SimulatedMachine
+from io_config.builder import make_clock
+from tools.machine import SimulatedMachine, running_plc
 from tools.project_loading import load
 
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
@@ -21,11 +21,7 @@ def _run(config: Path, scenario: str, duration_s: float, virtual: bool,
     clock = make_clock(project, virtual)
     machine = SimulatedMachine.from_project(project, scenario, clock)
     assert machine is not None, f"{config} has no simulation section"
-    plc = None
-    try:
-        machine.start()
-        plc = build_plc(project, clock)
-        machine.attach(plc)
+    with running_plc(project, clock, machine) as plc:
         t0 = time.perf_counter()
         plc.run(duration_s)
         wall = time.perf_counter() - t0
@@ -46,10 +42,6 @@ def _run(config: Path, scenario: str, duration_s: float, virtual: bool,
             "faults": [f.as_dict() for f in plc.faults],
             "report": machine.report(),
         }
-    finally:
-        if plc is not None:
-            plc.close()
-        machine.stop()
 
 
 def bench_capsule_cycle(duration_s: float = 20.0, config: Path = CAPSULE) -> dict[str, Any]:
@@ -117,11 +109,7 @@ def bench_drive_buses(duration_s: float = 5.0) -> dict[str, Any]:
         clock = make_clock(project, True)
         machine = SimulatedMachine.from_project(project, "intestine", clock)
         assert machine is not None
-        plc = None
-        try:
-            machine.start()
-            plc = build_plc(project, clock)
-            machine.attach(plc)
+        with running_plc(project, clock, machine) as plc:
             drives = next(d for d in plc.drivers if d.name == "drives")
             timings: dict[str, list[float]] = {"read": [], "write": [], "await": []}
 
@@ -142,8 +130,4 @@ def bench_drive_buses(duration_s: float = 5.0) -> dict[str, Any]:
             out[label] = {"exchange_ms": summarize(exchange),
                           "await_answers_ms": summarize(timings["await"]),
                           "cycles": plc.tasks[0].cycles}
-        finally:
-            if plc is not None:
-                plc.close()
-            machine.stop()
     return out

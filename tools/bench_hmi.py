@@ -20,7 +20,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
-import os
 import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -28,19 +27,11 @@ from typing import Any
 
 from io_config.builder import build_plc, make_clock
 from runtime.plc import Plc
+from tools.chromium import CHROMIUM, chromium_available, launch_chromium
 from tools.machine import SimulatedMachine
 from tools.project_loading import load
 
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 KEYS = ("p50", "p99", "max")
 PAGE_TIMEOUT_MS = 20_000
 
@@ -49,24 +40,13 @@ def _pick(stats: dict[str, Any]) -> dict[str, float]:
     return {k: float(stats[k]) for k in KEYS}
 
 
-def _chromium_available() -> bool:
-    if not os.path.exists(CHROMIUM):
-        return False
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 @contextlib.contextmanager
 def _chromium_page(url: str) -> Iterator[Callable[[], int]]:
     """A headless Chromium showing ``url`` and live; yields a reader of its message count."""
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True,
-                                     args=CHROMIUM_ARGS)
+        browser = launch_chromium(pw)
         try:
             page = browser.new_page(viewport={"width": 1600, "height": 1250})
             page.goto(url)
@@ -225,7 +205,7 @@ def bench_hmi_disturbance(duration_s: float = 5.0, warmup_s: float = 1.0,
         ``stream_messages`` and ``stream_hz`` with the HMI); times in ms, difference
         is with minus without.
     """
-    use_browser = _chromium_available()
+    use_browser = chromium_available()
     sets = list(overrides)
     without = _run_once(duration_s, warmup_s, scenario, False, use_browser, config, sets)
     with_hmi = _run_once(duration_s, warmup_s, scenario, True, use_browser, config, sets)

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.plc import Plc
 from tools.project_loading import load
 from tools.report import base_report
@@ -52,18 +52,12 @@ def evaluate(plc: Plc) -> tuple[list[str], bool]:
 
 def check_cycle(config: str, overrides: list[str], cycles: int, report: str | None) -> int:
     """Run ``cycles`` cycles of the fastest task in real time; exit 1 on any miss."""
-    from tools.machine import SimulatedMachine
+    from tools.machine import SimulatedMachine, running_plc
 
     project = load(config, overrides)
     clock = make_clock(project, virtual=False)
     machine = SimulatedMachine.from_project(project, None, clock)
-    plc = None
-    try:
-        if machine is not None:
-            machine.start()
-        plc = build_plc(project, clock)
-        if machine is not None:
-            machine.attach(plc)
+    with running_plc(project, clock, machine) as plc:
         fastest = min(t.config.interval_s for t in plc.tasks)
         duration = cycles * fastest
         print(f"check-cycle: {cycles} cycles ({duration:g} s) in real time", file=sys.stderr)
@@ -93,11 +87,6 @@ def check_cycle(config: str, overrides: list[str], cycles: int, report: str | No
             data["check_cycle"] = {"pass": ok, "lines": lines}
             Path(report).write_text(json.dumps(data, indent=2) + "\n")
         return 0 if ok else 1
-    finally:
-        if plc is not None:
-            plc.close()
-        if machine is not None:
-            machine.stop()
 
 
 def _fmt(v: float | int | None) -> str:

@@ -18,12 +18,15 @@ clock, because the CANopen driver first waits for the TPDOs owed for the last SY
 
 from __future__ import annotations
 
+import contextlib
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
+from io_config.builder import build_plc
 from io_config.project import Project
 from runtime.clock import Clock
 from runtime.errors import ConfigError
@@ -101,7 +104,7 @@ class SimulatedMachine:
         self.axis_block = self._block_name("axis_block", "CdprMotionAxis")
         self.estimator_block = self._block_name("estimator_block", "LmPoseEstimator")
         self.tracking_block = self._block_name("tracking_block", "TrackingController")
-        geometry = self._geometry()
+        self.geometry = geometry = self._geometry()
         speed = self.sim.get("intestine_speed_mm_s")
         try:
             self.plan = build_scenario(self.scenario_name, centre_xy_mm=geometry.home_xy_mm,
@@ -385,17 +388,11 @@ class SimulatedMachine:
              true_angles: np.ndarray) -> dict[str, float | None]:
         """RMS over the run of the Cramer-Rao bound at the true poses (every 10th)."""
         from function_blocks.magnetics.cramer_rao import cramer_rao_bound
-        from function_blocks.magnetics.model_factory import make_field_model
         from function_blocks.magnetics.pose import Pose
-        from function_blocks.magnetics.sensor_array import SensorArray
 
-        p = self.project.blocks[self.estimator_block].params
-        model = make_field_model(str(p.get("model", "cylinder")),
-                                 float(p.get("remanence_T", 1.32)),
-                                 float(p.get("diameter_mm", 20.0)),
-                                 float(p.get("height_mm", 10.0)))
-        array = SensorArray.grid(int(p.get("rows", 5)), int(p.get("cols", 5)),
-                                 float(p.get("pitch_mm", 8.0)))
+        # The bound of the very model and array the PLC's estimator fits.
+        estimator = self._est.estimator()
+        model, array = estimator.model, estimator.array
         noise = float(self.twin.error_model.hall_noise_mT) or 1e-3
         step = max(1, len(true_array) // 200)
         bounds = [cramer_rao_bound(model, array, Pose.from_angles(list(pos), th, ph), noise)
@@ -410,7 +407,7 @@ class SimulatedMachine:
 
     def _sensing_area(self) -> dict[str, Any]:
         """The area the robot can put the array under: its workspace polygon's box."""
-        geom = self._geometry()
+        geom = self.geometry
         from function_blocks.cdpr.kinematics import in_workspace
 
         xs = np.linspace(-500, 500, 201)
@@ -471,6 +468,30 @@ class SimulatedMachine:
         if self.adc_sim is not None:
             self.adc_sim.stop()
             self.adc_sim = None
+
+
+@contextlib.contextmanager
+def running_plc(project: Project, clock: Clock, machine: SimulatedMachine | None,
+                capture_baseline: bool = True) -> Iterator[Plc]:
+    """The project's PLC with its simulated machine (if any) started and attached.
+
+    The simulators start before the PLC is built (its drivers reach them at open);
+    on leaving, the PLC closes (safe state, devices released) before the simulators
+    stop, also on an exception or Ctrl-C.
+    """
+    plc: Plc | None = None
+    try:
+        if machine is not None:
+            machine.start()
+        plc = build_plc(project, clock)
+        if machine is not None:
+            machine.attach(plc, capture_baseline)
+        yield plc
+    finally:
+        if plc is not None:
+            plc.close()
+        if machine is not None:
+            machine.stop()
 
 
 _ERROR_KEYS = {

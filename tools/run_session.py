@@ -12,7 +12,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from io_config.builder import attach_trace, build_plc, make_clock
+from io_config.builder import attach_trace, make_clock
 from runtime.plc import Plc, PlcState
 from tools.project_loading import load
 from tools.report import base_report, summary_lines
@@ -41,7 +41,7 @@ def run_project(opts: RunOptions) -> int:
     Exit codes: 0 when the PLC ends in RUN or STOP, 1 when it ends in ERROR,
     2 for configuration errors (raised as ConfigError to the caller), 130 on Ctrl-C.
     """
-    from tools.machine import SimulatedMachine
+    from tools.machine import SimulatedMachine, running_plc
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
@@ -57,51 +57,43 @@ def run_project(opts: RunOptions) -> int:
     if duration is None and opts.virtual_time:
         print("plc: --virtual-time needs --duration or --scenario", file=sys.stderr)
         return 2
-    plc: Plc | None = None
     server: Any = None
     interrupted = threading.Event()
-    try:
-        if machine is not None:
-            machine.start()
-        plc = build_plc(project, clock)
-        if machine is not None:
-            machine.attach(plc)
-        attach_trace(plc, project, opts.trace)
-        if opts.hmi:
-            server = _start_hmi(plc, project, opts)
-        previous = _install_sigint(plc, interrupted)
-        t0 = time.perf_counter()
-        if not opts.quiet:
-            print(f"plc: running {opts.config} on the {'virtual' if opts.virtual_time else 'real'}"
-                  f" clock" + (f" for {duration:g} s" if duration else " until Ctrl-C")
-                  + (f", scenario {opts.scenario}" if opts.scenario else ""), file=sys.stderr)
-        plc.run(duration, None if opts.quiet else _progress(duration), 1.0)
-        wall = time.perf_counter() - t0
-        signal.signal(signal.SIGINT, previous)
-        if not opts.quiet:
-            sys.stderr.write("\n" if sys.stderr.isatty() else "")
-        report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
-        if machine is not None:
-            report.update(machine.report())
-            if opts.plot:
-                machine.plot(opts.plot)
-                print(f"plc: wrote {opts.plot}", file=sys.stderr)
-        if opts.report:
-            Path(opts.report).write_text(json.dumps(report, indent=2, default=_json) + "\n")
-        for line in summary_lines(report):
-            print(line)
-        if opts.report:
-            print(f"report: {opts.report}")
-        if interrupted.is_set():
-            return 130
-        return 1 if plc.state is PlcState.ERROR else 0
-    finally:
-        if server is not None:
-            server.stop()
-        if plc is not None:
-            plc.close()
-        if machine is not None:
-            machine.stop()
+    with running_plc(project, clock, machine) as plc:
+        try:
+            attach_trace(plc, project, opts.trace)
+            if opts.hmi:
+                server = _start_hmi(plc, project, opts)
+            previous = _install_sigint(plc, interrupted)
+            t0 = time.perf_counter()
+            if not opts.quiet:
+                clock_name = "virtual" if opts.virtual_time else "real"
+                print(f"plc: running {opts.config} on the {clock_name} clock"
+                      + (f" for {duration:g} s" if duration else " until Ctrl-C")
+                      + (f", scenario {opts.scenario}" if opts.scenario else ""), file=sys.stderr)
+            plc.run(duration, None if opts.quiet else _progress(duration), 1.0)
+            wall = time.perf_counter() - t0
+            signal.signal(signal.SIGINT, previous)
+            if not opts.quiet:
+                sys.stderr.write("\n" if sys.stderr.isatty() else "")
+            report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
+            if machine is not None:
+                report.update(machine.report())
+                if opts.plot:
+                    machine.plot(opts.plot)
+                    print(f"plc: wrote {opts.plot}", file=sys.stderr)
+            if opts.report:
+                Path(opts.report).write_text(json.dumps(report, indent=2, default=_json) + "\n")
+            for line in summary_lines(report):
+                print(line)
+            if opts.report:
+                print(f"report: {opts.report}")
+            if interrupted.is_set():
+                return 130
+            return 1 if plc.state is PlcState.ERROR else 0
+        finally:
+            if server is not None:
+                server.stop()
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:

@@ -11,14 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from function_blocks.magnetics.model_factory import make_field_model
+from function_blocks.magnetics.magnet_array_block import MagnetArrayBlock
 from function_blocks.magnetics.pose import axis_from_angles
-from function_blocks.magnetics.sensor_array import SensorArray
-from runtime.function_block import CycleContext, FunctionBlock, Input, Output, Param
+from runtime.function_block import CycleContext, Input, Output
 from runtime.iec_types import IecType
 
 
-class FittedField(FunctionBlock):
+class FittedField(MagnetArrayBlock):
     """Bz (mT) at each sensor of the array for the pose given, shape (rows * cols,)."""
 
     x_mm = Input[float](IecType.LREAL, unit="mm", doc="magnet centre x, array frame")
@@ -30,20 +29,11 @@ class FittedField(FunctionBlock):
 
     fitted_mT = Output[Any](IecType.LREAL, shape=None, unit="mT", doc="model Bz per sensor")
 
-    model = Param[str](IecType.STRING, default="cylinder", doc="'cylinder' or 'dipole'")
-    remanence_T = Param[float](IecType.LREAL, default=1.32, minimum=0.01, maximum=2.0,
-                               unit="T")
-    diameter_mm = Param[float](IecType.LREAL, default=20.0, minimum=0.1, unit="mm")
-    height_mm = Param[float](IecType.LREAL, default=10.0, minimum=0.1, unit="mm")
-    pitch_mm = Param[float](IecType.LREAL, default=8.0, minimum=0.1, unit="mm")
-    rows = Param[int](IecType.INT, default=5, minimum=1, maximum=64)
-    cols = Param[int](IecType.INT, default=5, minimum=1, maximum=64)
 
     def setup(self) -> None:
         """Build the model and the array; size the output."""
-        self._model = make_field_model(self.model, self.remanence_T, self.diameter_mm,
-                                       self.height_mm)
-        self._array = SensorArray.grid(int(self.rows), int(self.cols), float(self.pitch_mm))
+        self._model = self.field_model()
+        self._array = self.sensor_array()
         n = self._array.n_sensors
         if np.shape(self.fitted_mT) != (n,):
             self.fitted_mT = np.zeros(n)

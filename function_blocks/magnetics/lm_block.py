@@ -10,12 +10,11 @@ import numpy as np
 from function_blocks.magnetics.estimate_result import EstimateStatus
 from function_blocks.magnetics.estimator import LmEstimator
 from function_blocks.magnetics.estimator_options import EstimatorOptions
-from function_blocks.magnetics.model_factory import make_field_model
+from function_blocks.magnetics.magnet_array_block import MagnetArrayBlock
 from function_blocks.magnetics.sensing_volume import SensingVolume
-from function_blocks.magnetics.sensor_array import SensorArray
 from function_blocks.magnetics.tracker import PoseTracker
 from runtime.faults import Severity
-from runtime.function_block import CycleContext, FunctionBlock, Input, Output, Param
+from runtime.function_block import CycleContext, Input, Output, Param
 from runtime.iec_types import IecType
 from runtime.process_image import Quality
 
@@ -29,7 +28,7 @@ class SensorMode(Enum):
     """Three readings per sensor, (Bx, By, Bz), sensor-major."""
 
 
-class LmPoseEstimator(FunctionBlock):
+class LmPoseEstimator(MagnetArrayBlock):
     """Estimate the pose of the capsule magnet from the filtered Hall field.
 
     Warm-starts each cycle from the last pose; on the first cycle, after ``reset_track``
@@ -61,14 +60,6 @@ class LmPoseEstimator(FunctionBlock):
     moment_scale = Output[float](IecType.LREAL, doc="Fitted moment scale (1 unless fitted)")
     ok = Output[bool](IecType.BOOL, doc="Pose valid this cycle")
 
-    model = Param[str](IecType.STRING, default="cylinder", doc="'cylinder' or 'dipole'")
-    remanence_T = Param[float](IecType.LREAL, default=1.32, minimum=0.01, maximum=2.0,
-                               unit="T")
-    diameter_mm = Param[float](IecType.LREAL, default=20.0, minimum=0.1, unit="mm")
-    height_mm = Param[float](IecType.LREAL, default=10.0, minimum=0.1, unit="mm")
-    pitch_mm = Param[float](IecType.LREAL, default=8.0, minimum=0.1, unit="mm")
-    rows = Param[int](IecType.INT, default=5, minimum=1, maximum=64)
-    cols = Param[int](IecType.INT, default=5, minimum=1, maximum=64)
     max_iterations = Param[int](IecType.INT, default=20, minimum=1, maximum=1000)
     noise_mT = Param[float](IecType.LREAL, default=0.01, minimum=1e-6, unit="mT")
     x_min_mm = Param[float](IecType.LREAL, default=-50.0, unit="mm")
@@ -98,10 +89,8 @@ class LmPoseEstimator(FunctionBlock):
         except ValueError:
             raise ValueError(
                 f"expected sensor_mode 'bz' or 'xyz', found {self.sensor_mode!r}") from None
-        model = make_field_model(self.model, self.remanence_T, self.diameter_mm,
-                                 self.height_mm)
-        array = SensorArray.grid(int(self.rows), int(self.cols), float(self.pitch_mm),
-                                 three_axis=mode is SensorMode.XYZ)
+        model = self.field_model()
+        array = self.sensor_array(three_axis=mode is SensorMode.XYZ)
         volume = SensingVolume(self.x_min_mm, self.x_max_mm, self.y_min_mm, self.y_max_mm,
                                self.z_min_mm, self.z_max_mm)
         options = EstimatorOptions(max_iterations=int(self.max_iterations),

@@ -117,6 +117,11 @@ class Driver(ABC):
         self.settings = settings
         self.image = image
         self._report = report
+        # The project builder declares them first; a driver made on its own (a test,
+        # a tool) brings its variables itself.
+        for var in self.declare_variables(name, settings):
+            if var.name not in image:
+                image.add(var)
         self.quality = Quality.BAD
         self.stats = DriverStats()
         self.now_s = 0.0

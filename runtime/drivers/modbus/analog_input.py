@@ -157,9 +157,6 @@ class ModbusAnalogInput(Driver):
         self.map = self.register_map(name, settings)
         self.transport = TransportSettings.from_settings(resolved)
         self.read_mode = ReadMode(resolved["read_mode"])
-        for var in self.declare_variables(name, settings):
-            if var.name not in image:
-                image.add(var)
         self._counts = image[f"{name}.counts"]
         self._values = image[f"{name}.values"]
         self._ok = image[f"{name}.ok"]

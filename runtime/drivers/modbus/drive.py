@@ -182,9 +182,6 @@ class ModbusDrives(Driver):
     ) -> None:
         resolved = self.resolved(name, settings)
         super().__init__(name, resolved, image, report)
-        for var in self.declare_variables(name, resolved):
-            if var.name not in image:
-                image.add(var)
         self.mode = MODES_OF_OPERATION[resolved["mode"]]
         self.fault_after_missed = int(resolved["fault_after_missed_cycles"])
         self._ack = False
