@@ -112,7 +112,11 @@ def variable_entry(
 
 async def _read_json_object(request: web.Request) -> dict[str, Any] | web.Response:
     """The request body as a JSON object, or a 400 answer saying what was wrong."""
-    raw = await request.text()
+    data = await request.read()
+    try:
+        raw = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        return error_response(400, f"body is not UTF-8: byte {err.start} is not valid")
     if not raw.strip():
         return error_response(400, "empty body: expected a JSON object")
 
@@ -121,9 +125,11 @@ async def _read_json_object(request: web.Request) -> dict[str, Any] | web.Respon
 
     try:
         body = json.loads(raw, parse_constant=refuse_constant)
+    except RecursionError:
+        return error_response(400, "body is nested too deeply")
     except ValueError as err:
-        # JSONDecodeError is a ValueError too.
-        return error_response(400, f"body is not valid JSON: {err}")
+        # JSONDecodeError is a ValueError too; so is an integer of over 4300 digits.
+        return error_response(400, f"body is not valid JSON: {str(err)[:200]}")
     if not isinstance(body, dict):
         return error_response(400, f"expected a JSON object, found {type(body).__name__}")
     return body
@@ -257,8 +263,8 @@ class HmiApi:
             return error_response(404, f"unknown variable {name!r}")
         except PermissionError as err:
             return error_response(403, f"variable {name!r} is not writable: {err}")
-        except (ValueError, TypeError) as err:
-            return error_response(400, f"value refused for {name!r}: {err}")
+        except (ValueError, TypeError, OverflowError, RecursionError) as err:
+            return error_response(400, f"value refused for {name!r}: {str(err)[:300]}")
         except StateError as err:
             return error_response(409, f"write to {name!r} not allowed now: {err}")
         return json_response({"ok": True, "name": name, "value": value})

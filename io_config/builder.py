@@ -10,10 +10,11 @@ from runtime.binding import BlockCall, PortBinding
 from runtime.clock import Clock, RealClock, VirtualClock
 from runtime.drivers.base import Driver
 from runtime.errors import ConfigError, PlcError
-from runtime.faults import Fault
+from runtime.fault_sink import FaultSink
 from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
+from runtime.retain import RetainStore, items_for
 from runtime.task import Task, TaskBudgets, TaskConfig, WatchdogReaction
 from runtime.trace import TraceRecorder
 
@@ -44,10 +45,6 @@ def make_clock(project: Project, virtual: bool) -> Clock:
     return RealClock(spin_s=spin_us * 1e-6)
 
 
-def _no_report(fault: Fault) -> None:
-    """Placeholder until the PLC takes over fault reporting."""
-
-
 def build_plc(project: Project, clock: Clock | None = None) -> Plc:
     """Create the process image, drivers, blocks and tasks of a project.
 
@@ -61,10 +58,12 @@ def build_plc(project: Project, clock: Clock | None = None) -> Plc:
     image = ProcessImage()
     for var in project.variables.values():
         image.add(var)
+    # One sink, made first: every driver, task and block reports into it from birth.
+    sink = FaultSink()
     drivers: dict[str, Driver] = {}
     for name, dev in project.devices.items():
         try:
-            drivers[name] = dev.driver(name, dev.settings, image, _no_report)
+            drivers[name] = dev.driver(name, dev.settings, image, sink.report)
         except (PlcError, ValueError, TypeError, KeyError) as err:
             loc = project.diagnostics.locate(dev.path)
             raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: devices.{name}: "
@@ -88,9 +87,29 @@ def build_plc(project: Project, clock: Clock | None = None) -> Plc:
         )
         calls = [_block_call(project, image, bname) for bname in spec.blocks]
         task_drivers = [drivers[d] for d in spec.devices]
-        tasks.append(Task(config, task_drivers, calls, _no_report))
-    return Plc(image, tasks, list(drivers.values()), plc_settings(project),
-               clock or RealClock())
+        tasks.append(Task(config, task_drivers, calls, sink.report))
+    clock = clock or RealClock()
+    return Plc(image, tasks, list(drivers.values()), plc_settings(project), clock,
+               faults=sink, retain=retain_store(project, image, tasks, clock.is_virtual))
+
+
+def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
+                 virtual: bool = False) -> RetainStore | None:
+    """The project's retained variables and parameters, or None when it retains none.
+
+    On the virtual clock a run is an experiment that must be reproducible: retain is
+    used there only when ``plc.retain.virtual_clock`` is set.
+    """
+    settings = project.section("plc").get("retain") or {}
+    variables = [v.name for v in image if v.retain]
+    params = list(settings.get("parameters", []))
+    if (not variables and not params) or (virtual and not settings.get("virtual_clock")):
+        return None
+    blocks = {c.block.name: c.block for t in tasks for c in t.calls}
+    file = retain_file(project)
+    return RetainStore(file, items_for(image, blocks, variables, params),
+                       float(settings.get("interval_ms", 1000.0)) * 1e-3,
+                       str(project.section("project").get("name", project.path.stem)))
 
 
 def _block_call(project: Project, image: ProcessImage, name: str) -> BlockCall:
@@ -131,3 +150,10 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
     task.cycle_observers.append(observe)
     plc.end_hooks.append(recorder.close)
     return recorder
+
+
+def retain_file(project: Project) -> Path:
+    """The project's retain file name (``~`` expanded, relative to the project file)."""
+    settings = project.section("plc").get("retain") or {}
+    file = Path(str(settings.get("file", ""))).expanduser()
+    return file if file.is_absolute() else project.base_dir / file

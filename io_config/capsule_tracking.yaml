@@ -16,6 +16,14 @@ plc:
   base_tick_ms: 1
   watchdog_reaction: safe_state
   snapshot_interval_ms: 50
+  # What an operator tunes from the HMI survives a stop, a kill and a power cut (real
+  # clock only: a --virtual-time run is a reproducible experiment on a fresh machine).
+  # `plc retain show|clear io_config/capsule_tracking.yaml` shows or forgets it.
+  retain:
+    file: ~/.local/state/capsule-plc/capsule_tracking.retain
+    interval_ms: 1000
+    parameters: [tracker.deadband_mm, tracker.hysteresis_mm, lowpass.cutoff_hz,
+                 axis.max_speed_mm_s, axis.home_x_mm, axis.home_y_mm]
 
 tasks:
   capsule:

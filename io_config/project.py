@@ -176,6 +176,7 @@ class _Checker:
         self._blocks()
         self._task_block_lists()
         self._trace()
+        self._retain()
         return Project(self.path, self.data, self.variables, self.tasks, self.devices,
                        self.blocks, self.diag)
 
@@ -261,7 +262,8 @@ class _Checker:
                            address=address, unit=spec.get("unit", ""), minimum=lo,
                            maximum=hi, writable=bool(spec.get("writable", False)),
                            description=spec.get("description", ""),
-                           safe_value=values.get("safe_value"))
+                           safe_value=values.get("safe_value"),
+                           retain=bool(spec.get("retain", False)))
             self._add_variable(var, path)
 
     def _addresses(self) -> None:
@@ -573,6 +575,21 @@ class _Checker:
                 self._known(name, ("trace", "variables", i))
         if "task" in trace:
             self._default_task(("trace",), trace["task"])
+
+
+    def _retain(self) -> None:
+        retain = self.data.get("plc", {}).get("retain") or {}
+        path = ("plc", "retain")
+        retained = [n for n, v in self.variables.items() if v.retain]
+        if (retained or retain.get("parameters")) and not retain.get("file"):
+            first = (*self.var_paths[retained[0]], "retain") if retained else path
+            self.diag.add(first, "retained values need a file: set plc.retain.file")
+        for i, name in enumerate(retain.get("parameters", [])):
+            bname, _, pname = str(name).rpartition(".")
+            spec = self.blocks.get(bname)
+            if spec is None or pname not in spec.cls.ports_of("param"):
+                self.diag.add((*path, "parameters", i),
+                              f"expected a block parameter BLOCK.PARAM, found {name!r}")
 
 
 def _resolve_register_maps(settings: dict[str, Any], base_dir: Path) -> dict[str, Any]:

@@ -46,6 +46,7 @@ VARIABLE = Record(
         "min": Scalar("float"),
         "max": Scalar("float"),
         "writable": Scalar("bool", False),
+        "retain": Scalar("bool", False, doc="survives stop, kill and power cut"),
         "description": Scalar("str"),
     },
     required=("type",),
@@ -83,6 +84,18 @@ REALTIME = Record(
     }
 )
 
+RETAIN = Record(
+    {
+        "file": Scalar("str", doc="retain file; its two slots are FILE.0 and FILE.1"),
+        "interval_ms": Scalar("float", 1000.0, minimum=1.0, maximum=3_600_000.0,
+                              doc="least PLC time between two writes"),
+        "parameters": ListOf(Scalar("str"), doc="block parameters retained, block.param"),
+        "virtual_clock": Scalar("bool", False,
+                                doc="also restore and save on the virtual clock (off: a "
+                                    "simulated run is reproducible, a fresh machine)"),
+    }
+)
+
 PLC = Record(
     {
         "base_tick_ms": Scalar("float", 1.0, minimum=0.001, maximum=1000.0),
@@ -90,6 +103,7 @@ PLC = Record(
         "autostart": Scalar("bool", True),
         "snapshot_interval_ms": Scalar("float", 50.0, minimum=1.0),
         "realtime": REALTIME,
+        "retain": RETAIN,
     }
 )
 

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from runtime.errors import NonFiniteOutputError
 from runtime.function_block import FunctionBlock
 from runtime.process_image import Quality, Variable
 
@@ -63,6 +64,8 @@ class BlockCall:
         for b in inputs:
             if not b.variables:
                 d[b.port] = _fit(d[b.port], b.constant)
+        # Checked before the copy, so a NaN never reaches a variable declared finite.
+        self._finite = [b for b in outputs if any(v.finite for v in b.variables)]
 
     def load_inputs(self) -> None:
         """Copy the wired variables into the block's inputs (start of its call)."""
@@ -91,8 +94,22 @@ class BlockCall:
                 q[b.port] = worst
 
     def store_outputs(self, now_s: float) -> None:
-        """Copy the block's outputs to the wired variables (end of its call)."""
+        """Copy the block's outputs to the wired variables (end of its call).
+
+        Raises
+        ------
+        NonFiniteOutputError
+            When an output wired to a variable declared finite (a REAL/LREAL with a
+            ``min`` or ``max``) holds NaN or an infinity; nothing is copied then.
+        """
         d = self.block.__dict__
+        for b in self._finite:
+            value = d[b.port]
+            if not bool(np.all(np.isfinite(value))):
+                names = ", ".join(v.name for v in b.variables if v.finite)
+                raise NonFiniteOutputError(
+                    f"block {self.block.name} wrote a non-finite value to output {b.port} "
+                    f"({names} is declared finite by its min/max): {value!r}")
         for b in self.outputs:
             vs = b.variables
             if len(vs) == 1 and not b.gather:

@@ -44,3 +44,7 @@ class StateError(PlcError):
 
 class BindingError(PlcError):
     """A function block port or a driver channel cannot be bound to a variable."""
+
+
+class NonFiniteOutputError(PlcError):
+    """A block wrote NaN or an infinity to an output variable declared finite."""

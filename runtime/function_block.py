@@ -20,6 +20,8 @@ numpy arrays that the block updates in place.
 
 from __future__ import annotations
 
+import copy
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Generic, Self, TypeVar, overload
@@ -73,6 +75,11 @@ class Port(Generic[T]):
         Unit text for documentation and the HMI.
     doc
         One line that says what the port is.
+    choices
+        For a STRING port: the only values it takes (checked from YAML and the HMI,
+        listed by the HMI).
+    allow_nonfinite
+        A REAL/LREAL port refuses NaN and infinities from outside unless this is set.
     """
 
     kind = "port"
@@ -88,7 +95,11 @@ class Port(Generic[T]):
         unit: str = "",
         doc: str = "",
         required: bool = False,
+        choices: tuple[str, ...] | None = None,
+        allow_nonfinite: bool = False,
     ) -> None:
+        if choices is not None and iec_type is not IecType.STRING:
+            raise TypeError(f"choices are for STRING ports, not {iec_type.value}")
         self.iec_type = iec_type
         self.shape = shape
         self.default = default
@@ -97,6 +108,8 @@ class Port(Generic[T]):
         self.unit = unit
         self.doc = doc
         self.required = required
+        self.choices = choices
+        self.allow_nonfinite = allow_nonfinite
         self.name = ""
 
     def __set_name__(self, owner: type, name: str) -> None:
@@ -139,13 +152,26 @@ class Port(Generic[T]):
             Naming what was expected and what was found.
         """
         if self.shape:
-            arr = np.asarray(value)
-            if arr.shape != self.shape:
-                raise ValueError(f"expected an array of shape {self.shape}, found {arr.shape}")
-            return arr.astype(self.iec_type.dtype)
+            try:
+                arr = np.asarray(value)
+                if arr.shape != self.shape:
+                    raise ValueError(
+                        f"expected an array of shape {self.shape}, found {arr.shape}")
+                elements = [self._check_scalar(v) for v in arr.ravel().tolist()]
+            except RecursionError:
+                raise ValueError(f"expected an array of shape {self.shape}") from None
+            return np.asarray(elements, dtype=self.iec_type.dtype).reshape(self.shape)
+        return self._check_scalar(value)
+
+    def _check_scalar(self, value: Any) -> Any:
         v = self.iec_type.coerce(value)
         if isinstance(v, str):
+            if self.choices is not None and v not in self.choices:
+                allowed = ", ".join(repr(c) for c in self.choices)
+                raise ValueError(f"expected one of {allowed}, found {v!r}")
             return v
+        if isinstance(v, float) and not math.isfinite(v) and not self.allow_nonfinite:
+            raise ValueError(f"expected a finite number, found {v}")
         if self.minimum is not None and v < self.minimum:
             raise ValueError(f"expected >= {self.minimum}, found {v}")
         if self.maximum is not None and v > self.maximum:
@@ -200,6 +226,10 @@ class FunctionBlock:
         shapes: dict[str, tuple[int, ...]] | None = None,
     ) -> None:
         self.name = name or type(self).__name__
+        self.task_interval_s: float | None = None
+        """Interval (s) of the task that calls this block, set when the task is built
+        (None outside a task); lets a block check a parameter against its sample rate
+        before its first call. In a cycle, use ``ctx.dt_s``."""
         self._input_quality: dict[str, Quality] = {}
         shapes = shapes or {}
         for port in self.ports().values():
@@ -211,7 +241,10 @@ class FunctionBlock:
                     f"unknown parameter {key!r} of {type(self).__name__}; "
                     f"expected one of {sorted(declared)}"
                 )
-            self.__dict__[key] = declared[key].check(value)
+            try:
+                self.__dict__[key] = declared[key].check(value)
+            except ValueError as err:
+                raise ValueError(f"{key}: {err}") from None
         self.setup()
 
     @classmethod
@@ -244,13 +277,52 @@ class FunctionBlock:
         """Quality of the variable wired to an input at this cycle's latch."""
         return self._input_quality.get(port, Quality.GOOD)
 
+    def validate_param(self, key: str, value: Any) -> Any:
+        """Check a proposed parameter value by this block's own rules, changing nothing.
+
+        The check an operator's write gets before it is acknowledged: the port's
+        declaration (type, limits, finiteness, choices, array elements), then the
+        block's own rules, the same as at load time. By default these run on a copy
+        of the block: :meth:`on_param_changed` when the block defines it (that is
+        where a running block checks a new value), else :meth:`setup`. Override for a
+        cheaper check.
+
+        Returns
+        -------
+        The converted value, ready for :meth:`set_param`.
+
+        Raises
+        ------
+        ValueError
+            Naming the parameter, what was expected and what was found.
+        """
+        declared = self.ports_of("param")
+        if key not in declared:
+            raise ValueError(f"unknown parameter {key!r} of {type(self).__name__}")
+        try:
+            checked = declared[key].check(value)
+        except ValueError as err:
+            raise ValueError(f"{key}: {err}") from None
+        trial = copy.deepcopy(self)
+        trial.__dict__[key] = checked
+        try:
+            if type(self).on_param_changed is FunctionBlock.on_param_changed:
+                trial.setup()
+            else:
+                trial.on_param_changed(key)
+        except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
+            text = str(err)
+            raise ValueError(text if text.startswith(key) else f"{key}: {text}") from None
+        return checked
+
     def set_param(self, key: str, value: Any) -> None:
         """Change a parameter within its declared limits (between cycles).
 
         Raises
         ------
         ValueError
-            For an unknown parameter or a value outside its limits.
+            For an unknown parameter or a value outside its limits; the block's
+            :meth:`on_param_changed` restores the previous value when it refuses.
         """
         declared = self.ports_of("param")
         if key not in declared:

@@ -98,7 +98,10 @@ class IecType(Enum):
                     f"{value} is outside the {self.value} range [{int(lo)}, {int(hi)}]"
                 )
             return int(value)
-        fvalue = float(value)
+        try:
+            fvalue = float(value)
+        except OverflowError:
+            raise ValueError(f"{str(value)[:20]}... is outside the {self.value} range") from None
         if np.isfinite(fvalue) and not lo <= fvalue <= hi:
             raise ValueError(f"{value} is outside the {self.value} range")
         return fvalue

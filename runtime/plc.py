@@ -20,6 +20,7 @@ from typing import Any
 from runtime.clock import Clock, RealClock
 from runtime.drivers.base import Driver
 from runtime.errors import BindingError, DriverError, PlcError, StateError
+from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.function_block import FunctionBlock
 from runtime.process_image import ProcessImage, Variable
@@ -30,6 +31,7 @@ from runtime.realtime import (
     collect_in_idle,
     release_realtime,
 )
+from runtime.retain import RetainStore
 from runtime.scheduler import Scheduler
 from runtime.task import Task, WatchdogReaction
 
@@ -80,6 +82,30 @@ class PlcSettings:
 Snapshot = tuple[float, int, dict[str, tuple[Any, int, float]]]
 
 
+@dataclass(frozen=True)
+class ShutdownReport:
+    """How :meth:`Plc.shut_down` went.
+
+    Attributes
+    ----------
+    cycles
+        Task cycles run (all tasks) with safe outputs until the devices were safe.
+    duration_s
+        Clock time it took (s).
+    safe_state_reached
+        Every device reported its safe state within the bound.
+    """
+
+    cycles: int
+    duration_s: float
+    safe_state_reached: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly form for the run report."""
+        return {"cycles": self.cycles, "duration_s": round(self.duration_s, 6),
+                "safe_state_reached": self.safe_state_reached}
+
+
 class Plc:
     """A soft PLC: process image, tasks, drivers and blocks, run on a clock.
 
@@ -95,6 +121,13 @@ class Plc:
         PLC-wide settings.
     clock
         Real or virtual clock.
+    faults
+        The sink whose ``report`` the tasks, their blocks and the drivers were built
+        with; the PLC drains it at every cycle boundary. A PLC made without one makes
+        its own (for tasks and drivers that report nothing).
+    retain
+        Retained variables and parameters: restored before the first cycle, captured
+        every interval at a cycle boundary, written by their own thread.
     """
 
     def __init__(
@@ -104,6 +137,8 @@ class Plc:
         drivers: list[Driver],
         settings: PlcSettings | None = None,
         clock: Clock | None = None,
+        faults: FaultSink | None = None,
+        retain: RetainStore | None = None,
     ) -> None:
         self.image = image
         self.tasks = tasks
@@ -112,7 +147,8 @@ class Plc:
         self.clock = clock or RealClock()
         self.state = PlcState.STOP
         self.faults: list[Fault] = []
-        self._incoming: collections.deque[Fault] = collections.deque()
+        self.sink = faults if faults is not None else FaultSink()
+        self.retain = retain
         self._commands: collections.deque[PlcCommand] = collections.deque()
         self._writes: collections.deque[tuple[str, Any]] = collections.deque()
         self._snapshot: Snapshot = (0.0, 0, {})
@@ -131,21 +167,16 @@ class Plc:
             c.block.name: c.block for t in tasks for c in t.calls
         }
         self._safe_outputs: list[tuple[Variable, Any]] = []
-        for task in tasks:
-            task.ctx.report = self.report
-        for d in drivers:
-            d._report = self.report
 
     # -- faults -----------------------------------------------------------------
 
     def report(self, fault: Fault) -> None:
         """Raise a fault; thread-safe, handled at the next cycle boundary."""
-        self._incoming.append(fault)
+        self.sink.report(fault)
 
     def _handle_faults(self) -> None:
         worst: Severity | None = None
-        while self._incoming:
-            fault = self._incoming.popleft()
+        for fault in self.sink.drain():
             if not fault.time_s:
                 fault.time_s = self.time_s
             self.faults.append(fault)
@@ -180,32 +211,51 @@ class Plc:
     def _apply_commands(self) -> None:
         while self._commands:
             cmd = self._commands.popleft()
-            if cmd is PlcCommand.START:
-                if self.state is PlcState.STOP or (
-                    self.state is PlcState.ERROR and not self.active_faults()
-                ):
-                    self._enter(PlcState.RUN)
-            elif cmd is PlcCommand.STOP:
-                if self.state is PlcState.RUN:
-                    self._enter(PlcState.STOP)
-            elif cmd is PlcCommand.QUICK_STOP:
-                self.report(Fault("operator", "quick_stop", "quick stop by the operator",
-                                  Severity.ERROR, self.time_s))
-                self._handle_faults()
-            elif cmd is PlcCommand.ACK:
-                for f in self.faults:
-                    f.acknowledged = True
-                if self.state is PlcState.ERROR:
-                    self._enter(PlcState.STOP)
-                # After the STOP transition: its enter_safe_state must not latch the
-                # drivers' safe state again right after the acknowledge released it.
-                for d in self.drivers:
-                    d.acknowledge()
-            elif cmd is PlcCommand.RESET:
-                self._cold_reset()
+            try:
+                self._apply_command(cmd)
+            except Exception as err:
+                self.report(Fault("plc", "command_exception", f"command {cmd.value} raised "
+                                  f"{type(err).__name__}: {err}", Severity.ERROR,
+                                  self.time_s))
         while self._writes:
             name, value = self._writes.popleft()
-            self._apply_write(name, value)
+            try:
+                self._apply_write(name, value)
+            except ValueError as err:
+                # Checked when queued; the block's state moved on since and it refuses
+                # now (it keeps its previous value): the write is lost, the PLC runs.
+                self.report(Fault(name, "write_refused", f"write of {name} refused when "
+                                  f"applied: {err}", Severity.WARNING, self.time_s))
+            except Exception as err:
+                self.report(Fault(name, "write_exception", f"applying the write of {name} "
+                                  f"raised {type(err).__name__}: {err}", Severity.ERROR,
+                                  self.time_s))
+        self._handle_faults()
+
+    def _apply_command(self, cmd: PlcCommand) -> None:
+        if cmd is PlcCommand.START:
+            if self.state is PlcState.STOP or (
+                self.state is PlcState.ERROR and not self.active_faults()
+            ):
+                self._enter(PlcState.RUN)
+        elif cmd is PlcCommand.STOP:
+            if self.state is PlcState.RUN:
+                self._enter(PlcState.STOP)
+        elif cmd is PlcCommand.QUICK_STOP:
+            self.report(Fault("operator", "quick_stop", "quick stop by the operator",
+                              Severity.ERROR, self.time_s))
+            self._handle_faults()
+        elif cmd is PlcCommand.ACK:
+            for f in self.faults:
+                f.acknowledged = True
+            if self.state is PlcState.ERROR:
+                self._enter(PlcState.STOP)
+            # After the STOP transition: its enter_safe_state must not latch the
+            # drivers' safe state again right after the acknowledge released it.
+            for d in self.drivers:
+                d.acknowledge()
+        elif cmd is PlcCommand.RESET:
+            self._cold_reset()
 
     def active_faults(self) -> list[Fault]:
         """Faults of ERROR severity not yet acknowledged."""
@@ -252,7 +302,7 @@ class Plc:
             checked = var.checked_value(value)
         else:
             block, param = self._param(name)
-            checked = type(block).ports_of("param")[param].check(value)
+            checked = block.validate_param(param, value)
         self._writes.append((name, checked))
 
     def _param(self, name: str) -> tuple[FunctionBlock, str]:
@@ -299,7 +349,9 @@ class Plc:
         self._opened = True
 
     def close(self) -> None:
-        """Safe state, then close every driver (idempotent)."""
+        """Save the retained values, take the safe state, close every driver (idempotent)."""
+        if self.retain is not None and self._booted:
+            self.retain.close(self.time_s)
         if self._opened:
             self._enter(PlcState.STOP if self.state is not PlcState.ERROR else self.state)
         for d in reversed(self.drivers):
@@ -322,6 +374,7 @@ class Plc:
         duration_s: float | None = None,
         progress: Callable[[Plc], None] | None = None,
         progress_interval_s: float = 1.0,
+        until: Callable[[], bool] | None = None,
     ) -> None:
         """Run the cycles on the clock until ``duration_s`` or :meth:`request_stop`.
 
@@ -331,11 +384,16 @@ class Plc:
             Clock time to run (s); None runs until stopped.
         progress
             Called about every ``progress_interval_s`` of real time.
+        until
+            Also end after a tick whose tasks ran when this returns True.
         """
         booting = not self._booted
         self._booted = True
         if not self._opened:
             self.open()
+        if booting and self.retain is not None:
+            self.retain.restore(self.image, self._blocks, self.report)
+            self.retain.start()
         self.realtime_report = apply_realtime(self.settings.realtime)
         # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
         if (booting and self.settings.autostart and self.state is PlcState.STOP
@@ -363,7 +421,8 @@ class Plc:
             self.time_s = sched.deadline_s(tick)
             self._handle_faults()
             self._apply_commands()
-            for task in sched.due(tick):
+            due = sched.due(tick)
+            for task in due:
                 logic = self.state is PlcState.RUN
                 if not logic:
                     for v, safe in self._safe_outputs:
@@ -377,7 +436,12 @@ class Plc:
             if self.time_s - self._last_snapshot_s >= interval_s and (
                     not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
                 self._publish_snapshot()
+            if self.retain is not None and self.retain.due(self.time_s):
+                self.retain.capture(self.time_s)
             tick = sched.next_tick(tick)
+            if until is not None and due and until():
+                self.ticks = tick
+                break
             if not virtual:
                 tick = sched.skip_to(tick, (clock.now() - start_s) / base)
                 if self.realtime_report.gc_frozen:
@@ -390,6 +454,37 @@ class Plc:
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))
         self._publish_snapshot()
+
+    def shut_down(self, timeout_s: float = 1.0) -> ShutdownReport:
+        """Take the safe state and keep the I/O cycling until every device is safe.
+
+        As TwinCAT's stop, not a pulled plug: the PLC goes to STOP (or stays in ERROR),
+        outputs take their safe values, and the tasks keep latching and publishing
+        (blocks not called) until every driver reports :meth:`Driver.safe_state_reached`
+        (drives quick-stopped, then de-energized), at least one cycle, at most
+        ``timeout_s`` of clock time. Then :meth:`close` releases the devices.
+        """
+        if not self._opened:
+            return ShutdownReport(0, 0.0, all(d.safe_state_reached() for d in self.drivers))
+        if self.state is PlcState.RUN:
+            self._enter(PlcState.STOP)
+        else:
+            self._enter(self.state)  # ERROR or STOP: send the safe state again
+        cycles0 = sum(t.cycles for t in self.tasks)
+        t0 = self.scheduler.deadline_s(self.ticks)
+        # The observers (trace, a scenario's scoring) record the run, not its stop, so
+        # that a run of N cycles is N trace rows; the stop has its own report.
+        observers = [t.cycle_observers for t in self.tasks]
+        for t in self.tasks:
+            t.cycle_observers = []
+        try:
+            self.run(timeout_s, until=lambda: all(d.safe_state_reached() for d in self.drivers))
+        finally:
+            for t, kept in zip(self.tasks, observers, strict=True):
+                t.cycle_observers = kept
+        return ShutdownReport(sum(t.cycles for t in self.tasks) - cycles0,
+                              self.scheduler.deadline_s(self.ticks) - t0,
+                              all(d.safe_state_reached() for d in self.drivers))
 
     def _watchdog_tripped(self, task: Task) -> None:
         reaction = self.settings.watchdog_reaction
@@ -440,6 +535,7 @@ class Plc:
             "tasks": {t.name: t.stats() for t in self.tasks},
             "devices": {d.name: d.status() for d in self.drivers},
             "realtime": self.realtime_report.as_dict(),
+            **({"retain": self.retain.status()} if self.retain is not None else {}),
         }
 
     def variable_info(self) -> dict[str, dict[str, Any]]:
@@ -458,6 +554,7 @@ class Plc:
                         "type": port.iec_type.value, "shape": [], "area": "P",
                         "unit": port.unit, "writable": True, "min": port.minimum,
                         "max": port.maximum, "description": port.doc,
+                        "choices": list(port.choices) if port.choices else None,
                     }
         return out
 

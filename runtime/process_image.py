@@ -8,6 +8,7 @@ copy and never reallocate on the cycle.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -67,6 +68,8 @@ class Variable:
         Value at start and after a cold reset (defaults to zero / FALSE).
     safe_value
         Value an output takes in STOP and ERROR (defaults to ``initial``).
+    retain
+        Survives a stop, a kill and a power cut (see :mod:`runtime.retain`).
     """
 
     name: str
@@ -84,6 +87,7 @@ class Variable:
     description: str = ""
     initial: Any = None
     safe_value: Any = None
+    retain: bool = False
 
     def __post_init__(self) -> None:
         if self.shape:
@@ -96,6 +100,11 @@ class Variable:
         else:
             self.value = self.iec_type.coerce(self.value)
         self.initial = self.value.copy() if isinstance(self.value, np.ndarray) else self.value
+
+    @property
+    def finite(self) -> bool:
+        """True for a REAL/LREAL with a ``min`` or ``max``: NaN and infinities refused."""
+        return self.iec_type.is_real and (self.minimum is not None or self.maximum is not None)
 
     @property
     def is_array(self) -> bool:
@@ -120,16 +129,24 @@ class Variable:
             Naming what was expected and what was found.
         """
         if self.shape:
-            arr = np.asarray(value, dtype=float)
+            try:
+                arr = np.asarray(value, dtype=float)
+            except (TypeError, ValueError, OverflowError):
+                raise ValueError(f"expected an array of {self.shape} numbers, found "
+                                 f"{_short(value)}") from None
             if arr.shape != self.shape:
                 raise ValueError(f"expected an array of shape {self.shape}, found {arr.shape}")
             values = [self.iec_type.coerce(v) for v in arr.tolist()]
             out = np.asarray(values, dtype=self.iec_type.dtype)
+            if self.iec_type.is_real and not np.all(np.isfinite(out)):
+                raise ValueError("expected finite numbers, found NaN or an infinity")
             self._check_limits(float(out.min()), float(out.max()))
             return out
         v = self.iec_type.coerce(value)
         if isinstance(v, str):
             return v
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"expected a finite number, found {v}")
         self._check_limits(float(v), float(v))
         return v
 
@@ -148,6 +165,12 @@ class Variable:
         if self.shape:
             return self.value.tolist()
         return self.value
+
+
+def _short(value: Any) -> str:
+    """``repr`` cut to 60 characters, for messages about what arrived."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 @dataclass

@@ -17,6 +17,7 @@ from typing import Any
 
 from runtime.binding import BlockCall
 from runtime.drivers.base import Driver
+from runtime.errors import NonFiniteOutputError
 from runtime.faults import Fault, Severity
 from runtime.function_block import CycleContext
 from runtime.stats import RunningStats
@@ -108,6 +109,8 @@ class Task:
         self.name = config.name
         self.drivers = drivers
         self.calls = calls
+        for call in calls:
+            call.block.task_interval_s = config.interval_s
         self.input_hooks: list[InputHook] = []
         self.cycle_observers: list[Callable[[Task, float], None]] = []
         self._report = report
@@ -122,6 +125,8 @@ class Task:
         self._overrun_streak = 0
         self.last_exec_ms = 0.0
         self.await_timeout_s = 1.0
+        self.warmup_cycles = 1
+        """Leading cycles kept out of the statistics and the watchdog."""
 
     def run_cycle(self, now_s: float, lateness_s: float, virtual: bool, logic: bool) -> bool:
         """Run one cycle.
@@ -152,55 +157,102 @@ class Task:
         ctx = self.ctx
         ctx.now_s = now_s
         ctx.cycle = self.cycles
-        t0 = time.perf_counter()
-        where = "input"
-        try:
-            for d in self.drivers:
-                d.now_s = now_s
-                d.cycle = self.cycles
-                if virtual and not d.await_inputs(self.await_timeout_s):
-                    d.report("await_timeout", "device owed answers did not arrive in time",
-                             Severity.WARNING)
-            for hook in self.input_hooks:
+        for d in self.drivers:
+            d.now_s = now_s
+            d.cycle = self.cycles
+        if virtual:
+            self._exchange(self._await, now_s)
+        for hook in self.input_hooks:
+            try:
                 hook(now_s)
-            # Execution time starts at the latch: the virtual clock's waits for simulated
-            # devices and the co-simulated plant (input hooks) are not the PLC's work.
-            t0 = time.perf_counter()
-            for d in self.drivers:
-                where = f"device {d.name}"
-                d.read_inputs(now_s)
-            if logic:
-                perf = time.perf_counter
-                for call, st in zip(self.calls, self.block_stats, strict=True):
-                    where = f"block {call.block.name}"
-                    tb = perf()
-                    call.load_inputs()
-                    call.block.call(ctx)
-                    call.store_outputs(now_s)
-                    st.add((perf() - tb) * 1e3)
-            for d in self.drivers:
-                where = f"device {d.name}"
-                d.write_outputs(now_s)
-        except Exception as err:  # a PLC exception: the program stops, the machine is safe
-            self._report(Fault(self.name, "exception",
-                               f"{where} raised {type(err).__name__}: {err}",
-                               Severity.ERROR, now_s, self.cycles))
+            except Exception as err:
+                self._report(Fault(self.name, "input_hook_exception",
+                                   f"input hook raised {type(err).__name__}: {err}",
+                                   Severity.ERROR, now_s, self.cycles))
+        # Execution time starts at the latch: the virtual clock's waits for simulated
+        # devices and the co-simulated plant (input hooks) are not the PLC's work.
+        t0 = time.perf_counter()
+        latched = self._exchange(self._latch, now_s)
+        # After a failed block nothing is published: the devices keep the last good
+        # outputs until the PLC's safe state, taken right after this cycle.
+        if not (latched and logic) or self._call_blocks(now_s):
+            self._exchange(self._publish, now_s)
         exec_ms = (time.perf_counter() - t0) * 1e3
         # Observers (trace recorder, a co-simulation's scoring) see this cycle's values
         # after the publish, outside the measured execution, like a Scope recording.
-        try:
-            for obs in self.cycle_observers:
+        for obs in self.cycle_observers:
+            try:
                 obs(self, now_s)
-        except Exception as err:
-            self._report(Fault(self.name, "exception",
-                               f"cycle observer raised {type(err).__name__}: {err}",
-                               Severity.ERROR, now_s, self.cycles))
+            except Exception as err:
+                self._report(Fault(self.name, "observer_exception",
+                                   f"cycle observer raised {type(err).__name__}: {err}",
+                                   Severity.ERROR, now_s, self.cycles))
         self.last_exec_ms = exec_ms
+        self.cycles += 1
+        if self.cycles <= self.warmup_cycles:
+            # The first cycle pays for first calls (lazy allocations, page faults after
+            # mlockall, a cold-start pose search); it is not what the task costs.
+            return False
         self.exec_stats.add(exec_ms)
         if not virtual:
             self.lateness_stats.add(max(0.0, lateness_s) * 1e3)
-        self.cycles += 1
         return self._watchdog(exec_ms)
+
+    def _await(self, d: Driver, now_s: float) -> None:
+        if not d.await_inputs(self.await_timeout_s):
+            d.report("await_timeout", "device owed answers did not arrive in time",
+                     Severity.WARNING)
+
+    @staticmethod
+    def _latch(d: Driver, now_s: float) -> None:
+        d.read_inputs(now_s)
+
+    @staticmethod
+    def _publish(d: Driver, now_s: float) -> None:
+        d.write_outputs(now_s)
+
+    def _exchange(self, step: Callable[[Driver, float], None], now_s: float) -> bool:
+        """Latch or publish every device; False when one raised (reported as a fault).
+
+        A driver reports its device's faults itself and keeps returning; an exception
+        out of it is a bug of the driver, and the program must not run on its inputs.
+        """
+        ok = True
+        for d in self.drivers:
+            try:
+                step(d, now_s)
+            except Exception as err:
+                ok = False
+                self._report(Fault(d.name, "device_exception",
+                                   f"device {d.name} raised {type(err).__name__}: {err}",
+                                   Severity.ERROR, now_s, self.cycles))
+        return ok
+
+    def _call_blocks(self, now_s: float) -> bool:
+        """Call the blocks in order; False when one raised, which ends the cycle.
+
+        An exception in a block is a PLC exception, as in TwinCAT: an ERROR fault that
+        names the block, and the PLC takes its safe state at the cycle boundary.
+        """
+        ctx = self.ctx
+        perf = time.perf_counter
+        for call, st in zip(self.calls, self.block_stats, strict=True):
+            tb = perf()
+            try:
+                call.load_inputs()
+                call.block.call(ctx)
+                call.store_outputs(now_s)
+            except NonFiniteOutputError as err:
+                self._report(Fault(call.block.name, "nonfinite_output", str(err),
+                                   Severity.ERROR, now_s, self.cycles))
+                return False
+            except Exception as err:
+                self._report(Fault(call.block.name, "block_exception",
+                                   f"block {call.block.name} raised {type(err).__name__}: "
+                                   f"{err}{_where(err)}", Severity.ERROR, now_s, self.cycles))
+                return False
+            st.add((perf() - tb) * 1e3)
+        return True
 
     def _watchdog(self, exec_ms: float) -> bool:
         wd_ms = self.config.watchdog_s * 1e3
@@ -232,3 +284,13 @@ class Task:
                                for c, st in zip(self.calls, self.block_stats, strict=True)},
             "budgets": self.config.budgets.as_dict(),
         }
+
+
+def _where(err: BaseException) -> str:
+    """`` at FILE:LINE`` of the innermost frame of a traceback, or ``""``."""
+    tb = err.__traceback__
+    if tb is None:
+        return ""
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    return f" (at {tb.tb_frame.f_code.co_filename}:{tb.tb_lineno})"

@@ -91,7 +91,7 @@ def test_reset_track_forces_a_cold_start() -> None:
 
 
 def test_parameters_and_shapes_are_checked() -> None:
-    with pytest.raises(ValueError, match="expected model one of"):
+    with pytest.raises(ValueError, match="model: expected one of"):
         LmPoseEstimator("lm", {"model": "sphere"})
     with pytest.raises(ValueError, match="sensor_mode"):
         LmPoseEstimator("lm", {"sensor_mode": "xy"})

@@ -12,6 +12,7 @@ from runtime.binding import BlockCall, PortBinding
 from runtime.clock import VirtualClock
 from runtime.drivers.base import Driver
 from runtime.errors import StateError
+from runtime.fault_sink import FaultSink
 from runtime.faults import Severity
 from runtime.function_block import CycleContext, FunctionBlock, Input, Output, Param
 from runtime.iec_types import IecType, parse_type
@@ -46,8 +47,8 @@ class FakeDriver(Driver):
 
     kind = "fake"
 
-    def __init__(self, image: ProcessImage) -> None:
-        super().__init__("fake", {}, image, lambda f: None)
+    def __init__(self, image: ProcessImage, sink: FaultSink) -> None:
+        super().__init__("fake", {}, image, sink.report)
         self.calls: list[str] = []
         self.fault_at: int | None = None
         self.safe = 0
@@ -96,11 +97,12 @@ def make_plc(busy_ms: float = 0.0, reaction: WatchdogReaction = WatchdogReaction
     block = Counter("counter", {"busy_ms": busy_ms})
     call = BlockCall(block, [PortBinding("x", (xin,))],
                      [PortBinding("y", (yout,)), PortBinding("n", (n,))])
-    drv = FakeDriver(image)
+    sink = FaultSink()
+    drv = FakeDriver(image, sink)
     task = Task(TaskConfig("main", 0.010, watchdog_s=watchdog_ms * 1e-3), [drv], [call],
-                lambda f: None)
+                sink.report)
     plc = Plc(image, [task], [drv], PlcSettings(watchdog_reaction=reaction),
-              clock or VirtualClock())
+              clock or VirtualClock(), faults=sink)
     return plc, drv, block, image
 
 
@@ -157,7 +159,9 @@ def test_watchdog_trips_after_sensitivity_overruns() -> None:
                             clock=JumpingRealClock())
     plc.run(0.05)
     task = plc.tasks[0]
-    assert task.overruns >= 3
+    # The first cycle is warm-up; then 2 ms cycles against a 1 ms watchdog trip it
+    # after three overruns in a row, or at once when the host makes one longer than 3 ms.
+    assert task.overruns >= 1
     assert task.watchdog_trips >= 1
     assert plc.state is PlcState.ERROR
     assert any(f.code == "watchdog" and f.severity is Severity.ERROR for f in plc.faults)
@@ -269,3 +273,43 @@ def test_block_parameter_checks() -> None:
 
 def _unused(*_: Any) -> None:
     """Keeps linters quiet about helper signatures."""
+
+
+def test_watchdog_rule_counts_a_streak_or_one_long_cycle() -> None:
+    task = Task(TaskConfig("t", 0.010, watchdog_s=0.001, watchdog_sensitivity=3), [], [],
+                lambda f: None)
+    assert [task._watchdog(ms) for ms in (2.0, 2.0, 0.5, 2.0, 2.0, 2.0)] == [
+        False, False, False, False, False, True]
+    assert task._watchdog(3.5) is True  # one cycle over 3 x the watchdog
+    assert task.overruns == 6
+
+
+class SlowFirstCall(FunctionBlock):
+    """Burns 30 ms of host time on its first call only (a lazy allocation, a cold start)."""
+
+    n = Output[int](IecType.DINT)
+
+    def call(self, ctx: CycleContext) -> None:
+        import time
+
+        if self.n == 0:
+            t_end = time.perf_counter() + 0.030
+            while time.perf_counter() < t_end:
+                pass
+        self.n += 1
+
+
+def test_first_cycle_is_warm_up_not_a_watchdog_trip() -> None:
+    image = ProcessImage()
+    n = image.add(Variable("n", Area.MEMORY, IecType.DINT))
+    sink = FaultSink()
+    call = BlockCall(SlowFirstCall("slow"), [], [PortBinding("n", (n,))])
+    task = Task(TaskConfig("main", 0.010, watchdog_s=0.010), [], [call], sink.report)
+    plc = Plc(image, [task], [], PlcSettings(watchdog_reaction=WatchdogReaction.SAFE_STATE),
+              JumpingRealClock(), faults=sink)
+    plc.run(0.05)
+    assert task.cycles == 5
+    assert task.exec_stats.count == 4  # statistics start after the first complete cycle
+    assert task.overruns == 0 and task.watchdog_trips == 0
+    assert plc.state is PlcState.RUN and plc.faults == []
+    plc.close()

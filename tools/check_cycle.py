@@ -64,7 +64,7 @@ def check_cycle(config: str, overrides: list[str], cycles: int, report: str | No
         t0 = time.perf_counter()
 
         def progress(p: Plc) -> None:
-            from tools.cli import progress_line
+            from tools.console import progress_line
 
             task = p.tasks[0]
             progress_line(f"check-cycle: {task.cycles}/{cycles} cycles, exec p99 "

@@ -6,18 +6,16 @@ import argparse
 import json
 import logging
 import os
+import signal
 import sys
-import time
+import threading
 from collections.abc import Sequence
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 from runtime.errors import ConfigError, PlcError
-
-EXIT_OK = 0
-EXIT_FAIL = 1
-EXIT_CONFIG = 2
-EXIT_INTERRUPTED = 130
+from tools.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -82,6 +80,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--only", action="append", default=[], metavar="NAME",
                    help="run only these benchmark groups")
 
+    rt = sub.add_parser("retain", help="show or clear the retained values of a project")
+    rsub = rt.add_subparsers(dest="action", required=True, metavar="ACTION")
+    add_config(rsub.add_parser("show", help="both slots and the newest values"))
+    add_config(rsub.add_parser("clear", help="remove the retain file (initial values next run)"))
+
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
     bl.add_argument("--output", required=True, metavar="FILE.yaml")
@@ -92,6 +95,20 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``plc`` command; returns the exit code."""
     args = _parser().parse_args(argv)
+    # Every command ends on SIGTERM/SIGHUP as on Ctrl-C: through its finally blocks, so
+    # a PLC it started takes its safe state. `plc run` handles them itself (report).
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM,
+                                                                     signal.SIGHUP)}
+    try:
+        return _dispatch(args)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     # Device errors reach the user as PLC faults; the vendor libraries' own log lines
     # (pymodbus prints every timeout and frame) would only repeat them noisily.
     for name in ("pymodbus", "can", "canopen"):
@@ -117,6 +134,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"plc: internal error: {type(err).__name__}: {err} (set PLC_DEBUG=1 for the "
               "traceback, and please report it)", file=sys.stderr)
         return EXIT_FAIL
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -178,25 +199,20 @@ def _baseline(args: argparse.Namespace) -> int:
     return int(capture_baseline(args.config, args.overrides, args.output, args.samples))
 
 
+def _retain(args: argparse.Namespace) -> int:
+    from tools.retain_command import retain_clear, retain_show
+
+    if args.action == "show":
+        return retain_show(args.config, args.overrides)
+    return retain_clear(args.config, args.overrides)
+
+
 _HANDLERS: dict[str, Any] = {
+    "retain": _retain,
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
 }
 
 
-def progress_line(text: str, final: bool = False) -> None:
-    """A live status line on a terminal (one line per call otherwise)."""
-    if sys.stderr.isatty():
-        sys.stderr.write("\r\x1b[2K" + text + ("\n" if final else ""))
-    else:
-        sys.stderr.write(text + "\n")
-    sys.stderr.flush()
-
-
-def elapsed(t0: float) -> float:
-    """Real seconds since ``t0`` (time.perf_counter)."""
-    return time.perf_counter() - t0
-
-
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(main())

@@ -7,7 +7,7 @@ import time
 
 from io_config.project import Project
 from runtime.errors import ConfigError
-from tools.cli import progress_line
+from tools.console import progress_line
 from tools.project_loading import load
 
 

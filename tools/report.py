@@ -42,6 +42,7 @@ def base_report(plc: Plc, duration_s: float, wall_s: float) -> dict[str, Any]:
         "tasks": tasks,
         "devices": status["devices"],
         "realtime": status["realtime"],
+        **({"retain": status["retain"]} if "retain" in status else {}),
     }
 
 

@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import json
-import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from io_config.builder import attach_trace, make_clock
 from runtime.plc import Plc, PlcState
+from tools.console import EXIT_FAIL, EXIT_OK
 from tools.project_loading import load
 from tools.report import base_report, summary_lines
+from tools.stop_signals import StopSignals
 
 
 @dataclass
@@ -38,8 +37,9 @@ class RunOptions:
 def run_project(opts: RunOptions) -> int:
     """Run a project as ``plc run`` does; returns the exit code.
 
-    Exit codes: 0 when the PLC ends in RUN or STOP, 1 when it ends in ERROR,
-    2 for configuration errors (raised as ConfigError to the caller), 130 on Ctrl-C.
+    Exit codes: 0 when the PLC ends in RUN or STOP (also when SIGINT, SIGTERM or
+    SIGHUP ended the run), 1 when it ends in ERROR, 2 for configuration errors
+    (raised as ConfigError to the caller).
     """
     from tools.machine import SimulatedMachine, running_plc
 
@@ -58,13 +58,12 @@ def run_project(opts: RunOptions) -> int:
         print("plc: --virtual-time needs --duration or --scenario", file=sys.stderr)
         return 2
     server: Any = None
-    interrupted = threading.Event()
-    with running_plc(project, clock, machine) as plc:
+    with StopSignals() as stop, running_plc(project, clock, machine) as plc:
         try:
+            stop.attach(plc)
             attach_trace(plc, project, opts.trace)
-            if opts.hmi:
+            if opts.hmi and not stop.requested:
                 server = _start_hmi(plc, project, opts)
-            previous = _install_sigint(plc, interrupted)
             t0 = time.perf_counter()
             if not opts.quiet:
                 clock_name = "virtual" if opts.virtual_time else "real"
@@ -73,24 +72,33 @@ def run_project(opts: RunOptions) -> int:
                       + (f", scenario {opts.scenario}" if opts.scenario else ""), file=sys.stderr)
             plc.run(duration, None if opts.quiet else _progress(duration), 1.0)
             wall = time.perf_counter() - t0
-            signal.signal(signal.SIGINT, previous)
             if not opts.quiet:
                 sys.stderr.write("\n" if sys.stderr.isatty() else "")
+                if stop.received is not None:
+                    print(f"plc: {stop.received.name} received: stopped after the cycle "
+                          "in progress; safe state, report and trace follow", file=sys.stderr)
             report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
+            if stop.received is not None:
+                report["stopped_by"] = stop.received.name
             if machine is not None:
                 report.update(machine.report())
                 if opts.plot:
                     machine.plot(opts.plot)
                     print(f"plc: wrote {opts.plot}", file=sys.stderr)
+            # The run's figures above cover the run; the stop is reported on its own.
+            shutdown = plc.shut_down()
+            report["shutdown"] = shutdown.as_dict()
+            report["devices"] = plc.status()["devices"]
+            if not shutdown.safe_state_reached:
+                print(f"plc: warning: not every device reported its safe state within "
+                      f"{shutdown.duration_s:g} s of the stop", file=sys.stderr)
             if opts.report:
                 Path(opts.report).write_text(json.dumps(report, indent=2, default=_json) + "\n")
             for line in summary_lines(report):
                 print(line)
             if opts.report:
                 print(f"report: {opts.report}")
-            if interrupted.is_set():
-                return 130
-            return 1 if plc.state is PlcState.ERROR else 0
+            return EXIT_FAIL if plc.state is PlcState.ERROR else EXIT_OK
         finally:
             if server is not None:
                 server.stop()
@@ -131,16 +139,8 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     return server
 
 
-def _install_sigint(plc: Plc, flag: threading.Event) -> Any:
-    def handler(signum: int, frame: FrameType | None) -> None:
-        flag.set()
-        plc.request_stop()
-
-    return signal.signal(signal.SIGINT, handler)
-
-
 def _progress(duration: float | None) -> Any:
-    from tools.cli import progress_line
+    from tools.console import progress_line
 
     def show(plc: Plc) -> None:
         status = plc.status()

@@ -106,7 +106,8 @@ class LowPass(FunctionBlock):
     y = Output[np.ndarray](IecType.LREAL, shape=None, doc="filtered signal")
 
     kind = Param[str](IecType.STRING, default="butterworth",
-                      doc="'first_order' or 'butterworth'")
+                      doc="'first_order' or 'butterworth'",
+                      choices=tuple(k.value for k in FilterKind))
     cutoff_hz = Param[float](IecType.LREAL, default=5.0, minimum=1e-6, unit="Hz",
                              doc="-3 dB frequency")
     order = Param[int](IecType.INT, default=2, minimum=1, maximum=10,
@@ -146,8 +147,11 @@ class LowPass(FunctionBlock):
         previous = self._design_key
         try:
             kind = parse_kind(str(self.kind))
-            if self._fs_hz is not None:
-                design_sos(kind, float(self.cutoff_hz), int(self.order), self._fs_hz)
+            fs_hz = self._fs_hz
+            if fs_hz is None and self.task_interval_s:
+                fs_hz = 1.0 / self.task_interval_s  # not called yet: the task's rate
+            if fs_hz is not None:
+                design_sos(kind, float(self.cutoff_hz), int(self.order), fs_hz)
         except ValueError:
             if previous is not None:
                 self.kind = previous[0].value

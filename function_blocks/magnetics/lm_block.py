@@ -69,7 +69,8 @@ class LmPoseEstimator(MagnetArrayBlock):
     z_min_mm = Param[float](IecType.LREAL, default=20.0, unit="mm")
     z_max_mm = Param[float](IecType.LREAL, default=100.0, unit="mm")
     fit_scale = Param[bool](IecType.BOOL, default=False, doc="Also fit the moment scale")
-    sensor_mode = Param[str](IecType.STRING, default="bz", doc="'bz' or 'xyz'")
+    sensor_mode = Param[str](IecType.STRING, default="bz", doc="'bz' or 'xyz'",
+                             choices=("bz", "xyz"))
     cold_start_interval_cycles = Param[int](
         IecType.INT, default=5, minimum=1, maximum=1000,
         doc="After a failed cold start, cycles to wait before the next one (a cold "

@@ -15,7 +15,8 @@ class MagnetArrayBlock(FunctionBlock):
     Subclasses call :meth:`field_model` and :meth:`sensor_array` in their ``setup``.
     """
 
-    model = Param[str](IecType.STRING, default="cylinder", doc="'cylinder' or 'dipole'")
+    model = Param[str](IecType.STRING, default="cylinder", doc="'cylinder' or 'dipole'",
+                       choices=("cylinder", "dipole"))
     remanence_T = Param[float](IecType.LREAL, default=1.32, minimum=0.01, maximum=2.0,
                                unit="T")
     diameter_mm = Param[float](IecType.LREAL, default=20.0, minimum=0.1, unit="mm")

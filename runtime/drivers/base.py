@@ -163,6 +163,14 @@ class Driver(ABC):
         """Bring the device to its safe state (quick stop, disable, safe outputs)."""
         return None
 
+    def safe_state_reached(self) -> bool:
+        """True once the device is in its safe state (drives de-energized).
+
+        The PLC keeps running I/O cycles with safe outputs at shutdown until every
+        device says so, within a bound. No I/O here: it answers from the last latch.
+        """
+        return True
+
     def acknowledge(self) -> None:
         """Operator acknowledge: reset device faults so it can be enabled again."""
         return None

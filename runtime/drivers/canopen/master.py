@@ -529,6 +529,10 @@ class CanopenMaster(Driver):
             self._send_rpdo(link, word, link.position)
         self._send_sync()
 
+    def safe_state_reached(self) -> bool:
+        """Every drive de-energized, or out of reach (then nothing more can be sent)."""
+        return all(link.comm_lost or link.axis.de_energized for link in self._links)
+
     def acknowledge(self) -> None:
         """Operator acknowledge: fault reset (bit 7 edge) and re-arm fault reporting."""
         self._safe = False

@@ -117,6 +117,16 @@ class Cia402Axis:
         return self.state is S.OPERATION_ENABLED
 
     @property
+    def de_energized(self) -> bool:
+        """True when the drive's last statusword says it applies no torque.
+
+        SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, NOT_READY_TO_SWITCH_ON and FAULT; not
+        SWITCHED_ON (power stage on), QUICK_STOP_ACTIVE or an unknown state.
+        """
+        return self.state in (S.SWITCH_ON_DISABLED, S.READY_TO_SWITCH_ON,
+                              S.NOT_READY_TO_SWITCH_ON, S.FAULT)
+
+    @property
     def faulted(self) -> bool:
         """True when the last statusword reported FAULT or FAULT_REACTION_ACTIVE."""
         return self.state in (S.FAULT, S.FAULT_REACTION_ACTIVE)

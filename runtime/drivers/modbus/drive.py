@@ -294,6 +294,10 @@ class ModbusDrives(Driver):
                 link.stop()
         self.quality = Quality.BAD
 
+    def safe_state_reached(self) -> bool:
+        """Every drive de-energized, or without a link (then nothing more can be sent)."""
+        return all(d.link is None or d.axis.de_energized for d in self.drives)
+
     def enter_safe_state(self) -> None:
         """Quick-stop every drive now (bounded) and keep doing so until it is disabled."""
         waiting: list[_Drive] = []
