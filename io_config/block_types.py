@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import importlib
-
 from runtime.function_block import FunctionBlock
+from runtime.import_path import import_attribute
 
 
 def resolve_block_type(name: str) -> type[FunctionBlock]:
@@ -23,13 +22,7 @@ def resolve_block_type(name: str) -> type[FunctionBlock]:
         known = ", ".join(sorted(STANDARD_BLOCKS))
         raise ValueError(f"expected a standard block ({known}) or 'package.module:ClassName', "
                          f"found {name!r}")
-    module_name, _, class_name = name.partition(":")
-    try:
-        cls = getattr(importlib.import_module(module_name), class_name)
-    except ImportError as err:
-        raise ValueError(f"cannot import module {module_name!r}: {err}") from None
-    except AttributeError:
-        raise ValueError(f"module {module_name!r} has no class {class_name!r}") from None
+    cls = import_attribute(name)
     if not (isinstance(cls, type) and issubclass(cls, FunctionBlock)):
         raise ValueError(f"{name!r} is not a runtime.function_block.FunctionBlock subclass")
     return cls

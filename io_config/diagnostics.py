@@ -77,11 +77,19 @@ def _sort_key(issue: str) -> tuple[str, int, int, str]:
         return (issue, 0, 0, issue)
 
 
+_KINDS = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+          list: "a list", dict: "a mapping", type(None): "nothing"}
+
+
+def kind_of(value: object) -> str:
+    """What a found value is, without quoting it (``a string``): for values read from
+    files that are not the project's, whose contents messages must not repeat."""
+    return _KINDS.get(type(value), type(value).__name__)
+
+
 def describe(value: object) -> str:
     """Short description of a found value for messages: ``'abc' (a string)``."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
-             list: "a list", dict: "a mapping", type(None): "nothing"}
-    kind = kinds.get(type(value), type(value).__name__)
+    kind = kind_of(value)
     text = repr(value)
     if len(text) > 40:
         text = text[:37] + "..."

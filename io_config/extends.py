@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from io_config.diagnostics import Diagnostics, KeyPath
+from io_config.diagnostics import Diagnostics, KeyPath, kind_of
 from io_config.yaml_source import load_yaml_file
 
 MAX_DEPTH = 8
@@ -47,6 +47,9 @@ def load_with_extends(path: Path, diag: Diagnostics, _seen: tuple[Path, ...] = (
     diag.issues.extend(base_diag.issues)
     if not isinstance(base, dict):
         _take_marks(diag, own.marks)
+        if base is not None or not base_diag.issues:
+            diag.add(("extends",), f"expected a project (a mapping of sections) in {ref!r}, "
+                                   f"found {kind_of(base)}")
         return data
     merged = _merge(base, data, (), replaced)
     marks = {p: m for p, m in base_diag.marks.items()

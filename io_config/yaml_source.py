@@ -12,11 +12,20 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import SafeConstructor
+from yaml.resolver import Resolver
 
 from io_config.diagnostics import Diagnostics, KeyPath, Location
+from runtime.bounded_read import FileRefused, read_bounded
 
 MAX_NODES = 200_000
-"""Refuse documents that expand (through aliases) to more nodes than this."""
+"""Refuse documents that have, or expand (through aliases) to, more nodes than this.
+Checked while PyYAML composes the document, so a huge one stops early."""
+
+MAX_FILE_BYTES = 1 << 20
+"""Largest YAML file read (1 MiB; the biggest shipped project is 13 KB). Checked
+before reading, so a huge file costs neither time nor memory."""
 
 REPLACE_TAG = "!replace"
 """Tag of a mapping that replaces, instead of merging into, the same key of the
@@ -24,7 +33,7 @@ project it ``extends``."""
 
 
 class _Builder:
-    def __init__(self, file: str, diag: Diagnostics, loader: yaml.SafeLoader,
+    def __init__(self, file: str, diag: Diagnostics, loader: _CountingLoader,
                  replaced: set[KeyPath] | None = None) -> None:
         self.file = file
         self.diag = diag
@@ -62,7 +71,8 @@ class _Builder:
         try:
             return self.loader.construct_object(node, deep=True)
         except yaml.YAMLError as err:
-            self.diag.add(path, f"expected a scalar value, found an invalid one ({err})")
+            self.diag.add(path, f"expected a scalar value, found an invalid one "
+                                f"({yaml_problem(err)})")
             return None
 
     def _mapping(self, node: yaml.MappingNode, path: KeyPath) -> dict[str, Any]:
@@ -98,6 +108,52 @@ class _TooLarge(Exception):
     pass
 
 
+class _CountingComposer(Composer):
+    """PyYAML's composer, stopping after :data:`MAX_NODES` nodes.
+
+    PyYAML composes the whole node tree before anything can look at it; counting in
+    ``compose_node`` refuses a huge document after ``MAX_NODES`` nodes instead of after
+    all of them (time and memory bounded by the cap, not by the file).
+    """
+
+    composed = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+        self.composed += 1
+        if self.composed > MAX_NODES:
+            raise _TooLarge
+        return super().compose_node(parent, index)
+
+
+if yaml.__with_libyaml__:
+    from yaml._yaml import CParser
+
+    class _CountingLoader(_CountingComposer, CParser, SafeConstructor, Resolver):
+        """libyaml's scanner and parser (5x faster), the counting Python composer."""
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+            _CountingComposer.__init__(self)
+
+else:  # pragma: no cover - PyYAML built without libyaml
+
+    class _CountingLoader(_CountingComposer, yaml.SafeLoader):  # type: ignore[no-redef]
+        """The pure-Python safe loader with the counting composer."""
+
+
+def yaml_problem(err: yaml.YAMLError) -> str:
+    """The parser's own words for a YAML error, without the quoted source snippet.
+
+    ``str(err)`` of a marked error repeats the offending line of the file; messages
+    about files that are not the project's must not quote their contents.
+    """
+    if isinstance(err, yaml.MarkedYAMLError):
+        return err.problem or err.context or "invalid YAML"
+    return type(err).__name__
+
+
 def load_yaml_text(text: str, file: str, diag: Diagnostics,
                    replaced: set[KeyPath] | None = None) -> Any:
     """Parse YAML text; problems go to ``diag``; returns the data or None.
@@ -112,8 +168,12 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics,
         Collector that also receives the position of every key path.
     """
     diag.marks.setdefault((), Location(file, 1, 1))
+    if len(text) > MAX_FILE_BYTES:
+        diag.add((), f"expected a document of at most {MAX_FILE_BYTES} characters, "
+                     f"found {len(text)}")
+        return None
     try:
-        loader = yaml.SafeLoader(text)
+        loader = _CountingLoader(text)
         try:
             node = loader.get_single_node()
             if node is None:
@@ -127,10 +187,9 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics,
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
-        problem = err.problem or err.context or "invalid YAML"
-        diag.issues.append(f"{file}:{line}:{col}: <syntax>: {problem}")
+        diag.issues.append(f"{file}:{line}:{col}: <syntax>: {yaml_problem(err)}")
     except yaml.YAMLError as err:
-        diag.issues.append(f"{file}:1:1: <syntax>: {err}")
+        diag.issues.append(f"{file}:1:1: <syntax>: {yaml_problem(err)}")
     except RecursionError:
         diag.add((), "expected a document nested less deeply")
     return None
@@ -139,10 +198,14 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics,
 def load_yaml_file(path: Path, diag: Diagnostics, replaced: set[KeyPath] | None = None) -> Any:
     """Read and parse a YAML file; a missing or unreadable file is a diagnostic.
 
-    ``replaced`` receives the key paths of mappings tagged ``!replace``.
+    ``replaced`` receives the key paths of mappings tagged ``!replace``. Files larger
+    than :data:`MAX_FILE_BYTES` and anything but a regular file are refused unread.
     """
     try:
-        raw = path.read_bytes()
+        raw = read_bounded(path, MAX_FILE_BYTES, "YAML file")
+    except FileRefused as err:
+        diag.issues.append(f"{path}:1:1: <file>: {err}")
+        return None
     except OSError as err:
         diag.issues.append(f"{path}:1:1: <file>: cannot read: {err.strerror or err}")
         return None

@@ -11,6 +11,7 @@ import importlib
 
 from runtime.drivers.base import Driver
 from runtime.errors import ConfigError
+from runtime.import_path import import_attribute
 
 BUILTIN_DRIVERS: dict[str, tuple[str, str]] = {
     "canopen": ("runtime.drivers.canopen.master", "CanopenMaster"),
@@ -34,15 +35,15 @@ def load_driver_class(name: str) -> type[Driver]:
     """
     if name in BUILTIN_DRIVERS:
         module_name, class_name = BUILTIN_DRIVERS[name]
+        cls = getattr(importlib.import_module(module_name), class_name)
     elif ":" in name:
-        module_name, class_name = name.split(":", 1)
+        try:
+            cls = import_attribute(name)
+        except ValueError as err:
+            raise ConfigError([f"cannot import driver {name!r}: {err}"]) from None
     else:
         raise ConfigError([f"unknown driver {name!r}; expected one of {driver_names()} "
                            "or 'package.module:ClassName'"])
-    try:
-        cls = getattr(importlib.import_module(module_name), class_name)
-    except (ImportError, AttributeError) as err:
-        raise ConfigError([f"cannot import driver {name!r}: {err}"]) from err
     if not (isinstance(cls, type) and issubclass(cls, Driver)):
         raise ConfigError([f"driver {name!r} is not a runtime.drivers.base.Driver subclass"])
     return cls
