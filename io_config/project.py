@@ -14,10 +14,12 @@ from typing import Any
 from io_config.block_types import resolve_block_type
 from io_config.diagnostics import Diagnostics, KeyPath, describe
 from io_config.extends import load_with_extends
+from io_config.limits import ImageBudget
 from io_config.overrides import apply_overrides
+from io_config.params_file import ParamsFile, expectation, file_issue, read_params_file
 from io_config.project_schema import DEVICE_COMMON, top_level
 from io_config.schema_check import check
-from io_config.yaml_source import load_yaml_file
+from io_config.value_checks import non_finite_issue, range_issue
 from runtime.address import Area, parse_address
 from runtime.drivers.base import Driver
 from runtime.drivers.registry import load_driver_class
@@ -167,6 +169,7 @@ class _Checker:
         self.tasks: dict[str, TaskSpec] = {}
         self.devices: dict[str, DeviceSpec] = {}
         self.blocks: dict[str, BlockSpec] = {}
+        self.budget = ImageBudget.from_plc_section(data.get("plc", {}))
 
     def run(self) -> Project:
         self._tasks()
@@ -232,6 +235,10 @@ class _Checker:
             except ValueError as err:
                 self.diag.add((*path, "type"), str(err))
                 continue
+            too_big = self.budget.take(iec_type, shape)
+            if too_big is not None:
+                self.diag.add((*path, "type"), too_big)
+                continue
             area = _AREAS[spec.get("area", "memory")]
             address = None
             if "address" in spec:
@@ -254,6 +261,13 @@ class _Checker:
             lo, hi = spec.get("min"), spec.get("max")
             if lo is not None and hi is not None and lo > hi:
                 self.diag.add((*path, "min"), f"expected min <= max, found {lo} > {hi}")
+                lo = hi = None
+            for key in list(values):
+                problem = (non_finite_issue(iec_type, values[key])
+                           or range_issue(values[key], lo, hi))
+                if problem is not None:
+                    self.diag.add((*path, key), problem)
+                    del values[key]
             if "safe_value" in values and area is not Area.OUTPUT:
                 self.diag.add((*path, "safe_value"),
                               "expected safe_value only on output variables")
@@ -330,6 +344,10 @@ class _Checker:
                 self.diag.add(path, f"cannot declare the device's variables: {err}")
                 continue
             for var in declared:
+                too_big = self.budget.take(var.iec_type, var.shape)
+                if too_big is not None:
+                    self.diag.add(path, f"{var.name}: {too_big}")
+                    continue
                 self._add_variable(var, path)
             self.devices[name] = DeviceSpec(name, cls, settings, task, path)
             if task in self.tasks:
@@ -381,66 +399,40 @@ class _Checker:
     def _params(self, cls: type[FunctionBlock], spec: dict[str, Any],
                 path: KeyPath) -> dict[str, Any]:
         declared = cls.ports_of("param")
-        merged: dict[str, Any] = {}
+        loaded = ParamsFile()
         if "params_file" in spec:
-            merged.update(self._params_file(spec["params_file"], (*path, "params_file")))
-        merged.update(spec.get("params", {}))
+            loaded = read_params_file(spec["params_file"], (*path, "params_file"), self.diag)
+        given = spec.get("params", {})
         out: dict[str, Any] = {}
-        for key, value in merged.items():
+        for key, value in {**loaded.values, **given}.items():
             ppath = (*path, "params", key)
+            from_file = key not in given  # a file's text is never quoted back
+
+            def report(message: str, key: str = key, ppath: KeyPath = ppath,
+                       from_file: bool = from_file) -> None:
+                if from_file:
+                    file_issue(loaded, key, (*path, "params_file"), message, self.diag)
+                else:
+                    self.diag.add(ppath, message)
+
             if key not in declared:
-                self.diag.add(ppath, f"unknown parameter of {cls.__name__}; expected one of: "
-                                     f"{', '.join(sorted(declared)) or '(none)'}")
+                report(f"unknown parameter of {cls.__name__}; expected one of: "
+                       f"{', '.join(sorted(declared)) or '(none)'}")
                 continue
             try:
-                out[key] = declared[key].check(value)
+                checked = declared[key].check(value)
             except (ValueError, TypeError) as err:
-                self.diag.add(ppath, str(err))
+                report(expectation(declared[key], value) if from_file else str(err))
+                continue
+            problem = non_finite_issue(declared[key].iec_type, checked)
+            if problem is not None:
+                report(problem)
+                continue
+            out[key] = checked
         for key, port in declared.items():
             if port.required and key not in out:
                 self.diag.add((*path, "params"), f"missing required parameter {key!r}")
         return out
-
-    def _params_file(self, file: str, path: KeyPath) -> dict[str, Any]:
-
-        sub = Diagnostics(default_file=file)
-        data = load_yaml_file(Path(file), sub)
-        self.diag.issues.extend(sub.issues)
-        if data is None:
-            return {}
-        if not isinstance(data, dict):
-            self.diag.add(path, f"expected a mapping of parameters in {file}, "
-                                f"found {describe(data)}")
-            return {}
-        return self._params_document(data, file)
-
-    def _params_document(self, data: dict[str, Any], file: str) -> dict[str, Any]:
-        """Block parameters from a parameter file: a plain mapping, or a Hall
-        calibration or baseline document (``kind: hall_calibration | hall_baseline``,
-        as ``plc baseline`` writes them)."""
-        from function_blocks.acquisition.calibration import (
-            BASELINE_KIND,
-            CALIBRATION_KIND,
-            CalibrationFileError,
-            parse_baseline,
-            parse_calibration,
-        )
-
-        kind = data.get("kind")
-        if kind not in (BASELINE_KIND, CALIBRATION_KIND):
-            return data
-        sub = Diagnostics(default_file=file)
-        load_yaml_file(Path(file), sub)  # positions of the document's keys
-        try:
-            if kind == BASELINE_KIND:
-                return {"baseline_mT": parse_baseline(data).baseline_mT.tolist()}
-            cal = parse_calibration(data)
-            return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist()}
-        except CalibrationFileError as err:
-            for key, message in err.problems:
-                sub.add(_split(key), message)
-            self.diag.issues.extend(sub.issues)
-            return {}
 
     def _wires(self, cls: type[FunctionBlock], wiring: dict[str, Any], kind: str,
                path: KeyPath) -> tuple[dict[str, Wire], dict[str, tuple[int, ...]]]:
@@ -511,6 +503,10 @@ class _Checker:
                 value = port.check(target)
             except (ValueError, TypeError) as err:
                 self.diag.add(path, f"constant: {err}")
+                return None
+            problem = non_finite_issue(port.iec_type, value)
+            if problem is not None:
+                self.diag.add(path, f"constant: {problem}")
                 return None
             return Wire((), constant=value)
         self.diag.add(path, f"expected a variable name{' or a constant' if kind == 'input' else ''}"

@@ -8,6 +8,7 @@ schemas those layers pass in.
 
 from __future__ import annotations
 
+from io_config.limits import LIMITS
 from runtime.schema import ListOf, MapOf, Record, Scalar
 
 NAME_DOC = "letters, digits, '_' and '.'"
@@ -90,6 +91,7 @@ PLC = Record(
         "autostart": Scalar("bool", True),
         "snapshot_interval_ms": Scalar("float", 50.0, minimum=1.0),
         "realtime": REALTIME,
+        "limits": LIMITS,
     }
 )
 
