@@ -6,8 +6,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from io_config.diagnostics import Diagnostics
+from io_config.yaml_source import load_yaml_file
 from runtime.errors import ConfigError
 
 MAPS_DIR = Path(__file__).resolve().parent
@@ -56,10 +56,11 @@ def load_register_map(name_or_path: str, base_dir: Path | None = None) -> dict[s
         When the file is missing or not a YAML mapping.
     """
     path = register_map_path(name_or_path, base_dir)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError([f"{path}: cannot read register map: {err}"]) from err
+    # Read like a project file: size and node caps, messages by line without quoting.
+    diag = Diagnostics(default_file=str(path))
+    data = load_yaml_file(path, diag)
+    if diag.issues:
+        raise ConfigError([f"cannot read register map: {i}" for i in diag.issues])
     if not isinstance(data, dict):
         raise ConfigError(
             [f"{path}: expected a mapping with 'objects', found {type(data).__name__}"]

@@ -26,6 +26,7 @@ from canopen.objectdictionary import ObjectDictionary
 from canopen.sdo.client import SdoClient
 
 from runtime.drivers.base import Driver, FaultReport
+from runtime.drivers.canopen.eds_check import eds_issues
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, decode_emcy
 from runtime.drivers.canopen.heartbeat import HeartbeatConsumer
 from runtime.drivers.canopen.nmt import (
@@ -121,6 +122,11 @@ class CanopenMaster(Driver):
 
     kind: ClassVar[str] = "canopen"
     settings_schema: ClassVar[Record] = MASTER_SCHEMA
+
+    @classmethod
+    def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+        """Each drive's EDS read and its configuration planned, as ``open`` does."""
+        return eds_issues(settings)
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:

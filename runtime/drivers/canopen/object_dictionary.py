@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import configparser
+import io
 from pathlib import Path
 
 import canopen
 from canopen.objectdictionary import ObjectDictionary, ODArray, ODRecord, ODVariable
 
+from runtime.bounded_read import FileRefused, read_bounded
 from runtime.errors import DriverError
 
 ObjectRef = int | str
@@ -14,21 +17,62 @@ ObjectRef = int | str
 parameter name (``"Controlword"``) or by ``"Record name.Sub name"``."""
 
 
+MAX_EDS_BYTES = 8 << 20
+"""Largest EDS/DCF/EPF file read (8 MiB; drive EDS files are tens to hundreds of KB)."""
+
+EDS_SUFFIXES = (".eds", ".dcf", ".epf")
+
+
 def load_eds(path: str | Path, node_id: int) -> ObjectDictionary:
     """Parse an EDS/DCF file for one node.
+
+    The file is read with a size cap before parsing, and messages name the file and
+    the line but never quote its text (a wrong path may name any file).
 
     Raises
     ------
     DriverError
-        When the file is missing or not a valid EDS.
+        When the file is missing, too large, or not a valid EDS.
     """
     p = Path(path)
-    if not p.is_file():
-        raise DriverError(f"node {node_id}: EDS file {str(p)!r} not found")
+    where = f"node {node_id}: EDS file {str(p)!r}"
+    if p.suffix.lower() not in EDS_SUFFIXES:
+        raise DriverError(f"{where}: expected a file named *.eds, *.dcf or *.epf")
     try:
-        return canopen.import_od(str(p), node_id)
-    except Exception as err:  # the EDS parser raises configparser, ValueError, KeyError...
-        raise DriverError(f"node {node_id}: cannot parse EDS {str(p)!r}: {err}") from err
+        raw = read_bounded(p, MAX_EDS_BYTES, "EDS file")
+    except FileNotFoundError:
+        raise DriverError(f"{where} not found") from None
+    except FileRefused as err:
+        raise DriverError(f"node {node_id}: {err}") from None
+    except OSError as err:
+        raise DriverError(f"{where}: cannot read: {err.strerror or err}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")  # CiA 306 EDS are ASCII; some vendors write Latin-1
+    stream = io.StringIO(text)
+    stream.name = str(p)  # canopen picks the format from the name's suffix
+    try:
+        return canopen.import_od(stream, node_id)
+    except configparser.Error as err:
+        raise DriverError(f"{where}: not a valid EDS: {_ini_problem(err)}") from None
+    except Exception as err:  # the parser raises KeyError, ValueError, ... on odd content
+        raise DriverError(f"{where}: not a valid EDS ({type(err).__name__} while reading "
+                          "its objects)") from None
+
+
+def _ini_problem(err: configparser.Error) -> str:
+    """What is wrong with an INI file, by line number, without quoting the line."""
+    if isinstance(err, configparser.MissingSectionHeaderError):
+        return f"line {err.lineno} is not under a [section] header"
+    if isinstance(err, configparser.ParsingError):
+        lines = ", ".join(str(n) for n, _ in err.errors[:5])
+        return f"line(s) {lines} are not 'key = value'"
+    if isinstance(err, configparser.DuplicateSectionError):
+        return f"a section is defined twice (line {err.lineno})"
+    if isinstance(err, configparser.DuplicateOptionError):
+        return f"a key is defined twice in one section (line {err.lineno})"
+    return type(err).__name__
 
 
 def _parse_index_text(text: str) -> tuple[int, int | None] | None:
@@ -107,5 +151,6 @@ def resolve_object(od: ObjectDictionary, ref: ObjectRef, node_id: int) -> ODVari
     else:
         raise DriverError(f"node {node_id}: expected an object index or name, found {ref!r}")
     if var is None:
-        raise DriverError(f"node {node_id}: object {ref!r} is not in the EDS")
+        shown = f"0x{ref:04X}" if isinstance(ref, int) else repr(ref)
+        raise DriverError(f"node {node_id}: object {shown} is not in the EDS")
     return var
