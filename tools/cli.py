@@ -120,9 +120,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from tools.project_loading import load
+    from tools.project_loading import check_startable, load
 
     project = load(args.config, args.overrides)
+    check_startable(project)
     n_vars, n_blocks = len(project.variables), len(project.blocks)
     print(f"{args.config}: valid ({len(project.tasks)} task(s), {len(project.devices)} "
           f"device(s), {n_blocks} block(s), {n_vars} variable(s))")

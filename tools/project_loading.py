@@ -23,3 +23,24 @@ def load(config: str, overrides: list[str] | None = None) -> Project:
         With every problem, ``FILE:LINE:COL: key.path: message``.
     """
     return load_project(config, overrides, extra_sections())
+
+
+def check_startable(project: Project) -> None:
+    """Build what ``plc run`` builds before it opens a device, and drop it.
+
+    The simulated machine (when the project has a ``simulation`` section) and the PLC
+    with its drivers and blocks are constructed, which does no I/O, so that the
+    problems only construction finds are ``plc validate`` errors too.
+
+    Raises
+    ------
+    runtime.errors.ConfigError
+        As ``plc run`` would raise it.
+    """
+    from io_config.builder import build_plc
+    from runtime.clock import VirtualClock
+    from tools.machine import SimulatedMachine
+
+    clock = VirtualClock()
+    SimulatedMachine.from_project(project, None, clock)
+    build_plc(project, clock)

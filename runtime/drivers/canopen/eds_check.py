@@ -13,7 +13,7 @@ from typing import Any
 
 from runtime.drivers.canopen.object_dictionary import load_eds
 from runtime.drivers.canopen.sdo_configuration import plan_drive
-from runtime.drivers.canopen.settings import parse_settings
+from runtime.drivers.canopen.settings import DRIVE_SCHEMA, parse_settings
 from runtime.errors import DriverError
 
 
@@ -31,6 +31,11 @@ def eds_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
         ``drives.<name>.eds`` for an unreadable or invalid file, ``drives.<name>`` for
         an object the settings need and the EDS does not give.
     """
+    drives = settings.get("drives")
+    if not isinstance(drives, Mapping) or not all(
+            isinstance(d, Mapping) and all(k in d for k in DRIVE_SCHEMA.required)
+            for d in drives.values()):
+        return []  # the schema check has reported what is missing
     try:
         config = parse_settings(settings)
     except DriverError as err:
