@@ -202,7 +202,7 @@ def load_yaml_file(path: Path, diag: Diagnostics, replaced: set[KeyPath] | None 
     than :data:`MAX_FILE_BYTES` and anything but a regular file are refused unread.
     """
     try:
-        raw = read_bounded(path, MAX_FILE_BYTES, "YAML file")
+        raw = read_bounded(path, MAX_FILE_BYTES, "a YAML file")
     except FileRefused as err:
         diag.issues.append(f"{path}:1:1: <file>: {err}")
         return None

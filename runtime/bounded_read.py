@@ -20,7 +20,7 @@ class FileRefused(ValueError):
     """
 
 
-def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
+def read_bounded(path: str | Path, max_bytes: int, what: str = "a file") -> bytes:
     """Read a whole regular file of at most ``max_bytes`` bytes.
 
     The size is checked on the open file before reading, and the read itself stops
@@ -34,7 +34,7 @@ def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
     max_bytes
         Largest accepted size in bytes.
     what
-        What the file is, for messages (``"EDS file"``).
+        What the file should be, for messages (``"an EDS file"``).
 
     Raises
     ------
@@ -49,9 +49,9 @@ def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            raise FileRefused(f"expected a regular {what}, found {_kind(info.st_mode)} {str(p)!r}")
+            raise FileRefused(f"expected {what}, found {_kind(info.st_mode)} {str(p)!r}")
         if info.st_size > max_bytes:
-            raise FileRefused(f"expected a {what} of at most {_size(max_bytes)}, found "
+            raise FileRefused(f"expected {what} of at most {_size(max_bytes)}, found "
                               f"{str(p)!r} of {_size(info.st_size)}")
         chunks: list[bytes] = []
         total = 0
@@ -62,7 +62,7 @@ def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
             chunks.append(chunk)
             total += len(chunk)
         if total > max_bytes:
-            raise FileRefused(f"expected a {what} of at most {_size(max_bytes)}, found "
+            raise FileRefused(f"expected {what} of at most {_size(max_bytes)}, found "
                               f"{str(p)!r} larger")
         return b"".join(chunks)
     finally:

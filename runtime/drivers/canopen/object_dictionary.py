@@ -39,7 +39,7 @@ def load_eds(path: str | Path, node_id: int) -> ObjectDictionary:
     if p.suffix.lower() not in EDS_SUFFIXES:
         raise DriverError(f"{where}: expected a file named *.eds, *.dcf or *.epf")
     try:
-        raw = read_bounded(p, MAX_EDS_BYTES, "EDS file")
+        raw = read_bounded(p, MAX_EDS_BYTES, "an EDS file")
     except FileNotFoundError:
         raise DriverError(f"{where} not found") from None
     except FileRefused as err:
