@@ -75,3 +75,46 @@ def test_alias_bomb_is_refused(tmp_path: Path) -> None:
         assert any("nodes" in i for i in err.issues)
     else:
         raise AssertionError("the alias bomb was accepted")
+
+
+HOSTILE = [float("nan"), float("inf"), -float("inf"), 10**30, -(10**30), 2**63, "",
+           "ARRAY[0..1000000000000] OF LREAL", "ARRAY[0..100000000] OF LREAL",
+           "LREAL[99999999999]", "ARRAY[-5..-9] OF BOOL", ".foo:X", ":X", "os:", "os:system",
+           "a..b:C", "/dev/zero", "/etc/passwd", "/proc/self/maps", "%IX99999999999.0",
+           "x" * 5000, "NOT NOT NOT a", [float("nan")] * 3, {"<<": 1}]
+
+
+def _leaf_paths(node: object, path: tuple[object, ...] = ()) -> list[tuple[object, ...]]:
+    if isinstance(node, dict):
+        return [p for k, v in node.items() for p in _leaf_paths(v, (*path, k))] or [path]
+    if isinstance(node, list):
+        return [p for i, v in enumerate(node) for p in _leaf_paths(v, (*path, i))] or [path]
+    return [path]
+
+
+DEMO_LEAVES = _leaf_paths(yaml.safe_load(DEMO_TEXT))
+
+
+@FUZZ
+@given(st.lists(st.tuples(st.integers(0, len(DEMO_LEAVES) - 1), st.sampled_from(HOSTILE)),
+                min_size=1, max_size=3))
+def test_hostile_values_in_the_demo(tmp_path: Path, edits: list[tuple[int, object]]) -> None:
+    """Huge sizes, non-finite numbers, bad import paths and foreign files anywhere in a
+    valid project: a config error (never quoting /etc/passwd) or a valid project."""
+    data = yaml.safe_load(DEMO_TEXT)
+    for index, value in edits:
+        *parents, last = DEMO_LEAVES[index]
+        node = data
+        for part in parents:
+            node = node[part]
+        node[last] = value
+    p = tmp_path / "fuzz.yaml"
+    p.write_text(yaml.safe_dump(data))
+    try:
+        load_project(p)
+    except ConfigError as err:
+        first_passwd_line = Path("/etc/passwd").read_text().splitlines()[0] \
+            if Path("/etc/passwd").is_file() else "\0"
+        for issue in err.issues:
+            assert issue.count(":") >= 3, issue
+            assert first_passwd_line not in issue, issue
