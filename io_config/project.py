@@ -6,6 +6,7 @@ blocks); :mod:`io_config.builder` turns it into a running :class:`runtime.plc.Pl
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -569,6 +570,14 @@ class _Checker:
                 self._known(name, ("trace", "variables", i))
         if "task" in trace:
             self._default_task(("trace",), trace["task"])
+        target = trace.get("path")
+        if isinstance(target, str) and target:
+            # The run creates the file (relative to the working folder); a missing or
+            # read-only folder would stop it at start.
+            folder = Path(target).parent
+            if not folder.is_dir() or not os.access(folder, os.W_OK):
+                self.diag.add(("trace", "path"), f"expected a file in an existing, writable "
+                                                 f"folder, found {target!r}")
 
 
 def _resolve_register_maps(settings: dict[str, Any], base_dir: Path) -> dict[str, Any]:

@@ -302,3 +302,12 @@ def test_validate_end_to_end(tmp_path: Path, case: str) -> None:
     assert out.returncode == 2, out.stderr
     assert out.stderr.startswith(str(p)) and needle in out.stderr
     assert SECRET not in out.stderr
+
+
+def test_trace_into_a_missing_folder_fails_validate(tmp_path: Path) -> None:
+    text = HEAD + "variables:\n  a: {type: BOOL}\ntrace:\n  path: TARGET\n"
+    bad = write(tmp_path, text.replace("TARGET", str(tmp_path / "nope" / "t.csv")))
+    assert issues_of(bad) == [f"{bad}:6:3: trace.path: expected a file in an existing, "
+                              f"writable folder, found '{tmp_path / 'nope' / 't.csv'}'"]
+    good = write(tmp_path, text.replace("TARGET", str(tmp_path / "t.csv")), "good.yaml")
+    assert load_project(good).section("trace")["path"] == str(tmp_path / "t.csv")
