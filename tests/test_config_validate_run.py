@@ -19,8 +19,8 @@ import pytest
 from io_config.builder import build_plc
 from io_config.project import load_project
 from runtime.clock import VirtualClock
-from runtime.drivers.canopen.eds_check import eds_issues
 from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.open_checks import open_issues
 from runtime.errors import ConfigError, DriverError
 from tools.cli import main
 
@@ -106,7 +106,7 @@ def test_drives_sharing_a_node_id_are_a_validate_error(tmp_path: Path) -> None:
 
 def test_good_eds_validates_and_open_would_accept_it(tmp_path: Path) -> None:
     project = load_project(canopen_project(tmp_path, EDS))
-    assert eds_issues(project.devices["can0"].settings) == []
+    assert open_issues(project.devices["can0"].settings) == []
 
 
 def test_huge_eds_is_refused_unread(tmp_path: Path) -> None:
@@ -311,3 +311,12 @@ def test_trace_into_a_missing_folder_fails_validate(tmp_path: Path) -> None:
                               f"writable folder, found '{tmp_path / 'nope' / 't.csv'}'"]
     good = write(tmp_path, text.replace("TARGET", str(tmp_path / "t.csv")), "good.yaml")
     assert load_project(good).section("trace")["path"] == str(tmp_path / "t.csv")
+
+
+def test_unknown_can_interface_fails_validate(tmp_path: Path) -> None:
+    p = canopen_project(tmp_path, EDS)
+    issues = issues_of(p, ["devices.can0.interface=sockcan"])
+    assert len(issues) == 1
+    assert issues[0].startswith("--set:1:1: devices.can0.interface: expected a python-can "
+                                "interface (")
+    assert issues[0].endswith("found 'sockcan'") and "socketcan" in issues[0]

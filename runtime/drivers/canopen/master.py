@@ -26,7 +26,6 @@ from canopen.objectdictionary import ObjectDictionary
 from canopen.sdo.client import SdoClient
 
 from runtime.drivers.base import Driver, FaultReport
-from runtime.drivers.canopen.eds_check import eds_issues
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, decode_emcy
 from runtime.drivers.canopen.heartbeat import HeartbeatConsumer
 from runtime.drivers.canopen.nmt import (
@@ -38,6 +37,7 @@ from runtime.drivers.canopen.nmt import (
     nmt_command_data,
 )
 from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.open_checks import open_issues
 from runtime.drivers.canopen.sdo_configuration import (
     CONTROLWORD,
     POSITION_ACTUAL,
@@ -125,8 +125,9 @@ class CanopenMaster(Driver):
 
     @classmethod
     def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
-        """Each drive's EDS read and its configuration planned, as ``open`` does."""
-        return eds_issues(settings)
+        """The interface looked up, each drive's EDS read and its configuration planned,
+        as ``open`` does."""
+        return open_issues(settings)
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:

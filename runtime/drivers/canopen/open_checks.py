@@ -1,9 +1,10 @@
-"""What ``plc validate`` checks of a CANopen master's EDS files, without bus traffic.
+"""What ``plc validate`` checks of a CANopen master before it opens, without bus traffic.
 
 The master reads each drive's EDS and plans its configuration (PDO mappings, the
-CiA 402 objects, heartbeat and SYNC writes, user SDOs) when it opens; the same steps
-run here at validation, so a project that validates does not stop at ``open`` on an
-EDS that is missing, not an EDS, or lacks a mapped object.
+CiA 402 objects, heartbeat and SYNC writes, user SDOs) when it opens, and asks
+python-can for the configured interface; the same steps run here at validation, so a
+project that validates does not stop at ``open`` on an EDS that is missing, not an
+EDS, or lacks a mapped object, nor on an interface name python-can does not know.
 """
 
 from __future__ import annotations
@@ -15,6 +16,23 @@ from runtime.drivers.canopen.object_dictionary import load_eds
 from runtime.drivers.canopen.sdo_configuration import plan_drive
 from runtime.drivers.canopen.settings import DRIVE_SCHEMA, parse_settings
 from runtime.errors import DriverError
+
+
+def open_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """Problems ``open`` would raise from the settings alone (see :func:`eds_issues`)."""
+    return interface_issues(settings) + eds_issues(settings)
+
+
+def interface_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """An ``interface`` python-can has no backend for (built-in or plug-in)."""
+    from can.interfaces import VALID_INTERFACES
+
+    interface = settings.get("interface", "virtual")
+    if isinstance(interface, str) and interface not in VALID_INTERFACES:
+        known = ", ".join(sorted(VALID_INTERFACES))
+        return [("interface", f"expected a python-can interface ({known}), "
+                              f"found {interface!r}")]
+    return []
 
 
 def eds_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
