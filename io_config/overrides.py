@@ -5,9 +5,8 @@ from __future__ import annotations
 import re
 from typing import Any
 
-import yaml
-
 from io_config.diagnostics import Diagnostics, KeyPath, Location
+from io_config.yaml_source import load_yaml_text
 
 SET_FILE = "--set"
 _INDEX = re.compile(r"^(.*)\[(\d+)\]$")
@@ -55,10 +54,14 @@ def apply_overrides(data: Any, overrides: list[str], diag: Diagnostics) -> Any:
         except ValueError as err:
             diag.issues.append(f"{SET_FILE}:{n}:1: {key}: {err}")
             continue
-        try:
-            value = yaml.safe_load(raw) if raw.strip() else ""
-        except yaml.YAMLError:
-            value = raw
+        value: Any = ""
+        if raw.strip():
+            # Parsed like the project (node cap, aliases expanded at most that far);
+            # what does not parse stays the text given.
+            parsed = Diagnostics()
+            value = load_yaml_text(raw, SET_FILE, parsed)
+            if parsed.issues:
+                value = raw
         node: Any = data
         ok = True
         for i, part in enumerate(path[:-1]):
