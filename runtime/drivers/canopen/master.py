@@ -37,6 +37,7 @@ from runtime.drivers.canopen.nmt import (
     nmt_command_data,
 )
 from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.open_checks import open_issues
 from runtime.drivers.canopen.sdo_configuration import (
     CONTROLWORD,
     POSITION_ACTUAL,
@@ -121,6 +122,12 @@ class CanopenMaster(Driver):
 
     kind: ClassVar[str] = "canopen"
     settings_schema: ClassVar[Record] = MASTER_SCHEMA
+
+    @classmethod
+    def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+        """The interface looked up, each drive's EDS read and its configuration planned,
+        as ``open`` does."""
+        return open_issues(settings)
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
