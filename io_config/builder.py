@@ -83,7 +83,8 @@ def build_plc(project: Project, clock: Clock | None = None) -> Plc:
                 exec_p99_ms=b.get("exec_p99_ms"), exec_max_ms=b.get("exec_max_ms"),
                 lateness_p99_ms=b.get("lateness_p99_ms"),
                 lateness_max_ms=b.get("lateness_max_ms"), overruns=b.get("overruns"),
-                exec_p50_ms=b.get("exec_p50_ms"),
+                exec_p50_ms=b.get("exec_p50_ms"), jitter_p99_ms=b.get("jitter_p99_ms"),
+                watchdog_trips=b.get("watchdog_trips"),
             ),
         )
         calls = [_block_call(project, image, bname) for bname in spec.blocks]

@@ -20,6 +20,9 @@ BUDGETS = Record(
         "lateness_p99_ms": Scalar("float", minimum=0.0, doc="99th percentile start lateness"),
         "lateness_max_ms": Scalar("float", minimum=0.0, doc="worst start lateness"),
         "overruns": Scalar("int", minimum=0, doc="watchdog overruns allowed"),
+        "jitter_p99_ms": Scalar("float", minimum=0.0,
+                                doc="99th percentile start-to-start deviation"),
+        "watchdog_trips": Scalar("int", minimum=0, doc="watchdog trips allowed"),
     }
 )
 

@@ -34,7 +34,10 @@ class WatchdogReaction(Enum):
 class TaskBudgets:
     """Compliance limits checked by ``plc check-cycle`` (None: not checked).
 
-    All in milliseconds except ``overruns`` (a count).
+    All in milliseconds except ``overruns`` and ``watchdog_trips`` (counts).
+    ``jitter_p99_ms`` limits the 99th percentile of the start-to-start deviation:
+    how far the time between two consecutive cycle starts strays from the
+    scheduled step (real clock only).
     """
 
     exec_p50_ms: float | None = None
@@ -43,6 +46,8 @@ class TaskBudgets:
     lateness_p99_ms: float | None = None
     lateness_max_ms: float | None = None
     overruns: int | None = None
+    jitter_p99_ms: float | None = None
+    watchdog_trips: int | None = None
 
     def as_dict(self) -> dict[str, float | int | None]:
         """JSON-friendly form."""
@@ -115,6 +120,8 @@ class Task:
         self.exec_stats = RunningStats()
         self.block_stats = [RunningStats() for _ in calls]
         self.lateness_stats = RunningStats()
+        self.jitter_stats = RunningStats()
+        self._last_lateness_s: float | None = None
         self.cycles = 0
         self.overruns = 0
         self.skipped = 0
@@ -199,8 +206,36 @@ class Task:
         self.exec_stats.add(exec_ms)
         if not virtual:
             self.lateness_stats.add(max(0.0, lateness_s) * 1e3)
+            self._add_jitter(lateness_s)
         self.cycles += 1
         return self._watchdog(exec_ms)
+
+    def _add_jitter(self, lateness_s: float) -> None:
+        """Start-to-start deviation (ms): the change of lateness between two cycles.
+
+        The start of a cycle is its deadline plus its lateness, so the deviation of
+        the start-to-start time from the scheduled step is the difference of the two
+        latenesses (a skipped deadline widens the scheduled step, it is no jitter).
+        """
+        last = self._last_lateness_s
+        self._last_lateness_s = lateness_s
+        if last is not None:
+            self.jitter_stats.add(abs(lateness_s - last) * 1e3)
+
+    def reset_stats(self) -> None:
+        """Forget the timing statistics and counters (end of a warm-up).
+
+        The cycle count and the watchdog's present streak are kept.
+        """
+        self.exec_stats.reset()
+        self.lateness_stats.reset()
+        self.jitter_stats.reset()
+        for st in self.block_stats:
+            st.reset()
+        self._last_lateness_s = None
+        self.overruns = 0
+        self.skipped = 0
+        self.watchdog_trips = 0
 
     def _watchdog(self, exec_ms: float) -> bool:
         wd_ms = self.config.watchdog_s * 1e3
@@ -224,6 +259,7 @@ class Task:
             "cycles": self.cycles,
             "exec_ms": self.exec_stats.as_dict(),
             "lateness_ms": self.lateness_stats.as_dict(),
+            "jitter_ms": self.jitter_stats.as_dict(),
             "overruns": self.overruns,
             "skipped": self.skipped,
             "watchdog_trips": self.watchdog_trips,

@@ -1,95 +1,202 @@
-"""``plc check-cycle``: real-time compliance of each task against its YAML budgets."""
+"""``plc check-cycle``: real-time compliance of each task against its YAML budgets.
+
+One check is ``repeat`` runs of ``warmup + cycles`` cycles of the fastest task on
+the real clock, each with a fresh PLC and simulated machine. The first ``warmup``
+cycles of every task are run but not counted (start-up: first Modbus connection,
+caches, the drives' state machine). A budget holds when it holds in every run;
+the table, the JSON report and the JUnit XML give the worst run and the spread.
+"""
 
 from __future__ import annotations
 
 import json
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from io_config.builder import make_clock
 from runtime.plc import Plc
+from runtime.task import Task
+from tools.compliance import BudgetResult, evaluate, passed, table_lines
+from tools.cycle_plot import TaskHistograms
 from tools.project_loading import load
 from tools.report import base_report
 
-_CHECKS = (
-    ("exec_p50_ms", "exec_ms", "p50", "exec p50"),
-    ("exec_p99_ms", "exec_ms", "p99", "exec p99"),
-    ("exec_max_ms", "exec_ms", "max", "exec max"),
-    ("lateness_p99_ms", "lateness_ms", "p99", "lateness p99"),
-    ("lateness_max_ms", "lateness_ms", "max", "lateness max"),
-)
+
+@dataclass
+class CheckCycleOptions:
+    """What ``plc check-cycle`` was asked for."""
+
+    config: str
+    overrides: list[str] = field(default_factory=list)
+    cycles: int = 1000
+    warmup: int = 0
+    repeat: int = 1
+    report: str | None = None
+    junit: str | None = None
+    plot: str | None = None
+    quiet: bool = False
 
 
-def evaluate(plc: Plc) -> tuple[list[str], bool]:
-    """Table lines per task and whether every budget held."""
-    ok = True
-    lines: list[str] = []
-    for task in plc.tasks:
-        st = task.stats()
-        budgets = task.config.budgets
-        lines.append(f"task {task.name}: {st['cycles']} cycles of {st['interval_ms']:g} ms")
-        lines.append(f"  {'figure':<14}{'measured':>11}{'budget':>10}  result")
-        for key, group, stat, label in _CHECKS:
-            limit = getattr(budgets, key)
-            value = st[group].get(stat)
-            verdict = "-"
-            if limit is not None and value is not None:
-                passed = value <= limit
-                ok &= passed
-                verdict = "ok" if passed else "MISS"
-            lines.append(f"  {label:<14}{_fmt(value):>11}{_fmt(limit):>10}  {verdict}")
-        verdict = "-"
-        if budgets.overruns is not None:
-            passed = task.overruns <= budgets.overruns
-            ok &= passed
-            verdict = "ok" if passed else "MISS"
-        lines.append(f"  {'overruns':<14}{task.overruns:>11}"
-                     f"{_fmt(budgets.overruns):>10}  {verdict}")
-    return lines, ok
+@dataclass
+class RunResult:
+    """One run's figures."""
+
+    stats: dict[str, dict[str, Any]]
+    report: dict[str, Any]
+    realtime: dict[str, Any]
 
 
-def check_cycle(config: str, overrides: list[str], cycles: int, report: str | None) -> int:
-    """Run ``cycles`` cycles of the fastest task in real time; exit 1 on any miss."""
+@dataclass
+class CheckResult:
+    """The whole check: every run and the verdicts."""
+
+    runs: list[RunResult]
+    results: list[BudgetResult]
+    histograms: dict[str, TaskHistograms]
+    wall_s: float
+    project_name: str
+
+    @property
+    def ok(self) -> bool:
+        """No budget failed in any run."""
+        return passed(self.results)
+
+
+def _install_warmup(task: Task, warmup: int) -> None:
+    """Forget the task's statistics when its first ``warmup`` cycles are done.
+
+    A cycle observer runs after the cycle's publish and before its figures are
+    added, so resetting while the task is on cycle number ``warmup`` (0-based)
+    counts that cycle and every later one.
+    """
+    if warmup <= 0:
+        return
+
+    def observe(t: Task, now_s: float) -> None:
+        if t.cycles == warmup:
+            t.reset_stats()
+
+    task.cycle_observers.append(observe)
+
+
+def run_once(opts: CheckCycleOptions, index: int) -> tuple[RunResult, dict[str, Task]]:
+    """One run on the real clock with the project's simulated machine (if any)."""
     from tools.machine import SimulatedMachine, running_plc
 
-    project = load(config, overrides)
+    project = load(opts.config, list(opts.overrides))
     clock = make_clock(project, virtual=False)
     machine = SimulatedMachine.from_project(project, None, clock)
     with running_plc(project, clock, machine) as plc:
         fastest = min(t.config.interval_s for t in plc.tasks)
-        duration = cycles * fastest
-        print(f"check-cycle: {cycles} cycles ({duration:g} s) in real time", file=sys.stderr)
+        duration = (opts.cycles + opts.warmup) * fastest
+        for task in plc.tasks:
+            # Slower tasks warm up over the same stretch of time as the fastest.
+            ratio = max(1, round(task.config.interval_s / fastest))
+            _install_warmup(task, opts.warmup // ratio)
+        if not opts.quiet:
+            print(f"check-cycle: run {index + 1}/{opts.repeat}: {opts.cycles} cycles "
+                  f"(+{opts.warmup} warm-up, {duration:g} s) in real time", file=sys.stderr)
         t0 = time.perf_counter()
-
-        def progress(p: Plc) -> None:
-            from tools.cli import progress_line
-
-            task = p.tasks[0]
-            progress_line(f"check-cycle: {task.cycles}/{cycles} cycles, exec p99 "
-                          f"{task.exec_stats.percentile(99.0):.3f} ms, overruns {task.overruns}")
-
-        plc.run(duration, progress, 1.0)
-        if sys.stderr.isatty():
+        plc.run(duration, None if opts.quiet else _progress(opts.cycles + opts.warmup), 1.0)
+        if sys.stderr.isatty() and not opts.quiet:
             sys.stderr.write("\n")
         wall = time.perf_counter() - t0
-        lines, ok = evaluate(plc)
-        for line in lines:
-            print(line)
-        rt = plc.realtime_report
-        print(f"realtime: SCHED_FIFO {'on' if rt.sched_fifo else 'off'}, memory lock "
-              f"{'on' if rt.lock_memory else 'off'}, gc frozen {'yes' if rt.gc_frozen else 'no'}"
-              + ("".join(f"\n  note: {m}" for m in rt.messages)))
-        print("result: PASS" if ok else "result: FAIL (a task missed a budget)")
-        if report:
-            data: dict[str, Any] = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
-            data["check_cycle"] = {"pass": ok, "lines": lines}
-            Path(report).write_text(json.dumps(data, indent=2) + "\n")
-        return 0 if ok else 1
+        stats = {t.name: t.stats() for t in plc.tasks}
+        report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
+        for name, st in stats.items():
+            report["tasks"][name]["jitter_ms"] = {k: st["jitter_ms"].get(k)
+                                                  for k in ("p50", "p99", "max")}
+            report["tasks"][name]["counted_cycles"] = st["exec_ms"]["count"]
+        return (RunResult(stats, report, plc.realtime_report.as_dict()),
+                {t.name: t for t in plc.tasks})
 
 
-def _fmt(v: float | int | None) -> str:
-    if v is None:
-        return "-"
-    return f"{v:.3f}" if isinstance(v, float) else str(v)
+def run_check(opts: CheckCycleOptions) -> CheckResult:
+    """Run the check (every repeat) and evaluate the budgets."""
+    if opts.cycles < 1 or opts.warmup < 0 or opts.repeat < 1:
+        from runtime.errors import ConfigError
+
+        raise ConfigError([f"--cycles:1:1: check-cycle: expected --cycles >= 1, --warmup "
+                           f">= 0 and --repeat >= 1, found {opts.cycles}, {opts.warmup}, "
+                           f"{opts.repeat}"])
+    t0 = time.perf_counter()
+    runs: list[RunResult] = []
+    hists: dict[str, TaskHistograms] = {}
+    name = Path(opts.config).stem
+    for k in range(opts.repeat):
+        run, tasks = run_once(opts, k)
+        runs.append(run)
+        for tname, task in tasks.items():
+            hists.setdefault(tname, TaskHistograms()).add(task.exec_stats, task.lateness_stats)
+    results = evaluate([r.stats for r in runs])
+    return CheckResult(runs, results, hists, time.perf_counter() - t0, name)
+
+
+def conditions(opts: CheckCycleOptions, check: CheckResult) -> dict[str, str]:
+    """What the run was made under, as JUnit properties."""
+    rt = check.runs[-1].realtime
+    return {
+        "config": opts.config,
+        "overrides": " ".join(opts.overrides),
+        "cycles": str(opts.cycles),
+        "warmup_cycles": str(opts.warmup),
+        "repeat": str(opts.repeat),
+        "clock": "real",
+        "sched_fifo": str(rt["sched_fifo"]).lower(),
+        "lock_memory": str(rt["lock_memory"]).lower(),
+        "gc_frozen": str(rt["gc_frozen"]).lower(),
+        "realtime_notes": "; ".join(rt["messages"]),
+    }
+
+
+def check_cycle(opts: CheckCycleOptions) -> int:
+    """Run the check, print the table, write the outputs asked for; exit 1 on a miss."""
+    check = run_check(opts)
+    lines = table_lines(check.results, opts.repeat)
+    for line in lines:
+        print(line)
+    rt = check.runs[-1].realtime
+    print(f"realtime: SCHED_FIFO {'on' if rt['sched_fifo'] else 'off'}, memory lock "
+          f"{'on' if rt['lock_memory'] else 'off'}, gc frozen "
+          f"{'yes' if rt['gc_frozen'] else 'no'}"
+          + "".join(f"\n  note: {m}" for m in rt["messages"]))
+    print("result: PASS" if check.ok else "result: FAIL (a task missed a budget)")
+    if opts.report:
+        data: dict[str, Any] = dict(check.runs[-1].report)
+        data["check_cycle"] = {
+            "pass": check.ok, "cycles": opts.cycles, "warmup_cycles": opts.warmup,
+            "repeat": opts.repeat, "conditions": conditions(opts, check),
+            "results": [r.as_dict() for r in check.results], "lines": lines,
+            "runs": [r.report for r in check.runs],
+        }
+        Path(opts.report).write_text(json.dumps(data, indent=2) + "\n")
+        print(f"report: {opts.report}")
+    if opts.junit:
+        from tools.junit_report import write_junit
+
+        write_junit(opts.junit, check.results, check.project_name, check.wall_s,
+                    conditions(opts, check))
+        print(f"junit: {opts.junit}")
+    if opts.plot:
+        from tools.cycle_plot import plot_cycles
+
+        title = (f"{opts.config}: {opts.cycles} cycles x {opts.repeat} run(s), "
+                 f"{opts.warmup} warm-up excluded, "
+                 f"SCHED_FIFO {'on' if rt['sched_fifo'] else 'off'}")
+        plot_cycles(opts.plot, check.histograms, check.results, title)
+        print(f"plot: {opts.plot}")
+    return 0 if check.ok else 1
+
+
+def _progress(total: int) -> Any:
+    def show(p: Plc) -> None:
+        from tools.cli import progress_line
+
+        task = p.tasks[0]
+        progress_line(f"check-cycle: {task.cycles}/{total} cycles, exec p99 "
+                      f"{task.exec_stats.percentile(99.0):.3f} ms, overruns {task.overruns}")
+
+    return show

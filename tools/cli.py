@@ -50,8 +50,18 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("check-cycle", help="real-time compliance against the YAML budgets")
     add_config(c)
-    c.add_argument("--cycles", type=int, default=1000, help="cycles of the fastest task")
-    c.add_argument("--report", metavar="FILE.json")
+    c.add_argument("--cycles", type=int, default=1000,
+                   help="counted cycles of the fastest task (default 1000)")
+    c.add_argument("--warmup", type=int, default=0, metavar="N",
+                   help="run N more cycles first and leave them out of every figure")
+    c.add_argument("--repeat", type=int, default=1, metavar="K",
+                   help="repeat the run K times; verdict on the worst run, spread reported")
+    c.add_argument("--report", metavar="FILE.json", help="write the JSON report")
+    c.add_argument("--junit", metavar="FILE.xml",
+                   help="write JUnit XML: one test case per task and budget")
+    c.add_argument("--plot", metavar="FILE.png",
+                   help="draw each task's exec-time and lateness histograms with budgets")
+    c.add_argument("--quiet", action="store_true", help="no progress lines")
 
     e = sub.add_parser("estimate", help="run the pose estimator offline on a recording")
     add_config(e)
@@ -142,9 +152,12 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _check_cycle(args: argparse.Namespace) -> int:
-    from tools.check_cycle import check_cycle
+    from tools.check_cycle import CheckCycleOptions, check_cycle
 
-    return check_cycle(args.config, args.overrides, args.cycles, args.report)
+    return check_cycle(CheckCycleOptions(
+        config=args.config, overrides=args.overrides, cycles=args.cycles,
+        warmup=args.warmup, repeat=args.repeat, report=args.report, junit=args.junit,
+        plot=args.plot, quiet=args.quiet))
 
 
 def _estimate(args: argparse.Namespace) -> int:
