@@ -63,6 +63,13 @@ def _parser() -> argparse.ArgumentParser:
                    help="draw each task's exec-time and lateness histograms with budgets")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
 
+    d = sub.add_parser("check-determinism",
+                       help="run twice on the virtual clock; exit 1 if reports or traces differ")
+    add_config(d)
+    d.add_argument("--cycles", type=int, default=200, help="cycles of the fastest task per run")
+    d.add_argument("--scenario", help="simulation scenario (default: the project's)")
+    d.add_argument("--runs", type=int, default=2, help="number of runs compared (>= 2)")
+
     e = sub.add_parser("estimate", help="run the pose estimator offline on a recording")
     add_config(e)
     e.add_argument("--input", required=True, metavar="READINGS.csv")
@@ -160,6 +167,16 @@ def _check_cycle(args: argparse.Namespace) -> int:
         plot=args.plot, quiet=args.quiet))
 
 
+def _check_determinism(args: argparse.Namespace) -> int:
+    from tools.determinism import check_determinism_command
+
+    if args.runs < 2 or args.cycles < 1:
+        print("plc: check-determinism needs --runs >= 2 and --cycles >= 1", file=sys.stderr)
+        return EXIT_CONFIG
+    return check_determinism_command(args.config, args.overrides, args.cycles, args.scenario,
+                                     args.runs)
+
+
 def _estimate(args: argparse.Namespace) -> int:
     from tools.estimate_command import estimate_command
 
@@ -193,6 +210,7 @@ def _baseline(args: argparse.Namespace) -> int:
 
 _HANDLERS: dict[str, Any] = {
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
+    "check-determinism": _check_determinism,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
 }
 
