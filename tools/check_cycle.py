@@ -9,7 +9,9 @@ the table, the JSON report and the JUnit XML give the worst run and the spread.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -19,6 +21,14 @@ from typing import Any
 from io_config.builder import make_clock
 from runtime.plc import Plc
 from runtime.task import Task
+from tools.background_load import (
+    LoadKind,
+    LoadRecord,
+    LoadSpec,
+    hmi_load,
+    machine_load,
+    parse_loads,
+)
 from tools.compliance import BudgetResult, evaluate, passed, table_lines
 from tools.cycle_plot import TaskHistograms
 from tools.project_loading import load
@@ -38,6 +48,8 @@ class CheckCycleOptions:
     junit: str | None = None
     plot: str | None = None
     quiet: bool = False
+    loads: list[str] = field(default_factory=list)
+    """``--load`` options: ``cpu:N``, ``io``, ``hmi``."""
 
 
 @dataclass
@@ -58,6 +70,8 @@ class CheckResult:
     histograms: dict[str, TaskHistograms]
     wall_s: float
     project_name: str
+    load: LoadRecord
+    loadavg_before: tuple[float, float, float]
 
     @property
     def ok(self) -> bool:
@@ -82,8 +96,13 @@ def _install_warmup(task: Task, warmup: int) -> None:
     task.cycle_observers.append(observe)
 
 
-def run_once(opts: CheckCycleOptions, index: int) -> tuple[RunResult, dict[str, Task]]:
-    """One run on the real clock with the project's simulated machine (if any)."""
+def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None = None,
+             record: LoadRecord | None = None) -> tuple[RunResult, dict[str, Task]]:
+    """One run on the real clock with the project's simulated machine (if any).
+
+    With an ``hmi`` load the project's HMI is served and open in headless Chromium
+    during the run (the cpu and io loads are the caller's, see :func:`run_check`).
+    """
     from tools.machine import SimulatedMachine, running_plc
 
     project = load(opts.config, list(opts.overrides))
@@ -99,8 +118,12 @@ def run_once(opts: CheckCycleOptions, index: int) -> tuple[RunResult, dict[str, 
         if not opts.quiet:
             print(f"check-cycle: run {index + 1}/{opts.repeat}: {opts.cycles} cycles "
                   f"(+{opts.warmup} warm-up, {duration:g} s) in real time", file=sys.stderr)
-        t0 = time.perf_counter()
-        plc.run(duration, None if opts.quiet else _progress(opts.cycles + opts.warmup), 1.0)
+        with contextlib.ExitStack() as stack:
+            if any(s.kind is LoadKind.HMI for s in loads or ()):
+                stack.enter_context(hmi_load(plc, project, record or LoadRecord()))
+            t0 = time.perf_counter()
+            plc.run(duration, None if opts.quiet else _progress(opts.cycles + opts.warmup),
+                    1.0)
         if sys.stderr.isatty() and not opts.quiet:
             sys.stderr.write("\n")
         wall = time.perf_counter() - t0
@@ -122,17 +145,23 @@ def run_check(opts: CheckCycleOptions) -> CheckResult:
         raise ConfigError([f"--cycles:1:1: check-cycle: expected --cycles >= 1, --warmup "
                            f">= 0 and --repeat >= 1, found {opts.cycles}, {opts.warmup}, "
                            f"{opts.repeat}"])
+    specs = parse_loads(opts.loads)
+    record = LoadRecord()
+    loadavg = os.getloadavg()
     t0 = time.perf_counter()
     runs: list[RunResult] = []
     hists: dict[str, TaskHistograms] = {}
     name = Path(opts.config).stem
-    for k in range(opts.repeat):
-        run, tasks = run_once(opts, k)
-        runs.append(run)
-        for tname, task in tasks.items():
-            hists.setdefault(tname, TaskHistograms()).add(task.exec_stats, task.lateness_stats)
+    with machine_load(specs, record):
+        record.specs = list(specs)
+        for k in range(opts.repeat):
+            run, tasks = run_once(opts, k, specs, record)
+            runs.append(run)
+            for tname, task in tasks.items():
+                hists.setdefault(tname, TaskHistograms()).add(task.exec_stats,
+                                                              task.lateness_stats)
     results = evaluate([r.stats for r in runs])
-    return CheckResult(runs, results, hists, time.perf_counter() - t0, name)
+    return CheckResult(runs, results, hists, time.perf_counter() - t0, name, record, loadavg)
 
 
 def conditions(opts: CheckCycleOptions, check: CheckResult) -> dict[str, str]:
@@ -145,6 +174,10 @@ def conditions(opts: CheckCycleOptions, check: CheckResult) -> dict[str, str]:
         "warmup_cycles": str(opts.warmup),
         "repeat": str(opts.repeat),
         "clock": "real",
+        "load": check.load.describe(),
+        "load_notes": "; ".join(check.load.notes),
+        "cpus": str(os.cpu_count()),
+        "loadavg_before": " ".join(f"{v:.2f}" for v in check.loadavg_before),
         "sched_fifo": str(rt["sched_fifo"]).lower(),
         "lock_memory": str(rt["lock_memory"]).lower(),
         "gc_frozen": str(rt["gc_frozen"]).lower(),
@@ -159,6 +192,9 @@ def check_cycle(opts: CheckCycleOptions) -> int:
     for line in lines:
         print(line)
     rt = check.runs[-1].realtime
+    print(f"load: {check.load.describe()}" + "".join(f"\n  {n}" for n in check.load.notes)
+          + f"\nmachine: {os.cpu_count()} CPU(s), load average before the run "
+          + " / ".join(f"{v:.2f}" for v in check.loadavg_before) + " (1/5/15 min)")
     print(f"realtime: SCHED_FIFO {'on' if rt['sched_fifo'] else 'off'}, memory lock "
           f"{'on' if rt['lock_memory'] else 'off'}, gc frozen "
           f"{'yes' if rt['gc_frozen'] else 'no'}"
@@ -169,6 +205,7 @@ def check_cycle(opts: CheckCycleOptions) -> int:
         data["check_cycle"] = {
             "pass": check.ok, "cycles": opts.cycles, "warmup_cycles": opts.warmup,
             "repeat": opts.repeat, "conditions": conditions(opts, check),
+            "load": check.load.as_dict(),
             "results": [r.as_dict() for r in check.results], "lines": lines,
             "runs": [r.report for r in check.runs],
         }
@@ -184,7 +221,7 @@ def check_cycle(opts: CheckCycleOptions) -> int:
         from tools.cycle_plot import plot_cycles
 
         title = (f"{opts.config}: {opts.cycles} cycles x {opts.repeat} run(s), "
-                 f"{opts.warmup} warm-up excluded, "
+                 f"{opts.warmup} warm-up excluded, load {check.load.describe()}, "
                  f"SCHED_FIFO {'on' if rt['sched_fifo'] else 'off'}")
         plot_cycles(opts.plot, check.histograms, check.results, title)
         print(f"plot: {opts.plot}")

@@ -61,6 +61,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="write JUnit XML: one test case per task and budget")
     c.add_argument("--plot", metavar="FILE.png",
                    help="draw each task's exec-time and lateness histograms with budgets")
+    c.add_argument("--load", dest="loads", action="append", default=[],
+                   metavar="cpu:N|io|hmi",
+                   help="run beside a load: N busy processes, disk writes, or the HMI in "
+                   "headless Chromium (repeatable)")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
 
     d = sub.add_parser("check-determinism",
@@ -164,7 +168,7 @@ def _check_cycle(args: argparse.Namespace) -> int:
     return check_cycle(CheckCycleOptions(
         config=args.config, overrides=args.overrides, cycles=args.cycles,
         warmup=args.warmup, repeat=args.repeat, report=args.report, junit=args.junit,
-        plot=args.plot, quiet=args.quiet))
+        plot=args.plot, quiet=args.quiet, loads=args.loads))
 
 
 def _check_determinism(args: argparse.Namespace) -> int:
