@@ -156,30 +156,64 @@ def _stop(procs: Sequence[subprocess.Popen[str]]) -> list[str]:
     return outputs
 
 
-@contextlib.contextmanager
-def machine_load(specs: Sequence[LoadSpec], record: LoadRecord) -> Iterator[None]:
-    """Run the ``cpu`` and ``io`` loads of ``specs`` for the duration of the block."""
-    procs: list[subprocess.Popen[str]] = []
-    tmp: tempfile.TemporaryDirectory[str] | None = None
-    try:
-        for spec in specs:
+class MachineLoad:
+    """The ``cpu`` and ``io`` loads of ``specs``, started and stopped on request.
+
+    :meth:`start` does not wait for the processes to be up (it may be called
+    between two PLC cycles); :meth:`stop` notes any that ended early.
+    """
+
+    def __init__(self, specs: Sequence[LoadSpec], record: LoadRecord) -> None:
+        self.specs = [s for s in specs if s.kind in (LoadKind.CPU, LoadKind.IO)]
+        self.record = record
+        self._procs: list[subprocess.Popen[str]] = []
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
+
+    def start(self) -> None:
+        """Start every process of the load (idempotent)."""
+        if self._procs or not self.specs:
+            return
+        notes: list[str] = []
+        for spec in self.specs:
             if spec.kind is LoadKind.CPU:
                 for _ in range(spec.count):
-                    procs.append(_start([sys.executable, "-c", _SPIN], False))
-                record.notes.append(f"{spec.count} busy process(es) at normal priority")
-            elif spec.kind is LoadKind.IO:
-                tmp = tempfile.TemporaryDirectory(prefix="plc-load-io-")
-                procs.append(_start([sys.executable, "-m", "tools.load_workers", "io",
-                                     tmp.name], True))
-                record.notes.append(f"disk writer: 1 MiB blocks with fsync in {tmp.name}")
-        record.specs = list(specs)
-        record.processes = len(procs)
-        record.pids.extend(p.pid for p in procs)
-        yield
+                    self._procs.append(_start([sys.executable, "-c", _SPIN], False))
+                notes.append(f"{spec.count} busy process(es) at normal priority")
+            else:
+                self._tmp = tempfile.TemporaryDirectory(prefix="plc-load-io-")
+                self._procs.append(_start([sys.executable, "-m", "tools.load_workers", "io",
+                                           self._tmp.name], False))
+                notes.append(f"disk writer: 1 MiB blocks with fsync in {self._tmp.name}")
+        for n in notes:
+            if n not in self.record.notes:
+                self.record.notes.append(n)
+        self.record.processes = max(self.record.processes, len(self._procs))
+        self.record.pids.extend(p.pid for p in self._procs)
+
+    def stop(self) -> None:
+        """End the processes (idempotent); a note for any that had ended by itself."""
+        for p in self._procs:
+            code = p.poll()
+            if code is not None:
+                self.record.notes.append(f"a load process ended early (exit code {code}, "
+                                         f"pid {p.pid})")
+        _stop(self._procs)
+        self._procs = []
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+
+@contextlib.contextmanager
+def machine_load(specs: Sequence[LoadSpec], record: LoadRecord) -> Iterator[MachineLoad]:
+    """Run the ``cpu`` and ``io`` loads of ``specs`` for the duration of the block."""
+    load = MachineLoad(specs, record)
+    record.specs = list(specs)
+    try:
+        load.start()
+        yield load
     finally:
-        _stop(procs)
-        if tmp is not None:
-            tmp.cleanup()
+        load.stop()
 
 
 @contextlib.contextmanager

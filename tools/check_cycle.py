@@ -25,8 +25,8 @@ from tools.background_load import (
     LoadKind,
     LoadRecord,
     LoadSpec,
+    MachineLoad,
     hmi_load,
-    machine_load,
     parse_loads,
 )
 from tools.compliance import BudgetResult, evaluate, passed, table_lines
@@ -96,6 +96,23 @@ def _install_warmup(task: Task, warmup: int) -> None:
     task.cycle_observers.append(observe)
 
 
+def _start_after_first_cycle(task: Task, load: MachineLoad) -> None:
+    """Start the cpu/io load once the PLC has opened its devices and run one cycle.
+
+    The devices' opening (first Modbus read, the drives' state machine) runs on the
+    quiet machine: a check of cycle times, not of start-up. Starting the processes
+    delays the next cycles by a few milliseconds; ``--warmup`` leaves them out.
+    """
+    if not load.specs:
+        return
+
+    def observe(t: Task, now_s: float) -> None:
+        if t.cycles == 0:
+            load.start()
+
+    task.cycle_observers.append(observe)
+
+
 def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None = None,
              record: LoadRecord | None = None) -> tuple[RunResult, dict[str, Task]]:
     """One run on the real clock with the project's simulated machine (if any).
@@ -118,9 +135,13 @@ def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None =
         if not opts.quiet:
             print(f"check-cycle: run {index + 1}/{opts.repeat}: {opts.cycles} cycles "
                   f"(+{opts.warmup} warm-up, {duration:g} s) in real time", file=sys.stderr)
+        rec = record or LoadRecord()
+        background = MachineLoad(loads or [], rec)
+        _start_after_first_cycle(plc.tasks[0], background)
         with contextlib.ExitStack() as stack:
+            stack.callback(background.stop)
             if any(s.kind is LoadKind.HMI for s in loads or ()):
-                stack.enter_context(hmi_load(plc, project, record or LoadRecord()))
+                stack.enter_context(hmi_load(plc, project, rec))
             t0 = time.perf_counter()
             plc.run(duration, None if opts.quiet else _progress(opts.cycles + opts.warmup),
                     1.0)
@@ -152,14 +173,12 @@ def run_check(opts: CheckCycleOptions) -> CheckResult:
     runs: list[RunResult] = []
     hists: dict[str, TaskHistograms] = {}
     name = Path(opts.config).stem
-    with machine_load(specs, record):
-        record.specs = list(specs)
-        for k in range(opts.repeat):
-            run, tasks = run_once(opts, k, specs, record)
-            runs.append(run)
-            for tname, task in tasks.items():
-                hists.setdefault(tname, TaskHistograms()).add(task.exec_stats,
-                                                              task.lateness_stats)
+    record.specs = list(specs)
+    for k in range(opts.repeat):
+        run, tasks = run_once(opts, k, specs, record)
+        runs.append(run)
+        for tname, task in tasks.items():
+            hists.setdefault(tname, TaskHistograms()).add(task.exec_stats, task.lateness_stats)
     results = evaluate([r.stats for r in runs])
     return CheckResult(runs, results, hists, time.perf_counter() - t0, name, record, loadavg)
 
