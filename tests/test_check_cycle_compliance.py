@@ -120,7 +120,7 @@ def test_check_cycle_junit_failure_carries_measured_and_budget(
     cases = _junit(junit)
     assert set(cases) == {f"demo_standard_blocks.main.{k}" for k in
                           ("exec_max_ms", "exec_p99_ms", "lateness_p99_ms", "overruns")} | {
-                          "demo_standard_blocks.slow.budgets"}
+                          "demo_standard_blocks.slow.budgets", "demo_standard_blocks.plc.state"}
     failed = cases["demo_standard_blocks.main.exec_max_ms"]
     assert len(failed.result) == 1 and isinstance(failed.result[0], junitparser.Failure)
     msg = failed.result[0].message
@@ -128,7 +128,8 @@ def test_check_cycle_junit_failure_carries_measured_and_budget(
     assert cases["demo_standard_blocks.main.exec_p99_ms"].is_passed
     assert cases["demo_standard_blocks.slow.budgets"].is_skipped
     xml = junitparser.JUnitXml.fromfile(str(junit))
-    assert (xml.tests, xml.failures) == (5, 1)
+    assert cases["demo_standard_blocks.plc.state"].is_passed
+    assert (xml.tests, xml.failures) == (6, 1)
     data = json.loads(report.read_text())
     cc = data["check_cycle"]
     assert cc["pass"] is False and cc["warmup_cycles"] == 3
@@ -152,3 +153,18 @@ def test_check_cycle_repeat_pass_and_plot(tmp_path: Path,
     assert len(cc["runs"]) == 2
     r = next(r for r in cc["results"] if r["task"] == "main" and r["budget"] == "exec_max_ms")
     assert len(r["values"]) == 2 and r["spread"]["max"] == r["measured"]
+
+
+def test_a_run_that_leaves_run_fails_the_check(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    junit = tmp_path / "cc.xml"
+    # autostart off: the PLC stays in STOP, so its blocks never run.
+    code = main(["check-cycle", DEMO, "--cycles", "10", "--quiet", "--set", "plc.autostart=false",
+                 "--junit", str(junit)])
+    assert code == 1
+    out = capsys.readouterr().out
+    assert "plc state: run 1: the PLC ended in STOP, not RUN" in out
+    assert "result: FAIL (the PLC left RUN)" in out
+    state = _junit(junit)["demo_standard_blocks.plc.state"]
+    assert isinstance(state.result[0], junitparser.Failure)
+    assert state.result[0].message == "run 1: the PLC ended in STOP, not RUN"

@@ -74,9 +74,26 @@ class CheckResult:
     loadavg_before: tuple[float, float, float]
 
     @property
+    def state_failures(self) -> list[str]:
+        """Why a run did not end in RUN (its first ERROR fault), one line per run."""
+        out: list[str] = []
+        for k, run in enumerate(self.runs):
+            state = run.report["plc_state"]
+            if state != "RUN":
+                errors = [f for f in run.report["faults"] if f["severity"] == "ERROR"]
+                why = (f"; first error: {errors[0]['source']}: {errors[0]['code']}: "
+                       f"{errors[0]['message']} (cycle {errors[0]['cycle']})" if errors else "")
+                out.append(f"run {k + 1}: the PLC ended in {state}, not RUN{why}")
+        return out
+
+    @property
     def ok(self) -> bool:
-        """No budget failed in any run."""
-        return passed(self.results)
+        """No budget failed in any run and every run ended in RUN.
+
+        A PLC that left RUN stopped calling its blocks, so its figures no longer
+        describe the program: the check fails.
+        """
+        return passed(self.results) and not self.state_failures
 
 
 def _install_warmup(task: Task, warmup: int) -> None:
@@ -218,11 +235,19 @@ def check_cycle(opts: CheckCycleOptions) -> int:
           f"{'on' if rt['lock_memory'] else 'off'}, gc frozen "
           f"{'yes' if rt['gc_frozen'] else 'no'}"
           + "".join(f"\n  note: {m}" for m in rt["messages"]))
-    print("result: PASS" if check.ok else "result: FAIL (a task missed a budget)")
+    states = check.state_failures
+    for line in states:
+        print(f"plc state: {line}")
+    if not states:
+        print(f"plc state: RUN at the end of every run ({opts.repeat})")
+    print("result: PASS" if check.ok else "result: FAIL ("
+          + ", ".join(w for w, bad in (("a task missed a budget", not passed(check.results)),
+                                       ("the PLC left RUN", bool(states))) if bad) + ")")
     if opts.report:
         data: dict[str, Any] = dict(check.runs[-1].report)
         data["check_cycle"] = {
-            "pass": check.ok, "cycles": opts.cycles, "warmup_cycles": opts.warmup,
+            "pass": check.ok, "state_failures": states, "cycles": opts.cycles,
+            "warmup_cycles": opts.warmup,
             "repeat": opts.repeat, "conditions": conditions(opts, check),
             "load": check.load.as_dict(),
             "results": [r.as_dict() for r in check.results], "lines": lines,
@@ -234,7 +259,7 @@ def check_cycle(opts: CheckCycleOptions) -> int:
         from tools.junit_report import write_junit
 
         write_junit(opts.junit, check.results, check.project_name, check.wall_s,
-                    conditions(opts, check))
+                    conditions(opts, check), states)
         print(f"junit: {opts.junit}")
     if opts.plot:
         from tools.cycle_plot import plot_cycles

@@ -4,7 +4,8 @@ The shape is the one pytest's ``--junitxml`` writes (``<testsuites>`` holding on
 ``<testsuite>`` with ``<testcase classname= name= time=>`` and ``<failure message=>``
 or ``<skipped message=>`` children). Here there is one test suite per task and one
 test case per budget set in the YAML: the case fails when the measured figure exceeds
-the budget, and its failure message carries both.
+the budget, and its failure message carries both. A last suite, ``<project>.plc``,
+holds the case ``state``: it fails when a run ended outside RUN.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from tools.compliance import BudgetResult, Verdict
 
 
 def junit_tree(results: Sequence[BudgetResult], suite_prefix: str, wall_s: float,
-               properties: Mapping[str, str]) -> ET.ElementTree[ET.Element]:
+               properties: Mapping[str, str],
+               state_failures: Sequence[str] = ()) -> ET.ElementTree[ET.Element]:
     """Build the XML tree.
 
     Parameters
@@ -33,6 +35,9 @@ def junit_tree(results: Sequence[BudgetResult], suite_prefix: str, wall_s: float
         Real time the whole check took (s), shared among the suites.
     properties
         Run conditions (config, load, real-time settings granted) on every suite.
+    state_failures
+        Runs that did not end in RUN; the test case ``<suite_prefix>.plc.state``
+        fails with them (it passes when empty).
     """
     root = ET.Element("testsuites", name="plc check-cycle")
     tasks: dict[str, list[BudgetResult]] = {}
@@ -75,6 +80,17 @@ def junit_tree(results: Sequence[BudgetResult], suite_prefix: str, wall_s: float
         totals["tests"] += int(suite.get("tests", "0"))
         totals["failures"] += failures
         totals["skipped"] += skipped
+    suite = ET.SubElement(root, "testsuite", {
+        "name": f"{suite_prefix}.plc", "tests": "1", "errors": "0",
+        "failures": "1" if state_failures else "0", "skipped": "0", "time": "0.000",
+        "timestamp": stamp, "hostname": socket.gethostname()})
+    case = ET.SubElement(suite, "testcase", {
+        "classname": f"{suite_prefix}.plc", "name": "state", "time": "0.000"})
+    if state_failures:
+        fail = ET.SubElement(case, "failure", message=state_failures[0], type="PlcLeftRun")
+        fail.text = "\n".join(state_failures)
+    totals["tests"] += 1
+    totals["failures"] += 1 if state_failures else 0
     for key, total in totals.items():
         root.set(key, str(total))
     root.set("errors", "0")
@@ -84,7 +100,8 @@ def junit_tree(results: Sequence[BudgetResult], suite_prefix: str, wall_s: float
 
 
 def write_junit(path: str | Path, results: Sequence[BudgetResult], suite_prefix: str,
-                wall_s: float, properties: Mapping[str, str]) -> None:
+                wall_s: float, properties: Mapping[str, str],
+                state_failures: Sequence[str] = ()) -> None:
     """Write :func:`junit_tree` to ``path`` (UTF-8, with the XML declaration)."""
-    tree = junit_tree(results, suite_prefix, wall_s, properties)
+    tree = junit_tree(results, suite_prefix, wall_s, properties, state_failures)
     tree.write(path, encoding="utf-8", xml_declaration=True)
