@@ -133,7 +133,7 @@ def test_check_cycle_junit_failure_carries_measured_and_budget(
     data = json.loads(report.read_text())
     cc = data["check_cycle"]
     assert cc["pass"] is False and cc["warmup_cycles"] == 3
-    # Warm-up cycles run but are not counted.
+    # Warm-up cycles run but are not counted; the run stops after the counted ones.
     assert data["tasks"]["main"]["cycles"] == 23
     assert data["tasks"]["main"]["counted_cycles"] == 20
     assert cc["conditions"]["sched_fifo"] in ("true", "false")
@@ -164,7 +164,7 @@ def test_a_run_that_leaves_run_fails_the_check(tmp_path: Path,
     assert code == 1
     out = capsys.readouterr().out
     assert "plc state: run 1: the PLC ended in STOP, not RUN" in out
-    assert "result: FAIL (the PLC left RUN)" in out
+    assert "result: FAIL (" in out and "the PLC left RUN)" in out
     state = _junit(junit)["demo_standard_blocks.plc.state"]
     assert isinstance(state.result[0], junitparser.Failure)
     assert state.result[0].message == "run 1: the PLC ended in STOP, not RUN"

@@ -1,10 +1,12 @@
 """``plc check-cycle``: real-time compliance of each task against its YAML budgets.
 
 One check is ``repeat`` runs of ``warmup + cycles`` cycles of the fastest task on
-the real clock, each with a fresh PLC and simulated machine. The first ``warmup``
-cycles of every task are run but not counted (start-up: first Modbus connection,
-caches, the drives' state machine). A budget holds when it holds in every run;
-the table, the JSON report and the JUnit XML give the worst run and the spread.
+the real clock, each with a fresh PLC and simulated machine. Cycles are executed
+cycles: a deadline skipped because the PLC was too late for it is counted in
+``skipped``, not as a cycle. The first ``warmup`` cycles of every task are run but
+not counted (start-up: first Modbus connection, caches, the drives' state machine).
+A budget holds when it holds in every run; the table, the JSON report and the JUnit
+XML give the worst run and the spread.
 """
 
 from __future__ import annotations
@@ -113,6 +115,21 @@ def _install_warmup(task: Task, warmup: int) -> None:
     task.cycle_observers.append(observe)
 
 
+MAX_STRETCH = 10.0
+"""A run ends after this many times its nominal duration even if short of cycles."""
+
+
+def _stop_after(plc: Plc, task: Task, cycles: int) -> None:
+    """Stop the run after ``task``'s cycle number ``cycles`` (deadlines skipped because
+    the PLC was too late for them are not cycles: the count stays exact)."""
+
+    def observe(t: Task, now_s: float) -> None:
+        if t.cycles + 1 >= cycles:
+            plc.request_stop()
+
+    task.cycle_observers.append(observe)
+
+
 def _start_after_first_cycle(task: Task, load: MachineLoad) -> None:
     """Start the cpu/io load once the PLC has opened its devices and run one cycle.
 
@@ -145,6 +162,8 @@ def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None =
     with running_plc(project, clock, machine) as plc:
         fastest = min(t.config.interval_s for t in plc.tasks)
         duration = (opts.cycles + opts.warmup) * fastest
+        _stop_after(plc, min(plc.tasks, key=lambda t: t.config.interval_s),
+                    opts.cycles + opts.warmup)
         for task in plc.tasks:
             # Slower tasks warm up over the same stretch of time as the fastest.
             ratio = max(1, round(task.config.interval_s / fastest))
@@ -160,8 +179,10 @@ def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None =
             if any(s.kind is LoadKind.HMI for s in loads or ()):
                 stack.enter_context(hmi_load(plc, project, rec))
             t0 = time.perf_counter()
-            plc.run(duration, None if opts.quiet else _progress(opts.cycles + opts.warmup),
-                    1.0)
+            # The bound only ends a run that cannot keep up at all; normally the
+            # fastest task's last counted cycle stops it.
+            plc.run(duration * MAX_STRETCH,
+                    None if opts.quiet else _progress(opts.cycles + opts.warmup), 1.0)
         if sys.stderr.isatty() and not opts.quiet:
             sys.stderr.write("\n")
         wall = time.perf_counter() - t0
