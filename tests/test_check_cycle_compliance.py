@@ -17,6 +17,8 @@ from tools.cli import main
 from tools.compliance import BUDGETS, Verdict, evaluate, passed
 from tools.project_loading import load
 
+pytest_plugins = ["pytester"]
+
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = str(ROOT / "io_config" / "demo_standard_blocks.yaml")
 
@@ -168,3 +170,31 @@ def test_a_run_that_leaves_run_fails_the_check(tmp_path: Path,
     state = _junit(junit)["demo_standard_blocks.plc.state"]
     assert isinstance(state.result[0], junitparser.Failure)
     assert state.result[0].message == "run 1: the PLC ended in STOP, not RUN"
+
+
+def test_junit_has_the_shape_pytest_writes(tmp_path: Path, pytester: pytest.Pytester) -> None:
+    import xml.etree.ElementTree as ET
+
+    from tools.junit_report import write_junit
+
+    pytester.makepyfile(test_shape="def test_ok():\n    pass\n\ndef test_bad():\n"
+                                   "    assert False, 'no'\n")
+    theirs = tmp_path / "pytest.xml"
+    pytester.runpytest(f"--junitxml={theirs}")
+    ours = tmp_path / "ours.xml"
+    run = {"main": _stats(2.0, 0.5, 0, exec_p99_ms=1.0, overruns=0)}
+    write_junit(ours, evaluate([run]), "proj", 1.0, {"load": "none"})
+
+    def shape(path: Path) -> dict[str, set[str]]:
+        out: dict[str, set[str]] = {}
+        for el in ET.parse(path).iter():
+            out.setdefault(el.tag, set()).update(el.attrib)
+        return out
+
+    mine, pytests = shape(ours), shape(theirs)
+    for tag in ("testsuites", "testsuite", "testcase", "failure", "properties", "property"):
+        if tag in pytests:
+            assert tag in mine, tag
+            # Every attribute pytest writes on an element, ours writes too.
+            assert pytests[tag] <= mine[tag], (tag, pytests[tag] - mine[tag])
+    assert ET.parse(ours).getroot().tag == ET.parse(theirs).getroot().tag == "testsuites"
