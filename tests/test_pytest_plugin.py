@@ -110,3 +110,17 @@ def test_fault_helpers() -> None:
         r.value("v", 5)
     with pytest.raises(KeyError, match="unknown budget"):
         r.assert_budgets("main", exec_p98_ms=1.0)
+
+
+def test_plc_clock_option_selects_the_real_clock(pytester: pytest.Pytester) -> None:
+    _user_file(pytester, '''
+def test_clock(plc_run):
+    r = plc_run(PROJECT, cycles=10)
+    assert r.report["virtual_time"] is False
+    # The real clock measures lateness (the virtual one has none to measure).
+    assert r.stats("main")["lateness_ms"]["count"] == 10
+    assert [b.spec.key for b in r.budget_results("main")][0] == "exec_p50_ms"
+''')
+    pytester.runpytest("-p", "tools.pytest_plugin", "--plc-clock", "real").assert_outcomes(
+        passed=1)
+    pytester.runpytest("-p", "tools.pytest_plugin").assert_outcomes(failed=1)
