@@ -48,8 +48,29 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("check-cycle", help="real-time compliance against the YAML budgets")
     add_config(c)
-    c.add_argument("--cycles", type=int, default=1000, help="cycles of the fastest task")
-    c.add_argument("--report", metavar="FILE.json")
+    c.add_argument("--cycles", type=int, default=1000,
+                   help="counted cycles of the fastest task (default 1000)")
+    c.add_argument("--warmup", type=int, default=0, metavar="N",
+                   help="run N more cycles first and leave them out of every figure")
+    c.add_argument("--repeat", type=int, default=1, metavar="K",
+                   help="repeat the run K times; verdict on the worst run, spread reported")
+    c.add_argument("--report", metavar="FILE.json", help="write the JSON report")
+    c.add_argument("--junit", metavar="FILE.xml",
+                   help="write JUnit XML: one test case per task and budget")
+    c.add_argument("--plot", metavar="FILE.png",
+                   help="draw each task's exec-time and lateness histograms with budgets")
+    c.add_argument("--load", dest="loads", action="append", default=[],
+                   metavar="cpu:N|io|hmi",
+                   help="run beside a load: N busy processes, disk writes, or the HMI in "
+                   "headless Chromium (repeatable)")
+    c.add_argument("--quiet", action="store_true", help="no progress lines")
+
+    d = sub.add_parser("check-determinism",
+                       help="run twice on the virtual clock; exit 1 if reports or traces differ")
+    add_config(d)
+    d.add_argument("--cycles", type=int, default=200, help="cycles of the fastest task per run")
+    d.add_argument("--scenario", help="simulation scenario (default: the project's)")
+    d.add_argument("--runs", type=int, default=2, help="number of runs compared (>= 2)")
 
     e = sub.add_parser("estimate", help="run the pose estimator offline on a recording")
     add_config(e)
@@ -164,9 +185,22 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _check_cycle(args: argparse.Namespace) -> int:
-    from tools.check_cycle import check_cycle
+    from tools.check_cycle import CheckCycleOptions, check_cycle
 
-    return check_cycle(args.config, args.overrides, args.cycles, args.report)
+    return check_cycle(CheckCycleOptions(
+        config=args.config, overrides=args.overrides, cycles=args.cycles,
+        warmup=args.warmup, repeat=args.repeat, report=args.report, junit=args.junit,
+        plot=args.plot, quiet=args.quiet, loads=args.loads))
+
+
+def _check_determinism(args: argparse.Namespace) -> int:
+    from tools.determinism import check_determinism_command
+
+    if args.runs < 2 or args.cycles < 1:
+        print("plc: check-determinism needs --runs >= 2 and --cycles >= 1", file=sys.stderr)
+        return EXIT_CONFIG
+    return check_determinism_command(args.config, args.overrides, args.cycles, args.scenario,
+                                     args.runs)
 
 
 def _estimate(args: argparse.Namespace) -> int:
@@ -211,6 +245,7 @@ def _retain(args: argparse.Namespace) -> int:
 _HANDLERS: dict[str, Any] = {
     "retain": _retain,
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
+    "check-determinism": _check_determinism,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
 }
 
