@@ -406,34 +406,36 @@ class _Checker:
         given = spec.get("params", {})
         out: dict[str, Any] = {}
         for key, value in {**loaded.values, **given}.items():
-            ppath = (*path, "params", key)
-            from_file = key not in given  # a file's text is never quoted back
-
-            def report(message: str, key: str = key, ppath: KeyPath = ppath,
-                       from_file: bool = from_file) -> None:
-                if from_file:
-                    file_issue(loaded, key, (*path, "params_file"), message, self.diag)
-                else:
-                    self.diag.add(ppath, message)
-
+            source = loaded if key not in given else None  # a file's text is never quoted
             if key not in declared:
-                report(f"unknown parameter of {cls.__name__}; expected one of: "
-                       f"{', '.join(sorted(declared)) or '(none)'}")
+                self._param_issue(path, key, source,
+                                  f"unknown parameter of {cls.__name__}; expected one of: "
+                                  f"{', '.join(sorted(declared)) or '(none)'}")
                 continue
             try:
                 checked = declared[key].check(value)
             except (ValueError, TypeError) as err:
-                report(expectation(declared[key], value) if from_file else str(err))
+                self._param_issue(path, key, source, str(err) if source is None
+                                  else expectation(declared[key], value))
                 continue
             problem = non_finite_issue(declared[key].iec_type, checked)
             if problem is not None:
-                report(problem)
+                self._param_issue(path, key, source, problem)
                 continue
             out[key] = checked
         for key, port in declared.items():
             if port.required and key not in out:
                 self.diag.add((*path, "params"), f"missing required parameter {key!r}")
         return out
+
+    def _param_issue(self, path: KeyPath, key: str, source: ParamsFile | None,
+                     message: str) -> None:
+        """A parameter problem at the project's ``params.KEY``, or at the key's place in
+        the ``params_file`` it came from (``source``)."""
+        if source is None:
+            self.diag.add((*path, "params", key), message)
+        else:
+            file_issue(source, key, (*path, "params_file"), message, self.diag)
 
     def _wires(self, cls: type[FunctionBlock], wiring: dict[str, Any], kind: str,
                path: KeyPath) -> tuple[dict[str, Wire], dict[str, tuple[int, ...]]]:
