@@ -192,6 +192,9 @@ def load_yaml_text(text: str, file: str, diag: Diagnostics,
         diag.issues.append(f"{file}:1:1: <syntax>: {yaml_problem(err)}")
     except RecursionError:
         diag.add((), "expected a document nested less deeply")
+    except UnicodeError:  # libyaml encodes the text to UTF-8 first
+        diag.issues.append(f"{file}:1:1: <syntax>: expected Unicode text, found an unpaired "
+                           "surrogate (undecodable bytes)")
     return None
 
 

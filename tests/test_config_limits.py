@@ -239,3 +239,10 @@ def test_validate_refuses_a_big_file_and_a_big_array_quickly(tmp_path: Path) -> 
         assert out.returncode == 2, out.stderr
         assert needle in out.stderr
         assert "internal error" not in out.stderr
+
+
+def test_undecodable_command_line_value_is_not_an_internal_error() -> None:
+    diag = Diagnostics()
+    assert load_yaml_text("name: a\udcffb\n", "--set", diag) is None
+    assert diag.issues == ["--set:1:1: <syntax>: expected Unicode text, found an unpaired "
+                           "surrogate (undecodable bytes)"]
