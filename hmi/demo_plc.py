@@ -13,11 +13,13 @@ from __future__ import annotations
 import math
 import random
 import threading
+from collections.abc import Callable
 from enum import Enum
 from typing import Any
 
 from hmi.plc_view import PlcCommand, Snapshot
 from runtime.errors import BindingError, StateError
+from runtime.faults import Fault
 
 MU0_OVER_4PI = 1e-7
 """Vacuum permeability / 4 pi (T m / A)."""
@@ -110,6 +112,7 @@ class DemoPlc:
         self._values.update({"tracking.deadband_mm": 3.0, "lowpass.cutoff_hz": 5.0})
         self._values["tracking.enable"] = True
         self._values["axis.state"] = "OPERATION_ENABLED"
+        self._sinks: list[Callable[[Snapshot], object]] = []
         self._quality: dict[str, int] = dict.fromkeys(self._info, 0)
         self._stamp: dict[str, float] = dict.fromkeys(self._info, 0.0)
         self._compute()
@@ -158,6 +161,9 @@ class DemoPlc:
         """See :meth:`hmi.plc_view.PlcView.snapshot`."""
         if self._per_snapshot > 0:
             self.advance(self._per_snapshot)
+        return self._make_snapshot()
+
+    def _make_snapshot(self) -> Snapshot:
         with self._lock:
             values = {
                 name: (
@@ -221,6 +227,23 @@ class DemoPlc:
                     self._compute()
             del self._exec_ms[:-2000]
             del self._late_ms[:-2000]
+        sinks = self._sinks
+        if sinks:
+            snapshot = self._make_snapshot()
+            for sink in sinks:
+                sink(snapshot)
+
+    def add_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Call ``sink(snapshot)`` after every :meth:`advance` (as ``Plc`` does per publish)."""
+        self._sinks = [*self._sinks, sink]
+
+    def remove_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Stop calling ``sink``."""
+        self._sinks = [s for s in self._sinks if s is not sink]
+
+    def report(self, fault: Fault) -> None:
+        """Record a runtime :class:`~runtime.faults.Fault` (as ``Plc.report``)."""
+        self.raise_fault(fault.source, fault.code, fault.message, fault.severity.name)
 
     def raise_fault(self, source: str, code: str, message: str, severity: str = "ERROR") -> None:
         """Record a fault; an ERROR one sends the PLC to ERROR."""

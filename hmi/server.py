@@ -117,6 +117,10 @@ class HmiServer:
         """Whether the server thread is up and listening."""
         return self._port is not None and self._thread is not None and self._thread.is_alive()
 
+    def describe(self) -> dict[str, Any]:
+        """``{"url", "port", "host", "token"}`` (what a communication process reports)."""
+        return {"url": self.url, "port": self.port, "host": self.host, "token": self.token}
+
     def make_app(self) -> web.Application:
         """The aiohttp application (page, API, stream); usable with aiohttp's test tools."""
         app = web.Application(client_max_size=64 * 1024)

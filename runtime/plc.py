@@ -127,6 +127,7 @@ class Plc:
         self.ticks = 0
         self.time_s = 0.0
         self.end_hooks: list[Callable[[], None]] = []
+        self._snapshot_sinks: list[Callable[[Snapshot], object]] = []
         self._blocks: dict[str, FunctionBlock] = {
             c.block.name: c.block for t in tasks for c in t.calls
         }
@@ -408,7 +409,20 @@ class Plc:
 
     # -- views for the HMI and reports ------------------------------------------
 
-    def _publish_snapshot(self) -> None:
+    def add_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Call ``sink(snapshot)`` on the cycle thread each time a snapshot is published.
+
+        A sink must be quick and must not block (e.g. one copy into shared memory); one
+        that raises is reported as a WARNING fault and removed, the cycle goes on.
+        """
+        self._snapshot_sinks = [*self._snapshot_sinks, sink]
+
+    def remove_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Stop calling ``sink`` (thread-safe; unknown sinks are ignored)."""
+        self._snapshot_sinks = [s for s in self._snapshot_sinks if s is not sink]
+
+    def make_snapshot(self) -> Snapshot:
+        """A fresh snapshot of the image and the scalar block parameters, not published."""
         values = self.image.snapshot()
         params = self._snapshot_params
         if params is None:
@@ -421,8 +435,19 @@ class Plc:
         for key, block, pname in params:
             values[key] = (block.__dict__[pname], 0, t)
         cycles = self.tasks[0].cycles if self.tasks else 0
-        self._snapshot = (t, cycles, values)
-        self._last_snapshot_s = t
+        return (t, cycles, values)
+
+    def _publish_snapshot(self) -> None:
+        snapshot = self._snapshot = self.make_snapshot()
+        self._last_snapshot_s = snapshot[0]
+        for sink in self._snapshot_sinks:
+            try:
+                sink(snapshot)
+            except Exception as err:  # a reader's problem must not stop the machine
+                self.remove_snapshot_sink(sink)
+                self.report(Fault("snapshot", "sink_failed",
+                                  f"snapshot sink {sink!r} removed: {err}",
+                                  Severity.WARNING, self.time_s))
         self._last_snapshot_wall_s = time.perf_counter()
 
     def snapshot(self) -> Snapshot:

@@ -1,7 +1,8 @@
 """The HMI on the real PLC: the capsule project on the simulated machine, virtual clock.
 
 One PLC runs for the whole module in a background thread (``plc.run()`` until
-``request_stop()``); the HMI server serves it on a free port. The HTTP checks use
+``request_stop()``); the HMI server serves it on a free port from its own process, as
+``plc run`` starts it (:mod:`hmi.comm_process`). The HTTP checks use
 ``urllib`` (no extra threads); the browser check uses Debian's Chromium through
 Playwright and is skipped without it. Waits are bounded waits for a state to appear,
 never timing assertions.
@@ -25,9 +26,9 @@ from typing import Any, get_type_hints
 import numpy as np
 import pytest
 
+from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
-from hmi.server import HmiServer
 from io_config.builder import build_plc, make_clock
 from runtime.plc import Plc, PlcState
 from tools.chromium import CHROMIUM, launch_chromium
@@ -53,12 +54,12 @@ def as_view(plc: Plc) -> PlcView:
 @dataclass
 class Rig:
     plc: Plc
-    server: HmiServer
+    server: CommProcessHost
     thread: threading.Thread
 
     @property
     def url(self) -> str:
-        return self.server.url
+        return str(self.server.info["hmi"]["url"])
 
 
 def _strict_loads(text: str) -> Any:
@@ -107,7 +108,7 @@ def rig() -> Iterator[Rig]:
     machine = SimulatedMachine.from_project(project, "intestine", clock)
     assert machine is not None
     plc: Plc | None = None
-    server: HmiServer | None = None
+    server: CommProcessHost | None = None
     thread: threading.Thread | None = None
     errors: list[BaseException] = []
     machine.start()
@@ -129,7 +130,9 @@ def rig() -> Iterator[Rig]:
 
         thread = threading.Thread(target=cycle, name="plc-cycle", daemon=True)
         thread.start()
-        server = HmiServer(plc, project.section("hmi"), port=0, token=TOKEN, stream_hz=20.0)
+        server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+            "layout": project.section("hmi"), "port": 0, "token": TOKEN, "stream_hz": 20.0})],
+            name="hmi")
         server.start()
         _wait_for("the first snapshot", lambda: running.snapshot()[1] > 0)
         yield Rig(plc, server, thread)

@@ -97,7 +97,11 @@ def run_project(opts: RunOptions) -> int:
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
-    """Start the HMI on ``--hmi HOST:PORT`` and print the link that opens it authorised.
+    """Start the HMI on ``--hmi HOST:PORT`` in its own process and print the link.
+
+    The server runs in a communication process (:mod:`hmi.comm_process`), so that
+    nothing it does in Python delays the cycle; a crashed HMI process is reported as a
+    WARNING fault and started again on the same address with the same token.
 
     Raises
     ------
@@ -106,7 +110,9 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     PlcError
         The address cannot be bound (port in use, host not local): one line, exit 1.
     """
-    from hmi.server import HmiServer
+    from hmi.auth import resolve_token
+    from hmi.comm_process import CommProcessHost, ServerSpec
+    from hmi.layout import HmiLayout
     from runtime.errors import ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")
@@ -118,16 +124,21 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     except ValueError:
         raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT with a port in 0..65535, "
                            f"found {opts.hmi!r}"]) from None
-    server = HmiServer(plc, project.section("hmi"), host=host or "127.0.0.1", port=port,
-                       token=opts.hmi_token)
+    layout = project.section("hmi")
+    HmiLayout.from_dict(layout)  # a bad layout is refused here, not in the child
+    # Resolved once here, so that a restarted HMI process keeps the operator's link.
+    token = resolve_token(opts.hmi_token)
+    spec = ServerSpec("hmi", "hmi.server:HmiServer", {
+        "layout": layout, "host": host or "127.0.0.1", "port": port, "token": token})
+    server = CommProcessHost(plc, [spec], name="hmi")
     try:
-        server.start()
+        info = server.start()["hmi"]
     except PlcError as err:
         raise PlcError(f"{err} (choose another address with --hmi HOST:PORT, or --no-hmi)"
                        ) from err
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
-    print(f"plc: HMI at {server.url}#token={server.token}", file=sys.stderr)
+    print(f"plc: HMI at {info['url']}#token={info['token']}", file=sys.stderr)
     return server
 
 

@@ -1,0 +1,122 @@
+"""A :class:`~hmi.plc_view.PlcView` in a communication process, backed by the PLC process.
+
+Snapshots come from shared memory (:class:`runtime.snapshot_channel.SnapshotReader`),
+written by the PLC's cycle thread; status, variable info, commands and writes are
+requests over a pipe to a small thread in the PLC process that calls the real
+``Plc`` (whose checks raise the same exceptions here). Any server written against
+``PlcView`` runs on this proxy unchanged.
+"""
+
+from __future__ import annotations
+
+import itertools
+import threading
+import time
+from multiprocessing.connection import Connection
+from typing import Any
+
+from hmi.comm_protocol import Op, answer_id, decode_answer, encode_request
+from hmi.plc_view import Snapshot
+from runtime.errors import PlcError
+from runtime.snapshot_channel import SnapshotReader
+
+REQUEST_TIMEOUT_S = 5.0
+"""A request the PLC process has not answered within this time fails (PlcError)."""
+
+STATUS_MAX_AGE_S = 0.05
+"""Status answers are shared by callers for this long (one request per stream tick)."""
+
+_EMPTY: Snapshot = (0.0, 0, {})
+
+
+class PlcViewProxy:
+    """``PlcView`` over a snapshot block and a request pipe; thread-safe.
+
+    Parameters
+    ----------
+    reader
+        The snapshot block the PLC's cycle thread writes.
+    connection
+        This process's end of the request pipe.
+    timeout_s
+        Longest wait for an answer (s).
+    status_max_age_s
+        How long one ``status()`` answer is reused (s).
+    """
+
+    def __init__(self, reader: SnapshotReader, connection: Connection,
+                 timeout_s: float = REQUEST_TIMEOUT_S,
+                 status_max_age_s: float = STATUS_MAX_AGE_S) -> None:
+        self._reader = reader
+        self._conn = connection
+        self._timeout_s = timeout_s
+        self._status_max_age_s = status_max_age_s
+        self._lock = threading.Lock()
+        self._ids = itertools.count(1)
+        self._status: dict[str, Any] | None = None
+        self._status_at = -1e9
+        self._info: dict[str, dict[str, Any]] | None = None
+
+    def status(self) -> dict[str, Any]:
+        """The PLC's status (at most ``status_max_age_s`` old)."""
+        now = time.monotonic()
+        status = self._status
+        if status is not None and now - self._status_at < self._status_max_age_s:
+            return status
+        result = self._request(Op.STATUS)
+        if not isinstance(result, dict):
+            raise PlcError(f"status answer is not a mapping: {type(result).__name__}")
+        self._status, self._status_at = result, time.monotonic()
+        return result
+
+    def snapshot(self) -> Snapshot:
+        """The latest snapshot the cycle thread published (empty before the first)."""
+        snapshot = self._reader.read()
+        return _EMPTY if snapshot is None else snapshot
+
+    def variable_info(self) -> dict[str, dict[str, Any]]:
+        """Static variable description, asked once (it does not change while running)."""
+        info = self._info
+        if info is None:
+            result = self._request(Op.VARIABLE_INFO)
+            if not isinstance(result, dict):
+                raise PlcError(f"variable info is not a mapping: {type(result).__name__}")
+            info = self._info = result
+        return info
+
+    def command(self, name: str) -> None:
+        """Queue a lifecycle command in the PLC; raises what ``Plc.command`` raises."""
+        self._request(Op.COMMAND, name)
+        self._status = None  # the next status shows its effect as soon as the PLC does
+
+    def write_variable(self, name: str, value: Any) -> None:
+        """Check and queue a write in the PLC; raises what ``Plc.write_variable`` raises."""
+        self._request(Op.WRITE, name, value)
+
+    def close(self) -> None:
+        """Release the snapshot block and the pipe (idempotent)."""
+        self._reader.close()
+        self._conn.close()
+
+    def _request(self, op: Op, name: str | None = None, value: Any = None) -> Any:
+        with self._lock:
+            request_id = next(self._ids)
+            try:
+                request = encode_request(request_id, op, name, value)
+            except (ValueError, TypeError) as err:  # NaN or a foreign type: a bad value
+                raise ValueError(f"cannot pass {value!r} to the PLC: {err}") from err
+            try:
+                self._conn.send_bytes(request)
+                deadline = time.monotonic() + self._timeout_s
+                while True:
+                    left = deadline - time.monotonic()
+                    if left <= 0 or not self._conn.poll(left):
+                        raise PlcError(f"the PLC process did not answer {op.value} within "
+                                       f"{self._timeout_s:g} s")
+                    raw = self._conn.recv_bytes()
+                    if answer_id(raw) == request_id:
+                        break
+                    # An answer to a request that already timed out: skip it.
+            except (EOFError, OSError) as err:
+                raise PlcError(f"the PLC process has gone: {err}") from err
+        return decode_answer(raw)[1]
