@@ -11,7 +11,7 @@ Routes:
 ``GET /api/variables[?filter=TEXT]``
     name -> ``{value, quality, quality_name, timestamp_s, type, shape, area, unit,
     writable, min, max}``; ``filter`` is a case-insensitive substring, or a glob when it
-    holds ``*`` or ``?``.
+    holds ``*`` or ``?``; at most :data:`MAX_FILTER_CHARS` characters (else 400).
 ``GET /api/variables/NAME``
     One such entry (404 if unknown).
 ``GET /api/layout``
@@ -26,8 +26,10 @@ Routes:
 from __future__ import annotations
 
 import fnmatch
+import functools
 import json
 import logging
+import re
 from collections.abc import Awaitable, Callable
 from typing import Any
 
@@ -70,12 +72,23 @@ def quality_name(quality: int) -> str:
     return QUALITY_NAMES[index] if 0 <= index < len(QUALITY_NAMES) else "BAD"
 
 
+MAX_FILTER_CHARS = 200
+"""Longest ``filter`` accepted (a variable name is far shorter)."""
+
+
+@functools.lru_cache(maxsize=32)
+def _glob(pattern: str) -> re.Pattern[str]:
+    # Own small cache: fnmatch's keeps up to 32768 compiled patterns, which any client
+    # could fill with distinct long filters (hundreds of MB, never released).
+    return re.compile(fnmatch.translate(pattern))
+
+
 def name_matches(name: str, pattern: str) -> bool:
     """Case-insensitive substring match, or glob match when ``pattern`` has ``*``/``?``."""
     if not pattern:
         return True
     if "*" in pattern or "?" in pattern:
-        return fnmatch.fnmatchcase(name.lower(), pattern.lower())
+        return _glob(pattern.lower()).match(name.lower()) is not None
     return pattern.lower() in name.lower()
 
 
@@ -191,6 +204,8 @@ class HmiApi:
     async def get_variables(self, request: web.Request) -> web.Response:
         """``GET /api/variables[?filter=TEXT]``."""
         pattern = request.query.get("filter", "")
+        if len(pattern) > MAX_FILTER_CHARS:
+            return error_response(400, f"filter longer than {MAX_FILTER_CHARS} characters")
         info = self._plc.variable_info()
         _, _, values = self._plc.snapshot()
         names = [n for n in dict.fromkeys([*info, *values]) if name_matches(n, pattern)]

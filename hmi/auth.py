@@ -7,6 +7,8 @@ import os
 import secrets
 from enum import Enum
 
+from hmi.origin_policy import is_loopback
+
 TOKEN_ENV = "PLC_HMI_TOKEN"
 """Environment variable read when no token is given explicitly."""
 
@@ -46,3 +48,22 @@ def check_bearer(header: str | None, token: str) -> AuthResult:
     if hmac.compare_digest(given.strip().encode("utf-8"), token.encode("utf-8")):
         return AuthResult.OK
     return AuthResult.WRONG
+
+
+def explicit_token(explicit: str | None) -> bool:
+    """Whether a token was chosen by the operator (argument or ``$PLC_HMI_TOKEN``)."""
+    return bool(explicit) or bool(os.environ.get(TOKEN_ENV, ""))
+
+
+def network_exposure_problem(host: str, explicit: str | None) -> str | None:
+    """Why binding ``host`` with this token is refused, or None when it is allowed.
+
+    Beyond loopback anyone on the network can reach the page; a random token printed
+    to a terminal is then not a choice the operator made, so an explicit one is
+    required.
+    """
+    if is_loopback(host) or explicit_token(explicit):
+        return None
+    shown = host or "all interfaces"
+    return (f"the HMI on {shown} would be reachable from the network: give an explicit "
+            f"token with --hmi-token TOKEN or ${TOKEN_ENV} (or bind 127.0.0.1)")

@@ -45,6 +45,12 @@ Keys (all optional)
 ``parameters`` : list of str
     Writable variables offered as inputs in the controls view (limits come from the
     PLC's variable info).
+``max_clients`` : int
+    Live pages (WebSocket streams) served at once (default 20); one more is answered
+    503.
+``allow_hosts`` : list of str
+    Host names the operator's browsers use besides loopback names, IP addresses and
+    this machine's name (see :mod:`hmi.origin_policy`); ``--hmi-allow-host`` adds more.
 """
 
 from __future__ import annotations
@@ -127,6 +133,8 @@ class HmiLayout:
     trends: tuple[str, ...] = ()
     trend_window_s: float = 60.0
     parameters: tuple[str, ...] = field(default_factory=tuple)
+    max_clients: int = 20
+    allow_hosts: tuple[str, ...] = ()
 
     def names(self) -> list[str]:
         """Every variable the page's views read, without duplicates, in view order."""
@@ -152,6 +160,8 @@ class HmiLayout:
             "trends": list(self.trends),
             "trend_window_s": self.trend_window_s,
             "parameters": list(self.parameters),
+            "max_clients": self.max_clients,
+            "allow_hosts": list(self.allow_hosts),
         }
         if self.tracking is not None:
             t = self.tracking
@@ -205,6 +215,8 @@ class HmiLayout:
         trends = reader.names(data, "trends", path, allow_element=True)
         window_s = reader.number(data, "trend_window_s", path, default=60.0, positive=True)
         parameters = reader.names(data, "parameters", path, allow_element=False)
+        max_clients = reader.integer(data, "max_clients", path, default=20, minimum=1)
+        allow_hosts = reader.hosts(data, "allow_hosts", path)
         if reader.issues:
             raise LayoutError(reader.issues)
         return cls(
@@ -214,10 +226,14 @@ class HmiLayout:
             trends=tuple(trends),
             trend_window_s=window_s,
             parameters=tuple(parameters),
+            max_clients=max_clients,
+            allow_hosts=tuple(allow_hosts),
         )
 
 
-_TOP_KEYS = ("title", "tracking", "sensors", "trends", "trend_window_s", "parameters")
+_TOP_KEYS = ("title", "tracking", "sensors", "trends", "trend_window_s", "parameters",
+             "max_clients", "allow_hosts")
+_HOST_RE = re.compile(r"^[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}[A-Za-z0-9])?$")
 _TRACKING_KEYS = (
     "anchors_mm",
     "ee_size_mm",
@@ -321,6 +337,21 @@ class _Reader:
                 self.fail(f"{path}.{key}[{i}]", f"expected {expected}, found {_kind(item)}")
                 continue
             found.append(item)
+        return found
+
+    def hosts(self, data: Mapping[str, Any], key: str, path: str) -> list[str]:
+        value = data.get(key, [])
+        if value is None:
+            return []
+        if isinstance(value, str) or not isinstance(value, Sequence):
+            self.fail(f"{path}.{key}", f"expected a list of host names, found {_kind(value)}")
+            return []
+        found: list[str] = []
+        for i, item in enumerate(value):
+            if not isinstance(item, str) or not _HOST_RE.match(item):
+                self.fail(f"{path}.{key}[{i}]", f"expected a host name, found {_kind(item)}")
+                continue
+            found.append(item.lower())
         return found
 
     def pair(self, first: str | None, second: str | None, path: str, keys: str) -> bool:
@@ -443,6 +474,10 @@ HMI_LAYOUT_SCHEMA = Record(
         "trends": ListOf(_VARIABLE, doc="variables (or name[i]) drawn over the trend window"),
         "trend_window_s": Scalar("float", default=60.0, minimum=0.0, doc="trend window (s)"),
         "parameters": ListOf(_VARIABLE, doc="writable variables offered as inputs"),
+        "max_clients": Scalar("int", default=20, minimum=1,
+                              doc="live pages served at once (one more gets 503)"),
+        "allow_hosts": ListOf(Scalar("str", doc="host name"),
+                              doc="host names served besides loopback, IPs and this machine"),
     },
     doc="web HMI layout",
 )

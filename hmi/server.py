@@ -16,17 +16,19 @@ from __future__ import annotations
 import asyncio
 import logging
 import threading
-from collections.abc import Mapping
+from collections.abc import Awaitable, Callable, Iterable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from aiohttp import web
 
-from hmi.api import HmiApi
-from hmi.auth import resolve_token
+from hmi.api import HmiApi, error_response
+from hmi.auth import network_exposure_problem, resolve_token
 from hmi.layout import HmiLayout
+from hmi.origin_policy import WILDCARD_HOSTS, OriginPolicy
 from hmi.plc_view import PlcView
+from hmi.request_log import install_bad_request_filter
 from hmi.stream import StreamHub
 from runtime.errors import PlcError
 
@@ -66,11 +68,17 @@ class HmiServer:
         Bearer token for POSTs; else ``$PLC_HMI_TOKEN``; else a random one.
     stream_hz
         Rate of the live stream (messages per second).
+    allow_hosts
+        Host names served besides those of the layout's ``allow_hosts``, loopback
+        names, IP addresses and this machine's name (``--hmi-allow-host``).
 
     Raises
     ------
     hmi.layout.LayoutError
         ``layout`` is a mapping with invalid keys (a ``ValueError``).
+    runtime.errors.PlcError
+        ``host`` is beyond loopback and no explicit token was given (argument or
+        ``$PLC_HMI_TOKEN``).
     """
 
     def __init__(
@@ -81,17 +89,24 @@ class HmiServer:
         port: int = 8080,
         token: str | None = None,
         stream_hz: float = 10.0,
+        allow_hosts: Iterable[str] = (),
     ) -> None:
         if not 0 <= port <= 65535:
             raise ValueError(f"expected a TCP port in 0..65535, found {port}")
+        problem = network_exposure_problem(host, token)
+        if problem is not None:
+            raise PlcError(problem)
         self._plc = plc
         self.layout = layout if isinstance(layout, HmiLayout) else HmiLayout.from_dict(layout)
         self.host = host
+        self.policy = OriginPolicy(host, [*self.layout.allow_hosts, *allow_hosts])
+        """The ``Host`` names served and the same-origin check."""
         self._requested_port = port
         self.token = resolve_token(token)
         """Bearer token every POST must carry (print it when the PLC starts)."""
         self._api = HmiApi(plc, self.layout, self.token)
-        self.stream = StreamHub(plc, self.layout.names(), rate_hz=stream_hz)
+        self.stream = StreamHub(plc, self.layout.names(), rate_hz=stream_hz,
+                                max_clients=self.layout.max_clients)
         self._port: int | None = None
         self._thread: threading.Thread | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -108,8 +123,13 @@ class HmiServer:
 
     @property
     def url(self) -> str:
-        """Address of the page, e.g. ``http://127.0.0.1:8080/``."""
-        host = f"[{self.host}]" if ":" in self.host else self.host
+        """Address of the page, e.g. ``http://127.0.0.1:8080/``.
+
+        On a wildcard bind (``0.0.0.0``, ``::``) the loopback address of this machine.
+        """
+        host = self.host if self.host not in WILDCARD_HOSTS else (
+            "::1" if self.host == "::" else "127.0.0.1")
+        host = f"[{host}]" if ":" in host else host
         return f"http://{host}:{self.port}/"
 
     @property
@@ -124,6 +144,7 @@ class HmiServer:
     def make_app(self) -> web.Application:
         """The aiohttp application (page, API, stream); usable with aiohttp's test tools."""
         app = web.Application(client_max_size=64 * 1024)
+        app.middlewares.append(self._origin_middleware)
         self._api.add_routes(app)
         self.stream.add_routes(app)
         app.router.add_get("/", self._index)
@@ -205,6 +226,7 @@ class HmiServer:
             self._loop = None
 
     async def _startup(self) -> None:
+        install_bad_request_filter()
         runner = web.AppRunner(
             self.make_app(), access_log=None, handle_signals=False, shutdown_timeout=1.0
         )
@@ -219,6 +241,22 @@ class HmiServer:
         runner, self._runner = self._runner, None
         if runner is not None:
             await runner.cleanup()
+
+    @web.middleware
+    async def _origin_middleware(
+        self, request: web.Request,
+        handler: Callable[[web.Request], Awaitable[web.StreamResponse]],
+    ) -> web.StreamResponse:
+        """403 for a name the HMI does not serve, or another origin's upgrade or POST."""
+        host = request.headers.get("Host")
+        if not self.policy.host_allowed(host):
+            return error_response(403, "unknown Host: this HMI answers only the names it "
+                                  "serves (add one with --hmi-allow-host)")
+        upgrade = request.headers.get("Upgrade", "").lower() == "websocket"
+        if (upgrade or request.method not in ("GET", "HEAD", "OPTIONS")) and \
+                not self.policy.origin_allowed(request.headers.get("Origin"), host):
+            return error_response(403, "cross-origin request refused")
+        return await handler(request)
 
     async def _index(self, request: web.Request) -> web.FileResponse:
         return web.FileResponse(STATIC_DIR / "index.html")

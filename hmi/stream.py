@@ -5,6 +5,12 @@ clients, and nothing is read while no page is connected, so the cost on the PLC 
 not grow with the number of browsers. Each tick carries the variables the layout's
 views need; every ``full_every``-th tick carries all variables, for the table.
 
+Memory per client is bounded: each page has a send queue of :data:`SEND_QUEUE`
+messages and a kernel send buffer of :data:`SOCKET_SEND_BUFFER` bytes; a page whose
+queue is full, or that has not taken one message within :data:`SEND_TIMEOUT_S`, is
+dropped (it reconnects and gets a full message). At most ``max_clients`` pages are
+served at once; one more is answered 503.
+
 Message (JSON text)::
 
     {"type": "update", "time_s": float, "cycle": int, "full": bool,
@@ -17,17 +23,35 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import socket
+from dataclasses import dataclass, field
 from typing import Any
 
 from aiohttp import WSMsgType, web
 
+from hmi.api import error_response
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
 
 _log = logging.getLogger(__name__)
 
-SEND_TIMEOUT_S = 2.0
+SEND_TIMEOUT_S = 1.0
 """A page that has not taken a message within this time is dropped."""
+SEND_QUEUE = 4
+"""Messages waiting for one page at most; a page further behind is dropped."""
+SOCKET_SEND_BUFFER = 256 * 1024
+"""Kernel send buffer per page (bytes): without it Linux grows it to several MB."""
+CLOSE_TIMEOUT_S = 1.0
+
+
+@dataclass(eq=False)
+class _Client:
+    """One page: its socket, its bounded queue and the task that feeds it."""
+
+    ws: web.WebSocketResponse
+    request: web.Request
+    queue: asyncio.Queue[str] = field(default_factory=lambda: asyncio.Queue(SEND_QUEUE))
+    sender: asyncio.Task[None] | None = None
 
 
 def trim_histograms(status: dict[str, Any]) -> dict[str, Any]:
@@ -75,26 +99,38 @@ class StreamHub:
         Ticks per second (10-20 Hz is plenty for a human and cheap for the PLC).
     full_every
         Every this many ticks, all variables are sent instead of ``names`` only.
+    max_clients
+        Pages served at once.
     """
 
     def __init__(
-        self, plc: PlcView, names: list[str], rate_hz: float = 10.0, full_every: int = 5
+        self, plc: PlcView, names: list[str], rate_hz: float = 10.0, full_every: int = 5,
+        max_clients: int = 20,
     ) -> None:
         if not 0.0 < rate_hz <= 100.0:
             raise ValueError(f"expected a stream rate in (0, 100] Hz, found {rate_hz}")
         if full_every < 1:
             raise ValueError(f"expected full_every >= 1, found {full_every}")
+        if max_clients < 1:
+            raise ValueError(f"expected max_clients >= 1, found {max_clients}")
+        self.max_clients = max_clients
+        """Pages served at once."""
+        self._admitted = 0
         self._plc = plc
         self._names = list(names)
         self.rate_hz = rate_hz
         """Ticks per second."""
         self._period_s = 1.0 / rate_hz
         self._full_every = full_every
-        self._clients: set[web.WebSocketResponse] = set()
+        self._clients: set[_Client] = set()
         self._task: asyncio.Task[None] | None = None
         self._tick = 0
         self.messages_sent = 0
         """Messages handed to clients since start (for tests and diagnostics)."""
+        self.dropped = 0
+        """Pages dropped for falling behind."""
+        self.refused = 0
+        """Pages refused because ``max_clients`` were connected."""
 
     @property
     def client_count(self) -> int:
@@ -121,21 +157,38 @@ class StreamHub:
         }
         return to_json(message)
 
-    async def handle(self, request: web.Request) -> web.WebSocketResponse:
+    async def handle(self, request: web.Request) -> web.StreamResponse:
         """Accept a page, send it a full message at once, then keep it until it leaves."""
-        ws = web.WebSocketResponse(heartbeat=20.0)
-        await ws.prepare(request)
+        if self._admitted >= self.max_clients:
+            self.refused += 1
+            return error_response(503, f"the HMI serves {self.max_clients} live pages at "
+                                  "most; close one and reload")
+        self._admitted += 1
         try:
-            await ws.send_str(self.build_message(full=True))
+            ws = web.WebSocketResponse(heartbeat=20.0)
+            _limit_send_buffer(request)
+            await ws.prepare(request)
+            client = _Client(ws, request)
+            await asyncio.wait_for(ws.send_str(self.build_message(full=True)), SEND_TIMEOUT_S)
             self.messages_sent += 1
             # Joined only after the first send, so no tick writes to it concurrently.
-            self._clients.add(ws)
-            async for msg in ws:
-                # The stream is one-way; reading only lets close frames through.
-                if msg.type == WSMsgType.ERROR:
-                    break
+            client.sender = asyncio.get_running_loop().create_task(
+                self._feed(client), name="hmi-stream-client")
+            self._clients.add(client)
+            try:
+                async for msg in ws:
+                    # The stream is one-way; reading only lets close frames through.
+                    if msg.type == WSMsgType.ERROR:
+                        break
+            finally:
+                self._clients.discard(client)
+                client.sender.cancel()
+                with contextlib.suppress(asyncio.CancelledError):
+                    await client.sender
+        except (TimeoutError, ConnectionError):
+            pass  # gone or stuck before it was even served
         finally:
-            self._clients.discard(ws)
+            self._admitted -= 1
         return ws
 
     async def _on_startup(self, app: web.Application) -> None:
@@ -147,8 +200,8 @@ class StreamHub:
             with contextlib.suppress(asyncio.CancelledError):
                 await self._task
             self._task = None
-        for ws in list(self._clients):
-            await ws.close(code=1001, message=b"server shutdown")
+        for client in list(self._clients):
+            await self._close(client, 1001, b"server shutdown")
         self._clients.clear()
 
     async def _run(self) -> None:
@@ -169,20 +222,47 @@ class StreamHub:
                 continue
             await self._broadcast(text)
 
-    @staticmethod
-    async def _send(ws: web.WebSocketResponse, text: str) -> None:
-        # The send is created inside the task, so a task cancelled before it starts
-        # (server shutdown) leaves no coroutine that was never awaited.
-        await asyncio.wait_for(ws.send_str(text), SEND_TIMEOUT_S)
+    async def _feed(self, client: _Client) -> None:
+        """Body of a page's sender task: its queue, one message at a time."""
+        while True:
+            text = await client.queue.get()
+            try:
+                await asyncio.wait_for(client.ws.send_str(text), SEND_TIMEOUT_S)
+            except (TimeoutError, ConnectionError, RuntimeError):
+                await self._drop(client)
+                return
+            self.messages_sent += 1
 
     async def _broadcast(self, text: str) -> None:
-        clients = list(self._clients)
-        results = await asyncio.gather(
-            *(self._send(ws, text) for ws in clients), return_exceptions=True)
-        for ws, result in zip(clients, results, strict=True):
-            if isinstance(result, BaseException):
-                self._clients.discard(ws)
-                with contextlib.suppress(Exception):
-                    await ws.close()
-            else:
-                self.messages_sent += 1
+        for client in list(self._clients):
+            try:
+                client.queue.put_nowait(text)
+            except asyncio.QueueFull:
+                await self._drop(client)
+
+    async def _drop(self, client: _Client) -> None:
+        if client not in self._clients:
+            return
+        self._clients.discard(client)
+        self.dropped += 1
+        await self._close(client, 1008, b"too slow")
+
+    @staticmethod
+    async def _close(client: _Client, code: int, message: bytes) -> None:
+        """Close a page; one that does not even take the close frame is cut off."""
+        try:
+            await asyncio.wait_for(client.ws.close(code=code, message=message),
+                                   CLOSE_TIMEOUT_S)
+        except (TimeoutError, ConnectionError, RuntimeError):
+            transport = client.request.transport
+            if transport is not None:
+                transport.abort()
+
+
+def _limit_send_buffer(request: web.Request) -> None:
+    """Fix the kernel send buffer of the page's socket (stops Linux autotuning it up)."""
+    transport = request.transport
+    sock = transport.get_extra_info("socket") if transport is not None else None
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SOCKET_SEND_BUFFER)

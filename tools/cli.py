@@ -46,6 +46,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="serve the web HMI here (default 127.0.0.1:8080)")
     r.add_argument("--no-hmi", action="store_true", help="do not start the web HMI")
     r.add_argument("--hmi-token", help="bearer token for HMI writes (else $PLC_HMI_TOKEN)")
+    r.add_argument("--hmi-allow-host", action="append", default=[], metavar="NAME",
+                   help="a host name browsers use for the HMI besides loopback and IP "
+                        "addresses (repeatable)")
     r.add_argument("--quiet", action="store_true", help="no live status line")
 
     c = sub.add_parser("check-cycle", help="real-time compliance against the YAML budgets")
@@ -136,7 +139,7 @@ def _run(args: argparse.Namespace) -> int:
         config=args.config, overrides=args.overrides, duration_s=args.duration,
         virtual_time=args.virtual_time, scenario=args.scenario, report=args.report,
         trace=args.trace, plot=args.plot, hmi=None if args.no_hmi else args.hmi,
-        hmi_token=args.hmi_token, quiet=args.quiet,
+        hmi_token=args.hmi_token, hmi_allow_hosts=args.hmi_allow_host, quiet=args.quiet,
     )
     return run_project(options)
 

@@ -32,6 +32,7 @@ class RunOptions:
     plot: str | None = None
     hmi: str | None = "127.0.0.1:8080"
     hmi_token: str | None = None
+    hmi_allow_hosts: list[str] = field(default_factory=list)
     quiet: bool = False
 
 
@@ -110,7 +111,7 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     PlcError
         The address cannot be bound (port in use, host not local): one line, exit 1.
     """
-    from hmi.auth import resolve_token
+    from hmi.auth import network_exposure_problem, resolve_token
     from hmi.comm_process import CommProcessHost, ServerSpec
     from hmi.layout import HmiLayout
     from runtime.errors import ConfigError, PlcError
@@ -124,12 +125,17 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     except ValueError:
         raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT with a port in 0..65535, "
                            f"found {opts.hmi!r}"]) from None
+    host = host or "127.0.0.1"
+    problem = network_exposure_problem(host, opts.hmi_token)
+    if problem is not None:
+        raise ConfigError([f"--hmi:1:1: hmi: {problem}"])
     layout = project.section("hmi")
     HmiLayout.from_dict(layout)  # a bad layout is refused here, not in the child
     # Resolved once here, so that a restarted HMI process keeps the operator's link.
     token = resolve_token(opts.hmi_token)
     spec = ServerSpec("hmi", "hmi.server:HmiServer", {
-        "layout": layout, "host": host or "127.0.0.1", "port": port, "token": token})
+        "layout": layout, "host": host, "port": port, "token": token,
+        "allow_hosts": list(opts.hmi_allow_hosts)})
     server = CommProcessHost(plc, [spec], name="hmi")
     try:
         info = server.start()["hmi"]
@@ -139,6 +145,13 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
     print(f"plc: HMI at {info['url']}#token={info['token']}", file=sys.stderr)
+    from hmi.origin_policy import is_loopback
+
+    if not is_loopback(host):
+        print(f"plc: WARNING: the HMI listens on {opts.hmi} and is REACHABLE FROM THE "
+              f"NETWORK; anyone who has the token can stop and command this machine.\n"
+              f"plc: WARNING: browsers may use IP addresses, this machine's name and the "
+              f"names given with --hmi-allow-host or hmi.allow_hosts.", file=sys.stderr)
     return server
 
 
