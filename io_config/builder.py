@@ -28,10 +28,11 @@ def plc_settings(project: Project) -> PlcSettings:
         autostart=bool(s.get("autostart", True)),
         snapshot_interval_s=float(s.get("snapshot_interval_ms", 50.0)) * 1e-3,
         realtime=RealtimeSettings(
-            sched_fifo=bool(rt.get("sched_fifo", False)),
+            sched_fifo=bool(rt.get("sched_fifo", True)),
             priority=int(rt.get("priority", 50)),
             lock_memory=bool(rt.get("lock_memory", False)),
             gc_freeze=bool(rt.get("gc_freeze", True)),
+            switch_interval_ms=float(rt.get("switch_interval_ms", 0.5)),
         ),
     )
 

@@ -75,11 +75,12 @@ TRACE = Record(
 
 REALTIME = Record(
     {
-        "sched_fifo": Scalar("bool", False),
+        "sched_fifo": Scalar("bool", True),
         "priority": Scalar("int", 50, minimum=1, maximum=99),
         "lock_memory": Scalar("bool", False),
         "gc_freeze": Scalar("bool", True),
         "spin_us": Scalar("float", 200.0, minimum=0.0, maximum=5000.0),
+        "switch_interval_ms": Scalar("float", 0.5, minimum=0.0, maximum=100.0),
     }
 )
 

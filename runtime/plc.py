@@ -121,6 +121,7 @@ class Plc:
         self._snapshot_params: list[tuple[str, FunctionBlock, str]] | None = None
         self._stop_event = threading.Event()
         self._opened = False
+        self._io_threads: list[threading.Thread] = []
         self._booted = False
         self.realtime_report = RealtimeReport()
         self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
@@ -285,6 +286,7 @@ class Plc:
             for v in self.image.in_area_output()
         ]
         opened: list[Driver] = []
+        before = set(threading.enumerate())
         try:
             for d in self.drivers:
                 d.open()
@@ -297,6 +299,9 @@ class Plc:
             for d in reversed(opened):
                 d.close()
             raise DriverError(f"{self.drivers[len(opened)].name}: {err}") from err
+        # The threads the drivers started (bus receivers, client loops): the cycle waits
+        # on them, so they are scheduled like it (runtime.realtime).
+        self._io_threads = [t for t in threading.enumerate() if t not in before]
         self._opened = True
 
     def close(self) -> None:
@@ -337,7 +342,9 @@ class Plc:
         self._booted = True
         if not self._opened:
             self.open()
-        self.realtime_report = apply_realtime(self.settings.realtime)
+        release_realtime(self.realtime_report)  # a resumed run applies them afresh
+        self.realtime_report = apply_realtime(self.settings.realtime, not self.clock.is_virtual,
+                                              self._io_threads)
         # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
         if (booting and self.settings.autostart and self.state is PlcState.STOP
                 and not self.faults):

@@ -1,15 +1,38 @@
 """Operating-system real-time settings for the cycle thread, where the OS allows them.
 
 Each setting is tried and its outcome recorded, never raised: a PLC on a desktop or a
-CI runner without privileges still runs, and ``plc check-cycle`` shows what was
-granted.
+CI runner without privileges still runs, and ``plc check-cycle``, the status and the
+run report show what was granted.
+
+On the real clock the cycle thread, and the drivers' I/O threads it waits on (those
+started while the drivers opened), run under SCHED_FIFO by default when the OS grants
+it (root or CAP_SYS_NICE); every other thread (the HMI's request thread, simulators,
+the main thread's helpers) stays at normal priority. On the virtual clock there is no
+deadline to meet, so nothing is changed and a run cannot starve the rest of the
+machine.
+
+The interpreter lock is handed over at most every ``sys.getswitchinterval()``: a cycle
+thread woken while another Python thread runs waits up to that long. The default here
+(:data:`SWITCH_INTERVAL_MS`) was chosen by measurement (``plc bench --only
+isolation``, ``switch_interval``): lateness p50 of a SCHED_FIFO cycle beside one busy
+Python thread grew with the interval (about 0.5 / 1.1 / 2.1 / 3.9 / 5.1 ms at
+0.2 / 0.5 / 1 / 2 / 5 ms on the loaded 2-core development VM), while the busy thread's
+throughput did not measurably change; 0.5 ms keeps the hand-over inside the 0.5 ms
+lateness target at no more than 2000 forced switches a second.
 """
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import os
+import sys
+import threading
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+
+SWITCH_INTERVAL_MS = 0.5
+"""Interpreter switch interval on the real clock (ms); Python's own default is 5 ms."""
 
 
 @dataclass
@@ -27,12 +50,15 @@ class RealtimeSettings:
     gc_freeze
         Freeze the objects created at start-up and run collections in idle time
         instead of in the cycle.
+    switch_interval_ms
+        ``sys.setswitchinterval`` on the real clock (ms); 0 keeps Python's.
     """
 
-    sched_fifo: bool = False
+    sched_fifo: bool = True
     priority: int = 50
     lock_memory: bool = False
     gc_freeze: bool = True
+    switch_interval_ms: float = SWITCH_INTERVAL_MS
 
 
 @dataclass
@@ -40,29 +66,72 @@ class RealtimeReport:
     """What was granted; messages say why something was not."""
 
     sched_fifo: bool = False
+    priority: int = 0
+    """SCHED_FIFO priority granted (0 when not granted)."""
+    io_threads: list[str] = field(default_factory=list)
+    """Drivers' I/O threads also put under SCHED_FIFO (their names)."""
     lock_memory: bool = False
     gc_frozen: bool = False
+    switch_interval_ms: float = 0.0
+    """The interpreter switch interval in force during the run (ms)."""
     messages: list[str] = field(default_factory=list)
+    _thread_ids: list[int] = field(default_factory=list, repr=False)
+    _previous_interval_s: float | None = field(default=None, repr=False)
 
     def as_dict(self) -> dict[str, object]:
         """JSON-friendly form."""
         return {
             "sched_fifo": self.sched_fifo,
+            "priority": self.priority,
+            "io_threads": list(self.io_threads),
             "lock_memory": self.lock_memory,
             "gc_frozen": self.gc_frozen,
+            "switch_interval_ms": self.switch_interval_ms,
             "messages": list(self.messages),
         }
 
 
-def apply_realtime(settings: RealtimeSettings) -> RealtimeReport:
-    """Apply the settings to the calling thread and process."""
+def apply_realtime(settings: RealtimeSettings, real_time: bool = True,
+                   io_threads: Iterable[threading.Thread] = ()) -> RealtimeReport:
+    """Apply the settings to the calling thread, ``io_threads`` and the process.
+
+    Parameters
+    ----------
+    settings
+        What the project asks for.
+    real_time
+        False on the virtual clock: scheduling and the switch interval stay as they are.
+    io_threads
+        The drivers' I/O threads the cycle waits on (scheduled like the cycle thread).
+    """
     report = RealtimeReport()
-    if settings.sched_fifo:
+    if settings.sched_fifo and not real_time:
+        report.messages.append("SCHED_FIFO not used on the virtual clock")
+    elif settings.sched_fifo:
         try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(settings.priority))
+            param = os.sched_param(settings.priority)
+            os.sched_setscheduler(0, os.SCHED_FIFO, param)
             report.sched_fifo = True
+            report.priority = settings.priority
+            report._thread_ids.append(threading.get_native_id())
+            for thread in io_threads:
+                tid = thread.native_id
+                if tid is None or not thread.is_alive():
+                    continue
+                try:
+                    # On Linux a thread id names one thread of the process.
+                    os.sched_setscheduler(tid, os.SCHED_FIFO, param)
+                except OSError as err:
+                    report.messages.append(f"SCHED_FIFO not granted to {thread.name}: {err}")
+                    continue
+                report._thread_ids.append(tid)
+                report.io_threads.append(thread.name)
         except (OSError, AttributeError) as err:
             report.messages.append(f"SCHED_FIFO not granted: {err}")
+    if real_time and settings.switch_interval_ms > 0:
+        report._previous_interval_s = sys.getswitchinterval()
+        sys.setswitchinterval(settings.switch_interval_ms * 1e-3)
+    report.switch_interval_ms = round(sys.getswitchinterval() * 1e3, 6)
     if settings.lock_memory:
         try:
             import ctypes
@@ -91,8 +160,19 @@ def collect_in_idle() -> None:
 
 
 def release_realtime(report: RealtimeReport) -> None:
-    """Undo the GC changes at stop (scheduling and locks end with the thread)."""
+    """Undo the GC, switch-interval and scheduling changes at stop (idempotent).
+
+    The threads keep running after the PLC (the main thread writes the report, stops
+    the HMI and the simulators): they go back to normal scheduling.
+    """
     if report.gc_frozen:
         gc.enable()
         gc.unfreeze()
         report.gc_frozen = False
+    if report._previous_interval_s is not None:
+        sys.setswitchinterval(report._previous_interval_s)
+        report._previous_interval_s = None
+    for tid in report._thread_ids:
+        with contextlib.suppress(OSError):  # the thread has ended
+            os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+    report._thread_ids.clear()

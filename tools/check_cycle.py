@@ -78,7 +78,10 @@ def check_cycle(config: str, overrides: list[str], cycles: int, report: str | No
         for line in lines:
             print(line)
         rt = plc.realtime_report
-        print(f"realtime: SCHED_FIFO {'on' if rt.sched_fifo else 'off'}, memory lock "
+        fifo = (f"on (priority {rt.priority}, {len(rt.io_threads)} I/O thread(s))"
+                if rt.sched_fifo else "off")
+        print(f"realtime: SCHED_FIFO {fifo}, switch interval {rt.switch_interval_ms:g} ms, "
+              f"memory lock "
               f"{'on' if rt.lock_memory else 'off'}, gc frozen {'yes' if rt.gc_frozen else 'no'}"
               + ("".join(f"\n  note: {m}" for m in rt.messages)))
         print("result: PASS" if ok else "result: FAIL (a task missed a budget)")
