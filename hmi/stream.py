@@ -200,9 +200,14 @@ class StreamHub:
             with contextlib.suppress(asyncio.CancelledError):
                 await self._task
             self._task = None
-        for client in list(self._clients):
-            await self._close(client, 1001, b"server shutdown")
+        clients = list(self._clients)
         self._clients.clear()
+        for client in clients:
+            if client.sender is not None:
+                client.sender.cancel()
+                with contextlib.suppress(asyncio.CancelledError):
+                    await client.sender
+            await self._close(client, 1001, b"server shutdown")
 
     async def _run(self) -> None:
         loop = asyncio.get_running_loop()

@@ -62,6 +62,12 @@ def _hmi(quick: bool) -> dict[str, Any]:
     return dict(bench_hmi_disturbance(duration_s=3.0 if quick else 10.0))
 
 
+def _isolation(quick: bool) -> dict[str, Any]:
+    from tools.bench_isolation import bench_isolation
+
+    return bench_isolation(duration_s=3.0 if quick else 10.0, warmup_s=1.0 if quick else 2.0)
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -71,6 +77,7 @@ GROUPS: dict[str, Group] = {
     "drive_buses": _drive_buses,
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
+    "isolation": _isolation,
 }
 
 
