@@ -2,8 +2,9 @@
 
 It builds one :class:`~hmi.plc_proxy.PlcViewProxy`, starts every server on it, tells
 the PLC process what they listen on, and runs until the PLC process says ``stop`` or
-goes away (its pipe closes), then stops the servers. Ctrl-C is the PLC process's to
-handle: it reaches this process too (same process group) and is ignored here.
+goes away (its pipe closes), then stops the servers. Ctrl-C, SIGTERM and SIGHUP are the
+PLC process's to handle: sent to the whole process group they reach this process too,
+and are ignored here (it ends when the PLC process tells it, or is gone).
 """
 
 from __future__ import annotations
@@ -55,7 +56,8 @@ def _send(control: Connection, kind: str, body: Any) -> None:
 def child_main(snapshot_block: str, specs: list[ServerSpec], requests: Connection,
                control: Connection) -> None:
     """Run the servers of ``specs`` until told to stop (the process's target)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_IGN)
     logging.basicConfig(level=logging.WARNING, format="plc-comm: %(levelname)s %(message)s")
     parent = os.getppid()
     view = PlcViewProxy(SnapshotReader(snapshot_block), requests)

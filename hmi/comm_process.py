@@ -203,7 +203,7 @@ class CommProcessHost:
                                         name=f"{self.name}-requests", daemon=True)
         self._bridge.start()
         try:
-            message = self._wait_ready(control, process)
+            message = self._wait_ready(control, process, self._stopping)
         except BaseException:
             self._end_process()
             raise
@@ -218,10 +218,16 @@ class CommProcessHost:
         self._specs = specs
 
     @staticmethod
-    def _wait_ready(control: Connection, process: BaseProcess) -> dict[str, dict[str, Any]]:
-        if not control.poll(START_TIMEOUT_S):
-            raise PlcError(f"the communication process did not start within "
-                           f"{START_TIMEOUT_S:g} s")
+    def _wait_ready(control: Connection, process: BaseProcess,
+                    stopping: threading.Event) -> dict[str, dict[str, Any]]:
+        waited = 0.0
+        while not control.poll(POLL_S):
+            waited += POLL_S
+            if stopping.is_set():
+                raise PlcError("the communication process was stopped while starting")
+            if waited >= START_TIMEOUT_S:
+                raise PlcError(f"the communication process did not start within "
+                               f"{START_TIMEOUT_S:g} s")
         try:
             raw = control.recv_bytes(MAX_REQUEST_BYTES)
         except (EOFError, OSError) as err:
@@ -245,7 +251,7 @@ class CommProcessHost:
         if process is not None:
             process.join(STOP_TIMEOUT_S)
             if process.is_alive():
-                process.terminate()
+                process.kill()  # it ignores SIGTERM (see hmi.comm_child)
                 process.join(STOP_TIMEOUT_S)
             process.close()
         if control is not None:

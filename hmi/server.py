@@ -37,6 +37,8 @@ _log = logging.getLogger(__name__)
 STATIC_DIR = Path(__file__).with_name("static")
 """The page: ``index.html`` and its script and style sheet."""
 
+DEFAULT_STREAM_HZ = 10.0
+"""Live stream rate unless told otherwise (messages per second)."""
 START_TIMEOUT_S = 10.0
 STOP_TIMEOUT_S = 10.0
 
@@ -88,7 +90,7 @@ class HmiServer:
         host: str = "127.0.0.1",
         port: int = 8080,
         token: str | None = None,
-        stream_hz: float = 10.0,
+        stream_hz: float = DEFAULT_STREAM_HZ,
         allow_hosts: Iterable[str] = (),
     ) -> None:
         if not 0 <= port <= 65535:

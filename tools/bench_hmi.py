@@ -118,13 +118,17 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
         machine.attach(plc)
         messages: Callable[[], int] | None = None
         if with_hmi:
-            from hmi.server import HmiServer
+            from hmi.auth import resolve_token
+            from hmi.comm_process import CommProcessHost, ServerSpec
 
-            server = HmiServer(plc, project.section("hmi"), port=0)
-            server.start()
+            # In its own process, as ``plc run`` starts it.
+            token = resolve_token(None)
+            server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+                "layout": project.section("hmi"), "port": 0, "token": token})], name="hmi")
+            url = str(server.start()["hmi"]["url"])
             stack.callback(server.stop)
-            client = (_chromium_page(f"{server.url}#token={server.token}") if use_browser
-                      else _websocket_client(f"{server.url}api/stream"))
+            client = (_chromium_page(f"{url}#token={token}") if use_browser
+                      else _websocket_client(f"{url}api/stream"))
             messages = stack.enter_context(client)
         # Opened only now: an opened PLC that does not cycle while the browser starts
         # would starve the drives of SYNC and make them fault before the first cycle.
@@ -158,7 +162,9 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
         }
         if messages is not None and server is not None:
             out["stream_messages"] = messages() - counted.get("messages", 0)
-            out["stream_hz"] = server.stream.rate_hz
+            from hmi.server import DEFAULT_STREAM_HZ
+
+            out["stream_hz"] = DEFAULT_STREAM_HZ
     return out
 
 
