@@ -222,6 +222,13 @@ class HmiServer:
                 self._ready.set()
             loop.run_forever()
         finally:
+            # Handlers still finishing (pages that left during the shutdown) end here,
+            # not as "Task was destroyed but it is pending" when the loop closes.
+            pending = asyncio.all_tasks(loop)
+            for task in pending:
+                task.cancel()
+            if pending:
+                loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
             loop.run_until_complete(loop.shutdown_asyncgens())
             loop.run_until_complete(loop.shutdown_default_executor())
             loop.close()

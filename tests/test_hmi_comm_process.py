@@ -267,3 +267,18 @@ def test_bad_factory_fails_the_start() -> None:
     with pytest.raises(PlcError, match="cannot load the server factory"):
         other.start()
     other.stop()
+
+
+def test_plc_run_serves_the_hmi_from_its_own_process(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    from tools.cli import main
+
+    demo = Path(__file__).resolve().parents[1] / "io_config" / "demo_standard_blocks.yaml"
+    code = main(["run", str(demo), "--virtual-time", "--duration", "0.5",
+                 "--hmi", "127.0.0.1:0", "--hmi-token", TOKEN, "--quiet"])
+    assert code == 0
+    err = capsys.readouterr().err
+    assert f"#token={TOKEN}" in err and "plc: HMI at http://127.0.0.1:" in err
+    assert "WARNING" not in err  # loopback: no exposure warning
