@@ -125,7 +125,10 @@ def variable_entry(
 
 async def _read_json_object(request: web.Request) -> dict[str, Any] | web.Response:
     """The request body as a JSON object, or a 400 answer saying what was wrong."""
-    raw = await request.text()
+    try:
+        raw = await request.text()
+    except UnicodeDecodeError:
+        return error_response(400, "body is not UTF-8 text: expected a JSON object")
     if not raw.strip():
         return error_response(400, "empty body: expected a JSON object")
 
