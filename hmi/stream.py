@@ -8,7 +8,8 @@ views need; every ``full_every``-th tick carries all variables, for the table.
 Memory per client is bounded: each page has a send queue of :data:`SEND_QUEUE`
 messages and a kernel send buffer of :data:`SOCKET_SEND_BUFFER` bytes; a page whose
 queue is full, or that has not taken one message within :data:`SEND_TIMEOUT_S`, is
-dropped (it reconnects and gets a full message). At most ``max_clients`` pages are
+dropped (it reconnects and gets a full message), and so is one that does not answer
+a ping within :data:`HEARTBEAT_S` / 2. At most ``max_clients`` pages are
 served at once; one more is answered 503.
 
 Message (JSON text)::
@@ -42,6 +43,12 @@ SEND_QUEUE = 4
 SOCKET_SEND_BUFFER = 256 * 1024
 """Kernel send buffer per page (bytes): without it Linux grows it to several MB."""
 CLOSE_TIMEOUT_S = 1.0
+HEARTBEAT_S = 6.0
+"""WebSocket ping period; a page that has not answered within half of it is dropped.
+
+A browser answers pings by itself; a client that never reads never does, and the
+pings catch it once the kernel buffers (on its side too) hide the backlog from the
+send queue."""
 
 
 @dataclass(eq=False)
@@ -165,7 +172,7 @@ class StreamHub:
                                   "most; close one and reload")
         self._admitted += 1
         try:
-            ws = web.WebSocketResponse(heartbeat=20.0)
+            ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S)
             _limit_send_buffer(request)
             await ws.prepare(request)
             client = _Client(ws, request)
