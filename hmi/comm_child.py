@@ -9,6 +9,7 @@ and are ignored here (it ends when the PLC process tells it, or is gone).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import logging
@@ -27,6 +28,9 @@ _log = logging.getLogger(__name__)
 
 PARENT_CHECK_S = 1.0
 """How often the process checks that the PLC process is still its parent (s)."""
+NICE = 5
+"""Added niceness: under load the machine's own threads (drivers, simulators) come
+before the pages; the HMI gets what is left, which is plenty at 10 Hz."""
 
 
 def load_factory(path: str) -> Any:
@@ -58,6 +62,8 @@ def child_main(snapshot_block: str, specs: list[ServerSpec], requests: Connectio
     """Run the servers of ``specs`` until told to stop (the process's target)."""
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, signal.SIG_IGN)
+    with contextlib.suppress(OSError):
+        os.nice(NICE)
     logging.basicConfig(level=logging.WARNING, format="plc-comm: %(levelname)s %(message)s")
     parent = os.getppid()
     view = PlcViewProxy(SnapshotReader(snapshot_block), requests)
