@@ -28,6 +28,7 @@ from __future__ import annotations
 import contextlib
 import pickle
 import struct
+import threading
 from multiprocessing import shared_memory
 from typing import Any
 
@@ -88,12 +89,23 @@ class SnapshotWriter:
         self.too_large = 0
         self.last_bytes = 0
         self._seq = [0, 0]
+        # Only between publish() and close(), which may run on different threads.
+        self._closing = threading.Lock()
 
     def publish(self, snapshot: Any) -> bool:
         """Serialize ``snapshot`` into the next slot; False when it did not fit.
 
-        Never blocks: readers do not hold anything the writer waits for.
+        Never blocks: readers do not hold anything the writer waits for, and a
+        concurrent :meth:`close` makes it skip rather than wait.
         """
+        if not self._closing.acquire(blocking=False):
+            return False
+        try:
+            return self._publish(snapshot)
+        finally:
+            self._closing.release()
+
+    def _publish(self, snapshot: Any) -> bool:
         buf = self._buf
         if buf is None:
             return False
@@ -118,10 +130,11 @@ class SnapshotWriter:
 
     def close(self) -> None:
         """Release and unlink the block (idempotent); readers keep their mapping."""
-        if self._buf is None:
-            return
-        self._buf.release()
-        self._buf = None
+        with self._closing:
+            if self._buf is None:
+                return
+            self._buf.release()
+            self._buf = None
         self._shm.close()
         with contextlib.suppress(FileNotFoundError):
             self._shm.unlink()
@@ -190,9 +203,13 @@ class SnapshotReader:
             if _U64.unpack_from(buf, base)[0] != seq:
                 self.retries += 1
                 continue
-            self._cached = pickle.loads(data)
-            self._cached_count = count
-            return self._cached
+            try:
+                snapshot = pickle.loads(data)
+            except Exception:  # torn by a writer the sequence check did not catch
+                self.retries += 1
+                continue
+            self._cached, self._cached_count = snapshot, count
+            return snapshot
         raise PlcError(f"snapshot read overtaken {READ_RETRIES} times in a row")
 
     def close(self) -> None:

@@ -88,6 +88,7 @@ def test_snapshot_block_round_trip_and_cache() -> None:
     finally:
         reader.close()
         writer.close()
+    assert not writer.publish(first)  # closed: skipped, never raised on the cycle
     with pytest.raises(PlcError, match="has gone"):
         SnapshotReader(writer.name)
 
