@@ -122,6 +122,7 @@ class Plc:
         self._stop_event = threading.Event()
         self._opened = False
         self._io_threads: list[threading.Thread] = []
+        self._extra_rt_threads: list[threading.Thread] = []
         self._booted = False
         self.realtime_report = RealtimeReport()
         self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
@@ -301,7 +302,8 @@ class Plc:
             raise DriverError(f"{self.drivers[len(opened)].name}: {err}") from err
         # The threads the drivers started (bus receivers, client loops): the cycle waits
         # on them, so they are scheduled like it (runtime.realtime).
-        self._io_threads = [t for t in threading.enumerate() if t not in before]
+        self._io_threads = [*self._extra_rt_threads,
+                            *(t for t in threading.enumerate() if t not in before)]
         self._opened = True
 
     def close(self) -> None:
@@ -318,6 +320,16 @@ class Plc:
             hook()
         self.end_hooks.clear()
         release_realtime(self.realtime_report)
+
+    def add_realtime_threads(self, threads: Iterable[threading.Thread]) -> None:
+        """Schedule ``threads`` like the cycle thread from the next :meth:`run` on.
+
+        For threads the cycle depends on that the drivers did not start themselves
+        (simulated devices standing in for hardware with its own processor).
+        """
+        self._extra_rt_threads.extend(threads)
+        if self._opened:
+            self._io_threads.extend(threads)
 
     def request_stop(self) -> None:
         """Ask :meth:`run` to return after the current cycle (thread-safe)."""

@@ -113,21 +113,27 @@ def test_plc_schedules_the_drivers_io_threads_with_the_cycle(
     bystander = threading.Event()
     other = threading.Thread(target=bystander.wait, name="not-io", daemon=True)
     other.start()  # started before open: not a driver's thread, stays normal
+    device = threading.Thread(target=bystander.wait, name="simulated-device", daemon=True)
+    device.start()
+    plc.add_realtime_threads([device])  # a simulator standing in for a device
     try:
         plc.run(0.03)
         status = plc.status()["realtime"]
+        assert device.native_id is not None and other.native_id is not None
         if allowed:
             assert status["sched_fifo"] is True and status["priority"] == 3
-            assert status["io_threads"] == ["threaded-rx"]
+            assert status["io_threads"] == ["simulated-device", "threaded-rx"]
             assert driver.policy_seen == os.SCHED_FIFO
+            assert os.sched_getscheduler(device.native_id) == os.SCHED_FIFO
         else:
             assert status["sched_fifo"] is False and status["io_threads"] == []
             assert driver.policy_seen == os.SCHED_OTHER
-        assert other.native_id is not None
         assert os.sched_getscheduler(other.native_id) == os.SCHED_OTHER
     finally:
         plc.close()
+        assert os.sched_getscheduler(device.native_id) == os.SCHED_OTHER
         bystander.set()
         other.join(5.0)
+        device.join(5.0)
     assert os.sched_getscheduler(0) == os.SCHED_OTHER
     assert sys.getswitchinterval() == keep_switch_interval

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -136,6 +137,8 @@ class SimulatedMachine:
         self._last_step_s: float | None = None
         self.record = _Record()
         self.plc: Plc | None = None
+        self.threads: list[threading.Thread] = []
+        """The simulators' threads (known once :meth:`start` returned)."""
         self._vars: dict[str, Any] = {}
 
     @classmethod
@@ -184,6 +187,13 @@ class SimulatedMachine:
 
     def start(self) -> None:
         """Start the simulators before the PLC opens its devices."""
+        before = set(threading.enumerate())
+        try:
+            self._start()
+        finally:
+            self.threads = [t for t in threading.enumerate() if t not in before]
+
+    def _start(self) -> None:
         from tools.sim.modbus_adc import SimulatedAdcModule
 
         if self.clock.is_virtual:
@@ -234,6 +244,10 @@ class SimulatedMachine:
         ``plc baseline``, which captures it through the block itself).
         """
         self.plc = plc
+        # The simulators stand in for devices with processors of their own: on the real
+        # clock they are scheduled like the cycle, so that a busy host starves neither
+        # them nor, through the interpreter lock they hold, the cycle.
+        plc.add_realtime_threads(self.threads)
         adc_task = self._task_of_device(plc, self.adc_name)
         adc_task.input_hooks.append(self._step)
         adc_task.cycle_observers.append(self._observe)
