@@ -14,11 +14,11 @@ machine.
 The interpreter lock is handed over at most every ``sys.getswitchinterval()``: a cycle
 thread woken while another Python thread runs waits up to that long. The default here
 (:data:`SWITCH_INTERVAL_MS`) was chosen by measurement (``plc bench --only
-isolation``, ``switch_interval``): lateness p50 of a SCHED_FIFO cycle beside one busy
-Python thread grew with the interval (about 0.5 / 1.1 / 2.1 / 3.9 / 5.1 ms at
-0.2 / 0.5 / 1 / 2 / 5 ms on the loaded 2-core development VM), while the busy thread's
-throughput did not measurably change; 0.5 ms keeps the hand-over inside the 0.5 ms
-lateness target at no more than 2000 forced switches a second.
+isolation``, ``switch_interval``): a SCHED_FIFO periodic thread beside one busy Python
+thread waited for the lock longer the longer the interval (lateness p50 over three
+runs on the loaded 2-core development VM: 0.6-2.2 ms at 0.5 ms, 1.3-2.7 at 1 ms,
+2.3-4.1 at 2 ms, 5.1-8.4 at 5 ms, and no better at 0.2 ms: 1.2-2.7), while the busy
+thread's throughput did not change measurably; 0.5 ms is the shortest that helped.
 """
 
 from __future__ import annotations
