@@ -239,7 +239,7 @@ class DemoPlc:
 
     def remove_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
         """Stop calling ``sink``."""
-        self._sinks = [s for s in self._sinks if s is not sink]
+        self._sinks = [s for s in self._sinks if s != sink]
 
     def report(self, fault: Fault) -> None:
         """Record a runtime :class:`~runtime.faults.Fault` (as ``Plc.report``)."""

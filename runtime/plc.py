@@ -438,7 +438,7 @@ class Plc:
 
     def remove_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
         """Stop calling ``sink`` (thread-safe; unknown sinks are ignored)."""
-        self._snapshot_sinks = [s for s in self._snapshot_sinks if s is not sink]
+        self._snapshot_sinks = [s for s in self._snapshot_sinks if s != sink]
 
     def make_snapshot(self) -> Snapshot:
         """A fresh snapshot of the image and the scalar block parameters, not published."""

@@ -195,6 +195,7 @@ def host(plc: DemoPlc) -> Iterator[CommProcessHost]:
         yield host
     finally:
         host.stop()
+    assert plc._sinks == []  # the snapshot sink left with the host
 
 
 def _url(host: CommProcessHost) -> str:
@@ -260,6 +261,7 @@ def test_port_in_use_fails_the_start_with_the_servers_message(host: CommProcessH
         other.start()
     other.stop()
     assert other.snapshot_writer is None
+    assert len(plc._sinks) == 1  # only the running host's
 
 
 def test_bad_factory_fails_the_start() -> None:
