@@ -287,6 +287,8 @@ class CommProcessHost:
                 self.restarts += 1
                 delay = self._restart_delay_s
             except PlcError as err:
+                if self._stopping.is_set():
+                    return
                 self._plc.report(Fault(self.name, "comm_restart_failed", str(err),
                                        Severity.WARNING))
                 delay = min(2.0 * delay, MAX_RESTART_DELAY_S)
