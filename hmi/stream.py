@@ -193,7 +193,10 @@ class StreamHub:
                 with contextlib.suppress(asyncio.CancelledError):
                     await client.sender
         except (TimeoutError, ConnectionError):
-            pass  # gone or stuck before it was even served
+            # Gone, or stuck before it took its first message: cut it off.
+            transport = request.transport
+            if transport is not None:
+                transport.abort()
         finally:
             self._admitted -= 1
         return ws
