@@ -157,12 +157,15 @@ class Plc:
         self._snapshot_params: list[tuple[str, FunctionBlock, str]] | None = None
         self._stop_event = threading.Event()
         self._opened = False
+        self._io_threads: list[threading.Thread] = []
+        self._extra_rt_threads: list[threading.Thread] = []
         self._booted = False
         self.realtime_report = RealtimeReport()
         self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
         self.ticks = 0
         self.time_s = 0.0
         self.end_hooks: list[Callable[[], None]] = []
+        self._snapshot_sinks: list[Callable[[Snapshot], object]] = []
         self._blocks: dict[str, FunctionBlock] = {
             c.block.name: c.block for t in tasks for c in t.calls
         }
@@ -334,6 +337,7 @@ class Plc:
             for v in self.image.in_area_output()
         ]
         opened: list[Driver] = []
+        before = set(threading.enumerate())
         try:
             for d in self.drivers:
                 d.open()
@@ -346,6 +350,10 @@ class Plc:
             for d in reversed(opened):
                 d.close()
             raise DriverError(f"{self.drivers[len(opened)].name}: {err}") from err
+        # The threads the drivers started (bus receivers, client loops): the cycle waits
+        # on them, so they are scheduled like it (runtime.realtime).
+        self._io_threads = [*self._extra_rt_threads,
+                            *(t for t in threading.enumerate() if t not in before)]
         self._opened = True
 
     def close(self) -> None:
@@ -364,6 +372,16 @@ class Plc:
             hook()
         self.end_hooks.clear()
         release_realtime(self.realtime_report)
+
+    def add_realtime_threads(self, threads: Iterable[threading.Thread]) -> None:
+        """Schedule ``threads`` like the cycle thread from the next :meth:`run` on.
+
+        For threads the cycle depends on that the drivers did not start themselves
+        (simulated devices standing in for hardware with its own processor).
+        """
+        self._extra_rt_threads.extend(threads)
+        if self._opened:
+            self._io_threads.extend(threads)
 
     def request_stop(self) -> None:
         """Ask :meth:`run` to return after the current cycle (thread-safe)."""
@@ -394,7 +412,9 @@ class Plc:
         if booting and self.retain is not None:
             self.retain.restore(self.image, self._blocks, self.report)
             self.retain.start()
-        self.realtime_report = apply_realtime(self.settings.realtime)
+        release_realtime(self.realtime_report)  # a resumed run applies them afresh
+        self.realtime_report = apply_realtime(self.settings.realtime, not self.clock.is_virtual,
+                                              self._io_threads)
         # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
         if (booting and self.settings.autostart and self.state is PlcState.STOP
                 and not self.faults):
@@ -503,7 +523,20 @@ class Plc:
 
     # -- views for the HMI and reports ------------------------------------------
 
-    def _publish_snapshot(self) -> None:
+    def add_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Call ``sink(snapshot)`` on the cycle thread each time a snapshot is published.
+
+        A sink must be quick and must not block (e.g. one copy into shared memory); one
+        that raises is reported as a WARNING fault and removed, the cycle goes on.
+        """
+        self._snapshot_sinks = [*self._snapshot_sinks, sink]
+
+    def remove_snapshot_sink(self, sink: Callable[[Snapshot], object]) -> None:
+        """Stop calling ``sink`` (thread-safe; unknown sinks are ignored)."""
+        self._snapshot_sinks = [s for s in self._snapshot_sinks if s != sink]
+
+    def make_snapshot(self) -> Snapshot:
+        """A fresh snapshot of the image and the scalar block parameters, not published."""
         values = self.image.snapshot()
         params = self._snapshot_params
         if params is None:
@@ -516,8 +549,19 @@ class Plc:
         for key, block, pname in params:
             values[key] = (block.__dict__[pname], 0, t)
         cycles = self.tasks[0].cycles if self.tasks else 0
-        self._snapshot = (t, cycles, values)
-        self._last_snapshot_s = t
+        return (t, cycles, values)
+
+    def _publish_snapshot(self) -> None:
+        snapshot = self._snapshot = self.make_snapshot()
+        self._last_snapshot_s = snapshot[0]
+        for sink in self._snapshot_sinks:
+            try:
+                sink(snapshot)
+            except Exception as err:  # a reader's problem must not stop the machine
+                self.remove_snapshot_sink(sink)
+                self.report(Fault("snapshot", "sink_failed",
+                                  f"snapshot sink {sink!r} removed: {err}",
+                                  Severity.WARNING, self.time_s))
         self._last_snapshot_wall_s = time.perf_counter()
 
     def snapshot(self) -> Snapshot:

@@ -252,8 +252,10 @@ def check_cycle(opts: CheckCycleOptions) -> int:
     print(f"load: {check.load.describe()}" + "".join(f"\n  {n}" for n in check.load.notes)
           + f"\nmachine: {os.cpu_count()} CPU(s), load average before the run "
           + " / ".join(f"{v:.2f}" for v in check.loadavg_before) + " (1/5/15 min)")
-    print(f"realtime: SCHED_FIFO {'on' if rt['sched_fifo'] else 'off'}, memory lock "
-          f"{'on' if rt['lock_memory'] else 'off'}, gc frozen "
+    fifo = (f"on (priority {rt['priority']}, {len(rt['io_threads'])} I/O thread(s))"
+            if rt["sched_fifo"] else "off")
+    print(f"realtime: SCHED_FIFO {fifo}, switch interval {rt['switch_interval_ms']:g} ms, "
+          f"memory lock {'on' if rt['lock_memory'] else 'off'}, gc frozen "
           f"{'yes' if rt['gc_frozen'] else 'no'}"
           + "".join(f"\n  note: {m}" for m in rt["messages"]))
     states = check.state_failures

@@ -31,6 +31,7 @@ class RunOptions:
     plot: str | None = None
     hmi: str | None = "127.0.0.1:8080"
     hmi_token: str | None = None
+    hmi_allow_hosts: list[str] = field(default_factory=list)
     quiet: bool = False
 
 
@@ -105,7 +106,11 @@ def run_project(opts: RunOptions) -> int:
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
-    """Start the HMI on ``--hmi HOST:PORT`` and print the link that opens it authorised.
+    """Start the HMI on ``--hmi HOST:PORT`` in its own process and print the link.
+
+    The server runs in a communication process (:mod:`hmi.comm_process`), so that
+    nothing it does in Python delays the cycle; a crashed HMI process is reported as a
+    WARNING fault and started again on the same address with the same token.
 
     Raises
     ------
@@ -114,7 +119,9 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     PlcError
         The address cannot be bound (port in use, host not local): one line, exit 1.
     """
-    from hmi.server import HmiServer
+    from hmi.auth import network_exposure_problem, resolve_token
+    from hmi.comm_process import CommProcessHost, ServerSpec
+    from hmi.layout import HmiLayout
     from runtime.errors import ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")
@@ -126,16 +133,33 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     except ValueError:
         raise ConfigError([f"--hmi:1:1: hmi: expected HOST:PORT with a port in 0..65535, "
                            f"found {opts.hmi!r}"]) from None
-    server = HmiServer(plc, project.section("hmi"), host=host or "127.0.0.1", port=port,
-                       token=opts.hmi_token)
+    host = host or "127.0.0.1"
+    problem = network_exposure_problem(host, opts.hmi_token)
+    if problem is not None:
+        raise ConfigError([f"--hmi:1:1: hmi: {problem}"])
+    layout = project.section("hmi")
+    HmiLayout.from_dict(layout)  # a bad layout is refused here, not in the child
+    # Resolved once here, so that a restarted HMI process keeps the operator's link.
+    token = resolve_token(opts.hmi_token)
+    spec = ServerSpec("hmi", "hmi.server:HmiServer", {
+        "layout": layout, "host": host, "port": port, "token": token,
+        "allow_hosts": list(opts.hmi_allow_hosts)})
+    server = CommProcessHost(plc, [spec], name="hmi")
     try:
-        server.start()
+        info = server.start()["hmi"]
     except PlcError as err:
         raise PlcError(f"{err} (choose another address with --hmi HOST:PORT, or --no-hmi)"
                        ) from err
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
-    print(f"plc: HMI at {server.url}#token={server.token}", file=sys.stderr)
+    print(f"plc: HMI at {info['url']}#token={info['token']}", file=sys.stderr)
+    from hmi.origin_policy import is_loopback
+
+    if not is_loopback(host):
+        print(f"plc: WARNING: the HMI listens on {opts.hmi} and is REACHABLE FROM THE "
+              f"NETWORK; anyone who has the token can stop and command this machine.\n"
+              f"plc: WARNING: browsers may use IP addresses, this machine's name and the "
+              f"names given with --hmi-allow-host or hmi.allow_hosts.", file=sys.stderr)
     return server
 
 
