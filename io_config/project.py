@@ -382,8 +382,12 @@ class _Checker:
                 path: KeyPath) -> dict[str, Any]:
         declared = cls.ports_of("param")
         merged: dict[str, Any] = {}
-        if "params_file" in spec:
-            merged.update(self._params_file(spec["params_file"], (*path, "params_file")))
+        files = spec.get("params_file")
+        # One file or a list (a baseline and a calibration): later files win.
+        for i, file in enumerate([files] if isinstance(files, str) else files or []):
+            where: KeyPath = ((*path, "params_file") if isinstance(files, str)
+                              else (*path, "params_file", i))
+            merged.update(self._params_file(file, where))
         merged.update(spec.get("params", {}))
         out: dict[str, Any] = {}
         for key, value in merged.items():
@@ -435,7 +439,9 @@ class _Checker:
             if kind == BASELINE_KIND:
                 return {"baseline_mT": parse_baseline(data).baseline_mT.tolist()}
             cal = parse_calibration(data)
-            return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist()}
+            return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist(),
+                    "calibration_source": Path(file).name,
+                    "calibration_created_utc": cal.created_utc}
         except CalibrationFileError as err:
             for key, message in err.problems:
                 sub.add(_split(key), message)

@@ -8,7 +8,7 @@ schemas those layers pass in.
 
 from __future__ import annotations
 
-from runtime.schema import ListOf, MapOf, Record, Scalar
+from runtime.schema import AnyOf, ListOf, MapOf, Record, Scalar
 
 NAME_DOC = "letters, digits, '_' and '.'"
 
@@ -56,7 +56,9 @@ BLOCK = Record(
         "type": Scalar("str", doc="standard name (TON, ...) or package.module:ClassName"),
         "task": Scalar("str"),
         "params": MapOf(Scalar("any")),
-        "params_file": Scalar("path", doc="YAML file of extra parameters (calibration)"),
+        "params_file": AnyOf((Scalar("path"), ListOf(Scalar("path"), min_items=1)),
+                             doc="YAML file(s) of extra parameters (baseline, calibration); "
+                                 "later files win"),
         "inputs": MapOf(Scalar("any")),
         "outputs": MapOf(Scalar("any")),
         "description": Scalar("str"),

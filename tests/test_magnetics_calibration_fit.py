@@ -28,8 +28,8 @@ NOISE_MT = 0.010 / np.sqrt(80.0)  # 80-sample averages of the standard Hall nois
 
 def _recording(seed: int, gain_spread: float = 0.02, offsets_mT: float = 0.05,
                side: int = 6, half_width_mm: float = 20.0,
-               far: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                           np.ndarray]:
+               far: bool = False, fk_map: np.ndarray | None = None,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(ee (K, 2), readings (K, 25), gains, offsets, magnet position) of one draw."""
     rng = np.random.default_rng(seed)
     field = CylinderBzField(CylinderMagnet(), HallArray().positions_mm())
@@ -41,7 +41,9 @@ def _recording(seed: int, gain_spread: float = 0.02, offsets_mT: float = 0.05,
     gains = 1.0 + rng.uniform(-1.0, 1.0, 25) * gain_spread
     offsets = rng.uniform(-1.0, 1.0, 25) * offsets_mT
     readings = np.empty((len(ee), 25))
-    for k, e in enumerate(ee):
+    # The robot is where FK says plus a linear error about the pattern centre.
+    true_ee = ee if fk_map is None else ee + (ee - ee.mean(axis=0)) @ fk_map.T
+    for k, e in enumerate(true_ee):
         local = np.array([magnet[0] - e[0], magnet[1] - e[1], magnet[2]])
         bz = field.bz_mT(local, theta, phi, out=np.zeros(25))
         readings[k] = gains * bz + offsets + rng.normal(0.0, NOISE_MT, 25)
@@ -71,6 +73,20 @@ def test_recovers_gains_offsets_and_pose(seed: int) -> None:
     truth = (y - offsets) / gains
     assert np.max(np.abs(cal.correct(y) - truth)) < 0.01
     assert np.max(np.abs(cal.gain_correction * (y - cal.offset_mT) - truth)) < 0.01
+
+
+def test_fk_scale_and_rotation_error_is_fitted_not_put_in_the_gains() -> None:
+    fk_map = np.array([[1.2e-3, -0.4e-3], [0.5e-3, 0.8e-3]])  # ~0.05 mm across the pattern
+    ee, y, gains, _, _ = _recording(14, fk_map=fk_map)
+    cal = _fit(ee, y)
+    assert np.sqrt(np.mean((cal.sensor_gain - gains) ** 2)) < 0.0005
+    assert np.allclose(cal.translation_map, fk_map, atol=4 * cal.translation_map_sigma.max()
+                       + 1e-5)
+    plain = _fit(ee, y, fit_translation_map=False)
+    assert np.all(plain.translation_map == 0.0)
+    # Without the map the same recording gives visibly worse gains.
+    assert np.sqrt(np.mean((plain.sensor_gain - gains) ** 2)) > 2 * np.sqrt(
+        np.mean((cal.sensor_gain - gains) ** 2))
 
 
 def test_mean_gain_constraint_normalizes_gains_and_fits_the_moment() -> None:

@@ -1,4 +1,5 @@
-"""The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, baseline."""
+"""The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, baseline,
+calibrate."""
 
 from __future__ import annotations
 
@@ -38,7 +39,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, metavar="S", help="run for S seconds of PLC time")
     r.add_argument("--virtual-time", action="store_true",
                    help="run on the virtual clock, as fast as the work allows")
-    r.add_argument("--scenario", help="helical, rotation, jig, intestine or static")
+    r.add_argument("--scenario",
+                   help="helical, rotation, jig, intestine, static or resting")
     r.add_argument("--report", metavar="FILE.json", help="write the run report")
     r.add_argument("--trace", metavar="FILE.csv", help="write a Scope-like trace CSV")
     r.add_argument("--plot", metavar="FILE.png", help="draw the paths of the run")
@@ -58,6 +60,8 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--input", required=True, metavar="READINGS.csv")
     e.add_argument("--output", required=True, metavar="POSES.csv")
     e.add_argument("--block", help="estimator block of the project (default: the first)")
+    e.add_argument("--calibration", metavar="CAL.yaml",
+                   help="apply this Hall calibration (plc calibrate) to the readings")
 
     s = sub.add_parser("sim", help="run a simulated device alone, as its own process")
     ssub = s.add_subparsers(dest="device", required=True, metavar="DEVICE")
@@ -86,6 +90,23 @@ def _parser() -> argparse.ArgumentParser:
     add_config(bl)
     bl.add_argument("--output", required=True, metavar="FILE.yaml")
     bl.add_argument("--samples", type=int, default=100)
+
+    ca = sub.add_parser("calibrate", help="self-calibration of the Hall array with the robot")
+    add_config(ca)
+    ca.add_argument("--output", required=True, metavar="CAL.yaml")
+    ca.add_argument("--input", metavar="CAL.csv",
+                    help="fit this recording offline (else run the pattern on the machine)")
+    ca.add_argument("--plot", metavar="FILE.png", help="draw the fitted gains and residuals")
+    ca.add_argument("--record", metavar="CAL.csv", help="live: also save the samples")
+    ca.add_argument("--scale", choices=("fixed-moment", "mean-gain"), default="fixed-moment",
+                    help="fix the moment to the configured Br (default) or the mean gain to 1")
+    ca.add_argument("--scenario", help="simulated machine: the magnet (default resting)")
+    ca.add_argument("--half-width", type=float, default=20.0, metavar="MM",
+                    help="half side of the square pattern (default 20 mm)")
+    ca.add_argument("--points", type=int, default=6, help="positions per side (default 6)")
+    ca.add_argument("--dwell", type=float, default=0.8, metavar="S",
+                    help="averaging time per position (default 0.8 s)")
+    ca.add_argument("--quiet", action="store_true", help="no progress line")
     return p
 
 
@@ -151,7 +172,7 @@ def _estimate(args: argparse.Namespace) -> int:
     from tools.estimate_command import estimate_command
 
     return int(estimate_command(args.config, args.overrides, args.input, args.output,
-                                args.block))
+                                args.block, args.calibration))
 
 
 def _sim(args: argparse.Namespace) -> int:
@@ -178,9 +199,20 @@ def _baseline(args: argparse.Namespace) -> int:
     return int(capture_baseline(args.config, args.overrides, args.output, args.samples))
 
 
+def _calibrate(args: argparse.Namespace) -> int:
+    from tools.calibrate_command import CalibrateOptions, calibrate_command
+
+    return calibrate_command(CalibrateOptions(
+        config=args.config, output=args.output, overrides=args.overrides, input=args.input,
+        plot=args.plot, record=args.record, scale=args.scale, scenario=args.scenario,
+        half_width_mm=args.half_width, points_per_side=args.points, dwell_s=args.dwell,
+        quiet=args.quiet))
+
+
 _HANDLERS: dict[str, Any] = {
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
+    "calibrate": _calibrate,
 }
 
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from function_blocks.acquisition.calibration import HallCalibration
 from function_blocks.magnetics.estimate_result import EstimateStatus
 from function_blocks.magnetics.estimator import LmEstimator
 from function_blocks.magnetics.lm_block import LmPoseEstimator
@@ -94,7 +95,8 @@ def build_estimator(settings: Mapping[str, Any] | None) -> LmEstimator:
 def estimate_csv(input_path: str | Path, output_path: str | Path,
                  settings: Mapping[str, Any] | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 on_bad_row: BadRowPolicy = BadRowPolicy.SKIP) -> OfflineSummary:
+                 on_bad_row: BadRowPolicy = BadRowPolicy.SKIP,
+                 calibration: HallCalibration | None = None) -> OfflineSummary:
     """Estimate one pose per readings row and write the POSES file.
 
     Parameters
@@ -109,6 +111,9 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
         Called as ``progress(rows_done, rows_total)`` every 100 rows and at the end.
     on_bad_row
         Policy for unparsable rows.
+    calibration
+        Hall calibration applied to each row, ``gain * (reading - offset_mT)`` (the
+        acquisition block's form), before the estimator sees it.
 
     Returns
     -------
@@ -171,6 +176,8 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
                                  int(EstimateStatus.LOST), parsed])
             else:
                 t_s, readings = parsed
+                if calibration is not None:
+                    readings = calibration.gain * (readings - calibration.offset_mT)
                 result = tracker.step(readings)
                 summary.cold_starts += int(result.cold_started)
                 if result.status is EstimateStatus.OK:

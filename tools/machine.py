@@ -39,6 +39,7 @@ PAPER = {
     "jig": {"tracking": {"rmse_mm": {"x": 2.92, "y": 1.72, "z": 1.16}}},
     "intestine": {"tracking": {"rmse_mm": {"x": 2.24, "y": 2.60}}},
     "static": {},
+    "resting": {},
 }
 """Table 1 and section 3.3 of Kim et al. 2020."""
 
@@ -108,7 +109,7 @@ class SimulatedMachine:
         speed = self.sim.get("intestine_speed_mm_s")
         try:
             self.plan = build_scenario(self.scenario_name, centre_xy_mm=geometry.home_xy_mm,
-                                       speed_mm_s=speed)
+                                       speed_mm_s=speed, seed=int(self.sim.get("seed", 1)))
         except ValueError as err:
             raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
         magnet = self.sim.get("magnet", {})
@@ -270,8 +271,9 @@ class SimulatedMachine:
             return
         samples = [self.twin.baseline_counts().astype(float) for _ in range(100)]
         counts = np.mean(samples, axis=0)
-        field_mT = np.asarray(adc.gain) * (counts * adc.full_scale_mT / adc.full_scale_counts
-                                           - np.asarray(adc.offset_mT))
+        # Through the calibration the block applies (none when it is disabled).
+        gain, offset = adc.effective_calibration()
+        field_mT = gain * (counts * adc.full_scale_mT / adc.full_scale_counts - offset)
         adc.set_param("baseline_mT", field_mT.tolist())
 
     @staticmethod

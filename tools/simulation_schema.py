@@ -23,7 +23,8 @@ ERROR_MODEL = Record({
 SIMULATION_SCHEMA = Record({
     "enabled": Scalar("bool", True),
     "scenario": Scalar("str", "static",
-                       choices=("static", "helical", "rotation", "jig", "intestine")),
+                       choices=("static", "helical", "rotation", "jig", "intestine",
+                                "resting")),
     "seed": Scalar("int", 1, minimum=0),
     "magnet": MAGNET,
     "error_model": ERROR_MODEL,

@@ -2,6 +2,9 @@
 
 ``field_mT = gain * (counts * full_scale_mT / full_scale_counts - offset_mT) - baseline``
 
+``gain`` and ``offset_mT`` are the per-channel calibration (``plc calibrate`` writes
+them; ``calibration_enabled: false`` sets them aside, for comparison).
+
 A channel is invalid when its count is within ``saturation_margin_counts`` of full
 scale (saturated), beyond full scale (out of range: a wrong register map or data type)
 or not finite. Invalid channels keep their last valid field value and are flagged in
@@ -58,6 +61,10 @@ class AdcToField(FunctionBlock):
         The counts are STALE: outputs held from the last good cycle.
     ok : BOOL
         Input not BAD and ``bad_channels <= max_bad_channels``.
+    calibration_active : BOOL
+        A per-channel calibration (gain or offset not neutral) is being applied.
+    calibration_info : STRING
+        What is applied: ``"FILE, made CREATED_UTC"``, ``"off"`` or ``"none"``.
 
     Faults (each once per event, re-armed when the condition clears)
     ------
@@ -79,6 +86,8 @@ class AdcToField(FunctionBlock):
     baseline_ready = Output[bool](IecType.BOOL, doc="a baseline is in use")
     input_stale = Output[bool](IecType.BOOL, doc="counts stale, outputs held")
     ok = Output[bool](IecType.BOOL, doc="input good and few enough bad channels")
+    calibration_active = Output[bool](IecType.BOOL, doc="a per-channel calibration applies")
+    calibration_info = Output[str](IecType.STRING, doc="calibration in use and its date")
 
     full_scale_mT = Param[float](IecType.LREAL, default=40.0, minimum=1e-9, unit="mT",
                                  doc="field at full_scale_counts")
@@ -87,6 +96,12 @@ class AdcToField(FunctionBlock):
     gain = ChannelParam(1.0, doc="per-channel gain correction")
     offset_mT = ChannelParam(0.0, unit="mT", doc="per-channel zero offset")
     baseline_mT = ChannelParam(None, unit="mT", doc="saved baseline (magnet absent)")
+    calibration_enabled = Param[bool](IecType.BOOL, default=True,
+                                      doc="apply gain and offset_mT (false: raw sensors)")
+    calibration_source = Param[str](IecType.STRING, default="",
+                                    doc="file the calibration came from")
+    calibration_created_utc = Param[str](IecType.STRING, default="",
+                                         doc="when the calibration was made (ISO 8601)")
     baseline_samples = Param[int](IecType.INT, default=100, minimum=1,
                                   doc="cycles averaged by a capture")
     saturation_margin_counts = Param[int](IecType.DINT, default=8, minimum=0,
@@ -145,11 +160,39 @@ class AdcToField(FunctionBlock):
             base = np.zeros(n)
         else:
             self._config_error = None
+        if not bool(self.calibration_enabled):
+            self._gain = np.ones(n)
+            self._offset = np.zeros(n)
         self._baseline = base
         self.baseline_in_use_mT[...] = base
+        self._describe_calibration()
         self.baseline_ready = self.baseline_mT is not None and self._config_error is None
         self._scale_mT = float(self.full_scale_mT) / float(self.full_scale_counts)
         self._limit_counts = float(self.full_scale_counts) - float(self.saturation_margin_counts)
+
+    def _describe_calibration(self) -> None:
+        active = bool(np.any(self._gain != 1.0) or np.any(self._offset != 0.0))
+        self.calibration_active = active
+        if not bool(self.calibration_enabled):
+            self.calibration_info = "off"
+        elif not active:
+            self.calibration_info = "none"
+        else:
+            source = str(self.calibration_source) or "params"
+            made = str(self.calibration_created_utc)
+            self.calibration_info = f"{source}, made {made}" if made else source
+
+    def effective_calibration(self) -> tuple[np.ndarray, np.ndarray]:
+        """(gain, offset_mT) applied per channel, each (n,), after ``calibration_enabled``.
+
+        Raises
+        ------
+        ValueError
+            Before the channel count is known.
+        """
+        if self._n is None:
+            raise ValueError("the channel count is not known yet (block not wired)")
+        return self._gain.copy(), self._offset.copy()
 
     def on_param_changed(self, key: str) -> None:
         """Re-derive the scaled per-channel arrays; refuse a wrong-length array.

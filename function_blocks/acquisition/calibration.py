@@ -10,6 +10,10 @@ Calibration file::
     channels: 25
     gain: 1.0                    # or a list of 25, or {hes00: 1.002, ...}
     offset_mT: [0.01, ...]       # same forms
+    created_utc: "2026-12-15T13:40:00Z"   # optional, when the calibration was made
+    project: capsule-tracking    # optional, the project it was made on
+    source: plc calibrate ...    # optional, how it was made
+    fit: {...}                   # optional, the fit's figures (free-form mapping)
 
 Baseline file::
 
@@ -34,6 +38,7 @@ import numpy as np
 from runtime.errors import ConfigError
 
 FORMAT_VERSION = 1
+_TEXT_KEYS = ("created_utc", "project", "source")
 CALIBRATION_KIND = "hall_calibration"
 BASELINE_KIND = "hall_baseline"
 
@@ -62,10 +67,22 @@ class HallCalibration:
         Multiplicative correction, shape (n,), dimensionless.
     offset_mT
         Sensor zero offset, shape (n,), mT.
+    created_utc
+        ISO 8601 time the calibration was made ("" when unknown).
+    project
+        Project it was made on ("" when unknown).
+    source
+        How it was made ("" when unknown).
+    fit
+        The fit's figures as written by ``plc calibrate`` (empty when none).
     """
 
     gain: np.ndarray
     offset_mT: np.ndarray
+    created_utc: str = ""
+    project: str = ""
+    source: str = ""
+    fit: Mapping[str, object] | None = None
 
     @property
     def channels(self) -> int:
@@ -220,10 +237,21 @@ def parse_calibration(data: object, channels: int | None = None) -> HallCalibrat
         Listing every problem with its key path.
     """
     problems: list[tuple[str, str]] = []
-    allowed = {"kind", "version", "channels", "gain", "offset_mT"}
+    allowed = {"kind", "version", "channels", "gain", "offset_mT", *_TEXT_KEYS, "fit"}
     m = _check_header(data, CALIBRATION_KIND, allowed, problems)
     if m is None:
         raise CalibrationFileError(problems)
+    texts = {}
+    for key in _TEXT_KEYS:
+        value = m.get(key, "")
+        if not isinstance(value, str):
+            problems.append((key, f"expected a string, found {_describe(value)}"))
+            value = ""
+        texts[key] = value
+    fit = m.get("fit")
+    if fit is not None and not isinstance(fit, Mapping):
+        problems.append(("fit", f"expected a mapping, found {_describe(fit)}"))
+        fit = None
     n = _parse_channels_key(m, problems, channels)
     values = {
         "gain": _parse_per_channel("gain", m.get("gain", 1.0), n, problems),
@@ -243,19 +271,27 @@ def parse_calibration(data: object, channels: int | None = None) -> HallCalibrat
     if problems or n is None:
         raise CalibrationFileError(problems)
     return HallCalibration(
-        gain=_full(values["gain"], n), offset_mT=_full(values["offset_mT"], n)
+        gain=_full(values["gain"], n), offset_mT=_full(values["offset_mT"], n),
+        created_utc=texts["created_utc"], project=texts["project"], source=texts["source"],
+        fit=fit,
     )
 
 
 def serialize_calibration(cal: HallCalibration) -> dict[str, object]:
     """The dict form of a calibration (lists of floats), ready to dump as YAML/JSON."""
-    return {
+    out: dict[str, object] = {
         "kind": CALIBRATION_KIND,
         "version": FORMAT_VERSION,
         "channels": cal.channels,
-        "gain": [float(v) for v in cal.gain],
-        "offset_mT": [float(v) for v in cal.offset_mT],
     }
+    for key in _TEXT_KEYS:
+        if getattr(cal, key):
+            out[key] = getattr(cal, key)
+    out["gain"] = [float(v) for v in cal.gain]
+    out["offset_mT"] = [float(v) for v in cal.offset_mT]
+    if cal.fit:
+        out["fit"] = dict(cal.fit)
+    return out
 
 
 def parse_baseline(data: object, channels: int | None = None) -> HallBaseline:

@@ -46,6 +46,9 @@ from runtime.errors import PlcError
 N_POSE = 5
 """Pose parameters: x, y, z (mm) and two tangent-plane rotations (rad)."""
 
+N_MAP = 4
+"""Translation map parameters: the 2 x 2 matrix A of ``t' = t + A (t - centre)``."""
+
 
 class CalibrationFitError(PlcError):
     """The recording cannot give a trustworthy calibration (the message says why)."""
@@ -98,6 +101,11 @@ class CalibrationFitOptions:
         More flagged channels than this is an error (the fit cannot be trusted).
     max_iterations
         LM iterations per fit.
+    fit_translation_map
+        Also fit a 2 x 2 linear map of the translations about their centre (the local
+        scale, rotation and shear of the robot's forward-kinematics error: anchor and
+        drum errors make the FK positions off by a few hundredths of a mm across the
+        pattern, which would otherwise end up in the gains).
     """
 
     scale: ScaleConstraint = ScaleConstraint.FIXED_MOMENT
@@ -109,6 +117,7 @@ class CalibrationFitOptions:
     residual_floor_mT: float = 0.01
     max_flagged: int = 5
     max_iterations: int = 100
+    fit_translation_map: bool = True
 
 
 @dataclass(frozen=True)
@@ -143,6 +152,9 @@ class ArrayCalibration:
         Array positions used.
     iterations
         LM iterations of the final fit.
+    translation_map, translation_map_sigma
+        Fitted ``A`` of ``t_true = t + A (t - centre)`` and its standard deviations,
+        (2, 2) (zeros when not fitted).
     """
 
     sensor_gain: FloatArray
@@ -159,6 +171,8 @@ class ArrayCalibration:
     scale: ScaleConstraint
     positions: int
     iterations: int
+    translation_map: FloatArray
+    translation_map_sigma: FloatArray
 
     @property
     def gain_correction(self) -> FloatArray:
@@ -243,7 +257,8 @@ def fit_array_calibration(model: FieldModel, array: SensorArray, ee_xy_mm: Float
             flags[i] = ChannelFlag.DEAD
     start = initial if initial is not None else _initial_pose(model, array, ee, y, flags)
     use = np.array([f is ChannelFlag.OK for f in flags])
-    fit = _bundle(model, array, ee, y, use, start, opts.max_iterations)
+    fit = _bundle(model, array, ee, y, use, start, opts.max_iterations,
+                  opts.fit_translation_map)
     # Second pass without the channels the first one finds broken.
     med = float(np.median(fit.channel_rms[use])) if use.any() else 0.0
     limit = max(opts.residual_factor * med, opts.residual_floor_mT)
@@ -266,7 +281,8 @@ def fit_array_calibration(model: FieldModel, array: SensorArray, ee_xy_mm: Float
     if changed:
         first_rms = fit.channel_rms
         use = np.array([f is ChannelFlag.OK for f in flags])
-        fit = _bundle(model, array, ee, y, use, fit.pose, opts.max_iterations)
+        fit = _bundle(model, array, ee, y, use, fit.pose, opts.max_iterations,
+                      opts.fit_translation_map)
         _fill_excluded(fit, model, array, ee, y, flags, first_rms)
     return _result(fit, flags, use, opts.scale, k, array)
 
@@ -287,7 +303,8 @@ def _fill_excluded(fit: _Fit, model: FieldModel, array: SensorArray, ee: FloatAr
     They are reported (a sensor with a large but steady gain error is still usable)
     without having pulled the pose.
     """
-    h, _ = _predict(MeasurementModel(model, array), fit.pose, ee, False)
+    mapped = _mapped(ee, fit.centre, fit.translation_map)
+    h, _ = _predict(MeasurementModel(model, array), fit.pose, mapped, False)
     for i, flag in enumerate(flags):
         if flag in (ChannelFlag.OK, ChannelFlag.DEAD):
             continue
@@ -303,7 +320,11 @@ class _Fit:
     """State of one bundle fit (gains and offsets for every channel, used or not)."""
 
     def __init__(self, pose: Pose, gain: FloatArray, offset: FloatArray, normal: FloatArray,
-                 sigma2: float, channel_rms: FloatArray, rms: float, iterations: int) -> None:
+                 sigma2: float, channel_rms: FloatArray, rms: float, iterations: int,
+                 translation_map: FloatArray, centre: FloatArray, n_geo: int) -> None:
+        self.translation_map = translation_map
+        self.centre = centre
+        self.n_geo = n_geo
         self.pose = pose
         self.gain = gain
         self.offset = offset
@@ -344,7 +365,11 @@ def _initial_pose(model: FieldModel, array: SensorArray, ee: FloatArray, y: Floa
 
 def _predict(mm: MeasurementModel, pose: Pose, ee: FloatArray,
              jacobian: bool) -> tuple[FloatArray, FloatArray | None]:
-    """Model readings (K, n) at unit gain and, optionally, their pose Jacobian (K, n, 5)."""
+    """Model readings (K, n) at unit gain and, optionally, their pose Jacobian (K, n, 5).
+
+    ``ee`` are the (corrected) translations; the pose columns are d/d(magnet centre)
+    and the two tangent rotations.
+    """
     k = ee.shape[0]
     n = mm.array.n_sensors
     h = np.empty((k, n))
@@ -362,9 +387,27 @@ def _predict(mm: MeasurementModel, pose: Pose, ee: FloatArray,
     return h, jac
 
 
+def _mapped(ee: FloatArray, centre: FloatArray, a: FloatArray) -> FloatArray:
+    """Translations through the map ``t' = t + A (t - centre)``, (K, 2) mm."""
+    out: FloatArray = ee + (ee - centre) @ a.T
+    return out
+
+
+def _geometry_columns(jac: FloatArray, ee: FloatArray, centre: FloatArray,
+                      fit_map: bool) -> FloatArray:
+    """Pose columns, plus ``d/dA_ab = -dh/dP_a (t - centre)_b`` with the map, (K, n, G)."""
+    if not fit_map:
+        return jac
+    c = ee - centre                                          # (K, 2)
+    cols = [-jac[:, :, a] * c[:, b][:, None] for a in range(2) for b in range(2)]
+    out: FloatArray = np.concatenate([jac, np.stack(cols, axis=2)], axis=2)
+    return out
+
+
 def _bundle(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray,
-            use: NDArray[np.bool_], start: Pose, max_iterations: int) -> _Fit:
-    """Marquardt's damped Gauss-Newton on pose, gains and offsets of the used channels."""
+            use: NDArray[np.bool_], start: Pose, max_iterations: int,
+            fit_map: bool) -> _Fit:
+    """Marquardt's damped Gauss-Newton on pose, map, gains and offsets of used channels."""
     mm = MeasurementModel(model, array)
     n = array.n_sensors
     ch = np.flatnonzero(use)
@@ -372,33 +415,35 @@ def _bundle(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray
     if nu < 6:
         raise CalibrationFitError(f"only {nu} usable channels; need at least 6")
     yu = y[:, ch]
-    w = np.isfinite(yu)
-    yz = np.where(w, yu, 0.0)
+    w = np.isfinite(yu).astype(np.float64)
+    yz = np.where(w > 0, yu, 0.0)
     m = int(np.count_nonzero(w))
-    n_par = N_POSE + 2 * nu
+    n_geo = N_POSE + (N_MAP if fit_map else 0)
+    n_par = n_geo + 2 * nu
     if m <= n_par:
         raise CalibrationFitError(
             f"{m} readings for {n_par} unknowns: record more positions")
+    centre = ee.mean(axis=0)
     pose = start
+    amap = np.zeros((2, 2))
     gain = np.ones(nu)
     h0, _ = _predict(mm, pose, ee, False)
     # Offsets start at the per-channel mean misfit: the LM then starts close.
     offset = np.sum((yz - h0[:, ch]) * w, axis=0) / np.maximum(np.sum(w, axis=0), 1)
 
-    def residual(p: Pose, g: FloatArray, o: FloatArray) -> tuple[FloatArray, FloatArray,
-                                                                 FloatArray | None]:
-        h, jac = _predict(mm, p, ee, True)
+    def residual(p: Pose, a: FloatArray, g: FloatArray,
+                 o: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        h, jac = _predict(mm, p, _mapped(ee, centre, a), True)
+        assert jac is not None
         r = (g * h[:, ch] + o - yz) * w
-        return r, h[:, ch], None if jac is None else jac[:, ch, :]
+        return r, h[:, ch], _geometry_columns(jac[:, ch, :], ee, centre, fit_map)
 
-    r, h, jac = residual(pose, gain, offset)
+    r, h, jac = residual(pose, amap, gain, offset)
     cost = float(np.sum(r * r))
     mu = 1e-3
     nu_factor = 2.0
     iterations = 0
-    a = np.zeros((n_par, n_par))
     for iterations in range(1, max_iterations + 1):  # noqa: B007 (reported)
-        assert jac is not None
         a, grad = _normal_equations(jac, h, w, gain, r, nu)
         diag = np.maximum(np.diag(a), 1e-12)
         try:
@@ -408,17 +453,18 @@ def _bundle(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray
             nu_factor *= 2.0
             continue
         new_pose = pose.moved(step[0:3], step[3:5])
-        new_gain = gain + step[N_POSE:N_POSE + nu]
-        new_offset = offset + step[N_POSE + nu:]
-        r2, h2, jac2 = residual(new_pose, new_gain, new_offset)
+        new_map = amap + (step[N_POSE:n_geo].reshape(2, 2) if fit_map else 0.0)
+        new_gain = gain + step[n_geo:n_geo + nu]
+        new_offset = offset + step[n_geo + nu:]
+        r2, h2, jac2 = residual(new_pose, new_map, new_gain, new_offset)
         new_cost = float(np.sum(r2 * r2))
         predicted = float(step @ (mu * diag * step - grad))
         rho = (cost - new_cost) / predicted if predicted > 0 else -1.0
         if rho > 0:
             small_step = (float(np.max(np.abs(step[0:3]))) < 1e-7
-                          and float(np.max(np.abs(step[N_POSE:]))) < 1e-10)
+                          and float(np.max(np.abs(step[n_geo:]))) < 1e-10)
             converged = cost - new_cost <= 1e-12 * max(cost, 1e-30) or small_step
-            pose, gain, offset = new_pose, new_gain, new_offset
+            pose, amap, gain, offset = new_pose, new_map, new_gain, new_offset
             r, h, jac, cost = r2, h2, jac2, new_cost
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu_factor = 2.0
@@ -433,7 +479,6 @@ def _bundle(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray
         raise CalibrationFitError(
             f"the bundle fit did not converge in {max_iterations} iterations (residual "
             f"{math.sqrt(cost / m):.4g} mT rms): is the magnet still and within reach?")
-    assert jac is not None
     a, _ = _normal_equations(jac, h, w, gain, r, nu)
     sigma2 = cost / max(m - n_par, 1)
     counts = np.maximum(np.sum(w, axis=0), 1)
@@ -444,24 +489,26 @@ def _bundle(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray
     full_offset = np.zeros(n)
     full_offset[ch] = offset
     return _Fit(pose, full_gain, full_offset, a, sigma2, channel_rms,
-                math.sqrt(cost / m), iterations)
+                math.sqrt(cost / m), iterations, amap, centre, n_geo)
 
 
 def _normal_equations(jac: FloatArray, h: FloatArray, w: FloatArray, gain: FloatArray,
                       r: FloatArray, nu: int) -> tuple[FloatArray, FloatArray]:
     """``J^T J`` and ``J^T r`` of the bundle, from its block structure.
 
-    Each reading ``(k, i)`` depends on the pose (5 columns ``g_i dh/dpose``), on its own
-    gain (``h``) and on its own offset (1), so the gain and offset blocks are diagonal
-    and the normal matrix is assembled without the dense (K n, 5 + 2 n) Jacobian.
+    Each reading ``(k, i)`` depends on the G geometry parameters (columns
+    ``g_i dh/dgeo``), on its own gain (``h``) and on its own offset (1), so the gain
+    and offset blocks are diagonal and the normal matrix is assembled without the
+    dense (K n, G + 2 n) Jacobian.
     """
-    jp = jac * (gain * w)[:, :, None]                       # (K, nu, 5)
+    n_geo = jac.shape[2]
+    jp = jac * (gain * w)[:, :, None]                       # (K, nu, G)
     hw = h * w
-    n_par = N_POSE + 2 * nu
+    n_par = n_geo + 2 * nu
     a = np.zeros((n_par, n_par))
-    g0, o0 = N_POSE, N_POSE + nu
+    g0, o0 = n_geo, n_geo + nu
     a[:g0, :g0] = np.einsum("kip,kiq->pq", jp, jp)
-    a_pg = np.einsum("kip,ki->pi", jp, hw)                  # (5, nu)
+    a_pg = np.einsum("kip,ki->pi", jp, hw)                  # (G, nu)
     a_po = np.einsum("kip,ki->pi", jp, w)
     a[:g0, g0:o0] = a_pg
     a[g0:o0, :g0] = a_pg.T
@@ -490,24 +537,25 @@ def _result(fit: _Fit, flags: list[ChannelFlag], use: NDArray[np.bool_],
             "the fit is singular: the pattern does not separate the gains from the "
             "magnet's pose (use more, wider-spread positions)") from err
     g = fit.gain[ch]
+    g0 = fit.n_geo
     moment, moment_sigma = 1.0, 0.0
     if scale is ScaleConstraint.MEAN_GAIN:
         # (pose, g, o) -> (pose, c = mean g, g / c, o): the model is unchanged and the
         # covariance follows the linearized map.
         c = float(np.mean(g))
-        t = np.zeros((N_POSE + 1 + 2 * nu, N_POSE + 2 * nu))
-        t[:N_POSE, :N_POSE] = np.eye(N_POSE)
-        t[N_POSE, N_POSE:N_POSE + nu] = 1.0 / nu
-        t[N_POSE + 1:N_POSE + 1 + nu, N_POSE:N_POSE + nu] = (
+        t = np.zeros((g0 + 1 + 2 * nu, g0 + 2 * nu))
+        t[:g0, :g0] = np.eye(g0)
+        t[g0, g0:g0 + nu] = 1.0 / nu
+        t[g0 + 1:g0 + 1 + nu, g0:g0 + nu] = (
             np.eye(nu) / c - np.outer(g, np.ones(nu)) / (nu * c * c))
-        t[N_POSE + 1 + nu:, N_POSE + nu:] = np.eye(nu)
+        t[g0 + 1 + nu:, g0 + nu:] = np.eye(nu)
         cov_t = t @ cov @ t.T
-        moment, moment_sigma = c, math.sqrt(max(cov_t[N_POSE, N_POSE], 0.0))
+        moment, moment_sigma = c, math.sqrt(max(cov_t[g0, g0], 0.0))
         g = g / c
-        var_g = np.diag(cov_t)[N_POSE + 1:N_POSE + 1 + nu]
+        var_g = np.diag(cov_t)[g0 + 1:g0 + 1 + nu]
     else:
-        var_g = np.diag(cov)[N_POSE:N_POSE + nu]
-    var_o = np.diag(cov)[N_POSE + nu:]
+        var_g = np.diag(cov)[g0:g0 + nu]
+    var_o = np.diag(cov)[g0 + nu:]
     gain = fit.gain.copy()
     if scale is ScaleConstraint.MEAN_GAIN:
         gain /= moment
@@ -527,4 +575,7 @@ def _result(fit: _Fit, flags: list[ChannelFlag], use: NDArray[np.bool_],
         offset_sigma_mT=offset_sigma, flags=tuple(flags),
         channel_residual_mT=fit.channel_rms, residual_rms_mT=fit.rms, pose=fit.pose,
         pose_sigma=pose_sigma, moment_scale=moment, moment_scale_sigma=moment_sigma,
-        scale=scale, positions=positions, iterations=fit.iterations)
+        scale=scale, positions=positions, iterations=fit.iterations,
+        translation_map=fit.translation_map.copy(),
+        translation_map_sigma=np.sqrt(np.clip(np.diag(cov)[N_POSE:g0], 0.0, None)).reshape(
+            2, 2) if g0 > N_POSE else np.zeros((2, 2)))

@@ -107,16 +107,17 @@ def record_scenario(
     follow_deadband_mm
         Planar offset that makes the following EE move, mm.
     baseline_samples
-        Magnet-absent samples averaged for the background.
+        Magnet-absent samples averaged for the background; 0 leaves the background
+        (offsets and Earth field) in the readings.
 
     Raises
     ------
     ValueError
         For a non-positive rate or sample count.
     """
-    if not rate_hz > 0 or baseline_samples < 1:
+    if not rate_hz > 0 or baseline_samples < 0:
         raise ValueError(
-            f"expected rate_hz > 0 and baseline_samples >= 1, found {rate_hz}, {baseline_samples}"
+            f"expected rate_hz > 0 and baseline_samples >= 0, found {rate_hz}, {baseline_samples}"
         )
     geom = geometry or CdprGeometry.square_frame()
     if not isinstance(scenario, ScenarioPlan):
@@ -126,7 +127,7 @@ def record_scenario(
                            else EePolicy.HOME)
     q = twin.quantizer
     background = np.mean([q.to_field_mT(twin.baseline_counts())
-                          for _ in range(baseline_samples)], axis=0)
+                          for _ in range(baseline_samples)], axis=0) if baseline_samples else 0.0
 
     total_s = scenario.duration_s if duration_s is None else float(duration_s)
     t = np.arange(int(np.floor(total_s * rate_hz + 1e-9)) + 1) / rate_hz

@@ -18,6 +18,9 @@ jig           tracking   4 s approach from above the centre to the first post; 8
 intestine     tracking   23-point path (intestine_path.py) at 40 mm, constant speed
                          (18.53 mm/s by default), 1 s hold at the start and at the end
 static        fixed      40 mm above the centre, axis +z, 10 s
+resting       fixed      at rest at a pose drawn from the seed: within 15 mm of the
+                         centre, 35..50 mm high, theta 0..20 deg, any phi; 120 s
+                         (the magnet of the self-calibration, ``plc calibrate``)
 ============  =========  ======================================================
 """
 
@@ -48,6 +51,7 @@ class Scenario(Enum):
     JIG = "jig"
     INTESTINE = "intestine"
     STATIC = "static"
+    RESTING = "resting"
 
 
 class EeMode(Enum):
@@ -258,6 +262,28 @@ def _static(centre: np.ndarray, duration_s: float) -> ScenarioPlan:
                         (Scored.X, Scored.Y, Scored.Z), "magnet 40 mm above home, axis +z", traj)
 
 
+RESTING_DURATION_S = 120.0
+
+
+def _resting(centre: np.ndarray, seed: int) -> ScenarioPlan:
+    # Its own stream: the error model's draw from the same seed stays independent.
+    rng = np.random.default_rng([seed, 0x7E57])
+    xy = centre + rng.uniform(-15.0, 15.0, 2)
+    z = float(rng.uniform(35.0, 50.0))
+    theta, phi = float(rng.uniform(0.0, 20.0)), float(rng.uniform(-180.0, 180.0))
+
+    def traj(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        pos = np.empty((t.size, 3))
+        pos[:, 0:2] = xy
+        pos[:, 2] = z
+        return pos, np.full(t.size, theta), np.full(t.size, phi)
+
+    return ScenarioPlan(Scenario.RESTING, EeMode.FIXED, RESTING_DURATION_S,
+                        (Scored.X, Scored.Y, Scored.Z),
+                        f"magnet at rest at ({xy[0]:.1f}, {xy[1]:.1f}, {z:.1f}) mm, theta "
+                        f"{theta:.1f}, phi {phi:.1f} deg", traj)
+
+
 def build_scenario(
     scenario: Scenario | str,
     *,
@@ -265,6 +291,7 @@ def build_scenario(
     speed_mm_s: float | None = None,
     speed_scale: float = 1.0,
     static_duration_s: float = 10.0,
+    seed: int = 1,
 ) -> ScenarioPlan:
     """The plan of one scenario.
 
@@ -280,6 +307,8 @@ def build_scenario(
         Multiplies the paper's intestine speed when ``speed_mm_s`` is not given.
     static_duration_s
         Length of the static scenario, s.
+    seed
+        Draws the magnet's pose of the resting scenario.
 
     Raises
     ------
@@ -302,4 +331,6 @@ def build_scenario(
     if scenario is Scenario.INTESTINE:
         speed = PAPER_MEAN_SPEED_MM_S * speed_scale if speed_mm_s is None else speed_mm_s
         return _intestine(centre, float(speed))
+    if scenario is Scenario.RESTING:
+        return _resting(centre, int(seed))
     return _static(centre, static_duration_s)
