@@ -74,6 +74,8 @@ variables:
   sensors.fitted_mT:  {type: "ARRAY[0..24] OF LREAL", unit: mT, description: field of the estimated pose}
   sensors.bad_channels: {type: INT}
   sensors.ok:         {type: BOOL}
+  sensors.calibrated: {type: BOOL, description: "a Hall calibration (plc calibrate) is applied"}
+  sensors.calibration: {type: STRING, description: "calibration file in use and when it was made"}
   pose.x_mm:          {type: LREAL, unit: mm, description: magnet in the array frame}
   pose.y_mm:          {type: LREAL, unit: mm}
   pose.z_mm:          {type: LREAL, unit: mm}
@@ -129,7 +131,8 @@ blocks:
     params: {full_scale_mT: 40.0, full_scale_counts: 32767, max_bad_channels: 3}
     inputs: {counts: adc.counts, capture_baseline: cmd.capture_baseline}
     outputs: {field_mT: sensors.bz_raw_mT, valid: sensors.valid,
-              bad_channels: sensors.bad_channels, ok: sensors.ok}
+              bad_channels: sensors.bad_channels, ok: sensors.ok,
+              calibration_active: sensors.calibrated, calibration_info: sensors.calibration}
   lowpass:
     type: function_blocks.filters.lowpass:LowPass
     params: {kind: butterworth, order: 2, cutoff_hz: 15.0}

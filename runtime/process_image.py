@@ -92,7 +92,9 @@ class Variable:
                 arr[...] = self.value
             self.value = arr
         elif self.value is None:
-            self.value = self.iec_type.coerce(False if self.iec_type is IecType.BOOL else 0)
+            zero: Any = (False if self.iec_type is IecType.BOOL
+                         else "" if self.iec_type is IecType.STRING else 0)
+            self.value = self.iec_type.coerce(zero)
         else:
             self.value = self.iec_type.coerce(self.value)
         self.initial = self.value.copy() if isinstance(self.value, np.ndarray) else self.value

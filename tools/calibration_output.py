@@ -24,6 +24,43 @@ def _r(value: float, digits: int = 6) -> float | None:
     return round(v, digits) if np.isfinite(v) else None
 
 
+def calibration_age_text(created_utc: str, now: dt.datetime | None = None) -> str:
+    """``"2.5 h ago"`` for an ISO 8601 UTC time, or ``"age unknown"``."""
+    try:
+        made = dt.datetime.fromisoformat(created_utc.replace("Z", "+00:00"))
+    except ValueError:
+        return "age unknown"
+    if made.tzinfo is None:
+        made = made.replace(tzinfo=dt.UTC)
+    age_s = ((now or dt.datetime.now(dt.UTC)) - made).total_seconds()
+    for unit, size in (("d", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if abs(age_s) >= size:
+            return f"{age_s / size:.1f} {unit} ago"
+    return f"{age_s:.0f} s ago"
+
+
+def calibration_status_lines(project: Any) -> list[str]:
+    """One line per acquisition block: the Hall calibration it applies, and its age."""
+    from function_blocks.acquisition.adc import AdcToField
+
+    lines = []
+    for name, spec in project.blocks.items():
+        if not issubclass(spec.cls, AdcToField):
+            continue
+        p = spec.params
+        if not p.get("calibration_enabled", True):
+            lines.append(f"{name}: Hall calibration off (calibration_enabled: false)")
+        elif p.get("calibration_source"):
+            made = str(p.get("calibration_created_utc", ""))
+            lines.append(f"{name}: Hall calibration {p['calibration_source']}"
+                         + (f", made {made} ({calibration_age_text(made)})" if made else ""))
+        elif "gain" in p or "offset_mT" in p:
+            lines.append(f"{name}: Hall calibration from the block parameters")
+        else:
+            lines.append(f"{name}: no Hall calibration (plc calibrate makes one)")
+    return lines
+
+
 def fit_figures(cal: ArrayCalibration, names: tuple[str, ...],
                 noise_of_mean_mT: float) -> dict[str, Any]:
     """The fit's figures as plain data for the ``fit:`` mapping of CAL.yaml."""

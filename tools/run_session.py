@@ -67,6 +67,10 @@ def run_project(opts: RunOptions) -> int:
             previous = _install_sigint(plc, interrupted)
             t0 = time.perf_counter()
             if not opts.quiet:
+                from tools.calibration_output import calibration_status_lines
+
+                for line in calibration_status_lines(project):
+                    print(f"plc: {line}", file=sys.stderr)
                 clock_name = "virtual" if opts.virtual_time else "real"
                 print(f"plc: running {opts.config} on the {clock_name} clock"
                       + (f" for {duration:g} s" if duration else " until Ctrl-C")
