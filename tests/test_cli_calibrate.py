@@ -141,3 +141,18 @@ def test_dead_channel_is_flagged_in_the_file(tmp_path: Path,
     data = yaml.safe_load(out.read_text())
     assert data["fit"]["flagged"] == {"hes11": "dead"}
     assert data["gain"][11] == 1.0
+
+
+def test_estimate_refuses_a_bad_calibration_file(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    readings = record_scenario("static", seed=1, duration_s=0.1)
+    rpath = tmp_path / "readings.csv"
+    write_readings_csv(rpath, readings.t_s, readings.readings_mT)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: hall_calibration\nchannels: 25\ngain: [1.0, 1.0]\n"
+                   "offset_mT: 0.0\ncolour: red\n")
+    assert main(["estimate", str(CAPSULE), "--input", str(rpath), "--output",
+                 str(tmp_path / "p.csv"), "--calibration", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:3:1: gain: expected 25 values, found 2" in err
+    assert f"{bad}:5:1: colour: unknown key" in err

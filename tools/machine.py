@@ -109,7 +109,9 @@ class SimulatedMachine:
         speed = self.sim.get("intestine_speed_mm_s")
         try:
             self.plan = build_scenario(self.scenario_name, centre_xy_mm=geometry.home_xy_mm,
-                                       speed_mm_s=speed, seed=int(self.sim.get("seed", 1)))
+                                       speed_mm_s=speed, seed=int(self.sim.get("seed", 1)),
+                                       static_height_mm=float(
+                                           self.sim.get("static_height_mm", 40.0)))
         except ValueError as err:
             raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
         magnet = self.sim.get("magnet", {})

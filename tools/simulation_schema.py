@@ -40,6 +40,8 @@ SIMULATION_SCHEMA = Record({
                                    doc="variables of the scored theta, phi (default: the "
                                        "estimator block's theta_deg, phi_deg)"),
     "intestine_speed_mm_s": Scalar("float", minimum=0.1, maximum=500.0),
+    "static_height_mm": Scalar("float", 40.0, minimum=15.0, maximum=150.0,
+                               doc="magnet height of the static scenario"),
     "truth_variables": Scalar("bool", True, doc="publish the true magnet pose as sim.*"),
     "options": MapOf(Scalar("any")),
 })

@@ -17,7 +17,7 @@ jig           tracking   4 s approach from above the centre to the first post; 8
                          1.0 s between heights, 2.0 s between columns; 202 s
 intestine     tracking   23-point path (intestine_path.py) at 40 mm, constant speed
                          (18.53 mm/s by default), 1 s hold at the start and at the end
-static        fixed      40 mm above the centre, axis +z, 10 s
+static        fixed      40 mm above the centre (``static_height_mm``), axis +z, 10 s
 resting       fixed      at rest at a pose drawn from the seed: within 15 mm of the
                          centre, 35..50 mm high, theta 0..20 deg, any phi; 120 s
                          (the magnet of the self-calibration, ``plc calibrate``)
@@ -251,15 +251,16 @@ def _intestine(centre: np.ndarray, speed_mm_s: float) -> ScenarioPlan:
                         traj, waypoints_mm=way, speed_mm_s=speed_mm_s)
 
 
-def _static(centre: np.ndarray, duration_s: float) -> ScenarioPlan:
+def _static(centre: np.ndarray, duration_s: float, height_mm: float) -> ScenarioPlan:
     def traj(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         pos = np.empty((t.size, 3))
         pos[:, 0:2] = centre
-        pos[:, 2] = 40.0
+        pos[:, 2] = height_mm
         return (pos, *_const_angles(t.size))
 
     return ScenarioPlan(Scenario.STATIC, EeMode.FIXED, duration_s,
-                        (Scored.X, Scored.Y, Scored.Z), "magnet 40 mm above home, axis +z", traj)
+                        (Scored.X, Scored.Y, Scored.Z),
+                        f"magnet {height_mm:g} mm above home, axis +z", traj)
 
 
 RESTING_DURATION_S = 120.0
@@ -292,6 +293,7 @@ def build_scenario(
     speed_scale: float = 1.0,
     static_duration_s: float = 10.0,
     seed: int = 1,
+    static_height_mm: float = 40.0,
 ) -> ScenarioPlan:
     """The plan of one scenario.
 
@@ -309,6 +311,8 @@ def build_scenario(
         Length of the static scenario, s.
     seed
         Draws the magnet's pose of the resting scenario.
+    static_height_mm
+        Magnet height of the static scenario, mm.
 
     Raises
     ------
@@ -333,4 +337,4 @@ def build_scenario(
         return _intestine(centre, float(speed))
     if scenario is Scenario.RESTING:
         return _resting(centre, int(seed))
-    return _static(centre, static_duration_s)
+    return _static(centre, static_duration_s, float(static_height_mm))
