@@ -94,6 +94,38 @@ def test_estimate_with_calibration_removes_the_gain_errors(tmp_path: Path) -> No
     assert errors["calibrated"] < errors["raw"] / 4.0
 
 
+def test_estimate_with_calibration_reaches_the_cramer_rao_bound(tmp_path: Path) -> None:
+    """Gains +-2 %, offsets +-0.05 mT left in both recordings, magnet pose from a seed."""
+    from function_blocks.magnetics.cramer_rao import cramer_rao_bound
+    from function_blocks.magnetics.cylinder import CylinderModel
+    from function_blocks.magnetics.pose import Pose
+    from function_blocks.magnetics.sensor_array import SensorArray
+
+    seed = 11
+    em = ErrorModel.standard(hall_gain_rel=0.02)
+    path, _ = _record(tmp_path, seed=seed, baseline_samples=0)
+    cal_yaml = tmp_path / "cal.yaml"
+    assert main(["calibrate", str(CAPSULE), "--input", str(path), "--output",
+                 str(cal_yaml)]) == 0
+    helical = record_scenario("helical", error_model=em, seed=seed, duration_s=10.0,
+                              baseline_samples=0)
+    rpath = tmp_path / "helical.csv"
+    write_readings_csv(rpath, helical.t_s, helical.readings_mT)
+    poses = tmp_path / "poses.csv"
+    assert main(["estimate", str(CAPSULE), "--input", str(rpath), "--output", str(poses),
+                 "--calibration", str(cal_yaml)]) == 0
+    with open(poses, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    est = np.array([[float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"])] for r in rows])
+    rmse = np.sqrt(np.mean((est - helical.magnet_array_mm) ** 2, axis=0))
+    bounds = np.array([cramer_rao_bound(CylinderModel(), SensorArray.grid(),
+                                        Pose.from_angles(list(p), a[0], a[1]), 0.010)[:3]
+                       for p, a in zip(helical.magnet_array_mm[::20],
+                                       helical.angles_deg[::20], strict=True)])
+    crb = np.sqrt(np.mean(bounds**2, axis=0))
+    assert np.all(rmse / crb <= 1.3), rmse / crb
+
+
 def test_csv_problems_are_file_line_errors(tmp_path: Path,
                                            capsys: pytest.CaptureFixture[str]) -> None:
     path, _ = _record(tmp_path, seed=6, points_per_side=3)
