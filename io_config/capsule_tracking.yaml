@@ -76,6 +76,7 @@ variables:
   sensors.ok:         {type: BOOL}
   sensors.calibrated: {type: BOOL, description: "a Hall calibration (plc calibrate) is applied"}
   sensors.calibration: {type: STRING, description: "calibration file in use and when it was made"}
+  sensors.calibration_age_s: {type: LREAL, unit: s, description: "age of the calibration, -1 unknown"}
   pose.x_mm:          {type: LREAL, unit: mm, description: magnet in the array frame}
   pose.y_mm:          {type: LREAL, unit: mm}
   pose.z_mm:          {type: LREAL, unit: mm}
@@ -132,7 +133,8 @@ blocks:
     inputs: {counts: adc.counts, capture_baseline: cmd.capture_baseline}
     outputs: {field_mT: sensors.bz_raw_mT, valid: sensors.valid,
               bad_channels: sensors.bad_channels, ok: sensors.ok,
-              calibration_active: sensors.calibrated, calibration_info: sensors.calibration}
+              calibration_active: sensors.calibrated, calibration_info: sensors.calibration,
+              calibration_age_s: sensors.calibration_age_s}
   lowpass:
     type: function_blocks.filters.lowpass:LowPass
     params: {kind: butterworth, order: 2, cutoff_hz: 15.0}

@@ -16,6 +16,7 @@ from machine_rig import CAPSULE
 from function_blocks.acquisition.adc import AdcToField
 from function_blocks.acquisition.calibration import parse_calibration
 from io_config.builder import make_clock
+from tools.calibration_output import stamp_calibration_ages
 from tools.cli import main
 from tools.machine import SimulatedMachine, running_plc
 from tools.project_loading import load
@@ -72,6 +73,7 @@ def test_block_reports_the_calibration_in_use(tmp_path: Path) -> None:
                                    "created_utc": "2026-01-02T03:04:05Z",
                                    "gain": [1.001] * 25, "offset_mT": 0.0}))
     project = load(str(CAPSULE), [f"blocks.adc_field.params_file={cal}"])
+    stamp_calibration_ages(project)
     machine = SimulatedMachine.from_project(project, "static", make_clock(project, True))
     with running_plc(project, make_clock(project, True) if machine is None else machine.clock,
                      machine) as plc:
@@ -79,9 +81,16 @@ def test_block_reports_the_calibration_in_use(tmp_path: Path) -> None:
         adc = next(b for b in plc.blocks() if isinstance(b, AdcToField))
         assert plc.image["sensors.calibrated"].value is True
         assert plc.image["sensors.calibration"].value == "cal.yaml, made 2026-01-02T03:04:05Z"
+        age = plc.image["sensors.calibration_age_s"].value
+        assert age >= 0.0
+        plc.run(0.5)
+        # The age goes on with the PLC clock from the file's age at start.
+        assert plc.image["sensors.calibration_age_s"].value == pytest.approx(age + 0.5,
+                                                                            abs=0.02)
         plc.write_variable("adc_field.calibration_enabled", False)
         plc.run(0.05)
         assert plc.image["sensors.calibration"].value == "off"
         assert plc.image["sensors.calibrated"].value is False
+        assert plc.image["sensors.calibration_age_s"].value == -1.0
         gain, _ = adc.effective_calibration()
         assert np.all(gain == 1.0)

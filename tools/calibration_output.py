@@ -24,15 +24,33 @@ def _r(value: float, digits: int = 6) -> float | None:
     return round(v, digits) if np.isfinite(v) else None
 
 
-def calibration_age_text(created_utc: str, now: dt.datetime | None = None) -> str:
-    """``"2.5 h ago"`` for an ISO 8601 UTC time, or ``"age unknown"``."""
+def calibration_age_s(created_utc: str, now: dt.datetime | None = None) -> float | None:
+    """Seconds since an ISO 8601 UTC time (None when it does not parse)."""
     try:
         made = dt.datetime.fromisoformat(created_utc.replace("Z", "+00:00"))
     except ValueError:
-        return "age unknown"
+        return None
     if made.tzinfo is None:
         made = made.replace(tzinfo=dt.UTC)
-    age_s = ((now or dt.datetime.now(dt.UTC)) - made).total_seconds()
+    return ((now or dt.datetime.now(dt.UTC)) - made).total_seconds()
+
+
+def stamp_calibration_ages(project: Any) -> None:
+    """Give every acquisition block the age of its calibration at start (wall clock)."""
+    from function_blocks.acquisition.adc import AdcToField
+
+    for spec in project.blocks.values():
+        if issubclass(spec.cls, AdcToField):
+            age = calibration_age_s(str(spec.params.get("calibration_created_utc", "")))
+            if age is not None:
+                spec.params["calibration_age_at_start_s"] = max(age, 0.0)
+
+
+def calibration_age_text(created_utc: str, now: dt.datetime | None = None) -> str:
+    """``"2.5 h ago"`` for an ISO 8601 UTC time, or ``"age unknown"``."""
+    age_s = calibration_age_s(created_utc, now)
+    if age_s is None:
+        return "age unknown"
     for unit, size in (("d", 86400.0), ("h", 3600.0), ("min", 60.0)):
         if abs(age_s) >= size:
             return f"{age_s / size:.1f} {unit} ago"

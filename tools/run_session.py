@@ -45,6 +45,9 @@ def run_project(opts: RunOptions) -> int:
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
+    from tools.calibration_output import stamp_calibration_ages
+
+    stamp_calibration_ages(project)
     clock = make_clock(project, opts.virtual_time)
     machine = SimulatedMachine.from_project(project, opts.scenario, clock)
     if opts.scenario and machine is None:

@@ -65,6 +65,10 @@ class AdcToField(FunctionBlock):
         A per-channel calibration (gain or offset not neutral) is being applied.
     calibration_info : STRING
         What is applied: ``"FILE, made CREATED_UTC"``, ``"off"`` or ``"none"``.
+    calibration_age_s : LREAL
+        Age of the calibration now (s): ``calibration_age_at_start_s`` plus the PLC
+        clock; -1 when unknown. The tools layer sets the parameter from the file's
+        date at start (a block never reads the wall clock).
 
     Faults (each once per event, re-armed when the condition clears)
     ------
@@ -88,6 +92,8 @@ class AdcToField(FunctionBlock):
     ok = Output[bool](IecType.BOOL, doc="input good and few enough bad channels")
     calibration_active = Output[bool](IecType.BOOL, doc="a per-channel calibration applies")
     calibration_info = Output[str](IecType.STRING, doc="calibration in use and its date")
+    calibration_age_s = Output[float](IecType.LREAL, unit="s",
+                                      doc="age of the calibration, -1 when unknown")
 
     full_scale_mT = Param[float](IecType.LREAL, default=40.0, minimum=1e-9, unit="mT",
                                  doc="field at full_scale_counts")
@@ -102,6 +108,8 @@ class AdcToField(FunctionBlock):
                                     doc="file the calibration came from")
     calibration_created_utc = Param[str](IecType.STRING, default="",
                                          doc="when the calibration was made (ISO 8601)")
+    calibration_age_at_start_s = Param[float](IecType.LREAL, default=-1.0, minimum=-1.0,
+                                              unit="s", doc="age when the PLC started")
     baseline_samples = Param[int](IecType.INT, default=100, minimum=1,
                                   doc="cycles averaged by a capture")
     saturation_margin_counts = Param[int](IecType.DINT, default=8, minimum=0,
@@ -224,6 +232,9 @@ class AdcToField(FunctionBlock):
             counts = np.atleast_1d(np.asarray(counts))
         if self._n is None or counts.shape != (self._n,):
             self._allocate(int(counts.size))
+        age = float(self.calibration_age_at_start_s)
+        self.calibration_age_s = age + ctx.now_s if age >= 0.0 and self.calibration_active \
+            else -1.0
         if self._config_error is not None:
             self._fail_all()
             if not self._config_latched:
