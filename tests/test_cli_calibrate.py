@@ -188,3 +188,17 @@ def test_estimate_refuses_a_bad_calibration_file(tmp_path: Path,
     err = capsys.readouterr().err
     assert f"{bad}:3:1: gain: expected 25 values, found 2" in err
     assert f"{bad}:5:1: colour: unknown key" in err
+
+
+def test_mean_gain_scale_from_the_command_line(tmp_path: Path) -> None:
+    path, rec = _record(tmp_path, seed=10)
+    out = tmp_path / "cal.yaml"
+    assert main(["calibrate", str(CAPSULE), "--input", str(path), "--output", str(out),
+                 "--scale", "mean-gain"]) == 0
+    data = yaml.safe_load(out.read_text())
+    fit = data["fit"]
+    assert fit["scale_constraint"] == "mean-gain"
+    assert np.mean(fit["sensor_gain"]) == pytest.approx(1.0, abs=1e-6)
+    assert fit["moment_scale"] == pytest.approx(float(np.mean(rec.true_gain)), abs=5e-4)
+    truth = rec.true_gain / rec.true_gain.mean()
+    assert np.sqrt(np.mean((np.array(fit["sensor_gain"]) - truth) ** 2)) < 0.0005
