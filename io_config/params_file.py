@@ -65,7 +65,9 @@ def _params_document(data: dict[str, Any], file: str, diag: Diagnostics) -> dict
         if kind == BASELINE_KIND:
             return {"baseline_mT": parse_baseline(data).baseline_mT.tolist()}
         cal = parse_calibration(data)
-        return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist()}
+        return {"gain": cal.gain.tolist(), "offset_mT": cal.offset_mT.tolist(),
+                "calibration_source": Path(file).name,
+                "calibration_created_utc": cal.created_utc}
     except CalibrationFileError as err:
         for key, message in err.problems:
             try:

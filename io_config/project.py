@@ -403,8 +403,14 @@ class _Checker:
                 path: KeyPath) -> dict[str, Any]:
         declared = cls.ports_of("param")
         loaded = ParamsFile()
-        if "params_file" in spec:
-            loaded = read_params_file(spec["params_file"], (*path, "params_file"), self.diag)
+        files = spec.get("params_file")
+        # One file or a list (a baseline and a calibration): later files win.
+        for i, file in enumerate([files] if isinstance(files, str) else files or []):
+            where: KeyPath = ((*path, "params_file") if isinstance(files, str)
+                              else (*path, "params_file", i))
+            one = read_params_file(file, where, self.diag)
+            loaded.values.update(one.values)
+            loaded.marks.update(one.marks)
         given = spec.get("params", {})
         out: dict[str, Any] = {}
         for key, value in {**loaded.values, **given}.items():

@@ -46,6 +46,9 @@ def run_project(opts: RunOptions) -> int:
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
+    from tools.calibration_output import stamp_calibration_ages
+
+    stamp_calibration_ages(project)
     clock = make_clock(project, opts.virtual_time)
     machine = SimulatedMachine.from_project(project, opts.scenario, clock)
     if opts.scenario and machine is None:
@@ -67,6 +70,10 @@ def run_project(opts: RunOptions) -> int:
                 server = _start_hmi(plc, project, opts)
             t0 = time.perf_counter()
             if not opts.quiet:
+                from tools.calibration_output import calibration_status_lines
+
+                for line in calibration_status_lines(project):
+                    print(f"plc: {line}", file=sys.stderr)
                 clock_name = "virtual" if opts.virtual_time else "real"
                 print(f"plc: running {opts.config} on the {clock_name} clock"
                       + (f" for {duration:g} s" if duration else " until Ctrl-C")
