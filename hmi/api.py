@@ -38,7 +38,7 @@ from aiohttp import web
 from hmi.auth import AuthResult, check_bearer
 from hmi.json_codec import to_json
 from hmi.layout import HmiLayout
-from hmi.plc_view import PlcCommand, PlcView
+from hmi.plc_view import OPERATOR_COMMANDS, PlcCommand, PlcView
 from runtime.errors import BindingError, PlcError, StateError
 
 _log = logging.getLogger(__name__)
@@ -238,13 +238,16 @@ class HmiApi:
         if isinstance(body, web.Response):
             return body
         raw = body.get("command")
-        allowed = ", ".join(c.value for c in PlcCommand)
+        allowed = ", ".join(c.value for c in PlcCommand if c in OPERATOR_COMMANDS)
         if not isinstance(raw, str):
             return error_response(400, f"expected 'command' to be one of {allowed}, found {raw!r}")
         try:
             command = PlcCommand(raw)
         except ValueError:
+            command = None
+        if command not in OPERATOR_COMMANDS:
             return error_response(400, f"unknown command {raw!r} (expected one of {allowed})")
+        assert command is not None
         try:
             self._plc.command(command.value)
         except StateError as err:

@@ -7,8 +7,11 @@ boundary. ``runtime.plc.Plc`` satisfies this protocol; tests use a fake.
 
 from __future__ import annotations
 
-from enum import Enum
 from typing import Any, Protocol, runtime_checkable
+
+from runtime.plc_state import OPERATOR_COMMANDS, PlcCommand
+
+__all__ = ["OPERATOR_COMMANDS", "PlcCommand", "PlcView", "Snapshot", "SnapshotValue"]
 
 SnapshotValue = tuple[Any, int, float]
 """One variable in a snapshot: (value, quality 0/1/2 = GOOD/STALE/BAD, timestamp_s).
@@ -17,15 +20,6 @@ Arrays arrive as lists."""
 
 Snapshot = tuple[float, int, dict[str, SnapshotValue]]
 """(time_s, cycle, {variable name: SnapshotValue})."""
-
-
-class PlcCommand(Enum):
-    """Lifecycle commands the HMI may send (``POST /api/command``)."""
-
-    START = "start"
-    STOP = "stop"
-    QUICK_STOP = "quick_stop"
-    ACK = "ack"
 
 
 @runtime_checkable

@@ -30,12 +30,8 @@ class DriverError(PlcError):
     """A fieldbus device could not be opened, read or written."""
 
 
-class DriverTimeout(DriverError):
+class DriverTimeout(DriverError, TimeoutError):
     """A device did not answer within its configured timeout."""
-
-
-class WatchdogError(PlcError):
-    """A task exceeded its watchdog time."""
 
 
 class StateError(PlcError):

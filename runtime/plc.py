@@ -14,7 +14,6 @@ import threading
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import Any
 
 from runtime.clock import Clock, RealClock
@@ -23,6 +22,8 @@ from runtime.errors import BindingError, DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.function_block import FunctionBlock
+from runtime.plc_state import PlcCommand as PlcCommand  # re-exported: the PLC's API
+from runtime.plc_state import PlcState as PlcState
 from runtime.process_image import ProcessImage, Variable
 from runtime.realtime import (
     RealtimeReport,
@@ -34,24 +35,6 @@ from runtime.realtime import (
 from runtime.retain import RetainStore
 from runtime.scheduler import Scheduler
 from runtime.task import Task, WatchdogReaction
-
-
-class PlcState(Enum):
-    """Lifecycle state of the PLC."""
-
-    STOP = "STOP"
-    RUN = "RUN"
-    ERROR = "ERROR"
-
-
-class PlcCommand(Enum):
-    """Operator commands, applied at the next cycle boundary."""
-
-    START = "start"
-    STOP = "stop"
-    QUICK_STOP = "quick_stop"
-    ACK = "ack"
-    RESET = "reset"
 
 
 @dataclass
@@ -405,20 +388,7 @@ class Plc:
         until
             Also end after a tick whose tasks ran when this returns True.
         """
-        booting = not self._booted
-        self._booted = True
-        if not self._opened:
-            self.open()
-        if booting and self.retain is not None:
-            self.retain.restore(self.image, self._blocks, self.report)
-            self.retain.start()
-        release_realtime(self.realtime_report)  # a resumed run applies them afresh
-        self.realtime_report = apply_realtime(self.settings.realtime, not self.clock.is_virtual,
-                                              self._io_threads)
-        # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
-        if (booting and self.settings.autostart and self.state is PlcState.STOP
-                and not self.faults):
-            self.state = PlcState.RUN
+        self._prepare_run()
         clock = self.clock
         virtual = clock.is_virtual
         sched = self.scheduler
@@ -439,17 +409,7 @@ class Plc:
             now = clock.now()
             lateness = 0.0 if virtual else now - deadline
             self.time_s = sched.deadline_s(tick)
-            self._handle_faults()
-            self._apply_commands()
-            due = sched.due(tick)
-            for task in due:
-                logic = self.state is PlcState.RUN
-                if not logic:
-                    for v, safe in self._safe_outputs:
-                        v.set(safe, timestamp_s=self.time_s)
-                if task.run_cycle(self.time_s, lateness, virtual, logic):
-                    self._watchdog_tripped(task)
-                self._handle_faults()
+            due = self._run_due_tasks(tick, lateness, virtual)
             # The snapshot is for the HMI, which reads it in real time: on the virtual
             # clock, whose cycles run faster than real time, one every interval of PLC
             # time AND of wall time is as fresh as a reader can see.
@@ -474,6 +434,38 @@ class Plc:
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))
         self._publish_snapshot()
+
+    def _prepare_run(self) -> None:
+        """Boot on the first run (open, retained values, autostart); OS settings."""
+        booting = not self._booted
+        self._booted = True
+        if not self._opened:
+            self.open()
+        if booting and self.retain is not None:
+            self.retain.restore(self.image, self._blocks, self.report)
+            self.retain.start()
+        release_realtime(self.realtime_report)  # a resumed run applies them afresh
+        self.realtime_report = apply_realtime(self.settings.realtime, not self.clock.is_virtual,
+                                              self._io_threads)
+        # Autostart belongs to the boot: a resumed run keeps an operator's STOP.
+        if (booting and self.settings.autostart and self.state is PlcState.STOP
+                and not self.faults):
+            self.state = PlcState.RUN
+
+    def _run_due_tasks(self, tick: int, lateness_s: float, virtual: bool) -> list[Task]:
+        """One base tick: faults and commands at the boundary, then each due task."""
+        self._handle_faults()
+        self._apply_commands()
+        due = self.scheduler.due(tick)
+        for task in due:
+            logic = self.state is PlcState.RUN
+            if not logic:
+                for v, safe in self._safe_outputs:
+                    v.set(safe, timestamp_s=self.time_s)
+            if task.run_cycle(self.time_s, lateness_s, virtual, logic):
+                self._watchdog_tripped(task)
+            self._handle_faults()
+        return due
 
     def shut_down(self, timeout_s: float = 1.0) -> ShutdownReport:
         """Take the safe state and keep the I/O cycling until every device is safe.

@@ -107,6 +107,32 @@ class _Chunk:
         self.filled = 0
 
 
+def _check_options(names: list[str], widths: dict[str, int], chunk_rows: int,
+                   flush_interval_s: float, float_format: str | None) -> None:
+    """The checks of :class:`TraceRecorder`'s arguments; raises :class:`TraceError`."""
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise TraceError(f"trace columns must be unique, found duplicates {dup}")
+    for n in names:
+        if not isinstance(n, str) or not n or any(c in n for c in ',\n"'):
+            raise TraceError(f"expected a column name without ',', '\"' or newline, "
+                             f"found {n!r}")
+    for key, w in widths.items():
+        if key not in names:
+            raise TraceError(f"width given for {key!r}, which is not a trace column")
+        if not isinstance(w, int) or w < 0:
+            raise TraceError(f"expected a width >= 0 for {key!r}, found {w!r}")
+    if chunk_rows < 1:
+        raise TraceError(f"expected chunk_rows >= 1, found {chunk_rows}")
+    if not flush_interval_s > 0.0:
+        raise TraceError(f"expected flush_interval_s > 0, found {flush_interval_s}")
+    if float_format is not None:
+        try:
+            format(1.5, float_format)
+        except ValueError as err:
+            raise TraceError(f"invalid float_format {float_format!r}: {err}") from err
+
+
 class TraceRecorder:
     """Records one row per cycle to a CSV file through a writer thread.
 
@@ -162,28 +188,8 @@ class TraceRecorder:
         cycle_column: str = "cycle",
     ) -> None:
         names = list(columns)
-        if len(set(names)) != len(names):
-            dup = sorted({n for n in names if names.count(n) > 1})
-            raise TraceError(f"trace columns must be unique, found duplicates {dup}")
-        for n in names:
-            if not isinstance(n, str) or not n or any(c in n for c in ',\n"'):
-                raise TraceError(f"expected a column name without ',', '\"' or newline, "
-                                 f"found {n!r}")
         widths = dict(widths or {})
-        for key, w in widths.items():
-            if key not in names:
-                raise TraceError(f"width given for {key!r}, which is not a trace column")
-            if not isinstance(w, int) or w < 0:
-                raise TraceError(f"expected a width >= 0 for {key!r}, found {w!r}")
-        if chunk_rows < 1:
-            raise TraceError(f"expected chunk_rows >= 1, found {chunk_rows}")
-        if not flush_interval_s > 0.0:
-            raise TraceError(f"expected flush_interval_s > 0, found {flush_interval_s}")
-        if float_format is not None:
-            try:
-                format(1.5, float_format)
-            except ValueError as err:
-                raise TraceError(f"invalid float_format {float_format!r}: {err}") from err
+        _check_options(names, widths, chunk_rows, flush_interval_s, float_format)
         self.path = path
         self.names = names
         self.sample_fn = sample_fn
@@ -217,11 +223,15 @@ class TraceRecorder:
         self._read_pos = 0
         self._header_written = False
 
+        self._open(path)
+
+    def _open(self, path: str | PathLike[str]) -> None:
+        """Create the file and start the writer thread."""
         try:
             self._file = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115
         except OSError as err:
             raise TraceError(f"cannot create trace file {str(path)!r}: {err}") from err
-        if len(names) == 0 or all(n in widths for n in names):
+        if len(self.names) == 0 or all(n in self._widths for n in self.names):
             self._set_layout(None)
         self._thread = threading.Thread(target=self._run, name=f"trace-writer:{path}",
                                         daemon=True)

@@ -15,11 +15,12 @@ import aiohttp
 import pytest
 
 from hmi.auth import TOKEN_ENV, AuthResult, check_bearer, resolve_token
-from hmi.demo_plc import DEMO_LAYOUT, DemoPlc, DemoState
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView, Snapshot
 from hmi.server import HmiServer
 from runtime.errors import PlcError
+from runtime.plc_state import PlcState
+from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "s3cret-token"
 
@@ -126,7 +127,7 @@ def test_post_without_token_is_401_and_wrong_token_403(server: HmiServer, plc: D
     status, _ = request(server, "POST", "/api/variables/lowpass.cutoff_hz", {"value": 2}, "x")
     assert status == 403
     plc.advance()
-    assert plc.state is DemoState.RUN and plc.applied == []
+    assert plc.state is PlcState.RUN and plc.applied == []
 
 
 def test_command_is_queued_then_applied_at_the_cycle_boundary(
@@ -256,7 +257,7 @@ def test_port_in_use_raises_plc_error_and_stop_releases_the_port(plc: DemoPlc) -
 
 def test_json_codec_handles_numpy_enums_and_non_finite() -> None:
     np = pytest.importorskip("numpy")
-    text = to_json({"a": np.array([1.0, np.nan]), "s": DemoState.RUN, "f": np.float32(0.5)})
+    text = to_json({"a": np.array([1.0, np.nan]), "s": PlcState.RUN, "f": np.float32(0.5)})
     assert json.loads(text) == {"a": [1.0, None], "s": "RUN", "f": 0.5}
 
 

@@ -14,9 +14,9 @@ from typing import Any
 
 import pytest
 
-from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.server import HmiServer
 from tools.chromium import CHROMIUM, launch_chromium
+from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
 SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "hmi-demo-screenshot.png"
 TOKEN = "browser-test-token"

@@ -33,11 +33,11 @@ from hmi.comm_protocol import (
     encode_answer,
     encode_request,
 )
-from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.plc_proxy import PlcViewProxy
 from hmi.plc_view import PlcView
 from runtime.errors import BindingError, PlcError, StateError
 from runtime.snapshot_channel import HEADER_BYTES, SnapshotReader, SnapshotWriter
+from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "comm-process-token"
 WAIT_S = 20.0

@@ -18,9 +18,9 @@ from hypothesis import strategies as st
 
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.comm_protocol import ERRORS, Op, ProtocolError, decode_answer, encode_request
-from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.server import HmiServer
 from runtime.errors import PlcError
+from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "fuzz-token"
 FUZZ = settings(max_examples=120, deadline=None,

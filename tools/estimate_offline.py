@@ -126,31 +126,10 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
     """
     estimator = build_estimator(settings)
     tracker = PoseTracker(estimator, recover_in_same_sample=True)
-    array = estimator.array
     src = str(input_path)
-    try:
-        with open(input_path, newline="", encoding="utf-8") as handle:
-            lines = list(csv.reader(handle))
-    except (OSError, UnicodeDecodeError, csv.Error) as err:
-        raise ReadingsError(f"{src}: cannot read readings: {err}") from err
-    if not lines:
-        raise ReadingsError(f"{src}:1: empty file, expected a header 't_s,hes00,...'")
-    header = [name.strip() for name in lines[0]]
-    if array.three_axis:
-        wanted = [f"{n}_{c}" for n in array.names for c in "xyz"]
-    else:
-        wanted = list(array.names)
-    index = {name: i for i, name in enumerate(header)}
-    missing = [name for name in ["t_s", *wanted] if name not in index]
-    if missing:
-        raise ReadingsError(
-            f"{src}:1: missing columns {', '.join(missing[:8])}"
-            f"{' ...' if len(missing) > 8 else ''} (found {', '.join(header[:6])} ...)")
-    t_col = index["t_s"]
-    cols = np.array([index[name] for name in wanted])
-    n_cols = len(header)
+    lines = _read_lines(input_path)
+    t_col, cols, n_cols = _columns(src, lines, estimator)
     summary = OfflineSummary()
-    messages = summary.messages
     data_rows = [(lineno, row) for lineno, row in enumerate(lines[1:], start=2)
                  if row and any(cell.strip() for cell in row)]
     total = len(data_rows)
@@ -169,8 +148,8 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
                     raise ReadingsError(reason)
                 summary.bad_rows += 1
                 summary.lost += 1
-                if len(messages) < 100:
-                    messages.append(reason)
+                if len(summary.messages) < 100:
+                    summary.messages.append(reason)
                 t_text = row[t_col].strip() if len(row) > t_col else ""
                 writer.writerow([t_text, "nan", "nan", "nan", "nan", "nan", "nan", 0,
                                  int(EstimateStatus.LOST), parsed])
@@ -178,25 +157,59 @@ def estimate_csv(input_path: str | Path, output_path: str | Path,
                 t_s, readings = parsed
                 if calibration is not None:
                     readings = calibration.gain * (readings - calibration.offset_mT)
-                result = tracker.step(readings)
-                summary.cold_starts += int(result.cold_started)
-                if result.status is EstimateStatus.OK:
-                    summary.ok += 1
-                elif result.status is EstimateStatus.NOT_CONVERGED:
-                    summary.not_converged += 1
-                else:
-                    summary.lost += 1
-                p = result.pose
-                writer.writerow([
-                    _fmt(t_s), _fmt(p.position_mm[0]), _fmt(p.position_mm[1]),
-                    _fmt(p.position_mm[2]), _fmt(p.theta_deg), _fmt(p.phi_deg),
-                    _fmt(result.residual_rms_mT), result.iterations, int(result.status),
-                    result.message,
-                ])
+                writer.writerow(_estimate_row(tracker, t_s, readings, summary))
             summary.rows += 1
             if progress is not None and (done % 100 == 0 or done == total):
                 progress(done, total)
     return summary
+
+
+def _read_lines(input_path: str | Path) -> list[list[str]]:
+    """The CSV rows of a readings file (raises :class:`ReadingsError`)."""
+    try:
+        with open(input_path, newline="", encoding="utf-8") as handle:
+            lines = list(csv.reader(handle))
+    except (OSError, UnicodeDecodeError, csv.Error) as err:
+        raise ReadingsError(f"{input_path}: cannot read readings: {err}") from err
+    if not lines:
+        raise ReadingsError(f"{input_path}:1: empty file, expected a header 't_s,hes00,...'")
+    return lines
+
+
+def _columns(src: str, lines: list[list[str]], estimator: LmEstimator
+             ) -> tuple[int, np.ndarray, int]:
+    """(time column, reading columns in the array's order, column count) of the header."""
+    array = estimator.array
+    header = [name.strip() for name in lines[0]]
+    if array.three_axis:
+        wanted = [f"{n}_{c}" for n in array.names for c in "xyz"]
+    else:
+        wanted = list(array.names)
+    index = {name: i for i, name in enumerate(header)}
+    missing = [name for name in ["t_s", *wanted] if name not in index]
+    if missing:
+        raise ReadingsError(
+            f"{src}:1: missing columns {', '.join(missing[:8])}"
+            f"{' ...' if len(missing) > 8 else ''} (found {', '.join(header[:6])} ...)")
+    return index["t_s"], np.array([index[name] for name in wanted]), len(header)
+
+
+def _estimate_row(tracker: PoseTracker, t_s: float, readings: np.ndarray,
+                  summary: OfflineSummary) -> list[Any]:
+    """One POSES row for one sample, counted in ``summary``."""
+    result = tracker.step(readings)
+    summary.cold_starts += int(result.cold_started)
+    if result.status is EstimateStatus.OK:
+        summary.ok += 1
+    elif result.status is EstimateStatus.NOT_CONVERGED:
+        summary.not_converged += 1
+    else:
+        summary.lost += 1
+    p = result.pose
+    return [_fmt(t_s), _fmt(p.position_mm[0]), _fmt(p.position_mm[1]),
+            _fmt(p.position_mm[2]), _fmt(p.theta_deg), _fmt(p.phi_deg),
+            _fmt(result.residual_rms_mT), result.iterations, int(result.status),
+            result.message]
 
 
 def _parse_row(row: list[str], n_cols: int, t_col: int,

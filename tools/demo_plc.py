@@ -1,6 +1,6 @@
 """A synthetic PLC that satisfies :class:`~hmi.plc_view.PlcView`, for the page alone.
 
-It lets the HMI be developed, demonstrated (``python -m hmi``) and tested without the
+It lets the HMI be developed, demonstrated (``python -m tools.hmi_demo``) and tested without the
 runtime: a magnet circles above the workspace, the end-effector follows it with a
 deadband, the 5 x 5 array sees a dipole field, and commands and writes are queued and
 applied at the next :meth:`DemoPlc.advance` (the "cycle boundary"), as the real PLC
@@ -14,23 +14,15 @@ import math
 import random
 import threading
 from collections.abc import Callable
-from enum import Enum
 from typing import Any
 
-from hmi.plc_view import PlcCommand, Snapshot
+from hmi.plc_view import OPERATOR_COMMANDS, PlcCommand, Snapshot
 from runtime.errors import BindingError, StateError
 from runtime.faults import Fault
+from runtime.plc_state import PlcState
 
 MU0_OVER_4PI = 1e-7
 """Vacuum permeability / 4 pi (T m / A)."""
-
-
-class DemoState(Enum):
-    """Lifecycle state of the demo PLC (same names as the real PLC's)."""
-
-    RUN = "RUN"
-    STOP = "STOP"
-    ERROR = "ERROR"
 
 
 DEMO_LAYOUT: dict[str, Any] = {
@@ -98,7 +90,7 @@ class DemoPlc:
         self._rng = random.Random(seed)
         self._dt_s = dt_s
         self._per_snapshot = cycles_per_snapshot
-        self.state = DemoState.RUN
+        self.state = PlcState.RUN
         self.time_s = 0.0
         self.cycles = 0
         self.faults: list[dict[str, Any]] = []
@@ -184,11 +176,14 @@ class DemoPlc:
         try:
             command = PlcCommand(name)
         except ValueError:
-            raise ValueError(f"unknown command {name!r}") from None
+            command = None
+        if command not in OPERATOR_COMMANDS:
+            raise ValueError(f"unknown command {name!r}")
+        assert command is not None
         with self._lock:
-            if command is PlcCommand.START and self.state is not DemoState.STOP:
+            if command is PlcCommand.START and self.state is not PlcState.STOP:
                 raise StateError(f"start needs STOP, the PLC is in {self.state.value}")
-            if command is PlcCommand.STOP and self.state is not DemoState.RUN:
+            if command is PlcCommand.STOP and self.state is not PlcState.RUN:
                 raise StateError(f"stop needs RUN, the PLC is in {self.state.value}")
             self._pending.append(("command", command))
 
@@ -219,7 +214,7 @@ class DemoPlc:
         with self._lock:
             for _ in range(cycles):
                 self._apply_pending()
-                if self.state is DemoState.RUN:
+                if self.state is PlcState.RUN:
                     self.time_s += self._dt_s
                     self.cycles += 1
                     self._exec_ms.append(0.9 + 0.25 * self._rng.random() ** 3)
@@ -260,23 +255,23 @@ class DemoPlc:
                 }
             )
             if severity == "ERROR":
-                self.state = DemoState.ERROR
+                self.state = PlcState.ERROR
 
     def _apply_pending(self) -> None:
         pending, self._pending = self._pending, []
         for name, value in pending:
             self.applied.append((name, value.value if isinstance(value, PlcCommand) else value))
-            if value is PlcCommand.START and self.state is DemoState.STOP:
-                self.state = DemoState.RUN
-            elif value is PlcCommand.STOP and self.state is DemoState.RUN:
-                self.state = DemoState.STOP
+            if value is PlcCommand.START and self.state is PlcState.STOP:
+                self.state = PlcState.RUN
+            elif value is PlcCommand.STOP and self.state is PlcState.RUN:
+                self.state = PlcState.STOP
             elif value is PlcCommand.QUICK_STOP:
-                self.state = DemoState.STOP if self.state is DemoState.RUN else self.state
+                self.state = PlcState.STOP if self.state is PlcState.RUN else self.state
             elif value is PlcCommand.ACK:
                 for fault in self.faults:
                     fault["acknowledged"] = True
-                if self.state is DemoState.ERROR:
-                    self.state = DemoState.STOP
+                if self.state is PlcState.ERROR:
+                    self.state = PlcState.STOP
             elif name != "command":
                 self._values[name] = value
                 self._stamp[name] = self.time_s

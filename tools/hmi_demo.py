@@ -1,17 +1,17 @@
-"""``python -m hmi``: the HMI page against the synthetic demo PLC (no runtime needed)."""
+"""``python -m tools.hmi_demo``: the HMI page against the synthetic demo PLC (no runtime needed)."""
 
 from __future__ import annotations
 
 import argparse
 import threading
 
-from hmi.demo_plc import DEMO_LAYOUT, DemoPlc
 from hmi.server import HmiServer
+from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
 
 def main(argv: list[str] | None = None) -> int:
     """Serve the demo until Ctrl-C; the demo PLC advances on a 10 ms wall-clock tick."""
-    parser = argparse.ArgumentParser(prog="python -m hmi", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m tools.hmi_demo", description=__doc__)
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--port", type=int, default=8080)
     parser.add_argument("--token", default=None, help="bearer token (else $PLC_HMI_TOKEN)")
