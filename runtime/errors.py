@@ -44,3 +44,12 @@ class StateError(PlcError):
 
 class BindingError(PlcError):
     """A function block port or a driver channel cannot be bound to a variable."""
+
+
+class OutOfRangeError(PlcError, ValueError):
+    """A value of the right type lies outside the declared limits or the type's range.
+
+    A ``ValueError`` too, so that callers that only tell "value refused" keep working;
+    servers that report the two apart (OPC UA's BadOutOfRange vs BadTypeMismatch)
+    catch this one first.
+    """

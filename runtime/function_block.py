@@ -26,6 +26,7 @@ from typing import Any, Generic, Self, TypeVar, overload
 
 import numpy as np
 
+from runtime.errors import OutOfRangeError
 from runtime.faults import Fault, Severity
 from runtime.iec_types import IecType
 from runtime.process_image import Quality
@@ -147,9 +148,9 @@ class Port(Generic[T]):
         if isinstance(v, str):
             return v
         if self.minimum is not None and v < self.minimum:
-            raise ValueError(f"expected >= {self.minimum}, found {v}")
+            raise OutOfRangeError(f"expected >= {self.minimum}, found {v}")
         if self.maximum is not None and v > self.maximum:
-            raise ValueError(f"expected <= {self.maximum}, found {v}")
+            raise OutOfRangeError(f"expected <= {self.maximum}, found {v}")
         return v
 
 

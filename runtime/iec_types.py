@@ -6,6 +6,8 @@ from enum import Enum
 
 import numpy as np
 
+from runtime.errors import OutOfRangeError
+
 
 class IecType(Enum):
     """Elementary IEC 61131-3 types supported in the process image.
@@ -94,13 +96,13 @@ class IecType(Enum):
                     raise ValueError(f"expected an integer for {self.value}, found {value!r}")
                 value = int(value)
             if not lo <= value <= hi:
-                raise ValueError(
+                raise OutOfRangeError(
                     f"{value} is outside the {self.value} range [{int(lo)}, {int(hi)}]"
                 )
             return int(value)
         fvalue = float(value)
         if np.isfinite(fvalue) and not lo <= fvalue <= hi:
-            raise ValueError(f"{value} is outside the {self.value} range")
+            raise OutOfRangeError(f"{value} is outside the {self.value} range")
         return fvalue
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from runtime.address import Address, Area
-from runtime.errors import BindingError
+from runtime.errors import BindingError, OutOfRangeError
 from runtime.iec_types import IecType
 
 
@@ -135,9 +135,9 @@ class Variable:
 
     def _check_limits(self, lo: float, hi: float) -> None:
         if self.minimum is not None and lo < self.minimum:
-            raise ValueError(f"expected >= {self.minimum}, found {lo}")
+            raise OutOfRangeError(f"expected >= {self.minimum}, found {lo}")
         if self.maximum is not None and hi > self.maximum:
-            raise ValueError(f"expected <= {self.maximum}, found {hi}")
+            raise OutOfRangeError(f"expected <= {self.maximum}, found {hi}")
 
     def reset(self) -> None:
         """Restore the initial value (used at cold start)."""

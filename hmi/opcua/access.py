@@ -1,0 +1,139 @@
+"""Who may do what: anonymous sessions browse, read and subscribe; users write and command.
+
+Writes to the PLC's nodes never touch the address space: they are checked and queued by
+``PlcView.write_variable`` (applied at the next cycle boundary) and the new value comes
+back with the next snapshot, as for the HMI. The refusals map to OPC UA status codes.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from asyncua import ua
+from asyncua.crypto.permission_rules import USER_TYPES, PermissionRuleset, User, UserRole
+from asyncua.server.address_space import AddressSpace, AttributeService
+from asyncua.server.internal_server import InternalServer
+
+from hmi.opcua.address_space import PlcNodes
+from hmi.opcua.type_mapping import from_variant
+from hmi.opcua.users import UserBook
+from hmi.plc_view import PlcView
+from runtime.errors import BindingError, OutOfRangeError, StateError
+
+_log = logging.getLogger(__name__)
+
+_WRITE_REQUEST = ua.NodeId(ua.ObjectIds.WriteRequest_Encoding_DefaultBinary)
+_CALL_REQUEST = ua.NodeId(ua.ObjectIds.CallRequest_Encoding_DefaultBinary)
+
+
+class PlcUserManager:
+    """Anonymous sessions as read-only users; user names checked against the users file.
+
+    Parameters
+    ----------
+    users
+        The users allowed to write, or ``None``: then no user name is accepted.
+    """
+
+    def __init__(self, users: UserBook | None) -> None:
+        self._users = users
+
+    def get_user(
+        self, iserver: InternalServer, username: str | None = None,
+        password: str | None = None, certificate: Any = None,
+    ) -> User | None:
+        """The session's user; ``None`` refuses the session (BadUserAccessDenied)."""
+        # X509 identity tokens are not offered, so no user name means anonymous (the
+        # certificate passed here is the secure channel's, not an identity).
+        if username is None:
+            return User(role=UserRole.Anonymous)
+        if self._users is not None and username is not None and self._users.check(
+            username, password
+        ):
+            return User(role=UserRole.User, name=username)
+        _log.warning("OPC UA: refused user %r (unknown name or wrong password)", username)
+        return None
+
+
+class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
+    """Anonymous: every user service but Write and Call; users: every user service."""
+
+    def __init__(self) -> None:
+        users = {ua.NodeId(t) for t in USER_TYPES}
+        self._allowed = {
+            UserRole.User: users,
+            UserRole.Anonymous: users - {_WRITE_REQUEST, _CALL_REQUEST},
+            UserRole.Admin: users,
+        }
+
+    def check_validity(self, user: User, action_type_id: ua.NodeId, body: Any) -> bool:
+        """Whether ``user`` may send a request of this type."""
+        return action_type_id in self._allowed.get(user.role, set())
+
+
+def is_authenticated(user: User | None) -> bool:
+    """Whether a session's user logged in with a name (may write and command)."""
+    return user is not None and user.role is UserRole.User and user.name is not None
+
+
+class PlcAttributeService(AttributeService):  # type: ignore[misc]
+    """Writes to the PLC's nodes go to ``PlcView.write_variable``; others as asyncua does.
+
+    Parameters
+    ----------
+    aspace
+        The server's address space.
+    view
+        The PLC.
+    nodes
+        The PLC's nodes.
+    """
+
+    def __init__(self, aspace: AddressSpace, view: PlcView, nodes: PlcNodes) -> None:
+        super().__init__(aspace)
+        self._view = view
+        self._nodes = nodes
+
+    async def write(
+        self, params: ua.WriteParameters, user: User = User(role=UserRole.Admin)  # noqa: B008
+    ) -> list[ua.StatusCode]:
+        """One status per item, in order (the signature is asyncua's)."""
+        results: list[ua.StatusCode] = []
+        for item in params.NodesToWrite:
+            if item.NodeId.NamespaceIndex == self._nodes.namespace_index:
+                results.append(ua.StatusCode(self._write_plc(item, user)))
+            else:
+                results.extend(await super().write(ua.WriteParameters([item]), user))
+        return results
+
+    def _write_plc(self, item: ua.WriteValue, user: User) -> Any:
+        """The ``ua.StatusCodes`` value answering one write."""
+        if not is_authenticated(user):
+            return ua.StatusCodes.BadUserAccessDenied
+        node = self._nodes.by_nodeid.get(item.NodeId)
+        if node is None:
+            known = item.NodeId in self._nodes.read_only
+            return ua.StatusCodes.BadNotWritable if known else ua.StatusCodes.BadNodeIdUnknown
+        if item.AttributeId != ua.AttributeIds.Value or not node.writable:
+            return ua.StatusCodes.BadNotWritable
+        if item.IndexRange:
+            return ua.StatusCodes.BadWriteNotSupported
+        variant = item.Value.Value if item.Value is not None else None
+        if variant is None:
+            return ua.StatusCodes.BadTypeMismatch
+        try:
+            value = from_variant(variant, node.vtype, node.is_array)
+            self._view.write_variable(node.name, value)
+        except OutOfRangeError:
+            return ua.StatusCodes.BadOutOfRange
+        except BindingError:
+            return ua.StatusCodes.BadNodeIdUnknown
+        except PermissionError:
+            return ua.StatusCodes.BadNotWritable
+        except (TypeError, ValueError):
+            return ua.StatusCodes.BadTypeMismatch
+        except StateError:
+            return ua.StatusCodes.BadInvalidState
+        _log.info("OPC UA: %s wrote %s", user.name, node.name)
+        return ua.StatusCodes.Good

@@ -1,0 +1,355 @@
+"""The OPC UA server: asyncua on its own event loop in a background thread.
+
+Like the HMI it only reads the PLC's snapshots and status and queues commands and
+writes through :class:`~hmi.plc_view.PlcView`; it never runs on, nor waits for, the
+cycle thread. Values are copied from the snapshots every ``update_interval_s``;
+subscriptions see them at their own rate, never faster than that.
+
+Example
+-------
+>>> server = OpcUaServer(plc, OpcUaSettings("capsule", port=0))   # doctest: +SKIP
+>>> server.start()                                                # returns once listening
+>>> print(server.url)                                             # opc.tcp://127.0.0.1:...
+>>> server.stop()
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import threading
+import time
+from datetime import UTC, datetime
+from types import TracebackType
+from typing import Any
+
+from asyncua import Node, Server, ua
+
+from hmi.opcua.access import PlcAttributeService, PlcPermissions, PlcUserManager
+from hmi.opcua.address_space import PlcNodes, build_nodes, status_value
+from hmi.opcua.settings import OpcUaSettings
+from hmi.opcua.type_mapping import QUALITY_TO_STATUS, to_variant
+from hmi.opcua.users import UserBook
+from hmi.plc_view import PlcCommand, PlcView
+from runtime.errors import PlcError, StateError
+
+_log = logging.getLogger(__name__)
+
+START_TIMEOUT_S = 20.0
+STOP_TIMEOUT_S = 10.0
+
+METHODS: dict[str, PlcCommand] = {
+    "Start": PlcCommand.START,
+    "Stop": PlcCommand.STOP,
+    "QuickStop": PlcCommand.QUICK_STOP,
+    "Ack": PlcCommand.ACK,
+}
+"""UA method name -> the PLC command it queues."""
+
+FAULT_SEVERITY: dict[str, int] = {"ERROR": 800, "WARNING": 500, "INFO": 200}
+"""UA event severity (1..1000) of the PLC's fault severities."""
+
+FAULT_EVENT_TYPE = "PlcFaultEventType"
+"""Browse name of the event type of PLC faults (a BaseEventType with fault fields)."""
+
+
+class OpcUaServer:
+    """OPC UA server of one PLC.
+
+    Parameters
+    ----------
+    view
+        The PLC to show and command (the real PLC or a communication process's proxy).
+    settings
+        Address, project name, users file and update rates.
+
+    Raises
+    ------
+    runtime.errors.ConfigError
+        The users file is unreadable or holds something other than hashes.
+    """
+
+    def __init__(self, view: PlcView, settings: OpcUaSettings) -> None:
+        self._view = view
+        self.settings = settings
+        self._users = UserBook.load(settings.users_file) if settings.users_file else None
+        self._port: int | None = None
+        self._thread: threading.Thread | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._server: Server | None = None
+        self._nodes: PlcNodes | None = None
+        self._updater: asyncio.Task[None] | None = None
+        self._fault_event: Any = None
+        self._ready = threading.Event()
+        self._start_error: BaseException | None = None
+        self._published: dict[ua.NodeId, tuple[Any, int]] = {}
+        self._seen_faults: set[tuple[Any, ...]] = set()
+        self.updates = 0
+        """Snapshots copied into the address space so far (for tests and benchmarks)."""
+
+    @property
+    def port(self) -> int:
+        """The port listened on (the one picked when configured with port 0)."""
+        if self._port is None:
+            raise PlcError("the OPC UA server is not running: call start() first")
+        return self._port
+
+    @property
+    def url(self) -> str:
+        """Endpoint address, e.g. ``opc.tcp://127.0.0.1:4840/``."""
+        host = self.settings.host
+        host = f"[{host}]" if ":" in host else host
+        return f"opc.tcp://{host}:{self.port}/"
+
+    @property
+    def namespace_index(self) -> int:
+        """Index of ``urn:capsule-plc:<project>`` in the server's namespace array."""
+        if self._nodes is None:
+            raise PlcError("the OPC UA server is not running: call start() first")
+        return self._nodes.namespace_index
+
+    @property
+    def running(self) -> bool:
+        """Whether the server thread is up and listening."""
+        return self._port is not None and self._thread is not None and self._thread.is_alive()
+
+    def start(self) -> None:
+        """Build the address space, listen, and start copying snapshots; return once up.
+
+        Raises
+        ------
+        runtime.errors.PlcError
+            Already started, or the address cannot be bound (in use, not local, ...).
+        """
+        if self._thread is not None:
+            raise PlcError("the OPC UA server is already started")
+        self._ready.clear()
+        self._start_error = None
+        self._thread = threading.Thread(target=self._serve, name="opcua-server", daemon=True)
+        self._thread.start()
+        if not self._ready.wait(START_TIMEOUT_S):
+            self.stop()
+            raise PlcError(f"the OPC UA server did not start within {START_TIMEOUT_S} s")
+        if self._start_error is not None:
+            error = self._start_error
+            self._thread.join(STOP_TIMEOUT_S)
+            self._thread = None
+            raise PlcError(f"the OPC UA server cannot listen on {self.settings.host}:"
+                           f"{self.settings.port}: {error}") from error
+        _log.info("OPC UA server listening on %s", self.url)
+
+    def stop(self) -> None:
+        """Close every session, stop the thread and release the socket; idempotent."""
+        loop, thread = self._loop, self._thread
+        if loop is not None and thread is not None and thread.is_alive():
+            future = asyncio.run_coroutine_threadsafe(self._shutdown(), loop)
+            try:
+                future.result(STOP_TIMEOUT_S)
+            except Exception:
+                _log.exception("OPC UA server did not shut down cleanly")
+            loop.call_soon_threadsafe(loop.stop)
+        if thread is not None:
+            thread.join(STOP_TIMEOUT_S)
+        self._thread = None
+        self._port = None
+
+    def __enter__(self) -> OpcUaServer:
+        self.start()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.stop()
+
+    # -- the server thread ---------------------------------------------------------
+
+    def _serve(self) -> None:
+        loop = asyncio.new_event_loop()
+        self._loop = loop
+        try:
+            try:
+                loop.run_until_complete(self._startup())
+            except BaseException as err:  # handed to start(), which raises it
+                self._start_error = err
+                loop.run_until_complete(self._shutdown())
+                return
+            finally:
+                self._ready.set()
+            loop.run_forever()
+        finally:
+            loop.run_until_complete(loop.shutdown_asyncgens())
+            loop.run_until_complete(loop.shutdown_default_executor())
+            loop.close()
+            self._loop = None
+
+    async def _startup(self) -> None:
+        s = self.settings
+        server = Server(user_manager=PlcUserManager(self._users))
+        self._server = server
+        await server.init()
+        host = f"[{s.host}]" if ":" in s.host else s.host
+        server.set_endpoint(f"opc.tcp://{host}:{s.port}/")
+        server.set_server_name(f"capsule-plc {s.project_name}")
+        await server.set_application_uri(s.namespace_uri)
+        server.set_security_policy([ua.SecurityPolicyType.NoSecurity],
+                                   permission_ruleset=PlcPermissions())
+        tokens: list[type] = [ua.AnonymousIdentityToken]
+        if self._users is not None:
+            tokens.append(ua.UserNameIdentityToken)
+        server.set_identity_tokens(tokens)
+        idx = await server.register_namespace(s.namespace_uri)
+        status = self._view.status()
+        nodes = await build_nodes(server, idx, s.project_name, self._view.variable_info(),
+                                  status, s.update_interval_s * 1e3)
+        self._nodes = nodes
+        iserver = server.iserver
+        iserver.attribute_service = PlcAttributeService(iserver.aspace, self._view, nodes)
+        await self._add_methods(server, nodes)
+        await self._add_fault_events(server, nodes)
+        # Faults raised before the server started are history, not news.
+        self._seen_faults = {_fault_key(f) for f in status.get("faults", [])}
+        await self._copy_snapshot()
+        await self._copy_status(status)
+        await server.start()
+        self._port = int(server.bserver.port) if server.bserver is not None else s.port
+        self._updater = asyncio.create_task(self._update_loop())
+
+    async def _shutdown(self) -> None:
+        updater, self._updater = self._updater, None
+        if updater is not None:
+            updater.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await updater
+        server, self._server = self._server, None
+        if server is not None:
+            with contextlib.suppress(Exception):  # never started: nothing to close
+                await server.stop()
+
+    async def _add_methods(self, server: Server, nodes: PlcNodes) -> None:
+        plc = Node(server.iserver.isession, nodes.plc_object)
+        for name, command in METHODS.items():
+            await plc.add_method(ua.NodeId(f"Plc/{name}", nodes.namespace_index),
+                                 ua.QualifiedName(name, nodes.namespace_index),
+                                 self._method(command), [], [])
+
+    def _method(self, command: PlcCommand) -> Any:
+        async def call(parent: ua.NodeId) -> ua.StatusCode | list[ua.Variant]:
+            try:
+                self._view.command(command.value)
+            except StateError as err:
+                _log.info("OPC UA: %s refused: %s", command.value, err)
+                return ua.StatusCode(ua.StatusCodes.BadInvalidState)
+            except ValueError as err:
+                _log.info("OPC UA: %s refused: %s", command.value, err)
+                return ua.StatusCode(ua.StatusCodes.BadInvalidArgument)
+            return []
+
+        return call
+
+    async def _add_fault_events(self, server: Server, nodes: PlcNodes) -> None:
+        idx = nodes.namespace_index
+        etype = await server.create_custom_event_type(
+            idx, FAULT_EVENT_TYPE, ua.ObjectIds.BaseEventType,
+            [("FaultSource", ua.VariantType.String), ("FaultCode", ua.VariantType.String),
+             ("Cycle", ua.VariantType.Int64), ("PlcTimeS", ua.VariantType.Double)])
+        # Emitted by the Server object, where generic clients subscribe to events.
+        generator = await server.get_event_generator(etype, ua.ObjectIds.Server)
+        generator.event.SourceNode = nodes.plc_object
+        self._fault_event = generator
+
+    # -- copying snapshots and status ------------------------------------------------
+
+    async def _update_loop(self) -> None:
+        s = self.settings
+        next_status = time.monotonic() + s.diagnostics_interval_s
+        last_cycle: int | None = None
+        while True:
+            t0 = time.monotonic()
+            try:
+                cycle = self._view.snapshot()[1]
+                if cycle != last_cycle:
+                    await self._copy_snapshot()
+                    last_cycle = cycle
+                if t0 >= next_status:
+                    next_status = t0 + s.diagnostics_interval_s
+                    await self._copy_status(self._view.status())
+            except Exception:  # a PLC proxy may fail for a while; keep serving
+                _log.exception("OPC UA: cannot read the PLC")
+            await asyncio.sleep(max(0.0, s.update_interval_s - (time.monotonic() - t0)))
+
+    async def _copy_snapshot(self) -> None:
+        """Copy the values that changed (value or quality) since the last snapshot."""
+        assert self._server is not None and self._nodes is not None
+        time_s, _, values = self._view.snapshot()
+        now = time.time()
+        server_ts = datetime.fromtimestamp(now, UTC)
+        write = self._server.iserver.aspace.write_attribute_value
+        published = self._published
+        for name, (value, quality, stamp) in values.items():
+            node = self._nodes.variables.get(name)
+            if node is None:
+                continue
+            key = (value, quality)
+            if published.get(node.nodeid) == key:
+                continue
+            published[node.nodeid] = key
+            # The snapshot carries PLC time; the wall clock of this copy minus the value's
+            # age on the PLC clock is its source time (exact on the real clock).
+            source_ts = datetime.fromtimestamp(now - max(0.0, time_s - stamp), UTC)
+            dv = ua.DataValue(to_variant(value, node.vtype, node.is_array),
+                              StatusCode=QUALITY_TO_STATUS[quality],
+                              SourceTimestamp=source_ts, ServerTimestamp=server_ts)
+            await write(node.nodeid, ua.AttributeIds.Value, dv)
+        self.updates += 1
+
+    async def _copy_status(self, status: dict[str, Any]) -> None:
+        assert self._server is not None and self._nodes is not None
+        now = datetime.now(UTC)
+        write = self._server.iserver.aspace.write_attribute_value
+        for diag in self._nodes.diagnostics:
+            try:
+                raw = status_value(status, diag.path)
+            except (KeyError, TypeError, IndexError):
+                continue  # a device or statistic that is gone: keep the last value
+            variant = to_variant(raw, diag.vtype, False)
+            key = (variant.Value, 0)
+            if self._published.get(diag.nodeid) == key:
+                continue
+            self._published[diag.nodeid] = key
+            await write(diag.nodeid, ua.AttributeIds.Value,
+                        ua.DataValue(variant, SourceTimestamp=now, ServerTimestamp=now))
+        await self._emit_new_faults(status.get("faults", []))
+
+    async def _emit_new_faults(self, faults: list[dict[str, Any]]) -> None:
+        generator = self._fault_event
+        if generator is None:
+            return
+        for fault in faults:
+            key = _fault_key(fault)
+            if key in self._seen_faults:
+                continue
+            self._seen_faults.add(key)
+            event = generator.event
+            event.FaultSource = str(fault.get("source", ""))
+            event.FaultCode = str(fault.get("code", ""))
+            event.Cycle = int(fault.get("cycle", 0))
+            event.PlcTimeS = float(fault.get("time_s", 0.0))
+            event.SourceName = event.FaultSource
+            event.Severity = FAULT_SEVERITY.get(str(fault.get("severity")), 500)
+            await generator.trigger(
+                message=f"{event.FaultSource} {event.FaultCode}: {fault.get('message', '')}")
+
+
+def _fault_key(fault: dict[str, Any]) -> tuple[Any, ...]:
+    return (fault.get("source"), fault.get("code"), fault.get("time_s"), fault.get("cycle"),
+            fault.get("message"))
+
+
+def make_opcua_server(view: PlcView, settings: OpcUaSettings) -> OpcUaServer:
+    """The OPC UA server of ``view``, not started (for the process that hosts servers)."""
+    return OpcUaServer(view, settings)

@@ -1,0 +1,108 @@
+"""Settings of the OPC UA server: the ``opcua:`` section of a project and ``--opcua``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from runtime.errors import ConfigError
+from runtime.schema import Record, Scalar
+
+DEFAULT_PORT = 4840
+"""The port IANA registered for OPC UA's binary protocol."""
+
+OPCUA_SCHEMA = Record(
+    fields={
+        "enabled": Scalar("bool", default=False, doc="start the server with `plc run`"),
+        "host": Scalar("str", default="127.0.0.1", doc="interface to listen on"),
+        "port": Scalar("int", default=DEFAULT_PORT, minimum=0, maximum=65535,
+                       doc="TCP port (0 picks a free one)"),
+        "users_file": Scalar("path", doc="users allowed to write (plc opcua-user add)"),
+        "update_interval_ms": Scalar("float", default=50.0, minimum=1.0, maximum=10_000.0,
+                                     doc="how often values are taken from the snapshots"),
+        "diagnostics_interval_ms": Scalar("float", default=500.0, minimum=10.0,
+                                          maximum=60_000.0,
+                                          doc="how often status, tasks and faults are read"),
+    },
+    doc="OPC UA server of the process image",
+)
+"""Schema of the ``opcua:`` section."""
+
+
+@dataclass(frozen=True)
+class OpcUaSettings:
+    """What the OPC UA server needs besides the PLC view.
+
+    Parameters
+    ----------
+    project_name
+        Names the namespace ``urn:capsule-plc:<project_name>`` and the top object.
+    host, port
+        Where to listen; port 0 picks a free one.
+    users_file
+        YAML file of users allowed to write and command (hashed passwords); ``None``
+        for a read-only server.
+    update_interval_s
+        Period at which values are copied from the PLC's snapshots (s); the fastest
+        a subscription can see changes.
+    diagnostics_interval_s
+        Period at which status, task statistics and faults are read (s).
+    """
+
+    project_name: str = "plc"
+    host: str = "127.0.0.1"
+    port: int = DEFAULT_PORT
+    users_file: Path | None = None
+    update_interval_s: float = 0.05
+    diagnostics_interval_s: float = 0.5
+
+    @property
+    def namespace_uri(self) -> str:
+        """Application URI and namespace of the PLC's nodes."""
+        return f"urn:capsule-plc:{self.project_name}"
+
+    @classmethod
+    def from_section(
+        cls, section: dict[str, Any], project_name: str, address: str | None = None
+    ) -> OpcUaSettings:
+        """Settings from the ``opcua:`` section, ``--opcua HOST:PORT`` taking precedence.
+
+        Raises
+        ------
+        runtime.errors.ConfigError
+            ``address`` is not ``HOST:PORT`` with a port in 0..65535.
+        """
+        host = str(section.get("host") or "127.0.0.1")
+        port = int(section.get("port", DEFAULT_PORT))
+        if address is not None:
+            host, port = parse_address(address, host)
+        users = section.get("users_file")
+        return cls(
+            project_name=project_name,
+            host=host,
+            port=port,
+            users_file=Path(users) if users else None,
+            update_interval_s=float(section.get("update_interval_ms", 50.0)) / 1e3,
+            diagnostics_interval_s=float(section.get("diagnostics_interval_ms", 500.0)) / 1e3,
+        )
+
+
+def parse_address(address: str, default_host: str = "127.0.0.1") -> tuple[str, int]:
+    """``HOST:PORT``, ``[::1]:PORT`` or ``:PORT`` as (host, port).
+
+    Raises
+    ------
+    runtime.errors.ConfigError
+        Not of that form, or the port is outside 0..65535.
+    """
+    host, _, port_s = address.rpartition(":")
+    host = host.strip("[]") or default_host
+    try:
+        port = int(port_s)
+        if not 0 <= port <= 65535:
+            raise ValueError(port)
+    except ValueError:
+        raise ConfigError([f"--opcua:1:1: opcua: expected HOST:PORT with a port in 0..65535, "
+                           f"found {address!r}"]) from None
+    return host, port
