@@ -111,6 +111,7 @@ def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:
         "blocks": MapOf(BLOCK),
         "trace": TRACE,
         "hmi": MapOf(Scalar("any")),
+        "opcua": MapOf(Scalar("any")),
         "simulation": MapOf(Scalar("any")),
     }
     fields.update(extra or {})

@@ -8,7 +8,6 @@ to arrive, never timing assertions.
 from __future__ import annotations
 
 import asyncio
-import math
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -446,4 +445,5 @@ def test_settings_from_section_and_address() -> None:
     assert parse_address(":0") == ("127.0.0.1", 0)
     with pytest.raises(ConfigError, match="HOST:PORT"):
         parse_address("localhost:99999")
-    assert not math.isnan(OPCUA_SCHEMA.fields["update_interval_ms"].default)
+    assert OpcUaSettings.from_section({}, "cell", None, 0.02).update_interval_s == 0.02
+    assert OPCUA_SCHEMA.fields["port"].default == 4840

@@ -46,6 +46,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="serve the web HMI here (default 127.0.0.1:8080)")
     r.add_argument("--no-hmi", action="store_true", help="do not start the web HMI")
     r.add_argument("--hmi-token", help="bearer token for HMI writes (else $PLC_HMI_TOKEN)")
+    r.add_argument("--opcua", metavar="HOST:PORT",
+                   help="serve OPC UA at opc.tcp://HOST:PORT (else as the opcua: section says)")
     r.add_argument("--quiet", action="store_true", help="no live status line")
 
     c = sub.add_parser("check-cycle", help="real-time compliance against the YAML budgets")
@@ -82,6 +84,14 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--only", action="append", default=[], metavar="NAME",
                    help="run only these benchmark groups")
 
+    ou = sub.add_parser("opcua-user", help="manage the OPC UA users file (hashed passwords)")
+    ousub = ou.add_subparsers(dest="action", required=True, metavar="ACTION")
+    oa = ousub.add_parser("add", help="add a user or change a password")
+    oa.add_argument("users_file", metavar="USERS_FILE")
+    oa.add_argument("name", metavar="NAME")
+    oa.add_argument("--password-stdin", action="store_true",
+                    help="read the password from the first line of standard input")
+
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
     bl.add_argument("--output", required=True, metavar="FILE.yaml")
@@ -94,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     # Device errors reach the user as PLC faults; the vendor libraries' own log lines
     # (pymodbus prints every timeout and frame) would only repeat them noisily.
-    for name in ("pymodbus", "can", "canopen"):
+    for name in ("pymodbus", "can", "canopen", "asyncua"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
         handler = _HANDLERS[args.command]
@@ -136,7 +146,7 @@ def _run(args: argparse.Namespace) -> int:
         config=args.config, overrides=args.overrides, duration_s=args.duration,
         virtual_time=args.virtual_time, scenario=args.scenario, report=args.report,
         trace=args.trace, plot=args.plot, hmi=None if args.no_hmi else args.hmi,
-        hmi_token=args.hmi_token, quiet=args.quiet,
+        hmi_token=args.hmi_token, opcua=args.opcua, quiet=args.quiet,
     )
     return run_project(options)
 
@@ -172,6 +182,12 @@ def _bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _opcua_user(args: argparse.Namespace) -> int:
+    from tools.opcua_user_command import opcua_user_add
+
+    return opcua_user_add(args.users_file, args.name, args.password_stdin)
+
+
 def _baseline(args: argparse.Namespace) -> int:
     from tools.baseline_command import capture_baseline
 
@@ -181,6 +197,7 @@ def _baseline(args: argparse.Namespace) -> int:
 _HANDLERS: dict[str, Any] = {
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
+    "opcua-user": _opcua_user,
 }
 
 

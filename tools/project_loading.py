@@ -7,11 +7,12 @@ from runtime.schema import MapOf, Record
 
 
 def extra_sections() -> dict[str, MapOf | Record]:
-    """Schemas of the ``simulation`` and ``hmi`` sections."""
+    """Schemas of the ``simulation``, ``hmi`` and ``opcua`` sections."""
     from hmi.layout import HMI_LAYOUT_SCHEMA
+    from hmi.opcua.settings import OPCUA_SCHEMA
     from tools.simulation_schema import SIMULATION_SCHEMA
 
-    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_LAYOUT_SCHEMA}
+    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_LAYOUT_SCHEMA, "opcua": OPCUA_SCHEMA}
 
 
 def load(config: str, overrides: list[str] | None = None) -> Project:

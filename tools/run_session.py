@@ -32,6 +32,8 @@ class RunOptions:
     plot: str | None = None
     hmi: str | None = "127.0.0.1:8080"
     hmi_token: str | None = None
+    opcua: str | None = None
+    """``--opcua HOST:PORT``; else the ``opcua:`` section decides (off unless enabled)."""
     quiet: bool = False
 
 
@@ -58,12 +60,14 @@ def run_project(opts: RunOptions) -> int:
         print("plc: --virtual-time needs --duration or --scenario", file=sys.stderr)
         return 2
     server: Any = None
+    opcua_server: Any = None
     interrupted = threading.Event()
     with running_plc(project, clock, machine) as plc:
         try:
             attach_trace(plc, project, opts.trace)
             if opts.hmi:
                 server = _start_hmi(plc, project, opts)
+            opcua_server = _start_opcua(plc, project, opts)
             previous = _install_sigint(plc, interrupted)
             t0 = time.perf_counter()
             if not opts.quiet:
@@ -92,6 +96,8 @@ def run_project(opts: RunOptions) -> int:
                 return 130
             return 1 if plc.state is PlcState.ERROR else 0
         finally:
+            if opcua_server is not None:
+                opcua_server.stop()
             if server is not None:
                 server.stop()
 
@@ -128,6 +134,32 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
     print(f"plc: HMI at {server.url}#token={server.token}", file=sys.stderr)
+    return server
+
+
+def _start_opcua(plc: Plc, project: Any, opts: RunOptions) -> Any:
+    """Start the OPC UA server when ``--opcua`` or ``opcua.enabled`` asks; else ``None``.
+
+    Raises
+    ------
+    ConfigError
+        ``--opcua`` is not ``HOST:PORT``, or the users file is not one (exit 2).
+    PlcError
+        The address cannot be bound: one line, exit 1.
+    """
+    section = project.section("opcua")
+    if opts.opcua is None and not section.get("enabled", False):
+        return None
+    from hmi.opcua import OpcUaSettings, make_opcua_server
+
+    name = str((project.data.get("project") or {}).get("name") or Path(opts.config).stem)
+    snapshot_ms = float(project.section("plc").get("snapshot_interval_ms") or 50.0)
+    settings = OpcUaSettings.from_section(section, name, opts.opcua, snapshot_ms / 1e3)
+    server = make_opcua_server(plc, settings)
+    server.start()
+    print(f"plc: OPC UA at {server.url} (namespace {settings.namespace_uri}"
+          + (", anonymous read-only: no users_file" if settings.users_file is None else "")
+          + ")", file=sys.stderr)
     return server
 
 

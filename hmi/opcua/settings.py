@@ -19,8 +19,9 @@ OPCUA_SCHEMA = Record(
         "port": Scalar("int", default=DEFAULT_PORT, minimum=0, maximum=65535,
                        doc="TCP port (0 picks a free one)"),
         "users_file": Scalar("path", doc="users allowed to write (plc opcua-user add)"),
-        "update_interval_ms": Scalar("float", default=50.0, minimum=1.0, maximum=10_000.0,
-                                     doc="how often values are taken from the snapshots"),
+        "update_interval_ms": Scalar("float", minimum=1.0, maximum=10_000.0,
+                                     doc="how often values are taken from the snapshots "
+                                         "(default: plc.snapshot_interval_ms)"),
         "diagnostics_interval_ms": Scalar("float", default=500.0, minimum=10.0,
                                           maximum=60_000.0,
                                           doc="how often status, tasks and faults are read"),
@@ -64,9 +65,13 @@ class OpcUaSettings:
 
     @classmethod
     def from_section(
-        cls, section: dict[str, Any], project_name: str, address: str | None = None
+        cls, section: dict[str, Any], project_name: str, address: str | None = None,
+        snapshot_interval_s: float = 0.05,
     ) -> OpcUaSettings:
         """Settings from the ``opcua:`` section, ``--opcua HOST:PORT`` taking precedence.
+
+        ``update_interval_ms`` defaults to the PLC's ``snapshot_interval_s``: copying
+        faster would only copy the same snapshot again.
 
         Raises
         ------
@@ -83,7 +88,9 @@ class OpcUaSettings:
             host=host,
             port=port,
             users_file=Path(users) if users else None,
-            update_interval_s=float(section.get("update_interval_ms", 50.0)) / 1e3,
+            update_interval_s=(float(section["update_interval_ms"]) / 1e3
+                               if section.get("update_interval_ms") is not None
+                               else snapshot_interval_s),
             diagnostics_interval_s=float(section.get("diagnostics_interval_ms", 500.0)) / 1e3,
         )
 

@@ -1,0 +1,231 @@
+"""The OPC UA server on the real PLC: the capsule project on the simulated machine.
+
+One PLC runs on the virtual clock for the whole module in a background thread; the
+OPC UA server serves it on a free loopback port and asyncua's client browses, reads,
+subscribes, writes parameters and calls the methods. Waits are bounded waits for a
+state to appear, never timing assertions.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+from asyncua import Client, ua
+from asyncua.ua.uaerrors import UaStatusCodeError
+
+from hmi.opcua import OpcUaServer, OpcUaSettings
+from hmi.opcua.users import add_user
+from io_config.builder import build_plc, make_clock
+from runtime.plc import Plc
+from tools.machine import SimulatedMachine
+from tools.project_loading import load
+
+ROOT = Path(__file__).resolve().parents[1]
+PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"
+URI = "urn:capsule-plc:capsule-tracking"
+USER, PASSWORD = "engineer", "pw-for-tests"
+WAIT_S = 15.0
+ST = ua.StatusCodes
+
+POSE = ("pose.x_mm", "pose.y_mm", "pose.z_mm", "pose.theta_deg", "pose.phi_deg")
+TRACKING = ("tracking.magnet_x_mm", "tracking.magnet_y_mm", "tracking.target_x_mm",
+            "tracking.active", "axis.ee_x_mm", "axis.ee_y_mm")
+DRIVES = tuple(f"drives.winch{i}.{v}" for i in range(1, 5)
+               for v in ("position_actual", "statusword", "operation_enabled"))
+
+
+@dataclass
+class Rig:
+    plc: Plc
+    server: OpcUaServer
+
+
+def _wait_for(what: str, condition: Callable[[], bool]) -> None:
+    deadline = time.monotonic() + WAIT_S
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.02)
+
+
+async def _eventually(what: str, check: Any) -> None:
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + WAIT_S
+    while not await check():
+        if loop.time() > deadline:
+            pytest.fail(f"timed out waiting for {what}")
+        await asyncio.sleep(0.02)
+
+
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
+    # The watchdog times real execution even on the virtual clock; on a loaded test host
+    # a slow cycle must not put the machine into ERROR.
+    project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250"])
+    users = tmp_path_factory.mktemp("opcua") / "users.yaml"
+    add_user(users, USER, PASSWORD)
+    clock = make_clock(project, virtual=True)
+    machine = SimulatedMachine.from_project(project, "intestine", clock)
+    assert machine is not None
+    plc: Plc | None = None
+    server: OpcUaServer | None = None
+    thread: threading.Thread | None = None
+    errors: list[BaseException] = []
+    machine.start()
+    try:
+        plc = build_plc(project, clock)
+        machine.attach(plc)
+        plc.open()
+        plc.command("start")
+        running = plc
+
+        def cycle() -> None:
+            try:
+                running.run(None)
+            except BaseException as err:  # reported by the fixture's teardown
+                errors.append(err)
+
+        thread = threading.Thread(target=cycle, name="plc-cycle", daemon=True)
+        thread.start()
+        _wait_for("the first snapshot", lambda: running.snapshot()[1] > 0)
+        settings = OpcUaSettings.from_section(
+            {"port": 0, "users_file": str(users), "diagnostics_interval_ms": 50.0},
+            "capsule-tracking", snapshot_interval_s=0.05)
+        server = OpcUaServer(plc, settings)
+        server.start()
+        yield Rig(plc, server)
+    finally:
+        if server is not None:
+            server.stop()
+        if plc is not None:
+            plc.request_stop()
+        if thread is not None:
+            thread.join(30.0)
+            assert not thread.is_alive(), "the PLC cycle thread did not stop"
+        if plc is not None:
+            plc.close()
+        machine.stop()
+    assert not errors, f"the PLC cycle thread failed: {errors!r}"
+
+
+def _client(rig: Rig, user: str | None = None) -> Client:
+    client = Client(rig.server.url, timeout=WAIT_S)
+    if user is not None:
+        client.set_user(user)
+        client.set_password(PASSWORD)
+    return client
+
+
+def test_pose_tracking_and_drive_variables_browse_and_read(rig: Rig) -> None:
+    async def go() -> None:
+        async with _client(rig) as client:
+            idx = await client.get_namespace_index(URI)
+            plc = await client.nodes.objects.get_child([f"{idx}:capsule-tracking"])
+            x = await plc.get_child([f"{idx}:Variables", f"{idx}:pose", f"{idx}:x_mm"])
+            assert x.nodeid == ua.NodeId("pose.x_mm", idx)
+            winch = await plc.get_child([f"{idx}:Variables", f"{idx}:drives", f"{idx}:winch1",
+                                         f"{idx}:position_actual"])
+            assert winch.nodeid == ua.NodeId("drives.winch1.position_actual", idx)
+            _, _, values = rig.plc.snapshot()
+            for name in (*POSE, *TRACKING, *DRIVES):
+                dv = await client.get_node(ua.NodeId(name, idx)).read_data_value(
+                    raise_on_bad_status=False)
+                assert dv.Value.VariantType is not ua.VariantType.Null, name
+                assert type(dv.Value.Value) is type(values[name][0]) or isinstance(
+                    dv.Value.Value, float), name
+                assert dv.SourceTimestamp is not None, name
+            bz = client.get_node(ua.NodeId("sensors.bz_mT", idx))
+            assert await bz.read_array_dimensions() == [25]
+            assert len(await bz.read_value()) == 25
+            unit = await (await x.get_child(["0:EngineeringUnits"])).read_value()
+            assert unit.DisplayName.Text == "mm"
+
+    asyncio.run(go())
+
+
+class _Changes:
+    def __init__(self) -> None:
+        self.values: list[float] = []
+
+    def datachange_notification(self, node: Any, val: Any, data: Any) -> None:
+        self.values.append(val)
+
+
+def test_subscribe_to_the_pose(rig: Rig) -> None:
+    async def go() -> None:
+        async with _client(rig) as client:
+            idx = await client.get_namespace_index(URI)
+            handler = _Changes()
+            sub = await client.create_subscription(50, handler)
+            await sub.subscribe_data_change(client.get_node(ua.NodeId("pose.x_mm", idx)))
+
+            async def moving() -> bool:
+                return len(set(handler.values)) >= 5
+
+            await _eventually("five different pose.x_mm values", moving)
+            assert all(math.isfinite(v) for v in handler.values)
+            await sub.delete()
+
+    asyncio.run(go())
+
+
+def test_parameter_writes_reach_the_plc(rig: Rig) -> None:
+    async def go() -> None:
+        d = ua.VariantType
+        async with _client(rig, USER) as client:
+            idx = await client.get_namespace_index(URI)
+            node = client.get_node(ua.NodeId("tracker.deadband_mm", idx))
+            await node.write_value(ua.Variant(3.5, d.Double))
+
+            async def applied() -> bool:
+                return bool(await node.read_value() == 3.5)
+
+            await _eventually("the new deadband in the snapshots", applied)
+            assert rig.plc.snapshot()[2]["tracker.deadband_mm"][0] == 3.5
+            refusals = [
+                ("tracker.lead_time_s", ua.Variant(2.0, d.Double), ST.BadOutOfRange),
+                ("tracker.deadband_mm", ua.Variant(-1.0, d.Double), ST.BadOutOfRange),
+                ("lowpass.order", ua.Variant(11, d.Int16), ST.BadOutOfRange),
+                ("tracker.deadband_mm", ua.Variant(3, d.Int32), ST.BadTypeMismatch),
+                ("pose.x_mm", ua.Variant(1.0, d.Double), ST.BadNotWritable),
+            ]
+            for name, variant, want in refusals:
+                with pytest.raises(UaStatusCodeError) as err:
+                    await client.get_node(ua.NodeId(name, idx)).write_value(variant)
+                assert err.value.code == want, name
+        async with _client(rig) as anonymous:
+            with pytest.raises(UaStatusCodeError) as err:
+                await anonymous.get_node(ua.NodeId("tracker.deadband_mm", idx)).write_value(
+                    ua.Variant(4.0, d.Double))
+            assert err.value.code == ST.BadUserAccessDenied
+        assert rig.plc.snapshot()[2]["tracker.deadband_mm"][0] == 3.5
+
+    asyncio.run(go())
+
+
+def test_stop_and_start_methods(rig: Rig) -> None:
+    async def go() -> None:
+        async with _client(rig, USER) as client:
+            idx = await client.get_namespace_index(URI)
+            plc = await client.nodes.objects.get_child([f"{idx}:capsule-tracking"])
+            state = client.get_node(ua.NodeId("Diagnostics/PlcState", idx))
+            await plc.call_method(f"{idx}:Stop")
+
+            async def is_state(want: str) -> bool:
+                return bool(await state.read_value() == want)
+
+            await _eventually("STOP", lambda: is_state("STOP"))
+            await plc.call_method(f"{idx}:Start")
+            await _eventually("RUN", lambda: is_state("RUN"))
+            cycles = client.get_node(ua.NodeId("Diagnostics/Tasks/capsule/Cycles", idx))
+            assert await cycles.read_value() > 0
+
+    asyncio.run(go())
