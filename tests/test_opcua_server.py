@@ -445,5 +445,6 @@ def test_settings_from_section_and_address() -> None:
     assert parse_address(":0") == ("127.0.0.1", 0)
     with pytest.raises(ConfigError, match="HOST:PORT"):
         parse_address("localhost:99999")
-    assert OpcUaSettings.from_section({}, "cell", None, 0.02).update_interval_s == 0.02
+    s = OpcUaSettings.from_section({}, "cell", None, 0.02)
+    assert (s.update_interval_s, s.snapshot_interval_s) == (0.005, 0.02)
     assert OPCUA_SCHEMA.fields["port"].default == 4840

@@ -62,6 +62,13 @@ def _hmi(quick: bool) -> dict[str, Any]:
     return dict(bench_hmi_disturbance(duration_s=3.0 if quick else 10.0))
 
 
+def _opcua(quick: bool) -> dict[str, Any]:
+    from tools.bench_opcua import bench_opcua_disturbance, bench_reads
+
+    return {"reads": bench_reads(seconds=1.0 if quick else 3.0),
+            "disturbance": bench_opcua_disturbance(duration_s=3.0 if quick else 10.0)}
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -71,6 +78,7 @@ GROUPS: dict[str, Group] = {
     "drive_buses": _drive_buses,
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
+    "opcua": _opcua,
 }
 
 

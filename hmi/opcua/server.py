@@ -205,7 +205,7 @@ class OpcUaServer:
         idx = await server.register_namespace(s.namespace_uri)
         status = self._view.status()
         nodes = await build_nodes(server, idx, s.project_name, self._view.variable_info(),
-                                  status, s.update_interval_s * 1e3)
+                                  status, s.snapshot_interval_s * 1e3)
         self._nodes = nodes
         iserver = server.iserver
         iserver.attribute_service = PlcAttributeService(iserver.aspace, self._view, nodes)

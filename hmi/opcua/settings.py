@@ -20,8 +20,8 @@ OPCUA_SCHEMA = Record(
                        doc="TCP port (0 picks a free one)"),
         "users_file": Scalar("path", doc="users allowed to write (plc opcua-user add)"),
         "update_interval_ms": Scalar("float", minimum=1.0, maximum=10_000.0,
-                                     doc="how often values are taken from the snapshots "
-                                         "(default: plc.snapshot_interval_ms)"),
+                                     doc="how often the server looks for a new snapshot "
+                                         "(default: a quarter of plc.snapshot_interval_ms)"),
         "diagnostics_interval_ms": Scalar("float", default=500.0, minimum=10.0,
                                           maximum=60_000.0,
                                           doc="how often status, tasks and faults are read"),
@@ -45,8 +45,12 @@ class OpcUaSettings:
         YAML file of users allowed to write and command (hashed passwords); ``None``
         for a read-only server.
     update_interval_s
-        Period at which values are copied from the PLC's snapshots (s); the fastest
-        a subscription can see changes.
+        Period at which the server looks for a new snapshot (s); each new one is
+        copied once. Shorter than the snapshot interval keeps values fresh: a new
+        snapshot waits at most this long.
+    snapshot_interval_s
+        The PLC's snapshot interval (s): the fastest values change, advertised as
+        every variable's MinimumSamplingInterval.
     diagnostics_interval_s
         Period at which status, task statistics and faults are read (s).
     """
@@ -55,8 +59,9 @@ class OpcUaSettings:
     host: str = "127.0.0.1"
     port: int = DEFAULT_PORT
     users_file: Path | None = None
-    update_interval_s: float = 0.05
+    update_interval_s: float = 0.0125
     diagnostics_interval_s: float = 0.5
+    snapshot_interval_s: float = 0.05
 
     @property
     def namespace_uri(self) -> str:
@@ -70,8 +75,8 @@ class OpcUaSettings:
     ) -> OpcUaSettings:
         """Settings from the ``opcua:`` section, ``--opcua HOST:PORT`` taking precedence.
 
-        ``update_interval_ms`` defaults to the PLC's ``snapshot_interval_s``: copying
-        faster would only copy the same snapshot again.
+        ``update_interval_ms`` defaults to a quarter of the PLC's
+        ``snapshot_interval_s``: a new snapshot then waits at most that long.
 
         Raises
         ------
@@ -90,7 +95,8 @@ class OpcUaSettings:
             users_file=Path(users) if users else None,
             update_interval_s=(float(section["update_interval_ms"]) / 1e3
                                if section.get("update_interval_ms") is not None
-                               else snapshot_interval_s),
+                               else snapshot_interval_s / 4),
+            snapshot_interval_s=snapshot_interval_s,
             diagnostics_interval_s=float(section.get("diagnostics_interval_ms", 500.0)) / 1e3,
         )
 

@@ -1,0 +1,222 @@
+"""OPC UA figures: reads per second from one client, and what a subscribed client costs
+the capsule cycle.
+
+``reads``: one asyncua client reads single values (one request each) and whole batches
+from our server serving :class:`~hmi.demo_plc.DemoPlc`, and the same from asyncua's
+bare server holding as many plain variables, in the same run.
+
+``disturbance``: the capsule project on the real clock with its simulated machine,
+once without OPC UA, once with the server and one client subscribed to
+``monitored_items`` items (every PLC variable, repeated) at ``publish_ms``; the value
+age at the client (source timestamp to arrival) is taken from the notifications.
+Both runs count only after ``warmup_s``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import threading
+import time
+from collections.abc import Iterator
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from hmi.demo_plc import DemoPlc
+from hmi.opcua import OpcUaServer, OpcUaSettings
+from io_config.builder import build_plc, make_clock
+from runtime.plc import Plc
+from runtime.stats import RunningStats
+from tools.bench_hmi import WATCHDOG_WARN
+from tools.machine import SimulatedMachine
+from tools.project_loading import load
+
+CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
+KEYS = ("p50", "p99", "max")
+
+
+def _pick(stats: dict[str, Any]) -> dict[str, float]:
+    return {k: round(float(stats[k]), 3) for k in KEYS}
+
+
+async def _read_rates(url: str, nodeids: list[Any], seconds: float) -> dict[str, float]:
+    """Single reads per second and values per second in batches, from one client."""
+    from asyncua import Client
+
+    async with Client(url, timeout=10.0) as client:
+        nodes = [client.get_node(n) for n in nodeids]
+        count, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            await nodes[count % len(nodes)].read_value()
+            count += 1
+        single = count / (time.perf_counter() - t0)
+        batches, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            await client.read_values(nodes)
+            batches += 1
+        wall = time.perf_counter() - t0
+    return {"single_reads_per_s": round(single, 1),
+            "batch_size": len(nodes),
+            "batch_values_per_s": round(batches * len(nodes) / wall, 1)}
+
+
+async def _bare_server_rates(n_vars: int, seconds: float) -> dict[str, float]:
+    from asyncua import Server
+
+    server = Server()
+    await server.init()
+    server.set_endpoint("opc.tcp://127.0.0.1:0/")
+    idx = await server.register_namespace("urn:bench:bare")
+    folder = await server.nodes.objects.add_folder(idx, "bench")
+    nodeids = [(await folder.add_variable(idx, f"v{i}", float(i))).nodeid for i in range(n_vars)]
+    async with server:
+        port = server.bserver.port
+        return await _read_rates(f"opc.tcp://127.0.0.1:{port}/", nodeids, seconds)
+
+
+def bench_reads(seconds: float = 3.0) -> dict[str, Any]:
+    """Reads per second from one client: our server (DemoPlc) beside asyncua's bare one."""
+    from asyncua import ua
+
+    view = DemoPlc()
+    with OpcUaServer(view, OpcUaSettings("bench", port=0)) as server:
+        idx = server.namespace_index
+        names = sorted(view.variable_info())
+        ours = asyncio.run(_read_rates(server.url, [ua.NodeId(n, idx) for n in names],
+                                       seconds))
+    bare = asyncio.run(_bare_server_rates(len(names), seconds))
+    return {"seconds_each": seconds, "variables": len(names), "plc_server": ours,
+            "bare_asyncua_server": bare,
+            "note": "client and server in one process on the same host, loopback"}
+
+
+@contextlib.contextmanager
+def _subscriber(url: str, names: list[str], items: int, publish_ms: float
+                ) -> Iterator[dict[str, Any]]:
+    """A client subscribed to ``items`` monitored items in its own thread."""
+    from asyncua import Client, ua
+
+    state: dict[str, Any] = {"notifications": 0, "age": RunningStats(), "error": None,
+                             "count": False}
+    ready = threading.Event()
+    done: asyncio.Event | None = None
+    loop = asyncio.new_event_loop()
+
+    class Handler:
+        def datachange_notification(self, node: Any, val: Any, data: Any) -> None:
+            stamp = data.monitored_item.Value.SourceTimestamp
+            if state["count"] and stamp is not None:
+                state["notifications"] += 1
+                state["age"].add((datetime.now(UTC) - stamp).total_seconds() * 1e3)
+
+    async def follow() -> None:
+        nonlocal done
+        done = asyncio.Event()
+        async with Client(url, timeout=30.0) as client:
+            idx = await client.get_namespace_index("urn:capsule-plc:capsule-tracking")
+            nodes = [client.get_node(ua.NodeId(names[i % len(names)], idx))
+                     for i in range(items)]
+            sub = await client.create_subscription(publish_ms, Handler())
+            await sub.subscribe_data_change(nodes, sampling_interval=publish_ms)
+            ready.set()
+            await done.wait()
+            await sub.delete()
+
+    def body() -> None:
+        try:
+            loop.run_until_complete(follow())
+        except Exception as err:  # reported by the caller
+            state["error"] = f"{type(err).__name__}: {err}"
+        finally:
+            ready.set()
+            loop.close()
+
+    thread = threading.Thread(target=body, name="bench-opcua-client", daemon=True)
+    thread.start()
+    try:
+        ready.wait(60.0)
+        if state["error"]:
+            raise RuntimeError(f"the OPC UA client failed: {state['error']}")
+        yield state
+    finally:
+        if done is not None and thread.is_alive():
+            loop.call_soon_threadsafe(done.set)
+        thread.join(20.0)
+
+
+def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
+              publish_ms: float) -> dict[str, Any]:
+    project = load(str(CAPSULE), [WATCHDOG_WARN])
+    clock = make_clock(project, virtual=False)
+    machine = SimulatedMachine.from_project(project, "intestine", clock)
+    assert machine is not None
+    out: dict[str, Any] = {}
+    with contextlib.ExitStack() as stack:
+        machine.start()
+        stack.callback(machine.stop)
+        plc = build_plc(project, clock)
+        stack.callback(plc.close)
+        machine.attach(plc)
+        client: dict[str, Any] | None = None
+        if with_opcua:
+            snapshot_s = float(project.section("plc").get("snapshot_interval_ms", 50.0)) / 1e3
+            server = OpcUaServer(plc, OpcUaSettings.from_section(
+                {"port": 0}, "capsule-tracking", snapshot_interval_s=snapshot_s))
+            server.start()
+            stack.callback(server.stop)
+            client = stack.enter_context(
+                _subscriber(server.url, sorted(plc.variable_info()), items, publish_ms))
+            out["snapshot_interval_ms"] = snapshot_s * 1e3
+        plc.open()
+        plc.command("start")
+        task = plc.tasks[0]
+        counted: dict[str, int] = {}
+
+        def start_counting(p: Plc) -> None:
+            if not counted:
+                task.exec_stats.reset()
+                task.lateness_stats.reset()
+                counted["cycles"] = task.cycles
+                counted["overruns"] = task.overruns
+                if client is not None:
+                    client["count"] = True
+
+        plc.run(warmup_s + duration_s, start_counting, warmup_s)
+        out.update({
+            "cycles": task.cycles - counted.get("cycles", 0),
+            "exec_ms": _pick(task.exec_stats.as_dict()),
+            "lateness_ms": _pick(task.lateness_stats.as_dict()),
+            "overruns": task.overruns - counted.get("overruns", 0),
+            "plc_state": plc.state.value,
+            "fault_codes": sorted({f"{f.source} {f.code}" for f in plc.faults}),
+        })
+        if client is not None:
+            out["monitored_items"] = items
+            out["publish_ms"] = publish_ms
+            out["notifications"] = client["notifications"]
+            age: RunningStats = client["age"]
+            out["value_age_ms"] = _pick(age.as_dict()) if age.count else None
+    return out
+
+
+def bench_opcua_disturbance(duration_s: float = 5.0, warmup_s: float = 2.0,
+                            items: int = 1000, publish_ms: float = 100.0) -> dict[str, Any]:
+    """Capsule cycle exec/lateness without and with a subscribed OPC UA client.
+
+    Returns
+    -------
+    dict
+        ``without_opcua`` and ``with_opcua`` runs (cycles, exec_ms and lateness_ms
+        {p50, p99, max}, overruns, plc_state; the latter also notifications and
+        value_age_ms {p50, p99, max}), ``difference`` (with minus without, ms).
+    """
+    without = _run_once(duration_s, warmup_s, False, items, publish_ms)
+    with_ua = _run_once(duration_s, warmup_s, True, items, publish_ms)
+    return {
+        "duration_s": duration_s, "warmup_s": warmup_s,
+        "without_opcua": without, "with_opcua": with_ua,
+        "difference": {g: {k: round(with_ua[g][k] - without[g][k], 3) for k in KEYS}
+                       for g in ("exec_ms", "lateness_ms")},
+        "note": "server and client threads share the PLC's interpreter (GIL) here",
+    }
