@@ -448,3 +448,47 @@ def test_settings_from_section_and_address() -> None:
     s = OpcUaSettings.from_section({}, "cell", None, 0.02)
     assert (s.update_interval_s, s.snapshot_interval_s) == (0.005, 0.02)
     assert OPCUA_SCHEMA.fields["port"].default == 4840
+
+
+def test_basic256sha256_with_a_self_signed_certificate(view: FakeView, users_file: Path,
+                                                      tmp_path: Path) -> None:
+    from asyncua.crypto.cert_gen import setup_self_signed_certificate
+    from asyncua.crypto.security_policies import SecurityPolicyBasic256Sha256
+    from cryptography.x509.oid import ExtendedKeyUsageOID
+
+    from hmi.opcua.settings import SecurityMode
+
+    pki = tmp_path / "pki"
+    settings = OpcUaSettings(PROJECT, port=0, users_file=users_file, update_interval_s=0.01,
+                             security=SecurityMode.BASIC256SHA256_ONLY, pki_dir=pki)
+    client_uri = "urn:capsule-plc:test-client"
+    client_cert, client_key = tmp_path / "client_cert.der", tmp_path / "client_key.pem"
+
+    async def go(url: str) -> None:
+        await setup_self_signed_certificate(client_key, client_cert, client_uri, "localhost",
+                                            [ExtendedKeyUsageOID.CLIENT_AUTH], {})
+        plain = Client(url, timeout=WAIT_S)
+        with pytest.raises(ua.UaError, match="No matching endpoints"):
+            await plain.connect()  # no unsecured endpoint
+        plain.disconnect_socket()
+        for mode in (ua.MessageSecurityMode.SignAndEncrypt, ua.MessageSecurityMode.Sign):
+            client = Client(url, timeout=WAIT_S)
+            client.application_uri = client_uri
+            client.set_user(USER)
+            client.set_password(PASSWORD)
+            await client.set_security(SecurityPolicyBasic256Sha256, str(client_cert),
+                                      str(client_key), mode=mode)
+            async with client:
+                idx = await client.get_namespace_index(URI)
+                assert await _node(client, idx, "pose.x_mm").read_value() == 12.5
+                assert await _status_of_write(client, idx, "tracker.gain",
+                                              ua.Variant(4, ua.VariantType.Int16)) == ST.Good
+
+    with OpcUaServer(view, settings) as srv:
+        asyncio.run(go(srv.url))
+    assert view.pending == [("tracker.gain", 4), ("tracker.gain", 4)]
+    cert = (pki / "server_cert.der").read_bytes()
+    assert oct((pki / "server_key.pem").stat().st_mode & 0o777) == "0o600"
+    with OpcUaServer(view, settings):
+        pass
+    assert (pki / "server_cert.der").read_bytes() == cert  # made once, then reused

@@ -7,8 +7,9 @@ bare server holding as many plain variables, in the same run.
 
 ``disturbance``: the capsule project on the real clock with its simulated machine,
 once without OPC UA, once with the server and one client subscribed to
-``monitored_items`` items (every PLC variable, repeated) at ``publish_ms``; the value
-age at the client (source timestamp to arrival) is taken from the notifications.
+``monitored_items`` items (every PLC variable, repeated) at ``publish_ms``, in another
+process as a SCADA client would be; the value age at the client (source timestamp to
+arrival) is taken from the notifications.
 Both runs count only after ``warmup_s``.
 """
 
@@ -16,10 +17,11 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import threading
+import json
+import subprocess
+import sys
 import time
 from collections.abc import Iterator
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +29,6 @@ from hmi.demo_plc import DemoPlc
 from hmi.opcua import OpcUaServer, OpcUaSettings
 from io_config.builder import build_plc, make_clock
 from runtime.plc import Plc
-from runtime.stats import RunningStats
 from tools.bench_hmi import WATCHDOG_WARN
 from tools.machine import SimulatedMachine
 from tools.project_loading import load
@@ -93,56 +94,38 @@ def bench_reads(seconds: float = 3.0) -> dict[str, Any]:
 
 @contextlib.contextmanager
 def _subscriber(url: str, names: list[str], items: int, publish_ms: float
-                ) -> Iterator[dict[str, Any]]:
-    """A client subscribed to ``items`` monitored items in its own thread."""
-    from asyncua import Client, ua
-
-    state: dict[str, Any] = {"notifications": 0, "age": RunningStats(), "error": None,
-                             "count": False}
-    ready = threading.Event()
-    done: asyncio.Event | None = None
-    loop = asyncio.new_event_loop()
-
-    class Handler:
-        def datachange_notification(self, node: Any, val: Any, data: Any) -> None:
-            stamp = data.monitored_item.Value.SourceTimestamp
-            if state["count"] and stamp is not None:
-                state["notifications"] += 1
-                state["age"].add((datetime.now(UTC) - stamp).total_seconds() * 1e3)
-
-    async def follow() -> None:
-        nonlocal done
-        done = asyncio.Event()
-        async with Client(url, timeout=30.0) as client:
-            idx = await client.get_namespace_index("urn:capsule-plc:capsule-tracking")
-            nodes = [client.get_node(ua.NodeId(names[i % len(names)], idx))
-                     for i in range(items)]
-            sub = await client.create_subscription(publish_ms, Handler())
-            await sub.subscribe_data_change(nodes, sampling_interval=publish_ms)
-            ready.set()
-            await done.wait()
-            await sub.delete()
-
-    def body() -> None:
-        try:
-            loop.run_until_complete(follow())
-        except Exception as err:  # reported by the caller
-            state["error"] = f"{type(err).__name__}: {err}"
-        finally:
-            ready.set()
-            loop.close()
-
-    thread = threading.Thread(target=body, name="bench-opcua-client", daemon=True)
-    thread.start()
+                ) -> Iterator[subprocess.Popen[str]]:
+    """The subscribing client in its own process (see :mod:`tools.bench_opcua_client`)."""
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tools.bench_opcua_client", url,
+         "urn:capsule-plc:capsule-tracking", str(items), str(publish_ms), *names],
+        cwd=root, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
-        ready.wait(60.0)
-        if state["error"]:
-            raise RuntimeError(f"the OPC UA client failed: {state['error']}")
-        yield state
+        assert proc.stdout is not None
+        line = proc.stdout.readline().strip()
+        if line != "ready":
+            raise RuntimeError(f"the OPC UA client did not subscribe (said {line!r})")
+        yield proc
     finally:
-        if done is not None and thread.is_alive():
-            loop.call_soon_threadsafe(done.set)
-        thread.join(20.0)
+        if proc.poll() is None:
+            with contextlib.suppress(OSError):
+                assert proc.stdin is not None
+                proc.stdin.write("stop\n")
+                proc.stdin.flush()
+            try:
+                proc.wait(30.0)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def _client_result(proc: subprocess.Popen[str]) -> dict[str, Any]:
+    assert proc.stdin is not None and proc.stdout is not None
+    proc.stdin.write("stop\n")
+    proc.stdin.flush()
+    result: dict[str, Any] = json.loads(proc.stdout.readline())
+    return result
 
 
 def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
@@ -158,7 +141,7 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
         plc = build_plc(project, clock)
         stack.callback(plc.close)
         machine.attach(plc)
-        client: dict[str, Any] | None = None
+        client: subprocess.Popen[str] | None = None
         if with_opcua:
             snapshot_s = float(project.section("plc").get("snapshot_interval_ms", 50.0)) / 1e3
             server = OpcUaServer(plc, OpcUaSettings.from_section(
@@ -180,7 +163,9 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
                 counted["cycles"] = task.cycles
                 counted["overruns"] = task.overruns
                 if client is not None:
-                    client["count"] = True
+                    assert client.stdin is not None
+                    client.stdin.write("count\n")
+                    client.stdin.flush()
 
         plc.run(warmup_s + duration_s, start_counting, warmup_s)
         out.update({
@@ -194,9 +179,7 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
         if client is not None:
             out["monitored_items"] = items
             out["publish_ms"] = publish_ms
-            out["notifications"] = client["notifications"]
-            age: RunningStats = client["age"]
-            out["value_age_ms"] = _pick(age.as_dict()) if age.count else None
+            out.update(_client_result(client))
     return out
 
 
@@ -218,5 +201,6 @@ def bench_opcua_disturbance(duration_s: float = 5.0, warmup_s: float = 2.0,
         "without_opcua": without, "with_opcua": with_ua,
         "difference": {g: {k: round(with_ua[g][k] - without[g][k], 3) for k in KEYS}
                        for g in ("exec_ms", "lateness_ms")},
-        "note": "server and client threads share the PLC's interpreter (GIL) here",
+        "note": "the server's thread shares the PLC's interpreter (GIL); the client is "
+                "another process on the same host",
     }

@@ -28,7 +28,8 @@ from asyncua import Node, Server, ua
 
 from hmi.opcua.access import PlcAttributeService, PlcPermissions, PlcUserManager
 from hmi.opcua.address_space import PlcNodes, build_nodes, status_value
-from hmi.opcua.settings import OpcUaSettings
+from hmi.opcua.certificate import ensure_certificate
+from hmi.opcua.settings import OpcUaSettings, SecurityMode
 from hmi.opcua.type_mapping import QUALITY_TO_STATUS, to_variant
 from hmi.opcua.users import UserBook
 from hmi.plc_view import PlcCommand, PlcView
@@ -196,7 +197,7 @@ class OpcUaServer:
         server.set_endpoint(f"opc.tcp://{host}:{s.port}/")
         server.set_server_name(f"capsule-plc {s.project_name}")
         await server.set_application_uri(s.namespace_uri)
-        server.set_security_policy([ua.SecurityPolicyType.NoSecurity],
+        server.set_security_policy(await self._security(server),
                                    permission_ruleset=PlcPermissions())
         tokens: list[type] = [ua.AnonymousIdentityToken]
         if self._users is not None:
@@ -218,6 +219,21 @@ class OpcUaServer:
         await server.start()
         self._port = int(server.bserver.port) if server.bserver is not None else s.port
         self._updater = asyncio.create_task(self._update_loop())
+
+    async def _security(self, server: Server) -> list[Any]:
+        """The endpoints' policies; loads (or first makes) the certificate when secured."""
+        mode = self.settings.security
+        secured = [ua.SecurityPolicyType.Basic256Sha256_SignAndEncrypt,
+                   ua.SecurityPolicyType.Basic256Sha256_Sign]
+        if mode is SecurityMode.NONE:
+            return [ua.SecurityPolicyType.NoSecurity]
+        cert, key = await ensure_certificate(self.settings.pki_dir,
+                                             self.settings.namespace_uri, self.settings.host)
+        await server.load_certificate(str(cert))
+        await server.load_private_key(str(key))
+        if mode is SecurityMode.BASIC256SHA256_ONLY:
+            return secured
+        return [ua.SecurityPolicyType.NoSecurity, *secured]
 
     async def _shutdown(self) -> None:
         updater, self._updater = self._updater, None

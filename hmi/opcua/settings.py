@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +12,17 @@ from runtime.schema import Record, Scalar
 
 DEFAULT_PORT = 4840
 """The port IANA registered for OPC UA's binary protocol."""
+
+class SecurityMode(Enum):
+    """Which endpoints the server offers."""
+
+    NONE = "none"
+    """Only the unsecured endpoint (passwords would cross the wire in clear)."""
+    BASIC256SHA256 = "basic256sha256"
+    """Unsecured plus Basic256Sha256 Sign and SignAndEncrypt; passwords are encrypted."""
+    BASIC256SHA256_ONLY = "basic256sha256_only"
+    """Only Basic256Sha256 Sign and SignAndEncrypt."""
+
 
 OPCUA_SCHEMA = Record(
     fields={
@@ -22,6 +34,12 @@ OPCUA_SCHEMA = Record(
         "update_interval_ms": Scalar("float", minimum=1.0, maximum=10_000.0,
                                      doc="how often the server looks for a new snapshot "
                                          "(default: a quarter of plc.snapshot_interval_ms)"),
+        "security": Scalar("str", default="none", choices=tuple(m.value for m in SecurityMode),
+                           doc="endpoints: none, basic256sha256 (plus none), "
+                               "basic256sha256_only"),
+        "pki_dir": Scalar("str", default="opcua_pki",
+                          doc="where the server's self-signed certificate and key are "
+                              "created on first start"),
         "diagnostics_interval_ms": Scalar("float", default=500.0, minimum=10.0,
                                           maximum=60_000.0,
                                           doc="how often status, tasks and faults are read"),
@@ -51,6 +69,12 @@ class OpcUaSettings:
     snapshot_interval_s
         The PLC's snapshot interval (s): the fastest values change, advertised as
         every variable's MinimumSamplingInterval.
+    security
+        Endpoints offered.
+    pki_dir
+        Folder of the server's certificate (``server_cert.der``) and private key
+        (``server_key.pem``, mode 0600), created on first start when ``security``
+        is not ``NONE``.
     diagnostics_interval_s
         Period at which status, task statistics and faults are read (s).
     """
@@ -62,6 +86,8 @@ class OpcUaSettings:
     update_interval_s: float = 0.0125
     diagnostics_interval_s: float = 0.5
     snapshot_interval_s: float = 0.05
+    security: SecurityMode = SecurityMode.NONE
+    pki_dir: Path = Path("opcua_pki")
 
     @property
     def namespace_uri(self) -> str:
@@ -97,6 +123,8 @@ class OpcUaSettings:
                                if section.get("update_interval_ms") is not None
                                else snapshot_interval_s / 4),
             snapshot_interval_s=snapshot_interval_s,
+            security=SecurityMode(section.get("security") or "none"),
+            pki_dir=Path(section.get("pki_dir") or "opcua_pki"),
             diagnostics_interval_s=float(section.get("diagnostics_interval_ms", 500.0)) / 1e3,
         )
 
