@@ -12,11 +12,12 @@ CERT_FILE = "server_cert.der"
 KEY_FILE = "server_key.pem"
 
 
-async def ensure_certificate(pki_dir: Path, app_uri: str, host: str) -> tuple[Path, Path]:
+async def ensure_certificate(pki_dir: Path, app_uri: str) -> tuple[Path, Path]:
     """The certificate and key files in ``pki_dir``, made now when absent or unfit.
 
     A certificate is made anew when it is missing, expired, or names another
-    application URI or host (asyncua's own check). The private key is kept mode 0600.
+    application URI or host name (asyncua's own check, against this machine's name,
+    which the certificate carries as its DNS name). The private key is kept mode 0600.
 
     Returns
     -------
@@ -26,9 +27,8 @@ async def ensure_certificate(pki_dir: Path, app_uri: str, host: str) -> tuple[Pa
 
     pki_dir.mkdir(parents=True, exist_ok=True)
     cert, key = pki_dir / CERT_FILE, pki_dir / KEY_FILE
-    host_name = socket.gethostname() if host in ("", "0.0.0.0", "::") else host
     await setup_self_signed_certificate(
-        key, cert, app_uri, host_name, [ExtendedKeyUsageOID.SERVER_AUTH],
+        key, cert, app_uri, socket.gethostname(), [ExtendedKeyUsageOID.SERVER_AUTH],
         {"countryName": "CH", "organizationName": "capsule-plc",
          "commonName": f"capsule-plc {app_uri.rsplit(':', 1)[-1]}"})
     os.chmod(key, 0o600)

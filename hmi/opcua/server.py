@@ -227,8 +227,7 @@ class OpcUaServer:
                    ua.SecurityPolicyType.Basic256Sha256_Sign]
         if mode is SecurityMode.NONE:
             return [ua.SecurityPolicyType.NoSecurity]
-        cert, key = await ensure_certificate(self.settings.pki_dir,
-                                             self.settings.namespace_uri, self.settings.host)
+        cert, key = await ensure_certificate(self.settings.pki_dir, self.settings.namespace_uri)
         await server.load_certificate(str(cert))
         await server.load_private_key(str(key))
         if mode is SecurityMode.BASIC256SHA256_ONLY:
@@ -284,6 +283,7 @@ class OpcUaServer:
         s = self.settings
         next_status = time.monotonic() + s.diagnostics_interval_s
         last_cycle: int | None = None
+        last_error = ""
         while True:
             t0 = time.monotonic()
             try:
@@ -294,8 +294,11 @@ class OpcUaServer:
                 if t0 >= next_status:
                     next_status = t0 + s.diagnostics_interval_s
                     await self._copy_status(self._view.status())
-            except Exception:  # a PLC proxy may fail for a while; keep serving
-                _log.exception("OPC UA: cannot read the PLC")
+                last_error = ""
+            except Exception as err:  # a PLC proxy may fail for a while; keep serving
+                if str(err) != last_error:  # once per kind of trouble, not per poll
+                    _log.exception("OPC UA: cannot read the PLC")
+                last_error = str(err)
             await asyncio.sleep(max(0.0, s.update_interval_s - (time.monotonic() - t0)))
 
     async def _copy_snapshot(self) -> None:
