@@ -9,7 +9,11 @@ state to appear, never timing assertions.
 from __future__ import annotations
 
 import asyncio
+import json
 import math
+import os
+import shutil
+import subprocess
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -229,3 +233,31 @@ def test_stop_and_start_methods(rig: Rig) -> None:
             assert await cycles.read_value() > 0
 
     asyncio.run(go())
+
+
+NODE_OPCUA = os.environ.get("NODE_OPCUA_MODULES", "")
+"""A node_modules folder with node-opcua-client (``npm install node-opcua-client``)."""
+
+
+@pytest.mark.skipif(not (NODE_OPCUA and shutil.which("node")),
+                    reason="set NODE_OPCUA_MODULES to a node_modules with node-opcua-client")
+def test_node_opcua_client_interoperates(rig: Rig) -> None:
+    script = Path(__file__).with_name("interop") / "node_opcua_check.js"
+    done = subprocess.run(["node", str(script), rig.server.url, USER, PASSWORD],
+                          capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "NODE_PATH": NODE_OPCUA})
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = [ln for ln in done.stdout.splitlines() if ln.startswith("RESULT ")]
+    assert lines, done.stdout[-2000:]
+    seen = json.loads(lines[-1].removeprefix("RESULT "))
+    assert seen["ns"] == rig.server.namespace_index
+    assert "1:capsule-tracking" in seen["objects"]
+    assert seen["pose_x"][1] == "Good" and math.isfinite(seen["pose_x"][0])
+    assert (seen["bz_len"], seen["bz_dims"], seen["eu"]) == (25, [25], "mm")
+    assert "BadUserAccessDenied" in seen["anon_write"]
+    assert seen["notifications_2s"] >= 2
+    assert seen["user_writes"] == {
+        "tracker.deadband_mm:Double": "Good", "tracker.deadband_mm:Int32": "BadTypeMismatch",
+        "tracker.lead_time_s:Double": "BadOutOfRange", "pose.x_mm:Double": "BadNotWritable"}
+    assert (seen["stop_call"], seen["state_after_stop"], seen["start_call"]) == \
+        ("Good", "STOP", "Good")
