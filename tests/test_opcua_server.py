@@ -492,3 +492,41 @@ def test_basic256sha256_with_a_self_signed_certificate(view: FakeView, users_fil
     with OpcUaServer(view, settings):
         pass
     assert (pki / "server_cert.der").read_bytes() == cert  # made once, then reused
+
+
+def test_with_security_passwords_are_encrypted_on_the_open_endpoint(
+    view: FakeView, users_file: Path, tmp_path: Path
+) -> None:
+    from hmi.opcua.settings import SecurityMode
+
+    settings = OpcUaSettings(PROJECT, port=0, users_file=users_file,
+                             security=SecurityMode.BASIC256SHA256, pki_dir=tmp_path / "pki")
+
+    async def go(url: str) -> None:
+        client = Client(url, timeout=WAIT_S)
+        endpoints = await client.connect_and_get_server_endpoints()
+        modes = {(e.SecurityPolicyUri.rsplit("#", 1)[-1], e.SecurityMode) for e in endpoints}
+        assert modes == {("None", ua.MessageSecurityMode.None_),
+                         ("Basic256Sha256", ua.MessageSecurityMode.Sign),
+                         ("Basic256Sha256", ua.MessageSecurityMode.SignAndEncrypt)}
+        open_endpoint = next(e for e in endpoints
+                             if e.SecurityMode == ua.MessageSecurityMode.None_)
+        username = next(t for t in open_endpoint.UserIdentityTokens
+                        if t.TokenType == ua.UserTokenType.UserName)
+        assert username.SecurityPolicyUri.endswith("#Basic256Sha256")
+        client = _client_at(url, USER, PASSWORD)
+        async with client:
+            idx = await client.get_namespace_index(URI)
+            assert await _status_of_write(client, idx, "tracker.gain",
+                                          ua.Variant(2, ua.VariantType.Int16)) == ST.Good
+
+    with OpcUaServer(view, settings) as srv:
+        asyncio.run(go(srv.url))
+    assert view.pending == [("tracker.gain", 2)]
+
+
+def _client_at(url: str, user: str, password: str) -> Client:
+    client = Client(url, timeout=WAIT_S)
+    client.set_user(user)
+    client.set_password(password)
+    return client

@@ -44,6 +44,7 @@ def run_project(opts: RunOptions) -> int:
     2 for configuration errors (raised as ConfigError to the caller), 130 on Ctrl-C.
     """
     from tools.machine import SimulatedMachine, running_plc
+    from tools.opcua_launch import start_opcua
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
@@ -67,7 +68,7 @@ def run_project(opts: RunOptions) -> int:
             attach_trace(plc, project, opts.trace)
             if opts.hmi:
                 server = _start_hmi(plc, project, opts)
-            opcua_server = _start_opcua(plc, project, opts)
+            opcua_server = start_opcua(plc, project, opts.opcua, opts.config)
             previous = _install_sigint(plc, interrupted)
             t0 = time.perf_counter()
             if not opts.quiet:
@@ -134,32 +135,6 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
     print(f"plc: HMI at {server.url}#token={server.token}", file=sys.stderr)
-    return server
-
-
-def _start_opcua(plc: Plc, project: Any, opts: RunOptions) -> Any:
-    """Start the OPC UA server when ``--opcua`` or ``opcua.enabled`` asks; else ``None``.
-
-    Raises
-    ------
-    ConfigError
-        ``--opcua`` is not ``HOST:PORT``, or the users file is not one (exit 2).
-    PlcError
-        The address cannot be bound: one line, exit 1.
-    """
-    section = project.section("opcua")
-    if opts.opcua is None and not section.get("enabled", False):
-        return None
-    from hmi.opcua import OpcUaSettings, make_opcua_server
-
-    name = str((project.data.get("project") or {}).get("name") or Path(opts.config).stem)
-    snapshot_ms = float(project.section("plc").get("snapshot_interval_ms") or 50.0)
-    settings = OpcUaSettings.from_section(section, name, opts.opcua, snapshot_ms / 1e3)
-    server = make_opcua_server(plc, settings)
-    server.start()
-    print(f"plc: OPC UA at {server.url} (namespace {settings.namespace_uri}"
-          + (", anonymous read-only: no users_file" if settings.users_file is None else "")
-          + ")", file=sys.stderr)
     return server
 
 
