@@ -246,6 +246,9 @@ def test_authenticated_writes_are_queued_to_the_plc(server: OpcUaServer, view: F
                                           ua.Variant(True, d.Boolean)) == ST.Good
             assert await _status_of_write(client, idx, "tracker.label",
                                           ua.Variant("b", d.String)) == ST.Good
+            level = await _node(client, idx, "tracker.gain").read_attribute(
+                ua.AttributeIds.UserAccessLevel)
+            assert level.Value.Value & (1 << ua.AccessLevel.CurrentWrite.value)
             assert view.pending == [("tracker.deadband_mm", 5.0), ("tracker.gain", 7),
                                     ("tracker.enable", True), ("tracker.label", "b")]
             # Queued, not applied: the node shows the PLC's value until the next snapshot.
@@ -276,6 +279,8 @@ def test_refused_writes_have_their_status_codes(server: OpcUaServer, view: FakeV
                 ("pose.x_mm", ua.Variant(1.0, d.Double), ST.BadNotWritable),
                 ("io.bool_in", ua.Variant(False, d.Boolean), ST.BadNotWritable),
                 ("Diagnostics/PlcState", ua.Variant("STOP", d.String), ST.BadNotWritable),
+                ("pose.x_mm/EURange", ua.Variant(1.0, d.Double), ST.BadNotWritable),
+                ("no.such_variable", ua.Variant(1.0, d.Double), ST.BadNodeIdUnknown),
             ]
             for name, variant, want in cases:
                 got = await _status_of_write(client, idx, name, variant)
@@ -285,6 +290,11 @@ def test_refused_writes_have_their_status_codes(server: OpcUaServer, view: FakeV
             got = await _status_of_write(anonymous, idx, "tracker.deadband_mm",
                                          ua.Variant(5.0, d.Double))
             assert got == ST.BadUserAccessDenied
+            node = _node(anonymous, idx, "tracker.deadband_mm")
+            level = await node.read_attribute(ua.AttributeIds.UserAccessLevel)
+            assert level.Value.Value == 1 << ua.AccessLevel.CurrentRead.value
+            level = await node.read_attribute(ua.AttributeIds.AccessLevel)
+            assert level.Value.Value & (1 << ua.AccessLevel.CurrentWrite.value)
         assert view.pending == []
 
     asyncio.run(go())

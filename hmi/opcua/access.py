@@ -25,6 +25,7 @@ _log = logging.getLogger(__name__)
 
 _WRITE_REQUEST = ua.NodeId(ua.ObjectIds.WriteRequest_Encoding_DefaultBinary)
 _CALL_REQUEST = ua.NodeId(ua.ObjectIds.CallRequest_Encoding_DefaultBinary)
+_READ_ONLY = 1 << ua.AccessLevel.CurrentRead.value
 
 
 class PlcUserManager:
@@ -77,6 +78,28 @@ def is_authenticated(user: User | None) -> bool:
     return user is not None and user.role is UserRole.User and user.name is not None
 
 
+class UserAccessLevels:
+    """Anonymous sessions read UserAccessLevel without CurrentWrite on the PLC's nodes.
+
+    asyncua keeps one UserAccessLevel per node; this PostRead hook answers for the
+    session's user, so a generic client shows writable parameters as read-only to an
+    anonymous user (a write would be refused with BadUserAccessDenied anyway).
+    """
+
+    def __init__(self, nodes: PlcNodes) -> None:
+        self._nodes = nodes
+        self._read_only = ua.DataValue(ua.Variant(_READ_ONLY, ua.VariantType.Byte))
+
+    def __call__(self, event: Any, dispatcher: Any) -> None:
+        """Patch the results of one Read request in place (asyncua's callback form)."""
+        if is_authenticated(event.user) or event.response_params is None:
+            return
+        for i, item in enumerate(event.request_params.NodesToRead):
+            if (item.AttributeId == ua.AttributeIds.UserAccessLevel
+                    and item.NodeId in self._nodes.by_nodeid):
+                event.response_params[i] = self._read_only
+
+
 class PlcAttributeService(AttributeService):  # type: ignore[misc]
     """Writes to the PLC's nodes go to ``PlcView.write_variable``; others as asyncua does.
 
@@ -112,8 +135,8 @@ class PlcAttributeService(AttributeService):  # type: ignore[misc]
         if not is_authenticated(user):
             return ua.StatusCodes.BadUserAccessDenied
         node = self._nodes.by_nodeid.get(item.NodeId)
-        if node is None:
-            known = item.NodeId in self._nodes.read_only
+        if node is None:  # a diagnostic, folder, property or method of ours, or nothing
+            known = item.NodeId in self._aspace
             return ua.StatusCodes.BadNotWritable if known else ua.StatusCodes.BadNodeIdUnknown
         if item.AttributeId != ua.AttributeIds.Value or not node.writable:
             return ua.StatusCodes.BadNotWritable

@@ -58,8 +58,6 @@ class PlcNodes:
     variables: dict[str, VariableNode] = field(default_factory=dict)
     by_nodeid: dict[ua.NodeId, VariableNode] = field(default_factory=dict)
     diagnostics: list[DiagnosticNode] = field(default_factory=list)
-    read_only: set[ua.NodeId] = field(default_factory=set)
-    """Every node of ours that a client may not write (diagnostics, folders)."""
 
 
 class _Builder:
@@ -157,7 +155,6 @@ async def build_nodes(
     root = b.folder("Plc/", objects, project_name)
     # The object carries the methods and emits the fault events: not a plain folder.
     b.items[-1].TypeDefinition = ua.NodeId(ua.ObjectIds.BaseObjectType)
-    b.items[-1].ReferenceTypeId = ua.NodeId(ua.ObjectIds.Organizes)
     nodes = PlcNodes(namespace_index=idx, plc_object=root)
     var_root = b.folder("Variables/", root, "Variables")
     for name in sorted(info):
@@ -191,8 +188,6 @@ async def build_nodes(
         if not result.StatusCode.is_good():
             raise ValueError(f"cannot add node {item.RequestedNewNodeId.to_string()}: "
                              f"{result.StatusCode.name}")
-    nodes.read_only.update(b.folders.values())
-    nodes.read_only.update(d.nodeid for d in nodes.diagnostics)
     return nodes
 
 

@@ -25,8 +25,14 @@ from types import TracebackType
 from typing import Any
 
 from asyncua import Node, Server, ua
+from asyncua.common.callback import CallbackType
 
-from hmi.opcua.access import PlcAttributeService, PlcPermissions, PlcUserManager
+from hmi.opcua.access import (
+    PlcAttributeService,
+    PlcPermissions,
+    PlcUserManager,
+    UserAccessLevels,
+)
 from hmi.opcua.address_space import PlcNodes, build_nodes, status_value
 from hmi.opcua.certificate import ensure_certificate
 from hmi.opcua.settings import OpcUaSettings, SecurityMode
@@ -210,6 +216,7 @@ class OpcUaServer:
         self._nodes = nodes
         iserver = server.iserver
         iserver.attribute_service = PlcAttributeService(iserver.aspace, self._view, nodes)
+        server.subscribe_server_callback(CallbackType.PostRead, UserAccessLevels(nodes))
         await self._add_methods(server, nodes)
         await self._add_fault_events(server, nodes)
         # Faults raised before the server started are history, not news.
