@@ -235,6 +235,50 @@ def test_stop_and_start_methods(rig: Rig) -> None:
     asyncio.run(go())
 
 
+class _Events:
+    def __init__(self) -> None:
+        self.events: list[Any] = []
+
+    def event_notification(self, event: Any) -> None:
+        self.events.append(event)
+
+
+def test_quick_stop_raises_a_fault_event_and_ack_clears_it(rig: Rig) -> None:
+    async def go() -> None:
+        async with _client(rig, USER) as client:
+            idx = await client.get_namespace_index(URI)
+            plc = await client.nodes.objects.get_child([f"{idx}:capsule-tracking"])
+            state = client.get_node(ua.NodeId("Diagnostics/PlcState", idx))
+            etype = await client.nodes.base_event_type.get_child([f"{idx}:PlcFaultEventType"])
+            handler = _Events()
+            sub = await client.create_subscription(50, handler)
+            await sub.subscribe_events(client.nodes.server, etype)
+            await plc.call_method(f"{idx}:QuickStop")
+
+            async def quick_stop_event() -> bool:
+                return any(e.FaultCode == "quick_stop" for e in handler.events)
+
+            await _eventually("the quick_stop fault event", quick_stop_event)
+            event = next(e for e in handler.events if e.FaultCode == "quick_stop")
+            assert (event.FaultSource, event.Severity) == ("operator", 800)
+            assert "quick stop by the operator" in event.Message.Text
+
+            async def is_state(want: str) -> bool:
+                return bool(await state.read_value() == want)
+
+            await _eventually("ERROR", lambda: is_state("ERROR"))
+            with pytest.raises(UaStatusCodeError) as err:
+                await plc.call_method(f"{idx}:Start")  # faults not acknowledged yet
+            assert err.value.code == ST.BadInvalidState
+            await plc.call_method(f"{idx}:Ack")
+            await _eventually("STOP after Ack", lambda: is_state("STOP"))
+            await plc.call_method(f"{idx}:Start")
+            await _eventually("RUN", lambda: is_state("RUN"))
+            await sub.delete()
+
+    asyncio.run(go())
+
+
 NODE_OPCUA = os.environ.get("NODE_OPCUA_MODULES", "")
 """A node_modules folder with node-opcua-client (``npm install node-opcua-client``)."""
 
