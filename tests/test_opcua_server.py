@@ -211,6 +211,25 @@ def test_subscribe_sees_each_new_snapshot(server: OpcUaServer, view: FakeView) -
     asyncio.run(go())
 
 
+def test_a_value_unlike_its_declaration_is_bad_not_fatal(server: OpcUaServer,
+                                                         view: FakeView) -> None:
+    async def go() -> None:
+        async with _client(server) as client:
+            idx = server.namespace_index
+            view.advance(sensors__bz_mT=(1.5, 0), pose__x_mm=(7.0, 0))
+            x = _node(client, idx, "pose.x_mm")
+
+            async def copied() -> bool:
+                return bool(await x.read_value() == 7.0)
+
+            await _eventually("the next snapshot", copied)
+            dv = await _node(client, idx, "sensors.bz_mT").read_data_value(
+                raise_on_bad_status=False)
+            assert dv.StatusCode.value == ST.BadTypeMismatch
+
+    asyncio.run(go())
+
+
 def test_diagnostics(server: OpcUaServer, view: FakeView) -> None:
     async def go() -> None:
         async with _client(server) as client:
@@ -417,7 +436,7 @@ def test_server_without_users_file_is_read_only(view: FakeView) -> None:
 
 def test_port_in_use_is_one_plc_error(server: OpcUaServer, view: FakeView) -> None:
     other = OpcUaServer(view, OpcUaSettings(PROJECT, port=server.port))
-    with pytest.raises(PlcError, match="cannot listen"):
+    with pytest.raises(PlcError, match="cannot start on"):
         other.start()
     other.stop()
 

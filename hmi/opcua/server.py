@@ -57,6 +57,9 @@ METHODS: dict[str, PlcCommand] = {
 FAULT_SEVERITY: dict[str, int] = {"ERROR": 800, "WARNING": 500, "INFO": 200}
 """UA event severity (1..1000) of the PLC's fault severities."""
 
+_BAD_TYPE = ua.StatusCode(ua.StatusCodes.BadTypeMismatch)
+"""Status of a snapshot value that does not fit its declared type or shape."""
+
 FAULT_EVENT_TYPE = "PlcFaultEventType"
 """Browse name of the event type of PLC faults (a BaseEventType with fault fields)."""
 
@@ -142,7 +145,7 @@ class OpcUaServer:
             error = self._start_error
             self._thread.join(STOP_TIMEOUT_S)
             self._thread = None
-            raise PlcError(f"the OPC UA server cannot listen on {self.settings.host}:"
+            raise PlcError(f"the OPC UA server cannot start on {self.settings.host}:"
                            f"{self.settings.port}: {error}") from error
         _log.info("OPC UA server listening on %s", self.url)
 
@@ -327,9 +330,13 @@ class OpcUaServer:
             # The snapshot carries PLC time; the wall clock of this copy minus the value's
             # age on the PLC clock is its source time (exact on the real clock).
             source_ts = datetime.fromtimestamp(now - max(0.0, time_s - stamp), UTC)
-            dv = ua.DataValue(to_variant(value, node.vtype, node.is_array),
-                              StatusCode=QUALITY_TO_STATUS[quality],
-                              SourceTimestamp=source_ts, ServerTimestamp=server_ts)
+            try:
+                variant = to_variant(value, node.vtype, node.is_array)
+                status = QUALITY_TO_STATUS[quality]
+            except (TypeError, ValueError, IndexError):  # not what variable_info declared
+                variant, status = ua.Variant(), _BAD_TYPE
+            dv = ua.DataValue(variant, StatusCode=status, SourceTimestamp=source_ts,
+                              ServerTimestamp=server_ts)
             await write(node.nodeid, ua.AttributeIds.Value, dv)
         self.updates += 1
 
