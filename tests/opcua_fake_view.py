@@ -98,6 +98,9 @@ class FakeView:
             raise StateError("acknowledge the faults before start")
         with self._lock:
             self.commands.append(cmd.value)
+            if cmd is PlcCommand.ACK:  # applied at once here: the PLC does it next cycle
+                for fault in self.faults:
+                    fault["acknowledged"] = True
 
     def write_variable(self, name: str, value: Any) -> None:
         meta = self.info.get(name)

@@ -383,6 +383,51 @@ def test_faults_arrive_as_events(server: OpcUaServer, view: FakeView) -> None:
     asyncio.run(go())
 
 
+def test_error_faults_are_alarms_acknowledged_through_the_plc(server: OpcUaServer,
+                                                             view: FakeView) -> None:
+    async def go() -> None:
+        async with _client(server, USER, PASSWORD) as client:
+            alarm_type = client.get_node(ua.ObjectIds.AlarmConditionType)
+            handler = _Events()
+            sub = await client.create_subscription(20, handler)
+            await sub.subscribe_events(client.nodes.server, alarm_type)
+            view.add_fault("winch3", "drive_fault", "following error")
+            raised = await asyncio.wait_for(handler.events.get(), WAIT_S)
+            assert raised.ConditionName == "winch3 drive_fault"
+            assert raised.Retain is True and raised.Severity == 800
+            assert raised.ActiveState.Text == "Active"
+            assert raised.AckedState.Text == "Unacknowledged"
+            async with _client(server) as late:  # connects after the fault: refresh
+                late_events = _Events()
+                late_sub = await late.create_subscription(20, late_events)
+                await late_sub.subscribe_events(late.nodes.server, alarm_type)
+                await late.get_node(ua.ObjectIds.ConditionType).call_method(
+                    ua.NodeId(ua.ObjectIds.ConditionType_ConditionRefresh),
+                    ua.Variant(late_sub.subscription_id, ua.VariantType.UInt32))
+                retained = await asyncio.wait_for(late_events.events.get(), WAIT_S)
+                assert retained.ConditionName == "winch3 drive_fault"
+                await late_sub.delete()
+            condition = client.get_node(ua.NodeId("Alarms/winch3/drive_fault",
+                                                  server.namespace_index))
+            await condition.call_method(
+                ua.NodeId(ua.ObjectIds.AcknowledgeableConditionType_Acknowledge),
+                ua.Variant(raised.EventId, ua.VariantType.ByteString),
+                ua.LocalizedText("seen"))
+            assert view.commands == ["ack"]
+            cleared = await asyncio.wait_for(handler.events.get(), WAIT_S)
+            assert cleared.ConditionName == "winch3 drive_fault"
+            assert cleared.Retain is False and cleared.AckedState.Text == "Acknowledged"
+            with pytest.raises(UaStatusCodeError) as err:
+                await condition.call_method(
+                    ua.NodeId(ua.ObjectIds.AcknowledgeableConditionType_Acknowledge),
+                    ua.Variant(raised.EventId, ua.VariantType.ByteString),
+                    ua.LocalizedText("again"))
+            assert err.value.code == ST.BadConditionBranchAlreadyAcked
+            await sub.delete()
+
+    asyncio.run(go())
+
+
 def test_client_reconnects_after_a_server_restart(view: FakeView, users_file: Path) -> None:
     settings = OpcUaSettings(PROJECT, port=0, users_file=users_file, update_interval_s=0.01)
     first = OpcUaServer(view, settings)

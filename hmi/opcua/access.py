@@ -14,6 +14,7 @@ from asyncua import ua
 from asyncua.crypto.permission_rules import USER_TYPES, PermissionRuleset, User, UserRole
 from asyncua.server.address_space import AddressSpace, AttributeService
 from asyncua.server.internal_server import InternalServer
+from asyncua.ua.ua_binary import struct_from_binary
 
 from hmi.opcua.address_space import PlcNodes
 from hmi.opcua.type_mapping import from_variant
@@ -57,8 +58,17 @@ class PlcUserManager:
         return None
 
 
+ANONYMOUS_METHODS = frozenset({
+    ua.NodeId(ua.ObjectIds.ConditionType_ConditionRefresh),
+    ua.NodeId(ua.ObjectIds.ConditionType_ConditionRefresh2),
+    ua.NodeId(ua.ObjectIds.Server_GetMonitoredItems),
+})
+"""Methods that only read, which anonymous alarm viewers need."""
+
+
 class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
-    """Anonymous: every user service but Write and Call; users: every user service."""
+    """Anonymous: every user service but Write, and Call of reading methods only;
+    users: every user service."""
 
     def __init__(self) -> None:
         users = {ua.NodeId(t) for t in USER_TYPES}
@@ -69,8 +79,14 @@ class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
         }
 
     def check_validity(self, user: User, action_type_id: ua.NodeId, body: Any) -> bool:
-        """Whether ``user`` may send a request of this type."""
-        return action_type_id in self._allowed.get(user.role, set())
+        """Whether ``user`` may send this request (``body``: its undecoded Buffer)."""
+        if action_type_id in self._allowed.get(user.role, set()):
+            return True
+        if user.role is UserRole.Anonymous and action_type_id == _CALL_REQUEST:
+            # Decoded from a shadow copy: the server decodes the body itself afterwards.
+            params = struct_from_binary(ua.CallParameters, body.copy())
+            return all(m.MethodId in ANONYMOUS_METHODS for m in params.MethodsToCall)
+        return False
 
 
 def is_authenticated(user: User | None) -> bool:

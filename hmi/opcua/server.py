@@ -34,6 +34,7 @@ from hmi.opcua.access import (
     UserAccessLevels,
 )
 from hmi.opcua.address_space import PlcNodes, build_nodes, status_value
+from hmi.opcua.alarms import FaultAlarms
 from hmi.opcua.certificate import ensure_certificate
 from hmi.opcua.settings import OpcUaSettings, SecurityMode
 from hmi.opcua.type_mapping import QUALITY_TO_STATUS, to_variant
@@ -91,6 +92,7 @@ class OpcUaServer:
         self._nodes: PlcNodes | None = None
         self._updater: asyncio.Task[None] | None = None
         self._fault_event: Any = None
+        self._alarms = FaultAlarms(view)
         self._ready = threading.Event()
         self._start_error: BaseException | None = None
         self._published: dict[ua.NodeId, tuple[Any, int]] = {}
@@ -201,6 +203,8 @@ class OpcUaServer:
         s = self.settings
         server = Server(user_manager=PlcUserManager(self._users))
         self._server = server
+        # ConditionRefresh, for clients that connect while alarms are active.
+        server.iserver.bind_condition_methods = True
         await server.init()
         host = f"[{s.host}]" if ":" in s.host else s.host
         server.set_endpoint(f"opc.tcp://{host}:{s.port}/")
@@ -222,6 +226,7 @@ class OpcUaServer:
         server.subscribe_server_callback(CallbackType.PostRead, UserAccessLevels(nodes))
         await self._add_methods(server, nodes)
         await self._add_fault_events(server, nodes)
+        await self._alarms.setup(server, nodes)
         # Faults raised before the server started are history, not news.
         self._seen_faults = {_fault_key(f) for f in status.get("faults", [])}
         await self._copy_snapshot()
@@ -357,6 +362,7 @@ class OpcUaServer:
             await write(diag.nodeid, ua.AttributeIds.Value,
                         ua.DataValue(variant, SourceTimestamp=now, ServerTimestamp=now))
         await self._emit_new_faults(status.get("faults", []))
+        await self._alarms.follow(status.get("faults", []))
 
     async def _emit_new_faults(self, faults: list[dict[str, Any]]) -> None:
         generator = self._fault_event
