@@ -20,7 +20,7 @@ from hmi.opcua.address_space import PlcNodes
 from hmi.opcua.type_mapping import from_variant
 from hmi.opcua.users import UserBook
 from hmi.plc_view import PlcView
-from runtime.errors import BindingError, OutOfRangeError, StateError
+from runtime.errors import BindingError, OutOfRangeError, PlcError
 
 _log = logging.getLogger(__name__)
 
@@ -172,7 +172,7 @@ class PlcAttributeService(AttributeService):  # type: ignore[misc]
             return ua.StatusCodes.BadNotWritable
         except (TypeError, ValueError):
             return ua.StatusCodes.BadTypeMismatch
-        except StateError:
+        except PlcError:  # StateError, or a PLC proxy that cannot pass the write on
             return ua.StatusCodes.BadInvalidState
         _log.info("OPC UA: %s wrote %s", user.name, node.name)
         return ua.StatusCodes.Good

@@ -19,6 +19,7 @@ from asyncua import Server, ua
 
 from hmi.opcua.address_space import PlcNodes
 from hmi.plc_view import PlcCommand, PlcView
+from runtime.errors import PlcError
 
 _log = logging.getLogger(__name__)
 
@@ -118,7 +119,7 @@ class FaultAlarms:
             return ua.StatusCode(ua.StatusCodes.BadConditionBranchAlreadyAcked)
         try:
             self._view.command(PlcCommand.ACK.value)
-        except ValueError as err:
+        except (ValueError, PlcError) as err:
             _log.warning("OPC UA: acknowledge refused: %s", err)
             return ua.StatusCode(ua.StatusCodes.BadInvalidState)
         return []

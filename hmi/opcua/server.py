@@ -40,7 +40,7 @@ from hmi.opcua.settings import OpcUaSettings, SecurityMode
 from hmi.opcua.type_mapping import QUALITY_TO_STATUS, to_variant
 from hmi.opcua.users import UserBook
 from hmi.plc_view import PlcCommand, PlcView
-from runtime.errors import PlcError, StateError
+from runtime.errors import PlcError
 
 _log = logging.getLogger(__name__)
 
@@ -271,7 +271,7 @@ class OpcUaServer:
         async def call(parent: ua.NodeId) -> ua.StatusCode | list[ua.Variant]:
             try:
                 self._view.command(command.value)
-            except StateError as err:
+            except PlcError as err:  # StateError, or a PLC proxy that cannot pass it on
                 _log.info("OPC UA: %s refused: %s", command.value, err)
                 return ua.StatusCode(ua.StatusCodes.BadInvalidState)
             except ValueError as err:
