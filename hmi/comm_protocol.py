@@ -25,7 +25,7 @@ import pickle
 from enum import Enum
 from typing import Any
 
-from runtime.errors import BindingError, PlcError, StateError
+from runtime.errors import BindingError, OutOfRangeError, PlcError, StateError
 
 
 class Op(Enum):
@@ -42,7 +42,8 @@ MAX_REQUEST_BYTES = 1024 * 1024
 
 ERRORS: dict[str, type[Exception]] = {
     cls.__name__: cls
-    for cls in (BindingError, StateError, PlcError, PermissionError, ValueError, TypeError,
+    for cls in (BindingError, StateError, OutOfRangeError, PlcError, PermissionError,
+                ValueError, TypeError,
                 KeyError)
 }
 """Exceptions that keep their class across the process boundary; others become PlcError."""
@@ -104,7 +105,10 @@ def encode_answer(request_id: int, result: Any = None, error: BaseException | No
                   ) -> bytes:
     """Pickled answer: the result, or the error's class name and message."""
     if error is not None:
-        name = type(error).__name__ if type(error).__name__ in ERRORS else "PlcError"
+        # The nearest class the other side knows: a ValueError subclass stays a
+        # ValueError (a 400), never a generic PlcError.
+        name = next((c.__name__ for c in type(error).__mro__
+                     if ERRORS.get(c.__name__) is c), "PlcError")
         message = error.args[0] if isinstance(error, KeyError) and error.args else str(error)
         return pickle.dumps((request_id, False, name, str(message)), protocol=5)
     return pickle.dumps((request_id, True, result), protocol=5)

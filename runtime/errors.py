@@ -44,3 +44,12 @@ class BindingError(PlcError):
 
 class NonFiniteOutputError(PlcError):
     """A block wrote NaN or an infinity to an output variable declared finite."""
+
+
+class OutOfRangeError(PlcError, ValueError):
+    """A value of the right type lies outside the declared limits or the type's range.
+
+    A ``ValueError`` too, so that callers that only tell "value refused" keep working;
+    servers that report the two apart (OPC UA's BadOutOfRange vs BadTypeMismatch)
+    catch this one first.
+    """

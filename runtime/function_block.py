@@ -28,6 +28,7 @@ from typing import Any, Generic, Self, TypeVar, overload
 
 import numpy as np
 
+from runtime.errors import OutOfRangeError
 from runtime.faults import Fault, Severity
 from runtime.iec_types import IecType
 from runtime.process_image import Quality
@@ -171,11 +172,11 @@ class Port(Generic[T]):
                 raise ValueError(f"expected one of {allowed}, found {v!r}")
             return v
         if isinstance(v, float) and not math.isfinite(v) and not self.allow_nonfinite:
-            raise ValueError(f"expected a finite number, found {v}")
+            raise OutOfRangeError(f"expected a finite number, found {v}")
         if self.minimum is not None and v < self.minimum:
-            raise ValueError(f"expected >= {self.minimum}, found {v}")
+            raise OutOfRangeError(f"expected >= {self.minimum}, found {v}")
         if self.maximum is not None and v > self.maximum:
-            raise ValueError(f"expected <= {self.maximum}, found {v}")
+            raise OutOfRangeError(f"expected <= {self.maximum}, found {v}")
         return v
 
 
@@ -244,7 +245,7 @@ class FunctionBlock:
             try:
                 self.__dict__[key] = declared[key].check(value)
             except ValueError as err:
-                raise ValueError(f"{key}: {err}") from None
+                raise type(err)(f"{key}: {err}") from None
         self.setup()
 
     @classmethod
@@ -302,7 +303,7 @@ class FunctionBlock:
         try:
             checked = declared[key].check(value)
         except ValueError as err:
-            raise ValueError(f"{key}: {err}") from None
+            raise type(err)(f"{key}: {err}") from None  # OutOfRangeError stays one
         trial = copy.deepcopy(self)
         trial.__dict__[key] = checked
         try:
@@ -310,9 +311,12 @@ class FunctionBlock:
                 trial.setup()
             else:
                 trial.on_param_changed(key)
-        except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as err:
+        except Exception as err:  # the block's own rule (or a bug in it) refuses the value
             text = str(err)
-            raise ValueError(text if text.startswith(key) else f"{key}: {text}") from None
+            if not isinstance(err, ValueError):
+                text = f"{type(err).__name__}: {text}"
+            # The type fitted (the port checked it): the block refuses the value itself.
+            raise OutOfRangeError(text if text.startswith(key) else f"{key}: {text}") from None
         return checked
 
     def set_param(self, key: str, value: Any) -> None:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from runtime.address import Address, Area
-from runtime.errors import BindingError
+from runtime.errors import BindingError, OutOfRangeError
 from runtime.iec_types import IecType
 
 
@@ -141,22 +141,22 @@ class Variable:
             values = [self.iec_type.coerce(v) for v in arr.tolist()]
             out = np.asarray(values, dtype=self.iec_type.dtype)
             if self.iec_type.is_real and not np.all(np.isfinite(out)):
-                raise ValueError("expected finite numbers, found NaN or an infinity")
+                raise OutOfRangeError("expected finite numbers, found NaN or an infinity")
             self._check_limits(float(out.min()), float(out.max()))
             return out
         v = self.iec_type.coerce(value)
         if isinstance(v, str):
             return v
         if isinstance(v, float) and not math.isfinite(v):
-            raise ValueError(f"expected a finite number, found {v}")
+            raise OutOfRangeError(f"expected a finite number, found {v}")
         self._check_limits(float(v), float(v))
         return v
 
     def _check_limits(self, lo: float, hi: float) -> None:
         if self.minimum is not None and lo < self.minimum:
-            raise ValueError(f"expected >= {self.minimum}, found {lo}")
+            raise OutOfRangeError(f"expected >= {self.minimum}, found {lo}")
         if self.maximum is not None and hi > self.maximum:
-            raise ValueError(f"expected <= {self.maximum}, found {hi}")
+            raise OutOfRangeError(f"expected <= {self.maximum}, found {hi}")
 
     def reset(self) -> None:
         """Restore the initial value (used at cold start)."""

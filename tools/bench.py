@@ -68,6 +68,13 @@ def _isolation(quick: bool) -> dict[str, Any]:
     return bench_isolation(duration_s=3.0 if quick else 10.0, warmup_s=1.0 if quick else 2.0)
 
 
+def _opcua(quick: bool) -> dict[str, Any]:
+    from tools.bench_opcua import bench_opcua_disturbance, bench_reads
+
+    return {"reads": bench_reads(seconds=1.0 if quick else 3.0),
+            "disturbance": bench_opcua_disturbance(duration_s=3.0 if quick else 10.0)}
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -78,6 +85,7 @@ GROUPS: dict[str, Group] = {
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
     "isolation": _isolation,
+    "opcua": _opcua,
 }
 
 

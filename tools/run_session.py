@@ -32,6 +32,8 @@ class RunOptions:
     hmi: str | None = "127.0.0.1:8080"
     hmi_token: str | None = None
     hmi_allow_hosts: list[str] = field(default_factory=list)
+    opcua: str | None = None
+    """``--opcua HOST:PORT``; else the ``opcua:`` section decides (off unless enabled)."""
     quiet: bool = False
 
 
@@ -43,6 +45,7 @@ def run_project(opts: RunOptions) -> int:
     (raised as ConfigError to the caller).
     """
     from tools.machine import SimulatedMachine, running_plc
+    from tools.opcua_launch import start_opcua
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
@@ -62,12 +65,15 @@ def run_project(opts: RunOptions) -> int:
         print("plc: --virtual-time needs --duration or --scenario", file=sys.stderr)
         return 2
     server: Any = None
+    opcua_server: Any = None
     with StopSignals() as stop, running_plc(project, clock, machine) as plc:
         try:
             stop.attach(plc)
             attach_trace(plc, project, opts.trace)
             if opts.hmi and not stop.requested:
                 server = _start_hmi(plc, project, opts)
+            if not stop.requested:
+                opcua_server = start_opcua(plc, project, opts.opcua, opts.config)
             t0 = time.perf_counter()
             if not opts.quiet:
                 from tools.calibration_output import calibration_status_lines
@@ -108,6 +114,8 @@ def run_project(opts: RunOptions) -> int:
                 print(f"report: {opts.report}")
             return EXIT_FAIL if plc.state is PlcState.ERROR else EXIT_OK
         finally:
+            if opcua_server is not None:
+                opcua_server.stop()
             if server is not None:
                 server.stop()
 
