@@ -29,9 +29,7 @@ def test_sdo_reads_live_statusword_and_rpdo_length_error() -> None:
     with rig(n_drives=1, capture=True) as (r, cap):
         assert cap is not None
         r.cycle(2)
-        link_sdo = r.master._links[0].sdo  # the master's own client, between cycles
-        assert link_sdo is not None
-        sw = int.from_bytes(link_sdo.upload(0x6041, 0), "little")
+        sw = int.from_bytes(r.master.sdo_upload(1, 0x6041, 0), "little")  # between cycles
         assert sw == r.sim.model(1).statusword()
         cap.frames()
         cap.bus.send(can.Message(arbitration_id=0x201, data=b"\x06", is_extended_id=False))

@@ -22,6 +22,8 @@ def h(text: str) -> bytes:
 # expedited download encodings: 2F = 1 byte, 2B = 2 bytes, 23 = 4 bytes.
 EXPECTED_SDO_NODE1 = [
     "40 00 10 00 00 00 00 00",  # upload device type 0x1000
+    "40 18 10 01 00 00 00 00",  # upload vendor-ID 0x1018.1 (EDS VendorNumber)
+    "40 18 10 02 00 00 00 00",  # upload product code 0x1018.2 (EDS ProductNumber)
     "2b 17 10 00 0a 00 00 00",  # 0x1017 producer heartbeat = 10 ms
     "23 05 10 00 80 00 00 00",  # 0x1005 SYNC COB-ID = 0x80
     "23 06 10 00 10 27 00 00",  # 0x1006 cycle period = 10000 us
@@ -62,7 +64,7 @@ def test_boot_and_sdo_configuration_sequence_bytes() -> None:
     sdo1 = [d for cid, d in frames if cid == 0x601]
     assert sdo1 == [h(x) for x in EXPECTED_SDO_NODE1]
     sdo2 = [d for cid, d in frames if cid == 0x602]
-    assert sdo2[12] == h("23 00 14 01 02 02 00 00")  # node 2's RPDO1 is 0x202
+    assert sdo2[14] == h("23 00 14 01 02 02 00 00")  # node 2's RPDO1 is 0x202
     # Every request was answered (no abort 0x80).
     answers = [d for cid, d in frames if cid == 0x581]
     assert len(answers) == len(EXPECTED_SDO_NODE1)
@@ -145,7 +147,7 @@ def _master(settings: dict[str, object]) -> CanopenMaster:
 def test_open_errors_name_what_is_wrong(tmp_path: object) -> None:
     settings = settings_for(unique_channel(), 1, drive_extra={"tpdo": [0x6041, 0x606C]})
     m = _master(settings)
-    with pytest.raises(DriverError, match=r"node 1: TPDO1 must map 0x6064sub0"):
+    with pytest.raises(DriverError, match=r"node 1: a CiA 402 drive's TPDOs must map 0x6064sub0"):
         m.open()
     m.close()
     settings = settings_for(unique_channel(), 1, drive_extra={"eds": "/nonexistent.eds"})

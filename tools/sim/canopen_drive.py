@@ -165,11 +165,12 @@ class SimulatedCanopenDrives:
         channel: str | None = None,
         **kwargs: Any,
     ) -> SimulatedCanopenDrives:
-        """Drives of a ``canopen`` device's settings (node ids and EDS of each drive).
+        """Drives of a ``canopen`` device's settings (node ids and EDS of each node under
+        ``drives`` and ``nodes``: every node is simulated as a CiA 402 drive).
 
         ``interface``/``channel`` override the settings' values.
         """
-        raw = settings.get("drives") or {}
+        raw = {**(settings.get("drives") or {}), **(settings.get("nodes") or {})}
         drives = {str(n): int(d["node_id"]) for n, d in raw.items()}
         eds = {str(n): str(d["eds"]) for n, d in raw.items() if d.get("eds")}
         return cls(drives, eds=eds,
@@ -357,6 +358,7 @@ class SimulatedCanopenDrives:
             (0x6041, 0): m.statusword,
             (0x6064, 0): lambda: m.position_actual_counts,
             (0x606C, 0): lambda: m.velocity_actual_counts_s,
+            (0x6077, 0): lambda: m.torque_actual_permille,
             (0x6061, 0): lambda: m.mode_display,
             (0x6062, 0): lambda: round(m.demand_counts),
             (0x60F4, 0): lambda: round(m.following_error_counts),

@@ -96,6 +96,7 @@ class Cia402DriveModel:
         self.state = S.NOT_READY_TO_SWITCH_ON
         self.position_counts = float(position_counts)
         self.velocity_counts_s = 0.0
+        self.acceleration_counts_s2 = 0.0
         self.target_counts = round(position_counts)
         self.demand_counts = float(position_counts)
         self.mode_requested = 0
@@ -197,6 +198,14 @@ class Cia402DriveModel:
         out, self._emcy = self._emcy, []
         return out
 
+    @property
+    def torque_actual_permille(self) -> int:
+        """0x6077 torque actual value (per mille of rated torque): the simulated motor
+        needs rated torque for the maximum acceleration, none at constant speed."""
+        a_max = self.limits.max_acceleration_counts_s2
+        ratio = self.acceleration_counts_s2 / a_max if a_max > 0 else 0.0
+        return round(max(-1.0, min(1.0, ratio)) * 1000)
+
     # --------------------------------------------------------------- time
 
     def advance(self, dt_s: float) -> None:
@@ -231,6 +240,7 @@ class Cia402DriveModel:
         v_new = 0.0 if abs(v) <= dv else v - math.copysign(dv, v)
         self.position_counts += 0.5 * (v + v_new) * dt_s
         self.velocity_counts_s = v_new
+        self.acceleration_counts_s2 = (v_new - v) / dt_s
         return v_new == 0.0
 
     def _follow(self, dt_s: float) -> None:
@@ -254,6 +264,7 @@ class Cia402DriveModel:
         # Explicit step: a target within the limits is reached in one period, as a CSP
         # drive interpolating between SYNCs does.
         self.velocity_counts_s += dv
+        self.acceleration_counts_s2 = dv / dt_s
         self.position_counts += self.velocity_counts_s * dt_s
 
     def _supervise(self, dt_s: float) -> None:

@@ -125,3 +125,26 @@ def encode_emcy(error_code: int, error_register: int, manufacturer: bytes = b"")
         raise ValueError(f"expected at most 5 manufacturer bytes, found {len(manufacturer)}")
     return (error_code.to_bytes(2, "little") + bytes((error_register & 0xFF,))
             + manufacturer.ljust(5, b"\x00"))
+
+
+@dataclass(frozen=True)
+class EmcyRecord:
+    """One EMCY as kept in a node's history.
+
+    Attributes
+    ----------
+    time_s
+        PLC clock time of the cycle that latched it (s).
+    message
+        The decoded frame.
+    """
+
+    time_s: float
+    message: EmcyMessage
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-friendly form for the status."""
+        m = self.message
+        return {"time_s": self.time_s, "error_code": f"0x{m.error_code:04X}",
+                "class": m.class_name, "error_register": f"0x{m.error_register:02X}",
+                "manufacturer": m.manufacturer.hex(" ")}

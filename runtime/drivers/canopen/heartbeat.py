@@ -56,6 +56,13 @@ class HeartbeatConsumer:
                 seen.state = state
                 seen.stamp_s = self._clock_s
 
+    def restart(self, node_id: int, now_s: float) -> None:
+        """Supervise ``node_id`` afresh from ``now_s`` (a node that joined late)."""
+        with self._lock:
+            seen = self._seen.get(node_id)
+            if seen is not None:
+                seen.stamp_s = now_s
+
     def state(self, node_id: int) -> NmtState | None:
         """Last NMT state heard from ``node_id``."""
         with self._lock:

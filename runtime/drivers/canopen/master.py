@@ -1,22 +1,33 @@
-"""CANopen master for CiA 402 drives in cyclic synchronous position mode.
+"""CANopen master: CiA 402 drives in cyclic synchronous position mode and any other node.
 
 One cycle, as the PLC drives it::
 
     await_inputs(timeout_s)   # virtual clock only: the TPDOs owed for the last SYNC
-    read_inputs(now_s)        # latch statusword / position, supervise, report faults
+    read_inputs(now_s)        # latch the TPDOs into variables, supervise, report faults
     ... function blocks ...
     write_outputs(now_s)      # one controlword per drive (Cia402Axis), RPDOs, SYNC
 
+Each node has up to four RPDOs and four TPDOs mapped to process-image variables (see
+:mod:`runtime.drivers.canopen.node_mapping`); a CiA 402 drive's controlword, target,
+statusword and position are its role variables. Before configuration the master
+checks each node's device type and identity; a wrong device is a fault and stays
+unconfigured. An optional node missing at boot is a warning and is configured when
+its boot-up arrives (on a helper thread, never in the cycle).
+
 The cyclic exchange is done on raw frames: bus listener callbacks (canopen's notifier
 thread) only store data under a lock, and the cycle methods never wait except in
-``await_inputs``, bounded by its timeout.
+``await_inputs``, bounded by its timeout. Malformed frames (short EMCY, heartbeats of
+the wrong length or state, SDO responses nobody asked for, short TPDOs) are counted
+per node and reported once as a warning.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Mapping
+from collections import deque
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -24,19 +35,26 @@ import can
 import canopen
 from canopen.objectdictionary import ObjectDictionary
 from canopen.sdo.client import SdoClient
+from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
 from runtime.drivers.base import Driver, FaultReport
-from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, decode_emcy
+from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, EmcyRecord, decode_emcy
 from runtime.drivers.canopen.heartbeat import HeartbeatConsumer
+from runtime.drivers.canopen.identity import expected_identity, identity_mismatches
+from runtime.drivers.canopen.malformed_frames import FrameProblem, MalformedFrames
 from runtime.drivers.canopen.nmt import (
     HEARTBEAT_COB_BASE,
     NMT_COB_ID,
     BootupWatcher,
     NmtCommand,
+    NmtState,
     decode_heartbeat,
     nmt_command_data,
 )
+from runtime.drivers.canopen.node_mapping import PdoPlan
+from runtime.drivers.canopen.node_state import NodeState
 from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.pdo_mapping import PdoDirection
 from runtime.drivers.canopen.sdo_configuration import (
     CONTROLWORD,
     POSITION_ACTUAL,
@@ -44,7 +62,6 @@ from runtime.drivers.canopen.sdo_configuration import (
     TARGET_POSITION,
     DrivePlan,
     apply_writes,
-    check_device_type,
     plan_drive,
 )
 from runtime.drivers.canopen.settings import (
@@ -52,11 +69,13 @@ from runtime.drivers.canopen.settings import (
     DriveSettings,
     MasterSettings,
     NmtReset,
+    Profile,
     parse_settings,
 )
 from runtime.drivers.canopen.sync import SyncCounter
+from runtime.drivers.canopen.validation import check_master_settings, declare_master_variables
 from runtime.drivers.cia402.axis import Cia402Axis
-from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
+from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.errors import DriverError
 from runtime.faults import Severity
@@ -65,25 +84,61 @@ from runtime.schema import Record
 
 NOTIFIER_POLL_S = 0.05
 """Receive-thread poll period: bounds how long ``close`` waits for the thread."""
+EMCY_QUEUE = 64
+"""EMCY frames kept between two cycles: a babbling node must not eat memory."""
+EMCY_HISTORY = 16
+"""EMCY frames kept per node for the status (newest last)."""
+
+
+@dataclass
+class _RxPdo:
+    """One TPDO as the master receives it."""
+
+    plan: PdoPlan
+    variables: list[tuple[int, Variable]]
+    # Written by the receive thread (under the master's lock).
+    rx_count: int = 0
+    rx_data: bytes = b""
+    # Cycle-thread state.
+    owed_base: int = 0
+    last_read: int = 0
+    values: list[int | float] = field(default_factory=list)
+    fresh: bool = False
+
+    @property
+    def cob_id(self) -> int:
+        return self.plan.layout.cob_id
+
+
+@dataclass
+class _TxPdo:
+    """One RPDO as the master sends it."""
+
+    plan: PdoPlan
+    variables: list[tuple[int, Variable]]
+    values: list[int | float]
 
 
 @dataclass
 class _Link:
-    """Everything the master keeps about one drive."""
+    """Everything the master keeps about one node."""
 
     settings: DriveSettings
-    variables: DriveVariables
-    axis: Cia402Axis
+    variables: DriveVariables | None
+    axis: Cia402Axis | None
     od: ObjectDictionary | None = None
     plan: DrivePlan | None = None
     sdo: SdoClient | None = None
+    tpdos: list[_RxPdo] = field(default_factory=list)
+    rpdos: list[_TxPdo] = field(default_factory=list)
+    state: NodeState = NodeState.WAITING
     # Written by the receive thread (under the master's lock).
-    rx_count: int = 0
-    rx_data: bytes = b""
     emcy: list[EmcyMessage] = field(default_factory=list)
+    sdo_active: bool = False
+    malformed: MalformedFrames = field(default_factory=MalformedFrames)
+    # Written by the late-configuration thread, taken by the cycle.
+    ready: NodeState | None = None
     # Cycle-thread state.
-    owed_base: int = 0
-    last_rx_read: int = 0
     missed: int = 0
     statusword: int | None = None
     position: int = 0
@@ -95,28 +150,39 @@ class _Link:
     error_code: int = 0
     clear_error_on_recovery: bool = False
     ack_request: bool = False
-    rpdo_values: list[int] = field(default_factory=list)
-    cw_slot: int = 0
-    target_slot: int = 0
-    sw_slot: int = 0
-    pos_slot: int = 0
-    tpdo_values: list[int] = field(default_factory=list)
+    cw_slot: tuple[int, int] = (0, 0)
+    target_slot: tuple[int, int] = (0, 0)
+    sw_slot: tuple[int, int] = (0, 0)
+    pos_slot: tuple[int, int] = (0, 0)
+    emcy_history: deque[EmcyRecord] = field(
+        default_factory=lambda: deque(maxlen=EMCY_HISTORY))
 
     @property
     def comm_lost(self) -> bool:
-        return self.pdo_lost or self.hb_lost
+        return self.pdo_lost or self.hb_lost or not self.state.active
 
     @property
     def node_id(self) -> int:
         return self.settings.node_id
 
+    @property
+    def label(self) -> str:
+        return self.axis.name if self.axis is not None else self.settings.name
+
+    @property
+    def counts(self) -> bool:
+        """Part of the device's quality and re-arm decisions (optional nodes that are
+        absent are not)."""
+        return self.settings.mandatory or self.state.active
+
 
 class CanopenMaster(Driver):
-    """CANopen master driving CiA 402 drives in CSP with SYNC-synchronous PDOs.
+    """CANopen master: CiA 402 drives in CSP with SYNC-synchronous PDOs, and any node.
 
     Settings: see :data:`runtime.drivers.canopen.settings.MASTER_SCHEMA`. Each drive
     ``D`` of device ``N`` owns the variables ``N.D.<role>`` of
-    :class:`runtime.drivers.cia402.roles.DriveRole`.
+    :class:`runtime.drivers.cia402.roles.DriveRole`; every mapped object of a node
+    ``X`` owns ``N.X.<variable>``.
     """
 
     kind: ClassVar[str] = "canopen"
@@ -124,11 +190,13 @@ class CanopenMaster(Driver):
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
-        """The CiA 402 role variables of every drive under ``settings['drives']``."""
-        out: list[Variable] = []
-        for drive in (settings.get("drives") or {}):
-            out += declare_drive_variables(name, str(drive))
-        return out
+        """The CiA 402 role variables of every drive and the variables of mapped objects."""
+        return declare_master_variables(name, settings)
+
+    @classmethod
+    def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
+        """EDS files, profiles, PDO mappings and heartbeat times of every node."""
+        return check_master_settings(settings)
 
     def __init__(
         self,
@@ -140,18 +208,19 @@ class CanopenMaster(Driver):
         super().__init__(name, settings, image, report)
         self.config: MasterSettings = parse_settings(settings)
         period_ms = self.config.sync_period_ms
-        self._links = [
-            _Link(
+        self._links = []
+        for d in self.config.drives:
+            drive = d.profile is Profile.CIA402
+            self._links.append(_Link(
                 settings=d,
-                variables=DriveVariables.resolve(image, name, d.name),
+                variables=DriveVariables.resolve(image, name, d.name) if drive else None,
                 axis=Cia402Axis(
                     f"{name}.{d.name}",
                     enable_timeout_cycles=max(1, round(d.enable_timeout_ms / period_ms)),
-                ),
-            )
-            for d in self.config.drives
-        ]
+                ) if drive else None,
+            ))
         self._by_node = {link.node_id: link for link in self._links}
+        self._by_tpdo: dict[int, tuple[_Link, _RxPdo]] = {}
         self._cond = threading.Condition()
         self._network: canopen.Network | None = None
         self._bootups = BootupWatcher()
@@ -164,27 +233,32 @@ class CanopenMaster(Driver):
         self._safe = False
         self._bus_error_reported = False
         self._read_started_s = 0.0
+        self._next_heartbeat_s = 0.0
+        self._configurers: list[threading.Thread] = []
+        self._closing = threading.Event()
 
     # ------------------------------------------------------------------ open / close
 
     def open(self) -> None:
-        """Connect, reset and boot the drives, configure them by SDO, start them.
+        """Connect, reset and boot the nodes, check and configure them by SDO, start them.
 
         Bounded by ``boot_timeout_ms`` for the boot-ups and ``sdo_timeout_ms`` per SDO
-        transfer.
+        transfer. A wrong device is reported as an ERROR fault and left unconfigured;
+        an optional node that does not boot is a WARNING.
 
         Raises
         ------
         DriverError
             On an EDS problem (node, index, subindex named), a bus that cannot be
-            opened, a drive that does not boot, or a refused configuration write.
+            opened, a mandatory node that does not boot, or a refused configuration
+            write of a mandatory node.
         """
         if self._network is not None:
             raise DriverError(f"{self.name}: already open")
         for link in self._links:
             link.od = load_eds(link.settings.eds, link.node_id)
-            link.plan = plan_drive(link.od, link.settings, self.config)
-            self._prepare_slots(link, link.plan)
+            link.plan = plan_drive(link.od, link.settings, self.config, self.name)
+            self._prepare_pdos(link, link.plan)
         self._connect()
         try:
             self._boot_and_configure()
@@ -192,19 +266,26 @@ class CanopenMaster(Driver):
             self.close()
             raise
 
-    def _prepare_slots(self, link: _Link, plan: DrivePlan) -> None:
-        rpdo, tpdo = plan.rpdo, plan.tpdo
-        link.cw_slot = rpdo.position(*CONTROLWORD) or 0
-        link.target_slot = rpdo.position(*TARGET_POSITION) or 0
-        link.sw_slot = tpdo.position(*STATUSWORD) or 0
-        link.pos_slot = tpdo.position(*POSITION_ACTUAL) or 0
+    def _prepare_pdos(self, link: _Link, plan: DrivePlan) -> None:
         assert link.od is not None
-        values = []
-        for e in rpdo.entries:
-            var = link.od.get_variable(e.index, e.subindex)
-            default = var.default if var is not None else 0
-            values.append(int(default) if isinstance(default, (int, float)) else 0)
-        link.rpdo_values = values
+        link.tpdos = [_RxPdo(p, [(b.slot, self.image[b.variable.name]) for b in p.bindings],
+                             values=[0] * len(p.layout.entries))
+                      for p in plan.mapping.tpdos]
+        link.rpdos = []
+        for p in plan.mapping.rpdos:
+            values: list[int | float] = []
+            for e in p.layout.entries:
+                var = link.od.get_variable(e.index, e.subindex)
+                default = var.default if var is not None else 0
+                values.append(default if isinstance(default, (int, float)) else 0)
+            link.rpdos.append(_TxPdo(p, [(b.slot, self.image[b.variable.name])
+                                         for b in p.bindings], values))
+        if link.axis is not None:
+            m = plan.mapping
+            link.cw_slot = m.find(PdoDirection.RPDO, *CONTROLWORD)
+            link.target_slot = m.find(PdoDirection.RPDO, *TARGET_POSITION)
+            link.sw_slot = m.find(PdoDirection.TPDO, *STATUSWORD)
+            link.pos_slot = m.find(PdoDirection.TPDO, *POSITION_ACTUAL)
 
     def _connect(self) -> None:
         cfg = self.config
@@ -223,11 +304,13 @@ class CanopenMaster(Driver):
             sdo.RESPONSE_TIMEOUT = cfg.sdo_timeout_ms / 1000.0
             sdo.MAX_RETRIES = 1
             sdo.network = network
-            network.subscribe(0x580 + n, sdo.on_response)
+            network.subscribe(0x580 + n, self._on_sdo_response)
             link.sdo = sdo
             network.subscribe(HEARTBEAT_COB_BASE + n, self._on_heartbeat)
             network.subscribe(EMCY_COB_BASE + n, self._on_emcy)
-            network.subscribe(link.plan.tpdo.cob_id, self._on_tpdo)
+            for rx in link.tpdos:
+                self._by_tpdo[rx.cob_id] = (link, rx)
+                network.subscribe(rx.cob_id, self._on_tpdo)
         self._network = network
         try:
             network.connect()
@@ -243,31 +326,101 @@ class CanopenMaster(Driver):
         for n in nodes:
             self._send(NMT_COB_ID, nmt_command_data(command, n))
         missing = self._bootups.wait(nodes, cfg.boot_timeout_ms / 1000.0)
-        if missing:
-            names = ", ".join(f"{self._by_node[n].settings.name} (node {n})"
-                              for n in sorted(missing))
+        required = sorted(n for n in missing if self._by_node[n].settings.mandatory)
+        if required:
+            names = ", ".join(f"{self._by_node[n].settings.name} (node {n})" for n in required)
             raise DriverError(f"{self.name}: no boot-up within {cfg.boot_timeout_ms} ms "
                               f"from {names}")
+        for n in sorted(missing):
+            link = self._by_node[n]
+            link.state = NodeState.MISSING
+            self.report("node_missing",
+                        f"{link.label} (node {n}, optional): no boot-up within "
+                        f"{cfg.boot_timeout_ms} ms; configured when it boots", Severity.WARNING)
+        started = []
         for link in self._links:
-            assert link.sdo is not None and link.plan is not None
-            check_device_type(link.sdo, link.node_id)
-            apply_writes(link.sdo, link.node_id, link.plan.writes)
-        for n in nodes:
-            self._send(NMT_COB_ID, nmt_command_data(NmtCommand.START, n))
+            if link.state is NodeState.WAITING:
+                link.state = self._configure(link)
+                if link.state is NodeState.CONFIGURING:
+                    started.append(link)
+        for link in started:
+            self._send(NMT_COB_ID, nmt_command_data(NmtCommand.START, link.node_id))
+            link.state = NodeState.OPERATIONAL
         self._safe = False
         self._armed = False
-        # One SYNC without RPDOs primes position_actual, so that the first cycle's
-        # target can start from where the drive stands.
+        # One SYNC without RPDOs primes the TPDO values (position_actual), so that the
+        # first cycle's target can start from where the drive stands.
         self._send_sync()
         self.await_inputs(cfg.sdo_timeout_ms / 1000.0)
         self.quality = Quality.GOOD
+
+    def _configure(self, link: _Link) -> NodeState:
+        """Identity check then SDO configuration; CONFIGURING when ready to start.
+
+        Raises
+        ------
+        DriverError
+            When a mandatory node's configuration fails (an optional one is reported).
+        """
+        assert link.sdo is not None and link.plan is not None and link.od is not None
+        try:
+            with self._sdo_transfer(link):
+                wrong = identity_mismatches(link.sdo, link.node_id,
+                                            expected_identity(link.od, link.settings))
+                if not wrong:
+                    apply_writes(link.sdo, link.node_id, link.plan.writes)
+        except DriverError as err:
+            if link.settings.mandatory:
+                raise
+            self.report("node_config_failed", f"{link.label} (node {link.node_id}, "
+                        f"optional): {err}", Severity.WARNING)
+            return NodeState.FAILED
+        if wrong:
+            self.report("wrong_device", f"{link.label} (node {link.node_id}): wrong device: "
+                        + "; ".join(wrong) + "; left unconfigured")
+            return NodeState.WRONG_DEVICE
+        return NodeState.CONFIGURING
+
+    @contextmanager
+    def _sdo_transfer(self, link: _Link) -> Iterator[None]:
+        """SDO responses are taken only inside this block: stale ones are dropped first,
+        and any that arrive outside a transfer are counted and dropped."""
+        assert link.sdo is not None
+        with self._cond:
+            link.sdo_active = True
+        while not link.sdo.responses.empty():
+            link.sdo.responses.get_nowait()
+            link.malformed.count(FrameProblem.SDO_UNSOLICITED)
+        try:
+            yield
+        finally:
+            with self._cond:
+                link.sdo_active = False
+
+    def _configure_late(self, link: _Link) -> None:
+        """Helper thread: an optional node booted after open; configure and start it."""
+        try:
+            state = self._configure(link)
+        except DriverError as err:  # not raised for optional nodes, kept for safety
+            self.report("node_config_failed", f"{link.label}: {err}", Severity.WARNING)
+            state = NodeState.FAILED
+        if state is NodeState.CONFIGURING and not self._closing.is_set():
+            self._send(NMT_COB_ID, nmt_command_data(NmtCommand.START, link.node_id))
+            state = NodeState.OPERATIONAL
+        with self._cond:
+            link.ready = state
 
     def close(self) -> None:
         """Quick-stop drives still enabled, stop the receiver, shut the bus (idempotent)."""
         network = self._network
         if network is None:
             return
-        if not self._safe and any(lk.axis.operation_enabled for lk in self._links):
+        self._closing.set()
+        for t in self._configurers:
+            t.join(timeout=5.0)
+        self._configurers = []
+        if not self._safe and any(lk.axis is not None and lk.axis.operation_enabled
+                                  for lk in self._links):
             self.enter_safe_state()
         self._network = None
         try:
@@ -281,39 +434,58 @@ class CanopenMaster(Driver):
     # ------------------------------------------------------------------ receive thread
 
     def _on_tpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        link = self._tpdo_owner(can_id)
-        if link is None:
+        owner = self._by_tpdo.get(can_id)
+        if owner is None:
+            return
+        link, rx = owner
+        if len(data) < rx.plan.layout.size_bytes:
+            link.malformed.count(FrameProblem.PDO_LENGTH)
             return
         with self._cond:
-            link.rx_count += 1
-            link.rx_data = bytes(data)
+            rx.rx_count += 1
+            rx.rx_data = bytes(data)
             self._cond.notify_all()
 
-    def _tpdo_owner(self, can_id: int) -> _Link | None:
-        for link in self._links:
-            if link.plan is not None and link.plan.tpdo.cob_id == can_id:
-                return link
-        return None
+    def _on_sdo_response(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        link = self._by_node.get(can_id - 0x580)
+        if link is None or link.sdo is None:
+            return
+        with self._cond:
+            active = link.sdo_active
+        if active:
+            link.sdo.on_response(can_id, data, timestamp)  # type: ignore[no-untyped-call]
+        else:
+            link.malformed.count(FrameProblem.SDO_UNSOLICITED)
 
     def _on_heartbeat(self, can_id: int, data: bytearray, timestamp: float) -> None:
         node_id = can_id - HEARTBEAT_COB_BASE
+        link = self._by_node.get(node_id)
         state = decode_heartbeat(data)
+        if state is None:
+            # A frame of the wrong length or state is no sign of life.
+            if link is not None:
+                link.malformed.count(FrameProblem.HEARTBEAT_LENGTH if len(data) != 1
+                                     else FrameProblem.HEARTBEAT_STATE)
+            return
         self._bootups.on_heartbeat(node_id, state)
         self._heartbeat.on_heartbeat(node_id, state)
 
     def _on_emcy(self, can_id: int, data: bytearray, timestamp: float) -> None:
         link = self._by_node.get(can_id - EMCY_COB_BASE)
+        if link is None:
+            return
         msg = decode_emcy(can_id - EMCY_COB_BASE, data)
-        if link is None or msg is None:
+        if msg is None:
+            link.malformed.count(FrameProblem.EMCY_TOO_SHORT)
             return
         with self._cond:
-            if len(link.emcy) < 64:  # bounded: a babbling drive must not eat memory
+            if len(link.emcy) < EMCY_QUEUE:
                 link.emcy.append(msg)
 
     # ------------------------------------------------------------------ cycle
 
     def await_inputs(self, timeout_s: float) -> bool:
-        """Wait (bounded) until every drive still communicating answered the last SYNC.
+        """Wait (bounded) until every node still communicating answered the last SYNC.
 
         Returns
         -------
@@ -323,8 +495,8 @@ class CanopenMaster(Driver):
         deadline = time.monotonic() + max(0.0, timeout_s)
         with self._cond:
             while True:
-                pending = [lk for lk in self._links
-                           if not lk.comm_lost and lk.rx_count - lk.owed_base < self._syncs]
+                pending = [rx for lk in self._links if not lk.comm_lost for rx in lk.tpdos
+                           if rx.plan.awaited and rx.rx_count - rx.owed_base < self._syncs]
                 if not pending:
                     return True
                 left = deadline - time.monotonic()
@@ -334,11 +506,11 @@ class CanopenMaster(Driver):
                 self._cond.wait(left)
 
     def read_inputs(self, now_s: float) -> None:
-        """Latch the TPDOs received since the last SYNC and supervise every drive."""
+        """Latch the TPDOs received since the last SYNC and supervise every node."""
         self._read_started_s = time.perf_counter()
         self.now_s = now_s
         # Heartbeats are supervised on the time of the cycles that ran: a stall of the
-        # PLC's own host (cycles skipped) must not count against a drive, whose frames
+        # PLC's own host (cycles skipped) must not count against a node, whose frames
         # wait in the receive queue meanwhile.
         if self._armed:
             self._supervision_s += self.config.sync_period_ms / 1000.0
@@ -349,50 +521,92 @@ class CanopenMaster(Driver):
         with self._cond:
             snapshot = []
             for link in self._links:
-                snapshot.append((link, link.rx_count, link.rx_data, link.emcy))
+                frames = [(rx, rx.rx_count, rx.rx_data) for rx in link.tpdos]
+                snapshot.append((link, frames, link.emcy, link.ready))
                 link.emcy = []
-                link.owed_base = link.rx_count - self._syncs
+                link.ready = None
+                for rx in link.tpdos:
+                    rx.owed_base = rx.rx_count - self._syncs
+        for link, _, _, ready in snapshot:
+            if ready is not None:
+                self._node_ready(link, ready)  # restarts its heartbeat clock: before lost()
         lost_nodes = set(self._heartbeat.lost(self._supervision_s))
         worst = Quality.GOOD
-        for link, rx_count, data, emcys in snapshot:
-            worst = max(worst, self._latch(link, rx_count, data, now_s))
-            self._supervise_heartbeat(link, link.node_id in lost_nodes)
+        for link, frames, emcys, _ in snapshot:
+            self._supervise_states(link)
+            quality = self._latch(link, frames)
+            self._supervise_heartbeat(link, link.node_id in lost_nodes and link.state.active)
             for msg in emcys:
                 self._handle_emcy(link, msg)
+            self._supervise_frames(link)
             if link.comm_lost:
-                worst = Quality.BAD
+                quality = Quality.BAD
+            if link.counts:
+                worst = max(worst, quality)
             self._publish_inputs(link, now_s)
         self.quality = worst if self._network is not None else Quality.BAD
         self.stats.reads += 1
         self.cycle += 1
 
-    def _latch(self, link: _Link, rx_count: int, data: bytes, now_s: float) -> Quality:
-        assert link.plan is not None
-        if rx_count > link.last_rx_read:
-            link.last_rx_read = rx_count
-            try:
-                values = link.plan.tpdo.unpack(data)
-            except ValueError as err:
-                self.stats.errors += 1
-                self.report("pdo_length", f"{link.axis.name}: {err}", Severity.WARNING)
-            else:
-                link.tpdo_values = values
-                link.statusword = values[link.sw_slot] & 0xFFFF
-                link.position = values[link.pos_slot]
-                link.missed = 0
-                if link.pdo_lost:
-                    link.pdo_lost = False
-                    self.report("pdo_restored", f"{link.axis.name}: TPDOs arrive again",
-                                Severity.INFO)
-                return Quality.GOOD
+    def _node_ready(self, link: _Link, state: NodeState) -> None:
+        link.state = state
+        if state.active:
+            for rx in link.tpdos:
+                rx.owed_base = rx.rx_count
+                rx.last_read = rx.rx_count
+            link.missed = 0
+            self._heartbeat.restart(link.node_id, self._supervision_s)
+            self.report("node_configured", f"{link.label} (node {link.node_id}): booted "
+                        "late, configured and started", Severity.INFO)
+
+    def _supervise_states(self, link: _Link) -> None:
+        """Start configuring an optional node whose boot-up arrived after open."""
+        if link.state is not NodeState.MISSING or self._closing.is_set():
+            return
+        if not self._bootups.booted(link.node_id):
+            return
+        link.state = NodeState.CONFIGURING
+        t = threading.Thread(target=self._configure_late, args=(link,),
+                             name=f"canopen-configure-{link.node_id}", daemon=True)
+        self._configurers = [c for c in self._configurers if c.is_alive()] + [t]
+        t.start()
+
+    def _latch(self, link: _Link, frames: list[tuple[_RxPdo, int, bytes]]) -> Quality:
+        if not link.state.active:
+            return Quality.BAD
+        awaited = False
+        fresh_all = True
+        for rx, rx_count, data in frames:
+            rx.fresh = False
+            if rx_count > rx.last_read:
+                rx.last_read = rx_count
+                rx.values = rx.plan.layout.unpack(data)
+                rx.fresh = True
+            if rx.plan.awaited:
+                awaited = True
+                fresh_all = fresh_all and rx.fresh
+        if link.axis is not None:
+            k, slot = link.sw_slot
+            link.statusword = int(link.tpdos[k].values[slot]) & 0xFFFF \
+                if link.tpdos[k].last_read else None
+            k, slot = link.pos_slot
+            link.position = int(link.tpdos[k].values[slot])
+        if not awaited or fresh_all:
+            link.missed = 0
+            if link.pdo_lost:
+                link.pdo_lost = False
+                self.report("pdo_restored", f"{link.label}: TPDOs arrive again", Severity.INFO)
+            return Quality.GOOD
         link.missed += 1
         if link.missed >= self.config.tpdo_timeout_cycles:
             link.pdo_lost = True
             if not link.pdo_reported:
                 link.pdo_reported = True
+                cobs = ", ".join(f"0x{rx.cob_id:03X}" for rx in link.tpdos
+                                 if rx.plan.awaited and not rx.fresh)
                 self.report("pdo_timeout",
-                            f"{link.axis.name} (node {link.node_id}): no TPDO "
-                            f"0x{link.plan.tpdo.cob_id:03X} for {link.missed} SYNC cycles")
+                            f"{link.label} (node {link.node_id}): no TPDO {cobs} for "
+                            f"{link.missed} SYNC cycles")
             return Quality.BAD
         return Quality.STALE
 
@@ -401,19 +615,50 @@ class CanopenMaster(Driver):
         if lost and not link.hb_reported:
             link.hb_reported = True
             self.report("heartbeat_lost",
-                        f"{link.axis.name} (node {link.node_id}): no heartbeat for more "
+                        f"{link.label} (node {link.node_id}): no heartbeat for more "
                         f"than {self.config.heartbeat_consumer_ms} ms")
 
+    def _supervise_frames(self, link: _Link) -> None:
+        m = link.malformed
+        total = m.total
+        if total == m.reported_total:
+            return
+        first = m.reported_total == 0
+        m.reported_total = total
+        self.stats.errors += 1
+        if first:
+            self.report("malformed_frames",
+                        f"{link.label} (node {link.node_id}): malformed or unexpected CAN "
+                        f"frames dropped: {m.as_dict()} (counted in the status)",
+                        Severity.WARNING)
+
     def _handle_emcy(self, link: _Link, msg: EmcyMessage) -> None:
+        link.emcy_history.append(EmcyRecord(self.now_s, msg))
         if msg.is_reset:
             link.error_code = 0
-            self.report("EMCY 0x0000", f"{link.axis.name}: {msg.describe()}", Severity.INFO)
+            self.report("EMCY 0x0000", f"{link.label}: {msg.describe()}", Severity.INFO)
             return
         link.error_code = msg.error_code
-        self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.axis.name}: {msg.describe()}")
+        self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()}")
 
     def _publish_inputs(self, link: _Link, now_s: float) -> None:
-        v = link.variables
+        lost = link.comm_lost
+        for rx in link.tpdos:
+            if not rx.variables:
+                continue
+            if lost or rx.last_read == 0:
+                quality = Quality.BAD
+            elif rx.plan.awaited and not rx.fresh:
+                quality = Quality.STALE
+            else:
+                quality = Quality.GOOD
+            for slot, var in rx.variables:
+                var.set(rx.values[slot], quality, now_s)
+        if link.variables is not None:
+            self._publish_drive(link, link.variables, now_s)
+
+    def _publish_drive(self, link: _Link, v: DriveVariables, now_s: float) -> None:
+        assert link.axis is not None
         quality = Quality.BAD if link.comm_lost else (
             Quality.GOOD if link.missed == 0 else Quality.STALE)
         if link.statusword is None:
@@ -437,7 +682,8 @@ class CanopenMaster(Driver):
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
-        """One controlword per drive from its axis, the RPDOs, then the SYNC."""
+        """One controlword per drive from its axis, the RPDOs, the master heartbeat,
+        then the SYNC."""
         self.now_s = now_s
         self._heartbeat.set_clock(self._supervision_s)
         if self._network is None:
@@ -449,44 +695,73 @@ class CanopenMaster(Driver):
             self._safe = False
         ok = True
         for link in self._links:
-            fresh = link.missed == 0 and not link.comm_lost
-            word = link.axis.step(
-                link.statusword if fresh else None,
-                enable=bool(link.variables.enable.value) and not self._safe,
-                quick_stop=self._safe or link.comm_lost,
-                acknowledge=link.ack_request,
-            )
-            link.ack_request = False
-            self._report_axis_events(link)
-            ok = self._send_rpdo(link, word, self._target_for(link)) and ok
+            word = self._step_axis(link)
+            if link.state.active:
+                ok = self._send_rpdos(link, word, self._target_for(link)) and ok
+        self._produce_heartbeat()
         ok = self._send_sync() and ok
         if ok:
             self.stats.writes += 1
         self.stats.last_exchange_ms = (time.perf_counter() - self._read_started_s) * 1000.0
 
+    def _step_axis(self, link: _Link) -> int:
+        if link.axis is None or link.variables is None:
+            return 0
+        fresh = link.missed == 0 and not link.comm_lost
+        word = link.axis.step(
+            link.statusword if fresh else None,
+            enable=bool(link.variables.enable.value) and not self._safe,
+            quick_stop=self._safe or link.comm_lost,
+            acknowledge=link.ack_request,
+        )
+        link.ack_request = False
+        self._report_axis_events(link)
+        return word
+
+    def _produce_heartbeat(self) -> None:
+        period_ms = self.config.heartbeat_producer_ms
+        if period_ms <= 0:
+            return
+        if self._supervision_s + 1e-9 >= self._next_heartbeat_s:
+            self._next_heartbeat_s = self._supervision_s + period_ms / 1000.0
+            self._send(HEARTBEAT_COB_BASE + self.config.master_node_id,
+                       bytes((NmtState.OPERATIONAL.value,)))
+
     def _may_rearm(self) -> bool:
         return all(not link.variables.enable.value and not link.axis_fault
-                   and not link.comm_lost and not link.axis.faulted for link in self._links)
+                   and not link.comm_lost and not link.axis.faulted
+                   for link in self._links
+                   if link.variables is not None and link.axis is not None and link.counts)
 
     def _target_for(self, link: _Link) -> int:
         # Until the drive reports OPERATION_ENABLED the target tracks the actual position,
         # so that enabling never makes the drive jump.
+        if link.axis is None or link.variables is None:
+            return 0
         if link.axis.operation_enabled and not self._safe:
             return int(link.variables.target_position.value)
         return link.position
 
     def _report_axis_events(self, link: _Link) -> None:
+        assert link.axis is not None
         for event in link.axis.take_events():
             if event.severity >= Severity.ERROR:
                 link.axis_fault = True
             self.report(event.kind.value, event.message, event.severity)
 
-    def _send_rpdo(self, link: _Link, word: int, target: int) -> bool:
-        assert link.plan is not None
-        values = link.rpdo_values
-        values[link.cw_slot] = word
-        values[link.target_slot] = target
-        return self._send(link.plan.rpdo.cob_id, link.plan.rpdo.pack(values))
+    def _send_rpdos(self, link: _Link, word: int, target: int) -> bool:
+        for tx in link.rpdos:
+            for slot, var in tx.variables:
+                tx.values[slot] = var.value
+        if link.axis is not None:
+            k, slot = link.cw_slot
+            link.rpdos[k].values[slot] = word
+            k, slot = link.target_slot
+            link.rpdos[k].values[slot] = target
+        ok = True
+        for tx in link.rpdos:
+            ok = self._send(tx.plan.layout.cob_id, tx.plan.layout.pack(tx.values)) and ok
+        return ok
 
     def _send_sync(self) -> bool:
         with self._cond:
@@ -514,7 +789,8 @@ class CanopenMaster(Driver):
         """Quick stop every drive now; the next cycles then disable voltage.
 
         Sends one quick-stop (or disable-voltage) controlword per drive and a SYNC
-        immediately, so that the drives react even when no further cycle runs.
+        immediately, so that the drives react even when no further cycle runs. Other
+        nodes' RPDOs go out with the outputs' safe values, which the PLC has written.
         Latched until :meth:`acknowledge`, the next :meth:`open`, or a cycle in which
         every enable request is down and no drive is faulted or lost.
         """
@@ -522,11 +798,15 @@ class CanopenMaster(Driver):
         if self._network is None:
             return
         for link in self._links:
-            fresh = link.missed == 0 and not link.comm_lost
-            word = link.axis.step(link.statusword if fresh else None,
-                                  enable=False, quick_stop=True)
-            self._report_axis_events(link)
-            self._send_rpdo(link, word, link.position)
+            if not link.state.active:
+                continue
+            word = 0
+            if link.axis is not None:
+                fresh = link.missed == 0 and not link.comm_lost
+                word = link.axis.step(link.statusword if fresh else None,
+                                      enable=False, quick_stop=True)
+                self._report_axis_events(link)
+            self._send_rpdos(link, word, link.position)
         self._send_sync()
 
     def acknowledge(self) -> None:
@@ -540,24 +820,60 @@ class CanopenMaster(Driver):
             link.pdo_reported = False
             link.hb_reported = False
             link.clear_error_on_recovery = True
+            link.malformed.reported_total = 0 if link.malformed.total == 0 else -1
+
+    # ------------------------------------------------------------------ acyclic SDO
+
+    def sdo_upload(self, node_id: int, index: int, subindex: int = 0) -> bytes:
+        """Read one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
+
+        Between cycles only (a tool, a test, a driver-side request queue): never
+        from a function block.
+
+        Raises
+        ------
+        DriverError
+            Unknown node, closed master, SDO abort (with its CiA 301 code) or timeout.
+        """
+        link = self._by_node.get(node_id)
+        if link is None or link.sdo is None or self._network is None:
+            raise DriverError(f"{self.name}: no open node {node_id}")
+        try:
+            with self._sdo_transfer(link):
+                return bytes(link.sdo.upload(index, subindex))
+        except (SdoAbortedError, SdoCommunicationError) as err:
+            raise DriverError(f"{link.label} (node {node_id}): reading "
+                              f"0x{index:04X}sub{subindex}: {err}") from err
 
     # ------------------------------------------------------------------ status
 
     def status(self) -> dict[str, Any]:
-        """Kind, quality, counters and the state of every drive."""
+        """Kind, quality, counters and the state of every node."""
         out = super().status()
-        drives = {}
+        drives: dict[str, Any] = {}
+        nodes: dict[str, Any] = {}
         for link in self._links:
-            state = link.axis.state
-            drives[link.settings.name] = {
+            entry: dict[str, Any] = {
                 "node_id": link.node_id,
-                "state": state.name if state is not None else "UNKNOWN",
-                "statusword": link.statusword,
-                "position_actual": link.position,
+                "profile": link.settings.profile.name.lower(),
+                "node_state": link.state.value,
                 "heartbeat_lost": link.hb_lost,
                 "pdo_lost": link.pdo_lost,
-                "error_code": link.error_code,
+                "malformed_frames": link.malformed.as_dict(),
+                "emcy_history": [r.as_dict() for r in link.emcy_history],
             }
+            if link.axis is not None:
+                state = link.axis.state
+                entry.update({
+                    "state": state.name if state is not None else "UNKNOWN",
+                    "statusword": link.statusword,
+                    "position_actual": link.position,
+                    "error_code": link.error_code,
+                })
+                drives[link.settings.name] = entry
+            else:
+                nodes[link.settings.name] = entry
         out["drives"] = drives
+        out["nodes"] = nodes
         out["safe_state"] = self._safe
         return out

@@ -38,8 +38,11 @@ def nmt_command_data(command: NmtCommand, node_id: int) -> bytes:
 
 
 def decode_heartbeat(data: bytes | bytearray) -> NmtState | None:
-    """The NMT state of a heartbeat or boot-up frame, None when malformed."""
-    if len(data) < 1:
+    """The NMT state of a heartbeat or boot-up frame, None when malformed.
+
+    CiA 301 heartbeats carry exactly one byte; any other length is malformed.
+    """
+    if len(data) != 1:
         return None
     try:
         return NmtState(data[0] & 0x7F)
@@ -68,6 +71,11 @@ class BootupWatcher:
             with self._cond:
                 self._booted.add(node_id)
                 self._cond.notify_all()
+
+    def booted(self, node_id: int) -> bool:
+        """Whether a boot-up of ``node_id`` arrived since the last :meth:`clear`."""
+        with self._cond:
+            return node_id in self._booted
 
     def wait(self, node_ids: Iterable[int], timeout_s: float) -> set[int]:
         """Wait until every node booted or ``timeout_s`` (real time) passed.

@@ -82,7 +82,7 @@ def resolve_object(od: ObjectDictionary, ref: ObjectRef, node_id: int) -> ODVari
     var: ODVariable | None = None
     if isinstance(ref, int) and not isinstance(ref, bool):
         var = find_variable(od, ref, 0)
-        if var is None and ref in od:
+        if ref in od and isinstance(od[ref], (ODRecord, ODArray)):
             raise DriverError(f"node {node_id}: 0x{ref:04X} is a record/array; "
                               f"name a subindex, e.g. '0x{ref:04X}.1'")
     elif isinstance(ref, str):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -61,6 +62,8 @@ class PdoEntry:
         Two's complement integer.
     name
         EDS parameter name.
+    data_type
+        EDS data type code (0x0007 UNSIGNED32, 0x0008 REAL32...).
     """
 
     index: int
@@ -68,6 +71,12 @@ class PdoEntry:
     size_bits: int
     signed: bool
     name: str
+    data_type: int = 0
+
+    @property
+    def is_float(self) -> bool:
+        """REAL32 or REAL64: carried as IEEE 754 little-endian."""
+        return self.data_type in datatypes.FLOAT_TYPES
 
     @property
     def mapping_value(self) -> int:
@@ -113,19 +122,22 @@ class PdoLayout:
                 return k
         return None
 
-    def pack(self, values: Sequence[int]) -> bytes:
-        """Frame data for one integer per entry (values are wrapped to the entry width)."""
+    def pack(self, values: Sequence[int | float]) -> bytes:
+        """Frame data for one value per entry (integers are wrapped to the entry width)."""
         if len(values) != len(self.entries):
             raise ValueError(f"{self.label}: expected {len(self.entries)} values, "
                              f"found {len(values)}")
         out = bytearray()
         for e, v in zip(self.entries, values, strict=True):
+            if e.is_float:
+                out += struct.pack("<f" if e.size_bits == 32 else "<d", float(v))
+                continue
             nbytes = e.size_bits // 8
             out += (int(v) & ((1 << e.size_bits) - 1)).to_bytes(nbytes, "little")
         return bytes(out)
 
-    def unpack(self, data: bytes | bytearray) -> list[int]:
-        """One integer per entry from frame data.
+    def unpack(self, data: bytes | bytearray) -> list[int | float]:
+        """One value per entry from frame data (float for REAL32/REAL64 entries).
 
         Raises
         ------
@@ -135,13 +147,90 @@ class PdoLayout:
         if len(data) < self.size_bytes:
             raise ValueError(f"{self.label}: expected {self.size_bytes} data bytes, "
                              f"found {len(data)}")
-        out = []
+        out: list[int | float] = []
         pos = 0
         for e in self.entries:
             n = e.size_bits // 8
-            out.append(int.from_bytes(data[pos:pos + n], "little", signed=e.signed))
+            if e.is_float:
+                out.append(struct.unpack_from("<f" if n == 4 else "<d", data, pos)[0])
+            else:
+                out.append(int.from_bytes(data[pos:pos + n], "little", signed=e.signed))
             pos += n
         return out
+
+
+def check_pdo_objects(od: ObjectDictionary, node_id: int, direction: PdoDirection,
+                      number: int) -> None:
+    """Check that the EDS has the communication and mapping objects of one PDO.
+
+    Raises
+    ------
+    DriverError
+        Naming the node, the PDO and the missing object.
+    """
+    label = f"{direction.value}{number}"
+    comm = direction.communication_base + number - 1
+    mapping = direction.mapping_base + number - 1
+    for index, sub in ((comm, 1), (comm, 2), (mapping, 0)):
+        if find_variable(od, index, sub) is None:
+            raise DriverError(f"node {node_id}: {label} needs {describe(index, sub)}, "
+                              "which the EDS does not have")
+
+
+def mapped_entry(od: ObjectDictionary, node_id: int, direction: PdoDirection, number: int,
+                 k: int, ref: ObjectRef) -> PdoEntry:
+    """Check entry ``k`` (1-based) of a PDO against the EDS and give it.
+
+    Checks the mapping entry object exists, the object exists, is PDO-mappable, has
+    the access the direction needs (RPDO: writable, TPDO: readable) and is an integer
+    of whole bytes or a REAL32/REAL64.
+
+    Raises
+    ------
+    DriverError
+        Naming node, PDO, entry, index and subindex of what is missing or wrong.
+    """
+    label = f"{direction.value}{number}"
+    mapping = direction.mapping_base + number - 1
+    if find_variable(od, mapping, k) is None:
+        raise DriverError(f"node {node_id}: {label} maps {k} objects or more but the EDS "
+                          f"has no mapping entry {describe(mapping, k)}")
+    var = resolve_object(od, ref, node_id)
+    where = f"node {node_id}: {label} entry {k}: {describe(var.index, var.subindex)} " \
+            f"({var.name})"
+    if not var.pdo_mappable:
+        raise DriverError(f"{where} is not PDO-mappable in the EDS")
+    if direction is PdoDirection.RPDO and not var.writable:
+        raise DriverError(f"{where} is {var.access_type}; an RPDO needs a writable object")
+    if direction is PdoDirection.TPDO and not var.readable:
+        raise DriverError(f"{where} is {var.access_type}; a TPDO needs a readable object")
+    numeric = var.data_type in datatypes.INTEGER_TYPES or var.data_type in (
+        datatypes.REAL32, datatypes.REAL64)
+    if not numeric or len(var) % 8:
+        raise DriverError(f"{where}: only whole-byte integer or REAL32/REAL64 objects can be "
+                          f"mapped, found data type 0x{var.data_type:04X}")
+    return PdoEntry(var.index, var.subindex, len(var), var.data_type in datatypes.SIGNED_TYPES,
+                    var.name, int(var.data_type or 0))
+
+
+def layout_of(direction: PdoDirection, number: int, node_id: int,
+              entries: Sequence[PdoEntry], cob_id: int | None = None) -> PdoLayout:
+    """The layout of checked entries; refuses more than 64 bits.
+
+    Raises
+    ------
+    DriverError
+        When the entries are empty or exceed 64 bits.
+    """
+    label = f"{direction.value}{number}"
+    if not entries:
+        raise DriverError(f"node {node_id}: {label} mapping is empty")
+    total = sum(e.size_bits for e in entries)
+    if total > MAX_PDO_BITS:
+        raise DriverError(f"node {node_id}: {label} maps {total} bits, more than "
+                          f"{MAX_PDO_BITS}")
+    cob = default_cob_id(direction, number, node_id) if cob_id is None else cob_id
+    return PdoLayout(direction, number, cob, tuple(entries))
 
 
 def build_layout(
@@ -154,50 +243,19 @@ def build_layout(
 ) -> PdoLayout:
     """Check a mapping against the EDS and give its layout.
 
-    Checks that the PDO's communication and mapping objects exist with enough
-    subindices, and that every mapped object exists, is PDO-mappable, has the access
-    the direction needs (RPDO: writable, TPDO: readable), is an integer of whole bytes,
-    and that the total fits 64 bits.
+    See :func:`check_pdo_objects`, :func:`mapped_entry` and :func:`layout_of`.
 
     Raises
     ------
     DriverError
         Naming node, PDO, index and subindex of what is missing or wrong.
     """
-    label = f"{direction.value}{number}"
-    comm = direction.communication_base + number - 1
-    mapping = direction.mapping_base + number - 1
-    for index, sub in ((comm, 1), (comm, 2), (mapping, 0)):
-        if find_variable(od, index, sub) is None:
-            raise DriverError(f"node {node_id}: {label} needs {describe(index, sub)}, "
-                              "which the EDS does not have")
+    check_pdo_objects(od, node_id, direction, number)
     if not refs:
-        raise DriverError(f"node {node_id}: {label} mapping is empty")
-    entries: list[PdoEntry] = []
-    for k, ref in enumerate(refs, start=1):
-        if find_variable(od, mapping, k) is None:
-            raise DriverError(f"node {node_id}: {label} maps {len(refs)} objects but the EDS "
-                              f"has no mapping entry {describe(mapping, k)}")
-        var = resolve_object(od, ref, node_id)
-        where = f"node {node_id}: {label} entry {k}: {describe(var.index, var.subindex)} " \
-                f"({var.name})"
-        if not var.pdo_mappable:
-            raise DriverError(f"{where} is not PDO-mappable in the EDS")
-        if direction is PdoDirection.RPDO and not var.writable:
-            raise DriverError(f"{where} is {var.access_type}; an RPDO needs a writable object")
-        if direction is PdoDirection.TPDO and not var.readable:
-            raise DriverError(f"{where} is {var.access_type}; a TPDO needs a readable object")
-        if var.data_type not in datatypes.INTEGER_TYPES or len(var) % 8:
-            raise DriverError(f"{where}: only whole-byte integer objects can be mapped, "
-                              f"found data type 0x{var.data_type:04X}")
-        entries.append(PdoEntry(var.index, var.subindex, len(var),
-                                var.data_type in datatypes.SIGNED_TYPES, var.name))
-    total = sum(e.size_bits for e in entries)
-    if total > MAX_PDO_BITS:
-        raise DriverError(f"node {node_id}: {label} maps {total} bits, more than "
-                          f"{MAX_PDO_BITS}")
-    cob = default_cob_id(direction, number, node_id) if cob_id is None else cob_id
-    return PdoLayout(direction, number, cob, tuple(entries))
+        raise DriverError(f"node {node_id}: {direction.value}{number} mapping is empty")
+    entries = [mapped_entry(od, node_id, direction, number, k, ref)
+               for k, ref in enumerate(refs, start=1)]
+    return layout_of(direction, number, node_id, entries, cob_id)
 
 
 def pdo_configuration_writes(
@@ -205,12 +263,20 @@ def pdo_configuration_writes(
     node_id: int,
     layout: PdoLayout,
     transmission_type: int,
+    inhibit_time_ms: float = 0.0,
+    event_timer_ms: int = 0,
 ) -> list[SdoWrite]:
     """The CiA 301 sequence that installs ``layout``.
 
     Disable the PDO (COB-ID bit 31), set the transmission type, clear the entry count,
-    write the entries, set the count, write the event timer 0 for a TPDO when the EDS
-    has it, re-enable the PDO with its COB-ID.
+    write the entries, set the count; for a TPDO write the inhibit time (100 us units,
+    only when not 0) and the event timer (the EDS's, off unless asked for); re-enable
+    the PDO with its COB-ID.
+
+    Raises
+    ------
+    DriverError
+        When an inhibit time or event timer is asked for and the EDS lacks the object.
     """
     label = layout.label
     comm = layout.direction.communication_base + layout.number - 1
@@ -227,8 +293,14 @@ def pdo_configuration_writes(
     w.append(encoded_write(od, node_id, mapping, 0, len(layout.entries),
                            f"{label} mapping count"))
     if layout.direction is PdoDirection.TPDO:
+        if inhibit_time_ms > 0:
+            w.append(encoded_write(od, node_id, comm, 3, round(inhibit_time_ms * 10),
+                                   f"{label} inhibit time (100 us)"))
         timer = find_variable(od, comm, 5)
-        if timer is not None and timer.writable:
+        if event_timer_ms > 0:
+            w.append(encoded_write(od, node_id, comm, 5, event_timer_ms,
+                                   f"{label} event timer (ms)"))
+        elif timer is not None and timer.writable:
             w.append(encoded_write(od, node_id, comm, 5, 0, f"{label} event timer off"))
     w.append(encoded_write(od, node_id, comm, 1, layout.cob_id, f"{label} enable"))
     return w

@@ -1,4 +1,4 @@
-"""The SDO configuration sequence of one CiA 402 drive, built from its EDS, and its run."""
+"""The SDO configuration sequence of one node, built from its EDS, and its run."""
 
 from __future__ import annotations
 
@@ -8,16 +8,16 @@ from typing import Protocol
 from canopen.objectdictionary import ObjectDictionary
 from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
+from runtime.drivers.canopen.node_mapping import NodeMapping, map_node
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, resolve_object
 from runtime.drivers.canopen.pdo_mapping import (
     PdoDirection,
     PdoLayout,
-    build_layout,
     disable_unused_writes,
     pdo_configuration_writes,
 )
 from runtime.drivers.canopen.sdo_write import SdoWrite, encoded_write
-from runtime.drivers.canopen.settings import DriveSettings, MasterSettings
+from runtime.drivers.canopen.settings import DriveSettings, MasterSettings, Profile
 from runtime.errors import DriverError, DriverTimeout
 
 CIA402_PROFILE = 402
@@ -41,11 +41,20 @@ class SdoClientLike(Protocol):
 
 @dataclass(frozen=True)
 class DrivePlan:
-    """What the master will write to a drive and the PDO layouts that result."""
+    """What the master will write to a node and the PDOs that result."""
 
     writes: tuple[SdoWrite, ...]
-    rpdo: PdoLayout
-    tpdo: PdoLayout
+    mapping: NodeMapping
+
+    @property
+    def rpdo(self) -> PdoLayout:
+        """RPDO1's layout (the first one)."""
+        return self.mapping.rpdos[0].layout
+
+    @property
+    def tpdo(self) -> PdoLayout:
+        """TPDO1's layout (the first one)."""
+        return self.mapping.tpdos[0].layout
 
 
 def interpolation_period(period_ms: float) -> tuple[int, int]:
@@ -64,44 +73,60 @@ def interpolation_period(period_ms: float) -> tuple[int, int]:
     raise ValueError(f"cannot express {period_ms} ms as units * 10^index s with units 1..255")
 
 
-def _require_mapped(layout: PdoLayout, node_id: int, needed: list[tuple[int, int]]) -> None:
-    for index, sub in needed:
-        if layout.position(index, sub) is None:
-            raise DriverError(f"node {node_id}: {layout.label} must map "
-                              f"{describe(index, sub)}, the mapping has "
-                              + ", ".join(describe(e.index, e.subindex) for e in layout.entries))
+def eds_profile_issue(od: ObjectDictionary, drive: DriveSettings) -> str | None:
+    """Why the EDS's device type 0x1000 does not match the node's profile, None if it does."""
+    if drive.profile is Profile.NONE:
+        return None
+    device_type = find_variable(od, 0x1000, 0)
+    if device_type is None or not isinstance(device_type.default, int):
+        return None
+    if device_type.default & 0xFFFF != drive.profile.value:
+        return (f"node {drive.node_id}: EDS device type 0x{device_type.default:08X} is not "
+                f"a CiA {drive.profile.value} device (expected profile {drive.profile.value} "
+                "in the low 16 bits)")
+    return None
 
 
-def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSettings) -> DrivePlan:
-    """Check the drive's EDS and build its configuration writes, without bus traffic.
+def heartbeat_issue(drive: DriveSettings, master: MasterSettings) -> str | None:
+    """Why the node's producer heartbeat does not suit the master's consumer time."""
+    if master.heartbeat_consumer_ms <= 0:
+        return None
+    if drive.heartbeat_ms <= 0:
+        return (f"node {drive.node_id}: heartbeat_consumer_ms is "
+                f"{master.heartbeat_consumer_ms} but the node's heartbeat_ms is 0")
+    if drive.heartbeat_ms >= master.heartbeat_consumer_ms:
+        return (f"node {drive.node_id}: heartbeat_ms {drive.heartbeat_ms} must be shorter "
+                f"than heartbeat_consumer_ms {master.heartbeat_consumer_ms}")
+    return None
+
+
+def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSettings,
+               device: str = "") -> DrivePlan:
+    """Check the node's EDS and build its configuration writes, without bus traffic.
 
     Raises
     ------
     DriverError
-        Naming node, index and subindex of each missing or unsuitable object.
+        Naming node, index and subindex of each missing or unsuitable object (every
+        mapping problem, one per line).
     """
     n = drive.node_id
-    device_type = find_variable(od, 0x1000, 0)
-    if (device_type is not None and isinstance(device_type.default, int)
-            and device_type.default & 0xFFFF != CIA402_PROFILE):
-            raise DriverError(f"node {n}: EDS device type 0x{device_type.default:08X} is not "
-                              "a CiA 402 drive (expected profile 402 in the low 16 bits)")
-    rpdo = build_layout(od, n, PdoDirection.RPDO, 1, drive.rpdo)
-    tpdo = build_layout(od, n, PdoDirection.TPDO, 1, drive.tpdo)
-    _require_mapped(rpdo, n, [CONTROLWORD, TARGET_POSITION])
-    _require_mapped(tpdo, n, [STATUSWORD, POSITION_ACTUAL])
-    for index in (0x6040, 0x6041, 0x6060, 0x6064, 0x607A):
-        if find_variable(od, index, 0) is None:
-            raise DriverError(f"node {n}: CiA 402 object {describe(index, 0)} is not in the EDS")
+    problem = eds_profile_issue(od, drive)
+    if problem is not None:
+        raise DriverError(problem)
+    mapping, issues = map_node(od, device, drive)
+    if issues:
+        raise DriverError("\n".join(message for _, message in issues))
+    if drive.profile is Profile.CIA402:
+        for index in (0x6040, 0x6041, 0x6060, 0x6064, 0x607A):
+            if find_variable(od, index, 0) is None:
+                raise DriverError(f"node {n}: CiA 402 object {describe(index, 0)} is not in "
+                                  "the EDS")
+    problem = heartbeat_issue(drive, master)
+    if problem is not None:
+        raise DriverError(problem)
 
     w: list[SdoWrite] = []
-    if master.heartbeat_consumer_ms > 0:
-        if drive.heartbeat_ms <= 0:
-            raise DriverError(f"node {n}: heartbeat_consumer_ms is {master.heartbeat_consumer_ms}"
-                              " but the drive's heartbeat_ms is 0")
-        if drive.heartbeat_ms >= master.heartbeat_consumer_ms:
-            raise DriverError(f"node {n}: heartbeat_ms {drive.heartbeat_ms} must be shorter "
-                              f"than heartbeat_consumer_ms {master.heartbeat_consumer_ms}")
     w.append(encoded_write(od, n, 0x1017, 0, drive.heartbeat_ms, "producer heartbeat time"))
     sync_cob = find_variable(od, 0x1005, 0)
     if sync_cob is not None and sync_cob.writable:
@@ -110,11 +135,31 @@ def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSetting
     if cycle is not None and cycle.writable:
         w.append(encoded_write(od, n, 0x1006, 0, round(master.sync_period_ms * 1000),
                                "communication cycle period (us)"))
-    w += disable_unused_writes(od, n, PdoDirection.RPDO, {1})
-    w += disable_unused_writes(od, n, PdoDirection.TPDO, {1})
-    w += pdo_configuration_writes(od, n, rpdo, SYNC_TRANSMISSION)
-    w += pdo_configuration_writes(od, n, tpdo, SYNC_TRANSMISSION)
-    w.append(encoded_write(od, n, 0x6060, 0, drive.mode.value, "modes of operation"))
+    w += disable_unused_writes(od, n, PdoDirection.RPDO,
+                               set(range(1, len(mapping.rpdos) + 1)))
+    w += disable_unused_writes(od, n, PdoDirection.TPDO,
+                               set(range(1, len(mapping.tpdos) + 1)))
+    for plan in (*mapping.rpdos, *mapping.tpdos):
+        s = plan.settings
+        w += pdo_configuration_writes(od, n, plan.layout, s.transmission_type,
+                                      s.inhibit_time_ms, s.event_timer_ms)
+    if drive.profile is Profile.CIA402:
+        w += _cia402_writes(od, drive, master)
+    for extra in drive.sdo:
+        if isinstance(extra.ref, int):
+            index, sub = extra.ref, extra.subindex
+        else:
+            var = resolve_object(od, extra.ref, n) if extra.subindex == 0 else None
+            index = var.index if var is not None else int(str(extra.ref), 0)
+            sub = var.subindex if var is not None else extra.subindex
+        w.append(encoded_write(od, n, index, sub, extra.value, "user SDO"))
+    return DrivePlan(tuple(w), mapping)
+
+
+def _cia402_writes(od: ObjectDictionary, drive: DriveSettings,
+                   master: MasterSettings) -> list[SdoWrite]:
+    n = drive.node_id
+    w = [encoded_write(od, n, 0x6060, 0, drive.mode.value, "modes of operation")]
     if find_variable(od, 0x60C2, 1) is not None and find_variable(od, 0x60C2, 2) is not None:
         try:
             units, index = interpolation_period(master.sync_period_ms)
@@ -128,15 +173,7 @@ def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSetting
     if drive.following_error_timeout_ms is not None:
         w.append(encoded_write(od, n, 0x6066, 0, drive.following_error_timeout_ms,
                                "following error time out (ms)"))
-    for extra in drive.sdo:
-        if isinstance(extra.ref, int):
-            index, sub = extra.ref, extra.subindex
-        else:
-            var = resolve_object(od, extra.ref, n) if extra.subindex == 0 else None
-            index = var.index if var is not None else int(str(extra.ref), 0)
-            sub = var.subindex if var is not None else extra.subindex
-        w.append(encoded_write(od, n, index, sub, extra.value, "user SDO"))
-    return DrivePlan(tuple(w), rpdo, tpdo)
+    return w
 
 
 def check_device_type(sdo: SdoClientLike, node_id: int) -> int:

@@ -23,6 +23,22 @@ class DriveMode(Enum):
     CSP = CSP_MODE
 
 
+class Profile(Enum):
+    """Device profile of a node (value: the profile number in the low 16 bits of 0x1000)."""
+
+    CIA402 = 402
+    """Drive: the master runs the CiA 402 state machine in CSP."""
+    CIA401 = 401
+    """Generic I/O module: digital and analog channels as variables."""
+    NONE = 0
+    """Any node: only the mapped objects, no profile behaviour."""
+
+    @classmethod
+    def named(cls, text: str) -> Profile:
+        """``"cia402"``, ``"cia401"`` or ``"none"``."""
+        return {"cia402": cls.CIA402, "cia401": cls.CIA401, "none": cls.NONE}[text]
+
+
 class NmtReset(Enum):
     """Which NMT reset the master sends before configuring."""
 
@@ -33,17 +49,79 @@ class NmtReset(Enum):
 _OBJECT_REF = AnyOf((Scalar("int", minimum=0, maximum=0xFFFF), Scalar("str")),
                     doc="object index (0x6040), 'index.sub' text or EDS parameter name")
 
+MAX_PDOS = 4
+"""PDOs per direction the master configures (the predefined connection set)."""
+
+OBJECT_MAPPING_SCHEMA = Record(
+    {
+        "object": _OBJECT_REF,
+        "variable": Scalar("str", doc="variable name under <device>.<node> (default: the "
+                                      "EDS parameter name in snake_case)"),
+        "type": Scalar("str", doc="IEC type of the variable (default: from the EDS data "
+                                  "type); must hold every value of the object"),
+        "address": Scalar("str", doc="IEC direct address, e.g. %IW10 (TPDO) or %QW4 (RPDO)"),
+    },
+    required=("object",),
+    doc="one mapped object and the variable it feeds",
+)
+
+PDO_SCHEMA = Record(
+    {
+        "objects": ListOf(AnyOf((OBJECT_MAPPING_SCHEMA, _OBJECT_REF),
+                                doc="an object (0x606C, '0x6401.1', EDS name) or "
+                                    "{object, variable, type, address}"), min_items=1,
+                          max_items=8, doc="mapped objects in frame order (64 bits at most)"),
+        "transmission_type": Scalar("int", default=1, minimum=0, maximum=255,
+                                    doc="1..240: every n-th SYNC; 254/255: event-driven"),
+        "inhibit_time_ms": Scalar("float", default=0.0, minimum=0.0, maximum=6553.5,
+                                  doc="TPDO minimum spacing, written to 0x18xx.3 (0.1 ms units)"),
+        "event_timer_ms": Scalar("int", default=0, minimum=0, maximum=65535,
+                                 doc="TPDO event timer, written to 0x18xx.5 (0 = off)"),
+        "cob_id": Scalar("int", minimum=1, maximum=0x7FF,
+                         doc="COB-ID (default: the predefined connection set)"),
+    },
+    required=("objects",),
+    doc="one PDO",
+)
+
+IDENTITY_SCHEMA = Record(
+    {
+        "device_type": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
+                              doc="expected 0x1000 (default: the EDS value's profile)"),
+        "vendor_id": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
+                            doc="expected 0x1018.1 (default: EDS VendorNumber)"),
+        "product_code": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
+                               doc="expected 0x1018.2 (default: EDS ProductNumber)"),
+        "revision": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
+                           doc="expected 0x1018.3 (not checked when absent)"),
+        "serial": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
+                         doc="expected 0x1018.4 (not checked when absent)"),
+    },
+    doc="what the node must report before it is configured",
+)
+
 DRIVE_SCHEMA = Record(
     {
         "node_id": Scalar("int", minimum=1, maximum=127, doc="CANopen node id"),
         "eds": Scalar("path", doc="EDS file, relative to the project file's folder"),
+        "profile": Scalar("str", choices=("cia402", "cia401", "none"),
+                          doc="device profile (default: cia402 under drives, none under nodes)"),
+        "mandatory": Scalar("bool", default=True,
+                            doc="false: missing at boot is a WARNING, configured on boot-up"),
+        "identity": IDENTITY_SCHEMA,
+        "rpdos": ListOf(PDO_SCHEMA, max_items=MAX_PDOS, doc="RPDO1..4 (master to node)"),
+        "tpdos": ListOf(PDO_SCHEMA, max_items=MAX_PDOS, doc="TPDO1..4 (node to master)"),
+        "input_address": Scalar("int", minimum=0, doc="first %I byte of the TPDO variables "
+                                                      "without an address (consecutive)"),
+        "output_address": Scalar("int", minimum=0, doc="first %Q byte of the RPDO variables "
+                                                       "without an address (consecutive)"),
         "mode": Scalar("str", default="csp", choices=("csp",), doc="mode of operation"),
         "heartbeat_ms": Scalar("int", default=10, minimum=0, maximum=65535,
                                doc="producer heartbeat time written to 0x1017 (0 = off)"),
-        "rpdo": ListOf(_OBJECT_REF, min_items=2, max_items=8,
-                       doc="RPDO1 mapping; must include 0x6040 and 0x607A"),
-        "tpdo": ListOf(_OBJECT_REF, min_items=2, max_items=8,
-                       doc="TPDO1 mapping; must include 0x6041 and 0x6064"),
+        "rpdo": ListOf(_OBJECT_REF, min_items=1, max_items=8,
+                       doc="RPDO1 objects (short form of rpdos[0].objects)"),
+        "tpdo": ListOf(_OBJECT_REF, min_items=1, max_items=8,
+                       doc="TPDO1 objects (short form of tpdos[0].objects)"),
         "following_error_window": Scalar("int", minimum=0, maximum=0xFFFFFFFF,
                                          doc="counts, written to 0x6065 when given"),
         "following_error_timeout_ms": Scalar("int", minimum=0, maximum=65535,
@@ -57,7 +135,7 @@ DRIVE_SCHEMA = Record(
                       doc="extra SDO downloads after the standard configuration"),
     },
     required=("node_id", "eds"),
-    doc="one CiA 402 drive",
+    doc="one CANopen node",
 )
 
 MASTER_SCHEMA = Record(
@@ -77,10 +155,14 @@ MASTER_SCHEMA = Record(
         "tpdo_timeout_cycles": Scalar("int", default=2, minimum=1,
                                       doc="cycles without TPDO before pdo_timeout"),
         "nmt_reset": Scalar("str", default="node", choices=("node", "communication")),
-        "drives": MapOf(DRIVE_SCHEMA, min_items=1, doc="drive name -> drive"),
+        "heartbeat_producer_ms": Scalar("int", default=0, minimum=0, maximum=65535,
+                                        doc="the master's own heartbeat period (0 = off)"),
+        "master_node_id": Scalar("int", default=127, minimum=1, maximum=127,
+                                 doc="node id of the master's heartbeat (0x700 + id)"),
+        "drives": MapOf(DRIVE_SCHEMA, doc="node name -> node (profile cia402 by default)"),
+        "nodes": MapOf(DRIVE_SCHEMA, doc="node name -> node (profile none by default)"),
     },
-    required=("drives",),
-    doc="CANopen master for CiA 402 drives",
+    doc="CANopen master: CiA 402 drives and any other nodes",
 )
 
 
@@ -94,20 +176,83 @@ class ExtraSdo:
 
 
 @dataclass(frozen=True)
+class ObjectMapping:
+    """One mapped object of a PDO and the variable it feeds or drains.
+
+    Attributes
+    ----------
+    ref
+        Index, ``"index.sub"`` text or EDS parameter name.
+    variable
+        Name under ``<device>.<node>``; None for the default (EDS name in snake_case).
+    iec_type
+        IEC type name; None for the default from the EDS data type.
+    address
+        IEC direct address text, or None.
+    """
+
+    ref: ObjectRef
+    variable: str | None = None
+    iec_type: str | None = None
+    address: str | None = None
+
+
+@dataclass(frozen=True)
+class PdoSettings:
+    """One PDO of a node (see :data:`PDO_SCHEMA`); times in ms."""
+
+    objects: tuple[ObjectMapping, ...]
+    transmission_type: int = 1
+    inhibit_time_ms: float = 0.0
+    event_timer_ms: int = 0
+    cob_id: int | None = None
+    key: str = ""
+    """Key path of the PDO relative to the node (``tpdos[1]`` or ``tpdo``)."""
+
+    @property
+    def refs(self) -> tuple[ObjectRef, ...]:
+        """The object references in frame order."""
+        return tuple(o.ref for o in self.objects)
+
+
+@dataclass(frozen=True)
+class Identity:
+    """Expected identity of a node; None fields come from the EDS or are not checked."""
+
+    device_type: int | None = None
+    vendor_id: int | None = None
+    product_code: int | None = None
+    revision: int | None = None
+    serial: int | None = None
+
+
+@dataclass(frozen=True)
 class DriveSettings:
-    """Typed settings of one drive (see :data:`DRIVE_SCHEMA`)."""
+    """Typed settings of one node (see :data:`DRIVE_SCHEMA`)."""
 
     name: str
     node_id: int
     eds: Path
     mode: DriveMode
     heartbeat_ms: int
-    rpdo: tuple[ObjectRef, ...]
-    tpdo: tuple[ObjectRef, ...]
+    rpdos: tuple[PdoSettings, ...]
+    tpdos: tuple[PdoSettings, ...]
     following_error_window: int | None
     following_error_timeout_ms: int | None
     enable_timeout_ms: float
     sdo: tuple[ExtraSdo, ...]
+    profile: Profile = Profile.CIA402
+    mandatory: bool = True
+    identity: Identity = Identity()
+    input_address: int | None = None
+    output_address: int | None = None
+    group: str = "drives"
+    """Settings key holding the node (``drives`` or ``nodes``), for error paths."""
+
+    @property
+    def key(self) -> str:
+        """Key path of the node relative to the device (``drives.winch1``)."""
+        return f"{self.group}.{self.name}"
 
 
 @dataclass(frozen=True)
@@ -125,6 +270,8 @@ class MasterSettings:
     tpdo_timeout_cycles: int
     nmt_reset: NmtReset
     drives: tuple[DriveSettings, ...]
+    heartbeat_producer_ms: int = 0
+    master_node_id: int = 127
 
 
 def _get(settings: Mapping[str, Any], schema: Record, key: str) -> Any:
@@ -135,15 +282,55 @@ def _get(settings: Mapping[str, Any], schema: Record, key: str) -> Any:
     return value
 
 
-def _drive(name: str, raw: Mapping[str, Any]) -> DriveSettings:
+def _object(raw: Any) -> ObjectMapping:
+    if isinstance(raw, Mapping):
+        return ObjectMapping(raw["object"], raw.get("variable"), raw.get("type"),
+                             raw.get("address"))
+    return ObjectMapping(raw)
+
+
+def _pdo(raw: Mapping[str, Any], key: str) -> PdoSettings:
+    unknown = sorted(set(raw) - set(PDO_SCHEMA.fields))
+    if unknown or "objects" not in raw:
+        raise DriverError(f"{key}: expected keys {sorted(PDO_SCHEMA.fields)} with 'objects', "
+                          f"found {sorted(raw)}")
+    return PdoSettings(
+        objects=tuple(_object(o) for o in raw["objects"]),
+        transmission_type=int(_get(raw, PDO_SCHEMA, "transmission_type")),
+        inhibit_time_ms=float(_get(raw, PDO_SCHEMA, "inhibit_time_ms")),
+        event_timer_ms=int(_get(raw, PDO_SCHEMA, "event_timer_ms")),
+        cob_id=raw.get("cob_id"),
+        key=key,
+    )
+
+
+def _pdos(raw: Mapping[str, Any], short: str, long: str, profile: Profile,
+          default: tuple[ObjectRef, ...], node: str) -> tuple[PdoSettings, ...]:
+    if raw.get(short) and raw.get(long):
+        raise DriverError(f"node {node!r}: give {short!r} (PDO1 objects) or {long!r}, not both")
+    if raw.get(long):
+        return tuple(_pdo(p, f"{long}[{k}]") for k, p in enumerate(raw[long]))
+    if raw.get(short):
+        return (PdoSettings(tuple(_object(o) for o in raw[short]), key=short),)
+    if profile is Profile.CIA402:
+        return (PdoSettings(tuple(ObjectMapping(r) for r in default), key=short),)
+    return ()
+
+
+def _identity(raw: Mapping[str, Any] | None) -> Identity:
+    raw = raw or {}
+    return Identity(**{k: raw.get(k) for k in IDENTITY_SCHEMA.fields})
+
+
+def _drive(name: str, raw: Mapping[str, Any], group: str = "drives") -> DriveSettings:
     for key in DRIVE_SCHEMA.required:
         if key not in raw:
-            raise DriverError(f"drive {name!r}: missing key {key!r}")
+            raise DriverError(f"node {name!r}: missing key {key!r}")
     unknown = sorted(set(raw) - set(DRIVE_SCHEMA.fields))
     if unknown:
-        raise DriverError(f"drive {name!r}: unknown keys {unknown}")
-    rpdo = raw.get("rpdo")
-    tpdo = raw.get("tpdo")
+        raise DriverError(f"node {name!r}: unknown keys {unknown}")
+    profile = Profile.named(str(raw.get("profile")
+                                or ("cia402" if group == "drives" else "none")))
     extra = tuple(ExtraSdo(e["index"], int(e.get("subindex", 0)), e["value"])
                   for e in raw.get("sdo") or ())
     return DriveSettings(
@@ -152,12 +339,18 @@ def _drive(name: str, raw: Mapping[str, Any]) -> DriveSettings:
         eds=Path(str(raw["eds"])),
         mode=DriveMode[str(_get(raw, DRIVE_SCHEMA, "mode")).upper()],
         heartbeat_ms=int(_get(raw, DRIVE_SCHEMA, "heartbeat_ms")),
-        rpdo=tuple(rpdo) if rpdo else DEFAULT_RPDO,
-        tpdo=tuple(tpdo) if tpdo else DEFAULT_TPDO,
+        rpdos=_pdos(raw, "rpdo", "rpdos", profile, DEFAULT_RPDO, name),
+        tpdos=_pdos(raw, "tpdo", "tpdos", profile, DEFAULT_TPDO, name),
         following_error_window=raw.get("following_error_window"),
         following_error_timeout_ms=raw.get("following_error_timeout_ms"),
         enable_timeout_ms=float(_get(raw, DRIVE_SCHEMA, "enable_timeout_ms")),
         sdo=extra,
+        profile=profile,
+        mandatory=bool(_get(raw, DRIVE_SCHEMA, "mandatory")),
+        identity=_identity(raw.get("identity")),
+        input_address=raw.get("input_address"),
+        output_address=raw.get("output_address"),
+        group=group,
     )
 
 
@@ -170,21 +363,28 @@ def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
     Raises
     ------
     DriverError
-        On a missing drive key, an unknown key, or two drives on one node id.
+        On a missing node key, an unknown key, no node at all, or two nodes on one
+        node id.
     """
     unknown = sorted(set(settings) - set(MASTER_SCHEMA.fields))
     if unknown:
         raise DriverError(f"unknown canopen settings keys {unknown}")
-    drives_raw = settings.get("drives") or {}
-    if not drives_raw:
-        raise DriverError("canopen settings need at least one entry under 'drives'")
-    drives = tuple(_drive(str(n), d) for n, d in drives_raw.items())
+    drives: list[DriveSettings] = []
+    for group in ("drives", "nodes"):
+        raw = settings.get(group) or {}
+        drives += [_drive(str(n), d, group) for n, d in raw.items()]
+    if not drives:
+        raise DriverError("canopen settings need at least one entry under 'drives' or 'nodes'")
     seen: dict[int, str] = {}
+    names: set[str] = set()
     for d in drives:
         if d.node_id in seen:
-            raise DriverError(f"drives {seen[d.node_id]!r} and {d.name!r} share node id "
+            raise DriverError(f"nodes {seen[d.node_id]!r} and {d.name!r} share node id "
                               f"{d.node_id}")
+        if d.name in names:
+            raise DriverError(f"node name {d.name!r} is used under both drives and nodes")
         seen[d.node_id] = d.name
+        names.add(d.name)
 
     def g(key: str) -> Any:
         return _get(settings, MASTER_SCHEMA, key)
@@ -200,5 +400,7 @@ def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
         heartbeat_consumer_ms=int(g("heartbeat_consumer_ms")),
         tpdo_timeout_cycles=int(g("tpdo_timeout_cycles")),
         nmt_reset=NmtReset(str(g("nmt_reset"))),
-        drives=drives,
+        drives=tuple(drives),
+        heartbeat_producer_ms=int(g("heartbeat_producer_ms")),
+        master_node_id=int(g("master_node_id")),
     )
