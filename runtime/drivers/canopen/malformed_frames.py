@@ -29,7 +29,10 @@ class MalformedFrames:
 
     def __init__(self) -> None:
         self.counts: dict[FrameProblem, int] = {p: 0 for p in FrameProblem}
-        self.reported_total = 0
+        self.seen_total = 0
+        """Total at the last cycle that looked (cycle thread)."""
+        self.warned = False
+        """A WARNING was raised since the last acknowledge (cycle thread)."""
 
     def count(self, problem: FrameProblem) -> None:
         """One more frame with ``problem``."""

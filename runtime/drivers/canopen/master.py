@@ -621,12 +621,12 @@ class CanopenMaster(Driver):
     def _supervise_frames(self, link: _Link) -> None:
         m = link.malformed
         total = m.total
-        if total == m.reported_total:
+        if total == m.seen_total:
             return
-        first = m.reported_total == 0
-        m.reported_total = total
-        self.stats.errors += 1
-        if first:
+        self.stats.errors += total - m.seen_total
+        m.seen_total = total
+        if not m.warned:
+            m.warned = True
             self.report("malformed_frames",
                         f"{link.label} (node {link.node_id}): malformed or unexpected CAN "
                         f"frames dropped: {m.as_dict()} (counted in the status)",
@@ -820,7 +820,7 @@ class CanopenMaster(Driver):
             link.pdo_reported = False
             link.hb_reported = False
             link.clear_error_on_recovery = True
-            link.malformed.reported_total = 0 if link.malformed.total == 0 else -1
+            link.malformed.warned = False  # frames after the acknowledge warn again
 
     # ------------------------------------------------------------------ acyclic SDO
 
