@@ -39,7 +39,7 @@ from runtime.drivers.modbus.link import (
     Failure,
     ModbusLink,
     Outcome,
-    checked,
+    exchange,
     receive_response,
     send_request,
 )
@@ -49,6 +49,7 @@ from runtime.drivers.modbus.register_map import (
     AnalogInputMap,
     RegisterFunction,
 )
+from runtime.drivers.modbus.reply_check import Expected, check_reply
 from runtime.drivers.modbus.settings_resolver import resolve_settings
 from runtime.drivers.modbus.transport import TRANSPORT_FIELDS, TransportSettings, make_client
 from runtime.errors import ConfigError, DriverError
@@ -304,20 +305,23 @@ class ModbusAnalogInput(Driver):
         """Worker side: read every span, decode the block; raw values, shape (n,)."""
         device_id = self.transport.device_id
         parts: list[list[int]] = []
+        request_cls = (ReadInputRegistersRequest if self.map.function is RegisterFunction.INPUT
+                       else ReadHoldingRegistersRequest)
         for address, count in self.map.read_spans():
-            if self.map.function is RegisterFunction.INPUT:
-                rr = client.read_input_registers(address, count=count, device_id=device_id)
-            else:
-                rr = client.read_holding_registers(address, count=count, device_id=device_id)
+            request = request_cls(address=address, count=count, dev_id=device_id)
+            rr = exchange(client, request, self.transport.retries)
             what = f"read {self.map.function.value} registers {address}..{address + count - 1}"
-            registers = checked(rr, what).registers
-            if len(registers) != count:
-                raise ValueError(f"{what}: expected {count} registers, found {len(registers)}")
+            registers = check_reply(rr, self._expected(count, request.transaction_id),
+                                    what).registers
             parts.append(registers)
         block = np.fromiter(
             (r for part in parts for r in part), dtype=np.uint16, count=self.map.register_count
         )
         return self.map.decode(block)
+
+    def _expected(self, count: int, transaction_id: int | None = None) -> Expected:
+        fc = 4 if self.map.function is RegisterFunction.INPUT else 3
+        return Expected(fc, self.transport.device_id, count, transaction_id=transaction_id)
 
     def _send_read(self, client: ModbusBaseSyncClient) -> ModbusPDU:
         """Inline read, first half: send the request for the single span."""
@@ -334,9 +338,8 @@ class ModbusAnalogInput(Driver):
         address, count = self._single_span
         rr = receive_response(client, request, self.transport.retries)
         what = f"read {self.map.function.value} registers {address}..{address + count - 1}"
-        registers = checked(rr, what).registers
-        if len(registers) != count:
-            raise ValueError(f"{what}: expected {count} registers, found {len(registers)}")
+        expected = self._expected(count, request.transaction_id)
+        registers = check_reply(rr, expected, what).registers
         block = np.fromiter(registers, dtype=np.uint16, count=self.map.register_count)
         return self.map.decode(block)
 

@@ -141,38 +141,70 @@ def send_request(client: ModbusBaseSyncClient, request: ModbusPDU) -> ModbusPDU:
     return request
 
 
+LATE_WINDOW = 16
+"""A reply whose transaction id is one of this many before the request's is a late
+answer to an earlier, timed-out request: skipped. Any other mismatch is a fault."""
+
+
+def _is_late(tid: int, expected: int) -> bool:
+    behind = (expected - tid) & 0xFFFF
+    return 0 < behind <= LATE_WINDOW
+
+
 def receive_response(client: ModbusBaseSyncClient, request: ModbusPDU,
                      retries: int) -> ModbusPDU:
     """Wait for the answer to a request sent by :func:`send_request` (second half).
 
     Each attempt waits the client's timeout; an unanswered request is sent again up to
-    ``retries`` times, as pymodbus' ``sync_execute`` does.
+    ``retries`` times, as pymodbus' ``sync_execute`` does. Frames are taken whatever
+    their unit and transaction id (pymodbus would drop a mismatch silently and let the
+    request time out): a late answer to an earlier request is skipped, any other
+    mismatch is a protocol fault.
 
     Raises
     ------
     ModbusIOException
-        When no answer arrived, or one for another device or transaction.
+        When no answer arrived.
+    ExchangeError
+        ``Failure.PROTOCOL`` for an answer of another device or transaction.
     """
     transaction = client.transaction
+    rtu = request.transaction_id == 0
     for attempt in range(retries + 1):
         if attempt:
             transaction.pdu_send(request)
-        try:
-            response = transaction.sync_get_response(request.dev_id, request.transaction_id)
-        except TimeoutError:
+        response: ModbusPDU | None = None
+        while True:
+            try:
+                frame = transaction.sync_get_response(0, 0)
+            except TimeoutError:
+                break
+            if (not rtu and frame.transaction_id != request.transaction_id
+                    and _is_late(frame.transaction_id, request.transaction_id)):
+                continue
+            response = frame
+            break
+        if response is None:
             continue
         transaction.count_until_disconnect = transaction.max_until_disconnect
-        if (response.dev_id != request.dev_id
-                or response.transaction_id != request.transaction_id):
-            raise ModbusIOException(
-                f"answer for device {response.dev_id} transaction "
-                f"{response.transaction_id}, expected {request.dev_id} "
-                f"{request.transaction_id}", function_code=request.function_code)
+        if response.dev_id != request.dev_id and request.dev_id != 0:
+            raise ExchangeError(
+                Failure.PROTOCOL, f"answer from unit id {response.dev_id} to a request "
+                f"for unit id {request.dev_id}")
+        if not rtu and response.transaction_id != request.transaction_id:
+            raise ExchangeError(
+                Failure.PROTOCOL, f"answer with transaction id {response.transaction_id} "
+                f"to request {request.transaction_id}")
         response.retries = attempt
         return response
     transaction.count_until_disconnect -= 1
     raise ModbusIOException(f"No response received after {retries} retries",
                             function_code=request.function_code)
+
+
+def exchange(client: ModbusBaseSyncClient, request: ModbusPDU, retries: int) -> ModbusPDU:
+    """Send ``request`` and wait for its checked answer (both halves, one thread)."""
+    return receive_response(client, send_request(client, request), retries)
 
 
 _EXCEPTION_NAMES = {

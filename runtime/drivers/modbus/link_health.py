@@ -82,7 +82,10 @@ class LinkHealth:
         self.last_message = message
         too_old = now_s - self.last_good_s >= self.stale_after_s
         too_many = self.bad_after_misses is not None and self.misses >= self.bad_after_misses
-        if too_old or too_many:
+        # A reply to another request (function, unit, transaction, length) is no late
+        # data that may still come right: the device or the line is wrong.
+        wrong = failure is Failure.PROTOCOL
+        if too_old or too_many or wrong:
             self.quality = Quality.BAD
             if not self.lost:
                 self.lost = True
