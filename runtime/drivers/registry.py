@@ -14,6 +14,7 @@ from runtime.errors import ConfigError
 
 BUILTIN_DRIVERS: dict[str, tuple[str, str]] = {
     "canopen": ("runtime.drivers.canopen.master", "CanopenMaster"),
+    "modbus": ("runtime.drivers.modbus.device", "ModbusDevice"),
     "modbus_ai": ("runtime.drivers.modbus.analog_input", "ModbusAnalogInput"),
     "modbus_drives": ("runtime.drivers.modbus.drive", "ModbusDrives"),
 }

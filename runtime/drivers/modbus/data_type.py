@@ -14,6 +14,8 @@ class ModbusDataType(Enum):
     UINT16 = "uint16"
     INT32 = "int32"
     UINT32 = "uint32"
+    INT64 = "int64"
+    UINT64 = "uint64"
     FLOAT32 = "float32"
     FLOAT64 = "float64"
 
@@ -80,6 +82,8 @@ _REGISTERS: dict[ModbusDataType, int] = {
     ModbusDataType.UINT16: 1,
     ModbusDataType.INT32: 2,
     ModbusDataType.UINT32: 2,
+    ModbusDataType.INT64: 4,
+    ModbusDataType.UINT64: 4,
     ModbusDataType.FLOAT32: 2,
     ModbusDataType.FLOAT64: 4,
 }
@@ -89,6 +93,8 @@ _BE_DTYPES: dict[ModbusDataType, str] = {
     ModbusDataType.UINT16: ">u2",
     ModbusDataType.INT32: ">i4",
     ModbusDataType.UINT32: ">u4",
+    ModbusDataType.INT64: ">i8",
+    ModbusDataType.UINT64: ">u8",
     ModbusDataType.FLOAT32: ">f4",
     ModbusDataType.FLOAT64: ">f8",
 }
@@ -98,4 +104,6 @@ _RANGES: dict[ModbusDataType, tuple[int, int]] = {
     ModbusDataType.UINT16: (0, 2**16 - 1),
     ModbusDataType.INT32: (-(2**31), 2**31 - 1),
     ModbusDataType.UINT32: (0, 2**32 - 1),
+    ModbusDataType.INT64: (-(2**63), 2**63 - 1),
+    ModbusDataType.UINT64: (0, 2**64 - 1),
 }
