@@ -81,12 +81,23 @@ def _moving(r: Rig) -> None:
 
 
 def _assert_quick_stopped(r: Rig, nodes: list[int]) -> None:
+    """Quick stop (transition 11) first; then, once disabled, the shared supervision
+    holds the drive without torque (shutdown: READY TO SWITCH ON) until enable drops."""
     r.master.enter_safe_state()
-    r.cycle(6, await_s=0.1)
+    seen: dict[int, list[int]] = {n: [] for n in nodes}
+    for n in nodes:
+        t = r.sim.model(n).last_transition
+        seen[n].append(t.number if t is not None else 0)
+    for _ in range(6):
+        r.cycle(await_s=0.1)
+        for n in nodes:
+            t = r.sim.model(n).last_transition
+            seen[n].append(t.number if t is not None else 0)
     for n in nodes:
         model = r.sim.model(n)
-        assert model.last_transition is not None and model.last_transition.number == 11, n
-        assert model.state in (S.SWITCH_ON_DISABLED, S.QUICK_STOP_ACTIVE)
+        assert 11 in seen[n], (n, seen[n])
+        assert model.state in (S.SWITCH_ON_DISABLED, S.QUICK_STOP_ACTIVE,
+                               S.READY_TO_SWITCH_ON), (n, model.state)
         assert model.velocity_counts_s == 0.0
 
 

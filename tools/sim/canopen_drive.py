@@ -23,12 +23,13 @@ from typing import Any
 import can
 import canopen
 import numpy as np
+from canopen.nmt import NmtSlave
 from canopen.objectdictionary import ObjectDictionary, ODVariable, datatypes
 
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, encode_emcy
 from runtime.drivers.canopen.nmt import HEARTBEAT_COB_BASE, NMT_COB_ID, NmtCommand, NmtState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
-from runtime.drivers.canopen.pdo_mapping import COB_ID_INVALID
+from runtime.drivers.canopen.pdo_mapping import COB_ID_INVALID, PdoDirection, PdoEntry, PdoLayout
 from runtime.drivers.canopen.sync import DEFAULT_SYNC_COB_ID
 from runtime.errors import DriverError
 from tools.sim.drive_model import Cia402DriveModel, DriveLimits
@@ -51,15 +52,36 @@ class HeartbeatTiming(Enum):
 
 @dataclass
 class _Pdo:
-    cob_id: int
+    """A PDO as the drive's mapping objects define it, laid out by the master's own
+    :class:`PdoLayout` (one byte code for both ends)."""
+
+    layout: PdoLayout
     transmission_type: int
-    entries: list[tuple[int, int, int, bool]]  # index, subindex, bits, signed
     sync_count: int = 0
     last_data: bytes | None = None
 
     @property
+    def cob_id(self) -> int:
+        return self.layout.cob_id
+
+    @property
     def size_bytes(self) -> int:
-        return sum(e[2] for e in self.entries) // 8
+        return self.layout.size_bytes
+
+
+class _SimLocalNode(canopen.LocalNode):
+    """canopen's SDO server without its NMT heartbeat hook.
+
+    canopen's ``LocalNode`` registers its NMT slave's ``on_write``, which starts a
+    real-time heartbeat timer when 0x1017 is written; the simulator produces its
+    heartbeats itself (on SYNC count, deterministic on the virtual clock), so that
+    hook is not registered.
+    """
+
+    def add_write_callback(self, callback: Callable[..., Any]) -> None:
+        if isinstance(getattr(callback, "__self__", None), NmtSlave):
+            return
+        super().add_write_callback(callback)  # type: ignore[no-untyped-call]
 
 
 @dataclass
@@ -213,16 +235,14 @@ class SimulatedCanopenDrives:
             self._timer.start()
 
     def _open_drive(self, d: _Drive, network: canopen.Network) -> None:
-        local = canopen.LocalNode(d.node_id, d.od)
+        local = _SimLocalNode(d.node_id, d.od)
         network.add_node(local)
         # Our NMT replaces canopen's: it goes PRE-OPERATIONAL after boot-up and times
         # heartbeats on SYNC count; canopen's would start a real-time timer on 0x1017.
         network.unsubscribe(NMT_COB_ID, local.nmt.on_command)
-        if local.nmt.on_write in local._write_callbacks:
-            local._write_callbacks.remove(local.nmt.on_write)
         local.add_read_callback(  # type: ignore[no-untyped-call]
             lambda **kw: self._on_read(d, **kw))
-        local.add_write_callback(  # type: ignore[no-untyped-call]
+        local.add_write_callback(
             lambda **kw: self._on_write(d, **kw))
         network.subscribe(NMT_COB_ID, lambda cid, data, ts: self._on_nmt(d, data))
         d.sync_cob_id = self._sync_cob_id(d)
@@ -414,7 +434,8 @@ class SimulatedCanopenDrives:
         lim.max_position_counts = int(get(0x607D, 2, lim.max_position_counts))
         d.limits_dirty = False
 
-    def _read_pdos(self, d: _Drive, comm_base: int, map_base: int) -> list[_Pdo]:
+    def _read_pdos(self, d: _Drive, direction: PdoDirection) -> list[_Pdo]:
+        comm_base, map_base = direction.communication_base, direction.mapping_base
         out = []
         for k in range(512):
             if find_variable(d.od, comm_base + k, 1) is None:
@@ -428,9 +449,12 @@ class SimulatedCanopenDrives:
                 value = self._stored(d, map_base + k, sub)
                 index, subindex, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
                 var = find_variable(d.od, index, subindex)
+                data_type = int(var.data_type or 0) if var is not None else 0
                 signed = var is not None and var.data_type in datatypes.SIGNED_TYPES
-                entries.append((index, subindex, bits, signed))
-            out.append(_Pdo(cob & 0x7FF, self._stored(d, comm_base + k, 2), entries))
+                entries.append(PdoEntry(index, subindex, bits, signed,
+                                        var.name if var is not None else "", data_type))
+            layout = PdoLayout(direction, k + 1, cob & 0x7FF, tuple(entries))
+            out.append(_Pdo(layout, self._stored(d, comm_base + k, 2)))
         return out
 
     def _reconfigure(self, d: _Drive) -> None:
@@ -440,8 +464,8 @@ class SimulatedCanopenDrives:
         # The drives share one network: remove only this drive's own handlers.
         for cob, handler in d.subscribed:
             network.unsubscribe(cob, handler)
-        d.rpdos = self._read_pdos(d, 0x1400, 0x1600)
-        d.tpdos = self._read_pdos(d, 0x1800, 0x1A00)
+        d.rpdos = self._read_pdos(d, PdoDirection.RPDO)
+        d.tpdos = self._read_pdos(d, PdoDirection.TPDO)
         d.subscribed = []
         for pdo in d.rpdos:
             handler = self._rpdo_handler(d, pdo)
@@ -518,20 +542,19 @@ class SimulatedCanopenDrives:
                 self._apply_rpdo(d, pdo, bytes(data))
 
     def _apply_rpdo(self, d: _Drive, pdo: _Pdo, data: bytes) -> None:
-        pos = 0
         word: int | None = None
-        for index, subindex, bits, signed in pdo.entries:
-            n = bits // 8
-            value = int.from_bytes(data[pos:pos + n], "little", signed=signed)
-            pos += n
+        values = pdo.layout.unpack(data)
+        for e, value in zip(pdo.layout.entries, values, strict=True):
+            index, subindex = e.index, e.subindex
             if (index, subindex) == (0x6040, 0):
-                word = value  # after the other objects: the target belongs to this word
+                word = int(value)  # after the other objects: the target belongs to it
             elif (index, subindex) == (0x607A, 0):
-                d.model.set_target(value)
+                d.model.set_target(int(value))
             elif (index, subindex) == (0x6060, 0):
-                d.model.set_mode(value)
+                d.model.set_mode(int(value))
             elif d.local is not None and find_variable(d.od, index, subindex) is not None:
-                d.local.data_store.setdefault(index, {})[subindex] = data[pos - n:pos]
+                d.local.data_store.setdefault(index, {})[subindex] = \
+                    PdoLayout(pdo.layout.direction, 1, 0, (e,)).pack([value])
                 if index in _TIMING_OBJECTS:
                     d.timing_dirty = True
         if word is not None:
@@ -579,11 +602,8 @@ class SimulatedCanopenDrives:
             t = pdo.transmission_type
             if 252 <= t <= 253:
                 continue  # RTR-only
-            data = bytearray()
-            for index, subindex, bits, _signed in pdo.entries:
-                value = self._value(d, index, subindex)
-                data += (value & ((1 << bits) - 1)).to_bytes(bits // 8, "little")
-            payload = bytes(data)
+            payload = pdo.layout.pack([self._value(d, e.index, e.subindex)
+                                       for e in pdo.layout.entries])
             if 1 <= t <= 240:
                 pdo.sync_count += 1
                 if pdo.sync_count < t:

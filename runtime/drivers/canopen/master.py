@@ -77,6 +77,7 @@ from runtime.drivers.canopen.validation import check_master_settings, declare_ma
 from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
+from runtime.drivers.cia402.supervision import DriveSupervision
 from runtime.errors import DriverError
 from runtime.faults import Severity
 from runtime.process_image import ProcessImage, Quality, Variable
@@ -125,7 +126,7 @@ class _Link:
 
     settings: DriveSettings
     variables: DriveVariables | None
-    axis: Cia402Axis | None
+    sup: DriveSupervision | None
     od: ObjectDictionary | None = None
     plan: DrivePlan | None = None
     sdo: SdoClient | None = None
@@ -146,16 +147,18 @@ class _Link:
     hb_lost: bool = False
     pdo_reported: bool = False
     hb_reported: bool = False
-    axis_fault: bool = False
     error_code: int = 0
     clear_error_on_recovery: bool = False
-    ack_request: bool = False
     cw_slot: tuple[int, int] = (0, 0)
     target_slot: tuple[int, int] = (0, 0)
     sw_slot: tuple[int, int] = (0, 0)
     pos_slot: tuple[int, int] = (0, 0)
     emcy_history: deque[EmcyRecord] = field(
         default_factory=lambda: deque(maxlen=EMCY_HISTORY))
+
+    @property
+    def axis(self) -> Cia402Axis | None:
+        return self.sup.axis if self.sup is not None else None
 
     @property
     def comm_lost(self) -> bool:
@@ -210,14 +213,15 @@ class CanopenMaster(Driver):
         period_ms = self.config.sync_period_ms
         self._links = []
         for d in self.config.drives:
-            drive = d.profile is Profile.CIA402
+            roles = (DriveVariables.resolve(image, name, d.name)
+                     if d.profile is Profile.CIA402 else None)
             self._links.append(_Link(
                 settings=d,
-                variables=DriveVariables.resolve(image, name, d.name) if drive else None,
-                axis=Cia402Axis(
-                    f"{name}.{d.name}",
+                variables=roles,
+                sup=DriveSupervision(
+                    f"{name}.{d.name}", roles,
                     enable_timeout_cycles=max(1, round(d.enable_timeout_ms / period_ms)),
-                ) if drive else None,
+                ) if roles is not None else None,
             ))
         self._by_node = {link.node_id: link for link in self._links}
         self._by_tpdo: dict[int, tuple[_Link, _RxPdo]] = {}
@@ -230,7 +234,6 @@ class CanopenMaster(Driver):
         self._syncs = 0
         self._armed = False
         self._supervision_s = 0.0
-        self._safe = False
         self._bus_error_reported = False
         self._read_started_s = 0.0
         self._next_heartbeat_s = 0.0
@@ -346,7 +349,6 @@ class CanopenMaster(Driver):
         for link in started:
             self._send(NMT_COB_ID, nmt_command_data(NmtCommand.START, link.node_id))
             link.state = NodeState.OPERATIONAL
-        self._safe = False
         self._armed = False
         # One SYNC without RPDOs primes the TPDO values (position_actual), so that the
         # first cycle's target can start from where the drive stands.
@@ -419,8 +421,8 @@ class CanopenMaster(Driver):
         for t in self._configurers:
             t.join(timeout=5.0)
         self._configurers = []
-        if not self._safe and any(lk.axis is not None and lk.axis.operation_enabled
-                                  for lk in self._links):
+        if any(lk.sup is not None and lk.sup.axis.operation_enabled and not lk.sup.quick_stop
+               for lk in self._links):
             self.enter_safe_state()
         self._network = None
         try:
@@ -678,7 +680,8 @@ class CanopenMaster(Driver):
         v.state.set(state_code(state), quality, now_s)
         v.operation_enabled.set(state is Cia402State.OPERATION_ENABLED and not link.comm_lost,
                                 quality, now_s)
-        v.fault.set(bool(faulted or link.comm_lost or link.axis_fault), Quality.GOOD, now_s)
+        assert link.sup is not None
+        v.fault.set(bool(faulted or link.comm_lost or link.sup.axis_fault), Quality.GOOD, now_s)
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
@@ -688,11 +691,6 @@ class CanopenMaster(Driver):
         self._heartbeat.set_clock(self._supervision_s)
         if self._network is None:
             return
-        if self._safe and self._may_rearm():
-            # Released like the Modbus drives: once every enable request is down and no
-            # drive is faulted or lost, a later rising enable may enable again (an
-            # operator STOP, then START). Faults still need the acknowledge.
-            self._safe = False
         ok = True
         for link in self._links:
             word = self._step_axis(link)
@@ -705,16 +703,10 @@ class CanopenMaster(Driver):
         self.stats.last_exchange_ms = (time.perf_counter() - self._read_started_s) * 1000.0
 
     def _step_axis(self, link: _Link) -> int:
-        if link.axis is None or link.variables is None:
+        if link.sup is None:
             return 0
         fresh = link.missed == 0 and not link.comm_lost
-        word = link.axis.step(
-            link.statusword if fresh else None,
-            enable=bool(link.variables.enable.value) and not self._safe,
-            quick_stop=self._safe or link.comm_lost,
-            acknowledge=link.ack_request,
-        )
-        link.ack_request = False
+        word = link.sup.step(link.statusword if fresh else None, comm_lost=link.comm_lost)
         self._report_axis_events(link)
         return word
 
@@ -727,26 +719,12 @@ class CanopenMaster(Driver):
             self._send(HEARTBEAT_COB_BASE + self.config.master_node_id,
                        bytes((NmtState.OPERATIONAL.value,)))
 
-    def _may_rearm(self) -> bool:
-        return all(not link.variables.enable.value and not link.axis_fault
-                   and not link.comm_lost and not link.axis.faulted
-                   for link in self._links
-                   if link.variables is not None and link.axis is not None and link.counts)
-
     def _target_for(self, link: _Link) -> int:
-        # Until the drive reports OPERATION_ENABLED the target tracks the actual position,
-        # so that enabling never makes the drive jump.
-        if link.axis is None or link.variables is None:
-            return 0
-        if link.axis.operation_enabled and not self._safe:
-            return int(link.variables.target_position.value)
-        return link.position
+        return link.sup.target(link.position) if link.sup is not None else 0
 
     def _report_axis_events(self, link: _Link) -> None:
-        assert link.axis is not None
-        for event in link.axis.take_events():
-            if event.severity >= Severity.ERROR:
-                link.axis_fault = True
+        assert link.sup is not None
+        for event in link.sup.take_events():
             self.report(event.kind.value, event.message, event.severity)
 
     def _send_rpdos(self, link: _Link, word: int, target: int) -> bool:
@@ -790,32 +768,29 @@ class CanopenMaster(Driver):
 
         Sends one quick-stop (or disable-voltage) controlword per drive and a SYNC
         immediately, so that the drives react even when no further cycle runs. Other
-        nodes' RPDOs go out with the outputs' safe values, which the PLC has written.
-        Latched until :meth:`acknowledge`, the next :meth:`open`, or a cycle in which
-        every enable request is down and no drive is faulted or lost.
+        nodes' RPDOs go out with the outputs' present values (the PLC writes the safe
+        values in the cycles that follow). Each drive stays inhibited until its enable
+        request drops or the operator acknowledges (see
+        :class:`runtime.drivers.cia402.supervision.DriveSupervision`).
         """
-        self._safe = True
+        for link in self._links:
+            if link.sup is not None:
+                link.sup.enter_safe_state()
         if self._network is None:
             return
         for link in self._links:
             if not link.state.active:
                 continue
-            word = 0
-            if link.axis is not None:
-                fresh = link.missed == 0 and not link.comm_lost
-                word = link.axis.step(link.statusword if fresh else None,
-                                      enable=False, quick_stop=True)
-                self._report_axis_events(link)
+            word = self._step_axis(link)
             self._send_rpdos(link, word, link.position)
         self._send_sync()
 
     def acknowledge(self) -> None:
         """Operator acknowledge: fault reset (bit 7 edge) and re-arm fault reporting."""
-        self._safe = False
         self._bus_error_reported = False
         for link in self._links:
-            link.ack_request = True
-            link.axis_fault = False
+            if link.sup is not None:
+                link.sup.acknowledge()
             # Conditions still present after the acknowledge are reported again.
             link.pdo_reported = False
             link.hb_reported = False
@@ -875,5 +850,6 @@ class CanopenMaster(Driver):
                 nodes[link.settings.name] = entry
         out["drives"] = drives
         out["nodes"] = nodes
-        out["safe_state"] = self._safe
+        out["safe_state"] = any(lk.sup is not None and (lk.sup.quick_stop or lk.sup.inhibited)
+                                for lk in self._links)
         return out

@@ -42,6 +42,7 @@ from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.controlword import Command, controlword
 from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
+from runtime.drivers.cia402.supervision import DriveSupervision
 from runtime.drivers.modbus.drive_register_map import (
     REGISTER_MAP_NODE,
     DriveObject,
@@ -87,18 +88,18 @@ class _Drive:
     transport: TransportSettings
     reg_map: DriveRegisterMap
     roles: DriveVariables
-    axis: Cia402Axis
+    sup: DriveSupervision
     health: LinkHealth
     link: ModbusLink | None = None
     pending: bool = False
     stashed: Outcome | None = None
     latched: dict[DriveObject, int] = field(default_factory=dict)
     fresh: bool = False
-    quick_stop: bool = False
-    inhibited: bool = False
-    """Set by the safe state: enabling again needs ``enable`` to drop first."""
-    axis_fault: bool = False
     clip_reported: bool = False
+
+    @property
+    def axis(self) -> Cia402Axis:
+        return self.sup.axis
 
 
 class ModbusDrives(Driver):
@@ -184,7 +185,6 @@ class ModbusDrives(Driver):
         super().__init__(name, resolved, image, report)
         self.mode = MODES_OF_OPERATION[resolved["mode"]]
         self.fault_after_missed = int(resolved["fault_after_missed_cycles"])
-        self._ack = False
         self.drives: list[_Drive] = []
         issues: list[str] = []
         for drive_name, spec in resolved["drives"].items():
@@ -209,16 +209,16 @@ class ModbusDrives(Driver):
                 retries=int(resolved["retries"]),
                 reconnect_ms=float(resolved["reconnect_ms"]),
             )
+            roles = DriveVariables.resolve(image, name, str(drive_name))
             self.drives.append(
                 _Drive(
                     name=str(drive_name),
                     transport=transport,
                     reg_map=reg_map,
-                    roles=DriveVariables.resolve(image, name, str(drive_name)),
-                    axis=Cia402Axis(
-                        f"{name}.{drive_name}",
+                    roles=roles,
+                    sup=DriveSupervision(
+                        f"{name}.{drive_name}", roles,
                         enable_timeout_cycles=int(resolved["enable_timeout_cycles"]),
-                        csp=True,
                     ),
                     health=LinkHealth(
                         float(resolved["stale_after_ms"]) / 1000.0, self.fault_after_missed
@@ -299,8 +299,7 @@ class ModbusDrives(Driver):
         waiting: list[_Drive] = []
         word = controlword(Command.QUICK_STOP)
         for drive in self.drives:
-            drive.quick_stop = True
-            drive.inhibited = True
+            drive.sup.enter_safe_state()
             link = drive.link
             if link is None or drive.axis.state is not Cia402State.OPERATION_ENABLED:
                 continue
@@ -329,9 +328,8 @@ class ModbusDrives(Driver):
 
     def acknowledge(self) -> None:
         """Fault reset on the next publish (rising edge of controlword bit 7)."""
-        self._ack = True
         for drive in self.drives:
-            drive.axis_fault = False
+            drive.sup.acknowledge()
 
     # -- cycle -------------------------------------------------------------------
 
@@ -373,28 +371,14 @@ class ModbusDrives(Driver):
     def write_outputs(self, now_s: float) -> None:
         """Step each axis and send its controlword and target (never waits)."""
         self.now_s = now_s
-        ack, self._ack = self._ack, False
         for drive in self.drives:
             statusword = drive.latched.get(DriveObject.STATUSWORD) if drive.fresh else None
-            requested = bool(drive.roles.enable.value)
-            if not requested:
-                drive.inhibited = False
-            enable = requested and not drive.quick_stop and not drive.inhibited
-            word = drive.axis.step(statusword, enable, quick_stop=drive.quick_stop, acknowledge=ack)
-            for event in drive.axis.take_events():
-                if event.severity is Severity.ERROR:
-                    drive.axis_fault = True
+            word = drive.sup.step(statusword)
+            for event in drive.sup.take_events():
+                if event.severity >= Severity.ERROR:
                     drive.roles.fault.set(True, drive.roles.fault.quality, now_s)
                 self.report(event.kind.value, event.message, event.severity)
-            if drive.quick_stop and drive.axis.state in (
-                Cia402State.SWITCH_ON_DISABLED,
-                Cia402State.FAULT,
-            ):
-                drive.quick_stop = False
-            if drive.axis.operation_enabled:
-                target = int(drive.roles.target_position.value)
-            else:
-                target = drive.latched.get(DriveObject.POSITION_ACTUAL, 0)
+            target = drive.sup.target(drive.latched.get(DriveObject.POSITION_ACTUAL, 0))
             if drive.link is None:
                 continue
             job = self._cycle_job(drive, word, target)
@@ -488,7 +472,7 @@ class ModbusDrives(Driver):
         roles.position_actual.set(values[DriveObject.POSITION_ACTUAL], Quality.GOOD, stamp_s)
         roles.state.set(state_code(state), Quality.GOOD, stamp_s)
         roles.operation_enabled.set(state is Cia402State.OPERATION_ENABLED, Quality.GOOD, stamp_s)
-        roles.fault.set(faulted or drive.axis_fault, Quality.GOOD, stamp_s)
+        roles.fault.set(faulted or drive.sup.axis_fault, Quality.GOOD, stamp_s)
         roles.error_code.set(values.get(DriveObject.ERROR_CODE, 0) & 0xFFFF, Quality.GOOD, stamp_s)
         self.stats.reads += 1
         if drive.health.good(self.now_s) is HealthEvent.RECOVERED:

@@ -1,0 +1,69 @@
+"""The one CiA 402 supervision shared by the CANopen master and the Modbus drives."""
+
+from __future__ import annotations
+
+from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
+from runtime.drivers.cia402.supervision import DriveSupervision
+from runtime.process_image import ProcessImage
+
+SOD, RTSO, SO, OE, QSA, FAULT = 0x0040, 0x0021, 0x0023, 0x0027, 0x0007, 0x0008
+QUICK_STOP, SHUTDOWN, ENABLE_OP = 0x0002, 0x0006, 0x000F
+
+
+def make() -> tuple[DriveSupervision, DriveVariables]:
+    image = ProcessImage()
+    for v in declare_drive_variables("d", "x"):
+        image.add(v)
+    roles = DriveVariables.resolve(image, "d", "x")
+    return DriveSupervision("d.x", roles, enable_timeout_cycles=3), roles
+
+
+def test_safe_state_quick_stops_then_holds_disabled_until_enable_drops() -> None:
+    sup, roles = make()
+    roles.enable.set(True)
+    assert sup.step(OE) == ENABLE_OP
+    sup.enter_safe_state()
+    assert sup.step(OE) == QUICK_STOP
+    assert sup.step(QSA) == QUICK_STOP  # latched while the drive stops
+    assert sup.step(SOD) == 0x0000 and not sup.quick_stop  # disabled: released
+    assert sup.step(SOD) == SHUTDOWN  # held without torque: enable is inhibited
+    assert sup.step(RTSO) == SHUTDOWN
+    roles.enable.set(False)
+    sup.step(RTSO)
+    roles.enable.set(True)
+    assert sup.step(RTSO) != SHUTDOWN  # enabling again after the drop
+
+
+def test_acknowledge_clears_inhibit_and_axis_fault() -> None:
+    sup, roles = make()
+    roles.enable.set(True)
+    sup.step(OE)
+    sup.enter_safe_state()
+    sup.step(OE)
+    sup.step(SOD)
+    sup.acknowledge()
+    assert not sup.inhibited and not sup.axis_fault
+    assert sup.step(SOD) == SHUTDOWN  # the enable sequence starts again at once
+    assert sup.step(RTSO) not in (SHUTDOWN, QUICK_STOP)
+
+
+def test_error_events_latch_the_axis_fault_and_target_follows_until_enabled() -> None:
+    sup, roles = make()
+    roles.enable.set(True)
+    roles.target_position.set(500)
+    assert sup.target(42) == 42  # not enabled yet: follow the actual position
+    for _ in range(6):
+        sup.step(SO)  # the drive refuses OPERATION ENABLED: enable_refused (ERROR)
+    events = sup.take_events()
+    assert any(e.kind.value == "enable_refused" for e in events)
+    assert sup.axis_fault
+    sup.step(OE)
+    assert sup.target(42) == 500
+
+
+def test_lost_communication_quick_stops_without_latching() -> None:
+    sup, roles = make()
+    roles.enable.set(True)
+    sup.step(OE)
+    assert sup.step(None, comm_lost=True) == QUICK_STOP
+    assert not sup.inhibited
