@@ -112,6 +112,9 @@ class _Drive:
     period_us: int = 0
     heartbeat_ms: int = 0
     live: dict[tuple[int, int], Callable[[], int]] = field(default_factory=dict)
+    is_drive: bool = True
+    """A CiA 402 drive (EDS device type profile 402): the drive model runs. Any other
+    node (a CiA 401 I/O module) only serves its object dictionary and PDOs."""
 
 
 _LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D}
@@ -167,7 +170,11 @@ class SimulatedCanopenDrives:
             path = eds.get(name, DEFAULT_EDS) if isinstance(eds, Mapping) else (eds or DEFAULT_EDS)
             start = 0.0 if initial_positions_counts is None else initial_positions_counts[k]
             model = Cia402DriveModel(DriveLimits(), start)
-            self._drives.append(_Drive(name, node_id, load_eds(path, node_id), model))
+            od = load_eds(path, node_id)
+            device_type = find_variable(od, 0x1000, 0)
+            is_drive = device_type is None or not isinstance(device_type.default, int) or \
+                device_type.default & 0xFFFF == 402
+            self._drives.append(_Drive(name, node_id, od, model, is_drive=is_drive))
         self._by_node = {d.node_id: d for d in self._drives}
         if len(self._by_node) != len(self._drives):
             raise DriverError("simulated drives: two drives share a node id")
@@ -304,6 +311,25 @@ class SimulatedCanopenDrives:
             raise DriverError(f"no simulated drive with node id {node_id}; "
                               f"have {sorted(self._by_node)}") from None
 
+    # ------------------------------------------------------------------ I/O values
+
+    def set_object(self, node_id: int, index: int, subindex: int, value: int) -> None:
+        """Set an object of a node as its application would (e.g. a CiA 401 input
+        0x6000.1, sent in the next TPDO)."""
+        d = self._drive(node_id)
+        var = find_variable(d.od, index, subindex)
+        if var is None:
+            raise DriverError(f"node {node_id}: 0x{index:04X}sub{subindex} is not in its EDS")
+        with d.lock:
+            if d.local is not None:
+                d.local.data_store.setdefault(index, {})[subindex] = bytes(var.encode_raw(value))
+
+    def object_value(self, node_id: int, index: int, subindex: int) -> int:
+        """Present integer value of an object of a node (e.g. an output an RPDO set)."""
+        d = self._drive(node_id)
+        with d.lock:
+            return self._value(d, index, subindex)
+
     # ------------------------------------------------------------------ fault injection
 
     def stop_heartbeat(self, node_id: int) -> None:
@@ -365,6 +391,8 @@ class SimulatedCanopenDrives:
         return int(default) if isinstance(default, (int, float)) else 0
 
     def _live_value(self, d: _Drive, index: int, subindex: int) -> int | None:
+        if not d.is_drive:
+            return None
         live = d.live
         if not live:
             live.update(self._live_getters(d.model))
@@ -402,6 +430,12 @@ class SimulatedCanopenDrives:
         with d.lock:
             value = od.decode_raw(data)
             if not isinstance(value, int):
+                return
+            if not d.is_drive:
+                if 0x1400 <= index <= 0x1BFF or index == 0x1005:
+                    d.config_dirty = True
+                elif index in _TIMING_OBJECTS:
+                    d.timing_dirty = True
                 return
             if index == 0x6040:
                 d.model.apply_controlword(value)
@@ -546,11 +580,11 @@ class SimulatedCanopenDrives:
         values = pdo.layout.unpack(data)
         for e, value in zip(pdo.layout.entries, values, strict=True):
             index, subindex = e.index, e.subindex
-            if (index, subindex) == (0x6040, 0):
+            if d.is_drive and (index, subindex) == (0x6040, 0):
                 word = int(value)  # after the other objects: the target belongs to it
-            elif (index, subindex) == (0x607A, 0):
+            elif d.is_drive and (index, subindex) == (0x607A, 0):
                 d.model.set_target(int(value))
-            elif (index, subindex) == (0x6060, 0):
+            elif d.is_drive and (index, subindex) == (0x6060, 0):
                 d.model.set_mode(int(value))
             elif d.local is not None and find_variable(d.od, index, subindex) is not None:
                 d.local.data_store.setdefault(index, {})[subindex] = \
@@ -577,7 +611,9 @@ class SimulatedCanopenDrives:
                     if data is not None:
                         self._apply_rpdo(d, pdo, data)
             period_us = d.period_us
-            d.model.advance(period_us / 1e6 if period_us > 0 else self.sync_period_ms / 1000)
+            if d.is_drive:
+                d.model.advance(period_us / 1e6 if period_us > 0
+                                else self.sync_period_ms / 1000)
             if self.heartbeat_timing is HeartbeatTiming.SYNC_COUNT:
                 self._heartbeat_on_sync(d)
             for code, register in d.model.take_emcy():

@@ -96,7 +96,7 @@ class _RxPdo:
     """One TPDO as the master receives it."""
 
     plan: PdoPlan
-    variables: list[tuple[int, Variable]]
+    variables: list[tuple[int, Variable, int | None]]
     # Written by the receive thread (under the master's lock).
     rx_count: int = 0
     rx_data: bytes = b""
@@ -116,7 +116,7 @@ class _TxPdo:
     """One RPDO as the master sends it."""
 
     plan: PdoPlan
-    variables: list[tuple[int, Variable]]
+    variables: list[tuple[int, Variable, int | None]]
     values: list[int | float]
 
 
@@ -271,8 +271,8 @@ class CanopenMaster(Driver):
 
     def _prepare_pdos(self, link: _Link, plan: DrivePlan) -> None:
         assert link.od is not None
-        link.tpdos = [_RxPdo(p, [(b.slot, self.image[b.variable.name]) for b in p.bindings],
-                             values=[0] * len(p.layout.entries))
+        link.tpdos = [_RxPdo(p, [(b.slot, self.image[b.variable.name], b.bit)
+                                 for b in p.bindings], values=[0] * len(p.layout.entries))
                       for p in plan.mapping.tpdos]
         link.rpdos = []
         for p in plan.mapping.rpdos:
@@ -281,7 +281,7 @@ class CanopenMaster(Driver):
                 var = link.od.get_variable(e.index, e.subindex)
                 default = var.default if var is not None else 0
                 values.append(default if isinstance(default, (int, float)) else 0)
-            link.rpdos.append(_TxPdo(p, [(b.slot, self.image[b.variable.name])
+            link.rpdos.append(_TxPdo(p, [(b.slot, self.image[b.variable.name], b.bit)
                                          for b in p.bindings], values))
         if link.axis is not None:
             m = plan.mapping
@@ -654,8 +654,9 @@ class CanopenMaster(Driver):
                 quality = Quality.STALE
             else:
                 quality = Quality.GOOD
-            for slot, var in rx.variables:
-                var.set(rx.values[slot], quality, now_s)
+            for slot, var, bit in rx.variables:
+                value = rx.values[slot]
+                var.set(value if bit is None else bool(int(value) >> bit & 1), quality, now_s)
         if link.variables is not None:
             self._publish_drive(link, link.variables, now_s)
 
@@ -729,8 +730,13 @@ class CanopenMaster(Driver):
 
     def _send_rpdos(self, link: _Link, word: int, target: int) -> bool:
         for tx in link.rpdos:
-            for slot, var in tx.variables:
-                tx.values[slot] = var.value
+            for slot, var, bit in tx.variables:
+                if bit is None:
+                    tx.values[slot] = var.value
+                elif var.value:
+                    tx.values[slot] = int(tx.values[slot]) | (1 << bit)
+                else:
+                    tx.values[slot] = int(tx.values[slot]) & ~(1 << bit)
         if link.axis is not None:
             k, slot = link.cw_slot
             link.rpdos[k].values[slot] = word

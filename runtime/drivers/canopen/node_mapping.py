@@ -73,6 +73,8 @@ class Binding:
 
     slot: int
     variable: Variable
+    bit: int | None = None
+    """For a BOOL taken from (or put into) one bit of the entry; None for the whole."""
 
 
 @dataclass(frozen=True)
@@ -221,6 +223,27 @@ def _variable(device: str, node: DriveSettings, direction: PdoDirection, label: 
     )
 
 
+def _bit_bindings(device: str, node: DriveSettings, direction: PdoDirection, label: str,
+                  entry: PdoEntry, spec: ObjectMapping, key: str, slot: int,
+                  issues: list[Issue]) -> list[Binding]:
+    out: list[Binding] = []
+    if entry.is_float:
+        issues.append((f"{key}.bits", f"{describe(entry.index, entry.subindex)} is a "
+                                      "floating-point object; bits are taken from integers"))
+        return out
+    area = Area.INPUT if direction is PdoDirection.TPDO else Area.OUTPUT
+    for name, bit in spec.bits:
+        if bit >= entry.size_bits:
+            issues.append((f"{key}.bits.{name}", f"bit {bit} is outside the "
+                                                 f"{entry.size_bits}-bit object"))
+            continue
+        out.append(Binding(slot, Variable(
+            name=f"{device}.{node.name}.{name}", area=area, iec_type=IecType.BOOL,
+            description=f"{describe(entry.index, entry.subindex)} {entry.name} bit {bit} "
+                        f"({label}, node {node.node_id})"), bit))
+    return out
+
+
 def _plan_direction(od: ObjectDictionary, device: str, node: DriveSettings,
                     direction: PdoDirection, pdos: tuple[PdoSettings, ...],
                     issues: list[Issue]) -> list[PdoPlan]:
@@ -273,6 +296,11 @@ def _plan_direction(od: ObjectDictionary, device: str, node: DriveSettings,
                                    f"{describe(entry.index, entry.subindex)} is carried by the "
                                    "drive's CiA 402 role variables; it takes no variable"))
                 continue
+            if spec.bits:
+                bindings += _bit_bindings(device, node, direction, label, entry, spec, okey,
+                                          slot, issues)
+                if spec.variable is None:
+                    continue
             v = _variable(device, node, direction, label, entry, var, spec, okey, auto, issues)
             if v is not None:
                 bindings.append(Binding(slot, v))

@@ -60,6 +60,9 @@ OBJECT_MAPPING_SCHEMA = Record(
         "type": Scalar("str", doc="IEC type of the variable (default: from the EDS data "
                                   "type); must hold every value of the object"),
         "address": Scalar("str", doc="IEC direct address, e.g. %IW10 (TPDO) or %QW4 (RPDO)"),
+        "bits": MapOf(Scalar("int", minimum=0, maximum=63),
+                      doc="BOOL variables from bits of the object (name -> bit number), "
+                          "e.g. the channels of a CiA 401 8-bit digital group"),
     },
     required=("object",),
     doc="one mapped object and the variable it feeds",
@@ -195,6 +198,8 @@ class ObjectMapping:
     variable: str | None = None
     iec_type: str | None = None
     address: str | None = None
+    bits: tuple[tuple[str, int], ...] = ()
+    """BOOL variables from bits of the object: (name, bit number)."""
 
 
 @dataclass(frozen=True)
@@ -284,8 +289,9 @@ def _get(settings: Mapping[str, Any], schema: Record, key: str) -> Any:
 
 def _object(raw: Any) -> ObjectMapping:
     if isinstance(raw, Mapping):
+        bits = tuple((str(n), int(b)) for n, b in (raw.get("bits") or {}).items())
         return ObjectMapping(raw["object"], raw.get("variable"), raw.get("type"),
-                             raw.get("address"))
+                             raw.get("address"), bits)
     return ObjectMapping(raw)
 
 
