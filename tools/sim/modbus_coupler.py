@@ -57,6 +57,8 @@ class SimulatedIoCoupler:
         self.units = {u: Unit() for u in units}
         self.requests: list[tuple[int, bytes]] = []  # (unit id, PDU)
         self.tamper: Tamper | None = None
+        self.silent: set[int] = set()
+        """Unit ids that get no answer (a cut line, a unit switched off)."""
         self.lock = threading.Lock()
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -129,7 +131,7 @@ class SimulatedIoCoupler:
             self.requests.append((unit_id, pdu))
             unit = self.units.get(unit_id)
             fc = pdu[0]
-            if unit is None:
+            if unit is None or unit_id in self.silent:
                 return None  # no such unit: silence, as a gateway without target
             data = self._execute(unit, fc, pdu[1:])
             if fc not in (1, 2, 3, 4, 5, 6, 15, 16):
