@@ -11,10 +11,13 @@
 # Start latches the motor on, stop latches it off; the boxes out are counted (batch
 # flag at batch_size); a box that stays in the entry eye for 2 s is a jam: horn and
 # jam lamp until the next start.
-# Run it against the simulators (three terminals, or see the README):
+# Run it: plc run io_config/conveyor_demo.yaml --virtual-time --duration 25 (the
+# device_simulation section below serves the devices in-process), or against the
+# simulators as their own processes (a CAN interface shared between processes, e.g.
+# --set devices.panel.interface=socketcan --set devices.panel.channel=vcan0):
 #   plc sim canopen io_config/conveyor_demo.yaml
 #   plc sim coupler io_config/conveyor_demo.yaml
-#   plc run io_config/conveyor_demo.yaml --hmi 127.0.0.1:8080
+#   plc run io_config/conveyor_demo.yaml --set device_simulation.enabled=false
 project:
   name: conveyor-demo
   description: CiA 401 panel and Modbus I/O coupler driving a conveyor with IEC blocks
@@ -125,3 +128,14 @@ blocks:
 trace:
   variables: [coupler.motor, coupler.entry_eye, coupler.exit_eye, box_count,
               coupler.horn]
+
+# plc run serves the panel, the coupler and the belt in-process (the panel's CAN bus is
+# python-can's in-process virtual bus); a scripted operator presses start at 0.5 s and
+# stop at 20 s. Without this section, plc run expects real devices.
+device_simulation:
+  plant: {kind: conveyor, device: coupler}
+  operator:
+    - {at_s: 0.5, device: panel, node_id: 10, object: "0x6000.1", value: 1}
+    - {at_s: 0.6, device: panel, node_id: 10, object: "0x6000.1", value: 0}
+    - {at_s: 20.0, device: panel, node_id: 10, object: "0x6000.1", value: 2}
+    - {at_s: 20.1, device: panel, node_id: 10, object: "0x6000.1", value: 0}

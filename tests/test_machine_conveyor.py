@@ -4,19 +4,22 @@ standard blocks of io_config/conveyor_demo.yaml; faults of each device reported.
 
 from __future__ import annotations
 
+import json
 import logging
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from canopen_rig import unique_channel
-from machine_rig import CONFIG_DIR
+from machine_rig import CONFIG_DIR, free_tcp_port
 
 from io_config.builder import build_plc, make_clock
 from runtime.faults import Severity
 from runtime.plc import Plc, PlcState
 from runtime.process_image import Quality
+from tools.cli import main
 from tools.project_loading import load
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.conveyor_plant import ConveyorPlant
@@ -133,3 +136,19 @@ def test_lost_panel_and_lost_coupler_are_faults() -> None:
         assert "modbus_timeout" in c.errors()
         assert c.plc.image["coupler.entry_eye"].quality is Quality.BAD
         assert c.plc.state is PlcState.ERROR
+
+
+def test_plc_run_serves_the_devices_and_the_scripted_operator(tmp_path: Path) -> None:
+    report = tmp_path / "run.json"
+    port = free_tcp_port()
+    code = main(["run", str(CONVEYOR), "--virtual-time", "--duration", "8", "--no-hmi",
+                 "--quiet", "--report", str(report),
+                 "--set", f"devices.coupler.port={port}",
+                 "--set", f"devices.panel.channel={unique_channel('run')}"])
+    assert code == 0
+    data = json.loads(report.read_text())
+    assert data["plc_state"] == "RUN" and data["faults"] == []
+    # The scripted start at 0.5 s ran the belt: the motor coil was written on change.
+    blocks = data["devices"]["coupler"]["blocks"]
+    assert blocks["actuators"]["exchanges"] >= 2 and blocks["eyes"]["quality"] == "GOOD"
+    assert data["devices"]["panel"]["nodes"]["panel"]["node_state"] == "operational"

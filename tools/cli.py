@@ -22,7 +22,8 @@ EXIT_INTERRUPTED = 130
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="plc", description="A soft PLC for the magnetic capsule tracking robot.")
+        prog="plc", description="A soft PLC (IEC 61131-3 style) configured in YAML: CANopen "
+                                "and Modbus devices, function blocks, tasks, web HMI.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add_config(sp: argparse.ArgumentParser) -> None:
@@ -75,6 +76,19 @@ def _parser() -> argparse.ArgumentParser:
     sd.add_argument("--host", default="127.0.0.1", help="Modbus host (--bus modbus)")
     sd.add_argument("--port", type=int, help="Modbus port (--bus modbus)")
     sd.add_argument("--duration", type=float, help="stop after S seconds")
+    sc = ssub.add_parser("canopen", help="every node of the project's CANopen device "
+                                         "(CiA 402 drives, CiA 401 I/O modules)")
+    add_config(sc)
+    sc.add_argument("--device", dest="device_name", help="canopen device (default: the first)")
+    sc.add_argument("--interface", help="python-can interface (default: from the YAML)")
+    sc.add_argument("--channel", help="CAN channel (default: from the YAML)")
+    sc.add_argument("--duration", type=float, help="stop after S seconds")
+    sm = ssub.add_parser("coupler", help="a Modbus TCP I/O coupler serving a modbus device")
+    add_config(sm)
+    sm.add_argument("--device", dest="device_name", help="modbus device (default: the first)")
+    sm.add_argument("--host", default="127.0.0.1")
+    sm.add_argument("--port", type=int, help="default: the device's port")
+    sm.add_argument("--duration", type=float, help="stop after S seconds")
 
     b = sub.add_parser("bench", help="timing benchmarks (medians and p99)")
     b.add_argument("--json", metavar="FILE", help="write the results as JSON")
@@ -155,10 +169,14 @@ def _estimate(args: argparse.Namespace) -> int:
 
 
 def _sim(args: argparse.Namespace) -> int:
-    from tools.sim_command import sim_adc, sim_drives
+    from tools.sim_command import sim_adc, sim_canopen, sim_coupler, sim_drives
 
     if args.device == "adc":
         return int(sim_adc(args))
+    if args.device == "canopen":
+        return int(sim_canopen(args))
+    if args.device == "coupler":
+        return int(sim_coupler(args))
     return int(sim_drives(args))
 
 

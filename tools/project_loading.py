@@ -7,11 +7,13 @@ from runtime.schema import MapOf, Record
 
 
 def extra_sections() -> dict[str, MapOf | Record]:
-    """Schemas of the ``simulation`` and ``hmi`` sections."""
+    """Schemas of the ``simulation``, ``device_simulation`` and ``hmi`` sections."""
     from hmi.layout import HMI_LAYOUT_SCHEMA
+    from tools.device_simulation import DEVICE_SIMULATION_SCHEMA
     from tools.simulation_schema import SIMULATION_SCHEMA
 
-    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_LAYOUT_SCHEMA}
+    return {"simulation": SIMULATION_SCHEMA, "device_simulation": DEVICE_SIMULATION_SCHEMA,
+            "hmi": HMI_LAYOUT_SCHEMA}
 
 
 def load(config: str, overrides: list[str] | None = None) -> Project:

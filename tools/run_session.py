@@ -41,6 +41,7 @@ def run_project(opts: RunOptions) -> int:
     Exit codes: 0 when the PLC ends in RUN or STOP, 1 when it ends in ERROR,
     2 for configuration errors (raised as ConfigError to the caller), 130 on Ctrl-C.
     """
+    from tools.device_simulation import DeviceSimulation, started
     from tools.machine import SimulatedMachine, running_plc
 
     overrides = list(opts.overrides)
@@ -59,7 +60,10 @@ def run_project(opts: RunOptions) -> int:
         return 2
     server: Any = None
     interrupted = threading.Event()
-    with running_plc(project, clock, machine) as plc:
+    devices = DeviceSimulation.from_project(project) if machine is None else None
+    with started(devices), running_plc(project, clock, machine) as plc:
+        if devices is not None:
+            devices.attach(plc)
         try:
             attach_trace(plc, project, opts.trace)
             if opts.hmi:

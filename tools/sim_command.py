@@ -1,4 +1,4 @@
-"""``plc sim adc`` and ``plc sim drives``: one simulated device as its own process.
+"""``plc sim adc|drives|canopen|coupler``: one simulated device as its own process.
 
 Both serve the register map and node ids of the project, so that any master (ours on a
 hardware project, or another vendor's) can be commissioned against them. They run until
@@ -26,6 +26,16 @@ def _device(project: Project, kinds: tuple[str, ...], what: str) -> DeviceSpec:
             return dev
     raise ConfigError([f"{project.path}:1:1: devices: expected a {what} device "
                        f"(driver {' or '.join(kinds)}), found none"])
+
+
+def _named(project: Project, name: str | None, kind: str, what: str) -> DeviceSpec:
+    if name is None:
+        return _device(project, (kind,), what)
+    dev = project.devices.get(name)
+    if dev is None or dev.driver.kind != kind:
+        raise ConfigError([f"{project.path}:1:1: devices.{name}: expected a {what} device "
+                           f"(driver {kind})"])
+    return dev
 
 
 def _stop_event(duration: float | None) -> threading.Event:
@@ -93,4 +103,31 @@ def sim_drives(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     run_modbus(dev.settings, args.host, port, stop)
     print(f"plc sim drives: stopped after {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    return 0
+
+
+def sim_canopen(args: argparse.Namespace) -> int:
+    """Serve every node of a ``canopen`` device (drives and CiA 401 I/O modules)."""
+    from tools.sim.canopen_drive import run_drive_simulator
+
+    project = load(args.config, args.overrides)
+    dev = _named(project, args.device_name, "canopen", "CANopen")
+    nodes = {n: d["node_id"] for group in ("drives", "nodes")
+             for n, d in (dev.settings.get(group) or {}).items()}
+    print(f"plc sim canopen: nodes {nodes} of {dev.name} on "
+          f"{args.interface or dev.settings.get('interface')}:"
+          f"{args.channel or dev.settings.get('channel')} (Ctrl-C stops)", file=sys.stderr)
+    run_drive_simulator(dev.settings, args.interface, args.channel, _stop_event(args.duration))
+    return 0
+
+
+def sim_coupler(args: argparse.Namespace) -> int:
+    """Serve a ``modbus`` device's unit ids as a Modbus TCP I/O coupler."""
+    from tools.sim.modbus_coupler import run_coupler_simulator
+
+    project = load(args.config, args.overrides)
+    dev = _named(project, args.device_name, "modbus", "Modbus")
+    port = args.port if args.port is not None else int(dev.settings.get("port", 502))
+    print(f"plc sim coupler: {dev.name} on {args.host}:{port} (Ctrl-C stops)", file=sys.stderr)
+    run_coupler_simulator(dev.settings, args.host, port, _stop_event(args.duration))
     return 0
