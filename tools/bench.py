@@ -37,6 +37,12 @@ def _modbus(quick: bool) -> dict[str, Any]:
     return bench_modbus_read(cycles=200 if quick else 1000)
 
 
+def _fieldbus_mapping(quick: bool) -> dict[str, Any]:
+    from tools.bench_fieldbus import bench_fieldbus_mapping
+
+    return bench_fieldbus_mapping(cycles=100 if quick else 500)
+
+
 def _capsule(quick: bool) -> dict[str, Any]:
     from tools.bench_capsule import bench_capsule_cycle
 
@@ -67,6 +73,7 @@ GROUPS: dict[str, Group] = {
     "estimator": _estimator,
     "canopen": _canopen,
     "modbus": _modbus,
+    "fieldbus_mapping": _fieldbus_mapping,
     "capsule": _capsule,
     "drive_buses": _drive_buses,
     "tracking_speed": _tracking_speed,
