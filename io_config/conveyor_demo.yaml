@@ -139,3 +139,18 @@ device_simulation:
     - {at_s: 0.6, device: panel, node_id: 10, object: "0x6000.1", value: 0}
     - {at_s: 20.0, device: panel, node_id: 10, object: "0x6000.1", value: 2}
     - {at_s: 20.1, device: panel, node_id: 10, object: "0x6000.1", value: 0}
+
+# The PLC as a Modbus TCP server for a SCADA or another PLC: the box count and the
+# motor state to read, the batch size and jam time to write (checked like HMI writes,
+# applied at the next cycle boundary).
+modbus_server:
+  host: 127.0.0.1
+  port: 1502
+  input_registers:
+    - {address: 0, variable: box_count}
+  holding_registers:
+    - {address: 0, variable: batch_size, writable: true}
+    - {address: 1, variable: jam_time, data_type: float32, writable: true}
+  discrete_inputs:
+    - {address: 0, variable: coupler.motor}
+    - {address: 1, variable: coupler.horn}

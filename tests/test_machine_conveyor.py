@@ -144,7 +144,8 @@ def test_plc_run_serves_the_devices_and_the_scripted_operator(tmp_path: Path) ->
     code = main(["run", str(CONVEYOR), "--virtual-time", "--duration", "8", "--no-hmi",
                  "--quiet", "--report", str(report),
                  "--set", f"devices.coupler.port={port}",
-                 "--set", f"devices.panel.channel={unique_channel('run')}"])
+                 "--set", f"devices.panel.channel={unique_channel('run')}",
+                 "--set", "modbus_server.port=0"])
     assert code == 0
     data = json.loads(report.read_text())
     assert data["plc_state"] == "RUN" and data["faults"] == []

@@ -9,11 +9,12 @@ from runtime.schema import MapOf, Record
 def extra_sections() -> dict[str, MapOf | Record]:
     """Schemas of the ``simulation``, ``device_simulation`` and ``hmi`` sections."""
     from hmi.layout import HMI_LAYOUT_SCHEMA
+    from hmi.modbus_server import MODBUS_SERVER_SCHEMA
     from tools.device_simulation import DEVICE_SIMULATION_SCHEMA
     from tools.simulation_schema import SIMULATION_SCHEMA
 
     return {"simulation": SIMULATION_SCHEMA, "device_simulation": DEVICE_SIMULATION_SCHEMA,
-            "hmi": HMI_LAYOUT_SCHEMA}
+            "hmi": HMI_LAYOUT_SCHEMA, "modbus_server": MODBUS_SERVER_SCHEMA}
 
 
 def load(config: str, overrides: list[str] | None = None) -> Project:
@@ -24,4 +25,21 @@ def load(config: str, overrides: list[str] | None = None) -> Project:
     runtime.errors.ConfigError
         With every problem, ``FILE:LINE:COL: key.path: message``.
     """
-    return load_project(config, overrides, extra_sections())
+    project = load_project(config, overrides, extra_sections())
+    _check_modbus_server(project)
+    return project
+
+
+def _check_modbus_server(project: Project) -> None:
+    """The ``modbus_server`` entries against the project's variables (FILE:LINE:COL)."""
+    from hmi.modbus_server import build_entries
+
+    section = project.section("modbus_server")
+    if not section:
+        return
+    info = {name: {"type": v.iec_type.value, "shape": list(v.shape), "writable": v.writable}
+            for name, v in project.variables.items()}
+    _, issues = build_entries(section, info)
+    for path, message in issues:
+        project.diagnostics.add(path, message)
+    project.diagnostics.raise_if_any()

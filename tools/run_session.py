@@ -64,6 +64,7 @@ def run_project(opts: RunOptions) -> int:
     with started(devices), running_plc(project, clock, machine) as plc:
         if devices is not None:
             devices.attach(plc)
+        modbus_server = _start_modbus_server(plc, project)
         try:
             attach_trace(plc, project, opts.trace)
             if opts.hmi:
@@ -98,6 +99,32 @@ def run_project(opts: RunOptions) -> int:
         finally:
             if server is not None:
                 server.stop()
+            if modbus_server is not None:
+                modbus_server.stop()
+
+
+def _start_modbus_server(plc: Plc, project: Any) -> Any:
+    """Serve the ``modbus_server`` section's variables, when the section is enabled.
+
+    Raises
+    ------
+    PlcError
+        The address cannot be bound: one line, exit 1.
+    """
+    section = project.section("modbus_server")
+    if not section or not section.get("enabled", True):
+        return None
+    from hmi.modbus_server import PlcModbusServer
+    from runtime.errors import PlcError
+
+    server = PlcModbusServer(plc, section)
+    try:
+        port = server.start()
+    except OSError as err:
+        raise PlcError(f"modbus_server: cannot listen on {section.get('host')}:"
+                       f"{section.get('port')}: {err}") from err
+    print(f"plc: Modbus TCP server on {section.get('host')}:{port}", file=sys.stderr)
+    return server
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
