@@ -157,3 +157,18 @@ def test_profile_that_does_not_match_the_eds_and_bad_eds(tmp_path: Path) -> None
         load_project(p)
     assert len(info.value.issues) == 1
     assert "devices.bus.drives.d1.eds: node 1: cannot parse EDS" in info.value.issues[0]
+
+
+def test_two_nodes_on_one_node_id(tmp_path: Path) -> None:
+    p = tmp_path / "clash.yaml"
+    p.write_text(HEAD + f"""\
+    nodes:
+      io:
+        node_id: 1
+        eds: {EDS_DIR / "io_module_401.eds"}
+        profile: cia401
+""")
+    with pytest.raises(ConfigError) as info:
+        load_project(p)
+    assert [i.split(": ", 1)[1] for i in info.value.issues] == [
+        "devices.bus.nodes.io.node_id: nodes 'd1' and 'io' share node id 1"]

@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from runtime.drivers.canopen.object_dictionary import ObjectRef
-from runtime.errors import DriverError
+from runtime.drivers.settings_resolver import resolve_settings
+from runtime.errors import ConfigError
 from runtime.schema import AnyOf, ListOf, MapOf, Record, Scalar
 
 DEFAULT_RPDO: tuple[ObjectRef, ...] = (0x6040, 0x607A)
@@ -279,14 +280,6 @@ class MasterSettings:
     master_node_id: int = 127
 
 
-def _get(settings: Mapping[str, Any], schema: Record, key: str) -> Any:
-    node = schema.fields[key]
-    value = settings.get(key)
-    if value is None and isinstance(node, Scalar):
-        return node.default
-    return value
-
-
 def _object(raw: Any) -> ObjectMapping:
     if isinstance(raw, Mapping):
         bits = tuple((str(n), int(b)) for n, b in (raw.get("bits") or {}).items())
@@ -296,15 +289,11 @@ def _object(raw: Any) -> ObjectMapping:
 
 
 def _pdo(raw: Mapping[str, Any], key: str) -> PdoSettings:
-    unknown = sorted(set(raw) - set(PDO_SCHEMA.fields))
-    if unknown or "objects" not in raw:
-        raise DriverError(f"{key}: expected keys {sorted(PDO_SCHEMA.fields)} with 'objects', "
-                          f"found {sorted(raw)}")
     return PdoSettings(
         objects=tuple(_object(o) for o in raw["objects"]),
-        transmission_type=int(_get(raw, PDO_SCHEMA, "transmission_type")),
-        inhibit_time_ms=float(_get(raw, PDO_SCHEMA, "inhibit_time_ms")),
-        event_timer_ms=int(_get(raw, PDO_SCHEMA, "event_timer_ms")),
+        transmission_type=int(raw["transmission_type"]),
+        inhibit_time_ms=float(raw["inhibit_time_ms"]),
+        event_timer_ms=int(raw["event_timer_ms"]),
         cob_id=raw.get("cob_id"),
         key=key,
     )
@@ -313,7 +302,8 @@ def _pdo(raw: Mapping[str, Any], key: str) -> PdoSettings:
 def _pdos(raw: Mapping[str, Any], short: str, long: str, profile: Profile,
           default: tuple[ObjectRef, ...], node: str) -> tuple[PdoSettings, ...]:
     if raw.get(short) and raw.get(long):
-        raise DriverError(f"node {node!r}: give {short!r} (PDO1 objects) or {long!r}, not both")
+        raise ConfigError([f"{node}.{short}: give {short!r} (PDO1 objects) or {long!r}, "
+                           "not both"])
     if raw.get(long):
         return tuple(_pdo(p, f"{long}[{k}]") for k, p in enumerate(raw[long]))
     if raw.get(short):
@@ -329,12 +319,7 @@ def _identity(raw: Mapping[str, Any] | None) -> Identity:
 
 
 def _drive(name: str, raw: Mapping[str, Any], group: str = "drives") -> DriveSettings:
-    for key in DRIVE_SCHEMA.required:
-        if key not in raw:
-            raise DriverError(f"node {name!r}: missing key {key!r}")
-    unknown = sorted(set(raw) - set(DRIVE_SCHEMA.fields))
-    if unknown:
-        raise DriverError(f"node {name!r}: unknown keys {unknown}")
+    """One node from its resolved settings (defaults filled in)."""
     profile = Profile.named(str(raw.get("profile")
                                 or ("cia402" if group == "drives" else "none")))
     extra = tuple(ExtraSdo(e["index"], int(e.get("subindex", 0)), e["value"])
@@ -343,16 +328,16 @@ def _drive(name: str, raw: Mapping[str, Any], group: str = "drives") -> DriveSet
         name=name,
         node_id=int(raw["node_id"]),
         eds=Path(str(raw["eds"])),
-        mode=DriveMode[str(_get(raw, DRIVE_SCHEMA, "mode")).upper()],
-        heartbeat_ms=int(_get(raw, DRIVE_SCHEMA, "heartbeat_ms")),
-        rpdos=_pdos(raw, "rpdo", "rpdos", profile, DEFAULT_RPDO, name),
-        tpdos=_pdos(raw, "tpdo", "tpdos", profile, DEFAULT_TPDO, name),
+        mode=DriveMode[str(raw["mode"]).upper()],
+        heartbeat_ms=int(raw["heartbeat_ms"]),
+        rpdos=_pdos(raw, "rpdo", "rpdos", profile, DEFAULT_RPDO, f"{group}.{name}"),
+        tpdos=_pdos(raw, "tpdo", "tpdos", profile, DEFAULT_TPDO, f"{group}.{name}"),
         following_error_window=raw.get("following_error_window"),
         following_error_timeout_ms=raw.get("following_error_timeout_ms"),
-        enable_timeout_ms=float(_get(raw, DRIVE_SCHEMA, "enable_timeout_ms")),
+        enable_timeout_ms=float(raw["enable_timeout_ms"]),
         sdo=extra,
         profile=profile,
-        mandatory=bool(_get(raw, DRIVE_SCHEMA, "mandatory")),
+        mandatory=bool(raw["mandatory"]),
         identity=_identity(raw.get("identity")),
         input_address=raw.get("input_address"),
         output_address=raw.get("output_address"),
@@ -363,50 +348,49 @@ def _drive(name: str, raw: Mapping[str, Any], group: str = "drives") -> DriveSet
 def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
     """Typed settings with the schema's defaults filled in.
 
-    The project loader has already checked the schema; this repeats the checks that
-    matter for callers that build settings in code.
+    The settings are resolved against :data:`MASTER_SCHEMA` by the resolver every
+    driver uses (:func:`runtime.drivers.settings_resolver.resolve_settings`), so that
+    a master built in code is checked like one built from YAML.
 
     Raises
     ------
-    DriverError
-        On a missing node key, an unknown key, no node at all, or two nodes on one
+    ConfigError
+        Naming every key path that is wrong, no node at all, or two nodes on one
         node id.
     """
-    unknown = sorted(set(settings) - set(MASTER_SCHEMA.fields))
-    if unknown:
-        raise DriverError(f"unknown canopen settings keys {unknown}")
+    resolved = resolve_settings(MASTER_SCHEMA, settings)
     drives: list[DriveSettings] = []
     for group in ("drives", "nodes"):
-        raw = settings.get(group) or {}
+        raw = resolved.get(group) or {}
         drives += [_drive(str(n), d, group) for n, d in raw.items()]
     if not drives:
-        raise DriverError("canopen settings need at least one entry under 'drives' or 'nodes'")
+        raise ConfigError(["drives: canopen settings need at least one entry under "
+                           "'drives' or 'nodes'"])
     seen: dict[int, str] = {}
-    names: set[str] = set()
+    names: dict[str, str] = {}
+    issues = []
     for d in drives:
         if d.node_id in seen:
-            raise DriverError(f"nodes {seen[d.node_id]!r} and {d.name!r} share node id "
-                              f"{d.node_id}")
+            issues.append(f"{d.key}.node_id: nodes {seen[d.node_id]!r} and {d.name!r} share "
+                          f"node id {d.node_id}")
         if d.name in names:
-            raise DriverError(f"node name {d.name!r} is used under both drives and nodes")
+            issues.append(f"{d.key}: node name {d.name!r} is used under both drives and nodes")
         seen[d.node_id] = d.name
-        names.add(d.name)
-
-    def g(key: str) -> Any:
-        return _get(settings, MASTER_SCHEMA, key)
-
+        names[d.name] = d.group
+    if issues:
+        raise ConfigError(issues)
     return MasterSettings(
-        interface=str(g("interface")),
-        channel=str(g("channel")),
-        bitrate=int(g("bitrate")),
-        sync_period_ms=float(g("sync_period_ms")),
-        sync_cob_id=int(g("sync_cob_id")),
-        boot_timeout_ms=int(g("boot_timeout_ms")),
-        sdo_timeout_ms=int(g("sdo_timeout_ms")),
-        heartbeat_consumer_ms=int(g("heartbeat_consumer_ms")),
-        tpdo_timeout_cycles=int(g("tpdo_timeout_cycles")),
-        nmt_reset=NmtReset(str(g("nmt_reset"))),
+        interface=str(resolved["interface"]),
+        channel=str(resolved["channel"]),
+        bitrate=int(resolved["bitrate"]),
+        sync_period_ms=float(resolved["sync_period_ms"]),
+        sync_cob_id=int(resolved["sync_cob_id"]),
+        boot_timeout_ms=int(resolved["boot_timeout_ms"]),
+        sdo_timeout_ms=int(resolved["sdo_timeout_ms"]),
+        heartbeat_consumer_ms=int(resolved["heartbeat_consumer_ms"]),
+        tpdo_timeout_cycles=int(resolved["tpdo_timeout_cycles"]),
+        nmt_reset=NmtReset(str(resolved["nmt_reset"])),
         drives=tuple(drives),
-        heartbeat_producer_ms=int(g("heartbeat_producer_ms")),
-        master_node_id=int(g("master_node_id")),
+        heartbeat_producer_ms=int(resolved["heartbeat_producer_ms"]),
+        master_node_id=int(resolved["master_node_id"]),
     )

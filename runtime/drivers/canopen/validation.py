@@ -14,10 +14,13 @@ from runtime.drivers.canopen.object_dictionary import load_eds
 from runtime.drivers.canopen.sdo_configuration import eds_profile_issue, heartbeat_issue
 from runtime.drivers.canopen.settings import DriveSettings, Profile, parse_settings
 from runtime.drivers.cia402.roles import declare_drive_variables
-from runtime.errors import DriverError
+from runtime.errors import ConfigError, DriverError
 from runtime.process_image import Variable
 
 Issue = tuple[str, str]
+
+_SCHEMA_MESSAGES = ("expected", "required key", "unknown key", "no form matches")
+"""How the settings resolver words a schema mismatch."""
 
 
 def _node_mapping(device: str, node: DriveSettings) -> tuple[NodeMapping | None, list[Issue]]:
@@ -42,8 +45,15 @@ def check_master_settings(settings: Mapping[str, Any]) -> list[Issue]:
     """
     try:
         config = parse_settings(settings)
-    except DriverError as err:
-        return [("", str(err))]
+    except ConfigError as err:
+        # Schema mismatches were reported by the YAML check already, with their
+        # location; what is left are the checks across nodes (shared node ids...).
+        out = []
+        for issue in err.issues:
+            path, _, message = issue.partition(": ")
+            if not message.startswith(_SCHEMA_MESSAGES):
+                out.append((path, message))
+        return out
     issues: list[Issue] = []
     for node in config.drives:
         _, found = _node_mapping("", node)
@@ -64,7 +74,7 @@ def declare_master_variables(name: str, settings: Mapping[str, Any]) -> list[Var
     out: list[Variable] = []
     try:
         config = parse_settings(settings)
-    except DriverError:
+    except ConfigError:
         return [v for drive in (settings.get("drives") or {})
                 for v in declare_drive_variables(name, str(drive))]
     for node in config.drives:

@@ -50,8 +50,8 @@ from runtime.drivers.modbus.register_map import (
     RegisterFunction,
 )
 from runtime.drivers.modbus.reply_check import Expected, check_reply
-from runtime.drivers.modbus.settings_resolver import resolve_settings
 from runtime.drivers.modbus.transport import TRANSPORT_FIELDS, TransportSettings, make_client
+from runtime.drivers.settings_resolver import resolve_settings
 from runtime.errors import ConfigError, DriverError
 from runtime.faults import Severity
 from runtime.iec_types import IecType

@@ -33,8 +33,8 @@ from runtime.drivers.modbus.link import (
 from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
 from runtime.drivers.modbus.reply_check import Expected, check_reply
 from runtime.drivers.modbus.request_block import RequestBlock, WriteMode
-from runtime.drivers.modbus.settings_resolver import resolve_settings
 from runtime.drivers.modbus.transport import TransportSettings, make_client
+from runtime.drivers.settings_resolver import resolve_settings
 from runtime.errors import ConfigError, DriverError
 from runtime.faults import Severity
 from runtime.iec_types import IecType

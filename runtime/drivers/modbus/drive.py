@@ -52,8 +52,8 @@ from runtime.drivers.modbus.drive_register_map import (
 )
 from runtime.drivers.modbus.link import Failure, ModbusLink, Outcome, checked
 from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
-from runtime.drivers.modbus.settings_resolver import resolve_settings
 from runtime.drivers.modbus.transport import TRANSPORT_FIELDS, TransportSettings, make_client
+from runtime.drivers.settings_resolver import resolve_settings
 from runtime.errors import ConfigError, DriverError
 from runtime.faults import Severity
 from runtime.process_image import ProcessImage, Quality, Variable
