@@ -23,6 +23,7 @@ per node and reported once as a warning.
 
 from __future__ import annotations
 
+import struct
 import threading
 import time
 from collections import deque
@@ -53,8 +54,17 @@ from runtime.drivers.canopen.nmt import (
 )
 from runtime.drivers.canopen.node_mapping import PdoPlan
 from runtime.drivers.canopen.node_state import NodeState
-from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.pdo_mapping import PdoDirection
+from runtime.drivers.canopen.sdo_channel import (
+    ABORT_GENERAL,
+    ABORT_NO_OBJECT,
+    ABORT_READ_ONLY,
+    ABORT_TIMEOUT,
+    ABORT_TYPE,
+    SdoAnswer,
+    SdoChannel,
+)
 from runtime.drivers.canopen.sdo_configuration import (
     CONTROLWORD,
     POSITION_ACTUAL,
@@ -136,6 +146,7 @@ class _Link:
     # Written by the receive thread (under the master's lock).
     emcy: list[EmcyMessage] = field(default_factory=list)
     sdo_active: bool = False
+    sdo_lock: threading.Lock = field(default_factory=threading.Lock)
     malformed: MalformedFrames = field(default_factory=MalformedFrames)
     # Written by the late-configuration thread, taken by the cycle.
     ready: NodeState | None = None
@@ -239,6 +250,7 @@ class CanopenMaster(Driver):
         self._next_heartbeat_s = 0.0
         self._configurers: list[threading.Thread] = []
         self._closing = threading.Event()
+        self._channels = [SdoChannel.resolve(image, name, c) for c in self.config.sdo_channels]
 
     # ------------------------------------------------------------------ open / close
 
@@ -388,16 +400,17 @@ class CanopenMaster(Driver):
         """SDO responses are taken only inside this block: stale ones are dropped first,
         and any that arrive outside a transfer are counted and dropped."""
         assert link.sdo is not None
-        with self._cond:
-            link.sdo_active = True
-        while not link.sdo.responses.empty():
-            link.sdo.responses.get_nowait()
-            link.malformed.count(FrameProblem.SDO_UNSOLICITED)
-        try:
-            yield
-        finally:
+        with link.sdo_lock:
             with self._cond:
-                link.sdo_active = False
+                link.sdo_active = True
+            while not link.sdo.responses.empty():
+                link.sdo.responses.get_nowait()
+                link.malformed.count(FrameProblem.SDO_UNSOLICITED)
+            try:
+                yield
+            finally:
+                with self._cond:
+                    link.sdo_active = False
 
     def _configure_late(self, link: _Link) -> None:
         """Helper thread: an optional node booted after open; configure and start it."""
@@ -421,6 +434,10 @@ class CanopenMaster(Driver):
         for t in self._configurers:
             t.join(timeout=5.0)
         self._configurers = []
+        for ch in self._channels:
+            if ch.thread is not None:
+                ch.thread.join(timeout=5.0)
+                ch.thread = None
         if any(lk.sup is not None and lk.sup.axis.operation_enabled and not lk.sup.quick_stop
                for lk in self._links):
             self.enter_safe_state()
@@ -495,6 +512,11 @@ class CanopenMaster(Driver):
             False when some TPDO did not arrive within ``timeout_s`` of real time.
         """
         deadline = time.monotonic() + max(0.0, timeout_s)
+        # Virtual clock: an SDO request of the program is answered by the next latch,
+        # so that a run does not depend on how fast the helper thread was.
+        for ch in self._channels:
+            if ch.thread is not None:
+                ch.thread.join(max(0.0, deadline - time.monotonic()))
         with self._cond:
             while True:
                 pending = [rx for lk in self._links if not lk.comm_lost for rx in lk.tpdos
@@ -546,6 +568,8 @@ class CanopenMaster(Driver):
             if link.counts:
                 worst = max(worst, quality)
             self._publish_inputs(link, now_s)
+        for ch in self._channels:
+            ch.publish(now_s)
         self.quality = worst if self._network is not None else Quality.BAD
         self.stats.reads += 1
         self.cycle += 1
@@ -698,6 +722,7 @@ class CanopenMaster(Driver):
             if link.state.active:
                 ok = self._send_rpdos(link, word, self._target_for(link)) and ok
         self._produce_heartbeat()
+        self._serve_sdo_channels()
         ok = self._send_sync() and ok
         if ok:
             self.stats.writes += 1
@@ -805,6 +830,53 @@ class CanopenMaster(Driver):
 
     # ------------------------------------------------------------------ acyclic SDO
 
+    def _serve_sdo_channels(self) -> None:
+        if self._closing.is_set():
+            return
+        for ch in self._channels:
+            request = ch.take_request()
+            if request is None:
+                continue
+            ch.thread = threading.Thread(target=self._sdo_request, args=(ch, *request),
+                                         name=f"canopen-sdo-{ch.name}", daemon=True)
+            ch.thread.start()
+
+    def _sdo_request(self, ch: SdoChannel, request: int, node_id: int, index: int,
+                     subindex: int, write: bool, value: int) -> None:
+        """Helper thread: one program SDO transfer; the answer carries the abort code."""
+        link = self._by_node.get(node_id)
+        if link is None or link.sdo is None or link.od is None or not link.state.active:
+            ch.finish(SdoAnswer(request, ABORT_GENERAL))
+            return
+        var = find_variable(link.od, index, subindex)
+        try:
+            with self._sdo_transfer(link):
+                if write:
+                    if var is None:
+                        ch.finish(SdoAnswer(request, ABORT_NO_OBJECT))
+                        return
+                    if not var.writable:
+                        ch.finish(SdoAnswer(request, ABORT_READ_ONLY))
+                        return
+                    try:
+                        data = bytes(var.encode_raw(value))
+                    except (struct.error, TypeError, ValueError):
+                        ch.finish(SdoAnswer(request, ABORT_TYPE))
+                        return
+                    link.sdo.download(index, subindex, data)
+                    ch.finish(SdoAnswer(request))
+                    return
+                raw = bytes(link.sdo.upload(index, subindex))
+        except SdoAbortedError as err:
+            ch.finish(SdoAnswer(request, int(err.code)))
+            return
+        except SdoCommunicationError:
+            ch.finish(SdoAnswer(request, ABORT_TIMEOUT))
+            return
+        decoded = var.decode_raw(raw) if var is not None else int.from_bytes(raw, "little")
+        result = int(decoded) if isinstance(decoded, (int, float)) else 0
+        ch.finish(SdoAnswer(request, 0, result))
+
     def sdo_upload(self, node_id: int, index: int, subindex: int = 0) -> bytes:
         """Read one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
 
@@ -856,6 +928,8 @@ class CanopenMaster(Driver):
                 nodes[link.settings.name] = entry
         out["drives"] = drives
         out["nodes"] = nodes
+        out["sdo_channels"] = {ch.name: {"served": ch.served, "failed": ch.failed}
+                               for ch in self._channels}
         out["safe_state"] = any(lk.sup is not None and (lk.sup.quick_stop or lk.sup.inhibited)
                                 for lk in self._links)
         return out

@@ -163,6 +163,9 @@ MASTER_SCHEMA = Record(
                                         doc="the master's own heartbeat period (0 = off)"),
         "master_node_id": Scalar("int", default=127, minimum=1, maximum=127,
                                  doc="node id of the master's heartbeat (0x700 + id)"),
+        "sdo_channels": ListOf(Scalar("str"), max_items=16,
+                               doc="names of SDO request channels for SdoTransfer blocks "
+                                   "(variables <device>.<channel>.*)"),
         "drives": MapOf(DRIVE_SCHEMA, doc="node name -> node (profile cia402 by default)"),
         "nodes": MapOf(DRIVE_SCHEMA, doc="node name -> node (profile none by default)"),
     },
@@ -278,6 +281,7 @@ class MasterSettings:
     drives: tuple[DriveSettings, ...]
     heartbeat_producer_ms: int = 0
     master_node_id: int = 127
+    sdo_channels: tuple[str, ...] = ()
 
 
 def _object(raw: Any) -> ObjectMapping:
@@ -377,6 +381,11 @@ def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
             issues.append(f"{d.key}: node name {d.name!r} is used under both drives and nodes")
         seen[d.node_id] = d.name
         names[d.name] = d.group
+    channels = tuple(str(c) for c in resolved.get("sdo_channels") or ())
+    for k, c in enumerate(channels):
+        if not c.isidentifier() or c in names or c in channels[:k]:
+            issues.append(f"sdo_channels[{k}]: expected a new name of letters, digits and "
+                          f"'_' (not a node's), found {c!r}")
     if issues:
         raise ConfigError(issues)
     return MasterSettings(
@@ -393,4 +402,5 @@ def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
         drives=tuple(drives),
         heartbeat_producer_ms=int(resolved["heartbeat_producer_ms"]),
         master_node_id=int(resolved["master_node_id"]),
+        sdo_channels=channels,
     )

@@ -11,6 +11,7 @@ from typing import Any
 
 from runtime.drivers.canopen.node_mapping import NodeMapping, map_node
 from runtime.drivers.canopen.object_dictionary import load_eds
+from runtime.drivers.canopen.sdo_channel import sdo_channel_variables
 from runtime.drivers.canopen.sdo_configuration import eds_profile_issue, heartbeat_issue
 from runtime.drivers.canopen.settings import DriveSettings, Profile, parse_settings
 from runtime.drivers.cia402.roles import declare_drive_variables
@@ -77,6 +78,8 @@ def declare_master_variables(name: str, settings: Mapping[str, Any]) -> list[Var
     except ConfigError:
         return [v for drive in (settings.get("drives") or {})
                 for v in declare_drive_variables(name, str(drive))]
+    for channel in config.sdo_channels:
+        out += sdo_channel_variables(name, channel)
     for node in config.drives:
         if node.profile is Profile.CIA402:
             out += declare_drive_variables(name, node.name)

@@ -1,0 +1,1 @@
+"""Function blocks that talk to fieldbus devices through driver-declared variables."""
