@@ -19,8 +19,8 @@ import pytest
 from io_config.builder import build_plc
 from io_config.project import load_project
 from runtime.clock import VirtualClock
+from runtime.drivers.canopen.master import CanopenMaster
 from runtime.drivers.canopen.object_dictionary import load_eds
-from runtime.drivers.canopen.open_checks import open_issues
 from runtime.errors import ConfigError, DriverError
 from tools.cli import main
 
@@ -88,14 +88,16 @@ def test_a_file_that_is_not_an_eds_is_a_validate_error(tmp_path: Path, content: 
 def test_eds_without_a_cia402_object_is_a_validate_error(tmp_path: Path) -> None:
     eds = write(tmp_path, _eds_without("607A"), "no607a.eds")
     issues = issues_of(canopen_project(tmp_path, eds))
-    assert issues == [f"{tmp_path / 'project.yaml'}:8:7: devices.can0.drives.w1: node 1: "
-                      "object 0x607A is not in the EDS"]
+    [issue] = issues
+    assert issue.startswith(f"{tmp_path / 'project.yaml'}:8:7: devices.can0.drives.w1")
+    assert issue.endswith("node 1: object 0x607A is not in the EDS")
 
 
 def test_mapped_object_missing_from_the_eds_is_a_validate_error(tmp_path: Path) -> None:
     issues = issues_of(canopen_project(tmp_path, EDS, ", rpdo: [0x6040, 0x607A, 0x2001]"))
-    assert issues == [f"{tmp_path / 'project.yaml'}:8:7: devices.can0.drives.w1: node 1: "
-                      "object 0x2001 is not in the EDS"]
+    [issue] = issues  # located at the mapped object itself
+    assert issue == (f"{tmp_path / 'project.yaml'}:8:96: devices.can0.drives.w1.rpdo[2]: "
+                     "node 1: object 0x2001 is not in the EDS")
 
 
 def test_drives_sharing_a_node_id_are_a_validate_error(tmp_path: Path) -> None:
@@ -106,7 +108,7 @@ def test_drives_sharing_a_node_id_are_a_validate_error(tmp_path: Path) -> None:
 
 def test_good_eds_validates_and_open_would_accept_it(tmp_path: Path) -> None:
     project = load_project(canopen_project(tmp_path, EDS))
-    assert open_issues(project.devices["can0"].settings) == []
+    assert CanopenMaster.check_settings(project.devices["can0"].settings) == []
 
 
 def test_huge_eds_is_refused_unread(tmp_path: Path) -> None:

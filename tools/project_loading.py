@@ -7,12 +7,17 @@ from runtime.schema import MapOf, Record
 
 
 def extra_sections() -> dict[str, MapOf | Record]:
-    """Schemas of the ``simulation``, ``hmi`` and ``opcua`` sections."""
+    """Schemas of the sections owned by other layers: ``simulation``,
+    ``device_simulation``, ``hmi``, ``opcua`` and ``modbus_server``."""
     from hmi.layout import HMI_LAYOUT_SCHEMA
+    from hmi.modbus_server import MODBUS_SERVER_SCHEMA
     from hmi.opcua.settings import OPCUA_SCHEMA
+    from tools.device_simulation import DEVICE_SIMULATION_SCHEMA
     from tools.simulation_schema import SIMULATION_SCHEMA
 
-    return {"simulation": SIMULATION_SCHEMA, "hmi": HMI_LAYOUT_SCHEMA, "opcua": OPCUA_SCHEMA}
+    return {"simulation": SIMULATION_SCHEMA, "device_simulation": DEVICE_SIMULATION_SCHEMA,
+            "hmi": HMI_LAYOUT_SCHEMA, "opcua": OPCUA_SCHEMA,
+            "modbus_server": MODBUS_SERVER_SCHEMA}
 
 
 def load(config: str, overrides: list[str] | None = None) -> Project:
@@ -23,7 +28,9 @@ def load(config: str, overrides: list[str] | None = None) -> Project:
     runtime.errors.ConfigError
         With every problem, ``FILE:LINE:COL: key.path: message``.
     """
-    return load_project(config, overrides, extra_sections())
+    project = load_project(config, overrides, extra_sections())
+    _check_modbus_server(project)
+    return project
 
 
 def check_startable(project: Project) -> None:
@@ -45,3 +52,18 @@ def check_startable(project: Project) -> None:
     clock = VirtualClock()
     SimulatedMachine.from_project(project, None, clock)
     build_plc(project, clock)
+
+
+def _check_modbus_server(project: Project) -> None:
+    """The ``modbus_server`` entries against the project's variables (FILE:LINE:COL)."""
+    from hmi.modbus_server import build_entries
+
+    section = project.section("modbus_server")
+    if not section:
+        return
+    info = {name: {"type": v.iec_type.value, "shape": list(v.shape), "writable": v.writable}
+            for name, v in project.variables.items()}
+    _, issues = build_entries(section, info)
+    for path, message in issues:
+        project.diagnostics.add(path, message)
+    project.diagnostics.raise_if_any()

@@ -44,6 +44,7 @@ def run_project(opts: RunOptions) -> int:
     SIGHUP ended the run), 1 when it ends in ERROR, 2 for configuration errors
     (raised as ConfigError to the caller).
     """
+    from tools.device_simulation import DeviceSimulation, started
     from tools.machine import SimulatedMachine, running_plc
     from tools.opcua_launch import start_opcua
 
@@ -66,7 +67,11 @@ def run_project(opts: RunOptions) -> int:
         return 2
     server: Any = None
     opcua_server: Any = None
-    with StopSignals() as stop, running_plc(project, clock, machine) as plc:
+    devices = DeviceSimulation.from_project(project) if machine is None else None
+    with StopSignals() as stop, started(devices), running_plc(project, clock, machine) as plc:
+        if devices is not None:
+            devices.attach(plc)
+        modbus_server = _start_modbus_server(plc, project)
         try:
             stop.attach(plc)
             attach_trace(plc, project, opts.trace)
@@ -118,6 +123,33 @@ def run_project(opts: RunOptions) -> int:
                 opcua_server.stop()
             if server is not None:
                 server.stop()
+            if modbus_server is not None:
+                modbus_server.stop()
+
+
+def _start_modbus_server(plc: Plc, project: Any) -> Any:
+    """Serve the ``modbus_server`` section's variables, when the section is enabled.
+
+    Raises
+    ------
+    PlcError
+        The address cannot be bound: one line, exit 1.
+    """
+    section = project.section("modbus_server")
+    if not section or not section.get("enabled", True):
+        return None
+    from hmi.comm_process import CommProcessHost, ServerSpec
+
+    # In a process of its own, as the HMI: a Modbus master polling hard costs the
+    # cycle nothing; writes come back through the same checks and boundary rule.
+    host = CommProcessHost(plc, [ServerSpec("modbus_server", "hmi.modbus_server:PlcModbusServer",
+                                            {"section": dict(section)})],
+                           name="modbus_server")
+    info = host.start()
+    port = info.get("modbus_server", {}).get("port", section.get("port"))
+    print(f"plc: Modbus TCP server on {section.get('host', '127.0.0.1')}:{port}",
+          file=sys.stderr)
+    return host
 
 
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:

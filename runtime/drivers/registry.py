@@ -15,6 +15,7 @@ from runtime.import_path import import_attribute
 
 BUILTIN_DRIVERS: dict[str, tuple[str, str]] = {
     "canopen": ("runtime.drivers.canopen.master", "CanopenMaster"),
+    "modbus": ("runtime.drivers.modbus.device", "ModbusDevice"),
     "modbus_ai": ("runtime.drivers.modbus.analog_input", "ModbusAnalogInput"),
     "modbus_drives": ("runtime.drivers.modbus.drive", "ModbusDrives"),
 }

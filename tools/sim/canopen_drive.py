@@ -23,12 +23,13 @@ from typing import Any
 import can
 import canopen
 import numpy as np
+from canopen.nmt import NmtSlave
 from canopen.objectdictionary import ObjectDictionary, ODVariable, datatypes
 
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, encode_emcy
 from runtime.drivers.canopen.nmt import HEARTBEAT_COB_BASE, NMT_COB_ID, NmtCommand, NmtState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
-from runtime.drivers.canopen.pdo_mapping import COB_ID_INVALID
+from runtime.drivers.canopen.pdo_mapping import COB_ID_INVALID, PdoDirection, PdoEntry, PdoLayout
 from runtime.drivers.canopen.sync import DEFAULT_SYNC_COB_ID
 from runtime.errors import DriverError
 from tools.sim.drive_model import Cia402DriveModel, DriveLimits
@@ -51,15 +52,36 @@ class HeartbeatTiming(Enum):
 
 @dataclass
 class _Pdo:
-    cob_id: int
+    """A PDO as the drive's mapping objects define it, laid out by the master's own
+    :class:`PdoLayout` (one byte code for both ends)."""
+
+    layout: PdoLayout
     transmission_type: int
-    entries: list[tuple[int, int, int, bool]]  # index, subindex, bits, signed
     sync_count: int = 0
     last_data: bytes | None = None
 
     @property
+    def cob_id(self) -> int:
+        return self.layout.cob_id
+
+    @property
     def size_bytes(self) -> int:
-        return sum(e[2] for e in self.entries) // 8
+        return self.layout.size_bytes
+
+
+class _SimLocalNode(canopen.LocalNode):
+    """canopen's SDO server without its NMT heartbeat hook.
+
+    canopen's ``LocalNode`` registers its NMT slave's ``on_write``, which starts a
+    real-time heartbeat timer when 0x1017 is written; the simulator produces its
+    heartbeats itself (on SYNC count, deterministic on the virtual clock), so that
+    hook is not registered.
+    """
+
+    def add_write_callback(self, callback: Callable[..., Any]) -> None:
+        if isinstance(getattr(callback, "__self__", None), NmtSlave):
+            return
+        super().add_write_callback(callback)  # type: ignore[no-untyped-call]
 
 
 @dataclass
@@ -90,6 +112,9 @@ class _Drive:
     period_us: int = 0
     heartbeat_ms: int = 0
     live: dict[tuple[int, int], Callable[[], int]] = field(default_factory=dict)
+    is_drive: bool = True
+    """A CiA 402 drive (EDS device type profile 402): the drive model runs. Any other
+    node (a CiA 401 I/O module) only serves its object dictionary and PDOs."""
 
 
 _LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D}
@@ -145,7 +170,11 @@ class SimulatedCanopenDrives:
             path = eds.get(name, DEFAULT_EDS) if isinstance(eds, Mapping) else (eds or DEFAULT_EDS)
             start = 0.0 if initial_positions_counts is None else initial_positions_counts[k]
             model = Cia402DriveModel(DriveLimits(), start)
-            self._drives.append(_Drive(name, node_id, load_eds(path, node_id), model))
+            od = load_eds(path, node_id)
+            device_type = find_variable(od, 0x1000, 0)
+            is_drive = device_type is None or not isinstance(device_type.default, int) or \
+                device_type.default & 0xFFFF == 402
+            self._drives.append(_Drive(name, node_id, od, model, is_drive=is_drive))
         self._by_node = {d.node_id: d for d in self._drives}
         if len(self._by_node) != len(self._drives):
             raise DriverError("simulated drives: two drives share a node id")
@@ -165,11 +194,12 @@ class SimulatedCanopenDrives:
         channel: str | None = None,
         **kwargs: Any,
     ) -> SimulatedCanopenDrives:
-        """Drives of a ``canopen`` device's settings (node ids and EDS of each drive).
+        """Drives of a ``canopen`` device's settings (node ids and EDS of each node under
+        ``drives`` and ``nodes``: every node is simulated as a CiA 402 drive).
 
         ``interface``/``channel`` override the settings' values.
         """
-        raw = settings.get("drives") or {}
+        raw = {**(settings.get("drives") or {}), **(settings.get("nodes") or {})}
         drives = {str(n): int(d["node_id"]) for n, d in raw.items()}
         eds = {str(n): str(d["eds"]) for n, d in raw.items() if d.get("eds")}
         return cls(drives, eds=eds,
@@ -212,16 +242,14 @@ class SimulatedCanopenDrives:
             self._timer.start()
 
     def _open_drive(self, d: _Drive, network: canopen.Network) -> None:
-        local = canopen.LocalNode(d.node_id, d.od)
+        local = _SimLocalNode(d.node_id, d.od)
         network.add_node(local)
         # Our NMT replaces canopen's: it goes PRE-OPERATIONAL after boot-up and times
         # heartbeats on SYNC count; canopen's would start a real-time timer on 0x1017.
         network.unsubscribe(NMT_COB_ID, local.nmt.on_command)
-        if local.nmt.on_write in local._write_callbacks:
-            local._write_callbacks.remove(local.nmt.on_write)
         local.add_read_callback(  # type: ignore[no-untyped-call]
             lambda **kw: self._on_read(d, **kw))
-        local.add_write_callback(  # type: ignore[no-untyped-call]
+        local.add_write_callback(
             lambda **kw: self._on_write(d, **kw))
         network.subscribe(NMT_COB_ID, lambda cid, data, ts: self._on_nmt(d, data))
         d.sync_cob_id = self._sync_cob_id(d)
@@ -282,6 +310,25 @@ class SimulatedCanopenDrives:
         except KeyError:
             raise DriverError(f"no simulated drive with node id {node_id}; "
                               f"have {sorted(self._by_node)}") from None
+
+    # ------------------------------------------------------------------ I/O values
+
+    def set_object(self, node_id: int, index: int, subindex: int, value: int) -> None:
+        """Set an object of a node as its application would (e.g. a CiA 401 input
+        0x6000.1, sent in the next TPDO)."""
+        d = self._drive(node_id)
+        var = find_variable(d.od, index, subindex)
+        if var is None:
+            raise DriverError(f"node {node_id}: 0x{index:04X}sub{subindex} is not in its EDS")
+        with d.lock:
+            if d.local is not None:
+                d.local.data_store.setdefault(index, {})[subindex] = bytes(var.encode_raw(value))
+
+    def object_value(self, node_id: int, index: int, subindex: int) -> int:
+        """Present integer value of an object of a node (e.g. an output an RPDO set)."""
+        d = self._drive(node_id)
+        with d.lock:
+            return self._value(d, index, subindex)
 
     # ------------------------------------------------------------------ fault injection
 
@@ -344,6 +391,8 @@ class SimulatedCanopenDrives:
         return int(default) if isinstance(default, (int, float)) else 0
 
     def _live_value(self, d: _Drive, index: int, subindex: int) -> int | None:
+        if not d.is_drive:
+            return None
         live = d.live
         if not live:
             live.update(self._live_getters(d.model))
@@ -357,6 +406,7 @@ class SimulatedCanopenDrives:
             (0x6041, 0): m.statusword,
             (0x6064, 0): lambda: m.position_actual_counts,
             (0x606C, 0): lambda: m.velocity_actual_counts_s,
+            (0x6077, 0): lambda: m.torque_actual_permille,
             (0x6061, 0): lambda: m.mode_display,
             (0x6062, 0): lambda: round(m.demand_counts),
             (0x60F4, 0): lambda: round(m.following_error_counts),
@@ -380,6 +430,12 @@ class SimulatedCanopenDrives:
         with d.lock:
             value = od.decode_raw(data)
             if not isinstance(value, int):
+                return
+            if not d.is_drive:
+                if 0x1400 <= index <= 0x1BFF or index == 0x1005:
+                    d.config_dirty = True
+                elif index in _TIMING_OBJECTS:
+                    d.timing_dirty = True
                 return
             if index == 0x6040:
                 d.model.apply_controlword(value)
@@ -412,7 +468,8 @@ class SimulatedCanopenDrives:
         lim.max_position_counts = int(get(0x607D, 2, lim.max_position_counts))
         d.limits_dirty = False
 
-    def _read_pdos(self, d: _Drive, comm_base: int, map_base: int) -> list[_Pdo]:
+    def _read_pdos(self, d: _Drive, direction: PdoDirection) -> list[_Pdo]:
+        comm_base, map_base = direction.communication_base, direction.mapping_base
         out = []
         for k in range(512):
             if find_variable(d.od, comm_base + k, 1) is None:
@@ -426,9 +483,12 @@ class SimulatedCanopenDrives:
                 value = self._stored(d, map_base + k, sub)
                 index, subindex, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
                 var = find_variable(d.od, index, subindex)
+                data_type = int(var.data_type or 0) if var is not None else 0
                 signed = var is not None and var.data_type in datatypes.SIGNED_TYPES
-                entries.append((index, subindex, bits, signed))
-            out.append(_Pdo(cob & 0x7FF, self._stored(d, comm_base + k, 2), entries))
+                entries.append(PdoEntry(index, subindex, bits, signed,
+                                        var.name if var is not None else "", data_type))
+            layout = PdoLayout(direction, k + 1, cob & 0x7FF, tuple(entries))
+            out.append(_Pdo(layout, self._stored(d, comm_base + k, 2)))
         return out
 
     def _reconfigure(self, d: _Drive) -> None:
@@ -438,8 +498,8 @@ class SimulatedCanopenDrives:
         # The drives share one network: remove only this drive's own handlers.
         for cob, handler in d.subscribed:
             network.unsubscribe(cob, handler)
-        d.rpdos = self._read_pdos(d, 0x1400, 0x1600)
-        d.tpdos = self._read_pdos(d, 0x1800, 0x1A00)
+        d.rpdos = self._read_pdos(d, PdoDirection.RPDO)
+        d.tpdos = self._read_pdos(d, PdoDirection.TPDO)
         d.subscribed = []
         for pdo in d.rpdos:
             handler = self._rpdo_handler(d, pdo)
@@ -516,20 +576,19 @@ class SimulatedCanopenDrives:
                 self._apply_rpdo(d, pdo, bytes(data))
 
     def _apply_rpdo(self, d: _Drive, pdo: _Pdo, data: bytes) -> None:
-        pos = 0
         word: int | None = None
-        for index, subindex, bits, signed in pdo.entries:
-            n = bits // 8
-            value = int.from_bytes(data[pos:pos + n], "little", signed=signed)
-            pos += n
-            if (index, subindex) == (0x6040, 0):
-                word = value  # after the other objects: the target belongs to this word
-            elif (index, subindex) == (0x607A, 0):
-                d.model.set_target(value)
-            elif (index, subindex) == (0x6060, 0):
-                d.model.set_mode(value)
+        values = pdo.layout.unpack(data)
+        for e, value in zip(pdo.layout.entries, values, strict=True):
+            index, subindex = e.index, e.subindex
+            if d.is_drive and (index, subindex) == (0x6040, 0):
+                word = int(value)  # after the other objects: the target belongs to it
+            elif d.is_drive and (index, subindex) == (0x607A, 0):
+                d.model.set_target(int(value))
+            elif d.is_drive and (index, subindex) == (0x6060, 0):
+                d.model.set_mode(int(value))
             elif d.local is not None and find_variable(d.od, index, subindex) is not None:
-                d.local.data_store.setdefault(index, {})[subindex] = data[pos - n:pos]
+                d.local.data_store.setdefault(index, {})[subindex] = \
+                    PdoLayout(pdo.layout.direction, 1, 0, (e,)).pack([value])
                 if index in _TIMING_OBJECTS:
                     d.timing_dirty = True
         if word is not None:
@@ -552,7 +611,9 @@ class SimulatedCanopenDrives:
                     if data is not None:
                         self._apply_rpdo(d, pdo, data)
             period_us = d.period_us
-            d.model.advance(period_us / 1e6 if period_us > 0 else self.sync_period_ms / 1000)
+            if d.is_drive:
+                d.model.advance(period_us / 1e6 if period_us > 0
+                                else self.sync_period_ms / 1000)
             if self.heartbeat_timing is HeartbeatTiming.SYNC_COUNT:
                 self._heartbeat_on_sync(d)
             for code, register in d.model.take_emcy():
@@ -577,11 +638,8 @@ class SimulatedCanopenDrives:
             t = pdo.transmission_type
             if 252 <= t <= 253:
                 continue  # RTR-only
-            data = bytearray()
-            for index, subindex, bits, _signed in pdo.entries:
-                value = self._value(d, index, subindex)
-                data += (value & ((1 << bits) - 1)).to_bytes(bits // 8, "little")
-            payload = bytes(data)
+            payload = pdo.layout.pack([self._value(d, e.index, e.subindex)
+                                       for e in pdo.layout.entries])
             if 1 <= t <= 240:
                 pdo.sync_count += 1
                 if pdo.sync_count < t:
