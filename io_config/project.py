@@ -337,8 +337,31 @@ class _Checker:
 
     # -- blocks -----------------------------------------------------------------
 
+    def _st_sources(self) -> list[Path]:
+        """The files of ``st_sources`` (globs relative to the project file), sorted."""
+        files: list[Path] = []
+        for i, pattern in enumerate(self.data.get("st_sources", []) or []):
+            base = self.path.parent
+            hits = sorted(base.glob(pattern)) if not Path(pattern).is_absolute() else sorted(
+                Path(pattern).parent.glob(Path(pattern).name))
+            if not hits:
+                self.diag.add(("st_sources", i), f"no ST file matches {pattern!r}")
+            files.extend(h for h in hits if h not in files)
+        return files
+
     def _blocks(self) -> None:
+        from io_config.structured_text.errors import StCompileError
+        from io_config.structured_text.st_library import load_library
+
         writers: dict[str, KeyPath] = {}
+        st_files = self._st_sources()
+        st_broken = False
+        if st_files:
+            try:
+                load_library(st_files)
+            except StCompileError as err:
+                self.diag.issues.extend(err.issues)
+                st_broken = True
         for name, spec in self.data.get("blocks", {}).items():
             path = ("blocks", name)
             if not _NAME.match(name):
@@ -347,9 +370,14 @@ class _Checker:
             if "type" not in spec:
                 continue  # reported by the schema pass
             try:
-                cls = resolve_block_type(spec.get("type", ""))
+                cls = resolve_block_type(spec.get("type", ""), self.path.parent,
+                                         [] if st_broken else st_files)
             except ValueError as err:
-                self.diag.add((*path, "type"), str(err))
+                if not st_broken:
+                    self.diag.add((*path, "type"), str(err))
+                continue
+            except StCompileError as err:
+                self.diag.issues.extend(err.issues)
                 continue
             task = self._default_task(path, spec.get("task"))
             params = self._params(cls, spec, path)

@@ -53,7 +53,8 @@ VARIABLE = Record(
 
 BLOCK = Record(
     {
-        "type": Scalar("str", doc="standard name (TON, ...) or package.module:ClassName"),
+        "type": Scalar("str", doc="standard name (TON, ...), package.module:ClassName, "
+                                  "st:FILE.st:FB_NAME or a FUNCTION_BLOCK of st_sources"),
         "task": Scalar("str"),
         "params": MapOf(Scalar("any")),
         "params_file": Scalar("path", doc="YAML file of extra parameters (calibration)"),
@@ -109,6 +110,9 @@ def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:
         "variables": MapOf(VARIABLE),
         "devices": MapOf(Scalar("any")),
         "blocks": MapOf(BLOCK),
+        "st_sources": ListOf(Scalar("str"), doc="Structured Text files (globs, relative to "
+                                                "the project file) whose FUNCTION_BLOCKs "
+                                                "are block types"),
         "trace": TRACE,
         "hmi": MapOf(Scalar("any")),
         "simulation": MapOf(Scalar("any")),

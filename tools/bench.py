@@ -62,6 +62,12 @@ def _hmi(quick: bool) -> dict[str, Any]:
     return dict(bench_hmi_disturbance(duration_s=3.0 if quick else 10.0))
 
 
+def _st(quick: bool) -> dict[str, Any]:
+    from tools.bench_st import bench_st_tracker
+
+    return bench_st_tracker(calls=500 if quick else 2000, rounds=5 if quick else 15)
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -71,6 +77,7 @@ GROUPS: dict[str, Group] = {
     "drive_buses": _drive_buses,
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
+    "st": _st,
 }
 
 

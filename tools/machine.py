@@ -246,10 +246,13 @@ class SimulatedMachine:
 
         blocks = {b.name: b for b in plc.blocks()}
         est, trk = blocks[self.estimator_block], blocks[self.tracking_block]
-        if not isinstance(est, LmPoseEstimator) or not isinstance(trk, TrackingController):
+        # A tracker written in Structured Text is another class with the same ports.
+        trk_ok = isinstance(trk, TrackingController) or set(
+            TrackingController.ports_of("output")) <= set(type(trk).ports_of("output"))
+        if not isinstance(est, LmPoseEstimator) or not trk_ok:
             raise ConfigError([f"{self.project.path}:1:1: simulation: the estimator and "
                                "tracking blocks must be LmPoseEstimator and "
-                               "TrackingController"])
+                               "TrackingController (or a block with its outputs)"])
         self._est, self._trk = est, trk
         names = self.sim.get("global_estimate")
         self._global = [plc.image[n] for n in names] if names else None

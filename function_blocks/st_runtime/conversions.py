@@ -1,0 +1,103 @@
+"""IEC type conversions (``*_TO_*``), REAL (float32) rounding and TIME values.
+
+TIME is held as float seconds, as in the process image (:class:`runtime.iec_types.IecType`):
+``TIME_TO_DINT`` gives milliseconds, ``DINT_TO_TIME`` takes them.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+
+from function_blocks.st_runtime.integers import wrap
+
+_F32 = struct.Struct("<f")
+
+
+def f32(value: float) -> float:
+    """``value`` rounded to the nearest IEEE float32 (REAL), as a Python float.
+
+    One rounding of an exact double result of +, -, *, / or SQRT of two float32
+    operands gives the float32 result (53 >= 2 * 24 + 2), so rounding each REAL
+    operation reproduces single-precision arithmetic.
+    """
+    try:
+        return float(_F32.unpack(_F32.pack(value))[0])
+    except OverflowError:
+        return math.copysign(math.inf, value)
+
+
+def round_half_away(value: float) -> int:
+    """Nearest integer, halves away from zero (REAL_TO_INT as CODESYS and TwinCAT do)."""
+    if not math.isfinite(value):
+        return 0
+    return math.floor(abs(value) + 0.5) * (1 if value >= 0 else -1)
+
+
+def real_to_int(value: float, bits: int, signed: bool) -> int:
+    """A REAL/LREAL rounded to the nearest integer and wrapped at the target width."""
+    return wrap(round_half_away(value), bits, signed)
+
+
+def trunc_to_int(value: float, bits: int, signed: bool) -> int:
+    """``TRUNC``: toward zero, wrapped at the target width (0 for NaN and infinities)."""
+    if not math.isfinite(value):
+        return 0
+    return wrap(int(value), bits, signed)
+
+
+def time_to_ms(seconds: float) -> int:
+    """A TIME (s) as integer milliseconds, the IEC integer view of TIME."""
+    return round_half_away(seconds * 1000.0)
+
+
+def ms_to_time(ms: float) -> float:
+    """Milliseconds to a TIME (s)."""
+    return float(ms) / 1000.0
+
+
+def time_to_string(seconds: float) -> str:
+    """``T#1s500ms`` form of a TIME, down to the millisecond."""
+    ms = time_to_ms(seconds)
+    sign = "-" if ms < 0 else ""
+    ms = abs(ms)
+    parts = []
+    for unit, size in (("d", 86_400_000), ("h", 3_600_000), ("m", 60_000), ("s", 1000)):
+        if ms >= size:
+            parts.append(f"{ms // size}{unit}")
+            ms %= size
+    if ms or not parts:
+        parts.append(f"{ms}ms")
+    return f"T#{sign}{''.join(parts)}"
+
+
+def real_to_string(value: float) -> str:
+    """Shortest text that reads back as the same number (``1.5``, ``1E+20``)."""
+    if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
+        return f"{int(value)}"
+    return repr(value).upper()
+
+
+def bool_to_string(value: bool) -> str:
+    """``TRUE`` or ``FALSE``."""
+    return "TRUE" if value else "FALSE"
+
+
+def string_to_int(text: str, bits: int, signed: bool) -> int:
+    """Leading integer of a STRING (0 when there is none), wrapped."""
+    t = text.strip().replace("_", "")
+    try:
+        if "#" in t:
+            base, _, digits = t.partition("#")
+            return wrap(int(digits, int(base)), bits, signed)
+        return wrap(int(float(t)) if "." in t or "e" in t.lower() else int(t), bits, signed)
+    except ValueError:
+        return 0
+
+
+def string_to_real(text: str) -> float:
+    """A STRING read as a number (0.0 when it is not one)."""
+    try:
+        return float(text.strip().replace("_", ""))
+    except ValueError:
+        return 0.0

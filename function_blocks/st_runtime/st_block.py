@@ -1,0 +1,107 @@
+"""Base class of blocks compiled from Structured Text, and their run-time error.
+
+A compiled ``call`` keeps a table from the lines of its generated Python source to the
+lines of the ST file; an exception inside it (division by zero, an array index out of
+bounds) comes out as :class:`StRuntimeError` naming the ST file and line, so that the
+PLC's fault handling can say where the ST program failed.
+"""
+
+from __future__ import annotations
+
+import traceback
+from typing import Any, ClassVar
+
+from runtime.errors import PlcError
+from runtime.function_block import FunctionBlock
+
+
+class StRuntimeError(PlcError):
+    """An error raised by ST code at run time.
+
+    Attributes
+    ----------
+    st_file, st_line
+        Where in the ST source the failing statement is.
+    """
+
+    def __init__(self, message: str, st_file: str, st_line: int) -> None:
+        super().__init__(f"{st_file}:{st_line}: {message}")
+        self.st_file = st_file
+        self.st_line = st_line
+
+
+class StFunctionBlock(FunctionBlock):
+    """A FunctionBlock whose class was generated from an ST ``FUNCTION_BLOCK``.
+
+    Class attributes set by the generator: ``st_file`` (source path), ``st_source``
+    (the generated Python text, for ``plc st show``), ``st_pou`` (the POU name) and
+    ``st_line`` (line of the declaration).
+    """
+
+    st_file: ClassVar[str] = ""
+    st_pou: ClassVar[str] = ""
+    st_source: ClassVar[str] = ""
+    st_line: ClassVar[int] = 0
+
+    def setup(self) -> None:
+        """Give every internal variable (VAR, VAR CONSTANT, instances) its initial value."""
+        self.st_init()
+
+    def reset(self) -> None:
+        """Cold start: outputs and internal state to their initial values."""
+        for port in self.ports_of("output").values():
+            self.__dict__[port.name] = port.initial_value()
+        self.st_init()
+
+    def st_init(self) -> None:
+        """Initialise internal variables (generated)."""
+
+
+def st_error(err: BaseException, filename: str,
+             line_map: dict[int, tuple[str, int]]) -> StRuntimeError:
+    """Turn a Python exception raised in generated code into an :class:`StRuntimeError`.
+
+    Parameters
+    ----------
+    err
+        The exception caught in the generated function.
+    filename
+        The pseudo file name the generated code was compiled under.
+    line_map
+        Generated line -> (ST file, ST line).
+    """
+    if isinstance(err, StRuntimeError):
+        return err
+    st_file, st_line = "<st>", 0
+    for frame in traceback.extract_tb(err.__traceback__):
+        if frame.filename == filename and frame.lineno in line_map:
+            st_file, st_line = line_map[frame.lineno]
+    kinds: dict[type[BaseException], str] = {ZeroDivisionError: "division by zero",
+                                              IndexError: "index out of bounds"}
+    kind = kinds.get(type(err), type(err).__name__)
+    detail = str(err)
+    return StRuntimeError(f"{kind}: {detail}" if detail else kind, st_file, st_line)
+
+
+def out_of_bounds(index: int, low: int, high: int) -> Any:
+    """Raise the error of an array index outside its declared bounds.
+
+    Raises
+    ------
+    IndexError
+        Always; the compiled block turns it into :class:`StRuntimeError`.
+    """
+    raise IndexError(f"index {index} outside [{low}..{high}]")
+
+
+def index_offset(index: int, low: int, high: int) -> int:
+    """Offset of ``index`` in an array declared ``[low..high]``.
+
+    Raises
+    ------
+    IndexError
+        When the index is outside the bounds.
+    """
+    if low <= index <= high:
+        return index - low
+    raise IndexError(f"index {index} outside [{low}..{high}]")

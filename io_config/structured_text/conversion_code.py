@@ -1,0 +1,75 @@
+"""Python code that converts a value of one ST type to another (implicit on assignment,
+explicit in ``X_TO_Y``)."""
+
+from __future__ import annotations
+
+from io_config.structured_text.types import Elementary, EnumType, StType
+
+
+def wrap_code(code: str, t: Elementary) -> str:
+    """``code`` wrapped to the width of integer type ``t`` (inline: no call cost)."""
+    if t.name == "ANY_INT":
+        return code
+    mask = (1 << t.bits) - 1
+    if t.signed:
+        half = 1 << (t.bits - 1)
+        return f"((({code}) + {half}) & {mask}) - {half}"
+    return f"(({code}) & {mask})"
+
+
+def same_family(a: StType, b: StType) -> bool:
+    """Types whose values can be assigned one to the other with an implicit conversion."""
+    if isinstance(a, EnumType) and isinstance(b, EnumType):
+        return a is b
+    if isinstance(a, EnumType) or isinstance(b, EnumType):
+        other = b if isinstance(a, EnumType) else a
+        return isinstance(other, Elementary) and other.is_int
+    if isinstance(a, Elementary) and isinstance(b, Elementary):
+        if a.is_numeric and b.is_numeric:
+            return True
+        return (a.is_bool and b.is_bool) or (a.is_time and b.is_time) or (
+            a.is_string and b.is_string)
+    return a is b or a == b
+
+
+def convert_code(code: str, src: StType, dst: StType, const: object = None) -> str:
+    """``code`` (of type ``src``) as a value of type ``dst``; the types must be of one
+    family (:func:`same_family`)."""
+    if isinstance(dst, EnumType) or isinstance(src, EnumType):
+        return code
+    if not (isinstance(src, Elementary) and isinstance(dst, Elementary)):
+        return code
+    if dst.is_int:
+        if src.is_real:
+            return f"_rt_real_to_int({code}, {dst.bits}, {dst.signed})"
+        if src.is_int:
+            if const is not None and isinstance(const, int):
+                from function_blocks.st_runtime.integers import wrap
+                return repr(wrap(const, dst.bits, dst.signed)) if dst.name != "ANY_INT" \
+                    else repr(const)
+            if src.name == "ANY_INT" or (
+                    src.bits < dst.bits and (src.signed == dst.signed or not src.signed)):
+                return code
+            if src.bits == dst.bits and src.signed == dst.signed:
+                return code
+            return wrap_code(code, dst)
+        return code
+    if dst.name == "REAL":
+        if src.name == "REAL":
+            return code
+        if const is not None and isinstance(const, (int, float)):
+            from function_blocks.st_runtime.conversions import f32
+            return repr(f32(float(const)))
+        return f"_rt_f32({code})"
+    if dst.name in ("LREAL", "ANY_REAL"):
+        if src.is_int:
+            if const is not None:
+                return repr(float(const))  # type: ignore[arg-type]
+            return f"float({code})"
+        return code
+    if dst.is_string and dst.length and src.is_string and (
+            src.length == 0 or src.length > dst.length):
+        if isinstance(const, str):
+            return repr(const[: dst.length])
+        return f"({code})[:{dst.length}]"
+    return code

@@ -1,0 +1,210 @@
+"""Types and initial values from blark declaration nodes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from blark import transform as tf
+
+from io_config.structured_text.conversion_code import convert_code, same_family
+from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.pou_context import PouContext
+from io_config.structured_text.symbols import py_field
+from io_config.structured_text.types import (
+    DEFAULT_STRING_LENGTH,
+    ELEMENTARY_NAMES,
+    ArrayType,
+    Elementary,
+    EnumType,
+    FbType,
+    StructType,
+    StType,
+    default_value,
+)
+
+
+class TypeResolver:
+    """Resolves type specifications against the library of a :class:`PouContext`."""
+
+    def __init__(self, ctx: PouContext) -> None:
+        self.ctx = ctx
+        self.exprs = ExpressionCompiler(ctx)
+
+    # -- types -------------------------------------------------------------------
+
+    def resolve(self, spec: Any, where: Any = None) -> StType:
+        """The ST type of a specification node or type-name token.
+
+        Raises
+        ------
+        StSemanticError
+            For an unknown type, a pointer or reference, a bad bound.
+        """
+        if spec is None:
+            raise self.ctx.error("missing type", where)
+        if isinstance(spec, (tf.SimpleSpecification,)):
+            return self.resolve(spec.type, spec)
+        if isinstance(spec, tf.IndirectSimpleSpecification):
+            if spec.indirection is not None and str(spec.indirection).strip():
+                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
+            return self.resolve(spec.type, spec)
+        if isinstance(spec, tf.DataType):
+            if spec.indirection is not None and str(spec.indirection).strip():
+                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
+            return self.resolve(spec.type_name, spec)
+        if isinstance(spec, tf.StringTypeSpecification):
+            length = DEFAULT_STRING_LENGTH
+            if spec.length is not None:
+                length = self._const_int(spec.length.length, spec)
+            return Elementary(str(spec.type_name).upper(), length)
+        if isinstance(spec, tf.ArraySpecification):
+            bounds: list[tuple[int, int]] = []
+            for sub in spec.subranges:
+                if not isinstance(sub, tf.PartialSubrange):
+                    raise self.ctx.error("ARRAY[*] is not supported", where)
+                lo = self._const_int(sub.start, spec)
+                hi = self._const_int(sub.stop, spec)
+                if hi < lo:
+                    raise self.ctx.error(f"empty array bounds [{lo}..{hi}]", spec)
+                bounds.append((lo, hi))
+            elem = self.resolve(spec.type, spec)
+            if isinstance(elem, ArrayType):
+                return ArrayType(elem.elem, (*bounds, *elem.bounds))
+            return ArrayType(elem, tuple(bounds))
+        if isinstance(spec, tf.SubrangeSpecification):
+            return self.resolve(spec.type_name, spec)
+        if isinstance(spec, tf.EnumeratedSpecification):
+            if spec.type_name is not None and not spec.values:
+                return self.resolve(spec.type_name, spec)
+            enum = EnumType(f"<enum at line {_line(spec)}>")
+            self.fill_enum(enum, spec)
+            return enum
+        if isinstance(spec, (str,)):
+            name = str(spec)
+            key = name.upper()
+            if key == "STRING" or key == "WSTRING":
+                return Elementary(key, DEFAULT_STRING_LENGTH)
+            if key in ELEMENTARY_NAMES:
+                return Elementary(key)
+            lib = self.ctx.library
+            if key in lib.types:
+                return lib.types[key]
+            if key in lib.fb_types:
+                return lib.fb_types[key]
+            raise self.ctx.error(f"unknown type {name!r}", where if where is not None else spec)
+        raise self.ctx.error(f"{type(spec).__name__} is not supported as a type", where)
+
+    def fill_enum(self, enum: EnumType, spec: Any) -> None:
+        """Give an enumeration its values (implicit ones count on from the last)."""
+        nxt = 0
+        for v in spec.values:
+            if v.value is not None:
+                nxt = self._const_int(v.value, spec)
+            enum.values[str(v.name).upper()] = nxt
+            nxt += 1
+
+    def _const_int(self, node: Any, where: Any) -> int:
+        e = self.exprs.rvalue(node)
+        if not isinstance(e.const, int) or isinstance(e.const, bool):
+            raise self.ctx.error("expected a constant integer", where)
+        return e.const
+
+    # -- initial values ------------------------------------------------------------
+
+    def init_code(self, t: StType, value: Any, where: Any) -> str:
+        """Python expression that makes a fresh initial value of type ``t``.
+
+        ``value`` is the declaration's initialiser node (None: the type's default).
+        """
+        if isinstance(t, ArrayType):
+            return self._array_init(t, value, where)
+        if isinstance(t, StructType):
+            return self._struct_init(t, value, where)
+        if isinstance(t, FbType):
+            raise self.ctx.error("internal: FB instances are made by the POU compiler", where)
+        if value is None:
+            return repr(default_value(t))
+        if isinstance(value, tf.EnumeratedValue):
+            key = str(value.name).upper()
+            enum = t if isinstance(t, EnumType) else None
+            if enum is None or key not in enum.values:
+                raise self.ctx.error(f"unknown enumeration value {str(value.name)!r}", where)
+            return repr(enum.values[key])
+        e = self.exprs.rvalue(value)
+        if e.const is None:
+            raise self.ctx.error("expected a constant initial value", where)
+        if not same_family(e.type, t):
+            raise self.ctx.error(f"type mismatch in initial value: expected {t}, found "
+                                 f"{e.type}", where)
+        return convert_code(repr(e.const), e.type, t, e.const)
+
+    def _array_init(self, t: ArrayType, value: Any, where: Any) -> str:
+        shape = [hi - lo + 1 for lo, hi in t.bounds]
+        total = 1
+        for n in shape:
+            total *= n
+        if value is None:
+            flat = [self.init_code(t.elem, None, where)] if not isinstance(
+                t.elem, (StructType, ArrayType)) else None
+            if flat is not None:
+                return _nest_repeat(flat[0], shape)
+            return _nest_make(self.init_code(t.elem, None, where), shape)
+        items = self._flatten(value, t.elem, where)
+        if len(items) > total:
+            raise self.ctx.error(f"{len(items)} initial values for an array of {total}", where)
+        items += [self.init_code(t.elem, None, where)] * (total - len(items))
+        return _nest_list(items, shape)
+
+    def _flatten(self, value: Any, elem: StType, where: Any) -> list[str]:
+        if isinstance(value, tf.ArrayInitialization):
+            out: list[str] = []
+            for el in value.elements:
+                count = 1
+                if el.count is not None:
+                    count = self._const_int(el.count, where)
+                out.extend(self._flatten(el.element, elem, where) * count)
+            return out
+        if isinstance(value, tf.ArrayInitialElement):
+            return self._flatten(value.element, elem, where) * (
+                1 if value.count is None else self._const_int(value.count, where))
+        return [self.init_code(elem, value, where)]
+
+    def _struct_init(self, t: StructType, value: Any, where: Any) -> str:
+        if value is None:
+            return f"{t.py_name}()"
+        init = value.init if isinstance(value, tf.InitializedStructure) else value
+        if not isinstance(init, tf.StructureInitialization):
+            raise self.ctx.error(f"expected a structure initialiser for {t.name}", where)
+        parts: list[str] = []
+        for el in init.elements:
+            fname = str(el.name).upper() if el.name is not None else ""
+            f = t.fields.get(fname)
+            if f is None:
+                raise self.ctx.error(f"{t.name} has no field {str(el.name)!r}", where)
+            parts.append(f"{py_field(fname)}={self.init_code(f[1], el.value, where)}")
+        return f"{t.py_name}.make({', '.join(parts)})"
+
+
+def _line(node: Any) -> int:
+    meta = getattr(node, "meta", None)
+    return int(getattr(meta, "line", 0) or 0)
+
+
+def _nest_repeat(item: str, shape: list[int]) -> str:
+    if len(shape) == 1:
+        return f"[{item}] * {shape[0]}"
+    return f"[{_nest_repeat(item, shape[1:])} for _ in range({shape[0]})]"
+
+
+def _nest_make(item: str, shape: list[int]) -> str:
+    if len(shape) == 1:
+        return f"[{item} for _ in range({shape[0]})]"
+    return f"[{_nest_make(item, shape[1:])} for _ in range({shape[0]})]"
+
+
+def _nest_list(items: list[str], shape: list[int]) -> str:
+    if len(shape) == 1:
+        return "[" + ", ".join(items) + "]"
+    step = len(items) // shape[0]
+    return "[" + ", ".join(_nest_list(items[i * step:(i + 1) * step], shape[1:])
+                           for i in range(shape[0])) + "]"

@@ -1,0 +1,535 @@
+"""Compile ST expressions to Python expressions with their IEC result type.
+
+Every operator result is parenthesised, so Python's own precedence never applies: the
+order is blark's tree, which follows IEC 61131-3 (unary, * / MOD, + -, < > <= >=,
+= <>, AND, XOR, OR). Integer results are wrapped at the width of their type after each
+operation, REAL results rounded to float32 after each operation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from blark import transform as tf
+
+from function_blocks.st_runtime.integers import wrap
+from io_config.structured_text.conversion_code import convert_code, same_family, wrap_code
+from io_config.structured_text.literals import literal
+from io_config.structured_text.pou_context import PouContext
+from io_config.structured_text.symbols import VarKind, py_field
+from io_config.structured_text.types import (
+    ANY_INT,
+    ANY_REAL,
+    BOOL,
+    LREAL,
+    REAL,
+    ArrayType,
+    Elementary,
+    EnumType,
+    FbType,
+    StructType,
+    StType,
+    is_scalar,
+)
+
+
+@dataclass
+class Expr:
+    """A compiled expression.
+
+    Attributes
+    ----------
+    code
+        Python expression text.
+    type
+        Its ST type.
+    const
+        The value, when known at compile time.
+    numpy
+        An element of a numpy port array (to convert to a Python scalar on reading).
+    var
+        The variable named, for l-values and checks.
+    """
+
+    code: str
+    type: StType
+    const: Any = None
+    numpy: bool = False
+    var: Any = None
+    readonly: str = ""
+
+
+_ARITH = {"+": "+", "-": "-", "*": "*", "/": "/"}
+_COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
+
+
+class ExpressionCompiler:
+    """Compiles expressions of one POU (see :class:`PouContext`)."""
+
+    def __init__(self, ctx: PouContext) -> None:
+        self.ctx = ctx
+        from io_config.structured_text.standard_calls import StandardCalls
+        self.std = StandardCalls(self)
+
+    # -- entry points -------------------------------------------------------------
+
+    def rvalue(self, node: Any) -> Expr:
+        """An expression as a value."""
+        e = self._expr(node)
+        if isinstance(e.type, FbType):
+            raise self.ctx.error(f"expected a value, found the FB instance {e.code!r}", node)
+        if e.numpy and is_scalar(e.type):
+            e = Expr(_scalar_of_numpy(e.code, e.type), e.type)
+        return e
+
+    def as_type(self, node: Any, target: StType, what: str = "assignment") -> str:
+        """An expression converted to ``target`` (implicit IEC conversion).
+
+        Raises
+        ------
+        StSemanticError
+            For a type mismatch.
+        """
+        e = self.rvalue(node)
+        return self.convert(e, target, node, what)
+
+    def convert(self, e: Expr, target: StType, node: Any, what: str = "assignment") -> str:
+        """``e`` converted to ``target``, or a type-mismatch error."""
+        if not same_family(e.type, target):
+            raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
+                                 node)
+        return convert_code(e.code, e.type, target, e.const)
+
+    def condition(self, node: Any, what: str) -> str:
+        """A BOOL expression (IF, WHILE, ...)."""
+        e = self.rvalue(node)
+        if not (isinstance(e.type, Elementary) and e.type.is_bool):
+            raise self.ctx.error(f"type mismatch: {what} must be BOOL, found {e.type}", node)
+        return e.code
+
+    def lvalue(self, node: Any) -> Expr:
+        """An assignable location; marks a scalar variable as assigned.
+
+        Raises
+        ------
+        StSemanticError
+            For an input, a constant, an instance's output or an expression.
+        """
+        if not isinstance(node, (tf.SimpleVariable, tf.MultiElementVariable)):
+            raise self.ctx.error("expected a variable to assign to", node)
+        e = self._expr(node, lvalue=True)
+        if e.readonly:
+            raise self.ctx.error(e.readonly, node)
+        if isinstance(e.type, FbType):
+            raise self.ctx.error(f"cannot assign to the FB instance {e.code!r}", node)
+        return e
+
+    # -- dispatch ----------------------------------------------------------------
+
+    def _expr(self, node: Any, lvalue: bool = False) -> Expr:
+        lit = None
+        try:
+            lit = literal(node)
+        except ValueError as err:
+            raise self.ctx.error(f"bad literal: {err}", node) from None
+        if lit is not None:
+            value, t = lit
+            return Expr(repr(value), t, const=value)
+        if isinstance(node, tf.ParenthesizedExpression):
+            return self._expr(node.expr)
+        if isinstance(node, tf.SimpleVariable):
+            return self._name(node, lvalue)
+        if isinstance(node, tf.MultiElementVariable):
+            return self._multi(node, lvalue)
+        if isinstance(node, tf.UnaryOperation):
+            return self._unary(node)
+        if isinstance(node, tf.BinaryOperation):
+            return self._binary(node)
+        if isinstance(node, tf.FunctionCall):
+            return self.call(node)
+        if isinstance(node, tf.BracketedExpression):
+            return self._expr(node.expression)
+        if isinstance(node, tf.EnumeratedValue):
+            return self._enum_value(node)
+        raise self.ctx.error(f"{type(node).__name__} is not supported in expressions", node)
+
+    # -- names -----------------------------------------------------------------
+
+    def _name(self, node: Any, lvalue: bool) -> Expr:
+        name = str(node.name)
+        key = name.upper()
+        if node.dereferenced:
+            raise self.ctx.error("pointers (^) are not supported", node)
+        var = self.ctx.scope.get(key)
+        if var is not None:
+            if var.const is not None and not lvalue:
+                return Expr(repr(var.const), var.type, const=var.const, var=var)
+            self.ctx.used.add(key)
+            readonly = ""
+            if lvalue:
+                if var.kind is VarKind.INPUT and self.ctx.kind == "FUNCTION_BLOCK":
+                    readonly = f"cannot assign to the input {var.name!r}"
+                elif var.kind is VarKind.CONSTANT:
+                    readonly = f"cannot assign to the constant {var.name!r}"
+                elif is_scalar(var.type):
+                    self.ctx.assigned.add(key)
+            return Expr(var.local, var.type, numpy=False, var=var, readonly=readonly)
+        const = self.ctx.library.constants.get(key)
+        if const is not None:
+            if lvalue:
+                raise self.ctx.error(f"cannot assign to the constant {name!r}", node)
+            t, value = const
+            return Expr(repr(value), t, const=value)
+        ev = self.ctx.library.enum_value(key)
+        if ev is not None:
+            return Expr(repr(ev[1]), ev[0], const=ev[1])
+        raise self.ctx.error(f"unknown identifier {name!r}", node)
+
+    def _enum_value(self, node: Any) -> Expr:
+        name = str(node.name)
+        if node.type_name is None:
+            return self._name(tf.SimpleVariable(name=node.name, dereferenced=False), False)
+        etype = self.ctx.library.types.get(str(node.type_name).upper())
+        if not isinstance(etype, EnumType):
+            raise self.ctx.error(f"unknown enumeration type {str(node.type_name)!r}", node)
+        if name.upper() not in etype.values:
+            raise self.ctx.error(f"{etype.name} has no value {name!r}", node)
+        value = etype.values[name.upper()]
+        return Expr(repr(value), etype, const=value)
+
+    def _multi(self, node: Any, lvalue: bool) -> Expr:
+        base_name = str(node.name.name).upper()
+        elements = list(node.elements)
+        etype = self.ctx.library.types.get(base_name)
+        if (isinstance(etype, EnumType) and base_name not in self.ctx.scope and elements
+                and isinstance(elements[0], tf.FieldSelector)):
+            vname = str(elements[0].field.name).upper()
+            if vname not in etype.values:
+                raise self.ctx.error(f"{etype.name} has no value {vname!r}", node)
+            if len(elements) > 1:
+                raise self.ctx.error("unexpected selector after an enumeration value", node)
+            value = etype.values[vname]
+            return Expr(repr(value), etype, const=value)
+        e = self._name(node.name, lvalue=False)
+        if lvalue and e.var is not None and not e.readonly:
+            if e.var.kind is VarKind.INPUT and self.ctx.kind == "FUNCTION_BLOCK" and not \
+                    isinstance(e.type, FbType):
+                e.readonly = f"cannot assign to the input {e.var.name!r}"
+            elif e.var.kind is VarKind.CONSTANT:
+                e.readonly = f"cannot assign to the constant {e.var.name!r}"
+        if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
+            raise self.ctx.error(f"{base_name!r} is a constant, it has no elements", node)
+        for el in elements:
+            if getattr(el, "dereferenced", False):
+                raise self.ctx.error("pointers (^) are not supported", el)
+            if isinstance(el, tf.SubscriptList):
+                e = self._subscript(e, el)
+            elif isinstance(el, tf.FieldSelector):
+                e = self._field(e, el, lvalue)
+            else:
+                raise self.ctx.error(f"{type(el).__name__} is not supported", el)
+        return e
+
+    def _subscript(self, e: Expr, el: Any) -> Expr:
+        t = e.type
+        if not isinstance(t, ArrayType):
+            raise self.ctx.error(f"cannot index {e.code!r} of type {t}: not an array", el)
+        subs = list(el.subscripts)
+        if len(subs) > len(t.bounds):
+            raise self.ctx.error(f"too many subscripts for {t}", el)
+        code = e.code
+        for sub, (lo, hi) in zip(subs, t.bounds, strict=False):
+            idx = self.rvalue(sub)
+            if not (isinstance(idx.type, Elementary) and idx.type.is_int) and not isinstance(
+                    idx.type, EnumType):
+                raise self.ctx.error(f"type mismatch: array index must be an integer, "
+                                     f"found {idx.type}", sub)
+            if idx.const is not None:
+                if not lo <= idx.const <= hi:
+                    raise self.ctx.error(f"index {idx.const} outside the bounds "
+                                         f"[{lo}..{hi}]", sub)
+                code = f"{code}[{idx.const - lo}]"
+            elif idx.code.isidentifier():
+                off = f"{idx.code} - {lo}" if lo else idx.code
+                code = (f"{code}[({off}) if {lo} <= {idx.code} <= {hi} "
+                        f"else _rt_oob({idx.code}, {lo}, {hi})]")
+            else:
+                code = f"{code}[_rt_index({idx.code}, {lo}, {hi})]"
+        rest = t.bounds[len(subs):]
+        new_t: StType = ArrayType(t.elem, rest) if rest else t.elem
+        return Expr(code, new_t, numpy=e.numpy or bool(e.var is not None and e.var.port),
+                    var=e.var, readonly=e.readonly)
+
+    def _field(self, e: Expr, el: Any, lvalue: bool) -> Expr:
+        fname = str(el.field.name)
+        t = e.type
+        if isinstance(t, StructType):
+            f = t.fields.get(fname.upper())
+            if f is None:
+                raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
+            return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
+        if isinstance(t, FbType):
+            port = t.ports.get(fname.upper())
+            if port is None:
+                raise self.ctx.error(f"{t.name} has no input or output {fname!r}", el)
+            readonly = ""
+            if lvalue and port.kind == "output":
+                readonly = f"cannot assign to the output {port.name!r} of an instance"
+            return Expr(f"{e.code}.__dict__[{port.name!r}]", port.type,
+                        numpy=isinstance(port.type, ArrayType), var=e.var, readonly=readonly)
+        raise self.ctx.error(f"{e.code!r} of type {t} has no field {fname!r}", el)
+
+    # -- operators -------------------------------------------------------------
+
+    def _unary(self, node: Any) -> Expr:
+        op = str(node.op).upper()
+        e = self.rvalue(node.expr)
+        t = e.type
+        if op == "NOT":
+            if isinstance(t, Elementary) and t.is_bool:
+                return Expr(f"(not {e.code})", BOOL,
+                            const=None if e.const is None else not e.const)
+            if isinstance(t, Elementary) and t.is_int:
+                if t.signed:
+                    code = f"(~{e.code})"
+                    return Expr(code, t, const=None if e.const is None else ~e.const)
+                mask = (1 << t.bits) - 1
+                return Expr(f"({e.code} ^ {mask})", t,
+                            const=None if e.const is None else e.const ^ mask)
+            raise self.ctx.error(f"type mismatch: NOT needs BOOL or a bit string, found {t}",
+                                 node)
+        if not (isinstance(t, Elementary) and (t.is_numeric or t.is_time)):
+            raise self.ctx.error(f"type mismatch: unary {op} needs a number, found {t}", node)
+        if op == "+":
+            return e
+        if e.const is not None:
+            value = -e.const
+            if isinstance(t, Elementary) and t.is_int and t.name != "ANY_INT":
+                value = wrap(value, t.bits, t.signed)
+            return Expr(repr(value), t, const=value)
+        code = f"(-{e.code})"
+        if t.is_int:
+            code = wrap_code(code, t)
+        return Expr(code, t)
+
+    def _binary(self, node: Any) -> Expr:
+        op = str(node.op).upper()
+        a = self.rvalue(node.left)
+        b = self.rvalue(node.right)
+        if op in ("AND", "OR", "XOR", "AND_THEN", "OR_ELSE", "&"):
+            return self._logic(op, a, b, node)
+        if op in _COMPARE:
+            return self._compare(op, a, b, node)
+        if op in _ARITH or op == "MOD":
+            return self._arith(op, a, b, node)
+        raise self.ctx.error(f"operator {op} is not supported", node)
+
+    def _logic(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        ta, tb = a.type, b.type
+        both_bool = isinstance(ta, Elementary) and ta.is_bool and isinstance(
+            tb, Elementary) and tb.is_bool
+        if op in ("AND_THEN", "OR_ELSE"):
+            if not both_bool:
+                raise self.ctx.error(f"type mismatch: {op} needs BOOL operands, found "
+                                     f"{ta} and {tb}", node)
+            py = "and" if op == "AND_THEN" else "or"
+            return Expr(f"({a.code} {py} {b.code})", BOOL)
+        sym = {"AND": "&", "&": "&", "OR": "|", "XOR": "^"}[op]
+        if both_bool:
+            # & | ^ evaluate both operands as the standard says (calls have effects).
+            return Expr(f"({a.code} {sym} {b.code})", BOOL, const=_fold(sym, a, b))
+        if isinstance(ta, Elementary) and ta.is_int and isinstance(tb, Elementary) and \
+                tb.is_int:
+            t = _int_result(ta, tb)
+            code = f"({a.code} {sym} {b.code})"
+            if t.name != "ANY_INT" and ta.signed != tb.signed:
+                code = wrap_code(code, t)
+            return Expr(code, t, const=_fold(sym, a, b))
+        raise self.ctx.error(f"type mismatch: {op} needs two BOOL or two bit strings, found "
+                             f"{ta} and {tb}", node)
+
+    def _compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
+            raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
+        py = _COMPARE[op]
+        return Expr(f"({a.code} {py} {b.code})", BOOL)
+
+    def _arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        ta, tb = a.type, b.type
+        if not (isinstance(ta, Elementary) and isinstance(tb, Elementary)):
+            raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",
+                                 node)
+        if ta.is_time or tb.is_time:
+            return self._time_arith(op, a, b, node)
+        if isinstance(ta, EnumType) or not (ta.is_numeric and tb.is_numeric):
+            raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",
+                                 node)
+        if ta.is_int and tb.is_int:
+            t = _int_result(ta, tb)
+            if op == "/":
+                code = f"_rt_idiv({a.code}, {b.code})"
+            elif op == "MOD":
+                code = f"_rt_imod({a.code}, {b.code})"
+            else:
+                code = f"({a.code} {op} {b.code})"
+            if a.const is not None and b.const is not None and (op not in ("/", "MOD") or
+                                                                b.const != 0):
+                from function_blocks.st_runtime.integers import idiv, imod
+                x, y = int(a.const), int(b.const)
+                if op == "+":
+                    value = x + y
+                elif op == "-":
+                    value = x - y
+                elif op == "*":
+                    value = x * y
+                else:
+                    value = idiv(x, y) if op == "/" else imod(x, y)
+                if t.name != "ANY_INT":
+                    value = wrap(value, t.bits, t.signed)
+                return Expr(repr(value), t, const=value)
+            if (t.name != "ANY_INT" and op in ("+", "-", "*")) or (op == "/" and t.signed):
+                code = wrap_code(code, t)
+            return Expr(code, t)
+        if op == "MOD":
+            raise self.ctx.error(f"type mismatch: MOD needs integers, found {ta} and {tb}",
+                                 node)
+        t = _real_result(ta, tb)
+        ca = a.code if ta.is_real else f"float({a.code})"
+        code = f"({ca} {op} {b.code})"
+        if a.const is not None and b.const is not None and not (op == "/" and b.const == 0):
+            fx, fy = float(a.const), float(b.const)
+            folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy,
+                      "/": fx / fy if fy else 0.0}[op]
+            if t.name == "REAL":
+                from function_blocks.st_runtime.conversions import f32
+                folded = f32(folded)
+            return Expr(repr(folded), t, const=folded)
+        if t.name == "REAL":
+            code = f"_rt_f32{code}"
+        return Expr(code, t)
+
+    def _time_arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        ta, tb = a.type, b.type
+        assert isinstance(ta, Elementary) and isinstance(tb, Elementary)
+        t = ta if ta.is_time else tb
+        if op in ("+", "-") and ta.is_time and tb.is_time:
+            return Expr(f"({a.code} {op} {b.code})", t)
+        if op == "*" and (ta.is_time != tb.is_time) and (ta.is_numeric or tb.is_numeric):
+            return Expr(f"({a.code} * {b.code})", t)
+        if op == "/" and ta.is_time and tb.is_numeric:
+            return Expr(f"({a.code} / {b.code})", t)
+        if op == "/" and ta.is_time and tb.is_time:
+            return Expr(f"int({a.code} / {b.code})", Elementary("DINT"))
+        raise self.ctx.error(f"type mismatch: {ta} {op} {tb} is not defined", node)
+
+    # -- calls ----------------------------------------------------------------
+
+    def call(self, node: Any) -> Expr:
+        """A function call in an expression (user FUNCTION or standard function)."""
+        if getattr(node, "dereferenced", False):
+            raise self.ctx.error("pointers (^) are not supported", node)
+        if not isinstance(node.name, tf.SimpleVariable):
+            raise self.ctx.error("method calls are not supported", node)
+        name = str(node.name.name)
+        key = name.upper()
+        var = self.ctx.scope.get(key)
+        if var is not None and isinstance(var.type, FbType):
+            raise self.ctx.error(f"the FB instance {name!r} is called as a statement, not "
+                                 "in an expression", node)
+        sig = self.ctx.library.functions.get(key)
+        if sig is not None:
+            return self._user_call(sig, node)
+        std = self.std.compile(key, node)
+        if std is not None:
+            return std
+        if key in self.ctx.library.fb_types:
+            raise self.ctx.error(f"{name!r} is a FUNCTION_BLOCK type: declare an instance "
+                                 "and call it as a statement", node)
+        raise self.ctx.error(f"unknown function {name!r}", node)
+
+    def _user_call(self, sig: Any, node: Any) -> Expr:
+        args: dict[str, str] = {}
+        names = [n for n, _ in sig.inputs]
+        types = dict(sig.inputs)
+        positional = 0
+        for p in node.parameters:
+            if isinstance(p, tf.OutputParameterAssignment):
+                raise self.ctx.error("outputs (=>) of a FUNCTION are not supported", p)
+            if p.name is None:
+                if positional >= len(names):
+                    raise self.ctx.error(f"too many arguments for {sig.name} "
+                                         f"(it takes {len(names)})", p)
+                pname = names[positional]
+                positional += 1
+            else:
+                pname = str(p.name.name).upper()
+                if pname not in types:
+                    raise self.ctx.error(f"{sig.name} has no input {str(p.name.name)!r}", p)
+            if pname in sig.inouts:
+                e = self._expr(p.value)
+                if is_scalar(e.type):
+                    raise self.ctx.error("VAR_IN_OUT of a scalar in a FUNCTION is not "
+                                         "supported", p)
+                args[pname] = e.code
+            else:
+                args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
+        for pname in names:
+            if pname not in args:
+                if pname in sig.defaults:
+                    args[pname] = sig.defaults[pname]
+                else:
+                    raise self.ctx.error(f"missing argument {pname} of {sig.name}", node)
+        joined = ", ".join(["ctx", *(args[n] for n in names)])
+        if sig.result is None:
+            return Expr(f"{sig.py_name}({joined})", BOOL)
+        return Expr(f"{sig.py_name}({joined})", sig.result)
+
+
+def _scalar_of_numpy(code: str, t: StType) -> str:
+    if isinstance(t, Elementary):
+        if t.is_bool:
+            return f"bool({code})"
+        if t.is_int:
+            return f"int({code})"
+        if t.is_string:
+            return f"str({code})"
+    if isinstance(t, EnumType):
+        return f"int({code})"
+    return f"float({code})"
+
+
+def _int_result(a: Elementary, b: Elementary) -> Elementary:
+    if a.name == "ANY_INT":
+        return b
+    if b.name == "ANY_INT":
+        return a
+    if a.bits != b.bits:
+        return a if a.bits > b.bits else b
+    return a
+
+
+def _real_result(a: Elementary, b: Elementary) -> Elementary:
+    names = {a.name, b.name}
+    if "LREAL" in names:
+        return LREAL
+    if "REAL" in names:
+        return REAL
+    if a.is_int and b.is_int:
+        return ANY_INT
+    if names <= {"ANY_REAL", "ANY_INT"}:
+        return ANY_REAL
+    return LREAL
+
+
+def _fold(sym: str, a: Expr, b: Expr) -> Any:
+    if a.const is None or b.const is None:
+        return None
+    if sym == "&":
+        return a.const & b.const
+    if sym == "|":
+        return a.const | b.const
+    return a.const ^ b.const
+
+
+__all__ = ["ANY_INT", "Expr", "ExpressionCompiler"]

@@ -1,0 +1,82 @@
+"""ST literals as Python values: integers in any base, reals, TIME, strings."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from blark import transform as tf
+
+from io_config.structured_text.types import ANY_INT, ANY_REAL, BOOL, STRING, TIME, Elementary
+
+_STRING_ESCAPES = {"$": "$", "'": "'", '"': '"', "L": "\n", "N": "\n", "P": "\f",
+                   "R": "\r", "T": "\t"}
+
+
+def literal(node: Any) -> tuple[Any, Elementary] | None:
+    """(value, type) of a literal node, None when the node is not a literal.
+
+    Raises
+    ------
+    ValueError
+        For a literal whose text does not make a value.
+    """
+    if isinstance(node, tf.Boolean):
+        return str(node.value).upper() in ("TRUE", "1"), BOOL
+    if isinstance(node, (tf.BinaryInteger, tf.OctalInteger, tf.HexInteger, tf.Integer,
+                         tf.BitString)):
+        base = {tf.BinaryInteger: 2, tf.OctalInteger: 8, tf.HexInteger: 16}.get(type(node), 10)
+        text = str(node.value).replace("_", "")
+        if base == 10 and "#" in text:
+            b, _, text = text.partition("#")
+            base = int(b)
+        value = int(text, base)
+        tname = getattr(node, "type_name", None)
+        if tname is not None and str(tname).upper() == "BOOL":
+            return bool(value), BOOL
+        return value, Elementary(str(tname).upper()) if tname else ANY_INT
+    if isinstance(node, tf.Real):
+        tname = getattr(node, "type_name", None)
+        return float(str(node.value).replace("_", "")), (
+            Elementary(str(tname).upper()) if tname else ANY_REAL)
+    if isinstance(node, (tf.Duration, tf.Lduration)):
+        return duration_s(node), TIME
+    if isinstance(node, tf.String):
+        return unescape(str(node.value)), STRING
+    return None
+
+
+def duration_s(node: Any) -> float:
+    """Seconds of a ``T#...`` literal (``T#1s500ms`` = 1.5, ``T#-2m`` = -120.0)."""
+    total = 0.0
+    for attr, scale in (("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0),
+                        ("seconds", 1.0), ("milliseconds", 1e-3), ("microseconds", 1e-6),
+                        ("nanoseconds", 1e-9)):
+        part = getattr(node, attr, None)
+        if part is not None:
+            total += float(str(part).replace("_", "")) * scale
+    return -total if node.negative else total
+
+
+def unescape(quoted: str) -> str:
+    """The text of a ``'...'`` literal with its ``$`` escapes resolved."""
+    body = quoted[1:-1]
+    out: list[str] = []
+    i = 0
+    while i < len(body):
+        c = body[i]
+        if c == "$" and i + 1 < len(body):
+            nxt = body[i + 1]
+            if nxt.upper() in _STRING_ESCAPES:
+                out.append(_STRING_ESCAPES[nxt.upper()])
+                i += 2
+                continue
+            hexpart = body[i + 1: i + 3]
+            try:
+                out.append(chr(int(hexpart, 16)))
+                i += 3
+                continue
+            except ValueError:
+                pass
+        out.append(c)
+        i += 1
+    return "".join(out)

@@ -1,0 +1,578 @@
+"""Compile POUs (FUNCTION_BLOCK, PROGRAM, FUNCTION) and TYPEs to Python source.
+
+A FUNCTION_BLOCK becomes a :class:`~function_blocks.st_runtime.st_block.StFunctionBlock`
+subclass: VAR_INPUT / VAR_OUTPUT of process-image types are its ports (an input
+marked ``{attribute 'parameter'}`` is a parameter), everything else lives in the
+instance's ``__dict__``. Its ``call`` copies the variables it uses into Python locals,
+runs the compiled body and writes back the scalars it assigned, so an ST block costs
+about what a hand-written one does. A FUNCTION becomes a Python function of
+``(ctx, inputs...)``; a STRUCT a class with ``__slots__``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from blark import transform as tf
+
+from io_config.structured_text.declarations import TypeResolver
+from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.source import StSource
+from io_config.structured_text.statements import Line, StatementCompiler
+from io_config.structured_text.symbols import (
+    FunctionSig,
+    Library,
+    VarInfo,
+    VarKind,
+    py_field,
+    py_local,
+)
+from io_config.structured_text.types import (
+    ArrayType,
+    Elementary,
+    EnumType,
+    FbType,
+    PortInfo,
+    StructType,
+    StType,
+    is_scalar,
+    port_iec_type,
+)
+from runtime.function_block import FunctionBlock
+
+_SECTION_KIND = {
+    tf.InputDeclarations: VarKind.INPUT,
+    tf.OutputDeclarations: VarKind.OUTPUT,
+    tf.InputOutputDeclarations: VarKind.INOUT,
+    tf.TemporaryVariableDeclarations: VarKind.TEMP,
+    tf.FunctionVariableDeclarations: VarKind.LOCAL,
+    tf.StaticDeclarations: VarKind.LOCAL,
+}
+_RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_source",
+                                              "st_line", "st_init"}
+_PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*\}", re.I)
+_PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
+
+
+@dataclass
+class PouCode:
+    """Generated lines of one POU, in module order."""
+
+    name: str
+    kind: str
+    file: str
+    lines: list[Line] = field(default_factory=list)
+
+
+@dataclass
+class _Pou:
+    node: Any
+    file: str
+    kind: str
+    name: str
+
+
+class LibraryCompiler:
+    """Compiles all POUs of a set of parsed sources into one Python module text."""
+
+    def __init__(self, sources: list[StSource], diag: StDiagnostics) -> None:
+        self.sources = sources
+        self.diag = diag
+        self.library = Library()
+        self.pous: list[_Pou] = []
+        self.codes: list[PouCode] = []
+        self.python_functions: dict[str, str] = {}
+        self.std_used: set[str] = set()
+
+    # -- pass 1: names and signatures -------------------------------------------------
+
+    def collect(self) -> None:
+        """Register every type, constant, FB type and function signature."""
+        type_nodes: list[tuple[Any, str]] = []
+        for src in self.sources:
+            for item in src.items:
+                if isinstance(item, tf.DataTypeDeclaration):
+                    if item.declaration is not None:
+                        type_nodes.append((item.declaration, src.path))
+                elif isinstance(item, (tf.FunctionBlock, tf.Program)):
+                    self._pou(item, src.path, "FUNCTION_BLOCK")
+                elif isinstance(item, tf.Function):
+                    self._pou(item, src.path, "FUNCTION")
+                elif isinstance(item, tf.GlobalVariableDeclarations):
+                    self._globals(item, src.path)
+                else:
+                    line, col = position(item)
+                    self.diag.add(src.path, line, col, f"{type(item).__name__} declarations "
+                                  "are not supported")
+        self._types(type_nodes)
+        self._standard_fbs()
+        for pou in self.pous:
+            ctx = self._ctx(pou.file)
+            try:
+                if pou.kind == "FUNCTION_BLOCK":
+                    self._fb_signature(pou, ctx)
+                else:
+                    self._function_signature(pou, ctx)
+            except StSemanticError as err:
+                ctx.report(err, pou.node)
+
+    def _pou(self, node: Any, file: str, kind: str) -> None:
+        name = str(node.name)
+        key = name.upper()
+        if any(p.name.upper() == key for p in self.pous):
+            line, col = position(node)
+            self.diag.add(file, line, col, f"{name!r} is declared twice")
+            return
+        if getattr(node, "extends", None) is not None or getattr(node, "implements", None):
+            line, col = position(node)
+            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported")
+            return
+        self.pous.append(_Pou(node, file, kind, name))
+
+    def _ctx(self, file: str, kind: str = "", name: str = "") -> PouContext:
+        return PouContext(self.library, self.diag, file, name, kind)
+
+    def _types(self, nodes: list[tuple[Any, str]]) -> None:
+        lib = self.library
+        for decl, _file in nodes:
+            key = str(decl.name).upper()
+            if isinstance(decl, tf.StructureTypeDeclaration):
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+            elif isinstance(decl, tf.EnumeratedTypeDeclaration):
+                lib.types[key] = EnumType(str(decl.name))
+        for decl, file in nodes:
+            ctx = self._ctx(file)
+            resolver = TypeResolver(ctx)
+            key = str(decl.name).upper()
+            try:
+                if isinstance(decl, tf.EnumeratedTypeDeclaration):
+                    enum = lib.types[key]
+                    assert isinstance(enum, EnumType)
+                    resolver.fill_enum(enum, decl.init.spec)
+            except StSemanticError as err:
+                ctx.report(err, decl)
+        pending = [(d, f) for d, f in nodes if not isinstance(
+            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration))]
+        for _ in range(3):  # aliases of aliases, in any order
+            left: list[tuple[Any, str, StSemanticError, PouContext]] = []
+            for decl, file in pending:
+                ctx = self._ctx(file)
+                try:
+                    lib.types[str(decl.name).upper()] = self._alias(decl, ctx)
+                except StSemanticError as problem:
+                    left.append((decl, file, problem, ctx))
+            pending = [(d, f) for d, f, _, _ in left]
+            if not left:
+                break
+        else:
+            for item in left:
+                item[3].report(item[2])
+        for decl, file in nodes:
+            if isinstance(decl, tf.StructureTypeDeclaration):
+                self._struct(decl, file)
+
+    def _alias(self, decl: Any, ctx: PouContext) -> StType:
+        resolver = TypeResolver(ctx)
+        if isinstance(decl, tf.StringTypeDeclaration):
+            return resolver.resolve(decl.string_type, decl)
+        init = getattr(decl, "init", None)
+        spec = getattr(init, "spec", None)
+        if spec is None:
+            raise ctx.error(f"{type(decl).__name__} is not supported", decl)
+        return resolver.resolve(spec, decl)
+
+    def _struct(self, decl: Any, file: str) -> None:
+        st = self.library.types[str(decl.name).upper()]
+        assert isinstance(st, StructType)
+        ctx = self._ctx(file)
+        resolver = TypeResolver(ctx)
+        if decl.extends is not None:
+            ctx.report(ctx.error("STRUCT EXTENDS is not supported", decl))
+        for el in decl.declarations:
+            try:
+                t, value = self._decl_type(el.init, resolver, el)
+                for var in el.variables:
+                    fname = _var_name(var)
+                    st.fields[fname.upper()] = (fname, t, value)
+            except StSemanticError as err:
+                ctx.report(err, el)
+
+    def _globals(self, item: Any, file: str) -> None:
+        ctx = self._ctx(file)
+        resolver = TypeResolver(ctx)
+        constant = item.attrs is not None and "constant" in str(item.attrs).lower()
+        for g in item.items:
+            names = [str(v) for v in g.spec.variables]
+            if not constant:
+                line, col = position(g)
+                self.diag.add(file, line, col, "VAR_GLOBAL without CONSTANT is not supported "
+                              "(wire block ports to process-image variables instead)")
+                continue
+            try:
+                t, value = self._decl_type(g.init, resolver, g)
+                e = resolver.exprs.rvalue(value) if value is not None else None
+                if e is None or e.const is None:
+                    raise ctx.error("expected a constant value", g)
+                for n in names:
+                    self.library.constants[n.upper()] = (t, e.const)
+            except StSemanticError as err:
+                ctx.report(err, g)
+
+    def _standard_fbs(self) -> None:
+        from function_blocks.standard import STANDARD_BLOCKS
+        for name, cls in STANDARD_BLOCKS.items():
+            key = name.upper()
+            if key in self.library.fb_types or any(p.name.upper() == key for p in self.pous):
+                continue
+            fb = FbType(name, py_name=f"_std_{key}")
+            for pname, port in cls.ports().items():
+                kind = port.kind if port.kind != "param" else "input"
+                t: StType = Elementary(port.iec_type.value)
+                if port.shape:
+                    t = ArrayType(t, ((0, port.shape[0] - 1),))
+                fb.ports[pname.upper()] = PortInfo(pname, t, kind)
+            self.library.fb_types[key] = fb
+
+    def _decl_type(self, init: Any, resolver: TypeResolver, where: Any) -> tuple[StType, Any]:
+        """(type, initialiser node) of a declaration's ``init`` part."""
+        if isinstance(init, tf.InitializedStructure):
+            return resolver.resolve(init.name, where), init
+        spec = getattr(init, "spec", None)
+        if spec is None:
+            raise resolver.ctx.error(f"{type(init).__name__} is not supported", where)
+        if getattr(init, "indirection", None) is not None and str(init.indirection).strip():
+            raise resolver.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
+        return resolver.resolve(spec, where), getattr(init, "value", None)
+
+    # -- variables ---------------------------------------------------------------
+
+    def _variables(self, pou: _Pou, ctx: PouContext) -> list[VarInfo]:
+        resolver = TypeResolver(ctx)
+        out: list[VarInfo] = []
+        for block in pou.node.declarations:
+            kind = _SECTION_KIND.get(type(block))
+            if isinstance(block, tf.VariableDeclarations):
+                attrs = str(block.attrs or "").lower()
+                kind = VarKind.CONSTANT if "constant" in attrs else VarKind.LOCAL
+            if kind is None:
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col,
+                              f"{type(block).__name__} is not supported")
+                continue
+            for decl in block.items:
+                try:
+                    out.extend(self._declare(decl, kind, resolver, ctx, pou))
+                except StSemanticError as err:
+                    ctx.report(err, decl)
+        return out
+
+    def _declare(self, decl: Any, kind: VarKind, resolver: TypeResolver, ctx: PouContext,
+                 pou: _Pou) -> list[VarInfo]:
+        line, col = position(decl)
+        if isinstance(decl, tf.FunctionBlockNameDeclaration):
+            t = resolver.resolve(decl.spec, decl)
+            names = [str(v) for v in decl.variables]
+            value: Any = decl.init
+        elif isinstance(decl, tf.FunctionBlockInvocationDeclaration):
+            t = resolver.resolve(decl.init.name.name, decl)
+            names = [str(v) for v in decl.variables]
+            value = decl.init
+        elif isinstance(decl, tf.EdgeDeclaration):
+            raise ctx.error("R_EDGE / F_EDGE declarations are not supported", decl)
+        else:
+            t, value = self._decl_type(decl.init, resolver, decl)
+            names = [_var_name(v) for v in decl.variables]
+        if isinstance(t, FbType) and pou.kind == "FUNCTION":
+            raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
+        comments = " ".join(str(c) for c in (getattr(decl.meta, "comments", None) or []))
+        param = bool(_PARAM_PRAGMA.search(comments))
+        out = []
+        for n in names:
+            key = n.upper()
+            if key in ctx.scope:
+                raise ctx.error(f"{n!r} is declared twice", decl)
+            port = (pou.kind == "FUNCTION_BLOCK" and kind in (VarKind.INPUT, VarKind.OUTPUT)
+                    and _port_shape(t) is not None and n not in _RESERVED)
+            if pou.kind == "FUNCTION":
+                storage = ""
+            elif port or kind is VarKind.INOUT:
+                storage = n
+            else:
+                storage = f"_v_{key}"
+            info = VarInfo(n, t, kind, storage, py_local(n), port=port,
+                           param=param and kind is VarKind.INPUT, init=value, line=line,
+                           column=col)
+            if kind is VarKind.CONSTANT and is_scalar(t):
+                info.const = self._const_value(resolver, t, value, decl)
+            ctx.scope[key] = info
+            out.append(info)
+        return out
+
+    def _const_value(self, resolver: TypeResolver, t: StType, value: Any, where: Any) -> Any:
+        code = resolver.init_code(t, value, where)
+        try:
+            return eval(code, {"__builtins__": {}})
+        except Exception:
+            raise resolver.ctx.error("expected a constant value", where) from None
+
+    def _fb_signature(self, pou: _Pou, ctx: PouContext) -> None:
+        ctx.kind = pou.kind
+        key = pou.name.upper()
+        fb = FbType(pou.name, py_name=f"_fb_{key}")
+        self.library.fb_types[key] = fb
+        for v in self._variables(pou, ctx):
+            if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
+                kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",
+                        VarKind.INOUT: "inout"}[v.kind]
+                fb.ports[v.name.upper()] = PortInfo(v.key, v.type, kind)
+
+    def _function_signature(self, pou: _Pou, ctx: PouContext) -> None:
+        ctx.kind = "FUNCTION"
+        resolver = TypeResolver(ctx)
+        node = pou.node
+        result: StType | None = None
+        if node.return_type is not None:
+            result = resolver.resolve(node.return_type, node)
+        sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        for v in self._variables(pou, ctx):
+            if v.kind is VarKind.OUTPUT:
+                raise ctx.error("VAR_OUTPUT in a FUNCTION is not supported", node)
+            if v.kind in (VarKind.INPUT, VarKind.INOUT):
+                sig.inputs.append((v.name.upper(), v.type))
+                if v.kind is VarKind.INOUT:
+                    sig.inouts.add(v.name.upper())
+                elif is_scalar(v.type):
+                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
+        m = _PYTHON_PRAGMA.search(comments)
+        if m:
+            self.python_functions[sig.py_name] = m.group(1)
+        self.library.functions[pou.name.upper()] = sig
+
+    # -- pass 2: bodies -------------------------------------------------------------
+
+    def compile_all(self) -> None:
+        """Generate the code of every struct and POU."""
+        for t in list(self.library.types.values()):
+            if isinstance(t, StructType) and t.py_name:
+                self.codes.append(self._struct_code(t))
+        for pou in self.pous:
+            if pou.name.upper() not in self.library.fb_types and \
+                    pou.name.upper() not in self.library.functions:
+                continue  # its signature failed; reported
+            ctx = self._ctx(pou.file, pou.kind, pou.name)
+            try:
+                if pou.kind == "FUNCTION_BLOCK":
+                    self.codes.append(self._fb_code(pou, ctx))
+                elif self.library.functions[pou.name.upper()].py_name in \
+                        self.python_functions:
+                    continue
+                else:
+                    self.codes.append(self._function_code(pou, ctx))
+            except StSemanticError as err:
+                ctx.report(err, pou.node)
+
+    def _struct_code(self, t: StructType) -> PouCode:
+        code = PouCode(t.name, "STRUCT", "")
+        ctx = self._ctx("")
+        resolver = TypeResolver(ctx)
+        lines = code.lines
+        names = [py_field(k) for k in t.fields]
+        lines.append((0, f"class {t.py_name}:", 0))
+        lines.append((1, f"__slots__ = {tuple(names)!r}", 0))
+        lines.append((1, "def __init__(self):", 0))
+        for k, (_, ft, value) in t.fields.items():
+            try:
+                init = (resolver.init_code(ft, value, None) if not isinstance(ft, FbType)
+                        else f"{ft.py_name}({k!r})")
+            except StSemanticError:
+                init = "None"
+            lines.append((2, f"self.{py_field(k)} = {init}", 0))
+        if not t.fields:
+            lines.append((2, "pass", 0))
+        lines.append((1, "@classmethod", 0))
+        lines.append((1, "def make(cls, **fields):", 0))
+        lines.append((2, "obj = cls()", 0))
+        lines.append((2, "for k, v in fields.items(): setattr(obj, k, v)", 0))
+        lines.append((2, "return obj", 0))
+        lines.append((1, "def assign(self, other):", 0))
+        for k, (_, ft, _) in t.fields.items():
+            src = f"other.{py_field(k)}"
+            if not is_scalar(ft):
+                src = f"_copy.deepcopy({src})"
+            lines.append((2, f"self.{py_field(k)} = {src}", 0))
+        lines.append((2, "return None", 0))
+        lines.append((1, "def __repr__(self):", 0))
+        lines.append((2, f"return '{t.name}(' + ', '.join(f'{{k[2:]}}={{getattr(self, k)!r}}'"
+                      " for k in self.__slots__) + ')'", 0))
+        return code
+
+    def _fb_code(self, pou: _Pou, ctx: PouContext) -> PouCode:
+        variables = self._variables(pou, ctx)
+        code = PouCode(pou.name, pou.kind, pou.file)
+        line0 = position(pou.node)[0]
+        exprs = ExpressionCompiler(ctx)
+        body = StatementCompiler(ctx, exprs, "return")
+        body.block(pou.node.body, 3)
+        resolver = TypeResolver(ctx)
+        py = f"_fb_{pou.name.upper()}"
+        L = code.lines
+        L.append((0, f"class {py}(_StFunctionBlock):", line0))
+        L.append((1, f"st_pou = {pou.name!r}", line0))
+        L.append((1, f"st_file = {pou.file!r}", line0))
+        L.append((1, f"st_line = {line0}", line0))
+        for v in variables:
+            if v.port:
+                L.append((1, f"{v.name} = {self._port_decl(v, resolver, ctx)}", v.line))
+        L.append((1, "def st_init(self):", line0))
+        L.append((2, "_d = self.__dict__", line0))
+        for v in variables:
+            if v.port or v.const is not None:
+                continue
+            try:
+                L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}", v.line))
+            except StSemanticError as err:
+                ctx.report(err)
+        L.append((2, "return None", line0))
+        L.append((1, "def call(self, ctx):", line0))
+        L.append((2, "_d = self.__dict__", line0))
+        used = [v for v in variables if v.name.upper() in ctx.used and v.const is None]
+        for v in used:
+            src = f"_d[{v.key!r}]"
+            if v.port and isinstance(v.type, Elementary) and v.type.is_int:
+                src = f"int({src})"
+            L.append((2, f"{v.local} = {src}", v.line))
+        L.append((2, "try:", line0))
+        L.extend(body.lines)
+        L.append((2, "except _StRuntimeError:", line0))
+        L.append((3, "raise", line0))
+        L.append((2, "except Exception as _err:", line0))
+        L.append((3, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
+        back = [v for v in variables if v.name.upper() in ctx.assigned and is_scalar(v.type)]
+        if back:
+            L.append((2, "finally:", line0))
+            for v in back:
+                L.append((3, f"_d[{v.key!r}] = {v.local}", v.line))
+        L.append((0, f"{py}.__name__ = {py}.__qualname__ = {pou.name!r}", line0))
+        return code
+
+    def _port_decl(self, v: VarInfo, resolver: TypeResolver, ctx: PouContext) -> str:
+        shape = _port_shape(v.type)
+        elem = v.type.elem if isinstance(v.type, ArrayType) else v.type
+        iec = port_iec_type(elem)
+        assert iec is not None and shape is not None
+        cls = "_Output" if v.kind is VarKind.OUTPUT else ("_Param" if v.param else "_Input")
+        args = [f"_IecType.{iec.name}"]
+        if shape:
+            args.append(f"shape={shape!r}")
+        if v.init is not None:
+            args.append(f"default={resolver.init_code(v.type, v.init, None)}")
+        elif not shape:
+            args.append(f"default={resolver.init_code(v.type, None, None)}")
+        return f"{cls}({', '.join(args)})"
+
+    def _init_code(self, v: VarInfo, resolver: TypeResolver, ctx: PouContext) -> str:
+        t = v.type
+        if isinstance(t, FbType):
+            return self._instance_code(t, v.name, v.init, resolver, ctx)
+        if isinstance(t, ArrayType) and isinstance(t.elem, FbType):
+            n = 1
+            for lo, hi in t.bounds:
+                n *= hi - lo + 1
+            if len(t.bounds) != 1:
+                raise ctx.error("multi-dimensional arrays of FB instances are not supported")
+            return f"[{t.elem.py_name}({v.name!r}) for _ in range({n})]"
+        return resolver.init_code(t, v.init, None)
+
+    def _instance_code(self, t: FbType, name: str, init: Any, resolver: TypeResolver,
+                       ctx: PouContext) -> str:
+        if t.py_name.startswith("_std_"):
+            self.std_used.add(t.name)
+        make = f"{t.py_name}({name!r})"
+        params = []
+        elements = []
+        if isinstance(init, tf.FunctionCall):
+            params = list(init.parameters)
+        elif isinstance(init, tf.StructureInitialization):
+            elements = list(init.elements)
+        sets = []
+        for p in params:
+            if p.name is None:
+                raise ctx.error("instance initialisers need formal arguments", init)
+            port = t.ports.get(str(p.name.name).upper())
+            if port is None:
+                raise ctx.error(f"{t.name} has no input {str(p.name.name)!r}", init)
+            sets.append((port.name, resolver.init_code(port.type, p.value, init)))
+        for el in elements:
+            port = t.ports.get(str(el.name).upper())
+            if port is None:
+                raise ctx.error(f"{t.name} has no input {str(el.name)!r}", init)
+            sets.append((port.name, resolver.init_code(port.type, el.value, init)))
+        if not sets:
+            return make
+        assigns = ", ".join(f"({k!r}, {val})" for k, val in sets)
+        return f"_with_inputs({make}, [{assigns}])"
+
+    def _function_code(self, pou: _Pou, ctx: PouContext) -> PouCode:
+        sig = self.library.functions[pou.name.upper()]
+        variables = self._variables(pou, ctx)
+        key = pou.name.upper()
+        result_local = py_local(pou.name)
+        if sig.result is not None:
+            ctx.scope[key] = VarInfo(pou.name, sig.result, VarKind.RESULT, "", result_local)
+        resolver = TypeResolver(ctx)
+        exprs = ExpressionCompiler(ctx)
+        ret = f"return {result_local}" if sig.result is not None else "return None"
+        body = StatementCompiler(ctx, exprs, ret)
+        body.block(pou.node.body, 2)
+        code = PouCode(pou.name, "FUNCTION", pou.file)
+        line0 = position(pou.node)[0]
+        L = code.lines
+        params = ", ".join(["ctx", *(py_local(n) for n, _ in sig.inputs)])
+        L.append((0, f"def {sig.py_name}({params}):", line0))
+        if sig.result is not None:
+            init = (resolver.init_code(sig.result, None, pou.node)
+                    if not isinstance(sig.result, FbType) else "None")
+            L.append((1, f"{result_local} = {init}", line0))
+        for v in variables:
+            if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:
+                continue
+            try:
+                L.append((1, f"{v.local} = {self._init_code(v, resolver, ctx)}", v.line))
+            except StSemanticError as err:
+                ctx.report(err)
+        for v in variables:
+            if v.kind is VarKind.INPUT and not is_scalar(v.type):
+                # Inputs are passed by value: a callee must not change the caller's array.
+                L.append((1, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+        L.append((1, "try:", line0))
+        L.extend(body.lines)
+        L.append((1, "except _StRuntimeError:", line0))
+        L.append((2, "raise", line0))
+        L.append((1, "except Exception as _err:", line0))
+        L.append((2, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
+        L.append((1, ret, line0))
+        return code
+
+
+def _var_name(var: Any) -> str:
+    if isinstance(var, tf.DeclaredVariable):
+        return str(var.variable.name)
+    if isinstance(var, tf.SimpleVariable):
+        return str(var.name)
+    return str(var)
+
+
+def _port_shape(t: StType) -> tuple[int, ...] | None:
+    """Shape of a port of type ``t``; None when ``t`` cannot be a port."""
+    if isinstance(t, ArrayType):
+        if len(t.bounds) != 1 or port_iec_type(t.elem) is None or (
+                isinstance(t.elem, Elementary) and t.elem.is_string):
+            return None
+        lo, hi = t.bounds[0]
+        return (hi - lo + 1,)
+    return () if port_iec_type(t) is not None else None

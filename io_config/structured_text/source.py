@@ -1,0 +1,114 @@
+"""Reading ST source files with blark, syntax errors as ``FILE:LINE:COL: message``.
+
+blark stops at the first syntax error of a text. To report every broken POU of a file
+at once, a file that does not parse is cut at the lines that open a POU or a TYPE and
+each piece is parsed alone (padded with blank lines so that line numbers stay right).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import lark
+from blark import parse_source_code
+from blark import transform as tf
+
+from io_config.structured_text.errors import StDiagnostics
+
+_POU_START = re.compile(
+    r"^\s*(FUNCTION_BLOCK|FUNCTION|PROGRAM|TYPE|INTERFACE)\b", re.IGNORECASE | re.MULTILINE
+)
+_TOKEN_WORDS = {
+    "SEMICOLON": "';'", "LPAR": "'('", "RPAR": "')'", "ASSIGNMENT": "':='",
+    "IDENTIFIER": "a name", "COLON": "':'", "COMMA": "','",
+}
+
+
+@dataclass
+class StSource:
+    """One parsed ST file: its path, text and blark's transformed items."""
+
+    path: str
+    text: str
+    items: list[Any]
+
+
+def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) -> StSource:
+    """Parse one ``.st`` file; syntax errors go to ``diag`` and their POUs are skipped.
+
+    Parameters
+    ----------
+    path
+        The file (also the name used in messages).
+    diag
+        Where problems are recorded.
+    text
+        The source text, when it is not to be read from ``path``.
+    """
+    name = str(path)
+    if text is None:
+        try:
+            text = Path(path).read_text(encoding="utf-8-sig", errors="replace")
+        except OSError as err:
+            diag.add(name, 1, 1, f"cannot read the ST file: {err.strerror or err}")
+            return StSource(name, "", [])
+    items = _parse(text, name)
+    if items is not None:
+        return StSource(name, text, items)
+    good: list[Any] = []
+    starts = [m.start() for m in _POU_START.finditer(text)] or [0]
+    if starts[0] != 0 and text[: starts[0]].strip():
+        starts.insert(0, 0)
+    for i, start in enumerate(starts):
+        end = starts[i + 1] if i + 1 < len(starts) else len(text)
+        chunk = "\n" * text.count("\n", 0, start) + text[start:end]
+        result = parse_source_code(chunk, fn=name)
+        if result.exception is None:
+            good.extend(_items(result.transform()))
+        else:
+            _syntax_issue(result.exception, chunk, name, diag)
+    return StSource(name, text, good)
+
+
+def _parse(text: str, name: str) -> list[Any] | None:
+    result = parse_source_code(text, fn=name)
+    if result.exception is not None:
+        return None
+    return _items(result.transform())
+
+
+def _items(code: Any) -> list[Any]:
+    if isinstance(code, tf.SourceCode):
+        return list(code.items)
+    return [code]
+
+
+def _syntax_issue(exc: Exception, text: str, name: str, diag: StDiagnostics) -> None:
+    line = getattr(exc, "line", 1) or 1
+    column = getattr(exc, "column", 1) or 1
+    expected = set(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
+    if isinstance(exc, lark.UnexpectedEOF) or line < 1:
+        line = max(text.count("\n"), 1)
+        column = 1
+    lines = text.splitlines()
+    found = ""
+    if 0 < line <= len(lines):
+        rest = lines[line - 1][column - 1:]
+        m = re.match(r"\s*(\w+|\S)", rest)
+        found = m.group(1) if m else ""
+    ends = sorted(e.lstrip("_") for e in expected if e.lstrip("_").startswith("END_"))
+    after = "\n".join(lines[line - 1:]).upper()
+    if ends and (not found or found.upper().startswith("END_") or found.upper() in
+                 ("FUNCTION_BLOCK", "FUNCTION", "PROGRAM", "TYPE")
+                 or not any(re.search(rf"\b{e}\b", after) for e in ends)):
+        message = f"missing {' or '.join(ends)} before {found or 'the end of the file'!r}"
+    elif {"IDENTIFIER", "INTEGER"} <= expected:
+        message = f"syntax error: expected an expression, found {found or 'end of file'!r}"
+    else:
+        words = sorted({_TOKEN_WORDS.get(e, e.lstrip("_")) for e in expected})
+        shown = ", ".join(words[:8]) + (", ..." if len(words) > 8 else "")
+        message = f"syntax error: unexpected {found or 'end of file'!r}; expected {shown}"
+    diag.add(name, line, column, message)

@@ -1,0 +1,193 @@
+"""Load ST sources: parse, check, generate one Python module, execute it.
+
+The result, :class:`StLibrary`, maps POU names to the generated FunctionBlock classes
+and functions and keeps the generated text of each POU (``plc st show``). Libraries are
+cached by their files' paths and modification times, so a project that names the same
+sources for several blocks compiles them once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import linecache
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from io_config.structured_text.errors import StDiagnostics
+from io_config.structured_text.pou_compiler import LibraryCompiler
+from io_config.structured_text.source import StSource, read_source
+from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
+from runtime.function_block import FunctionBlock
+
+_HEADER = """\
+# Python generated from Structured Text by capsule-plc (io_config/structured_text).
+import copy as _copy
+from function_blocks.st_runtime.st_block import StRuntimeError as _StRuntimeError
+from function_blocks.standard import STANDARD_BLOCKS as _STANDARD_BLOCKS
+"""
+
+
+def _with_inputs(block: Any, values: list[tuple[str, Any]]) -> Any:
+    """An FB instance whose inputs start at the declaration's values.
+
+    For ``t : TON := (PT := T#1s)`` and ``t : TON(PT := T#1s)``.
+    """
+    for key, value in values:
+        block.__dict__[key] = value
+    return block
+
+
+@dataclass
+class StLibrary:
+    """Compiled POUs of a set of ST sources.
+
+    Attributes
+    ----------
+    blocks
+        FUNCTION_BLOCK and PROGRAM classes by upper-case name.
+    functions
+        FUNCTIONs by upper-case name, each ``f(ctx, *inputs)``.
+    source
+        The whole generated module.
+    pou_sources
+        Generated text of each POU by upper-case name.
+    files
+        The ST files it was made from.
+    """
+
+    blocks: dict[str, type[FunctionBlock]] = field(default_factory=dict)
+    functions: dict[str, Any] = field(default_factory=dict)
+    source: str = ""
+    pou_sources: dict[str, str] = field(default_factory=dict)
+    files: list[str] = field(default_factory=list)
+    names: dict[str, str] = field(default_factory=dict)
+
+    def block(self, name: str) -> type[FunctionBlock]:
+        """The FunctionBlock class of a FUNCTION_BLOCK, by name (any case).
+
+        Raises
+        ------
+        KeyError
+            Naming the blocks that exist.
+        """
+        cls = self.blocks.get(name.upper())
+        if cls is None:
+            known = ", ".join(sorted(self.names.get(k, k) for k in self.blocks)) or "(none)"
+            raise KeyError(f"no FUNCTION_BLOCK {name!r} in {', '.join(self.files)}; "
+                           f"found: {known}")
+        return cls
+
+
+_CACHE: dict[tuple[tuple[str, float], ...], StLibrary] = {}
+
+
+def load_library(paths: Iterable[str | Path]) -> StLibrary:
+    """Compile the ST files ``paths`` together (they may use each other's POUs).
+
+    Raises
+    ------
+    StCompileError
+        With every problem of every file, each ``FILE:LINE:COL: message``.
+    """
+    files = [str(p) for p in paths]
+    stamp = []
+    for f in files:
+        try:
+            stamp.append((f, Path(f).stat().st_mtime))
+        except OSError:
+            stamp.append((f, -1.0))
+    key = tuple(stamp)
+    if key in _CACHE:
+        return _CACHE[key]
+    diag = StDiagnostics()
+    sources = [read_source(f, diag) for f in files]
+    lib = compile_sources(sources, diag)
+    _CACHE[key] = lib
+    return lib
+
+
+def compile_text(text: str, name: str = "<st>") -> StLibrary:
+    """Compile ST given as text (tests, ``plc st`` on stdin).
+
+    Raises
+    ------
+    StCompileError
+        With every problem found.
+    """
+    diag = StDiagnostics()
+    return compile_sources([read_source(name, diag, text=text)], diag)
+
+
+def compile_sources(sources: list[StSource], diag: StDiagnostics) -> StLibrary:
+    """Check and compile parsed sources; raise with every issue when any.
+
+    Raises
+    ------
+    StCompileError
+        With every problem found.
+    """
+    comp = LibraryCompiler(sources, diag)
+    comp.collect()
+    comp.compile_all()
+    diag.raise_if_any()
+    files = [s.path for s in sources]
+    digest = hashlib.sha1("\0".join(files).encode()).hexdigest()[:10]
+    filename = f"<st {digest}>"
+    text, line_map, spans = _assemble(comp, files)
+    namespace: dict[str, Any] = {"__name__": f"st_generated_{digest}", "_FILE": filename,
+                                 "_LINES": line_map, "_with_inputs": _with_inputs}
+    for py_name, target in comp.python_functions.items():
+        namespace[py_name] = _python_function(target)
+    linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
+    exec(compile(text, filename, "exec"), namespace)
+    lib = StLibrary(source=text, files=files)
+    for name, fb in comp.library.fb_types.items():
+        if fb.py_name.startswith("_fb_") and fb.py_name in namespace:
+            lib.blocks[name] = namespace[fb.py_name]
+            lib.names[name] = fb.name
+    for name, sig in comp.library.functions.items():
+        if sig.py_name in namespace:
+            lib.functions[name] = namespace[sig.py_name]
+            lib.names[name] = sig.name
+    lines = text.splitlines()
+    for name, (a, b) in spans.items():
+        lib.pou_sources[name] = "\n".join(lines[a:b]) + "\n"
+    for name, cls in lib.blocks.items():
+        cls.st_source = lib.pou_sources.get(name, "")  # type: ignore[attr-defined]
+    return lib
+
+
+def _assemble(comp: LibraryCompiler, files: list[str]
+              ) -> tuple[str, dict[int, tuple[str, int]], dict[str, tuple[int, int]]]:
+    out = [_HEADER, RUNTIME_IMPORTS]
+    for name in sorted(comp.std_used | {fb.name for fb in comp.library.fb_types.values()
+                                        if fb.py_name.startswith("_std_")}):
+        out.append(f"_std_{name.upper()} = _STANDARD_BLOCKS[{name!r}]\n")
+    text_lines = "".join(out).splitlines()
+    line_map: dict[int, tuple[str, int]] = {}
+    spans: dict[str, tuple[int, int]] = {}
+    for code in comp.codes:
+        text_lines.append("")
+        start = len(text_lines)
+        if code.file:
+            text_lines.append(f"# {code.kind} {code.name} from {code.file}")
+        for level, text, st_line in code.lines:
+            text_lines.append("    " * level + text)
+            if code.file and st_line:
+                line_map[len(text_lines)] = (code.file, st_line)
+        spans[code.name.upper()] = (start, len(text_lines))
+    return "\n".join(text_lines) + "\n", line_map, spans
+
+
+def _python_function(target: str) -> Any:
+    """The Python callable named by ``{attribute 'python' := 'module:function'}``."""
+    import importlib
+    module_name, _, attr = target.partition(":")
+    try:
+        return getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError) as err:
+        from io_config.structured_text.errors import StCompileError
+        raise StCompileError([f"<st>:1:1: cannot import the platform function {target!r}: "
+                              f"{err}"]) from err

@@ -1,0 +1,392 @@
+"""The IEC standard functions, compiled at their call site for the argument types:
+type conversions ``X_TO_Y``, numeric (ABS, SQRT, LN, LOG, EXP, trigonometry, EXPT),
+selection (MIN, MAX, LIMIT, SEL, MUX), bit shifts and rotations, strings."""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING, Any
+
+from blark import transform as tf
+
+from io_config.structured_text.conversion_code import convert_code, wrap_code
+from io_config.structured_text.types import (
+    BOOL,
+    DINT,
+    ELEMENTARY_NAMES,
+    LREAL,
+    REAL,
+    STRING,
+    TIME,
+    Elementary,
+    EnumType,
+    StType,
+)
+
+if TYPE_CHECKING:
+    from io_config.structured_text.expressions import Expr, ExpressionCompiler
+
+_CONVERSION = re.compile(r"^(?:(\w+?)_)?TO_(\w+)$")
+_FORMALS: dict[str, tuple[str, ...]] = {
+    "LIMIT": ("MN", "IN", "MX"), "SEL": ("G", "IN0", "IN1"),
+    "LEFT": ("IN", "L"), "RIGHT": ("IN", "L"), "MID": ("IN", "L", "P"),
+    "FIND": ("IN1", "IN2"), "INSERT": ("IN1", "IN2", "P"), "DELETE": ("IN", "L", "P"),
+    "REPLACE": ("IN1", "IN2", "L", "P"), "SHL": ("IN", "N"), "SHR": ("IN", "N"),
+    "ROL": ("IN", "N"), "ROR": ("IN", "N"), "EXPT": ("IN1", "IN2"), "ATAN2": ("Y", "X"),
+}
+_REAL_FUNCS = {
+    "SQRT": "_rt_sqrt", "LN": "_rt_ln", "LOG": "_rt_log10", "EXP": "_rt_exp",
+    "SIN": "_math.sin", "COS": "_math.cos", "TAN": "_math.tan", "ASIN": "_rt_asin",
+    "ACOS": "_rt_acos", "ATAN": "_math.atan",
+}
+#: Names the compiler provides, for "unknown function" checks and the README.
+STANDARD_FUNCTIONS = frozenset([
+    *_REAL_FUNCS, "ABS", "EXPT", "ATAN2", "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
+    "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
+    "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME",
+    "PLC_CYCLE_TIME",
+])
+
+
+class StandardCalls:
+    """Compiles calls of standard functions for an :class:`ExpressionCompiler`."""
+
+    def __init__(self, exprs: ExpressionCompiler) -> None:
+        self.exprs = exprs
+        self.ctx = exprs.ctx
+
+    def compile(self, key: str, node: Any) -> Expr | None:
+        """The call compiled, or None when ``key`` is no standard function."""
+        conv = _CONVERSION.match(key)
+        if conv and conv.group(2) in ELEMENTARY_NAMES and (
+                conv.group(1) is None or conv.group(1) in ELEMENTARY_NAMES
+                or conv.group(1) == "TRUNC"):
+            args = self._args(key, node, 1)
+            return self._convert(args[0], Elementary(conv.group(2)), node,
+                                 trunc=conv.group(1) == "TRUNC")
+        if key.startswith("TRUNC_") and key[6:] in ELEMENTARY_NAMES:
+            args = self._args(key, node, 1)
+            return self._convert(args[0], Elementary(key[6:]), node, trunc=True)
+        handler = getattr(self, f"_f_{key}", None)
+        if handler is None:
+            if key in _REAL_FUNCS:
+                (a,) = self._args(key, node, 1)
+                return self._real_func(_REAL_FUNCS[key], a, node)
+            return None
+        result: Expr = handler(node)
+        return result
+
+    # -- arguments ---------------------------------------------------------------
+
+    def _args(self, key: str, node: Any, count: int | None) -> list[Expr]:
+        formals = _FORMALS.get(key)
+        values: list[Any] = []
+        named: dict[str, Any] = {}
+        for p in node.parameters:
+            if isinstance(p, tf.OutputParameterAssignment):
+                raise self.ctx.error(f"{key} has no outputs", p)
+            if p.name is None:
+                values.append(p.value)
+            else:
+                named[str(p.name.name).upper()] = p.value
+        if named:
+            order = formals or tuple(f"IN{i}" for i in range(1, len(named) + 1))
+            if len(named) == 1 and "IN" in named and not formals:
+                order = ("IN",)
+            for name in order:
+                if name in named:
+                    values.append(named.pop(name))
+            if named:
+                raise self.ctx.error(f"{key} has no input {sorted(named)[0]}", node)
+        if count is not None and len(values) != count:
+            raise self.ctx.error(f"{key} takes {count} argument(s), found {len(values)}", node)
+        return [self.exprs.rvalue(v) for v in values]
+
+    def _number(self, e: Expr, node: Any, what: str) -> Elementary:
+        t = e.type
+        if isinstance(t, EnumType):
+            return Elementary("INT")
+        if not (isinstance(t, Elementary) and t.is_numeric):
+            raise self.ctx.error(f"type mismatch: {what} needs a number, found {t}", node)
+        return t
+
+    # -- conversions -------------------------------------------------------------
+
+    def _convert(self, e: Expr, dst: Elementary, node: Any, trunc: bool = False) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        src = e.type
+        if isinstance(src, EnumType):
+            src = Elementary("INT")
+        if not isinstance(src, Elementary):
+            raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
+        c = e.code
+        if dst.name == "LWORD" or dst.name == "ULINT":
+            dst = Elementary(dst.name)
+        if dst.is_int:
+            if src.is_real:
+                fn = "_rt_trunc_to_int" if trunc else "_rt_real_to_int"
+                return Expr(f"{fn}({c}, {dst.bits}, {dst.signed})", dst)
+            if src.is_int:
+                return Expr(convert_code(c, src, dst, e.const) if src.name != "ANY_INT"
+                            else wrap_code(c, dst), dst)
+            if src.is_bool:
+                return Expr(f"int({c})", dst)
+            if src.is_time:
+                return Expr(wrap_code(f"_rt_time_to_ms({c})", dst), dst)
+            if src.is_string:
+                return Expr(f"_rt_string_to_int({c}, {dst.bits}, {dst.signed})", dst)
+        if dst.is_real:
+            if src.is_time:
+                code = f"({c} * 1000.0)"  # milliseconds, not rounded: TIME is float s
+            elif src.is_bool:
+                code = f"float({c})"
+            elif src.is_string:
+                code = f"_rt_string_to_real({c})"
+            else:
+                code = f"float({c})"
+            return Expr(f"_rt_f32({code})" if dst.name == "REAL" else code, dst)
+        if dst.is_bool:
+            if src.is_string:
+                return Expr(f"({c}.strip().upper() == 'TRUE')", BOOL)
+            return Expr(f"({c} != 0)", BOOL)
+        if dst.is_time:
+            if src.is_time:
+                return Expr(c, TIME)
+            if src.is_numeric:
+                return Expr(f"_rt_ms_to_time({c})", TIME)
+        if dst.is_string:
+            if src.is_string:
+                return Expr(c, STRING)
+            if src.is_bool:
+                return Expr(f"_rt_bool_to_string({c})", STRING)
+            if src.is_int:
+                return Expr(f"str({c})", STRING)
+            if src.is_real:
+                return Expr(f"_rt_real_to_string({c})", STRING)
+            if src.is_time:
+                return Expr(f"_rt_time_to_string({c})", STRING)
+        raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
+
+    # -- time of the task (the only clock a block has) ------------------------------
+
+    def _f_PLC_TIME(self, node: Any) -> Expr:
+        """``PLC_TIME()``: TIME of the task clock at the start of this cycle."""
+        from io_config.structured_text.expressions import Expr
+        self._args("PLC_TIME", node, 0)
+        return Expr("ctx.now_s", TIME)
+
+    def _f_PLC_CYCLE_TIME(self, node: Any) -> Expr:
+        """``PLC_CYCLE_TIME()``: the task interval as a TIME."""
+        from io_config.structured_text.expressions import Expr
+        self._args("PLC_CYCLE_TIME", node, 0)
+        return Expr("ctx.dt_s", TIME)
+
+    def _f_TRUNC(self, node: Any) -> Expr:
+        (a,) = self._args("TRUNC", node, 1)
+        return self._convert(a, DINT, node, trunc=True)
+
+    def _f_ROUND(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        (a,) = self._args("ROUND", node, 1)
+        self._number(a, node, "ROUND")
+        return Expr(f"float(_rt_round_half_away({a.code}))", LREAL)
+
+    # -- numeric -----------------------------------------------------------------
+
+    def _real_func(self, fn: str, a: Expr, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        t = self._number(a, node, fn)
+        if t.name == "REAL":
+            return Expr(f"_rt_f32({fn}({a.code}))", REAL)
+        return Expr(f"{fn}({a.code})", LREAL)
+
+    def _f_ABS(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        (a,) = self._args("ABS", node, 1)
+        t = self._number(a, node, "ABS")
+        code = f"abs({a.code})"
+        return Expr(wrap_code(code, t) if t.is_int and t.signed else code, t)
+
+    def _f_EXPT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        a, b = self._args("EXPT", node, 2)
+        t = self._number(a, node, "EXPT")
+        self._number(b, node, "EXPT")
+        if t.name == "REAL":
+            return Expr(f"_rt_f32(_rt_expt({a.code}, {b.code}))", REAL)
+        return Expr(f"_rt_expt({a.code}, {b.code})", LREAL)
+
+    def _f_ATAN2(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        y, x = self._args("ATAN2", node, 2)
+        return Expr(f"_math.atan2({y.code}, {x.code})", LREAL)
+
+    def _common(self, args: list[Expr], node: Any, what: str) -> StType:
+        from io_config.structured_text.expressions import _int_result, _real_result
+        t0 = args[0].type
+        result: StType = t0
+        for e in args[1:]:
+            t = e.type
+            if isinstance(result, Elementary) and isinstance(t, Elementary):
+                if result.is_numeric and t.is_numeric:
+                    result = (_int_result(result, t) if result.is_int and t.is_int
+                              else _real_result(result, t))
+                    continue
+                if result.name == t.name or (result.is_string and t.is_string):
+                    continue
+            if result is t:
+                continue
+            raise self.ctx.error(f"type mismatch in {what}: {result} and {t}", node)
+        return result
+
+    def _minmax(self, key: str, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        args = self._args(key, node, None)
+        if len(args) < 2:
+            raise self.ctx.error(f"{key} takes at least 2 arguments", node)
+        t = self._common(args, node, key)
+        return Expr(f"{key.lower()}({', '.join(a.code for a in args)})", t)
+
+    def _f_MIN(self, node: Any) -> Expr:
+        return self._minmax("MIN", node)
+
+    def _f_MAX(self, node: Any) -> Expr:
+        return self._minmax("MAX", node)
+
+    def _f_LIMIT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        mn, x, mx = self._args("LIMIT", node, 3)
+        t = self._common([x, mn, mx], node, "LIMIT")
+        return Expr(f"_rt_limit({mn.code}, {x.code}, {mx.code})", t)
+
+    def _f_SEL(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        g, a, b = self._args("SEL", node, 3)
+        if not (isinstance(g.type, Elementary) and g.type.is_bool):
+            raise self.ctx.error(f"type mismatch: SEL's G must be BOOL, found {g.type}", node)
+        t = self._common([a, b], node, "SEL")
+        return Expr(f"({b.code} if {g.code} else {a.code})", t)
+
+    def _f_MUX(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        args = self._args("MUX", node, None)
+        if len(args) < 2:
+            raise self.ctx.error("MUX takes a selector and at least one input", node)
+        self._number(args[0], node, "MUX")
+        t = self._common(args[1:], node, "MUX")
+        return Expr(f"_rt_mux({', '.join(a.code for a in args)})", t)
+
+    def _f_MOVE(self, node: Any) -> Expr:
+        (a,) = self._args("MOVE", node, 1)
+        return a
+
+    # -- bit strings ------------------------------------------------------------
+
+    def _shift(self, key: str, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        a, n = self._args(key, node, 2)
+        t = a.type
+        if not (isinstance(t, Elementary) and t.is_int):
+            raise self.ctx.error(f"type mismatch: {key} needs a bit string, found {t}", node)
+        bits = 32 if t.name == "ANY_INT" else t.bits
+        code = f"_rt_{key.lower()}({a.code}, {n.code}, {bits})"
+        return Expr(wrap_code(code, t) if t.signed and t.name != "ANY_INT" else code, t)
+
+    def _f_SHL(self, node: Any) -> Expr:
+        return self._shift("SHL", node)
+
+    def _f_SHR(self, node: Any) -> Expr:
+        return self._shift("SHR", node)
+
+    def _f_ROL(self, node: Any) -> Expr:
+        return self._shift("ROL", node)
+
+    def _f_ROR(self, node: Any) -> Expr:
+        return self._shift("ROR", node)
+
+    # -- strings ----------------------------------------------------------------
+
+    def _strings(self, key: str, node: Any, kinds: str) -> list[Expr]:
+        args = self._args(key, node, len(kinds))
+        for a, k in zip(args, kinds, strict=True):
+            t = a.type
+            ok = (isinstance(t, Elementary) and (t.is_string if k == "s" else t.is_int))
+            if not ok:
+                want = "STRING" if k == "s" else "an integer"
+                raise self.ctx.error(f"type mismatch: {key} expected {want}, found {t}", node)
+        return args
+
+    def _f_LEN(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        (s,) = self._strings("LEN", node, "s")
+        return Expr(f"len({s.code})", Elementary("INT"))
+
+    def _f_LEFT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, n = self._strings("LEFT", node, "si")
+        return Expr(f"_rt_left({s.code}, {n.code})", STRING)
+
+    def _f_RIGHT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, n = self._strings("RIGHT", node, "si")
+        return Expr(f"_rt_right({s.code}, {n.code})", STRING)
+
+    def _f_MID(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, n, p = self._strings("MID", node, "sii")
+        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING)
+
+    def _f_FIND(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, t = self._strings("FIND", node, "ss")
+        return Expr(f"_rt_find({s.code}, {t.code})", Elementary("INT"))
+
+    def _f_INSERT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, t, p = self._strings("INSERT", node, "ssi")
+        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING)
+
+    def _f_DELETE(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, n, p = self._strings("DELETE", node, "sii")
+        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING)
+
+    def _f_REPLACE(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        s, t, n, p = self._strings("REPLACE", node, "ssii")
+        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING)
+
+    def _f_CONCAT(self, node: Any) -> Expr:
+        from io_config.structured_text.expressions import Expr
+        args = self._args("CONCAT", node, None)
+        for a in args:
+            if not (isinstance(a.type, Elementary) and a.type.is_string):
+                raise self.ctx.error(f"type mismatch: CONCAT expected STRING, found {a.type}",
+                                     node)
+        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING)
+
+
+#: Names bound in every generated module for the helpers above.
+RUNTIME_IMPORTS = """\
+import math as _math
+from function_blocks.st_runtime.conversions import (
+    bool_to_string as _rt_bool_to_string, f32 as _rt_f32, ms_to_time as _rt_ms_to_time,
+    real_to_int as _rt_real_to_int, real_to_string as _rt_real_to_string,
+    round_half_away as _rt_round_half_away, string_to_int as _rt_string_to_int,
+    string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
+    time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int)
+from function_blocks.st_runtime.integers import (
+    idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, shl as _rt_shl,
+    shr as _rt_shr)
+from function_blocks.st_runtime.numeric_functions import (
+    acos as _rt_acos, asin as _rt_asin, exp as _rt_exp, expt as _rt_expt, limit as _rt_limit,
+    ln as _rt_ln, log10 as _rt_log10, mux as _rt_mux, sqrt as _rt_sqrt)
+from function_blocks.st_runtime.strings import (
+    delete as _rt_delete, find as _rt_find, insert as _rt_insert, left as _rt_left,
+    mid as _rt_mid, replace as _rt_replace, right as _rt_right)
+from function_blocks.st_runtime.st_block import (
+    StFunctionBlock as _StFunctionBlock, out_of_bounds as _rt_oob, index_offset as _rt_index,
+    st_error as _rt_st_error)
+from runtime.function_block import Input as _Input, Output as _Output, Param as _Param
+from runtime.iec_types import IecType as _IecType
+"""

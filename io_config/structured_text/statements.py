@@ -1,0 +1,297 @@
+"""Compile ST statements to indented Python lines, each tagged with its ST line.
+
+``FOR`` becomes a ``while`` loop (the control variable keeps the IEC value after the
+loop and ``EXIT`` is ``break``); ``REPEAT`` is ``while True`` with the test at the end;
+``CASE`` an ``if``/``elif`` chain on a temporary; an FB call sets the instance's
+inputs, calls it with the task's ``ctx`` and copies its outputs (``=>``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from blark import transform as tf
+
+from io_config.structured_text.errors import StSemanticError
+from io_config.structured_text.expressions import Expr, ExpressionCompiler
+from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.types import (
+    ArrayType,
+    Elementary,
+    EnumType,
+    FbType,
+    StructType,
+    is_scalar,
+)
+
+#: One generated line: (indent level, text, ST line).
+Line = tuple[int, str, int]
+
+
+class StatementCompiler:
+    """Compiles the statement list of one POU body."""
+
+    def __init__(self, ctx: PouContext, exprs: ExpressionCompiler, return_code: str) -> None:
+        self.ctx = ctx
+        self.exprs = exprs
+        self.return_code = return_code
+        self.lines: list[Line] = []
+        self.loop_depth = 0
+
+    def block(self, stmts: Any, level: int) -> None:
+        """Compile a StatementList (or None) at ``level``; ``pass`` when it is empty."""
+        start = len(self.lines)
+        for st in (getattr(stmts, "statements", None) or []):
+            try:
+                self.statement(st, level)
+            except StSemanticError as err:
+                self.ctx.report(err, st)
+        if len(self.lines) == start:
+            self.emit(level, "pass", stmts)
+
+    def emit(self, level: int, text: str, node: Any) -> None:
+        """Add one line at the ST line of ``node``."""
+        line, _ = position(node)
+        if not line and self.lines:
+            line = self.lines[-1][2]
+        self.lines.append((level, text, line))
+
+    # -- statements ------------------------------------------------------------
+
+    def statement(self, st: Any, level: int) -> None:
+        """Compile one statement."""
+        handler = getattr(self, f"_{type(st).__name__}", None)
+        if handler is None:
+            raise self.ctx.error(f"{type(st).__name__} is not supported", st)
+        handler(st, level)
+
+    def _AssignmentStatement(self, st: Any, level: int) -> None:
+        targets = [self.exprs.lvalue(v) for v in st.variables]
+        first = targets[-1]
+        value = self._value_for(st.expression, first, st)
+        if len(targets) == 1:
+            self._store(first, value, level, st)
+            return
+        tmp = self.ctx.temp()
+        self.emit(level, f"{tmp} = {value}", st)
+        for t in targets:
+            self._store(t, tmp, level, st)
+
+    def _value_for(self, node: Any, target: Expr, st: Any) -> str:
+        t = target.type
+        if isinstance(t, (ArrayType, StructType)):
+            e = self.exprs._expr(node)
+            if e.type != t and e.type is not t:
+                raise self.ctx.error(f"type mismatch in assignment: expected {t}, found "
+                                     f"{e.type}", st)
+            return e.code
+        return self.exprs.as_type(node, t)
+
+    def _store(self, target: Expr, value: str, level: int, st: Any) -> None:
+        t = target.type
+        if isinstance(t, ArrayType):
+            self.emit(level, f"{target.code}[:] = _copy.deepcopy({value})[:]"
+                      if not target.numpy and not (target.var and target.var.port)
+                      else f"{target.code}[...] = {value}", st)
+        elif isinstance(t, StructType):
+            self.emit(level, f"{target.code}.assign({value})", st)
+        else:
+            self.emit(level, f"{target.code} = {value}", st)
+
+    def _SetStatement(self, st: Any, level: int) -> None:
+        target = self.exprs.lvalue(st.variable)
+        cond = self.exprs.condition(st.expression, "S= needs BOOL")
+        self.emit(level, f"if {cond}:", st)
+        self.emit(level + 1, f"{target.code} = True", st)
+
+    def _ResetStatement(self, st: Any, level: int) -> None:
+        target = self.exprs.lvalue(st.variable)
+        cond = self.exprs.condition(st.expression, "R= needs BOOL")
+        self.emit(level, f"if {cond}:", st)
+        self.emit(level + 1, f"{target.code} = False", st)
+
+    def _IfStatement(self, st: Any, level: int) -> None:
+        self.emit(level, f"if {self.exprs.condition(st.if_expression, 'IF condition')}:", st)
+        self.block(st.statements, level + 1)
+        for clause in st.else_ifs:
+            try:
+                cond = self.exprs.condition(clause.if_expression, "ELSIF condition")
+            except StSemanticError as err:
+                self.ctx.report(err, clause)
+                cond = "False"
+            self.emit(level, f"elif {cond}:", clause)
+            self.block(clause.statements, level + 1)
+        if st.else_clause is not None:
+            self.emit(level, "else:", st.else_clause)
+            self.block(st.else_clause.statements, level + 1)
+
+    def _CaseStatement(self, st: Any, level: int) -> None:
+        sel = self.exprs.rvalue(st.expression)
+        if not ((isinstance(sel.type, Elementary) and sel.type.is_int)
+                or isinstance(sel.type, EnumType)):
+            raise self.ctx.error(f"type mismatch: CASE needs an integer or enumeration, found "
+                                 f"{sel.type}", st.expression)
+        tmp = self.ctx.temp()
+        self.emit(level, f"{tmp} = {sel.code}", st)
+        keyword = "if"
+        for case in st.cases:
+            tests: list[str] = []
+            for m in case.matches:
+                try:
+                    tests.append(self._case_test(tmp, m))
+                except StSemanticError as err:
+                    self.ctx.report(err, case)
+            self.emit(level, f"{keyword} {' or '.join(tests) or 'False'}:", case)
+            self.block(case.statements, level + 1)
+            keyword = "elif"
+        if st.else_clause is not None:
+            if keyword == "if":
+                self.emit(level, "if True:", st.else_clause)
+            else:
+                self.emit(level, "else:", st.else_clause)
+            self.block(st.else_clause.statements, level + 1)
+
+    def _case_test(self, tmp: str, m: Any) -> str:
+        if isinstance(m, tf.Subrange) or (hasattr(m, "start") and hasattr(m, "stop")):
+            lo = self._case_const(m.start)
+            hi = self._case_const(m.stop)
+            return f"{lo} <= {tmp} <= {hi}"
+        return f"{tmp} == {self._case_const(m)}"
+
+    def _case_const(self, node: Any) -> int:
+        e = self.exprs.rvalue(node)
+        if e.const is None or not isinstance(e.const, int):
+            raise self.ctx.error("expected a constant integer or enumeration value in a "
+                                 "CASE label", node)
+        return int(e.const)
+
+    def _ForStatement(self, st: Any, level: int) -> None:
+        control = self.exprs.lvalue(st.control)
+        if not (isinstance(control.type, Elementary) and control.type.is_int):
+            raise self.ctx.error(f"type mismatch: FOR needs an integer control variable, "
+                                 f"found {control.type}", st.control)
+        start = self.exprs.as_type(st.from_, control.type, "FOR start")
+        end_e = self.exprs.rvalue(st.to)
+        end = self.exprs.convert(end_e, control.type, st.to, "FOR end")
+        step_e = self.exprs.rvalue(st.step) if st.step is not None else None
+        step = self.exprs.convert(step_e, control.type, st.step, "FOR step") \
+            if step_e is not None else "1"
+        self.emit(level, f"{control.code} = {start}", st)
+        end_code = end
+        if end_e.const is None:
+            end_code = self.ctx.temp()
+            self.emit(level, f"{end_code} = {end}", st)
+        step_const = 1 if step_e is None else step_e.const
+        if step_const is None:
+            step_tmp = self.ctx.temp()
+            self.emit(level, f"{step_tmp} = {step}", st)
+            test = (f"({control.code} <= {end_code}) if {step_tmp} >= 0 "
+                    f"else ({control.code} >= {end_code})")
+            step = step_tmp
+        elif step_const == 0:
+            raise self.ctx.error("FOR step must not be 0", st.step)
+        else:
+            test = f"{control.code} {'<=' if step_const > 0 else '>='} {end_code}"
+        self.emit(level, f"while {test}:", st)
+        self.loop_depth += 1
+        # CONTINUE must still step the control variable: the body runs in a one-shot
+        # loop-free block and the increment follows it.
+        self.block(st.statements, level + 1)
+        self.loop_depth -= 1
+        self.emit(level + 1, f"{control.code} += {step}", st)
+
+    def _WhileStatement(self, st: Any, level: int) -> None:
+        self.emit(level, f"while {self.exprs.condition(st.expression, 'WHILE condition')}:",
+                  st)
+        self.loop_depth += 1
+        self.block(st.statements, level + 1)
+        self.loop_depth -= 1
+
+    def _RepeatStatement(self, st: Any, level: int) -> None:
+        cond = self.exprs.condition(st.expression, "UNTIL condition")
+        self.emit(level, "while True:", st)
+        self.loop_depth += 1
+        self.block(st.statements, level + 1)
+        self.loop_depth -= 1
+        self.emit(level + 1, f"if {cond}:", st.expression)
+        self.emit(level + 2, "break", st.expression)
+
+    def _ExitStatement(self, st: Any, level: int) -> None:
+        if not self.loop_depth:
+            raise self.ctx.error("EXIT outside a loop", st)
+        self.emit(level, "break", st)
+
+    def _ContinueStatement(self, st: Any, level: int) -> None:
+        if not self.loop_depth:
+            raise self.ctx.error("CONTINUE outside a loop", st)
+        raise self.ctx.error("CONTINUE is not supported (use IF inside the loop)", st)
+
+    def _ReturnStatement(self, st: Any, level: int) -> None:
+        self.emit(level, self.return_code, st)
+
+    def _NoOpStatement(self, st: Any, level: int) -> None:
+        self.exprs.rvalue(st.variable)
+        self.emit(level, "pass", st)
+
+    def _FunctionCallStatement(self, st: Any, level: int) -> None:
+        name = st.name
+        if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)):
+            target = self.exprs._expr(name)
+            if isinstance(target.type, FbType):
+                self._fb_call(target, st, level)
+                return
+        if isinstance(name, tf.SimpleVariable):
+            e = self.exprs.call(st)
+            self.emit(level, e.code, st)
+            return
+        raise self.ctx.error("expected an FB instance or a function to call", st)
+
+    def _fb_call(self, inst: Expr, st: Any, level: int) -> None:
+        fb = inst.type
+        assert isinstance(fb, FbType)
+        d = self.ctx.temp()
+        self.emit(level, f"{d} = {inst.code}.__dict__", st)
+        after: list[str] = []
+        for p in st.parameters:
+            if p.name is None:
+                raise self.ctx.error(f"an FB call needs formal arguments (NAME := value), "
+                                     f"{fb.name} was given a positional one", p)
+            pname = str(p.name.name)
+            port = fb.ports.get(pname.upper())
+            if port is None:
+                raise self.ctx.error(f"{fb.name} has no input or output {pname!r}", p)
+            if isinstance(p, tf.OutputParameterAssignment):
+                if port.kind != "output":
+                    raise self.ctx.error(f"{pname!r} of {fb.name} is not an output", p)
+                if p.value is None:
+                    continue
+                target = self.exprs.lvalue(p.value)
+                src = Expr(f"{d}[{port.name!r}]", port.type,
+                           numpy=isinstance(port.type, ArrayType))
+                if is_scalar(port.type) and src.numpy:
+                    src = Expr(f"{src.code}", port.type)
+                value = self.exprs.convert(src, target.type, p, f"output {pname}")
+                if p.inverted:
+                    value = f"(not {value})"
+                after.append(f"{target.code} = {value}")
+                continue
+            if port.kind == "output":
+                raise self.ctx.error(f"{pname!r} of {fb.name} is an output: use {pname} => "
+                                     "variable", p)
+            if port.kind == "inout":
+                target = self.exprs.lvalue(p.value)
+                if target.type != port.type and not (is_scalar(port.type) and is_scalar(
+                        target.type)):
+                    raise self.ctx.error(f"type mismatch for VAR_IN_OUT {pname}", p)
+                self.emit(level, f"{d}[{port.name!r}] = {target.code}", p)
+                if is_scalar(port.type):
+                    after.append(f"{target.code} = {d}[{port.name!r}]")
+                continue
+            value = self.exprs.as_type(p.value, port.type, f"input {pname}")
+            if isinstance(port.type, ArrayType):
+                self.emit(level, f"{d}[{port.name!r}][...] = {value}", p)
+            else:
+                self.emit(level, f"{d}[{port.name!r}] = {value}", p)
+        self.emit(level, f"{inst.code}.call(ctx)", st)
+        for text in after:
+            self.emit(level, text, st)

@@ -1,0 +1,105 @@
+"""Symbol tables of the ST compiler: the library (types, functions, FB types of all
+sources) and the variables of one POU."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from io_config.structured_text.types import EnumType, FbType, StructType, StType
+
+
+class VarKind(Enum):
+    """Which declaration section a variable comes from."""
+
+    INPUT = "VAR_INPUT"
+    OUTPUT = "VAR_OUTPUT"
+    INOUT = "VAR_IN_OUT"
+    LOCAL = "VAR"
+    CONSTANT = "VAR CONSTANT"
+    TEMP = "VAR_TEMP"
+    RESULT = "function result"
+    EXTERNAL = "VAR_EXTERNAL"
+
+
+@dataclass
+class VarInfo:
+    """One declared variable of a POU.
+
+    Attributes
+    ----------
+    name
+        As declared (ports keep this spelling in the process image).
+    type
+        Its ST type.
+    kind
+        Declaration section.
+    key
+        Key in the block's ``__dict__`` (FB variables), '' for function locals.
+    local
+        Python local name used in the generated code.
+    port
+        The variable is a FunctionBlock port (numpy array when it is an array).
+    const
+        Folded value of a scalar VAR CONSTANT, inlined where it is read.
+    """
+
+    name: str
+    type: StType
+    kind: VarKind
+    key: str
+    local: str
+    port: bool = False
+    param: bool = False
+    const: Any = None
+    init: Any = None
+    line: int = 0
+    column: int = 0
+
+
+@dataclass
+class FunctionSig:
+    """Signature of a FUNCTION callable from ST (compiled from ST or supplied in Python).
+
+    ``inputs`` keep declaration order (positional calls); ``defaults`` hold Python
+    literals of the inputs' initial values.
+    """
+
+    name: str
+    result: StType | None
+    inputs: list[tuple[str, StType]] = field(default_factory=list)
+    defaults: dict[str, str] = field(default_factory=dict)
+    inouts: set[str] = field(default_factory=set)
+    py_name: str = ""
+
+
+@dataclass
+class Library:
+    """Everything the POUs of a set of sources can name, by upper-case name."""
+
+    types: dict[str, StType] = field(default_factory=dict)
+    functions: dict[str, FunctionSig] = field(default_factory=dict)
+    fb_types: dict[str, FbType] = field(default_factory=dict)
+    constants: dict[str, tuple[StType, Any]] = field(default_factory=dict)
+
+    def enum_value(self, name: str) -> tuple[EnumType, int] | None:
+        """An enumeration value named without its type (``RUN``), if exactly one matches."""
+        hits = [(t, t.values[name]) for t in self.types.values()
+                if isinstance(t, EnumType) and name in t.values]
+        return hits[0] if len(hits) == 1 else None
+
+    def struct(self, name: str) -> StructType | None:
+        """A struct type by upper-case name."""
+        t = self.types.get(name)
+        return t if isinstance(t, StructType) else None
+
+
+def py_local(name: str) -> str:
+    """Python local of an ST variable (ST names are case-insensitive)."""
+    return f"v_{name.upper()}"
+
+
+def py_field(name: str) -> str:
+    """Python attribute of a struct field."""
+    return f"f_{name.upper()}"

@@ -1,0 +1,170 @@
+"""The ST compiler's model of IEC types: elementary, arrays, structs, enums, FB types."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from function_blocks.st_runtime.integers import INT_TYPES
+from runtime.iec_types import IecType
+
+REAL_NAMES = ("REAL", "LREAL")
+BIT_STRINGS = ("BYTE", "WORD", "DWORD", "LWORD")
+#: Default length of a STRING without ``(n)``, as in IEC 61131-3 and TwinCAT.
+DEFAULT_STRING_LENGTH = 80
+
+
+@dataclass(frozen=True)
+class Elementary:
+    """An elementary type, or a literal's generic type ``ANY_INT`` / ``ANY_REAL``."""
+
+    name: str
+    length: int = 0  # STRING(n)
+
+    @property
+    def is_int(self) -> bool:
+        """Signed, unsigned and bit-string integers, and integer literals."""
+        return self.name in INT_TYPES or self.name == "ANY_INT"
+
+    @property
+    def is_real(self) -> bool:
+        """REAL, LREAL and real literals."""
+        return self.name in REAL_NAMES or self.name == "ANY_REAL"
+
+    @property
+    def is_numeric(self) -> bool:
+        """Integer or real."""
+        return self.is_int or self.is_real
+
+    @property
+    def is_bool(self) -> bool:
+        """BOOL."""
+        return self.name == "BOOL"
+
+    @property
+    def is_time(self) -> bool:
+        """TIME (and LTIME), held as float seconds."""
+        return self.name in ("TIME", "LTIME")
+
+    @property
+    def is_string(self) -> bool:
+        """STRING and WSTRING."""
+        return self.name in ("STRING", "WSTRING")
+
+    @property
+    def bits(self) -> int:
+        """Width of an integer type (64 for a literal)."""
+        return INT_TYPES.get(self.name, (64, True))[0]
+
+    @property
+    def signed(self) -> bool:
+        """Two's complement integer."""
+        return INT_TYPES.get(self.name, (64, True))[1]
+
+    def __str__(self) -> str:
+        return f"STRING({self.length})" if self.is_string and self.length else self.name
+
+
+@dataclass(frozen=True)
+class ArrayType:
+    """``ARRAY[lo..hi, ...] OF elem``."""
+
+    elem: StType
+    bounds: tuple[tuple[int, int], ...]
+
+    def __str__(self) -> str:
+        dims = ", ".join(f"{lo}..{hi}" for lo, hi in self.bounds)
+        return f"ARRAY[{dims}] OF {self.elem}"
+
+
+@dataclass(eq=False)
+class StructType:
+    """A ``STRUCT`` type; fields keep their declaration order."""
+
+    name: str
+    fields: dict[str, tuple[str, StType, Any]] = field(default_factory=dict)
+    py_name: str = ""
+
+    def __str__(self) -> str:
+        return self.name
+
+
+@dataclass(eq=False)
+class EnumType:
+    """An enumeration; values by upper-case name."""
+
+    name: str
+    values: dict[str, int] = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        return self.name
+
+
+@dataclass(frozen=True)
+class PortInfo:
+    """One input, output or in-out of an FB type or function, as callers see it."""
+
+    name: str
+    type: StType
+    kind: str  # "input", "output", "inout"
+
+
+@dataclass(eq=False)
+class FbType:
+    """A function block type: one compiled from ST or a Python block (TON, ...)."""
+
+    name: str
+    ports: dict[str, PortInfo] = field(default_factory=dict)
+    py_name: str = ""
+
+    def __str__(self) -> str:
+        return self.name
+
+
+StType = Elementary | ArrayType | StructType | EnumType | FbType
+
+BOOL = Elementary("BOOL")
+ANY_INT = Elementary("ANY_INT")
+ANY_REAL = Elementary("ANY_REAL")
+LREAL = Elementary("LREAL")
+REAL = Elementary("REAL")
+TIME = Elementary("TIME")
+DINT = Elementary("DINT")
+STRING = Elementary("STRING", DEFAULT_STRING_LENGTH)
+
+#: ST elementary type -> process-image type of a port of that type.
+PORT_TYPES: dict[str, IecType] = {t.value: t for t in IecType}
+PORT_TYPES.update({"LWORD": IecType.ULINT, "LTIME": IecType.TIME, "WSTRING": IecType.STRING})
+
+ELEMENTARY_NAMES = frozenset(
+    [*INT_TYPES, "BOOL", "REAL", "LREAL", "TIME", "LTIME", "STRING", "WSTRING"]
+)
+
+
+def port_iec_type(t: StType) -> IecType | None:
+    """The process-image type of a port, or None when the type cannot be a port."""
+    if isinstance(t, EnumType):
+        return IecType.INT
+    if isinstance(t, Elementary):
+        return PORT_TYPES.get(t.name)
+    return None
+
+
+def default_value(t: StType) -> Any:
+    """The IEC initial value of a scalar type (0, 0.0, FALSE, '', T#0s)."""
+    if isinstance(t, EnumType):
+        return min(t.values.values(), default=0)
+    if isinstance(t, Elementary):
+        if t.is_bool:
+            return False
+        if t.is_string:
+            return ""
+        if t.is_real or t.is_time:
+            return 0.0
+        return 0
+    raise TypeError(f"no scalar default for {t}")
+
+
+def is_scalar(t: StType) -> bool:
+    """Elementary or enumeration: held in a Python local, copied on assignment."""
+    return isinstance(t, (Elementary, EnumType))
