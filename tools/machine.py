@@ -253,7 +253,8 @@ class SimulatedMachine:
             raise ConfigError([f"{self.project.path}:1:1: simulation: the estimator and "
                                "tracking blocks must be LmPoseEstimator and "
                                "TrackingController (or a block with its outputs)"])
-        self._est, self._trk = est, trk
+        self._est = est
+        self._trk: Any = trk  # the Python TrackingController or an ST block with its ports
         names = self.sim.get("global_estimate")
         self._global = [plc.image[n] for n in names] if names else None
         names = self.sim.get("orientation_estimate")
