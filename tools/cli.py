@@ -1,4 +1,4 @@
-"""The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, baseline."""
+"""The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, st, baseline."""
 
 from __future__ import annotations
 
@@ -81,6 +81,15 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--quick", action="store_true", help="fewer repetitions")
     b.add_argument("--only", action="append", default=[], metavar="NAME",
                    help="run only these benchmark groups")
+
+    st = sub.add_parser("st", help="Structured Text: show generated Python, check files")
+    stsub = st.add_subparsers(dest="st_command", required=True, metavar="ACTION")
+    sts = stsub.add_parser("show", help="print the Python generated from FILE.st[:POU]")
+    sts.add_argument("target", metavar="FILE.st[:POU]")
+    sts.add_argument("--with", dest="with_files", action="append", default=[],
+                     metavar="FILE.st", help="other ST files the POU uses")
+    stc = stsub.add_parser("check", help="compile ST files; exit 2 with FILE:LINE:COL errors")
+    stc.add_argument("files", nargs="+", metavar="FILE.st")
 
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
@@ -172,6 +181,12 @@ def _bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _st(args: argparse.Namespace) -> int:
+    from tools.st_command import st_check, st_show
+
+    return st_show(args) if args.st_command == "show" else st_check(args)
+
+
 def _baseline(args: argparse.Namespace) -> int:
     from tools.baseline_command import capture_baseline
 
@@ -179,7 +194,7 @@ def _baseline(args: argparse.Namespace) -> int:
 
 
 _HANDLERS: dict[str, Any] = {
-    "validate": _validate, "run": _run, "check-cycle": _check_cycle,
+    "validate": _validate, "run": _run, "check-cycle": _check_cycle, "st": _st,
     "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
 }
 

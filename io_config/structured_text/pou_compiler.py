@@ -263,15 +263,17 @@ class LibraryCompiler:
                 self.diag.add(ctx.file, line, col,
                               f"{type(block).__name__} is not supported")
                 continue
+            marked = _parameter_items(block)
             for decl in block.items:
                 try:
-                    out.extend(self._declare(decl, kind, resolver, ctx, pou))
+                    out.extend(self._declare(decl, kind, resolver, ctx, pou,
+                                             id(decl) in marked))
                 except StSemanticError as err:
                     ctx.report(err, decl)
         return out
 
     def _declare(self, decl: Any, kind: VarKind, resolver: TypeResolver, ctx: PouContext,
-                 pou: _Pou) -> list[VarInfo]:
+                 pou: _Pou, param: bool) -> list[VarInfo]:
         line, col = position(decl)
         if isinstance(decl, tf.FunctionBlockNameDeclaration):
             t = resolver.resolve(decl.spec, decl)
@@ -288,8 +290,6 @@ class LibraryCompiler:
             names = [_var_name(v) for v in decl.variables]
         if isinstance(t, FbType) and pou.kind == "FUNCTION":
             raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
-        comments = " ".join(str(c) for c in (getattr(decl.meta, "comments", None) or []))
-        param = bool(_PARAM_PRAGMA.search(comments))
         out = []
         for n in names:
             key = n.upper()
@@ -557,6 +557,28 @@ class LibraryCompiler:
         L.append((2, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
         L.append((1, ret, line0))
         return code
+
+
+def _parameter_items(block: Any) -> set[int]:
+    """Ids of the declarations of ``block`` that an ``{attribute 'parameter'}`` precedes.
+
+    blark attaches a pragma to the declaration when it starts the line and to the
+    section otherwise; either way it belongs to the next declaration after it.
+    """
+    items = list(block.items)
+    marked: set[int] = set()
+    for item in items:
+        if any(_PARAM_PRAGMA.search(str(c)) for c in (item.meta.comments or [])):
+            marked.add(id(item))
+    for c in getattr(block.meta, "comments", None) or []:
+        if not _PARAM_PRAGMA.search(str(c)):
+            continue
+        where = (getattr(c, "line", 0) or 0, getattr(c, "column", 0) or 0)
+        for item in items:
+            if position(item) > where:
+                marked.add(id(item))
+                break
+    return marked
 
 
 def _var_name(var: Any) -> str:
