@@ -90,6 +90,9 @@ def _parser() -> argparse.ArgumentParser:
                      metavar="FILE.st", help="other ST files the POU uses")
     stc = stsub.add_parser("check", help="compile ST files; exit 2 with FILE:LINE:COL errors")
     stc.add_argument("files", nargs="+", metavar="FILE.st")
+    stv = stsub.add_parser("survey", help="share of an ST library's POUs that compile")
+    stv.add_argument("root", metavar="DIR", help="folder of .st or TwinCAT .TcPOU files")
+    stv.add_argument("--json", metavar="FILE", help="write the result as JSON")
 
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
@@ -184,6 +187,10 @@ def _bench(args: argparse.Namespace) -> int:
 def _st(args: argparse.Namespace) -> int:
     from tools.st_command import st_check, st_show
 
+    if args.st_command == "survey":
+        from tools.st_survey import st_survey
+
+        return st_survey(args)
     return st_show(args) if args.st_command == "show" else st_check(args)
 
 

@@ -8,6 +8,9 @@ INT_TYPES: dict[str, tuple[int, bool]] = {
     "SINT": (8, True), "INT": (16, True), "DINT": (32, True), "LINT": (64, True),
     "USINT": (8, False), "UINT": (16, False), "UDINT": (32, False), "ULINT": (64, False),
     "BYTE": (8, False), "WORD": (16, False), "DWORD": (32, False), "LWORD": (64, False),
+    # Calendar types, held as CODESYS/TwinCAT do: DATE and DT in seconds since
+    # 1970-01-01, TOD in milliseconds since midnight, all UDINT-wide.
+    "DATE": (32, False), "DT": (32, False), "TOD": (32, False),
 }
 
 

@@ -13,6 +13,7 @@ from io_config.structured_text.symbols import py_field
 from io_config.structured_text.types import (
     DEFAULT_STRING_LENGTH,
     ELEMENTARY_NAMES,
+    TYPE_ALIASES,
     ArrayType,
     Elementary,
     EnumType,
@@ -81,7 +82,7 @@ class TypeResolver:
             return enum
         if isinstance(spec, (str,)):
             name = str(spec)
-            key = name.upper()
+            key = TYPE_ALIASES.get(name.upper(), name.upper())
             if key == "STRING" or key == "WSTRING":
                 return Elementary(key, DEFAULT_STRING_LENGTH)
             if key in ELEMENTARY_NAMES:
@@ -133,6 +134,9 @@ class TypeResolver:
         e = self.exprs.rvalue(value)
         if e.const is None:
             raise self.ctx.error("expected a constant initial value", where)
+        if isinstance(t, Elementary) and t.is_bool and e.const in (0, 1) and isinstance(
+                e.type, Elementary) and e.type.name == "ANY_INT":
+            return repr(bool(e.const))
         if not same_family(e.type, t):
             raise self.ctx.error(f"type mismatch in initial value: expected {t}, found "
                                  f"{e.type}", where)

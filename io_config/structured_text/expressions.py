@@ -24,6 +24,7 @@ from io_config.structured_text.types import (
     BOOL,
     LREAL,
     REAL,
+    TIME,
     ArrayType,
     Elementary,
     EnumType,
@@ -58,6 +59,7 @@ class Expr:
     numpy: bool = False
     var: Any = None
     readonly: str = ""
+    bit: tuple[int, Elementary] | None = None  # l-value x.n: bit n of integer x
 
 
 _ARITH = {"+": "+", "-": "-", "*": "*", "/": "/"}
@@ -96,6 +98,9 @@ class ExpressionCompiler:
 
     def convert(self, e: Expr, target: StType, node: Any, what: str = "assignment") -> str:
         """``e`` converted to ``target``, or a type-mismatch error."""
+        if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
+                and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
+            return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
         if not same_family(e.type, target):
             raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
                                  node)
@@ -175,6 +180,12 @@ class ExpressionCompiler:
                 elif is_scalar(var.type):
                     self.ctx.assigned.add(key)
             return Expr(var.local, var.type, numpy=False, var=var, readonly=readonly)
+        glob = self.ctx.library.globals.get(key)
+        if glob is not None:
+            readonly = ""
+            if lvalue and glob.kind is VarKind.CONSTANT:
+                readonly = f"cannot assign to the constant {glob.name!r}"
+            return Expr(glob.local, glob.type, var=glob, readonly=readonly)
         const = self.ctx.library.constants.get(key)
         if const is not None:
             if lvalue:
@@ -262,8 +273,15 @@ class ExpressionCompiler:
                     var=e.var, readonly=e.readonly)
 
     def _field(self, e: Expr, el: Any, lvalue: bool) -> Expr:
-        fname = str(el.field.name)
+        fname = str(getattr(el.field, "name", el.field))
         t = e.type
+        if fname.isdigit() and isinstance(t, Elementary) and t.is_int:
+            bit = int(fname)
+            if bit >= t.bits:
+                raise self.ctx.error(f"bit {bit} outside {t}", el)
+            if lvalue:
+                return Expr(e.code, BOOL, var=e.var, readonly=e.readonly, bit=(bit, t))
+            return Expr(f"((({e.code}) >> {bit}) & 1 == 1)", BOOL)
         if isinstance(t, StructType):
             f = t.fields.get(fname.upper())
             if f is None:
@@ -388,6 +406,9 @@ class ExpressionCompiler:
                 if t.name != "ANY_INT":
                     value = wrap(value, t.bits, t.signed)
                 return Expr(repr(value), t, const=value)
+            if op == "-" and ta.name == tb.name and ta.name in ("DT", "DATE", "TOD"):
+                scale = "1000.0" if ta.name == "TOD" else "1.0"
+                return Expr(f"(({a.code} - {b.code}) / {scale})", TIME)
             if (t.name != "ANY_INT" and op in ("+", "-", "*")) or (op == "/" and t.signed):
                 code = wrap_code(code, t)
             return Expr(code, t)
@@ -413,6 +434,10 @@ class ExpressionCompiler:
         ta, tb = a.type, b.type
         assert isinstance(ta, Elementary) and isinstance(tb, Elementary)
         t = ta if ta.is_time else tb
+        if op in ("+", "-") and ta.name in ("DT", "DATE", "TOD") and tb.is_time:
+            # DT and DATE count seconds, TOD milliseconds (see integers.INT_TYPES).
+            scale = "1000.0" if ta.name == "TOD" else "1.0"
+            return Expr(wrap_code(f"int({a.code} {op} {b.code} * {scale})", ta), ta)
         if op in ("+", "-") and ta.is_time and tb.is_time:
             return Expr(f"({a.code} {op} {b.code})", t)
         if op == "*" and (ta.is_time != tb.is_time) and (ta.is_numeric or tb.is_numeric):

@@ -42,7 +42,27 @@ def literal(node: Any) -> tuple[Any, Elementary] | None:
         return duration_s(node), TIME
     if isinstance(node, tf.String):
         return unescape(str(node.value)), STRING
+    if isinstance(node, tf.DateTime):
+        day = _date_s(node.date)
+        return day + _tod_ms(node.time) // 1000, Elementary("DT")
+    if isinstance(node, tf.Date):
+        return _date_s(node), Elementary("DATE")
+    if isinstance(node, tf.TimeOfDay):
+        return _tod_ms(node), Elementary("TOD")
     return None
+
+
+def _date_s(node: Any) -> int:
+    """Seconds from 1970-01-01 to a ``D#yyyy-mm-dd`` literal."""
+    import datetime as _dt
+    day = _dt.date(int(str(node.year)), int(str(node.month)), int(str(node.day or 1)))
+    return (day - _dt.date(1970, 1, 1)).days * 86400
+
+
+def _tod_ms(node: Any) -> int:
+    """Milliseconds from midnight to a ``TOD#hh:mm:ss.fff`` literal."""
+    seconds = float(str(node.second)) if node.second is not None else 0.0
+    return round((int(str(node.hour)) * 3600 + int(str(node.minute)) * 60 + seconds) * 1000)
 
 
 def duration_s(node: Any) -> float:

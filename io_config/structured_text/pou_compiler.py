@@ -11,6 +11,7 @@ about what a hand-written one does. A FUNCTION becomes a Python function of
 
 from __future__ import annotations
 
+import keyword
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -87,12 +88,14 @@ class LibraryCompiler:
         self.codes: list[PouCode] = []
         self.python_functions: dict[str, str] = {}
         self.std_used: set[str] = set()
+        self.global_files: dict[str, str] = {}
 
     # -- pass 1: names and signatures -------------------------------------------------
 
     def collect(self) -> None:
         """Register every type, constant, FB type and function signature."""
         type_nodes: list[tuple[Any, str]] = []
+        global_nodes: list[tuple[Any, str]] = []
         for src in self.sources:
             for item in src.items:
                 if isinstance(item, tf.DataTypeDeclaration):
@@ -103,13 +106,20 @@ class LibraryCompiler:
                 elif isinstance(item, tf.Function):
                     self._pou(item, src.path, "FUNCTION")
                 elif isinstance(item, tf.GlobalVariableDeclarations):
-                    self._globals(item, src.path)
+                    global_nodes.append((item, src.path))
                 else:
                     line, col = position(item)
                     self.diag.add(src.path, line, col, f"{type(item).__name__} declarations "
                                   "are not supported")
+        constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
+        for item, file in constants:  # array bounds and string lengths may use them
+            self._globals(item, file, scalars_only=True)
         self._types(type_nodes)
         self._standard_fbs()
+        for pou in self.pous:  # FB types first: a POU may hold instances of later ones
+            if pou.kind == "FUNCTION_BLOCK":
+                key = pou.name.upper()
+                self.library.fb_types[key] = FbType(pou.name, py_name=f"_fb_{key}")
         for pou in self.pous:
             ctx = self._ctx(pou.file)
             try:
@@ -119,6 +129,8 @@ class LibraryCompiler:
                     self._function_signature(pou, ctx)
             except StSemanticError as err:
                 ctx.report(err, pou.node)
+        for item, file in global_nodes:
+            self._globals(item, file)
 
     def _pou(self, node: Any, file: str, kind: str) -> None:
         name = str(node.name)
@@ -201,24 +213,39 @@ class LibraryCompiler:
             except StSemanticError as err:
                 ctx.report(err, el)
 
-    def _globals(self, item: Any, file: str) -> None:
+    def _globals(self, item: Any, file: str, scalars_only: bool = False) -> None:
         ctx = self._ctx(file)
         resolver = TypeResolver(ctx)
         constant = item.attrs is not None and "constant" in str(item.attrs).lower()
         for g in item.items:
             names = [str(v) for v in g.spec.variables]
-            if not constant:
-                line, col = position(g)
-                self.diag.add(file, line, col, "VAR_GLOBAL without CONSTANT is not supported "
-                              "(wire block ports to process-image variables instead)")
-                continue
             try:
-                t, value = self._decl_type(g.init, resolver, g)
-                e = resolver.exprs.rvalue(value) if value is not None else None
-                if e is None or e.const is None:
-                    raise ctx.error("expected a constant value", g)
+                if scalars_only:
+                    try:
+                        t, value = self._decl_type(g.init, resolver, g)
+                    except StSemanticError:
+                        continue  # a type not known yet: the second pass has it
+                else:
+                    if all(n.upper() in self.library.constants for n in names):
+                        continue
+                    t, value = self._decl_type(g.init, resolver, g)
+                if scalars_only and not is_scalar(t):
+                    continue
+                if constant and is_scalar(t):
+                    e = resolver.exprs.rvalue(value) if value is not None else None
+                    if e is None or e.const is None:
+                        raise ctx.error("expected a constant value", g)
+                    for n in names:
+                        self.library.constants[n.upper()] = (t, e.const)
+                    continue
+                line, col = position(g)
+                kind = VarKind.CONSTANT if constant else VarKind.EXTERNAL
                 for n in names:
-                    self.library.constants[n.upper()] = (t, e.const)
+                    # Shared by every POU of the library, as globals are on a PLC.
+                    self.library.globals[n.upper()] = VarInfo(
+                        n, t, kind, "", f"_G.{py_field(n)}", init=value, line=line,
+                        column=col)
+                    self.global_files[n.upper()] = file
             except StSemanticError as err:
                 ctx.report(err, g)
 
@@ -253,7 +280,10 @@ class LibraryCompiler:
     def _variables(self, pou: _Pou, ctx: PouContext) -> list[VarInfo]:
         resolver = TypeResolver(ctx)
         out: list[VarInfo] = []
-        for block in pou.node.declarations:
+        # Constants first: array bounds may name a constant declared further down.
+        blocks = sorted(pou.node.declarations, key=lambda b: not (
+            isinstance(b, tf.VariableDeclarations) and "constant" in str(b.attrs or "").lower()))
+        for block in blocks:
             kind = _SECTION_KIND.get(type(block))
             if isinstance(block, tf.VariableDeclarations):
                 attrs = str(block.attrs or "").lower()
@@ -322,8 +352,7 @@ class LibraryCompiler:
     def _fb_signature(self, pou: _Pou, ctx: PouContext) -> None:
         ctx.kind = pou.kind
         key = pou.name.upper()
-        fb = FbType(pou.name, py_name=f"_fb_{key}")
-        self.library.fb_types[key] = fb
+        fb = self.library.fb_types[key]
         for v in self._variables(pou, ctx):
             if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
                 kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",
@@ -375,6 +404,20 @@ class LibraryCompiler:
                     self.codes.append(self._function_code(pou, ctx))
             except StSemanticError as err:
                 ctx.report(err, pou.node)
+        if self.library.globals:
+            self.codes.append(self._globals_code())
+
+    def _globals_code(self) -> PouCode:
+        code = PouCode("VAR_GLOBAL", "GLOBALS", "")
+        for key, v in self.library.globals.items():
+            ctx = self._ctx(self.global_files.get(key, ""))
+            resolver = TypeResolver(ctx)
+            try:
+                code.lines.append((0, f"{v.local} = {self._init_code(v, resolver, ctx)}",
+                                   v.line))
+            except StSemanticError as err:
+                ctx.report(err)
+        return code
 
     def _struct_code(self, t: StructType) -> PouCode:
         code = PouCode(t.name, "STRUCT", "")
@@ -425,8 +468,11 @@ class LibraryCompiler:
         L.append((1, f"st_pou = {pou.name!r}", line0))
         L.append((1, f"st_file = {pou.file!r}", line0))
         L.append((1, f"st_line = {line0}", line0))
+        late_ports = []
         for v in variables:
-            if v.port:
+            if v.port and keyword.iskeyword(v.name):
+                late_ports.append(v)  # ``in``: not a name a class body can bind
+            elif v.port:
                 L.append((1, f"{v.name} = {self._port_decl(v, resolver, ctx)}", v.line))
         L.append((1, "def st_init(self):", line0))
         L.append((2, "_d = self.__dict__", line0))
@@ -458,6 +504,11 @@ class LibraryCompiler:
             for v in back:
                 L.append((3, f"_d[{v.key!r}] = {v.local}", v.line))
         L.append((0, f"{py}.__name__ = {py}.__qualname__ = {pou.name!r}", line0))
+        for v in late_ports:
+            port = f"_p_{v.name}"
+            L.append((0, f"{port} = {self._port_decl(v, resolver, ctx)}", v.line))
+            L.append((0, f"setattr({py}, {v.name!r}, {port})", v.line))
+            L.append((0, f"{port}.__set_name__({py}, {v.name!r})", v.line))
         return code
 
     def _port_decl(self, v: VarInfo, resolver: TypeResolver, ctx: PouContext) -> str:

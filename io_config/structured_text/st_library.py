@@ -26,6 +26,13 @@ _HEADER = """\
 import copy as _copy
 from function_blocks.st_runtime.st_block import StRuntimeError as _StRuntimeError
 from function_blocks.standard import STANDARD_BLOCKS as _STANDARD_BLOCKS
+
+
+class _GlobalVariables:  # VAR_GLOBAL of the library (fields f_NAME), shared by its POUs
+    pass
+
+
+_G = _GlobalVariables()
 """
 
 
@@ -120,18 +127,30 @@ def compile_text(text: str, name: str = "<st>") -> StLibrary:
     return compile_sources([read_source(name, diag, text=text)], diag)
 
 
-def compile_sources(sources: list[StSource], diag: StDiagnostics) -> StLibrary:
+def compile_sources(sources: list[StSource], diag: StDiagnostics,
+                    partial: bool = False) -> StLibrary:
     """Check and compile parsed sources; raise with every issue when any.
+
+    Parameters
+    ----------
+    partial
+        Leave out the POUs of files with errors instead of raising (library
+        surveys); ``diag`` keeps the issues.
 
     Raises
     ------
     StCompileError
-        With every problem found.
+        With every problem found (unless ``partial``).
     """
     comp = LibraryCompiler(sources, diag)
     comp.collect()
     comp.compile_all()
-    diag.raise_if_any()
+    if partial:
+        bad = {i.file for i in diag.issues}
+        comp.codes = [c for c in comp.codes if c.file not in bad and _valid_python(c, diag)]
+        _drop_dependents(comp, diag)
+    else:
+        diag.raise_if_any()
     files = [s.path for s in sources]
     digest = hashlib.sha1("\0".join(files).encode()).hexdigest()[:10]
     filename = f"<st {digest}>"
@@ -179,6 +198,41 @@ def _assemble(comp: LibraryCompiler, files: list[str]
                 line_map[len(text_lines)] = (code.file, st_line)
         spans[code.name.upper()] = (start, len(text_lines))
     return "\n".join(text_lines) + "\n", line_map, spans
+
+
+def _drop_dependents(comp: LibraryCompiler, diag: StDiagnostics) -> None:
+    """Leave out, to a fixed point, the POUs that use a POU left out (partial mode)."""
+    import re
+    defined = {f"_fb_{k}" for k in comp.library.fb_types} | {
+        f.py_name for f in comp.library.functions.values()} | {
+        t.py_name for t in comp.library.types.values() if getattr(t, "py_name", "")}
+    while True:
+        kept = {re.match(r"(?:class|def) (\w+)", c.lines[0][1]).group(1)  # type: ignore[union-attr]
+                for c in comp.codes if c.lines and re.match(r"(?:class|def) \w+", c.lines[0][1])}
+        kept |= set(comp.python_functions)
+        missing = defined - kept
+        dropped = False
+        for c in list(comp.codes):
+            text = " ".join(line for _, line, _ in c.lines)
+            used = set(re.findall(r"\b_(?:fb|fn|st)_\w+", text)) & missing
+            if used:
+                comp.codes.remove(c)
+                diag.add(c.file, 1, 1, f"uses {sorted(used)[0].split('_', 2)[2]}, which does "
+                         "not compile")
+                dropped = True
+        if not dropped:
+            return
+
+
+def _valid_python(code: PouCode, diag: StDiagnostics) -> bool:
+    """Whether a POU's generated text compiles alone (a compiler bug otherwise)."""
+    text = "\n".join("    " * level + line for level, line, _ in code.lines)
+    try:
+        compile(text, "<check>", "exec")
+    except SyntaxError as err:
+        diag.add(code.file, 1, 1, f"internal: generated Python does not compile: {err}")
+        return False
+    return True
 
 
 def _python_function(target: str) -> Any:

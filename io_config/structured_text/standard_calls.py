@@ -18,6 +18,7 @@ from io_config.structured_text.types import (
     REAL,
     STRING,
     TIME,
+    TYPE_ALIASES,
     Elementary,
     EnumType,
     StType,
@@ -43,7 +44,7 @@ _REAL_FUNCS = {
 STANDARD_FUNCTIONS = frozenset([
     *_REAL_FUNCS, "ABS", "EXPT", "ATAN2", "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
     "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
-    "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME",
+    "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME", "TIME",
     "PLC_CYCLE_TIME",
 ])
 
@@ -57,6 +58,8 @@ class StandardCalls:
 
     def compile(self, key: str, node: Any) -> Expr | None:
         """The call compiled, or None when ``key`` is no standard function."""
+        for long_name, short in TYPE_ALIASES.items():
+            key = key.replace(long_name, short)
         conv = _CONVERSION.match(key)
         if conv and conv.group(2) in ELEMENTARY_NAMES and (
                 conv.group(1) is None or conv.group(1) in ELEMENTARY_NAMES
@@ -169,11 +172,15 @@ class StandardCalls:
 
     # -- time of the task (the only clock a block has) ------------------------------
 
-    def _f_PLC_TIME(self, node: Any) -> Expr:
+    def _f_PLC_TIME(self, node: Any, name: str = "PLC_TIME") -> Expr:
         """``PLC_TIME()``: TIME of the task clock at the start of this cycle."""
         from io_config.structured_text.expressions import Expr
-        self._args("PLC_TIME", node, 0)
+        self._args(name, node, 0)
         return Expr("ctx.now_s", TIME)
+
+    def _f_TIME(self, node: Any) -> Expr:
+        """CODESYS's ``TIME()``: the PLC's time since start, here the task clock."""
+        return self._f_PLC_TIME(node, "TIME")
 
     def _f_PLC_CYCLE_TIME(self, node: Any) -> Expr:
         """``PLC_CYCLE_TIME()``: the task interval as a TIME."""

@@ -12,6 +12,7 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text.conversion_code import wrap_code
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
 from io_config.structured_text.pou_context import PouContext, position
@@ -89,6 +90,13 @@ class StatementCompiler:
 
     def _store(self, target: Expr, value: str, level: int, st: Any) -> None:
         t = target.type
+        if target.bit is not None:
+            bit, it = target.bit
+            mask = 1 << bit
+            clear = wrap_code(f"{target.code} & ~{mask}", it)
+            self.emit(level, f"{target.code} = ({target.code} | {mask}) if {value} else "
+                             f"{clear}", st)
+            return
         if isinstance(t, ArrayType):
             self.emit(level, f"{target.code}[:] = _copy.deepcopy({value})[:]"
                       if not target.numpy and not (target.var and target.var.port)

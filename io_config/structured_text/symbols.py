@@ -82,6 +82,7 @@ class Library:
     functions: dict[str, FunctionSig] = field(default_factory=dict)
     fb_types: dict[str, FbType] = field(default_factory=dict)
     constants: dict[str, tuple[StType, Any]] = field(default_factory=dict)
+    globals: dict[str, VarInfo] = field(default_factory=dict)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one matches."""

@@ -134,11 +134,14 @@ STRING = Elementary("STRING", DEFAULT_STRING_LENGTH)
 
 #: ST elementary type -> process-image type of a port of that type.
 PORT_TYPES: dict[str, IecType] = {t.value: t for t in IecType}
-PORT_TYPES.update({"LWORD": IecType.ULINT, "LTIME": IecType.TIME, "WSTRING": IecType.STRING})
+PORT_TYPES.update({"LWORD": IecType.ULINT, "LTIME": IecType.TIME, "WSTRING": IecType.STRING,
+                   "DATE": IecType.UDINT, "DT": IecType.UDINT, "TOD": IecType.UDINT})
 
 ELEMENTARY_NAMES = frozenset(
     [*INT_TYPES, "BOOL", "REAL", "LREAL", "TIME", "LTIME", "STRING", "WSTRING"]
 )
+#: Long spellings of the calendar types.
+TYPE_ALIASES = {"DATE_AND_TIME": "DT", "TIME_OF_DAY": "TOD"}
 
 
 def port_iec_type(t: StType) -> IecType | None:

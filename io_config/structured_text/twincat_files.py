@@ -1,0 +1,51 @@
+"""ST text of TwinCAT 3 project files (``.TcPOU``, ``.TcDUT``, ``.TcGVL``).
+
+TwinCAT keeps a POU's declaration and its body in separate XML elements and writes no
+``END_FUNCTION_BLOCK``; this joins them into the plain ST that the compiler reads,
+keeping the declaration's line numbers (the body follows it).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+_ENDS = {"FUNCTION_BLOCK": "END_FUNCTION_BLOCK", "FUNCTION": "END_FUNCTION",
+         "PROGRAM": "END_PROGRAM", "INTERFACE": "END_INTERFACE"}
+
+
+def twincat_to_st(path: str | Path) -> str:
+    """The ST text of one TwinCAT file.
+
+    Raises
+    ------
+    ValueError
+        When the file is not TwinCAT XML.
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as err:
+        raise ValueError(f"{path}: not a TwinCAT XML file: {err}") from None
+    parts: list[str] = []
+    for element in root:
+        decl = element.findtext("Declaration") or ""
+        if element.tag in ("DUT", "GVL"):
+            parts.append(decl)
+            continue
+        body = element.findtext("Implementation/ST")
+        keyword = decl.lstrip().split(None, 1)[0].upper() if decl.strip() else ""
+        first = _first_keyword(decl)
+        end = _ENDS.get(first, "")
+        if not end and keyword:
+            end = _ENDS.get(keyword, "")
+        parts.append(f"{decl}\n{body or ''}\n{end}\n")
+    return "\n".join(parts)
+
+
+def _first_keyword(decl: str) -> str:
+    """The POU keyword of a declaration (pragmas and comments may come first)."""
+    for word in decl.replace("(", " ").split():
+        w = word.upper()
+        if w in _ENDS:
+            return w
+    return ""

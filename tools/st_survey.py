@@ -1,0 +1,159 @@
+"""``plc st survey DIR``: how much of an ST library (plain ``.st`` or TwinCAT 3
+``.TcPOU/.TcDUT/.TcGVL`` files) loads and compiles, and why the rest does not.
+
+Every file is parsed, all are compiled together (POUs use each other), the files with
+errors are left out and the remaining module is executed; each FUNCTION_BLOCK is then
+instantiated. A POU counts as compiled when its file has no error and its code runs.
+Failures are sorted by their first cause: pointers and references (a CODESYS/TwinCAT
+extension this compiler does not have), a missing platform item, use of another POU
+that failed, or another reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+from io_config.structured_text.errors import StDiagnostics, StIssue
+from io_config.structured_text.source import StSource, read_source
+from io_config.structured_text.st_library import compile_sources
+from io_config.structured_text.twincat_files import twincat_to_st
+from runtime.function_block import FunctionBlock
+
+_SUFFIXES = (".st", ".TcPOU", ".TcDUT", ".TcGVL")
+_POINTER = re.compile(r"POINTER|pointers|REFERENCE|ADR|SIZEOF|PVOID", re.I)
+
+#: TwinCAT system-library items that OSCAT's TwinCAT port names: a platform shim, in
+#: the form a project would supply it (ST beside its own sources).
+TWINCAT_PLATFORM = """\
+TYPE T_MaxString : STRING(255); END_TYPE
+TYPE ST_LibVersion :
+STRUCT
+    iMajor : WORD; iMinor : WORD; iBuild : WORD; iRevision : WORD; nFlags : DWORD;
+    sVersion : STRING(23);
+END_STRUCT
+END_TYPE
+VAR_GLOBAL CONSTANT MAX_STRING_LENGTH : UDINT := 255; END_VAR
+"""
+
+
+def _read(path: Path, diag: StDiagnostics) -> StSource:
+    if path.suffix == ".st":
+        return read_source(path, diag)
+    try:
+        text = twincat_to_st(path)
+    except ValueError as err:
+        diag.add(str(path), 1, 1, str(err))
+        return StSource(str(path), "", [])
+    return read_source(path, diag, text=text)
+
+
+def survey(root: str | Path, platform: str = TWINCAT_PLATFORM) -> dict[str, Any]:
+    """Compile every ST file under ``root`` and count the POUs that made it.
+
+    Returns
+    -------
+    dict
+        ``pous``, ``compiled``, ``share`` (compiled / pous), ``share_without_pointers``
+        (the same, POUs failing on pointers left out), ``failed_by_cause``,
+        ``blocks_instantiated``, ``first_messages`` (most frequent causes),
+        ``parse_s`` and ``compile_s``.
+    """
+    files = sorted(p for p in Path(root).rglob("*") if p.suffix in _SUFFIXES)
+    diag = StDiagnostics()
+    t0 = time.perf_counter()
+    sources = [_read(p, diag) for p in files]
+    result = survey_sources(sources, diag, platform)
+    result.update({"root": str(root), "parse_s": round(time.perf_counter() - t0, 1)})
+    return result
+
+
+def survey_sources(sources: list[StSource], diag: StDiagnostics,
+                   platform: str = TWINCAT_PLATFORM) -> dict[str, Any]:
+    """:func:`survey` of sources already parsed (``diag`` holds their syntax errors)."""
+    sources = [*sources, read_source("<platform>.st", diag, text=platform)]
+    t1 = time.perf_counter()
+    lib = compile_sources(sources, diag, partial=True)
+    t2 = time.perf_counter()
+    by_file: dict[str, list[StIssue]] = collections.defaultdict(list)
+    for issue in diag.issues:
+        by_file[issue.file].append(issue)
+    pou_files = [s for s in sources if s.path != "<platform>.st" and _is_pou_file(s)]
+    failed_names = {_pou_name(s).upper() for s in pou_files if s.path in by_file}
+    causes: collections.Counter[str] = collections.Counter()
+    messages: collections.Counter[str] = collections.Counter()
+    for s in pou_files:
+        issues = by_file.get(s.path)
+        if not issues:
+            continue
+        causes[_cause(issues, failed_names)] += 1
+        messages[re.sub(r"'[^']*'", "'…'", issues[0].message)] += 1
+    instantiated = 0
+    broken: list[str] = []
+    for name, cls in lib.blocks.items():
+        try:
+            _instantiate(cls)
+            instantiated += 1
+        except Exception as err:
+            broken.append(f"{name}: {type(err).__name__}: {err}")
+    n = len(pou_files)
+    compiled = n - sum(causes.values())
+    pointer_fail = causes.get("pointers or references", 0)
+    return {
+        "files": len(sources) - 1, "pous": n, "compiled": compiled,
+        "share": round(compiled / n, 4) if n else 0.0,
+        "share_without_pointers": round(compiled / (n - pointer_fail), 4)
+        if n - pointer_fail else 0.0,
+        "failed_by_cause": dict(causes.most_common()),
+        "blocks_compiled": len(lib.blocks), "functions_compiled": len(lib.functions),
+        "blocks_instantiated": instantiated, "blocks_broken": broken[:20],
+        "first_messages": dict(messages.most_common(15)),
+        "compile_s": round(t2 - t1, 2),
+    }
+
+
+def _is_pou_file(s: StSource) -> bool:
+    from blark import transform as tf
+    if s.path.endswith(".TcPOU"):
+        return True
+    return any(isinstance(i, (tf.FunctionBlock, tf.Function, tf.Program)) for i in s.items)
+
+
+def _pou_name(s: StSource) -> str:
+    return Path(s.path).stem
+
+
+def _cause(issues: list[StIssue], failed: set[str]) -> str:
+    text = " ".join(i.message for i in issues)
+    if _POINTER.search(text):
+        return "pointers or references"
+    if any(i.message.startswith("syntax error") or i.message.startswith("missing END_")
+           for i in issues):
+        return "syntax (blark grammar)"
+    if all(i.message.startswith("uses ") for i in issues):
+        return "uses a POU that failed"
+    names = re.findall(r"unknown (?:type|function|identifier) '([^']*)'", text)
+    if names and all(n.upper() in failed for n in names) and len(names) == len(
+            [i for i in issues if i.message.startswith("unknown")]) == len(issues):
+        return "uses a POU that failed"
+    return "other"
+
+
+def _instantiate(cls: type[FunctionBlock]) -> FunctionBlock:
+    return cls("survey")
+
+
+def st_survey(args: argparse.Namespace) -> int:
+    """CLI: print the survey of ``args.root`` (and write it as JSON with ``--json``)."""
+    import json
+
+    result = survey(args.root)
+    text = json.dumps(result, indent=2)
+    if args.json:
+        Path(args.json).write_text(text + "\n")
+    print(text)
+    return 0
