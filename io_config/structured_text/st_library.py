@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from io_config.structured_text.errors import StDiagnostics
-from io_config.structured_text.pou_compiler import LibraryCompiler
+from io_config.structured_text.pou_compiler import LibraryCompiler, PouCode
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
+from io_config.structured_text.types import StructType
 from runtime.function_block import FunctionBlock
 
 _HEADER = """\
@@ -205,7 +206,7 @@ def _drop_dependents(comp: LibraryCompiler, diag: StDiagnostics) -> None:
     import re
     defined = {f"_fb_{k}" for k in comp.library.fb_types} | {
         f.py_name for f in comp.library.functions.values()} | {
-        t.py_name for t in comp.library.types.values() if getattr(t, "py_name", "")}
+        t.py_name for t in comp.library.types.values() if isinstance(t, StructType)}
     while True:
         kept = {re.match(r"(?:class|def) (\w+)", c.lines[0][1]).group(1)  # type: ignore[union-attr]
                 for c in comp.codes if c.lines and re.match(r"(?:class|def) \w+", c.lines[0][1])}
