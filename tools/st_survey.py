@@ -83,14 +83,13 @@ def survey_sources(sources: list[StSource], diag: StDiagnostics,
     for issue in diag.issues:
         by_file[issue.file].append(issue)
     pou_files = [s for s in sources if s.path != "<platform>.st" and _is_pou_file(s)]
-    failed_names = {_pou_name(s).upper() for s in pou_files if s.path in by_file}
     causes: collections.Counter[str] = collections.Counter()
     messages: collections.Counter[str] = collections.Counter()
     for s in pou_files:
         issues = by_file.get(s.path)
         if not issues:
             continue
-        causes[_cause(issues, failed_names)] += 1
+        causes[_cause(issues)] += 1
         messages[re.sub(r"'[^']*'", "'…'", issues[0].message)] += 1
     instantiated = 0
     broken: list[str] = []
@@ -123,11 +122,7 @@ def _is_pou_file(s: StSource) -> bool:
     return any(isinstance(i, (tf.FunctionBlock, tf.Function, tf.Program)) for i in s.items)
 
 
-def _pou_name(s: StSource) -> str:
-    return Path(s.path).stem
-
-
-def _cause(issues: list[StIssue], failed: set[str]) -> str:
+def _cause(issues: list[StIssue]) -> str:
     text = " ".join(i.message for i in issues)
     if _POINTER.search(text):
         return "pointers or references"
@@ -135,10 +130,6 @@ def _cause(issues: list[StIssue], failed: set[str]) -> str:
            for i in issues):
         return "syntax (blark grammar)"
     if all(i.message.startswith("uses ") for i in issues):
-        return "uses a POU that failed"
-    names = re.findall(r"unknown (?:type|function|identifier) '([^']*)'", text)
-    if names and all(n.upper() in failed for n in names) and len(names) == len(
-            [i for i in issues if i.message.startswith("unknown")]) == len(issues):
         return "uses a POU that failed"
     return "other"
 

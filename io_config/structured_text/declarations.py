@@ -90,6 +90,8 @@ class TypeResolver:
             lib = self.ctx.library
             if key in lib.types:
                 return lib.types[key]
+            if key in lib.broken:
+                raise self.ctx.error(f"uses {name}, which does not compile", where)
             if key in lib.fb_types:
                 return lib.fb_types[key]
             raise self.ctx.error(f"unknown type {name!r}", where if where is not None else spec)

@@ -462,6 +462,8 @@ class ExpressionCompiler:
         if var is not None and isinstance(var.type, FbType):
             raise self.ctx.error(f"the FB instance {name!r} is called as a statement, not "
                                  "in an expression", node)
+        if key in self.ctx.library.broken:
+            raise self.ctx.error(f"uses {name}, which does not compile", node)
         sig = self.ctx.library.functions.get(key)
         if sig is not None:
             return self._user_call(sig, node)

@@ -122,6 +122,7 @@ class LibraryCompiler:
                 self.library.fb_types[key] = FbType(pou.name, py_name=f"_fb_{key}")
         for pou in self.pous:
             ctx = self._ctx(pou.file)
+            before = len(self.diag.issues)
             try:
                 if pou.kind == "FUNCTION_BLOCK":
                     self._fb_signature(pou, ctx)
@@ -129,6 +130,8 @@ class LibraryCompiler:
                     self._function_signature(pou, ctx)
             except StSemanticError as err:
                 ctx.report(err, pou.node)
+            if len(self.diag.issues) > before:
+                self.library.broken.add(pou.name.upper())
         for item, file in global_nodes:
             self._globals(item, file)
 

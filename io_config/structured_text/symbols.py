@@ -83,6 +83,8 @@ class Library:
     fb_types: dict[str, FbType] = field(default_factory=dict)
     constants: dict[str, tuple[StType, Any]] = field(default_factory=dict)
     globals: dict[str, VarInfo] = field(default_factory=dict)
+    #: POUs whose declarations have errors: their users report that, not a mismatch.
+    broken: set[str] = field(default_factory=set)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one matches."""
