@@ -34,3 +34,9 @@ def run_body(decls: str, body: str, cycles: int = 1, dt_s: float = 0.01,
 def out(decls: str, body: str, **inputs: Any) -> Any:
     """Value of the output ``r`` after one call (``decls`` declares the rest)."""
     return run_body(decls, body, **inputs).__dict__["r"]
+
+
+def platform_scaled_time(ctx: CycleContext, k: float) -> float:
+    """A platform function supplied in Python: ``F_Scaled(k)`` in ST (test of the
+    ``{attribute 'python' := 'module:function'}`` pragma)."""
+    return ctx.now_s * k

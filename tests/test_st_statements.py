@@ -237,3 +237,24 @@ def test_program_is_a_block_too() -> None:
     b = lib.block("P_Main")("main")
     b.call(CycleContext())
     assert b.__dict__["n"] == 1
+
+
+def test_platform_function_supplied_in_python_by_pragma() -> None:
+    text = """{attribute 'python' := 'tests.st_helpers:platform_scaled_time'}
+    FUNCTION F_Scaled : LREAL
+    VAR_INPUT k : LREAL; END_VAR
+    END_FUNCTION
+    FUNCTION_BLOCK FB_T
+    VAR_OUTPUT r : LREAL; END_VAR
+    r := F_Scaled(k := 10.0);
+    END_FUNCTION_BLOCK"""
+    b = compile_fb(text)("t")
+    b.call(CycleContext(now_s=0.5))
+    assert b.__dict__["r"] == 5.0
+
+
+def test_exec_cost_is_python_level_no_interpreter_per_node() -> None:
+    lib = library("FUNCTION_BLOCK FB_T\nVAR_OUTPUT r : DINT; END_VAR\nr := r + 1;\n"
+                  "END_FUNCTION_BLOCK")
+    src = lib.pou_sources["FB_T"]
+    assert "v_R = ((((v_R + 1)) + 2147483648) & 4294967295) - 2147483648" in src

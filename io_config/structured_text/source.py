@@ -7,6 +7,9 @@ each piece is parsed alone (padded with blank lines so that line numbers stay ri
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,13 +52,20 @@ def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) 
         The source text, when it is not to be read from ``path``.
     """
     name = str(path)
+    cache: Path | None = None
     if text is None:
         try:
             text = Path(path).read_text(encoding="utf-8-sig", errors="replace")
         except OSError as err:
             diag.add(name, 1, 1, f"cannot read the ST file: {err.strerror or err}")
             return StSource(name, "", [])
+        cache = _cache_file(name, text)
+        cached = _read_cache(cache)
+        if cached is not None:
+            return StSource(name, text, cached)
     items = _parse(text, name)
+    if items is not None and cache is not None:
+        _write_cache(cache, items)
     if items is not None:
         return StSource(name, text, items)
     good: list[Any] = []
@@ -71,6 +81,43 @@ def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) 
         else:
             _syntax_issue(result.exception, chunk, name, diag)
     return StSource(name, text, good)
+
+
+def _cache_file(name: str, text: str) -> Path | None:
+    """Where the parse of a file is kept: blark's Earley parser takes seconds per file.
+
+    ``PLC_ST_CACHE`` names the folder (empty: no cache); default
+    ``~/.cache/capsule-plc/st``. The key is the text and the blark version.
+    """
+    import blark
+
+    folder = os.environ.get("PLC_ST_CACHE", str(Path.home() / ".cache" / "capsule-plc" / "st"))
+    if not folder:
+        return None
+    key = hashlib.sha256(f"{blark.__version__}\0{name}\0{text}".encode()).hexdigest()[:32]
+    return Path(folder) / f"{key}.pickle"
+
+
+def _read_cache(cache: Path | None) -> list[Any] | None:
+    if cache is None or not cache.is_file():
+        return None
+    try:
+        with cache.open("rb") as f:
+            items = pickle.load(f)
+    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+        return None
+    return items if isinstance(items, list) else None
+
+
+def _write_cache(cache: Path, items: list[Any]) -> None:
+    try:
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        tmp = cache.with_suffix(f".{os.getpid()}.tmp")
+        with tmp.open("wb") as f:
+            pickle.dump(items, f, protocol=pickle.HIGHEST_PROTOCOL)
+        tmp.replace(cache)
+    except (OSError, pickle.PicklingError, RecursionError):
+        pass  # a cache that cannot be written only costs time
 
 
 def _parse(text: str, name: str) -> list[Any] | None:
