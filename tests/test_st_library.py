@@ -116,3 +116,16 @@ def test_oscat_hyst_1_and_ft_pt1_against_their_documentation() -> None:
         ref = _f32(x) if k == 0 else _f32(ref + (x - ref) * 0.1)
         assert p.__dict__["out"] == pytest.approx(ref, rel=1e-6)
     assert p.__dict__["out"] == pytest.approx(1 - math.exp(-0.59 / 0.1), abs=5e-3)
+
+
+def test_load_library_reads_twincat_files_beside_st(tmp_path: Path) -> None:
+    from io_config.structured_text.st_library import load_library
+
+    pou = _tcpou(tmp_path, "F_Twice", "FUNCTION F_Twice : INT\nVAR_INPUT a : INT; END_VAR",
+                 "F_Twice := a * 2;")
+    st = tmp_path / "user.st"
+    st.write_text("FUNCTION_BLOCK FB_U\nVAR_OUTPUT q : INT; END_VAR\nq := F_Twice(21);\n"
+                  "END_FUNCTION_BLOCK\n")
+    b = load_library([st, pou]).block("FB_U")("u")
+    b.call(CycleContext())
+    assert b.__dict__["q"] == 42

@@ -110,10 +110,22 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
     if key in _CACHE:
         return _CACHE[key]
     diag = StDiagnostics()
-    sources = [read_source(f, diag) for f in files]
+    sources = [_read(f, diag) for f in files]
     lib = compile_sources(sources, diag)
     _CACHE[key] = lib
     return lib
+
+
+def _read(path: str, diag: StDiagnostics) -> StSource:
+    """A plain ST file, or a TwinCAT 3 file (``.TcPOU``, ``.TcDUT``, ``.TcGVL``)."""
+    if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL"):
+        from io_config.structured_text.twincat_files import twincat_to_st
+        try:
+            return read_source(path, diag, text=twincat_to_st(path))
+        except ValueError as err:
+            diag.add(path, 1, 1, str(err))
+            return StSource(path, "", [])
+    return read_source(path, diag)
 
 
 def compile_text(text: str, name: str = "<st>") -> StLibrary:
