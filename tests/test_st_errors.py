@@ -79,6 +79,7 @@ def test_every_error_of_a_file_at_once_with_line_and_column() -> None:
     ("t.Q := TRUE;", "6:1: cannot assign to the output 'Q' of an instance"),
     ("y := LIMIT(1, 2);", "6:6: LIMIT takes 3 argument(s), found 2"),
     ("EXIT;", "6:1: EXIT outside a loop"),
+    ("CONTINUE;", "6:1: CONTINUE outside a loop"),
     ("y := p^;", "6:6: pointers (^) are not supported"),
 ])
 def test_semantic_error_classes(body: str, message: str) -> None:

@@ -258,3 +258,22 @@ def test_exec_cost_is_python_level_no_interpreter_per_node() -> None:
                   "END_FUNCTION_BLOCK")
     src = lib.pou_sources["FB_T"]
     assert "v_R = ((((v_R + 1)) + 2147483648) & 4294967295) - 2147483648" in src
+
+
+def test_continue_in_for_while_and_repeat() -> None:
+    decls = "VAR_OUTPUT r, n : DINT; END_VAR VAR i : DINT; END_VAR"
+    assert out(decls, "FOR i := 1 TO 10 DO IF i MOD 2 = 0 THEN CONTINUE; END_IF "
+                      "r := r + i; END_FOR") == 25
+    assert out(decls, "WHILE i < 10 DO i := i + 1; IF i > 3 THEN CONTINUE; END_IF "
+                      "r := r + i; END_WHILE") == 6
+    b = run_body(decls, "REPEAT n := n + 1; IF n < 5 THEN CONTINUE; END_IF r := r + 1; "
+                        "UNTIL n >= 7 END_REPEAT")
+    assert (b.__dict__["n"], b.__dict__["r"]) == (7, 3)
+
+
+def test_for_control_value_after_exit_and_after_an_empty_loop() -> None:
+    decls = "VAR_OUTPUT r : DINT; END_VAR VAR i : DINT; END_VAR"
+    assert out(decls, "FOR i := 1 TO 10 DO IF i = 4 THEN EXIT; END_IF END_FOR r := i;") == 4
+    assert out(decls, "FOR i := 5 TO 1 DO r := 99; END_FOR r := i;") == 5
+    assert out(decls, "FOR i := 10 TO 0 BY -5 DO r := r + 1; END_FOR r := r * 100 + i;") \
+        == 295

@@ -1,7 +1,8 @@
 """Compile ST statements to indented Python lines, each tagged with its ST line.
 
-``FOR`` becomes a ``while`` loop (the control variable keeps the IEC value after the
-loop and ``EXIT`` is ``break``); ``REPEAT`` is ``while True`` with the test at the end;
+``FOR`` with a constant step becomes a ``for`` over ``range`` (a ``while`` loop for a
+variable step), the control variable ending one step past the end as on a PLC;
+``REPEAT`` runs its body once before the first test; ``EXIT`` is ``break``;
 ``CASE`` an ``if``/``elif`` chain on a temporary; an FB call sets the instance's
 inputs, calls it with the task's ``ctx`` and copies its outputs (``=>``).
 """
@@ -37,7 +38,7 @@ class StatementCompiler:
         self.exprs = exprs
         self.return_code = return_code
         self.lines: list[Line] = []
-        self.loop_depth = 0
+        self.loops: list[str] = []  # kinds of the enclosing loops, innermost last
 
     def block(self, stmts: Any, level: int) -> None:
         """Compile a StatementList (or None) at ``level``; ``pass`` when it is empty."""
@@ -198,41 +199,61 @@ class StatementCompiler:
             step = step_tmp
         elif step_const == 0:
             raise self.ctx.error("FOR step must not be 0", st.step)
+        elif control.code.isidentifier():
+            # A constant step: Python's range, which CONTINUE cannot skip the step of.
+            # After a loop that ran to its end the control variable holds the first
+            # value past it, as on a PLC; after EXIT, the value it had.
+            ran = self.ctx.temp()
+            cmp = "<=" if step_const > 0 else ">="
+            stop = f"{end_code} + 1" if step_const > 0 else f"{end_code} - 1"
+            self.emit(level, f"{ran} = {control.code} {cmp} {end_code}", st)
+            self.emit(level, f"for {control.code} in range({control.code}, {stop}, {step}):",
+                      st)
+            self.loops.append("for")
+            self.block(st.statements, level + 1)
+            self.loops.pop()
+            self.emit(level, "else:", st)
+            self.emit(level + 1, f"if {ran}:", st)
+            self.emit(level + 2, f"{control.code} += {step}", st)
+            return
         else:
             test = f"{control.code} {'<=' if step_const > 0 else '>='} {end_code}"
         self.emit(level, f"while {test}:", st)
-        self.loop_depth += 1
-        # CONTINUE must still step the control variable: the body runs in a one-shot
-        # loop-free block and the increment follows it.
+        self.loops.append("for-while")  # CONTINUE would skip the step here
         self.block(st.statements, level + 1)
-        self.loop_depth -= 1
+        self.loops.pop()
         self.emit(level + 1, f"{control.code} += {step}", st)
 
     def _WhileStatement(self, st: Any, level: int) -> None:
         self.emit(level, f"while {self.exprs.condition(st.expression, 'WHILE condition')}:",
                   st)
-        self.loop_depth += 1
+        self.loops.append("while")
         self.block(st.statements, level + 1)
-        self.loop_depth -= 1
+        self.loops.pop()
 
     def _RepeatStatement(self, st: Any, level: int) -> None:
         cond = self.exprs.condition(st.expression, "UNTIL condition")
-        self.emit(level, "while True:", st)
-        self.loop_depth += 1
+        # The body runs once before the first test; CONTINUE goes to the test.
+        first = self.ctx.temp()
+        self.emit(level, f"{first} = True", st)
+        self.emit(level, f"while {first} or not {cond}:", st)
+        self.emit(level + 1, f"{first} = False", st)
+        self.loops.append("repeat")
         self.block(st.statements, level + 1)
-        self.loop_depth -= 1
-        self.emit(level + 1, f"if {cond}:", st.expression)
-        self.emit(level + 2, "break", st.expression)
+        self.loops.pop()
 
     def _ExitStatement(self, st: Any, level: int) -> None:
-        if not self.loop_depth:
+        if not self.loops:
             raise self.ctx.error("EXIT outside a loop", st)
         self.emit(level, "break", st)
 
     def _ContinueStatement(self, st: Any, level: int) -> None:
-        if not self.loop_depth:
+        if not self.loops:
             raise self.ctx.error("CONTINUE outside a loop", st)
-        raise self.ctx.error("CONTINUE is not supported (use IF inside the loop)", st)
+        if self.loops[-1] == "for-while":
+            raise self.ctx.error("CONTINUE in a FOR loop with a variable step is not "
+                                 "supported (use IF inside the loop)", st)
+        self.emit(level, "continue", st)
 
     def _ReturnStatement(self, st: Any, level: int) -> None:
         self.emit(level, self.return_code, st)
