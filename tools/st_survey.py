@@ -22,7 +22,7 @@ from io_config.structured_text.errors import StDiagnostics, StIssue
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.st_library import compile_sources
 from io_config.structured_text.twincat_files import twincat_to_st
-from runtime.function_block import FunctionBlock
+from runtime.function_block import CycleContext, FunctionBlock
 
 _SUFFIXES = (".st", ".TcPOU", ".TcDUT", ".TcGVL")
 _POINTER = re.compile(r"POINTER|pointers|REFERENCE|ADR|SIZEOF|PVOID", re.I)
@@ -60,7 +60,8 @@ def survey(root: str | Path, platform: str = TWINCAT_PLATFORM) -> dict[str, Any]
     dict
         ``pous``, ``compiled``, ``share`` (compiled / pous), ``share_without_pointers``
         (the same, POUs failing on pointers left out), ``failed_by_cause``,
-        ``blocks_instantiated``, ``first_messages`` (most frequent causes),
+        ``blocks_instantiated``, ``blocks_ran_3_cycles`` (with default inputs),
+        ``first_messages`` (most frequent causes),
         ``parse_s`` and ``compile_s``.
     """
     files = sorted(p for p in Path(root).rglob("*") if p.suffix in _SUFFIXES)
@@ -92,13 +93,22 @@ def survey_sources(sources: list[StSource], diag: StDiagnostics,
         causes[_cause(issues)] += 1
         messages[re.sub(r"'[^']*'", "'…'", issues[0].message)] += 1
     instantiated = 0
+    ran = 0
     broken: list[str] = []
+    run_errors: list[str] = []
     for name, cls in lib.blocks.items():
-        try:
-            _instantiate(cls)
+        try:  # a survey counts failures, it does not stop at one
+            block = _instantiate(cls)
             instantiated += 1
         except Exception as err:
             broken.append(f"{name}: {type(err).__name__}: {err}")
+            continue
+        try:
+            for k in range(3):  # default inputs, a 10 ms task on the virtual clock
+                block.call(CycleContext(now_s=k * 0.01, dt_s=0.01, cycle=k))
+            ran += 1
+        except Exception as err:
+            run_errors.append(f"{name}: {err}")
     n = len(pou_files)
     compiled = n - sum(causes.values())
     pointer_fail = causes.get("pointers or references", 0)
@@ -110,6 +120,7 @@ def survey_sources(sources: list[StSource], diag: StDiagnostics,
         "failed_by_cause": dict(causes.most_common()),
         "blocks_compiled": len(lib.blocks), "functions_compiled": len(lib.functions),
         "blocks_instantiated": instantiated, "blocks_broken": broken[:20],
+        "blocks_ran_3_cycles": ran, "block_run_errors": run_errors[:20],
         "first_messages": dict(messages.most_common(15)),
         "compile_s": round(t2 - t1, 2),
     }
