@@ -85,12 +85,14 @@ def _f32(x: float) -> float:
 
 
 @needs_oscat
-def test_oscat_hyst_1_and_ft_pt1_against_their_documentation() -> None:
+def test_oscat_hysteresis_filter_pi_and_ramp_against_their_documentation() -> None:
     from io_config.structured_text.twincat_files import twincat_to_st as to_st
     from tools.st_survey import TWINCAT_PLATFORM
 
     root = Path(OSCAT)
-    files = [next(root.rglob(f"{n}.TcPOU")) for n in ("HYST_1", "FT_PT1", "T_PLC_US")]
+    names = ("HYST_1", "FT_PT1", "T_PLC_US", "T_PLC_MS", "FT_PI", "FT_INT", "INTEGRATE",
+             "FT_RMP")
+    files = [next(root.rglob(f"{n}.TcPOU")) for n in names]
     diag = StDiagnostics()
     sources = [read_source(f, diag, text=to_st(f)) for f in files]
     sources.append(read_source("<platform>.st", diag, text=TWINCAT_PLATFORM))
@@ -117,6 +119,25 @@ def test_oscat_hyst_1_and_ft_pt1_against_their_documentation() -> None:
         assert p.__dict__["out"] == pytest.approx(ref, rel=1e-6)
     assert p.__dict__["out"] == pytest.approx(1 - math.exp(-0.59 / 0.1), abs=5e-3)
 
+    # FT_PI: Y = KP * IN + KI * (trapezoidal integral of IN), in REAL, ms resolution.
+    pi = lib.block("FT_PI")("pi")
+    pi.__dict__.update(IN=0.5, KP=2.0, KI=4.0)
+    integ = 0.0
+    for k in range(100):
+        pi.call(CycleContext(now_s=k * 0.01, dt_s=0.01, cycle=k))
+        if k:
+            integ = _f32(_f32(_f32(_f32(_f32(0.5 + 0.5) * _f32(0.5e-3)) * 10.0) * 4.0) + integ)
+        assert pi.__dict__["Y"] == _f32(_f32(2.0 * 0.5) + integ)
+    assert pi.__dict__["Y"] == pytest.approx(1.0 + 4.0 * 0.5 * 0.99, rel=1e-6)
+    # FT_RMP: follows IN with a ramp of KF units/s down (KR up); BUSY while ramping.
+    r = lib.block("FT_RMP")("r")
+    r.__dict__.update(KR=5.0, KF=2.0)
+    for k in range(400):
+        r.__dict__["in"] = 10.0 if k < 300 else 0.0
+        r.call(CycleContext(now_s=k * 0.01, dt_s=0.01, cycle=k))
+        if k >= 300:
+            assert r.__dict__["out"] == pytest.approx(10.0 - 2.0 * (k - 299) * 0.01, abs=1e-4)
+            assert r.__dict__["busy"] is True
 
 def test_load_library_reads_twincat_files_beside_st(tmp_path: Path) -> None:
     from io_config.structured_text.st_library import load_library
