@@ -225,3 +225,30 @@ def test_st_check_and_show_commands(tmp_path: Path, capsys: pytest.CaptureFixtur
     bad.write_text(BROKEN)
     assert main(["st", "check", str(bad)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == len(EXPECTED)
+
+
+
+def test_a_run_time_error_in_st_is_a_task_fault_naming_the_st_line() -> None:
+    from runtime.binding import BlockCall
+    from runtime.faults import Fault
+    from runtime.task import Task, TaskConfig
+
+    lib = compile_text(textwrap.dedent("""\
+        FUNCTION_BLOCK FB_Div
+        VAR_INPUT d : INT; END_VAR
+        VAR_OUTPUT q : INT; END_VAR
+        VAR n : INT; END_VAR
+        n := n + 1;
+        IF n > 3 THEN
+            q := 100 / d;
+        END_IF
+        END_FUNCTION_BLOCK
+        """), "logic/div.st")
+    faults: list[Fault] = []
+    task = Task(TaskConfig("main", 0.01), [], [BlockCall(lib.block("FB_Div")("div"), [], [])],
+                faults.append)
+    for k in range(5):
+        task.run_cycle(k * 0.01, 0.0, True, True)
+    assert len(faults) == 2  # cycles 4 and 5
+    assert faults[0].message == ("block div raised StRuntimeError: logic/div.st:7: division "
+                                 "by zero: integer division or modulo by zero")
