@@ -329,4 +329,7 @@ def _where(err: BaseException) -> str:
         return ""
     while tb.tb_next is not None:
         tb = tb.tb_next
-    return f" (at {tb.tb_frame.f_code.co_filename}:{tb.tb_lineno})"
+    filename = tb.tb_frame.f_code.co_filename
+    if filename.startswith("<"):
+        return ""  # generated code (Structured Text): its error names the source line
+    return f" (at {filename}:{tb.tb_lineno})"

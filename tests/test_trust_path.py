@@ -346,3 +346,46 @@ def test_out_of_rule_writes_through_the_hmi_get_400_and_the_plc_runs(tmp_path: P
     assert "internal error" not in err and "Traceback" not in err
     data = json.loads(report.read_text())
     assert not [f for f in data["faults"] if f["severity"] == "ERROR"], data["faults"]
+
+
+ST_BLOCK = """\
+FUNCTION_BLOCK FB_Div
+VAR_INPUT d : INT; END_VAR
+VAR_OUTPUT q : INT; END_VAR
+VAR n : INT; END_VAR
+n := n + 1;
+q := 7;
+IF n > 20 THEN
+    q := 100 / d;
+END_IF
+END_FUNCTION_BLOCK
+"""
+
+
+def test_st_run_time_error_through_plc_run_is_a_fault_naming_the_st_line(
+        tmp_path: Path) -> None:
+    (tmp_path / "div.st").write_text(ST_BLOCK)
+    config = tmp_path / "st.yaml"
+    config.write_text('''
+project: {name: st-div}
+tasks:
+  main: {interval_ms: 10, blocks: [div]}
+variables:
+  d: {type: INT, initial: 0}
+  q: {type: INT, area: output, safe_value: -1}
+blocks:
+  div: {type: "st:div.st:FB_Div", inputs: {d: d}, outputs: {q: q}}
+''')
+    report, trace = tmp_path / "r.json", tmp_path / "t.csv"
+    done = subprocess.run(
+        [*PLC, "run", str(config), "--virtual-time", "--duration", "1", "--report",
+         str(report), "--trace", str(trace), "--no-hmi", "--quiet"],
+        cwd=tmp_path, env=_env(tmp_path), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 1, done.stderr
+    data = json.loads(report.read_text())
+    assert data["plc_state"] == "ERROR"
+    [fault] = data["faults"]
+    assert fault["source"] == "div" and fault["code"] == "block_exception"
+    assert "div.st:8: division by zero" in fault["message"], fault
+    values = [int(r["q"]) for r in _trace_rows(trace)]
+    assert values[:20] == [7] * 20 and set(values[21:]) == {-1}

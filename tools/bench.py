@@ -81,6 +81,12 @@ def _opcua(quick: bool) -> dict[str, Any]:
             "disturbance": bench_opcua_disturbance(duration_s=3.0 if quick else 10.0)}
 
 
+def _st(quick: bool) -> dict[str, Any]:
+    from tools.bench_st import bench_st_tracker
+
+    return bench_st_tracker(calls=500 if quick else 2000, rounds=5 if quick else 15)
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -93,6 +99,7 @@ GROUPS: dict[str, Group] = {
     "hmi": _hmi,
     "isolation": _isolation,
     "opcua": _opcua,
+    "st": _st,
 }
 
 

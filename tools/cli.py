@@ -1,5 +1,5 @@
 """The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, baseline,
-calibrate."""
+calibrate, retain, st, opcua-user."""
 
 from __future__ import annotations
 
@@ -137,6 +137,18 @@ def _parser() -> argparse.ArgumentParser:
     oa.add_argument("name", metavar="NAME")
     oa.add_argument("--password-stdin", action="store_true",
                     help="read the password from the first line of standard input")
+
+    st = sub.add_parser("st", help="Structured Text: show generated Python, check files")
+    stsub = st.add_subparsers(dest="st_command", required=True, metavar="ACTION")
+    sts = stsub.add_parser("show", help="print the Python generated from FILE.st[:POU]")
+    sts.add_argument("target", metavar="FILE.st[:POU]")
+    sts.add_argument("--with", dest="with_files", action="append", default=[],
+                     metavar="FILE.st", help="other ST files the POU uses")
+    stc = stsub.add_parser("check", help="compile ST files; exit 2 with FILE:LINE:COL errors")
+    stc.add_argument("files", nargs="+", metavar="FILE.st")
+    stv = stsub.add_parser("survey", help="share of an ST library's POUs that compile")
+    stv.add_argument("root", metavar="DIR", help="folder of .st or TwinCAT .TcPOU files")
+    stv.add_argument("--json", metavar="FILE", help="write the result as JSON")
 
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
@@ -287,6 +299,15 @@ def _opcua_user(args: argparse.Namespace) -> int:
 
     return opcua_user_add(args.users_file, args.name, args.password_stdin)
 
+def _st(args: argparse.Namespace) -> int:
+    from tools.st_command import st_check, st_show
+
+    if args.st_command == "survey":
+        from tools.st_survey import st_survey
+
+        return st_survey(args)
+    return st_show(args) if args.st_command == "show" else st_check(args)
+
 
 def _baseline(args: argparse.Namespace) -> int:
     from tools.baseline_command import capture_baseline
@@ -313,13 +334,10 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 _HANDLERS: dict[str, Any] = {
-    "retain": _retain,
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
-    "check-determinism": _check_determinism,
-    "estimate": _estimate, "sim": _sim, "bench": _bench, "baseline": _baseline,
-    "calibrate": _calibrate,
-
-    "opcua-user": _opcua_user,
+    "check-determinism": _check_determinism, "estimate": _estimate, "sim": _sim,
+    "bench": _bench, "baseline": _baseline, "calibrate": _calibrate, "retain": _retain,
+    "st": _st, "opcua-user": _opcua_user,
 }
 
 

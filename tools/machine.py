@@ -263,11 +263,15 @@ class SimulatedMachine:
 
         blocks = {b.name: b for b in plc.blocks()}
         est, trk = blocks[self.estimator_block], blocks[self.tracking_block]
-        if not isinstance(est, LmPoseEstimator) or not isinstance(trk, TrackingController):
+        # A tracker written in Structured Text is another class with the same ports.
+        trk_ok = isinstance(trk, TrackingController) or set(
+            TrackingController.ports_of("output")) <= set(type(trk).ports_of("output"))
+        if not isinstance(est, LmPoseEstimator) or not trk_ok:
             raise ConfigError([f"{self.project.path}:1:1: simulation: the estimator and "
                                "tracking blocks must be LmPoseEstimator and "
-                               "TrackingController"])
-        self._est, self._trk = est, trk
+                               "TrackingController (or a block with its outputs)"])
+        self._est = est
+        self._trk: Any = trk  # the Python TrackingController or an ST block with its ports
         names = self.sim.get("global_estimate")
         self._global = [plc.image[n] for n in names] if names else None
         names = self.sim.get("orientation_estimate")
