@@ -96,7 +96,9 @@ def test_eds_without_a_cia402_object_is_a_validate_error(tmp_path: Path) -> None
 def test_mapped_object_missing_from_the_eds_is_a_validate_error(tmp_path: Path) -> None:
     issues = issues_of(canopen_project(tmp_path, EDS, ", rpdo: [0x6040, 0x607A, 0x2001]"))
     [issue] = issues  # located at the mapped object itself
-    assert issue == (f"{tmp_path / 'project.yaml'}:8:96: devices.can0.drives.w1.rpdo[2]: "
+    line = (tmp_path / "project.yaml").read_text().splitlines()[7]
+    col = line.index("0x2001") + 1
+    assert issue == (f"{tmp_path / 'project.yaml'}:8:{col}: devices.can0.drives.w1.rpdo[2]: "
                      "node 1: object 0x2001 is not in the EDS")
 
 
