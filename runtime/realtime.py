@@ -110,7 +110,10 @@ def apply_realtime(settings: RealtimeSettings, real_time: bool = True,
     elif settings.sched_fifo:
         try:
             param = os.sched_param(settings.priority)
-            os.sched_setscheduler(0, os.SCHED_FIFO, param)
+            # RESET_ON_FORK: a process started from the cycle thread (a load generator,
+            # a helper) runs at normal priority, never as a real-time spinner.
+            policy = os.SCHED_FIFO | getattr(os, "SCHED_RESET_ON_FORK", 0)
+            os.sched_setscheduler(0, policy, param)
             report.sched_fifo = True
             report.priority = settings.priority
             report._thread_ids.append(threading.get_native_id())
@@ -120,7 +123,7 @@ def apply_realtime(settings: RealtimeSettings, real_time: bool = True,
                     continue
                 try:
                     # On Linux a thread id names one thread of the process.
-                    os.sched_setscheduler(tid, os.SCHED_FIFO, param)
+                    os.sched_setscheduler(tid, policy, param)
                 except OSError as err:
                     report.messages.append(f"SCHED_FIFO not granted to {thread.name}: {err}")
                     continue

@@ -55,7 +55,7 @@ class ThreadedDriver(Driver):
     def read_inputs(self, now_s: float) -> None:
         tid = self.thread.native_id
         assert tid is not None
-        self.policy_seen = os.sched_getscheduler(tid)
+        self.policy_seen = os.sched_getscheduler(tid) & ~os.SCHED_RESET_ON_FORK
 
     def write_outputs(self, now_s: float) -> None:
         pass
@@ -90,7 +90,7 @@ def test_real_clock_grants_or_says_why_and_release_undoes_it(
         assert report.as_dict()["switch_interval_ms"] == pytest.approx(0.25)
         assert report.sched_fifo is allowed
         if allowed:
-            assert os.sched_getscheduler(0) == os.SCHED_FIFO
+            assert os.sched_getscheduler(0) & ~os.SCHED_RESET_ON_FORK == os.SCHED_FIFO
             assert os.sched_getparam(0).sched_priority == 7 and report.priority == 7
         else:
             assert report.priority == 0
@@ -124,7 +124,8 @@ def test_plc_schedules_the_drivers_io_threads_with_the_cycle(
             assert status["sched_fifo"] is True and status["priority"] == 3
             assert status["io_threads"] == ["simulated-device", "threaded-rx"]
             assert driver.policy_seen == os.SCHED_FIFO
-            assert os.sched_getscheduler(device.native_id) == os.SCHED_FIFO
+            policy = os.sched_getscheduler(device.native_id) & ~os.SCHED_RESET_ON_FORK
+            assert policy == os.SCHED_FIFO
         else:
             assert status["sched_fifo"] is False and status["io_threads"] == []
             assert driver.policy_seen == os.SCHED_OTHER
@@ -137,3 +138,32 @@ def test_plc_schedules_the_drivers_io_threads_with_the_cycle(
         device.join(5.0)
     assert os.sched_getscheduler(0) == os.SCHED_OTHER
     assert sys.getswitchinterval() == keep_switch_interval
+
+
+def test_a_process_started_from_the_cycle_thread_runs_at_normal_priority(
+        keep_switch_interval: float) -> None:
+    """A load generator or helper forked from the real-time thread must not inherit
+    SCHED_FIFO (a busy child would then starve the machine): SCHED_RESET_ON_FORK."""
+    outcome: dict[str, object] = {}
+
+    def cycle_thread() -> None:
+        report = apply_realtime(RealtimeSettings(sched_fifo=True, priority=10), True)
+        try:
+            outcome["granted"] = report.sched_fifo
+            if report.sched_fifo:
+                outcome["parent"] = os.sched_getscheduler(0) & ~os.SCHED_RESET_ON_FORK
+                pid = os.fork()
+                if pid == 0:
+                    os._exit(0 if os.sched_getscheduler(0) == os.SCHED_OTHER else 1)
+                _, status = os.waitpid(pid, 0)
+                outcome["child_normal"] = os.waitstatus_to_exitcode(status) == 0
+        finally:
+            release_realtime(report)
+
+    worker = threading.Thread(target=cycle_thread)
+    worker.start()
+    worker.join()
+    assert outcome["granted"] is _fifo_allowed()
+    if outcome["granted"]:
+        assert outcome["parent"] == os.SCHED_FIFO
+        assert outcome["child_normal"] is True

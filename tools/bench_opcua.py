@@ -143,13 +143,19 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
         machine.attach(plc)
         client: subprocess.Popen[str] | None = None
         if with_opcua:
+            from hmi.comm_process import CommProcessHost, ServerSpec
+
             snapshot_s = float(project.section("plc").get("snapshot_interval_ms", 50.0)) / 1e3
-            server = OpcUaServer(plc, OpcUaSettings.from_section(
-                {"port": 0}, "capsule-tracking", snapshot_interval_s=snapshot_s))
-            server.start()
-            stack.callback(server.stop)
+            settings = OpcUaSettings.from_section({"port": 0}, "capsule-tracking",
+                                                  snapshot_interval_s=snapshot_s)
+            # As `plc run --opcua` serves it: in a communication process of its own.
+            host = CommProcessHost(plc, [ServerSpec(
+                "opcua", "hmi.opcua.server:make_opcua_server", {"settings": settings})],
+                name="opcua")
+            url = host.start()["opcua"]["url"]
+            stack.callback(host.stop)
             client = stack.enter_context(
-                _subscriber(server.url, sorted(plc.variable_info()), items, publish_ms))
+                _subscriber(url, sorted(plc.variable_info()), items, publish_ms))
             out["snapshot_interval_ms"] = snapshot_s * 1e3
         plc.open()
         plc.command("start")
@@ -201,6 +207,6 @@ def bench_opcua_disturbance(duration_s: float = 5.0, warmup_s: float = 2.0,
         "without_opcua": without, "with_opcua": with_ua,
         "difference": {g: {k: round(with_ua[g][k] - without[g][k], 3) for k in KEYS}
                        for g in ("exec_ms", "lateness_ms")},
-        "note": "the server's thread shares the PLC's interpreter (GIL); the client is "
-                "another process on the same host",
+        "note": "the server runs in its own communication process, as plc run --opcua "
+                "starts it; the client is another process on the same host",
     }
