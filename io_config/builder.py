@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -46,10 +48,22 @@ def make_clock(project: Project, virtual: bool) -> Clock:
     return RealClock(spin_s=spin_us * 1e-6)
 
 
-def build_plc(project: Project, clock: Clock | None = None) -> Plc:
+def build_plc(project: Project, clock: Clock | None = None,
+              device_settings: Mapping[str, Mapping[str, Any]] | None = None) -> Plc:
     """Create the process image, drivers, blocks and tasks of a project.
 
-    No device is opened here; :meth:`Plc.open` (or :meth:`Plc.run`) does that.
+    No device is opened here; :meth:`Plc.open` (or :meth:`Plc.run`) does that. The
+    project is not changed: each PLC gets its own copies of the variables.
+
+    Parameters
+    ----------
+    project
+        The validated project.
+    clock
+        Real (default) or virtual clock.
+    device_settings
+        Per device, settings that replace the project's for this PLC (a simulator's
+        OS-assigned port, relaxed timeouts on the virtual clock).
 
     Raises
     ------
@@ -58,13 +72,15 @@ def build_plc(project: Project, clock: Clock | None = None) -> Plc:
     """
     image = ProcessImage()
     for var in project.variables.values():
-        image.add(var)
+        image.add(copy.deepcopy(var))
     # One sink, made first: every driver, task and block reports into it from birth.
     sink = FaultSink()
     drivers: dict[str, Driver] = {}
+    changed = device_settings or {}
     for name, dev in project.devices.items():
+        settings = {**dev.settings, **changed.get(name, {})}
         try:
-            drivers[name] = dev.driver(name, dev.settings, image, sink.report)
+            drivers[name] = dev.driver(name, settings, image, sink.report)
         except (PlcError, ValueError, TypeError, KeyError) as err:
             loc = project.diagnostics.locate(dev.path)
             raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: devices.{name}: "

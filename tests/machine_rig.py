@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.faults import Fault, Severity
 from runtime.plc import Plc, PlcState
 from tools.machine import SimulatedMachine
@@ -138,7 +138,7 @@ def machine_rig(config: Path = CAPSULE, scenario: str | None = None,
     plc: Plc | None = None
     try:
         machine.start()
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         machine.attach(plc)
         yield Rig(machine, plc)
     finally:

@@ -29,7 +29,7 @@ import pytest
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.plc import Plc, PlcState
 from tools.chromium import CHROMIUM, launch_chromium
 from tools.machine import SimulatedMachine
@@ -113,7 +113,7 @@ def rig() -> Iterator[Rig]:
     errors: list[BaseException] = []
     machine.start()
     try:
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         machine.attach(plc)
         # Opened here, not in the cycle thread, so every bus and thread exists before
         # the first test's leak check takes its inventory.

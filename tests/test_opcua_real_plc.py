@@ -27,7 +27,7 @@ from asyncua.ua.uaerrors import UaStatusCodeError
 
 from hmi.opcua import OpcUaServer, OpcUaSettings
 from hmi.opcua.users import add_user
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.plc import Plc
 from tools.machine import SimulatedMachine
 from tools.project_loading import load
@@ -85,7 +85,7 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
     errors: list[BaseException] = []
     machine.start()
     try:
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         machine.attach(plc)
         plc.open()
         plc.command("start")

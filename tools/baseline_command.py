@@ -36,8 +36,9 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
         raise ConfigError([f"{project.path}:1:1: blocks: expected an AdcToField block "
                            "(function_blocks.acquisition.adc:AdcToField)"])
     name = adc_blocks[0]
+    # The sample count as an override, checked like any --set: the project stays as loaded.
+    project = load(config, [*overrides, f"blocks.{name}.params.baseline_samples={samples}"])
     spec = project.blocks[name]
-    project.blocks[name].params["baseline_samples"] = samples
     simulated = bool(project.section("simulation"))
     clock = make_clock(project, virtual=simulated)
     machine = SimulatedMachine.from_project(project, "static", clock)

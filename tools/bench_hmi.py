@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.plc import Plc
 from tools.chromium import CHROMIUM, chromium_available, launch_chromium
 from tools.machine import SimulatedMachine
@@ -113,7 +113,7 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
     with contextlib.ExitStack() as stack:
         machine.start()
         stack.callback(machine.stop)
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         stack.callback(plc.close)
         machine.attach(plc)
         messages: Callable[[], int] | None = None

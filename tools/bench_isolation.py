@@ -186,7 +186,7 @@ def _run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
     with contextlib.ExitStack() as stack:
         machine.start()
         stack.callback(machine.stop)
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         stack.callback(plc.close)
         machine.attach(plc)
         collect: Callable[[], list[Any]] | None = None

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from hmi.opcua import OpcUaServer, OpcUaSettings
-from io_config.builder import build_plc, make_clock
+from io_config.builder import make_clock
 from runtime.plc import Plc
 from tools.bench_hmi import WATCHDOG_WARN
 from tools.demo_plc import DemoPlc
@@ -138,7 +138,7 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
     with contextlib.ExitStack() as stack:
         machine.start()
         stack.callback(machine.stop)
-        plc = build_plc(project, clock)
+        plc = machine.build_plc()
         stack.callback(plc.close)
         machine.attach(plc)
         client: subprocess.Popen[str] | None = None

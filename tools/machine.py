@@ -19,10 +19,8 @@ clock, because the CANopen driver first waits for the TPDOs owed for the last SY
 from __future__ import annotations
 
 import contextlib
-import math
 import threading
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -33,19 +31,7 @@ from runtime.clock import Clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
 from runtime.task import Task
-
-PAPER = {
-    "helical": {"localization": {"rmse_mm": {"x": 0.9531, "y": 0.8495, "z": 1.1382}}},
-    "rotation": {"localization": {"rmse_deg": {"theta": 1.1449, "phi": 1.0408}}},
-    "jig": {"tracking": {"rmse_mm": {"x": 2.92, "y": 1.72, "z": 1.16}}},
-    "intestine": {"tracking": {"rmse_mm": {"x": 2.24, "y": 2.60}}},
-    "static": {},
-    "resting": {},
-}
-"""Table 1 and section 3.3 of Kim et al. 2020."""
-
-PHI_MIN_THETA_DEG = 5.0
-"""phi is scored only on samples whose true theta is at least this (deg)."""
+from tools.twin.run_scoring import RunRecord, plot_run, score_run
 
 VIRTUAL_TIMEOUT_MS = 500.0
 """Modbus timeout of the simulated devices on the virtual clock (wall ms)."""
@@ -60,23 +46,6 @@ class DriveSimulator(Protocol):
     def start(self) -> object: ...
     def stop(self) -> None: ...
     def positions_counts(self) -> np.ndarray: ...
-
-
-@dataclass
-class _Record:
-    """Per-cycle samples for the report (plain lists: cheap appends on the cycle)."""
-
-    t: list[float] = field(default_factory=list)
-    scored: list[bool] = field(default_factory=list)
-    true_array: list[tuple[float, float, float]] = field(default_factory=list)
-    true_angles: list[tuple[float, float]] = field(default_factory=list)
-    true_global: list[tuple[float, float, float]] = field(default_factory=list)
-    true_ee: list[tuple[float, float]] = field(default_factory=list)
-    est_array: list[tuple[float, float, float]] = field(default_factory=list)
-    est_angles: list[tuple[float, float]] = field(default_factory=list)
-    est_ok: list[bool] = field(default_factory=list)
-    est_global: list[tuple[float, float, float]] = field(default_factory=list)
-    ee: list[tuple[float, float]] = field(default_factory=list)
 
 
 class SimulatedMachine:
@@ -103,9 +72,13 @@ class SimulatedMachine:
         self.clock = clock
         self.sim = project.section("simulation")
         self.scenario_name = scenario or str(self.sim.get("scenario", "static"))
-        self.axis_block = self._block_name("axis_block", "CdprMotionAxis")
-        self.estimator_block = self._block_name("estimator_block", "LmPoseEstimator")
-        self.tracking_block = self._block_name("tracking_block", "TrackingController")
+        from function_blocks.cdpr.motion_axis import CdprMotionAxis
+        from function_blocks.magnetics.lm_block import LmPoseEstimator
+        from function_blocks.tracking.controller import TrackingController
+
+        self.axis_block = self._block_name("axis_block", CdprMotionAxis)
+        self.estimator_block = self._block_name("estimator_block", LmPoseEstimator)
+        self.tracking_block = self._block_name("tracking_block", TrackingController)
         self.geometry = geometry = self._geometry()
         speed = self.sim.get("intestine_speed_mm_s")
         try:
@@ -136,9 +109,12 @@ class SimulatedMachine:
                                  if d.driver.kind in ("canopen", "modbus_drives")])
         self.adc_sim: Any = None
         self.drive_sims: list[DriveSimulator] = []
+        self.device_settings: dict[str, dict[str, Any]] = {}
+        """Per device, the settings that reach the simulators (their OS-assigned ports,
+        relaxed timeouts on the virtual clock); the validated project is not changed."""
         self._stepped: list[Any] = []  # simulators advanced by the harness, not by SYNC
         self._last_step_s: float | None = None
-        self.record = _Record()
+        self.record = RunRecord()
         self.plc: Plc | None = None
         self.threads: list[threading.Thread] = []
         """The simulators' threads (known once :meth:`start` returned)."""
@@ -159,14 +135,14 @@ class SimulatedMachine:
 
     # -- set-up -----------------------------------------------------------------
 
-    def _block_name(self, key: str, class_name: str) -> str:
+    def _block_name(self, key: str, cls: type) -> str:
         name = self.sim.get(key)
         if name is None:
-            found = [b for b, spec in self.project.blocks.items()
-                     if spec.cls.__name__ == class_name]
+            found = [b for b, spec in self.project.blocks.items() if issubclass(spec.cls, cls)]
             if not found:
                 raise ConfigError([f"{self.project.path}:1:1: simulation.{key}: the project "
-                                   f"has no {class_name} block"])
+                                   f"has no {cls.__name__} block (name one with "
+                                   f"simulation.{key})"])
             return found[0]
         if name not in self.project.blocks:
             raise ConfigError([f"{self.project.path}:1:1: simulation.{key}: expected one of "
@@ -180,9 +156,11 @@ class SimulatedMachine:
     def _array(self) -> Any:
         from tools.twin.hall_array import HallArray
 
-        p = self.project.blocks[self.estimator_block].params
-        return HallArray(int(p.get("cols", 5)), int(p.get("rows", 5)),
-                         float(p.get("pitch_mm", 8.0)))
+        spec = self.project.blocks[self.estimator_block]
+        # The block's own defaults for what the project does not set.
+        p = {k: port.default for k, port in spec.cls.ports_of("param").items()}
+        p.update(spec.params)
+        return HallArray(int(p["cols"]), int(p["rows"]), float(p["pitch_mm"]))
 
     def scenario_duration_s(self) -> float:
         """Duration of the selected scenario (s)."""
@@ -198,47 +176,44 @@ class SimulatedMachine:
 
     def _start(self) -> None:
         from tools.sim.modbus_adc import SimulatedAdcModule
+        from tools.sim.simulator_table import DRIVE_SIMULATORS
 
         if self.clock.is_virtual:
             self._relax_timeouts()
         adc_dev = self.project.devices[self.adc_name]
         self.adc_sim = SimulatedAdcModule(adc_dev.settings, "127.0.0.1", 0, self.adc_name)
         port = self.adc_sim.start()
-        adc_dev.settings["host"] = "127.0.0.1"
-        adc_dev.settings["port"] = port
+        self._override(self.adc_name, {"host": "127.0.0.1", "port": port})
         self.adc_sim.set_counts(self.twin.adc_counts())
         for name in self.drive_names:
             dev = self.project.devices[name]
-            sim: DriveSimulator
-            if dev.driver.kind == "canopen":
-                from tools.sim.canopen_drive import SimulatedCanopenDrives
-
-                sim = SimulatedCanopenDrives.from_settings(dev.settings)
-            elif dev.driver.kind == "modbus_drives":
-                from tools.sim.modbus_drive import SimulatedModbusDrives
-
-                modbus = SimulatedModbusDrives(dev.settings, "127.0.0.1", 0, name=name)
-                modbus.start()
-                dev.settings.update(modbus.master_settings())
-                self._stepped.append(modbus)
-                self.drive_sims.append(modbus)
-                continue
-            else:
+            start = DRIVE_SIMULATORS.get(dev.driver.kind)
+            if start is None:
                 raise ConfigError([f"{self.project.path}:1:1: simulation.drive_devices: "
-                                   f"{name!r} uses driver {dev.driver.kind!r}, which has "
-                                   "no simulator"])
-            sim.start()
-            self.drive_sims.append(sim)
+                                   f"{name!r} uses driver {dev.driver.kind!r}, which has no "
+                                   f"simulator (simulated: {sorted(DRIVE_SIMULATORS)})"])
+            started = start(name, dev.settings)
+            self._override(name, started.settings)
+            if started.stepped:
+                self._stepped.append(started.simulator)
+            self.drive_sims.append(started.simulator)
+
+    def _override(self, device: str, settings: dict[str, Any]) -> None:
+        self.device_settings.setdefault(device, {}).update(settings)
 
     def _relax_timeouts(self) -> None:
         """On the virtual clock the simulators share this process's interpreter, so an
         answer may take longer in wall time than a real device's would; a wall-clock
         timeout then would make the run depend on the host's load. Every Modbus
         timeout becomes generous (the PLC clock does not move while it waits)."""
-        for dev in self.project.devices.values():
+        for name, dev in self.project.devices.items():
             if "timeout_ms" in dev.settings:
-                dev.settings["timeout_ms"] = max(float(dev.settings["timeout_ms"]),
-                                                 VIRTUAL_TIMEOUT_MS)
+                self._override(name, {"timeout_ms": max(float(dev.settings["timeout_ms"]),
+                                                        VIRTUAL_TIMEOUT_MS)})
+
+    def build_plc(self) -> Plc:
+        """The project's PLC, its devices pointed at the simulators (after :meth:`start`)."""
+        return build_plc(self.project, self.clock, self.device_settings)
 
     def attach(self, plc: Plc, capture_baseline: bool = True) -> None:
         """Hook the twin into the PLC's cycle and take the baseline without the magnet.
@@ -286,14 +261,14 @@ class SimulatedMachine:
 
     def _capture_baseline(self, blocks: dict[str, Any]) -> None:
         """What an operator does before a run: magnet away, average, save, subtract."""
-        adc = next((b for b in blocks.values() if type(b).__name__ == "AdcToField"), None)
+        from function_blocks.acquisition.adc import AdcToField
+
+        adc = next((b for b in blocks.values() if isinstance(b, AdcToField)), None)
         if adc is None:
             return
         samples = [self.twin.baseline_counts().astype(float) for _ in range(100)]
-        counts = np.mean(samples, axis=0)
-        # Through the calibration the block applies (none when it is disabled).
-        gain, offset = adc.effective_calibration()
-        field_mT = gain * (counts * adc.full_scale_mT / adc.full_scale_counts - offset)
+        # Through the block's own scale and calibration (none when it is disabled).
+        field_mT = adc.calibrated_field_mT(np.mean(samples, axis=0))
         adc.set_param("baseline_mT", field_mT.tolist())
 
     @staticmethod
@@ -362,125 +337,12 @@ class SimulatedMachine:
 
     def report(self) -> dict[str, Any]:
         """Accuracy figures of the run beside the paper's values."""
-        r = self.record
-        out: dict[str, Any] = {"scenario": self.scenario_name,
-                               "paper": PAPER.get(self.scenario_name, {})}
-        if not r.t:
-            return out
-        mask = np.array(r.scored)
-        n = int(mask.sum())
-        ok = np.array(r.est_ok)
-        ta, ea = np.array(r.true_array), np.array(r.est_array)
-        tang, eang = np.array(r.true_angles), np.array(r.est_angles)
-        tg, eg = np.array(r.true_global), np.array(r.est_global)
-        ee, tee = np.array(r.ee), np.array(r.true_ee)
-        loc: dict[str, Any] = {"samples": n, "lost_or_unconverged": int((~ok & mask).sum())}
-        if n:
-            d = ea[mask] - ta[mask]
-            loc["rmse_mm"] = {k: _rms(d[:, i]) for i, k in enumerate("xyz")}
-            dth = eang[mask, 0] - tang[mask, 0]
-            # phi is undefined on the axis: score it only where the axis is tilted.
-            tilted = tang[mask, 0] >= PHI_MIN_THETA_DEG
-            dph = _wrap_deg(eang[mask, 1] - tang[mask, 1])[tilted]
-            loc["rmse_deg"] = {"theta": _rms(dth), "phi": _rms(dph) if len(dph) else None}
-            loc["axis_rmse_deg"] = _rms(_axis_angle_deg(tang[mask], eang[mask]))
-            loc["cramer_rao_mm_deg"] = self._crb(ta[mask], tang[mask])
-            crb = loc["cramer_rao_mm_deg"]
-            rmse = {**loc["rmse_mm"], **loc["rmse_deg"]}
-            loc["efficiency"] = {k: rmse[k] / crb[k] for k in ("x", "y", "z", "theta", "phi")
-                                 if crb.get(k) and rmse.get(k) is not None}
-        out["localization"] = loc
-        trk: dict[str, Any] = {"samples": n}
-        if n:
-            dg = eg[mask] - tg[mask]
-            trk["rmse_mm"] = {"x": _rms(dg[:, 0]), "y": _rms(dg[:, 1]), "z": _rms(dg[:, 2])}
-            trk["max_error_mm"] = float(np.max(np.hypot(dg[:, 0], dg[:, 1])))
-            trk["ee_fk_error_rmse_mm"] = {"x": _rms(ee[mask, 0] - tee[mask, 0]),
-                                          "y": _rms(ee[mask, 1] - tee[mask, 1])}
-        trk["ee_range_mm"] = {"x": [float(ee[:, 0].min()), float(ee[:, 0].max())],
-                              "y": [float(ee[:, 1].min()), float(ee[:, 1].max())]}
-        offset = np.hypot(tg[:, 0] - tee[:, 0], tg[:, 1] - tee[:, 1])
-        trk["array_offset_rms_mm"] = _rms(offset)
-        trk["array_offset_max_mm"] = float(offset[mask].max()) if n else None
-        out["tracking"] = trk
-        out["sensing_area"] = self._sensing_area()
-        return out
-
-    def _crb(self, true_array: np.ndarray,
-             true_angles: np.ndarray) -> dict[str, float | None]:
-        """RMS over the run of the Cramer-Rao bound at the true poses (every 10th)."""
-        from function_blocks.magnetics.cramer_rao import cramer_rao_bound
-        from function_blocks.magnetics.pose import Pose
-
-        # The bound of the very model and array the PLC's estimator fits.
-        estimator = self._est.estimator()
-        model, array = estimator.model, estimator.array
-        noise = float(self.twin.error_model.hall_noise_mT) or 1e-3
-        step = max(1, len(true_array) // 200)
-        bounds = [cramer_rao_bound(model, array, Pose.from_angles(list(pos), th, ph), noise)
-                  for pos, (th, ph) in zip(true_array[::step], true_angles[::step], strict=True)]
-        sq = np.square(bounds)
-        b = np.sqrt(np.mean(sq, axis=0))
-        out: dict[str, float | None] = {
-            k: float(b[i]) for i, k in enumerate(("x", "y", "z", "theta", "phi"))}
-        tilted = true_angles[::step, 0] >= PHI_MIN_THETA_DEG
-        out["phi"] = float(np.sqrt(np.mean(sq[tilted, 4]))) if tilted.any() else None
-        return out
-
-    def _sensing_area(self) -> dict[str, Any]:
-        """The area the robot can put the array under: its workspace polygon's box."""
-        geom = self.geometry
-        from function_blocks.cdpr.kinematics import in_workspace
-
-        xs = np.linspace(-500, 500, 201)
-        inside = [(x, y) for x in xs for y in xs if in_workspace(geom, np.array([x, y]))]
-        arr = np.array(inside) if inside else np.zeros((1, 2))
-        return {"x_mm": [float(arr[:, 0].min()), float(arr[:, 0].max())],
-                "y_mm": [float(arr[:, 1].min()), float(arr[:, 1].max())],
-                "paper_mm": [-70.0, 70.0]}
+        return score_run(self.record, self.scenario_name, self._est,
+                         float(self.twin.error_model.hall_noise_mT), self.geometry)
 
     def plot(self, path: str) -> None:
-        """Draw the paper's Figure 14: true path, estimate and EE path, seen from above."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        r = self.record
-        tg, eg, ee = np.array(r.true_global), np.array(r.est_global), np.array(r.ee)
-        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.5),
-                                      gridspec_kw={"width_ratios": [1.2, 1]})
-        ax.plot(tg[:, 0], tg[:, 1], "k-", lw=2.5, label="true magnet path")
-        ax.plot(eg[:, 0], eg[:, 1], "r-", lw=1.0, label="estimate: FK(EE) + pose")
-        ax.plot(ee[:, 0], ee[:, 1], "b--", lw=1.0, label="EE (array centre), FK of drives")
-        wp = getattr(self.plan, "waypoints_mm", None)
-        if wp is not None and len(wp):
-            w = np.asarray(wp)
-            ax.plot(w[:, 0], w[:, 1], "o", mfc="none", mec="gray", label="waypoints")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [mm]")
-        ax.set_ylabel("y [mm]")
-        ax.set_title(f"scenario {self.scenario_name}: paths seen from above")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
-        t = np.array(r.t)
-        err = np.hypot(eg[:, 0] - tg[:, 0], eg[:, 1] - tg[:, 1])
-        off = np.hypot(tg[:, 0] - ee[:, 0], tg[:, 1] - ee[:, 1])
-        ax2.plot(t, err, "r-", lw=0.8, label="|estimate - truth| (xy)")
-        ax2.plot(t, off, "b-", lw=0.8, alpha=0.6, label="|magnet - array centre| (xy)")
-        ax2.axhline(3.0, color="gray", ls=":", label="3 mm deadband")
-        ax2.set_xlabel("t [s]")
-        ax2.set_ylabel("mm")
-        ax2.set_ylim(0, max(6.0, float(np.percentile(off, 99)) * 1.2))
-        ax2.grid(True, alpha=0.3)
-        ax2.legend(loc="upper right", fontsize=8)
-        rep = self.report()
-        rm = rep.get("tracking", {}).get("rmse_mm")
-        if rm:
-            ax2.set_title(f"RMSE x {rm['x']:.2f} mm, y {rm['y']:.2f} mm")
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        """Draw the paper's Figure 14 of this run (PNG at ``path``)."""
+        plot_run(self.record, self.plan, self.scenario_name, self.report(), path)
 
     def stop(self) -> None:
         """Stop the simulators (idempotent)."""
@@ -505,7 +367,7 @@ def running_plc(project: Project, clock: Clock, machine: SimulatedMachine | None
     try:
         if machine is not None:
             machine.start()
-        plc = build_plc(project, clock)
+        plc = build_plc(project, clock) if machine is None else machine.build_plc()
         if machine is not None:
             machine.attach(plc, capture_baseline)
         yield plc
@@ -522,21 +384,3 @@ _ERROR_KEYS = {
     "anchor_sigma_mm": "anchor_sigma_mm", "drum_radius_error_pct": "drum_radius_rel",
 }
 
-
-def _rms(x: np.ndarray) -> float:
-    return float(math.sqrt(float(np.mean(np.square(x))))) if len(x) else float("nan")
-
-
-def _wrap_deg(d: np.ndarray) -> np.ndarray:
-    out: np.ndarray = (d + 180.0) % 360.0 - 180.0
-    return out
-
-
-def _axis_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    def vec(angles: np.ndarray) -> np.ndarray:
-        th, ph = np.radians(angles[:, 0]), np.radians(angles[:, 1])
-        return np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=1)
-
-    dots = np.clip(np.sum(vec(a) * vec(b), axis=1), -1.0, 1.0)
-    out: np.ndarray = np.degrees(np.arccos(dots))
-    return out

@@ -202,6 +202,22 @@ class AdcToField(FunctionBlock):
             raise ValueError("the channel count is not known yet (block not wired)")
         return self._gain.copy(), self._offset.copy()
 
+    def calibrated_field_mT(self, counts: np.ndarray) -> np.ndarray:
+        """Counts to field through this block's scale and calibration, before the baseline.
+
+        ``gain * (counts * full_scale_mT / full_scale_counts - offset_mT)``, shape (n,)
+        mT: what a baseline captured from ``counts`` would be (``plc baseline`` and the
+        simulated machine's start-up baseline).
+
+        Raises
+        ------
+        ValueError
+            Before the channel count is known.
+        """
+        gain, offset = self.effective_calibration()
+        field: np.ndarray = gain * (np.asarray(counts, dtype=float) * self._scale_mT - offset)
+        return field
+
     def on_param_changed(self, key: str) -> None:
         """Re-derive the scaled per-channel arrays; refuse a wrong-length array.
 
