@@ -389,3 +389,23 @@ blocks:
     assert "div.st:8: division by zero" in fault["message"], fault
     values = [int(r["q"]) for r in _trace_rows(trace)]
     assert values[:20] == [7] * 20 and set(values[21:]) == {-1}
+
+
+def test_the_same_stop_delivered_twice_is_one_stop(tmp_path: Path) -> None:
+    # `timeout` (or a shell) forwards the SIGTERM it got itself: the PLC sees two at once.
+    report = tmp_path / "r.json"
+    proc = subprocess.Popen([*PLC, "run", str(DEMO), "--report", str(report), "--no-hmi"],
+                            cwd=ROOT, env=_env(tmp_path), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_stderr(proc, "t=")
+        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=START_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    assert "interrupted" not in err
+    assert json.loads(report.read_text())["stopped_by"] == "SIGTERM"

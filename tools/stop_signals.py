@@ -2,19 +2,24 @@
 
 All three end a run the same way as Ctrl-C: the PLC finishes its cycle, takes its
 safe state, and the command writes its report and closes its trace. ``systemd`` and
-``docker stop`` send SIGTERM; closing the terminal sends SIGHUP. A second signal
-while the first is being handled raises ``KeyboardInterrupt``, which still closes the
-PLC (safe state) on its way out but skips the report.
+``docker stop`` send SIGTERM; closing the terminal sends SIGHUP. A second signal more
+than a second after the first raises ``KeyboardInterrupt``, which still closes the PLC
+(safe state) on its way out but skips the report; one within that second is the same
+stop delivered twice (``timeout`` forwards the SIGTERM it got to its child).
 """
 
 from __future__ import annotations
 
 import signal
 import threading
+import time
 from types import FrameType, TracebackType
 from typing import Any, Protocol
 
 STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+DUPLICATE_WINDOW_S = 1.0
+"""A second stop signal within this time of the first is the same stop (s)."""
 
 
 class Stoppable(Protocol):
@@ -35,6 +40,7 @@ class StopSignals:
 
     def __init__(self) -> None:
         self.received: signal.Signals | None = None
+        self._received_at = 0.0
         self._target: Stoppable | None = None
         self._previous: dict[signal.Signals, Any] = {}
 
@@ -51,8 +57,13 @@ class StopSignals:
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.received is not None:
+            # The same stop delivered twice at once (``timeout`` or a shell forwarding
+            # the signal it got itself) is one stop; an operator's second one cuts it.
+            if time.monotonic() - self._received_at < DUPLICATE_WINDOW_S:
+                return
             raise KeyboardInterrupt
         self.received = signal.Signals(signum)
+        self._received_at = time.monotonic()
         if self._target is not None:
             self._target.request_stop()
 
