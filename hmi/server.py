@@ -13,12 +13,9 @@ Example
 
 from __future__ import annotations
 
-import asyncio
 import logging
-import threading
 from collections.abc import Awaitable, Callable, Iterable, Mapping
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 from aiohttp import web
@@ -26,6 +23,7 @@ from aiohttp import web
 from hmi.api import HmiApi, error_response
 from hmi.auth import network_exposure_problem, resolve_token
 from hmi.layout import HmiLayout
+from hmi.loop_thread import LoopThreadServer
 from hmi.origin_policy import WILDCARD_HOSTS, OriginPolicy
 from hmi.plc_view import PlcView
 from hmi.request_log import install_bad_request_filter
@@ -40,7 +38,6 @@ STATIC_DIR = Path(__file__).with_name("static")
 DEFAULT_STREAM_HZ = 10.0
 """Live stream rate unless told otherwise (messages per second)."""
 START_TIMEOUT_S = 10.0
-STOP_TIMEOUT_S = 10.0
 
 _SECURITY_HEADERS = {
     "X-Content-Type-Options": "nosniff",
@@ -52,7 +49,7 @@ _SECURITY_HEADERS = {
 }
 
 
-class HmiServer:
+class HmiServer(LoopThreadServer):
     """Web HMI of one PLC.
 
     Parameters
@@ -98,6 +95,7 @@ class HmiServer:
         problem = network_exposure_problem(host, token)
         if problem is not None:
             raise PlcError(problem)
+        super().__init__("the HMI server", "hmi-server", START_TIMEOUT_S)
         self._plc = plc
         self.layout = layout if isinstance(layout, HmiLayout) else HmiLayout.from_dict(layout)
         self.host = host
@@ -109,12 +107,7 @@ class HmiServer:
         self._api = HmiApi(plc, self.layout, self.token)
         self.stream = StreamHub(plc, self.layout.names(), rate_hz=stream_hz,
                                 max_clients=self.layout.max_clients)
-        self._port: int | None = None
-        self._thread: threading.Thread | None = None
-        self._loop: asyncio.AbstractEventLoop | None = None
         self._runner: web.AppRunner | None = None
-        self._ready = threading.Event()
-        self._start_error: BaseException | None = None
 
     @property
     def port(self) -> int:
@@ -133,11 +126,6 @@ class HmiServer:
             "::1" if self.host == "::" else "127.0.0.1")
         host = f"[{host}]" if ":" in host else host
         return f"http://{host}:{self.port}/"
-
-    @property
-    def running(self) -> bool:
-        """Whether the server thread is up and listening."""
-        return self._port is not None and self._thread is not None and self._thread.is_alive()
 
     def describe(self) -> dict[str, Any]:
         """``{"url", "port", "host", "token"}`` (what a communication process reports)."""
@@ -162,77 +150,11 @@ class HmiServer:
         runtime.errors.PlcError
             Already started, or the address cannot be bound (in use, not local, ...).
         """
-        if self._thread is not None:
-            raise PlcError("the HMI server is already started")
-        self._ready.clear()
-        self._start_error = None
-        self._thread = threading.Thread(target=self._serve, name="hmi-server", daemon=True)
-        self._thread.start()
-        if not self._ready.wait(START_TIMEOUT_S):
-            self.stop()
-            raise PlcError(f"the HMI server did not start within {START_TIMEOUT_S} s")
-        if self._start_error is not None:
-            error = self._start_error
-            self._thread.join(STOP_TIMEOUT_S)
-            self._thread = None
-            raise PlcError(
-                f"the HMI cannot listen on {self.host}:{self._requested_port}: {error}"
-            ) from error
+        super().start()
         _log.info("HMI listening on %s", self.url)
 
-    def stop(self) -> None:
-        """Close every connection, stop the thread and release the socket; idempotent."""
-        loop, thread = self._loop, self._thread
-        if loop is not None and thread is not None and thread.is_alive():
-            future = asyncio.run_coroutine_threadsafe(self._shutdown(), loop)
-            try:
-                future.result(STOP_TIMEOUT_S)
-            except Exception:
-                _log.exception("HMI server did not shut down cleanly")
-            loop.call_soon_threadsafe(loop.stop)
-        if thread is not None:
-            thread.join(STOP_TIMEOUT_S)
-        self._thread = None
-        self._port = None
-
-    def __enter__(self) -> HmiServer:
-        self.start()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.stop()
-
-    def _serve(self) -> None:
-        """Body of the server thread: own event loop, run until stop()."""
-        loop = asyncio.new_event_loop()
-        self._loop = loop
-        try:
-            try:
-                loop.run_until_complete(self._startup())
-            except BaseException as err:  # handed to start(), which raises it
-                self._start_error = err
-                loop.run_until_complete(self._shutdown())
-                return
-            finally:
-                self._ready.set()
-            loop.run_forever()
-        finally:
-            # Handlers still finishing (pages that left during the shutdown) end here,
-            # not as "Task was destroyed but it is pending" when the loop closes.
-            pending = asyncio.all_tasks(loop)
-            for task in pending:
-                task.cancel()
-            if pending:
-                loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
-            loop.run_until_complete(loop.shutdown_asyncgens())
-            loop.run_until_complete(loop.shutdown_default_executor())
-            loop.close()
-            self._loop = None
+    def _cannot_start(self, error: BaseException) -> str:
+        return f"the HMI cannot listen on {self.host}:{self._requested_port}: {error}"
 
     async def _startup(self) -> None:
         install_bad_request_filter()

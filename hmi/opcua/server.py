@@ -18,15 +18,14 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
-import threading
 import time
 from datetime import UTC, datetime
-from types import TracebackType
 from typing import Any
 
 from asyncua import Node, Server, ua
 from asyncua.common.callback import CallbackType
 
+from hmi.loop_thread import LoopThreadServer
 from hmi.opcua.access import (
     PlcAttributeService,
     PlcPermissions,
@@ -45,7 +44,6 @@ from runtime.errors import PlcError
 _log = logging.getLogger(__name__)
 
 START_TIMEOUT_S = 20.0
-STOP_TIMEOUT_S = 10.0
 
 METHODS: dict[str, PlcCommand] = {
     "Start": PlcCommand.START,
@@ -65,7 +63,7 @@ FAULT_EVENT_TYPE = "PlcFaultEventType"
 """Browse name of the event type of PLC faults (a BaseEventType with fault fields)."""
 
 
-class OpcUaServer:
+class OpcUaServer(LoopThreadServer):
     """OPC UA server of one PLC.
 
     Parameters
@@ -85,16 +83,12 @@ class OpcUaServer:
         self._view = view
         self.settings = settings
         self._users = UserBook.load(settings.users_file) if settings.users_file else None
-        self._port: int | None = None
-        self._thread: threading.Thread | None = None
-        self._loop: asyncio.AbstractEventLoop | None = None
+        super().__init__("the OPC UA server", "opcua-server", START_TIMEOUT_S)
         self._server: Server | None = None
         self._nodes: PlcNodes | None = None
         self._updater: asyncio.Task[None] | None = None
         self._fault_event: Any = None
         self._alarms = FaultAlarms(view)
-        self._ready = threading.Event()
-        self._start_error: BaseException | None = None
         self._published: dict[ua.NodeId, tuple[Any, int]] = {}
         self._seen_faults: set[tuple[Any, ...]] = set()
         self.updates = 0
@@ -125,11 +119,6 @@ class OpcUaServer:
             raise PlcError("the OPC UA server is not running: call start() first")
         return self._nodes.namespace_index
 
-    @property
-    def running(self) -> bool:
-        """Whether the server thread is up and listening."""
-        return self._port is not None and self._thread is not None and self._thread.is_alive()
-
     def start(self) -> None:
         """Build the address space, listen, and start copying snapshots; return once up.
 
@@ -138,70 +127,12 @@ class OpcUaServer:
         runtime.errors.PlcError
             Already started, or the address cannot be bound (in use, not local, ...).
         """
-        if self._thread is not None:
-            raise PlcError("the OPC UA server is already started")
-        self._ready.clear()
-        self._start_error = None
-        self._thread = threading.Thread(target=self._serve, name="opcua-server", daemon=True)
-        self._thread.start()
-        if not self._ready.wait(START_TIMEOUT_S):
-            self.stop()
-            raise PlcError(f"the OPC UA server did not start within {START_TIMEOUT_S} s")
-        if self._start_error is not None:
-            error = self._start_error
-            self._thread.join(STOP_TIMEOUT_S)
-            self._thread = None
-            raise PlcError(f"the OPC UA server cannot start on {self.settings.host}:"
-                           f"{self.settings.port}: {error}") from error
+        super().start()
         _log.info("OPC UA server listening on %s", self.url)
 
-    def stop(self) -> None:
-        """Close every session, stop the thread and release the socket; idempotent."""
-        loop, thread = self._loop, self._thread
-        if loop is not None and thread is not None and thread.is_alive():
-            future = asyncio.run_coroutine_threadsafe(self._shutdown(), loop)
-            try:
-                future.result(STOP_TIMEOUT_S)
-            except Exception:
-                _log.exception("OPC UA server did not shut down cleanly")
-            loop.call_soon_threadsafe(loop.stop)
-        if thread is not None:
-            thread.join(STOP_TIMEOUT_S)
-        self._thread = None
-        self._port = None
-
-    def __enter__(self) -> OpcUaServer:
-        self.start()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.stop()
-
-    # -- the server thread ---------------------------------------------------------
-
-    def _serve(self) -> None:
-        loop = asyncio.new_event_loop()
-        self._loop = loop
-        try:
-            try:
-                loop.run_until_complete(self._startup())
-            except BaseException as err:  # handed to start(), which raises it
-                self._start_error = err
-                loop.run_until_complete(self._shutdown())
-                return
-            finally:
-                self._ready.set()
-            loop.run_forever()
-        finally:
-            loop.run_until_complete(loop.shutdown_asyncgens())
-            loop.run_until_complete(loop.shutdown_default_executor())
-            loop.close()
-            self._loop = None
+    def _cannot_start(self, error: BaseException) -> str:
+        return (f"the OPC UA server cannot start on {self.settings.host}:"
+                f"{self.settings.port}: {error}")
 
     async def _startup(self) -> None:
         s = self.settings
