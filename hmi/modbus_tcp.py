@@ -107,10 +107,24 @@ class MbapServer:
                     if len(buf) < 6 + length:
                         break
                     pdu, buf = buf[7:6 + length], buf[6 + length:]
-                    reply = self.handler(unit, pdu)
+                    reply = self.reply(tid, unit, pdu)
                     if reply is None:
                         continue
                     try:
-                        conn.sendall(struct.pack(">HHHB", tid, 0, len(reply) + 1, unit) + reply)
+                        conn.sendall(reply)
                     except OSError:
                         return
+
+    def reply(self, tid: int, unit: int, pdu: bytes) -> bytes | None:
+        """The whole response frame (MBAP header + PDU) to one request, or None.
+
+        Calls the handler; a server that must shape the header itself (a simulator
+        answering with a wrong transaction id) overrides this.
+        """
+        body = self.handler(unit, pdu)
+        return None if body is None else frame(tid, unit, body)
+
+
+def frame(tid: int, unit: int, pdu: bytes) -> bytes:
+    """An MBAP frame: transaction id, protocol 0, length, unit id, then the PDU."""
+    return struct.pack(">HHHB", tid, 0, len(pdu) + 1, unit) + pdu

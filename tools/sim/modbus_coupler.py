@@ -9,12 +9,13 @@ project's ``modbus`` device.
 
 from __future__ import annotations
 
-import socket
 import struct
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
+
+from hmi.modbus_tcp import MbapServer, frame
 
 Tamper = Callable[[int, int, int, bytes], tuple[int, int, int, bytes]]
 """``(transaction id, unit id, function code, data) -> the same, as sent``."""
@@ -60,16 +61,8 @@ class SimulatedIoCoupler:
         self.silent: set[int] = set()
         """Unit ids that get no answer (a cut line, a unit switched off)."""
         self.lock = threading.Lock()
-        self._sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        self._sock.bind((host, port))
-        self._sock.listen(4)
-        self._sock.settimeout(0.05)
-        self.port = int(self._sock.getsockname()[1])
-        self._stop = threading.Event()
-        self._threads: list[threading.Thread] = []
-        self._accept = threading.Thread(target=self._serve, name="sim-io-coupler", daemon=True)
-        self._accept.start()
+        self._server = _CouplerServer(self, host, port)
+        self.port = self._server.start()
 
     @classmethod
     def for_settings(cls, settings: Mapping[str, Any], host: str = "127.0.0.1",
@@ -81,50 +74,8 @@ class SimulatedIoCoupler:
         return cls(tuple(sorted(units)), host, port)
 
     def close(self) -> None:
-        self._stop.set()
-        self._accept.join(2.0)
-        for t in self._threads:
-            t.join(2.0)
-        self._sock.close()
-
-    def _serve(self) -> None:
-        while not self._stop.is_set():
-            try:
-                conn, _ = self._sock.accept()
-            except TimeoutError:
-                continue
-            except OSError:
-                return
-            t = threading.Thread(target=self._connection, args=(conn,),
-                                 name="sim-io-coupler-conn", daemon=True)
-            self._threads.append(t)
-            t.start()
-
-    def _connection(self, conn: socket.socket) -> None:
-        conn.settimeout(0.05)
-        buf = b""
-        with conn:
-            while not self._stop.is_set():
-                try:
-                    chunk = conn.recv(512)
-                except TimeoutError:
-                    continue
-                except OSError:
-                    return
-                if not chunk:
-                    return
-                buf += chunk
-                while len(buf) >= 7:
-                    tid, _proto, length, unit = struct.unpack(">HHHB", buf[:7])
-                    if len(buf) < 6 + length:
-                        break
-                    pdu, buf = buf[7:6 + length], buf[6 + length:]
-                    reply = self._answer(tid, unit, pdu)
-                    if reply is not None:
-                        try:
-                            conn.sendall(reply)
-                        except OSError:
-                            return
+        """Stop serving (idempotent)."""
+        self._server.stop()
 
     def _answer(self, tid: int, unit_id: int, pdu: bytes) -> bytes | None:
         with self.lock:
@@ -138,8 +89,7 @@ class SimulatedIoCoupler:
                 fc |= 0x80
             if self.tamper is not None:
                 tid, unit_id, fc, data = self.tamper(tid, unit_id, fc, data)
-        body = bytes((fc,)) + data
-        return struct.pack(">HHHB", tid, 0, len(body) + 1, unit_id) + body
+        return frame(tid, unit_id, bytes((fc,)) + data)
 
     @staticmethod
     def _execute(unit: Unit, fc: int, args: bytes) -> bytes:
@@ -180,3 +130,14 @@ def run_coupler_simulator(settings: Mapping[str, Any], host: str, port: int,
         stop_event.wait()
     finally:
         coupler.close()
+
+
+class _CouplerServer(MbapServer):
+    """The shared MBAP framing, with the coupler shaping each whole reply (tamper)."""
+
+    def __init__(self, coupler: SimulatedIoCoupler, host: str, port: int) -> None:
+        super().__init__(lambda unit, pdu: None, host, port)
+        self._coupler = coupler
+
+    def reply(self, tid: int, unit: int, pdu: bytes) -> bytes | None:
+        return self._coupler._answer(tid, unit, pdu)
