@@ -25,19 +25,11 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from io_config.builder import make_clock
-from runtime.plc import Plc
+from tools.bench_window import KEYS, measure_window, simulated_plc
 from tools.chromium import CHROMIUM, chromium_available, launch_chromium
-from tools.machine import SimulatedMachine
-from tools.project_loading import load
 
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
-KEYS = ("p50", "p99", "max")
 PAGE_TIMEOUT_MS = 20_000
-
-
-def _pick(stats: dict[str, Any]) -> dict[str, float]:
-    return {k: float(stats[k]) for k in KEYS}
 
 
 @contextlib.contextmanager
@@ -102,20 +94,9 @@ def _websocket_client(url: str) -> Iterator[Callable[[], int]]:
 
 def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
               use_browser: bool, config: Path, overrides: list[str]) -> dict[str, Any]:
-    project = load(str(config), overrides)
-    clock = make_clock(project, virtual=False)
-    machine = SimulatedMachine.from_project(project, scenario, clock)
-    if machine is None:
-        raise ValueError(f"{config} has no simulation section")
-    plc: Plc | None = None
-    server: Any = None
     out: dict[str, Any] = {}
     with contextlib.ExitStack() as stack:
-        machine.start()
-        stack.callback(machine.stop)
-        plc = machine.build_plc()
-        stack.callback(plc.close)
-        machine.attach(plc)
+        project, plc = stack.enter_context(simulated_plc(str(config), overrides, scenario))
         messages: Callable[[], int] | None = None
         if with_hmi:
             from hmi.auth import resolve_token
@@ -133,48 +114,15 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
         # Opened only now: an opened PLC that does not cycle while the browser starts
         # would starve the drives of SYNC and make them fault before the first cycle.
         plc.open()
-        # run() autostarts only when it opens the PLC itself; start at the first cycle.
-        plc.command("start")
-        task = plc.tasks[0]
-        counted: dict[str, int] = {}
-
-        def start_counting(p: Plc) -> None:
-            # Called on the cycle thread between cycles, once the warm-up is over.
-            if not counted:
-                task.exec_stats.reset()
-                task.lateness_stats.reset()
-                counted["cycles"] = task.cycles
-                counted["overruns"] = task.overruns
-                counted["watchdog_trips"] = task.watchdog_trips
-                counted["faults"] = len(p.faults)
-                counted["messages"] = messages() if messages is not None else 0
-
-        plc.run(warmup_s + duration_s, start_counting, warmup_s)
-        out = {
-            "cycles": task.cycles - counted.get("cycles", 0),
-            "exec_ms": _pick(task.exec_stats.as_dict()),
-            "lateness_ms": _pick(task.lateness_stats.as_dict()),
-            "overruns": task.overruns - counted.get("overruns", 0),
-            "watchdog_trips": task.watchdog_trips - counted.get("watchdog_trips", 0),
-            "plc_state": plc.state.value,
-            "faults_in_warmup": _fault_counts(plc, 0, counted.get("faults", 0)),
-            "faults": _fault_counts(plc, counted.get("faults", 0), None),
-        }
-        if messages is not None and server is not None:
-            out["stream_messages"] = messages() - counted.get("messages", 0)
+        at_window: list[int] = []
+        out = measure_window(plc, warmup_s, duration_s,
+                             None if messages is None else lambda: at_window.append(messages()))
+        if messages is not None:
+            out["stream_messages"] = messages() - (at_window[0] if at_window else 0)
             from hmi.server import DEFAULT_STREAM_HZ
 
             out["stream_hz"] = DEFAULT_STREAM_HZ
     return out
-
-
-def _fault_counts(plc: Plc, first: int, end: int | None) -> dict[str, int]:
-    """``"source code severity" -> count`` of ``plc.faults[first:end]``."""
-    counts: dict[str, int] = {}
-    for fault in plc.faults[first:end]:
-        key = f"{fault.source} {fault.code} {fault.severity.name}"
-        counts[key] = counts.get(key, 0) + 1
-    return counts
 
 
 WATCHDOG_WARN = "plc.watchdog_reaction=warn"

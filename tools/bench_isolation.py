@@ -39,9 +39,8 @@ from typing import Any
 
 from io_config.builder import build_plc, make_clock
 from runtime.errors import DriverError
-from runtime.plc import Plc
-from tools.bench_hmi import CAPSULE, KEYS, WATCHDOG_WARN, _fault_counts, _pick
-from tools.machine import SimulatedMachine
+from tools.bench_hmi import CAPSULE, WATCHDOG_WARN
+from tools.bench_window import KEYS, measure_window, simulated_plc
 from tools.project_loading import load
 
 LOAD_READY_TIMEOUT_S = 60.0
@@ -177,18 +176,10 @@ def _run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
 
     if case is Case.CHROMIUM and not chromium_available():
         return {"skipped": "Chromium or Playwright missing"}
-    project = load(str(config), [*overrides, f"hmi.max_clients={STREAM_CLIENTS + 10}"])
-    clock = make_clock(project, virtual=False)
-    machine = SimulatedMachine.from_project(project, scenario, clock)
-    if machine is None:
-        raise ValueError(f"{config} has no simulation section")
     out: dict[str, Any] = {}
     with contextlib.ExitStack() as stack:
-        machine.start()
-        stack.callback(machine.stop)
-        plc = machine.build_plc()
-        stack.callback(plc.close)
-        machine.attach(plc)
+        project, plc = stack.enter_context(simulated_plc(
+            str(config), [*overrides, f"hmi.max_clients={STREAM_CLIENTS + 10}"], scenario))
         collect: Callable[[], list[Any]] | None = None
         host: CommProcessHost | None = None
         if case in (Case.CHROMIUM, Case.WEBSOCKET_50):
@@ -217,32 +208,9 @@ def _run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
                 if attempt == OPEN_ATTEMPTS:
                     raise
                 time.sleep(1.0)
-        out["open_attempts"] = attempt
-        plc.command("start")
-        task = plc.tasks[0]
-        counted: dict[str, int] = {}
-
-        def start_counting(p: Plc) -> None:
-            # Called on the cycle thread between cycles, once the warm-up is over.
-            if not counted:
-                task.exec_stats.reset()
-                task.lateness_stats.reset()
-                counted.update(cycles=task.cycles, overruns=task.overruns,
-                               watchdog_trips=task.watchdog_trips, faults=len(p.faults))
-
-        plc.run(warmup_s + duration_s, start_counting, warmup_s)
-        out = {**out,
-            "cycles": task.cycles - counted.get("cycles", 0),
-            "exec_ms": _pick(task.exec_stats.as_dict()),
-            "lateness_ms": _pick(task.lateness_stats.as_dict()),
-            "overruns": task.overruns - counted.get("overruns", 0),
-            "watchdog_trips": task.watchdog_trips - counted.get("watchdog_trips", 0),
-            "plc_state": plc.state.value,
-            "faults": _fault_counts(plc, counted.get("faults", 0), None),
-            "faults_in_warmup": _fault_counts(plc, 0, counted.get("faults", 0)),
-            "realtime": {k: v for k, v in plc.realtime_report.as_dict().items()
-                         if k != "messages"},
-        }
+        out = {"open_attempts": attempt, **measure_window(plc, warmup_s, duration_s),
+               "realtime": {k: v for k, v in plc.realtime_report.as_dict().items()
+                            if k != "messages"}}
         if collect is not None:
             out["load_result"] = collect()
         if host is not None:

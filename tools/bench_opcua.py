@@ -26,19 +26,11 @@ from pathlib import Path
 from typing import Any
 
 from hmi.opcua import OpcUaServer, OpcUaSettings
-from io_config.builder import make_clock
-from runtime.plc import Plc
 from tools.bench_hmi import WATCHDOG_WARN
+from tools.bench_window import KEYS, measure_window, simulated_plc
 from tools.demo_plc import DemoPlc
-from tools.machine import SimulatedMachine
-from tools.project_loading import load
 
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
-KEYS = ("p50", "p99", "max")
-
-
-def _pick(stats: dict[str, Any]) -> dict[str, float]:
-    return {k: round(float(stats[k]), 3) for k in KEYS}
 
 
 async def _read_rates(url: str, nodeids: list[Any], seconds: float) -> dict[str, float]:
@@ -130,17 +122,10 @@ def _client_result(proc: subprocess.Popen[str]) -> dict[str, Any]:
 
 def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
               publish_ms: float) -> dict[str, Any]:
-    project = load(str(CAPSULE), [WATCHDOG_WARN])
-    clock = make_clock(project, virtual=False)
-    machine = SimulatedMachine.from_project(project, "intestine", clock)
-    assert machine is not None
     out: dict[str, Any] = {}
     with contextlib.ExitStack() as stack:
-        machine.start()
-        stack.callback(machine.stop)
-        plc = machine.build_plc()
-        stack.callback(plc.close)
-        machine.attach(plc)
+        project, plc = stack.enter_context(simulated_plc(str(CAPSULE), [WATCHDOG_WARN],
+                                                         "intestine"))
         client: subprocess.Popen[str] | None = None
         if with_opcua:
             from hmi.comm_process import CommProcessHost, ServerSpec
@@ -158,30 +143,17 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
                 _subscriber(url, sorted(plc.variable_info()), items, publish_ms))
             out["snapshot_interval_ms"] = snapshot_s * 1e3
         plc.open()
-        plc.command("start")
-        task = plc.tasks[0]
-        counted: dict[str, int] = {}
 
-        def start_counting(p: Plc) -> None:
-            if not counted:
-                task.exec_stats.reset()
-                task.lateness_stats.reset()
-                counted["cycles"] = task.cycles
-                counted["overruns"] = task.overruns
-                if client is not None:
-                    assert client.stdin is not None
-                    client.stdin.write("count\n")
-                    client.stdin.flush()
+        def count_from_now() -> None:
+            if client is not None:
+                assert client.stdin is not None
+                client.stdin.write("count\n")
+                client.stdin.flush()
 
-        plc.run(warmup_s + duration_s, start_counting, warmup_s)
-        out.update({
-            "cycles": task.cycles - counted.get("cycles", 0),
-            "exec_ms": _pick(task.exec_stats.as_dict()),
-            "lateness_ms": _pick(task.lateness_stats.as_dict()),
-            "overruns": task.overruns - counted.get("overruns", 0),
-            "plc_state": plc.state.value,
-            "fault_codes": sorted({f"{f.source} {f.code}" for f in plc.faults}),
-        })
+        window = measure_window(plc, warmup_s, duration_s, count_from_now)
+        out.update({k: window[k] for k in ("cycles", "exec_ms", "lateness_ms", "overruns",
+                                           "plc_state")})
+        out["fault_codes"] = sorted({f"{f.source} {f.code}" for f in plc.faults})
         if client is not None:
             out["monitored_items"] = items
             out["publish_ms"] = publish_ms
