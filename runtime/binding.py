@@ -7,6 +7,7 @@ lookups by name.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -105,7 +106,10 @@ class BlockCall:
         d = self.block.__dict__
         for b in self._finite:
             value = d[b.port]
-            if not bool(np.all(np.isfinite(value))):
+            # A scalar is checked without a numpy call (microseconds on the cycle).
+            finite = (math.isfinite(value) if isinstance(value, float)
+                      else bool(np.all(np.isfinite(value))))
+            if not finite:
                 names = ", ".join(v.name for v in b.variables if v.finite)
                 raise NonFiniteOutputError(
                     f"block {self.block.name} wrote a non-finite value to output {b.port} "

@@ -161,6 +161,8 @@ class Plc:
         self.sink.report(fault)
 
     def _handle_faults(self) -> None:
+        if not self.sink:
+            return  # the common case, several times a tick: nothing to drain
         worst: Severity | None = None
         for fault in self.sink.drain():
             if not fault.time_s:

@@ -9,6 +9,7 @@ status. Waits are bounded waits for a state, never timing assertions.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -221,23 +222,37 @@ def _wait_stderr(proc: subprocess.Popen[str], needle: str) -> str:
     pytest.fail(f"never saw {needle!r} on stderr: {seen}{proc.communicate()[1]}")
 
 
+@contextlib.contextmanager
+def running(tmp_path: Path, args: list[str], ready: str) -> Iterator[subprocess.Popen[str]]:
+    """``plc ARGS`` as a subprocess, yielded once ``ready`` shows on stderr; killed and
+    reaped on leaving if it has not ended."""
+    proc = subprocess.Popen([*PLC, *args], cwd=ROOT, env=_env(tmp_path),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_stderr(proc, ready)
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+
+
+def _stop(proc: subprocess.Popen[str], *signals: signal.Signals) -> str:
+    """Send ``signals`` and wait for the end; returns stderr."""
+    for sig in signals:
+        proc.send_signal(sig)
+    return proc.communicate(timeout=START_S)[1]
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT],
                          ids=lambda s: s.name)
 def test_stop_signal_ends_a_real_time_run_like_ctrl_c(tmp_path: Path,
                                                      sig: signal.Signals) -> None:
     report, trace = tmp_path / "r.json", tmp_path / "t.csv"
-    proc = subprocess.Popen(
-        [*PLC, "run", str(DEMO), "--report", str(report), "--trace", str(trace),
-         "--no-hmi"], cwd=ROOT, env=_env(tmp_path), stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True)
-    try:
-        _wait_stderr(proc, "t=")  # the first progress line: cycles are running
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=START_S)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+    # The first progress line ("t=") says cycles are running.
+    with running(tmp_path, ["run", str(DEMO), "--report", str(report), "--trace", str(trace),
+                            "--no-hmi"], "t=") as proc:
+        err = _stop(proc, sig)
     assert proc.returncode == 0, err
     assert f"{sig.name} received" in err and "Traceback" not in err
     data = json.loads(report.read_text())
@@ -253,18 +268,10 @@ def test_stop_signal_ends_a_real_time_run_like_ctrl_c(tmp_path: Path,
 def test_sigterm_on_the_capsule_machine_quick_stops_and_disables_the_drives(
         tmp_path: Path) -> None:
     report, trace = tmp_path / "r.json", tmp_path / "t.csv"
-    proc = subprocess.Popen(
-        [*PLC, "run", str(CAPSULE), "--virtual-time", "--duration", "600", "--report",
-         str(report), "--trace", str(trace), "--no-hmi"], cwd=ROOT, env=_env(tmp_path),
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        _wait_stderr(proc, "t=")
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=START_S)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+    with running(tmp_path, ["run", str(CAPSULE), "--virtual-time", "--duration", "600",
+                            "--report", str(report), "--trace", str(trace), "--no-hmi"],
+                 "t=") as proc:
+        err = _stop(proc, signal.SIGTERM)
     assert proc.returncode == 0, err
     data = json.loads(report.read_text())
     assert data["stopped_by"] == "SIGTERM" and data["plc_state"] == "RUN"
@@ -312,14 +319,10 @@ OUT_OF_RULE = [
 def test_out_of_rule_writes_through_the_hmi_get_400_and_the_plc_runs(tmp_path: Path) -> None:
     port, token = free_tcp_port(), "trust-path-token"
     report = tmp_path / "r.json"
-    proc = subprocess.Popen(
-        [*PLC, "run", str(CAPSULE), "--virtual-time", "--duration", "600", "--hmi",
-         f"127.0.0.1:{port}", "--hmi-token", token, "--report", str(report)],
-        cwd=ROOT, env=_env(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True)
     base = f"http://127.0.0.1:{port}/api/"
-    try:
-        _wait_stderr(proc, "HMI at")
+    with running(tmp_path, ["run", str(CAPSULE), "--virtual-time", "--duration", "600",
+                            "--hmi", f"127.0.0.1:{port}", "--hmi-token", token, "--report",
+                            str(report)], "HMI at") as proc:
         for name, body, needle in OUT_OF_RULE:
             status, answer = _post(base + "variables/" + name, body, token)
             assert status == 400, (name, answer)
@@ -336,12 +339,7 @@ def test_out_of_rule_writes_through_the_hmi_get_400_and_the_plc_runs(tmp_path: P
         assert status["plc_state"] == "RUN", status["faults"]
         assert _get(base + "variables/tracker.deadband_mm")["tracker.deadband_mm"][
             "value"] == 4.0
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=START_S)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+        err = _stop(proc, signal.SIGTERM)
     assert proc.returncode == 0, err
     assert "internal error" not in err and "Traceback" not in err
     data = json.loads(report.read_text())
@@ -394,18 +392,9 @@ blocks:
 def test_the_same_stop_delivered_twice_is_one_stop(tmp_path: Path) -> None:
     # `timeout` (or a shell) forwards the SIGTERM it got itself: the PLC sees two at once.
     report = tmp_path / "r.json"
-    proc = subprocess.Popen([*PLC, "run", str(DEMO), "--report", str(report), "--no-hmi"],
-                            cwd=ROOT, env=_env(tmp_path), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        _wait_stderr(proc, "t=")
-        proc.send_signal(signal.SIGTERM)
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=START_S)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+    with running(tmp_path, ["run", str(DEMO), "--report", str(report), "--no-hmi"],
+                 "t=") as proc:
+        err = _stop(proc, signal.SIGTERM, signal.SIGTERM)
     assert proc.returncode == 0, err
     assert "interrupted" not in err
     assert json.loads(report.read_text())["stopped_by"] == "SIGTERM"
