@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from runtime.address import Address
-from runtime.drivers.modbus.data_type import ByteOrder, WordOrder
+from runtime.drivers.modbus.data_type import ByteOrder, ModbusDataType, WordOrder
 from runtime.iec_types import IecType
 
 
@@ -32,18 +32,23 @@ class PointType(Enum):
     STRING = "string"
 
     @property
+    def data_type(self) -> ModbusDataType | None:
+        """The register data type of a number (None for BOOL and STRING)."""
+        return None if self in (PointType.BOOL, PointType.STRING) else ModbusDataType(self.value)
+
+    @property
     def registers(self) -> int:
         """Registers one value takes (strings: see :attr:`Point.length`)."""
-        return _REGISTERS.get(self, 1)
+        dt = self.data_type
+        return 1 if dt is None else dt.registers
 
     @property
     def is_float(self) -> bool:
         """FLOAT32 or FLOAT64."""
-        return self in (PointType.FLOAT32, PointType.FLOAT64)
+        dt = self.data_type
+        return dt is not None and dt.is_float
 
 
-_REGISTERS = {PointType.INT32: 2, PointType.UINT32: 2, PointType.FLOAT32: 2,
-              PointType.INT64: 4, PointType.UINT64: 4, PointType.FLOAT64: 4}
 _STRUCT = {PointType.INT16: "h", PointType.UINT16: "H", PointType.INT32: "i",
            PointType.UINT32: "I", PointType.INT64: "q", PointType.UINT64: "Q",
            PointType.FLOAT32: "f", PointType.FLOAT64: "d"}
