@@ -233,7 +233,7 @@ class ModbusAnalogInput(Driver):
             self._miss(now_s, Failure.DISCONNECTED, f"{self.name}: driver is not open")
             return
         if self.read_mode is ReadMode.SYNC:
-            budget_s = self.transport.timeout_ms / 1000.0
+            budget_s = link.exchange_budget_s(self.transport.timeout_ms / 1000.0)
             deadline = time.monotonic() + budget_s
             # A read left over from a late cycle ends within its own timeout: wait for
             # it inside this cycle's budget rather than skip the cycle.
@@ -286,6 +286,7 @@ class ModbusAnalogInput(Driver):
         self._virtual = self.transport.timeout_ms / 1000.0 <= timeout_s
         if self._link is None:
             return True
+        self._link.use_virtual_clock(timeout_s)
         return self._link.wait_idle(timeout_s)
 
     def status(self) -> dict[str, Any]:

@@ -175,7 +175,10 @@ class ModbusDevice(Driver):
 
     def await_inputs(self, timeout_s: float) -> bool:
         """Virtual clock: wait (bounded) for the exchanges sent at the last cycle's end."""
-        if self._link is None or not self._pending:
+        if self._link is None:
+            return True
+        self._link.use_virtual_clock(timeout_s)
+        if not self._pending:
             return True
         return self._link.wait_idle(timeout_s)
 

@@ -396,6 +396,8 @@ class ModbusDrives(Driver):
         deadline = time.monotonic() + timeout_s
         ok = True
         for drive in self.drives:
+            if drive.link is not None:
+                drive.link.use_virtual_clock(timeout_s)
             if drive.link is not None and drive.pending:
                 ok = drive.link.wait_idle(max(deadline - time.monotonic(), 0.0)) and ok
         return ok

@@ -16,6 +16,13 @@ sent at once, the answer received later by :meth:`ModbusLink.finish_inline`, wit
 same failure mapping, timeouts and reconnection as on the worker. The same frames go
 over the same socket; what is saved is two thread hand-offs per exchange, which with
 the simulated devices in-process cost more than the exchange itself.
+
+The virtual clock promises the same run whatever the host's load, but a device's
+``timeout_ms`` is real time, and a loaded host can delay a simulated device's thread
+past a few milliseconds. There (:meth:`ModbusLink.use_virtual_clock`), a device that
+answered its last request is given at least :data:`VIRTUAL_CLOCK_ANSWER_S` for the
+next answer; once it has missed one, further requests wait only ``timeout_ms`` until
+it answers again, so that a device that really went silent costs one long wait.
 """
 
 from __future__ import annotations
@@ -220,6 +227,11 @@ _EXCEPTION_NAMES = {
 }
 
 
+VIRTUAL_CLOCK_ANSWER_S = 0.25
+"""Least real time (s) a device that answered its last request gets for the next
+answer on the virtual clock (a host stall, not the device, is the likely cause)."""
+
+
 class ModbusLink:
     """One client, one worker thread, one job in flight.
 
@@ -254,6 +266,30 @@ class ModbusLink:
         self._ever_connected = False
         # Inline exchange sent, answer not yet received: (receive, token, ms so far).
         self._inline: tuple[ReceiveJob, Any, float] | None = None
+        # Per-attempt answer timeouts (s): as configured, and for a device that
+        # answered its last request on the virtual clock (see use_virtual_clock).
+        self._attempt_s = float(getattr(client.comm_params, "timeout_connect", 0.0) or 0.0)
+        self._trusted_attempt_s = self._attempt_s
+        self._answered_last = True
+
+    def use_virtual_clock(self, bound_s: float) -> None:
+        """Give a device that answered its last request a longer real-time wait.
+
+        Parameters
+        ----------
+        bound_s
+            How long (s, real time) the virtual-clock cycle waits for the answer; the
+            wait per attempt becomes ``min(VIRTUAL_CLOCK_ANSWER_S, bound_s / 2)`` when
+            that is longer than the configured one.
+        """
+        self._trusted_attempt_s = max(self._attempt_s, min(VIRTUAL_CLOCK_ANSWER_S, bound_s / 2))
+
+    def exchange_budget_s(self, timeout_s: float) -> float:
+        """How long (s) to wait for an exchange whose configured bound is ``timeout_s``:
+        stretched as the attempts are (see :meth:`use_virtual_clock`)."""
+        if not self._answered_last or self._attempt_s <= 0.0:
+            return timeout_s
+        return timeout_s * self._trusted_attempt_s / self._attempt_s
 
     def start(self) -> None:
         """Start the worker thread (idempotent)."""
@@ -437,12 +473,15 @@ class ModbusLink:
         that only sent (it says nothing about the device answering)."""
         if not self.connected and (not connect or not self._connect()):
             return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
+        self._set_attempt_timeout(self._trusted_attempt_s if self._answered_last
+                                  else self._attempt_s)
         try:
             value = job(self._client)
         except ExchangeError as err:
             if err.failure is Failure.TIMEOUT:
                 return self._timed_out(str(err))
             self._consecutive_timeouts = 0
+            self._answered_last = True
             return Outcome(failure=err.failure, message=str(err), exception_code=err.exception_code)
         except ConnectionException as err:
             self._close_client()
@@ -464,12 +503,22 @@ class ModbusLink:
             )
         if answer:
             self._consecutive_timeouts = 0
+            self._answered_last = True
         if not getattr(self._client, "connected", True):
             # pymodbus closes the socket itself when the peer closed it.
             self._close_client()
         return Outcome(value=value)
 
+    def _set_attempt_timeout(self, timeout_s: float) -> None:
+        # pymodbus reads the timeout at each receive, from the client's parameters
+        # (socket wait) and from its transaction manager's copy (deadline).
+        self._client.comm_params.timeout_connect = timeout_s
+        transaction = getattr(self._client, "transaction", None)
+        if transaction is not None:
+            transaction.comm_params.timeout_connect = timeout_s
+
     def _timed_out(self, message: str) -> Outcome:
+        self._answered_last = False
         self._consecutive_timeouts += 1
         if self._consecutive_timeouts >= TIMEOUTS_BEFORE_RECONNECT:
             self._consecutive_timeouts = 0
