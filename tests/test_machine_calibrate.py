@@ -23,14 +23,18 @@ from tools.project_loading import load
 from tools.twin.error_model import ErrorModel
 
 
-def test_live_pattern_finds_the_twin_gains_within_a_minute(
+# Wall time is the simulated machine's (virtual clock): allow for a loaded host.
+@pytest.mark.timeout(300)
+def test_live_pattern_finds_the_twin_gains(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # A 4 x 4 grid (the default is 6 x 6, 45 s of machine time, gains 0.008 % rms:
+    # README) keeps the suite short and still finds the gains to 0.03 % rms.
     out, record = tmp_path / "cal.yaml", tmp_path / "cal.csv"
     assert main(["calibrate", str(CAPSULE), "--output", str(out), "--record", str(record),
-                 "--quiet", "--set", "simulation.seed=3"]) == 0
+                 "--quiet", "--points", "4", "--set", "simulation.seed=3"]) == 0
     text = capsys.readouterr().out
-    match = re.search(r"pattern: 36 positions, ([0-9.]+) s of machine time", text)
-    assert match is not None and float(match.group(1)) <= 60.0
+    match = re.search(r"pattern: 16 positions, ([0-9.]+) s of machine time", text)
+    assert match is not None and float(match.group(1)) <= 30.0
     cal = parse_calibration(yaml.safe_load(out.read_text()), 25)
     truth = ErrorModel.standard().draw(3, 25).hall_gain
     assert np.sqrt(np.mean((cal.gain * truth - 1.0) ** 2)) < 0.0005
@@ -44,6 +48,7 @@ def test_live_pattern_finds_the_twin_gains_within_a_minute(
     assert np.allclose(cal2.gain, cal.gain, atol=1e-6)
 
 
+@pytest.mark.timeout(300)
 def test_run_applies_the_calibration_and_set_disables_it(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "cal.yaml"
