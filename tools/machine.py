@@ -33,9 +33,6 @@ from runtime.plc import Plc
 from runtime.task import Task
 from tools.twin.run_scoring import RunRecord, plot_run, score_run
 
-VIRTUAL_TIMEOUT_MS = 500.0
-"""Modbus timeout of the simulated devices on the virtual clock (wall ms)."""
-
 WARMUP_S = 0.5
 """Samples in the first half second (cold start, filter settling) are not scored."""
 
@@ -110,8 +107,9 @@ class SimulatedMachine:
         self.adc_sim: Any = None
         self.drive_sims: list[DriveSimulator] = []
         self.device_settings: dict[str, dict[str, Any]] = {}
-        """Per device, the settings that reach the simulators (their OS-assigned ports,
-        relaxed timeouts on the virtual clock); the validated project is not changed."""
+        """Per device, the settings that reach the simulators (their OS-assigned ports);
+        the validated project is not changed. (On the virtual clock the Modbus links
+        themselves wait longer for a device that answered: runtime.drivers.modbus.link.)"""
         self._stepped: list[Any] = []  # simulators advanced by the harness, not by SYNC
         self._last_step_s: float | None = None
         self.record = RunRecord()
@@ -178,8 +176,6 @@ class SimulatedMachine:
         from tools.sim.modbus_adc import SimulatedAdcModule
         from tools.sim.simulator_table import DRIVE_SIMULATORS
 
-        if self.clock.is_virtual:
-            self._relax_timeouts()
         adc_dev = self.project.devices[self.adc_name]
         self.adc_sim = SimulatedAdcModule(adc_dev.settings, "127.0.0.1", 0, self.adc_name)
         port = self.adc_sim.start()
@@ -200,16 +196,6 @@ class SimulatedMachine:
 
     def _override(self, device: str, settings: dict[str, Any]) -> None:
         self.device_settings.setdefault(device, {}).update(settings)
-
-    def _relax_timeouts(self) -> None:
-        """On the virtual clock the simulators share this process's interpreter, so an
-        answer may take longer in wall time than a real device's would; a wall-clock
-        timeout then would make the run depend on the host's load. Every Modbus
-        timeout becomes generous (the PLC clock does not move while it waits)."""
-        for name, dev in self.project.devices.items():
-            if "timeout_ms" in dev.settings:
-                self._override(name, {"timeout_ms": max(float(dev.settings["timeout_ms"]),
-                                                        VIRTUAL_TIMEOUT_MS)})
 
     def build_plc(self) -> Plc:
         """The project's PLC, its devices pointed at the simulators (after :meth:`start`)."""
