@@ -43,7 +43,7 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
     clock = make_clock(project, virtual=simulated)
     machine = SimulatedMachine.from_project(project, "static", clock)
     if machine is not None:
-        machine.twin.set_magnet_present(False)
+        machine.set_magnet_present(False)
     else:
         print("plc baseline: remove the magnet from the sensing volume now; "
               "capturing in 3 s (Ctrl-C aborts)", file=sys.stderr)

@@ -1,8 +1,10 @@
-"""The simulated machine: drive and ADC simulators plus the physics twin, in-process.
+"""The simulated machine: drive and ADC simulators plus the physics twin, and the run's score.
 
 Started from a project's ``simulation:`` section by ``plc run``, ``plc check-cycle`` and
-the benchmarks. The simulators are the same wire-level devices a user can run as their
-own processes (``plc sim ...``): the PLC reaches them only through its drivers.
+the benchmarks. The simulators are wire-level devices (:mod:`tools.sim.device_host`):
+the PLC reaches them only through its drivers. They run in the PLC's process
+(``simulation.devices: in_process``, the default) or in one of their own
+(``processes``, :mod:`tools.sim.device_process`).
 
 Co-simulation order in one cycle of the capsule task (reproducible on the virtual
 clock, because the CANopen driver first waits for the TPDOs owed for the last SYNC):
@@ -21,7 +23,8 @@ from __future__ import annotations
 import contextlib
 import threading
 from collections.abc import Iterator
-from typing import Any, Protocol
+from enum import Enum
+from typing import Any
 
 import numpy as np
 
@@ -31,18 +34,23 @@ from runtime.clock import Clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
 from runtime.task import Task
+from tools.sim.device_host import DeviceHost, DeviceHostSpec, DriveSpec, ScenarioArgs
+from tools.sim.device_process import DeviceProcess
 from tools.twin.run_scoring import RunRecord, plot_run, score_run
 
 WARMUP_S = 0.5
 """Samples in the first half second (cold start, filter settling) are not scored."""
 
 
-class DriveSimulator(Protocol):
-    """What the machine needs of a simulated drive set (CANopen or Modbus)."""
+class DeviceMode(Enum):
+    """Where the simulated devices run (``simulation.devices``)."""
 
-    def start(self) -> object: ...
-    def stop(self) -> None: ...
-    def positions_counts(self) -> np.ndarray: ...
+    IN_PROCESS = "in_process"
+    """Threads of the PLC's process: fastest on the virtual clock, and tests reach the
+    simulators directly for fault injection (the default)."""
+    PROCESSES = "processes"
+    """A process of their own, reached over Modbus TCP and a CAN bridge: the
+    simulators never hold the PLC's interpreter lock (isolation on the real clock)."""
 
 
 class SimulatedMachine:
@@ -51,8 +59,8 @@ class SimulatedMachine:
     Parameters
     ----------
     project
-        The validated project; its device settings are adjusted to reach the
-        simulators (Modbus port chosen at start).
+        The validated project (not changed: :attr:`device_settings` points the PLC's
+        drivers at the simulators).
     scenario
         Scenario name; None takes the ``simulation.scenario`` of the project.
     clock
@@ -60,43 +68,18 @@ class SimulatedMachine:
     """
 
     def __init__(self, project: Project, scenario: str | None, clock: Clock) -> None:
-        from tools.twin.error_model import ErrorModel
-        from tools.twin.magnet_field import CylinderMagnet
-        from tools.twin.plant import PhysicsTwin
-        from tools.twin.scenarios import build_scenario
+        from function_blocks.cdpr.motion_axis import CdprMotionAxis
+        from function_blocks.magnetics.lm_block import LmPoseEstimator
+        from function_blocks.tracking.controller import TrackingController
 
         self.project = project
         self.clock = clock
         self.sim = project.section("simulation")
         self.scenario_name = scenario or str(self.sim.get("scenario", "static"))
-        from function_blocks.cdpr.motion_axis import CdprMotionAxis
-        from function_blocks.magnetics.lm_block import LmPoseEstimator
-        from function_blocks.tracking.controller import TrackingController
-
         self.axis_block = self._block_name("axis_block", CdprMotionAxis)
         self.estimator_block = self._block_name("estimator_block", LmPoseEstimator)
         self.tracking_block = self._block_name("tracking_block", TrackingController)
-        self.geometry = geometry = self._geometry()
-        speed = self.sim.get("intestine_speed_mm_s")
-        try:
-            self.plan = build_scenario(self.scenario_name, centre_xy_mm=geometry.home_xy_mm,
-                                       speed_mm_s=speed, seed=int(self.sim.get("seed", 1)),
-                                       static_height_mm=float(
-                                           self.sim.get("static_height_mm", 40.0)))
-        except ValueError as err:
-            raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
-        magnet = self.sim.get("magnet", {})
-        em = dict(self.sim.get("error_model", {}))
-        name = str(em.pop("name", "standard"))
-        overrides = {_ERROR_KEYS[k]: (v / 100.0 if k.endswith("_pct") else v)
-                     for k, v in em.items() if k in _ERROR_KEYS}
-        array = self._array()
-        self.twin = PhysicsTwin(
-            geometry,
-            CylinderMagnet(float(magnet.get("diameter_mm", 20.0)),
-                           float(magnet.get("height_mm", 10.0)),
-                           float(magnet.get("remanence_T", 1.32))),
-            array, self.plan, ErrorModel.named(name, **overrides), int(self.sim.get("seed", 1)))
+        self.geometry = self._geometry()
         self.adc_name = str(self.sim.get("adc_device", "adc"))
         if self.adc_name not in project.devices:
             raise ConfigError([f"{project.path}:1:1: simulation.adc_device: expected one of "
@@ -104,19 +87,96 @@ class SimulatedMachine:
         self.drive_names = list(self.sim.get("drive_devices") or
                                 [n for n, d in project.devices.items()
                                  if d.driver.kind in ("canopen", "modbus_drives")])
-        self.adc_sim: Any = None
-        self.drive_sims: list[DriveSimulator] = []
+        self.spec = self._spec()
+        self.mode = self._mode()
+        self.host: DeviceHost | DeviceProcess
+        if self.mode is DeviceMode.IN_PROCESS:
+            self.host = DeviceHost(self.spec)
+            self.twin = self.host.twin
+        else:
+            self.host = DeviceProcess(self.spec, self._child_priority())
+            # A copy for what the report reads (error model, drawn errors); the one that
+            # moves lives in the device process.
+            self.twin = self.spec.build_twin()
+        self.plan = self.twin.scenario
         self.device_settings: dict[str, dict[str, Any]] = {}
-        """Per device, the settings that reach the simulators (their OS-assigned ports);
-        the validated project is not changed. (On the virtual clock the Modbus links
-        themselves wait longer for a device that answered: runtime.drivers.modbus.link.)"""
-        self._stepped: list[Any] = []  # simulators advanced by the harness, not by SYNC
-        self._last_step_s: float | None = None
+        """Per device, the settings that reach the simulators (their OS-assigned ports,
+        the CAN bridge of the device process); the validated project is not changed."""
         self.record = RunRecord()
         self.plc: Plc | None = None
         self.threads: list[threading.Thread] = []
-        """The simulators' threads (known once :meth:`start` returned)."""
+        """The simulators' threads in this process (known once :meth:`start` returned)."""
         self._vars: dict[str, Any] = {}
+
+    def _spec(self) -> DeviceHostSpec:
+        from tools.twin.error_model import ErrorModel
+        from tools.twin.magnet_field import CylinderMagnet
+        from tools.twin.scenarios import build_scenario
+
+        sim, project = self.sim, self.project
+        speed = sim.get("intestine_speed_mm_s")
+        args = ScenarioArgs(self.scenario_name, tuple(self.geometry.home_xy_mm),
+                            None if speed is None else float(speed), int(sim.get("seed", 1)),
+                            float(sim.get("static_height_mm", 40.0)))
+        try:  # checked here, where a bad name can still be told as a config error
+            build_scenario(args.name, centre_xy_mm=args.centre_xy_mm,
+                           speed_mm_s=args.speed_mm_s, seed=args.seed,
+                           static_height_mm=args.static_height_mm)
+        except ValueError as err:
+            raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
+        magnet = sim.get("magnet", {})
+        em = dict(sim.get("error_model", {}))
+        name = str(em.pop("name", "standard"))
+        overrides = {_ERROR_KEYS[k]: (v / 100.0 if k.endswith("_pct") else v)
+                     for k, v in em.items() if k in _ERROR_KEYS}
+        drives = tuple(DriveSpec(n, project.devices[n].driver.kind,
+                                 dict(project.devices[n].settings)) for n in self.drive_names)
+        return DeviceHostSpec(
+            adc_name=self.adc_name,
+            adc_settings=dict(project.devices[self.adc_name].settings),
+            drives=drives,
+            geometry=self.geometry,
+            magnet=CylinderMagnet(float(magnet.get("diameter_mm", 20.0)),
+                                  float(magnet.get("height_mm", 10.0)),
+                                  float(magnet.get("remanence_T", 1.32))),
+            array=self._array(),
+            error_model=ErrorModel.named(name, **overrides),
+            seed=int(sim.get("seed", 1)),
+            scenario=args,
+        )
+
+    def _mode(self) -> DeviceMode:
+        given = self.sim.get("devices", DeviceMode.IN_PROCESS.value)
+        try:
+            return DeviceMode(given)
+        except ValueError:
+            raise ConfigError([f"{self.project.path}:1:1: simulation.devices: expected one "
+                               f"of {[m.value for m in DeviceMode]}, found {given!r}"]) from None
+
+    def _child_priority(self) -> int | None:
+        """SCHED_FIFO priority for the device process: the cycle's, on the real clock."""
+        if self.clock.is_virtual:
+            return None
+        from io_config.builder import plc_settings
+
+        rt = plc_settings(self.project).realtime
+        return rt.priority if rt.sched_fifo else None
+
+    @property
+    def adc_sim(self) -> Any:
+        """The simulated ADC module (in-process devices only: fault injection)."""
+        return self._in_process().adc_sim
+
+    @property
+    def drive_sims(self) -> list[Any]:
+        """The drive simulators (in-process devices only: fault injection)."""
+        return self._in_process().drive_sims
+
+    def _in_process(self) -> DeviceHost:
+        if not isinstance(self.host, DeviceHost):
+            raise RuntimeError("the simulated devices run in their own process: set "
+                               "simulation.devices: in_process to reach them directly")
+        return self.host
 
     @classmethod
     def from_project(cls, project: Project, scenario: str | None, clock: Clock,
@@ -166,36 +226,12 @@ class SimulatedMachine:
 
     def start(self) -> None:
         """Start the simulators before the PLC opens its devices."""
-        before = set(threading.enumerate())
-        try:
-            self._start()
-        finally:
-            self.threads = [t for t in threading.enumerate() if t not in before]
+        self.device_settings = self.host.start()
+        self.threads = list(self.host.threads)
 
-    def _start(self) -> None:
-        from tools.sim.modbus_adc import SimulatedAdcModule
-        from tools.sim.simulator_table import DRIVE_SIMULATORS
-
-        adc_dev = self.project.devices[self.adc_name]
-        self.adc_sim = SimulatedAdcModule(adc_dev.settings, "127.0.0.1", 0, self.adc_name)
-        port = self.adc_sim.start()
-        self._override(self.adc_name, {"host": "127.0.0.1", "port": port})
-        self.adc_sim.set_counts(self.twin.adc_counts())
-        for name in self.drive_names:
-            dev = self.project.devices[name]
-            start = DRIVE_SIMULATORS.get(dev.driver.kind)
-            if start is None:
-                raise ConfigError([f"{self.project.path}:1:1: simulation.drive_devices: "
-                                   f"{name!r} uses driver {dev.driver.kind!r}, which has no "
-                                   f"simulator (simulated: {sorted(DRIVE_SIMULATORS)})"])
-            started = start(name, dev.settings)
-            self._override(name, started.settings)
-            if started.stepped:
-                self._stepped.append(started.simulator)
-            self.drive_sims.append(started.simulator)
-
-    def _override(self, device: str, settings: dict[str, Any]) -> None:
-        self.device_settings.setdefault(device, {}).update(settings)
+    def set_magnet_present(self, present: bool) -> None:
+        """Put the magnet on the bed or take it away (``plc baseline``)."""
+        self.host.set_magnet_present(present)
 
     def build_plc(self) -> Plc:
         """The project's PLC, its devices pointed at the simulators (after :meth:`start`)."""
@@ -252,9 +288,8 @@ class SimulatedMachine:
         adc = next((b for b in blocks.values() if isinstance(b, AdcToField)), None)
         if adc is None:
             return
-        samples = [self.twin.baseline_counts().astype(float) for _ in range(100)]
         # Through the block's own scale and calibration (none when it is disabled).
-        field_mT = adc.calibrated_field_mT(np.mean(samples, axis=0))
+        field_mT = adc.calibrated_field_mT(self.host.mean_baseline_counts(100))
         adc.set_param("baseline_mT", field_mT.tolist())
 
     @staticmethod
@@ -266,21 +301,8 @@ class SimulatedMachine:
 
     # -- each cycle -------------------------------------------------------------
 
-    def _positions(self) -> np.ndarray:
-        if not self.drive_sims:
-            return np.zeros(4)
-        parts = [np.asarray(s.positions_counts(), dtype=float) for s in self.drive_sims]
-        return np.concatenate(parts)[:4]
-
     def _step(self, now_s: float) -> None:
-        if self._stepped:
-            dt = 0.0 if self._last_step_s is None else now_s - self._last_step_s
-            if dt > 0.0:
-                for sim in self._stepped:
-                    sim.step(dt)
-            self._last_step_s = now_s
-        truth = self.twin.step(now_s, self._positions())
-        self.adc_sim.set_counts(self.twin.adc_counts())
+        truth = self.host.step(now_s)
         self._truth = truth
         v = self._vars
         if v:
@@ -332,12 +354,7 @@ class SimulatedMachine:
 
     def stop(self) -> None:
         """Stop the simulators (idempotent)."""
-        for sim in self.drive_sims:
-            sim.stop()
-        self.drive_sims = []
-        if self.adc_sim is not None:
-            self.adc_sim.stop()
-            self.adc_sim = None
+        self.host.stop()
 
 
 @contextlib.contextmanager
