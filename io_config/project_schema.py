@@ -8,6 +8,8 @@ schemas those layers pass in.
 
 from __future__ import annotations
 
+from typing import Any
+
 from io_config.limits import LIMITS
 from runtime.schema import AnyOf, ListOf, MapOf, Record, Scalar
 
@@ -120,7 +122,38 @@ PROJECT_INFO = Record(
     {"name": Scalar("str"), "description": Scalar("str"), "version": Scalar("str")}
 )
 
-DEVICE_COMMON = ("driver", "task", "description", "enabled")
+DEVICE = Record(
+    {
+        "driver": Scalar("str", doc="driver name (see runtime.drivers.registry)"),
+        "task": Scalar("str", doc="task that exchanges the device's data (default: the first)"),
+        "description": Scalar("str"),
+        "enabled": Scalar("bool", True, doc="false: the device is left out of the run"),
+    }
+)
+"""Settings every device has; the rest go to its driver's ``settings_schema``. The
+loader reads these itself (``devices`` is schema-checked as a mapping of anything, as
+the driver is only known once ``driver`` is read)."""
+
+DEVICE_COMMON = tuple(DEVICE.fields)
+
+
+def default_of(record: Record, key: str) -> Any:
+    """The default of ``record``'s scalar setting ``key``.
+
+    The section checks fall back on it where a value failed the schema pass (and was
+    left out) or where no schema pass fills it in, so each default is written once.
+
+    Parameters
+    ----------
+    record
+        A section's schema (``TASK``, ``PLC``, ``VARIABLE``, ``DEVICE``, ...).
+    key
+        One of its scalar settings.
+    """
+    node = record.fields[key]
+    if not isinstance(node, Scalar):
+        raise TypeError(f"{key!r} is not a scalar setting")
+    return node.default
 
 
 def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:

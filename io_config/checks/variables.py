@@ -1,0 +1,104 @@
+"""The ``variables`` check: names, IEC types, areas and addresses, values and ranges.
+
+Only what one declaration says is checked here; whether addresses fit their types and
+overlap each other is :mod:`io_config.checks.addresses`, run once the devices have
+added theirs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from io_config.checks.context import CheckContext
+from io_config.diagnostics import KeyPath
+from io_config.project_schema import VARIABLE, default_of
+from io_config.value_checks import non_finite_issue, range_issue
+from runtime.address import Address, Area, parse_address
+from runtime.iec_types import IecType, parse_type
+from runtime.process_image import Variable
+
+_AREAS = {"input": Area.INPUT, "output": Area.OUTPUT, "memory": Area.MEMORY}
+
+
+def check_variables(ctx: CheckContext) -> None:
+    """Check every declared variable and add it to ``ctx.variables``.
+
+    A variable with a bad name, type or size is left out (what wires it is then
+    reported as unknown); one with a bad address or value is kept without it.
+
+    Parameters
+    ----------
+    ctx
+        The shared check state; takes from ``ctx.budget`` and fills ``ctx.variables``.
+    """
+    for name, spec in ctx.data.get("variables", {}).items():
+        path = ("variables", name)
+        if not ctx.name_ok("variable", name, path):
+            continue
+        if "type" not in spec:
+            continue  # reported by the schema pass
+        try:
+            iec_type, shape = parse_type(str(spec.get("type", "")))
+        except ValueError as err:
+            ctx.diag.add((*path, "type"), str(err))
+            continue
+        too_big = ctx.budget.take(iec_type, shape)
+        if too_big is not None:
+            ctx.diag.add((*path, "type"), too_big)
+            continue
+        area = _AREAS[spec.get("area", default_of(VARIABLE, "area"))]
+        address = _address(ctx, spec, area, path)
+        values: dict[str, Any] = {}
+        for key in ("initial", "safe_value"):
+            if key in spec and spec[key] is not None:
+                try:
+                    values[key] = _typed_value(iec_type, shape, spec[key])
+                except ValueError as err:
+                    ctx.diag.add((*path, key), str(err))
+        lo, hi = spec.get("min"), spec.get("max")
+        if lo is not None and hi is not None and lo > hi:
+            ctx.diag.add((*path, "min"), f"expected min <= max, found {lo} > {hi}")
+            lo = hi = None
+        for key in list(values):
+            problem = non_finite_issue(iec_type, values[key]) or range_issue(values[key], lo, hi)
+            if problem is not None:
+                ctx.diag.add((*path, key), problem)
+                del values[key]
+        if "safe_value" in values and area is not Area.OUTPUT:
+            ctx.diag.add((*path, "safe_value"), "expected safe_value only on output variables")
+        var = Variable(name, area, iec_type, shape, values.get("initial"),
+                       address=address, unit=spec.get("unit", ""), minimum=lo,
+                       maximum=hi,
+                       writable=bool(spec.get("writable", default_of(VARIABLE, "writable"))),
+                       description=spec.get("description", ""),
+                       safe_value=values.get("safe_value"),
+                       retain=bool(spec.get("retain", default_of(VARIABLE, "retain"))))
+        ctx.add_variable(var, path)
+
+
+def _address(ctx: CheckContext, spec: dict[str, Any], area: Area,
+             path: KeyPath) -> Address | None:
+    """The variable's direct address, kept even when in the wrong area (reported)."""
+    if "address" not in spec:
+        return None
+    try:
+        address = parse_address(spec["address"])
+    except ValueError as err:
+        ctx.diag.add((*path, "address"), str(err))
+        return None
+    if address.area is not area:
+        ctx.diag.add((*path, "address"),
+                     f"expected an address in the {area.name.lower()} area "
+                     f"(%{area.value}...), found {spec['address']!r}")
+    return address
+
+
+def _typed_value(iec_type: IecType, shape: tuple[int, ...], value: Any) -> Any:
+    """``value`` as the variable's type; a scalar given for an array fills every element."""
+    if shape:
+        if isinstance(value, list):
+            if len(value) != shape[0]:
+                raise ValueError(f"expected {shape[0]} values, found {len(value)}")
+            return [iec_type.coerce(v) for v in value]
+        return [iec_type.coerce(value)] * shape[0]
+    return iec_type.coerce(value)

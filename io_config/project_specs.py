@@ -1,0 +1,61 @@
+"""The checked specifications a project is made of: tasks, devices, wires and blocks.
+
+The section checks of :mod:`io_config.checks` build them; :mod:`io_config.project`
+re-exports them with :class:`~io_config.project.Project`, which is where the rest of
+the code imports them from. They live apart so the checks need not import the loader
+that runs them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from io_config.diagnostics import KeyPath
+from runtime.drivers.base import Driver
+from runtime.function_block import FunctionBlock
+
+
+@dataclass
+class TaskSpec:
+    """A checked task: settings, its devices and blocks in order."""
+
+    name: str
+    settings: dict[str, Any]
+    devices: list[str] = field(default_factory=list)
+    blocks: list[str] = field(default_factory=list)
+
+
+@dataclass
+class DeviceSpec:
+    """A checked device: its driver class and driver settings."""
+
+    name: str
+    driver: type[Driver]
+    settings: dict[str, Any]
+    task: str
+    path: KeyPath
+
+
+@dataclass
+class Wire:
+    """What a port is wired to: variable names (several for a gathered array) or a constant."""
+
+    names: tuple[str, ...] = ()
+    constant: Any = None
+    gather: bool = False
+    negate: bool = False
+
+
+@dataclass
+class BlockSpec:
+    """A checked block instance."""
+
+    name: str
+    cls: type[FunctionBlock]
+    params: dict[str, Any]
+    shapes: dict[str, tuple[int, ...]]
+    inputs: dict[str, Wire]
+    outputs: dict[str, Wire]
+    task: str
+    path: KeyPath
