@@ -123,90 +123,111 @@ def validate_register_map(register_map: Any) -> list[tuple[str, str]]:
     register_map
         The mapping as read from YAML.
     """
-    issues: list[tuple[str, str]] = []
     if not isinstance(register_map, Mapping):
         return [("", f"expected a mapping with 'objects', found {register_map!r}")]
-    for key in register_map:
-        if key not in REGISTER_MAP_NODE.fields:
-            issues.append(
-                (str(key), f"unknown key; expected one of {sorted(REGISTER_MAP_NODE.fields)}")
-            )
-    for key in ("byte_order", "word_order"):
-        if key in register_map and register_map[key] not in ("big", "little"):
-            issues.append((key, f"expected 'big' or 'little', found {register_map[key]!r}"))
+    issues = [*_unknown_keys(register_map, REGISTER_MAP_NODE, ""),
+              *_order_issues(register_map, "")]
     objects = register_map.get("objects")
     if not isinstance(objects, Mapping):
         issues.append(("objects", f"expected a mapping of CiA 402 objects, found {objects!r}"))
         return issues
-    known = {o.value for o in DriveObject}
-    spans: list[tuple[int, int, str]] = []
+    spans: list[_Span] = []
     for name, spec in objects.items():
-        path = f"objects.{name}"
-        if name not in known:
-            issues.append((path, f"unknown CiA 402 object; expected one of {sorted(known)}"))
-            continue
-        obj = DriveObject(name)
-        if not isinstance(spec, Mapping):
-            issues.append((path, f"expected a mapping with address and data_type, found {spec!r}"))
-            continue
-        for key in spec:
-            if key not in OBJECT_SCHEMA.fields:
-                issues.append(
-                    (
-                        f"{path}.{key}",
-                        f"unknown key; expected one of {sorted(OBJECT_SCHEMA.fields)}",
-                    )
-                )
-        for key in ("byte_order", "word_order"):
-            if key in spec and spec[key] not in ("big", "little"):
-                issues.append((f"{path}.{key}", f"expected 'big' or 'little', found {spec[key]!r}"))
-        registers = 1
-        dtype_text = spec.get("data_type")
-        if dtype_text is None:
-            issues.append((f"{path}.data_type", "required key is missing"))
-        else:
-            try:
-                dtype = ModbusDataType.parse(str(dtype_text))
-            except ValueError as err:
-                issues.append((f"{path}.data_type", str(err)))
-            else:
-                registers = dtype.registers
-                allowed = ALLOWED_TYPES[obj]
-                if dtype not in allowed:
-                    names = ", ".join(t.value for t in allowed)
-                    issues.append(
-                        (f"{path}.data_type", f"{name} must be one of {names}, found {dtype.value}")
-                    )
-        address = spec.get("address")
-        if address is None:
-            issues.append((f"{path}.address", "required key is missing"))
-        elif isinstance(address, bool) or not isinstance(address, int):
-            issues.append(
-                (f"{path}.address", f"expected an integer register address, found {address!r}")
-            )
-        elif not 0 <= address <= 65536 - registers:
-            issues.append((f"{path}.address", f"expected 0..{65536 - registers}, found {address}"))
-        else:
-            spans.append((address, address + registers, name))
-    for obj in MANDATORY_OBJECTS:
-        if obj.value not in objects:
-            issues.append(
-                (
-                    f"objects.{obj.value}",
-                    f"mandatory CiA 402 object 0x{obj.index:04X} ({obj.value}) is missing",
-                )
-            )
-    spans.sort()
-    reach: tuple[int, int, str] | None = None  # the span reaching furthest so far
-    for b0, b1, n1 in spans:
+        object_issues, span = _object_issues(name, spec)
+        issues += object_issues
+        if span is not None:
+            spans.append(span)
+    issues += _missing_mandatory_objects(objects)
+    issues += _overlapping_registers(spans)
+    return issues
+
+
+_Span = tuple[int, int, str]
+"""Registers ``start`` up to (not including) ``end`` taken by the object ``name``."""
+
+
+def _unknown_keys(mapping: Mapping[Any, Any], node: Record,
+                  prefix: str) -> list[tuple[str, str]]:
+    """Keys of ``mapping`` that ``node`` does not know; ``prefix`` leads their paths."""
+    return [(f"{prefix}{key}", f"unknown key; expected one of {sorted(node.fields)}")
+            for key in mapping if key not in node.fields]
+
+
+def _order_issues(mapping: Mapping[Any, Any], prefix: str) -> list[tuple[str, str]]:
+    """Byte and word orders of ``mapping`` (the map's or one object's) that are not
+    ``big`` or ``little``."""
+    return [(f"{prefix}{key}", f"expected 'big' or 'little', found {mapping[key]!r}")
+            for key in ("byte_order", "word_order")
+            if key in mapping and mapping[key] not in ("big", "little")]
+
+
+def _object_issues(name: Any, spec: Any) -> tuple[list[tuple[str, str]], _Span | None]:
+    """The problems of one entry of ``objects``, and its registers when its address is
+    valid (for the overlap check)."""
+    path = f"objects.{name}"
+    known = {o.value for o in DriveObject}
+    if name not in known:
+        return [(path, f"unknown CiA 402 object; expected one of {sorted(known)}")], None
+    if not isinstance(spec, Mapping):
+        return [(path, f"expected a mapping with address and data_type, found {spec!r}")], None
+    issues = [*_unknown_keys(spec, OBJECT_SCHEMA, f"{path}."), *_order_issues(spec, f"{path}.")]
+    type_issue, registers = _data_type_issue(DriveObject(name), spec, path)
+    if type_issue is not None:
+        issues.append(type_issue)
+    address: Any = spec.get("address")  # an int once _address_issue finds no problem
+    address_issue = _address_issue(address, registers, path)
+    if address_issue is not None:
+        issues.append(address_issue)
+        return issues, None
+    return issues, (address, address + registers, name)
+
+
+def _data_type_issue(obj: DriveObject, spec: Mapping[str, Any],
+                     path: str) -> tuple[tuple[str, str] | None, int]:
+    """A missing, unknown or disallowed data type of ``obj``, and the registers it
+    takes (1 when the type is unknown, so the address is still checked)."""
+    dtype_text = spec.get("data_type")
+    if dtype_text is None:
+        return (f"{path}.data_type", "required key is missing"), 1
+    try:
+        dtype = ModbusDataType.parse(str(dtype_text))
+    except ValueError as err:
+        return (f"{path}.data_type", str(err)), 1
+    allowed = ALLOWED_TYPES[obj]
+    if dtype not in allowed:
+        names = ", ".join(t.value for t in allowed)
+        return (f"{path}.data_type",
+                f"{obj.value} must be one of {names}, found {dtype.value}"), dtype.registers
+    return None, dtype.registers
+
+
+def _address_issue(address: Any, registers: int, path: str) -> tuple[str, str] | None:
+    """A missing or non-integer address, or one whose ``registers`` pass the last one."""
+    if address is None:
+        return (f"{path}.address", "required key is missing")
+    if isinstance(address, bool) or not isinstance(address, int):
+        return (f"{path}.address", f"expected an integer register address, found {address!r}")
+    if not 0 <= address <= 65536 - registers:
+        return (f"{path}.address", f"expected 0..{65536 - registers}, found {address}")
+    return None
+
+
+def _missing_mandatory_objects(objects: Mapping[Any, Any]) -> list[tuple[str, str]]:
+    """The :data:`MANDATORY_OBJECTS` the map does not place."""
+    return [(f"objects.{obj.value}",
+             f"mandatory CiA 402 object 0x{obj.index:04X} ({obj.value}) is missing")
+            for obj in MANDATORY_OBJECTS if obj.value not in objects]
+
+
+def _overlapping_registers(spans: list[_Span]) -> list[tuple[str, str]]:
+    """Objects whose registers overlap an object placed at a lower address."""
+    issues: list[tuple[str, str]] = []
+    reach: _Span | None = None  # the span reaching furthest so far
+    for b0, b1, n1 in sorted(spans):
         if reach is not None and b0 < reach[1]:
             a0, a1, n0 = reach
-            issues.append(
-                (
-                    f"objects.{n1}.address",
-                    f"registers {b0}..{b1 - 1} of {n1} overlap {n0} ({a0}..{a1 - 1})",
-                )
-            )
+            issues.append((f"objects.{n1}.address",
+                           f"registers {b0}..{b1 - 1} of {n1} overlap {n0} ({a0}..{a1 - 1})"))
         if reach is None or b1 > reach[1]:
             reach = (b0, b1, n1)
     return issues
