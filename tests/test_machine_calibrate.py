@@ -17,6 +17,7 @@ from function_blocks.acquisition.adc import AdcToField
 from function_blocks.acquisition.calibration import parse_calibration
 from io_config.builder import make_clock
 from tools.calibration_output import stamp_calibration_ages
+from tools.calibration_procedure import TARGET_X, TARGET_Y, add_calibration_sequence
 from tools.cli import main
 from tools.machine import SimulatedMachine, running_plc
 from tools.project_loading import load
@@ -99,3 +100,18 @@ def test_block_reports_the_calibration_in_use(tmp_path: Path) -> None:
         assert plc.image["sensors.calibration_age_s"].value == -1.0
         gain, _ = adc.effective_calibration()
         assert np.all(gain == 1.0)
+
+
+def test_adding_the_sequence_leaves_the_loaded_project_as_written() -> None:
+    project = load(str(CAPSULE), [])
+    calibrated, wiring = add_calibration_sequence(project, {"points_per_side": 4})
+    assert wiring.sequence_block in calibrated.blocks
+    order = calibrated.tasks[calibrated.blocks[wiring.axis_block].task].blocks
+    assert order.index(wiring.sequence_block) == order.index(wiring.axis_block) - 1
+    assert calibrated.blocks[wiring.adc_block].params["calibration_enabled"] is False
+    # The project as loaded: no sequence, no targets, the axis still on the tracker.
+    assert wiring.sequence_block not in project.blocks
+    assert TARGET_X not in project.variables and TARGET_Y not in project.variables
+    assert wiring.sequence_block not in project.tasks[project.blocks[wiring.axis_block].task].blocks
+    assert project.blocks[wiring.axis_block].inputs["target_x_mm"].names != (TARGET_X,)
+    assert "calibration_enabled" not in project.blocks[wiring.adc_block].params

@@ -133,17 +133,17 @@ def _run_live(project: Project, opts: CalibrateOptions) -> tuple[np.ndarray, np.
     params: dict[str, object] = {
         "half_width_mm": opts.half_width_mm, "points_per_side": opts.points_per_side,
         "dwell_s": opts.dwell_s, "settle_s": opts.settle_s}
-    wiring = add_calibration_sequence(project, params)
-    simulated = bool(project.section("simulation")) and bool(
-        project.section("simulation").get("enabled", True))
-    clock = make_clock(project, virtual=simulated)
-    machine = SimulatedMachine.from_project(project, opts.scenario or "resting", clock)
+    calibrated, wiring = add_calibration_sequence(project, params)
+    simulated = bool(calibrated.section("simulation")) and bool(
+        calibrated.section("simulation").get("enabled", True))
+    clock = make_clock(calibrated, virtual=simulated)
+    machine = SimulatedMachine.from_project(calibrated, opts.scenario or "resting", clock)
     if machine is None:
         print("plc calibrate: the magnet must rest under the array; the robot moves the "
               f"array through {opts.points_per_side ** 2} positions (+-{opts.half_width_mm:g}"
               " mm) in 3 s (Ctrl-C aborts)", file=sys.stderr)
         time.sleep(3.0)
-    with running_plc(project, clock, machine) as plc:
+    with running_plc(calibrated, clock, machine) as plc:
         block = next(b for b in plc.blocks() if b.name == wiring.sequence_block)
         assert isinstance(block, CalibrationSequence)
         if "cmd.tracking" in plc.image:
