@@ -1,1 +1,2 @@
-"""YAML projects: schema, loader with file:line:col errors, builder, shipped projects."""
+"""YAML projects: schema, loader with file:line:col errors and its section checks
+(:mod:`io_config.checks`), builder, shipped projects."""
