@@ -24,7 +24,8 @@ def check_variables(ctx: CheckContext) -> None:
     """Check every declared variable and add it to ``ctx.variables``.
 
     A variable with a bad name, type or size is left out (what wires it is then
-    reported as unknown); one with a bad address or value is kept without it.
+    reported as unknown); a bad address, range or value is reported and the variable
+    still added, without an address that does not parse or a value that is refused.
 
     Parameters
     ----------
@@ -48,22 +49,9 @@ def check_variables(ctx: CheckContext) -> None:
             continue
         area = _AREAS[spec.get("area", default_of(VARIABLE, "area"))]
         address = _address(ctx, spec, area, path)
-        values: dict[str, Any] = {}
-        for key in ("initial", "safe_value"):
-            if key in spec and spec[key] is not None:
-                try:
-                    values[key] = _typed_value(iec_type, shape, spec[key])
-                except ValueError as err:
-                    ctx.diag.add((*path, key), str(err))
-        lo, hi = spec.get("min"), spec.get("max")
-        if lo is not None and hi is not None and lo > hi:
-            ctx.diag.add((*path, "min"), f"expected min <= max, found {lo} > {hi}")
-            lo = hi = None
-        for key in list(values):
-            problem = non_finite_issue(iec_type, values[key]) or range_issue(values[key], lo, hi)
-            if problem is not None:
-                ctx.diag.add((*path, key), problem)
-                del values[key]
+        values = _typed_values(ctx, spec, iec_type, shape, path)
+        lo, hi = _range(ctx, spec, path)
+        _drop_bad_values(ctx, values, iec_type, lo, hi, path)
         if "safe_value" in values and area is not Area.OUTPUT:
             ctx.diag.add((*path, "safe_value"), "expected safe_value only on output variables")
         var = Variable(name, area, iec_type, shape, values.get("initial"),
@@ -91,6 +79,40 @@ def _address(ctx: CheckContext, spec: dict[str, Any], area: Area,
                      f"expected an address in the {area.name.lower()} area "
                      f"(%{area.value}...), found {spec['address']!r}")
     return address
+
+
+def _range(ctx: CheckContext, spec: dict[str, Any],
+           path: KeyPath) -> tuple[float | None, float | None]:
+    """``min`` and ``max``; neither when they contradict each other (reported)."""
+    lo, hi = spec.get("min"), spec.get("max")
+    if lo is not None and hi is not None and lo > hi:
+        ctx.diag.add((*path, "min"), f"expected min <= max, found {lo} > {hi}")
+        return None, None
+    return lo, hi
+
+
+def _typed_values(ctx: CheckContext, spec: dict[str, Any], iec_type: IecType,
+                  shape: tuple[int, ...], path: KeyPath) -> dict[str, Any]:
+    """``initial`` and ``safe_value`` as the variable's type; one that does not convert
+    is reported and left out."""
+    values: dict[str, Any] = {}
+    for key in ("initial", "safe_value"):
+        if key in spec and spec[key] is not None:
+            try:
+                values[key] = _typed_value(iec_type, shape, spec[key])
+            except ValueError as err:
+                ctx.diag.add((*path, key), str(err))
+    return values
+
+
+def _drop_bad_values(ctx: CheckContext, values: dict[str, Any], iec_type: IecType,
+                     lo: float | None, hi: float | None, path: KeyPath) -> None:
+    """Report and remove the ``values`` that are not finite or outside ``[lo, hi]``."""
+    for key in list(values):
+        problem = non_finite_issue(iec_type, values[key]) or range_issue(values[key], lo, hi)
+        if problem is not None:
+            ctx.diag.add((*path, key), problem)
+            del values[key]
 
 
 def _typed_value(iec_type: IecType, shape: tuple[int, ...], value: Any) -> Any:
