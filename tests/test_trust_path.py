@@ -398,3 +398,43 @@ def test_the_same_stop_delivered_twice_is_one_stop(tmp_path: Path) -> None:
     assert proc.returncode == 0, err
     assert "interrupted" not in err
     assert json.loads(report.read_text())["stopped_by"] == "SIGTERM"
+
+
+# -- a device that dies mid-run ------------------------------------------------------
+
+
+def _device_process(parent: int) -> int:
+    """Pid of the simulated-devices child of ``parent`` (``simulation.devices``)."""
+    deadline = time.monotonic() + START_S
+    while time.monotonic() < deadline:
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                stat = (entry / "stat").read_text()
+                cmdline = (entry / "cmdline").read_bytes()
+            except OSError:
+                continue
+            ppid = int(stat.rsplit(")", 1)[1].split()[1])
+            if ppid == parent and b"multiprocessing.spawn" in cmdline:
+                return int(entry.name)
+        time.sleep(0.1)
+    pytest.fail("the simulated devices never started in their own process")
+
+
+def test_devices_that_die_mid_run_are_faults_and_the_safe_state(tmp_path: Path) -> None:
+    """The device process killed (a power cut of the drives and the ADC module) while
+    `plc run` runs: every loss is a named fault, the PLC ends in ERROR with its report,
+    and the operator sees no traceback."""
+    report = tmp_path / "r.json"
+    with running(tmp_path, ["run", str(CAPSULE), "--virtual-time", "--scenario", "intestine",
+                            "--duration", "8", "--no-hmi", "--report", str(report),
+                            "--set", "simulation.devices=processes"], "t=") as proc:
+        os.kill(_device_process(proc.pid), signal.SIGKILL)
+        _, err = proc.communicate(timeout=START_S)
+    assert proc.returncode != 0 and "Traceback" not in err, err
+    data = json.loads(report.read_text())
+    assert data["plc_state"] == "ERROR"
+    codes = {(f["source"], f["code"]) for f in data["faults"]}
+    assert ("adc", "modbus_timeout") in codes, codes
+    assert ("drives", "heartbeat_lost") in codes or ("drives", "pdo_timeout") in codes, codes

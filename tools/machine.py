@@ -88,7 +88,8 @@ class SimulatedMachine:
                                 [n for n, d in project.devices.items()
                                  if d.driver.kind in ("canopen", "modbus_drives")])
         self.spec = self._spec()
-        self.mode = self._mode()
+        # Checked by the section's schema (tools/simulation_schema.py).
+        self.mode = DeviceMode(self.sim.get("devices", DeviceMode.IN_PROCESS.value))
         self.host: DeviceHost | DeviceProcess
         if self.mode is DeviceMode.IN_PROCESS:
             self.host = DeviceHost(self.spec)
@@ -144,14 +145,6 @@ class SimulatedMachine:
             seed=int(sim.get("seed", 1)),
             scenario=args,
         )
-
-    def _mode(self) -> DeviceMode:
-        given = self.sim.get("devices", DeviceMode.IN_PROCESS.value)
-        try:
-            return DeviceMode(given)
-        except ValueError:
-            raise ConfigError([f"{self.project.path}:1:1: simulation.devices: expected one "
-                               f"of {[m.value for m in DeviceMode]}, found {given!r}"]) from None
 
     def _child_priority(self) -> int | None:
         """SCHED_FIFO priority for the device process: the cycle's, on the real clock."""

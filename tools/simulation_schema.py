@@ -26,6 +26,9 @@ SIMULATION_SCHEMA = Record({
                        choices=("static", "helical", "rotation", "jig", "intestine",
                                 "resting")),
     "seed": Scalar("int", 1, minimum=0),
+    "devices": Scalar("str", "in_process", choices=("in_process", "processes"),
+                      doc="where the simulated devices run: threads of the PLC's process, "
+                          "or a process of their own (Modbus TCP, CAN bridge)"),
     "magnet": MAGNET,
     "error_model": ERROR_MODEL,
     "adc_device": Scalar("str", "adc", doc="device served by the simulated ADC module"),

@@ -23,6 +23,7 @@ per node and reported once as a warning.
 
 from __future__ import annotations
 
+import contextlib
 import struct
 import threading
 import time
@@ -57,6 +58,7 @@ from runtime.drivers.canopen.node_state import NodeState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.open_checks import interface_issues
 from runtime.drivers.canopen.pdo_mapping import PdoDirection
+from runtime.drivers.canopen.receive_guard import ReceiveGuard
 from runtime.drivers.canopen.sdo_channel import (
     ABORT_GENERAL,
     ABORT_NO_OBJECT,
@@ -248,6 +250,8 @@ class CanopenMaster(Driver):
         self._armed = False
         self._supervision_s = 0.0
         self._bus_error_reported = False
+        self._receive_error: str | None = None
+        """Why the CAN receive thread stopped (set on that thread, reported once)."""
         self._read_started_s = 0.0
         self._next_heartbeat_s = 0.0
         self._configurers: list[threading.Thread] = []
@@ -329,10 +333,16 @@ class CanopenMaster(Driver):
                 self._by_tpdo[rx.cob_id] = (link, rx)
                 network.subscribe(rx.cob_id, self._on_tpdo)
         self._network = network
+        # canopen types the list as its own listener; the notifier takes any can.Listener.
+        network.listeners.append(ReceiveGuard(bus, self._receive_failed))  # type: ignore[arg-type]
         try:
             network.connect()
         except (can.CanError, OSError) as err:
             raise DriverError(f"{self.name}: cannot start the CAN receiver: {err}") from err
+
+    def _receive_failed(self, err: Exception) -> None:
+        # On the notifier's thread: the cycle reports it (read_inputs).
+        self._receive_error = f"{type(err).__name__}: {err}"
 
     def _boot_and_configure(self) -> None:
         cfg = self.config
@@ -444,12 +454,18 @@ class CanopenMaster(Driver):
                for lk in self._links):
             self.enter_safe_state()
         self._network = None
+        bus = network.bus
         try:
             network.disconnect()
         except Exception as err:  # a failing notifier or bus must not stop the shutdown
             self.stats.errors += 1
             self.report("close_error", f"{self.name}: closing the CAN bus: {err}",
                         Severity.WARNING)
+            if bus is not None:
+                # The interface's shutdown failed (its peer is gone): python-can's own
+                # bookkeeping still runs, or the bus retries (and prints) when collected.
+                with contextlib.suppress(Exception):
+                    can.BusABC.shutdown(bus)
         self.quality = Quality.BAD
 
     # ------------------------------------------------------------------ receive thread
@@ -535,6 +551,10 @@ class CanopenMaster(Driver):
         """Latch the TPDOs received since the last SYNC and supervise every node."""
         self._read_started_s = time.perf_counter()
         self.now_s = now_s
+        if self._receive_error is not None and not self._bus_error_reported:
+            self._bus_error_reported = True
+            self.quality = Quality.BAD
+            self.report("bus_error", f"{self.name}: receiving stopped: {self._receive_error}")
         # Heartbeats are supervised on the time of the cycles that ran: a stall of the
         # PLC's own host (cycles skipped) must not count against a node, whose frames
         # wait in the receive queue meanwhile.
@@ -785,7 +805,10 @@ class CanopenMaster(Driver):
             return False
         try:
             network.send_message(cob_id, data)
-        except (can.CanError, OSError) as err:
+        except Exception as err:
+            # python-can's contract is CanError, but plug-in interfaces break it
+            # (python-can-remote raises its WebsocketClosed): a failed send is a bus
+            # error whatever the interface raised.
             self.stats.errors += 1
             self.quality = Quality.BAD
             if not self._bus_error_reported:
