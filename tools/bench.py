@@ -74,6 +74,13 @@ def _isolation(quick: bool) -> dict[str, Any]:
     return bench_isolation(duration_s=3.0 if quick else 10.0, warmup_s=1.0 if quick else 2.0)
 
 
+def _device_modes(quick: bool) -> dict[str, Any]:
+    from tools.bench_device_modes import bench_device_modes
+
+    return bench_device_modes(virtual_s=5.0 if quick else 20.0, real_s=3.0 if quick else 10.0,
+                              warmup_s=1.0 if quick else 2.0)
+
+
 def _opcua(quick: bool) -> dict[str, Any]:
     from tools.bench_opcua import bench_opcua_disturbance, bench_reads
 
@@ -98,6 +105,7 @@ GROUPS: dict[str, Group] = {
     "tracking_speed": _tracking_speed,
     "hmi": _hmi,
     "isolation": _isolation,
+    "device_modes": _device_modes,
     "opcua": _opcua,
     "st": _st,
 }

@@ -15,7 +15,7 @@ from tools.project_loading import load
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
 
 
-def _run(config: Path, scenario: str, duration_s: float, virtual: bool,
+def run_main_job(config: Path, scenario: str, duration_s: float, virtual: bool,
          overrides: list[str] | None = None) -> dict[str, Any]:
     project = load(str(config), overrides or [])
     clock = make_clock(project, virtual)
@@ -53,8 +53,8 @@ def bench_capsule_cycle(duration_s: float = 20.0, config: Path = CAPSULE) -> dic
         ``virtual`` and ``real_time`` runs, each with exec and lateness medians and
         p99, per-block execution, speed-up against real time and the accuracy report.
     """
-    virtual = _run(config, "intestine", duration_s, True)
-    real = _run(config, "intestine", min(duration_s, 10.0), False)
+    virtual = run_main_job(config, "intestine", duration_s, True)
+    real = run_main_job(config, "intestine", min(duration_s, 10.0), False)
     return {"virtual": virtual, "real_time": real}
 
 
@@ -69,7 +69,7 @@ def tracking_speed_sweep(speeds_mm_s: tuple[float, ...] = (18.53, 50.0, 75.0, 10
     rows = []
     best = None
     for speed in speeds_mm_s:
-        run = _run(config, "intestine", _path_time_s(speed), True,
+        run = run_main_job(config, "intestine", _path_time_s(speed), True,
                    [f"simulation.intestine_speed_mm_s={speed}"])
         trk = run["report"]["tracking"]
         lost = run["report"]["localization"].get("lost_or_unconverged", 0)

@@ -169,7 +169,7 @@ def _loads(target: Callable[..., None], args: tuple[Any, ...], count: int
 # -- one case -------------------------------------------------------------------------
 
 
-def _run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
+def run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
               config: Path, overrides: list[str]) -> dict[str, Any]:
     from hmi.comm_process import CommProcessHost, ServerSpec
     from tools.chromium import chromium_available
@@ -339,13 +339,13 @@ def bench_isolation(duration_s: float = 10.0, warmup_s: float = 2.0,
         ``{"duration_s", "warmup_s", "scenario", "cpus", "cases": {case: RUN},
         "difference_vs_baseline": {case: {"exec_ms": {p50, p99, max}, "lateness_ms":
         {...}}}, "snapshot_publish": {...}, "switch_interval": {...}}``; RUN as
-        documented in :func:`_run_case`, times in ms.
+        documented in :func:`run_case`, times in ms.
     """
     results: dict[str, Any] = {}
     for case in cases:
         print(f"  isolation: {case.value} ...", file=sys.stderr, flush=True)
         try:
-            results[case.value] = _run_case(case, duration_s, warmup_s, scenario, config,
+            results[case.value] = run_case(case, duration_s, warmup_s, scenario, config,
                                             list(overrides))
         except Exception as err:  # one broken case must not hide the others
             results[case.value] = {"error": f"{type(err).__name__}: {err}"}
