@@ -117,6 +117,9 @@ class Task:
         for call in calls:
             call.block.task_interval_s = config.interval_s
         self.input_hooks: list[InputHook] = []
+        self.publish_hooks: list[InputHook] = []
+        """Called after the blocks, before the publish, with the cycle's time: a
+        co-simulated plant finishing what its input hook started (not timed as exec)."""
         self.cycle_observers: list[Callable[[Task, float], None]] = []
         self._report = report
         self.ctx = CycleContext(0.0, config.interval_s, 0, report)
@@ -169,22 +172,19 @@ class Task:
             d.cycle = self.cycles
         if virtual:
             self._exchange(self._await, now_s)
-        for hook in self.input_hooks:
-            try:
-                hook(now_s)
-            except Exception as err:
-                self._report(Fault(self.name, "input_hook_exception",
-                                   f"input hook raised {type(err).__name__}: {err}",
-                                   Severity.ERROR, now_s, self.cycles))
+        self._run_hooks(self.input_hooks, "input", now_s)
         # Execution time starts at the latch: the virtual clock's waits for simulated
-        # devices and the co-simulated plant (input hooks) are not the PLC's work.
+        # devices and the co-simulated plant (its hooks) are not the PLC's work.
         t0 = time.perf_counter()
+        plant_s = 0.0
         latched = self._exchange(self._latch, now_s)
         # After a failed block nothing is published: the devices keep the last good
         # outputs until the PLC's safe state, taken right after this cycle.
         if not (latched and logic) or self._call_blocks(now_s):
+            if self.publish_hooks:
+                plant_s = self._run_hooks(self.publish_hooks, "publish", now_s)
             self._exchange(self._publish, now_s)
-        exec_ms = (time.perf_counter() - t0) * 1e3
+        exec_ms = (time.perf_counter() - t0 - plant_s) * 1e3
         # Observers (trace recorder, a co-simulation's scoring) see this cycle's values
         # after the publish, outside the measured execution, like a Scope recording.
         for obs in self.cycle_observers:
@@ -205,6 +205,18 @@ class Task:
             self.lateness_stats.add(max(0.0, lateness_s) * 1e3)
             self._add_jitter(lateness_s)
         return self._watchdog(exec_ms)
+
+    def _run_hooks(self, hooks: list[InputHook], kind: str, now_s: float) -> float:
+        """Call ``hooks``; an exception is an ERROR fault. Returns the time taken (s)."""
+        t0 = time.perf_counter()
+        for hook in hooks:
+            try:
+                hook(now_s)
+            except Exception as err:
+                self._report(Fault(self.name, f"{kind}_hook_exception",
+                                   f"{kind} hook raised {type(err).__name__}: {err}",
+                                   Severity.ERROR, now_s, self.cycles))
+        return time.perf_counter() - t0
 
     def _await(self, d: Driver, now_s: float) -> None:
         if not d.await_inputs(self.await_timeout_s):

@@ -138,6 +138,24 @@ def test_fault_puts_plc_in_safe_state_and_ack_recovers() -> None:
     plc.close()
 
 
+def test_hooks_run_around_the_blocks_and_a_raising_hook_is_a_fault() -> None:
+    plc, drv, block, _ = make_plc()
+    task = plc.tasks[0]
+
+    def before_publish(now_s: float) -> None:
+        drv.calls.append(f"publish_hook n={block.n}")
+        if task.cycles == 2:
+            raise RuntimeError("plant model diverged")
+
+    task.input_hooks.append(lambda now_s: drv.calls.append(f"input_hook n={block.n}"))
+    task.publish_hooks.append(before_publish)
+    plc.run(0.03)
+    assert drv.calls[1:6] == ["await", "input_hook n=0", "read", "publish_hook n=1", "write"]
+    faults = [f for f in plc.faults if f.code == "publish_hook_exception"]
+    assert len(faults) == 1 and "plant model diverged" in faults[0].message
+    assert faults[0].severity is Severity.ERROR
+
+
 def test_unknown_command_is_refused() -> None:
     plc, *_ = make_plc()
     with pytest.raises(ValueError, match="unknown command"):

@@ -36,6 +36,7 @@ from runtime.plc import Plc
 from runtime.task import Task
 from tools.sim.device_host import DeviceHost, DeviceHostSpec, DriveSpec, ScenarioArgs
 from tools.sim.device_process import DeviceProcess
+from tools.twin.plant import TruthSample
 from tools.twin.run_scoring import RunRecord, plot_run, score_run
 
 WARMUP_S = 0.5
@@ -108,6 +109,7 @@ class SimulatedMachine:
         self.threads: list[threading.Thread] = []
         """The simulators' threads in this process (known once :meth:`start` returned)."""
         self._vars: dict[str, Any] = {}
+        self._step_due: float | None = None  # a device-process step sent, truth not taken
 
     def _spec(self) -> DeviceHostSpec:
         from tools.twin.error_model import ErrorModel
@@ -243,6 +245,7 @@ class SimulatedMachine:
         plc.add_realtime_threads(self.threads)
         adc_task = self._task_of_device(plc, self.adc_name)
         adc_task.input_hooks.append(self._step)
+        adc_task.publish_hooks.append(self._finish_step)
         adc_task.cycle_observers.append(self._observe)
         for name in ("sim.true_x_mm", "sim.true_y_mm", "sim.true_z_mm",
                      "sim.true_ee_x_mm", "sim.true_ee_y_mm"):
@@ -295,7 +298,21 @@ class SimulatedMachine:
     # -- each cycle -------------------------------------------------------------
 
     def _step(self, now_s: float) -> None:
-        truth = self.host.step(now_s)
+        """Input hook: the twin to ``now_s``; a device process computes it meanwhile."""
+        if isinstance(self.host, DeviceProcess):
+            self.host.begin_step(now_s)
+            self._step_due = now_s
+        else:
+            self._take_truth(self.host.step(now_s), now_s)
+
+    def _finish_step(self, now_s: float) -> None:
+        """Publish hook (and the observer, when a failed block skipped the publish):
+        the device process's truth, its counts loaded before the ADC read is sent."""
+        if self._step_due is not None and isinstance(self.host, DeviceProcess):
+            due, self._step_due = self._step_due, None
+            self._take_truth(self.host.end_step(), due)
+
+    def _take_truth(self, truth: TruthSample, now_s: float) -> None:
         self._truth = truth
         v = self._vars
         if v:
@@ -309,6 +326,7 @@ class SimulatedMachine:
                     var.timestamp_s = now_s
 
     def _observe(self, task: Task, now_s: float) -> None:
+        self._finish_step(now_s)
         truth = self._truth
         r = self.record
         r.t.append(now_s)

@@ -11,9 +11,12 @@ interpreter lock. The PLC reaches them the way it reaches hardware:
   cross processes, and ``udp_multicast`` needs a private network namespace to be safe
   on a shared host; the remote bridge needs neither.
 
-One call per cycle crosses a pipe: :meth:`DeviceProcess.step` (advance the twin to
-the cycle's time and load the Hall counts), answered with the ground truth, in the
-same order as in-process, so a virtual-clock run gives the same report in both modes.
+One exchange per cycle crosses a pipe: :meth:`DeviceProcess.begin_step` (from the
+task's input hook: advance the twin to the cycle's time and load the Hall counts),
+computed by the child while the PLC runs its blocks, and :meth:`DeviceProcess.end_step`
+(from the publish hook, before the read that must see those counts is sent), answered
+with the ground truth. The order of events on the wire is the in-process one, so a
+virtual-clock run gives the same report in both modes.
 The child dies with its parent (daemon process); if it dies first, the PLC's drivers
 see what they would see of dead hardware (timeouts, lost heartbeats) and the machine
 goes to its safe state; :meth:`step` then returns the last truth and says why once.
@@ -115,6 +118,7 @@ class DeviceProcess:
         self._conn: Connection | None = None
         self._process: Any = None
         self._last_truth: TruthSample | None = None
+        self._step_pending = False
         self.lost: str | None = None
         """Why the child stopped answering (None while it answers)."""
         self.threads: list[threading.Thread] = []  # none in this process
@@ -140,7 +144,7 @@ class DeviceProcess:
         child.close()
         self._conn = parent
         status, value = self._answer(START_TIMEOUT_S, "start")
-        if status != "ok":
+        if status != "ok":  # "error" (the child's message) or "lost"
             self.stop()
             raise DriverError(f"simulated devices (own process): {value}")
         return dict(value)
@@ -148,16 +152,18 @@ class DeviceProcess:
     def _answer(self, timeout_s: float, what: str) -> tuple[str, Any]:
         conn = self._conn
         if conn is None:
-            return "error", "not started"
+            return "lost", "not started"
         try:
             if not conn.poll(timeout_s):
-                return "error", f"no answer to {what} within {timeout_s:g} s"
+                return "lost", f"no answer to {what} within {timeout_s:g} s"
             status, value = conn.recv()
         except (EOFError, OSError) as err:
-            return "error", f"the device process ended ({type(err).__name__})"
+            return "lost", f"the device process ended ({type(err).__name__})"
         return str(status), value
 
     def _call(self, method: str, *args: Any) -> Any:
+        if self._step_pending:
+            self.end_step()
         if self.lost is not None or self._conn is None:
             raise DriverError(f"simulated devices: {self.lost or 'not started'}")
         try:
@@ -166,22 +172,50 @@ class DeviceProcess:
             self.lost = f"the device process ended ({err})"
             raise DriverError(f"simulated devices: {self.lost}") from None
         status, value = self._answer(CALL_TIMEOUT_S, method)
+        if status == "lost":
+            self.lost = str(value)
         if status != "ok":
-            if "ended" in str(value) or "no answer" in str(value):
-                self.lost = str(value)
             raise DriverError(f"simulated devices: {value}")
         return value
 
     def step(self, now_s: float) -> TruthSample:
         """Advance the twin in the child; the truth, or the last one once it is gone."""
+        self.begin_step(now_s)
+        return self.end_step()
+
+    def begin_step(self, now_s: float) -> None:
+        """Send the step to ``now_s`` (s) and return at once: the child computes the
+        twin while the PLC runs its blocks; :meth:`end_step` takes the answer."""
+        if self._step_pending:
+            self.end_step()
+        if self.lost is not None or self._conn is None:
+            return
         try:
-            truth: TruthSample = self._call("step", now_s)
-        except DriverError:
-            if self._last_truth is None:
-                raise
-            return self._last_truth
-        self._last_truth = truth
-        return truth
+            self._conn.send(("step", (now_s,)))
+        except OSError as err:
+            self.lost = f"the device process ended ({err})"
+            return
+        self._step_pending = True
+
+    def end_step(self) -> TruthSample:
+        """The truth of the step sent by :meth:`begin_step` (the Hall counts are loaded
+        when this returns); the last truth once the child is gone.
+
+        Raises
+        ------
+        DriverError
+            When the child never answered a step.
+        """
+        if self._step_pending:
+            self._step_pending = False
+            status, value = self._answer(CALL_TIMEOUT_S, "step")
+            if status == "ok":
+                self._last_truth = value
+            elif status == "lost":
+                self.lost = str(value)
+        if self._last_truth is None:
+            raise DriverError(f"simulated devices: {self.lost or 'no step answered'}")
+        return self._last_truth
 
     def mean_baseline_counts(self, samples: int) -> np.ndarray:
         """Mean of ``samples`` readings without the magnet, (n,) counts (float)."""
@@ -199,6 +233,7 @@ class DeviceProcess:
 
     def stop(self) -> None:
         """Stop the simulators and the child (idempotent)."""
+        self._step_pending = False
         conn, self._conn = self._conn, None
         if conn is not None:
             with contextlib.suppress(OSError, EOFError):
