@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from io_config.project import Project
+from io_config.project_schema import PLC, REALTIME, RETAIN, TASK, default_of
 from runtime.binding import BlockCall, PortBinding
 from runtime.clock import Clock, RealClock, VirtualClock
 from runtime.drivers.base import Driver
@@ -17,25 +18,38 @@ from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
 from runtime.retain import RetainStore, items_for
+from runtime.schema import Record
 from runtime.task import Task, TaskBudgets, TaskConfig, WatchdogReaction
 from runtime.trace import TraceRecorder
+
+
+def _setting(section: Mapping[str, Any], record: Record, key: str) -> Any:
+    """``section[key]``, or the schema's default (written once, in project_schema)."""
+    return section.get(key, default_of(record, key))
 
 
 def plc_settings(project: Project) -> PlcSettings:
     """The ``plc:`` section as :class:`PlcSettings`."""
     s = project.section("plc")
     rt = s.get("realtime", {})
+
+    def plc(key: str) -> Any:
+        return _setting(s, PLC, key)
+
+    def realtime(key: str) -> Any:
+        return _setting(rt, REALTIME, key)
+
     return PlcSettings(
-        base_tick_s=float(s.get("base_tick_ms", 1.0)) * 1e-3,
-        watchdog_reaction=WatchdogReaction(s.get("watchdog_reaction", "warn")),
-        autostart=bool(s.get("autostart", True)),
-        snapshot_interval_s=float(s.get("snapshot_interval_ms", 50.0)) * 1e-3,
+        base_tick_s=float(plc("base_tick_ms")) * 1e-3,
+        watchdog_reaction=WatchdogReaction(plc("watchdog_reaction")),
+        autostart=bool(plc("autostart")),
+        snapshot_interval_s=float(plc("snapshot_interval_ms")) * 1e-3,
         realtime=RealtimeSettings(
-            sched_fifo=bool(rt.get("sched_fifo", True)),
-            priority=int(rt.get("priority", 50)),
-            lock_memory=bool(rt.get("lock_memory", False)),
-            gc_freeze=bool(rt.get("gc_freeze", True)),
-            switch_interval_ms=float(rt.get("switch_interval_ms", 0.5)),
+            sched_fifo=bool(realtime("sched_fifo")),
+            priority=int(realtime("priority")),
+            lock_memory=bool(realtime("lock_memory")),
+            gc_freeze=bool(realtime("gc_freeze")),
+            switch_interval_ms=float(realtime("switch_interval_ms")),
         ),
     )
 
@@ -44,8 +58,8 @@ def make_clock(project: Project, virtual: bool) -> Clock:
     """A virtual clock, or the real clock with the project's spin time."""
     if virtual:
         return VirtualClock()
-    spin_us = float(project.section("plc").get("realtime", {}).get("spin_us", 200.0))
-    return RealClock(spin_s=spin_us * 1e-6)
+    rt = project.section("plc").get("realtime", {})
+    return RealClock(spin_s=float(_setting(rt, REALTIME, "spin_us")) * 1e-6)
 
 
 def build_plc(project: Project, clock: Clock | None = None,
@@ -89,12 +103,14 @@ def build_plc(project: Project, clock: Clock | None = None,
     for tname, spec in project.tasks.items():
         s = spec.settings
         b = s.get("budgets", {})
+        interval_ms = float(_setting(s, TASK, "interval_ms"))
         config = TaskConfig(
             name=tname,
-            interval_s=float(s.get("interval_ms", 10.0)) * 1e-3,
-            priority=int(s.get("priority", 10)),
-            watchdog_s=float(s.get("watchdog_ms", s.get("interval_ms", 10.0))) * 1e-3,
-            watchdog_sensitivity=int(s.get("watchdog_sensitivity", 3)),
+            interval_s=interval_ms * 1e-3,
+            priority=int(_setting(s, TASK, "priority")),
+            # No watchdog time: one interval.
+            watchdog_s=float(s.get("watchdog_ms", interval_ms)) * 1e-3,
+            watchdog_sensitivity=int(_setting(s, TASK, "watchdog_sensitivity")),
             budgets=TaskBudgets(
                 exec_p99_ms=b.get("exec_p99_ms"), exec_max_ms=b.get("exec_max_ms"),
                 lateness_p99_ms=b.get("lateness_p99_ms"),
@@ -126,7 +142,7 @@ def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
     blocks = {c.block.name: c.block for t in tasks for c in t.calls}
     file = retain_file(project)
     return RetainStore(file, items_for(image, blocks, variables, params),
-                       float(settings.get("interval_ms", 1000.0)) * 1e-3,
+                       float(_setting(settings, RETAIN, "interval_ms")) * 1e-3,
                        str(project.section("project").get("name", project.path.stem)))
 
 
