@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import pytest
 
+from io_config.named_files import resolve_named_files
 from io_config.register_maps import (
     load_register_map,
     register_map_issues,
-    resolve_register_maps,
     shipped_map_names,
 )
+from runtime.drivers.modbus.drive import ModbusDrives
 from runtime.drivers.modbus.drive_register_map import (
     DriveObject,
     DriveRegisterMap,
@@ -97,7 +99,8 @@ def test_resolve_and_issues_for_the_loader(generic: dict) -> None:
         "register_map": "generic_cia402",
         "drives": {"w1": {"register_map": "generic_cia402"}},
     }
-    resolved = resolve_register_maps(settings)
+    # The driver names the settings that hold files; the loader reads them in.
+    resolved = resolve_named_files(settings, ModbusDrives.named_files, Path("."))
     assert resolved["register_map"] == generic
     assert resolved["drives"]["w1"]["register_map"] == generic
     assert register_map_issues(resolved) == []

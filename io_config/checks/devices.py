@@ -7,16 +7,12 @@ register maps of Modbus drives) are read in here, as the runtime reads no YAML.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from pathlib import Path
-from typing import Any
-
 from io_config.checks.context import CheckContext
 from io_config.diagnostics import KeyPath, describe
+from io_config.named_files import resolve_named_files
 from io_config.overrides import parse_key_path
 from io_config.project_schema import DEVICE, DEVICE_COMMON, default_of
 from io_config.project_specs import DeviceSpec
-from io_config.register_maps import resolve_register_maps
 from io_config.schema_check import check
 from runtime.drivers.registry import load_driver_class
 from runtime.errors import ConfigError, PlcError
@@ -55,10 +51,9 @@ def check_devices(ctx: CheckContext) -> None:
             ctx.diag.add((*path, "driver"), "; ".join(err.issues))
             continue
         own = {k: v for k, v in raw.items() if k not in DEVICE_COMMON}
-        resolver = _FILE_RESOLVERS.get(cls.kind)
-        if resolver is not None:
+        if cls.named_files:
             try:
-                own = resolver(own, ctx.base_dir)
+                own = resolve_named_files(own, cls.named_files, ctx.base_dir)
             except ConfigError as err:
                 for issue in err.issues:
                     ctx.diag.add(path, issue)
@@ -84,13 +79,6 @@ def check_devices(ctx: CheckContext) -> None:
         ctx.devices[name] = DeviceSpec(name, cls, settings, task, path)
         if task in ctx.tasks:
             ctx.tasks[task].devices.append(name)
-
-
-_FILE_RESOLVERS: dict[str, Callable[[dict[str, Any], Path], dict[str, Any]]] = {
-    "modbus_drives": resolve_register_maps,
-}
-"""Drivers whose settings name files that the loader reads in (the runtime reads no
-YAML): register maps of Modbus drives."""
 
 
 def _split(sub: str) -> KeyPath:

@@ -68,32 +68,6 @@ def load_register_map(name_or_path: str, base_dir: Path | None = None) -> dict[s
     return data
 
 
-def resolve_register_maps(
-    settings: Mapping[str, Any], base_dir: Path | None = None
-) -> dict[str, Any]:
-    """A copy of ``modbus_drives`` settings with every ``register_map`` name read in.
-
-    Applies to the device-level ``register_map`` and to each drive's override.
-
-    Raises
-    ------
-    ConfigError
-        When a named map does not exist or is not a YAML mapping.
-    """
-    out = dict(settings)
-    if isinstance(out.get("register_map"), str):
-        out["register_map"] = load_register_map(out["register_map"], base_dir)
-    drives = out.get("drives")
-    if isinstance(drives, Mapping):
-        new_drives: dict[str, Any] = {}
-        for name, spec in drives.items():
-            if isinstance(spec, Mapping) and isinstance(spec.get("register_map"), str):
-                spec = {**spec, "register_map": load_register_map(spec["register_map"], base_dir)}
-            new_drives[name] = spec
-        out["drives"] = new_drives
-    return out
-
-
 def register_map_issues(settings: Mapping[str, Any]) -> list[tuple[str, str]]:
     """Problems of every register map in resolved ``modbus_drives`` settings.
 

@@ -85,6 +85,12 @@ class Driver(ABC):
     settings_schema: ClassVar[Record] = Record({})
     """Shape of the driver's settings in YAML (keys beside ``driver`` and ``task``)."""
 
+    named_files: ClassVar[tuple[tuple[str, str], ...]] = ()
+    """Settings that may name a file the project loader reads in before the schema
+    check (the runtime reads no YAML): ``(key path, file kind)`` pairs, ``*`` for any
+    key of a mapping (``("drives.*.register_map", "register_map")``). The kinds are
+    the loader's (``io_config.named_files.FILE_READERS``)."""
+
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
         """Process-image variables this device owns, created before the driver.

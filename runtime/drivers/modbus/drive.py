@@ -106,6 +106,7 @@ class ModbusDrives(Driver):
     """CiA 402 drives over Modbus TCP (see the module docstring)."""
 
     kind = "modbus_drives"
+    named_files = (("register_map", "register_map"), ("drives.*.register_map", "register_map"))
     settings_schema = Record(
         {
             **{k: TRANSPORT_FIELDS[k] for k in ("host", "port", "reconnect_ms")},
