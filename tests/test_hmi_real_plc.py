@@ -98,12 +98,14 @@ def _wait_for(what: str, condition: Callable[[], bool]) -> None:
         time.sleep(0.02)
 
 
-@pytest.fixture(scope="module")
-def rig() -> Iterator[Rig]:
+@pytest.fixture(scope="module", params=["in_process", "processes"])
+def rig(request: pytest.FixtureRequest) -> Iterator[Rig]:
+    """The machine with its simulated devices in the PLC's process, then in their own."""
     # The watchdog times real execution even on the virtual clock; on a loaded test host
     # (a browser beside the PLC, on two cores) a slow cycle must neither put the machine
     # into ERROR nor fill the fault list of the README's screenshot.
-    project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250"])
+    project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250",
+                                  f"simulation.devices={request.param}"])
     clock = make_clock(project, virtual=True)
     machine = SimulatedMachine.from_project(project, "intestine", clock)
     assert machine is not None
