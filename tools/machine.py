@@ -12,7 +12,9 @@ clock, because the CANopen driver first waits for the TPDOs owed for the last SY
 1. input hook: read the simulated drives' true motor positions (after the last
    SYNC, i.e. at this cycle's time), step the twin to ``now`` (true EE from the true
    geometry, magnet on the scenario path, exact field, standard error model) and load
-   the resulting counts into the simulated Modbus module;
+   the resulting counts into the simulated Modbus module (a device process computes
+   this while the blocks run; the publish hook takes its answer before the outputs,
+   and the ADC read among them, go out);
 2. the drivers latch: TPDOs (positions) and the Modbus read (those counts), so the
    field sample and the drive feedback describe the same instant;
 3. the blocks run; a cycle observer records truth and estimates for the report.
@@ -47,8 +49,8 @@ class DeviceMode(Enum):
     """Where the simulated devices run (``simulation.devices``)."""
 
     IN_PROCESS = "in_process"
-    """Threads of the PLC's process: fastest on the virtual clock, and tests reach the
-    simulators directly for fault injection (the default)."""
+    """Threads of the PLC's process: the lowest cycle cost on the real clock, and tests
+    reach the simulators directly for fault injection (the default)."""
     PROCESSES = "processes"
     """A process of their own, reached over Modbus TCP and a CAN bridge: the
     simulators never hold the PLC's interpreter lock (isolation on the real clock)."""
@@ -91,15 +93,17 @@ class SimulatedMachine:
         self.spec = self._spec()
         # Checked by the section's schema (tools/simulation_schema.py).
         self.mode = DeviceMode(self.sim.get("devices", DeviceMode.IN_PROCESS.value))
+        try:
+            self.twin = self.spec.build_twin()
+        except ValueError as err:  # the scenario's name or parameters
+            raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
         self.host: DeviceHost | DeviceProcess
         if self.mode is DeviceMode.IN_PROCESS:
-            self.host = DeviceHost(self.spec)
-            self.twin = self.host.twin
+            self.host = DeviceHost(self.spec, self.twin)
         else:
+            # The twin here is a copy for what the report reads (error model, drawn
+            # errors); the one that moves lives in the device process.
             self.host = DeviceProcess(self.spec, self._child_priority())
-            # A copy for what the report reads (error model, drawn errors); the one that
-            # moves lives in the device process.
-            self.twin = self.spec.build_twin()
         self.plan = self.twin.scenario
         self.device_settings: dict[str, dict[str, Any]] = {}
         """Per device, the settings that reach the simulators (their OS-assigned ports,
@@ -114,26 +118,26 @@ class SimulatedMachine:
     def _spec(self) -> DeviceHostSpec:
         from tools.twin.error_model import ErrorModel
         from tools.twin.magnet_field import CylinderMagnet
-        from tools.twin.scenarios import build_scenario
 
         sim, project = self.sim, self.project
         speed = sim.get("intestine_speed_mm_s")
         args = ScenarioArgs(self.scenario_name, tuple(self.geometry.home_xy_mm),
                             None if speed is None else float(speed), int(sim.get("seed", 1)),
                             float(sim.get("static_height_mm", 40.0)))
-        try:  # checked here, where a bad name can still be told as a config error
-            build_scenario(args.name, centre_xy_mm=args.centre_xy_mm,
-                           speed_mm_s=args.speed_mm_s, seed=args.seed,
-                           static_height_mm=args.static_height_mm)
-        except ValueError as err:
-            raise ConfigError([f"--scenario:1:1: scenario: {err}"]) from None
         magnet = sim.get("magnet", {})
         em = dict(sim.get("error_model", {}))
         name = str(em.pop("name", "standard"))
         overrides = {_ERROR_KEYS[k]: (v / 100.0 if k.endswith("_pct") else v)
                      for k, v in em.items() if k in _ERROR_KEYS}
+        from tools.sim.simulator_table import DRIVE_SIMULATORS
+
         drives = tuple(DriveSpec(n, project.devices[n].driver.kind,
                                  dict(project.devices[n].settings)) for n in self.drive_names)
+        for drive in drives:
+            if drive.kind not in DRIVE_SIMULATORS:
+                raise ConfigError([f"{project.path}:1:1: simulation.drive_devices: "
+                                   f"{drive.name!r} uses driver {drive.kind!r}, which has no "
+                                   f"simulator (simulated: {sorted(DRIVE_SIMULATORS)})"])
         return DeviceHostSpec(
             adc_name=self.adc_name,
             adc_settings=dict(project.devices[self.adc_name].settings),

@@ -95,11 +95,14 @@ class DeviceHost:
     ----------
     spec
         The machine's devices and twin.
+    twin
+        The twin built from ``spec`` (:meth:`DeviceHostSpec.build_twin`), if the caller
+        has it already.
     """
 
-    def __init__(self, spec: DeviceHostSpec) -> None:
+    def __init__(self, spec: DeviceHostSpec, twin: PhysicsTwin | None = None) -> None:
         self.spec = spec
-        self.twin = spec.build_twin()
+        self.twin = twin if twin is not None else spec.build_twin()
         self.adc_sim: Any = None
         """The simulated ADC module (:class:`tools.sim.modbus_adc.SimulatedAdcModule`)."""
         self.drive_sims: list[Any] = []
@@ -120,7 +123,7 @@ class DeviceHost:
         Raises
         ------
         ConfigError
-            When a drive's driver has no simulator.
+            When a drive's driver has no simulator (the machine checks it first).
         """
         before = set(threading.enumerate())
         try:
