@@ -43,6 +43,9 @@ START_TIMEOUT_S = 60.0
 CALL_TIMEOUT_S = 10.0
 """Longest wait for one answer of a running child (s, real time)."""
 
+CALLS = frozenset({"step", "mean_baseline_counts", "set_magnet_present"})
+"""The :class:`DeviceHost` methods the parent may call in the child."""
+
 
 def _serve_can(channel: str) -> tuple[Any, int]:
     """Serve the in-process virtual CAN ``channel`` on a WebSocket on 127.0.0.1."""
@@ -87,6 +90,9 @@ def _child(conn: Connection, spec: DeviceHostSpec, realtime_priority: int | None
                 break
             if method == "stop":
                 break
+            if method not in CALLS:
+                conn.send(("error", f"unknown call {method!r}"))
+                continue
             try:
                 conn.send(("ok", getattr(host, method)(*args)))
             except Exception as err:
