@@ -3,13 +3,16 @@
 
 from __future__ import annotations
 
+import pytest
 from machine_rig import CAPSULE_MODBUS, machine_rig
 
 from runtime.plc import PlcState
 
 
-def test_modbus_drives_track_a_piece_of_the_intestine_path() -> None:
-    with machine_rig(CAPSULE_MODBUS, scenario="intestine") as rig:
+@pytest.mark.parametrize("devices", ["in_process", "processes"])
+def test_modbus_drives_track_a_piece_of_the_intestine_path(devices: str) -> None:
+    with machine_rig(CAPSULE_MODBUS, scenario="intestine",
+                     overrides=[f"simulation.devices={devices}"]) as rig:
         rig.plc.run(3.0)
         status = rig.plc.status()
         report = rig.machine.report()

@@ -1,6 +1,7 @@
 """The main job end to end on the virtual clock: ADC (Modbus) -> low-pass -> LM pose ->
 CDPR axis -> tracker -> four CiA 402 drives (CANopen, python-can virtual bus), with the
-simulators and the physics twin in-process (tools/machine.py)."""
+simulators and the physics twin in-process (tools/machine.py), and the same in a
+process of their own (``simulation.devices: processes``)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import math
 from typing import Any
 
 import numpy as np
+import pytest
 from machine_rig import CHANNELS, CYCLE_S, WINCHES, machine_rig
 
 from runtime.plc import PlcState
@@ -15,9 +17,10 @@ from runtime.process_image import Quality
 from runtime.task import Task
 
 
-def test_static_run_boots_drives_reads_every_channel_and_localizes() -> None:
+@pytest.mark.parametrize("devices", ["in_process", "processes"])
+def test_static_run_boots_drives_reads_every_channel_and_localizes(devices: str) -> None:
     seen: list[tuple[int, Quality]] = []
-    with machine_rig() as rig:
+    with machine_rig(overrides=[f"simulation.devices={devices}"]) as rig:
 
         def observe(task: Task, now_s: float) -> None:
             counts = rig.plc.image["adc.counts"]
@@ -55,9 +58,10 @@ def test_static_run_boots_drives_reads_every_channel_and_localizes() -> None:
         assert report["tracking"]["ee_range_mm"] == {"x": [0.0, 0.0], "y": [0.0, 0.0]}
 
 
-def _run_sampled(scenario: str, seconds: float) -> tuple[list[tuple[float, ...]], dict[str, Any]]:
+def _run_sampled(scenario: str, seconds: float, devices: str = "in_process",
+                 ) -> tuple[list[tuple[float, ...]], dict[str, Any]]:
     samples: list[tuple[float, ...]] = []
-    with machine_rig(scenario=scenario) as rig:
+    with machine_rig(scenario=scenario, overrides=[f"simulation.devices={devices}"]) as rig:
         image = rig.plc.image
 
         def observe(task: Task, now_s: float) -> None:
@@ -91,3 +95,11 @@ def test_two_identical_runs_give_identical_estimates() -> None:
     # Not trivially equal: the estimate varies and the robot moved.
     assert len({s[1] for s in first}) > 100
     assert max(abs(s[5]) for s in first) > 1.0
+
+
+def test_devices_in_their_own_process_give_the_same_run_sample_by_sample() -> None:
+    inside, report1 = _run_sampled("intestine", 1.6)
+    outside, report2 = _run_sampled("intestine", 1.6, "processes")
+    assert len(outside) == 160
+    assert inside == outside
+    assert report1["tracking"]["rmse_mm"] == report2["tracking"]["rmse_mm"]
