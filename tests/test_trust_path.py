@@ -431,10 +431,14 @@ def test_devices_that_die_mid_run_are_faults_and_the_safe_state(tmp_path: Path) 
                             "--duration", "8", "--no-hmi", "--report", str(report),
                             "--set", "simulation.devices=processes"], "t=") as proc:
         os.kill(_device_process(proc.pid), signal.SIGKILL)
-        _, err = proc.communicate(timeout=START_S)
+        out, err = proc.communicate(timeout=START_S)
     assert proc.returncode != 0 and "Traceback" not in err, err
     data = json.loads(report.read_text())
     assert data["plc_state"] == "ERROR"
     codes = {(f["source"], f["code"]) for f in data["faults"]}
     assert ("adc", "modbus_timeout") in codes, codes
     assert ("drives", "heartbeat_lost") in codes or ("drives", "pdo_timeout") in codes, codes
+    # The scores cover the run before the truth stopped, and say so.
+    lost = data["simulation_lost"]
+    assert 0.0 < lost["time_s"] < 8.0 and "ended" in lost["reason"]
+    assert "simulated devices lost at t=" in out

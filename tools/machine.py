@@ -114,6 +114,8 @@ class SimulatedMachine:
         """The simulators' threads in this process (known once :meth:`start` returned)."""
         self._vars: dict[str, Any] = {}
         self._step_due: float | None = None  # a device-process step sent, truth not taken
+        self.lost_at_s: float | None = None
+        """PLC time (s) at which the device process stopped answering (None: it did not)."""
 
     def _spec(self) -> DeviceHostSpec:
         from tools.twin.error_model import ErrorModel
@@ -315,6 +317,8 @@ class SimulatedMachine:
         if self._step_due is not None and isinstance(self.host, DeviceProcess):
             due, self._step_due = self._step_due, None
             self._take_truth(self.host.end_step(), due)
+            if self.host.lost is not None and self.lost_at_s is None:
+                self.lost_at_s = due
 
     def _take_truth(self, truth: TruthSample, now_s: float) -> None:
         self._truth = truth
@@ -331,6 +335,8 @@ class SimulatedMachine:
 
     def _observe(self, task: Task, now_s: float) -> None:
         self._finish_step(now_s)
+        if self.lost_at_s is not None:
+            return  # no truth since the device process died: nothing to score against
         truth = self._truth
         r = self.record
         r.t.append(now_s)
@@ -359,9 +365,13 @@ class SimulatedMachine:
     # -- results ----------------------------------------------------------------
 
     def report(self) -> dict[str, Any]:
-        """Accuracy figures of the run beside the paper's values."""
-        return score_run(self.record, self.scenario_name, self._est,
-                         float(self.twin.error_model.hall_noise_mT), self.geometry)
+        """Accuracy figures of the run beside the paper's values (and, if the device
+        process died, when: the scores cover the run before it)."""
+        report = score_run(self.record, self.scenario_name, self._est,
+                           float(self.twin.error_model.hall_noise_mT), self.geometry)
+        if self.lost_at_s is not None and isinstance(self.host, DeviceProcess):
+            report["simulation_lost"] = {"time_s": self.lost_at_s, "reason": self.host.lost}
+        return report
 
     def plot(self, path: str) -> None:
         """Draw the paper's Figure 14 of this run (PNG at ``path``)."""

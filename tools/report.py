@@ -64,6 +64,10 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                      f"(t={f['time_s']:.3f} s, {f['severity']})")
     if len(report["faults"]) > 10:
         lines.append(f"... and {len(report['faults']) - 10} more faults (see the report)")
+    lost = report.get("simulation_lost")
+    if lost:
+        lines.append(f"simulated devices lost at t={lost['time_s']:.3f} s ({lost['reason']}): "
+                     "the scores cover the run before")
     for key in ("localization", "tracking"):
         if key in report:
             lines.extend(_accuracy_lines(key, report[key], report.get("paper", {})))
