@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from io_config.project import Project
-from io_config.project_schema import PLC, REALTIME, RETAIN, TASK, default_of
+from io_config.project_schema import PLC, REALTIME, TASK
+from io_config.section_settings import RetainSettings, TraceSettings, setting
 from runtime.binding import BlockCall, PortBinding
 from runtime.clock import Clock, RealClock, VirtualClock
 from runtime.drivers.base import Driver
@@ -18,14 +19,8 @@ from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
 from runtime.retain import RetainStore, items_for
-from runtime.schema import Record
 from runtime.task import Task, TaskBudgets, TaskConfig, WatchdogReaction
 from runtime.trace import TraceRecorder
-
-
-def _setting(section: Mapping[str, Any], record: Record, key: str) -> Any:
-    """``section[key]``, or the schema's default (written once, in project_schema)."""
-    return section.get(key, default_of(record, key))
 
 
 def plc_settings(project: Project) -> PlcSettings:
@@ -34,10 +29,10 @@ def plc_settings(project: Project) -> PlcSettings:
     rt = s.get("realtime", {})
 
     def plc(key: str) -> Any:
-        return _setting(s, PLC, key)
+        return setting(s, PLC, key)
 
     def realtime(key: str) -> Any:
-        return _setting(rt, REALTIME, key)
+        return setting(rt, REALTIME, key)
 
     return PlcSettings(
         base_tick_s=float(plc("base_tick_ms")) * 1e-3,
@@ -59,7 +54,7 @@ def make_clock(project: Project, virtual: bool) -> Clock:
     if virtual:
         return VirtualClock()
     rt = project.section("plc").get("realtime", {})
-    return RealClock(spin_s=float(_setting(rt, REALTIME, "spin_us")) * 1e-6)
+    return RealClock(spin_s=float(setting(rt, REALTIME, "spin_us")) * 1e-6)
 
 
 def build_plc(project: Project, clock: Clock | None = None,
@@ -103,14 +98,14 @@ def build_plc(project: Project, clock: Clock | None = None,
     for tname, spec in project.tasks.items():
         s = spec.settings
         b = s.get("budgets", {})
-        interval_ms = float(_setting(s, TASK, "interval_ms"))
+        interval_ms = float(setting(s, TASK, "interval_ms"))
         config = TaskConfig(
             name=tname,
             interval_s=interval_ms * 1e-3,
-            priority=int(_setting(s, TASK, "priority")),
+            priority=int(setting(s, TASK, "priority")),
             # No watchdog time: one interval.
             watchdog_s=float(s.get("watchdog_ms", interval_ms)) * 1e-3,
-            watchdog_sensitivity=int(_setting(s, TASK, "watchdog_sensitivity")),
+            watchdog_sensitivity=int(setting(s, TASK, "watchdog_sensitivity")),
             budgets=TaskBudgets(
                 exec_p99_ms=b.get("exec_p99_ms"), exec_max_ms=b.get("exec_max_ms"),
                 lateness_p99_ms=b.get("lateness_p99_ms"),
@@ -134,15 +129,14 @@ def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
     On the virtual clock a run is an experiment that must be reproducible: retain is
     used there only when ``plc.retain.virtual_clock`` is set.
     """
-    settings = project.section("plc").get("retain") or {}
+    settings = RetainSettings.of(project)
     variables = [v.name for v in image if v.retain]
-    params = list(settings.get("parameters", []))
-    if (not variables and not params) or (virtual and not settings.get("virtual_clock")):
+    params = list(settings.parameters)
+    if (not variables and not params) or (virtual and not settings.virtual_clock):
         return None
     blocks = {c.block.name: c.block for t in tasks for c in t.calls}
-    file = retain_file(project)
-    return RetainStore(file, items_for(image, blocks, variables, params),
-                       float(_setting(settings, RETAIN, "interval_ms")) * 1e-3,
+    return RetainStore(settings.file, items_for(image, blocks, variables, params),
+                       settings.interval_s,
                        str(project.section("project").get("name", project.path.stem)))
 
 
@@ -166,15 +160,15 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
 
     ``path`` overrides the project's ``trace.path``; without either, no trace.
     """
-    trace: dict[str, Any] = project.section("trace")
-    target = path or trace.get("path")
+    trace = TraceSettings.of(project)
+    target = path or trace.path
     if not target:
         return None
-    names = trace.get("variables") or [v.name for v in plc.image]
+    names = trace.variables or [v.name for v in plc.image]
     variables = [plc.image[n] for n in names]
     recorder = TraceRecorder.for_variables(target, variables)
-    every = int(trace.get("every_cycles", 1))
-    task_name = trace.get("task") or (plc.tasks[0].name if plc.tasks else "")
+    every = trace.every_cycles
+    task_name = trace.task or (plc.tasks[0].name if plc.tasks else "")
     task = next(t for t in plc.tasks if t.name == task_name)
 
     def observe(t: Task, now_s: float) -> None:
@@ -188,6 +182,4 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
 
 def retain_file(project: Project) -> Path:
     """The project's retain file name (``~`` expanded, relative to the project file)."""
-    settings = project.section("plc").get("retain") or {}
-    file = Path(str(settings.get("file", ""))).expanduser()
-    return file if file.is_absolute() else project.base_dir / file
+    return RetainSettings.of(project).file
