@@ -125,6 +125,7 @@ class DeviceProcess:
         self._process: Any = None
         self._last_truth: TruthSample | None = None
         self._step_pending = False
+        self._magnet_present: bool | None = None  # set before start
         self.lost: str | None = None
         """Why the child stopped answering (None while it answers)."""
         self.threads: list[threading.Thread] = []  # none in this process
@@ -153,6 +154,8 @@ class DeviceProcess:
         if status != "ok":  # "error" (the child's message) or "lost"
             self.stop()
             raise DriverError(f"simulated devices (own process): {value}")
+        if self._magnet_present is not None:
+            self._call("set_magnet_present", self._magnet_present)
         return dict(value)
 
     def _answer(self, timeout_s: float, what: str) -> tuple[str, Any]:
@@ -228,7 +231,11 @@ class DeviceProcess:
         return np.asarray(self._call("mean_baseline_counts", samples), dtype=float)
 
     def set_magnet_present(self, present: bool) -> None:
-        """Put the magnet on the bed or take it away (baseline capture)."""
+        """Put the magnet on the bed or take it away (baseline capture); before
+        :meth:`start`, the child starts that way."""
+        if self._process is None:
+            self._magnet_present = present
+            return
         self._call("set_magnet_present", present)
 
     def kill(self) -> None:
