@@ -32,12 +32,15 @@ import numpy as np
 
 from io_config.builder import build_plc
 from io_config.project import Project
+from io_config.project_schema import default_of
+from io_config.section_settings import setting
 from runtime.clock import Clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
 from runtime.task import Task
 from tools.sim.device_host import DeviceHost, DeviceHostSpec, DriveSpec, ScenarioArgs
 from tools.sim.device_process import DeviceProcess
+from tools.simulation_schema import ERROR_MODEL, MAGNET, SIMULATION_SCHEMA
 from tools.twin.plant import TruthSample
 from tools.twin.run_scoring import RunRecord, plot_run, score_run
 
@@ -78,12 +81,12 @@ class SimulatedMachine:
         self.project = project
         self.clock = clock
         self.sim = project.section("simulation")
-        self.scenario_name = scenario or str(self.sim.get("scenario", "static"))
+        self.scenario_name = scenario or str(self._setting("scenario"))
         self.axis_block = self._block_name("axis_block", CdprMotionAxis)
         self.estimator_block = self._block_name("estimator_block", LmPoseEstimator)
         self.tracking_block = self._block_name("tracking_block", TrackingController)
         self.geometry = self._geometry()
-        self.adc_name = str(self.sim.get("adc_device", "adc"))
+        self.adc_name = str(self._setting("adc_device"))
         if self.adc_name not in project.devices:
             raise ConfigError([f"{project.path}:1:1: simulation.adc_device: expected one of "
                                f"the devices {sorted(project.devices)}, found {self.adc_name!r}"])
@@ -92,7 +95,7 @@ class SimulatedMachine:
                                  if d.driver.kind in ("canopen", "modbus_drives")])
         self.spec = self._spec()
         # Checked by the section's schema (tools/simulation_schema.py).
-        self.mode = DeviceMode(self.sim.get("devices", DeviceMode.IN_PROCESS.value))
+        self.mode = DeviceMode(self._setting("devices"))
         try:
             self.twin = self.spec.build_twin()
         except ValueError as err:  # the scenario's name or parameters
@@ -117,6 +120,10 @@ class SimulatedMachine:
         self.lost_at_s: float | None = None
         """PLC time (s) at which the device process stopped answering (None: it did not)."""
 
+    def _setting(self, key: str) -> Any:
+        """``simulation.<key>``, or its default (written once, in the section's schema)."""
+        return setting(self.sim, SIMULATION_SCHEMA, key)
+
     def _spec(self) -> DeviceHostSpec:
         from tools.twin.error_model import ErrorModel
         from tools.twin.magnet_field import CylinderMagnet
@@ -124,11 +131,11 @@ class SimulatedMachine:
         sim, project = self.sim, self.project
         speed = sim.get("intestine_speed_mm_s")
         args = ScenarioArgs(self.scenario_name, tuple(self.geometry.home_xy_mm),
-                            None if speed is None else float(speed), int(sim.get("seed", 1)),
-                            float(sim.get("static_height_mm", 40.0)))
+                            None if speed is None else float(speed), int(self._setting("seed")),
+                            float(self._setting("static_height_mm")))
         magnet = sim.get("magnet", {})
         em = dict(sim.get("error_model", {}))
-        name = str(em.pop("name", "standard"))
+        name = str(em.pop("name", default_of(ERROR_MODEL, "name")))
         overrides = {_ERROR_KEYS[k]: (v / 100.0 if k.endswith("_pct") else v)
                      for k, v in em.items() if k in _ERROR_KEYS}
         from tools.sim.simulator_table import DRIVE_SIMULATORS
@@ -145,12 +152,12 @@ class SimulatedMachine:
             adc_settings=dict(project.devices[self.adc_name].settings),
             drives=drives,
             geometry=self.geometry,
-            magnet=CylinderMagnet(float(magnet.get("diameter_mm", 20.0)),
-                                  float(magnet.get("height_mm", 10.0)),
-                                  float(magnet.get("remanence_T", 1.32))),
+            magnet=CylinderMagnet(float(setting(magnet, MAGNET, "diameter_mm")),
+                                  float(setting(magnet, MAGNET, "height_mm")),
+                                  float(setting(magnet, MAGNET, "remanence_T"))),
             array=self._array(),
             error_model=ErrorModel.named(name, **overrides),
-            seed=int(sim.get("seed", 1)),
+            seed=int(self._setting("seed")),
             scenario=args,
         )
 
@@ -188,7 +195,7 @@ class SimulatedMachine:
         serving a hardware project: ``plc sim adc`` on ``capsule_tracking_hw.yaml``).
         """
         sim = project.section("simulation")
-        if not force and (not sim or not sim.get("enabled", True)):
+        if not force and (not sim or not setting(sim, SIMULATION_SCHEMA, "enabled")):
             return None
         return cls(project, scenario, clock)
 
