@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 
@@ -49,3 +51,20 @@ def no_leaked_can_buses() -> Iterator[None]:
     after = {k: len(v) for k, v in virtual.channels.items() if len(v) > before.get(k, 0)}
     if after:
         pytest.fail(f"test left python-can virtual buses open on channels {sorted(after)}")
+
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+UPDATE_PICTURES = "PLC_UPDATE_README_PICTURES"
+"""Set to 1 to let the browser tests rewrite the README's pictures in docs/."""
+
+
+@pytest.fixture
+def readme_picture(tmp_path: Path) -> Callable[[str], Path]:
+    """Where a test saves a README picture: ``docs/NAME`` when
+    ``PLC_UPDATE_README_PICTURES=1``, else a temporary file (a test run leaves the
+    work tree as it was)."""
+
+    def where(name: str) -> Path:
+        return DOCS / name if os.environ.get(UPDATE_PICTURES) == "1" else tmp_path / name
+
+    return where

@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 import re
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +18,6 @@ from hmi.server import HmiServer
 from tools.chromium import CHROMIUM, launch_chromium
 from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "hmi-demo-screenshot.png"
 TOKEN = "browser-test-token"
 WAIT_MS = 10_000
 
@@ -193,7 +192,9 @@ def test_missing_views_degrade_gracefully(page: Any, plc: DemoPlc) -> None:
         expect(page.locator('#var-body tr[data-name="lm.x_mm"]')).to_be_visible()
 
 
-def test_screenshot_for_the_readme(browser: Any) -> None:
+def test_screenshot_for_the_readme(browser: Any,
+                                   readme_picture: Callable[[str], Path]) -> None:
+    screenshot = readme_picture("hmi-demo-screenshot.png")
     plc = DemoPlc(seed=7, cycles_per_snapshot=25)
     plc.advance(500)
     plc.raise_fault("winch3", "EMCY 0x8611", "following error above 2 mm", severity="WARNING")
@@ -205,8 +206,8 @@ def test_screenshot_for_the_readme(browser: Any) -> None:
             expect(pg.locator("#conn")).to_have_text("live", timeout=WAIT_MS)
             # Enough stream ticks for trails and trends to show a shape.
             pg.wait_for_function("() => window.hmi.messages > 60", timeout=WAIT_MS * 2)
-            SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-            pg.screenshot(path=str(SCREENSHOT), full_page=True)
+            screenshot.parent.mkdir(parents=True, exist_ok=True)
+            pg.screenshot(path=str(screenshot), full_page=True)
     finally:
         context.close()
-    assert SCREENSHOT.stat().st_size > 20_000
+    assert screenshot.stat().st_size > 20_000

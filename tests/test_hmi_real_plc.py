@@ -37,7 +37,6 @@ from tools.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"
-SCREENSHOT = ROOT / "docs" / "hmi-screenshot.png"
 TOKEN = "real-plc-test-token"
 WAIT_S = 15.0
 WAIT_MS = int(WAIT_S * 1e3)
@@ -322,7 +321,8 @@ _CANVAS_DRAWN = """(id) => {
 
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"Chromium not found at {CHROMIUM}")
-def test_browser_on_the_real_plc(rig: Rig) -> None:
+def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]) -> None:
+    screenshot = readme_picture("hmi-screenshot.png")
     assert _state(rig) is PlcState.RUN, _faults(rig)
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     expect = sync_api.expect
@@ -364,8 +364,8 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
                 arg=t0,
                 timeout=WAIT_MS * 4,
             )
-            SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=str(SCREENSHOT), full_page=True)
+            screenshot.parent.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(screenshot), full_page=True)
 
             # Stop and start from the page reach the real PLC (ack releases the drives'
             # safe state latched by STOP, see the HTTP test).
@@ -382,4 +382,4 @@ def test_browser_on_the_real_plc(rig: Rig) -> None:
         finally:
             browser.close()
     assert not errors, f"script errors in the page: {errors}"
-    assert SCREENSHOT.stat().st_size > 50_000
+    assert screenshot.stat().st_size > 50_000
