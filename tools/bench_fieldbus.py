@@ -17,6 +17,7 @@ import can
 import numpy as np
 from pymodbus.client import ModbusTcpClient
 
+from runtime.drivers.base import Driver
 from runtime.drivers.canopen.master import CanopenMaster
 from runtime.drivers.modbus.device import ModbusDevice
 from runtime.process_image import ProcessImage
@@ -47,21 +48,27 @@ def _canopen_cycle(n_pdos: int, cycles: int) -> float:
         image.add(var)
     sims = SimulatedCanopenDrives.from_settings(settings)
     sims.start()
-    master = CanopenMaster("bus", settings, image, lambda f: None)
+    try:
+        return _exchange_ms(CanopenMaster("bus", settings, image, lambda f: None), cycles)
+    finally:
+        sims.stop()
+
+
+def _exchange_ms(driver: Driver, cycles: int) -> float:
+    """Median time (ms) of one virtual-clock exchange: publish, wait, latch."""
     samples = []
     try:
-        master.open()
+        driver.open()
         now_s = 0.0
         for _ in range(cycles):
             t0 = time.perf_counter()
-            master.write_outputs(now_s)
-            master.await_inputs(0.5)
-            master.read_inputs(now_s + 0.01)
+            driver.write_outputs(now_s)
+            driver.await_inputs(1.0)
+            driver.read_inputs(now_s + 0.01)
             samples.append(time.perf_counter() - t0)
             now_s += 0.01
     finally:
-        master.close()
-        sims.stop()
+        driver.close()
     return _median_ms(samples)
 
 
@@ -91,21 +98,7 @@ def _modbus_cycle(port: int, n_blocks: int, cycles: int) -> float:
                         "points": {f"v{k}": {"at": 0}}} for k in range(n_blocks)}
     image = ProcessImage()
     settings = {"port": port, "timeout_ms": 500.0, "blocks": blocks}
-    dev = ModbusDevice("io", settings, image, lambda f: None)
-    samples = []
-    try:
-        dev.open()
-        now_s = 0.0
-        for _ in range(cycles):
-            t0 = time.perf_counter()
-            dev.write_outputs(now_s)
-            dev.await_inputs(1.0)
-            dev.read_inputs(now_s + 0.01)
-            samples.append(time.perf_counter() - t0)
-            now_s += 0.01
-    finally:
-        dev.close()
-    return _median_ms(samples)
+    return _exchange_ms(ModbusDevice("io", settings, image, lambda f: None), cycles)
 
 
 def _bare_pymodbus(port: int, n_blocks: int, cycles: int) -> float:
