@@ -14,7 +14,6 @@ import os
 import pickle
 import signal
 import struct
-import time
 import urllib.error
 import urllib.request
 from collections.abc import Callable, Iterator
@@ -22,6 +21,7 @@ from multiprocessing import Pipe
 from typing import Any
 
 import pytest
+from waiting import wait_for
 
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.comm_protocol import (
@@ -44,11 +44,7 @@ WAIT_S = 20.0
 
 
 def _wait_for(what: str, condition: Callable[[], bool]) -> None:
-    deadline = time.monotonic() + WAIT_S
-    while not condition():
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what}")
-        time.sleep(0.02)
+    wait_for(what, condition, WAIT_S)
 
 
 def _request(url: str, body: Any = None, token: str | None = None) -> tuple[int, Any]:

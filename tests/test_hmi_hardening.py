@@ -14,13 +14,13 @@ import json
 import logging
 import os
 import socket
-import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import aiohttp
 import pytest
+from waiting import wait_for
 
 from hmi import api
 from hmi.auth import TOKEN_ENV, network_exposure_problem
@@ -35,11 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _wait_for(what: str, condition: Callable[[], bool]) -> None:
-    deadline = time.monotonic() + WAIT_S
-    while not condition():
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what}")
-        time.sleep(0.02)
+    wait_for(what, condition, WAIT_S)
 
 
 @pytest.fixture

@@ -15,7 +15,6 @@ import json
 import math
 import os
 import threading
-import time
 import urllib.error
 import urllib.request
 from collections.abc import Callable, Iterator
@@ -25,6 +24,7 @@ from typing import Any, get_type_hints
 
 import numpy as np
 import pytest
+from waiting import wait_for
 
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.json_codec import to_json
@@ -89,12 +89,7 @@ def _request(
 
 
 def _wait_for(what: str, condition: Callable[[], bool]) -> None:
-    """Poll ``condition`` until true; fail after WAIT_S (a bound, not a timing check)."""
-    deadline = time.monotonic() + WAIT_S
-    while not condition():
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what}")
-        time.sleep(0.02)
+    wait_for(what, condition, WAIT_S)
 
 
 @pytest.fixture(scope="module", params=["in_process", "processes"])

@@ -15,7 +15,6 @@ import os
 import shutil
 import subprocess
 import threading
-import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ from typing import Any
 import pytest
 from asyncua import Client, ua
 from asyncua.ua.uaerrors import UaStatusCodeError
+from waiting import wait_for
 
 from hmi.opcua import OpcUaServer, OpcUaSettings
 from hmi.opcua.users import add_user
@@ -53,11 +53,7 @@ class Rig:
 
 
 def _wait_for(what: str, condition: Callable[[], bool]) -> None:
-    deadline = time.monotonic() + WAIT_S
-    while not condition():
-        if time.monotonic() > deadline:
-            pytest.fail(f"timed out waiting for {what}")
-        time.sleep(0.02)
+    wait_for(what, condition, WAIT_S)
 
 
 async def _eventually(what: str, check: Any) -> None:
