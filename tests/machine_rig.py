@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import socket
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -152,3 +153,45 @@ def free_tcp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
+
+
+@contextmanager
+def cycling_machine(project: Any, scenario: str) -> Iterator[tuple[Plc, threading.Thread]]:
+    """A loaded project's PLC on its simulated machine, started and cycling on a thread
+    of its own (for servers tested beside it); stopped, joined and closed on leaving,
+    and a failure of the cycle thread fails the test."""
+    machine = SimulatedMachine.from_project(project, scenario, make_clock(project, True))
+    assert machine is not None
+    plc: Plc | None = None
+    thread: threading.Thread | None = None
+    errors: list[BaseException] = []
+    machine.start()
+    try:
+        plc = machine.build_plc()
+        machine.attach(plc)
+        # Opened here, not in the cycle thread, so every bus and thread exists before
+        # the first test's leak check takes its inventory.
+        plc.open()
+        # run() autostarts only when it opens the PLC itself; start at the first cycle.
+        plc.command("start")
+        running = plc
+
+        def cycle() -> None:
+            try:
+                running.run(None)
+            except BaseException as err:  # reported on leaving
+                errors.append(err)
+
+        thread = threading.Thread(target=cycle, name="plc-cycle", daemon=True)
+        thread.start()
+        yield plc, thread
+    finally:
+        if plc is not None:
+            plc.request_stop()
+        if thread is not None:
+            thread.join(30.0)
+            assert not thread.is_alive(), "the PLC cycle thread did not stop"
+        if plc is not None:
+            plc.close()
+        machine.stop()
+    assert not errors, f"the PLC cycle thread failed: {errors!r}"

@@ -24,15 +24,14 @@ from typing import Any, get_type_hints
 
 import numpy as np
 import pytest
+from machine_rig import cycling_machine
 from waiting import wait_for
 
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
-from io_config.builder import make_clock
 from runtime.plc import Plc, PlcState
 from tools.chromium import CHROMIUM, launch_chromium
-from tools.machine import SimulatedMachine
 from tools.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -100,50 +99,16 @@ def rig(request: pytest.FixtureRequest) -> Iterator[Rig]:
     # into ERROR nor fill the fault list of the README's screenshot.
     project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250",
                                   f"simulation.devices={request.param}"])
-    clock = make_clock(project, virtual=True)
-    machine = SimulatedMachine.from_project(project, "intestine", clock)
-    assert machine is not None
-    plc: Plc | None = None
-    server: CommProcessHost | None = None
-    thread: threading.Thread | None = None
-    errors: list[BaseException] = []
-    machine.start()
-    try:
-        plc = machine.build_plc()
-        machine.attach(plc)
-        # Opened here, not in the cycle thread, so every bus and thread exists before
-        # the first test's leak check takes its inventory.
-        plc.open()
-        # run() autostarts only when it opens the PLC itself; start at the first cycle.
-        plc.command("start")
-        running = plc
-
-        def cycle() -> None:
-            try:
-                running.run(None)
-            except BaseException as err:  # reported by the fixture's teardown
-                errors.append(err)
-
-        thread = threading.Thread(target=cycle, name="plc-cycle", daemon=True)
-        thread.start()
+    with cycling_machine(project, "intestine") as (plc, thread):
         server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
             "layout": project.section("hmi"), "port": 0, "token": TOKEN, "stream_hz": 20.0})],
             name="hmi")
         server.start()
-        _wait_for("the first snapshot", lambda: running.snapshot()[1] > 0)
-        yield Rig(plc, server, thread)
-    finally:
-        if server is not None:
+        try:
+            _wait_for("the first snapshot", lambda: plc.snapshot()[1] > 0)
+            yield Rig(plc, server, thread)
+        finally:
             server.stop()
-        if plc is not None:
-            plc.request_stop()
-        if thread is not None:
-            thread.join(30.0)
-            assert not thread.is_alive(), "the PLC cycle thread did not stop"
-        if plc is not None:
-            plc.close()
-        machine.stop()
-    assert not errors, f"the PLC cycle thread failed: {errors!r}"
 
 
 def _faults(rig: Rig) -> list[str]:

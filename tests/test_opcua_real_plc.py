@@ -14,7 +14,6 @@ import math
 import os
 import shutil
 import subprocess
-import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,13 +22,12 @@ from typing import Any
 import pytest
 from asyncua import Client, ua
 from asyncua.ua.uaerrors import UaStatusCodeError
+from machine_rig import cycling_machine
 from waiting import wait_for
 
 from hmi.opcua import OpcUaServer, OpcUaSettings
 from hmi.opcua.users import add_user
-from io_config.builder import make_clock
 from runtime.plc import Plc
-from tools.machine import SimulatedMachine
 from tools.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,48 +70,17 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
     project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250"])
     users = tmp_path_factory.mktemp("opcua") / "users.yaml"
     add_user(users, USER, PASSWORD)
-    clock = make_clock(project, virtual=True)
-    machine = SimulatedMachine.from_project(project, "intestine", clock)
-    assert machine is not None
-    plc: Plc | None = None
-    server: OpcUaServer | None = None
-    thread: threading.Thread | None = None
-    errors: list[BaseException] = []
-    machine.start()
-    try:
-        plc = machine.build_plc()
-        machine.attach(plc)
-        plc.open()
-        plc.command("start")
-        running = plc
-
-        def cycle() -> None:
-            try:
-                running.run(None)
-            except BaseException as err:  # reported by the fixture's teardown
-                errors.append(err)
-
-        thread = threading.Thread(target=cycle, name="plc-cycle", daemon=True)
-        thread.start()
-        _wait_for("the first snapshot", lambda: running.snapshot()[1] > 0)
+    with cycling_machine(project, "intestine") as (plc, _):
+        _wait_for("the first snapshot", lambda: plc.snapshot()[1] > 0)
         settings = OpcUaSettings.from_section(
             {"port": 0, "users_file": str(users), "diagnostics_interval_ms": 50.0},
             "capsule-tracking", snapshot_interval_s=0.05)
         server = OpcUaServer(plc, settings)
         server.start()
-        yield Rig(plc, server)
-    finally:
-        if server is not None:
+        try:
+            yield Rig(plc, server)
+        finally:
             server.stop()
-        if plc is not None:
-            plc.request_stop()
-        if thread is not None:
-            thread.join(30.0)
-            assert not thread.is_alive(), "the PLC cycle thread did not stop"
-        if plc is not None:
-            plc.close()
-        machine.stop()
-    assert not errors, f"the PLC cycle thread failed: {errors!r}"
 
 
 def _client(rig: Rig, user: str | None = None) -> Client:
