@@ -172,7 +172,8 @@ class Task:
             d.cycle = self.cycles
         if virtual:
             self._exchange(self._await, now_s)
-        self._run_hooks(self.input_hooks, "input", now_s)
+        if self.input_hooks:
+            self._run_hooks(self.input_hooks, "input", now_s)
         # Execution time starts at the latch: the virtual clock's waits for simulated
         # devices and the co-simulated plant (its hooks) are not the PLC's work.
         t0 = time.perf_counter()

@@ -512,6 +512,8 @@ class ModbusLink:
     def _set_attempt_timeout(self, timeout_s: float) -> None:
         # pymodbus reads the timeout at each receive, from the client's parameters
         # (socket wait) and from its transaction manager's copy (deadline).
+        if self._client.comm_params.timeout_connect == timeout_s:
+            return
         self._client.comm_params.timeout_connect = timeout_s
         transaction = getattr(self._client, "transaction", None)
         if transaction is not None:
