@@ -311,21 +311,20 @@ class SimulatedMachine:
     # -- each cycle -------------------------------------------------------------
 
     def _step(self, now_s: float) -> None:
-        """Input hook: the twin to ``now_s``; a device process computes it meanwhile."""
-        if isinstance(self.host, DeviceProcess):
-            self.host.begin_step(now_s)
-            self._step_due = now_s
-        else:
-            self._take_truth(self.host.step(now_s), now_s)
+        """Input hook: the twin to ``now_s`` and the counts loaded (a device process
+        computes it while the blocks run)."""
+        self.host.begin_step(now_s)
+        self._step_due = now_s
 
     def _finish_step(self, now_s: float) -> None:
         """Publish hook (and the observer, when a failed block skipped the publish):
-        the device process's truth, its counts loaded before the ADC read is sent."""
-        if self._step_due is not None and isinstance(self.host, DeviceProcess):
-            due, self._step_due = self._step_due, None
-            self._take_truth(self.host.end_step(), due)
-            if self.host.lost is not None and self.lost_at_s is None:
-                self.lost_at_s = due
+        the step's truth, its counts loaded before the ADC read is sent."""
+        if self._step_due is None:
+            return
+        due, self._step_due = self._step_due, None
+        self._take_truth(self.host.end_step(), due)
+        if self.host.lost is not None and self.lost_at_s is None:
+            self.lost_at_s = due
 
     def _take_truth(self, truth: TruthSample, now_s: float) -> None:
         self._truth = truth
@@ -376,7 +375,7 @@ class SimulatedMachine:
         process died, when: the scores cover the run before it)."""
         report = score_run(self.record, self.scenario_name, self._est,
                            float(self.twin.error_model.hall_noise_mT), self.geometry)
-        if self.lost_at_s is not None and isinstance(self.host, DeviceProcess):
+        if self.lost_at_s is not None:
             report["simulation_lost"] = {"time_s": self.lost_at_s, "reason": self.host.lost}
         return report
 

@@ -111,6 +111,10 @@ class DeviceHost:
         """The simulators' threads (known once :meth:`start` returned)."""
         self._stepped: list[Any] = []  # advanced here each cycle, not by a SYNC
         self._last_step_s: float | None = None
+        self._stepped_truth: TruthSample | None = None
+        self.lost: str | None = None
+        """Why the devices stopped answering: never, in this process (as
+        :attr:`tools.sim.device_process.DeviceProcess.lost`)."""
 
     def start(self) -> dict[str, dict[str, Any]]:
         """Start every simulator; the settings the PLC's drivers need to reach them.
@@ -178,6 +182,15 @@ class DeviceHost:
         truth = self.twin.step(now_s, self.positions_counts())
         self.adc_sim.set_counts(self.twin.adc_counts())
         return truth
+
+    def begin_step(self, now_s: float) -> None:
+        """:meth:`step` now (in this process there is nothing to overlap with)."""
+        self._stepped_truth = self.step(now_s)
+
+    def end_step(self) -> TruthSample:
+        """The truth of the last :meth:`begin_step`."""
+        assert self._stepped_truth is not None, "end_step before begin_step"
+        return self._stepped_truth
 
     def mean_baseline_counts(self, samples: int) -> np.ndarray:
         """Mean of ``samples`` ADC readings without the magnet, (n,) counts (float)."""
