@@ -219,7 +219,8 @@ def _jig(centre: np.ndarray) -> ScenarioPlan:
         return (path.positions_mm(t), *_const_angles(t.size))
 
     def mask(t: np.ndarray) -> np.ndarray:
-        return path.dwelling(t, JIG_SETTLE_S) & (t >= JIG_APPROACH_S)
+        settled: np.ndarray = path.dwelling(t, JIG_SETTLE_S) & (t >= JIG_APPROACH_S)
+        return settled
 
     return ScenarioPlan(Scenario.JIG, EeMode.TRACKING, path.duration_s,
                         (Scored.X, Scored.Y, Scored.Z),

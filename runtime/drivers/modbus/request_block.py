@@ -6,6 +6,7 @@ variables. The block builds its pymodbus request and checks and decodes the repl
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any
@@ -124,7 +125,8 @@ class RequestBlock:
 
     def read_request(self) -> ModbusPDU:
         """The FC1/2/3/4 request of a read block."""
-        cls = {Function.READ_COILS: ReadCoilsRequest,
+        # Typed as a factory: mypy refuses to call ``type[ModbusPDU]`` (it is abstract).
+        cls: Callable[..., ModbusPDU] = {Function.READ_COILS: ReadCoilsRequest,
                Function.READ_DISCRETE_INPUTS: ReadDiscreteInputsRequest,
                Function.READ_HOLDING_REGISTERS: ReadHoldingRegistersRequest,
                Function.READ_INPUT_REGISTERS: ReadInputRegistersRequest}[self.function]
