@@ -261,7 +261,11 @@ hmi:
 
 simulation:
   enabled: true
-  scenario: static
+  # What the magnet does when the command line names no --scenario: the paper's
+  # intestine path, played forward and back in a loop (`loop: false` plays it once),
+  # so that the first run shows the robot tracking. `--scenario static` keeps the
+  # magnet still; `--scenario NAME` plays an experiment once and ends with it.
+  scenario: intestine
   seed: 1
   magnet: {diameter_mm: 20.0, height_mm: 10.0, remanence_T: 1.32}
   error_model: {name: standard}

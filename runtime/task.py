@@ -135,6 +135,12 @@ class Task:
         self._overrun_streak = 0
         self.last_exec_ms = 0.0
         self.await_timeout_s = 1.0
+        self.answer_wait_s = 0.0
+        """Real clock: how long (s) a cycle may wait before its latch for the answers its
+        devices owe (:meth:`Driver.wait_for_answers`). 0 for real devices; a simulation
+        sets it, because its devices share the host with the PLC."""
+        self.answer_wait_stats = RunningStats()
+        """Time (ms) the cycles waited for answers (when ``answer_wait_s`` > 0)."""
         self.warmup_cycles = 1
         """Leading cycles kept out of the statistics and the watchdog."""
 
@@ -172,6 +178,8 @@ class Task:
             d.cycle = self.cycles
         if virtual:
             self._exchange(self._await, now_s)
+        elif self.answer_wait_s > 0.0:
+            self._wait_for_answers()
         if self.input_hooks:
             self._run_hooks(self.input_hooks, "input", now_s)
         # Execution time starts at the latch: the virtual clock's waits for simulated
@@ -218,6 +226,18 @@ class Task:
                                    f"{kind} hook raised {type(err).__name__}: {err}",
                                    Severity.ERROR, now_s, self.cycles))
         return time.perf_counter() - t0
+
+    def _wait_for_answers(self) -> None:
+        """Give simulated devices up to ``answer_wait_s`` to answer (not timed as exec)."""
+        t0 = time.perf_counter()
+        deadline = t0 + self.answer_wait_s
+        for d in self.drivers:
+            try:
+                d.wait_for_answers(max(0.0, deadline - time.perf_counter()))
+            except Exception as err:  # a driver's bug: its latch reports it next
+                d.report("wait_exception", f"wait_for_answers raised {type(err).__name__}: "
+                         f"{err}", Severity.WARNING)
+        self.answer_wait_stats.add((time.perf_counter() - t0) * 1e3)
 
     def _await(self, d: Driver, now_s: float) -> None:
         if not d.await_inputs(self.await_timeout_s):
@@ -295,6 +315,7 @@ class Task:
         self.exec_stats.reset()
         self.lateness_stats.reset()
         self.jitter_stats.reset()
+        self.answer_wait_stats.reset()
         for st in self.block_stats:
             st.reset()
         self._last_lateness_s = None
@@ -327,6 +348,8 @@ class Task:
             "jitter_ms": self.jitter_stats.as_dict(),
             "overruns": self.overruns,
             "skipped": self.skipped,
+            **({"answer_wait_ms": self.answer_wait_stats.as_dict()}
+               if self.answer_wait_s > 0.0 else {}),
             "watchdog_trips": self.watchdog_trips,
             "histogram": self.exec_stats.histogram(trim=True),
             "blocks_exec_ms": {c.block.name: st.as_dict()

@@ -9,6 +9,18 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+# The suite's result must not depend on the day, the machine or its example database:
+# "ci" (the default) derandomizes every property test (the same examples on every run),
+# keeps no database and sets no deadline (a slow machine is not a failing one).
+# HYPOTHESIS_PROFILE=explore searches at random with more examples, to look for new
+# counterexamples by hand; a counterexample found there becomes an @example.
+settings.register_profile(
+    "ci", derandomize=True, database=None, deadline=None, print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("explore", max_examples=2000, deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def _alive() -> set[threading.Thread]:

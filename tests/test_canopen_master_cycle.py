@@ -3,6 +3,7 @@ detected within 3 cycles, quick stop on enter_safe_state, acknowledge."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -200,3 +201,48 @@ def test_close_is_idempotent_and_quick_stops() -> None:
         # drive to have received it: the RPDO and SYNC went out before the bus closed.
         assert r.sim.model(1).last_transition is not None
         assert r.sim.model(1).last_transition.number == 11
+
+
+class _AnswerClock:
+    """The master's SYNC-age clock, moved by the test (the host's speed cannot make
+    a latch look later than the test says)."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _real_clock_cycle(r: Rig, clock: _AnswerClock, gap_s: float) -> None:
+    """Latch, publish (SYNC), then ``gap_s`` until the next latch; the simulated drives
+    get real time to answer either way."""
+    r.master.read_inputs(r.now_s)
+    r.master.write_outputs(r.now_s)
+    r.now_s += 0.01
+    time.sleep(0.01)
+    clock.t += gap_s
+
+
+def test_real_clock_a_latch_right_after_its_sync_does_not_count_a_missing_tpdo() -> None:
+    """The PLC's own late cycle (the next latch comes straight after the SYNC) is not
+    the node's miss; a node that stays silent is still missed once latches come in
+    time (TPDO_ANSWER_SHARE of the SYNC period after the SYNC)."""
+    # A long heartbeat window: this test is about the TPDOs alone.
+    with rig(n_drives=2, heartbeat_consumer_ms=2000) as (r, _):
+        clock = _AnswerClock()
+        r.master.answer_clock = clock
+        for _ in range(5):
+            _real_clock_cycle(r, clock, 0.01)
+        assert r.fault_codes() == []
+        r.sim.go_silent(1)
+        _real_clock_cycle(r, clock, 0.01)  # the last answers of drive 1 are latched here
+        for _ in range(6):  # catching up: every latch straight after its SYNC
+            _real_clock_cycle(r, clock, 0.0005)
+        assert "pdo_timeout" not in r.fault_codes()
+        assert r.var(1, "position_actual").quality is Quality.STALE
+        assert r.var(2, "position_actual").quality is Quality.GOOD
+        for _ in range(3):
+            _real_clock_cycle(r, clock, 0.01)
+        assert "pdo_timeout" in r.fault_codes()
+        assert r.var(1, "position_actual").quality is Quality.BAD

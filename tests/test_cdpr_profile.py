@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from function_blocks.cdpr.profile import TrapezoidProfile, braking_speed
@@ -33,6 +33,9 @@ def _check_limits(path: np.ndarray, vmax: float, amax: float) -> None:
     tx=st.floats(-400, 400), ty=st.floats(-400, 400),
     vmax=st.floats(5.0, 300.0), amax=st.floats(50.0, 5000.0),
 )
+# A full-speed last step that ends 1e-9 mm short: snapping it onto the target made the
+# step 2e-8 faster than the limit (found by hypothesis on a new machine).
+@example(tx=2.0, ty=6.103515625e-05, vmax=5.0, amax=500.0)
 def test_lands_exactly_within_limits_without_overshoot(
     tx: float, ty: float, vmax: float, amax: float
 ) -> None:

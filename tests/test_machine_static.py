@@ -20,7 +20,7 @@ from runtime.task import Task
 @pytest.mark.parametrize("devices", ["in_process", "processes"])
 def test_static_run_boots_drives_reads_every_channel_and_localizes(devices: str) -> None:
     seen: list[tuple[int, Quality]] = []
-    with machine_rig(overrides=[f"simulation.devices={devices}"]) as rig:
+    with machine_rig(scenario="static", overrides=[f"simulation.devices={devices}"]) as rig:
 
         def observe(task: Task, now_s: float) -> None:
             counts = rig.plc.image["adc.counts"]

@@ -24,8 +24,12 @@ def make_ctx(faults: list[Fault], cycle: int) -> CycleContext:
     return CycleContext(now_s=cycle * 0.01, dt_s=0.01, cycle=cycle, report=faults.append)
 
 
+ONE_CYCLE = {"cold_start_evaluations_per_cycle": 32767}
+"""Parameters that run a cold start within one cycle (for tests about other things)."""
+
+
 def test_block_tracks_and_reports() -> None:
-    block = LmPoseEstimator("lm", {}, {"field_mT": (25,), "valid": (25,)})
+    block = LmPoseEstimator("lm", ONE_CYCLE, {"field_mT": (25,), "valid": (25,)})
     faults: list[Fault] = []
     true = Pose.from_angles([3.0, -4.0, 45.0], 20.0, 30.0)
     for cycle in range(3):
@@ -43,7 +47,7 @@ def test_block_tracks_and_reports() -> None:
 
 
 def test_lost_track_raises_one_warning_and_holds_the_pose() -> None:
-    block = LmPoseEstimator("lm", {"model": "dipole"}, {"field_mT": (25,)})
+    block = LmPoseEstimator("lm", {"model": "dipole", **ONE_CYCLE}, {"field_mT": (25,)})
     faults: list[Fault] = []
     true = Pose.from_angles([0.0, 0.0, 40.0], 0.0, 0.0)
     field = MeasurementModel(block.estimator().model, SensorArray.grid()).predict(true)
@@ -63,7 +67,7 @@ def test_lost_track_raises_one_warning_and_holds_the_pose() -> None:
 
 
 def test_bad_input_quality_and_invalid_channels() -> None:
-    block = LmPoseEstimator("lm", {}, {"field_mT": (25,), "valid": (25,)})
+    block = LmPoseEstimator("lm", ONE_CYCLE, {"field_mT": (25,), "valid": (25,)})
     true = Pose.from_angles([-5.0, 5.0, 50.0], 10.0, 0.0)
     block.field_mT[:] = readings(true)
     block.field_mT[3] = 99.0
@@ -77,7 +81,7 @@ def test_bad_input_quality_and_invalid_channels() -> None:
 
 
 def test_reset_track_forces_a_cold_start() -> None:
-    block = LmPoseEstimator("lm", {}, {"field_mT": (25,)})
+    block = LmPoseEstimator("lm", ONE_CYCLE, {"field_mT": (25,)})
     faults: list[Fault] = []
     block.field_mT[:] = readings(Pose.from_angles([0.0, 0.0, 45.0], 0.0, 0.0))
     block.call(make_ctx(faults, 0))
@@ -107,7 +111,8 @@ def test_parameters_and_shapes_are_checked() -> None:
 
 
 def test_failed_cold_starts_back_off() -> None:
-    block = LmPoseEstimator("lm", {"cold_start_interval_cycles": 4}, {"field_mT": (25,)})
+    block = LmPoseEstimator("lm", {"cold_start_interval_cycles": 4, **ONE_CYCLE},
+                            {"field_mT": (25,)})
     faults: list[Fault] = []
     rng = np.random.default_rng(3)
     block.field_mT[:] = rng.normal(0.0, 2.0, 25)  # strong, but no magnet's pattern
@@ -118,3 +123,66 @@ def test_failed_cold_starts_back_off() -> None:
     assert not block.ok
     # A search at cycle 0, then none until cycle 4, then again at 4 and 8.
     assert [c for c, s in enumerate(searched) if s] == [0, 4, 8]
+
+
+def _counting_model_calls(block: LmPoseEstimator) -> list[int]:
+    """Wrap the block's field-model calls; the list holds the count of each cycle."""
+    measurement = block.estimator().measurement
+    evaluate = measurement.evaluate
+    counts = [0]
+
+    def counted(*args: object) -> object:
+        counts[-1] += 1
+        return evaluate(*args)  # type: ignore[arg-type]
+
+    measurement.evaluate = counted  # type: ignore[method-assign]
+    return counts
+
+
+def test_cold_start_is_spread_over_cycles_within_the_budget() -> None:
+    true = Pose.from_angles([12.0, -7.0, 55.0], 35.0, 120.0)
+    field = readings(true)
+    one = LmPoseEstimator("lm", ONE_CYCLE, {"field_mT": (25,)})
+    one.field_mT[:] = field
+    one.call(make_ctx([], 0))
+    assert one.ok and not one.searching
+    budget = 4
+    block = LmPoseEstimator("lm", {"cold_start_evaluations_per_cycle": budget},
+                            {"field_mT": (25,)})
+    counts = _counting_model_calls(block)
+    faults: list[Fault] = []
+    block.field_mT[:] = field
+    cycle = 0
+    block.call(make_ctx(faults, cycle))
+    # The grid search fills the first cycle's budget; the LM refinement follows.
+    assert block.searching and not block.ok and counts == [0]
+    while block.searching:
+        cycle += 1
+        counts.append(0)
+        block.call(make_ctx(faults, cycle))
+        assert cycle < 200
+    assert cycle >= 3 and block.ok and faults == []
+    # Each cycle stays within its budget, plus the warm solve of the cycle it ends in.
+    assert max(counts[:-1]) <= budget
+    assert counts[-1] <= budget + block.max_iterations + 1
+    # The same pose as the search run in one cycle.
+    for name in ("x_mm", "y_mm", "z_mm", "theta_deg", "phi_deg"):
+        assert getattr(block, name) == pytest.approx(getattr(one, name), abs=1e-6)
+    assert block.x_mm == pytest.approx(12.0, abs=1e-3)
+
+
+def test_reset_track_during_a_search_starts_it_again() -> None:
+    block = LmPoseEstimator("lm", {"cold_start_evaluations_per_cycle": 2},
+                            {"field_mT": (25,)})
+    block.field_mT[:] = readings(Pose.from_angles([0.0, 5.0, 45.0], 10.0, 0.0))
+    block.call(make_ctx([], 0))
+    block.call(make_ctx([], 1))
+    assert block.searching
+    block.field_mT[:] = readings(Pose.from_angles([-20.0, 5.0, 50.0], 10.0, 0.0))
+    block.reset_track = True
+    cycle = 2
+    block.call(make_ctx([], cycle))
+    while block.searching:
+        cycle += 1
+        block.call(make_ctx([], cycle))
+    assert block.ok and block.x_mm == pytest.approx(-20.0, abs=1e-3)

@@ -16,7 +16,13 @@ from collections.abc import Iterator
 import pytest
 from pymodbus.client import ModbusTcpClient
 
-from runtime.drivers.modbus.link import VIRTUAL_CLOCK_ANSWER_S, Failure, ModbusLink
+from runtime.drivers.modbus.link import (
+    BLOCKING_ANSWER_S,
+    VIRTUAL_CLOCK_ANSWER_S,
+    Failure,
+    ModbusLink,
+    Outcome,
+)
 
 
 class SlowServer:
@@ -85,12 +91,35 @@ def _read(client: ModbusTcpClient) -> int:
     return int(rr.registers[0])
 
 
+def _cycle_exchange(link: ModbusLink) -> Outcome:
+    """An exchange as a running task makes it: submitted, taken later."""
+    assert link.submit(_read)
+    outcome = link.take(2.0)
+    assert outcome is not None
+    return outcome
+
+
 def test_a_late_answer_is_a_timeout_on_the_real_clock(server: SlowServer) -> None:
     server.delay_s = 0.04  # eight times the device's 5 ms timeout
     link = _link(server.port)
     try:
-        outcome = link.run_blocking(_read, 2.0)
-        assert outcome.failure is Failure.TIMEOUT, outcome
+        assert _cycle_exchange(link).failure is Failure.TIMEOUT
+    finally:
+        link.stop()
+
+
+def test_a_blocking_exchange_waits_for_a_slow_answer_the_cycle_would_not(
+    server: SlowServer,
+) -> None:
+    """The first read when a driver opens is commissioning: a busy host's late answer
+    is taken there (up to BLOCKING_ANSWER_S), and the cycle's timeout holds after it."""
+    server.delay_s = 0.2  # forty times the 5 ms timeout, well within BLOCKING_ANSWER_S
+    link = _link(server.port)
+    try:
+        outcome = link.run_blocking(_read, 0.01)
+        assert outcome.ok and outcome.value == 42, outcome
+        assert BLOCKING_ANSWER_S >= 1.0
+        assert _cycle_exchange(link).failure is Failure.TIMEOUT
     finally:
         link.stop()
 
@@ -103,10 +132,10 @@ def test_on_the_virtual_clock_a_late_answer_is_taken_and_a_silent_device_waits_l
     try:
         link.use_virtual_clock(1.0)
         assert link.exchange_budget_s(0.005) == pytest.approx(VIRTUAL_CLOCK_ANSWER_S)
-        outcome = link.run_blocking(_read, 2.0)
+        outcome = _cycle_exchange(link)
         assert outcome.ok and outcome.value == 42, outcome
         server.silent = True
-        outcome = link.run_blocking(_read, 2.0)
+        outcome = _cycle_exchange(link)
         assert outcome.failure is Failure.TIMEOUT, outcome
         # Missed once: the next requests wait only the configured timeout...
         assert link.exchange_budget_s(0.005) == 0.005
@@ -114,7 +143,7 @@ def test_on_the_virtual_clock_a_late_answer_is_taken_and_a_silent_device_waits_l
         server.silent = False
         server.delay_s = 0.0
         for _ in range(20):
-            outcome = link.run_blocking(_read, 2.0)
+            outcome = _cycle_exchange(link)
             if outcome.ok:
                 break
         assert outcome.ok, outcome

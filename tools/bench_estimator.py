@@ -15,6 +15,7 @@ from scipy.optimize import least_squares
 
 from function_blocks.magnetics.estimator import LmEstimator
 from function_blocks.magnetics.field_model import FieldModel, FloatArray
+from function_blocks.magnetics.lm_block import LmPoseEstimator
 from function_blocks.magnetics.model_factory import ModelKind, make_field_model
 from function_blocks.magnetics.pose import Pose
 from function_blocks.magnetics.sensor_array import SensorArray
@@ -83,10 +84,21 @@ def _bench_model(model: FieldModel, n_samples: int, noise_mT: float,
         iterations.append(r.iterations)
         errors.append(r.pose.position_mm - p.position_mm)
     cold_s = []
+    slice_s: list[float] = []
+    slices: list[int] = []
+    budget = int(LmPoseEstimator.cold_start_evaluations_per_cycle.default)
     for y in data[:: max(1, n_samples // 10)]:
         t0 = time.perf_counter()
         est.solve(y)
         cold_s.append(time.perf_counter() - t0)
+        # The same search as the block runs it in the cycle: a slice per cycle.
+        search = est.cold_search(y)
+        done = None
+        while done is None:
+            t0 = time.perf_counter()
+            done = search.advance(budget)
+            slice_s.append(time.perf_counter() - t0)
+        slices.append(search.slices)
     # Baseline on the same samples, warm-started from its own previous solution.
     sp_s: list[float] = []
     sp_nfev: list[int] = []
@@ -101,6 +113,8 @@ def _bench_model(model: FieldModel, n_samples: int, noise_mT: float,
     return {
         "warm_solve_ms": _stats_ms(warm_s),
         "cold_start_ms": _stats_ms(cold_s),
+        "cold_start_slice_ms": _stats_ms(slice_s),
+        "cold_start_cycles_mean": round(float(np.mean(slices)), 2),
         "iterations_mean": round(float(np.mean(iterations)), 3),
         "rmse_mm": np.sqrt(np.mean(np.square(errors), axis=0)).round(5).tolist(),
         "scipy_lm": {
@@ -129,7 +143,9 @@ def run_estimator_bench(n_samples: int = 300, noise_mT: float = 0.01,
     -------
     dict
         Per model (``"dipole"``, ``"cylinder"``): ``warm_solve_ms`` and
-        ``cold_start_ms`` ({p50, p99, max}), ``iterations_mean``, ``rmse_mm``
+        ``cold_start_ms`` ({p50, p99, max}), ``cold_start_slice_ms`` (each cycle's
+        share of a cold start as the block spreads it, at its default budget) and
+        ``cold_start_cycles_mean``, ``iterations_mean``, ``rmse_mm``
         [x, y, z], and ``scipy_lm`` with the same figures for
         ``scipy.optimize.least_squares(method="lm")`` (analytic Jacobian, warm start).
     """

@@ -9,6 +9,7 @@ reaches them only through its drivers, as it would real devices.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from io_config.project import Project
 from runtime.errors import ConfigError
 from runtime.plc import Plc
 from runtime.schema import ListOf, Record, Scalar
+from tools.sim.answer_wait import wait_for_simulated_answers
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.conveyor_plant import ConveyorPlant
 from tools.sim.modbus_coupler import SimulatedIoCoupler
@@ -64,6 +66,8 @@ class DeviceSimulation:
         self.couplers: dict[str, SimulatedIoCoupler] = {}
         self.plant: ConveyorPlant | None = None
         self._steps: list[_Step] = []
+        self.threads: list[threading.Thread] = []
+        """The simulators' threads (known once :meth:`start` returned)."""
 
     @classmethod
     def from_project(cls, project: Project) -> DeviceSimulation | None:
@@ -75,6 +79,7 @@ class DeviceSimulation:
 
     def start(self) -> None:
         """Start every simulator before the PLC opens its devices."""
+        before = set(threading.enumerate())
         try:
             for name, dev in self.project.devices.items():
                 if dev.driver.kind == "canopen":
@@ -106,9 +111,15 @@ class DeviceSimulation:
             self._steps.append(_Step(float(step["at_s"]), node_sim, int(step["node_id"]),
                                      int(index, 16), int(sub or "0", 0), int(step["value"])))
         self._steps.sort(key=lambda s: s.at_s)
+        self.threads = [t for t in threading.enumerate() if t not in before]
 
     def attach(self, plc: Plc) -> None:
         """Step the plant and the operator at the start of every cycle of the first task."""
+        # The simulators stand in for devices with processors of their own: on the real
+        # clock they are scheduled like the cycle (as the capsule machine's are), so a
+        # busy host does not make a device that would have answered look silent.
+        plc.add_realtime_threads(self.threads)
+        wait_for_simulated_answers(plc)
         plc.tasks[0].input_hooks.append(self._step)
 
     def _step(self, now_s: float) -> None:

@@ -38,6 +38,7 @@ from runtime.clock import Clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
 from runtime.task import Task
+from tools.sim.answer_wait import wait_for_simulated_answers
 from tools.sim.device_host import DeviceHost, DeviceHostSpec, DriveSpec, ScenarioArgs
 from tools.sim.device_process import DeviceProcess
 from tools.simulation_schema import ERROR_MODEL, MAGNET, SIMULATION_SCHEMA
@@ -82,6 +83,9 @@ class SimulatedMachine:
         self.clock = clock
         self.sim = project.section("simulation")
         self.scenario_name = scenario or str(self._setting("scenario"))
+        # The project's own scenario plays in a loop (the default run shows the job);
+        # one named on the command line is an experiment that ends with its path.
+        self.looped = scenario is None and bool(self._setting("loop"))
         self.axis_block = self._block_name("axis_block", CdprMotionAxis)
         self.estimator_block = self._block_name("estimator_block", LmPoseEstimator)
         self.tracking_block = self._block_name("tracking_block", TrackingController)
@@ -132,7 +136,7 @@ class SimulatedMachine:
         speed = sim.get("intestine_speed_mm_s")
         args = ScenarioArgs(self.scenario_name, tuple(self.geometry.home_xy_mm),
                             None if speed is None else float(speed), int(self._setting("seed")),
-                            float(self._setting("static_height_mm")))
+                            float(self._setting("static_height_mm")), self.looped)
         magnet = sim.get("magnet", {})
         em = dict(sim.get("error_model", {}))
         name = str(em.pop("name", default_of(ERROR_MODEL, "name")))
@@ -256,6 +260,7 @@ class SimulatedMachine:
         # clock they are scheduled like the cycle, so that a busy host starves neither
         # them nor, through the interpreter lock they hold, the cycle.
         plc.add_realtime_threads(self.threads)
+        wait_for_simulated_answers(plc)
         adc_task = self._task_of_device(plc, self.adc_name)
         adc_task.input_hooks.append(self._step)
         adc_task.publish_hooks.append(self._finish_step)

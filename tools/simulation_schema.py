@@ -25,6 +25,9 @@ SIMULATION_SCHEMA = Record({
     "scenario": Scalar("str", "static",
                        choices=("static", "helical", "rotation", "jig", "intestine",
                                 "resting")),
+    "loop": Scalar("bool", True,
+                   doc="play the scenario in a loop (forward, then back) when the command "
+                       "line names none; a --scenario run ends with its path"),
     "seed": Scalar("int", 1, minimum=0),
     "devices": Scalar("str", "in_process", choices=("in_process", "processes"),
                       doc="where the simulated devices run: threads of the PLC's process, "

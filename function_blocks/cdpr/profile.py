@@ -137,9 +137,13 @@ class TrapezoidProfile:
             return self._steer(0.0, 0.0, dt_s)
         speed = min(self.max_speed_mm_s, braking_speed(dist, self.max_accel_mm_s2, dt_s))
         self._steer(ex / dist * speed, ey / dist * speed, dt_s)
+        # Land exactly when the step ended within rounding of the target, unless the
+        # snap itself would make this cycle's step faster than the speed limit (a full
+        # speed step that ends 1e-9 mm short); the next cycle then lands at rest.
         if (
             math.hypot(float(target_mm[0]) - self.position_mm[0],
                        float(target_mm[1]) - self.position_mm[1]) <= _LAND_TOL_MM
+            and dist <= self.max_speed_mm_s * dt_s
         ):
             self.position_mm[:] = target_mm
         return self.position_mm

@@ -10,6 +10,7 @@ which the LM refines with the chosen field model.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +20,15 @@ from function_blocks.magnetics.field_model import FloatArray
 from function_blocks.magnetics.pose import Pose
 from function_blocks.magnetics.sensing_volume import SensingVolume
 from function_blocks.magnetics.sensor_array import SensorArray
+
+_CHUNK_CENTRES = 256
+"""Centres whose normal matrices one step inverts."""
+_CHUNK_COST = 4
+_SEARCH_COST = 4
+"""Costs of a chunk of inversions and of the search, in field-model calls (measured:
+each takes about as long as four calls of the cylinder model with its Jacobian)."""
+_MAX_MASKS = 8
+"""Validity masks whose inverses are kept (a mask changes when a channel fails)."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +76,11 @@ class ColdStart:
         ar = np.einsum("kmi,kmi->km", np.broadcast_to(a, r.shape), r)
         design = (3.0 * ar[:, :, None] * r - r2[:, :, None] * a) / (r2 ** 2.5)[:, :, None]
         self._design: NDArray[np.float64] = design
+        self._design_t: NDArray[np.float64] = np.ascontiguousarray(design.transpose(0, 2, 1))
+        self._inverses: dict[bytes, NDArray[np.float64]] = {}
+        # All readings valid is the usual mask: its inverses are made here, not in a cycle.
+        for _ in self._inverse_steps(np.ones(pos.shape[0], dtype=bool)):
+            pass
 
     def candidates(self, measured: FloatArray, reading_valid: NDArray[np.bool_],
                    count: int) -> list[Candidate]:
@@ -86,16 +101,30 @@ class ColdStart:
         list of Candidate
             Best first; may be shorter than ``count``.
         """
-        w = reading_valid.astype(np.float64)
+        steps = self.search_steps(measured, reading_valid, count)
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                chosen: list[Candidate] = done.value
+                return chosen
+
+    def search_steps(self, measured: FloatArray, reading_valid: NDArray[np.bool_],
+                     count: int) -> Generator[int, None, list[Candidate]]:
+        """:meth:`candidates` as steps that yield their cost in field-model calls.
+
+        The normal matrices ``A_k^T A_k`` depend only on which readings are valid:
+        they are inverted once per validity mask (in chunks of centres, each a step)
+        and kept, so that a search with a known mask costs two small matrix products.
+        """
+        inverse = self._inverses.get(reading_valid.tobytes())
+        if inverse is None:
+            inverse = yield from self._inverse_steps(reading_valid)
         y = np.where(reading_valid, measured, 0.0)
-        design_w = self._design * w[None, :, None]
-        ata = np.einsum("kmi,kmj->kij", design_w, self._design)
-        aty = np.einsum("kmi,m->ki", design_w, y)
-        # A tiny ridge keeps candidates whose readings are all masked solvable.
-        ridge = 1e-12 * np.maximum(np.trace(ata, axis1=1, axis2=2), 1e-300)
-        ata = ata + ridge[:, None, None] * np.eye(3)
-        mu = np.linalg.solve(ata, aty[:, :, None])[:, :, 0]
+        aty = self._design_t @ y
+        mu = (inverse @ aty[:, :, None])[:, :, 0]
         cost = float(y @ y) - np.einsum("ki,ki->k", mu, aty)
+        yield _SEARCH_COST
         order = np.argsort(cost)
         chosen: list[Candidate] = []
         min_sep2 = (2.0 * self.step_mm) ** 2 * 0.99
@@ -111,3 +140,21 @@ class ColdStart:
             if len(chosen) >= count:
                 break
         return chosen
+
+    def _inverse_steps(self, reading_valid: NDArray[np.bool_]
+                       ) -> Generator[int, None, NDArray[np.float64]]:
+        """Invert the normal matrices of a validity mask, a chunk of centres per step,
+        and keep them (the oldest of :data:`_MAX_MASKS` masks is dropped)."""
+        inverse = np.empty((self._design.shape[0], 3, 3))
+        w = reading_valid.astype(np.float64)
+        for lo in range(0, inverse.shape[0], _CHUNK_CENTRES):
+            hi = lo + _CHUNK_CENTRES
+            ata = (self._design_t[lo:hi] * w) @ self._design[lo:hi]
+            # A tiny ridge keeps candidates whose readings are all masked solvable.
+            ridge = 1e-12 * np.maximum(np.trace(ata, axis1=1, axis2=2), 1e-300)
+            inverse[lo:hi] = np.linalg.inv(ata + ridge[:, None, None] * np.eye(3))
+            yield _CHUNK_COST
+        if len(self._inverses) >= _MAX_MASKS:
+            self._inverses.pop(next(iter(self._inverses)))
+        self._inverses[reading_valid.tobytes()] = inverse
+        return inverse

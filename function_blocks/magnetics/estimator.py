@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dposv as _dposv
 
+from function_blocks.magnetics.cold_search import ColdSearch
 from function_blocks.magnetics.cold_start import ColdStart
 from function_blocks.magnetics.estimate_result import EstimateResult, EstimateStatus
 from function_blocks.magnetics.estimator_options import EstimatorOptions
@@ -96,6 +98,51 @@ class LmEstimator:
             When ``measured`` or ``valid`` has the wrong shape.
         """
         y, ok = self._prepare(measured, valid)
+        refused = self._refusal(y, ok, initial, initial_scale)
+        if isinstance(refused, EstimateResult):
+            return refused
+        if initial is not None:
+            fit = self._lm(y, ok, initial, initial_scale, self.options.max_iterations)
+            return self._classify(fit, y, ok, refused, cold=False)
+        return ColdSearch(self._cold_steps(y, ok, refused)).run()
+
+    def cold_search(self, measured: FloatArray,
+                    valid: NDArray[np.bool_] | None = None) -> ColdSearch:
+        """A cold start on one sample that the caller runs a slice at a time.
+
+        The same search as :meth:`solve` without a warm start (same result), cut into
+        slices of a bounded number of field-model calls, so that a cyclic task can
+        spread it over several cycles instead of overrunning one.
+
+        Parameters
+        ----------
+        measured, valid
+            As :meth:`solve`. The arrays are copied: the search keeps the sample it
+            started on while the caller's buffers change.
+
+        Returns
+        -------
+        ColdSearch
+            Advance it with :meth:`ColdSearch.advance` until it returns a result.
+
+        Raises
+        ------
+        ValueError
+            When ``measured`` or ``valid`` has the wrong shape.
+        """
+        y, ok = self._prepare(measured, valid)
+        y = y.copy()
+        refused = self._refusal(y, ok, None, 1.0)
+        if isinstance(refused, EstimateResult):
+            return ColdSearch.finished(refused)
+        return ColdSearch(self._cold_steps(y, ok, refused))
+
+    # -- internals ---------------------------------------------------------------------
+
+    def _refusal(self, y: FloatArray, ok: NDArray[np.bool_], initial: Pose | None,
+                 initial_scale: float) -> EstimateResult | float:
+        """LOST when the sample cannot be fitted (too few readings, no signal), else
+        the signal's rms (mT) that the classification needs."""
         n_valid = int(np.count_nonzero(ok))
         if n_valid <= self._n_params:
             start = initial or Pose(np.zeros(3), np.array([0.0, 0.0, 1.0]))
@@ -107,12 +154,7 @@ class LmEstimator:
             start = initial or Pose(np.zeros(3), np.array([0.0, 0.0, 1.0]))
             return self._lost(start, initial_scale,
                               f"signal {signal_rms:.4g} mT rms is at the noise level")
-        if initial is not None:
-            fit = self._lm(y, ok, initial, initial_scale, self.options.max_iterations)
-            return self._classify(fit, y, ok, signal_rms, cold=False)
-        return self._solve_cold(y, ok, signal_rms)
-
-    # -- internals ---------------------------------------------------------------------
+        return signal_rms
 
     def _prepare(self, measured: FloatArray,
                  valid: NDArray[np.bool_] | None) -> tuple[FloatArray, NDArray[np.bool_]]:
@@ -136,12 +178,25 @@ class LmEstimator:
 
     def _lm(self, y: FloatArray, ok: NDArray[np.bool_], pose: Pose, scale: float,
             max_iterations: int) -> _Fit:
+        steps = self._lm_steps(y, ok, pose, scale, max_iterations)
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                fit: _Fit = done.value
+                return fit
+
+    def _lm_steps(self, y: FloatArray, ok: NDArray[np.bool_], pose: Pose, scale: float,
+                  max_iterations: int) -> Generator[int, None, _Fit]:
+        """The LM iterations, pausing after each field-model call (yields 1, its cost
+        in model calls) so that a cold start can be run a slice at a time."""
         opts = self.options
         n_par = self._n_params
         all_valid = bool(ok.all())
         evaluate = self.measurement.evaluate
         pred, jac_full = evaluate(pose, scale)
         evaluations = 1
+        yield 1
         # No copy of the Jacobian: the model overwrites its buffer at the next call,
         # but only a = J^T J and g = J^T r outlive it.
         if all_valid:
@@ -206,6 +261,7 @@ class LmEstimator:
             new_pose = pose.moved(hs[0:3], hs[3:5])
             pred_n, jac_full = evaluate(new_pose, new_scale)
             evaluations += 1
+            yield 1
             r_n = pred_n - y if all_valid else (pred_n - y)[ok]
             cost_n = float(r_n @ r_n)
             gain = (cost - cost_n) / predicted if predicted > 0.0 else -1.0
@@ -227,15 +283,18 @@ class LmEstimator:
                 nu *= 2.0
         return _Fit(pose, scale, cost, int(r.size), iterations, evaluations, converged, a)
 
-    def _solve_cold(self, y: FloatArray, ok: NDArray[np.bool_],
-                    signal_rms: float) -> EstimateResult:
+    def _cold_steps(self, y: FloatArray, ok: NDArray[np.bool_],
+                    signal_rms: float) -> Generator[int, None, EstimateResult]:
+        """The cold start: the grid search, then the LM refinement of each candidate,
+        pausing after each step."""
         opts = self.options
         nominal = self.model.dipole_moment_mT_mm3
         best: _Fit | None = None
         evaluations = 0
-        for cand in self.cold_start().candidates(y, ok, opts.cold_candidates):
+        candidates = yield from self.cold_start().search_steps(y, ok, opts.cold_candidates)
+        for cand in candidates:
             scale = cand.moment_mT_mm3 / nominal if opts.fit_scale else 1.0
-            fit = self._lm(y, ok, cand.pose, scale, opts.cold_max_iterations)
+            fit = yield from self._lm_steps(y, ok, cand.pose, scale, opts.cold_max_iterations)
             evaluations += fit.evaluations
             inside = opts.volume.contains(fit.pose.position_mm, opts.volume_margin_mm)
             if best is None or (inside, -fit.cost) > (

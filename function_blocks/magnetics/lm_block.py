@@ -7,7 +7,8 @@ from enum import Enum
 
 import numpy as np
 
-from function_blocks.magnetics.estimate_result import EstimateStatus
+from function_blocks.magnetics.cold_search import ColdSearch
+from function_blocks.magnetics.estimate_result import EstimateResult, EstimateStatus
 from function_blocks.magnetics.estimator import LmEstimator
 from function_blocks.magnetics.estimator_options import EstimatorOptions
 from function_blocks.magnetics.magnet_array_block import MagnetArrayBlock
@@ -33,9 +34,13 @@ class LmPoseEstimator(MagnetArrayBlock):
 
     Warm-starts each cycle from the last pose; on the first cycle, after ``reset_track``
     and after losing the track it cold-starts over the sensing volume (at the cycle
-    after the loss, so that no cycle pays for two solves). While the track is lost
-    the pose outputs hold their last good values and ``ok`` is False; losing the
-    track raises a WARNING fault ``track_lost`` once per loss.
+    after the loss, so that no cycle pays for two solves). A cold start costs several
+    warm solves, so it is spread over cycles: at most
+    ``cold_start_evaluations_per_cycle`` field-model calls per cycle (a warm solve
+    takes 2-4; the grid search costs about four), while ``searching`` is True;
+    the cycle it ends in also warm-solves the present sample from what it found. While
+    the track is lost the pose outputs hold their last good values and ``ok`` is
+    False; losing the track raises a WARNING fault ``track_lost`` once per loss.
     """
 
     field_mT = Input[np.ndarray](IecType.LREAL, shape=None, unit="mT",
@@ -59,6 +64,8 @@ class LmPoseEstimator(MagnetArrayBlock):
     sigma_z_mm = Output[float](IecType.LREAL, unit="mm", doc="Standard deviation of z")
     moment_scale = Output[float](IecType.LREAL, doc="Fitted moment scale (1 unless fitted)")
     ok = Output[bool](IecType.BOOL, doc="Pose valid this cycle")
+    searching = Output[bool](IecType.BOOL,
+                             doc="A cold start is running (spread over cycles)")
 
     max_iterations = Param[int](IecType.INT, default=20, minimum=1, maximum=1000)
     noise_mT = Param[float](IecType.LREAL, default=0.01, minimum=1e-6, unit="mT")
@@ -75,6 +82,10 @@ class LmPoseEstimator(MagnetArrayBlock):
         IecType.INT, default=5, minimum=1, maximum=1000,
         doc="After a failed cold start, cycles to wait before the next one (a cold "
             "start costs several warm solves: retrying every cycle would overrun it)")
+    cold_start_evaluations_per_cycle = Param[int](
+        IecType.INT, default=8, minimum=1, maximum=32767,
+        doc="Field-model calls a cold start may take per cycle (it goes on at the next "
+            "cycle); the largest value runs it in one cycle")
 
     def setup(self) -> None:
         """Build the model, array and estimator from the parameters.
@@ -113,6 +124,7 @@ class LmPoseEstimator(MagnetArrayBlock):
         self._estimator = LmEstimator(model, array, options)
         self._estimator.cold_start()  # build the search grid now, not in a cycle
         self._tracker = PoseTracker(self._estimator)
+        self._search: ColdSearch | None = None
         self._reset_prev = False
         self._was_lost = False
         self._next_cold_cycle = 0
@@ -126,24 +138,54 @@ class LmPoseEstimator(MagnetArrayBlock):
         self.setup()
 
     def call(self, ctx: CycleContext) -> None:
-        """Run one estimate."""
+        """Run one estimate, or one slice of a cold start."""
         if self.reset_track and not self._reset_prev:
             self._tracker.reset()
+            self._search = None
         self._reset_prev = bool(self.reset_track)
         valid = np.asarray(self.valid, dtype=bool)
         if self.input_quality("field_mT") is Quality.BAD:
             valid = np.zeros_like(valid)
-        cold = self._tracker.last_pose is None
-        if cold and ctx.cycle < self._next_cold_cycle:
-            self.status = int(EstimateStatus.LOST)
-            self.iterations = 0
-            self.ok = False
-            return
-        result = self._tracker.step(self.field_mT, valid)
-        if cold and result.status is EstimateStatus.LOST and result.evaluations > 0:
-            # Only a cold start that searched and failed waits: one refused at once
-            # (no signal) costs nothing to repeat.
-            self._next_cold_cycle = ctx.cycle + int(self.cold_start_interval_cycles)
+        if self._tracker.last_pose is None:
+            result = self._cold_slice(ctx, valid)
+            if result is None:
+                return
+        else:
+            result = self._tracker.step(self.field_mT, valid)
+        self._publish(ctx, result)
+
+    def _cold_slice(self, ctx: CycleContext, valid: np.ndarray) -> EstimateResult | None:
+        """One cycle of a cold start; the cycle's result once it has ended, else None
+        (the outputs say that the search goes on, or that it waits to retry)."""
+        if self._search is None:
+            if ctx.cycle < self._next_cold_cycle:
+                self._searching_outputs(searching=False)
+                return None
+            self._search = self._estimator.cold_search(self.field_mT, valid)
+        found = self._search.advance(int(self.cold_start_evaluations_per_cycle))
+        if found is None:
+            self._searching_outputs(searching=True)
+            return None
+        self._search = None
+        self.searching = False
+        if found.status is EstimateStatus.LOST:
+            if found.evaluations > 0:
+                # Only a cold start that searched and failed waits: one refused at
+                # once (no signal) costs nothing to repeat.
+                self._next_cold_cycle = ctx.cycle + int(self.cold_start_interval_cycles)
+            return found
+        # The search ran on the sample of its first cycle: adopt what it found and
+        # warm-solve this cycle's sample from it.
+        self._tracker.adopt(found)
+        return self._tracker.step(self.field_mT, valid)
+
+    def _searching_outputs(self, searching: bool) -> None:
+        self.status = int(EstimateStatus.LOST)
+        self.iterations = 0
+        self.ok = False
+        self.searching = searching
+
+    def _publish(self, ctx: CycleContext, result: EstimateResult) -> None:
         self.status = int(result.status)
         self.iterations = int(result.iterations)
         self.residual_mT = (float(result.residual_rms_mT)

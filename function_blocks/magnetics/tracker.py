@@ -48,6 +48,16 @@ class PoseTracker:
         self._velocity_mm = np.zeros(3)
         self._scale = 1.0
 
+    def adopt(self, result: EstimateResult) -> None:
+        """Take a cold start's result (run apart, on an earlier sample) as the warm
+        start of the next sample; a LOST result forgets the track."""
+        if result.status is EstimateStatus.LOST:
+            self.reset()
+            return
+        self._last = result.pose
+        self._velocity_mm = np.zeros(3)
+        self._scale = result.scale
+
     def step(self, measured: FloatArray,
              valid: NDArray[np.bool_] | None = None) -> EstimateResult:
         """Estimate one sample (shapes as :meth:`LmEstimator.solve`)."""

@@ -155,6 +155,22 @@ class Driver(ABC):
     def write_outputs(self, now_s: float) -> None:
         """Send the output variables to the device without waiting for an answer."""
 
+    def wait_for_answers(self, timeout_s: float) -> bool:
+        """Real clock, simulated devices: wait at most ``timeout_s`` (s) for the answers
+        to the last cycle's requests, changing nothing else (timeouts, supervision).
+
+        A simulated device shares the host, and for an in-process one the interpreter,
+        with the PLC: where a real device's own processor answers within a millisecond,
+        a simulator may not have run yet when the cycle latches. The task gives it this
+        bounded wait (see ``Task.answer_wait_s``); for real devices it is never called.
+
+        Returns
+        -------
+        bool
+            False when they did not arrive within ``timeout_s``.
+        """
+        return True
+
     def await_inputs(self, timeout_s: float) -> bool:
         """Virtual clock only: wait until the answers owed for the last cycle are in.
 

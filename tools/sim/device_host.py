@@ -38,6 +38,7 @@ class ScenarioArgs:
     speed_mm_s: float | None
     seed: int
     static_height_mm: float
+    looped: bool = False
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,8 @@ class DeviceHostSpec:
 
         s = self.scenario
         plan = build_scenario(s.name, centre_xy_mm=s.centre_xy_mm, speed_mm_s=s.speed_mm_s,
-                              seed=s.seed, static_height_mm=s.static_height_mm)
+                              seed=s.seed, static_height_mm=s.static_height_mm,
+                              looped=s.looped)
         return PhysicsTwin(self.geometry, self.magnet, self.array, plan, self.error_model,
                            self.seed)
 

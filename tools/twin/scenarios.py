@@ -26,6 +26,7 @@ resting       fixed      at rest at a pose drawn from the seed: within 15 mm of 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
@@ -121,6 +122,9 @@ class ScenarioPlan:
         posts in visiting order; others: empty).
     speed_mm_s
         Planar path speed (intestine), else 0.
+    looped
+        Plays on past its end: forward, then back along the same path, and so on (a
+        continuous path, so the tracker follows it without a jump), every sample scored.
     """
 
     scenario: Scenario
@@ -132,11 +136,21 @@ class ScenarioPlan:
     scored_mask: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
     waypoints_mm: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     speed_mm_s: float = 0.0
+    looped: bool = False
+
+    def path_time(self, t_s: npt.ArrayLike) -> np.ndarray:
+        """Where on the path a run time falls, (n,) s in [0, duration]: clipped, or
+        reflected at both ends when looped."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
+        if self.looped and self.duration_s > 0.0:
+            period = 2.0 * self.duration_s
+            phase = np.mod(np.maximum(t, 0.0), period)
+            return np.asarray(self.duration_s - np.abs(phase - self.duration_s))
+        return np.clip(t, 0.0, self.duration_s)
 
     def poses(self, t_s: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorized pose: positions (n, 3) mm, theta (n,) deg, phi (n,) deg."""
-        t = np.clip(np.atleast_1d(np.asarray(t_s, dtype=np.float64)), 0.0, self.duration_s)
-        return self.trajectory(t)
+        return self.trajectory(self.path_time(t_s))
 
     def pose_at(self, t_s: float) -> MagnetPose:
         """The pose at one time."""
@@ -146,10 +160,10 @@ class ScenarioPlan:
     def scored_at(self, t_s: npt.ArrayLike) -> np.ndarray:
         """Whether samples at ``t_s`` (n,) count in the score (jig: dwell after settling)."""
         t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
-        inside = (t >= 0.0) & (t <= self.duration_s)
+        inside = (t >= 0.0) & ((t <= self.duration_s) | self.looped)
         if self.scored_mask is None:
             return np.asarray(inside)
-        return np.asarray(inside & self.scored_mask(t))
+        return np.asarray(inside & self.scored_mask(self.path_time(t)))
 
 
 def _const_angles(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -295,6 +309,7 @@ def build_scenario(
     static_duration_s: float = 10.0,
     seed: int = 1,
     static_height_mm: float = 40.0,
+    looped: bool = False,
 ) -> ScenarioPlan:
     """The plan of one scenario.
 
@@ -314,6 +329,8 @@ def build_scenario(
         Draws the magnet's pose of the resting scenario.
     static_height_mm
         Magnet height of the static scenario, mm.
+    looped
+        Play the path in a loop (:attr:`ScenarioPlan.looped`).
 
     Raises
     ------
@@ -327,6 +344,14 @@ def build_scenario(
             names = ", ".join(s.value for s in Scenario)
             raise ValueError(f"scenario: expected one of {names}, found {scenario!r}") from None
     centre = np.asarray(centre_xy_mm, dtype=np.float64).reshape(2)
+    plan = _plan(scenario, centre, speed_mm_s, speed_scale, static_duration_s, seed,
+                 static_height_mm)
+    return dataclasses.replace(plan, looped=True) if looped else plan
+
+
+def _plan(scenario: Scenario, centre: np.ndarray, speed_mm_s: float | None,
+          speed_scale: float, static_duration_s: float, seed: int,
+          static_height_mm: float) -> ScenarioPlan:
     if scenario is Scenario.HELICAL:
         return _helical(centre)
     if scenario is Scenario.ROTATION:

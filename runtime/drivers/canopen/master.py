@@ -28,7 +28,7 @@ import struct
 import threading
 import time
 from collections import deque
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -98,6 +98,13 @@ from runtime.schema import Record
 
 NOTIFIER_POLL_S = 0.05
 """Receive-thread poll period: bounds how long ``close`` waits for the thread."""
+TPDO_ANSWER_SHARE = 0.25
+"""Share of the SYNC period a node has to answer a SYNC before a missing TPDO counts
+as missed (real clock). A latch that comes sooner after the SYNC (the PLC's own cycle
+ran late and the next one catches up) finds the TPDO not yet owed: STALE, not missed,
+so the host's lateness is not counted against the node; a silent node is still missed
+at the next latch that comes in time."""
+
 EMCY_QUEUE = 64
 """EMCY frames kept between two cycles: a babbling node must not eat memory."""
 EMCY_HISTORY = 16
@@ -248,6 +255,10 @@ class CanopenMaster(Driver):
         self._sync = SyncCounter()
         self._syncs = 0
         self._armed = False
+        self._sync_sent_s = float("-inf")  # answer_clock() of the last SYNC
+        self.answer_clock: Callable[[], float] = time.perf_counter
+        """Real-time source (s) of the SYNC-age check (see TPDO_ANSWER_SHARE)."""
+        self._answers_awaited = False  # virtual clock: await_inputs waited for them
         self._supervision_s = 0.0
         self._bus_error_reported = False
         self._receive_error: str | None = None
@@ -377,7 +388,7 @@ class CanopenMaster(Driver):
         # One SYNC without RPDOs primes the TPDO values (position_actual), so that the
         # first cycle's target can start from where the drive stands.
         self._send_sync()
-        self.await_inputs(cfg.sdo_timeout_ms / 1000.0)
+        self._tpdos_in(time.monotonic() + cfg.sdo_timeout_ms / 1000.0)
         self.quality = Quality.GOOD
 
     def _configure(self, link: _Link) -> NodeState:
@@ -529,12 +540,25 @@ class CanopenMaster(Driver):
         bool
             False when some TPDO did not arrive within ``timeout_s`` of real time.
         """
+        self._answers_awaited = True
         deadline = time.monotonic() + max(0.0, timeout_s)
         # Virtual clock: an SDO request of the program is answered by the next latch,
         # so that a run does not depend on how fast the helper thread was.
         for ch in self._channels:
             if ch.thread is not None:
                 ch.thread.join(max(0.0, deadline - time.monotonic()))
+        if self._tpdos_in(deadline):
+            return True
+        self.stats.timeouts += 1
+        return False
+
+    def wait_for_answers(self, timeout_s: float) -> bool:
+        """Wait at most ``timeout_s`` for the TPDOs answering the last SYNC."""
+        return self._tpdos_in(time.monotonic() + max(0.0, timeout_s))
+
+    def _tpdos_in(self, deadline: float) -> bool:
+        """Wait until every node still communicating answered the last SYNC, or the
+        ``time.monotonic()`` deadline; False when some TPDO is still missing."""
         with self._cond:
             while True:
                 pending = [rx for lk in self._links if not lk.comm_lost for rx in lk.tpdos
@@ -543,7 +567,6 @@ class CanopenMaster(Driver):
                     return True
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    self.stats.timeouts += 1
                     return False
                 self._cond.wait(left)
 
@@ -577,10 +600,13 @@ class CanopenMaster(Driver):
             if ready is not None:
                 self._node_ready(link, ready)  # restarts its heartbeat clock: before lost()
         lost_nodes = set(self._heartbeat.lost(self._supervision_s))
+        owed = self._answers_awaited or (
+            self.answer_clock() - self._sync_sent_s
+            >= TPDO_ANSWER_SHARE * self.config.sync_period_ms / 1000.0)
         worst = Quality.GOOD
         for link, frames, emcys, _ in snapshot:
             self._supervise_states(link)
-            quality = self._latch(link, frames)
+            quality = self._latch(link, frames, owed)
             self._supervise_heartbeat(link, link.node_id in lost_nodes and link.state.active)
             for msg in emcys:
                 self._handle_emcy(link, msg)
@@ -619,7 +645,10 @@ class CanopenMaster(Driver):
         self._configurers = [c for c in self._configurers if c.is_alive()] + [t]
         t.start()
 
-    def _latch(self, link: _Link, frames: list[tuple[_RxPdo, int, bytes]]) -> Quality:
+    def _latch(self, link: _Link, frames: list[tuple[_RxPdo, int, bytes]],
+               owed: bool) -> Quality:
+        """Latch a node's TPDOs; a missing one counts as missed only when ``owed`` (the
+        node has had time to answer the last SYNC, see :data:`TPDO_ANSWER_SHARE`)."""
         if not link.state.active:
             return Quality.BAD
         awaited = False
@@ -645,6 +674,8 @@ class CanopenMaster(Driver):
                 link.pdo_lost = False
                 self.report("pdo_restored", f"{link.label}: TPDOs arrive again", Severity.INFO)
             return Quality.GOOD
+        if not owed:
+            return Quality.BAD if link.pdo_lost else Quality.STALE
         link.missed += 1
         if link.missed >= self.config.tpdo_timeout_cycles:
             link.pdo_lost = True
@@ -797,6 +828,7 @@ class CanopenMaster(Driver):
     def _send_sync(self) -> bool:
         with self._cond:
             self._syncs += 1
+        self._sync_sent_s = self.answer_clock()
         return self._send(self.config.sync_cob_id, self._sync.next_data())
 
     def _send(self, cob_id: int, data: bytes) -> bool:

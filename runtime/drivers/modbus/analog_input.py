@@ -277,6 +277,12 @@ class ModbusAnalogInput(Driver):
         # When the previous read is still running, the next latch takes its outcome.
         self._pending_since_s = now_s
 
+    def wait_for_answers(self, timeout_s: float) -> bool:
+        """Wait at most ``timeout_s`` for the read in flight."""
+        if self._link is None:
+            return True
+        return self._link.wait_idle(timeout_s)
+
     def await_inputs(self, timeout_s: float) -> bool:
         """Virtual clock: wait (bounded) until the read in flight, if any, has its answer.
 

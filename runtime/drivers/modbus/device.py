@@ -61,6 +61,10 @@ class _BlockState:
     acked: list[int] | list[bool] | None = None
     exchanges: int = 0
     failures: int = 0
+    last_exchange_s: float | None = None
+    """PLC time (s) of this block's previous exchange."""
+    owed: bool = False
+    """Due at a cycle whose exchange could not be sent (the last one still ran)."""
 
 
 class ModbusDevice(Driver):
@@ -182,17 +186,27 @@ class ModbusDevice(Driver):
             return True
         return self._link.wait_idle(timeout_s)
 
+    def wait_for_answers(self, timeout_s: float) -> bool:
+        """Wait at most ``timeout_s`` for the last cycle's exchanges."""
+        if self._link is None or not self._pending:
+            return True
+        return self._link.wait_idle(timeout_s)
+
     def read_inputs(self, now_s: float) -> None:
         """Latch what the last cycle's exchanges brought; mark what did not come."""
         self.now_s = now_s
         if self._pending and self._link is not None:
-            pending, self._pending = self._pending, []
             outcome = self._link.take(0.0)
             if outcome is None:
-                outcome = Outcome(failure=Failure.BUSY,
-                                  message=f"{self.name}: exchanges still running")
-            for s, r in zip(pending, self._results(outcome, pending), strict=True):
-                self._apply(s, r, now_s)
+                # Still on their way (a slow device, or a host too busy to run the
+                # link's thread): no answer is missed yet; taken at a later latch.
+                for s in self._pending:
+                    if not s.block.function.is_write:
+                        self._late(s, now_s, f"{self.name}: exchanges still running")
+            else:
+                pending, self._pending = self._pending, []
+                for s, r in zip(pending, self._results(outcome, pending), strict=True):
+                    self._apply(s, r, now_s)
         reads = [s for s in self._states if not s.block.function.is_write]
         good = all(s.health.quality is Quality.GOOD for s in reads)
         self._ok.set(good, Quality.GOOD if good else Quality.BAD, now_s)
@@ -210,7 +224,7 @@ class ModbusDevice(Driver):
         jobs: list[tuple[_BlockState, list[int] | list[bool] | None]] = []
         for s in self._states:
             b = s.block
-            due = tick % b.period_cycles == 0
+            due = tick % b.period_cycles == 0 or s.owed
             if not b.function.is_write:
                 continue
             payload = b.encode([v.value for v in s.variables])
@@ -219,19 +233,23 @@ class ModbusDevice(Driver):
                                                or changed)):
                 jobs.append((s, payload))
         jobs += [(s, None) for s in self._states
-                 if not s.block.function.is_write and tick % s.block.period_cycles == 0]
+                 if not s.block.function.is_write
+                 and (tick % s.block.period_cycles == 0 or s.owed)]
         self._force_writes = False
         if not jobs:
             return
         if link.in_flight:
-            # The last exchanges are still running (a slow device): these wait a cycle.
+            # The last exchanges are still running (a slow device): these are owed and
+            # go with the next exchange that can be sent.
             for s, _ in jobs:
-                self._apply(s, _Result(False, failure=Failure.BUSY,
-                                       message=f"{self.name}: previous exchanges still "
-                                               "running"), now_s)
+                s.owed = True
+                if not s.block.function.is_write:
+                    self._late(s, now_s, f"{self.name}: previous exchanges still running")
             return
         if link.submit(self._job(jobs)):
             self._pending = [s for s, _ in jobs]
+            for s, _ in jobs:
+                s.owed = False
             self.stats.writes += 1
 
     def enter_safe_state(self) -> None:
@@ -290,8 +308,28 @@ class ModbusDevice(Driver):
 
     # -- cycle side -----------------------------------------------------------------
 
+    @staticmethod
+    def _judged_at(s: _BlockState, now_s: float) -> float:
+        """The time its staleness is judged at: a block exchanged every N cycles is
+        N - 1 cycles old even when it never misses, so it counts from when its answer
+        was due."""
+        period = s.block.period_cycles
+        if s.last_exchange_s is None or period == 1:
+            return now_s
+        return now_s - (now_s - s.last_exchange_s) * (period - 1) / period
+
+    def _late(self, s: _BlockState, now_s: float, message: str) -> None:
+        """An answer not in yet: its data STALE, BAD (one fault) once too old."""
+        if s.health.late(self._judged_at(s, now_s), message) is HealthEvent.LOST:
+            self.report(FAULT_CODES[Failure.TIMEOUT], f"{self.name}: {s.block.describe()} "
+                        f"at {self.transport.describe()}: {message}", Severity.ERROR)
+        for var in s.variables:
+            var.quality = s.health.quality
+
     def _apply(self, s: _BlockState, r: _Result, now_s: float) -> None:
         s.exchanges += 1
+        judged_s = self._judged_at(s, now_s)
+        s.last_exchange_s = now_s
         if r.ok:
             if s.block.function.is_write:
                 s.acked = r.payload
@@ -308,7 +346,7 @@ class ModbusDevice(Driver):
             self.stats.timeouts += 1
         else:
             self.stats.errors += 1
-        event = s.health.missed(now_s, failure, r.message)
+        event = s.health.missed(judged_s, failure, r.message)
         if not s.block.function.is_write:
             for var in s.variables:
                 var.quality = s.health.quality

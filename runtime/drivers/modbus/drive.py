@@ -392,6 +392,15 @@ class ModbusDrives(Driver):
             # When the previous exchange is still running, the next latch takes its answer.
             drive.pending = True
 
+    def wait_for_answers(self, timeout_s: float) -> bool:
+        """Wait at most ``timeout_s`` for every drive's exchange in flight."""
+        deadline = time.monotonic() + timeout_s
+        ok = True
+        for drive in self.drives:
+            if drive.link is not None and drive.pending:
+                ok = drive.link.wait_idle(max(deadline - time.monotonic(), 0.0)) and ok
+        return ok
+
     def await_inputs(self, timeout_s: float) -> bool:
         """Virtual clock: wait (bounded) until every drive answered the last exchange."""
         deadline = time.monotonic() + timeout_s

@@ -231,6 +231,11 @@ VIRTUAL_CLOCK_ANSWER_S = 0.25
 """Least real time (s) a device that answered its last request gets for the next
 answer on the virtual clock (a host stall, not the device, is the likely cause)."""
 
+BLOCKING_ANSWER_S = 1.0
+"""Least real time (s) a device gets to answer an exchange of :meth:`ModbusLink.run_blocking`
+(the first read when a driver opens, tools): commissioning is not the cycle, and a busy
+or slow host must not make a start-up fail that a cycle would have survived."""
+
 
 class ModbusLink:
     """One client, one worker thread, one job in flight.
@@ -271,6 +276,7 @@ class ModbusLink:
         self._attempt_s = float(getattr(client.comm_params, "timeout_connect", 0.0) or 0.0)
         self._trusted_attempt_s = self._attempt_s
         self._answered_last = True
+        self._blocking = False  # a run_blocking exchange: BLOCKING_ANSWER_S per attempt
 
     def use_virtual_clock(self, bound_s: float) -> None:
         """Give a device that answered its last request a longer real-time wait.
@@ -379,10 +385,13 @@ class ModbusLink:
 
     def run_blocking(self, job: Job, wait_s: float) -> Outcome:
         """Submit and wait (for ``open()`` and tools, never the cycle of a running task)."""
+        with self._cond:
+            self._blocking = True
         if not self.submit(job):
             return Outcome(
                 failure=Failure.BUSY, message=f"{self.name}: previous exchange still running"
             )
+        wait_s = max(wait_s, BLOCKING_ANSWER_S + 0.5)
         outcome = self.take(wait_s)
         if outcome is None:
             return Outcome(
@@ -473,8 +482,10 @@ class ModbusLink:
         that only sent (it says nothing about the device answering)."""
         if not self.connected and (not connect or not self._connect()):
             return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
-        self._set_attempt_timeout(self._trusted_attempt_s if self._answered_last
-                                  else self._attempt_s)
+        attempt_s = self._trusted_attempt_s if self._answered_last else self._attempt_s
+        with self._cond:
+            blocking, self._blocking = self._blocking, False
+        self._set_attempt_timeout(max(attempt_s, BLOCKING_ANSWER_S) if blocking else attempt_s)
         try:
             value = job(self._client)
         except ExchangeError as err:

@@ -75,6 +75,21 @@ class LinkHealth:
             return HealthEvent.RECOVERED
         return HealthEvent.NONE
 
+    def late(self, now_s: float, message: str) -> HealthEvent:
+        """The answer for the cycle at ``now_s`` is still on its way: not a miss (it may
+        yet come), but the data is STALE, and BAD once it is too old."""
+        self.last_message = message
+        if now_s - self.last_good_s >= self.stale_after_s:
+            self.last_failure = Failure.TIMEOUT
+            self.quality = Quality.BAD
+            if not self.lost:
+                self.lost = True
+                return HealthEvent.LOST
+            return HealthEvent.NONE
+        if self.quality is Quality.GOOD:
+            self.quality = Quality.STALE
+        return HealthEvent.NONE
+
     def missed(self, now_s: float, failure: Failure, message: str) -> HealthEvent:
         """No usable answer for the cycle at ``now_s``."""
         self.misses += 1
