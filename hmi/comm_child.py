@@ -19,6 +19,7 @@ from multiprocessing.connection import Connection
 from typing import TYPE_CHECKING, Any
 
 from hmi.plc_proxy import PlcViewProxy
+from runtime.errors import is_address_in_use
 from runtime.snapshot_channel import SnapshotReader
 
 if TYPE_CHECKING:
@@ -75,7 +76,8 @@ def child_main(snapshot_block: str, specs: list[ServerSpec], requests: Connectio
                 server = load_factory(spec.factory)(view, **spec.kwargs)
                 server.start()
             except Exception as err:  # handed to the PLC process, which raises it
-                _send(control, "failed", str(err))
+                _send(control, "address_in_use" if is_address_in_use(err) else "failed",
+                      str(err))
                 return
             started.append(server)
             describe = getattr(server, "describe", None)

@@ -43,7 +43,7 @@ from typing import Any, Protocol
 
 from hmi.comm_protocol import MAX_REQUEST_BYTES, Op, ProtocolError, decode_request, encode_answer
 from hmi.plc_view import PlcView, Snapshot
-from runtime.errors import PlcError
+from runtime.errors import AddressInUse, PlcError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
 
@@ -238,6 +238,8 @@ class CommProcessHost:
             kind, body = message["kind"], message["body"]
         except (ValueError, KeyError, TypeError) as err:
             raise PlcError(f"the communication process sent {raw[:200]!r}") from err
+        if kind == "address_in_use":
+            raise AddressInUse(str(body))
         if kind != "ready" or not isinstance(body, dict):
             raise PlcError(str(body))
         return body

@@ -29,10 +29,15 @@ tasks:
   capsule:
     interval_ms: 10
     priority: 1
-    watchdog_ms: 8
-    watchdog_sensitivity: 3
-    # Compliance budgets for `plc check-cycle` (simulated devices in-process).
-    budgets: {exec_p50_ms: 1.5, exec_p99_ms: 3.0, lateness_p99_ms: 3.0, overruns: 0}
+    # Chosen from measured cost with a margin for a machine twice as slow (README,
+    # "Timing defaults"): an overrun is a cycle longer than its 10 ms interval; the
+    # watchdog trips after 5 in a row or on one cycle longer than 50 ms (a hung
+    # program), far beyond the slowest cycle measured on a slow, busy machine.
+    watchdog_ms: 10
+    watchdog_sensitivity: 5
+    # Compliance budgets for `plc check-cycle` (simulated devices in-process): twice
+    # the exec p50 / p99 measured on the development machine.
+    budgets: {exec_p50_ms: 4.0, exec_p99_ms: 8.0, lateness_p99_ms: 3.0, overruns: 0}
     blocks: [adc_field, lowpass, pose, axis, tracker, magnet_filter]
   # What the operator looks at, computed ten times a second off the fast cycle.
   display:

@@ -6,6 +6,8 @@ with ``raise ... from err`` so that callers handle a single family.
 
 from __future__ import annotations
 
+import errno
+
 
 class PlcError(Exception):
     """Base of every error raised on purpose by this project."""
@@ -53,3 +55,22 @@ class OutOfRangeError(PlcError, ValueError):
     servers that report the two apart (OPC UA's BadOutOfRange vs BadTypeMismatch)
     catch this one first.
     """
+
+
+class AddressInUse(PlcError):
+    """A TCP address that a server or a simulated device needs is taken (another
+    ``plc run`` of the same project, another program). Its message names the address,
+    what wanted it and the key or option that moves it; ``plc`` exits 2."""
+
+
+def is_address_in_use(err: BaseException) -> bool:
+    """Whether ``err``, or an exception it was raised from, is EADDRINUSE."""
+    seen: BaseException | None = err
+    for _ in range(8):  # a short chain: __cause__ / __context__ of wrapped errors
+        if seen is None:
+            return False
+        if isinstance(seen, OSError) and seen.errno == errno.EADDRINUSE:
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
+

@@ -143,6 +143,8 @@ class Task:
         """Time (ms) the cycles waited for answers (when ``answer_wait_s`` > 0)."""
         self.warmup_cycles = 1
         """Leading cycles kept out of the statistics and the watchdog."""
+        self.warmup_stats = RunningStats()
+        """Execution time (ms) of the warm-up cycles (``plc run``'s start-up probe)."""
 
     def run_cycle(self, now_s: float, lateness_s: float, virtual: bool, logic: bool) -> bool:
         """Run one cycle.
@@ -208,6 +210,7 @@ class Task:
         if self.cycles <= self.warmup_cycles:
             # The first cycle pays for first calls (lazy allocations, page faults after
             # mlockall, a cold-start pose search); it is not what the task costs.
+            self.warmup_stats.add(exec_ms)
             return False
         self.exec_stats.add(exec_ms)
         if not virtual:

@@ -27,6 +27,23 @@ def _alive() -> set[threading.Thread]:
     return {t for t in threading.enumerate() if t.is_alive()}
 
 
+SERIAL_MODULES = {
+    # Real-clock cycles whose timing is what they check, or whose outcome a loaded core
+    # could change; and tests on fixed ports of the shipped projects.
+    "test_runtime_realtime", "test_check_cycle_compliance", "test_check_cycle_load",
+    "test_trust_path", "test_retain", "test_machine_conveyor", "test_hmi_browser",
+    "test_hmi_real_plc", "test_cli_too_slow",
+}
+"""Test modules marked ``serial`` (see tools/setup_and_test.sh)."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        module = getattr(item, "module", None)
+        if module is not None and module.__name__ in SERIAL_MODULES:
+            item.add_marker(pytest.mark.serial)
+
+
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "foreign_threads(prefix): threads of a third-party tool (the browser "

@@ -25,7 +25,8 @@ from asyncua.ua.uaerrors import UaStatusCodeError
 from machine_rig import cycling_machine
 from waiting import wait_for
 
-from hmi.opcua import OpcUaServer, OpcUaSettings
+from hmi.opcua.server import OpcUaServer
+from hmi.opcua.settings import OpcUaSettings
 from hmi.opcua.users import add_user
 from runtime.plc import Plc
 from tools.project_loading import load

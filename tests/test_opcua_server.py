@@ -16,8 +16,8 @@ import pytest
 from asyncua import Client, ua
 from asyncua.ua.uaerrors import UaStatusCodeError
 
-from hmi.opcua import OpcUaServer, OpcUaSettings, make_opcua_server
-from hmi.opcua.settings import OPCUA_SCHEMA, parse_address
+from hmi.opcua.server import OpcUaServer, make_opcua_server
+from hmi.opcua.settings import OPCUA_SCHEMA, OpcUaSettings, parse_address
 from hmi.opcua.users import UserBook, add_user, hash_password, verify_password
 from hmi.plc_view import PlcView
 from runtime.errors import ConfigError, PlcError

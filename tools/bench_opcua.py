@@ -25,7 +25,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from hmi.opcua import OpcUaServer, OpcUaSettings
+from hmi.opcua.server import OpcUaServer
+from hmi.opcua.settings import OpcUaSettings
 from tools.bench_hmi import WATCHDOG_WARN
 from tools.bench_window import KEYS, measure_window, simulated_plc
 from tools.demo_plc import DemoPlc

@@ -15,7 +15,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from runtime.errors import ConfigError, PlcError
+from runtime.errors import AddressInUse, ConfigError, PlcError
 from tools.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
 
 
@@ -201,6 +201,9 @@ def _dispatch(args: argparse.Namespace) -> int:
     except ConfigError as err:
         for issue in err.issues:
             print(issue, file=sys.stderr)
+        return EXIT_CONFIG
+    except AddressInUse as err:
+        print(f"plc: {err}", file=sys.stderr)
         return EXIT_CONFIG
     except PlcError as err:
         print(f"plc: error: {err}", file=sys.stderr)

@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from io_config.project import Project
-from runtime.errors import ConfigError
+from runtime.errors import AddressInUse, ConfigError, is_address_in_use
 from runtime.plc import Plc
 from runtime.schema import ListOf, Record, Scalar
 from tools.sim.answer_wait import wait_for_simulated_answers
@@ -87,9 +87,20 @@ class DeviceSimulation:
                     sim.start()
                     self.canopen[name] = sim
                 elif dev.driver.kind == "modbus":
-                    self.couplers[name] = SimulatedIoCoupler.for_settings(
-                        dev.settings, str(dev.settings.get("host", "127.0.0.1")),
-                        int(dev.settings.get("port", 502)))
+                    host = str(dev.settings.get("host", "127.0.0.1"))
+                    port = int(dev.settings.get("port", 502))
+                    try:
+                        self.couplers[name] = SimulatedIoCoupler.for_settings(
+                            dev.settings, host, port)
+                    except OSError as err:
+                        if not is_address_in_use(err):
+                            raise
+                        raise AddressInUse(
+                            f"{host}:{port} is already in use (another plc run of this "
+                            f"project, or another program?): the simulated Modbus device "
+                            f"'{name}' (section device_simulation) wants it; move it with "
+                            f"--set devices.{name}.port=PORT (the PLC's driver follows)"
+                        ) from err
         except BaseException:
             self.stop()
             raise

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hmi.comm_process import CommProcessHost, ServerSpec, SnapshotSource
-from hmi.opcua import OpcUaSettings
+from hmi.opcua.settings import OpcUaSettings
 
 
 def opcua_settings(project: Any, address: str | None, config: str) -> OpcUaSettings | None:

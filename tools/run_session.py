@@ -11,9 +11,10 @@ from typing import Any
 
 from io_config.builder import attach_trace, make_clock
 from runtime.plc import Plc, PlcState
-from tools.console import EXIT_FAIL, EXIT_OK
+from tools.console import EXIT_CONFIG, EXIT_FAIL, EXIT_OK
 from tools.project_loading import load
 from tools.report import base_report, summary_lines
+from tools.startup_probe import StartupProbe
 from tools.stop_signals import StopSignals
 
 
@@ -89,7 +90,16 @@ def run_project(opts: RunOptions) -> int:
                 print(f"plc: running {opts.config} on the {clock_name} clock"
                       + (f" for {duration:g} s" if duration else " until Ctrl-C")
                       + (f", scenario {opts.scenario}" if opts.scenario else ""), file=sys.stderr)
-            plc.run(duration, None if opts.quiet else _progress(duration), 1.0)
+            # On the real clock the first half second tells whether this machine can
+            # run the project at all (tools/startup_probe.py).
+            probe = None if opts.virtual_time else StartupProbe(plc)
+            plc.run(duration, None if opts.quiet else _progress(duration), 1.0, until=probe)
+            if probe is not None and probe.verdict is not None:
+                if not opts.quiet:
+                    sys.stderr.write("\n" if sys.stderr.isatty() else "")
+                print(f"plc: {probe.verdict}", file=sys.stderr)
+                plc.shut_down()
+                return EXIT_CONFIG
             wall = time.perf_counter() - t0
             if not opts.quiet:
                 sys.stderr.write("\n" if sys.stderr.isatty() else "")
@@ -145,7 +155,16 @@ def _start_modbus_server(plc: Plc, project: Any) -> Any:
     host = CommProcessHost(plc, [ServerSpec("modbus_server", "hmi.modbus_server:PlcModbusServer",
                                             {"section": dict(section)})],
                            name="modbus_server")
-    info = host.start()
+    from runtime.errors import AddressInUse
+
+    address = f"{section.get('host', '127.0.0.1')}:{section.get('port', 1502)}"
+    try:
+        info = host.start()
+    except AddressInUse as err:
+        raise AddressInUse(
+            f"{address} is already in use (another plc run of this project, or another "
+            f"program?): the PLC's Modbus TCP server (section modbus_server) wants it; "
+            f"move it with --set modbus_server.port=PORT ({err})") from err
     port = info.get("modbus_server", {}).get("port", section.get("port"))
     print(f"plc: Modbus TCP server on {section.get('host', '127.0.0.1')}:{port}",
           file=sys.stderr)
@@ -169,7 +188,7 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     from hmi.auth import network_exposure_problem, resolve_token
     from hmi.comm_process import CommProcessHost, ServerSpec
     from hmi.layout import HmiLayout
-    from runtime.errors import ConfigError, PlcError
+    from runtime.errors import AddressInUse, ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")
     host = host.strip("[]")  # [::1]:8080
@@ -194,6 +213,11 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     server = CommProcessHost(plc, [spec], name="hmi")
     try:
         info = server.start()["hmi"]
+    except AddressInUse as err:
+        raise AddressInUse(
+            f"{host}:{port} is already in use (another plc run, or another program?): the "
+            f"HMI wants it; move it with --hmi HOST:PORT, or run without it: --no-hmi "
+            f"({err})") from err
     except PlcError as err:
         raise PlcError(f"{err} (choose another address with --hmi HOST:PORT, or --no-hmi)"
                        ) from err

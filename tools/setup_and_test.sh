@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
-# Install everything the tests need (Python packages, Debian's Chromium for the
-# browser tests) and run the whole suite: ruff, mypy, pytest.
+# Install everything the tests need (Python packages, Debian's Chromium for the browser
+# tests) and run the whole suite: ruff, mypy, pytest.
 #
-# Works as root and as a user with sudo; each set-up step that fails stops the
-# script with one line that says which step and what to do.
+# The Python packages go into a virtual environment of the checkout (.venv), installed
+# by tools/install.sh from the lock file requirements/test.lock (exact versions and
+# hashes of every package), so that a fresh machine next month runs what CI ran today,
+# whatever else is installed on it.
+#
+#   PLC_DEPS=latest bash tools/setup_and_test.sh   ignores the lock: the newest releases
+#                                                  that pyproject.toml allows, in
+#                                                  .venv-latest (drift seen before users
+#                                                  see it)
+#   bash tools/lock_dependencies.sh                regenerates the locks
+#
+# Arguments are passed to pytest (then the whole suite runs in one pytest process).
+# Works as root and as a user with sudo; each set-up step that fails stops the script
+# with one line that says which step and what to do.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -35,18 +47,35 @@ if [ ! -x /usr/bin/chromium ]; then
   [ -x /usr/bin/chromium ] || fail "apt-get installed chromium but /usr/bin/chromium is not there"
 fi
 
-echo "setup: installing the project and its test dependencies"
-python3 -m pip install -q --disable-pip-version-check -e ".[test]" \
-  || fail "pip install -e .[test] did not complete (network to the package index?)"
+venv="$(bash tools/install.sh test | tail -n 1)"
+py="$venv/bin/python"
+export PATH="$PWD/$venv/bin:$PATH"
+"$py" -m compileall -q -j 0 tests examples >/dev/null
 
 echo "check: ruff"
-python3 -m ruff check .
+"$py" -m ruff check .
 echo "check: mypy"
-python3 -m mypy
-echo "test: pytest"
+"$py" -m mypy
 set +e
-python3 -m pytest "$@"
-rc=$?
+if [ "$#" -gt 0 ]; then
+  echo "test: pytest $*"
+  "$py" -m pytest "$@"
+  rc=$?
+else
+  # Independent tests on every core, then the timing-sensitive ones (marker `serial`:
+  # real-clock runs, cycle-time checks, fixed ports) alone, so that neither the other
+  # worker's load nor its ports decide their outcome.
+  workers="${PLC_TEST_WORKERS:-$(nproc)}"
+  echo "test: pytest, parallel share ($workers workers)"
+  "$py" -m pytest -n "$workers" -m "not serial"
+  rc=$?
+  echo "test: pytest, serial share"
+  "$py" -m pytest -m serial
+  rc2=$?
+  [ "$rc" -eq 5 ] && rc=0
+  [ "$rc2" -eq 5 ] && rc2=0
+  [ "$rc" -eq 0 ] && rc=$rc2
+fi
 set -e
 if [ "$rc" -eq 5 ]; then
   echo "test: no tests collected"

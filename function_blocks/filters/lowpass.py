@@ -5,7 +5,6 @@ from __future__ import annotations
 from enum import Enum
 
 import numpy as np
-from scipy import signal
 
 from function_blocks.filters.sos_bank import SosBank
 from runtime.faults import Severity
@@ -69,6 +68,10 @@ def design_sos(kind: FilterKind, cutoff_hz: float, order: int, sample_rate_hz: f
             f"{sample_rate_hz:g} Hz sampling), found {cutoff_hz:g}"
         )
     n = 1 if kind is FilterKind.FIRST_ORDER else int(order)
+    # Imported here: scipy.signal takes about a second to import, which every ``plc``
+    # command that only builds a project (validate, a tool) would otherwise pay.
+    from scipy import signal
+
     sos = signal.butter(n, cutoff_hz, btype="low", output="sos", fs=sample_rate_hz)
     return np.asarray(sos, dtype=np.float64)
 
