@@ -58,7 +58,8 @@ def test_run_capsule_virtual_writes_report_trace_and_plot(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     report_path, trace_path, plot_path = (tmp_path / "r.json", tmp_path / "t.csv",
                                           tmp_path / "p.png")
-    code = main(["run", str(CAPSULE), "--virtual-time", "--duration", "2", "--no-hmi",
+    code = main(["run", str(CAPSULE), "--virtual-time", "--duration", "2", "--scenario", "static",
+                 "--no-hmi",
                  "--quiet", "--report", str(report_path), "--trace", str(trace_path),
                  "--plot", str(plot_path)])
     out, err = capsys.readouterr()
