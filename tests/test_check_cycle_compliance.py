@@ -21,6 +21,7 @@ pytest_plugins = ["pytester"]
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = str(ROOT / "io_config" / "demo_standard_blocks.yaml")
+CONVEYOR = str(ROOT / "io_config" / "conveyor_demo.yaml")
 
 
 def _stats(exec_p99: float, lateness_max: float, n_overruns: int, lateness_count: int = 10,
@@ -199,3 +200,16 @@ def test_junit_has_the_shape_pytest_writes(tmp_path: Path, pytester: pytest.Pyte
             # Every attribute pytest writes on an element, ours writes too.
             assert pytests[tag] <= mine[tag], (tag, pytests[tag] - mine[tag])
     assert ET.parse(ours).getroot().tag == ET.parse(theirs).getroot().tag == "testsuites"
+
+
+def test_check_cycle_serves_a_device_simulation(tmp_path: Path) -> None:
+    # The generic-I/O demo: its device_simulation section (CiA 401 panel, Modbus
+    # coupler) serves the devices, as for plc run, instead of a boot-up that never comes.
+    report = tmp_path / "conveyor.json"
+    code = main(["check-cycle", CONVEYOR, "--cycles", "50", "--quiet",
+                 "--report", str(report)])
+    data = json.loads(report.read_text())
+    assert code == 0, data["faults"]
+    assert data["plc_state"] == "RUN" and data["check_cycle"]["pass"] is True
+    assert data["devices"]["panel"]["nodes"]["panel"]["node_state"] == "operational"
+    assert data["devices"]["coupler"]["blocks"]["eyes"]["quality"] == "GOOD"

@@ -13,6 +13,7 @@ from tools.project_run import RunSpec, run_spec
 ROOT = Path(__file__).resolve().parents[1]
 CAPSULE = str(ROOT / "io_config" / "capsule_tracking.yaml")
 DEMO = str(ROOT / "io_config" / "demo_standard_blocks.yaml")
+CONVEYOR = str(ROOT / "io_config" / "conveyor_demo.yaml")
 
 
 def test_comparable_drops_exactly_the_wall_clock_fields() -> None:
@@ -52,3 +53,15 @@ def test_check_determinism_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check-determinism", DEMO, "--cycles", "120", "--runs", "3"]) == 0
     assert "identical reports and identical traces" in capsys.readouterr().out
     assert main(["check-determinism", DEMO, "--runs", "1"]) == 2
+
+
+def test_conveyor_demo_with_its_device_simulation(capsys: pytest.CaptureFixture[str]) -> None:
+    # 150 cycles: the scripted operator's start at 0.5 s runs the belt in both runs.
+    assert main(["check-determinism", CONVEYOR, "--cycles", "150"]) == 0
+    assert "deterministic: 2 virtual-clock runs of 150 cycles" in capsys.readouterr().out
+    outcome = run_spec(RunSpec(CONVEYOR, cycles=150, record=["coupler.motor"]))
+    assert outcome.report["device_simulation"] == {"operator_steps": 2,
+                                                   "plant": {"kind": "conveyor",
+                                                             "delivered": 0}}
+    assert outcome.values["coupler.motor"][40] is False
+    assert outcome.values["coupler.motor"][-1] is True

@@ -19,8 +19,9 @@ from io_config.builder import make_clock
 from tools.calibration_output import stamp_calibration_ages
 from tools.calibration_procedure import TARGET_X, TARGET_Y, add_calibration_sequence
 from tools.cli import main
-from tools.machine import SimulatedMachine, running_plc
+from tools.machine import SimulatedMachine
 from tools.project_loading import load
+from tools.project_simulation import running_plc
 from tools.twin.error_model import ErrorModel
 
 

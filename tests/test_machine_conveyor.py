@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import pytest
 from canopen_rig import unique_channel
 from machine_rig import CONFIG_DIR, free_tcp_port
 
@@ -153,3 +154,35 @@ def test_plc_run_serves_the_devices_and_the_scripted_operator(tmp_path: Path) ->
     blocks = data["devices"]["coupler"]["blocks"]
     assert blocks["actuators"]["exchanges"] >= 2 and blocks["eyes"]["quality"] == "GOOD"
     assert data["devices"]["panel"]["nodes"]["panel"]["node_state"] == "operational"
+
+
+def _variant(tmp_path: Path, old: str, new: str, extra: str = "") -> str:
+    """A copy of the conveyor demo with one change (its EDS path made absolute)."""
+    text = CONVEYOR.read_text().replace("eds: eds/", f"eds: {CONFIG_DIR}/eds/")
+    assert old in text
+    path = tmp_path / "variant.yaml"
+    path.write_text(text.replace(old, new) + extra)
+    return str(path)
+
+
+def test_validate_refuses_a_device_simulation_that_does_not_fit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Found when the simulation is built, before any simulator starts: plc validate too.
+    assert main(["validate", str(CONVEYOR), "--set", "device_simulation.plant.device=panel"]
+                ) == 2
+    assert "device_simulation.plant.device: expected a modbus device, found 'panel'" in \
+        capsys.readouterr().err
+    bad_object = _variant(tmp_path, 'object: "0x6000.1", value: 1', 'object: "start", value: 1')
+    assert main(["validate", bad_object]) == 2
+    assert "device_simulation.operator: expected an object as '0x6000.1', found 'start'" \
+        in capsys.readouterr().err
+
+
+def test_one_simulation_per_project(tmp_path: Path,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    both = _variant(tmp_path, "device_simulation:", "device_simulation:",
+                    "\nsimulation: {enabled: true}\n")
+    assert main(["validate", both]) == 2
+    assert "enables both simulation and device_simulation" in capsys.readouterr().err
+    assert main(["validate", both, "--set", "device_simulation.enabled=false"]) == 2
+    assert "both" not in capsys.readouterr().err  # the capsule machine's own complaint

@@ -14,6 +14,7 @@ pytest_plugins = ["pytester"]
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "io_config" / "demo_standard_blocks.yaml"
+CONVEYOR = ROOT / "io_config" / "conveyor_demo.yaml"
 
 
 def _user_file(pytester: pytest.Pytester, body: str) -> None:
@@ -125,3 +126,18 @@ def test_clock(plc_run):
     pytester.runpytest("-p", "tools.pytest_plugin", "--plc-clock", "real").assert_outcomes(
         passed=1)
     pytester.runpytest("-p", "tools.pytest_plugin").assert_outcomes(failed=1)
+
+
+def test_plc_run_serves_a_device_simulation(pytester: pytest.Pytester) -> None:
+    # The generic-I/O demo: plc_run starts its device_simulation section as plc run does.
+    pytester.makepyfile(test_user=f'''
+PROJECT = {str(CONVEYOR)!r}
+
+def test_start_runs_the_belt(plc_run):
+    r = plc_run(PROJECT, cycles=80, record=["coupler.motor"])
+    r.assert_state("run")
+    r.assert_no_faults()
+    r.assert_value("coupler.motor", cycle=40, expected=False)
+    r.assert_value("coupler.motor", cycle=79, expected=True)
+''')
+    pytester.runpytest("-p", "tools.pytest_plugin").assert_outcomes(passed=1)

@@ -28,7 +28,8 @@ def capture_baseline(config: str, overrides: list[str], output: str, samples: in
     """Run the capture and write ``output``; returns the exit code."""
     from function_blocks.acquisition.adc import AdcToField
     from function_blocks.acquisition.calibration import HallBaseline, serialize_baseline
-    from tools.machine import SimulatedMachine, running_plc
+    from tools.machine import SimulatedMachine
+    from tools.project_simulation import running_plc
 
     project = load(config, [*overrides])
     adc_blocks = [b for b, spec in project.blocks.items() if issubclass(spec.cls, AdcToField)]

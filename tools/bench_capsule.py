@@ -9,8 +9,9 @@ from pathlib import Path
 from typing import Any
 
 from io_config.builder import make_clock
-from tools.machine import SimulatedMachine, running_plc
+from tools.machine import SimulatedMachine
 from tools.project_loading import load
+from tools.project_simulation import running_plc
 
 CAPSULE = Path(__file__).resolve().parents[1] / "io_config" / "capsule_tracking.yaml"
 

@@ -128,7 +128,8 @@ def _run_live(project: Project, opts: CalibrateOptions) -> tuple[np.ndarray, np.
     from runtime.plc import PlcState
     from tools.calibration_procedure import add_calibration_sequence
     from tools.console import progress_line
-    from tools.machine import SimulatedMachine, running_plc
+    from tools.machine import SimulatedMachine
+    from tools.project_simulation import running_plc
 
     params: dict[str, object] = {
         "half_width_mm": opts.half_width_mm, "points_per_side": opts.points_per_side,

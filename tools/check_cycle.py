@@ -1,7 +1,7 @@
 """``plc check-cycle``: real-time compliance of each task against its YAML budgets.
 
 One check is ``repeat`` runs of ``warmup + cycles`` cycles of the fastest task on
-the real clock, each with a fresh PLC and simulated machine. Cycles are executed
+the real clock, each with a fresh PLC and simulated devices. Cycles are executed
 cycles: a deadline skipped because the PLC was too late for it is counted in
 ``skipped``, not as a cycle. The first ``warmup`` cycles of every task are run but
 not counted (start-up: first Modbus connection, caches, the drives' state machine).
@@ -149,17 +149,16 @@ def _start_after_first_cycle(task: Task, load: MachineLoad) -> None:
 
 def run_once(opts: CheckCycleOptions, index: int, loads: list[LoadSpec] | None = None,
              record: LoadRecord | None = None) -> tuple[RunResult, dict[str, Task]]:
-    """One run on the real clock with the project's simulated machine (if any).
+    """One run on the real clock with the project's simulated devices (if any).
 
     With an ``hmi`` load the project's HMI is served and open in headless Chromium
     during the run (the cpu and io loads are the caller's, see :func:`run_check`).
     """
-    from tools.machine import SimulatedMachine, running_plc
+    from tools.project_simulation import running_plc, simulation_of
 
     project = load(opts.config, list(opts.overrides))
     clock = make_clock(project, virtual=False)
-    machine = SimulatedMachine.from_project(project, None, clock)
-    with running_plc(project, clock, machine) as plc:
+    with running_plc(project, clock, simulation_of(project, clock)) as plc:
         fastest = min(t.config.interval_s for t in plc.tasks)
         duration = (opts.cycles + opts.warmup) * fastest
         _stop_after(plc, min(plc.tasks, key=lambda t: t.config.interval_s),

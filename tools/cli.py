@@ -33,7 +33,7 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a project; exit 2 with FILE:LINE:COL errors")
     add_config(v)
 
-    r = sub.add_parser("run", help="run a project (simulated machine unless told otherwise)")
+    r = sub.add_parser("run", help="run a project (simulated devices unless told otherwise)")
     add_config(r)
     r.add_argument("--duration", type=float, metavar="S", help="run for S seconds of PLC time")
     r.add_argument("--virtual-time", action="store_true",

@@ -1,10 +1,11 @@
 """The simulated machine: drive and ADC simulators plus the physics twin, and the run's score.
 
-Started from a project's ``simulation:`` section by ``plc run``, ``plc check-cycle`` and
-the benchmarks. The simulators are wire-level devices (:mod:`tools.sim.device_host`):
-the PLC reaches them only through its drivers. They run in the PLC's process
-(``simulation.devices: in_process``, the default) or in one of their own
-(``processes``, :mod:`tools.sim.device_process`).
+Started from a project's ``simulation:`` section by every command that simulates a
+project (through :mod:`tools.project_simulation`) and by the capsule benchmarks. The
+simulators are wire-level devices (:mod:`tools.sim.device_host`): the PLC reaches
+them only through its drivers. They run in the PLC's process (``simulation.devices:
+in_process``, the default) or in one of their own (``processes``,
+:mod:`tools.sim.device_process`).
 
 Co-simulation order in one cycle of the capsule task (reproducible on the virtual
 clock, because the CANopen driver first waits for the TPDOs owed for the last SYNC):
@@ -22,9 +23,7 @@ clock, because the CANopen driver first waits for the TPDOs owed for the last SY
 
 from __future__ import annotations
 
-import contextlib
 import threading
-from collections.abc import Iterator
 from enum import Enum
 from typing import Any
 
@@ -194,10 +193,15 @@ class SimulatedMachine:
         ``force`` builds it from the defaults even without that section (a simulator
         serving a hardware project: ``plc sim adc`` on ``capsule_tracking_hw.yaml``).
         """
-        sim = project.section("simulation")
-        if not force and (not sim or not setting(sim, SIMULATION_SCHEMA, "enabled")):
+        if not force and not cls.enabled_in(project):
             return None
         return cls(project, scenario, clock)
+
+    @staticmethod
+    def enabled_in(project: Project) -> bool:
+        """Whether the project has an enabled ``simulation:`` section."""
+        sim = project.section("simulation")
+        return bool(sim) and bool(setting(sim, SIMULATION_SCHEMA, "enabled"))
 
     # -- set-up -----------------------------------------------------------------
 
@@ -386,30 +390,6 @@ class SimulatedMachine:
     def stop(self) -> None:
         """Stop the simulators (idempotent)."""
         self.host.stop()
-
-
-@contextlib.contextmanager
-def running_plc(project: Project, clock: Clock, machine: SimulatedMachine | None,
-                capture_baseline: bool = True) -> Iterator[Plc]:
-    """The project's PLC with its simulated machine (if any) started and attached.
-
-    The simulators start before the PLC is built (its drivers reach them at open);
-    on leaving, the PLC closes (safe state, devices released) before the simulators
-    stop, also on an exception or Ctrl-C.
-    """
-    plc: Plc | None = None
-    try:
-        if machine is not None:
-            machine.start()
-        plc = build_plc(project, clock) if machine is None else machine.build_plc()
-        if machine is not None:
-            machine.attach(plc, capture_baseline)
-        yield plc
-    finally:
-        if plc is not None:
-            plc.close()
-        if machine is not None:
-            machine.stop()
 
 
 _ERROR_KEYS = {

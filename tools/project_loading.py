@@ -36,7 +36,8 @@ def load(config: str, overrides: list[str] | None = None) -> Project:
 def check_startable(project: Project) -> None:
     """Build what ``plc run`` builds before it opens a device, and drop it.
 
-    The simulated machine (when the project has a ``simulation`` section) and the PLC
+    The simulation (when the project has a ``simulation`` or ``device_simulation``
+    section, :func:`tools.project_simulation.simulation_of`) and the PLC
     with its drivers and blocks are constructed, which does no I/O, so that the
     problems only construction finds are ``plc validate`` errors too.
 
@@ -47,10 +48,10 @@ def check_startable(project: Project) -> None:
     """
     from io_config.builder import build_plc
     from runtime.clock import VirtualClock
-    from tools.machine import SimulatedMachine
+    from tools.project_simulation import simulation_of
 
     clock = VirtualClock()
-    SimulatedMachine.from_project(project, None, clock)
+    simulation_of(project, clock)
     build_plc(project, clock)
 
 

@@ -2,9 +2,9 @@
 
 The engine behind the pytest plugin (:mod:`tools.pytest_plugin`) and
 ``plc check-determinism``: load the project (with ``--set`` overrides), start its
-simulated machine when asked, run N cycles of the fastest task on the virtual or
-the real clock, and return the run report, the per-task statistics and the values
-of chosen variables after each cycle.
+simulated devices when asked (:mod:`tools.project_simulation`), run N cycles of the
+fastest task on the virtual or the real clock, and return the run report, the
+per-task statistics and the values of chosen variables after each cycle.
 """
 
 from __future__ import annotations
@@ -38,8 +38,9 @@ class RunSpec:
     virtual
         Virtual clock (as fast as the work allows, reproducible) or the real clock.
     simulate
-        Start the project's simulated machine (its ``simulation:`` section); False
-        runs against the devices the YAML (and ``overrides``) name.
+        Start the project's simulated devices (its ``simulation:`` or
+        ``device_simulation:`` section); False runs against the devices the YAML (and
+        ``overrides``) name.
     scenario
         Simulation scenario; None takes the project's.
     record
@@ -65,8 +66,9 @@ class RunOutcome:
     Attributes
     ----------
     report
-        The run report (the keys of ``plc run --report``, plus the simulation's
-        accuracy figures when a simulated machine ran).
+        The run report (the keys of ``plc run --report``, plus what the simulation
+        reports: the accuracy figures of the capsule machine, the plant's of
+        ``device_simulation``).
     stats
         Each task's ``Task.stats()`` at the end (figures, budgets, counters).
     values
@@ -89,16 +91,15 @@ def run_spec(spec: RunSpec) -> RunOutcome:
     """
     import time
 
-    from tools.machine import SimulatedMachine, running_plc
+    from tools.project_simulation import running_plc, simulation_of
 
     if spec.cycles < 1:
         raise ConfigError([f"{spec.config}:1:1: cycles: expected at least 1, found "
                            f"{spec.cycles}"])
     project = load(spec.config, list(spec.overrides))
     clock = make_clock(project, spec.virtual)
-    machine = (SimulatedMachine.from_project(project, spec.scenario, clock)
-               if spec.simulate else None)
-    with running_plc(project, clock, machine) as plc:
+    simulation = simulation_of(project, clock, spec.scenario) if spec.simulate else None
+    with running_plc(project, clock, simulation) as plc:
         missing = [n for n in spec.record if n not in plc.image]
         if missing:
             raise ConfigError([f"{spec.config}:1:1: record: no variable {n!r} in the "
@@ -119,8 +120,8 @@ def run_spec(spec: RunSpec) -> RunOutcome:
         plc.run(spec.cycles * fastest.config.interval_s)
         wall = time.perf_counter() - t0
         report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
-        if machine is not None:
-            report.update(machine.report())
+        if simulation is not None:
+            report.update(simulation.report())
         stats = {t.name: t.stats() for t in plc.tasks}
     return RunOutcome(report, stats, values)
 

@@ -29,8 +29,10 @@ Command-line options
 ``--plc-clock {virtual,real}``
     Default clock of ``plc_run`` (default virtual: reproducible, fast).
 ``--plc-devices {simulated,real}``
-    ``simulated`` (default) starts the project's simulated machine; ``real`` runs
-    against the devices of the YAML and ``--plc-set`` (``devices.adc.host=...``).
+    ``simulated`` (default) starts the project's simulated devices (its
+    ``simulation:`` or ``device_simulation:`` section, :mod:`tools.project_simulation`);
+    ``real`` runs against the devices of the YAML and ``--plc-set``
+    (``devices.adc.host=...``).
 ``--plc-skip-realtime``
     Skip every ``plc_realtime`` test (a shared machine whose timing would flake).
 """
@@ -62,7 +64,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     default="virtual", help="default clock of plc_run (default virtual)")
     group.addoption("--plc-devices", dest="plc_devices", choices=("simulated", "real"),
                     default="simulated",
-                    help="simulated machine (default) or the devices the YAML names")
+                    help="simulated devices (default) or the devices the YAML names")
     group.addoption("--plc-skip-realtime", dest="plc_skip_realtime", action="store_true",
                     help="skip every plc_realtime test (a shared machine whose timing "
                     "would make them flaky)")

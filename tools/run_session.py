@@ -1,4 +1,4 @@
-"""``plc run``: build the PLC, start the simulated machine and the HMI, run, report."""
+"""``plc run``: build the PLC, start the simulated devices and the HMI, run, report."""
 
 from __future__ import annotations
 
@@ -44,9 +44,9 @@ def run_project(opts: RunOptions) -> int:
     SIGHUP ended the run), 1 when it ends in ERROR, 2 for configuration errors
     (raised as ConfigError to the caller).
     """
-    from tools.device_simulation import DeviceSimulation, started
-    from tools.machine import SimulatedMachine, running_plc
+    from tools.machine import SimulatedMachine
     from tools.opcua_launch import start_opcua
+    from tools.project_simulation import running_plc, simulation_of
 
     overrides = list(opts.overrides)
     project = load(opts.config, overrides)
@@ -54,7 +54,8 @@ def run_project(opts: RunOptions) -> int:
 
     stamp_calibration_ages(project)
     clock = make_clock(project, opts.virtual_time)
-    machine = SimulatedMachine.from_project(project, opts.scenario, clock)
+    simulation = simulation_of(project, clock, opts.scenario)
+    machine = simulation if isinstance(simulation, SimulatedMachine) else None
     if opts.scenario and machine is None:
         print(f"plc: --scenario needs a project with a simulation section; "
               f"{opts.config} has none", file=sys.stderr)
@@ -67,10 +68,7 @@ def run_project(opts: RunOptions) -> int:
         return 2
     server: Any = None
     opcua_server: Any = None
-    devices = DeviceSimulation.from_project(project) if machine is None else None
-    with StopSignals() as stop, started(devices), running_plc(project, clock, machine) as plc:
-        if devices is not None:
-            devices.attach(plc)
+    with StopSignals() as stop, running_plc(project, clock, simulation) as plc:
         modbus_server = _start_modbus_server(plc, project)
         try:
             stop.attach(plc)
@@ -99,11 +97,11 @@ def run_project(opts: RunOptions) -> int:
             report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
             if stop.received is not None:
                 report["stopped_by"] = stop.received.name
-            if machine is not None:
-                report.update(machine.report())
-                if opts.plot:
-                    machine.plot(opts.plot)
-                    print(f"plc: wrote {opts.plot}", file=sys.stderr)
+            if simulation is not None:
+                report.update(simulation.report())
+            if machine is not None and opts.plot:
+                machine.plot(opts.plot)
+                print(f"plc: wrote {opts.plot}", file=sys.stderr)
             # The run's figures above cover the run; the stop is reported on its own.
             shutdown = plc.shut_down()
             report["shutdown"] = shutdown.as_dict()

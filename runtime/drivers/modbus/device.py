@@ -13,18 +13,18 @@ has its own health: a block that fails is STALE, then BAD after ``stale_after_ms
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from pymodbus.client.base import ModbusBaseSyncClient
-from pymodbus.exceptions import ModbusIOException
 
 from runtime.address import Area
 from runtime.drivers.base import Driver, FaultReport
 from runtime.drivers.modbus.device_settings import BLOCK_SCHEMA, DEVICE_SCHEMA, build_blocks
 from runtime.drivers.modbus.link import (
-    ExchangeError,
+    Batch,
     Failure,
     ModbusLink,
     Outcome,
@@ -196,6 +196,8 @@ class ModbusDevice(Driver):
         reads = [s for s in self._states if not s.block.function.is_write]
         good = all(s.health.quality is Quality.GOOD for s in reads)
         self._ok.set(good, Quality.GOOD if good else Quality.BAD, now_s)
+        if self._link is not None:
+            self.stats.reconnects = self._link.reconnects
         self.quality = max((s.health.quality for s in self._states), default=Quality.GOOD)
         self.stats.reads += 1
         self.cycle += 1
@@ -249,44 +251,36 @@ class ModbusDevice(Driver):
         return max(1, n) * self.transport.timeout_ms / 1000.0 + 0.5
 
     def _job(self, jobs: list[tuple[_BlockState, list[int] | list[bool] | None]]
-             ) -> Any:
+             ) -> Batch:
+        # One request per block, each accounted by the link on its own: one silent
+        # unit fails only its blocks, and a silent device counts as unanswered.
         retries = self.transport.retries
-
-        def run(client: ModbusBaseSyncClient) -> list[_Result]:
-            out = []
-            for s, payload in jobs:
-                out.append(self._exchange(client, s.block, payload, retries))
-            return out
-
-        return run
+        return Batch(tuple(functools.partial(self._exchange, block=s.block, payload=payload,
+                                             retries=retries) for s, payload in jobs))
 
     @staticmethod
     def _exchange(client: ModbusBaseSyncClient, block: RequestBlock,
                   payload: list[int] | list[bool] | None, retries: int) -> _Result:
+        """One block's request and checked reply; a missing or wrong answer raises
+        (``ModbusIOException``, ``ExchangeError``) for the link to account."""
         write = payload is not None
         request = block.write_request(payload) if payload is not None else block.read_request()
-        try:
-            reply = exchange(client, request, retries)
-            expected = Expected(block.function.code, block.unit_id, block.count,
-                                block.address if write else None, request.transaction_id)
-            check_reply(reply, expected, block.describe())
-            if write:
-                return _Result(True, payload=payload)
-            return _Result(True, values=block.decode(reply))
-        except ExchangeError as err:
-            return _Result(False, failure=err.failure, message=str(err))
-        except ModbusIOException as err:
-            # One silent unit must not fail the other units' blocks of the cycle.
-            return _Result(False, failure=Failure.TIMEOUT,
-                           message=f"{block.describe()}: no answer: {err}")
+        reply = exchange(client, request, retries)
+        expected = Expected(block.function.code, block.unit_id, block.count,
+                            block.address if write else None, request.transaction_id)
+        check_reply(reply, expected, block.describe())
+        if write:
+            return _Result(True, payload=payload)
+        return _Result(True, values=block.decode(reply))
 
     @staticmethod
     def _results(outcome: Outcome, states: list[_BlockState]) -> list[_Result]:
-        if outcome.ok:
-            results: list[_Result] = outcome.value
-            return results
-        return [_Result(False, failure=outcome.failure, message=outcome.message)
-                for _ in states]
+        if not outcome.ok:
+            return [_Result(False, failure=outcome.failure, message=outcome.message)
+                    for _ in states]
+        each: list[Outcome] = outcome.value
+        return [o.value if o.ok else _Result(False, failure=o.failure, message=o.message)
+                for o in each]
 
     # -- cycle side -----------------------------------------------------------------
 

@@ -50,6 +50,23 @@ SendJob = Callable[[ModbusBaseSyncClient], Any]
 ReceiveJob = Callable[[ModbusBaseSyncClient, Any], Any]
 """Second half of an inline exchange: ``(client, what the send returned) -> value``."""
 
+
+@dataclass(frozen=True)
+class Batch:
+    """Several requests handed to the link as one job, each answered or not on its own.
+
+    The link runs them in order on one connection and accounts each as a job of its own
+    (answer timeouts, the count of unanswered requests, the reconnection), so that one
+    silent unit behind a gateway fails only its own requests while a device that went
+    silent is seen as one. The outcome's value is the list of each request's
+    :class:`Outcome`. Only the first request may open the connection: once it is lost
+    (or dropped after :data:`TIMEOUTS_BEFORE_RECONNECT` unanswered requests) the rest
+    fail at once as ``DISCONNECTED``, and the next job reconnects.
+    """
+
+    jobs: tuple[Job, ...]
+
+
 TIMEOUTS_BEFORE_RECONNECT = 3
 """Consecutive unanswered requests after which the connection is dropped and reopened
 (a device or gateway that lost the session answers again only on a new one)."""
@@ -254,7 +271,7 @@ class ModbusLink:
         # The worker waits for jobs on its own condition (same lock), so that an
         # outcome wakes only who waits for it, and a job only the worker.
         self._work = threading.Condition(lock)
-        self._job: Job | None = None
+        self._job: Job | Batch | None = None
         self._outcome: Outcome | None = None
         self._in_flight = False
         self._stop = False
@@ -315,8 +332,8 @@ class ModbusLink:
 
     # -- cycle side ---------------------------------------------------------------
 
-    def submit(self, job: Job) -> bool:
-        """Hand a job to the worker without waiting.
+    def submit(self, job: Job | Batch) -> bool:
+        """Hand a job (or a :class:`Batch`) to the worker without waiting.
 
         Returns
         -------
@@ -377,7 +394,7 @@ class ModbusLink:
         with self._cond:
             return self._in_flight
 
-    def run_blocking(self, job: Job, wait_s: float) -> Outcome:
+    def run_blocking(self, job: Job | Batch, wait_s: float) -> Outcome:
         """Submit and wait (for ``open()`` and tools, never the cycle of a running task)."""
         if not self.submit(job):
             return Outcome(
@@ -461,9 +478,19 @@ class ModbusLink:
             assert job is not None
             self._finish(self._execute(job))
 
-    def _execute(self, job: Job) -> Outcome:
+    def _execute(self, job: Job | Batch) -> Outcome:
+        if not isinstance(job, Batch):
+            return self._execute_one(job)
         t0 = time.perf_counter()
-        outcome = self._execute_timed(job)
+        # Only the first request may (re)open the connection (see Batch).
+        outcome = Outcome(value=[self._execute_one(j, connect=k == 0)
+                                 for k, j in enumerate(job.jobs)])
+        outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
+        return outcome
+
+    def _execute_one(self, job: Job, connect: bool = True) -> Outcome:
+        t0 = time.perf_counter()
+        outcome = self._execute_timed(job, connect)
         outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
         return outcome
 
@@ -525,6 +552,8 @@ class ModbusLink:
         if self._consecutive_timeouts >= TIMEOUTS_BEFORE_RECONNECT:
             self._consecutive_timeouts = 0
             self._close_client()
+            message += (f" (connection dropped after {TIMEOUTS_BEFORE_RECONNECT} "
+                        "unanswered requests; reopened by the next exchange)")
         return Outcome(failure=Failure.TIMEOUT, message=message)
 
     def _connect(self) -> bool:
