@@ -15,6 +15,7 @@ from runtime.clock import Clock, RealClock, VirtualClock
 from runtime.drivers.base import Driver
 from runtime.errors import ConfigError, PlcError
 from runtime.fault_sink import FaultSink
+from runtime.faults import Fault, Severity
 from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
@@ -158,7 +159,8 @@ def _block_call(project: Project, image: ProcessImage, name: str) -> BlockCall:
 def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRecorder | None:
     """Record the project's ``trace:`` variables every N cycles to ``path``.
 
-    ``path`` overrides the project's ``trace.path``; without either, no trace.
+    ``path`` overrides the project's ``trace.path``; without either, no trace. A file
+    that cannot be written is a WARNING fault ``trace_write_failed`` (the run goes on).
     """
     trace = TraceSettings.of(project)
     target = path or trace.path
@@ -166,7 +168,12 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
         return None
     names = trace.variables or [v.name for v in plc.image]
     variables = [plc.image[n] for n in names]
-    recorder = TraceRecorder.for_variables(target, variables)
+
+    def failed(message: str) -> None:
+        # From the trace's writer thread: the sink is thread-safe.
+        plc.report(Fault("trace", "trace_write_failed", message, Severity.WARNING))
+
+    recorder = TraceRecorder.for_variables(target, variables, on_failure=failed)
     every = trace.every_cycles
     task_name = trace.task or (plc.tasks[0].name if plc.tasks else "")
     task = next(t for t in plc.tasks if t.name == task_name)

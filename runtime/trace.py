@@ -8,7 +8,9 @@ writer thread formats the rows and appends them to the CSV file.
 No row is ever dropped: when the writer falls behind, full blocks queue up and new
 ones are taken from a small free pool or allocated, so the queue is bounded only by
 memory (a warning is logged when it passes ``warn_pending_rows``, then at each
-doubling). ``stats()["dropped"]`` is 0 unless the file itself failed.
+doubling). ``stats()["dropped"]`` is 0 unless the file itself failed; a failure is
+passed at once to ``on_failure`` (the PLC's fault report: a WARNING an operator sees)
+and raised by :meth:`close`.
 
 The file is flushed and closed by :meth:`close` (alias :meth:`stop`), when a ``with``
 block ends (also by an exception or Ctrl-C, which raises ``KeyboardInterrupt`` in the
@@ -164,6 +166,10 @@ class TraceRecorder:
         Log a warning when this many rows wait for the writer (then at each doubling).
     time_column, cycle_column
         Names of the two leading columns.
+    on_failure
+        Called once, from the writer thread, with the message when writing the file
+        fails (the rows after it are dropped), so that the failure is known while
+        the recording runs, not only at :meth:`close`.
 
     Raises
     ------
@@ -186,6 +192,7 @@ class TraceRecorder:
         warn_pending_rows: int = 1_000_000,
         time_column: str = "t_s",
         cycle_column: str = "cycle",
+        on_failure: Callable[[str], None] | None = None,
     ) -> None:
         names = list(columns)
         widths = dict(widths or {})
@@ -202,6 +209,7 @@ class TraceRecorder:
         self._warn_rows = max(1, int(warn_pending_rows))
         self._time_column = time_column
         self._cycle_column = cycle_column
+        self._on_failure = on_failure
 
         self._lock = threading.Lock()
         self._wake = threading.Event()
@@ -408,6 +416,10 @@ class TraceRecorder:
                         self._failed = True
                         self._error = err
                     logger.error("trace %s: writing failed: %s", self.path, err)
+                    if self._on_failure is not None:
+                        self._on_failure(f"trace {str(self.path)!r}: writing failed after "
+                                         f"{self.rows_written} rows: {err}; the rows "
+                                         "after them are dropped")
             if stopping:
                 return
 

@@ -6,17 +6,25 @@ import csv
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from waiting import wait_for
 
+from io_config.builder import attach_trace, build_plc, make_clock
 from runtime.address import Area
+from runtime.faults import Severity
 from runtime.iec_types import IecType
+from runtime.plc import PlcState
 from runtime.process_image import Variable
 from runtime.trace import ColumnKind, TraceError, TraceRecorder
+from tools.project_loading import load
+
+DEMO = Path(__file__).resolve().parents[1] / "io_config" / "demo_standard_blocks.yaml"
 
 
 @pytest.fixture(autouse=True)
@@ -237,3 +245,44 @@ def test_unclosed_recorder_is_flushed_at_interpreter_exit(tmp_path: Path) -> Non
                           capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr
     assert len(read_rows(path)) == 101
+
+
+DEV_FULL = Path("/dev/full")
+"""Linux's always-full device: every flush fails with ENOSPC."""
+
+
+@pytest.mark.skipif(not DEV_FULL.exists(), reason="no /dev/full on this OS")
+def test_write_failure_is_passed_on_while_recording() -> None:
+    messages: list[str] = []
+    rec = TraceRecorder(DEV_FULL, ["v"], widths={"v": 0}, flush_interval_s=0.01,
+                        on_failure=messages.append)
+    try:
+        rec.record(0.0, 0, [1.0])
+        wait_for("the writer's failure", lambda: bool(messages), 10.0)
+        rec.record(0.01, 1, [2.0])
+        assert len(messages) == 1 and "No space left on device" in messages[0]
+        assert rec.stats()["failed"] is True
+    finally:
+        with pytest.raises(TraceError, match="No space left"):
+            rec.close()
+    assert len(messages) == 1  # once, not again at close
+
+
+@pytest.mark.skipif(not DEV_FULL.exists(), reason="no /dev/full on this OS")
+def test_a_trace_that_cannot_be_written_is_a_warning_fault_of_the_running_plc() -> None:
+    project = load(str(DEMO))
+    plc = build_plc(project, make_clock(project, virtual=True))
+    attach_trace(plc, project, DEV_FULL)
+    try:
+        deadline = time.monotonic() + 20.0
+        while not any(f.code == "trace_write_failed" for f in plc.faults):
+            assert time.monotonic() < deadline, "no trace_write_failed fault"
+            plc.run(1.0)
+        fault = next(f for f in plc.faults if f.code == "trace_write_failed")
+        assert fault.severity is Severity.WARNING and fault.source == "trace"
+        assert "No space left on device" in fault.message
+        plc.run(0.1)
+        assert plc.state is PlcState.RUN  # the machine goes on; the operator knows
+    finally:
+        with pytest.raises(TraceError):
+            plc.close()
