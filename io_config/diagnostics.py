@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from runtime.errors import ConfigError
 
@@ -23,11 +24,16 @@ def format_path(path: Sequence[str | int]) -> str:
 
 @dataclass(frozen=True)
 class Location:
-    """Where a value came from: a file position (1-based line and column)."""
+    """Where a value came from: a file position (1-based line and column).
+
+    ``in_file`` is False for a value given on the command line (``--set``), whose
+    ``file`` names the option, not a file.
+    """
 
     file: str
     line: int
     column: int
+    in_file: bool = True
 
 
 @dataclass
@@ -54,6 +60,23 @@ class Diagnostics:
                 return self.marks[p]
             p = p[:-1]
         return self.marks.get((), Location(self.default_file, 1, 1))
+
+    def folder_of(self, path: KeyPath, default: Path) -> Path:
+        """The folder of the file the value at ``path`` was written in.
+
+        A relative path in a project of an ``extends:`` chain is relative to the file
+        it is written in (as in compose files and kustomize), so that an overlay kept
+        elsewhere still finds its base's files. ``default`` (the folder of the file
+        given on the command line) for a value of ``--set`` or of no known file.
+        """
+        p = tuple(path)
+        while True:
+            loc = self.marks.get(p)
+            if loc is not None:
+                return Path(loc.file).parent if loc.in_file else default
+            if not p:
+                return default
+            p = p[:-1]
 
     def add(self, path: KeyPath, message: str) -> None:
         """Record one problem at ``path``."""

@@ -4,7 +4,10 @@ The variants of a machine (simulated, hardware, drives on another bus) share the
 logic; each variant names the base project and gives only what differs. Mappings
 merge key by key, a key set to ``null`` is removed, any other value (lists included)
 replaces the base's, and a mapping tagged ``!replace`` replaces the base's mapping
-whole (a device on another driver). Every value keeps the file and line it came from.
+whole (a device on another driver). Every value keeps the file and line it came from,
+and a relative path is relative to the file it is written in (see
+``Diagnostics.folder_of``), so an overlay kept elsewhere (``/etc/...``) still finds
+its base's EDS files.
 """
 
 from __future__ import annotations
@@ -21,8 +24,8 @@ MAX_DEPTH = 8
 def load_with_extends(path: Path, diag: Diagnostics, _seen: tuple[Path, ...] = ()) -> Any:
     """Read ``path``, following its ``extends:`` chain; marks go to ``diag``.
 
-    Relative paths inside every file of the chain are resolved against the folder of
-    the file given on the command line, so keep variants beside their base.
+    Each value's mark names the file it came from: a relative path in it is later
+    resolved against that file's folder.
     """
     own = Diagnostics(default_file=str(path))
     replaced: set[KeyPath] = set()

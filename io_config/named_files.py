@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from io_config.diagnostics import KeyPath
 from io_config.register_maps import load_register_map
 
 FileReader = Callable[[str, Path], dict[str, Any]]
@@ -24,7 +25,7 @@ FILE_READERS: dict[str, FileReader] = {
 
 
 def resolve_named_files(settings: Mapping[str, Any], named: tuple[tuple[str, str], ...],
-                        base_dir: Path) -> dict[str, Any]:
+                        folder_of: Callable[[KeyPath], Path]) -> dict[str, Any]:
     """A copy of ``settings`` with every file named at one of ``named``'s paths read in.
 
     Parameters
@@ -34,8 +35,9 @@ def resolve_named_files(settings: Mapping[str, Any], named: tuple[tuple[str, str
     named
         ``(key path, file kind)`` pairs (``Driver.named_files``); ``*`` matches every
         key of a mapping. A value that is not a string (a map written inline) stays.
-    base_dir
-        The project's folder (relative paths).
+    folder_of
+        Key path in ``settings`` -> the folder a relative file name there is relative
+        to (that of the file it was written in).
 
     Raises
     ------
@@ -44,12 +46,12 @@ def resolve_named_files(settings: Mapping[str, Any], named: tuple[tuple[str, str
     """
     out = dict(settings)
     for path, kind in named:
-        out = _resolve(out, path.split("."), FILE_READERS[kind], base_dir)
+        out = _resolve(out, path.split("."), FILE_READERS[kind], folder_of, ())
     return out
 
 
 def _resolve(node: dict[str, Any], parts: list[str], read: FileReader,
-             base_dir: Path) -> dict[str, Any]:
+             folder_of: Callable[[KeyPath], Path], at: KeyPath) -> dict[str, Any]:
     head, rest = parts[0], parts[1:]
     keys = list(node) if head == "*" else [head]
     out = dict(node)
@@ -57,7 +59,7 @@ def _resolve(node: dict[str, Any], parts: list[str], read: FileReader,
         value = out.get(key)
         if not rest:
             if isinstance(value, str):
-                out[key] = read(value, base_dir)
+                out[key] = read(value, folder_of((*at, key)))
         elif isinstance(value, Mapping):
-            out[key] = _resolve(dict(value), rest, read, base_dir)
+            out[key] = _resolve(dict(value), rest, read, folder_of, (*at, key))
     return out

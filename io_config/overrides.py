@@ -45,7 +45,7 @@ def apply_overrides(data: Any, overrides: list[str], diag: Diagnostics) -> Any:
         return data
     for n, text in enumerate(overrides, start=1):
         key, sep, raw = text.partition("=")
-        loc = Location(SET_FILE, n, 1)
+        loc = Location(SET_FILE, n, 1, in_file=False)
         if not sep:
             diag.issues.append(f"{SET_FILE}:{n}:1: {text}: expected KEY.PATH=VALUE")
             continue

@@ -1,7 +1,8 @@
 """Check plain YAML data against a declarative ``runtime.schema`` node.
 
 Every mismatch is reported (not only the first), defaults are filled in, and paths
-are resolved against the project's folder.
+are resolved against the folder of the file each was written in (the project's, or
+a base project's of its ``extends:`` chain).
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ def check(node: Node, value: Any, path: KeyPath, diag: Diagnostics,
     diag
         Collector of problems.
     base_dir
-        Folder that relative ``path`` scalars are resolved against.
+        The project's folder: relative ``path`` scalars are resolved against the folder
+        of the file they were written in (``Diagnostics.folder_of``), this one for
+        ``--set`` values; None leaves them as written.
     """
     if isinstance(node, Scalar):
         return _scalar(node, value, path, diag, base_dir)
@@ -142,7 +145,7 @@ def _scalar(node: Scalar, value: Any, path: KeyPath, diag: Diagnostics,
     if kind == "path":
         p = Path(value)
         if base_dir is not None and not p.is_absolute():
-            p = base_dir / p
+            p = diag.folder_of(path, base_dir) / p
         if not p.exists():
             diag.add(path, f"expected an existing file, found {value!r} (looked at {p})")
             return INVALID

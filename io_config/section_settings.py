@@ -78,7 +78,8 @@ class RetainSettings:
         """The project's retain settings."""
         s = project.section("plc").get("retain") or {}
         file = Path(str(s.get("file", ""))).expanduser()
-        return cls(file=file if file.is_absolute() else project.base_dir / file,
+        folder = project.diagnostics.folder_of(("plc", "retain", "file"), project.base_dir)
+        return cls(file=file if file.is_absolute() else folder / file,
                    interval_s=float(setting(s, RETAIN, "interval_ms")) * 1e-3,
                    parameters=tuple(s.get("parameters") or ()),
                    virtual_clock=bool(setting(s, RETAIN, "virtual_clock")))

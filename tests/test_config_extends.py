@@ -9,7 +9,9 @@ import pytest
 import yaml
 
 from io_config.project import load_project
+from io_config.section_settings import RetainSettings
 from runtime.errors import ConfigError
+from tools.project_loading import load
 
 BASE = """\
 tasks:
@@ -122,3 +124,39 @@ def test_not_needs_a_bool_input_and_gather_needs_the_right_count(tmp_path: Path)
     with pytest.raises(ConfigError) as info:
         load_project(write(tmp_path, "g.yaml", text))
     assert any("expected 4 variables, found 2" in i for i in info.value.issues)
+
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "io_config"
+
+
+def test_relative_paths_are_relative_to_the_file_they_are_written_in(tmp_path: Path) -> None:
+    # A site overlay kept elsewhere (/etc/... on a machine) extends the shipped project:
+    # the base's eds: and st_sources stay the base's, the overlay's own are its own.
+    site = tmp_path / "site"
+    (site / "eds_local").mkdir(parents=True)
+    eds = (CONFIG_DIR / "eds" / "io_module_401.eds").read_text()
+    (site / "eds_local" / "panel.eds").write_text(eds)
+    overlay = write(site, "cell.yaml", f"""\
+        extends: {CONFIG_DIR / "conveyor_demo.yaml"}
+        plc:
+          retain: {{file: state/retain}}
+        """)
+    project = load(str(overlay))
+    assert project.devices["panel"].settings["nodes"]["panel"]["eds"] == str(
+        CONFIG_DIR / "eds" / "io_module_401.eds")
+    assert RetainSettings.of(project).file == site / "state" / "retain"
+    own = write(site, "own.yaml", f"""\
+        extends: {CONFIG_DIR / "conveyor_demo.yaml"}
+        devices:
+          panel:
+            nodes:
+              panel: {{eds: eds_local/panel.eds}}
+        """)
+    assert load(str(own)).devices["panel"].settings["nodes"]["panel"]["eds"] == str(
+        site / "eds_local" / "panel.eds")
+    # A --set value is relative to the file given on the command line.
+    assert load(str(overlay), ["devices.panel.nodes.panel.eds=eds_local/panel.eds"]
+                        ).devices["panel"].settings["nodes"]["panel"]["eds"] == str(
+        site / "eds_local" / "panel.eds")
+    st = write(site, "st.yaml", f"extends: {CONFIG_DIR / 'capsule_tracking_st.yaml'}\n")
+    assert "tracker" in load(str(st)).blocks  # compiled from the base's st_sources

@@ -100,7 +100,7 @@ def test_resolve_and_issues_for_the_loader(generic: dict) -> None:
         "drives": {"w1": {"register_map": "generic_cia402"}},
     }
     # The driver names the settings that hold files; the loader reads them in.
-    resolved = resolve_named_files(settings, ModbusDrives.named_files, Path("."))
+    resolved = resolve_named_files(settings, ModbusDrives.named_files, lambda _: Path("."))
     assert resolved["register_map"] == generic
     assert resolved["drives"]["w1"]["register_map"] == generic
     assert register_map_issues(resolved) == []

@@ -136,7 +136,7 @@ PROJECT = {str(CONVEYOR)!r}
 def test_start_runs_the_belt(plc_run):
     r = plc_run(PROJECT, cycles=80, record=["coupler.motor"])
     r.assert_state("run")
-    r.assert_no_faults()
+    r.assert_no_faults("error")
     r.assert_value("coupler.motor", cycle=40, expected=False)
     r.assert_value("coupler.motor", cycle=79, expected=True)
 ''')

@@ -39,7 +39,8 @@ def check_blocks(ctx: CheckContext, st: StSources) -> None:
         if "type" not in spec:
             continue  # reported by the schema pass
         try:
-            cls = resolve_block_type(spec.get("type", ""), ctx.base_dir, st.usable)
+            cls = resolve_block_type(spec.get("type", ""), ctx.folder_of((*path, "type")),
+                                     st.usable)
         except ValueError as err:
             # With broken ST sources their FBs are unknown types; the compile errors say why.
             if not st.broken:

@@ -74,8 +74,13 @@ class CheckContext:
 
     @property
     def base_dir(self) -> Path:
-        """Folder that relative paths in the project are resolved against."""
+        """The project's folder (that of the file given on the command line)."""
         return self.path.parent
+
+    def folder_of(self, path: KeyPath) -> Path:
+        """Folder that a relative path at ``path`` is resolved against: that of the
+        file it was written in (see ``Diagnostics.folder_of``)."""
+        return self.diag.folder_of(path, self.base_dir)
 
     def name_ok(self, kind: str, name: str, path: KeyPath) -> bool:
         """Whether ``name`` is a valid task, variable, device or block name; reports it if not.

@@ -7,6 +7,9 @@ register maps of Modbus drives) are read in here, as the runtime reads no YAML.
 
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 from io_config.checks.context import CheckContext
 from io_config.diagnostics import KeyPath, describe
 from io_config.named_files import resolve_named_files
@@ -53,7 +56,8 @@ def check_devices(ctx: CheckContext) -> None:
         own = {k: v for k, v in raw.items() if k not in DEVICE_COMMON}
         if cls.named_files:
             try:
-                own = resolve_named_files(own, cls.named_files, ctx.base_dir)
+                own = resolve_named_files(own, cls.named_files,
+                                          functools.partial(_folder_below, ctx, path))
             except ConfigError as err:
                 for issue in err.issues:
                     ctx.diag.add(path, issue)
@@ -87,3 +91,8 @@ def _split(sub: str) -> KeyPath:
         return parse_key_path(sub) if sub else ()
     except ValueError:
         return (sub,)
+
+
+def _folder_below(ctx: CheckContext, device: KeyPath, sub: KeyPath) -> Path:
+    """The folder a relative file name at ``sub`` of a device's settings is relative to."""
+    return ctx.folder_of((*device, *sub))

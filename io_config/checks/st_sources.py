@@ -56,7 +56,7 @@ def _matched_files(ctx: CheckContext) -> list[Path]:
     """The files of ``st_sources``, sorted per glob; a glob without a match is reported."""
     files: list[Path] = []
     for i, pattern in enumerate(ctx.data.get("st_sources", []) or []):
-        base = ctx.base_dir
+        base = ctx.folder_of(("st_sources", i))
         hits = sorted(base.glob(pattern)) if not Path(pattern).is_absolute() else sorted(
             Path(pattern).parent.glob(Path(pattern).name))
         if not hits:
