@@ -111,7 +111,11 @@ def test_one_silent_unit_behind_a_gateway_keeps_the_connection(
     server, dev = device
     server.units[1].holding[0] = 42
     server.silent.add(2)  # the gateway answers for unit 1, not for unit 2
-    dev.virtual_cycle(10)
+    t0 = time.perf_counter()
+    dev.virtual_cycle(20)
+    # The dead unit waits its 20 ms per request once it has missed one, though the
+    # gateway answers for the other (the stall allowance for each would take 5 s).
+    assert time.perf_counter() - t0 < 3.0
     assert dev.image["io.a"].value == 42 and dev.image["io.a"].quality is Quality.GOOD
     assert dev.image["io.c"].quality is Quality.BAD
     assert dev.stats()["reconnects"] == 0

@@ -256,7 +256,8 @@ class ModbusDevice(Driver):
         # unit fails only its blocks, and a silent device counts as unanswered.
         retries = self.transport.retries
         return Batch(tuple(functools.partial(self._exchange, block=s.block, payload=payload,
-                                             retries=retries) for s, payload in jobs))
+                                             retries=retries) for s, payload in jobs),
+                     tuple(s.block.unit_id for s, _ in jobs))
 
     @staticmethod
     def _exchange(client: ModbusBaseSyncClient, block: RequestBlock,

@@ -62,9 +62,15 @@ class Batch:
     :class:`Outcome`. Only the first request may open the connection: once it is lost
     (or dropped after :data:`TIMEOUTS_BEFORE_RECONNECT` unanswered requests) the rest
     fail at once as ``DISCONNECTED``, and the next job reconnects.
+
+    ``targets`` names the unit id each request is for (or is empty): on the virtual
+    clock the longer wait for a host stall is then given per unit, to a unit that
+    answered its last request, so that a gateway's dead target costs its timeout
+    per request, not the stall allowance.
     """
 
     jobs: tuple[Job, ...]
+    targets: tuple[int, ...] = ()
 
 
 TIMEOUTS_BEFORE_RECONNECT = 3
@@ -288,6 +294,8 @@ class ModbusLink:
         self._attempt_s = float(getattr(client.comm_params, "timeout_connect", 0.0) or 0.0)
         self._trusted_attempt_s = self._attempt_s
         self._answered_last = True
+        # Units of a batch whose last request went unanswered (see Batch.targets).
+        self._silent_targets: set[int] = set()
 
     def use_virtual_clock(self, bound_s: float) -> None:
         """Give a device that answered its last request a longer real-time wait.
@@ -483,32 +491,37 @@ class ModbusLink:
             return self._execute_one(job)
         t0 = time.perf_counter()
         # Only the first request may (re)open the connection (see Batch).
-        outcome = Outcome(value=[self._execute_one(j, connect=k == 0)
-                                 for k, j in enumerate(job.jobs)])
+        targets: tuple[int | None, ...] = job.targets or (None,) * len(job.jobs)
+        outcome = Outcome(value=[self._execute_one(j, connect=k == 0, target=t)
+                                 for k, (j, t) in enumerate(zip(job.jobs, targets,
+                                                                strict=True))])
         outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
         return outcome
 
-    def _execute_one(self, job: Job, connect: bool = True) -> Outcome:
+    def _execute_one(self, job: Job, connect: bool = True,
+                     target: int | None = None) -> Outcome:
         t0 = time.perf_counter()
-        outcome = self._execute_timed(job, connect)
+        outcome = self._execute_timed(job, connect, target=target)
         outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
         return outcome
 
-    def _execute_timed(self, job: Job, connect: bool = True, answer: bool = True) -> Outcome:
+    def _execute_timed(self, job: Job, connect: bool = True, answer: bool = True,
+                       target: int | None = None) -> Outcome:
         """Run ``job`` and map its errors; ``connect=False`` fails at once when not
         connected (the answer half of an inline exchange), ``answer=False`` for a job
-        that only sent (it says nothing about the device answering)."""
+        that only sent (it says nothing about the device answering); ``target``: the
+        unit of a batch's request (see :class:`Batch`)."""
         if not self.connected and (not connect or not self._connect()):
             return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
-        self._set_attempt_timeout(self._trusted_attempt_s if self._answered_last
-                                  else self._attempt_s)
+        trusted = (self._answered_last if target is None
+                   else target not in self._silent_targets)
+        self._set_attempt_timeout(self._trusted_attempt_s if trusted else self._attempt_s)
         try:
             value = job(self._client)
         except ExchangeError as err:
             if err.failure is Failure.TIMEOUT:
-                return self._timed_out(str(err))
-            self._consecutive_timeouts = 0
-            self._answered_last = True
+                return self._timed_out(str(err), target)
+            self._answered(target)
             return Outcome(failure=err.failure, message=str(err), exception_code=err.exception_code)
         except ConnectionException as err:
             self._close_client()
@@ -517,7 +530,7 @@ class ModbusLink:
             )
         except ModbusIOException as err:
             # pymodbus raises ModbusIOException for "no response received".
-            return self._timed_out(f"{self.name}: no answer: {err}")
+            return self._timed_out(f"{self.name}: no answer: {err}", target)
         except ModbusException as err:
             self._close_client()
             return Outcome(failure=Failure.PROTOCOL, message=f"{self.name}: {err}")
@@ -529,8 +542,7 @@ class ModbusLink:
                 failure=Failure.PROTOCOL, message=f"{self.name}: {type(err).__name__}: {err}"
             )
         if answer:
-            self._consecutive_timeouts = 0
-            self._answered_last = True
+            self._answered(target)
         if not getattr(self._client, "connected", True):
             # pymodbus closes the socket itself when the peer closed it.
             self._close_client()
@@ -546,8 +558,16 @@ class ModbusLink:
         if transaction is not None:
             transaction.comm_params.timeout_connect = timeout_s
 
-    def _timed_out(self, message: str) -> Outcome:
+    def _answered(self, target: int | None) -> None:
+        self._consecutive_timeouts = 0
+        self._answered_last = True
+        if target is not None:
+            self._silent_targets.discard(target)
+
+    def _timed_out(self, message: str, target: int | None = None) -> Outcome:
         self._answered_last = False
+        if target is not None:
+            self._silent_targets.add(target)
         self._consecutive_timeouts += 1
         if self._consecutive_timeouts >= TIMEOUTS_BEFORE_RECONNECT:
             self._consecutive_timeouts = 0
