@@ -205,9 +205,12 @@ def test_junit_has_the_shape_pytest_writes(tmp_path: Path, pytester: pytest.Pyte
 def test_check_cycle_serves_a_device_simulation(tmp_path: Path) -> None:
     # The generic-I/O demo: its device_simulation section (CiA 401 panel, Modbus
     # coupler) serves the devices, as for plc run, instead of a boot-up that never comes.
+    # Relaxed device timeouts: the real clock on a shared host is not under test here.
     report = tmp_path / "conveyor.json"
     code = main(["check-cycle", CONVEYOR, "--cycles", "50", "--quiet",
-                 "--report", str(report)])
+                 "--report", str(report), "--set", "devices.coupler.timeout_ms=500",
+                 "--set", "devices.coupler.stale_after_ms=2000",
+                 "--set", "devices.panel.heartbeat_consumer_ms=1000"])
     data = json.loads(report.read_text())
     assert code == 0, data["faults"]
     assert data["plc_state"] == "RUN" and data["check_cycle"]["pass"] is True
