@@ -1,5 +1,6 @@
 """A port that another program holds is one line naming it, what wanted it and the key
-or option that moves it, exit 2 (no traceback, no 'internal error')."""
+or option that moves it, exit 2 (no traceback, no 'internal error'). The simulated
+devices take ports the OS assigns, so only the PLC's own servers can collide."""
 
 from __future__ import annotations
 
@@ -47,22 +48,12 @@ def _assert_one_clear_line(out: subprocess.CompletedProcess[str], *names: str) -
         assert name in line, line
 
 
-def test_simulated_device_port_in_use(busy_port: int) -> None:
-    out = _run("--no-hmi", "--set", f"devices.coupler.port={busy_port}",
-               "--set", f"modbus_server.port={_free_port()}")
-    _assert_one_clear_line(out, f"127.0.0.1:{busy_port}", "simulated Modbus device 'coupler'",
-                           "--set devices.coupler.port=")
-
-
 def test_modbus_server_port_in_use(busy_port: int) -> None:
-    out = _run("--no-hmi", "--set", f"devices.coupler.port={_free_port()}",
-               "--set", f"modbus_server.port={busy_port}")
+    out = _run("--no-hmi", "--set", f"modbus_server.port={busy_port}")
     _assert_one_clear_line(out, f"127.0.0.1:{busy_port}", "Modbus TCP server",
                            "--set modbus_server.port=")
 
 
 def test_hmi_port_in_use(busy_port: int) -> None:
-    out = _run("--hmi", f"127.0.0.1:{busy_port}",
-               "--set", f"devices.coupler.port={_free_port()}",
-               "--set", f"modbus_server.port={_free_port()}")
+    out = _run("--hmi", f"127.0.0.1:{busy_port}", "--set", f"modbus_server.port={_free_port()}")
     _assert_one_clear_line(out, f"127.0.0.1:{busy_port}", "HMI", "--hmi HOST:PORT", "--no-hmi")

@@ -50,6 +50,29 @@ SendJob = Callable[[ModbusBaseSyncClient], Any]
 ReceiveJob = Callable[[ModbusBaseSyncClient, Any], Any]
 """Second half of an inline exchange: ``(client, what the send returned) -> value``."""
 
+
+@dataclass(frozen=True)
+class Batch:
+    """Several requests handed to the link as one job, each answered or not on its own.
+
+    The link runs them in order on one connection and accounts each as a job of its own
+    (answer timeouts, the count of unanswered requests, the reconnection), so that one
+    silent unit behind a gateway fails only its own requests while a device that went
+    silent is seen as one. The outcome's value is the list of each request's
+    :class:`Outcome`. Only the first request may open the connection: once it is lost
+    (or dropped after :data:`TIMEOUTS_BEFORE_RECONNECT` unanswered requests) the rest
+    fail at once as ``DISCONNECTED``, and the next job reconnects.
+
+    ``targets`` names the unit id each request is for (or is empty): on the virtual
+    clock the longer wait for a host stall is then given per unit, to a unit that
+    answered its last request, so that a gateway's dead target costs its timeout
+    per request, not the stall allowance.
+    """
+
+    jobs: tuple[Job, ...]
+    targets: tuple[int, ...] = ()
+
+
 TIMEOUTS_BEFORE_RECONNECT = 3
 """Consecutive unanswered requests after which the connection is dropped and reopened
 (a device or gateway that lost the session answers again only on a new one)."""
@@ -259,7 +282,7 @@ class ModbusLink:
         # The worker waits for jobs on its own condition (same lock), so that an
         # outcome wakes only who waits for it, and a job only the worker.
         self._work = threading.Condition(lock)
-        self._job: Job | None = None
+        self._job: Job | Batch | None = None
         self._outcome: Outcome | None = None
         self._in_flight = False
         self._stop = False
@@ -277,6 +300,8 @@ class ModbusLink:
         self._trusted_attempt_s = self._attempt_s
         self._answered_last = True
         self._blocking = False  # a run_blocking exchange: BLOCKING_ANSWER_S per attempt
+        # Units of a batch whose last request went unanswered (see Batch.targets).
+        self._silent_targets: set[int] = set()
 
     def use_virtual_clock(self, bound_s: float) -> None:
         """Give a device that answered its last request a longer real-time wait.
@@ -321,8 +346,11 @@ class ModbusLink:
 
     # -- cycle side ---------------------------------------------------------------
 
-    def submit(self, job: Job) -> bool:
-        """Hand a job to the worker without waiting.
+    def submit(self, job: Job | Batch, blocking: bool = False) -> bool:
+        """Hand a job (or a :class:`Batch`) to the worker without waiting.
+
+        ``blocking``: an exchange of :meth:`run_blocking` (each answer may take up to
+        :data:`BLOCKING_ANSWER_S`).
 
         Returns
         -------
@@ -334,6 +362,7 @@ class ModbusLink:
             if self._in_flight or self._stop or self._thread is None:
                 return False
             self._job = job
+            self._blocking = blocking
             self._outcome = None
             self._in_flight = True
             self._work.notify()
@@ -383,11 +412,9 @@ class ModbusLink:
         with self._cond:
             return self._in_flight
 
-    def run_blocking(self, job: Job, wait_s: float) -> Outcome:
+    def run_blocking(self, job: Job | Batch, wait_s: float) -> Outcome:
         """Submit and wait (for ``open()`` and tools, never the cycle of a running task)."""
-        with self._cond:
-            self._blocking = True
-        if not self.submit(job):
+        if not self.submit(job, blocking=True):
             return Outcome(
                 failure=Failure.BUSY, message=f"{self.name}: previous exchange still running"
             )
@@ -470,29 +497,45 @@ class ModbusLink:
             assert job is not None
             self._finish(self._execute(job))
 
-    def _execute(self, job: Job) -> Outcome:
+    def _execute(self, job: Job | Batch) -> Outcome:
+        if not isinstance(job, Batch):
+            return self._execute_one(job)
         t0 = time.perf_counter()
-        outcome = self._execute_timed(job)
+        # Only the first request may (re)open the connection (see Batch).
+        targets: tuple[int | None, ...] = job.targets or (None,) * len(job.jobs)
+        outcome = Outcome(value=[self._execute_one(j, connect=k == 0, target=t)
+                                 for k, (j, t) in enumerate(zip(job.jobs, targets,
+                                                                strict=True))])
         outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
         return outcome
 
-    def _execute_timed(self, job: Job, connect: bool = True, answer: bool = True) -> Outcome:
+    def _execute_one(self, job: Job, connect: bool = True,
+                     target: int | None = None) -> Outcome:
+        t0 = time.perf_counter()
+        outcome = self._execute_timed(job, connect, target=target)
+        outcome.duration_ms = (time.perf_counter() - t0) * 1000.0
+        return outcome
+
+    def _execute_timed(self, job: Job, connect: bool = True, answer: bool = True,
+                       target: int | None = None) -> Outcome:
         """Run ``job`` and map its errors; ``connect=False`` fails at once when not
         connected (the answer half of an inline exchange), ``answer=False`` for a job
-        that only sent (it says nothing about the device answering)."""
+        that only sent (it says nothing about the device answering); ``target``: the
+        unit of a batch's request (see :class:`Batch`)."""
         if not self.connected and (not connect or not self._connect()):
             return Outcome(failure=Failure.DISCONNECTED, message=f"{self.name}: not connected")
-        attempt_s = self._trusted_attempt_s if self._answered_last else self._attempt_s
+        trusted = (self._answered_last if target is None
+                   else target not in self._silent_targets)
+        attempt_s = self._trusted_attempt_s if trusted else self._attempt_s
         with self._cond:
-            blocking, self._blocking = self._blocking, False
+            blocking = self._blocking
         self._set_attempt_timeout(max(attempt_s, BLOCKING_ANSWER_S) if blocking else attempt_s)
         try:
             value = job(self._client)
         except ExchangeError as err:
             if err.failure is Failure.TIMEOUT:
-                return self._timed_out(str(err))
-            self._consecutive_timeouts = 0
-            self._answered_last = True
+                return self._timed_out(str(err), target)
+            self._answered(target)
             return Outcome(failure=err.failure, message=str(err), exception_code=err.exception_code)
         except ConnectionException as err:
             self._close_client()
@@ -501,7 +544,7 @@ class ModbusLink:
             )
         except ModbusIOException as err:
             # pymodbus raises ModbusIOException for "no response received".
-            return self._timed_out(f"{self.name}: no answer: {err}")
+            return self._timed_out(f"{self.name}: no answer: {err}", target)
         except ModbusException as err:
             self._close_client()
             return Outcome(failure=Failure.PROTOCOL, message=f"{self.name}: {err}")
@@ -513,8 +556,7 @@ class ModbusLink:
                 failure=Failure.PROTOCOL, message=f"{self.name}: {type(err).__name__}: {err}"
             )
         if answer:
-            self._consecutive_timeouts = 0
-            self._answered_last = True
+            self._answered(target)
         if not getattr(self._client, "connected", True):
             # pymodbus closes the socket itself when the peer closed it.
             self._close_client()
@@ -530,12 +572,22 @@ class ModbusLink:
         if transaction is not None:
             transaction.comm_params.timeout_connect = timeout_s
 
-    def _timed_out(self, message: str) -> Outcome:
+    def _answered(self, target: int | None) -> None:
+        self._consecutive_timeouts = 0
+        self._answered_last = True
+        if target is not None:
+            self._silent_targets.discard(target)
+
+    def _timed_out(self, message: str, target: int | None = None) -> Outcome:
         self._answered_last = False
+        if target is not None:
+            self._silent_targets.add(target)
         self._consecutive_timeouts += 1
         if self._consecutive_timeouts >= TIMEOUTS_BEFORE_RECONNECT:
             self._consecutive_timeouts = 0
             self._close_client()
+            message += (f" (connection dropped after {TIMEOUTS_BEFORE_RECONNECT} "
+                        "unanswered requests; reopened by the next exchange)")
         return Outcome(failure=Failure.TIMEOUT, message=message)
 
     def _connect(self) -> bool:
