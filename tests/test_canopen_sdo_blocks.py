@@ -25,6 +25,9 @@ devices:
     driver: canopen
     channel: CHANNEL
     heartbeat_consumer_ms: 0
+    # The abort codes are under test, not the simulator's speed on a loaded host: a
+    # missing object's abort must not turn into a client timeout.
+    sdo_timeout_ms: 3000
     sdo_channels: [diag]
     drives:
       winch1: {node_id: 1, eds: EDS}
