@@ -46,10 +46,16 @@ case "$deps" in
     if [ "$(cat "$venv/.stamp-$kind" 2>/dev/null)" != "$stamp" ]; then
       make_venv "$venv"
       echo "setup: installing $lock into $venv" >&2
-      "$venv/bin/python" -m pip install "${pip_q[@]}" --require-hashes --no-deps -r "$lock" \
-        || fail "pip install -r $lock did not complete (network to the package index?)"
-      "$venv/bin/python" -m pip install "${pip_q[@]}" --no-deps --no-build-isolation -e . \
-        || fail "pip install -e . (the project itself) did not complete"
+      # uv (itself locked, with hashes) installs the lock in seconds where pip takes a
+      # minute; both check every hash.
+      "$venv/bin/python" -m pip install "${pip_q[@]}" --require-hashes --no-deps \
+        -r requirements/installer.lock \
+        || fail "pip install -r requirements/installer.lock (uv) did not complete (network to the package index?)"
+      uv_pip=("$venv/bin/uv" pip install -q --python "$venv/bin/python")
+      "${uv_pip[@]}" --require-hashes --no-deps -r "$lock" \
+        || fail "uv pip install -r $lock did not complete (network to the package index?)"
+      "${uv_pip[@]}" --no-deps --no-build-isolation -e . \
+        || fail "installing the project itself (uv pip install -e .) did not complete"
       echo "$stamp" > "$venv/.stamp-$kind"
     fi
     ;;

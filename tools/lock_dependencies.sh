@@ -7,6 +7,7 @@
 #   requirements/runtime.lock  the runtime (+ build backend) alone, the same versions
 #                              (constrained by test.lock): what the README's run
 #                              command installs (tools/install.sh)
+#   requirements/installer.lock  uv, which tools/install.sh installs the others with
 #
 # Run it when you change a dependency or want newer releases, then run
 # `bash tools/setup_and_test.sh` and commit the locks only when it is green.
@@ -15,7 +16,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-UV_VERSION="0.13.15"
+UV_VERSION="$(sed -n 's/^uv==\([0-9.]*\).*/\1/p' requirements/installer.in)"
 if ! uv_version=$(uv --version 2>/dev/null) || [ "${uv_version#uv }" = "$uv_version" ] \
     || [ "$(echo "$uv_version" | cut -d' ' -f2)" != "$UV_VERSION" ]; then
   echo "lock: installing uv $UV_VERSION (the lock tool) into the user's packages"
@@ -29,4 +30,5 @@ uv pip compile "${common[@]}" pyproject.toml requirements/build.in --extra test 
   -o requirements/test.lock
 uv pip compile "${common[@]}" pyproject.toml requirements/build.in -c requirements/test.lock \
   -o requirements/runtime.lock
-echo "lock: wrote requirements/test.lock and requirements/runtime.lock"
+uv pip compile "${common[@]}" requirements/installer.in -o requirements/installer.lock
+echo "lock: wrote requirements/test.lock, requirements/runtime.lock and requirements/installer.lock"
