@@ -202,6 +202,12 @@ class CommProcessHost:
         self._bridge = threading.Thread(target=self._serve, args=(plc_end,),
                                         name=f"{self.name}-requests", daemon=True)
         self._bridge.start()
+        # The request thread runs Python in the PLC's process: scheduled like the cycle,
+        # so that the OS never preempts it (for a browser's rendering, say) while it
+        # holds the interpreter lock the cycle waits for.
+        add_realtime = getattr(self._plc, "add_realtime_threads", None)
+        if callable(add_realtime):
+            add_realtime([self._bridge])
         try:
             message = self._wait_ready(control, process, self._stopping)
         except BaseException:
