@@ -149,7 +149,10 @@ def apply_realtime(settings: RealtimeSettings, real_time: bool = True,
                 report.lock_memory = True
         except OSError as err:
             report.messages.append(f"mlockall not available: {err}")
-    if settings.gc_freeze:
+    # Not on the virtual clock (no deadline to meet): a full collection costs 0.1-0.2 s
+    # in a large process, which a caller that runs the PLC a cycle at a time (a test,
+    # a co-simulation) would pay at every run.
+    if settings.gc_freeze and real_time:
         gc.collect()
         gc.freeze()
         gc.disable()
