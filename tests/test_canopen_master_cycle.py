@@ -3,7 +3,6 @@ detected within 3 cycles, quick stop on enter_safe_state, acknowledge."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
 import numpy as np
@@ -216,11 +215,12 @@ class _AnswerClock:
 
 def _real_clock_cycle(r: Rig, clock: _AnswerClock, gap_s: float) -> None:
     """Latch, publish (SYNC), then ``gap_s`` until the next latch; the simulated drives
-    get real time to answer either way."""
+    that answer get the real time they need either way (a loaded host is not under
+    test)."""
     r.master.read_inputs(r.now_s)
     r.master.write_outputs(r.now_s)
     r.now_s += 0.01
-    time.sleep(0.01)
+    r.master.wait_for_answers(0.2)
     clock.t += gap_s
 
 

@@ -113,6 +113,7 @@ def test_fault_helpers() -> None:
         r.assert_budgets("main", exec_p98_ms=1.0)
 
 
+@pytest.mark.serial  # real-clock cycles: a loaded core skips some
 def test_plc_clock_option_selects_the_real_clock(pytester: pytest.Pytester) -> None:
     _user_file(pytester, '''
 def test_clock(plc_run):
