@@ -29,10 +29,10 @@ def _alive() -> set[threading.Thread]:
 
 SERIAL_MODULES = {
     # Real-clock cycles whose timing is what they check, or whose outcome a loaded core
-    # could change; and tests on fixed ports of the shipped projects.
+    # could change; and tests on fixed ports of the shipped projects. (The browser
+    # tests run on the virtual clock and on ports the OS assigns: parallel.)
     "test_runtime_realtime", "test_check_cycle_compliance", "test_check_cycle_load",
-    "test_trust_path", "test_retain", "test_machine_conveyor", "test_hmi_browser",
-    "test_hmi_real_plc", "test_cli_too_slow",
+    "test_trust_path", "test_retain", "test_machine_conveyor", "test_cli_too_slow",
 }
 """Test modules marked ``serial`` (see tools/setup_and_test.sh)."""
 
