@@ -68,7 +68,7 @@ def test_every_error_of_a_file_at_once_with_line_and_column() -> None:
 @pytest.mark.parametrize(("body", "message"), [
     ("y := TRUE;", "6:1: type mismatch in assignment: expected INT, found BOOL"),
     ("IF y THEN y := 1; END_IF", "6:4: type mismatch: IF condition must be BOOL, found INT"),
-    ("y := y + 'a';", "6:6: type mismatch: + needs numbers, found INT and STRING(80)"),
+    ("y := y + 'a';", "6:6: type mismatch: + needs numbers, found INT and STRING(1)"),
     ("y := 1.5 MOD 2;", "6:6: type mismatch: MOD needs integers"),
     ("b := y AND TRUE;", "6:6: type mismatch: AND needs two BOOL or two bit strings"),
     ("a[4] := 1;", "6:1: index 4 outside the bounds [0..3]"),

@@ -33,10 +33,12 @@ def test_subtraction_below_the_minimum_wraps(t: str, expected: int) -> None:
     assert _int(t, f"a := {lo}; r := a - 1;") == expected
 
 
-def test_multiplication_wraps_and_intermediate_results_wrap() -> None:
+def test_multiplication_wraps_on_store_and_intermediates_are_64_bit() -> None:
     assert _int("INT", "a := 300; r := a * 300;") == (90000 + 32768) % 65536 - 32768
-    # (a + a) overflows INT before the division, as on a PLC
-    assert _int("INT", "a := 20000; r := (a + a) / 2;") == -12768
+    # TwinCAT computes (a + a) in a 64-bit register: no INT overflow before the division
+    assert _int("INT", "a := 20000; r := (a + a) / 2;") == 20000
+    # ... and wraps at 64 bits: 2**62 * 4 is 0 there
+    assert _int("LINT", "a := 4611686018427387904; r := (a * 4) / 4;") == 0
 
 
 def test_negation_of_the_minimum_wraps() -> None:

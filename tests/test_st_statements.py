@@ -257,7 +257,7 @@ def test_exec_cost_is_python_level_no_interpreter_per_node() -> None:
     lib = library("FUNCTION_BLOCK FB_T\nVAR_OUTPUT r : DINT; END_VAR\nr := r + 1;\n"
                   "END_FUNCTION_BLOCK")
     src = lib.pou_sources["FB_T"]
-    assert "v_R = ((((v_R + 1)) + 2147483648) & 4294967295) - 2147483648" in src
+    assert "v_R = (((((v_R + 1)) + 2147483648) & 4294967295) - 2147483648)" in src
 
 
 def test_continue_in_for_while_and_repeat() -> None:

@@ -70,6 +70,14 @@ def shr(value: int, n: int, bits: int) -> int:
     return (value & ((1 << bits) - 1)) >> n
 
 
+def sar(value: int, n: int) -> int:
+    """``SHR`` of a signed integer: arithmetic shift right by ``n`` (the sign is kept,
+    as when the value is shifted sign-extended in a 64-bit register)."""
+    if n < 0:
+        raise ValueError(f"negative shift count {n}")
+    return value >> n
+
+
 def rol(value: int, n: int, bits: int) -> int:
     """Rotate left by ``n`` bits within ``bits``."""
     mask = (1 << bits) - 1

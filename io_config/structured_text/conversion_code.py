@@ -3,18 +3,41 @@ explicit in ``X_TO_Y``)."""
 
 from __future__ import annotations
 
+from io_config.structured_text.int_ranges import Range, register_range, type_range, within
 from io_config.structured_text.types import Elementary, EnumType, StType
 
 
 def wrap_code(code: str, t: Elementary) -> str:
-    """``code`` wrapped to the width of integer type ``t`` (inline: no call cost)."""
+    """``code`` wrapped to the width of integer type ``t`` (inline: no call cost).
+
+    The whole text is parenthesised: it is an operand of whatever encloses it, and
+    ``a * ((x + K) & M) - K`` would subtract ``K`` after the product.
+    """
     if t.name == "ANY_INT":
         return code
     mask = (1 << t.bits) - 1
     if t.signed:
         half = 1 << (t.bits - 1)
-        return f"((({code}) + {half}) & {mask}) - {half}"
+        return f"(((({code}) + {half}) & {mask}) - {half})"
     return f"(({code}) & {mask})"
+
+
+def wrap_register_code(code: str, t: Elementary) -> str:
+    """``code`` wrapped to the 64-bit register of an intermediate of static type ``t``."""
+    lo, hi = register_range(t)
+    if lo == 0:
+        return f"(({code}) & {hi})"
+    return f"(((({code}) + {-lo}) & {hi - lo}) + {lo})"
+
+
+def narrow_code(code: str, src: Elementary, dst: Elementary, rng: Range | None) -> str:
+    """``code``, an integer of static type ``src`` whose values lie in ``rng``, narrowed
+    to ``dst``: wrapped only when a value can be outside ``dst``."""
+    if dst.name == "ANY_INT":
+        return code
+    if within(rng or type_range(src), type_range(dst)):
+        return code
+    return wrap_code(code, dst)
 
 
 def same_family(a: StType, b: StType) -> bool:
@@ -32,9 +55,12 @@ def same_family(a: StType, b: StType) -> bool:
     return a is b or a == b
 
 
-def convert_code(code: str, src: StType, dst: StType, const: object = None) -> str:
+def convert_code(code: str, src: StType, dst: StType, const: object = None,
+                 rng: Range | None = None) -> str:
     """``code`` (of type ``src``) as a value of type ``dst``; the types must be of one
-    family (:func:`same_family`)."""
+    family (:func:`same_family`). ``rng`` holds every value of an integer ``code``
+    (default: the range of ``src``); integers are narrowed to ``dst`` here, the only
+    place besides explicit conversions where a 64-bit intermediate is cut."""
     if isinstance(dst, EnumType) or isinstance(src, EnumType):
         return code
     if not (isinstance(src, Elementary) and isinstance(dst, Elementary)):
@@ -47,12 +73,7 @@ def convert_code(code: str, src: StType, dst: StType, const: object = None) -> s
                 from function_blocks.st_runtime.integers import wrap
                 return repr(wrap(const, dst.bits, dst.signed)) if dst.name != "ANY_INT" \
                     else repr(const)
-            if src.name == "ANY_INT" or (
-                    src.bits < dst.bits and (src.signed == dst.signed or not src.signed)):
-                return code
-            if src.bits == dst.bits and src.signed == dst.signed:
-                return code
-            return wrap_code(code, dst)
+            return narrow_code(code, src, dst, rng)
         return code
     if dst.name == "REAL":
         if src.name == "REAL":

@@ -179,6 +179,11 @@ class TypeResolver:
         if value is None:
             return f"{t.py_name}()"
         init = value.init if isinstance(value, tf.InitializedStructure) else value
+        if (isinstance(init, tf.ArrayInitialization) and len(init.elements) == 1
+                and init.elements[0].count is None
+                and isinstance(init.elements[0].element, tf.StructureInitialization)):
+            # blark reads a nested ``(x := 1, y := 2)`` as a one-element array of it.
+            init = init.elements[0].element
         if not isinstance(init, tf.StructureInitialization):
             raise self.ctx.error(f"expected a structure initialiser for {t.name}", where)
         parts: list[str] = []

@@ -2,8 +2,9 @@
 
 Every operator result is parenthesised, so Python's own precedence never applies: the
 order is blark's tree, which follows IEC 61131-3 (unary, * / MOD, + -, < > <= >=,
-= <>, AND, XOR, OR). Integer results are wrapped at the width of their type after each
-operation, REAL results rounded to float32 after each operation.
+= <>, AND, XOR, OR). Integer intermediates are computed in 64 bits as TwinCAT does
+(see :mod:`~io_config.structured_text.int_ranges`) and narrowed to a type on a store,
+a typed input or a conversion; REAL results are rounded to float32 after each operation.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ from typing import Any
 from blark import transform as tf
 
 from function_blocks.st_runtime.integers import wrap
-from io_config.structured_text.conversion_code import convert_code, same_family, wrap_code
+from io_config.structured_text import int_ranges as ir
+from io_config.structured_text.conversion_code import (
+    convert_code,
+    narrow_code,
+    same_family,
+    wrap_code,
+    wrap_register_code,
+)
 from io_config.structured_text.literals import literal
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import VarKind, py_field
@@ -60,6 +68,47 @@ class Expr:
     var: Any = None
     readonly: str = ""
     bit: tuple[int, Elementary] | None = None  # l-value x.n: bit n of integer x
+    range: ir.Range | None = None  # every value of an integer; None: its type's range
+
+    def int_range(self) -> ir.Range:
+        """An interval that holds every value of this integer expression."""
+        if isinstance(self.const, int) and not isinstance(self.const, bool):
+            return (self.const, self.const)
+        if self.range is not None:
+            return self.range
+        if isinstance(self.type, Elementary) and self.type.is_int:
+            return ir.type_range(self.type)
+        if isinstance(self.type, EnumType) and self.type.values:
+            return (min(self.type.values.values()), max(self.type.values.values()))
+        return ir.SIGNED_64
+
+
+def narrowed(e: Expr) -> Expr:
+    """An integer expression narrowed to its own static type (the operand of a bit-string
+    operation, whose width is its type's)."""
+    t = e.type
+    if not (isinstance(t, Elementary) and t.is_int) or t.name == "ANY_INT":
+        return e
+    if isinstance(e.const, int):
+        value = wrap(e.const, t.bits, t.signed)
+        return Expr(repr(value), t, const=value)
+    return Expr(narrow_code(e.code, t, t, e.int_range()), t)
+
+
+def register_result(code: str, t: Elementary, rng: ir.Range) -> Expr:
+    """An integer intermediate of static type ``t`` whose exact values lie in ``rng``:
+    wrapped to its 64-bit register only when it can overflow it."""
+    reg = ir.register_range(t)
+    if ir.within(rng, reg):
+        return Expr(code, t, range=rng)
+    return Expr(wrap_register_code(code, t), t, range=reg)
+
+
+def register_const(value: int, t: Elementary) -> Expr:
+    """A folded integer constant, wrapped to its 64-bit register."""
+    lo, _ = ir.register_range(t)
+    value = wrap(value, 64, lo < 0)
+    return Expr(repr(value), t, const=value)
 
 
 _ARITH = {"+": "+", "-": "-", "*": "*", "/": "/"}
@@ -104,7 +153,7 @@ class ExpressionCompiler:
         if not same_family(e.type, target):
             raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
                                  node)
-        return convert_code(e.code, e.type, target, e.const)
+        return convert_code(e.code, e.type, target, e.const, e.int_range())
 
     def condition(self, node: Any, what: str) -> str:
         """A BOOL expression (IF, WHILE, ...)."""
@@ -280,6 +329,9 @@ class ExpressionCompiler:
             if bit >= t.bits:
                 raise self.ctx.error(f"bit {bit} outside {t}", el)
             if lvalue:
+                if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
+                    # x.n := ... writes x: it must be written back after the call.
+                    self.ctx.assigned.add(e.var.name.upper())
                 return Expr(e.code, BOOL, var=e.var, readonly=e.readonly, bit=(bit, t))
             return Expr(f"((({e.code}) >> {bit}) & 1 == 1)", BOOL)
         if isinstance(t, StructType):
@@ -309,6 +361,8 @@ class ExpressionCompiler:
                 return Expr(f"(not {e.code})", BOOL,
                             const=None if e.const is None else not e.const)
             if isinstance(t, Elementary) and t.is_int:
+                # A bit-string operation: at the width of the operand's type.
+                e = narrowed(e)
                 if t.signed:
                     code = f"(~{e.code})"
                     return Expr(code, t, const=None if e.const is None else ~e.const)
@@ -321,15 +375,13 @@ class ExpressionCompiler:
             raise self.ctx.error(f"type mismatch: unary {op} needs a number, found {t}", node)
         if op == "+":
             return e
-        if e.const is not None:
-            value = -e.const
-            if isinstance(t, Elementary) and t.is_int and t.name != "ANY_INT":
-                value = wrap(value, t.bits, t.signed)
-            return Expr(repr(value), t, const=value)
-        code = f"(-{e.code})"
         if t.is_int:
-            code = wrap_code(code, t)
-        return Expr(code, t)
+            if e.const is not None:
+                return register_const(-int(e.const), t)
+            return register_result(f"(-{e.code})", t, ir.neg(e.int_range()))
+        if e.const is not None:
+            return Expr(repr(-e.const), t, const=-e.const)
+        return Expr(f"(-{e.code})", t)
 
     def _binary(self, node: Any) -> Expr:
         op = str(node.op).upper()
@@ -360,10 +412,11 @@ class ExpressionCompiler:
         if isinstance(ta, Elementary) and ta.is_int and isinstance(tb, Elementary) and \
                 tb.is_int:
             t = _int_result(ta, tb)
-            code = f"({a.code} {sym} {b.code})"
-            if t.name != "ANY_INT" and ta.signed != tb.signed:
-                code = wrap_code(code, t)
-            return Expr(code, t, const=_fold(sym, a, b))
+            folded = _fold(sym, a, b)
+            if folded is not None:
+                return register_const(folded, t)
+            return register_result(f"({a.code} {sym} {b.code})", t,
+                                   ir.bitwise(sym, a.int_range(), b.int_range()))
         raise self.ctx.error(f"type mismatch: {op} needs two BOOL or two bit strings, found "
                              f"{ta} and {tb}", node)
 
@@ -403,15 +456,12 @@ class ExpressionCompiler:
                     value = x * y
                 else:
                     value = idiv(x, y) if op == "/" else imod(x, y)
-                if t.name != "ANY_INT":
-                    value = wrap(value, t.bits, t.signed)
-                return Expr(repr(value), t, const=value)
+                return register_const(value, t)
             if op == "-" and ta.name == tb.name and ta.name in ("DT", "DATE", "TOD"):
                 scale = "1000.0" if ta.name == "TOD" else "1.0"
                 return Expr(f"(({a.code} - {b.code}) / {scale})", TIME)
-            if (t.name != "ANY_INT" and op in ("+", "-", "*")) or (op == "/" and t.signed):
-                code = wrap_code(code, t)
-            return Expr(code, t)
+            interval = {"+": ir.add, "-": ir.sub, "*": ir.mul, "/": ir.div, "MOD": ir.mod}[op]
+            return register_result(code, t, interval(a.int_range(), b.int_range()))
         if op == "MOD":
             raise self.ctx.error(f"type mismatch: MOD needs integers, found {ta} and {tb}",
                                  node)
@@ -527,13 +577,15 @@ def _scalar_of_numpy(code: str, t: StType) -> str:
 
 
 def _int_result(a: Elementary, b: Elementary) -> Elementary:
+    """Static type of a binary integer result: the wider operand's; at equal width the
+    unsigned one (as C), so that LINT and ULINT give a ULINT (unsigned register)."""
     if a.name == "ANY_INT":
         return b
     if b.name == "ANY_INT":
         return a
     if a.bits != b.bits:
         return a if a.bits > b.bits else b
-    return a
+    return b if a.signed and not b.signed else a
 
 
 def _real_result(a: Elementary, b: Elementary) -> Elementary:

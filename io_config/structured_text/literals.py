@@ -6,10 +6,18 @@ from typing import Any
 
 from blark import transform as tf
 
-from io_config.structured_text.types import ANY_INT, ANY_REAL, BOOL, STRING, TIME, Elementary
+from function_blocks.st_runtime.conversions import f32
+from io_config.structured_text.types import ANY_INT, ANY_REAL, BOOL, REAL, TIME, Elementary
 
 _STRING_ESCAPES = {"$": "$", "'": "'", '"': '"', "L": "\n", "N": "\n", "P": "\f",
                    "R": "\r", "T": "\t"}
+
+
+#: The base of each based literal node; ``BYTE#16#11`` is a HexBitString, not an Integer.
+_BASES: dict[type, int] = {
+    tf.BinaryInteger: 2, tf.OctalInteger: 8, tf.HexInteger: 16,
+    tf.BinaryBitString: 2, tf.OctalBitString: 8, tf.HexBitString: 16,
+}
 
 
 def literal(node: Any) -> tuple[Any, Elementary] | None:
@@ -24,7 +32,7 @@ def literal(node: Any) -> tuple[Any, Elementary] | None:
         return str(node.value).upper() in ("TRUE", "1"), BOOL
     if isinstance(node, (tf.BinaryInteger, tf.OctalInteger, tf.HexInteger, tf.Integer,
                          tf.BitString)):
-        base = {tf.BinaryInteger: 2, tf.OctalInteger: 8, tf.HexInteger: 16}.get(type(node), 10)
+        base = _BASES.get(type(node), 10)
         text = str(node.value).replace("_", "")
         if base == 10 and "#" in text:
             b, _, text = text.partition("#")
@@ -36,12 +44,16 @@ def literal(node: Any) -> tuple[Any, Elementary] | None:
         return value, Elementary(str(tname).upper()) if tname else ANY_INT
     if isinstance(node, tf.Real):
         tname = getattr(node, "type_name", None)
-        return float(str(node.value).replace("_", "")), (
-            Elementary(str(tname).upper()) if tname else ANY_REAL)
+        real = float(str(node.value).replace("_", ""))
+        if tname is not None and str(tname).upper() == "REAL":
+            return f32(real), REAL  # a REAL# literal is the nearest float32
+        return real, (Elementary(str(tname).upper()) if tname else ANY_REAL)
     if isinstance(node, (tf.Duration, tf.Lduration)):
         return duration_s(node), TIME
     if isinstance(node, tf.String):
-        return unescape(str(node.value)), STRING
+        text = unescape(str(node.value))
+        # Its own length, so that storing it in a shorter STRING truncates it.
+        return text, Elementary("STRING", len(text))
     if isinstance(node, tf.DateTime):
         day = _date_s(node.date)
         return day + _tod_ms(node.time) // 1000, Elementary("DT")

@@ -11,6 +11,7 @@ about what a hand-written one does. A FUNCTION becomes a Python function of
 
 from __future__ import annotations
 
+import dataclasses
 import keyword
 import re
 from dataclasses import dataclass, field
@@ -168,6 +169,9 @@ class LibraryCompiler:
                     enum = lib.types[key]
                     assert isinstance(enum, EnumType)
                     resolver.fill_enum(enum, decl.init.spec)
+                    if getattr(decl.init, "value", None) is not None:
+                        enum.default = self._const_value(resolver, enum, decl.init.value,
+                                                         decl)
             except StSemanticError as err:
                 ctx.report(err, decl)
         pending = [(d, f) for d, f in nodes if not isinstance(
@@ -191,14 +195,22 @@ class LibraryCompiler:
                 self._struct(decl, file)
 
     def _alias(self, decl: Any, ctx: PouContext) -> StType:
+        """The type a ``TYPE name : ... END_TYPE`` names, with its initial value."""
         resolver = TypeResolver(ctx)
         if isinstance(decl, tf.StringTypeDeclaration):
-            return resolver.resolve(decl.string_type, decl)
-        init = getattr(decl, "init", None)
-        spec = getattr(init, "spec", None)
-        if spec is None:
-            raise ctx.error(f"{type(decl).__name__} is not supported", decl)
-        return resolver.resolve(spec, decl)
+            t = resolver.resolve(decl.string_type, decl)
+            value = getattr(decl, "value", None)
+        else:
+            init = getattr(decl, "init", None)
+            spec = getattr(init, "spec", None)
+            if spec is None:
+                raise ctx.error(f"{type(decl).__name__} is not supported", decl)
+            t = resolver.resolve(spec, decl)
+            value = getattr(init, "value", None)
+        if value is not None and isinstance(t, Elementary):
+            # Every variable of the type starts there unless its declaration says else.
+            return dataclasses.replace(t, default=self._const_value(resolver, t, value, decl))
+        return t
 
     def _struct(self, decl: Any, file: str) -> None:
         st = self.library.types[str(decl.name).upper()]

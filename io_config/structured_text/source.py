@@ -1,8 +1,11 @@
 """Reading ST source files with blark, syntax errors as ``FILE:LINE:COL: message``.
 
 blark stops at the first syntax error of a text. To report every broken POU of a file
-at once, a file that does not parse is cut at the lines that open a POU or a TYPE and
-each piece is parsed alone (padded with blank lines so that line numbers stay right).
+at once, a file that does not parse is cut at the lines that open a POU or a TYPE
+(outside comments, pragmas and strings, which a cut would break) and each piece is
+parsed alone (padded with blank lines so that line numbers stay right). Whatever the
+parser raises becomes an error at a line of the file: one odd file never stops the
+others from being checked.
 """
 
 from __future__ import annotations
@@ -63,24 +66,71 @@ def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) 
         cached = _read_cache(cache)
         if cached is not None:
             return StSource(name, text, cached)
-    items = _parse(text, name)
+    items = _parse(text, name, diag)
     if items is not None and cache is not None:
         _write_cache(cache, items)
     if items is not None:
         return StSource(name, text, items)
     good: list[Any] = []
-    starts = [m.start() for m in _POU_START.finditer(text)] or [0]
-    if starts[0] != 0 and text[: starts[0]].strip():
+    masked = mask_comments(text)
+    starts = [m.start() for m in _POU_START.finditer(masked)] or [0]
+    if starts[0] != 0 and masked[: starts[0]].strip():
         starts.insert(0, 0)
     for i, start in enumerate(starts):
         end = starts[i + 1] if i + 1 < len(starts) else len(text)
         chunk = "\n" * text.count("\n", 0, start) + text[start:end]
-        result = parse_source_code(chunk, fn=name)
-        if result.exception is None:
-            good.extend(_items(result.transform()))
-        else:
-            _syntax_issue(result.exception, chunk, name, diag)
+        part = _parse(chunk, name, diag, report=True)
+        good.extend(part or [])
     return StSource(name, text, good)
+
+
+def mask_comments(text: str) -> str:
+    """``text`` with the inside of comments, pragmas and string literals blanked (line
+    breaks kept), so that a search for keywords finds only code.
+
+    ``(* *)`` comments nest as in TwinCAT; ``//`` runs to the end of the line; ``{ }``
+    is a pragma; ``'...'`` and ``"..."`` are strings with ``$`` escapes.
+    """
+    out = list(text)
+    i, n = 0, len(text)
+
+    def blank(a: int, b: int) -> None:
+        for k in range(a, min(b, n)):
+            if out[k] != "\n":
+                out[k] = " "
+
+    while i < n:
+        c = text[i]
+        if text.startswith("(*", i):
+            depth, j = 1, i + 2
+            while j < n and depth:
+                if text.startswith("(*", j):
+                    depth, j = depth + 1, j + 2
+                elif text.startswith("*)", j):
+                    depth, j = depth - 1, j + 2
+                else:
+                    j += 1
+            blank(i, j)
+            i = j
+        elif text.startswith("//", i):
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            blank(i, j)
+            i = j
+        elif c == "{":
+            j = text.find("}", i)
+            j = n if j < 0 else j + 1
+            blank(i, j)
+            i = j
+        elif c in "'\"":
+            j = i + 1
+            while j < n and text[j] != c:
+                j += 2 if text[j] == "$" else 1
+            blank(i, j + 1)
+            i = j + 1
+        else:
+            i += 1
+    return "".join(out)
 
 
 def _cache_file(name: str, text: str) -> Path | None:
@@ -120,11 +170,29 @@ def _write_cache(cache: Path, items: list[Any]) -> None:
         pass  # a cache that cannot be written only costs time
 
 
-def _parse(text: str, name: str) -> list[Any] | None:
-    result = parse_source_code(text, fn=name)
-    if result.exception is not None:
-        return None
-    return _items(result.transform())
+def _parse(text: str, name: str, diag: StDiagnostics, report: bool = False
+           ) -> list[Any] | None:
+    """blark's items of ``text``; None when it does not parse (reported when
+    ``report``). An exception of the parser or the transformer itself (not a syntax
+    error: a bug or a limit of blark) is reported the same way, at ``text``'s first
+    line of code, instead of ending the whole check."""
+    try:
+        result = parse_source_code(text, fn=name)
+        if result.exception is not None:
+            if report:
+                _syntax_issue(result.exception, text, name, diag)
+            return None
+        return _items(result.transform())
+    except Exception as err:  # any failure of blark is an error of the file
+        if not report:
+            return None  # the file is parsed again POU by POU, which reports it
+        line = getattr(err, "line", None)
+        if not isinstance(line, int) or line < 1:
+            stripped = text.lstrip()
+            line = text.count("\n", 0, len(text) - len(stripped)) + 1
+        diag.add(name, line, 1, f"the parser failed on this part of the file: "
+                 f"{type(err).__name__}: {err}")
+        return []
 
 
 def _items(code: Any) -> list[Any]:

@@ -16,7 +16,7 @@ from io_config.structured_text.types import (
     ELEMENTARY_NAMES,
     LREAL,
     REAL,
-    STRING,
+    STRING_VALUE,
     TIME,
     TYPE_ALIASES,
     Elementary,
@@ -130,8 +130,7 @@ class StandardCalls:
                 fn = "_rt_trunc_to_int" if trunc else "_rt_real_to_int"
                 return Expr(f"{fn}({c}, {dst.bits}, {dst.signed})", dst)
             if src.is_int:
-                return Expr(convert_code(c, src, dst, e.const) if src.name != "ANY_INT"
-                            else wrap_code(c, dst), dst)
+                return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_bool:
                 return Expr(f"int({c})", dst)
             if src.is_time:
@@ -159,15 +158,15 @@ class StandardCalls:
                 return Expr(f"_rt_ms_to_time({c})", TIME)
         if dst.is_string:
             if src.is_string:
-                return Expr(c, STRING)
+                return Expr(c, STRING_VALUE)
             if src.is_bool:
-                return Expr(f"_rt_bool_to_string({c})", STRING)
+                return Expr(f"_rt_bool_to_string({c})", STRING_VALUE)
             if src.is_int:
-                return Expr(f"str({c})", STRING)
+                return Expr(f"str({c})", STRING_VALUE)
             if src.is_real:
-                return Expr(f"_rt_real_to_string({c})", STRING)
+                return Expr(f"_rt_real_to_string({c})", STRING_VALUE)
             if src.is_time:
-                return Expr(f"_rt_time_to_string({c})", STRING)
+                return Expr(f"_rt_time_to_string({c})", STRING_VALUE)
         raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
 
     # -- time of the task (the only clock a block has) ------------------------------
@@ -208,9 +207,10 @@ class StandardCalls:
         return Expr(f"{fn}({a.code})", LREAL)
 
     def _f_ABS(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
+        from io_config.structured_text.expressions import Expr, narrowed
         (a,) = self._args("ABS", node, 1)
         t = self._number(a, node, "ABS")
+        a = narrowed(a)  # ABS takes its input's type, so INT is 16 bits again
         code = f"abs({a.code})"
         return Expr(wrap_code(code, t) if t.is_int and t.signed else code, t)
 
@@ -241,10 +241,15 @@ class StandardCalls:
                     continue
                 if result.name == t.name or (result.is_string and t.is_string):
                     continue
-            if result is t:
+            if result == t:  # identical array or struct types (MUX of arrays)
                 continue
             raise self.ctx.error(f"type mismatch in {what}: {result} and {t}", node)
         return result
+
+    def _typed(self, args: list[Expr], t: StType, node: Any, what: str) -> list[str]:
+        """The arguments passed to inputs of the common type ``t``: a 64-bit
+        intermediate is narrowed there, as on any typed input."""
+        return [self.exprs.convert(a, t, node, f"argument of {what}") for a in args]
 
     def _minmax(self, key: str, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -252,7 +257,7 @@ class StandardCalls:
         if len(args) < 2:
             raise self.ctx.error(f"{key} takes at least 2 arguments", node)
         t = self._common(args, node, key)
-        return Expr(f"{key.lower()}({', '.join(a.code for a in args)})", t)
+        return Expr(f"{key.lower()}({', '.join(self._typed(args, t, node, key))})", t)
 
     def _f_MIN(self, node: Any) -> Expr:
         return self._minmax("MIN", node)
@@ -264,7 +269,8 @@ class StandardCalls:
         from io_config.structured_text.expressions import Expr
         mn, x, mx = self._args("LIMIT", node, 3)
         t = self._common([x, mn, mx], node, "LIMIT")
-        return Expr(f"_rt_limit({mn.code}, {x.code}, {mx.code})", t)
+        cx, cmn, cmx = self._typed([x, mn, mx], t, node, "LIMIT")
+        return Expr(f"_rt_limit({cmn}, {cx}, {cmx})", t)
 
     def _f_SEL(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -272,7 +278,8 @@ class StandardCalls:
         if not (isinstance(g.type, Elementary) and g.type.is_bool):
             raise self.ctx.error(f"type mismatch: SEL's G must be BOOL, found {g.type}", node)
         t = self._common([a, b], node, "SEL")
-        return Expr(f"({b.code} if {g.code} else {a.code})", t)
+        ca, cb = self._typed([a, b], t, node, "SEL")
+        return Expr(f"({cb} if {g.code} else {ca})", t)
 
     def _f_MUX(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -281,7 +288,8 @@ class StandardCalls:
             raise self.ctx.error("MUX takes a selector and at least one input", node)
         self._number(args[0], node, "MUX")
         t = self._common(args[1:], node, "MUX")
-        return Expr(f"_rt_mux({', '.join(a.code for a in args)})", t)
+        inputs = self._typed(args[1:], t, node, "MUX")
+        return Expr(f"_rt_mux({', '.join([args[0].code, *inputs])})", t)
 
     def _f_MOVE(self, node: Any) -> Expr:
         (a,) = self._args("MOVE", node, 1)
@@ -290,12 +298,20 @@ class StandardCalls:
     # -- bit strings ------------------------------------------------------------
 
     def _shift(self, key: str, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
+        from io_config.structured_text.expressions import Expr, narrowed
         a, n = self._args(key, node, 2)
         t = a.type
         if not (isinstance(t, Elementary) and t.is_int):
             raise self.ctx.error(f"type mismatch: {key} needs a bit string, found {t}", node)
+        if not (isinstance(n.type, Elementary) and n.type.is_int):
+            raise self.ctx.error(f"type mismatch: {key}'s N must be an integer, found "
+                                 f"{n.type}", node)
+        a = narrowed(a)  # the width of a shift is its input's type
         bits = 32 if t.name == "ANY_INT" else t.bits
+        if key == "SHR" and t.signed and t.name != "ANY_INT":
+            # The input is sign-extended into the 64-bit register and shifted there, so
+            # the bits that come in are copies of the sign: an arithmetic shift.
+            return Expr(f"_rt_sar({a.code}, {n.code})", t)
         code = f"_rt_{key.lower()}({a.code}, {n.code}, {bits})"
         return Expr(wrap_code(code, t) if t.signed and t.name != "ANY_INT" else code, t)
 
@@ -331,17 +347,17 @@ class StandardCalls:
     def _f_LEFT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("LEFT", node, "si")
-        return Expr(f"_rt_left({s.code}, {n.code})", STRING)
+        return Expr(f"_rt_left({s.code}, {n.code})", STRING_VALUE)
 
     def _f_RIGHT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("RIGHT", node, "si")
-        return Expr(f"_rt_right({s.code}, {n.code})", STRING)
+        return Expr(f"_rt_right({s.code}, {n.code})", STRING_VALUE)
 
     def _f_MID(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("MID", node, "sii")
-        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_FIND(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -351,17 +367,17 @@ class StandardCalls:
     def _f_INSERT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, p = self._strings("INSERT", node, "ssi")
-        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING)
+        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING_VALUE)
 
     def _f_DELETE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("DELETE", node, "sii")
-        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_REPLACE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, n, p = self._strings("REPLACE", node, "ssii")
-        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_CONCAT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -370,7 +386,7 @@ class StandardCalls:
             if not (isinstance(a.type, Elementary) and a.type.is_string):
                 raise self.ctx.error(f"type mismatch: CONCAT expected STRING, found {a.type}",
                                      node)
-        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING)
+        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING_VALUE)
 
 
 #: Names bound in every generated module for the helpers above.
@@ -383,8 +399,8 @@ from function_blocks.st_runtime.conversions import (
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
     time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int)
 from function_blocks.st_runtime.integers import (
-    idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, shl as _rt_shl,
-    shr as _rt_shr)
+    idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, sar as _rt_sar,
+    shl as _rt_shl, shr as _rt_shr)
 from function_blocks.st_runtime.numeric_functions import (
     acos as _rt_acos, asin as _rt_asin, exp as _rt_exp, expt as _rt_expt, limit as _rt_limit,
     ln as _rt_ln, log10 as _rt_log10, mux as _rt_mux, sqrt as _rt_sqrt)

@@ -13,6 +13,7 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text import int_ranges as ir
 from io_config.structured_text.conversion_code import wrap_code
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
@@ -90,22 +91,7 @@ class StatementCompiler:
         return self.exprs.as_type(node, t)
 
     def _store(self, target: Expr, value: str, level: int, st: Any) -> None:
-        t = target.type
-        if target.bit is not None:
-            bit, it = target.bit
-            mask = 1 << bit
-            clear = wrap_code(f"{target.code} & ~{mask}", it)
-            self.emit(level, f"{target.code} = ({target.code} | {mask}) if {value} else "
-                             f"{clear}", st)
-            return
-        if isinstance(t, ArrayType):
-            self.emit(level, f"{target.code}[:] = _copy.deepcopy({value})[:]"
-                      if not target.numpy and not (target.var and target.var.port)
-                      else f"{target.code}[...] = {value}", st)
-        elif isinstance(t, StructType):
-            self.emit(level, f"{target.code}.assign({value})", st)
-        else:
-            self.emit(level, f"{target.code} = {value}", st)
+        self.emit(level, store_code(target, value), st)
 
     def _SetStatement(self, st: Any, level: int) -> None:
         target = self.exprs.lvalue(st.variable)
@@ -175,37 +161,36 @@ class StatementCompiler:
         return int(e.const)
 
     def _ForStatement(self, st: Any, level: int) -> None:
+        """``FOR``: the values start, start + step, ... up to the end (down to it for a
+        negative step), computed exactly, so that a step of -1 over an unsigned counter
+        runs and every loop ends. Start is stored as an assignment; end and step are
+        64-bit intermediates, not narrowed to the control variable's type (``BY -1``
+        over a USINT is -1, not 255). After a loop that ran to its end the control
+        variable holds the first value past it (narrowed to its type); after EXIT, the
+        value it had."""
         control = self.exprs.lvalue(st.control)
-        if not (isinstance(control.type, Elementary) and control.type.is_int):
+        ct = control.type
+        if not (isinstance(ct, Elementary) and ct.is_int):
             raise self.ctx.error(f"type mismatch: FOR needs an integer control variable, "
-                                 f"found {control.type}", st.control)
-        start = self.exprs.as_type(st.from_, control.type, "FOR start")
-        end_e = self.exprs.rvalue(st.to)
-        end = self.exprs.convert(end_e, control.type, st.to, "FOR end")
-        step_e = self.exprs.rvalue(st.step) if st.step is not None else None
-        step = self.exprs.convert(step_e, control.type, st.step, "FOR step") \
-            if step_e is not None else "1"
-        self.emit(level, f"{control.code} = {start}", st)
-        end_code = end
+                                 f"found {ct}", st.control)
+        start = self.exprs.as_type(st.from_, ct, "FOR start")
+        end_e = self._for_bound(st.to, "FOR end")
+        step_e = self._for_bound(st.step, "FOR step") if st.step is not None else None
+        step_const = 1 if step_e is None else step_e.const
+        if step_const == 0:
+            raise self.ctx.error("FOR step must not be 0", st.step)
+        end_code = end_e.code
         if end_e.const is None:
             end_code = self.ctx.temp()
-            self.emit(level, f"{end_code} = {end}", st)
-        step_const = 1 if step_e is None else step_e.const
-        if step_const is None:
-            step_tmp = self.ctx.temp()
-            self.emit(level, f"{step_tmp} = {step}", st)
-            test = (f"({control.code} <= {end_code}) if {step_tmp} >= 0 "
-                    f"else ({control.code} >= {end_code})")
-            step = step_tmp
-        elif step_const == 0:
-            raise self.ctx.error("FOR step must not be 0", st.step)
-        elif control.code.isidentifier():
-            # A constant step: Python's range, which CONTINUE cannot skip the step of.
-            # After a loop that ran to its end the control variable holds the first
-            # value past it, as on a PLC; after EXIT, the value it had.
+            self.emit(level, f"{end_code} = {end_e.code}", st)
+        in_type = ir.within(end_e.int_range(), ir.type_range(ct))
+        if step_const is not None and control.code.isidentifier() and in_type:
+            # Python's range: every value lies between start and end, so in the type.
+            step = repr(step_const)
             ran = self.ctx.temp()
             cmp = "<=" if step_const > 0 else ">="
             stop = f"{end_code} + 1" if step_const > 0 else f"{end_code} - 1"
+            self.emit(level, f"{control.code} = {start}", st)
             self.emit(level, f"{ran} = {control.code} {cmp} {end_code}", st)
             self.emit(level, f"for {control.code} in range({control.code}, {stop}, {step}):",
                       st)
@@ -214,15 +199,39 @@ class StatementCompiler:
             self.loops.pop()
             self.emit(level, "else:", st)
             self.emit(level + 1, f"if {ran}:", st)
-            self.emit(level + 2, f"{control.code} += {step}", st)
+            after = Expr(f"({control.code} + {step})", ct,
+                         range=ir.add(ir.type_range(ct), (step_const, step_const)))
+            self.emit(level + 2, f"{control.code} = "
+                      f"{self.exprs.convert(after, ct, st, 'FOR')}", st)
             return
+        value = self.ctx.temp()
+        self.emit(level, f"{value} = {start}", st)
+        if step_const is None:
+            step = self.ctx.temp()
+            assert step_e is not None
+            self.emit(level, f"{step} = {step_e.code}", st)
+            test = f"({value} <= {end_code}) if {step} > 0 else ({value} >= {end_code})"
         else:
-            test = f"{control.code} {'<=' if step_const > 0 else '>='} {end_code}"
+            step = repr(step_const)
+            test = f"{value} {'<=' if step_const > 0 else '>='} {end_code}"
+        # The next value is computed before the body, so CONTINUE keeps the step.
+        wide = Expr(value, ct, range=ir.SIGNED_64)
+        narrow = self.exprs.convert(wide, ct, st, "FOR")
         self.emit(level, f"while {test}:", st)
-        self.loops.append("for-while")  # CONTINUE would skip the step here
+        self._store(control, narrow, level + 1, st)
+        self.emit(level + 1, f"{value} = {value} + {step}", st)
+        self.loops.append("for")
         self.block(st.statements, level + 1)
         self.loops.pop()
-        self.emit(level + 1, f"{control.code} += {step}", st)
+        self.emit(level, "else:", st)
+        self._store(control, narrow, level + 1, st)
+
+    def _for_bound(self, node: Any, what: str) -> Expr:
+        e = self.exprs.rvalue(node)
+        if not (isinstance(e.type, Elementary) and e.type.is_int):
+            raise self.ctx.error(f"type mismatch: {what} must be an integer, found {e.type}",
+                                 node)
+        return e
 
     def _WhileStatement(self, st: Any, level: int) -> None:
         self.emit(level, f"while {self.exprs.condition(st.expression, 'WHILE condition')}:",
@@ -250,9 +259,6 @@ class StatementCompiler:
     def _ContinueStatement(self, st: Any, level: int) -> None:
         if not self.loops:
             raise self.ctx.error("CONTINUE outside a loop", st)
-        if self.loops[-1] == "for-while":
-            raise self.ctx.error("CONTINUE in a FOR loop with a variable step is not "
-                                 "supported (use IF inside the loop)", st)
         self.emit(level, "continue", st)
 
     def _ReturnStatement(self, st: Any, level: int) -> None:
@@ -264,7 +270,9 @@ class StatementCompiler:
 
     def _FunctionCallStatement(self, st: Any, level: int) -> None:
         name = st.name
-        if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)):
+        called = isinstance(name, tf.SimpleVariable) and str(name.name).upper() not in \
+            self.ctx.scope and str(name.name).upper() not in self.ctx.library.globals
+        if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)) and not called:
             target = self.exprs._expr(name)
             if isinstance(target.type, FbType):
                 self._fb_call(target, st, level)
@@ -302,7 +310,7 @@ class StatementCompiler:
                 value = self.exprs.convert(src, target.type, p, f"output {pname}")
                 if p.inverted:
                     value = f"(not {value})"
-                after.append(f"{target.code} = {value}")
+                after.append(store_code(target, value))
                 continue
             if port.kind == "output":
                 raise self.ctx.error(f"{pname!r} of {fb.name} is an output: use {pname} => "
@@ -324,3 +332,21 @@ class StatementCompiler:
         self.emit(level, f"{inst.code}.call(ctx)", st)
         for text in after:
             self.emit(level, text, st)
+
+
+def store_code(target: Expr, value: str) -> str:
+    """One Python statement that stores ``value`` (already of the target's type) in
+    ``target``. A bit ``x.n`` is a read-modify-write of ``x``: the other bits stay."""
+    t = target.type
+    if target.bit is not None:
+        bit, it = target.bit
+        mask = 1 << bit
+        clear = wrap_code(f"{target.code} & ~{mask}", it)
+        return f"{target.code} = ({target.code} | {mask}) if {value} else {clear}"
+    if isinstance(t, ArrayType):
+        if not target.numpy and not (target.var and target.var.port):
+            return f"{target.code}[:] = _copy.deepcopy({value})[:]"
+        return f"{target.code}[...] = {value}"
+    if isinstance(t, StructType):
+        return f"{target.code}.assign({value})"
+    return f"{target.code} = {value}"

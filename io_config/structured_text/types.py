@@ -20,6 +20,9 @@ class Elementary:
 
     name: str
     length: int = 0  # STRING(n)
+    #: Initial value of a derived type (``TYPE MyInt : DINT := 7; END_TYPE``); not part
+    #: of the type's identity: a MyInt is a DINT.
+    default: Any = field(default=None, compare=False)
 
     @property
     def is_int(self) -> bool:
@@ -95,6 +98,7 @@ class EnumType:
 
     name: str
     values: dict[str, int] = field(default_factory=dict)
+    default: int | None = None  # ``TYPE E : (a, b) := b; END_TYPE``
 
     def __str__(self) -> str:
         return self.name
@@ -131,6 +135,9 @@ REAL = Elementary("REAL")
 TIME = Elementary("TIME")
 DINT = Elementary("DINT")
 STRING = Elementary("STRING", DEFAULT_STRING_LENGTH)
+#: A STRING of unknown length (a string function's result): storing it truncates it to
+#: the target's declared length.
+STRING_VALUE = Elementary("STRING")
 
 #: ST elementary type -> process-image type of a port of that type.
 PORT_TYPES: dict[str, IecType] = {t.value: t for t in IecType}
@@ -156,8 +163,12 @@ def port_iec_type(t: StType) -> IecType | None:
 def default_value(t: StType) -> Any:
     """The IEC initial value of a scalar type (0, 0.0, FALSE, '', T#0s)."""
     if isinstance(t, EnumType):
-        return min(t.values.values(), default=0)
+        if t.default is not None:
+            return t.default
+        return next(iter(t.values.values()), 0)  # IEC: the first value listed
     if isinstance(t, Elementary):
+        if t.default is not None:
+            return t.default
         if t.is_bool:
             return False
         if t.is_string:

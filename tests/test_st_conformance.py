@@ -1,0 +1,196 @@
+"""Regressions of issue 22: ST programs that compiled to wrong values, each at its cause."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from io_config.structured_text.errors import StCompileError, StDiagnostics
+from io_config.structured_text.source import mask_comments, read_source
+from io_config.structured_text.st_library import compile_sources, compile_text
+from runtime.function_block import CycleContext
+from tests.st_helpers import out, run_body
+
+_R = " VAR_OUTPUT r : LINT; END_VAR"
+
+
+def _r(decls: str, body: str) -> object:
+    return out(decls + _R, body)
+
+
+def test_wrapped_signed_intermediates_keep_their_precedence() -> None:
+    assert _r("VAR b : DINT := 2; c : DINT := 3; END_VAR", "r := (b + 1) * (c + 1);") == 12
+    assert _r("VAR b : DINT := 2; END_VAR", "r := (b - 1) * 2;") == 2
+    assert _r("VAR x, y, z : INT := 1; END_VAR", "r := (x + 1) * (y + 1) * (z + 1);") == 8
+
+
+@pytest.mark.parametrize(("expr", "value"), [
+    ("SHR(BYTE#16#11, 3)", 2), ("ROL(BYTE#16#81, 3)", 12), ("WORD#8#17", 15),
+    ("BYTE#2#1010", 10), ("INT#16#7F", 127)])
+def test_typed_literals_with_a_base(expr: str, value: int) -> None:
+    assert _r("", f"r := {expr};") == value
+
+
+def test_strings_keep_their_declared_length() -> None:
+    long = "x" * 152
+    assert _r("VAR s : STRING; END_VAR", f"s := '{long}'; r := LEN(s);") == 80
+    assert _r("VAR s : STRING[5]; END_VAR", "s := 'abcdefgh'; r := LEN(s);") == 5
+    assert _r("VAR s : STRING(3) := 'abcdef'; END_VAR", "r := LEN(s);") == 3
+    assert _r("VAR s : STRING[4]; t : STRING := 'abcdefg'; END_VAR",
+              "s := CONCAT(t, t); r := LEN(s);") == 4
+    lib = compile_text(f"""
+FUNCTION F_Len : INT
+VAR_INPUT s : STRING; END_VAR
+F_Len := LEN(s);
+END_FUNCTION
+FUNCTION_BLOCK FB_T
+VAR_OUTPUT r : INT; END_VAR
+r := F_Len('{long}');
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 80
+
+
+def test_real_literals_are_float32() -> None:
+    assert _r("", "r := REAL_TO_LINT(REAL#9.2233714871e+18);") == 9223371487098961920
+    assert out("VAR_OUTPUT r : LREAL; END_VAR", "r := REAL#0.1;") == pytest.approx(
+        0.10000000149011612, abs=0.0)
+
+
+def test_bit_writes_are_read_modify_write_of_the_variable() -> None:
+    b = run_body("VAR v : BYTE; END_VAR" + _R, "v.3 := TRUE; r := v;")
+    assert b.__dict__["r"] == 8 and b.__dict__["_v_V"] == 8
+    lib = compile_text("""
+FUNCTION_BLOCK FB_Q
+VAR_OUTPUT Q : BOOL; END_VAR
+Q := TRUE;
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_T
+VAR inner : FB_Q; flags : BYTE := 16#03; END_VAR
+VAR_OUTPUT r : BYTE; END_VAR
+inner(Q => flags.4);
+r := flags;
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 0x13
+
+
+def test_initial_values_of_derived_types() -> None:
+    lib = compile_text("""
+TYPE MyInt : DINT := 7; END_TYPE
+TYPE MyBool : BOOL := TRUE; END_TYPE
+TYPE MyReal : REAL := 1.5; END_TYPE
+TYPE MyEnum : (red, green, blue) := green; END_TYPE
+FUNCTION_BLOCK FB_T
+VAR m : MyInt; a : ARRAY[0..1] OF MyInt; e : MyEnum; n : MyInt := 3; END_VAR
+VAR_OUTPUT r : LINT; ok : BOOL; x : REAL; END_VAR
+VAR b : MyBool; y : MyReal; END_VAR
+r := m * 1000 + a[1] * 100 + n * 10 + TO_INT(e);
+ok := b;
+x := y;
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert (block.__dict__["r"], block.__dict__["ok"], block.__dict__["x"]) == (7731, True,
+                                                                               1.5)
+
+
+def test_for_with_a_negative_step_over_an_unsigned_counter() -> None:
+    decls = "VAR i : USINT; n : INT; k : SINT := -2; END_VAR"
+    assert _r(decls, "FOR i := 10 TO 0 BY -1 DO n := n + 1; END_FOR r := n * 1000 + i;") \
+        == 11 * 1000 + 255
+    assert _r(decls, "FOR i := 10 TO 0 BY k DO n := n + 1; END_FOR r := n * 1000 + i;") \
+        == 6 * 1000 + 254
+    assert _r(decls, "FOR i := 1 TO 9 BY k + 4 DO IF i = 3 THEN CONTINUE; END_IF "
+                     "n := n + 1; END_FOR r := n;") == 4
+
+
+@pytest.mark.parametrize(("decls", "body", "value"), [
+    ("VAR w : WORD := 65535; d : DWORD; END_VAR", "d := w + 1; r := d;", 65536),
+    ("VAR u : USINT; END_VAR", "r := BOOL_TO_LINT(u - 1 <> 255);", 1),
+    ("VAR u : USINT; END_VAR", "r := BOOL_TO_LINT(u - 1 < 0);", 1),
+    ("VAR u : USINT; END_VAR", "u := u - 1; r := u;", 255),
+    ("VAR i : INT := 32767; END_VAR", "r := USINT_TO_LINT(INT_TO_USINT(i + 1));", 0),
+    ("VAR s : SINT := -128; END_VAR", "s := SHR(s, 1); r := s;", -64),
+    ("VAR s : SINT := -128; END_VAR", "r := SHR(s, 9);", -1),
+    ("VAR b : BYTE := 200; END_VAR", "r := SHL(b + b, 1);", 0x20),
+    ("VAR b : BYTE := 16#0F; END_VAR", "r := NOT b;", 0xF0),
+    ("VAR a : ULINT := 0; END_VAR", "r := ULINT_TO_LINT(a - 1);", -1),
+    ("VAR a : UDINT := 4294967295; END_VAR", "r := MAX(a + 1, 5);", 5),
+])
+def test_intermediates_are_64_bit_and_narrowed_on_store(decls: str, body: str,
+                                                         value: int) -> None:
+    assert _r(decls, body) == value
+
+
+def test_mux_and_sel_of_arrays_nested_struct_initialisers_function_statements() -> None:
+    decls = ("VAR a : ARRAY[0..2] OF DINT := [1, 2, 3]; b : ARRAY[0..2] OF DINT := [4, 5, 6];"
+             " c : ARRAY[0..2] OF DINT; END_VAR")
+    assert _r(decls, "c := MUX(1, a, b); r := c[2];") == 6
+    assert _r(decls, "c := SEL(FALSE, a, b); r := c[2];") == 3
+    lib = compile_text("""
+TYPE P : STRUCT x : INT; y : INT; END_STRUCT END_TYPE
+TYPE Q : STRUCT p : P; z : INT; END_STRUCT END_TYPE
+FUNCTION F_Fill : BOOL
+VAR_IN_OUT a : ARRAY[0..2] OF INT; END_VAR
+a[1] := 42;
+F_Fill := TRUE;
+END_FUNCTION
+FUNCTION_BLOCK FB_T
+VAR q : Q := (p := (x := 1, y := 2), z := 3); arr : ARRAY[0..2] OF INT; END_VAR
+VAR_OUTPUT r : LINT; END_VAR
+F_Fill(arr);
+r := q.p.x * 1000 + q.p.y * 100 + q.z * 10 + arr[1];
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 1000 + 200 + 30 + 42
+
+
+_BROKEN = """\
+(* A comment whose lines look like POU starts:
+FUNCTION F_Old : INT
+FUNCTION_BLOCK FB_Old
+*)
+FUNCTION_BLOCK FB_Broken
+VAR x : INT; END_VAR
+x := ;
+END_FUNCTION_BLOCK
+"""
+_GOOD = """\
+FUNCTION_BLOCK FB_Good
+VAR_OUTPUT y : INT; END_VAR
+y := 1;
+END_FUNCTION_BLOCK
+"""
+
+
+def test_a_file_that_does_not_parse_gives_file_line_errors_and_others_compile(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PLC_ST_CACHE", "")
+    broken = tmp_path / "broken.st"
+    good = tmp_path / "good.st"
+    broken.write_text(_BROKEN)
+    good.write_text(_GOOD)
+    diag = StDiagnostics()
+    sources = [read_source(broken, diag), read_source(good, diag)]
+    with pytest.raises(StCompileError):
+        compile_sources(sources, diag)
+    messages = [str(i) for i in diag.issues]
+    assert messages and all(m.startswith(f"{broken}:7:") for m in messages), messages
+    lib = compile_sources(sources, StDiagnostics(), partial=True)
+    assert "FB_GOOD" in {k.upper() for k in lib.pou_sources}
+
+
+def test_comment_masking_keeps_lines_and_blanks_comments_pragmas_and_strings() -> None:
+    text = "a (* b (* c *) FUNCTION\n *) d // FUNCTION\n{x} 'FUNCTION' e"
+    masked = mask_comments(text)
+    assert len(masked) == len(text) and masked.count("\n") == 2
+    assert "FUNCTION" not in masked and masked.split() == ["a", "d", "e"]
