@@ -27,11 +27,36 @@ def f32(value: float) -> float:
         return math.copysign(math.inf, value)
 
 
+def int_to_f32(value: int) -> float:
+    """The float32 nearest to an integer (ties to even), rounded once.
+
+    ``f32(float(value))`` rounds twice for ``|value| > 2**53``: to a double, then to a
+    float32. Here the value is cut to 30 significant bits with a sticky bit for what
+    was cut; that is exact in a double and rounds to the same float32 as the integer.
+    """
+    a = abs(value)
+    if a <= 1 << 53:
+        return f32(float(value))
+    shift = a.bit_length() - 30
+    m = a >> shift
+    if a & ((1 << shift) - 1):
+        m |= 1
+    return f32(math.copysign(math.ldexp(float(m), shift), value))
+
+
 def round_half_away(value: float) -> int:
-    """Nearest integer, halves away from zero (REAL_TO_INT as CODESYS and TwinCAT do)."""
+    """Nearest integer, halves away from zero (REAL_TO_INT as CODESYS and TwinCAT do).
+
+    Exact: ``floor(x + 0.5)`` would round 0.49999999999999994 up and 2**52 + 1 to
+    2**52 + 2 (the sum is rounded to a double first); ``x - floor(x)`` is exact.
+    """
     if not math.isfinite(value):
         return 0
-    return math.floor(abs(value) + 0.5) * (1 if value >= 0 else -1)
+    a = abs(value)
+    whole = math.floor(a)
+    if a - whole >= 0.5:
+        whole += 1
+    return whole if value >= 0 else -whole
 
 
 def real_to_int(value: float, bits: int, signed: bool) -> int:

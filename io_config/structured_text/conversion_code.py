@@ -78,9 +78,18 @@ def convert_code(code: str, src: StType, dst: StType, const: object = None,
     if dst.name == "REAL":
         if src.name == "REAL":
             return code
-        if const is not None and isinstance(const, (int, float)):
-            from function_blocks.st_runtime.conversions import f32
-            return repr(f32(float(const)))
+        from function_blocks.st_runtime.conversions import f32, int_to_f32
+        if isinstance(const, int) and not isinstance(const, bool):
+            return repr(int_to_f32(const))
+        if const is not None and isinstance(const, float):
+            return repr(f32(const))
+        if src.is_int:
+            lo, hi = rng or type_range(src)
+            if max(-lo, hi) <= 1 << 24:
+                return f"float({code})"  # exact in a float32
+            if max(-lo, hi) <= 1 << 53:
+                return f"_rt_f32({code})"  # exact in a double: rounded once
+            return f"_rt_int_to_f32({code})"
         return f"_rt_f32({code})"
     if dst.name in ("LREAL", "ANY_REAL"):
         if src.is_int:

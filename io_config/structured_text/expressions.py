@@ -466,12 +466,13 @@ class ExpressionCompiler:
             raise self.ctx.error(f"type mismatch: MOD needs integers, found {ta} and {tb}",
                                  node)
         t = _real_result(ta, tb)
-        ca = a.code if ta.is_real else f"float({a.code})"
-        code = f"({ca} {op} {b.code})"
+        # Each operand is first converted to the result's type (an integer or a literal
+        # in a REAL operation becomes a REAL), then the operation is rounded once.
+        ca, cb = _real_operand(a, t), _real_operand(b, t)
+        code = f"({ca} {op} {cb})"
         if a.const is not None and b.const is not None and not (op == "/" and b.const == 0):
-            fx, fy = float(a.const), float(b.const)
-            folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy,
-                      "/": fx / fy if fy else 0.0}[op]
+            fx, fy = float(eval(ca, {})), float(eval(cb, {}))  # reprs of two numbers
+            folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy, "/": fx / fy}[op]
             if t.name == "REAL":
                 from function_blocks.st_runtime.conversions import f32
                 folded = f32(folded)
@@ -561,6 +562,18 @@ class ExpressionCompiler:
         if sig.result is None:
             return Expr(f"{sig.py_name}({joined})", BOOL)
         return Expr(f"{sig.py_name}({joined})", sig.result)
+
+
+def _real_operand(e: Expr, t: Elementary) -> str:
+    """Code of operand ``e`` converted to ``t``, the REAL, LREAL or ANY_REAL type of the
+    operation it is an operand of."""
+    src = e.type
+    assert isinstance(src, Elementary)
+    if t.name == "REAL":
+        return convert_code(e.code, src, t, e.const, e.int_range() if src.is_int else None)
+    if src.is_int:
+        return repr(float(e.const)) if e.const is not None else f"float({e.code})"
+    return e.code
 
 
 def _scalar_of_numpy(code: str, t: StType) -> str:

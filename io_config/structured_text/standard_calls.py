@@ -65,6 +65,15 @@ class StandardCalls:
                 conv.group(1) is None or conv.group(1) in ELEMENTARY_NAMES
                 or conv.group(1) == "TRUNC"):
             args = self._args(key, node, 1)
+            src_name = conv.group(1)
+            if src_name in ELEMENTARY_NAMES and Elementary(src_name).is_int and isinstance(
+                    args[0].type, Elementary) and args[0].type.is_int:
+                # INT_TO_DINT has an INT input: a 64-bit intermediate is narrowed there.
+                from io_config.structured_text.expressions import Expr
+                src_t = Elementary(src_name)
+                arg = args[0]
+                args[0] = Expr(self.exprs.convert(arg, src_t, node, f"input of {key}"),
+                               src_t, const=_wrapped_const(arg.const, src_t))
             return self._convert(args[0], Elementary(conv.group(2)), node,
                                  trunc=conv.group(1) == "TRUNC")
         if key.startswith("TRUNC_") and key[6:] in ELEMENTARY_NAMES:
@@ -138,6 +147,8 @@ class StandardCalls:
             if src.is_string:
                 return Expr(f"_rt_string_to_int({c}, {dst.bits}, {dst.signed})", dst)
         if dst.is_real:
+            if src.is_int:
+                return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_time:
                 code = f"({c} * 1000.0)"  # milliseconds, not rounded: TIME is float s
             elif src.is_bool:
@@ -279,7 +290,8 @@ class StandardCalls:
             raise self.ctx.error(f"type mismatch: SEL's G must be BOOL, found {g.type}", node)
         t = self._common([a, b], node, "SEL")
         ca, cb = self._typed([a, b], t, node, "SEL")
-        return Expr(f"({cb} if {g.code} else {ca})", t)
+        # Both inputs are evaluated, as the arguments of any function call are.
+        return Expr(f"(({ca}, {cb})[{g.code}])", t)
 
     def _f_MUX(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -389,11 +401,20 @@ class StandardCalls:
         return Expr("(" + " + ".join(a.code for a in args) + ")", STRING_VALUE)
 
 
+def _wrapped_const(value: Any, t: Elementary) -> int | None:
+    """A constant integer narrowed to ``t`` (None when it is not one)."""
+    if not isinstance(value, int) or isinstance(value, bool):
+        return None
+    from function_blocks.st_runtime.integers import wrap
+    return wrap(value, t.bits, t.signed)
+
+
 #: Names bound in every generated module for the helpers above.
 RUNTIME_IMPORTS = """\
 import math as _math
 from function_blocks.st_runtime.conversions import (
-    bool_to_string as _rt_bool_to_string, f32 as _rt_f32, ms_to_time as _rt_ms_to_time,
+    bool_to_string as _rt_bool_to_string, f32 as _rt_f32, int_to_f32 as _rt_int_to_f32,
+    ms_to_time as _rt_ms_to_time,
     real_to_int as _rt_real_to_int, real_to_string as _rt_real_to_string,
     round_half_away as _rt_round_half_away, string_to_int as _rt_string_to_int,
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
