@@ -9,11 +9,12 @@ T = TypeVar("T")
 
 
 def limit(mn: T, value: T, mx: T) -> T:
-    """``LIMIT(MN, IN, MX)``: ``IN`` clamped to ``[MN, MX]``."""
+    """``LIMIT(MN, IN, MX)``: ``IN`` clamped to ``[MN, MX]``, as the standard defines it,
+    ``MAX(MN, MIN(IN, MX))`` (so ``MN`` wins when ``MN > MX``)."""
+    if value > mx:  # type: ignore[operator]
+        value = mx
     if value < mn:  # type: ignore[operator]
         return mn
-    if value > mx:  # type: ignore[operator]
-        return mx
     return value
 
 

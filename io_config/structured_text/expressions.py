@@ -424,6 +424,13 @@ class ExpressionCompiler:
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
         py = _COMPARE[op]
+        ta, tb = a.type, b.type
+        if isinstance(ta, Elementary) and isinstance(tb, Elementary) and ta.is_numeric and \
+                tb.is_numeric and (ta.is_real or tb.is_real):
+            # Compared as numbers of the common real type: the integer or the literal
+            # is converted first (REAL r = 0.1 compares r with REAL#0.1).
+            t = _real_result(ta, tb)
+            return Expr(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})", BOOL)
         return Expr(f"({a.code} {py} {b.code})", BOOL)
 
     def _arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:

@@ -174,6 +174,8 @@ class StatementCompiler:
             raise self.ctx.error(f"type mismatch: FOR needs an integer control variable, "
                                  f"found {ct}", st.control)
         start = self.exprs.as_type(st.from_, ct, "FOR start")
+        # The start is stored first: the end and the step may read the control variable.
+        self._store(control, start, level, st)
         end_e = self._for_bound(st.to, "FOR end")
         step_e = self._for_bound(st.step, "FOR step") if st.step is not None else None
         step_const = 1 if step_e is None else step_e.const
@@ -190,7 +192,6 @@ class StatementCompiler:
             ran = self.ctx.temp()
             cmp = "<=" if step_const > 0 else ">="
             stop = f"{end_code} + 1" if step_const > 0 else f"{end_code} - 1"
-            self.emit(level, f"{control.code} = {start}", st)
             self.emit(level, f"{ran} = {control.code} {cmp} {end_code}", st)
             self.emit(level, f"for {control.code} in range({control.code}, {stop}, {step}):",
                       st)
@@ -205,7 +206,7 @@ class StatementCompiler:
                       f"{self.exprs.convert(after, ct, st, 'FOR')}", st)
             return
         value = self.ctx.temp()
-        self.emit(level, f"{value} = {start}", st)
+        self.emit(level, f"{value} = {control.code}", st)
         if step_const is None:
             step = self.ctx.temp()
             assert step_e is not None
@@ -342,7 +343,10 @@ def store_code(target: Expr, value: str) -> str:
         bit, it = target.bit
         mask = 1 << bit
         clear = wrap_code(f"{target.code} & ~{mask}", it)
-        return f"{target.code} = ({target.code} | {mask}) if {value} else {clear}"
+        put = f"({target.code} | {mask})"
+        if it.signed and bit == it.bits - 1:
+            put = wrap_code(put, it)  # the sign bit of a SINT..LINT makes it negative
+        return f"{target.code} = {put} if {value} else {clear}"
     if isinstance(t, ArrayType):
         if not target.numpy and not (target.var and target.var.port):
             return f"{target.code}[:] = _copy.deepcopy({value})[:]"

@@ -1,0 +1,88 @@
+"""Run programs both ways, compiled by the project and evaluated by the reference, and
+compare every variable after one call."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from function_blocks.st_runtime.st_block import StRuntimeError
+from io_config.structured_text.errors import StCompileError
+from io_config.structured_text.st_library import compile_text
+from runtime.function_block import CycleContext
+from tests.st_reference.program import PRELUDE, Program, program_text
+from tests.st_reference.semantics import StError, TooLong, run
+
+_FAILED = "failed"  # the reference's outcome of a program that fails at run time
+
+
+@dataclass
+class Tally:
+    """Counts of a run of the differential test, and what disagreed."""
+
+    compared: int = 0
+    skipped: int = 0  # too long for the reference's budget
+    findings: list[str] = field(default_factory=list)
+
+
+def _same(ref: Any, got: Any) -> bool:
+    if isinstance(ref, bool) or isinstance(got, bool):
+        return isinstance(ref, bool) and isinstance(got, bool) and ref == got
+    if isinstance(ref, int):
+        return isinstance(got, int) and ref == got
+    r, g = float(ref), float(got)
+    if math.isnan(r) or math.isnan(g):
+        return math.isnan(r) and math.isnan(g)
+    return r == g and math.copysign(1.0, r) == math.copysign(1.0, g)
+
+
+def _expected(program: Program) -> dict[str, Any] | str | None:
+    """The reference's variables, ``_FAILED``, or None when it ran out of budget."""
+    try:
+        return run(program)
+    except StError:
+        return _FAILED
+    except TooLong:
+        return None
+
+
+def _check(block_cls: Any, expected: dict[str, Any] | str, text: str) -> str | None:
+    block = block_cls("t")
+    try:
+        block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    except StRuntimeError as err:
+        return None if expected == _FAILED else f"compiled failed ({err}), reference ran"
+    if not isinstance(expected, dict):
+        return "the reference failed (division by zero), the compiled program ran"
+    state = block.__dict__
+    diffs = [f"{name}: reference {ref!r}, compiled {state[f'_v_{name.upper()}']!r}"
+             for name, ref in expected.items()
+             if not _same(ref, state[f"_v_{name.upper()}"])]
+    return "; ".join(diffs) or None
+
+
+def compare_batch(programs: list[Program], tally: Tally) -> None:
+    """Compile ``programs`` as one ST file (one FUNCTION_BLOCK each: blark's parse is
+    the cost), run each block once and compare with the reference into ``tally``."""
+    cases = [(p, _expected(p)) for p in programs]
+    tally.skipped += sum(1 for _, e in cases if e is None)
+    cases = [(p, e) for p, e in cases if e is not None]
+    texts = [program_text(p, f"FB_T{i}") for i, (p, _) in enumerate(cases)]
+    try:
+        lib = compile_text(PRELUDE + "".join(texts), "diff.st")
+    except StCompileError:
+        lib = None
+    for i, (_, expected) in enumerate(cases):
+        assert expected is not None
+        tally.compared += 1
+        try:
+            cls = lib.block(f"FB_T{i}") if lib is not None else compile_text(
+                PRELUDE + texts[i], "diff.st").block(f"FB_T{i}")
+            problem = _check(cls, expected, texts[i])
+        except StCompileError as err:
+            problem = f"refused: {err}"
+        except Exception as err:  # a crash of the compiler or its code is a finding too
+            problem = f"crashed: {type(err).__name__}: {err}"
+        if problem is not None:
+            tally.findings.append(f"{problem}\n{texts[i]}")

@@ -1,0 +1,311 @@
+"""Random well-typed ST programs of the differential test.
+
+Programs mix every integer width (SINT..ULINT, BYTE..LWORD), BOOL, REAL and LREAL;
+expressions nest operators (with and without redundant parentheses), literals in every
+base and typed form, shifts, rotations, conversions and the selection functions;
+statements assign, write bits, branch and loop with any step, negative ones over
+unsigned counters included. Only what the README claims is generated.
+
+A program is built from a seed with :class:`random.Random` (uniform choices at every
+level, so programs are as deep as asked); hypothesis draws the seeds (:func:`programs`,
+reproducible with ``derandomize``), the campaign counts them.
+"""
+
+from __future__ import annotations
+
+import random
+
+from hypothesis import strategies as st
+
+from tests.st_reference.program import (
+    INT_TYPES,
+    Assign,
+    AssignBit,
+    Binary,
+    BitRead,
+    Call,
+    Exit,
+    Expr,
+    For,
+    If,
+    Lit,
+    Program,
+    Stmt,
+    Unary,
+    Var,
+)
+from tests.st_reference.semantics import ANY_INT, Evaluator
+
+INT_NAMES = tuple(INT_TYPES)
+_ARITH = ("+", "-", "*", "/", "MOD", "AND", "OR", "XOR")
+_COMPARE = ("=", "<>", "<", ">", "<=", ">=")
+_SHIFTS = ("SHL", "SHR", "ROL", "ROR")
+
+
+
+def _range(t: str) -> tuple[int, int]:
+    bits, signed = INT_TYPES[t]
+    return (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signed else (0, (1 << bits) - 1)
+
+
+def _digits(value: int, base: int, r: random.Random) -> str:
+    text = {2: f"{value:b}", 8: f"{value:o}", 16: f"{value:X}", 10: str(value)}[base]
+    if len(text) > 3 and _flag(r):
+        cut = r.randint(1, len(text) - 1)
+        text = f"{text[:cut]}_{text[cut:]}"  # IEC allows single underscores between digits
+    return text if base == 10 else f"{base}#{text}"
+
+
+def _value(r: random.Random, lo: int, hi: int) -> int:
+    """Mostly small values, some at and near the limits."""
+    kind = r.randint(0, 5)
+    if kind <= 2:
+        return r.randint(max(lo, -10), min(hi, 10))
+    if kind == 3:
+        return r.choice([lo, hi, lo + 1, hi - 1, 0])
+    return r.randint(lo, hi)
+
+
+def int_literal(r: random.Random, t: str | None = None) -> Lit:
+    """An integer literal: untyped (ANY_INT) or ``T#``, decimal or based."""
+    typed = t if t is not None else r.choice([None, None, *INT_NAMES])
+    lo, hi = _range(typed) if typed else (0, (1 << 63) - 1)
+    value = _value(r, lo, hi)
+    base = 10 if value < 0 else r.choice([10, 10, 16, 8, 2])
+    text = _digits(abs(value), base, r)
+    if value < 0:
+        text = "-" + text
+    return Lit(f"{typed}#{text}" if typed else text)
+
+
+def real_literal(r: random.Random) -> Lit:
+    """A real literal, untyped or ``REAL#`` / ``LREAL#``, in decimal or exponent form."""
+    mantissa = r.randint(-99999, 99999)
+    scale = r.randint(-3, 3)
+    exp = r.choice(["", "", "E3", "E-2", "E+18", "E10"])
+    digits = str(abs(mantissa)).rjust(4, "0")
+    text = f"{digits[:-3]}.{digits[-3:]}{exp}" if scale >= 0 else f"{abs(mantissa)}.0{exp}"
+    if mantissa < 0:
+        text = "-" + text
+    prefix = r.choice(["", "REAL#", "LREAL#"])
+    return Lit(prefix + text)
+
+
+class ProgramBuilder:
+    """Draws one program: its variables first, then statements over them."""
+
+    def __init__(self, r: random.Random) -> None:
+        self.r = r
+        count = r.randint(2, 6)
+        self.ints = [(f"v{k}", r.choice(INT_NAMES)) for k in range(count)]
+        self.loops = [(f"i{k}", r.choice(INT_NAMES)) for k in range(2)]
+        self.step_var = ("k0", r.choice(["SINT", "INT", "DINT", "LINT"]))
+        self.bools = ["b0", "b1"]
+        self.reals = [("r0", "REAL"), ("l0", "LREAL")]
+        variables: list[tuple[str, str, Lit | None]] = []
+        for n, t in [*self.ints, *self.loops, self.step_var]:
+            variables.append((n, t, int_literal(r, t) if _flag(r) else None))
+        for n in self.bools:
+            variables.append((n, "BOOL", Lit(r.choice(["TRUE", "FALSE"]))))
+        for n, t in self.reals:
+            variables.append((n, t, real_literal(r) if _flag(r) else None))
+        self.program = Program(variables, [])
+        self.typer = Evaluator(self.program)
+        self.protected: set[str] = {self.step_var[0]}  # FOR controls and the step
+
+    def type_of(self, e: Expr) -> str:
+        """Static type (the reference's rules)."""
+        return self.typer.type_of(e)
+
+    # -- expressions ------------------------------------------------------------------
+
+    def int_expr(self, depth: int) -> Expr:
+        """An integer expression."""
+        r = self.r
+        names = [n for n, _ in self.ints + self.loops]
+        if depth <= 0 or r.randint(0, 9) < 3:
+            return Var(r.choice(names)) if _flag(r) else int_literal(r)
+        kind = r.randint(0, 11)
+        if kind <= 4:
+            return Binary(r.choice(_ARITH), self.int_expr(depth - 1),
+                          self.int_expr(depth - 1), paren=_flag(r))
+        if kind == 5:
+            return Unary(r.choice(["-", "NOT"]), self.int_expr(depth - 1),
+                         paren=_flag(r))
+        if kind == 6:
+            a = self.typed_int(depth - 1)
+            bits = INT_TYPES[self.type_of(a)][0]
+            n = int_literal(r, r.choice(["USINT", "UINT"]))
+            if _flag(r):
+                n = Lit(str(r.randint(0, bits + 2)))
+            return Call(r.choice(_SHIFTS), (a, n))
+        if kind == 7:
+            e = self.int_expr(depth - 1)
+            t = self.type_of(e)
+            src = r.choice(["", t if t != ANY_INT else "", *INT_NAMES])
+            return Call(f"{src}_TO_{r.choice(INT_NAMES)}" if src else
+                        f"TO_{r.choice(INT_NAMES)}", (e,))
+        if kind == 8:
+            fn = r.choice(["MIN", "MAX", "LIMIT"])
+            count = 3 if fn == "LIMIT" else r.randint(2, 3)
+            return Call(fn, tuple(self.int_expr(depth - 1) for _ in range(count)))
+        if kind == 9:
+            if _flag(r):
+                return Call("SEL", (self.bool_expr(depth - 1), self.int_expr(depth - 1),
+                                    self.int_expr(depth - 1)))
+            count = r.randint(2, 3)
+            return Call("MUX", (Lit(str(r.randint(0, count - 1))),
+                                *(self.int_expr(depth - 1) for _ in range(count))))
+        if kind == 10 and _flag(r):
+            return Call(f"F_{r.choice(INT_NAMES)}", (self.int_expr(depth - 1),))
+        if kind == 10:
+            real = self.real_expr(depth - 1)
+            return Call(f"{self.type_of(real).replace('ANY_REAL', 'LREAL')}_TO_"
+                        f"{r.choice(INT_NAMES)}", (real,))
+        return Var(r.choice(names))
+
+    def typed_int(self, depth: int) -> Expr:
+        """An integer expression of a concrete type (a shift's input)."""
+        e = self.int_expr(depth)
+        if self.type_of(e) == ANY_INT:
+            e = Call(f"TO_{self.r.choice(INT_NAMES)}", (e,))
+        return e
+
+    def bool_expr(self, depth: int) -> Expr:
+        """A BOOL expression."""
+        r = self.r
+        if depth <= 0 or r.randint(0, 9) < 2:
+            kind = r.randint(0, 2)
+            if kind == 0:
+                return Var(r.choice(self.bools))
+            if kind == 1:
+                n, t = r.choice(self.ints)
+                return BitRead(n, r.randint(0, INT_TYPES[t][0] - 1))
+            return Lit(r.choice(["TRUE", "FALSE"]))
+        kind = r.randint(0, 6)
+        if kind <= 2:
+            return Binary(r.choice(_COMPARE), self.int_expr(depth - 1),
+                          self.int_expr(depth - 1), paren=_flag(r))
+        if kind == 3:
+            return Binary(r.choice(_COMPARE), self.real_expr(depth - 1),
+                          self.real_or_int(depth - 1), paren=_flag(r))
+        if kind == 4:
+            return Unary("NOT", self.bool_expr(depth - 1), paren=_flag(r))
+        return Binary(r.choice(["AND", "OR", "XOR", "=", "<>"]),
+                      self.bool_expr(depth - 1), self.bool_expr(depth - 1),
+                      paren=_flag(r))
+
+    def real_or_int(self, depth: int) -> Expr:
+        """A real or an integer expression (an operand of a real operation)."""
+        return self.real_expr(depth) if _flag(self.r) else self.int_expr(depth)
+
+    def real_expr(self, depth: int) -> Expr:
+        """A REAL or LREAL expression."""
+        r = self.r
+        if depth <= 0 or r.randint(0, 9) < 3:
+            if _flag(r):
+                return Var(r.choice([n for n, _ in self.reals]))
+            return real_literal(r)
+        kind = r.randint(0, 4)
+        if kind <= 1:
+            left = self.real_expr(depth - 1)
+            right = self.real_or_int(depth - 1)
+            if _flag(r):
+                left, right = right, left
+            return Binary(r.choice(["+", "-", "*", "/"]), left, right,
+                          paren=_flag(r))
+        if kind == 2:
+            return Unary("-", self.real_expr(depth - 1), paren=_flag(r))
+        if kind == 3:
+            e = self.typed_int(depth - 1)
+            return Call(f"{self.type_of(e)}_TO_{r.choice(['REAL', 'LREAL'])}",
+                        (e,))
+        e = self.real_expr(depth - 1)
+        src = self.type_of(e).replace("ANY_REAL", "LREAL")
+        return Call(f"{src}_TO_{'LREAL' if src == 'REAL' else 'REAL'}", (e,))
+
+    # -- statements --------------------------------------------------------------------
+
+    def statements(self, depth: int, in_loop: bool) -> list[Stmt]:
+        """One to four statements."""
+        out: list[Stmt] = []
+        for _ in range(self.r.randint(1, 4 if depth > 1 else 2)):
+            out.extend(self.statement(depth, in_loop))
+        return out
+
+    def statement(self, depth: int, in_loop: bool) -> list[Stmt]:
+        """A statement (two when a loop's variable step is set first)."""
+        r = self.r
+        kind = r.randint(0, 9)
+        free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
+        edepth = r.randint(0, 4)
+        if kind <= 3 and free:
+            n, _ = r.choice(free)
+            value = self.int_expr(edepth) if r.randint(0, 5) else self.real_expr(edepth)
+            return [Assign(n, value)]
+        if kind == 4:
+            n, t = r.choice(self.reals)
+            return [Assign(n, self.real_or_int(edepth))]
+        if kind == 5:
+            return [Assign(r.choice(self.bools), self.bool_expr(edepth))]
+        if kind == 6 and free:
+            n, t = r.choice(free)
+            return [AssignBit(n, r.randint(0, INT_TYPES[t][0] - 1),
+                              self.bool_expr(edepth))]
+        if kind == 7 and depth > 0:
+            return [If(self.bool_expr(edepth), tuple(self.statements(depth - 1, in_loop)),
+                       tuple(self.statements(depth - 1, in_loop))
+                       if _flag(r) else ())]
+        if kind == 8 and in_loop:
+            return [If(self.bool_expr(edepth), (Exit(),))]
+        loop = self.loop(depth) if depth > 0 else []
+        return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
+
+    def loop(self, depth: int) -> list[Stmt]:
+        """A FOR loop over a control variable no statement inside assigns."""
+        r = self.r
+        controls = [(n, t) for n, t in self.loops if n not in self.protected]
+        if not controls:
+            return []
+        n, t = r.choice(controls)
+        lo, hi = _range(t)
+
+        def bound() -> Expr:
+            if r.randint(0, 4):
+                return Lit(str(r.randint(max(lo, -8), min(hi, 12))) if _flag(
+                    r) else str(r.randint(-8, 12)))
+            return self.int_expr(2)  # any value: the evaluation budget bounds the loop
+
+        start, end = bound(), bound()
+        before: list[Stmt] = []
+        step: Expr | None = None
+        kind = r.randint(0, 3)
+        if kind == 1:
+            step = Lit(str(r.choice([1, 2, 3, -1, -2, -3])))
+        elif kind == 2:
+            step = Var(self.step_var[0])
+            before.append(Assign(self.step_var[0],
+                                 Lit(str(r.choice([1, 2, 5, -1, -2, -4])))))
+        elif kind == 3:
+            step = Binary("-", Lit("0"), Lit(str(r.randint(1, 3))))  # folded
+        self.protected.add(n)
+        body = tuple(self.statements(depth - 1, True))
+        self.protected.discard(n)
+        return [*before, For(n, start, end, step, body)]
+
+
+def program_from_seed(seed: int) -> Program:
+    """The random well-typed program of ``seed``."""
+    r = random.Random(seed)
+    builder = ProgramBuilder(r)
+    builder.program.body = builder.statements(r.randint(1, 3), False)
+    return builder.program
+
+
+def programs() -> st.SearchStrategy[Program]:
+    """Hypothesis strategy of random well-typed programs."""
+    return st.integers(0, 2**64 - 1).map(program_from_seed)
+
+
+def _flag(r: random.Random) -> bool:
+    return r.random() < 0.5

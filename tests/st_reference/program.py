@@ -1,0 +1,220 @@
+"""Programs of the differential test as a small tree, and their ST text.
+
+The tree is what the reference evaluates (:mod:`tests.st_reference.semantics`); the
+text, printed with IEC 61131-3's operator precedence (parentheses only where the tree
+needs them, plus the redundant ones a node asks for), is what the compiler gets. Nothing
+here knows a value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+#: Width and signedness of the integer types (IEC 61131-3, table 10).
+INT_TYPES: dict[str, tuple[int, bool]] = {
+    "SINT": (8, True), "INT": (16, True), "DINT": (32, True), "LINT": (64, True),
+    "USINT": (8, False), "UINT": (16, False), "UDINT": (32, False), "ULINT": (64, False),
+    "BYTE": (8, False), "WORD": (16, False), "DWORD": (32, False), "LWORD": (64, False),
+}
+REAL_TYPES = ("REAL", "LREAL")
+#: The type of an untyped integer literal: it takes the other operand's type.
+ANY_INT = "ANY_INT"
+ANY_REAL = "ANY_REAL"
+
+
+@dataclass(frozen=True)
+class Lit:
+    """A literal as written; the reference reads its value and type from the text."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class Var:
+    """A variable of the program."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Unary:
+    """``-e`` or ``NOT e``."""
+
+    op: str
+    operand: Expr
+    paren: bool = False
+
+
+@dataclass(frozen=True)
+class Binary:
+    """``a op b`` for an IEC operator (``+ - * / MOD AND OR XOR = <> < > <= >=``)."""
+
+    op: str
+    left: Expr
+    right: Expr
+    paren: bool = False
+
+
+@dataclass(frozen=True)
+class Call:
+    """A standard function: ``SHL SHR ROL ROR MIN MAX LIMIT SEL MUX`` or a conversion
+    ``S_TO_T`` / ``TO_T`` (``name`` is the whole name)."""
+
+    name: str
+    args: tuple[Expr, ...]
+
+
+@dataclass(frozen=True)
+class BitRead:
+    """``v.n``."""
+
+    var: str
+    bit: int
+
+
+Expr = Lit | Var | Unary | Binary | Call | BitRead
+
+
+@dataclass(frozen=True)
+class Assign:
+    """``v := e;``."""
+
+    var: str
+    value: Expr
+
+
+@dataclass(frozen=True)
+class AssignBit:
+    """``v.n := e;``."""
+
+    var: str
+    bit: int
+    value: Expr
+
+
+@dataclass(frozen=True)
+class If:
+    """``IF c THEN ... ELSE ... END_IF``."""
+
+    cond: Expr
+    then: tuple[Stmt, ...]
+    orelse: tuple[Stmt, ...] = ()
+
+
+@dataclass(frozen=True)
+class For:
+    """``FOR v := start TO end BY step DO ... END_FOR`` (``step`` None: no ``BY``)."""
+
+    var: str
+    start: Expr
+    end: Expr
+    step: Expr | None
+    body: tuple[Stmt, ...]
+
+
+@dataclass(frozen=True)
+class Exit:
+    """``EXIT;`` (inside a loop)."""
+
+
+Stmt = Assign | AssignBit | If | For | Exit
+
+
+@dataclass
+class Program:
+    """Variables (name, type, initial literal) and a body, one FUNCTION_BLOCK."""
+
+    variables: list[tuple[str, str, Lit | None]] = field(default_factory=list)
+    body: list[Stmt] = field(default_factory=list)
+
+    def types(self) -> dict[str, str]:
+        """Type of each variable."""
+        return {n: t for n, t, _ in self.variables}
+
+
+# -- printing ---------------------------------------------------------------------
+
+#: IEC 61131-3 operator precedence, higher binds tighter (table 71).
+PRECEDENCE = {"OR": 1, "XOR": 2, "AND": 3, "=": 4, "<>": 4, "<": 5, ">": 5, "<=": 5,
+              ">=": 5, "+": 6, "-": 6, "*": 7, "/": 7, "MOD": 7}
+_UNARY = 8
+_ATOM = 10
+
+
+def _prec(e: Expr) -> int:
+    if isinstance(e, Binary):
+        return PRECEDENCE[e.op]
+    if isinstance(e, Unary):
+        return _UNARY
+    if isinstance(e, Lit) and e.text.startswith("-"):
+        return _UNARY  # a signed literal reads as a unary minus in an operand position
+    return _ATOM
+
+
+def expr_text(e: Expr) -> str:
+    """ST text of ``e``: operands parenthesised where precedence needs it."""
+    if isinstance(e, Lit):
+        return e.text
+    if isinstance(e, Var):
+        return e.name
+    if isinstance(e, BitRead):
+        return f"{e.var}.{e.bit}"
+    if isinstance(e, Call):
+        return f"{e.name}({', '.join(expr_text(a) for a in e.args)})"
+    if isinstance(e, Unary):
+        inner = expr_text(e.operand)
+        if _prec(e.operand) <= _UNARY:
+            inner = f"({inner})"
+        text = f"-{inner}" if e.op == "-" else f"NOT {inner}"
+        return f"({text})" if e.paren else text
+    left, right = expr_text(e.left), expr_text(e.right)
+    p = PRECEDENCE[e.op]
+    if _prec(e.left) < p:
+        left = f"({left})"
+    if _prec(e.right) <= p:  # left-associative: a - (b - c) keeps its parentheses
+        right = f"({right})"
+    text = f"{left} {e.op} {right}"
+    return f"({text})" if e.paren else text
+
+
+def _stmt_lines(s: Stmt, indent: str) -> list[str]:
+    if isinstance(s, Assign):
+        return [f"{indent}{s.var} := {expr_text(s.value)};"]
+    if isinstance(s, AssignBit):
+        return [f"{indent}{s.var}.{s.bit} := {expr_text(s.value)};"]
+    if isinstance(s, Exit):
+        return [f"{indent}EXIT;"]
+    inner = indent + "    "
+    if isinstance(s, If):
+        lines = [f"{indent}IF {expr_text(s.cond)} THEN"]
+        for t in s.then:
+            lines += _stmt_lines(t, inner)
+        if s.orelse:
+            lines.append(f"{indent}ELSE")
+            for t in s.orelse:
+                lines += _stmt_lines(t, inner)
+        return [*lines, f"{indent}END_IF"]
+    by = f" BY {expr_text(s.step)}" if s.step is not None else ""
+    lines = [f"{indent}FOR {s.var} := {expr_text(s.start)} TO {expr_text(s.end)}{by} DO"]
+    for t in s.body:
+        lines += _stmt_lines(t, inner)
+    return [*lines, f"{indent}END_FOR"]
+
+
+#: Functions every program may call: ``F_T(x)`` returns its input ``x : T`` (a typed
+#: input, where a 64-bit intermediate is narrowed).
+PRELUDE = "".join(
+    f"FUNCTION F_{t} : {t}\nVAR_INPUT x : {t}; END_VAR\nF_{t} := x;\nEND_FUNCTION\n"
+    for t in INT_TYPES)
+
+
+def program_text(p: Program, name: str = "FB_T") -> str:
+    """The program as one FUNCTION_BLOCK whose state is its ``VAR`` section."""
+    lines = [f"FUNCTION_BLOCK {name}", "VAR"]
+    for n, t, init in p.variables:
+        lines.append(f"    {n} : {t}{'' if init is None else ' := ' + init.text};")
+    lines.append("END_VAR")
+    for s in p.body:
+        lines += _stmt_lines(s, "")
+    lines.append("END_FUNCTION_BLOCK")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,408 @@
+"""The reference: a slow, direct evaluator of typed ST, written from IEC 61131-3 and
+TwinCAT's register rule, sharing no code with the compiler.
+
+Rules, each implemented once below:
+
+* **Integers** are Python ints. An operation is computed exactly and wrapped to the
+  64-bit register of its static type (unsigned for ULINT/LWORD, signed otherwise), not to
+  its operands' width: TwinCAT computes in the register width. A value is narrowed to a
+  type (two's complement) only when it is stored in a variable, passed to a typed input
+  (the standard functions' inputs: MIN, MAX, LIMIT, SEL, MUX at their common type, the
+  ``IN`` of a shift at its own type, ``S`` of ``S_TO_T``) or converted (``*_TO_T``).
+* A user FUNCTION's input of type ``T`` (``F_T`` of the test's prelude) narrows too.
+* The **static type** of a binary integer operation is the wider operand's; at equal
+  width the unsigned one; an untyped literal takes the other operand's type.
+* ``/`` truncates toward zero, ``MOD`` has the dividend's sign; both fail on 0.
+* ``NOT`` and the shifts work at the width of their operand's type; ``SHR`` of a signed
+  type shifts in copies of the sign (the register holds it sign-extended).
+* **REAL** is IEEE single (numpy.float32 arithmetic), **LREAL** double; an operand is
+  converted to the operation's real type first (an integer to the nearest REAL);
+  a real stored in an integer is rounded half away from zero (0 when not finite).
+* ``FOR`` runs start, start + step, ... while not past the end (exact values: a loop
+  always ends); the control variable holds the current value narrowed, and after a
+  loop that ran out the first value past the end, narrowed.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from tests.st_reference.program import (
+    ANY_INT,
+    ANY_REAL,
+    INT_TYPES,
+    Assign,
+    AssignBit,
+    Binary,
+    BitRead,
+    Call,
+    Exit,
+    Expr,
+    For,
+    If,
+    Lit,
+    Program,
+    Stmt,
+    Unary,
+    Var,
+)
+
+Value = Any  # int, bool, np.float32 (REAL), float (LREAL)
+
+
+class StError(Exception):
+    """The program fails at run time (a division by zero)."""
+
+
+class TooLong(Exception):
+    """The program runs more loop iterations than the evaluation allows."""
+
+
+def is_int(t: str) -> bool:
+    """An integer type or an untyped integer literal."""
+    return t in INT_TYPES or t == ANY_INT
+
+
+def is_real(t: str) -> bool:
+    """REAL, LREAL or an untyped real literal."""
+    return t in ("REAL", "LREAL", ANY_REAL)
+
+
+def narrow(value: int, t: str) -> int:
+    """``value`` as a ``t``: its low bits, two's complement for a signed ``t``."""
+    if t == ANY_INT:
+        return value
+    bits, signed = INT_TYPES[t]
+    value %= 1 << bits
+    if signed and value >= 1 << (bits - 1):
+        value -= 1 << bits
+    return value
+
+
+def register(value: int, t: str) -> int:
+    """``value`` wrapped to the 64-bit register an intermediate of type ``t`` uses."""
+    unsigned = t in INT_TYPES and INT_TYPES[t] == (64, False)
+    return narrow(value, "ULINT" if unsigned else "LINT")
+
+
+def int_result_type(a: str, b: str) -> str:
+    """Static type of a binary integer operation."""
+    if a == ANY_INT:
+        return b
+    if b == ANY_INT:
+        return a
+    (wa, sa), (wb, sb) = INT_TYPES[a], INT_TYPES[b]
+    if wa != wb:
+        return a if wa > wb else b
+    return b if sa and not sb else a
+
+
+def nearest_real(x: int | Fraction) -> np.float32:
+    """The float32 nearest to the exact number ``x`` (ties to an even significand),
+    chosen among the neighbours of a first guess by comparing exact fractions: no
+    conversion rounds twice here. (Only used below 2**64: no overflow.)"""
+    exact = Fraction(x)
+    with np.errstate(all="ignore"):
+        guess = np.float32(float(exact))
+    candidates = [np.nextafter(guess, np.float32(-np.inf)), guess,
+                  np.nextafter(guess, np.float32(np.inf))]
+    best = min(candidates, key=lambda c: (abs(Fraction(float(c)) - exact),
+                                          int(np.float32(c).view(np.uint32)) & 1))
+    return np.float32(best)
+
+
+def literal(text: str) -> tuple[Value, str]:
+    """Value and type of an ST literal, read from its text (IEC 61131-3 6.3.3):
+    ``[TYPE#][sign]digits``, ``[TYPE#]base#digits`` with ``_`` separators, reals,
+    ``TRUE``/``FALSE``. Untyped integers are ANY_INT, untyped reals ANY_REAL (a double)."""
+    if text.upper() in ("TRUE", "FALSE"):
+        return text.upper() == "TRUE", "BOOL"
+    t = ""
+    body = text
+    head, sep, rest = text.partition("#")
+    if sep and not head.isdigit():
+        t, body = head.upper(), rest
+    body = body.replace("_", "")
+    if "." in body or ("E" in body.upper() and "#" not in body):
+        if t == "REAL":
+            return nearest_real(Fraction(body)), "REAL"
+        return float(body), t or ANY_REAL
+    base, sep, digits = body.partition("#")
+    value = int(digits, int(base)) if sep else int(body, 10)
+    return value, t or ANY_INT
+
+
+def real_to_int(x: float, t: str) -> int:
+    """A real stored in an integer type: rounded half away from zero, narrowed."""
+    if not math.isfinite(float(x)):
+        return 0
+    exact = Fraction(float(x))
+    whole = math.floor(abs(exact))
+    if abs(exact) - whole >= Fraction(1, 2):
+        whole += 1
+    return narrow(whole if exact >= 0 else -whole, t)
+
+
+def to_type(value: Value, src: str, dst: str) -> Value:
+    """``value`` of static type ``src`` stored as / passed as / converted to ``dst``."""
+    if dst == "BOOL":
+        return bool(value) if src == "BOOL" else value != 0
+    if is_int(dst):
+        if is_int(src):
+            return narrow(int(value), dst)
+        if src == "BOOL":
+            return int(value)
+        return real_to_int(value, dst)
+    if dst == "REAL":
+        if is_int(src) or src == "BOOL":
+            return nearest_real(int(value))
+        return np.float32(value)  # a double to single: numpy rounds to nearest
+    if dst in ("LREAL", ANY_REAL):
+        if is_int(src) or src == "BOOL":
+            return float(int(value))  # Python rounds an int to the nearest double
+        return float(value)
+    raise TypeError(f"no conversion {src} -> {dst}")
+
+
+class Evaluator:
+    """Runs one :class:`Program` on its variables."""
+
+    def __init__(self, program: Program, budget: int = 5000) -> None:
+        self.types = program.types()
+        self.values: dict[str, Value] = {}
+        self.budget = budget
+        for name, t, init in program.variables:
+            if init is None:
+                self.values[name] = to_type(0, ANY_INT, t) if t != "BOOL" else False
+            else:
+                self.values[name] = to_type(*literal(init.text), t)
+        self.body = program.body
+
+    def run(self) -> dict[str, Value]:
+        """The variables after the body ran once."""
+        self.block(self.body)
+        return self.values
+
+    # -- types --------------------------------------------------------------------
+
+    def type_of(self, e: Expr) -> str:
+        """Static type of ``e``."""
+        if isinstance(e, Lit):
+            return literal(e.text)[1]
+        if isinstance(e, Var):
+            return self.types[e.name]
+        if isinstance(e, BitRead):
+            return "BOOL"
+        if isinstance(e, Unary):
+            return self.type_of(e.operand)
+        if isinstance(e, Binary):
+            if e.op in ("=", "<>", "<", ">", "<=", ">="):
+                return "BOOL"
+            return self._common(self.type_of(e.left), self.type_of(e.right))
+        return self._call_type(e)
+
+    def _common(self, a: str, b: str) -> str:
+        if a == "BOOL" and b == "BOOL":
+            return "BOOL"
+        if is_int(a) and is_int(b):
+            return int_result_type(a, b)
+        if "LREAL" in (a, b):
+            return "LREAL"
+        if "REAL" in (a, b):
+            return "REAL"
+        return ANY_REAL
+
+    def _call_type(self, e: Call) -> str:
+        name = e.name
+        if "TO_" in name:
+            return name.split("TO_")[-1]
+        if name in ("SHL", "SHR", "ROL", "ROR"):
+            return self.type_of(e.args[0])
+        if name.startswith("F_"):
+            return name[2:]
+        inputs = {"SEL": e.args[1:], "MUX": e.args[1:]}.get(name, e.args)
+        t = self.type_of(inputs[0])
+        for a in inputs[1:]:
+            t = self._common(t, self.type_of(a))
+        return t
+
+    # -- expressions --------------------------------------------------------------------
+
+    def eval(self, e: Expr) -> Value:
+        """The value of ``e`` (an integer unnarrowed: a 64-bit intermediate)."""
+        if isinstance(e, Lit):
+            return literal(e.text)[0]
+        if isinstance(e, Var):
+            return self.values[e.name]
+        if isinstance(e, BitRead):
+            t = self.types[e.var]
+            pattern = self.values[e.var] % (1 << INT_TYPES[t][0])
+            return (pattern >> e.bit) & 1 == 1
+        if isinstance(e, Unary):
+            return self._unary(e)
+        if isinstance(e, Binary):
+            return self._binary(e)
+        return self._call(e)
+
+    def _unary(self, e: Unary) -> Value:
+        t = self.type_of(e.operand)
+        v = self.eval(e.operand)
+        if e.op == "NOT":
+            if t == "BOOL":
+                return not v
+            v = narrow(v, t)
+            if t == ANY_INT or INT_TYPES[t][1]:
+                return -v - 1
+            return (1 << INT_TYPES[t][0]) - 1 - v
+        if is_int(t):
+            return register(-v, t)
+        return -v
+
+    def _binary(self, e: Binary) -> Value:
+        ta, tb = self.type_of(e.left), self.type_of(e.right)
+        a, b = self.eval(e.left), self.eval(e.right)
+        op = e.op
+        if ta == "BOOL" and tb == "BOOL":
+            return {"AND": a and b, "OR": a or b, "XOR": a != b, "=": a == b,
+                    "<>": a != b}[op]
+        if is_int(ta) and is_int(tb):
+            if op in ("=", "<>", "<", ">", "<=", ">="):
+                return _compare(op, a, b)
+            t = int_result_type(ta, tb)
+            if op in ("/", "MOD") and b == 0:
+                raise StError("division by zero")
+            exact = {
+                "+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
+                "/": lambda: _trunc_div(a, b), "MOD": lambda: a - b * _trunc_div(a, b),
+                "AND": lambda: a & b, "OR": lambda: a | b, "XOR": lambda: a ^ b,
+            }[op]()
+            return register(exact, t)
+        # Reals: both operands converted to the operation's real type first.
+        rt = self._common(ta, tb)
+        x, y = to_type(a, ta, rt), to_type(b, tb, rt)
+        if op in ("=", "<>", "<", ">", "<=", ">="):
+            return _compare(op, x, y)
+        if op == "/" and y == 0:
+            raise StError("division by zero")
+        with np.errstate(all="ignore"):
+            return {"+": lambda: x + y, "-": lambda: x - y, "*": lambda: x * y,
+                    "/": lambda: x / y}[op]()
+
+    def _call(self, e: Call) -> Value:
+        name = e.name
+        args = [self.eval(a) for a in e.args]  # a function evaluates all its inputs
+        types = [self.type_of(a) for a in e.args]
+        if "TO_" in name:
+            src, dst = name.split("TO_")[0].rstrip("_"), name.split("TO_")[-1]
+            v, t = args[0], types[0]
+            if src and is_int(src) and is_int(t):
+                v, t = narrow(v, src), src  # the function's input is a ``src``
+            return to_type(v, t, dst)
+        if name.startswith("F_"):  # the identity function of the prelude: a typed input
+            return to_type(args[0], types[0], name[2:])
+        if name in ("SHL", "SHR", "ROL", "ROR"):
+            t = types[0]
+            bits = INT_TYPES[t][0]
+            v, n = narrow(args[0], t), args[1]
+            if name == "SHL":
+                return narrow(v << n, t)
+            if name == "SHR":
+                return v >> n  # Python's >> keeps the sign: the arithmetic shift
+            n %= bits
+            pattern = v % (1 << bits)
+            rotated = (pattern << n | pattern >> (bits - n)) if name == "ROL" else (
+                pattern >> n | pattern << (bits - n))
+            return narrow(rotated, t)
+        t = self._call_type(e)
+        if name in ("SEL", "MUX"):
+            k = int(args[0])
+            inputs = [to_type(v, s, t) for v, s in zip(args[1:], types[1:], strict=True)]
+            if not 0 <= k < len(inputs):
+                raise StError("MUX selector out of range")
+            return inputs[k]
+        vals = [to_type(v, s, t) for v, s in zip(args, types, strict=True)]
+        if name == "MIN":
+            return min(vals)
+        if name == "MAX":
+            return max(vals)
+        mn, x, mx = vals  # LIMIT(MN, IN, MX) = MAX(MN, MIN(IN, MX))
+        return max(mn, min(x, mx))
+
+    # -- statements ------------------------------------------------------------------
+
+    def block(self, stmts: list[Stmt] | tuple[Stmt, ...]) -> None:
+        """Run statements in order."""
+        for s in stmts:
+            self.statement(s)
+
+    def store(self, name: str, value: Value, src: str) -> None:
+        """Assignment: the value narrowed / converted to the variable's type."""
+        self.values[name] = to_type(value, src, self.types[name])
+
+    def statement(self, s: Stmt) -> None:
+        """Run one statement."""
+        if isinstance(s, Assign):
+            self.store(s.var, self.eval(s.value), self.type_of(s.value))
+        elif isinstance(s, AssignBit):
+            t = self.types[s.var]
+            bits = INT_TYPES[t][0]
+            pattern = self.values[s.var] % (1 << bits)
+            if self.eval(s.value):
+                pattern |= 1 << s.bit
+            else:
+                pattern &= ~(1 << s.bit)
+            self.values[s.var] = narrow(pattern, t)
+        elif isinstance(s, If):
+            self.block(s.then if self.eval(s.cond) else s.orelse)
+        elif isinstance(s, Exit):
+            raise _ExitLoop
+        else:
+            self._for(s)
+
+    def _for(self, s: For) -> None:
+        self.store(s.var, self.eval(s.start), self.type_of(s.start))
+        current = self.values[s.var]
+        end = self.eval(s.end)
+        step = 1 if s.step is None else self.eval(s.step)
+        while (step > 0 and current <= end) or (step < 0 and current >= end):
+            self.budget -= 1
+            if self.budget < 0:
+                raise TooLong
+            self.values[s.var] = narrow(current, self.types[s.var])
+            current += step
+            try:
+                self.block(s.body)
+            except _ExitLoop:
+                return
+        self.values[s.var] = narrow(current, self.types[s.var])
+
+
+class _ExitLoop(Exception):
+    """EXIT: leaves the innermost loop."""
+
+
+def _trunc_div(a: int, b: int) -> int:
+    q = abs(a) // abs(b)
+    return q if (a >= 0) == (b >= 0) else -q
+
+
+def _compare(op: str, a: Value, b: Value) -> bool:
+    return bool({"=": a == b, "<>": a != b, "<": a < b, ">": a > b, "<=": a <= b,
+                 ">=": a >= b}[op])
+
+
+def run(program: Program, budget: int = 5000) -> dict[str, Value]:
+    """The variables of ``program`` after one run.
+
+    Raises
+    ------
+    StError
+        When the program fails (division by zero, MUX selector out of range).
+    TooLong
+        When its loops run more than ``budget`` iterations together.
+    """
+    return Evaluator(program, budget).run()
