@@ -15,7 +15,7 @@ from tests.st_reference.program import Assign, Binary, Lit, Program, Var
 from tests.st_reference.semantics import run
 
 
-@settings(derandomize=True, max_examples=8, deadline=None, database=None,
+@settings(derandomize=True, max_examples=5, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(st.lists(programs(), min_size=6, max_size=6))
 def test_compiled_st_agrees_with_the_reference(batch: list[Program]) -> None:

@@ -200,8 +200,13 @@ class StatementCompiler:
             self.loops.pop()
             self.emit(level, "else:", st)
             self.emit(level + 1, f"if {ran}:", st)
+            # The last value is between the type's limit and the end: one step past it
+            # needs the wrap only where it can leave the type (``FOR i := 0 TO 255``).
+            t_lo, t_hi = ir.type_range(ct)
+            e_lo, e_hi = end_e.int_range()
+            last = (t_lo, e_hi) if step_const > 0 else (e_lo, t_hi)
             after = Expr(f"({control.code} + {step})", ct,
-                         range=ir.add(ir.type_range(ct), (step_const, step_const)))
+                         range=ir.add(last, (step_const, step_const)))
             self.emit(level + 2, f"{control.code} = "
                       f"{self.exprs.convert(after, ct, st, 'FOR')}", st)
             return

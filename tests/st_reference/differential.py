@@ -8,13 +8,23 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from function_blocks.st_runtime.st_block import StRuntimeError
-from io_config.structured_text.errors import StCompileError
-from io_config.structured_text.st_library import compile_text
+from io_config.structured_text.errors import StCompileError, StDiagnostics
+from io_config.structured_text.source import StSource, read_source
+from io_config.structured_text.st_library import StLibrary, compile_sources
 from runtime.function_block import CycleContext
 from tests.st_reference.program import PRELUDE, Program, program_text
 from tests.st_reference.semantics import StError, TooLong, run
 
 _FAILED = "failed"  # the reference's outcome of a program that fails at run time
+_prelude: list[StSource] = []
+
+
+def _compile(text: str) -> StLibrary:
+    """``text`` compiled with the prelude's functions (parsed once: parses cost)."""
+    if not _prelude:
+        _prelude.append(read_source("prelude.st", StDiagnostics(), text=PRELUDE))
+    diag = StDiagnostics()
+    return compile_sources([_prelude[0], read_source("diff.st", diag, text=text)], diag)
 
 
 @dataclass
@@ -70,15 +80,14 @@ def compare_batch(programs: list[Program], tally: Tally) -> None:
     cases = [(p, e) for p, e in cases if e is not None]
     texts = [program_text(p, f"FB_T{i}") for i, (p, _) in enumerate(cases)]
     try:
-        lib = compile_text(PRELUDE + "".join(texts), "diff.st")
+        lib = _compile("".join(texts))
     except StCompileError:
         lib = None
     for i, (_, expected) in enumerate(cases):
         assert expected is not None
         tally.compared += 1
         try:
-            cls = lib.block(f"FB_T{i}") if lib is not None else compile_text(
-                PRELUDE + texts[i], "diff.st").block(f"FB_T{i}")
+            cls = (lib or _compile(texts[i])).block(f"FB_T{i}")
             problem = _check(cls, expected, texts[i])
         except StCompileError as err:
             problem = f"refused: {err}"

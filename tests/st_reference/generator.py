@@ -33,6 +33,7 @@ from tests.st_reference.program import (
     Stmt,
     Unary,
     Var,
+    names_used,
 )
 from tests.st_reference.semantics import ANY_INT, Evaluator
 
@@ -298,8 +299,11 @@ def program_from_seed(seed: int) -> Program:
     """The random well-typed program of ``seed``."""
     r = random.Random(seed)
     builder = ProgramBuilder(r)
-    builder.program.body = builder.statements(r.randint(1, 3), False)
-    return builder.program
+    program = builder.program
+    program.body = builder.statements(r.randint(1, 3), False)
+    used = names_used(program.body)  # fewer characters for blark to parse
+    program.variables = [v for v in program.variables if v[0] in used]
+    return program
 
 
 def programs() -> st.SearchStrategy[Program]:

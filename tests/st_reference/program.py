@@ -132,6 +132,40 @@ class Program:
         return {n: t for n, t, _ in self.variables}
 
 
+def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
+    """Every variable the statements read or write."""
+    out: set[str] = set()
+
+    def expr(e: Expr | None) -> None:
+        if isinstance(e, Var):
+            out.add(e.name)
+        elif isinstance(e, BitRead):
+            out.add(e.var)
+        elif isinstance(e, Unary):
+            expr(e.operand)
+        elif isinstance(e, Binary):
+            expr(e.left)
+            expr(e.right)
+        elif isinstance(e, Call):
+            for a in e.args:
+                expr(a)
+
+    for s in stmts:
+        if isinstance(s, (Assign, AssignBit)):
+            out.add(s.var)
+            expr(s.value)
+        elif isinstance(s, If):
+            expr(s.cond)
+            out |= names_used(s.then) | names_used(s.orelse)
+        elif isinstance(s, For):
+            out.add(s.var)
+            expr(s.start)
+            expr(s.end)
+            expr(s.step)
+            out |= names_used(s.body)
+    return out
+
+
 # -- printing ---------------------------------------------------------------------
 
 #: IEC 61131-3 operator precedence, higher binds tighter (table 71).
@@ -160,7 +194,7 @@ def expr_text(e: Expr) -> str:
     if isinstance(e, BitRead):
         return f"{e.var}.{e.bit}"
     if isinstance(e, Call):
-        return f"{e.name}({', '.join(expr_text(a) for a in e.args)})"
+        return f"{e.name}({','.join(expr_text(a) for a in e.args)})"
     if isinstance(e, Unary):
         inner = expr_text(e.operand)
         if _prec(e.operand) <= _UNARY:
@@ -173,18 +207,19 @@ def expr_text(e: Expr) -> str:
         left = f"({left})"
     if _prec(e.right) <= p:  # left-associative: a - (b - c) keeps its parentheses
         right = f"({right})"
-    text = f"{left} {e.op} {right}"
+    # Spaces only around word operators: blark's Earley parser costs per character.
+    text = f"{left} {e.op} {right}" if e.op.isalpha() else f"{left}{e.op}{right}"
     return f"({text})" if e.paren else text
 
 
 def _stmt_lines(s: Stmt, indent: str) -> list[str]:
     if isinstance(s, Assign):
-        return [f"{indent}{s.var} := {expr_text(s.value)};"]
+        return [f"{indent}{s.var}:={expr_text(s.value)};"]
     if isinstance(s, AssignBit):
-        return [f"{indent}{s.var}.{s.bit} := {expr_text(s.value)};"]
+        return [f"{indent}{s.var}.{s.bit}:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
-    inner = indent + "    "
+    inner = indent + " "
     if isinstance(s, If):
         lines = [f"{indent}IF {expr_text(s.cond)} THEN"]
         for t in s.then:
@@ -195,7 +230,7 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
                 lines += _stmt_lines(t, inner)
         return [*lines, f"{indent}END_IF"]
     by = f" BY {expr_text(s.step)}" if s.step is not None else ""
-    lines = [f"{indent}FOR {s.var} := {expr_text(s.start)} TO {expr_text(s.end)}{by} DO"]
+    lines = [f"{indent}FOR {s.var}:={expr_text(s.start)} TO {expr_text(s.end)}{by} DO"]
     for t in s.body:
         lines += _stmt_lines(t, inner)
     return [*lines, f"{indent}END_FOR"]
@@ -212,7 +247,7 @@ def program_text(p: Program, name: str = "FB_T") -> str:
     """The program as one FUNCTION_BLOCK whose state is its ``VAR`` section."""
     lines = [f"FUNCTION_BLOCK {name}", "VAR"]
     for n, t, init in p.variables:
-        lines.append(f"    {n} : {t}{'' if init is None else ' := ' + init.text};")
+        lines.append(f"{n}:{t}{'' if init is None else ':=' + init.text};")
     lines.append("END_VAR")
     for s in p.body:
         lines += _stmt_lines(s, "")
