@@ -194,3 +194,17 @@ def test_comment_masking_keeps_lines_and_blanks_comments_pragmas_and_strings() -
     masked = mask_comments(text)
     assert len(masked) == len(text) and masked.count("\n") == 2
     assert "FUNCTION" not in masked and masked.split() == ["a", "d", "e"]
+
+
+@pytest.mark.parametrize(("expr", "value"), [
+    ("ADD(a, 2, 3)", 6), ("MUL(a, 2, 3)", 6), ("SUB(a, 3)", -2), ("DIV(7, a + 1)", 3),
+    ("BOOL_TO_LINT(GT(3, a, 0))", 1), ("BOOL_TO_LINT(GT(3, a, 1))", 0),
+    ("BOOL_TO_LINT(EQ(a, 1))", 1), ("BOOL_TO_LINT(NE(a, 1))", 0),
+    ("ADD(USINT#255, a)", 256)])
+def test_the_operators_as_functions(expr: str, value: int) -> None:
+    assert _r("VAR a : INT := 1; END_VAR", f"r := {expr};") == value
+
+
+def test_operator_functions_refuse_with_the_reason() -> None:
+    with pytest.raises(StCompileError, match=r"test.st:\d+:\d+: SUB takes 2 inputs"):
+        _r("VAR a : INT; END_VAR", "r := SUB(a, 1, 2);")

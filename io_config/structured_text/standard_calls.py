@@ -4,6 +4,7 @@ selection (MIN, MAX, LIMIT, SEL, MUX), bit shifts and rotations, strings."""
 
 from __future__ import annotations
 
+import itertools
 import re
 from typing import TYPE_CHECKING, Any
 
@@ -40,9 +41,16 @@ _REAL_FUNCS = {
     "SIN": "_math.sin", "COS": "_math.cos", "TAN": "_math.tan", "ASIN": "_rt_asin",
     "ACOS": "_rt_acos", "ATAN": "_math.atan",
 }
+#: The arithmetic operators as functions (IEC 61131-3 tables 29, 30): ADD and MUL take
+#: two or more inputs, SUB and DIV two.
+_OPERATOR_FUNCTIONS = {"ADD": "+", "MUL": "*", "SUB": "-", "DIV": "/"}
+#: The comparisons as functions: GT(a, b, c) is a > b AND b > c; NE takes two inputs.
+_COMPARISON_FUNCTIONS = {"GT": ">", "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<",
+                         "NE": "<>"}
 #: Names the compiler provides, for "unknown function" checks and the README.
 STANDARD_FUNCTIONS = frozenset([
-    *_REAL_FUNCS, "ABS", "EXPT", "ATAN2", "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
+    *_REAL_FUNCS, *_OPERATOR_FUNCTIONS, *_COMPARISON_FUNCTIONS, "ABS", "EXPT", "ATAN2",
+    "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
     "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
     "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME", "TIME",
     "PLC_CYCLE_TIME",
@@ -79,6 +87,8 @@ class StandardCalls:
         if key.startswith("TRUNC_") and key[6:] in ELEMENTARY_NAMES:
             args = self._args(key, node, 1)
             return self._convert(args[0], Elementary(key[6:]), node, trunc=True)
+        if key in _OPERATOR_FUNCTIONS or key in _COMPARISON_FUNCTIONS:
+            return self._operator_function(key, node)
         handler = getattr(self, f"_f_{key}", None)
         if handler is None:
             if key in _REAL_FUNCS:
@@ -121,6 +131,29 @@ class StandardCalls:
         if not (isinstance(t, Elementary) and t.is_numeric):
             raise self.ctx.error(f"type mismatch: {what} needs a number, found {t}", node)
         return t
+
+    def _operator_function(self, key: str, node: Any) -> Expr:
+        """``ADD(a, b, ...)``, ``GT(a, b, ...)``, ...: the operator applied in turn."""
+        args = self._args(key, node, None)
+        extensible = key in ("ADD", "MUL") or (key in _COMPARISON_FUNCTIONS and key != "NE")
+        if len(args) < 2 or (len(args) > 2 and not extensible):
+            raise self.ctx.error(f"{key} takes {'at least ' if extensible else ''}2 inputs, "
+                                 f"found {len(args)}", node)
+        if key in _OPERATOR_FUNCTIONS:
+            result = args[0]
+            for b in args[1:]:
+                result = self.exprs._arith(_OPERATOR_FUNCTIONS[key], result, b, node)
+            return result
+        middle = args[1:-1]
+        if any(not (a.code.isidentifier() or a.const is not None) for a in middle):
+            # The middle inputs appear in two comparisons: they must not be computed twice.
+            raise self.ctx.error(f"{key} with more than 2 inputs needs variables or "
+                                 "constants as its middle inputs", node)
+        op = _COMPARISON_FUNCTIONS[key]
+        parts = [self.exprs._compare(op, a, b, node) for a, b in itertools.pairwise(args)]
+        from io_config.structured_text.expressions import Expr
+        # ``&``, not ``and``: a function evaluates all its inputs.
+        return Expr("(" + " & ".join(p.code for p in parts) + ")", BOOL)
 
     # -- conversions -------------------------------------------------------------
 

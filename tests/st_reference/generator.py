@@ -147,8 +147,8 @@ class ProgramBuilder:
             return Call(f"{src}_TO_{r.choice(INT_NAMES)}" if src else
                         f"TO_{r.choice(INT_NAMES)}", (e,))
         if kind == 8:
-            fn = r.choice(["MIN", "MAX", "LIMIT"])
-            count = 3 if fn == "LIMIT" else r.randint(2, 3)
+            fn = r.choice(["MIN", "MAX", "LIMIT", "ADD", "MUL", "SUB", "DIV"])
+            count = 3 if fn == "LIMIT" else 2 if fn in ("SUB", "DIV") else r.randint(2, 3)
             return Call(fn, tuple(self.int_expr(depth - 1) for _ in range(count)))
         if kind == 9:
             if _flag(r):
@@ -184,9 +184,15 @@ class ProgramBuilder:
                 return BitRead(n, r.randint(0, INT_TYPES[t][0] - 1))
             return Lit(r.choice(["TRUE", "FALSE"]))
         kind = r.randint(0, 6)
-        if kind <= 2:
+        if kind <= 1:
             return Binary(r.choice(_COMPARE), self.int_expr(depth - 1),
                           self.int_expr(depth - 1), paren=_flag(r))
+        if kind == 2:
+            names = [n for n, _ in self.ints]
+            middle = tuple(Var(r.choice(names)) for _ in range(r.randint(0, 1)))
+            return Call(r.choice(["GT", "GE", "EQ", "LE", "LT", "NE"]) if not middle else
+                        r.choice(["GT", "GE", "EQ", "LE", "LT"]),
+                        (self.int_expr(depth - 1), *middle, self.int_expr(depth - 1)))
         if kind == 3:
             return Binary(r.choice(_COMPARE), self.real_expr(depth - 1),
                           self.real_or_int(depth - 1), paren=_flag(r))

@@ -218,6 +218,8 @@ class Evaluator:
 
     def _call_type(self, e: Call) -> str:
         name = e.name
+        if name in OPERATOR_FUNCTIONS:
+            return self.type_of(operator_tree(e))
         if "TO_" in name:
             return name.split("TO_")[-1]
         if name in ("SHL", "SHR", "ROL", "ROR"):
@@ -294,6 +296,8 @@ class Evaluator:
 
     def _call(self, e: Call) -> Value:
         name = e.name
+        if name in OPERATOR_FUNCTIONS:
+            return self.eval(operator_tree(e))
         args = [self.eval(a) for a in e.args]  # a function evaluates all its inputs
         types = [self.type_of(a) for a in e.args]
         if "TO_" in name:
@@ -379,6 +383,26 @@ class Evaluator:
             except _ExitLoop:
                 return
         self.values[s.var] = narrow(current, self.types[s.var])
+
+
+#: The operators as functions (IEC 61131-3 tables 29-31).
+OPERATOR_FUNCTIONS = {"ADD": "+", "MUL": "*", "SUB": "-", "DIV": "/", "GT": ">",
+                      "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<", "NE": "<>"}
+
+
+def operator_tree(e: Call) -> Expr:
+    """``ADD(a, b, c)`` as ``(a + b) + c``; ``GT(a, b, c)`` as ``a > b AND b > c``."""
+    op = OPERATOR_FUNCTIONS[e.name]
+    if op in ("+", "*", "-", "/"):
+        tree = e.args[0]
+        for a in e.args[1:]:
+            tree = Binary(op, tree, a)
+        return tree
+    pairs = [Binary(op, a, b) for a, b in zip(e.args, e.args[1:], strict=False)]
+    tree = pairs[0]
+    for p in pairs[1:]:
+        tree = Binary("AND", tree, p)
+    return tree
 
 
 class _ExitLoop(Exception):
