@@ -24,15 +24,18 @@ from tests.st_reference.program import (
     Binary,
     BitRead,
     Call,
+    Case,
     Exit,
     Expr,
     For,
     If,
     Lit,
     Program,
+    Repeat,
     Stmt,
     Unary,
     Var,
+    While,
     names_used,
 )
 from tests.st_reference.semantics import ANY_INT, Evaluator
@@ -112,7 +115,9 @@ class ProgramBuilder:
             variables.append((n, t, real_literal(r) if _flag(r) else None))
         self.program = Program(variables, [])
         self.typer = Evaluator(self.program)
-        self.protected: set[str] = {self.step_var[0]}  # FOR controls and the step
+        self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
+        variables.append((*self.counter, None))
+        self.protected: set[str] = {self.step_var[0], self.counter[0]}
 
     def type_of(self, e: Expr) -> str:
         """Static type (the reference's rules)."""
@@ -243,7 +248,7 @@ class ProgramBuilder:
     def statement(self, depth: int, in_loop: bool) -> list[Stmt]:
         """A statement (two when a loop's variable step is set first)."""
         r = self.r
-        kind = r.randint(0, 9)
+        kind = r.randint(0, 12)
         free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
         edepth = r.randint(0, 4)
         if kind <= 3 and free:
@@ -265,8 +270,38 @@ class ProgramBuilder:
                        if _flag(r) else ())]
         if kind == 8 and in_loop:
             return [If(self.bool_expr(edepth), (Exit(),))]
+        if kind == 10 and depth > 0:
+            return [self.case(depth, in_loop)]
+        if kind in (11, 12) and depth > 0 and not in_loop:
+            return self.bounded_loop(depth, kind == 11)
         loop = self.loop(depth) if depth > 0 else []
         return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
+
+    def case(self, depth: int, in_loop: bool) -> Case:
+        """A CASE over an integer expression, labels and ranges near its values."""
+        r = self.r
+        arms = []
+        for _ in range(r.randint(1, 3)):
+            labels: list[Lit | tuple[Lit, Lit]] = []
+            for _ in range(r.randint(1, 2)):
+                lo = r.randint(-3, 6)
+                labels.append(Lit(str(lo)) if lo < 0 or _flag(r) else (
+                    Lit(str(lo)), Lit(str(lo + r.randint(0, 4)))))
+            arms.append((tuple(labels), tuple(self.statements(depth - 1, in_loop))))
+        orelse = tuple(self.statements(depth - 1, in_loop)) if _flag(r) else ()
+        return Case(self.int_expr(r.randint(0, 2)), tuple(arms), orelse)
+
+    def bounded_loop(self, depth: int, while_loop: bool) -> list[Stmt]:
+        """A WHILE or REPEAT whose condition also counts ``n0`` up to a bound, so that
+        the compiled code ends even where it would disagree with the reference."""
+        r = self.r
+        n = self.counter[0]
+        bound = Binary("<" if while_loop else ">=", Var(n), Lit(str(r.randint(1, 6))))
+        cond = Binary("AND" if while_loop else "OR", self.bool_expr(r.randint(0, 2)), bound)
+        body = (Assign(n, Binary("+", Var(n), Lit("1"))),
+                *self.statements(depth - 1, True))
+        init = Assign(n, Lit("0"))
+        return [init, While(cond, body) if while_loop else Repeat(body, cond)]
 
     def loop(self, depth: int) -> list[Stmt]:
         """A FOR loop over a control variable no statement inside assigns."""

@@ -117,7 +117,32 @@ class Exit:
     """``EXIT;`` (inside a loop)."""
 
 
-Stmt = Assign | AssignBit | If | For | Exit
+@dataclass(frozen=True)
+class Case:
+    """``CASE sel OF 1, 3..5: ... ELSE ... END_CASE`` (labels: literals and ranges)."""
+
+    selector: Expr
+    arms: tuple[tuple[tuple[Lit | tuple[Lit, Lit], ...], tuple[Stmt, ...]], ...]
+    orelse: tuple[Stmt, ...] = ()
+
+
+@dataclass(frozen=True)
+class While:
+    """``WHILE c DO ... END_WHILE``."""
+
+    cond: Expr
+    body: tuple[Stmt, ...]
+
+
+@dataclass(frozen=True)
+class Repeat:
+    """``REPEAT ... UNTIL c END_REPEAT``."""
+
+    body: tuple[Stmt, ...]
+    cond: Expr
+
+
+Stmt = Assign | AssignBit | If | For | Exit | Case | While | Repeat
 
 
 @dataclass
@@ -162,6 +187,14 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
             expr(s.start)
             expr(s.end)
             expr(s.step)
+            out |= names_used(s.body)
+        elif isinstance(s, Case):
+            expr(s.selector)
+            for _, body in s.arms:
+                out |= names_used(body)
+            out |= names_used(s.orelse)
+        elif isinstance(s, (While, Repeat)):
+            expr(s.cond)
             out |= names_used(s.body)
     return out
 
@@ -229,6 +262,29 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
             for t in s.orelse:
                 lines += _stmt_lines(t, inner)
         return [*lines, f"{indent}END_IF"]
+    if isinstance(s, Case):
+        lines = [f"{indent}CASE {expr_text(s.selector)} OF"]
+        for labels, body in s.arms:
+            text = ",".join(f"{x[0].text}..{x[1].text}" if isinstance(x, tuple) else x.text
+                            for x in labels)
+            lines.append(f"{indent}{text}:")
+            for t in body:
+                lines += _stmt_lines(t, inner)
+        if s.orelse:
+            lines.append(f"{indent}ELSE")
+            for t in s.orelse:
+                lines += _stmt_lines(t, inner)
+        return [*lines, f"{indent}END_CASE"]
+    if isinstance(s, While):
+        lines = [f"{indent}WHILE {expr_text(s.cond)} DO"]
+        for t in s.body:
+            lines += _stmt_lines(t, inner)
+        return [*lines, f"{indent}END_WHILE"]
+    if isinstance(s, Repeat):
+        lines = [f"{indent}REPEAT"]
+        for t in s.body:
+            lines += _stmt_lines(t, inner)
+        return [*lines, f"{indent}UNTIL {expr_text(s.cond)}", f"{indent}END_REPEAT"]
     by = f" BY {expr_text(s.step)}" if s.step is not None else ""
     lines = [f"{indent}FOR {s.var}:={expr_text(s.start)} TO {expr_text(s.end)}{by} DO"]
     for t in s.body:

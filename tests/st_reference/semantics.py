@@ -40,15 +40,18 @@ from tests.st_reference.program import (
     Binary,
     BitRead,
     Call,
+    Case,
     Exit,
     Expr,
     For,
     If,
     Lit,
     Program,
+    Repeat,
     Stmt,
     Unary,
     Var,
+    While,
 )
 
 Value = Any  # int, bool, np.float32 (REAL), float (LREAL)
@@ -364,8 +367,42 @@ class Evaluator:
             self.block(s.then if self.eval(s.cond) else s.orelse)
         elif isinstance(s, Exit):
             raise _ExitLoop
+        elif isinstance(s, Case):
+            self._case(s)
+        elif isinstance(s, While):
+            while self.eval(s.cond):
+                if not self._iteration(s.body):
+                    break
+        elif isinstance(s, Repeat):
+            while self._iteration(s.body) and not self.eval(s.cond):
+                pass
         else:
             self._for(s)
+
+    def _iteration(self, body: tuple[Stmt, ...]) -> bool:
+        """Run a loop body once; False after EXIT."""
+        self.budget -= 1
+        if self.budget < 0:
+            raise TooLong
+        try:
+            self.block(body)
+        except _ExitLoop:
+            return False
+        return True
+
+    def _case(self, s: Case) -> None:
+        """The first arm with a label equal to the selector (or a range holding it)."""
+        v = self.eval(s.selector)
+        for labels, body in s.arms:
+            for label in labels:
+                if isinstance(label, tuple):
+                    hit = literal(label[0].text)[0] <= v <= literal(label[1].text)[0]
+                else:
+                    hit = v == literal(label.text)[0]
+                if hit:
+                    self.block(body)
+                    return
+        self.block(s.orelse)
 
     def _for(self, s: For) -> None:
         self.store(s.var, self.eval(s.start), self.type_of(s.start))
