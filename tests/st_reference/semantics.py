@@ -16,7 +16,8 @@ Rules, each implemented once below:
 * ``NOT`` and the shifts work at the width of their operand's type; ``SHR`` of a signed
   type shifts in copies of the sign (the register holds it sign-extended).
 * **REAL** is IEEE single (numpy.float32 arithmetic), **LREAL** double; an operand is
-  converted to the operation's real type first (an integer to the nearest REAL);
+  converted to the operation's real type first (an integer to the nearest REAL); an
+  untyped real literal takes the other operand's real type, LREAL beside an integer;
   a real stored in an integer is rounded half away from zero (0 when not finite).
 * ``FOR`` runs start, start + step, ... while not past the end (exact values: a loop
   always ends); the control variable holds the current value narrowed, and after a
@@ -217,6 +218,8 @@ class Evaluator:
             return "LREAL"
         if "REAL" in (a, b):
             return "REAL"
+        if (a in INT_TYPES) or (b in INT_TYPES):
+            return "LREAL"  # an untyped real literal and a typed integer: the default real
         return ANY_REAL
 
     def _call_type(self, e: Call) -> str:
