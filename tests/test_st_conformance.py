@@ -208,3 +208,44 @@ def test_the_operators_as_functions(expr: str, value: int) -> None:
 def test_operator_functions_refuse_with_the_reason() -> None:
     with pytest.raises(StCompileError, match=r"test.st:\d+:\d+: SUB takes 2 inputs"):
         _r("VAR a : INT; END_VAR", "r := SUB(a, 1, 2);")
+
+
+def test_function_outputs_and_scalar_in_outs_are_stored_after_the_call() -> None:
+    lib = compile_text("""
+FUNCTION F_Split : INT
+VAR_INPUT x : DINT; END_VAR
+VAR_OUTPUT hi, lo : INT; END_VAR
+hi := DINT_TO_INT(x / 1000);
+lo := DINT_TO_INT(x MOD 1000);
+F_Split := 1;
+END_FUNCTION
+FUNCTION F_Inc : BOOL
+VAR_IN_OUT n : INT; END_VAR
+VAR_INPUT step : INT := 1; END_VAR
+n := n + step;
+F_Inc := n > 2;
+END_FUNCTION
+FUNCTION_BLOCK FB_T
+VAR h, l, k : INT; w : WORD; END_VAR
+VAR_OUTPUT r, s : LINT; big : BOOL; END_VAR
+r := F_Split(x := 12345, hi => h, lo => l) + h;
+F_Inc(k);
+big := F_Inc(n := k, step := 2);
+s := k;
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    d = block.__dict__
+    assert (d["r"], d["_v_L"], d["s"], d["big"]) == (13, 345, 3, True)
+    with pytest.raises(StCompileError, match=r"t.st:\d+:\d+: an output or scalar VAR_IN_OUT"):
+        compile_text("""
+FUNCTION F_Inc : BOOL
+VAR_IN_OUT n : INT; END_VAR
+n := n + 1;
+END_FUNCTION
+FUNCTION_BLOCK FB_T
+VAR a : ARRAY[0..1] OF INT; END_VAR
+F_Inc(a[1]);
+END_FUNCTION_BLOCK
+""", "t.st")

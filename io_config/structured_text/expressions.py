@@ -537,10 +537,19 @@ class ExpressionCompiler:
         args: dict[str, str] = {}
         names = [n for n, _ in sig.inputs]
         types = dict(sig.inputs)
+        back_types = dict(sig.copied_back)
+        # Outputs and scalar in-outs: where they go, and whether inverted (NOT q => x).
+        stores: dict[str, tuple[Expr, bool]] = {}
         positional = 0
         for p in node.parameters:
             if isinstance(p, tf.OutputParameterAssignment):
-                raise self.ctx.error("outputs (=>) of a FUNCTION are not supported", p)
+                pname = str(p.name.name).upper() if p.name is not None else ""
+                if pname not in back_types or pname in types:
+                    raise self.ctx.error(f"{sig.name} has no output "
+                                         f"{str(getattr(p.name, 'name', ''))!r}", p)
+                if p.value is not None:
+                    stores[pname] = (self._store_target(p.value, p), bool(p.inverted))
+                continue
             if p.name is None:
                 if positional >= len(names):
                     raise self.ctx.error(f"too many arguments for {sig.name} "
@@ -551,11 +560,13 @@ class ExpressionCompiler:
                 pname = str(p.name.name).upper()
                 if pname not in types:
                     raise self.ctx.error(f"{sig.name} has no input {str(p.name.name)!r}", p)
-            if pname in sig.inouts:
+            if pname in sig.inouts and pname in back_types:
+                # A scalar VAR_IN_OUT: passed in, and its final value stored back.
+                target = self._store_target(p.value, p)
+                args[pname] = self.convert(target, types[pname], p, f"VAR_IN_OUT {pname}")
+                stores[pname] = (target, False)
+            elif pname in sig.inouts:
                 e = self._expr(p.value)
-                if is_scalar(e.type):
-                    raise self.ctx.error("VAR_IN_OUT of a scalar in a FUNCTION is not "
-                                         "supported", p)
                 args[pname] = e.code
             else:
                 args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
@@ -566,9 +577,33 @@ class ExpressionCompiler:
                 else:
                     raise self.ctx.error(f"missing argument {pname} of {sig.name}", node)
         joined = ", ".join(["ctx", *(args[n] for n in names)])
-        if sig.result is None:
-            return Expr(f"{sig.py_name}({joined})", BOOL)
-        return Expr(f"{sig.py_name}({joined})", sig.result)
+        result_t = BOOL if sig.result is None else sig.result
+        if not sig.copied_back:
+            return Expr(f"{sig.py_name}({joined})", result_t)
+        # (t := f(...)), (q := t[1]), ..., t[0]: the outputs are stored right after the
+        # call, before the rest of the expression reads them.
+        tmp = self.ctx.temp()
+        parts = [f"({tmp} := {sig.py_name}({joined}))"]
+        for k, (pname, t) in enumerate(sig.copied_back, start=1):
+            if pname not in stores:
+                continue
+            dest, inverted = stores[pname]
+            value = self.convert(Expr(f"{tmp}[{k}]", t), dest.type, node, f"output {pname}")
+            if inverted:
+                value = f"(not {value})"
+            parts.append(f"({dest.code} := {value})")
+        parts.append(f"{tmp}[0]")
+        return Expr(f"({', '.join(parts)})[-1]", result_t)
+
+    def _store_target(self, node: Any, where: Any) -> Expr:
+        """A plain scalar variable that a FUNCTION's output or in-out is stored in (a
+        Python local, so that the call's expression can store it right away)."""
+        target = self.lvalue(node)
+        if not (target.code.isidentifier() and target.bit is None and is_scalar(target.type)):
+            raise self.ctx.error("an output or scalar VAR_IN_OUT of a FUNCTION must be "
+                                 "stored in a scalar variable of the POU (not an element, "
+                                 "a field, a bit or a global)", where)
+        return target
 
 
 def _real_operand(e: Expr, t: Elementary) -> str:

@@ -382,18 +382,25 @@ class LibraryCompiler:
         if node.return_type is not None:
             result = resolver.resolve(node.return_type, node)
         sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        inouts: list[tuple[str, StType]] = []
         for v in self._variables(pou, ctx):
             if v.kind is VarKind.OUTPUT:
-                raise ctx.error("VAR_OUTPUT in a FUNCTION is not supported", node)
+                sig.copied_back.append((v.name.upper(), v.type))
             if v.kind in (VarKind.INPUT, VarKind.INOUT):
                 sig.inputs.append((v.name.upper(), v.type))
                 if v.kind is VarKind.INOUT:
                     sig.inouts.add(v.name.upper())
+                    if is_scalar(v.type):
+                        inouts.append((v.name.upper(), v.type))
                 elif is_scalar(v.type):
                     sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+        sig.copied_back.extend(inouts)  # outputs first, then the scalar in-outs
         comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
         m = _PYTHON_PRAGMA.search(comments)
         if m:
+            if sig.copied_back:
+                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
+                                "scalar VAR_IN_OUT", node)
             self.python_functions[sig.py_name] = m.group(1)
         self.library.functions[pou.name.upper()] = sig
 
@@ -593,6 +600,10 @@ class LibraryCompiler:
         resolver = TypeResolver(ctx)
         exprs = ExpressionCompiler(ctx)
         ret = f"return {result_local}" if sig.result is not None else "return None"
+        if sig.copied_back:
+            returned = [result_local if sig.result is not None else "None",
+                        *(py_local(n) for n, _ in sig.copied_back)]
+            ret = f"return ({', '.join(returned)})"
         body = StatementCompiler(ctx, exprs, ret)
         body.block(pou.node.body, 2)
         code = PouCode(pou.name, "FUNCTION", pou.file)

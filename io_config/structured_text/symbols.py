@@ -72,6 +72,9 @@ class FunctionSig:
     defaults: dict[str, str] = field(default_factory=dict)
     inouts: set[str] = field(default_factory=set)
     py_name: str = ""
+    #: VAR_OUTPUTs and scalar VAR_IN_OUTs: the Python function returns them after its
+    #: result, ``(result, *copied_back)``, and the caller stores them.
+    copied_back: list[tuple[str, StType]] = field(default_factory=list)
 
 
 @dataclass
