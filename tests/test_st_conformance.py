@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from function_blocks.st_runtime.st_block import StRuntimeError
 from io_config.structured_text.errors import StCompileError, StDiagnostics
 from io_config.structured_text.source import mask_comments, read_source
 from io_config.structured_text.st_library import compile_sources, compile_text
@@ -249,3 +250,8 @@ VAR a : ARRAY[0..1] OF INT; END_VAR
 F_Inc(a[1]);
 END_FUNCTION_BLOCK
 """, "t.st")
+
+
+def test_a_real_divisor_that_rounds_to_zero_fails_at_run_time_not_in_the_compiler() -> None:
+    with pytest.raises(StRuntimeError, match="division by zero"):
+        out("VAR_OUTPUT r : REAL; END_VAR", "r := REAL#1.0 / 1.0E-50;")

@@ -477,8 +477,11 @@ class ExpressionCompiler:
         # in a REAL operation becomes a REAL), then the operation is rounded once.
         ca, cb = _real_operand(a, t), _real_operand(b, t)
         code = f"({ca} {op} {cb})"
-        if a.const is not None and b.const is not None and not (op == "/" and b.const == 0):
+        fx = fy = None
+        if a.const is not None and b.const is not None:
             fx, fy = float(eval(ca, {})), float(eval(cb, {}))  # reprs of two numbers
+        if fx is not None and fy is not None and not (op == "/" and fy == 0.0):
+            # (a divisor that is 0 as a REAL, REAL#1E-50 too, fails at run time)
             folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy, "/": fx / fy}[op]
             if t.name == "REAL":
                 from function_blocks.st_runtime.conversions import f32

@@ -81,7 +81,7 @@ def compare_batch(programs: list[Program], tally: Tally) -> None:
     texts = [program_text(p, f"FB_T{i}") for i, (p, _) in enumerate(cases)]
     try:
         lib = _compile("".join(texts))
-    except StCompileError:
+    except Exception:  # refusal or crash: each program again alone, to name it
         lib = None
     for i, (_, expected) in enumerate(cases):
         assert expected is not None
