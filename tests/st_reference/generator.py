@@ -27,6 +27,7 @@ from tests.st_reference.program import (
     Case,
     Exit,
     Expr,
+    FbCall,
     For,
     If,
     Lit,
@@ -117,6 +118,7 @@ class ProgramBuilder:
         self.typer = Evaluator(self.program)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
         variables.append((*self.counter, None))
+        variables.append(("fb0", "FB_Pass", None))
         self.protected: set[str] = {self.step_var[0], self.counter[0]}
 
     def type_of(self, e: Expr) -> str:
@@ -248,7 +250,7 @@ class ProgramBuilder:
     def statement(self, depth: int, in_loop: bool) -> list[Stmt]:
         """A statement (two when a loop's variable step is set first)."""
         r = self.r
-        kind = r.randint(0, 12)
+        kind = r.randint(0, 13)
         free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
         edepth = r.randint(0, 4)
         if kind <= 3 and free:
@@ -274,6 +276,13 @@ class ProgramBuilder:
             return [self.case(depth, in_loop)]
         if kind in (11, 12) and depth > 0 and not in_loop:
             return self.bounded_loop(depth, kind == 11)
+        if kind == 13 and free:
+            q, _ = r.choice(free)
+            w, wt = r.choice(free)
+            return [FbCall(self.int_expr(edepth) if r.random() < 0.8 else None,
+                           self.bool_expr(edepth) if r.random() < 0.8 else None,
+                           q if _flag(r) else None,
+                           (w, r.randint(0, INT_TYPES[wt][0] - 1)) if _flag(r) else None)]
         loop = self.loop(depth) if depth > 0 else []
         return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
 

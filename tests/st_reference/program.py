@@ -142,7 +142,18 @@ class Repeat:
     cond: Expr
 
 
-Stmt = Assign | AssignBit | If | For | Exit | Case | While | Repeat
+@dataclass(frozen=True)
+class FbCall:
+    """``fb0(i := e, b := c, q => v, qb => w.n)`` of the prelude's ``FB_Pass`` (``q := i;
+    qb := b;``); an input left out keeps its last value."""
+
+    i: Expr | None
+    b: Expr | None
+    q_to: str | None
+    qb_to: tuple[str, int] | None
+
+
+Stmt = Assign | AssignBit | If | For | Exit | Case | While | Repeat | FbCall
 
 
 @dataclass
@@ -196,6 +207,12 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
         elif isinstance(s, (While, Repeat)):
             expr(s.cond)
             out |= names_used(s.body)
+        elif isinstance(s, FbCall):
+            out.add("fb0")
+            expr(s.i)
+            expr(s.b)
+            out |= {s.q_to} if s.q_to else set()
+            out |= {s.qb_to[0]} if s.qb_to else set()
     return out
 
 
@@ -252,6 +269,12 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
         return [f"{indent}{s.var}.{s.bit}:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
+    if isinstance(s, FbCall):
+        args = ([f"i:={expr_text(s.i)}"] if s.i is not None else []) + (
+            [f"b:={expr_text(s.b)}"] if s.b is not None else []) + (
+            [f"q=>{s.q_to}"] if s.q_to else []) + (
+            [f"qb=>{s.qb_to[0]}.{s.qb_to[1]}"] if s.qb_to else [])
+        return [f"{indent}fb0({','.join(args)});"]
     inner = indent + " "
     if isinstance(s, If):
         lines = [f"{indent}IF {expr_text(s.cond)} THEN"]
@@ -296,13 +319,18 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
 #: input, where a 64-bit intermediate is narrowed).
 PRELUDE = "".join(
     f"FUNCTION F_{t} : {t}\nVAR_INPUT x : {t}; END_VAR\nF_{t} := x;\nEND_FUNCTION\n"
-    for t in INT_TYPES)
+    for t in INT_TYPES) + (
+    "FUNCTION_BLOCK FB_Pass\nVAR_INPUT i : DINT; b : BOOL; END_VAR\n"
+    "VAR_OUTPUT q : DINT; qb : BOOL; END_VAR\nq := i;\nqb := b;\nEND_FUNCTION_BLOCK\n")
 
 
 def program_text(p: Program, name: str = "FB_T") -> str:
     """The program as one FUNCTION_BLOCK whose state is its ``VAR`` section."""
     lines = [f"FUNCTION_BLOCK {name}", "VAR"]
     for n, t, init in p.variables:
+        if t == "FB_Pass":
+            lines.append(f"{n}:FB_Pass;")
+            continue
         lines.append(f"{n}:{t}{'' if init is None else ':=' + init.text};")
     lines.append("END_VAR")
     for s in p.body:

@@ -44,6 +44,7 @@ from tests.st_reference.program import (
     Case,
     Exit,
     Expr,
+    FbCall,
     For,
     If,
     Lit,
@@ -179,7 +180,10 @@ class Evaluator:
         self.types = program.types()
         self.values: dict[str, Value] = {}
         self.budget = budget
+        self.fb_inputs: dict[str, Value] = {"i": 0, "b": False}  # fb0's state
         for name, t, init in program.variables:
+            if t == "FB_Pass":
+                continue
             if init is None:
                 self.values[name] = to_type(0, ANY_INT, t) if t != "BOOL" else False
             else:
@@ -372,6 +376,8 @@ class Evaluator:
             raise _ExitLoop
         elif isinstance(s, Case):
             self._case(s)
+        elif isinstance(s, FbCall):
+            self._fb_call(s)
         elif isinstance(s, While):
             while self.eval(s.cond):
                 if not self._iteration(s.body):
@@ -381,6 +387,19 @@ class Evaluator:
                 pass
         else:
             self._for(s)
+
+    def _fb_call(self, s: FbCall) -> None:
+        """``FB_Pass``: inputs stored (narrowed to DINT), ``q := i; qb := b``, outputs
+        stored in their targets (a bit target is a read-modify-write)."""
+        if s.i is not None:
+            self.fb_inputs["i"] = to_type(self.eval(s.i), self.type_of(s.i), "DINT")
+        if s.b is not None:
+            self.fb_inputs["b"] = bool(self.eval(s.b))
+        if s.q_to is not None:
+            self.store(s.q_to, self.fb_inputs["i"], "DINT")
+        if s.qb_to is not None:
+            self.statement(AssignBit(s.qb_to[0], s.qb_to[1], Lit(
+                "TRUE" if self.fb_inputs["b"] else "FALSE")))
 
     def _iteration(self, body: tuple[Stmt, ...]) -> bool:
         """Run a loop body once; False after EXIT."""
