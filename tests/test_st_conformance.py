@@ -255,3 +255,7 @@ END_FUNCTION_BLOCK
 def test_a_real_divisor_that_rounds_to_zero_fails_at_run_time_not_in_the_compiler() -> None:
     with pytest.raises(StRuntimeError, match="division by zero"):
         out("VAR_OUTPUT r : REAL; END_VAR", "r := REAL#1.0 / 1.0E-50;")
+
+
+def test_real_constants_fold_beside_a_zero() -> None:
+    assert out("VAR_OUTPUT r : LREAL; END_VAR", "r := 1.5 + 0.0;") == 1.5

@@ -482,7 +482,8 @@ class ExpressionCompiler:
             fx, fy = float(eval(ca, {})), float(eval(cb, {}))  # reprs of two numbers
         if fx is not None and fy is not None and not (op == "/" and fy == 0.0):
             # (a divisor that is 0 as a REAL, REAL#1E-50 too, fails at run time)
-            folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy, "/": fx / fy}[op]
+            folded = (fx + fy if op == "+" else fx - fy if op == "-" else
+                      fx * fy if op == "*" else fx / fy)
             if t.name == "REAL":
                 from function_blocks.st_runtime.conversions import f32
                 folded = f32(folded)

@@ -382,7 +382,11 @@ class StandardCalls:
             if not ok:
                 want = "STRING" if k == "s" else "an integer"
                 raise self.ctx.error(f"type mismatch: {key} expected {want}, found {t}", node)
-        return args
+        from io_config.structured_text.expressions import Expr
+        int_t = Elementary("INT")
+        # L and P are INT inputs: a 64-bit intermediate is narrowed there.
+        return [a if k == "s" else Expr(self.exprs.convert(a, int_t, node, f"input of {key}"),
+                                        int_t) for a, k in zip(args, kinds, strict=True)]
 
     def _f_LEN(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr

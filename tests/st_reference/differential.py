@@ -41,6 +41,8 @@ def _same(ref: Any, got: Any) -> bool:
         return isinstance(ref, bool) and isinstance(got, bool) and ref == got
     if isinstance(ref, int):
         return isinstance(got, int) and ref == got
+    if isinstance(ref, str):
+        return isinstance(got, str) and ref == got
     r, g = float(ref), float(got)
     if math.isnan(r) or math.isnan(g):
         return math.isnan(r) and math.isnan(g)

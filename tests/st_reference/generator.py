@@ -83,6 +83,14 @@ def int_literal(r: random.Random, t: str | None = None) -> Lit:
     return Lit(f"{typed}#{text}" if typed else text)
 
 
+def string_literal(r: random.Random, nonempty: bool = False) -> Lit:
+    """A ``'...'`` literal of 0..15 characters, some written as ``$`` escapes."""
+    parts = []
+    for _ in range(r.randint(1 if nonempty else 0, 15)):
+        parts.append(r.choice(["a", "b", "c", "X", "0", " ", "$$", "$'", "$N", "$41", "z"]))
+    return Lit("'" + "".join(parts) + "'")
+
+
 def real_literal(r: random.Random) -> Lit:
     """A real literal, untyped or ``REAL#`` / ``LREAL#``, in decimal or exponent form."""
     mantissa = r.randint(-99999, 99999)
@@ -114,6 +122,9 @@ class ProgramBuilder:
             variables.append((n, "BOOL", Lit(r.choice(["TRUE", "FALSE"]))))
         for n, t in self.reals:
             variables.append((n, t, real_literal(r) if _flag(r) else None))
+        self.strings = [("s0", f"STRING[{r.randint(1, 12)}]"), ("s1", "STRING")]
+        for n, t in self.strings:
+            variables.append((n, t, string_literal(r) if _flag(r) else None))
         self.program = Program(variables, [])
         self.typer = Evaluator(self.program)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
@@ -166,6 +177,12 @@ class ProgramBuilder:
                                 *(self.int_expr(depth - 1) for _ in range(count))))
         if kind == 10 and _flag(r):
             return Call(f"F_{r.choice(INT_NAMES)}", (self.int_expr(depth - 1),))
+        if kind == 10 and _flag(r):
+            fn = r.choice(["LEN", "FLEN5", "FIND"])
+            args: tuple[Expr, ...] = (self.string_expr(depth - 1),)
+            if fn == "FIND":
+                args += (string_literal(r, nonempty=True),)
+            return Call(fn, args)
         if kind == 10:
             real = self.real_expr(depth - 1)
             return Call(f"{self.type_of(real).replace('ANY_REAL', 'LREAL')}_TO_"
@@ -203,11 +220,40 @@ class ProgramBuilder:
         if kind == 3:
             return Binary(r.choice(_COMPARE), self.real_expr(depth - 1),
                           self.real_or_int(depth - 1), paren=_flag(r))
+        if kind == 4 and _flag(r):
+            return Binary(r.choice(_COMPARE), self.string_expr(depth - 1),
+                          self.string_expr(depth - 1), paren=_flag(r))
         if kind == 4:
             return Unary("NOT", self.bool_expr(depth - 1), paren=_flag(r))
         return Binary(r.choice(["AND", "OR", "XOR", "=", "<>"]),
                       self.bool_expr(depth - 1), self.bool_expr(depth - 1),
                       paren=_flag(r))
+
+    def string_expr(self, depth: int) -> Expr:
+        """A STRING expression (positions and lengths where the standard defines them)."""
+        r = self.r
+        if depth <= 0 or r.randint(0, 9) < 4:
+            if _flag(r):
+                return Var(r.choice([n for n, _ in self.strings]))
+            return string_literal(r)
+        fn = r.choice(["CONCAT", "LEFT", "RIGHT", "MID", "INSERT", "DELETE", "REPLACE"])
+        a = self.string_expr(depth - 1)
+
+        def n() -> Lit:
+            return Lit(str(r.randint(0, 9)))
+
+        def p() -> Lit:
+            return Lit(str(r.randint(1, 9)))
+
+        if fn == "CONCAT":
+            return Call(fn, (a, *(self.string_expr(depth - 1) for _ in range(r.randint(1, 2)))))
+        if fn in ("LEFT", "RIGHT"):
+            return Call(fn, (a, n()))
+        if fn in ("MID", "DELETE"):
+            return Call(fn, (a, n(), p()))
+        if fn == "INSERT":
+            return Call(fn, (a, self.string_expr(depth - 1), n()))
+        return Call(fn, (a, self.string_expr(depth - 1), n(), p()))
 
     def real_or_int(self, depth: int) -> Expr:
         """A real or an integer expression (an operand of a real operation)."""
@@ -260,6 +306,8 @@ class ProgramBuilder:
         if kind == 4:
             n, t = r.choice(self.reals)
             return [Assign(n, self.real_or_int(edepth))]
+        if kind == 5 and _flag(r):
+            return [Assign(r.choice([n for n, _ in self.strings]), self.string_expr(edepth))]
         if kind == 5:
             return [Assign(r.choice(self.bools), self.bool_expr(edepth))]
         if kind == 6 and free:

@@ -316,10 +316,13 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
 
 
 #: Functions every program may call: ``F_T(x)`` returns its input ``x : T`` (a typed
-#: input, where a 64-bit intermediate is narrowed).
+#: input, where a 64-bit intermediate is narrowed); ``FLEN5(s)`` is the length of its
+#: ``STRING[5]`` input (truncated there); ``FB_Pass`` copies its inputs to its outputs.
 PRELUDE = "".join(
     f"FUNCTION F_{t} : {t}\nVAR_INPUT x : {t}; END_VAR\nF_{t} := x;\nEND_FUNCTION\n"
     for t in INT_TYPES) + (
+    "FUNCTION FLEN5 : INT\nVAR_INPUT s : STRING[5]; END_VAR\nFLEN5 := LEN(s);\n"
+    "END_FUNCTION\n"
     "FUNCTION_BLOCK FB_Pass\nVAR_INPUT i : DINT; b : BOOL; END_VAR\n"
     "VAR_OUTPUT q : DINT; qb : BOOL; END_VAR\nq := i;\nqb := b;\nEND_FUNCTION_BLOCK\n")
 

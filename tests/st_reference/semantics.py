@@ -126,6 +126,8 @@ def literal(text: str) -> tuple[Value, str]:
     ``TRUE``/``FALSE``. Untyped integers are ANY_INT, untyped reals ANY_REAL (a double)."""
     if text.upper() in ("TRUE", "FALSE"):
         return text.upper() == "TRUE", "BOOL"
+    if text.startswith("'"):
+        return string_literal(text), "STRING"
     t = ""
     body = text
     head, sep, rest = text.partition("#")
@@ -141,6 +143,36 @@ def literal(text: str) -> tuple[Value, str]:
     return value, t or ANY_INT
 
 
+_ESCAPES = {"$": "$", "'": "'", "L": "\n", "N": "\n", "P": "\f", "R": "\r", "T": "\t"}
+
+
+def string_literal(text: str) -> str:
+    """The characters of ``'...'`` (IEC 61131-3 table 6: ``$$ $' $L $N $P $R $T $hh``)."""
+    body, out, i = text[1:-1], [], 0
+    while i < len(body):
+        if body[i] == "$":
+            nxt = body[i + 1]
+            if nxt.upper() in _ESCAPES:
+                out.append(_ESCAPES[nxt.upper()])
+                i += 2
+            else:
+                out.append(chr(int(body[i + 1:i + 3], 16)))
+                i += 3
+        else:
+            out.append(body[i])
+            i += 1
+    return "".join(out)
+
+
+def string_length(t: str) -> int | None:
+    """The declared length of ``STRING[n]`` (80 for ``STRING``); None for other types."""
+    if t == "STRING":
+        return 80
+    if t.startswith("STRING["):
+        return int(t[7:-1])
+    return None
+
+
 def real_to_int(x: float, t: str) -> int:
     """A real stored in an integer type: rounded half away from zero, narrowed."""
     if not math.isfinite(float(x)):
@@ -154,6 +186,9 @@ def real_to_int(x: float, t: str) -> int:
 
 def to_type(value: Value, src: str, dst: str) -> Value:
     """``value`` of static type ``src`` stored as / passed as / converted to ``dst``."""
+    length = string_length(dst)
+    if length is not None:
+        return str(value)[:length]  # a STRING[n] holds at most n characters
     if dst == "BOOL":
         return bool(value) if src == "BOOL" else value != 0
     if is_int(dst):
@@ -184,8 +219,9 @@ class Evaluator:
         for name, t, init in program.variables:
             if t == "FB_Pass":
                 continue
-            if init is None:
-                self.values[name] = to_type(0, ANY_INT, t) if t != "BOOL" else False
+            if init is None:  # IEC's initial values: 0, FALSE, ''
+                self.values[name] = "" if string_length(t) is not None else (
+                    to_type(0, ANY_INT, t) if t != "BOOL" else False)
             else:
                 self.values[name] = to_type(*literal(init.text), t)
         self.body = program.body
@@ -216,6 +252,8 @@ class Evaluator:
     def _common(self, a: str, b: str) -> str:
         if a == "BOOL" and b == "BOOL":
             return "BOOL"
+        if string_length(a) is not None:
+            return "STRING"
         if is_int(a) and is_int(b):
             return int_result_type(a, b)
         if "LREAL" in (a, b):
@@ -228,6 +266,8 @@ class Evaluator:
 
     def _call_type(self, e: Call) -> str:
         name = e.name
+        if name in STRING_FUNCTIONS:
+            return STRING_FUNCTIONS[name]
         if name in OPERATOR_FUNCTIONS:
             return self.type_of(operator_tree(e))
         if "TO_" in name:
@@ -278,6 +318,8 @@ class Evaluator:
         ta, tb = self.type_of(e.left), self.type_of(e.right)
         a, b = self.eval(e.left), self.eval(e.right)
         op = e.op
+        if string_length(ta) is not None:
+            return _compare(op, a, b)  # character codes, lexicographic
         if ta == "BOOL" and tb == "BOOL":
             return {"AND": a and b, "OR": a or b, "XOR": a != b, "=": a == b,
                     "<>": a != b}[op]
@@ -306,6 +348,10 @@ class Evaluator:
 
     def _call(self, e: Call) -> Value:
         name = e.name
+        if name in STRING_FUNCTIONS:
+            return _string_function(name, [
+                self.eval(a) if string_length(self.type_of(a)) is not None else
+                to_type(self.eval(a), self.type_of(a), "INT") for a in e.args])
         if name in OPERATOR_FUNCTIONS:
             return self.eval(operator_tree(e))
         args = [self.eval(a) for a in e.args]  # a function evaluates all its inputs
@@ -442,6 +488,40 @@ class Evaluator:
             except _ExitLoop:
                 return
         self.values[s.var] = narrow(current, self.types[s.var])
+
+
+#: The string functions (IEC 61131-3 table 36) and their result types.
+STRING_FUNCTIONS = {"LEN": "INT", "FIND": "INT", "FLEN5": "INT", "CONCAT": "STRING",
+                    "LEFT": "STRING", "RIGHT": "STRING", "MID": "STRING", "INSERT": "STRING",
+                    "DELETE": "STRING", "REPLACE": "STRING"}
+
+
+def _string_function(name: str, a: list[Any]) -> Value:
+    """Positions count from 1; L and P are INT (already narrowed)."""
+    if name == "LEN":
+        return len(a[0])
+    if name == "FLEN5":  # the prelude's FUNCTION of a STRING[5] input
+        return len(a[0][:5])
+    if name == "CONCAT":
+        return "".join(a)
+    if name == "LEFT":
+        return a[0][:max(a[1], 0)]
+    if name == "RIGHT":
+        return a[0][len(a[0]) - a[1]:] if 0 < a[1] <= len(a[0]) else (
+            a[0] if a[1] > len(a[0]) else "")
+    if name == "MID":  # MID(IN, L, P)
+        s, n, p = a
+        return s[p - 1:p - 1 + n] if p >= 1 and n > 0 else ""
+    if name == "FIND":  # 0 when IN2 is not in IN1
+        return a[0].find(a[1]) + 1
+    if name == "INSERT":  # INSERT(IN1, IN2, P): IN2 after the P-th character
+        s, t, p = a
+        return s[:p] + t + s[p:]
+    if name == "DELETE":  # DELETE(IN, L, P)
+        s, n, p = a
+        return s[:p - 1] + s[p - 1 + n:]
+    s, t, n, p = a  # REPLACE(IN1, IN2, L, P)
+    return s[:p - 1] + t + s[p - 1 + n:]
 
 
 #: The operators as functions (IEC 61131-3 tables 29-31).
