@@ -259,3 +259,18 @@ def test_a_real_divisor_that_rounds_to_zero_fails_at_run_time_not_in_the_compile
 
 def test_real_constants_fold_beside_a_zero() -> None:
     assert out("VAR_OUTPUT r : LREAL; END_VAR", "r := 1.5 + 0.0;") == 1.5
+
+
+def test_for_bounds_may_be_enumeration_values_or_reals() -> None:
+    lib = compile_text("""
+TYPE E : (a, b, c); END_TYPE
+FUNCTION_BLOCK FB_T
+VAR i : INT; END_VAR
+VAR_OUTPUT r : INT; END_VAR
+FOR i := 0 TO E.c DO r := r + 1; END_FOR
+FOR i := 0 TO 2.6 DO r := r + 10; END_FOR
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 3 + 40

@@ -176,8 +176,8 @@ class StatementCompiler:
         start = self.exprs.as_type(st.from_, ct, "FOR start")
         # The start is stored first: the end and the step may read the control variable.
         self._store(control, start, level, st)
-        end_e = self._for_bound(st.to, "FOR end")
-        step_e = self._for_bound(st.step, "FOR step") if st.step is not None else None
+        end_e = self._for_bound(st.to, "FOR end", ct)
+        step_e = self._for_bound(st.step, "FOR step", ct) if st.step is not None else None
         step_const = 1 if step_e is None else step_e.const
         if step_const == 0:
             raise self.ctx.error("FOR step must not be 0", st.step)
@@ -232,12 +232,15 @@ class StatementCompiler:
         self.emit(level, "else:", st)
         self._store(control, narrow, level + 1, st)
 
-    def _for_bound(self, node: Any, what: str) -> Expr:
+    def _for_bound(self, node: Any, what: str, ct: Elementary) -> Expr:
+        """The end or step: an integer (or enumeration) intermediate, unnarrowed; a
+        real is converted to the control variable's type, as TwinCAT does."""
         e = self.exprs.rvalue(node)
-        if not (isinstance(e.type, Elementary) and e.type.is_int):
-            raise self.ctx.error(f"type mismatch: {what} must be an integer, found {e.type}",
-                                 node)
-        return e
+        if isinstance(e.type, EnumType) or (isinstance(e.type, Elementary) and e.type.is_int):
+            return e
+        if isinstance(e.type, Elementary) and e.type.is_real:
+            return Expr(self.exprs.convert(e, ct, node, what), ct)
+        raise self.ctx.error(f"type mismatch: {what} must be an integer, found {e.type}", node)
 
     def _WhileStatement(self, st: Any, level: int) -> None:
         self.emit(level, f"while {self.exprs.condition(st.expression, 'WHILE condition')}:",
