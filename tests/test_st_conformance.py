@@ -274,3 +274,14 @@ END_FUNCTION_BLOCK
     block = lib.block("FB_T")("t")
     block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
     assert block.__dict__["r"] == 3 + 40
+
+
+@pytest.mark.parametrize(("body", "value"), [
+    ("r := BOOL_TO_DINT((t * 3) = T#300ms);", 1),
+    ("r := BOOL_TO_DINT(t + T#200ms = T#0.3s);", 1),
+    ("r := BOOL_TO_DINT(T#1.1s = T#1s100ms);", 1),
+    ("r := TIME_TO_DINT(t / 3);", 33),
+    ("r := T#1s / t;", 10), ("r := T#-1s / T#300ms;", -3),
+    ("r := BOOL_TO_DINT(DINT_TO_TIME(300) = T#300ms);", 1)])
+def test_time_is_exact_on_the_nanosecond_grid(body: str, value: int) -> None:
+    assert out("VAR_OUTPUT r : DINT; END_VAR VAR t : TIME := T#100ms; END_VAR", body) == value

@@ -76,9 +76,31 @@ def time_to_ms(seconds: float) -> int:
     return round_half_away(seconds * 1000.0)
 
 
+#: TIME values are whole nanoseconds (held as float seconds, as in the process image).
+NS_PER_S = 1_000_000_000
+
+
+def time_grid(seconds: float) -> float:
+    """``seconds`` on the nanosecond grid of TIME: the result of every TIME operation,
+    so that sums and multiples of literals compare equal as they do on a PLC."""
+    return round(seconds * NS_PER_S) / NS_PER_S
+
+
+def time_ratio(a: float, b: float) -> int:
+    """``TIME / TIME``: the quotient of the two nanosecond counts, toward zero.
+
+    Raises
+    ------
+    ZeroDivisionError
+        When ``b`` is zero.
+    """
+    from function_blocks.st_runtime.integers import idiv
+    return idiv(round(a * NS_PER_S), round(b * NS_PER_S))
+
+
 def ms_to_time(ms: float) -> float:
-    """Milliseconds to a TIME (s)."""
-    return float(ms) / 1000.0
+    """Milliseconds to a TIME (s), on its grid."""
+    return time_grid(float(ms) / 1000.0)
 
 
 def time_to_string(seconds: float) -> str:

@@ -500,14 +500,17 @@ class ExpressionCompiler:
             # DT and DATE count seconds, TOD milliseconds (see integers.INT_TYPES).
             scale = "1000.0" if ta.name == "TOD" else "1.0"
             return Expr(wrap_code(f"int({a.code} {op} {b.code} * {scale})", ta), ta)
+        # A TIME is held in seconds on the nanosecond grid: each result is put back on
+        # it, so that T#100ms * 3 = T#300ms and T#0.1s + T#0.2s = T#0.3s hold.
         if op in ("+", "-") and ta.is_time and tb.is_time:
-            return Expr(f"({a.code} {op} {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} {op} {b.code})", t)
         if op == "*" and (ta.is_time != tb.is_time) and (ta.is_numeric or tb.is_numeric):
-            return Expr(f"({a.code} * {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} * {b.code})", t)
         if op == "/" and ta.is_time and tb.is_numeric:
-            return Expr(f"({a.code} / {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} / {b.code})", t)
         if op == "/" and ta.is_time and tb.is_time:
-            return Expr(f"int({a.code} / {b.code})", Elementary("DINT"))
+            # TIME / TIME: the quotient of the two counts, truncated toward zero.
+            return Expr(f"_rt_time_ratio({a.code}, {b.code})", Elementary("DINT"))
         raise self.ctx.error(f"type mismatch: {ta} {op} {tb} is not defined", node)
 
     # -- calls ----------------------------------------------------------------

@@ -78,15 +78,19 @@ def _tod_ms(node: Any) -> int:
 
 
 def duration_s(node: Any) -> float:
-    """Seconds of a ``T#...`` literal (``T#1s500ms`` = 1.5, ``T#-2m`` = -120.0)."""
-    total = 0.0
-    for attr, scale in (("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0),
-                        ("seconds", 1.0), ("milliseconds", 1e-3), ("microseconds", 1e-6),
-                        ("nanoseconds", 1e-9)):
+    """Seconds of a ``T#...`` literal (``T#1s500ms`` = 1.5, ``T#-2m`` = -120.0), summed
+    exactly and rounded once to the nanosecond grid of TIME."""
+    from fractions import Fraction
+    total = Fraction(0)
+    for attr, scale in (("days", 86400), ("hours", 3600), ("minutes", 60),
+                        ("seconds", 1), ("milliseconds", Fraction(1, 10**3)),
+                        ("microseconds", Fraction(1, 10**6)),
+                        ("nanoseconds", Fraction(1, 10**9))):
         part = getattr(node, attr, None)
         if part is not None:
-            total += float(str(part).replace("_", "")) * scale
-    return -total if node.negative else total
+            total += Fraction(str(part).replace("_", "")) * scale
+    ns = round(total * 10**9)
+    return (-ns if node.negative else ns) / 10**9
 
 
 def unescape(quoted: str) -> str:

@@ -451,7 +451,7 @@ RUNTIME_IMPORTS = """\
 import math as _math
 from function_blocks.st_runtime.conversions import (
     bool_to_string as _rt_bool_to_string, f32 as _rt_f32, int_to_f32 as _rt_int_to_f32,
-    ms_to_time as _rt_ms_to_time,
+    ms_to_time as _rt_ms_to_time, time_grid as _rt_time_grid, time_ratio as _rt_time_ratio,
     real_to_int as _rt_real_to_int, real_to_string as _rt_real_to_string,
     round_half_away as _rt_round_half_away, string_to_int as _rt_string_to_int,
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
