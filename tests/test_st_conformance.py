@@ -285,3 +285,11 @@ END_FUNCTION_BLOCK
     ("r := BOOL_TO_DINT(DINT_TO_TIME(300) = T#300ms);", 1)])
 def test_time_is_exact_on_the_nanosecond_grid(body: str, value: int) -> None:
     assert out("VAR_OUTPUT r : DINT; END_VAR VAR t : TIME := T#100ms; END_VAR", body) == value
+
+
+@pytest.mark.parametrize(("expr", "value"), [
+    ("MIN(i, u)", -5), ("MAX(s, b)", 200), ("SEL(TRUE, i, u)", 3), ("SHL(i + u, 1)", -4)])
+def test_mixed_signedness_at_one_width_takes_the_wider_signed_type(expr: str,
+                                                                 value: int) -> None:
+    decls = "VAR i : INT := -5; u : UINT := 3; s : SINT := -1; b : BYTE := 200; END_VAR"
+    assert _r(decls, f"r := {expr};") == value

@@ -638,16 +638,25 @@ def _scalar_of_numpy(code: str, t: StType) -> str:
     return f"float({code})"
 
 
+#: The signed type that holds both a signed and an unsigned type of one width.
+_SIGNED_WIDER = {8: "INT", 16: "DINT", 32: "LINT"}
+
+
 def _int_result(a: Elementary, b: Elementary) -> Elementary:
-    """Static type of a binary integer result: the wider operand's; at equal width the
-    unsigned one (as C), so that LINT and ULINT give a ULINT (unsigned register)."""
+    """Static type of a binary integer result: the wider operand's; a signed and an
+    unsigned type of one width give the next wider signed type, which holds both
+    (INT and UINT: DINT, so that MIN(INT#-5, UINT#3) is -5), LINT and ULINT a ULINT."""
     if a.name == "ANY_INT":
         return b
     if b.name == "ANY_INT":
         return a
     if a.bits != b.bits:
         return a if a.bits > b.bits else b
-    return b if a.signed and not b.signed else a
+    if a.signed == b.signed:
+        return a
+    if a.bits in _SIGNED_WIDER:
+        return Elementary(_SIGNED_WIDER[a.bits])
+    return a if not a.signed else b
 
 
 def _real_result(a: Elementary, b: Elementary) -> Elementary:

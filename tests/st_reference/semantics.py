@@ -10,8 +10,9 @@ Rules, each implemented once below:
   (the standard functions' inputs: MIN, MAX, LIMIT, SEL, MUX at their common type, the
   ``IN`` of a shift at its own type, ``S`` of ``S_TO_T``) or converted (``*_TO_T``).
 * A user FUNCTION's input of type ``T`` (``F_T`` of the test's prelude) narrows too.
-* The **static type** of a binary integer operation is the wider operand's; at equal
-  width the unsigned one; an untyped literal takes the other operand's type.
+* The **static type** of a binary integer operation is the wider operand's; a signed
+  and an unsigned type of one width give the next wider signed type (LINT and ULINT:
+  ULINT); an untyped literal takes the other operand's type.
 * ``/`` truncates toward zero, ``MOD`` has the dividend's sign; both fail on 0.
 * ``NOT`` and the shifts work at the width of their operand's type; ``SHR`` of a signed
   type shifts in copies of the sign (the register holds it sign-extended).
@@ -103,7 +104,10 @@ def int_result_type(a: str, b: str) -> str:
     (wa, sa), (wb, sb) = INT_TYPES[a], INT_TYPES[b]
     if wa != wb:
         return a if wa > wb else b
-    return b if sa and not sb else a
+    if sa == sb:
+        return a
+    # Signed and unsigned of one width: the next wider signed type holds both.
+    return {8: "INT", 16: "DINT", 32: "LINT"}.get(wa, "ULINT")
 
 
 def nearest_real(x: int | Fraction) -> np.float32:
