@@ -293,3 +293,36 @@ def test_mixed_signedness_at_one_width_takes_the_wider_signed_type(expr: str,
                                                                  value: int) -> None:
     decls = "VAR i : INT := -5; u : UINT := 3; s : SINT := -1; b : BYTE := 200; END_VAR"
     assert _r(decls, f"r := {expr};") == value
+
+
+@pytest.mark.parametrize(("decls", "body", "value"), [
+    # LIMIT is MAX(MN, MIN(IN, MX)): MN wins when MN > MX
+    ("VAR a : INT := 0; END_VAR", "r := LIMIT(a, a, -4);", 0),
+    # FOR stores its start before it evaluates the end (which may read the control)
+    ("VAR i : INT; n : INT; END_VAR", "FOR i := 2 TO i + 3 DO n := n + 1; END_FOR r := n;", 4),
+    # a comparison function evaluates all its inputs (the third divides by zero)
+    ("VAR z : INT; b : BOOL; END_VAR", "b := LE(1, 0, 1 / z); r := 1;", None),
+    # an integer compared with a REAL is converted to REAL first
+    ("VAR x : REAL := 16777216.0; d : DINT := 16777217; END_VAR",
+     "r := BOOL_TO_LINT(x = d);", 1),
+    ("VAR x : REAL := REAL#0.1; END_VAR", "r := BOOL_TO_LINT(x = 0.1);", 1),
+    # ... and in a REAL operation (16777217 is no REAL: it becomes 16777216)
+    ("VAR x : REAL := 1.0; d : DINT := 16777217; END_VAR", "r := REAL_TO_LINT(d + x);",
+     16777216),
+    # an integer above 2**53 converted to REAL is rounded once
+    ("VAR q : LINT := 9007199791611905; END_VAR", "r := REAL_TO_LINT(LINT_TO_REAL(q));",
+     9007200328482816),
+    # round half away from zero, exactly
+    ("VAR x : LREAL := 0.49999999999999994; END_VAR", "r := LREAL_TO_LINT(x);", 0),
+    ("VAR x : LREAL := 4503599627370497.0; END_VAR", "r := LREAL_TO_LINT(x);",
+     4503599627370497),
+    # writing the sign bit makes a signed integer negative
+    ("VAR s : SINT := 5; END_VAR", "s.7 := TRUE; r := s;", -123),
+])
+def test_what_the_differential_campaign_found(decls: str, body: str,
+                                              value: int | None) -> None:
+    if value is None:
+        with pytest.raises(StRuntimeError, match="division by zero"):
+            _r(decls, body)
+    else:
+        assert _r(decls, body) == value
