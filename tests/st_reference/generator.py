@@ -18,6 +18,7 @@ import random
 from hypothesis import strategies as st
 
 from tests.st_reference.program import (
+    ANY_INT,
     INT_TYPES,
     Assign,
     AssignBit,
@@ -39,7 +40,7 @@ from tests.st_reference.program import (
     While,
     names_used,
 )
-from tests.st_reference.semantics import ANY_INT, Evaluator
+from tests.st_reference.semantics import Evaluator
 
 INT_NAMES = tuple(INT_TYPES)
 _ARITH = ("+", "-", "*", "/", "MOD", "AND", "OR", "XOR")

@@ -333,10 +333,11 @@ class Evaluator:
             t = int_result_type(ta, tb)
             if op in ("/", "MOD") and b == 0:
                 raise StError("division by zero")
+            x, y = int(a), int(b)
             exact = {
-                "+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
-                "/": lambda: _trunc_div(a, b), "MOD": lambda: a - b * _trunc_div(a, b),
-                "AND": lambda: a & b, "OR": lambda: a | b, "XOR": lambda: a ^ b,
+                "+": lambda: x + y, "-": lambda: x - y, "*": lambda: x * y,
+                "/": lambda: _trunc_div(x, y), "MOD": lambda: x - y * _trunc_div(x, y),
+                "AND": lambda: x & y, "OR": lambda: x | y, "XOR": lambda: x ^ y,
             }[op]()
             return register(exact, t)
         # Reals: both operands converted to the operation's real type first.
