@@ -2,8 +2,9 @@
 
 Every operator result is parenthesised, so Python's own precedence never applies: the
 order is blark's tree, which follows IEC 61131-3 (unary, * / MOD, + -, < > <= >=,
-= <>, AND, XOR, OR). Integer results are wrapped at the width of their type after each
-operation, REAL results rounded to float32 after each operation.
+= <>, AND, XOR, OR). Integer intermediates are computed in 64 bits as TwinCAT does
+(see :mod:`~io_config.structured_text.int_ranges`) and narrowed to a type on a store,
+a typed input or a conversion; REAL results are rounded to float32 after each operation.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ from typing import Any
 from blark import transform as tf
 
 from function_blocks.st_runtime.integers import wrap
-from io_config.structured_text.conversion_code import convert_code, same_family, wrap_code
+from io_config.structured_text import int_ranges as ir
+from io_config.structured_text.conversion_code import (
+    convert_code,
+    narrow_code,
+    same_family,
+    wrap_code,
+    wrap_register_code,
+)
 from io_config.structured_text.literals import literal
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import VarKind, py_field
@@ -60,6 +68,47 @@ class Expr:
     var: Any = None
     readonly: str = ""
     bit: tuple[int, Elementary] | None = None  # l-value x.n: bit n of integer x
+    range: ir.Range | None = None  # every value of an integer; None: its type's range
+
+    def int_range(self) -> ir.Range:
+        """An interval that holds every value of this integer expression."""
+        if isinstance(self.const, int) and not isinstance(self.const, bool):
+            return (self.const, self.const)
+        if self.range is not None:
+            return self.range
+        if isinstance(self.type, Elementary) and self.type.is_int:
+            return ir.type_range(self.type)
+        if isinstance(self.type, EnumType) and self.type.values:
+            return (min(self.type.values.values()), max(self.type.values.values()))
+        return ir.SIGNED_64
+
+
+def narrowed(e: Expr) -> Expr:
+    """An integer expression narrowed to its own static type (the operand of a bit-string
+    operation, whose width is its type's)."""
+    t = e.type
+    if not (isinstance(t, Elementary) and t.is_int) or t.name == "ANY_INT":
+        return e
+    if isinstance(e.const, int):
+        value = wrap(e.const, t.bits, t.signed)
+        return Expr(repr(value), t, const=value)
+    return Expr(narrow_code(e.code, t, t, e.int_range()), t)
+
+
+def register_result(code: str, t: Elementary, rng: ir.Range) -> Expr:
+    """An integer intermediate of static type ``t`` whose exact values lie in ``rng``:
+    wrapped to its 64-bit register only when it can overflow it."""
+    reg = ir.register_range(t)
+    if ir.within(rng, reg):
+        return Expr(code, t, range=rng)
+    return Expr(wrap_register_code(code, t), t, range=reg)
+
+
+def register_const(value: int, t: Elementary) -> Expr:
+    """A folded integer constant, wrapped to its 64-bit register."""
+    lo, _ = ir.register_range(t)
+    value = wrap(value, 64, lo < 0)
+    return Expr(repr(value), t, const=value)
 
 
 _ARITH = {"+": "+", "-": "-", "*": "*", "/": "/"}
@@ -104,7 +153,7 @@ class ExpressionCompiler:
         if not same_family(e.type, target):
             raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
                                  node)
-        return convert_code(e.code, e.type, target, e.const)
+        return convert_code(e.code, e.type, target, e.const, e.int_range())
 
     def condition(self, node: Any, what: str) -> str:
         """A BOOL expression (IF, WHILE, ...)."""
@@ -280,6 +329,9 @@ class ExpressionCompiler:
             if bit >= t.bits:
                 raise self.ctx.error(f"bit {bit} outside {t}", el)
             if lvalue:
+                if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
+                    # x.n := ... writes x: it must be written back after the call.
+                    self.ctx.assigned.add(e.var.name.upper())
                 return Expr(e.code, BOOL, var=e.var, readonly=e.readonly, bit=(bit, t))
             return Expr(f"((({e.code}) >> {bit}) & 1 == 1)", BOOL)
         if isinstance(t, StructType):
@@ -309,6 +361,8 @@ class ExpressionCompiler:
                 return Expr(f"(not {e.code})", BOOL,
                             const=None if e.const is None else not e.const)
             if isinstance(t, Elementary) and t.is_int:
+                # A bit-string operation: at the width of the operand's type.
+                e = narrowed(e)
                 if t.signed:
                     code = f"(~{e.code})"
                     return Expr(code, t, const=None if e.const is None else ~e.const)
@@ -321,15 +375,13 @@ class ExpressionCompiler:
             raise self.ctx.error(f"type mismatch: unary {op} needs a number, found {t}", node)
         if op == "+":
             return e
-        if e.const is not None:
-            value = -e.const
-            if isinstance(t, Elementary) and t.is_int and t.name != "ANY_INT":
-                value = wrap(value, t.bits, t.signed)
-            return Expr(repr(value), t, const=value)
-        code = f"(-{e.code})"
         if t.is_int:
-            code = wrap_code(code, t)
-        return Expr(code, t)
+            if e.const is not None:
+                return register_const(-int(e.const), t)
+            return register_result(f"(-{e.code})", t, ir.neg(e.int_range()))
+        if e.const is not None:
+            return Expr(repr(-e.const), t, const=-e.const)
+        return Expr(f"(-{e.code})", t)
 
     def _binary(self, node: Any) -> Expr:
         op = str(node.op).upper()
@@ -360,10 +412,11 @@ class ExpressionCompiler:
         if isinstance(ta, Elementary) and ta.is_int and isinstance(tb, Elementary) and \
                 tb.is_int:
             t = _int_result(ta, tb)
-            code = f"({a.code} {sym} {b.code})"
-            if t.name != "ANY_INT" and ta.signed != tb.signed:
-                code = wrap_code(code, t)
-            return Expr(code, t, const=_fold(sym, a, b))
+            folded = _fold(sym, a, b)
+            if folded is not None:
+                return register_const(folded, t)
+            return register_result(f"({a.code} {sym} {b.code})", t,
+                                   ir.bitwise(sym, a.int_range(), b.int_range()))
         raise self.ctx.error(f"type mismatch: {op} needs two BOOL or two bit strings, found "
                              f"{ta} and {tb}", node)
 
@@ -371,6 +424,13 @@ class ExpressionCompiler:
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
         py = _COMPARE[op]
+        ta, tb = a.type, b.type
+        if isinstance(ta, Elementary) and isinstance(tb, Elementary) and ta.is_numeric and \
+                tb.is_numeric and (ta.is_real or tb.is_real):
+            # Compared as numbers of the common real type: the integer or the literal
+            # is converted first (REAL r = 0.1 compares r with REAL#0.1).
+            t = _real_result(ta, tb)
+            return Expr(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})", BOOL)
         return Expr(f"({a.code} {py} {b.code})", BOOL)
 
     def _arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
@@ -403,25 +463,27 @@ class ExpressionCompiler:
                     value = x * y
                 else:
                     value = idiv(x, y) if op == "/" else imod(x, y)
-                if t.name != "ANY_INT":
-                    value = wrap(value, t.bits, t.signed)
-                return Expr(repr(value), t, const=value)
+                return register_const(value, t)
             if op == "-" and ta.name == tb.name and ta.name in ("DT", "DATE", "TOD"):
                 scale = "1000.0" if ta.name == "TOD" else "1.0"
                 return Expr(f"(({a.code} - {b.code}) / {scale})", TIME)
-            if (t.name != "ANY_INT" and op in ("+", "-", "*")) or (op == "/" and t.signed):
-                code = wrap_code(code, t)
-            return Expr(code, t)
+            interval = {"+": ir.add, "-": ir.sub, "*": ir.mul, "/": ir.div, "MOD": ir.mod}[op]
+            return register_result(code, t, interval(a.int_range(), b.int_range()))
         if op == "MOD":
             raise self.ctx.error(f"type mismatch: MOD needs integers, found {ta} and {tb}",
                                  node)
         t = _real_result(ta, tb)
-        ca = a.code if ta.is_real else f"float({a.code})"
-        code = f"({ca} {op} {b.code})"
-        if a.const is not None and b.const is not None and not (op == "/" and b.const == 0):
-            fx, fy = float(a.const), float(b.const)
-            folded = {"+": fx + fy, "-": fx - fy, "*": fx * fy,
-                      "/": fx / fy if fy else 0.0}[op]
+        # Each operand is first converted to the result's type (an integer or a literal
+        # in a REAL operation becomes a REAL), then the operation is rounded once.
+        ca, cb = _real_operand(a, t), _real_operand(b, t)
+        code = f"({ca} {op} {cb})"
+        fx = fy = None
+        if a.const is not None and b.const is not None:
+            fx, fy = float(eval(ca, {})), float(eval(cb, {}))  # reprs of two numbers
+        if fx is not None and fy is not None and not (op == "/" and fy == 0.0):
+            # (a divisor that is 0 as a REAL, REAL#1E-50 too, fails at run time)
+            folded = (fx + fy if op == "+" else fx - fy if op == "-" else
+                      fx * fy if op == "*" else fx / fy)
             if t.name == "REAL":
                 from function_blocks.st_runtime.conversions import f32
                 folded = f32(folded)
@@ -438,14 +500,17 @@ class ExpressionCompiler:
             # DT and DATE count seconds, TOD milliseconds (see integers.INT_TYPES).
             scale = "1000.0" if ta.name == "TOD" else "1.0"
             return Expr(wrap_code(f"int({a.code} {op} {b.code} * {scale})", ta), ta)
+        # A TIME is held in seconds on the nanosecond grid: each result is put back on
+        # it, so that T#100ms * 3 = T#300ms and T#0.1s + T#0.2s = T#0.3s hold.
         if op in ("+", "-") and ta.is_time and tb.is_time:
-            return Expr(f"({a.code} {op} {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} {op} {b.code})", t)
         if op == "*" and (ta.is_time != tb.is_time) and (ta.is_numeric or tb.is_numeric):
-            return Expr(f"({a.code} * {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} * {b.code})", t)
         if op == "/" and ta.is_time and tb.is_numeric:
-            return Expr(f"({a.code} / {b.code})", t)
+            return Expr(f"_rt_time_grid({a.code} / {b.code})", t)
         if op == "/" and ta.is_time and tb.is_time:
-            return Expr(f"int({a.code} / {b.code})", Elementary("DINT"))
+            # TIME / TIME: the quotient of the two counts, truncated toward zero.
+            return Expr(f"_rt_time_ratio({a.code}, {b.code})", Elementary("DINT"))
         raise self.ctx.error(f"type mismatch: {ta} {op} {tb} is not defined", node)
 
     # -- calls ----------------------------------------------------------------
@@ -479,10 +544,19 @@ class ExpressionCompiler:
         args: dict[str, str] = {}
         names = [n for n, _ in sig.inputs]
         types = dict(sig.inputs)
+        back_types = dict(sig.copied_back)
+        # Outputs and scalar in-outs: where they go, and whether inverted (NOT q => x).
+        stores: dict[str, tuple[Expr, bool]] = {}
         positional = 0
         for p in node.parameters:
             if isinstance(p, tf.OutputParameterAssignment):
-                raise self.ctx.error("outputs (=>) of a FUNCTION are not supported", p)
+                pname = str(p.name.name).upper() if p.name is not None else ""
+                if pname not in back_types or pname in types:
+                    raise self.ctx.error(f"{sig.name} has no output "
+                                         f"{str(getattr(p.name, 'name', ''))!r}", p)
+                if p.value is not None:
+                    stores[pname] = (self._store_target(p.value, p), bool(p.inverted))
+                continue
             if p.name is None:
                 if positional >= len(names):
                     raise self.ctx.error(f"too many arguments for {sig.name} "
@@ -493,11 +567,13 @@ class ExpressionCompiler:
                 pname = str(p.name.name).upper()
                 if pname not in types:
                     raise self.ctx.error(f"{sig.name} has no input {str(p.name.name)!r}", p)
-            if pname in sig.inouts:
+            if pname in sig.inouts and pname in back_types:
+                # A scalar VAR_IN_OUT: passed in, and its final value stored back.
+                target = self._store_target(p.value, p)
+                args[pname] = self.convert(target, types[pname], p, f"VAR_IN_OUT {pname}")
+                stores[pname] = (target, False)
+            elif pname in sig.inouts:
                 e = self._expr(p.value)
-                if is_scalar(e.type):
-                    raise self.ctx.error("VAR_IN_OUT of a scalar in a FUNCTION is not "
-                                         "supported", p)
                 args[pname] = e.code
             else:
                 args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
@@ -508,9 +584,45 @@ class ExpressionCompiler:
                 else:
                     raise self.ctx.error(f"missing argument {pname} of {sig.name}", node)
         joined = ", ".join(["ctx", *(args[n] for n in names)])
-        if sig.result is None:
-            return Expr(f"{sig.py_name}({joined})", BOOL)
-        return Expr(f"{sig.py_name}({joined})", sig.result)
+        result_t = BOOL if sig.result is None else sig.result
+        if not sig.copied_back:
+            return Expr(f"{sig.py_name}({joined})", result_t)
+        # (t := f(...)), (q := t[1]), ..., t[0]: the outputs are stored right after the
+        # call, before the rest of the expression reads them.
+        tmp = self.ctx.temp()
+        parts = [f"({tmp} := {sig.py_name}({joined}))"]
+        for k, (pname, t) in enumerate(sig.copied_back, start=1):
+            if pname not in stores:
+                continue
+            dest, inverted = stores[pname]
+            value = self.convert(Expr(f"{tmp}[{k}]", t), dest.type, node, f"output {pname}")
+            if inverted:
+                value = f"(not {value})"
+            parts.append(f"({dest.code} := {value})")
+        parts.append(f"{tmp}[0]")
+        return Expr(f"({', '.join(parts)})[-1]", result_t)
+
+    def _store_target(self, node: Any, where: Any) -> Expr:
+        """A plain scalar variable that a FUNCTION's output or in-out is stored in (a
+        Python local, so that the call's expression can store it right away)."""
+        target = self.lvalue(node)
+        if not (target.code.isidentifier() and target.bit is None and is_scalar(target.type)):
+            raise self.ctx.error("an output or scalar VAR_IN_OUT of a FUNCTION must be "
+                                 "stored in a scalar variable of the POU (not an element, "
+                                 "a field, a bit or a global)", where)
+        return target
+
+
+def _real_operand(e: Expr, t: Elementary) -> str:
+    """Code of operand ``e`` converted to ``t``, the REAL, LREAL or ANY_REAL type of the
+    operation it is an operand of."""
+    src = e.type
+    assert isinstance(src, Elementary)
+    if t.name == "REAL":
+        return convert_code(e.code, src, t, e.const, e.int_range() if src.is_int else None)
+    if src.is_int:
+        return repr(float(e.const)) if e.const is not None else f"float({e.code})"
+    return e.code
 
 
 def _scalar_of_numpy(code: str, t: StType) -> str:
@@ -526,14 +638,25 @@ def _scalar_of_numpy(code: str, t: StType) -> str:
     return f"float({code})"
 
 
+#: The signed type that holds both a signed and an unsigned type of one width.
+_SIGNED_WIDER = {8: "INT", 16: "DINT", 32: "LINT"}
+
+
 def _int_result(a: Elementary, b: Elementary) -> Elementary:
+    """Static type of a binary integer result: the wider operand's; a signed and an
+    unsigned type of one width give the next wider signed type, which holds both
+    (INT and UINT: DINT, so that MIN(INT#-5, UINT#3) is -5), LINT and ULINT a ULINT."""
     if a.name == "ANY_INT":
         return b
     if b.name == "ANY_INT":
         return a
     if a.bits != b.bits:
         return a if a.bits > b.bits else b
-    return a
+    if a.signed == b.signed:
+        return a
+    if a.bits in _SIGNED_WIDER:
+        return Elementary(_SIGNED_WIDER[a.bits])
+    return a if not a.signed else b
 
 
 def _real_result(a: Elementary, b: Elementary) -> Elementary:

@@ -11,6 +11,7 @@ about what a hand-written one does. A FUNCTION becomes a Python function of
 
 from __future__ import annotations
 
+import dataclasses
 import keyword
 import re
 from dataclasses import dataclass, field
@@ -168,6 +169,9 @@ class LibraryCompiler:
                     enum = lib.types[key]
                     assert isinstance(enum, EnumType)
                     resolver.fill_enum(enum, decl.init.spec)
+                    if getattr(decl.init, "value", None) is not None:
+                        enum.default = self._const_value(resolver, enum, decl.init.value,
+                                                         decl)
             except StSemanticError as err:
                 ctx.report(err, decl)
         pending = [(d, f) for d, f in nodes if not isinstance(
@@ -191,14 +195,22 @@ class LibraryCompiler:
                 self._struct(decl, file)
 
     def _alias(self, decl: Any, ctx: PouContext) -> StType:
+        """The type a ``TYPE name : ... END_TYPE`` names, with its initial value."""
         resolver = TypeResolver(ctx)
         if isinstance(decl, tf.StringTypeDeclaration):
-            return resolver.resolve(decl.string_type, decl)
-        init = getattr(decl, "init", None)
-        spec = getattr(init, "spec", None)
-        if spec is None:
-            raise ctx.error(f"{type(decl).__name__} is not supported", decl)
-        return resolver.resolve(spec, decl)
+            t = resolver.resolve(decl.string_type, decl)
+            value = getattr(decl, "value", None)
+        else:
+            init = getattr(decl, "init", None)
+            spec = getattr(init, "spec", None)
+            if spec is None:
+                raise ctx.error(f"{type(decl).__name__} is not supported", decl)
+            t = resolver.resolve(spec, decl)
+            value = getattr(init, "value", None)
+        if value is not None and isinstance(t, Elementary):
+            # Every variable of the type starts there unless its declaration says else.
+            return dataclasses.replace(t, default=self._const_value(resolver, t, value, decl))
+        return t
 
     def _struct(self, decl: Any, file: str) -> None:
         st = self.library.types[str(decl.name).upper()]
@@ -370,18 +382,25 @@ class LibraryCompiler:
         if node.return_type is not None:
             result = resolver.resolve(node.return_type, node)
         sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        inouts: list[tuple[str, StType]] = []
         for v in self._variables(pou, ctx):
             if v.kind is VarKind.OUTPUT:
-                raise ctx.error("VAR_OUTPUT in a FUNCTION is not supported", node)
+                sig.copied_back.append((v.name.upper(), v.type))
             if v.kind in (VarKind.INPUT, VarKind.INOUT):
                 sig.inputs.append((v.name.upper(), v.type))
                 if v.kind is VarKind.INOUT:
                     sig.inouts.add(v.name.upper())
+                    if is_scalar(v.type):
+                        inouts.append((v.name.upper(), v.type))
                 elif is_scalar(v.type):
                     sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+        sig.copied_back.extend(inouts)  # outputs first, then the scalar in-outs
         comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
         m = _PYTHON_PRAGMA.search(comments)
         if m:
+            if sig.copied_back:
+                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
+                                "scalar VAR_IN_OUT", node)
             self.python_functions[sig.py_name] = m.group(1)
         self.library.functions[pou.name.upper()] = sig
 
@@ -581,6 +600,10 @@ class LibraryCompiler:
         resolver = TypeResolver(ctx)
         exprs = ExpressionCompiler(ctx)
         ret = f"return {result_local}" if sig.result is not None else "return None"
+        if sig.copied_back:
+            returned = [result_local if sig.result is not None else "None",
+                        *(py_local(n) for n, _ in sig.copied_back)]
+            ret = f"return ({', '.join(returned)})"
         body = StatementCompiler(ctx, exprs, ret)
         body.block(pou.node.body, 2)
         code = PouCode(pou.name, "FUNCTION", pou.file)

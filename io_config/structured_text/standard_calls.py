@@ -4,6 +4,7 @@ selection (MIN, MAX, LIMIT, SEL, MUX), bit shifts and rotations, strings."""
 
 from __future__ import annotations
 
+import itertools
 import re
 from typing import TYPE_CHECKING, Any
 
@@ -16,7 +17,7 @@ from io_config.structured_text.types import (
     ELEMENTARY_NAMES,
     LREAL,
     REAL,
-    STRING,
+    STRING_VALUE,
     TIME,
     TYPE_ALIASES,
     Elementary,
@@ -40,9 +41,16 @@ _REAL_FUNCS = {
     "SIN": "_math.sin", "COS": "_math.cos", "TAN": "_math.tan", "ASIN": "_rt_asin",
     "ACOS": "_rt_acos", "ATAN": "_math.atan",
 }
+#: The arithmetic operators as functions (IEC 61131-3 tables 29, 30): ADD and MUL take
+#: two or more inputs, SUB and DIV two.
+_OPERATOR_FUNCTIONS = {"ADD": "+", "MUL": "*", "SUB": "-", "DIV": "/"}
+#: The comparisons as functions: GT(a, b, c) is a > b AND b > c; NE takes two inputs.
+_COMPARISON_FUNCTIONS = {"GT": ">", "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<",
+                         "NE": "<>"}
 #: Names the compiler provides, for "unknown function" checks and the README.
 STANDARD_FUNCTIONS = frozenset([
-    *_REAL_FUNCS, "ABS", "EXPT", "ATAN2", "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
+    *_REAL_FUNCS, *_OPERATOR_FUNCTIONS, *_COMPARISON_FUNCTIONS, "ABS", "EXPT", "ATAN2",
+    "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
     "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
     "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME", "TIME",
     "PLC_CYCLE_TIME",
@@ -65,11 +73,22 @@ class StandardCalls:
                 conv.group(1) is None or conv.group(1) in ELEMENTARY_NAMES
                 or conv.group(1) == "TRUNC"):
             args = self._args(key, node, 1)
+            src_name = conv.group(1)
+            if src_name in ELEMENTARY_NAMES and Elementary(src_name).is_int and isinstance(
+                    args[0].type, Elementary) and args[0].type.is_int:
+                # INT_TO_DINT has an INT input: a 64-bit intermediate is narrowed there.
+                from io_config.structured_text.expressions import Expr
+                src_t = Elementary(src_name)
+                arg = args[0]
+                args[0] = Expr(self.exprs.convert(arg, src_t, node, f"input of {key}"),
+                               src_t, const=_wrapped_const(arg.const, src_t))
             return self._convert(args[0], Elementary(conv.group(2)), node,
                                  trunc=conv.group(1) == "TRUNC")
         if key.startswith("TRUNC_") and key[6:] in ELEMENTARY_NAMES:
             args = self._args(key, node, 1)
             return self._convert(args[0], Elementary(key[6:]), node, trunc=True)
+        if key in _OPERATOR_FUNCTIONS or key in _COMPARISON_FUNCTIONS:
+            return self._operator_function(key, node)
         handler = getattr(self, f"_f_{key}", None)
         if handler is None:
             if key in _REAL_FUNCS:
@@ -113,6 +132,29 @@ class StandardCalls:
             raise self.ctx.error(f"type mismatch: {what} needs a number, found {t}", node)
         return t
 
+    def _operator_function(self, key: str, node: Any) -> Expr:
+        """``ADD(a, b, ...)``, ``GT(a, b, ...)``, ...: the operator applied in turn."""
+        args = self._args(key, node, None)
+        extensible = key in ("ADD", "MUL") or (key in _COMPARISON_FUNCTIONS and key != "NE")
+        if len(args) < 2 or (len(args) > 2 and not extensible):
+            raise self.ctx.error(f"{key} takes {'at least ' if extensible else ''}2 inputs, "
+                                 f"found {len(args)}", node)
+        if key in _OPERATOR_FUNCTIONS:
+            result = args[0]
+            for b in args[1:]:
+                result = self.exprs._arith(_OPERATOR_FUNCTIONS[key], result, b, node)
+            return result
+        middle = args[1:-1]
+        if any(not (a.code.isidentifier() or a.const is not None) for a in middle):
+            # The middle inputs appear in two comparisons: they must not be computed twice.
+            raise self.ctx.error(f"{key} with more than 2 inputs needs variables or "
+                                 "constants as its middle inputs", node)
+        op = _COMPARISON_FUNCTIONS[key]
+        parts = [self.exprs._compare(op, a, b, node) for a, b in itertools.pairwise(args)]
+        from io_config.structured_text.expressions import Expr
+        # ``&``, not ``and``: a function evaluates all its inputs.
+        return Expr("(" + " & ".join(p.code for p in parts) + ")", BOOL)
+
     # -- conversions -------------------------------------------------------------
 
     def _convert(self, e: Expr, dst: Elementary, node: Any, trunc: bool = False) -> Expr:
@@ -130,8 +172,7 @@ class StandardCalls:
                 fn = "_rt_trunc_to_int" if trunc else "_rt_real_to_int"
                 return Expr(f"{fn}({c}, {dst.bits}, {dst.signed})", dst)
             if src.is_int:
-                return Expr(convert_code(c, src, dst, e.const) if src.name != "ANY_INT"
-                            else wrap_code(c, dst), dst)
+                return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_bool:
                 return Expr(f"int({c})", dst)
             if src.is_time:
@@ -139,6 +180,8 @@ class StandardCalls:
             if src.is_string:
                 return Expr(f"_rt_string_to_int({c}, {dst.bits}, {dst.signed})", dst)
         if dst.is_real:
+            if src.is_int:
+                return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_time:
                 code = f"({c} * 1000.0)"  # milliseconds, not rounded: TIME is float s
             elif src.is_bool:
@@ -159,15 +202,15 @@ class StandardCalls:
                 return Expr(f"_rt_ms_to_time({c})", TIME)
         if dst.is_string:
             if src.is_string:
-                return Expr(c, STRING)
+                return Expr(c, STRING_VALUE)
             if src.is_bool:
-                return Expr(f"_rt_bool_to_string({c})", STRING)
+                return Expr(f"_rt_bool_to_string({c})", STRING_VALUE)
             if src.is_int:
-                return Expr(f"str({c})", STRING)
+                return Expr(f"str({c})", STRING_VALUE)
             if src.is_real:
-                return Expr(f"_rt_real_to_string({c})", STRING)
+                return Expr(f"_rt_real_to_string({c})", STRING_VALUE)
             if src.is_time:
-                return Expr(f"_rt_time_to_string({c})", STRING)
+                return Expr(f"_rt_time_to_string({c})", STRING_VALUE)
         raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
 
     # -- time of the task (the only clock a block has) ------------------------------
@@ -208,9 +251,10 @@ class StandardCalls:
         return Expr(f"{fn}({a.code})", LREAL)
 
     def _f_ABS(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
+        from io_config.structured_text.expressions import Expr, narrowed
         (a,) = self._args("ABS", node, 1)
         t = self._number(a, node, "ABS")
+        a = narrowed(a)  # ABS takes its input's type, so INT is 16 bits again
         code = f"abs({a.code})"
         return Expr(wrap_code(code, t) if t.is_int and t.signed else code, t)
 
@@ -241,10 +285,15 @@ class StandardCalls:
                     continue
                 if result.name == t.name or (result.is_string and t.is_string):
                     continue
-            if result is t:
+            if result == t:  # identical array or struct types (MUX of arrays)
                 continue
             raise self.ctx.error(f"type mismatch in {what}: {result} and {t}", node)
         return result
+
+    def _typed(self, args: list[Expr], t: StType, node: Any, what: str) -> list[str]:
+        """The arguments passed to inputs of the common type ``t``: a 64-bit
+        intermediate is narrowed there, as on any typed input."""
+        return [self.exprs.convert(a, t, node, f"argument of {what}") for a in args]
 
     def _minmax(self, key: str, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -252,7 +301,7 @@ class StandardCalls:
         if len(args) < 2:
             raise self.ctx.error(f"{key} takes at least 2 arguments", node)
         t = self._common(args, node, key)
-        return Expr(f"{key.lower()}({', '.join(a.code for a in args)})", t)
+        return Expr(f"{key.lower()}({', '.join(self._typed(args, t, node, key))})", t)
 
     def _f_MIN(self, node: Any) -> Expr:
         return self._minmax("MIN", node)
@@ -264,7 +313,8 @@ class StandardCalls:
         from io_config.structured_text.expressions import Expr
         mn, x, mx = self._args("LIMIT", node, 3)
         t = self._common([x, mn, mx], node, "LIMIT")
-        return Expr(f"_rt_limit({mn.code}, {x.code}, {mx.code})", t)
+        cx, cmn, cmx = self._typed([x, mn, mx], t, node, "LIMIT")
+        return Expr(f"_rt_limit({cmn}, {cx}, {cmx})", t)
 
     def _f_SEL(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -272,7 +322,9 @@ class StandardCalls:
         if not (isinstance(g.type, Elementary) and g.type.is_bool):
             raise self.ctx.error(f"type mismatch: SEL's G must be BOOL, found {g.type}", node)
         t = self._common([a, b], node, "SEL")
-        return Expr(f"({b.code} if {g.code} else {a.code})", t)
+        ca, cb = self._typed([a, b], t, node, "SEL")
+        # Both inputs are evaluated, as the arguments of any function call are.
+        return Expr(f"(({ca}, {cb})[{g.code}])", t)
 
     def _f_MUX(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -281,7 +333,8 @@ class StandardCalls:
             raise self.ctx.error("MUX takes a selector and at least one input", node)
         self._number(args[0], node, "MUX")
         t = self._common(args[1:], node, "MUX")
-        return Expr(f"_rt_mux({', '.join(a.code for a in args)})", t)
+        inputs = self._typed(args[1:], t, node, "MUX")
+        return Expr(f"_rt_mux({', '.join([args[0].code, *inputs])})", t)
 
     def _f_MOVE(self, node: Any) -> Expr:
         (a,) = self._args("MOVE", node, 1)
@@ -290,12 +343,20 @@ class StandardCalls:
     # -- bit strings ------------------------------------------------------------
 
     def _shift(self, key: str, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
+        from io_config.structured_text.expressions import Expr, narrowed
         a, n = self._args(key, node, 2)
         t = a.type
         if not (isinstance(t, Elementary) and t.is_int):
             raise self.ctx.error(f"type mismatch: {key} needs a bit string, found {t}", node)
+        if not (isinstance(n.type, Elementary) and n.type.is_int):
+            raise self.ctx.error(f"type mismatch: {key}'s N must be an integer, found "
+                                 f"{n.type}", node)
+        a = narrowed(a)  # the width of a shift is its input's type
         bits = 32 if t.name == "ANY_INT" else t.bits
+        if key == "SHR" and t.signed and t.name != "ANY_INT":
+            # The input is sign-extended into the 64-bit register and shifted there, so
+            # the bits that come in are copies of the sign: an arithmetic shift.
+            return Expr(f"_rt_sar({a.code}, {n.code})", t)
         code = f"_rt_{key.lower()}({a.code}, {n.code}, {bits})"
         return Expr(wrap_code(code, t) if t.signed and t.name != "ANY_INT" else code, t)
 
@@ -321,7 +382,11 @@ class StandardCalls:
             if not ok:
                 want = "STRING" if k == "s" else "an integer"
                 raise self.ctx.error(f"type mismatch: {key} expected {want}, found {t}", node)
-        return args
+        from io_config.structured_text.expressions import Expr
+        int_t = Elementary("INT")
+        # L and P are INT inputs: a 64-bit intermediate is narrowed there.
+        return [a if k == "s" else Expr(self.exprs.convert(a, int_t, node, f"input of {key}"),
+                                        int_t) for a, k in zip(args, kinds, strict=True)]
 
     def _f_LEN(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -331,17 +396,17 @@ class StandardCalls:
     def _f_LEFT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("LEFT", node, "si")
-        return Expr(f"_rt_left({s.code}, {n.code})", STRING)
+        return Expr(f"_rt_left({s.code}, {n.code})", STRING_VALUE)
 
     def _f_RIGHT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("RIGHT", node, "si")
-        return Expr(f"_rt_right({s.code}, {n.code})", STRING)
+        return Expr(f"_rt_right({s.code}, {n.code})", STRING_VALUE)
 
     def _f_MID(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("MID", node, "sii")
-        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_FIND(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -351,17 +416,17 @@ class StandardCalls:
     def _f_INSERT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, p = self._strings("INSERT", node, "ssi")
-        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING)
+        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING_VALUE)
 
     def _f_DELETE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("DELETE", node, "sii")
-        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_REPLACE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, n, p = self._strings("REPLACE", node, "ssii")
-        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING)
+        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING_VALUE)
 
     def _f_CONCAT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -370,21 +435,30 @@ class StandardCalls:
             if not (isinstance(a.type, Elementary) and a.type.is_string):
                 raise self.ctx.error(f"type mismatch: CONCAT expected STRING, found {a.type}",
                                      node)
-        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING)
+        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING_VALUE)
+
+
+def _wrapped_const(value: Any, t: Elementary) -> int | None:
+    """A constant integer narrowed to ``t`` (None when it is not one)."""
+    if not isinstance(value, int) or isinstance(value, bool):
+        return None
+    from function_blocks.st_runtime.integers import wrap
+    return wrap(value, t.bits, t.signed)
 
 
 #: Names bound in every generated module for the helpers above.
 RUNTIME_IMPORTS = """\
 import math as _math
 from function_blocks.st_runtime.conversions import (
-    bool_to_string as _rt_bool_to_string, f32 as _rt_f32, ms_to_time as _rt_ms_to_time,
+    bool_to_string as _rt_bool_to_string, f32 as _rt_f32, int_to_f32 as _rt_int_to_f32,
+    ms_to_time as _rt_ms_to_time, time_grid as _rt_time_grid, time_ratio as _rt_time_ratio,
     real_to_int as _rt_real_to_int, real_to_string as _rt_real_to_string,
     round_half_away as _rt_round_half_away, string_to_int as _rt_string_to_int,
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
     time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int)
 from function_blocks.st_runtime.integers import (
-    idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, shl as _rt_shl,
-    shr as _rt_shr)
+    idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, sar as _rt_sar,
+    shl as _rt_shl, shr as _rt_shr)
 from function_blocks.st_runtime.numeric_functions import (
     acos as _rt_acos, asin as _rt_asin, exp as _rt_exp, expt as _rt_expt, limit as _rt_limit,
     ln as _rt_ln, log10 as _rt_log10, mux as _rt_mux, sqrt as _rt_sqrt)
