@@ -131,6 +131,7 @@ class StreamHub:
         self._full_every = full_every
         self._clients: set[_Client] = set()
         self._task: asyncio.Task[None] | None = None
+        self._stopping = False
         self._tick = 0
         self.messages_sent = 0
         """Messages handed to clients since start (for tests and diagnostics)."""
@@ -172,7 +173,9 @@ class StreamHub:
                                   "most; close one and reload")
         self._admitted += 1
         try:
-            ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S)
+            # timeout: how long a close waits for the page's close frame (aiohttp's
+            # default, 10 s, held a stuck page's handler and so the HMI's stop).
+            ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, timeout=CLOSE_TIMEOUT_S)
             _limit_send_buffer(request)
             await ws.prepare(request)
             client = _Client(ws, request)
@@ -202,9 +205,15 @@ class StreamHub:
         return ws
 
     async def _on_startup(self, app: web.Application) -> None:
+        self._stopping = False
         self._task = asyncio.get_running_loop().create_task(self._run(), name="hmi-stream")
 
     async def _on_shutdown(self, app: web.Application) -> None:
+        # The flag as well as the cancel: Python 3.11's wait_for swallows a cancel that
+        # arrives as its timeout expires (a stuck page being closed by _close), and the
+        # tick loop then slept on with the shutdown waiting for it (10 s, then a thread
+        # left behind).
+        self._stopping = True
         if self._task is not None:
             self._task.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -222,7 +231,7 @@ class StreamHub:
     async def _run(self) -> None:
         loop = asyncio.get_running_loop()
         next_tick = loop.time()
-        while True:
+        while not self._stopping:
             next_tick += self._period_s
             # A slow tick is not caught up in a burst: the stream shows the present.
             next_tick = max(next_tick, loop.time())

@@ -180,7 +180,8 @@ def test_many_distinct_filters_do_not_grow_a_cache(server: HmiServer) -> None:
     assert code == 200 and "lm.x_mm" in only and "lm.fitted_mT" not in only
 
 
-def test_a_page_that_never_reads_is_dropped(server: HmiServer) -> None:
+def test_a_page_that_never_reads_is_dropped(server: HmiServer,
+                                            caplog: pytest.LogCaptureFixture) -> None:
     key = base64.b64encode(os.urandom(16)).decode()
     sock = socket.socket()
     # A small receive window, so the server's bounded buffers fill quickly.
@@ -194,6 +195,12 @@ def test_a_page_that_never_reads_is_dropped(server: HmiServer) -> None:
         assert server.stream.client_count == 0
     finally:
         sock.close()
+    # The HMI still stops cleanly (Python 3.11's wait_for once swallowed the stop's
+    # cancel here: the stop hung until its timeout and left the thread behind).
+    thread = server._thread
+    server.stop()
+    assert thread is not None and not thread.is_alive()
+    assert "did not shut down cleanly" not in caplog.text
 
 
 async def _follow(url: str, count: int) -> int:

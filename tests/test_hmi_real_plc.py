@@ -54,6 +54,7 @@ class Rig:
     plc: Plc
     server: CommProcessHost
     thread: threading.Thread
+    devices: str  # "in_process" or "processes"
 
     @property
     def url(self) -> str:
@@ -106,7 +107,7 @@ def rig(request: pytest.FixtureRequest) -> Iterator[Rig]:
         server.start()
         try:
             _wait_for("the first snapshot", lambda: plc.snapshot()[1] > 0)
-            yield Rig(plc, server, thread)
+            yield Rig(plc, server, thread, request.param)
         finally:
             server.stop()
 
@@ -317,13 +318,16 @@ def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]
             cycles = page.locator("#plc-cycles").inner_text()
             expect(page.locator("#plc-cycles")).not_to_have_text(cycles)
 
-            # The README's picture: trails long enough to show the path's shape.
-            t0 = page.evaluate("() => window.hmi.timeS")
-            page.wait_for_function(
-                "(t0) => window.hmi.timeS > Math.max(t0 + 20, 50) && window.hmi.messages > 100",
-                arg=t0,
-                timeout=WAIT_MS * 4,
-            )
+            # The README's picture: trails long enough to show the path's shape (50 s
+            # of machine time, about 30 s of the test's; one of the two rigs draws it).
+            if rig.devices == "in_process":
+                t0 = page.evaluate("() => window.hmi.timeS")
+                page.wait_for_function(
+                    "(t0) => window.hmi.timeS > Math.max(t0 + 20, 50)"
+                    " && window.hmi.messages > 100",
+                    arg=t0,
+                    timeout=WAIT_MS * 4,
+                )
             screenshot.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(screenshot), full_page=True)
 
