@@ -133,7 +133,12 @@ def test_lost_panel_and_lost_coupler_are_faults() -> None:
     with cell() as c:
         c.run(0.2)
         c.coupler.silent.add(1)  # the coupler stops answering
-        c.run(0.3)
+        # On the virtual clock each cycle waits the silent unit's timeout (500 ms of
+        # real time here): step only until the fault, at most 0.3 s of machine time.
+        for _ in range(30):
+            c.run(0.01)
+            if "modbus_timeout" in c.errors():
+                break
         assert "modbus_timeout" in c.errors()
         assert c.plc.image["coupler.entry_eye"].quality is Quality.BAD
         assert c.plc.state is PlcState.ERROR
