@@ -52,7 +52,10 @@ case "$deps" in
         -r requirements/installer.lock \
         || fail "pip install -r requirements/installer.lock (uv) did not complete (network to the package index?)"
       uv_pip=("$venv/bin/uv" pip install -q --python "$venv/bin/python")
-      "${uv_pip[@]}" --require-hashes --no-deps -r "$lock" \
+      # --compile-bytecode: uv leaves packages uncompiled (pip compiles them); without
+      # .pyc files, and with PYTHONDONTWRITEBYTECODE set, every process compiled scipy's
+      # and asyncua's modules again (seconds per `plc` process, a minute per pytest run).
+      "${uv_pip[@]}" --compile-bytecode --require-hashes --no-deps -r "$lock" \
         || fail "uv pip install -r $lock did not complete (network to the package index?)"
       "${uv_pip[@]}" --no-deps --no-build-isolation -e . \
         || fail "installing the project itself (uv pip install -e .) did not complete"

@@ -48,6 +48,11 @@ if [ ! -x /usr/bin/chromium ]; then
 fi
 
 venv="$(bash tools/install.sh test | tail -n 1)"
+# Let Python and pytest keep byte code in the checkout even where the environment says
+# not to (PYTHONDONTWRITEBYTECODE, set on some CI machines): each pytest process and each
+# `plc` subprocess of the tests would otherwise compile and assertion-rewrite every test
+# module and project module again.
+export PYTHONDONTWRITEBYTECODE=
 py="$venv/bin/python"
 export PATH="$PWD/$venv/bin:$PATH"
 "$py" -m compileall -q -j 0 tests examples >/dev/null
