@@ -49,8 +49,9 @@ from runtime.snapshot_channel import SnapshotWriter, capacity_for
 
 _log = logging.getLogger(__name__)
 
-START_TIMEOUT_S = 30.0
-"""Longest wait for a new process to import its servers and listen (s)."""
+START_TIMEOUT_S = 90.0
+"""Longest wait for a new process to import its servers and listen (s); longer than
+the servers' own start bounds (the OPC UA server's 60 s)."""
 STOP_TIMEOUT_S = 10.0
 RESTART_DELAY_S = 1.0
 """Wait before starting a dead process again (s); doubled per failed start, up to 30 s."""

@@ -37,7 +37,8 @@ STATIC_DIR = Path(__file__).with_name("static")
 
 DEFAULT_STREAM_HZ = 10.0
 """Live stream rate unless told otherwise (messages per second)."""
-START_TIMEOUT_S = 10.0
+START_TIMEOUT_S = 30.0
+"""Longest wait for the HMI server thread to listen (s)."""
 
 _SECURITY_HEADERS = {
     "X-Content-Type-Options": "nosniff",

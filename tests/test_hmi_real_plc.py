@@ -326,7 +326,7 @@ def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]
                     "(t0) => window.hmi.timeS > Math.max(t0 + 20, 50)"
                     " && window.hmi.messages > 100",
                     arg=t0,
-                    timeout=WAIT_MS * 4,
+                    timeout=WAIT_MS * 16,  # a loaded host runs the machine slowly
                 )
             screenshot.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(screenshot), full_page=True)

@@ -43,7 +43,10 @@ from runtime.errors import PlcError
 
 _log = logging.getLogger(__name__)
 
-START_TIMEOUT_S = 20.0
+START_TIMEOUT_S = 60.0
+"""Longest wait for the server to build its address space and listen (s): asyncua's
+standard address space alone takes 2 s on a quiet 2-core VM and over 20 s on a loaded
+one (a small board is slower still)."""
 
 METHODS: dict[str, PlcCommand] = {
     "Start": PlcCommand.START,
