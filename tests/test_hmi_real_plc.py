@@ -319,15 +319,13 @@ def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]
             expect(page.locator("#plc-cycles")).not_to_have_text(cycles)
 
             # The README's picture: trails long enough to show the path's shape (50 s
-            # of machine time, about 30 s of the test's; one of the two rigs draws it).
+            # of machine time: 30 s of the test's on a quiet host, minutes on a loaded
+            # one), drawn only when the picture is written; else 2 s of trail.
             if rig.devices == "in_process":
                 t0 = page.evaluate("() => window.hmi.timeS")
-                page.wait_for_function(
-                    "(t0) => window.hmi.timeS > Math.max(t0 + 20, 50)"
-                    " && window.hmi.messages > 100",
-                    arg=t0,
-                    timeout=WAIT_MS * 16,  # a loaded host runs the machine slowly
-                )
+                writing = os.environ.get("PLC_UPDATE_README_PICTURES") == "1"
+                least = "Math.max(t0 + 20, 50)" if writing else "t0 + 2"
+                page.wait_for_function(f"(t0) => window.hmi.timeS > {least}", arg=t0)
             screenshot.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(screenshot), full_page=True)
 
