@@ -67,3 +67,23 @@ def test_lost_communication_quick_stops_without_latching() -> None:
     sup.step(OE)
     assert sup.step(None, comm_lost=True) == QUICK_STOP
     assert not sup.inhibited
+
+
+def test_a_rising_edge_of_fault_reset_acknowledges_this_drive() -> None:
+    sup, roles = make()
+    roles.enable.set(True)
+    for _ in range(6):
+        sup.step(SO)  # enable refused: the axis fault latches
+    sup.step(FAULT)  # then faults
+    assert sup.axis_fault
+    roles.fault_reset.set(True)
+    assert sup.step(FAULT) == 0x0080  # acknowledged: a fault reset (bit 7) goes out
+    assert not sup.axis_fault
+    sup.axis_fault = True
+    sup.step(FAULT)
+    assert sup.axis_fault  # held TRUE is no new edge
+    roles.fault_reset.set(False)
+    sup.step(FAULT)
+    roles.fault_reset.set(True)
+    sup.step(FAULT)
+    assert not sup.axis_fault

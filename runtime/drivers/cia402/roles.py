@@ -26,6 +26,7 @@ class DriveRole(Enum):
     OPERATION_ENABLED = "operation_enabled"
     FAULT = "fault"
     ERROR_CODE = "error_code"
+    FAULT_RESET = "fault_reset"
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,10 @@ ROLE_SPECS: dict[DriveRole, RoleSpec] = {
         "drive fault, lost communication or a master-side axis fault"),
     DriveRole.ERROR_CODE: RoleSpec(
         Area.INPUT, IecType.UINT, "", "last EMCY error code / 0x603F (0 = none)"),
+    DriveRole.FAULT_RESET: RoleSpec(
+        Area.OUTPUT, IecType.BOOL, "",
+        "rising edge: acknowledge this drive (fault reset, latched faults cleared)",
+        writable=True),
 }
 
 
@@ -95,6 +100,7 @@ class DriveVariables:
     operation_enabled: Variable
     fault: Variable
     error_code: Variable
+    fault_reset: Variable
 
     @classmethod
     def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:

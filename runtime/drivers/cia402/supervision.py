@@ -11,7 +11,9 @@ One rule set for the CANopen master and the Modbus drives:
 - a drive whose communication is lost is quick-stopped (the words may not reach it,
   but the first one that does is safe);
 - until the drive reports OPERATION ENABLED the target follows the actual position,
-  so that enabling never makes it jump.
+  so that enabling never makes it jump;
+- a rising edge of the drive's ``fault_reset`` variable acknowledges this drive alone
+  (what ``MC_Reset`` of an axis on it sends).
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ class DriveSupervision:
     name
         Axis name for messages (``<device>.<drive>``).
     roles
-        The drive's role variables (``enable`` and ``target_position`` are read).
+        The drive's role variables (``enable``, ``fault_reset`` and
+        ``target_position`` are read).
     enable_timeout_cycles
         Cycles one enable step may take before ``enable_refused``.
     csp
@@ -47,6 +50,7 @@ class DriveSupervision:
         self.quick_stop = False
         self.inhibited = False
         self._ack = False
+        self._reset_request = False
         self._events: list[AxisEvent] = []
 
     @property
@@ -67,6 +71,10 @@ class DriveSupervision:
 
     def step(self, statusword: int | None, comm_lost: bool = False) -> int:
         """The controlword of this cycle from the latched statusword (None: none fresh)."""
+        reset_request = bool(self.roles.fault_reset.value)
+        if reset_request and not self._reset_request:
+            self.acknowledge()
+        self._reset_request = reset_request
         requested = bool(self.roles.enable.value)
         if not requested:
             self.inhibited = False
