@@ -13,7 +13,8 @@ ST_PREFIX = "st:"
 
 def resolve_block_type(name: str, base_dir: Path | None = None,
                        st_sources: list[Path] | None = None) -> type[FunctionBlock]:
-    """An IEC standard block name (``TON``), ``package.module:ClassName``,
+    """An IEC standard block name (``TON``), a PLCopen motion block (``MC_Power``),
+    ``package.module:ClassName``,
     ``st:path/file.st:FB_Name`` or the name of a FUNCTION_BLOCK in ``st_sources``.
 
     Parameters
@@ -32,10 +33,13 @@ def resolve_block_type(name: str, base_dir: Path | None = None,
     io_config.structured_text.errors.StCompileError
         When the ST sources do not compile (every issue, ``FILE:LINE:COL: message``).
     """
+    from function_blocks.motion import MOTION_BLOCKS
     from function_blocks.standard import STANDARD_BLOCKS
 
     if name in STANDARD_BLOCKS:
         return STANDARD_BLOCKS[name]
+    if name in MOTION_BLOCKS:
+        return MOTION_BLOCKS[name]
     if name.startswith(ST_PREFIX):
         return _st_block(name[len(ST_PREFIX):], base_dir or Path.cwd(), st_sources or [])
     if ":" not in name and st_sources:
@@ -48,8 +52,8 @@ def resolve_block_type(name: str, base_dir: Path | None = None,
                              f"{err.args[0]}") from None
     if ":" not in name:
         known = ", ".join(sorted(STANDARD_BLOCKS))
-        raise ValueError(f"expected a standard block ({known}) or 'package.module:ClassName', "
-                         f"found {name!r}")
+        raise ValueError(f"expected a standard block ({known}), a motion block (MC_Power, "
+                         f"MC_MoveAbsolute, ...) or 'package.module:ClassName', found {name!r}")
     cls = import_attribute(name)
     if not (isinstance(cls, type) and issubclass(cls, FunctionBlock)):
         raise ValueError(f"{name!r} is not a runtime.function_block.FunctionBlock subclass")
