@@ -7,15 +7,19 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from function_blocks.motion.axis_block import AxisBlock
+from function_blocks.motion.axis_cycle import AxisCycle
 from io_config.project import Project
 from io_config.project_schema import PLC, REALTIME, TASK
 from io_config.section_settings import RetainSettings, TraceSettings, setting
 from runtime.binding import BlockCall, PortBinding
 from runtime.clock import Clock, RealClock, VirtualClock
 from runtime.drivers.base import Driver
+from runtime.drivers.cia402.roles import DriveVariables
 from runtime.errors import ConfigError, PlcError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
+from runtime.motion.axis import McAxis
 from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
@@ -95,6 +99,8 @@ def build_plc(project: Project, clock: Clock | None = None,
             loc = project.diagnostics.locate(dev.path)
             raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: devices.{name}: "
                                f"cannot create the driver: {err}"]) from err
+    axes = {name: McAxis(name, DriveVariables.resolve(image, a.device, a.drive), a.config)
+            for name, a in project.axes.items()}
     tasks: list[Task] = []
     for tname, spec in project.tasks.items():
         s = spec.settings
@@ -116,6 +122,13 @@ def build_plc(project: Project, clock: Clock | None = None,
             ),
         )
         calls = [_block_call(project, image, bname) for bname in spec.blocks]
+        for call in calls:
+            if isinstance(call.block, AxisBlock) and call.block.Axis in axes:
+                call.block.bind_axis(axes[call.block.Axis])
+        # The axes first, as an NC task before the PLC task: the blocks see them as
+        # they are in this cycle.
+        calls = [_axis_call(axes[name]) for name, a in project.axes.items()
+                 if a.task == tname] + calls
         task_drivers = [drivers[d] for d in spec.devices]
         tasks.append(Task(config, task_drivers, calls, sink.report))
     clock = clock or RealClock()
@@ -139,6 +152,13 @@ def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
     return RetainStore(settings.file, items_for(image, blocks, variables, params),
                        settings.interval_s,
                        str(project.section("project").get("name", project.path.stem)))
+
+
+def _axis_call(axis: McAxis) -> BlockCall:
+    """The block call that runs ``axis``'s cycle (named ``axis.<name>`` in the stats)."""
+    block = AxisCycle(f"axis.{axis.name}")
+    block.bind_axis(axis)
+    return BlockCall(block, [], [])
 
 
 def _block_call(project: Project, image: ProcessImage, name: str) -> BlockCall:

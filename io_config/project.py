@@ -11,7 +11,7 @@ here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -20,13 +20,13 @@ from io_config.diagnostics import Diagnostics, describe
 from io_config.extends import load_with_extends
 from io_config.overrides import apply_overrides
 from io_config.project_schema import top_level
-from io_config.project_specs import BlockSpec, DeviceSpec, TaskSpec, Wire
+from io_config.project_specs import AxisSpec, BlockSpec, DeviceSpec, TaskSpec, Wire
 from io_config.schema_check import check
 from runtime.errors import ConfigError
 from runtime.process_image import Variable
 from runtime.schema import MapOf, Record
 
-__all__ = ["BlockSpec", "DeviceSpec", "Project", "TaskSpec", "Wire", "load_project"]
+__all__ = ["AxisSpec", "BlockSpec", "DeviceSpec", "Project", "TaskSpec", "Wire", "load_project"]
 
 
 @dataclass
@@ -43,6 +43,8 @@ class Project:
         Declared and device variables, by name.
     tasks, devices, blocks
         Checked specifications, in file order.
+    axes
+        Checked PLCopen axes, in file order.
     """
 
     path: Path
@@ -53,6 +55,7 @@ class Project:
     blocks: dict[str, BlockSpec]
     diagnostics: Diagnostics
     sections_given: frozenset[str] = frozenset()
+    axes: dict[str, AxisSpec] = field(default_factory=dict)
 
     @property
     def base_dir(self) -> Path:
@@ -105,6 +108,7 @@ def load_project(
     ctx = CheckContext.start(p, data, diag)
     run_checks(ctx)
     diag.raise_if_any()
-    project = Project(p, data, ctx.variables, ctx.tasks, ctx.devices, ctx.blocks, diag)
+    project = Project(p, data, ctx.variables, ctx.tasks, ctx.devices, ctx.blocks, diag,
+                      axes=ctx.axes)
     project.sections_given = frozenset(k for k, v in raw.items() if v is not None)
     return project

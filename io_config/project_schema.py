@@ -118,6 +118,53 @@ PLC = Record(
     }
 )
 
+AXIS_LIMITS = Record(
+    {
+        "velocity": Scalar("float", doc="largest velocity, units/s (> 0)"),
+        "acceleration": Scalar("float", doc="largest acceleration, units/s^2 (> 0)"),
+        "deceleration": Scalar("float", doc="largest deceleration, units/s^2 (> 0; "
+                                            "default: the acceleration)"),
+        "jerk": Scalar("float", doc="largest jerk, units/s^3 (> 0)"),
+        "position_min": Scalar("float", doc="software position limit, units (default: none)"),
+        "position_max": Scalar("float", doc="software position limit, units (default: none)"),
+    },
+    required=("velocity", "acceleration", "jerk"),
+)
+
+AXIS_HOMING = Record(
+    {
+        "method": Scalar("str", "set_position", choices=("set_position", "drive"),
+                         doc="set_position: MC_Home sets the position where the axis "
+                             "stands; drive: CiA 402 homing mode 6 (not supported yet)"),
+    }
+)
+
+AXIS = Record(
+    {
+        "drive": Scalar("str", doc="the CiA 402 drive, <device>.<drive>"),
+        "counts_per_unit": Scalar("float", doc="drive counts per axis unit (not 0; "
+                                               "negative reverses)"),
+        "unit": Scalar("str", "unit", doc="name of the unit (mm, deg, ...)"),
+        "mode": Scalar("str", "csp", choices=("csp", "pp", "pv"),
+                       doc="csp: the PLC sends a set-point every cycle (pp and pv: "
+                           "not supported yet)"),
+        "limits": AXIS_LIMITS,
+        "following_error_window": Scalar("float", 0.0, minimum=0.0,
+                                         doc="largest |set-point - actual|, units "
+                                             "(0: only the drive's own check)"),
+        "feedback_delay_cycles": Scalar("int", 1, minimum=1, maximum=20,
+                                        doc="cycles between a set-point and the actual "
+                                            "position that answers it"),
+        "power_timeout_ms": Scalar("float", 2000.0, minimum=1.0,
+                                   doc="MC_Power: time for the drive to enable"),
+        "reset_timeout_ms": Scalar("float", 1000.0, minimum=1.0,
+                                   doc="MC_Reset: time for the drive to leave Fault"),
+        "homing": AXIS_HOMING,
+        "description": Scalar("str"),
+    },
+    required=("drive", "counts_per_unit", "limits"),
+)
+
 PROJECT_INFO = Record(
     {"name": Scalar("str"), "description": Scalar("str"), "version": Scalar("str")}
 )
@@ -165,6 +212,7 @@ def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:
         "variables": MapOf(VARIABLE),
         "devices": MapOf(Scalar("any")),
         "blocks": MapOf(BLOCK),
+        "axes": MapOf(AXIS, doc="PLCopen axes, each on one CiA 402 drive"),
         "st_sources": ListOf(Scalar("str"), doc="Structured Text files (globs, relative to "
                                                 "the project file) whose FUNCTION_BLOCKs "
                                                 "are block types"),

@@ -1,4 +1,4 @@
-"""The checked specifications a project is made of: tasks, devices, wires and blocks.
+"""The checked specifications a project is made of: tasks, devices, wires, blocks, axes.
 
 The section checks of :mod:`io_config.checks` build them; :mod:`io_config.project`
 re-exports them with :class:`~io_config.project.Project`, which is where the rest of
@@ -14,6 +14,7 @@ from typing import Any
 from io_config.diagnostics import KeyPath
 from runtime.drivers.base import Driver
 from runtime.function_block import FunctionBlock
+from runtime.motion.axis_config import AxisConfig
 
 
 @dataclass
@@ -57,5 +58,17 @@ class BlockSpec:
     shapes: dict[str, tuple[int, ...]]
     inputs: dict[str, Wire]
     outputs: dict[str, Wire]
+    task: str
+    path: KeyPath
+
+
+@dataclass
+class AxisSpec:
+    """A checked axis: the drive it moves (``device``.``drive``) and its settings."""
+
+    name: str
+    device: str
+    drive: str
+    config: AxisConfig
     task: str
     path: KeyPath

@@ -116,7 +116,9 @@ class DeviceSimulation:
 
     def _checked_plant_device(self) -> str | None:
         plant = self.section.get("plant")
-        if not plant:
+        # The schema pass fills an absent plant with its defaults (a kind, no device):
+        # a section without a plant must not be taken for one.
+        if not plant or plant.get("device") is None:
             return None
         name = str(plant["device"])
         if self._kind(name) != "modbus":

@@ -9,10 +9,12 @@ along:
 - :mod:`~io_config.checks.variables`: types, areas, addresses, values and ranges
 - :mod:`~io_config.checks.devices`: drivers, their settings and declared variables
 - :mod:`~io_config.checks.addresses`: address sizes and overlaps across all variables
+- :mod:`~io_config.checks.axes`: the PLCopen axes and the drives they move
 - :mod:`~io_config.checks.st_sources`: the Structured Text files and their compilation
 - :mod:`~io_config.checks.blocks`: block types and instances, with
   :mod:`~io_config.checks.block_params` and :mod:`~io_config.checks.block_wires`
 - :mod:`~io_config.checks.task_blocks`: the block lists of the tasks
+- :mod:`~io_config.checks.axis_blocks`: the motion blocks' axes, the axes' outputs
 - :mod:`~io_config.checks.trace`: the ``trace`` section
 - :mod:`~io_config.checks.retain`: the ``plc.retain`` section
 """
@@ -20,6 +22,8 @@ along:
 from __future__ import annotations
 
 from io_config.checks.addresses import check_addresses
+from io_config.checks.axes import check_axes
+from io_config.checks.axis_blocks import check_axis_blocks
 from io_config.checks.blocks import check_blocks
 from io_config.checks.context import CheckContext
 from io_config.checks.devices import check_devices
@@ -46,7 +50,9 @@ def run_checks(ctx: CheckContext) -> None:
     check_variables(ctx)
     check_devices(ctx)
     check_addresses(ctx)
+    check_axes(ctx)
     check_blocks(ctx, check_st_sources(ctx))
     check_task_block_lists(ctx)
+    check_axis_blocks(ctx)
     check_trace(ctx)
     check_retain(ctx)

@@ -14,7 +14,7 @@ from typing import Any
 
 from io_config.diagnostics import Diagnostics, KeyPath
 from io_config.limits import ImageBudget
-from io_config.project_specs import BlockSpec, DeviceSpec, TaskSpec
+from io_config.project_specs import AxisSpec, BlockSpec, DeviceSpec, TaskSpec
 from runtime.process_image import Variable
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -45,6 +45,8 @@ class CheckContext:
         Checked, enabled devices (the devices check).
     blocks
         Checked block instances (the blocks check).
+    axes
+        Checked axes (the axes check).
     """
 
     path: Path
@@ -56,6 +58,7 @@ class CheckContext:
     var_paths: dict[str, KeyPath] = field(default_factory=dict)
     devices: dict[str, DeviceSpec] = field(default_factory=dict)
     blocks: dict[str, BlockSpec] = field(default_factory=dict)
+    axes: dict[str, AxisSpec] = field(default_factory=dict)
 
     @classmethod
     def start(cls, path: Path, data: dict[str, Any], diag: Diagnostics) -> CheckContext:

@@ -1,0 +1,132 @@
+"""The ``axes`` check: each axis names an existing CiA 402 drive, with sane settings.
+
+An axis is ``drive: <device>.<drive>``; the drive must be one a device declares (its
+role variables ``<device>.<drive>.<role>`` exist), of an enabled device, and no two
+axes may share it. In ``csp`` the drive's target position must be declared (a CANopen
+drive's PDO mapping without 0x607A is refused by the device check before this).
+Limits must be finite and > 0, the software limits ordered, the scaling not 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from io_config.checks.context import CheckContext
+from io_config.diagnostics import KeyPath
+from io_config.project_specs import AxisSpec
+from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
+from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
+
+_POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
+
+
+def check_axes(ctx: CheckContext) -> None:
+    """Check every axis; add the good ones to ``ctx.axes``.
+
+    Parameters
+    ----------
+    ctx
+        The shared check state; reads ``ctx.devices`` and ``ctx.variables``.
+    """
+    owners: dict[tuple[str, str], str] = {}
+    for name, spec in ctx.data.get("axes", {}).items():
+        path: KeyPath = ("axes", name)
+        if not isinstance(spec, dict) or not ctx.name_ok("axis", name, path):
+            continue
+        located = _drive_of(ctx, spec.get("drive"), (*path, "drive"))
+        config = _config(ctx, spec, path)
+        if located is None or config is None:
+            continue
+        if located in owners:
+            ctx.diag.add((*path, "drive"), f"drive {'.'.join(located)!r} already belongs to "
+                                           f"axis {owners[located]!r}; one axis per drive")
+            continue
+        owners[located] = name
+        device, drive = located
+        ctx.axes[name] = AxisSpec(name, device, drive, config, ctx.devices[device].task, path)
+
+
+def _drive_of(ctx: CheckContext, text: Any, path: KeyPath) -> tuple[str, str] | None:
+    """(device, drive) of ``<device>.<drive>``, or None after reporting why not."""
+    if not isinstance(text, str):
+        return None  # the schema pass reported it
+    device = next((d for d in ctx.devices if text.startswith(d + ".")), None)
+    if device is None:
+        known = ", ".join(sorted(ctx.devices)) or "(none)"
+        ctx.diag.add(path, f"expected <device>.<drive> of an enabled device ({known}), "
+                           f"found {text!r}")
+        return None
+    drive = text[len(device) + 1:]
+    missing = [r for r in DriveRole
+               if drive_variable_name(device, drive, r) not in ctx.variables]
+    if DriveRole.STATUSWORD in missing:
+        drives = _drives_of(ctx, device)
+        ctx.diag.add(path, f"device {device!r} has no CiA 402 drive {drive!r} (its drives: "
+                           f"{', '.join(drives) or 'none'})")
+        return None
+    if missing:
+        names = ", ".join(drive_variable_name(device, drive, r) for r in missing)
+        ctx.diag.add(path, f"the drive lacks what an axis needs: {names} not declared "
+                           "(a csp axis needs the target position 0x607A mapped)")
+        return None
+    return device, drive
+
+
+def _drives_of(ctx: CheckContext, device: str) -> list[str]:
+    suffix = "." + DriveRole.STATUSWORD.value
+    prefix = device + "."
+    return sorted(v[len(prefix):-len(suffix)] for v in ctx.variables
+                  if v.startswith(prefix) and v.endswith(suffix))
+
+
+def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfig | None:
+    """The axis's settings, or None after reporting every problem."""
+    n_before = len(ctx.diag.issues)
+    limits = spec.get("limits")
+    if not isinstance(limits, dict):
+        return None  # the schema pass reported it
+    for key in _POSITIVE_LIMITS:
+        value = limits.get(key)
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            ctx.diag.add((*path, "limits", key), f"expected a finite number > 0, found {value}")
+    low = limits.get("position_min", -math.inf)
+    high = limits.get("position_max", math.inf)
+    for key, value in (("position_min", low), ("position_max", high)):
+        if key in limits and not math.isfinite(value):
+            ctx.diag.add((*path, "limits", key), f"expected a finite number, found {value}")
+    if not low < high:
+        ctx.diag.add((*path, "limits", "position_max"),
+                     f"expected a value above position_min ({low:g}), found {high:g}")
+    cpu = spec.get("counts_per_unit")
+    if cpu is not None and not (math.isfinite(cpu) and cpu != 0.0):
+        ctx.diag.add((*path, "counts_per_unit"),
+                     f"expected a finite number other than 0, found {cpu}")
+    mode = spec.get("mode", OperatingMode.CSP.value)
+    if mode != OperatingMode.CSP.value:
+        ctx.diag.add((*path, "mode"), f"mode {mode!r} is not supported yet: only 'csp' (the "
+                                      "PLC generates the set-point every cycle)")
+    method = (spec.get("homing") or {}).get("method", HomingMethod.SET_POSITION.value)
+    if method != HomingMethod.SET_POSITION.value:
+        ctx.diag.add((*path, "homing", "method"),
+                     f"homing method {method!r} is not supported yet: only 'set_position'")
+    if cpu is None:
+        return None  # the schema pass reported it
+    required = ("velocity", "acceleration", "jerk")
+    if len(ctx.diag.issues) > n_before or any(k not in limits for k in required):
+        return None
+    return AxisConfig(
+        counts_per_unit=float(cpu),
+        velocity=float(limits["velocity"]),
+        acceleration=float(limits["acceleration"]),
+        deceleration=float(limits["deceleration"] if "deceleration" in limits
+                           else limits["acceleration"]),
+        jerk=float(limits["jerk"]),
+        unit=str(spec.get("unit", "unit")),
+        position_min=float(low),
+        position_max=float(high),
+        following_error_window=float(spec.get("following_error_window", 0.0)),
+        feedback_delay_cycles=int(spec.get("feedback_delay_cycles", 1)),
+        power_timeout_s=float(spec.get("power_timeout_ms", 2000.0)) * 1e-3,
+        reset_timeout_s=float(spec.get("reset_timeout_ms", 1000.0)) * 1e-3,
+    )
