@@ -1,6 +1,6 @@
 """``plc bench``: medians and p99 of the runtime, the estimator, the fieldbus exchanges,
-the whole capsule cycle and each function block, each beside a baseline measured in the
-same run."""
+the whole capsule cycle, each function block and a PLCopen csp axis, each beside a
+baseline measured in the same run."""
 
 from __future__ import annotations
 
@@ -94,6 +94,12 @@ def _st(quick: bool) -> dict[str, Any]:
     return bench_st_tracker(calls=500 if quick else 2000, rounds=5 if quick else 15)
 
 
+def _motion(quick: bool) -> dict[str, Any]:
+    from tools.bench_motion import bench_motion_axis
+
+    return bench_motion_axis(cycles=2000 if quick else 10000)
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -108,6 +114,7 @@ GROUPS: dict[str, Group] = {
     "device_modes": _device_modes,
     "opcua": _opcua,
     "st": _st,
+    "motion": _motion,
 }
 
 
