@@ -145,6 +145,7 @@ def test_two_axes_on_one_drive(tmp_path: Path) -> None:
 def test_a_project_moves_its_axis_on_the_simulated_drive(tmp_path: Path,
                                                          plc_run: Any) -> None:
     text = project_text(channel=f"axes-{uuid.uuid4().hex[:10]}") + "device_simulation: {}\n"
+    text = text.replace("      winch2: {node_id: 2, eds: " + str(EDS) + "}\n", "")
     result = plc_run(write(tmp_path, text), cycles=150,
                      record=["done", "busy", "position_mm", "drives.winch1.position_actual"])
     result.assert_state("run")

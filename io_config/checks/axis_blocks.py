@@ -41,11 +41,14 @@ def check_axis_blocks(ctx: CheckContext) -> None:
             continue
         axis_name = spec.params["Axis"]
         found = ctx.axes.get(axis_name)
-        if found is None:
-            known = ", ".join(sorted(ctx.axes)) or "none declared"
+        declared = ctx.data.get("axes", {})
+        if found is None and axis_name not in declared:
+            known = ", ".join(sorted(declared)) or "none declared"
             ctx.diag.add((*spec.path, "params", "Axis"),
                          f"expected an axis of the axes: section ({known}), found "
                          f"{axis_name!r}")
+        elif found is None:
+            continue  # the axis has errors of its own, reported by the axes check
         elif found.task != spec.task:
             ctx.diag.add((*spec.path, "task"),
                          f"block {name!r} runs in task {spec.task!r} but axis {axis_name!r} "
