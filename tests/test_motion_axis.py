@@ -184,6 +184,21 @@ def test_targets_outside_the_software_limits_are_refused() -> None:
     command = rig.axis.move_absolute(500.5, 10.0)
     assert command.error_id is McErrorId.TARGET_OUTSIDE_LIMITS
     assert rig.axis.state is S.STANDSTILL
+    # Without software limits the drive's DINT position range still bounds a target.
+    rig = powered_rig(position_min=float("-inf"), position_max=float("inf"))
+    for target in (2.2e6, -2.2e6, 1e308):
+        command = rig.axis.move_absolute(target, 10.0)
+        assert command.error_id is McErrorId.TARGET_OUTSIDE_LIMITS, target
+    assert rig.axis.move_absolute(2.1e6, 10.0).busy
+
+
+@pytest.mark.parametrize("position", [1e308, float("inf"), float("nan"), 5e12])
+def test_coordinates_out_of_reach_are_refused(position: float) -> None:
+    rig = powered_rig()
+    for command in (rig.axis.set_position(position), rig.axis.home(position)):
+        assert command.error_id is McErrorId.INVALID_PARAMETER
+    rig.cycle()
+    assert rig.axis.actual_position == 0.0
 
 
 @pytest.mark.parametrize("call", [

@@ -43,6 +43,7 @@ E = AxisEvent
 _DRIVE_FAULT_CODES = (Cia402State.FAULT.value, Cia402State.FAULT_REACTION_ACTIVE.value)
 _DINT_MIN = -(2**31)
 _DINT_MAX = 2**31 - 1
+_EXACT_COUNTS = 2.0**52
 _AT_REST = Kinematics(0.0, 0.0, 0.0)
 
 
@@ -220,7 +221,7 @@ class McAxis:
         kind = CommandKind.SET_POSITION
         if next_state(self.state, E.SET_POSITION) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if not math.isfinite(position):
+        if not self._coordinate_ok(position):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         self._shift(position if relative else position - self.actual_position)
         command = MotionCommand(kind)
@@ -233,7 +234,7 @@ class McAxis:
         kind = CommandKind.HOME
         if next_state(self.state, E.HOME) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if not math.isfinite(position):
+        if not self._coordinate_ok(position):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         command = self._take_over(kind, E.HOME, None)
         self._home_position = position
@@ -428,11 +429,13 @@ class McAxis:
         limits = self._move_limits(velocity, acceleration, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        if not self.config.position_min <= target <= self.config.position_max:
+        cpu = self.config.counts_per_unit
+        counts = target * cpu + self._offset_counts
+        if not (self.config.position_min <= target <= self.config.position_max
+                and _DINT_MIN <= counts <= _DINT_MAX):
             return MotionCommand.refused(kind, McErrorId.TARGET_OUTSIDE_LIMITS)
         # Exactly on a count: the last set-point is then the target count itself.
-        cpu = self.config.counts_per_unit
-        target = (round(target * cpu + self._offset_counts) - self._offset_counts) / cpu
+        target = (round(counts) - self._offset_counts) / cpu
         command = self._take_over(kind, E.DISCRETE_MOVE,
                                   point_to_point(self.setpoint, target, limits))
         self._target = target
@@ -496,6 +499,12 @@ class McAxis:
             raise RuntimeError(f"axis {self.name}: {event.value} in {self.state.name} is "
                                "not in the state diagram")
         self.state = new
+
+    def _coordinate_ok(self, position: float) -> bool:
+        """A position the coordinates may be shifted to: finite, and within the counts
+        a float holds exactly (so the homing offset never loses whole counts)."""
+        return math.isfinite(position) and abs(position * self.config.counts_per_unit) \
+            <= _EXACT_COUNTS
 
     def _shift(self, delta: float) -> None:
         """Move the coordinates by ``delta`` units: positions read ``delta`` more."""

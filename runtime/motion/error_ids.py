@@ -18,9 +18,10 @@ class McErrorId(IntEnum):
     Homing or ErrorStop; homing while moving)."""
     INVALID_PARAMETER = 0x4101
     """Velocity, acceleration, deceleration or jerk not finite and > 0, a position not
-    finite, an unknown direction."""
+    finite (or, to set or home, beyond 2^52 counts), an unknown direction."""
     TARGET_OUTSIDE_LIMITS = 0x4102
-    """The target position lies outside the axis's software position limits."""
+    """The target position lies outside the axis's software position limits, or its
+    counts outside the drive's DINT range."""
     BUFFER_MODE_UNSUPPORTED = 0x4103
     """Only ``BufferMode := 0`` (mcAborting) is supported."""
     NO_AXIS = 0x4104
