@@ -16,8 +16,9 @@ from typing import Any
 
 from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State
-from runtime.motion.axis import Direction, McAxis
+from runtime.motion.axis import McAxis
 from runtime.motion.axis_config import AxisConfig
+from runtime.motion.direction import Direction
 from runtime.motion.state_diagram import AxisState
 from runtime.process_image import ProcessImage
 from runtime.stats import summarize

@@ -11,8 +11,9 @@ from __future__ import annotations
 from function_blocks.motion.execute_block import MotionBlock
 from runtime.function_block import Input, Output
 from runtime.iec_types import IecType
-from runtime.motion.axis import Direction, McAxis
+from runtime.motion.axis import McAxis
 from runtime.motion.command import CommandKind, CommandStatus, MotionCommand
+from runtime.motion.direction import Direction
 
 
 class MC_MoveVelocity(MotionBlock):  # noqa: N801 - PLCopen name

@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from enum import IntEnum
 
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State
 from runtime.motion.axis_config import AxisConfig
 from runtime.motion.command import CommandKind, MotionCommand
+from runtime.motion.direction import Direction
 from runtime.motion.error_ids import McErrorId
 from runtime.motion.scurve import (
     MoveLimits,
@@ -45,15 +45,6 @@ _DINT_MIN = -(2**31)
 _DINT_MAX = 2**31 - 1
 _EXACT_COUNTS = 2.0**52
 _AT_REST = Kinematics(0.0, 0.0, 0.0)
-
-
-class Direction(IntEnum):
-    """``MC_Direction`` of PLCopen (INT); ``MC_MoveVelocity`` takes all but SHORTEST_WAY."""
-
-    POSITIVE = 1
-    SHORTEST_WAY = 2
-    NEGATIVE = 3
-    CURRENT = 4
 
 
 class McAxis:
