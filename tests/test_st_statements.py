@@ -213,6 +213,19 @@ def test_global_constants_and_var_constant() -> None:
     assert b.__dict__["r"] == 8
 
 
+def test_one_field_structure_initialiser_of_a_global() -> None:
+    # blark reads ``(a := 5)`` in VAR_GLOBAL as an assignment in parentheses.
+    text = """TYPE P : STRUCT a : INT; b : INT := 7; END_STRUCT END_TYPE
+    VAR_GLOBAL g : P := (a := 5); END_VAR
+    FUNCTION_BLOCK FB_T
+    VAR_OUTPUT r : INT; END_VAR
+    r := g.a * 10 + g.b;
+    END_FUNCTION_BLOCK"""
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert b.__dict__["r"] == 57
+
+
 def test_case_insensitive_names_and_generated_source_is_kept() -> None:
     lib = library("""FUNCTION_BLOCK FB_T
     VAR_INPUT In : INT; END_VAR VAR_OUTPUT Q : INT; END_VAR

@@ -184,15 +184,24 @@ class TypeResolver:
                 and isinstance(init.elements[0].element, tf.StructureInitialization)):
             # blark reads a nested ``(x := 1, y := 2)`` as a one-element array of it.
             init = init.elements[0].element
-        if not isinstance(init, tf.StructureInitialization):
+        pairs: list[tuple[Any, Any]]
+        if isinstance(init, tf.StructureInitialization):
+            pairs = [(el.name, el.value) for el in init.elements]
+        elif (isinstance(init, tf.ParenthesizedExpression)
+              and isinstance(init.expr, tf.BinaryOperation) and str(init.expr.op) == ":="
+              and isinstance(init.expr.left, tf.SimpleVariable)):
+            # blark reads a one-field ``(a := 1)`` in VAR_GLOBAL as an assignment in
+            # parentheses.
+            pairs = [(init.expr.left.name, init.expr.right)]
+        else:
             raise self.ctx.error(f"expected a structure initialiser for {t.name}", where)
         parts: list[str] = []
-        for el in init.elements:
-            fname = str(el.name).upper() if el.name is not None else ""
+        for name, value_node in pairs:
+            fname = str(name).upper() if name is not None else ""
             f = t.fields.get(fname)
             if f is None:
-                raise self.ctx.error(f"{t.name} has no field {str(el.name)!r}", where)
-            parts.append(f"{py_field(fname)}={self.init_code(f[1], el.value, where)}")
+                raise self.ctx.error(f"{t.name} has no field {str(name)!r}", where)
+            parts.append(f"{py_field(fname)}={self.init_code(f[1], value_node, where)}")
         return f"{t.py_name}.make({', '.join(parts)})"
 
 
