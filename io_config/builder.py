@@ -130,7 +130,11 @@ def build_plc(project: Project, clock: Clock | None = None,
         calls = [_axis_call(axes[name]) for name, a in project.axes.items()
                  if a.task == tname] + calls
         task_drivers = [drivers[d] for d in spec.devices]
-        tasks.append(Task(config, task_drivers, calls, sink.report))
+        task = Task(config, task_drivers, calls, sink.report)
+        # Motion blocks inside Structured Text find their axis by name at each call.
+        task.ctx.axes = {name: axes[name] for name, a in project.axes.items()
+                         if a.task == tname}
+        tasks.append(task)
     clock = clock or RealClock()
     return Plc(image, tasks, list(drivers.values()), plc_settings(project), clock,
                faults=sink, retain=retain_store(project, image, tasks, clock.is_virtual))

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Generic, Self, TypeVar, overload
 
@@ -50,12 +50,16 @@ class CycleContext:
         Number of this cycle, counted from 0 at start.
     report
         Callback the block calls to raise a fault with the PLC.
+    axes
+        The PLCopen axes cycled in this task, by name: where a motion block called from
+        Structured Text (``Axis := winch1``) finds its axis.
     """
 
     now_s: float = 0.0
     dt_s: float = 0.01
     cycle: int = 0
     report: Callable[[Fault], None] = field(default=lambda fault: None)
+    axes: Mapping[str, Any] = field(default_factory=dict)
 
 
 class Port(Generic[T]):

@@ -75,7 +75,8 @@ class AxisRig:
             self.drive.latch()
             self.axis.cycle(self.cycles, DT_S)
             self.setpoints.append(int(self.drive.roles.target_position.value))
-            ctx = CycleContext(self.cycles * DT_S, DT_S, self.cycles)
+            ctx = CycleContext(self.cycles * DT_S, DT_S, self.cycles,
+                               axes={self.axis.name: self.axis})
             for block in self.blocks:
                 block.call(ctx)
             if between is not None:

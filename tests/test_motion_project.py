@@ -154,3 +154,41 @@ def test_a_project_moves_its_axis_on_the_simulated_drive(tmp_path: Path,
     result.assert_value("done", cycle=-1, expected=True)
     result.assert_value("drives.winch1.position_actual", cycle=-1, expected=100000)
     assert result.value("position_mm", cycle=-1) == pytest.approx(100.0)
+
+
+ST_PROGRAM = """
+VAR_GLOBAL
+    winch1 : AXIS_REF := (AxisName := 'winch1');
+END_VAR
+
+PROGRAM SEQUENCE
+VAR_OUTPUT
+    done : BOOL;
+END_VAR
+VAR
+    power : MC_Power;
+    move : MC_MoveRelative;
+END_VAR
+power(Axis := winch1, Enable := TRUE);
+move(Axis := winch1, Execute := power.Status, Distance := -4.0, Velocity := 50.0,
+     Done => done);
+END_PROGRAM
+"""
+
+
+def test_an_st_program_moves_the_axis_in_a_project(tmp_path: Path, plc_run: Any) -> None:
+    (tmp_path / "sequence.st").write_text(ST_PROGRAM)
+    text = project_text(channel=f"axes-{uuid.uuid4().hex[:10]}")
+    text = text[:text.index("blocks:")] + textwrap.dedent("""\
+        st_sources: [sequence.st]
+        blocks:
+          sequence:
+            type: SEQUENCE
+            outputs: {done: done}
+        device_simulation: {}
+        """)
+    result = plc_run(write(tmp_path, text), cycles=80,
+                     record=["done", "drives.winch1.position_actual"])
+    result.assert_state("run")
+    result.assert_value("done", cycle=-1, expected=True)
+    result.assert_value("drives.winch1.position_actual", cycle=-1, expected=-4000)

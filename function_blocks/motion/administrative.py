@@ -27,7 +27,7 @@ class MC_Power(AxisBlock):  # noqa: N801 - PLCopen name
     ErrorID = Output[int](IecType.WORD)
 
     def call(self, ctx: CycleContext) -> None:
-        axis = self.axis
+        axis = self.axis_of(ctx)
         if axis is None:
             self.Status, self.Valid, self.Error = False, False, True
             self.ErrorID = int(McErrorId.NO_AXIS)

@@ -3,7 +3,9 @@
 In PLCopen the axis is a ``VAR_IN_OUT Axis : AXIS_REF``; a YAML block names it in its
 ``Axis`` parameter (an entry of the project's ``axes:``), and the PLC binds the block
 to that axis when it is built. The binding is fixed: ``Axis`` cannot be changed while
-the PLC runs.
+the PLC runs. Called from Structured Text, the block gets an ``AXIS_REF`` structure in
+``Axis`` at each call and finds the axis its ``AxisName`` names among the axes of the
+task (``CycleContext.axes``).
 """
 
 from __future__ import annotations
@@ -11,9 +13,12 @@ from __future__ import annotations
 from typing import Any
 
 from runtime.errors import OutOfRangeError
-from runtime.function_block import FunctionBlock, Param
+from runtime.function_block import CycleContext, FunctionBlock, Param
 from runtime.iec_types import IecType
 from runtime.motion.axis import McAxis
+
+AXIS_NAME_FIELD = "f_AXISNAME"
+"""Attribute of the ``AxisName`` field of an ``AXIS_REF`` compiled from ST."""
 
 
 class AxisBlock(FunctionBlock):
@@ -33,6 +38,15 @@ class AxisBlock(FunctionBlock):
     def axis(self) -> McAxis | None:
         """The bound axis (None until bound: the block then reports ``NO_AXIS``)."""
         return self._axis
+
+    def axis_of(self, ctx: CycleContext) -> McAxis | None:
+        """The axis of this call: the bound one, else the one the ``AXIS_REF`` given by
+        Structured Text names in this task (None: ``NO_AXIS``)."""
+        if self._axis is not None:
+            return self._axis
+        name = getattr(self.__dict__.get("Axis"), AXIS_NAME_FIELD, None)
+        found = ctx.axes.get(name) if isinstance(name, str) else None
+        return found if isinstance(found, McAxis) else None
 
     def validate_param(self, key: str, value: Any) -> Any:
         if key != "Axis":

@@ -47,15 +47,15 @@ class ExecuteBlock(AxisBlock):
 
     def call(self, ctx: CycleContext) -> None:
         execute = bool(self.Execute)
+        axis = self.axis_of(ctx)
         if execute and not self._previous_execute:
-            axis = self.axis
             self._command = (MotionCommand.refused(self.kind, McErrorId.NO_AXIS)
                              if axis is None else self.issue(axis))
             self._shown = False
         self._previous_execute = execute
         command = self._command
-        if command is not None and self.axis is not None:
-            self.follow(self.axis, command, execute)
+        if command is not None and axis is not None:
+            self.follow(axis, command, execute)
         self._show(command, execute)
 
     def _show(self, command: MotionCommand | None, execute: bool) -> None:

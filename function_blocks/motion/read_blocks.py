@@ -20,7 +20,7 @@ class _ReadBlock(AxisBlock):
 
     def call(self, ctx: CycleContext) -> None:
         enabled = bool(self.Enable)
-        axis = self.axis
+        axis = self.axis_of(ctx)
         self.Busy = enabled
         self.Error = enabled and axis is None
         self.ErrorID = int(McErrorId.NO_AXIS) if self.Error else 0

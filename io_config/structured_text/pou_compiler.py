@@ -265,8 +265,10 @@ class LibraryCompiler:
                 ctx.report(err, g)
 
     def _standard_fbs(self) -> None:
+        from function_blocks.motion import MOTION_BLOCKS
         from function_blocks.standard import STANDARD_BLOCKS
-        for name, cls in STANDARD_BLOCKS.items():
+        axis_ref = self._axis_ref()
+        for name, cls in {**STANDARD_BLOCKS, **MOTION_BLOCKS}.items():
             key = name.upper()
             if key in self.library.fb_types or any(p.name.upper() == key for p in self.pous):
                 continue
@@ -276,8 +278,21 @@ class LibraryCompiler:
                 t: StType = Elementary(port.iec_type.value)
                 if port.shape:
                     t = ArrayType(t, ((0, port.shape[0] - 1),))
+                if name in MOTION_BLOCKS and pname == "Axis":
+                    # PLCopen: VAR_IN_OUT Axis : AXIS_REF.
+                    t, kind = axis_ref, "inout"
                 fb.ports[pname.upper()] = PortInfo(pname, t, kind)
             self.library.fb_types[key] = fb
+
+    def _axis_ref(self) -> StType:
+        """The ``AXIS_REF`` structure of the motion blocks (the library's own, if it
+        declares one): ``AxisName`` names an axis of the project's ``axes:``."""
+        key = "AXIS_REF"
+        if key not in self.library.types:
+            self.library.types[key] = StructType(
+                key, {"AXISNAME": ("AxisName", Elementary("STRING", 80), None)},
+                py_name=f"_st_{key}")
+        return self.library.types[key]
 
     def _decl_type(self, init: Any, resolver: TypeResolver, where: Any) -> tuple[StType, Any]:
         """(type, initialiser node) of a declaration's ``init`` part."""

@@ -27,6 +27,7 @@ _HEADER = """\
 import copy as _copy
 from function_blocks.st_runtime.st_block import StRuntimeError as _StRuntimeError
 from function_blocks.standard import STANDARD_BLOCKS as _STANDARD_BLOCKS
+from function_blocks.motion import MOTION_BLOCKS as _MOTION_BLOCKS
 
 
 class _GlobalVariables:  # VAR_GLOBAL of the library (fields f_NAME), shared by its POUs
@@ -196,7 +197,8 @@ def _assemble(comp: LibraryCompiler, files: list[str]
     out = [_HEADER, RUNTIME_IMPORTS]
     for name in sorted(comp.std_used | {fb.name for fb in comp.library.fb_types.values()
                                         if fb.py_name.startswith("_std_")}):
-        out.append(f"_std_{name.upper()} = _STANDARD_BLOCKS[{name!r}]\n")
+        table = "_MOTION_BLOCKS" if name.upper().startswith("MC_") else "_STANDARD_BLOCKS"
+        out.append(f"_std_{name.upper()} = {table}[{name!r}]\n")
     text_lines = "".join(out).splitlines()
     line_map: dict[int, tuple[str, int]] = {}
     spans: dict[str, tuple[int, int]] = {}
