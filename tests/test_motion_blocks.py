@@ -64,7 +64,7 @@ class Watch:
 def test_every_motion_block_resolves_by_its_plcopen_name() -> None:
     for name, cls in MOTION_BLOCKS.items():
         assert resolve_block_type(name) is cls
-    assert len(MOTION_BLOCKS) == 14
+    assert len(MOTION_BLOCKS) == 16
 
 
 def test_power_enables_and_reports_status() -> None:

@@ -65,6 +65,16 @@ class McAxis:
         self.drive = drive
         self.config = config
         self.limits = config.limits()
+        """The application limits of every command (``MC_WriteParameter`` lowers them
+        within the system limits, ``config.limits()``)."""
+        self.sw_limit_neg = config.position_min
+        self.sw_limit_pos = config.position_max
+        """Software position limits, units (in force while enabled)."""
+        self.sw_limit_neg_enabled = math.isfinite(config.position_min)
+        self.sw_limit_pos_enabled = math.isfinite(config.position_max)
+        self.max_position_lag = config.following_error_window
+        """Following-error window, units (in force while lag monitoring is on)."""
+        self.lag_monitoring = config.following_error_window > 0.0
         self.state = S.DISABLED
         self.error_id = McErrorId.NONE
         """The axis error (``MC_ReadAxisError.AxisErrorID``), NONE outside ErrorStop."""
@@ -101,6 +111,21 @@ class McAxis:
     def power_timed_out(self) -> bool:
         """Power was requested longer than the power timeout without the drive enabling."""
         return self.power_waited_s > self.config.power_timeout_s
+
+    @property
+    def position_min(self) -> float:
+        """The negative software limit in force, units (-inf: none)."""
+        return self.sw_limit_neg if self.sw_limit_neg_enabled else -math.inf
+
+    @property
+    def position_max(self) -> float:
+        """The positive software limit in force, units (inf: none)."""
+        return self.sw_limit_pos if self.sw_limit_pos_enabled else math.inf
+
+    @property
+    def following_error_window(self) -> float:
+        """The following-error window in force, units (0: off)."""
+        return self.max_position_lag if self.lag_monitoring else 0.0
 
     @property
     def command(self) -> MotionCommand | None:
@@ -286,7 +311,7 @@ class McAxis:
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
 
     def _following_error_exceeded(self) -> bool:
-        window = self.config.following_error_window
+        window = self.following_error_window
         sent = self._sent
         if window <= 0.0 or len(sent) < self.config.feedback_delay_cycles:
             return False
@@ -392,7 +417,7 @@ class McAxis:
     def _passes_limit(self, sample: Kinematics) -> bool:
         stop_at = sample.position + stop_distance(sample, self.limits.deceleration,
                                                   self.limits.jerk)
-        return not self.config.position_min <= stop_at <= self.config.position_max
+        return not self.position_min <= stop_at <= self.position_max
 
     def _write_outputs(self) -> None:
         d = self.drive
@@ -422,7 +447,7 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         cpu = self.config.counts_per_unit
         counts = target * cpu + self._offset_counts
-        if not (self.config.position_min <= target <= self.config.position_max
+        if not (self.position_min <= target <= self.position_max
                 and _DINT_MIN <= counts <= _DINT_MAX):
             return MotionCommand.refused(kind, McErrorId.TARGET_OUTSIDE_LIMITS)
         # Exactly on a count: the last set-point is then the target count itself.

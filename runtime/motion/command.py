@@ -20,6 +20,7 @@ class CommandKind(Enum):
     HOME = "home"
     SET_POSITION = "set_position"
     RESET = "reset"
+    WRITE_PARAMETER = "write_parameter"
 
 
 class CommandStatus(Enum):

@@ -30,6 +30,9 @@ class McErrorId(IntEnum):
     """``MC_Reset``: the drive is still in Fault (or not at rest) after the reset time."""
     POWER_TIMEOUT = 0x4106
     """``MC_Power``: the drive did not reach Operation enabled in the power timeout."""
+    INVALID_PARAMETER_NUMBER = 0x4107
+    """``MC_ReadParameter`` / ``MC_WriteParameter``: no such parameter number, or (to
+    write) a read-only one."""
     DRIVE_FAULT = 0x4200
     """The drive reports Fault (or Fault reaction active)."""
     DRIVE_NOT_READY = 0x4201
