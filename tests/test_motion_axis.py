@@ -331,3 +331,20 @@ def test_each_command_in_each_state(state: AxisState, name: str) -> None:
         assert command.status is not CommandStatus.ERROR
         # A reset leaves ErrorStop once the drive's fault is cleared (next cycles).
         assert rig.axis.state is (state if event is AxisEvent.RESET else expected)
+
+
+def test_cold_start_returns_the_axis_to_its_state_at_start() -> None:
+    from function_blocks.motion.axis_cycle import AxisCycle
+
+    rig = powered_rig(start_counts=1000)
+    rig.axis.set_position(50.0)
+    rig.drive.faulted = True
+    rig.cycle()
+    assert rig.axis.state is S.ERROR_STOP
+    block = AxisCycle("axis.x")
+    block.bind_axis(rig.axis)
+    block.reset()  # what the PLC's cold reset does to every block
+    assert rig.axis.state is S.DISABLED and rig.axis.error_id is McErrorId.NONE
+    rig.drive.faulted = False
+    rig.cycle()
+    assert rig.axis.actual_position == pytest.approx(1.0)  # the offset is gone

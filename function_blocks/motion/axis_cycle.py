@@ -4,8 +4,9 @@ Like an NC task's cycle in TwinCAT, it runs before the program's blocks: it read
 drive's latched variables, supervises, and writes the set-point of this cycle; the
 motion blocks after it see the axis as it is now and give commands for the next cycle.
 Its name in the task's block statistics is ``axis.<name>``, so its cost per cycle is in
-every report. An axis entering ErrorStop is a WARNING fault naming the ErrorID (the
-PLC goes on: the axis's blocks report the error).
+every report; the PLC's cold reset (``reset``) cold-starts the axis. An axis entering
+ErrorStop is a WARNING fault naming the ErrorID (the PLC goes on: the axis's blocks
+report the error).
 """
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ class AxisCycle(FunctionBlock):
     def setup(self) -> None:
         self._axis: McAxis | None = getattr(self, "_axis", None)
         self._was_error = False
+
+    def reset(self) -> None:
+        super().reset()
+        if self._axis is not None:
+            self._axis.cold_start()
 
     def bind_axis(self, axis: McAxis) -> None:
         """Run ``axis``."""

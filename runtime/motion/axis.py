@@ -64,6 +64,12 @@ class McAxis:
         self.name = name
         self.drive = drive
         self.config = config
+        self.cold_start()
+
+    def cold_start(self) -> None:
+        """Back to the state at start: Disabled, no homing offset, the YAML's limits
+        (the PLC's cold reset; the blocks keep this same axis)."""
+        config = self.config
         self.limits = config.limits()
         """The application limits of every command (``MC_WriteParameter`` lowers them
         within the system limits, ``config.limits()``)."""
