@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from function_blocks.motion.axis_block import AxisBlock
 from runtime.function_block import CycleContext, Input, Output
 from runtime.iec_types import IecType
@@ -24,7 +26,8 @@ MC_ABORTING = 0
 class ExecuteBlock(AxisBlock):
     """An ``Execute`` block: subclasses give :attr:`kind` and :meth:`issue`."""
 
-    kind = CommandKind.RESET
+    kind: ClassVar[CommandKind]
+    """What the block's command asks (named in a refusal)."""
 
     Execute = Input[bool](IecType.BOOL, doc="rising edge: latch the inputs and start")
     Done = Output[bool](IecType.BOOL, doc="the command completed")
