@@ -72,7 +72,9 @@ def assert_arrives(trajectory: Trajectory, target: float, scale: float) -> None:
     assert end.position == target
     assert end.velocity == 0.0 and end.acceleration == 0.0
     assert trajectory.sample(trajectory.duration_s + 5.0).position == target
-    # The segments themselves end there: the end state replaces only rounding.
+    # The segments themselves end there: the end state replaces only rounding (of the
+    # largest position the move passes: a new lower jerk may take the axis far away).
+    scale = max([scale, *(abs(piece.state.position) for piece in trajectory.pieces())])
     p, v, a = integrated_end(trajectory)
     assert abs(p - target) <= 1e-9 * scale
     assert abs(v) <= 1e-9 * scale
@@ -189,3 +191,24 @@ def test_limits_refuse_non_positive_values() -> None:
         MoveLimits(1.0, 1.0, 1.0, 0.0)
     with pytest.raises(ValueError, match="velocity"):
         MoveLimits(math.nan, 1.0, 1.0, 1.0)
+
+
+@given(limits_st, limits_st, position_st, position_st, st.floats(0.0, 1.0))
+@example(MoveLimits(19.0, 345.0, 392.0, 114021.0), MoveLimits(1.0, 11.0, 10.0, 101.0), 1.0,
+         0.0, 0.5)
+@example(MoveLimits(20.0, 400.0, 529.0, 76204.0), MoveLimits(1.0, 10.0, 10.0, 101.0), 1.0,
+         0.0, 0.5)
+def test_abort_with_other_limits_arrives_within_the_larger_ones(
+        first_limits: MoveLimits, limits: MoveLimits, first: float, second: float,
+        fraction: float) -> None:
+    # A new move may lower the velocity or the acceleration: the axis slows down to
+    # them (from beyond them only as fast as the new limits allow) and still lands.
+    moving = point_to_point(Kinematics(0.0, 0.0, 0.0), first, first_limits)
+    state = moving.sample(fraction * moving.duration_s)
+    trajectory = point_to_point(state, second, limits)
+    v_peak, a_peak = peaks(trajectory)
+    assert v_peak <= max(limits.velocity, abs(state.velocity) + abs(state.acceleration) ** 2
+                         / (2.0 * limits.jerk)) * VELOCITY_OVER
+    assert a_peak <= max(limits.acceleration, limits.deceleration,
+                         abs(state.acceleration)) * ACCELERATION_OVER
+    assert_arrives(trajectory, second, max(1.0, abs(first), abs(second)))

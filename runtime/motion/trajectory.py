@@ -15,6 +15,9 @@ from dataclasses import dataclass
 Segment = tuple[float, float]
 """(duration s, jerk units/s^3)."""
 
+_ROUNDING = 1e-12
+"""Relative size of what floating-point rounding leaves of a cancelled acceleration."""
+
 
 @dataclass(frozen=True)
 class Kinematics:
@@ -94,7 +97,12 @@ class Trajectory:
             self._states.append(state)
             self._jerks.append(jerk)
             self._durations.append(duration)
-            state = integrate(*state, jerk, duration)
+            p, v, a = integrate(*state, jerk, duration)
+            if abs(a) <= _ROUNDING * (abs(state[2]) + abs(jerk) * duration):
+                # A ramp planned to end at zero acceleration ends there: left at 1e-14,
+                # a long cruise after it would integrate the rounding into the position.
+                a = 0.0
+            state = (p, v, a)
             t += duration
         self.duration_s = t
         """Time (s) from the start to the end of the last segment."""
