@@ -18,9 +18,10 @@ acceleration by ``A``/``D``, velocity by ``V``):
   beyond its stopping point) it stops first and then moves from rest.
 
 Every move is planned from the state the axis is in, so a new command (an abort) never
-steps the velocity or the acceleration. The velocity stays within max(V, |v0|) and
-the acceleration within max(A, D, |a0|): over a limit only when the command found the
-axis beyond it (a lower limit given while moving).
+steps the velocity or the acceleration. The velocity stays within
+max(V, |v0| + a0^2 / (2 J)) and the acceleration within max(A, D, |a0|): over a limit
+only when the command found the axis beyond it (lower limits given while moving: the
+axis then slows down to them as fast as the new jerk allows).
 """
 
 from __future__ import annotations
