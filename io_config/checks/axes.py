@@ -51,7 +51,8 @@ def _drive_of(ctx: CheckContext, text: Any, path: KeyPath) -> tuple[str, str] | 
     """(device, drive) of ``<device>.<drive>``, or None after reporting why not."""
     if not isinstance(text, str):
         return None  # the schema pass reported it
-    device = next((d for d in ctx.devices if text.startswith(d + ".")), None)
+    # The longest device name that prefixes it: device names may hold dots too.
+    device = max((d for d in ctx.devices if text.startswith(d + ".")), key=len, default=None)
     if device is None:
         known = ", ".join(sorted(ctx.devices)) or "(none)"
         ctx.diag.add(path, f"expected <device>.<drive> of an enabled device ({known}), "
@@ -95,7 +96,7 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
     for key, value in (("position_min", low), ("position_max", high)):
         if key in limits and not math.isfinite(value):
             ctx.diag.add((*path, "limits", key), f"expected a finite number, found {value}")
-    if not low < high:
+    if not low < high and not (math.isnan(low) or math.isnan(high)):
         ctx.diag.add((*path, "limits", "position_max"),
                      f"expected a value above position_min ({low:g}), found {high:g}")
     cpu = spec.get("counts_per_unit")
