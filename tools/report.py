@@ -8,7 +8,7 @@ from runtime.plc import Plc
 
 
 def base_report(plc: Plc, duration_s: float, wall_s: float) -> dict[str, Any]:
-    """The keys of DESIGN.md section 3 that every run has.
+    """The keys every run report has (README, "The main job": the report).
 
     Parameters
     ----------

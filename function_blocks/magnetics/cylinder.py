@@ -202,24 +202,6 @@ class CylinderModel(FieldModel):
         diff[1] /= a_pm[0]
         return diff
 
-    def local_field_and_gradient(self, rho: FloatArray,
-                                 z: FloatArray) -> tuple[FloatArray, ...]:
-        """Field and gradient in cylindrical components, each shape (N,).
-
-        Parameters
-        ----------
-        rho, z
-            Radius and height in the magnet frame (mm), shape (N,).
-
-        Returns
-        -------
-        (B_rho, B_z, B_rho / rho, dB_z/dz, dB_rho/dz)
-            mT and mT/mm; ``B_rho / rho`` is finite on the axis. The remaining
-            components are ``dB_z/drho = dB_rho/dz`` and
-            ``dB_rho/drho = -dB_z/dz - B_rho/rho``.
-        """
-        q, b_z, dbrho_dz, dbz_dz = self._local_terms(rho, z)
-        return q * rho, b_z, q, dbz_dz, dbrho_dz
 
     # -- array frame -------------------------------------------------------------------
 

@@ -292,9 +292,6 @@ class SimulatedCanopenDrives:
         """The drive model of ``node_id`` (lock-free: read between cycles)."""
         return self._drive(node_id).model
 
-    def nmt_state(self, node_id: int) -> NmtState:
-        """NMT state of a drive."""
-        return self._drive(node_id).nmt
 
     def positions_counts(self) -> np.ndarray:
         """True positions (counts), shape (n_drives,), int64, in drive order."""

@@ -1,4 +1,5 @@
-"""The standard error model of the twin (DESIGN.md section 4), seeded and overridable.
+"""The standard error model of the twin, seeded and overridable (README, "Simulation and
+its error model").
 
 A model is a frozen set of magnitudes; :meth:`ErrorModel.draw` turns it and a seed into
 one realization (per-sensor offsets and gains, robot geometry errors). The per-sample
@@ -62,7 +63,7 @@ class ErrorModel:
 
     @classmethod
     def standard(cls, **overrides: Any) -> ErrorModel:
-        """The standard model of DESIGN.md section 4, with optional overrides.
+        """The standard model (README, "Simulation and its error model"), with optional overrides.
 
         Raises
         ------

@@ -12,7 +12,7 @@ class HallArray:
     """A rectangular grid of single-axis (Bz) Hall sensors in the array plane z = 0.
 
     Channel ``NN = nx * iy + ix`` sits at ``x = (ix - (nx-1)/2) * pitch_mm``,
-    ``y = (iy - (ny-1)/2) * pitch_mm`` (DESIGN.md section 1 for the 5 x 5, 8 mm array).
+    ``y = (iy - (ny-1)/2) * pitch_mm`` (the capsule machine: a 5 x 5 array, 8 mm pitch).
 
     Attributes
     ----------

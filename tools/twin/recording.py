@@ -1,6 +1,6 @@
 """Offline recordings of a scenario: READINGS csv for ``plc estimate`` and a truth csv.
 
-READINGS (DESIGN.md section 3): header ``t_s,hes00,...,hes24``, Bz in mT with the
+READINGS (the recording format of `plc estimate`): header ``t_s,hes00,...,hes24``, Bz in mT with the
 background removed (as the PLC does: the mean of ``baseline_samples`` magnet-absent
 samples is subtracted), one row per sample.
 

@@ -1,4 +1,5 @@
-"""The experiments of DESIGN.md section 5 as deterministic magnet trajectories.
+"""The paper's experiments as deterministic magnet trajectories (README, "Simulation and
+its error model").
 
 Every position is in the GLOBAL frame, mm: x, y in the robot plane with the origin at
 the frame centre, z up from the Hall-array plane. ``centre_xy_mm`` (default the origin,

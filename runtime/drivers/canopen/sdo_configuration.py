@@ -20,7 +20,6 @@ from runtime.drivers.canopen.sdo_write import SdoWrite, encoded_write
 from runtime.drivers.canopen.settings import DriveSettings, MasterSettings, Profile
 from runtime.errors import DriverError, DriverTimeout
 
-CIA402_PROFILE = 402
 SYNC_TRANSMISSION = 1
 """PDO transmission type: synchronous, every SYNC."""
 
@@ -176,30 +175,6 @@ def _cia402_writes(od: ObjectDictionary, drive: DriveSettings,
     return w
 
 
-def check_device_type(sdo: SdoClientLike, node_id: int) -> int:
-    """Upload 0x1000 and check that the device is a CiA 402 drive.
-
-    Returns
-    -------
-    int
-        The device type read.
-
-    Raises
-    ------
-    DriverError
-        On an SDO failure or a device that is not CiA 402.
-    """
-    try:
-        raw = sdo.upload(0x1000, 0)
-    except SdoAbortedError as err:
-        raise DriverError(f"node {node_id}: reading device type 0x1000sub0 aborted: "
-                          f"{err}") from err
-    except SdoCommunicationError as err:
-        raise DriverTimeout(f"node {node_id}: no SDO answer reading 0x1000sub0: {err}") from err
-    value = int.from_bytes(raw[:4], "little")
-    if value & 0xFFFF != CIA402_PROFILE:
-        raise DriverError(f"node {node_id}: device type 0x{value:08X} is not a CiA 402 drive")
-    return value
 
 
 def apply_writes(sdo: SdoClientLike, node_id: int, writes: tuple[SdoWrite, ...]) -> None:
