@@ -71,7 +71,7 @@ class BlockCall:
     def load_inputs(self) -> None:
         """Copy the wired variables into the block's inputs (start of its call)."""
         d = self.block.__dict__
-        q = self.block._input_quality
+        q = self.block.input_qualities
         for b in self.inputs:
             vs = b.variables
             if not vs:

@@ -235,7 +235,7 @@ class FunctionBlock:
         """Interval (s) of the task that calls this block, set when the task is built
         (None outside a task); lets a block check a parameter against its sample rate
         before its first call. In a cycle, use ``ctx.dt_s``."""
-        self._input_quality: dict[str, Quality] = {}
+        self.input_qualities: dict[str, Quality] = {}
         shapes = shapes or {}
         for port in self.ports().values():
             self.__dict__[port.name] = port.initial_value(shapes.get(port.name))
@@ -280,7 +280,7 @@ class FunctionBlock:
 
     def input_quality(self, port: str) -> Quality:
         """Quality of the variable wired to an input at this cycle's latch."""
-        return self._input_quality.get(port, Quality.GOOD)
+        return self.input_qualities.get(port, Quality.GOOD)
 
     def validate_param(self, key: str, value: Any) -> Any:
         """Check a proposed parameter value by this block's own rules, changing nothing.

@@ -29,7 +29,7 @@ class Runner:
     def step(self, counts: np.ndarray | int, quality: Quality = Quality.GOOD,
              capture: bool = False) -> None:
         self.block.counts[...] = counts
-        self.block._input_quality["counts"] = quality
+        self.block.input_qualities["counts"] = quality
         self.block.capture_baseline = capture
         ctx = CycleContext(now_s=self.cycle * 0.01, dt_s=0.01, cycle=self.cycle,
                            report=self.faults.append)

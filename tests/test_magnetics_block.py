@@ -75,7 +75,7 @@ def test_bad_input_quality_and_invalid_channels() -> None:
     faults: list[Fault] = []
     block.call(make_ctx(faults, 0))
     assert block.ok and block.x_mm == pytest.approx(-5.0, abs=1e-3)
-    block._input_quality["field_mT"] = Quality.BAD
+    block.input_qualities["field_mT"] = Quality.BAD
     block.call(make_ctx(faults, 1))
     assert not block.ok
 

@@ -377,7 +377,7 @@ def _predict(mm: MeasurementModel, pose: Pose, ee: FloatArray,
     for idx in range(k):
         shifted = pose.position_mm.copy()
         shifted[0:2] -= ee[idx]
-        local = Pose._trusted(shifted, pose.axis)
+        local = Pose.from_checked(shifted, pose.axis)
         if jac is None:
             h[idx] = mm.predict(local)
         else:

@@ -67,7 +67,7 @@ class Pose:
         return math.degrees(math.atan2(float(self.axis[1]), float(self.axis[0])))
 
     @classmethod
-    def _trusted(cls, position_mm: FloatArray, axis: FloatArray) -> Pose:
+    def from_checked(cls, position_mm: FloatArray, axis: FloatArray) -> Pose:
         """Pose from already checked float64 arrays (solver hot path, no validation)."""
         pose = object.__new__(cls)
         object.__setattr__(pose, "position_mm", position_mm)
@@ -130,7 +130,7 @@ class Pose:
             axis = self.axis.copy()
         d0, d1, d2 = (float(v) for v in delta_mm)
         p0, p1, p2 = self.position_mm.tolist()
-        return Pose._trusted(np.array([p0 + d0, p1 + d1, p2 + d2]), axis)
+        return Pose.from_checked(np.array([p0 + d0, p1 + d1, p2 + d2]), axis)
 
     def angle_jacobian(self) -> FloatArray:
         """d(theta, phi)/d(tangent step), shape (2, 2), in rad/rad.

@@ -63,7 +63,7 @@ class PoseTracker:
         """Estimate one sample (shapes as :meth:`LmEstimator.solve`)."""
         start = self._last
         if start is not None and self.predict:
-            start = Pose._trusted(start.position_mm + self._velocity_mm, start.axis)
+            start = Pose.from_checked(start.position_mm + self._velocity_mm, start.axis)
         result = self.estimator.solve(measured, valid, start, self._scale)
         if (result.status is EstimateStatus.LOST and self._last is not None
                 and self.recover_in_same_sample):

@@ -77,7 +77,7 @@ class SimulatedIoCoupler:
         """Stop serving (idempotent)."""
         self._server.stop()
 
-    def _answer(self, tid: int, unit_id: int, pdu: bytes) -> bytes | None:
+    def answer(self, tid: int, unit_id: int, pdu: bytes) -> bytes | None:
         with self.lock:
             self.requests.append((unit_id, pdu))
             unit = self.units.get(unit_id)
@@ -140,4 +140,4 @@ class _CouplerServer(MbapServer):
         self._coupler = coupler
 
     def reply(self, tid: int, unit: int, pdu: bytes) -> bytes | None:
-        return self._coupler._answer(tid, unit, pdu)
+        return self._coupler.answer(tid, unit, pdu)
