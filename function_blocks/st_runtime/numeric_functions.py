@@ -56,14 +56,23 @@ def sqrt(x: float) -> float:
 
 
 def expt(base: float, exponent: float) -> float:
-    """``EXPT``: ``base ** exponent`` as a real; NaN where the result is not real."""
+    """``EXPT`` and ``**``: ``base ** exponent`` as a double, with IEEE 754's values where
+    it is not finite: an overflow or a negative power of 0 is infinite, negative when
+    ``base`` is negative (or -0.0) and ``exponent`` an odd integer; a negative ``base``
+    with a non-integer ``exponent`` gives NaN."""
+    x, y = float(base), float(exponent)
     try:
-        result = float(base) ** exponent
-    except ZeroDivisionError:
-        return math.inf
+        return math.pow(x, y)
     except OverflowError:
-        return math.inf
-    return result if isinstance(result, float) else math.nan
+        return -math.inf if x < 0 and _odd(y) else math.inf
+    except ValueError:  # 0 to a negative power, or a negative base to a fraction
+        if x == 0.0:
+            return math.copysign(math.inf, x) if _odd(y) else math.inf
+        return math.nan
+
+
+def _odd(y: float) -> bool:
+    return y.is_integer() and y % 2 == 1
 
 
 def asin(x: float) -> float:
