@@ -22,6 +22,7 @@ import lark
 from blark import parse_source_code
 from blark import transform as tf
 
+from io_config.structured_text import grammar, grammar_nodes
 from io_config.structured_text.errors import StDiagnostics
 
 _POU_START = re.compile(
@@ -137,14 +138,13 @@ def _cache_file(name: str, text: str) -> Path | None:
     """Where the parse of a file is kept: blark's Earley parser takes seconds per file.
 
     ``PLC_ST_CACHE`` names the folder (empty: no cache); default
-    ``~/.cache/capsule-plc/st``. The key is the text and the blark version.
+    ``~/.cache/capsule-plc/st``. The key is the text and everything the parse depends
+    on (blark's version, the grammar with its additions, the code of the new nodes).
     """
-    import blark
-
     folder = os.environ.get("PLC_ST_CACHE", str(Path.home() / ".cache" / "capsule-plc" / "st"))
     if not folder:
         return None
-    key = hashlib.sha256(f"{blark.__version__}\0{name}\0{text}".encode()).hexdigest()[:32]
+    key = hashlib.sha256(f"{grammar.digest()}\0{name}\0{text}".encode()).hexdigest()[:32]
     return Path(folder) / f"{key}.pickle"
 
 
@@ -177,12 +177,12 @@ def _parse(text: str, name: str, diag: StDiagnostics, report: bool = False
     error: a bug or a limit of blark) is reported the same way, at ``text``'s first
     line of code, instead of ending the whole check."""
     try:
-        result = parse_source_code(text, fn=name)
+        result = parse_source_code(text, fn=name, parser=grammar.parser())
         if result.exception is not None:
             if report:
                 _syntax_issue(result.exception, text, name, diag)
             return None
-        return _items(result.transform())
+        return _items(grammar_nodes.transform(result))
     except Exception as err:  # any failure of blark is an error of the file
         if not report:
             return None  # the file is parsed again POU by POU, which reports it

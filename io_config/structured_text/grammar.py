@@ -1,0 +1,120 @@
+"""The ST grammar: blark's ``iec.lark`` with the IEC 61131-3 constructs it lacks.
+
+The grammar text is blark's installed one, read when the parser is first built, with
+lark's own composition directives appended (``%extend`` adds alternatives to a rule,
+``%override`` replaces one), so nothing of blark is copied here and a newer blark brings
+its fixes along. The additions, each from IEC 61131-3 3rd edition:
+
+* ``**``: exponentiation, between the unary operators and ``* / MOD`` (table 71),
+  left to right like every binary operator.
+* Partial access ``v.%X3``, ``v.%B1``, ``v.%W0``, ``v.%D1``, ``v.%L0`` (table 17).
+* ``E#Value``: an enumeration value with its type, in expressions (blark has it only in
+  CASE labels and initialisers).
+* ``VAR_TEMP`` sections in a FUNCTION.
+* ``AND(...)``, ``OR(...)``, ``XOR(...)``, ``NOT(...)``, ``MOD(...)``: the operators
+  written as functions (their names are keywords, so blark's ``function_call`` misses
+  them).
+* ``STRING#'...'``, ``WSTRING#"..."``, ``CHAR#'a'``, ``WCHAR#"a"`` (table 6) and the
+  escapes ``$'`` and ``$"`` in either kind of string, hex digits in either case.
+
+The new nodes are built by :mod:`~io_config.structured_text.grammar_nodes`.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import inspect
+
+import blark
+import lark
+from blark.parse import BlarkStartingRule
+
+#: Type names that prefix a literal (``BOOL#TRUE``, ``T#1s``, ``STRING#'a'``): not an
+#: enumeration type in ``E#Value``.
+_LITERAL_PREFIXES = (
+    "BOOL", "SINT", "INT", "DINT", "LINT", "USINT", "UINT", "UDINT", "ULINT", "BYTE",
+    "WORD", "DWORD", "LWORD", "REAL", "LREAL", "TIME", "LTIME", "T", "LT", "DATE", "LDATE",
+    "D", "TIME_OF_DAY", "LTIME_OF_DAY", "TOD", "LTOD", "DATE_AND_TIME", "LDATE_AND_TIME",
+    "DT", "LDT", "STRING", "WSTRING", "CHAR", "WCHAR",
+)
+
+EXTENSIONS = r"""
+// -- additions of io_config/structured_text/grammar.py --------------------------------
+
+// ** binds tighter than * / MOD and less than the unary operators (IEC 61131-3 table 71).
+%override expression_term: exponent_expression ( MULTIPLY_OPERATOR exponent_expression )*
+?exponent_expression: unary_expression ( EXPONENT_OPERATOR unary_expression )*
+EXPONENT_OPERATOR: "**"
+
+// Partial access of a bit string: .%X<bit>, .%B<byte>, .%W<word>, .%D<dword>, .%L<lword>.
+%override multi_element_variable: variable_name _element_selector+
+_element_selector: subscript_list | field_selector | partial_access
+partial_access: "." PARTIAL_ACCESS_SELECTOR
+PARTIAL_ACCESS_SELECTOR: /%[XBWDL][0-9]+\b/i
+
+// E#Value in expressions; a literal's type prefix (BOOL#TRUE) is not an enumeration.
+%extend primary_expression: typed_enumerated_value | operator_function_call
+typed_enumerated_value: TYPED_ENUMERATED_VALUE
+TYPED_ENUMERATED_VALUE: /\b(?!(?:LITERAL_PREFIXES)#)<NAME>#<NAME>\b/i
+
+// The operators whose names are keywords, called as functions; NOT(IN := x) is the call,
+// not NOT applied to the parenthesised assignment expression blark also allows.
+operator_function_call.2: OPERATOR_FUNCTION_NAME "(" param_assignment ( "," param_assignment )* ")"
+OPERATOR_FUNCTION_NAME: /\b(?:AND|OR|XOR|NOT|MOD)(?=\s*\()/i
+
+// VAR_TEMP in a FUNCTION.
+%extend function_var_block: temp_var_decls
+
+// Typed character and string literals.
+%extend constant: typed_character_literal
+typed_character_literal: CHARACTER_TYPE_PREFIX SINGLE_BYTE_CHARACTER_STRING
+                       | CHARACTER_TYPE_PREFIX DOUBLE_BYTE_CHARACTER_STRING
+CHARACTER_TYPE_PREFIX: /\b(?:W?STRING|W?CHAR)#/i
+
+// $' and $" in both kinds of string; $hh and $hhhh with hex digits in either case.
+%override SINGLE_BYTE_CHARACTER: /[^$']/
+                               | ESCAPE_CHARACTER
+                               | "$'"
+                               | "$\""
+                               | "$" /[0-9A-Fa-f][0-9A-Fa-f]/
+%override DOUBLE_BYTE_CHARACTER: /[^$"]/
+                               | ESCAPE_CHARACTER
+                               | "$\""
+                               | "$'"
+                               | "$" /[0-9A-Fa-f][0-9A-Fa-f][0-9A-Fa-f][0-9A-Fa-f]/
+""".replace("LITERAL_PREFIXES", "|".join(_LITERAL_PREFIXES)).replace(
+    "<NAME>", "[A-Za-z_][A-Za-z0-9_]*")
+
+
+@functools.cache
+def grammar_text() -> str:
+    """blark's installed grammar with :data:`EXTENSIONS` appended."""
+    installed: str = blark.GRAMMAR_FILENAME.read_text(encoding="utf-8")
+    return installed + EXTENSIONS
+
+
+@functools.cache
+def parser() -> lark.Lark:
+    """The Earley parser of :func:`grammar_text`, built once per process (about a second)
+    with the options blark's own parser has, so that blark's transformer reads its trees."""
+    return lark.Lark(
+        grammar_text(),
+        parser="earley",
+        maybe_placeholders=True,
+        propagate_positions=True,
+        start=[rule.name for rule in BlarkStartingRule],
+    )
+
+
+@functools.cache
+def digest() -> str:
+    """A key of everything a parse depends on: blark's version, the grammar text and the
+    code that builds the new nodes (a change of either invalidates cached parses)."""
+    from io_config.structured_text import grammar_nodes
+
+    h = hashlib.sha256()
+    for part in (blark.__version__, grammar_text(), inspect.getsource(grammar_nodes)):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()
