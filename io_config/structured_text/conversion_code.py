@@ -50,8 +50,9 @@ def same_family(a: StType, b: StType) -> bool:
     if isinstance(a, Elementary) and isinstance(b, Elementary):
         if a.is_numeric and b.is_numeric:
             return True
+        # STRING, WSTRING, CHAR and WCHAR convert only explicitly (see characters.py).
         return (a.is_bool and b.is_bool) or (a.is_time and b.is_time) or (
-            a.is_string and b.is_string)
+            (a.is_string or a.is_char) and a.name == b.name)
     return a is b or a == b
 
 

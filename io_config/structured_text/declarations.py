@@ -6,6 +6,7 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text import characters
 from io_config.structured_text.conversion_code import convert_code, same_family
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.pou_context import PouContext
@@ -139,6 +140,9 @@ class TypeResolver:
         if isinstance(t, Elementary) and t.is_bool and e.const in (0, 1) and isinstance(
                 e.type, Elementary) and e.type.name == "ANY_INT":
             return repr(bool(e.const))
+        fitted = characters.constant_as(e.const, e.type, t)
+        if fitted is not None:
+            return repr(fitted)
         if not same_family(e.type, t):
             raise self.ctx.error(f"type mismatch in initial value: expected {t}, found "
                                  f"{e.type}", where)

@@ -1,10 +1,11 @@
 """Compile ST expressions to Python expressions with their IEC result type.
 
 Every operator result is parenthesised, so Python's own precedence never applies: the
-order is blark's tree, which follows IEC 61131-3 (unary, * / MOD, + -, < > <= >=,
-= <>, AND, XOR, OR). Integer intermediates are computed in 64 bits as TwinCAT does
-(see :mod:`~io_config.structured_text.int_ranges`) and narrowed to a type on a store,
-a typed input or a conversion; REAL results are rounded to float32 after each operation.
+order is the parser's tree, which follows IEC 61131-3 (unary, **, * / MOD, + -,
+< > <= >=, = <>, AND, XOR, OR). Integer intermediates are computed in 64 bits as TwinCAT
+does (see :mod:`~io_config.structured_text.int_ranges`) and narrowed to a type on a
+store, a typed input or a conversion; REAL results are rounded to float32 after each
+operation.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 from blark import transform as tf
 
 from function_blocks.st_runtime.integers import wrap
+from io_config.structured_text import characters
 from io_config.structured_text import int_ranges as ir
 from io_config.structured_text.conversion_code import (
     convert_code,
@@ -23,7 +25,9 @@ from io_config.structured_text.conversion_code import (
     wrap_code,
     wrap_register_code,
 )
+from io_config.structured_text.grammar_nodes import PartialAccess
 from io_config.structured_text.literals import literal
+from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import VarKind, py_field
 from io_config.structured_text.types import (
@@ -67,7 +71,7 @@ class Expr:
     numpy: bool = False
     var: Any = None
     readonly: str = ""
-    bit: tuple[int, Elementary] | None = None  # l-value x.n: bit n of integer x
+    part: PartSelect | None = None  # l-value x.n, x.%B1: a part of integer x
     range: ir.Range | None = None  # every value of an integer; None: its type's range
 
     def int_range(self) -> ir.Range:
@@ -150,6 +154,9 @@ class ExpressionCompiler:
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
+        fitted = characters.constant_as(e.const, e.type, target)
+        if fitted is not None:
+            return repr(fitted)
         if not same_family(e.type, target):
             raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
                                  node)
@@ -287,6 +294,8 @@ class ExpressionCompiler:
                 e = self._subscript(e, el)
             elif isinstance(el, tf.FieldSelector):
                 e = self._field(e, el, lvalue)
+            elif isinstance(el, PartialAccess):
+                e = self._part(e, el.index * el.width.value, el.width.value, el, lvalue)
             else:
                 raise self.ctx.error(f"{type(el).__name__} is not supported", el)
         return e
@@ -325,15 +334,7 @@ class ExpressionCompiler:
         fname = str(getattr(el.field, "name", el.field))
         t = e.type
         if fname.isdigit() and isinstance(t, Elementary) and t.is_int:
-            bit = int(fname)
-            if bit >= t.bits:
-                raise self.ctx.error(f"bit {bit} outside {t}", el)
-            if lvalue:
-                if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
-                    # x.n := ... writes x: it must be written back after the call.
-                    self.ctx.assigned.add(e.var.name.upper())
-                return Expr(e.code, BOOL, var=e.var, readonly=e.readonly, bit=(bit, t))
-            return Expr(f"((({e.code}) >> {bit}) & 1 == 1)", BOOL)
+            return self._part(e, int(fname), 1, el, lvalue)
         if isinstance(t, StructType):
             f = t.fields.get(fname.upper())
             if f is None:
@@ -350,11 +351,36 @@ class ExpressionCompiler:
                         numpy=isinstance(port.type, ArrayType), var=e.var, readonly=readonly)
         raise self.ctx.error(f"{e.code!r} of type {t} has no field {fname!r}", el)
 
+    def _part(self, e: Expr, offset: int, width: int, el: Any, lvalue: bool) -> Expr:
+        """Bits ``offset .. offset + width - 1`` of the integer ``e`` (``x.3``, ``x.%B1``):
+        a BOOL or a bit string; as an l-value, a part of the variable to write."""
+        t = e.type
+        if not (isinstance(t, Elementary) and t.is_int) or t.name == "ANY_INT":
+            raise self.ctx.error(f"{el} needs an integer or bit-string variable, found {t}",
+                                 el)
+        if offset + width > t.bits:
+            what = str(el).lstrip(".") if isinstance(el, PartialAccess) else f"bit {offset}"
+            raise self.ctx.error(f"{what} is outside {t} ({t.bits} bits)", el)
+        part_t = PART_TYPES[width]
+        if not lvalue:
+            code = f"int({e.code})" if e.numpy else e.code
+            return Expr(read_code(code, offset, width), part_t)
+        if e.part is not None:  # w.%B1.3: bit 3 of the byte, bit 11 of w
+            return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
+                        part=e.part.within(offset, width))
+        if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
+            # x.n := ... writes x: it must be written back after the call.
+            self.ctx.assigned.add(e.var.name.upper())
+        return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
+                    part=PartSelect(offset, width, t))
+
     # -- operators -------------------------------------------------------------
 
     def _unary(self, node: Any) -> Expr:
-        op = str(node.op).upper()
-        e = self.rvalue(node.expr)
+        return self.unary(str(node.op).upper(), self.rvalue(node.expr), node)
+
+    def unary(self, op: str, e: Expr, node: Any) -> Expr:
+        """``NOT e``, ``-e`` or ``+e`` (also the function ``NOT(e)``)."""
         t = e.type
         if op == "NOT":
             if isinstance(t, Elementary) and t.is_bool:
@@ -393,6 +419,8 @@ class ExpressionCompiler:
             return self._compare(op, a, b, node)
         if op in _ARITH or op == "MOD":
             return self._arith(op, a, b, node)
+        if op == "**":
+            return self.std.expt(a, b, node)  # the operator of EXPT
         raise self.ctx.error(f"operator {op} is not supported", node)
 
     def _logic(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
@@ -421,6 +449,7 @@ class ExpressionCompiler:
                              f"{ta} and {tb}", node)
 
     def _compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
         py = _COMPARE[op]
@@ -606,11 +635,24 @@ class ExpressionCompiler:
         """A plain scalar variable that a FUNCTION's output or in-out is stored in (a
         Python local, so that the call's expression can store it right away)."""
         target = self.lvalue(node)
-        if not (target.code.isidentifier() and target.bit is None and is_scalar(target.type)):
+        if not (target.code.isidentifier() and target.part is None and is_scalar(target.type)):
             raise self.ctx.error("an output or scalar VAR_IN_OUT of a FUNCTION must be "
                                  "stored in a scalar variable of the POU (not an element, "
                                  "a field, a bit or a global)", where)
         return target
+
+
+def _fitted(e: Expr, t: StType) -> Expr:
+    """``e``, or the string constant ``e`` as a value of the character type ``t`` when
+    it fits there (``c = 'a'`` compares two CHARs)."""
+    if not isinstance(t, Elementary):
+        return e
+    kind = Elementary(t.name)  # a comparison does not truncate to a declared length
+    value = characters.constant_as(e.const, e.type, kind)
+    if value is None:
+        return e
+    return Expr(repr(value), kind if t.is_char else Elementary(t.name, len(value)),
+                const=value)
 
 
 def _real_operand(e: Expr, t: Elementary) -> str:

@@ -1,4 +1,5 @@
-"""ST literals as Python values: integers in any base, reals, TIME, strings."""
+"""ST literals as Python values: integers in any base, reals, TIME, strings and
+characters."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from typing import Any
 from blark import transform as tf
 
 from function_blocks.st_runtime.conversions import f32
+from io_config.structured_text.grammar_nodes import TypedCharacterLiteral
 from io_config.structured_text.types import ANY_INT, ANY_REAL, BOOL, REAL, TIME, Elementary
 
 _STRING_ESCAPES = {"$": "$", "'": "'", '"': '"', "L": "\n", "N": "\n", "P": "\f",
@@ -50,10 +52,19 @@ def literal(node: Any) -> tuple[Any, Elementary] | None:
         return real, (Elementary(str(tname).upper()) if tname else ANY_REAL)
     if isinstance(node, (tf.Duration, tf.Lduration)):
         return duration_s(node), TIME
+    if isinstance(node, TypedCharacterLiteral):
+        text = unescape(str(node.value))
+        if node.type_name in ("CHAR", "WCHAR"):
+            if len(text) != 1:
+                raise ValueError(f"{node.type_name}# needs one character, found {len(text)}")
+            return text, Elementary(node.type_name)
+        return text, Elementary(node.type_name, len(text))
     if isinstance(node, tf.String):
         text = unescape(str(node.value))
-        # Its own length, so that storing it in a shorter STRING truncates it.
-        return text, Elementary("STRING", len(text))
+        # Its own length, so that storing it in a shorter STRING truncates it; "..." is a
+        # double-byte string (IEC 61131-3 table 6).
+        kind = "WSTRING" if str(node.value).startswith('"') else "STRING"
+        return text, Elementary(kind, len(text))
     if isinstance(node, tf.DateTime):
         day = _date_s(node.date)
         return day + _tod_ms(node.time) // 1000, Elementary("DT")
@@ -94,8 +105,10 @@ def duration_s(node: Any) -> float:
 
 
 def unescape(quoted: str) -> str:
-    """The text of a ``'...'`` literal with its ``$`` escapes resolved."""
+    """The text of a ``'...'`` or ``"..."`` literal with its ``$`` escapes resolved: a
+    character code is two hex digits in ``'...'`` (``$0A``), four in ``"..."``."""
     body = quoted[1:-1]
+    digits = 4 if quoted.startswith('"') else 2
     out: list[str] = []
     i = 0
     while i < len(body):
@@ -106,10 +119,10 @@ def unescape(quoted: str) -> str:
                 out.append(_STRING_ESCAPES[nxt.upper()])
                 i += 2
                 continue
-            hexpart = body[i + 1: i + 3]
+            hexpart = body[i + 1: i + 1 + digits]
             try:
                 out.append(chr(int(hexpart, 16)))
-                i += 3
+                i += 1 + digits
                 continue
             except ValueError:
                 pass

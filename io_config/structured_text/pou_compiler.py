@@ -510,6 +510,9 @@ class LibraryCompiler:
         L.append((2, "_d = self.__dict__", line0))
         used = [v for v in variables if v.name.upper() in ctx.used and v.const is None]
         for v in used:
+            if v.kind is VarKind.TEMP:  # starts at its initial value on every call
+                L.append((2, f"{v.local} = {self._init_code(v, resolver, ctx)}", v.line))
+                continue
             src = f"_d[{v.key!r}]"
             if v.port and isinstance(v.type, Elementary) and v.type.is_int:
                 src = f"int({src})"
@@ -520,7 +523,8 @@ class LibraryCompiler:
         L.append((3, "raise", line0))
         L.append((2, "except Exception as _err:", line0))
         L.append((3, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
-        back = [v for v in variables if v.name.upper() in ctx.assigned and is_scalar(v.type)]
+        back = [v for v in variables if v.name.upper() in ctx.assigned and is_scalar(v.type)
+                and v.kind is not VarKind.TEMP]
         if back:
             L.append((2, "finally:", line0))
             for v in back:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from blark import transform as tf
 
+from io_config.structured_text import characters
 from io_config.structured_text.conversion_code import convert_code, wrap_code
 from io_config.structured_text.types import (
     BOOL,
@@ -17,7 +18,6 @@ from io_config.structured_text.types import (
     ELEMENTARY_NAMES,
     LREAL,
     REAL,
-    STRING_VALUE,
     TIME,
     TYPE_ALIASES,
     Elementary,
@@ -47,9 +47,13 @@ _OPERATOR_FUNCTIONS = {"ADD": "+", "MUL": "*", "SUB": "-", "DIV": "/"}
 #: The comparisons as functions: GT(a, b, c) is a > b AND b > c; NE takes two inputs.
 _COMPARISON_FUNCTIONS = {"GT": ">", "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<",
                          "NE": "<>"}
+#: The operators whose names are keywords, as functions (tables 28, 29): AND, OR and XOR
+#: take two or more inputs (``XOR(a, b, c)`` is ``(a XOR b) XOR c``), MOD two, NOT one.
+_KEYWORD_FUNCTIONS = {"AND": 2, "OR": 2, "XOR": 2, "MOD": 2, "NOT": 1}
 #: Names the compiler provides, for "unknown function" checks and the README.
 STANDARD_FUNCTIONS = frozenset([
-    *_REAL_FUNCS, *_OPERATOR_FUNCTIONS, *_COMPARISON_FUNCTIONS, "ABS", "EXPT", "ATAN2",
+    *_REAL_FUNCS, *_OPERATOR_FUNCTIONS, *_COMPARISON_FUNCTIONS, *_KEYWORD_FUNCTIONS, "ABS",
+    "EXPT", "ATAN2",
     "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
     "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
     "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME", "TIME",
@@ -89,6 +93,8 @@ class StandardCalls:
             return self._convert(args[0], Elementary(key[6:]), node, trunc=True)
         if key in _OPERATOR_FUNCTIONS or key in _COMPARISON_FUNCTIONS:
             return self._operator_function(key, node)
+        if key in _KEYWORD_FUNCTIONS:
+            return self._keyword_function(key, node)
         handler = getattr(self, f"_f_{key}", None)
         if handler is None:
             if key in _REAL_FUNCS:
@@ -155,6 +161,23 @@ class StandardCalls:
         # ``&``, not ``and``: a function evaluates all its inputs.
         return Expr("(" + " & ".join(p.code for p in parts) + ")", BOOL)
 
+    def _keyword_function(self, key: str, node: Any) -> Expr:
+        """``AND(a, b, ...)``, ``OR``, ``XOR``, ``MOD(a, b)``, ``NOT(a)``: the operator
+        applied in turn."""
+        args = self._args(key, node, None)
+        least = _KEYWORD_FUNCTIONS[key]
+        extensible = key in ("AND", "OR", "XOR")
+        if len(args) < least or (len(args) > least and not extensible):
+            raise self.ctx.error(f"{key} takes {'at least ' if extensible else ''}{least} "
+                                 f"input{'s' if least > 1 else ''}, found {len(args)}", node)
+        if key == "NOT":
+            return self.exprs.unary("NOT", args[0], node)
+        result = args[0]
+        for b in args[1:]:
+            result = (self.exprs._arith(key, result, b, node) if key == "MOD" else
+                      self.exprs._logic(key, result, b, node))
+        return result
+
     # -- conversions -------------------------------------------------------------
 
     def _convert(self, e: Expr, dst: Elementary, node: Any, trunc: bool = False) -> Expr:
@@ -167,6 +190,11 @@ class StandardCalls:
         c = e.code
         if dst.name == "LWORD" or dst.name == "ULINT":
             dst = Elementary(dst.name)
+        if characters.involved(src, dst):
+            converted = characters.conversion_code(c, src, dst)
+            if converted is None:
+                raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
+            return Expr(*converted)
         if dst.is_int:
             if src.is_real:
                 fn = "_rt_trunc_to_int" if trunc else "_rt_real_to_int"
@@ -201,16 +229,17 @@ class StandardCalls:
             if src.is_numeric:
                 return Expr(f"_rt_ms_to_time({c})", TIME)
         if dst.is_string:
+            value_t = Elementary(dst.name)  # of unknown length: storing it truncates it
             if src.is_string:
-                return Expr(c, STRING_VALUE)
+                return Expr(c, value_t)
             if src.is_bool:
-                return Expr(f"_rt_bool_to_string({c})", STRING_VALUE)
+                return Expr(f"_rt_bool_to_string({c})", value_t)
             if src.is_int:
-                return Expr(f"str({c})", STRING_VALUE)
+                return Expr(f"str({c})", value_t)
             if src.is_real:
-                return Expr(f"_rt_real_to_string({c})", STRING_VALUE)
+                return Expr(f"_rt_real_to_string({c})", value_t)
             if src.is_time:
-                return Expr(f"_rt_time_to_string({c})", STRING_VALUE)
+                return Expr(f"_rt_time_to_string({c})", value_t)
         raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
 
     # -- time of the task (the only clock a block has) ------------------------------
@@ -259,8 +288,13 @@ class StandardCalls:
         return Expr(wrap_code(code, t) if t.is_int and t.signed else code, t)
 
     def _f_EXPT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         a, b = self._args("EXPT", node, 2)
+        return self.expt(a, b, node)
+
+    def expt(self, a: Expr, b: Expr, node: Any) -> Expr:
+        """``EXPT(a, b)`` and ``a ** b``: computed as LREAL, REAL (rounded once) when
+        ``a`` is a REAL."""
+        from io_config.structured_text.expressions import Expr
         t = self._number(a, node, "EXPT")
         self._number(b, node, "EXPT")
         if t.name == "REAL":
@@ -384,9 +418,30 @@ class StandardCalls:
                 raise self.ctx.error(f"type mismatch: {key} expected {want}, found {t}", node)
         from io_config.structured_text.expressions import Expr
         int_t = Elementary("INT")
+        strings = iter(self._one_kind([a for a, k in zip(args, kinds, strict=True)
+                                       if k == "s"], key, node))
         # L and P are INT inputs: a 64-bit intermediate is narrowed there.
-        return [a if k == "s" else Expr(self.exprs.convert(a, int_t, node, f"input of {key}"),
-                                        int_t) for a, k in zip(args, kinds, strict=True)]
+        return [next(strings) if k == "s" else Expr(
+            self.exprs.convert(a, int_t, node, f"input of {key}"), int_t)
+            for a, k in zip(args, kinds, strict=True)]
+
+    def _one_kind(self, args: list[Expr], key: str, node: Any) -> list[Expr]:
+        """String inputs of one kind, STRING or WSTRING (a literal takes the kind of the
+        others): the function's inputs and result are of that kind."""
+        from io_config.structured_text.expressions import Expr
+        variable = [a for a in args if a.const is None] or args
+        kind = variable[0].type
+        assert isinstance(kind, Elementary)
+        out = []
+        for a in args:
+            if isinstance(a.type, Elementary) and a.type.name != kind.name:
+                value = characters.constant_as(a.const, a.type, Elementary(kind.name))
+                if value is None:
+                    raise self.ctx.error(f"type mismatch: {key} of {kind.name} and "
+                                         f"{a.type.name}", node)
+                a = Expr(repr(value), Elementary(kind.name, len(value)), const=value)
+            out.append(a)
+        return out
 
     def _f_LEN(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -396,17 +451,17 @@ class StandardCalls:
     def _f_LEFT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("LEFT", node, "si")
-        return Expr(f"_rt_left({s.code}, {n.code})", STRING_VALUE)
+        return Expr(f"_rt_left({s.code}, {n.code})", _string_value(s))
 
     def _f_RIGHT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n = self._strings("RIGHT", node, "si")
-        return Expr(f"_rt_right({s.code}, {n.code})", STRING_VALUE)
+        return Expr(f"_rt_right({s.code}, {n.code})", _string_value(s))
 
     def _f_MID(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("MID", node, "sii")
-        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", STRING_VALUE)
+        return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_FIND(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -416,17 +471,17 @@ class StandardCalls:
     def _f_INSERT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, p = self._strings("INSERT", node, "ssi")
-        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", STRING_VALUE)
+        return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", _string_value(s))
 
     def _f_DELETE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("DELETE", node, "sii")
-        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", STRING_VALUE)
+        return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_REPLACE(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
         s, t, n, p = self._strings("REPLACE", node, "ssii")
-        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", STRING_VALUE)
+        return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_CONCAT(self, node: Any) -> Expr:
         from io_config.structured_text.expressions import Expr
@@ -435,7 +490,14 @@ class StandardCalls:
             if not (isinstance(a.type, Elementary) and a.type.is_string):
                 raise self.ctx.error(f"type mismatch: CONCAT expected STRING, found {a.type}",
                                      node)
-        return Expr("(" + " + ".join(a.code for a in args) + ")", STRING_VALUE)
+        args = self._one_kind(args, "CONCAT", node)
+        return Expr("(" + " + ".join(a.code for a in args) + ")", _string_value(args[0]))
+
+
+def _string_value(s: Expr) -> Elementary:
+    """The result type of a string function of ``s``: its kind, of unknown length."""
+    assert isinstance(s.type, Elementary)
+    return Elementary(s.type.name)
 
 
 def _wrapped_const(value: Any, t: Elementary) -> int | None:
@@ -449,6 +511,9 @@ def _wrapped_const(value: Any, t: Elementary) -> int | None:
 #: Names bound in every generated module for the helpers above.
 RUNTIME_IMPORTS = """\
 import math as _math
+from function_blocks.st_runtime.characters import (
+    code_to_character as _rt_code_to_char, first_character as _rt_first_char,
+    to_single_byte as _rt_to_single_byte)
 from function_blocks.st_runtime.conversions import (
     bool_to_string as _rt_bool_to_string, f32 as _rt_f32, int_to_f32 as _rt_int_to_f32,
     ms_to_time as _rt_ms_to_time, time_grid as _rt_time_grid, time_ratio as _rt_time_ratio,

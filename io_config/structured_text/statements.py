@@ -14,7 +14,7 @@ from typing import Any
 from blark import transform as tf
 
 from io_config.structured_text import int_ranges as ir
-from io_config.structured_text.conversion_code import wrap_code
+from io_config.structured_text import partial_access
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
 from io_config.structured_text.pou_context import PouContext, position
@@ -97,13 +97,13 @@ class StatementCompiler:
         target = self.exprs.lvalue(st.variable)
         cond = self.exprs.condition(st.expression, "S= needs BOOL")
         self.emit(level, f"if {cond}:", st)
-        self.emit(level + 1, f"{target.code} = True", st)
+        self.emit(level + 1, store_code(target, "True"), st)
 
     def _ResetStatement(self, st: Any, level: int) -> None:
         target = self.exprs.lvalue(st.variable)
         cond = self.exprs.condition(st.expression, "R= needs BOOL")
         self.emit(level, f"if {cond}:", st)
-        self.emit(level + 1, f"{target.code} = False", st)
+        self.emit(level + 1, store_code(target, "False"), st)
 
     def _IfStatement(self, st: Any, level: int) -> None:
         self.emit(level, f"if {self.exprs.condition(st.if_expression, 'IF condition')}:", st)
@@ -169,6 +169,9 @@ class StatementCompiler:
         variable holds the first value past it (narrowed to its type); after EXIT, the
         value it had."""
         control = self.exprs.lvalue(st.control)
+        if control.part is not None:
+            raise self.ctx.error("a FOR control variable must be a whole variable, not a "
+                                 "bit or a part of one", st.control)
         ct = control.type
         if not (isinstance(ct, Elementary) and ct.is_int):
             raise self.ctx.error(f"type mismatch: FOR needs an integer control variable, "
@@ -345,16 +348,11 @@ class StatementCompiler:
 
 def store_code(target: Expr, value: str) -> str:
     """One Python statement that stores ``value`` (already of the target's type) in
-    ``target``. A bit ``x.n`` is a read-modify-write of ``x``: the other bits stay."""
+    ``target``. A bit ``x.n`` or part ``x.%B1`` is a read-modify-write of ``x``: the
+    other bits stay."""
     t = target.type
-    if target.bit is not None:
-        bit, it = target.bit
-        mask = 1 << bit
-        clear = wrap_code(f"{target.code} & ~{mask}", it)
-        put = f"({target.code} | {mask})"
-        if it.signed and bit == it.bits - 1:
-            put = wrap_code(put, it)  # the sign bit of a SINT..LINT makes it negative
-        return f"{target.code} = {put} if {value} else {clear}"
+    if target.part is not None:
+        return partial_access.store_code(target.code, target.part, value)
     if isinstance(t, ArrayType):
         if not target.numpy and not (target.var and target.var.port):
             return f"{target.code}[:] = _copy.deepcopy({value})[:]"

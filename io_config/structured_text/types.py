@@ -55,6 +55,11 @@ class Elementary:
         return self.name in ("STRING", "WSTRING")
 
     @property
+    def is_char(self) -> bool:
+        """CHAR and WCHAR: one character."""
+        return self.name in ("CHAR", "WCHAR")
+
+    @property
     def bits(self) -> int:
         """Width of an integer type (64 for a literal)."""
         return INT_TYPES.get(self.name, (64, True))[0]
@@ -65,7 +70,7 @@ class Elementary:
         return INT_TYPES.get(self.name, (64, True))[1]
 
     def __str__(self) -> str:
-        return f"STRING({self.length})" if self.is_string and self.length else self.name
+        return f"{self.name}({self.length})" if self.is_string and self.length else self.name
 
 
 @dataclass(frozen=True)
@@ -145,7 +150,8 @@ PORT_TYPES.update({"LWORD": IecType.ULINT, "LTIME": IecType.TIME, "WSTRING": Iec
                    "DATE": IecType.UDINT, "DT": IecType.UDINT, "TOD": IecType.UDINT})
 
 ELEMENTARY_NAMES = frozenset(
-    [*INT_TYPES, "BOOL", "REAL", "LREAL", "TIME", "LTIME", "STRING", "WSTRING"]
+    [*INT_TYPES, "BOOL", "REAL", "LREAL", "TIME", "LTIME", "STRING", "WSTRING", "CHAR",
+     "WCHAR"]
 )
 #: Long spellings of the calendar types.
 TYPE_ALIASES = {"DATE_AND_TIME": "DT", "TIME_OF_DAY": "TOD"}
@@ -161,7 +167,7 @@ def port_iec_type(t: StType) -> IecType | None:
 
 
 def default_value(t: StType) -> Any:
-    """The IEC initial value of a scalar type (0, 0.0, FALSE, '', T#0s)."""
+    """The IEC initial value of a scalar type (0, 0.0, FALSE, '', '$00', T#0s)."""
     if isinstance(t, EnumType):
         if t.default is not None:
             return t.default
@@ -173,6 +179,8 @@ def default_value(t: StType) -> Any:
             return False
         if t.is_string:
             return ""
+        if t.is_char:
+            return "\x00"
         if t.is_real or t.is_time:
             return 0.0
         return 0
