@@ -18,6 +18,19 @@ from io_config.structured_text import grammar, source
 from io_config.structured_text.errors import StCompileError
 from io_config.structured_text.st_library import StLibrary, compile_text
 from runtime.function_block import CycleContext
+from tests.st_reference.program import (
+    Assign,
+    AssignPart,
+    Binary,
+    Call,
+    Lit,
+    PartRead,
+    Program,
+    Unary,
+    Var,
+    program_text,
+)
+from tests.st_reference.semantics import run
 
 LIBRARY = """\
 TYPE E_Color : (Red, Green := 5, Blue); END_TYPE
@@ -268,3 +281,22 @@ def test_a_grammar_change_invalidates_cached_parses(tmp_path: Path,
     before = source._cache_file("a.st", "x := 1;")
     monkeypatch.setattr(grammar, "digest", lambda: "another grammar")
     assert source._cache_file("a.st", "x := 1;") != before
+
+
+def test_the_reference_evaluates_the_new_constructs_as_the_standard_says() -> None:
+    # Independent of the compiler: the differential test's evaluator on its own tree.
+    program = Program(
+        [("w", "WORD", Lit("16#1234")), ("i", "INT", Lit("-1")), ("b", "BYTE", None),
+         ("p", "LREAL", Lit("3.0")), ("q", "LREAL", None), ("n", "LREAL", None)],
+        [AssignPart("w", 8, 1, Lit("16#AB")), AssignPart("i", 1, 15, Lit("FALSE")),
+         AssignPart("b", 8, 0, Binary("+", PartRead("w", 8, 0), Lit("1"))),
+         AssignPart("b", 1, 7, Call("XOR", (Lit("TRUE"), Lit("TRUE"), Lit("TRUE")))),
+         AssignPart("i", 8, 0, Call("MOD", (Lit("-7"), Lit("3")))),
+         AssignPart("w", 1, 0, Call("NOT", (Lit("FALSE"),))),
+         Assign("q", Binary("**", Unary("-", Var("p")), Lit("2.0"))),
+         Assign("n", Unary("-", Binary("**", Var("p"), Lit("2.0"))))])
+    text = program_text(program)
+    assert "w.%B1:=16#AB;" in text and "q:=-p**2.0;" in text and "n:=-(p**2.0);" in text
+    values = run(program)
+    assert values["w"] == 0xAB35 and values["i"] == 0x7FFF and values["b"] == 0xB5
+    assert values["q"] == 9.0 and values["n"] == -9.0

@@ -1,10 +1,12 @@
 """Random well-typed ST programs of the differential test.
 
 Programs mix every integer width (SINT..ULINT, BYTE..LWORD), BOOL, REAL and LREAL;
-expressions nest operators (with and without redundant parentheses), literals in every
-base and typed form, shifts, rotations, conversions and the selection functions;
-statements assign, write bits, branch and loop with any step, negative ones over
-unsigned counters included. Only what the README claims is generated.
+expressions nest operators (``**`` included, with and without redundant parentheses),
+literals in every base and typed form, shifts, rotations, conversions, the selection
+functions, the operators as functions (``AND(a, b, c)``, ``MOD(a, b)``, ``NOT(a)``) and
+partial access (``v.%B1``); statements assign, write bits and parts, branch and loop
+with any step, negative ones over unsigned counters included. Only what the README
+claims is generated.
 
 A program is built from a seed with :class:`random.Random` (uniform choices at every
 level, so programs are as deep as asked); hypothesis draws the seeds (:func:`programs`,
@@ -22,6 +24,7 @@ from tests.st_reference.program import (
     INT_TYPES,
     Assign,
     AssignBit,
+    AssignPart,
     Binary,
     BitRead,
     Call,
@@ -32,6 +35,7 @@ from tests.st_reference.program import (
     For,
     If,
     Lit,
+    PartRead,
     Program,
     Repeat,
     Stmt,
@@ -46,6 +50,7 @@ INT_NAMES = tuple(INT_TYPES)
 _ARITH = ("+", "-", "*", "/", "MOD", "AND", "OR", "XOR")
 _COMPARE = ("=", "<>", "<", ">", "<=", ">=")
 _SHIFTS = ("SHL", "SHR", "ROL", "ROR")
+_LOGIC = ("AND", "OR", "XOR")
 
 
 
@@ -145,10 +150,16 @@ class ProgramBuilder:
         names = [n for n, _ in self.ints + self.loops]
         if depth <= 0 or r.randint(0, 9) < 3:
             return Var(r.choice(names)) if _flag(r) else int_literal(r)
-        kind = r.randint(0, 11)
+        kind = r.randint(0, 13)
         if kind <= 4:
             return Binary(r.choice(_ARITH), self.int_expr(depth - 1),
                           self.int_expr(depth - 1), paren=_flag(r))
+        if kind == 12:
+            return self.part_read(r.choice([8, 16, 32, 64]))
+        if kind == 13:
+            fn = r.choice([*_LOGIC, "MOD", "NOT"])
+            count = 1 if fn == "NOT" else 2 if fn == "MOD" else r.randint(2, 3)
+            return Call(fn, tuple(self.int_expr(depth - 1) for _ in range(count)))
         if kind == 5:
             return Unary(r.choice(["-", "NOT"]), self.int_expr(depth - 1),
                          paren=_flag(r))
@@ -190,6 +201,16 @@ class ProgramBuilder:
                         f"{r.choice(INT_NAMES)}", (real,))
         return Var(r.choice(names))
 
+    def part_read(self, width: int) -> Expr:
+        """``v.%Xn`` (a BOOL) or a part of ``width`` bits of an integer variable wide
+        enough (any other variable when none is)."""
+        r = self.r
+        wide = [(n, t) for n, t in self.ints + self.loops if INT_TYPES[t][0] >= width]
+        if not wide:
+            return Var(r.choice([n for n, _ in self.ints]))
+        n, t = r.choice(wide)
+        return PartRead(n, width, r.randint(0, INT_TYPES[t][0] // width - 1))
+
     def typed_int(self, depth: int) -> Expr:
         """An integer expression of a concrete type (a shift's input)."""
         e = self.int_expr(depth)
@@ -201,14 +222,20 @@ class ProgramBuilder:
         """A BOOL expression."""
         r = self.r
         if depth <= 0 or r.randint(0, 9) < 2:
-            kind = r.randint(0, 2)
+            kind = r.randint(0, 3)
             if kind == 0:
                 return Var(r.choice(self.bools))
             if kind == 1:
                 n, t = r.choice(self.ints)
                 return BitRead(n, r.randint(0, INT_TYPES[t][0] - 1))
+            if kind == 2:
+                return self.part_read(1)
             return Lit(r.choice(["TRUE", "FALSE"]))
-        kind = r.randint(0, 6)
+        kind = r.randint(0, 7)
+        if kind == 7:
+            fn = r.choice([*_LOGIC, "NOT"])
+            count = 1 if fn == "NOT" else r.randint(2, 3)
+            return Call(fn, tuple(self.bool_expr(depth - 1) for _ in range(count)))
         if kind <= 1:
             return Binary(r.choice(_COMPARE), self.int_expr(depth - 1),
                           self.int_expr(depth - 1), paren=_flag(r))
@@ -267,7 +294,10 @@ class ProgramBuilder:
             if _flag(r):
                 return Var(r.choice([n for n, _ in self.reals]))
             return real_literal(r)
-        kind = r.randint(0, 4)
+        kind = r.randint(0, 5)
+        if kind == 5:
+            base = self.real_expr(depth - 1) if r.randint(0, 3) else self.int_expr(depth - 1)
+            return Binary("**", base, self.real_or_int(depth - 1), paren=_flag(r))
         if kind <= 1:
             left = self.real_expr(depth - 1)
             right = self.real_or_int(depth - 1)
@@ -311,10 +341,15 @@ class ProgramBuilder:
             return [Assign(r.choice([n for n, _ in self.strings]), self.string_expr(edepth))]
         if kind == 5:
             return [Assign(r.choice(self.bools), self.bool_expr(edepth))]
-        if kind == 6 and free:
+        if kind == 6 and free and _flag(r):
             n, t = r.choice(free)
             return [AssignBit(n, r.randint(0, INT_TYPES[t][0] - 1),
                               self.bool_expr(edepth))]
+        if kind == 6 and free:
+            n, t = r.choice(free)
+            width = r.choice([w for w in (1, 8, 16, 32, 64) if w <= INT_TYPES[t][0]])
+            value = self.bool_expr(edepth) if width == 1 else self.int_expr(edepth)
+            return [AssignPart(n, width, r.randint(0, INT_TYPES[t][0] // width - 1), value)]
         if kind == 7 and depth > 0:
             return [If(self.bool_expr(edepth), tuple(self.statements(depth - 1, in_loop)),
                        tuple(self.statements(depth - 1, in_loop))

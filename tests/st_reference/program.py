@@ -47,7 +47,7 @@ class Unary:
 
 @dataclass(frozen=True)
 class Binary:
-    """``a op b`` for an IEC operator (``+ - * / MOD AND OR XOR = <> < > <= >=``)."""
+    """``a op b`` for an IEC operator (``** + - * / MOD AND OR XOR = <> < > <= >=``)."""
 
     op: str
     left: Expr
@@ -57,8 +57,9 @@ class Binary:
 
 @dataclass(frozen=True)
 class Call:
-    """A standard function: ``SHL SHR ROL ROR MIN MAX LIMIT SEL MUX`` or a conversion
-    ``S_TO_T`` / ``TO_T`` (``name`` is the whole name)."""
+    """A standard function: ``SHL SHR ROL ROR MIN MAX LIMIT SEL MUX``, an operator as a
+    function (``ADD``, ``AND``, ``NOT``, ...) or a conversion ``S_TO_T`` / ``TO_T``
+    (``name`` is the whole name)."""
 
     name: str
     args: tuple[Expr, ...]
@@ -72,7 +73,20 @@ class BitRead:
     bit: int
 
 
-Expr = Lit | Var | Unary | Binary | Call | BitRead
+#: Partial access: the size prefix of each width (IEC 61131-3 table 17).
+PART_PREFIXES = {1: "X", 8: "B", 16: "W", 32: "D", 64: "L"}
+
+
+@dataclass(frozen=True)
+class PartRead:
+    """``v.%Bn`` (``width`` 8), ``v.%Xn`` (1), ``%W`` (16), ``%D`` (32), ``%L`` (64)."""
+
+    var: str
+    width: int
+    index: int
+
+
+Expr = Lit | Var | Unary | Binary | Call | BitRead | PartRead
 
 
 @dataclass(frozen=True)
@@ -89,6 +103,16 @@ class AssignBit:
 
     var: str
     bit: int
+    value: Expr
+
+
+@dataclass(frozen=True)
+class AssignPart:
+    """``v.%Bn := e;`` (and the other widths)."""
+
+    var: str
+    width: int
+    index: int
     value: Expr
 
 
@@ -153,7 +177,7 @@ class FbCall:
     qb_to: tuple[str, int] | None
 
 
-Stmt = Assign | AssignBit | If | For | Exit | Case | While | Repeat | FbCall
+Stmt = Assign | AssignBit | AssignPart | If | For | Exit | Case | While | Repeat | FbCall
 
 
 @dataclass
@@ -175,7 +199,7 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
     def expr(e: Expr | None) -> None:
         if isinstance(e, Var):
             out.add(e.name)
-        elif isinstance(e, BitRead):
+        elif isinstance(e, (BitRead, PartRead)):
             out.add(e.var)
         elif isinstance(e, Unary):
             expr(e.operand)
@@ -187,7 +211,7 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
                 expr(a)
 
     for s in stmts:
-        if isinstance(s, (Assign, AssignBit)):
+        if isinstance(s, (Assign, AssignBit, AssignPart)):
             out.add(s.var)
             expr(s.value)
         elif isinstance(s, If):
@@ -218,10 +242,11 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
 
 # -- printing ---------------------------------------------------------------------
 
-#: IEC 61131-3 operator precedence, higher binds tighter (table 71).
+#: IEC 61131-3 operator precedence, higher binds tighter (table 71): the unary
+#: operators bind tighter than ``**``, which binds tighter than ``* / MOD``.
 PRECEDENCE = {"OR": 1, "XOR": 2, "AND": 3, "=": 4, "<>": 4, "<": 5, ">": 5, "<=": 5,
-              ">=": 5, "+": 6, "-": 6, "*": 7, "/": 7, "MOD": 7}
-_UNARY = 8
+              ">=": 5, "+": 6, "-": 6, "*": 7, "/": 7, "MOD": 7, "**": 8}
+_UNARY = 9
 _ATOM = 10
 
 
@@ -243,6 +268,8 @@ def expr_text(e: Expr) -> str:
         return e.name
     if isinstance(e, BitRead):
         return f"{e.var}.{e.bit}"
+    if isinstance(e, PartRead):
+        return f"{e.var}.%{PART_PREFIXES[e.width]}{e.index}"
     if isinstance(e, Call):
         return f"{e.name}({','.join(expr_text(a) for a in e.args)})"
     if isinstance(e, Unary):
@@ -267,6 +294,8 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
         return [f"{indent}{s.var}:={expr_text(s.value)};"]
     if isinstance(s, AssignBit):
         return [f"{indent}{s.var}.{s.bit}:={expr_text(s.value)};"]
+    if isinstance(s, AssignPart):
+        return [f"{indent}{s.var}.%{PART_PREFIXES[s.width]}{s.index}:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
     if isinstance(s, FbCall):

@@ -23,6 +23,14 @@ Rules, each implemented once below:
 * ``FOR`` runs start, start + step, ... while not past the end (exact values: a loop
   always ends); the control variable holds the current value narrowed, and after a
   loop that ran out the first value past the end, narrowed.
+* ``a ** b`` is ``EXPT(a, b)``: binds tighter than ``*`` and less than unary ``-`` and
+  ``NOT``, left to right; computed as an IEEE double power of the two values as they
+  are (unnarrowed), the result a REAL (rounded once) when ``a`` is a REAL, else LREAL.
+* Partial access ``v.%Xn .%Bn .%Wn .%Dn .%Ln``: part ``n`` of 1, 8, 16, 32, 64 bits
+  of ``v``'s two's complement bit pattern (``.%B0`` the low byte), a BOOL or a BYTE,
+  WORD, DWORD, LWORD; a write replaces those bits of ``v`` and keeps the others.
+* ``AND(a, b, ...)``, ``OR``, ``XOR``, ``MOD(a, b)``, ``NOT(a)``: the operator applied
+  from left to right.
 """
 
 from __future__ import annotations
@@ -39,6 +47,7 @@ from tests.st_reference.program import (
     INT_TYPES,
     Assign,
     AssignBit,
+    AssignPart,
     Binary,
     BitRead,
     Call,
@@ -49,6 +58,7 @@ from tests.st_reference.program import (
     For,
     If,
     Lit,
+    PartRead,
     Program,
     Repeat,
     Stmt,
@@ -245,11 +255,15 @@ class Evaluator:
             return self.types[e.name]
         if isinstance(e, BitRead):
             return "BOOL"
+        if isinstance(e, PartRead):
+            return PART_TYPES[e.width]
         if isinstance(e, Unary):
             return self.type_of(e.operand)
         if isinstance(e, Binary):
             if e.op in ("=", "<>", "<", ">", "<=", ">="):
                 return "BOOL"
+            if e.op == "**":
+                return "REAL" if self.type_of(e.left) == "REAL" else "LREAL"
             return self._common(self.type_of(e.left), self.type_of(e.right))
         return self._call_type(e)
 
@@ -272,7 +286,7 @@ class Evaluator:
         name = e.name
         if name in STRING_FUNCTIONS:
             return STRING_FUNCTIONS[name]
-        if name in OPERATOR_FUNCTIONS:
+        if name in OPERATOR_FUNCTIONS or name == "NOT":
             return self.type_of(operator_tree(e))
         if "TO_" in name:
             return name.split("TO_")[-1]
@@ -298,6 +312,9 @@ class Evaluator:
             t = self.types[e.var]
             pattern = self.values[e.var] % (1 << INT_TYPES[t][0])
             return (pattern >> e.bit) & 1 == 1
+        if isinstance(e, PartRead):
+            part = self._bits(e.var) >> (e.index * e.width) & ((1 << e.width) - 1)
+            return part == 1 if e.width == 1 else part
         if isinstance(e, Unary):
             return self._unary(e)
         if isinstance(e, Binary):
@@ -322,6 +339,8 @@ class Evaluator:
         ta, tb = self.type_of(e.left), self.type_of(e.right)
         a, b = self.eval(e.left), self.eval(e.right)
         op = e.op
+        if op == "**":
+            return _power(a, b, "REAL" if ta == "REAL" else "LREAL")
         if string_length(ta) is not None:
             return _compare(op, a, b)  # character codes, lexicographic
         if ta == "BOOL" and tb == "BOOL":
@@ -357,7 +376,7 @@ class Evaluator:
             return _string_function(name, [
                 self.eval(a) if string_length(self.type_of(a)) is not None else
                 to_type(self.eval(a), self.type_of(a), "INT") for a in e.args])
-        if name in OPERATOR_FUNCTIONS:
+        if name in OPERATOR_FUNCTIONS or name == "NOT":
             return self.eval(operator_tree(e))
         args = [self.eval(a) for a in e.args]  # a function evaluates all its inputs
         types = [self.type_of(a) for a in e.args]
@@ -404,6 +423,10 @@ class Evaluator:
         for s in stmts:
             self.statement(s)
 
+    def _bits(self, name: str) -> int:
+        """The bit pattern of an integer variable: its two's complement, non-negative."""
+        return self.values[name] % (1 << INT_TYPES[self.types[name]][0])
+
     def store(self, name: str, value: Value, src: str) -> None:
         """Assignment: the value narrowed / converted to the variable's type."""
         self.values[name] = to_type(value, src, self.types[name])
@@ -421,6 +444,12 @@ class Evaluator:
             else:
                 pattern &= ~(1 << s.bit)
             self.values[s.var] = narrow(pattern, t)
+        elif isinstance(s, AssignPart):
+            # The value is stored in the part as in a variable of the part's type.
+            part = to_type(self.eval(s.value), self.type_of(s.value), PART_TYPES[s.width])
+            low = s.index * s.width
+            keep = self._bits(s.var) & ~(((1 << s.width) - 1) << low)
+            self.values[s.var] = narrow(keep | int(part) << low, self.types[s.var])
         elif isinstance(s, If):
             self.block(s.then if self.eval(s.cond) else s.orelse)
         elif isinstance(s, Exit):
@@ -529,15 +558,28 @@ def _string_function(name: str, a: list[Any]) -> Value:
     return s[:p - 1] + t + s[p - 1 + n:]
 
 
-#: The operators as functions (IEC 61131-3 tables 29-31).
+#: The operators as functions (IEC 61131-3 tables 28-31); ``NOT(a)`` is ``NOT a``.
 OPERATOR_FUNCTIONS = {"ADD": "+", "MUL": "*", "SUB": "-", "DIV": "/", "GT": ">",
-                      "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<", "NE": "<>"}
+                      "GE": ">=", "EQ": "=", "LE": "<=", "LT": "<", "NE": "<>",
+                      "AND": "AND", "OR": "OR", "XOR": "XOR", "MOD": "MOD"}
+#: The type of a part of each width.
+PART_TYPES = {1: "BOOL", 8: "BYTE", 16: "WORD", 32: "DWORD", 64: "LWORD"}
+
+
+def _power(a: Value, b: Value, t: str) -> Value:
+    """``a ** b``: the IEEE double power (numpy's, with IEEE's infinities and NaN),
+    rounded to a REAL when ``t`` is REAL."""
+    with np.errstate(all="ignore"):
+        result = np.power(np.float64(float(a)), np.float64(float(b)))
+    return np.float32(result) if t == "REAL" else float(result)
 
 
 def operator_tree(e: Call) -> Expr:
     """``ADD(a, b, c)`` as ``(a + b) + c``; ``GT(a, b, c)`` as ``a > b AND b > c``."""
+    if e.name == "NOT":
+        return Unary("NOT", e.args[0])
     op = OPERATOR_FUNCTIONS[e.name]
-    if op in ("+", "*", "-", "/"):
+    if op in ("+", "*", "-", "/", "AND", "OR", "XOR", "MOD"):
         tree = e.args[0]
         for a in e.args[1:]:
             tree = Binary(op, tree, a)
