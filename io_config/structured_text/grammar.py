@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import inspect
+from pathlib import Path
 
 import blark
 import lark
@@ -114,7 +114,8 @@ def digest() -> str:
     from io_config.structured_text import grammar_nodes
 
     h = hashlib.sha256()
-    for part in (blark.__version__, grammar_text(), inspect.getsource(grammar_nodes)):
-        h.update(part.encode())
+    for part in (str(blark.__version__).encode(), grammar_text().encode(),
+                 Path(grammar_nodes.__file__).read_bytes()):
+        h.update(part)
         h.update(b"\0")
     return h.hexdigest()
