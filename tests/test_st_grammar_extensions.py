@@ -254,6 +254,7 @@ def test_refusals_name_the_construct_and_the_place() -> None:
         i := E_Color#Pink;
         r := CHAR_TO_REAL(c);
         FOR w.%B0 := 1 TO 2 DO i := 1; END_FOR
+        i S= TRUE;
         END_FUNCTION_BLOCK
         """)
     for line, message in [
@@ -265,7 +266,8 @@ def test_refusals_name_the_construct_and_the_place() -> None:
             (11, "needs an integer or bit-string variable, found REAL"),
             (12, "MOD takes 2 inputs, found 3"), (13, "NOT takes 1 input, found 2"),
             (14, "E_Color has no value 'Pink'"), (15, "cannot convert CHAR to REAL"),
-            (16, "a FOR control variable must be a whole variable")]:
+            (16, "a FOR control variable must be a whole variable"),
+            (17, "type mismatch in S=: expected INT, found BOOL")]:
         assert any(i.startswith(f"bad.st:{line}:") and message in i
                    for i in issues.splitlines()), (line, message, issues)
 

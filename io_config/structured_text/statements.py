@@ -19,6 +19,7 @@ from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.types import (
+    BOOL,
     ArrayType,
     Elementary,
     EnumType,
@@ -96,14 +97,16 @@ class StatementCompiler:
     def _SetStatement(self, st: Any, level: int) -> None:
         target = self.exprs.lvalue(st.variable)
         cond = self.exprs.condition(st.expression, "S= needs BOOL")
+        value = self.exprs.convert(Expr("True", BOOL, const=True), target.type, st, "S=")
         self.emit(level, f"if {cond}:", st)
-        self.emit(level + 1, store_code(target, "True"), st)
+        self.emit(level + 1, store_code(target, value), st)
 
     def _ResetStatement(self, st: Any, level: int) -> None:
         target = self.exprs.lvalue(st.variable)
         cond = self.exprs.condition(st.expression, "R= needs BOOL")
+        value = self.exprs.convert(Expr("False", BOOL, const=False), target.type, st, "R=")
         self.emit(level, f"if {cond}:", st)
-        self.emit(level + 1, store_code(target, "False"), st)
+        self.emit(level + 1, store_code(target, value), st)
 
     def _IfStatement(self, st: Any, level: int) -> None:
         self.emit(level, f"if {self.exprs.condition(st.if_expression, 'IF condition')}:", st)
