@@ -49,7 +49,7 @@ def _read(path: Path, diag: StDiagnostics) -> StSource:
     except ValueError as err:
         diag.add(str(path), 1, 1, str(err))
         return StSource(str(path), "", [])
-    return read_source(path, diag, text=text)
+    return read_source(path, diag, text=text, cache_text=True)
 
 
 def survey(root: str | Path, platform: str = TWINCAT_PLATFORM) -> dict[str, Any]:

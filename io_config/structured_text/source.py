@@ -42,7 +42,8 @@ class StSource:
     items: list[Any]
 
 
-def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) -> StSource:
+def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None,
+                cache_text: bool = False) -> StSource:
     """Parse one ``.st`` file; syntax errors go to ``diag`` and their POUs are skipped.
 
     Parameters
@@ -53,19 +54,22 @@ def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None) 
         Where problems are recorded.
     text
         The source text, when it is not to be read from ``path``.
+    cache_text
+        Keep the parse of a given ``text`` in the cache too (a file's text made
+        another way, a TwinCAT file's; not for texts that are made once, as tests do).
     """
     name = str(path)
-    cache: Path | None = None
     if text is None:
         try:
             text = Path(path).read_text(encoding="utf-8-sig", errors="replace")
         except OSError as err:
             diag.add(name, 1, 1, f"cannot read the ST file: {err.strerror or err}")
             return StSource(name, "", [])
-        cache = _cache_file(name, text)
-        cached = _read_cache(cache)
-        if cached is not None:
-            return StSource(name, text, cached)
+        cache_text = True
+    cache = _cache_file(name, text) if cache_text else None
+    cached = _read_cache(cache)
+    if cached is not None:
+        return StSource(name, text, cached)
     items = _parse(text, name, diag)
     if items is not None and cache is not None:
         _write_cache(cache, items)

@@ -121,7 +121,7 @@ def _read(path: str, diag: StDiagnostics) -> StSource:
     if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL"):
         from io_config.structured_text.twincat_files import twincat_to_st
         try:
-            return read_source(path, diag, text=twincat_to_st(path))
+            return read_source(path, diag, text=twincat_to_st(path), cache_text=True)
         except ValueError as err:
             diag.add(path, 1, 1, str(err))
             return StSource(path, "", [])
