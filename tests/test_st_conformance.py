@@ -239,8 +239,8 @@ END_FUNCTION_BLOCK
     block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
     d = block.__dict__
     assert (d["r"], d["_v_L"], d["s"], d["big"]) == (13, 345, 3, True)
-    with pytest.raises(StCompileError, match=r"t.st:\d+:\d+: an output or scalar VAR_IN_OUT"):
-        compile_text("""
+    # A scalar in-out that is an element: passed in, and stored back into the element.
+    lib = compile_text("""
 FUNCTION F_Inc : BOOL
 VAR_IN_OUT n : INT; END_VAR
 n := n + 1;
@@ -248,8 +248,12 @@ END_FUNCTION
 FUNCTION_BLOCK FB_T
 VAR a : ARRAY[0..1] OF INT; END_VAR
 F_Inc(a[1]);
+F_Inc(a[1]);
 END_FUNCTION_BLOCK
 """, "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["_v_A"] == [0, 2]
 
 
 def test_a_real_divisor_that_rounds_to_zero_fails_at_run_time_not_in_the_compiler() -> None:

@@ -1,5 +1,5 @@
 """ST errors: every compile error as FILE:LINE:COL (syntax, unknown identifier, type
-mismatch, assignment to an input or a constant, missing END_*), all at once, from the
+mismatch, JMP, assignment to a constant, missing END_*), all at once, from the
 compiler, from ``plc validate`` and ``plc st check``; run-time errors name the ST line."""
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ VAR_OUTPUT y : INT; ok : BOOL; END_VAR
 VAR s : STRING; END_VAR
 VAR CONSTANT K : INT := 3; END_VAR
 y := x + unknown_var;
-x := 3;
+JMP done;
 ok := y + 1;
 y := s;
 y := NO_SUCH_FN(1);
@@ -45,7 +45,8 @@ END_FUNCTION_BLOCK
 
 EXPECTED = [
     "broken.st:6:10: unknown identifier 'unknown_var'",
-    "broken.st:7:1: cannot assign to the input 'x'",
+    "broken.st:7:1: JMP is not supported: structured control flow only (IF, CASE, loops, "
+    "EXIT)",
     "broken.st:8:7: type mismatch in assignment: expected BOOL, found INT",
     "broken.st:9:6: type mismatch in assignment: expected INT, found STRING(80)",
     "broken.st:10:6: unknown function 'NO_SUCH_FN'",

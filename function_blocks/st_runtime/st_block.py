@@ -78,7 +78,7 @@ def st_error(err: BaseException, filename: str,
             st_file, st_line = line_map[frame.lineno]
     kinds: dict[type[BaseException], str] = {ZeroDivisionError: "division by zero",
                                               IndexError: "index out of bounds"}
-    kind = kinds.get(type(err), type(err).__name__)
+    kind = kinds.get(type(err)) or getattr(err, "st_kind", type(err).__name__)
     detail = str(err)
     return StRuntimeError(f"{kind}: {detail}" if detail else kind, st_file, st_line)
 

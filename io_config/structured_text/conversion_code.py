@@ -61,6 +61,8 @@ def convert_code(code: str, src: StType, dst: StType, const: object = None,
     family (:func:`same_family`). ``rng`` holds every value of an integer ``code``
     (default: the range of ``src``); integers are narrowed to ``dst`` here, the only
     place besides explicit conversions where a 64-bit intermediate is cut."""
+    if isinstance(dst, EnumType) and isinstance(src, Elementary):
+        dst = dst.base  # an integer stored in an enumeration: narrowed to its base type
     if isinstance(dst, EnumType) or isinstance(src, EnumType):
         return code
     if not (isinstance(src, Elementary) and isinstance(dst, Elementary)):

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text.checked_store_code import checked_store
+from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code, same_family
 from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.int_ranges import type_range
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import py_field
 from io_config.structured_text.types import (
@@ -62,7 +66,8 @@ class TypeResolver:
             bounds: list[tuple[int, int]] = []
             for sub in spec.subranges:
                 if not isinstance(sub, tf.PartialSubrange):
-                    raise self.ctx.error("ARRAY[*] is not supported", where)
+                    raise self.ctx.error("ARRAY[*] is not supported: an array's bounds are "
+                                         "constants here", where)
                 lo = self._const_int(sub.start, spec)
                 hi = self._const_int(sub.stop, spec)
                 if hi < lo:
@@ -73,12 +78,17 @@ class TypeResolver:
                 return ArrayType(elem.elem, (*bounds, *elem.bounds))
             return ArrayType(elem, tuple(bounds))
         if isinstance(spec, tf.SubrangeSpecification):
-            return self.resolve(spec.type_name, spec)
+            base = self.resolve(spec.type_name, spec)
+            if isinstance(spec.subrange, tf.PartialSubrange):
+                return self._subrange(base, spec.subrange, spec)
+            return base  # a named subrange type, or INT(*): the whole base type
         if isinstance(spec, tf.EnumeratedSpecification):
             if spec.type_name is not None and not spec.values:
                 return self.resolve(spec.type_name, spec)
             enum = EnumType(f"<enum at line {_line(spec)}>")
             self.fill_enum(enum, spec)
+            # Its values are named in the POU that declares it, unqualified.
+            self.ctx.local_enums.append(enum)
             return enum
         if isinstance(spec, (str,)):
             name = str(spec)
@@ -95,16 +105,56 @@ class TypeResolver:
             if key in lib.fb_types:
                 return lib.fb_types[key]
             raise self.ctx.error(f"unknown type {name!r}", where if where is not None else spec)
-        raise self.ctx.error(f"{type(spec).__name__} is not supported as a type", where)
+        raise self.ctx.error(unsupported(spec, "as a type"), where)
 
     def fill_enum(self, enum: EnumType, spec: Any) -> None:
-        """Give an enumeration its values (implicit ones count on from the last)."""
+        """Give an enumeration its base type and values (implicit ones count on from the
+        last; every one must fit the base type).
+
+        Raises
+        ------
+        StSemanticError
+            For a base type that is not an integer, a value outside it, a name given
+            twice.
+        """
+        if spec.type_name is not None:
+            base = self.resolve(spec.type_name, spec)
+            if not (isinstance(base, Elementary) and base.is_int):
+                raise self.ctx.error(f"the base type of an enumeration must be an integer "
+                                     f"type, found {base}", spec)
+            enum.base = base
+        lo, hi = type_range(enum.base)
         nxt = 0
         for v in spec.values:
             if v.value is not None:
                 nxt = self._const_int(v.value, spec)
-            enum.values[str(v.name).upper()] = nxt
+            key = str(v.name).upper()
+            if key in enum.values:
+                raise self.ctx.error(f"enumeration value {str(v.name)!r} is given twice", v)
+            if not lo <= nxt <= hi:
+                raise self.ctx.error(f"enumeration value {v.name} = {nxt} outside its "
+                                     f"base type {enum.base}", v)
+            enum.values[key] = nxt
             nxt += 1
+
+    def _subrange(self, base: StType, sub: Any, where: Any) -> Elementary:
+        """``base(lo..hi)``: bounds that are constants inside an integer base type; a
+        variable of it starts at the lower bound (IEC 61131-3's initial value of a
+        subrange) unless its declaration says else."""
+        if not (isinstance(base, Elementary) and base.is_int):
+            raise self.ctx.error(f"a subrange needs an integer base type, found {base}",
+                                 where)
+        lo = self._const_int(sub.start, where)
+        hi = self._const_int(sub.stop, where)
+        t_lo, t_hi = type_range(base)
+        if hi < lo:
+            raise self.ctx.error(f"empty subrange {base}({lo}..{hi})", where)
+        if lo < t_lo or hi > t_hi:
+            raise self.ctx.error(f"subrange {base.name}({lo}..{hi}) outside its base type "
+                                 f"{base.name}", where)
+        default = base.default if base.default is not None and lo <= base.default <= hi \
+            else lo
+        return dataclasses.replace(base, subrange=(lo, hi), default=default)
 
     def _const_int(self, node: Any, where: Any) -> int:
         e = self.exprs.rvalue(node)
@@ -142,7 +192,8 @@ class TypeResolver:
         if not same_family(e.type, t):
             raise self.ctx.error(f"type mismatch in initial value: expected {t}, found "
                                  f"{e.type}", where)
-        return convert_code(repr(e.const), e.type, t, e.const)
+        return checked_store(convert_code(repr(e.const), e.type, t, e.const), t, e.const,
+                             None, where)
 
     def _array_init(self, t: ArrayType, value: Any, where: Any) -> str:
         shape = [hi - lo + 1 for lo, hi in t.bounds]

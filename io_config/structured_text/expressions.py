@@ -16,6 +16,12 @@ from blark import transform as tf
 
 from function_blocks.st_runtime.integers import wrap
 from io_config.structured_text import int_ranges as ir
+from io_config.structured_text.checked_store_code import (
+    bit_store_value,
+    checked_store,
+    store_expression,
+)
+from io_config.structured_text.construct_names import describe, unknown_name, unsupported
 from io_config.structured_text.conversion_code import (
     convert_code,
     narrow_code,
@@ -23,8 +29,10 @@ from io_config.structured_text.conversion_code import (
     wrap_code,
     wrap_register_code,
 )
+from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.literals import literal
 from io_config.structured_text.pou_context import PouContext
+from io_config.structured_text.program_access import program_expr, program_variable
 from io_config.structured_text.symbols import VarKind, py_field
 from io_config.structured_text.types import (
     ANY_INT,
@@ -78,8 +86,9 @@ class Expr:
             return self.range
         if isinstance(self.type, Elementary) and self.type.is_int:
             return ir.type_range(self.type)
-        if isinstance(self.type, EnumType) and self.type.values:
-            return (min(self.type.values.values()), max(self.type.values.values()))
+        if isinstance(self.type, EnumType):
+            # Not its values' span: an integer stored in it may be any of the base's.
+            return ir.type_range(self.type.base)
         return ir.SIGNED_64
 
 
@@ -129,7 +138,8 @@ class ExpressionCompiler:
         """An expression as a value."""
         e = self._expr(node)
         if isinstance(e.type, FbType):
-            raise self.ctx.error(f"expected a value, found the FB instance {e.code!r}", node)
+            raise self.ctx.error(f"expected a value, found the FB instance {shown(e, node)}",
+                                 node)
         if e.numpy and is_scalar(e.type):
             e = Expr(_scalar_of_numpy(e.code, e.type), e.type)
         return e
@@ -150,10 +160,12 @@ class ExpressionCompiler:
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
+        e = enum_source(self.ctx, e, target, node, what)
         if not same_family(e.type, target):
             raise self.ctx.error(f"type mismatch in {what}: expected {target}, found {e.type}",
                                  node)
-        return convert_code(e.code, e.type, target, e.const, e.int_range())
+        code = convert_code(e.code, e.type, target, e.const, e.int_range())
+        return checked_store(code, target, e.const, e.int_range(), node)
 
     def condition(self, node: Any, what: str) -> str:
         """A BOOL expression (IF, WHILE, ...)."""
@@ -171,12 +183,13 @@ class ExpressionCompiler:
             For an input, a constant, an instance's output or an expression.
         """
         if not isinstance(node, (tf.SimpleVariable, tf.MultiElementVariable)):
-            raise self.ctx.error("expected a variable to assign to", node)
+            raise self.ctx.error(f"cannot assign to {describe(node)}: expected a variable",
+                                 node)
         e = self._expr(node, lvalue=True)
         if e.readonly:
             raise self.ctx.error(e.readonly, node)
         if isinstance(e.type, FbType):
-            raise self.ctx.error(f"cannot assign to the FB instance {e.code!r}", node)
+            raise self.ctx.error(f"cannot assign to the FB instance {shown(e, node)}", node)
         return e
 
     # -- dispatch ----------------------------------------------------------------
@@ -206,7 +219,7 @@ class ExpressionCompiler:
             return self._expr(node.expression)
         if isinstance(node, tf.EnumeratedValue):
             return self._enum_value(node)
-        raise self.ctx.error(f"{type(node).__name__} is not supported in expressions", node)
+        raise self.ctx.error(unsupported(node, "in expressions"), node)
 
     # -- names -----------------------------------------------------------------
 
@@ -222,9 +235,9 @@ class ExpressionCompiler:
             self.ctx.used.add(key)
             readonly = ""
             if lvalue:
-                if var.kind is VarKind.INPUT and self.ctx.kind == "FUNCTION_BLOCK":
-                    readonly = f"cannot assign to the input {var.name!r}"
-                elif var.kind is VarKind.CONSTANT:
+                # A VAR_INPUT may be assigned in its own body, as TwinCAT allows: the
+                # instance's input changes (the caller's next call sets it again).
+                if var.kind is VarKind.CONSTANT:
                     readonly = f"cannot assign to the constant {var.name!r}"
                 elif is_scalar(var.type):
                     self.ctx.assigned.add(key)
@@ -241,10 +254,16 @@ class ExpressionCompiler:
                 raise self.ctx.error(f"cannot assign to the constant {name!r}", node)
             t, value = const
             return Expr(repr(value), t, const=value)
+        for enum in self.ctx.local_enums:
+            if key in enum.values:
+                return Expr(repr(enum.values[key]), enum, const=enum.values[key])
         ev = self.ctx.library.enum_value(key)
         if ev is not None:
             return Expr(repr(ev[1]), ev[0], const=ev[1])
-        raise self.ctx.error(f"unknown identifier {name!r}", node)
+        prog = program_expr(self.ctx, key)
+        if prog is not None:
+            return prog
+        raise self.ctx.error(unknown_name(self.ctx.library, name), node)
 
     def _enum_value(self, node: Any) -> Expr:
         name = str(node.name)
@@ -272,12 +291,8 @@ class ExpressionCompiler:
             value = etype.values[vname]
             return Expr(repr(value), etype, const=value)
         e = self._name(node.name, lvalue=False)
-        if lvalue and e.var is not None and not e.readonly:
-            if e.var.kind is VarKind.INPUT and self.ctx.kind == "FUNCTION_BLOCK" and not \
-                    isinstance(e.type, FbType):
-                e.readonly = f"cannot assign to the input {e.var.name!r}"
-            elif e.var.kind is VarKind.CONSTANT:
-                e.readonly = f"cannot assign to the constant {e.var.name!r}"
+        if lvalue and e.var is not None and not e.readonly and e.var.kind is VarKind.CONSTANT:
+            e.readonly = f"cannot assign to the constant {e.var.name!r}"
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
             raise self.ctx.error(f"{base_name!r} is a constant, it has no elements", node)
         for el in elements:
@@ -288,13 +303,13 @@ class ExpressionCompiler:
             elif isinstance(el, tf.FieldSelector):
                 e = self._field(e, el, lvalue)
             else:
-                raise self.ctx.error(f"{type(el).__name__} is not supported", el)
+                raise self.ctx.error(unsupported(el, "after a variable"), el)
         return e
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
         t = e.type
         if not isinstance(t, ArrayType):
-            raise self.ctx.error(f"cannot index {e.code!r} of type {t}: not an array", el)
+            raise self.ctx.error(f"cannot index {shown(e)} of type {t}: not an array", el)
         subs = list(el.subscripts)
         if len(subs) > len(t.bounds):
             raise self.ctx.error(f"too many subscripts for {t}", el)
@@ -339,6 +354,9 @@ class ExpressionCompiler:
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
+        prog_var = program_variable(self.ctx, e, fname, lvalue, el)
+        if prog_var is not None:
+            return prog_var
         if isinstance(t, FbType):
             port = t.ports.get(fname.upper())
             if port is None:
@@ -348,13 +366,13 @@ class ExpressionCompiler:
                 readonly = f"cannot assign to the output {port.name!r} of an instance"
             return Expr(f"{e.code}.__dict__[{port.name!r}]", port.type,
                         numpy=isinstance(port.type, ArrayType), var=e.var, readonly=readonly)
-        raise self.ctx.error(f"{e.code!r} of type {t} has no field {fname!r}", el)
+        raise self.ctx.error(f"{shown(e)} of type {t} has no field {fname!r}", el)
 
     # -- operators -------------------------------------------------------------
 
     def _unary(self, node: Any) -> Expr:
         op = str(node.op).upper()
-        e = self.rvalue(node.expr)
+        e = enum_operand(self.ctx, self.rvalue(node.expr), node)
         t = e.type
         if op == "NOT":
             if isinstance(t, Elementary) and t.is_bool:
@@ -387,10 +405,11 @@ class ExpressionCompiler:
         op = str(node.op).upper()
         a = self.rvalue(node.left)
         b = self.rvalue(node.right)
-        if op in ("AND", "OR", "XOR", "AND_THEN", "OR_ELSE", "&"):
-            return self._logic(op, a, b, node)
         if op in _COMPARE:
             return self._compare(op, a, b, node)
+        a, b = enum_operand(self.ctx, a, node), enum_operand(self.ctx, b, node)
+        if op in ("AND", "OR", "XOR", "AND_THEN", "OR_ELSE", "&"):
+            return self._logic(op, a, b, node)
         if op in _ARITH or op == "MOD":
             return self._arith(op, a, b, node)
         raise self.ctx.error(f"operator {op} is not supported", node)
@@ -520,7 +539,9 @@ class ExpressionCompiler:
         if getattr(node, "dereferenced", False):
             raise self.ctx.error("pointers (^) are not supported", node)
         if not isinstance(node.name, tf.SimpleVariable):
-            raise self.ctx.error("method calls are not supported", node)
+            raise self.ctx.error(f"calling {node.name} is not supported: it is a METHOD or "
+                                 "ACTION call, and object orientation is not supported",
+                                 node)
         name = str(node.name.name)
         key = name.upper()
         var = self.ctx.scope.get(key)
@@ -555,7 +576,7 @@ class ExpressionCompiler:
                     raise self.ctx.error(f"{sig.name} has no output "
                                          f"{str(getattr(p.name, 'name', ''))!r}", p)
                 if p.value is not None:
-                    stores[pname] = (self._store_target(p.value, p), bool(p.inverted))
+                    stores[pname] = (self.lvalue(p.value), bool(p.inverted))
                 continue
             if p.name is None:
                 if positional >= len(names):
@@ -569,8 +590,9 @@ class ExpressionCompiler:
                     raise self.ctx.error(f"{sig.name} has no input {str(p.name.name)!r}", p)
             if pname in sig.inouts and pname in back_types:
                 # A scalar VAR_IN_OUT: passed in, and its final value stored back.
-                target = self._store_target(p.value, p)
-                args[pname] = self.convert(target, types[pname], p, f"VAR_IN_OUT {pname}")
+                target = self.lvalue(p.value)
+                args[pname] = self.convert(location_value(target), types[pname], p,
+                                           f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
             elif pname in sig.inouts:
                 e = self._expr(p.value)
@@ -598,19 +620,9 @@ class ExpressionCompiler:
             value = self.convert(Expr(f"{tmp}[{k}]", t), dest.type, node, f"output {pname}")
             if inverted:
                 value = f"(not {value})"
-            parts.append(f"({dest.code} := {value})")
+            parts.append(_store_part(dest, value))
         parts.append(f"{tmp}[0]")
         return Expr(f"({', '.join(parts)})[-1]", result_t)
-
-    def _store_target(self, node: Any, where: Any) -> Expr:
-        """A plain scalar variable that a FUNCTION's output or in-out is stored in (a
-        Python local, so that the call's expression can store it right away)."""
-        target = self.lvalue(node)
-        if not (target.code.isidentifier() and target.bit is None and is_scalar(target.type)):
-            raise self.ctx.error("an output or scalar VAR_IN_OUT of a FUNCTION must be "
-                                 "stored in a scalar variable of the POU (not an element, "
-                                 "a field, a bit or a global)", where)
-        return target
 
 
 def _real_operand(e: Expr, t: Elementary) -> str:
@@ -623,6 +635,37 @@ def _real_operand(e: Expr, t: Elementary) -> str:
     if src.is_int:
         return repr(float(e.const)) if e.const is not None else f"float({e.code})"
     return e.code
+
+
+def _store_part(dest: Expr, value: str) -> str:
+    """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
+    :func:`~io_config.structured_text.statements.store_code` does, in place for an
+    array or a struct (the block's state holds the object)."""
+    if dest.bit is not None:
+        return store_expression(dest.code, bit_store_value(dest.code, *dest.bit, value))
+    if isinstance(dest.type, ArrayType):
+        if dest.numpy or (dest.var is not None and dest.var.port):
+            return f"_rt_store_item({dest.code}, Ellipsis, {value})"
+        return f"_rt_store_item({dest.code}, slice(None), _copy.deepcopy({value})[:])"
+    if isinstance(dest.type, StructType):
+        return f"{dest.code}.assign({value})"
+    return store_expression(dest.code, value)
+
+
+def shown(e: Expr, node: Any = None) -> str:
+    """How a message names expression ``e``: its ST text, else its variable's name (never
+    the generated Python)."""
+    if node is not None:
+        return repr(str(node))
+    return repr(e.var.name) if e.var is not None else "the value"
+
+
+def location_value(target: Expr) -> Expr:
+    """The value an l-value holds (for a bit ``x.n``, the bit, not ``x``)."""
+    if target.bit is None:
+        return target
+    bit, _ = target.bit
+    return Expr(f"((({target.code}) >> {bit}) & 1 == 1)", BOOL)
 
 
 def _scalar_of_numpy(code: str, t: StType) -> str:

@@ -19,6 +19,8 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text.checked_store_code import checked_store
+from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
@@ -58,6 +60,7 @@ _RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_so
                                               "st_line", "st_init"}
 _PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*\}", re.I)
 _PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
+_STRICT_PRAGMA = re.compile(r"\{\s*attribute\s+'strict'\s*\}", re.I)
 
 
 @dataclass
@@ -90,6 +93,8 @@ class LibraryCompiler:
         self.python_functions: dict[str, str] = {}
         self.std_used: set[str] = set()
         self.global_files: dict[str, str] = {}
+        self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
+        self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
 
     # -- pass 1: names and signatures -------------------------------------------------
 
@@ -102,6 +107,9 @@ class LibraryCompiler:
                 if isinstance(item, tf.DataTypeDeclaration):
                     if item.declaration is not None:
                         type_nodes.append((item.declaration, src.path))
+                        if _has_pragma(item, _STRICT_PRAGMA) or _has_pragma(
+                                item.declaration, _STRICT_PRAGMA):
+                            self.strict_types.add(id(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
                 elif isinstance(item, tf.Function):
@@ -110,8 +118,7 @@ class LibraryCompiler:
                     global_nodes.append((item, src.path))
                 else:
                     line, col = position(item)
-                    self.diag.add(src.path, line, col, f"{type(item).__name__} declarations "
-                                  "are not supported")
+                    self.diag.add(src.path, line, col, unsupported(item, "here"))
         constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
         for item, file in constants:  # array bounds and string lengths may use them
             self._globals(item, file, scalars_only=True)
@@ -135,6 +142,7 @@ class LibraryCompiler:
                 self.library.broken.add(pou.name.upper())
         for item, file in global_nodes:
             self._globals(item, file)
+        self.globals_known = True
 
     def _pou(self, node: Any, file: str, kind: str) -> None:
         name = str(node.name)
@@ -145,7 +153,8 @@ class LibraryCompiler:
             return
         if getattr(node, "extends", None) is not None or getattr(node, "implements", None):
             line, col = position(node)
-            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported")
+            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported: "
+                          "inheritance and interfaces are not")
             return
         self.pous.append(_Pou(node, file, kind, name))
 
@@ -168,6 +177,7 @@ class LibraryCompiler:
                 if isinstance(decl, tf.EnumeratedTypeDeclaration):
                     enum = lib.types[key]
                     assert isinstance(enum, EnumType)
+                    enum.strict = id(decl) in self.strict_types
                     resolver.fill_enum(enum, decl.init.spec)
                     if getattr(decl.init, "value", None) is not None:
                         enum.default = self._const_value(resolver, enum, decl.init.value,
@@ -204,7 +214,7 @@ class LibraryCompiler:
             init = getattr(decl, "init", None)
             spec = getattr(init, "spec", None)
             if spec is None:
-                raise ctx.error(f"{type(decl).__name__} is not supported", decl)
+                raise ctx.error(unsupported(decl, "as a TYPE"), decl)
             t = resolver.resolve(spec, decl)
             value = getattr(init, "value", None)
         if value is not None and isinstance(t, Elementary):
@@ -218,7 +228,7 @@ class LibraryCompiler:
         ctx = self._ctx(file)
         resolver = TypeResolver(ctx)
         if decl.extends is not None:
-            ctx.report(ctx.error("STRUCT EXTENDS is not supported", decl))
+            ctx.report(ctx.error("STRUCT EXTENDS is not supported: inheritance is not", decl))
         for el in decl.declarations:
             try:
                 t, value = self._decl_type(el.init, resolver, el)
@@ -285,7 +295,7 @@ class LibraryCompiler:
             return resolver.resolve(init.name, where), init
         spec = getattr(init, "spec", None)
         if spec is None:
-            raise resolver.ctx.error(f"{type(init).__name__} is not supported", where)
+            raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
         if getattr(init, "indirection", None) is not None and str(init.indirection).strip():
             raise resolver.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
         return resolver.resolve(spec, where), getattr(init, "value", None)
@@ -303,10 +313,13 @@ class LibraryCompiler:
             if isinstance(block, tf.VariableDeclarations):
                 attrs = str(block.attrs or "").lower()
                 kind = VarKind.CONSTANT if "constant" in attrs else VarKind.LOCAL
+            if isinstance(block, tf.ExternalVariableDeclarations):
+                self._externals(block, ctx)
+                continue
             if kind is None:
                 line, col = position(block)
-                self.diag.add(ctx.file, line, col,
-                              f"{type(block).__name__} is not supported")
+                self.diag.add(ctx.file, line, col, unsupported(block, "as a declaration "
+                                                               "section"))
                 continue
             marked = _parameter_items(block)
             for decl in block.items:
@@ -316,6 +329,19 @@ class LibraryCompiler:
                 except StSemanticError as err:
                     ctx.report(err, decl)
         return out
+
+    def _externals(self, block: Any, ctx: PouContext) -> None:
+        """``VAR_EXTERNAL``: names a ``VAR_GLOBAL`` (or global constant) of the library,
+        which the POU can use anyway; one that does not exist is an error."""
+        lib = self.library
+        if not self.globals_known:
+            return
+        for item in block.items:
+            key = str(item.name).upper()
+            if key not in lib.globals and key not in lib.constants:
+                line, col = position(item)
+                self.diag.add(ctx.file, line, col, f"VAR_EXTERNAL {item.name}: there is no "
+                              f"VAR_GLOBAL {item.name}")
 
     def _declare(self, decl: Any, kind: VarKind, resolver: TypeResolver, ctx: PouContext,
                  pou: _Pou, param: bool) -> list[VarInfo]:
@@ -333,6 +359,14 @@ class LibraryCompiler:
         else:
             t, value = self._decl_type(decl.init, resolver, decl)
             names = [_var_name(v) for v in decl.variables]
+            located = [v for v in decl.variables if getattr(v, "location", None) is not None]
+            if located:
+                # Not plain memory: ignoring the address would leave it unconnected.
+                where = located[0].location
+                kind_name = ("IncompleteLocatedVariableDeclarations" if isinstance(
+                    where, tf.IncompleteLocation) else "LocatedVariableDeclarations")
+                raise ctx.error(f"{_var_name(located[0])} {where}: "
+                                + unsupported_kind(kind_name), decl)
         if isinstance(t, FbType) and pou.kind == "FUNCTION":
             raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []
@@ -368,7 +402,10 @@ class LibraryCompiler:
         ctx.kind = pou.kind
         key = pou.name.upper()
         fb = self.library.fb_types[key]
-        for v in self._variables(pou, ctx):
+        variables = self._variables(pou, ctx)
+        if isinstance(pou.node, tf.Program):
+            self.library.programs[key] = {v.name.upper(): v for v in variables}
+        for v in variables:
             if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
                 kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",
                         VarKind.INOUT: "inout"}[v.kind]
@@ -438,7 +475,7 @@ class LibraryCompiler:
                 code.lines.append((0, f"{v.local} = {self._init_code(v, resolver, ctx)}",
                                    v.line))
             except StSemanticError as err:
-                ctx.report(err)
+                ctx.report(err, v)
         return code
 
     def _struct_code(self, t: StructType) -> PouCode:
@@ -486,8 +523,12 @@ class LibraryCompiler:
         resolver = TypeResolver(ctx)
         py = f"_fb_{pou.name.upper()}"
         L = code.lines
-        L.append((0, f"class {py}(_StFunctionBlock):", line0))
+        program = isinstance(pou.node, tf.Program)
+        L.append((0, f"class {py}({'_StProgram' if program else '_StFunctionBlock'}):",
+                  line0))
         L.append((1, f"st_pou = {pou.name!r}", line0))
+        if program:
+            L.append((1, "st_instance = None", line0))
         L.append((1, f"st_file = {pou.file!r}", line0))
         L.append((1, f"st_line = {line0}", line0))
         late_ports = []
@@ -495,7 +536,10 @@ class LibraryCompiler:
             if v.port and keyword.iskeyword(v.name):
                 late_ports.append(v)  # ``in``: not a name a class body can bind
             elif v.port:
-                L.append((1, f"{v.name} = {self._port_decl(v, resolver, ctx)}", v.line))
+                try:
+                    L.append((1, f"{v.name} = {self._port_decl(v, resolver, ctx)}", v.line))
+                except StSemanticError as err:
+                    ctx.report(err, v)
         L.append((1, "def st_init(self):", line0))
         L.append((2, "_d = self.__dict__", line0))
         for v in variables:
@@ -504,17 +548,24 @@ class LibraryCompiler:
             try:
                 L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}", v.line))
             except StSemanticError as err:
-                ctx.report(err)
+                ctx.report(err, v)
         L.append((2, "return None", line0))
         L.append((1, "def call(self, ctx):", line0))
         L.append((2, "_d = self.__dict__", line0))
         used = [v for v in variables if v.name.upper() in ctx.used and v.const is None]
+        checked: list[Line] = []
         for v in used:
             src = f"_d[{v.key!r}]"
             if v.port and isinstance(v.type, Elementary) and v.type.is_int:
                 src = f"int({src})"
+                if v.type.subrange is not None:
+                    # A wired input of a subrange type is checked like any other store
+                    # (inside the try: the failure names the ST line).
+                    check = checked_store(src, v.type, None, None, None)
+                    checked.append((3, f"{v.local} = {check}", v.line))
             L.append((2, f"{v.local} = {src}", v.line))
         L.append((2, "try:", line0))
+        L.extend(checked)
         L.extend(body.lines)
         L.append((2, "except _StRuntimeError:", line0))
         L.append((3, "raise", line0))
@@ -621,7 +672,7 @@ class LibraryCompiler:
             try:
                 L.append((1, f"{v.local} = {self._init_code(v, resolver, ctx)}", v.line))
             except StSemanticError as err:
-                ctx.report(err)
+                ctx.report(err, v)
         for v in variables:
             if v.kind is VarKind.INPUT and not is_scalar(v.type):
                 # Inputs are passed by value: a callee must not change the caller's array.
@@ -656,6 +707,12 @@ def _parameter_items(block: Any) -> set[int]:
                 marked.add(id(item))
                 break
     return marked
+
+
+def _has_pragma(node: Any, pragma: re.Pattern[str]) -> bool:
+    """Whether a comment or pragma blark attached to ``node`` matches ``pragma``."""
+    meta = getattr(node, "meta", None)
+    return any(pragma.search(str(c)) for c in (getattr(meta, "comments", None) or []))
 
 
 def _var_name(var: Any) -> str:

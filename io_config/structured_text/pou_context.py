@@ -7,6 +7,7 @@ from typing import Any
 
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.symbols import Library, VarInfo
+from io_config.structured_text.types import EnumType
 
 
 @dataclass
@@ -37,6 +38,9 @@ class PouContext:
     used: set[str] = field(default_factory=set)
     assigned: set[str] = field(default_factory=set)
     temp_counter: int = 0
+    #: Enumerations declared inside the POU (``state : (IDLE, RUN);``): their values
+    #: are names of the POU.
+    local_enums: list[EnumType] = field(default_factory=list)
 
     def error(self, message: str, meta: Any = None) -> StSemanticError:
         """An error to raise that aborts the current statement."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
 from io_config.structured_text.errors import StDiagnostics
 from io_config.structured_text.pou_compiler import LibraryCompiler, PouCode
 from io_config.structured_text.source import StSource, read_source
@@ -193,7 +194,7 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
 
 def _assemble(comp: LibraryCompiler, files: list[str]
               ) -> tuple[str, dict[int, tuple[str, int]], dict[str, tuple[int, int]]]:
-    out = [_HEADER, RUNTIME_IMPORTS]
+    out = [_HEADER, RUNTIME_IMPORTS, CHECKED_RUNTIME_IMPORTS]
     for name in sorted(comp.std_used | {fb.name for fb in comp.library.fb_types.values()
                                         if fb.py_name.startswith("_std_")}):
         out.append(f"_std_{name.upper()} = _STANDARD_BLOCKS[{name!r}]\n")

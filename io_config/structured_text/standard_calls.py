@@ -127,7 +127,7 @@ class StandardCalls:
     def _number(self, e: Expr, node: Any, what: str) -> Elementary:
         t = e.type
         if isinstance(t, EnumType):
-            return Elementary("INT")
+            return t.base
         if not (isinstance(t, Elementary) and t.is_numeric):
             raise self.ctx.error(f"type mismatch: {what} needs a number, found {t}", node)
         return t

@@ -14,10 +14,13 @@ from typing import Any
 from blark import transform as tf
 
 from io_config.structured_text import int_ranges as ir
-from io_config.structured_text.conversion_code import wrap_code
+from io_config.structured_text.checked_store_code import bit_store_value, subrange_of
+from io_config.structured_text.construct_names import unsupported
+from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
 from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.program_access import program_expr
 from io_config.structured_text.types import (
     ArrayType,
     Elementary,
@@ -65,7 +68,7 @@ class StatementCompiler:
         """Compile one statement."""
         handler = getattr(self, f"_{type(st).__name__}", None)
         if handler is None:
-            raise self.ctx.error(f"{type(st).__name__} is not supported", st)
+            raise self.ctx.error(unsupported(st, "as a statement"), st)
         handler(st, level)
 
     def _AssignmentStatement(self, st: Any, level: int) -> None:
@@ -84,7 +87,8 @@ class StatementCompiler:
         t = target.type
         if isinstance(t, (ArrayType, StructType)):
             e = self.exprs._expr(node)
-            if e.type != t and e.type is not t:
+            # (str: an ARRAY OF INT is not an ARRAY OF INT(0..9), whose elements are checked)
+            if (e.type != t or str(e.type) != str(t)) and e.type is not t:
                 raise self.ctx.error(f"type mismatch in assignment: expected {t}, found "
                                      f"{e.type}", st)
             return e.code
@@ -185,7 +189,9 @@ class StatementCompiler:
         if end_e.const is None:
             end_code = self.ctx.temp()
             self.emit(level, f"{end_code} = {end_e.code}", st)
-        in_type = ir.within(end_e.int_range(), ir.type_range(ct))
+        bounds = subrange_of(ct)
+        # (A subrange control variable takes the checked path: each value is checked.)
+        in_type = ir.within(end_e.int_range(), ir.type_range(ct)) and bounds is None
         if step_const is not None and control.code.isidentifier() and in_type:
             # Python's range: every value lies between start and end, so in the type.
             step = repr(step_const)
@@ -230,7 +236,15 @@ class StatementCompiler:
         self.block(st.statements, level + 1)
         self.loops.pop()
         self.emit(level, "else:", st)
-        self._store(control, narrow, level + 1, st)
+        if bounds is None:
+            self._store(control, narrow, level + 1, st)
+            return
+        # A subrange control variable keeps its last value when the first one past the
+        # end is outside the subrange (IEC leaves the value after a loop open; storing
+        # it would make every FOR over the whole subrange fail).
+        plain = convert_code(value, ct, ct, None, ir.SIGNED_64)
+        self.emit(level + 1, f"if {bounds[0]} <= {plain} <= {bounds[1]}:", st)
+        self._store(control, plain, level + 2, st)
 
     def _for_bound(self, node: Any, what: str, ct: Elementary) -> Expr:
         """The end or step: an integer (or enumeration) intermediate, unnarrowed; a
@@ -279,10 +293,23 @@ class StatementCompiler:
 
     def _FunctionCallStatement(self, st: Any, level: int) -> None:
         name = st.name
+        prog = program_expr(self.ctx, str(name.name).upper()) if isinstance(
+            name, tf.SimpleVariable) and str(name.name).upper() not in self.ctx.scope else None
+        if prog is not None:  # ``prog(...)``: a PROGRAM called from another POU
+            self._fb_call(prog, st, level)
+            return
         called = isinstance(name, tf.SimpleVariable) and str(name.name).upper() not in \
             self.ctx.scope and str(name.name).upper() not in self.ctx.library.globals
         if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)) and not called:
-            target = self.exprs._expr(name)
+            try:
+                target = self.exprs._expr(name)
+            except StSemanticError:
+                if isinstance(name, tf.MultiElementVariable) and isinstance(
+                        name.elements[-1], tf.FieldSelector):
+                    raise self.ctx.error(f"calling {name} is not supported: it is a METHOD "
+                                         "or ACTION call, and object orientation is not "
+                                         "supported", st) from None
+                raise
             if isinstance(target.type, FbType):
                 self._fb_call(target, st, level)
                 return
@@ -290,7 +317,9 @@ class StatementCompiler:
             e = self.exprs.call(st)
             self.emit(level, e.code, st)
             return
-        raise self.ctx.error("expected an FB instance or a function to call", st)
+        raise self.ctx.error(f"cannot call {name}: it is neither an FB instance nor a "
+                             "FUNCTION (a METHOD or ACTION call? object orientation is not "
+                             "supported)", st)
 
     def _fb_call(self, inst: Expr, st: Any, level: int) -> None:
         fb = inst.type
@@ -349,12 +378,7 @@ def store_code(target: Expr, value: str) -> str:
     t = target.type
     if target.bit is not None:
         bit, it = target.bit
-        mask = 1 << bit
-        clear = wrap_code(f"{target.code} & ~{mask}", it)
-        put = f"({target.code} | {mask})"
-        if it.signed and bit == it.bits - 1:
-            put = wrap_code(put, it)  # the sign bit of a SINT..LINT makes it negative
-        return f"{target.code} = {put} if {value} else {clear}"
+        return f"{target.code} = {bit_store_value(target.code, bit, it, value)}"
     if isinstance(t, ArrayType):
         if not target.numpy and not (target.var and target.var.port):
             return f"{target.code}[:] = _copy.deepcopy({value})[:]"

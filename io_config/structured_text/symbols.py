@@ -88,12 +88,19 @@ class Library:
     globals: dict[str, VarInfo] = field(default_factory=dict)
     #: POUs whose declarations have errors: their users report that, not a mismatch.
     broken: set[str] = field(default_factory=set)
+    #: The variables of each PROGRAM (``prog.var`` from other POUs), by upper-case names.
+    programs: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one matches."""
-        hits = [(t, t.values[name]) for t in self.types.values()
-                if isinstance(t, EnumType) and name in t.values]
-        return hits[0] if len(hits) == 1 else None
+        hits = self.enums_with(name)
+        return (hits[0], hits[0].values[name]) if len(hits) == 1 else None
+
+    def enums_with(self, name: str) -> list[EnumType]:
+        """The enumeration types that have a value ``name`` (upper case)."""
+        found = {id(t): t for t in self.types.values()  # an alias is the same type
+                 if isinstance(t, EnumType) and name in t.values}
+        return list(found.values())
 
     def struct(self, name: str) -> StructType | None:
         """A struct type by upper-case name."""

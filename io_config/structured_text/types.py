@@ -23,6 +23,9 @@ class Elementary:
     #: Initial value of a derived type (``TYPE MyInt : DINT := 7; END_TYPE``); not part
     #: of the type's identity: a MyInt is a DINT.
     default: Any = field(default=None, compare=False)
+    #: Bounds of a subrange type (``INT(0..100)``): its values are the base type's in
+    #: the bounds; for every operation it is the base type.
+    subrange: tuple[int, int] | None = field(default=None, compare=False)
 
     @property
     def is_int(self) -> bool:
@@ -65,6 +68,8 @@ class Elementary:
         return INT_TYPES.get(self.name, (64, True))[1]
 
     def __str__(self) -> str:
+        if self.subrange is not None:
+            return f"{self.name}({self.subrange[0]}..{self.subrange[1]})"
         return f"STRING({self.length})" if self.is_string and self.length else self.name
 
 
@@ -94,11 +99,18 @@ class StructType:
 
 @dataclass(eq=False)
 class EnumType:
-    """An enumeration; values by upper-case name."""
+    """An enumeration; values by upper-case name.
+
+    ``base`` is the integer type that holds its values (TwinCAT's ``(a, b) DINT``;
+    INT when not given): an enumeration value is converted to it where an integer is
+    expected. ``strict`` (``{attribute 'strict'}``) refuses that, as TwinCAT does.
+    """
 
     name: str
     values: dict[str, int] = field(default_factory=dict)
     default: int | None = None  # ``TYPE E : (a, b) := b; END_TYPE``
+    base: Elementary = field(default_factory=lambda: Elementary("INT"))
+    strict: bool = False
 
     def __str__(self) -> str:
         return self.name
@@ -154,7 +166,7 @@ TYPE_ALIASES = {"DATE_AND_TIME": "DT", "TIME_OF_DAY": "TOD"}
 def port_iec_type(t: StType) -> IecType | None:
     """The process-image type of a port, or None when the type cannot be a port."""
     if isinstance(t, EnumType):
-        return IecType.INT
+        return PORT_TYPES.get(t.base.name)
     if isinstance(t, Elementary):
         return PORT_TYPES.get(t.name)
     return None

@@ -1,0 +1,345 @@
+"""ST semantics that programs use every day, as IEC 61131-3 and TwinCAT define them:
+subrange types (bounds checked at compile and at run time), enumerations (anonymous,
+typed with a base type and explicit values, ``E.Value``, converted to their base type,
+``{attribute 'strict'}``), PROGRAM variables read and written by other POUs as
+``prog.var``, indexing an instance's array output, assignments to a block's own
+``VAR_INPUT``, a FUNCTION's ``VAR_OUTPUT``/``VAR_IN_OUT`` stored into an element, a
+field, a bit or a global, and refusals that name the construct and the reason."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from function_blocks.st_runtime.st_block import StRuntimeError
+from io_config.structured_text.errors import StCompileError
+from runtime.function_block import CycleContext
+from tests.st_helpers import compile_fb, library, run_body
+
+
+def _issues(text: str) -> list[str]:
+    with pytest.raises(StCompileError) as info:
+        library(text)
+    return info.value.issues
+
+
+def _fb(decls: str, body: str) -> str:
+    return f"FUNCTION_BLOCK FB_T\n{decls}\n{body}\nEND_FUNCTION_BLOCK\n"
+
+
+# -- subranges ------------------------------------------------------------------------
+
+PERCENT = "TYPE Percent : INT(0..100); END_TYPE\n"
+
+
+@pytest.mark.parametrize("x", [0, 37, 100])
+def test_a_subrange_holds_the_values_inside_its_bounds(x: int) -> None:
+    text = PERCENT + _fb("VAR_INPUT x : INT; END_VAR VAR_OUTPUT r : Percent; END_VAR",
+                         "r := x;")
+    b = compile_fb(text)("t")
+    b.__dict__["x"] = x
+    b.call(CycleContext())
+    assert b.__dict__["r"] == x
+
+
+@pytest.mark.parametrize("x", [-1, 101, 30000])
+def test_a_store_outside_a_subrange_fails_at_run_time_naming_the_line(x: int) -> None:
+    # IEC 61131-3: a value outside a subrange is an error.
+    text = PERCENT + _fb("VAR_INPUT x : INT; END_VAR VAR p : Percent; END_VAR",
+                         "p := 5;\np := x;")
+    b = compile_fb(text)("t")
+    b.__dict__["x"] = x
+    with pytest.raises(StRuntimeError) as info:
+        b.call(CycleContext())
+    assert str(info.value) == f"test.st:5: value out of range: {x} outside INT(0..100)"
+
+
+def test_a_store_that_cannot_leave_the_subrange_is_not_checked() -> None:
+    text = PERCENT + _fb("VAR_INPUT w : WORD; x : INT; END_VAR VAR p, q : Percent; END_VAR",
+                         "p := w MOD 101;\nq := x;")
+    code = library(text).pou_sources["FB_T"]
+    assert code.count("_rt_in_subrange(") == 1  # q := x only
+
+
+def test_constants_outside_a_subrange_are_compile_errors() -> None:
+    text = PERCENT + _fb("VAR p : Percent; q : USINT(0..10) := 300; END_VAR",
+                         "p := 101;\np := 100;")
+    assert _issues(text) == [
+        "test.st:3:18: value 300 outside the subrange USINT(0..10)",
+        "test.st:4:6: value 101 outside the subrange INT(0..100)"]
+
+
+def test_a_subrange_variable_starts_at_its_lower_bound() -> None:
+    # IEC 61131-3: the default initial value of a subrange is its first (lower) limit.
+    b = run_body("VAR_OUTPUT a : INT(1..10); b : INT(-5..5) := 2; c : INT(-5..5); END_VAR",
+                 "")
+    assert (b.__dict__["a"], b.__dict__["b"], b.__dict__["c"]) == (1, 2, -5)
+
+
+def test_for_over_a_whole_subrange_runs_and_keeps_the_last_value() -> None:
+    b = run_body("VAR_OUTPUT s : INT; last : INT; END_VAR VAR i : INT(1..10); END_VAR",
+                 "FOR i := 1 TO 10 DO s := s + i; END_FOR\nlast := i;")
+    assert (b.__dict__["s"], b.__dict__["last"]) == (55, 10)
+
+
+def test_a_for_loop_that_leaves_the_subrange_fails() -> None:
+    with pytest.raises(StRuntimeError,
+                       match=re.escape("3: value out of range: 11 outside INT(1..10)")):
+        run_body("VAR i : INT(1..10); END_VAR VAR_INPUT n : INT := 12; END_VAR",
+                 "FOR i := 1 TO n DO ; END_FOR")
+
+
+def test_a_bit_write_into_a_subrange_is_checked() -> None:
+    decls = "VAR_OUTPUT u : USINT(0..15); END_VAR VAR_INPUT b : BOOL; END_VAR"
+    assert run_body(decls, "u.3 := TRUE; u.1 := b;", b=True).__dict__["u"] == 10
+    with pytest.raises(StRuntimeError, match=re.escape("128 outside USINT(0..15)")):
+        run_body(decls, "u.7 := b;", b=True)
+
+
+LAMP = PERCENT + """FUNCTION_BLOCK FB_Lamp
+VAR_INPUT level : Percent; END_VAR
+VAR_OUTPUT q : INT; END_VAR
+q := level;
+END_FUNCTION_BLOCK
+"""
+
+
+def test_a_subrange_input_refuses_a_constant_outside_it_and_checks_wired_values() -> None:
+    text = LAMP + _fb("VAR lamp : FB_Lamp; END_VAR", "lamp(level := 150);")
+    assert _issues(text) == ["test.st:9:15: value 150 outside the subrange INT(0..100)"]
+    lamp = compile_fb(LAMP, "FB_Lamp")("l")
+    lamp.__dict__["level"] = 250  # a wired value: the process image does not check it
+    with pytest.raises(StRuntimeError, match=re.escape("250 outside INT(0..100)")):
+        lamp.call(CycleContext())
+
+
+@pytest.mark.parametrize(("decl", "message"), [
+    ("x : INT(5..1);", "empty subrange INT(5..1)"),
+    ("x : SINT(0..200);", "subrange SINT(0..200) outside its base type SINT"),
+])
+def test_bad_subrange_bounds_are_errors(decl: str, message: str) -> None:
+    issues = _issues(_fb(f"VAR {decl} END_VAR", ""))
+    assert len(issues) == 1 and issues[0].endswith(message)
+
+
+# -- enumerations ------------------------------------------------------------------------
+
+def test_an_anonymous_enumeration_counts_from_zero_and_converts_to_its_base() -> None:
+    # IEC: values without an explicit value count on from 0; TwinCAT converts a value
+    # to its base type (INT) where an integer is expected.
+    b = run_body("VAR state : (IDLE, RUNNING, DONE); END_VAR VAR_OUTPUT n, m : INT; "
+                 "q : BOOL; END_VAR",
+                 "n := state;\nstate := DONE;\nm := state + 10;\nq := state = DONE;")
+    assert (b.__dict__["n"], b.__dict__["m"], b.__dict__["q"]) == (0, 12, True)
+
+
+COLOR = "TYPE E_Color : (Red := 1, Green := 5, Blue) DINT; END_TYPE\n"
+
+
+def test_a_typed_enumeration_with_explicit_values_and_a_base_type() -> None:
+    # TwinCAT: (a := 1, b := 5) DINT: the base type holds the values; a value without
+    # one is the previous one plus 1; a variable starts at the first value.
+    text = COLOR + _fb("VAR c, first : E_Color; END_VAR VAR_OUTPUT d, e, f : DINT; "
+                       "q : BOOL; END_VAR",
+                       "c := E_Color.Green;\nd := c * 100000;\nc := Blue;\ne := c;\n"
+                       "f := first;\nq := c > E_Color.Green AND c <> Red;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["d"], b.__dict__["e"], b.__dict__["f"], b.__dict__["q"]) == (
+        500000, 6, 1, True)
+
+
+def test_an_enumeration_port_has_its_base_type_and_takes_an_integer() -> None:
+    from runtime.iec_types import IecType
+
+    text = COLOR + _fb("VAR_INPUT c : E_Color; END_VAR VAR_OUTPUT d : DINT; END_VAR",
+                       "IF c = E_Color.Blue THEN d := 1; END_IF\nc := 5;")
+    cls = compile_fb(text)
+    assert cls.ports()["c"].iec_type is IecType.DINT
+    b = cls("t")
+    b.__dict__["c"] = 6
+    b.call(CycleContext())
+    assert (b.__dict__["d"], b.__dict__["c"]) == (1, 5)
+
+
+def test_a_strict_enumeration_refuses_arithmetic_and_integers() -> None:
+    # TwinCAT, {attribute 'strict'}: arithmetic on its values and storing an integer
+    # that is not one of them are compile errors.
+    text = ("{attribute 'strict'}\nTYPE E_Mode : (Off, Auto, Manual); END_TYPE\n"
+            + _fb("VAR m : E_Mode; n : INT; END_VAR",
+                  "m := 1;\nn := m + 1;\nm := 7;\nn := m;"))
+    issues = _issues(text)
+    assert issues == [
+        "test.st:6:6: operators do not apply to values of the strict enumeration E_Mode "
+        "({attribute 'strict'})",
+        "test.st:7:6: type mismatch in assignment: the strict enumeration E_Mode "
+        "({attribute 'strict'}) takes only its own values, found ANY_INT"]
+
+
+def test_enumeration_values_must_fit_the_base_type_and_be_unique() -> None:
+    issues = _issues("TYPE E_A : (a := 300, b) SINT; END_TYPE\n"
+                     "TYPE E_B : (x, y, x); END_TYPE\n")
+    assert [i.split(": ", 1)[1] for i in issues] == [
+        "enumeration value a = 300 outside its base type SINT",
+        "enumeration value 'x' is given twice"]
+
+
+def test_an_ambiguous_unqualified_value_asks_to_qualify_it() -> None:
+    text = ("TYPE E_A : (Stop, Go); END_TYPE\nTYPE E_B : (Stop, Wait); END_TYPE\n"
+            + _fb("VAR a : E_A; END_VAR", "a := Stop;"))
+    assert _issues(text) == ["test.st:5:6: 'Stop' is a value of several enumerations "
+                             "(E_A, E_B): qualify it as E_A.Stop"]
+
+
+# -- PROGRAM variables from other POUs ---------------------------------------------------
+
+PROGRAM = """PROGRAM P_Count
+VAR_INPUT step : INT := 1; END_VAR
+VAR_OUTPUT total : INT; END_VAR
+VAR calls : INT; END_VAR
+calls := calls + 1;
+total := total + step;
+END_PROGRAM
+"""
+
+
+def test_other_pous_read_write_and_call_a_program() -> None:
+    text = PROGRAM + _fb("VAR_OUTPUT r, n : INT; END_VAR",
+                         "P_Count();\nP_Count.step := 10;\nP_Count(step := P_Count.step * 2);"
+                         "\nr := P_Count.total;\nn := P_Count.calls;")
+    lib = library(text)
+    prog = lib.block("P_Count")("main")  # the instance the project makes
+    prog.call(CycleContext())
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    # the project's instance ran once (total 1), then twice from FB_T (1 + 20)
+    assert (b.__dict__["r"], b.__dict__["n"]) == (22, 3)
+    assert prog.__dict__["total"] == 22
+
+
+def test_a_program_no_instance_was_made_of_is_made_on_first_use() -> None:
+    lib = library(PROGRAM + _fb("VAR_OUTPUT r : INT; END_VAR", "P_Count();\nr := P_Count.total;"))
+    cls = lib.block("P_Count")
+    cls.st_instance = None  # type: ignore[attr-defined]
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    b.call(CycleContext())
+    assert b.__dict__["r"] == 2
+
+
+def test_a_program_output_and_unknown_variables_are_refused_by_name() -> None:
+    issues = _issues(PROGRAM + _fb("VAR r : INT; END_VAR",
+                                   "P_Count.total := 1;\nr := P_Count.nothing;"))
+    assert issues == [
+        "test.st:10:1: cannot assign to the output 'total' of the PROGRAM P_Count",
+        "test.st:11:13: the PROGRAM P_Count has no variable 'nothing'"]
+
+
+# -- an instance's array output, indexed ------------------------------------------------
+
+def test_an_instance_array_output_is_indexed() -> None:
+    text = """FUNCTION_BLOCK FB_Arr
+VAR_OUTPUT out : ARRAY[1..3] OF INT; END_VAR
+out[1] := 7; out[2] := 8; out[3] := 9;
+END_FUNCTION_BLOCK
+""" + _fb("VAR inst : FB_Arr; i : INT := 3; END_VAR VAR_OUTPUT r, s : INT; END_VAR",
+          "inst();\nr := inst.out[2];\ns := inst.out[i];")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["r"], b.__dict__["s"]) == (8, 9)
+
+
+# -- assignments to a block's own inputs -----------------------------------------------
+
+def test_a_block_assigns_its_own_input() -> None:
+    # TwinCAT allows it: the instance's input changes (until a caller sets it again).
+    decls = "VAR_INPUT x : INT; lim : INT := 5; END_VAR VAR_OUTPUT r : INT; END_VAR"
+    b = run_body(decls, "IF x > lim THEN x := lim; END_IF\nr := x * 2;", x=9)
+    assert (b.__dict__["r"], b.__dict__["x"]) == (10, 5)
+
+
+def test_a_caller_sees_the_input_an_instance_changed() -> None:
+    text = """FUNCTION_BLOCK FB_Clamp
+VAR_INPUT x : INT; END_VAR
+IF x < 0 THEN x := 0; END_IF
+END_FUNCTION_BLOCK
+""" + _fb("VAR c : FB_Clamp; END_VAR VAR_OUTPUT r : INT; END_VAR", "c(x := -4);\nr := c.x;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert b.__dict__["r"] == 0
+
+
+# -- a FUNCTION's outputs stored anywhere ------------------------------------------------
+
+SPLIT = """FUNCTION F_Split : BOOL
+VAR_INPUT v : INT; END_VAR
+VAR_OUTPUT tens : INT; odd : BOOL; END_VAR
+tens := v / 10;
+odd := v MOD 2 = 1;
+F_Split := TRUE;
+END_FUNCTION
+FUNCTION F_Inc : INT
+VAR_IN_OUT x : INT; END_VAR
+x := x + 1;
+F_Inc := x;
+END_FUNCTION
+TYPE S_Pair : STRUCT a : INT; b : INT; END_STRUCT END_TYPE
+VAR_GLOBAL g : INT; END_VAR
+"""
+
+
+def test_function_outputs_and_in_outs_go_into_elements_fields_bits_and_globals() -> None:
+    text = SPLIT + _fb(
+        "VAR arr : ARRAY[1..3] OF INT; s : S_Pair; ok : BOOL; k : INT := 2; END_VAR "
+        "VAR_OUTPUT w : WORD; r1, r2, r3, r4, r5 : INT; END_VAR",
+        "ok := F_Split(v := 47, tens => arr[k], odd => w.3);\n"
+        "ok := F_Split(v := 91, tens => s.a, odd => w.0);\n"
+        "ok := F_Split(v := 60, tens => g);\n"
+        "r5 := F_Inc(x := arr[k]) + F_Inc(x := s.b);\n"
+        "r1 := arr[2]; r2 := s.a; r3 := g; r4 := s.b;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    d = b.__dict__
+    assert (d["r1"], d["r2"], d["r3"], d["w"], d["r4"], d["r5"]) == (5, 9, 6, 9, 1, 6)
+
+
+# -- refusals name the construct and the reason -----------------------------------------
+
+@pytest.mark.parametrize(("decls", "body", "message"), [
+    ("VAR x : INT; END_VAR", "JMP skip;",
+     "JMP is not supported: structured control flow only (IF, CASE, loops, EXIT)"),
+    ("VAR x AT %IX0.0 : BOOL; END_VAR", "",
+     "a located variable (AT %I, %Q, %M) is not supported: I/O is wired in the "
+     "project's YAML, not by address"),
+    ("VAR_EXTERNAL g_missing : INT; END_VAR", "",
+     "VAR_EXTERNAL g_missing: there is no VAR_GLOBAL g_missing"),
+    ("VAR r : BOOL; END_VAR", "r := F_Twice;",
+     "the FUNCTION 'F_Twice' is used as a variable: call it, F_Twice(...)"),
+    ("VAR r : INT; END_VAR", "r := FB_Other;",
+     "'FB_Other' is a FUNCTION_BLOCK type, not a variable: declare an instance and use "
+     "that"),
+    ("VAR r : INT; END_VAR", "lbl: r := 1;",
+     "a label is not supported: structured control flow only (IF, CASE, loops, EXIT)"),
+    ("VAR r : INT; END_VAR", "r := %IW0;",
+     "a direct address (%IX, %QW, %MD) is not supported: I/O is wired in the project's YAML"),
+    ("VAR r : INT; END_VAR", "r REF= r;", "REF= is not supported: pointers and references"),
+    ("VAR o : FB_Other; END_VAR", "o.Reset();",
+     "calling o.Reset is not supported: it is a METHOD or ACTION call"),
+])
+def test_a_refusal_names_the_construct_and_the_reason(decls: str, body: str,
+                                                      message: str) -> None:
+    text = ("FUNCTION F_Twice : INT\nVAR_INPUT a : INT; END_VAR\nF_Twice := 2 * a;\n"
+            "END_FUNCTION\nFUNCTION_BLOCK FB_Other\nEND_FUNCTION_BLOCK\n" + _fb(decls, body))
+    issues = _issues(text)
+    assert len(issues) == 1, issues
+    assert message in issues[0] and issues[0].startswith("test.st:")
+
+
+def test_a_global_the_external_names_is_used() -> None:
+    text = "VAR_GLOBAL g_count : INT := 4; END_VAR\n" + _fb(
+        "VAR_EXTERNAL g_count : INT; END_VAR VAR_OUTPUT r : INT; END_VAR",
+        "g_count := g_count + 1;\nr := g_count;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert b.__dict__["r"] == 5
