@@ -62,6 +62,16 @@ def test_a_store_that_cannot_leave_the_subrange_is_not_checked() -> None:
     assert code.count("_rt_in_subrange(") == 1  # q := x only
 
 
+def test_a_value_read_from_a_subrange_is_of_its_base_type() -> None:
+    # The common type of MUX, the input of SHR, an operation's result: INT, not
+    # INT(0..100) (found by the differential campaign).
+    text = PERCENT + _fb("VAR p : Percent := 60; END_VAR VAR_OUTPUT a, b, c : INT; END_VAR",
+                         "a := MUX(1, 7, p, BYTE#122);\nb := SHR(p, 7);\nc := p - 200;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["a"], b.__dict__["b"], b.__dict__["c"]) == (60, 0, -140)
+
+
 def test_constants_outside_a_subrange_are_compile_errors() -> None:
     text = PERCENT + _fb("VAR p : Percent; q : USINT(0..10) := 300; END_VAR",
                          "p := 101;\np := 100;")

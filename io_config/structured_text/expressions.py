@@ -9,6 +9,7 @@ a typed input or a conversion; REAL results are rounded to float32 after each op
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -142,6 +143,10 @@ class ExpressionCompiler:
                                  node)
         if e.numpy and is_scalar(e.type):
             e = Expr(_scalar_of_numpy(e.code, e.type), e.type)
+        if isinstance(e.type, Elementary) and e.type.subrange is not None:
+            # A subrange's value is of its base type: what an operation on it makes, or
+            # the common type of MUX(x, ...), must not inherit its bounds.
+            e = dataclasses.replace(e, type=dataclasses.replace(e.type, subrange=None))
         return e
 
     def as_type(self, node: Any, target: StType, what: str = "assignment") -> str:
