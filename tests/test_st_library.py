@@ -74,10 +74,13 @@ needs_oscat = pytest.mark.skipif(not OSCAT or not Path(OSCAT).is_dir(),
 @needs_oscat
 def test_oscat_basic_share_and_documented_behaviour() -> None:
     result = survey(OSCAT)
-    # Measured on OSCAT BASIC 3.33 for TwinCAT 3: 448 of 548 POUs; 74 of the rest use
-    # POINTER TO / REFERENCE TO, which this compiler does not have.
-    assert result["share"] >= 0.80
-    assert result["share_without_pointers"] >= 0.94
+    # Measured on OSCAT BASIC 3.33 for TwinCAT 3: 454 of 545 POUs; 74 of the rest use
+    # POINTER TO / REFERENCE TO, which this compiler does not have, and the other 17
+    # use one of those.
+    assert result["share"] >= 0.83
+    assert result["share_without_pointers"] >= 0.96
+    assert set(result["failed_by_cause"]) <= {"pointers or references",
+                                              "uses a POU that failed"}
 
 
 def _f32(x: float) -> float:

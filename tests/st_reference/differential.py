@@ -59,7 +59,7 @@ def _expected(program: Program) -> dict[str, Any] | str | None:
         return None
 
 
-def _check(block_cls: Any, expected: dict[str, Any] | str, text: str) -> str | None:
+def _check(block_cls: Any, expected: dict[str, Any] | str, program: Program) -> str | None:
     block = block_cls("t")
     try:
         block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
@@ -68,9 +68,12 @@ def _check(block_cls: Any, expected: dict[str, Any] | str, text: str) -> str | N
     if not isinstance(expected, dict):
         return "the reference failed (division by zero), the compiled program ran"
     state = block.__dict__
-    diffs = [f"{name}: reference {ref!r}, compiled {state[f'_v_{name.upper()}']!r}"
-             for name, ref in expected.items()
-             if not _same(ref, state[f"_v_{name.upper()}"])]
+
+    def compiled(name: str) -> Any:  # an input is a port, under its own name
+        return state[name] if name in program.inputs else state[f"_v_{name.upper()}"]
+
+    diffs = [f"{name}: reference {ref!r}, compiled {compiled(name)!r}"
+             for name, ref in expected.items() if not _same(ref, compiled(name))]
     return "; ".join(diffs) or None
 
 
@@ -85,12 +88,12 @@ def compare_batch(programs: list[Program], tally: Tally) -> None:
         lib = _compile("".join(texts))
     except Exception:  # refusal or crash: each program again alone, to name it
         lib = None
-    for i, (_, expected) in enumerate(cases):
+    for i, (program, expected) in enumerate(cases):
         assert expected is not None
         tally.compared += 1
         try:
             cls = (lib or _compile(texts[i])).block(f"FB_T{i}")
-            problem = _check(cls, expected, texts[i])
+            problem = _check(cls, expected, program)
         except StCompileError as err:
             problem = f"refused: {err}"
         except Exception as err:  # a crash of the compiler or its code is a finding too

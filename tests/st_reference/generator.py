@@ -4,7 +4,9 @@ Programs mix every integer width (SINT..ULINT, BYTE..LWORD), BOOL, REAL and LREA
 expressions nest operators (with and without redundant parentheses), literals in every
 base and typed form, shifts, rotations, conversions and the selection functions;
 statements assign, write bits, branch and loop with any step, negative ones over
-unsigned counters included. Only what the README claims is generated.
+unsigned counters included. Some variables are subranges (stores mostly inside their
+bounds, some outside: a run-time error) and some are ``VAR_INPUT``s the body assigns.
+Only what the README claims is generated.
 
 A program is built from a seed with :class:`random.Random` (uniform choices at every
 level, so programs are as deep as asked); hypothesis draws the seeds (:func:`programs`,
@@ -114,11 +116,15 @@ class ProgramBuilder:
         self.ints = [(f"v{k}", r.choice(INT_NAMES)) for k in range(count)]
         self.loops = [(f"i{k}", r.choice(INT_NAMES)) for k in range(2)]
         self.step_var = ("k0", r.choice(["SINT", "INT", "DINT", "LINT"]))
+        self.subs = [(f"u{k}", *_subrange(r)) for k in range(r.randint(0, 2))]
         self.bools = ["b0", "b1"]
         self.reals = [("r0", "REAL"), ("l0", "LREAL")]
         variables: list[tuple[str, str, Lit | None]] = []
         for n, t in [*self.ints, *self.loops, self.step_var]:
             variables.append((n, t, int_literal(r, t) if _flag(r) else None))
+        for n, base, (lo, hi) in self.subs:
+            init = Lit(str(r.randint(lo, hi))) if _flag(r) else None
+            variables.append((n, f"{base}({lo}..{hi})", init))
         for n in self.bools:
             variables.append((n, "BOOL", Lit(r.choice(["TRUE", "FALSE"]))))
         for n, t in self.reals:
@@ -126,7 +132,9 @@ class ProgramBuilder:
         self.strings = [("s0", f"STRING[{r.randint(1, 12)}]"), ("s1", "STRING")]
         for n, t in self.strings:
             variables.append((n, t, string_literal(r) if _flag(r) else None))
-        self.program = Program(variables, [])
+        # Some integer variables are inputs, which the body may assign (as TwinCAT allows).
+        inputs = {n for n, _ in self.ints if r.random() < 0.3}
+        self.program = Program(variables, [], inputs)
         self.typer = Evaluator(self.program)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
         variables.append((*self.counter, None))
@@ -142,7 +150,7 @@ class ProgramBuilder:
     def int_expr(self, depth: int) -> Expr:
         """An integer expression."""
         r = self.r
-        names = [n for n, _ in self.ints + self.loops]
+        names = [n for n, _ in self.ints + self.loops] + [n for n, _, _ in self.subs]
         if depth <= 0 or r.randint(0, 9) < 3:
             return Var(r.choice(names)) if _flag(r) else int_literal(r)
         kind = r.randint(0, 11)
@@ -325,6 +333,8 @@ class ProgramBuilder:
             return [self.case(depth, in_loop)]
         if kind in (11, 12) and depth > 0 and not in_loop:
             return self.bounded_loop(depth, kind == 11)
+        if kind == 9 and (store := self.subrange_store(edepth)) is not None:
+            return [store]
         if kind == 13 and free:
             q, _ = r.choice(free)
             w, wt = r.choice(free)
@@ -334,6 +344,33 @@ class ProgramBuilder:
                            (w, r.randint(0, INT_TYPES[wt][0] - 1)) if _flag(r) else None)]
         loop = self.loop(depth) if depth > 0 else []
         return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
+
+    def subrange_store(self, depth: int) -> Stmt | None:
+        """A store in a subrange variable: mostly a value inside it, at times any value
+        (outside it, the program fails at run time) or a bit."""
+        r = self.r
+        subs = [v for v in self.subs if v[0] not in self.protected]
+        if not subs:
+            return None
+        n, _, (lo, hi) = r.choice(subs)
+        kind = r.randint(0, 7)
+        if kind == 0:  # any value; not a constant (the compiler refuses one outside)
+            return Assign(n, self.not_constant(self.int_expr(depth)))
+        if kind == 1:
+            return AssignBit(n, r.randint(0, 3), self.bool_expr(depth))
+        e = self.int_expr(depth)
+        if lo < 0 <= hi:  # e MOD k lies in [-(k - 1), k - 1]
+            return Assign(n, Binary("MOD", e, Lit(str(min(-lo, hi) + 1))))
+        width = Lit(str(hi - lo + 1))  # lo + ((e MOD w) + w) MOD w lies in [lo, hi]
+        inside = Binary("MOD", Binary("+", Binary("MOD", e, width), width), width)
+        return Assign(n, Binary("+", Lit(str(lo)), inside))
+
+    def not_constant(self, e: Expr) -> Expr:
+        """``e``, or ``e + 0 * v`` when it names no variable: a store of a constant outside
+        a subrange is a compile error, of any other value a run-time one."""
+        if names_used([Assign("_", e)]) - {"_"}:
+            return e
+        return Binary("+", e, Binary("*", Lit("0"), Var(self.ints[0][0])))
 
     def case(self, depth: int, in_loop: bool) -> Case:
         """A CASE over an integer expression, labels and ranges near its values."""
@@ -365,10 +402,13 @@ class ProgramBuilder:
         """A FOR loop over a control variable no statement inside assigns."""
         r = self.r
         controls = [(n, t) for n, t in self.loops if n not in self.protected]
+        if self.subs and r.random() < 0.2:
+            controls = [(n, b) for n, b, _ in self.subs if n not in self.protected]
         if not controls:
             return []
         n, t = r.choice(controls)
         lo, hi = _range(t)
+        bounds = next((b for v, _, b in self.subs if v == n), None)
 
         def bound() -> Expr:
             if r.randint(0, 4):
@@ -377,6 +417,8 @@ class ProgramBuilder:
             return self.int_expr(2)  # any value: the evaluation budget bounds the loop
 
         start, end = bound(), bound()
+        if bounds is not None:  # a start inside the subrange, or not a constant
+            start = Lit(str(r.randint(*bounds))) if _flag(r) else self.not_constant(start)
         before: list[Stmt] = []
         step: Expr | None = None
         kind = r.randint(0, 3)
@@ -392,6 +434,15 @@ class ProgramBuilder:
         body = tuple(self.statements(depth - 1, True))
         self.protected.discard(n)
         return [*before, For(n, start, end, step, body)]
+
+
+def _subrange(r: random.Random) -> tuple[str, tuple[int, int]]:
+    """A base type and bounds inside it, around 0 or above it."""
+    base = r.choice(["SINT", "INT", "DINT", "USINT", "UINT", "LINT"])
+    lo_t, hi_t = _range(base)
+    lo = r.choice([max(lo_t, -r.randint(1, 40)), r.randint(0, 5)])
+    lo = max(lo, lo_t)
+    return base, (lo, min(hi_t, lo + r.randint(3, 60)))
 
 
 def program_from_seed(seed: int) -> Program:

@@ -158,13 +158,18 @@ Stmt = Assign | AssignBit | If | For | Exit | Case | While | Repeat | FbCall
 
 @dataclass
 class Program:
-    """Variables (name, type, initial literal) and a body, one FUNCTION_BLOCK."""
+    """Variables (name, type, initial literal) and a body, one FUNCTION_BLOCK.
+
+    A type may be a subrange, ``INT(-20..50)``. The variables named in ``inputs`` are
+    declared ``VAR_INPUT`` (the body assigns them as any other: TwinCAT allows it).
+    """
 
     variables: list[tuple[str, str, Lit | None]] = field(default_factory=list)
     body: list[Stmt] = field(default_factory=list)
+    inputs: set[str] = field(default_factory=set)
 
     def types(self) -> dict[str, str]:
-        """Type of each variable."""
+        """Type of each variable, as declared."""
         return {n: t for n, t, _ in self.variables}
 
 
@@ -328,14 +333,20 @@ PRELUDE = "".join(
 
 
 def program_text(p: Program, name: str = "FB_T") -> str:
-    """The program as one FUNCTION_BLOCK whose state is its ``VAR`` section."""
-    lines = [f"FUNCTION_BLOCK {name}", "VAR"]
-    for n, t, init in p.variables:
-        if t == "FB_Pass":
-            lines.append(f"{n}:FB_Pass;")
+    """The program as one FUNCTION_BLOCK whose state is its ``VAR_INPUT`` and ``VAR``
+    sections."""
+    lines = [f"FUNCTION_BLOCK {name}"]
+    for section, inputs in (("VAR_INPUT", True), ("VAR", False)):
+        chosen = [v for v in p.variables if (v[0] in p.inputs) == inputs]
+        if not chosen:
             continue
-        lines.append(f"{n}:{t}{'' if init is None else ':=' + init.text};")
-    lines.append("END_VAR")
+        lines.append(section)
+        for n, t, init in chosen:
+            if t == "FB_Pass":
+                lines.append(f"{n}:FB_Pass;")
+                continue
+            lines.append(f"{n}:{t}{'' if init is None else ':=' + init.text};")
+        lines.append("END_VAR")
     for s in p.body:
         lines += _stmt_lines(s, "")
     lines.append("END_FUNCTION_BLOCK")

@@ -22,7 +22,13 @@ Rules, each implemented once below:
   a real stored in an integer is rounded half away from zero (0 when not finite).
 * ``FOR`` runs start, start + step, ... while not past the end (exact values: a loop
   always ends); the control variable holds the current value narrowed, and after a
-  loop that ran out the first value past the end, narrowed.
+  loop that ran out the first value past the end, narrowed (for a subrange control
+  variable only when that value is in the subrange; else it keeps its last value).
+* A **subrange** variable (``INT(-20..50)``) is its base type for every operation; a
+  value stored in it (assignment, bit write, FB output, FOR value) is first narrowed to
+  the base type, and one outside the bounds is a run-time error (IEC 61131-3). Its
+  initial value, when none is given, is the lower bound.
+* A ``VAR_INPUT`` is assigned in the body like any variable (TwinCAT allows it).
 """
 
 from __future__ import annotations
@@ -177,6 +183,15 @@ def string_length(t: str) -> int | None:
     return None
 
 
+def split_subrange(t: str) -> tuple[str, tuple[int, int] | None]:
+    """``INT(-20..50)`` -> ``("INT", (-20, 50))``; any other type -> ``(t, None)``."""
+    base, paren, rest = t.partition("(")
+    if not paren:
+        return t, None
+    lo, _, hi = rest.rstrip(")").partition("..")
+    return base, (int(lo), int(hi))
+
+
 def real_to_int(x: float, t: str) -> int:
     """A real stored in an integer type: rounded half away from zero, narrowed."""
     if not math.isfinite(float(x)):
@@ -216,18 +231,24 @@ class Evaluator:
     """Runs one :class:`Program` on its variables."""
 
     def __init__(self, program: Program, budget: int = 5000) -> None:
-        self.types = program.types()
+        declared = program.types()
+        self.types = {n: split_subrange(t)[0] for n, t in declared.items()}
+        self.bounds = {n: b for n, t in declared.items()
+                       if (b := split_subrange(t)[1]) is not None}
         self.values: dict[str, Value] = {}
         self.budget = budget
         self.fb_inputs: dict[str, Value] = {"i": 0, "b": False}  # fb0's state
-        for name, t, init in program.variables:
+        for name, _, init in program.variables:
+            t = self.types[name]
             if t == "FB_Pass":
                 continue
-            if init is None:  # IEC's initial values: 0, FALSE, ''
+            if init is None:  # IEC's initial values: 0, FALSE, '', a subrange's low bound
                 self.values[name] = "" if string_length(t) is not None else (
                     to_type(0, ANY_INT, t) if t != "BOOL" else False)
+                if name in self.bounds:
+                    self.values[name] = self.bounds[name][0]
             else:
-                self.values[name] = to_type(*literal(init.text), t)
+                self.put(name, to_type(*literal(init.text), t))
         self.body = program.body
 
     def run(self) -> dict[str, Value]:
@@ -406,7 +427,14 @@ class Evaluator:
 
     def store(self, name: str, value: Value, src: str) -> None:
         """Assignment: the value narrowed / converted to the variable's type."""
-        self.values[name] = to_type(value, src, self.types[name])
+        self.put(name, to_type(value, src, self.types[name]))
+
+    def put(self, name: str, value: Value) -> None:
+        """Store a value of the variable's (base) type; outside its subrange it fails."""
+        bounds = self.bounds.get(name)
+        if bounds is not None and not bounds[0] <= value <= bounds[1]:
+            raise StError(f"{name} := {value}: outside {bounds}")
+        self.values[name] = value
 
     def statement(self, s: Stmt) -> None:
         """Run one statement."""
@@ -420,7 +448,7 @@ class Evaluator:
                 pattern |= 1 << s.bit
             else:
                 pattern &= ~(1 << s.bit)
-            self.values[s.var] = narrow(pattern, t)
+            self.put(s.var, narrow(pattern, t))
         elif isinstance(s, If):
             self.block(s.then if self.eval(s.cond) else s.orelse)
         elif isinstance(s, Exit):
@@ -486,13 +514,16 @@ class Evaluator:
             self.budget -= 1
             if self.budget < 0:
                 raise TooLong
-            self.values[s.var] = narrow(current, self.types[s.var])
+            self.put(s.var, narrow(current, self.types[s.var]))
             current += step
             try:
                 self.block(s.body)
             except _ExitLoop:
                 return
-        self.values[s.var] = narrow(current, self.types[s.var])
+        after = narrow(current, self.types[s.var])
+        bounds = self.bounds.get(s.var)
+        if bounds is None or bounds[0] <= after <= bounds[1]:
+            self.values[s.var] = after
 
 
 #: The string functions (IEC 61131-3 table 36) and their result types.
