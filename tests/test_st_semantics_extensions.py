@@ -150,14 +150,30 @@ COLOR = "TYPE E_Color : (Red := 1, Green := 5, Blue) DINT; END_TYPE\n"
 def test_a_typed_enumeration_with_explicit_values_and_a_base_type() -> None:
     # TwinCAT: (a := 1, b := 5) DINT: the base type holds the values; a value without
     # one is the previous one plus 1; a variable starts at the first value.
-    text = COLOR + _fb("VAR c, first : E_Color; END_VAR VAR_OUTPUT d, e, f : DINT; "
+    text = COLOR + _fb("VAR c, first : E_Color; END_VAR VAR_OUTPUT d, e, f, g : DINT; "
                        "q : BOOL; END_VAR",
                        "c := E_Color.Green;\nd := c * 100000;\nc := Blue;\ne := c;\n"
-                       "f := first;\nq := c > E_Color.Green AND c <> Red;")
+                       "f := first;\nq := c > E_Color.Green AND c <> Red;\n"
+                       "g := MAX(c, 7) + MIN(c, first);")
     b = compile_fb(text)("t")
     b.call(CycleContext())
-    assert (b.__dict__["d"], b.__dict__["e"], b.__dict__["f"], b.__dict__["q"]) == (
-        500000, 6, 1, True)
+    d = b.__dict__
+    assert (d["d"], d["e"], d["f"], d["q"], d["g"]) == (500000, 6, 1, True, 8)
+
+
+def test_enumeration_values_in_case_labels_and_between_variables() -> None:
+    text = COLOR + "TYPE E_Other : (x, y); END_TYPE\n" + _fb(
+        "VAR c, c2 : E_Color; END_VAR VAR_OUTPUT r, s : INT; END_VAR",
+        "c := E_Color.Blue;\nc2 := c;\n"
+        "CASE c2 OF E_Color#Green: r := 1; E_Color#Blue: r := 2; END_CASE\n"
+        "CASE c OF Red, Green: s := 1; ELSE s := 3; END_CASE")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["r"], b.__dict__["s"]) == (2, 3)
+    bad = COLOR + "TYPE E_Other : (x, y); END_TYPE\n" + _fb(
+        "VAR c : E_Color; o : E_Other; END_VAR", "c := o;")
+    assert _issues(bad) == ["test.st:5:6: type mismatch in assignment: expected E_Color, "
+                            "found E_Other"]
 
 
 def test_an_enumeration_port_has_its_base_type_and_takes_an_integer() -> None:

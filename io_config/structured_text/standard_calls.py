@@ -278,6 +278,8 @@ class StandardCalls:
         result: StType = t0
         for e in args[1:]:
             t = e.type
+            if t is not result:  # an enumeration beside another type: its base type
+                result, t = _enum_base(result), _enum_base(t)
             if isinstance(result, Elementary) and isinstance(t, Elementary):
                 if result.is_numeric and t.is_numeric:
                     result = (_int_result(result, t) if result.is_int and t.is_int
@@ -447,6 +449,11 @@ def _wrapped_const(value: Any, t: Elementary) -> int | None:
 
 
 #: Names bound in every generated module for the helpers above.
+def _enum_base(t: StType) -> StType:
+    """A (non-strict) enumeration's base type; any other type itself."""
+    return t.base if isinstance(t, EnumType) and not t.strict else t
+
+
 RUNTIME_IMPORTS = """\
 import math as _math
 from function_blocks.st_runtime.conversions import (
