@@ -8,13 +8,14 @@ field, a bit or a global, and refusals that name the construct and the reason.""
 
 from __future__ import annotations
 
+import functools
 import re
 
 import pytest
 
 from function_blocks.st_runtime.st_block import StRuntimeError
 from io_config.structured_text.errors import StCompileError
-from runtime.function_block import CycleContext
+from runtime.function_block import CycleContext, FunctionBlock
 from tests.st_helpers import compile_fb, library, run_body
 
 
@@ -33,11 +34,16 @@ def _fb(decls: str, body: str) -> str:
 PERCENT = "TYPE Percent : INT(0..100); END_TYPE\n"
 
 
+@functools.cache
+def _percent_store() -> type[FunctionBlock]:
+    """``r := x`` into a Percent (compiled once: a parse costs)."""
+    return compile_fb(PERCENT + _fb("VAR_INPUT x : INT; END_VAR VAR_OUTPUT r : Percent; "
+                                    "END_VAR", "r := 5;\nr := x;"))
+
+
 @pytest.mark.parametrize("x", [0, 37, 100])
 def test_a_subrange_holds_the_values_inside_its_bounds(x: int) -> None:
-    text = PERCENT + _fb("VAR_INPUT x : INT; END_VAR VAR_OUTPUT r : Percent; END_VAR",
-                         "r := x;")
-    b = compile_fb(text)("t")
+    b = _percent_store()("t")
     b.__dict__["x"] = x
     b.call(CycleContext())
     assert b.__dict__["r"] == x
@@ -46,9 +52,7 @@ def test_a_subrange_holds_the_values_inside_its_bounds(x: int) -> None:
 @pytest.mark.parametrize("x", [-1, 101, 30000])
 def test_a_store_outside_a_subrange_fails_at_run_time_naming_the_line(x: int) -> None:
     # IEC 61131-3: a value outside a subrange is an error.
-    text = PERCENT + _fb("VAR_INPUT x : INT; END_VAR VAR p : Percent; END_VAR",
-                         "p := 5;\np := x;")
-    b = compile_fb(text)("t")
+    b = _percent_store()("t")
     b.__dict__["x"] = x
     with pytest.raises(StRuntimeError) as info:
         b.call(CycleContext())
@@ -332,34 +336,36 @@ def test_function_outputs_and_in_outs_go_into_elements_fields_bits_and_globals()
 
 # -- refusals name the construct and the reason -----------------------------------------
 
-@pytest.mark.parametrize(("decls", "body", "message"), [
-    ("VAR x : INT; END_VAR", "JMP skip;",
+REFUSED = [  # (declaration, statement, what the message says: construct and reason)
+    ("x : INT;", "JMP skip;",
      "JMP is not supported: structured control flow only (IF, CASE, loops, EXIT)"),
-    ("VAR x AT %IX0.0 : BOOL; END_VAR", "",
-     "a located variable (AT %I, %Q, %M) is not supported: I/O is wired in the "
-     "project's YAML, not by address"),
-    ("VAR_EXTERNAL g_missing : INT; END_VAR", "",
-     "VAR_EXTERNAL g_missing: there is no VAR_GLOBAL g_missing"),
-    ("VAR r : BOOL; END_VAR", "r := F_Twice;",
-     "the FUNCTION 'F_Twice' is used as a variable: call it, F_Twice(...)"),
-    ("VAR r : INT; END_VAR", "r := FB_Other;",
-     "'FB_Other' is a FUNCTION_BLOCK type, not a variable: declare an instance and use "
-     "that"),
-    ("VAR r : INT; END_VAR", "lbl: r := 1;",
+    ("y AT %IX0.0 : BOOL;", "",
+     "y AT %IX0.0: a located variable (AT %I, %Q, %M) is not supported: I/O is wired in "
+     "the project's YAML, not by address"),
+    ("", "r := F_Twice;", "the FUNCTION 'F_Twice' is used as a variable: call it, "
+     "F_Twice(...)"),
+    ("", "r := FB_Other;", "'FB_Other' is a FUNCTION_BLOCK type, not a variable: declare "
+     "an instance and use that"),
+    ("", "lbl: r := 1;",
      "a label is not supported: structured control flow only (IF, CASE, loops, EXIT)"),
-    ("VAR r : INT; END_VAR", "r := %IW0;",
-     "a direct address (%IX, %QW, %MD) is not supported: I/O is wired in the project's YAML"),
-    ("VAR r : INT; END_VAR", "r REF= r;", "REF= is not supported: pointers and references"),
-    ("VAR o : FB_Other; END_VAR", "o.Reset();",
-     "calling o.Reset is not supported: it is a METHOD or ACTION call"),
-])
-def test_a_refusal_names_the_construct_and_the_reason(decls: str, body: str,
-                                                      message: str) -> None:
+    ("", "r := %IW0;", "a direct address (%IX, %QW, %MD) is not supported: I/O is wired "
+     "in the project's YAML, not by address"),
+    ("", "r REF= r;", "REF= is not supported: pointers and references are not"),
+    ("o : FB_Other;", "o.Reset();", "calling o.Reset is not supported: it is a METHOD or "
+     "ACTION call, and object orientation is not supported"),
+]
+
+
+def test_a_refusal_names_the_construct_and_the_reason() -> None:
+    decls = "".join(d for d, _, _ in REFUSED)
     text = ("FUNCTION F_Twice : INT\nVAR_INPUT a : INT; END_VAR\nF_Twice := 2 * a;\n"
-            "END_FUNCTION\nFUNCTION_BLOCK FB_Other\nEND_FUNCTION_BLOCK\n" + _fb(decls, body))
-    issues = _issues(text)
-    assert len(issues) == 1, issues
-    assert message in issues[0] and issues[0].startswith("test.st:")
+            "END_FUNCTION\nFUNCTION_BLOCK FB_Other\nEND_FUNCTION_BLOCK\n"
+            "FUNCTION_BLOCK FB_T\nVAR r : INT; " + decls + " END_VAR\n"
+            "VAR_EXTERNAL g_missing : INT; END_VAR\n"
+            + "\n".join(b for _, b, _ in REFUSED if b) + "\nEND_FUNCTION_BLOCK\n")
+    messages = [i.split(": ", 1)[1] for i in _issues(text)]
+    assert messages == [REFUSED[1][2], "VAR_EXTERNAL g_missing: there is no VAR_GLOBAL "
+                        "g_missing", *(m for _, b, m in REFUSED if b)]
 
 
 def test_a_global_the_external_names_is_used() -> None:
@@ -369,3 +375,26 @@ def test_a_global_the_external_names_is_used() -> None:
     b = compile_fb(text)("t")
     b.call(CycleContext())
     assert b.__dict__["r"] == 5
+
+
+# -- the differential reference agrees on subranges and assigned inputs -----------------
+
+def test_the_reference_and_the_compiler_agree_on_subrange_stores_and_inputs() -> None:
+    from tests.st_reference.differential import Tally, compare_batch
+    from tests.st_reference.program import Assign, Binary, For, Lit, Program, Var
+    from tests.st_reference.semantics import StError, run
+
+    inside = Program([("p", "INT", Lit("7")), ("u", "SINT(-3..9)", None),
+                      ("i", "USINT(2..5)", None)],
+                     [Assign("p", Binary("*", Var("p"), Lit("2"))),
+                      Assign("u", Binary("MOD", Var("p"), Lit("10"))),
+                      For("i", Lit("2"), Lit("5"), None, (Assign("u", Var("i")),))],
+                     inputs={"p"})
+    assert run(inside) == {"p": 14, "u": 5, "i": 5}  # i keeps 5: 6 is outside
+    outside = Program([("p", "INT", Lit("7")), ("u", "SINT(-3..9)", None)],
+                      [Assign("u", Binary("+", Var("p"), Lit("5")))], inputs={"p"})
+    with pytest.raises(StError):
+        run(outside)
+    tally = Tally()
+    compare_batch([inside, outside], tally)
+    assert tally.compared == 2 and not tally.findings, tally.findings
