@@ -398,3 +398,18 @@ def test_the_reference_and_the_compiler_agree_on_subrange_stores_and_inputs() ->
     tally = Tally()
     compare_batch([inside, outside], tally)
     assert tally.compared == 2 and not tally.findings, tally.findings
+
+
+def test_qualified_only_values_are_named_with_their_type() -> None:
+    # TwinCAT, {attribute 'qualified_only'}: E.Value only; so an unqualified name means
+    # the value of another enumeration that has it.
+    enums = ("{attribute 'qualified_only'}\nTYPE E_A : (Stop, Go); END_TYPE\n"
+             "TYPE E_B : (Wait, Stop); END_TYPE\n")
+    text = enums + _fb("VAR a : E_A; b : E_B; END_VAR VAR_OUTPUT r, s : INT; END_VAR",
+                       "a := E_A.Go;\nb := Stop;\nr := a;\ns := b;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["r"], b.__dict__["s"]) == (1, 1)
+    assert _issues(enums + _fb("VAR a : E_A; END_VAR", "a := Go;")) == [
+        "test.st:6:6: 'Go' is a value of E_A, which has {attribute 'qualified_only'}: name "
+        "it E_A.Go"]

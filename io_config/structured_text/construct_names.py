@@ -109,6 +109,10 @@ def unknown_name(library: Library, name: str) -> str:
     if key in library.types:
         return f"{name!r} is a type, not a variable"
     owners = library.enums_with(key)
+    if owners and all(e.qualified_only for e in owners):
+        return (f"{name!r} is a value of {owners[0].name}, which has {{attribute "
+                f"'qualified_only'}}: name it {owners[0].name}.{name}")
+    owners = [e for e in owners if not e.qualified_only]
     if len(owners) > 1:
         names = ", ".join(sorted(e.name for e in owners))
         return (f"{name!r} is a value of several enumerations ({names}): qualify it as "

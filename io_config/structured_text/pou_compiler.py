@@ -61,6 +61,7 @@ _RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_so
 _PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*\}", re.I)
 _PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
 _STRICT_PRAGMA = re.compile(r"\{\s*attribute\s+'strict'\s*\}", re.I)
+_QUALIFIED_PRAGMA = re.compile(r"\{\s*attribute\s+'qualified_only'\s*\}", re.I)
 
 
 @dataclass
@@ -94,6 +95,7 @@ class LibraryCompiler:
         self.std_used: set[str] = set()
         self.global_files: dict[str, str] = {}
         self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
+        self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
 
     # -- pass 1: names and signatures -------------------------------------------------
@@ -107,9 +109,11 @@ class LibraryCompiler:
                 if isinstance(item, tf.DataTypeDeclaration):
                     if item.declaration is not None:
                         type_nodes.append((item.declaration, src.path))
-                        if _has_pragma(item, _STRICT_PRAGMA) or _has_pragma(
-                                item.declaration, _STRICT_PRAGMA):
-                            self.strict_types.add(id(item.declaration))
+                        for pragma, marked in ((_STRICT_PRAGMA, self.strict_types), (
+                                _QUALIFIED_PRAGMA, self.qualified_types)):
+                            if _has_pragma(item, pragma) or _has_pragma(item.declaration,
+                                                                        pragma):
+                                marked.add(id(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
                 elif isinstance(item, tf.Function):
@@ -178,6 +182,7 @@ class LibraryCompiler:
                     enum = lib.types[key]
                     assert isinstance(enum, EnumType)
                     enum.strict = id(decl) in self.strict_types
+                    enum.qualified_only = id(decl) in self.qualified_types
                     resolver.fill_enum(enum, decl.init.spec)
                     if getattr(decl.init, "value", None) is not None:
                         enum.default = self._const_value(resolver, enum, decl.init.value,

@@ -92,8 +92,9 @@ class Library:
     programs: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
-        """An enumeration value named without its type (``RUN``), if exactly one matches."""
-        hits = self.enums_with(name)
+        """An enumeration value named without its type (``RUN``), if exactly one
+        enumeration that allows it (not ``qualified_only``) has it."""
+        hits = [t for t in self.enums_with(name) if not t.qualified_only]
         return (hits[0], hits[0].values[name]) if len(hits) == 1 else None
 
     def enums_with(self, name: str) -> list[EnumType]:

@@ -103,7 +103,9 @@ class EnumType:
 
     ``base`` is the integer type that holds its values (TwinCAT's ``(a, b) DINT``;
     INT when not given): an enumeration value is converted to it where an integer is
-    expected. ``strict`` (``{attribute 'strict'}``) refuses that, as TwinCAT does.
+    expected. ``strict`` (``{attribute 'strict'}``) refuses that, as TwinCAT does;
+    ``qualified_only`` (``{attribute 'qualified_only'}``) values are named ``E.Value``
+    only.
     """
 
     name: str
@@ -111,6 +113,7 @@ class EnumType:
     default: int | None = None  # ``TYPE E : (a, b) := b; END_TYPE``
     base: Elementary = field(default_factory=lambda: Elementary("INT"))
     strict: bool = False
+    qualified_only: bool = False
 
     def __str__(self) -> str:
         return self.name
