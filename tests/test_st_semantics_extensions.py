@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import re
+from pathlib import Path
 
 import pytest
 
@@ -413,3 +414,25 @@ def test_qualified_only_values_are_named_with_their_type() -> None:
     assert _issues(enums + _fb("VAR a : E_A; END_VAR", "a := Go;")) == [
         "test.st:6:6: 'Go' is a value of E_A, which has {attribute 'qualified_only'}: name "
         "it E_A.Go"]
+
+
+def test_a_program_named_in_the_project_is_the_one_other_blocks_read(tmp_path: Path) -> None:
+    from io_config.project import load_project
+
+    (tmp_path / "logic.st").write_text(PROGRAM + """FUNCTION_BLOCK FB_Read
+VAR_OUTPUT total : INT; END_VAR
+total := P_Count.total;
+END_FUNCTION_BLOCK
+""")
+    project = tmp_path / "p.yaml"
+    project.write_text("st_sources: [logic.st]\ntasks:\n  main: {interval_ms: 10}\n"
+                       "variables:\n  out.total: {type: INT}\nblocks:\n"
+                       "  counter: {type: P_Count}\n"
+                       "  reader: {type: FB_Read, outputs: {total: out.total}}\n")
+    specs = load_project(project).blocks
+    counter = specs["counter"].cls("counter", specs["counter"].params)
+    reader = specs["reader"].cls("reader", specs["reader"].params)
+    for k in range(3):
+        counter.call(CycleContext(now_s=k * 0.01, dt_s=0.01, cycle=k))
+    reader.call(CycleContext())
+    assert reader.__dict__["total"] == 3
