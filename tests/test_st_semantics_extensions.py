@@ -77,11 +77,19 @@ def test_a_value_read_from_a_subrange_is_of_its_base_type() -> None:
     assert (b.__dict__["a"], b.__dict__["b"], b.__dict__["c"]) == (60, 0, -140)
 
 
+def test_a_constant_is_checked_as_stored_narrowed_to_the_base_type() -> None:
+    # -20 + LWORD#4 is an LWORD intermediate, 2**64 - 16, stored in a DINT as -16 (the
+    # register rule, then the narrowing of any store): inside DINT(-20..-5). Found by
+    # the differential campaign.
+    b = run_body("VAR_OUTPUT u : DINT(-20..-5); END_VAR", "u := -20 + LWORD#4;")
+    assert b.__dict__["u"] == -16
+
+
 def test_constants_outside_a_subrange_are_compile_errors() -> None:
     text = PERCENT + _fb("VAR p : Percent; q : USINT(0..10) := 300; END_VAR",
                          "p := 101;\np := 100;")
     assert _issues(text) == [
-        "test.st:3:18: value 300 outside the subrange USINT(0..10)",
+        "test.st:3:18: value 300 (44 as USINT) outside the subrange USINT(0..10)",
         "test.st:4:6: value 101 outside the subrange INT(0..100)"]
 
 

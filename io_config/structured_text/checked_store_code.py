@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 
+from function_blocks.st_runtime.integers import wrap
 from io_config.structured_text import int_ranges as ir
 from io_config.structured_text.conversion_code import wrap_code
 from io_config.structured_text.errors import StSemanticError
@@ -46,8 +47,8 @@ def checked_store(code: str, target: StType, const: object, rng: ir.Range | None
     target
         The type stored into; nothing is checked unless it is a subrange.
     const
-        The value when known at compile time (before its narrowing: ``USINT(0..10)``
-        refuses 300, not its low byte).
+        The value when known at compile time, before its narrowing to the base type
+        (which happens first, as on any store: the check is of the stored value).
     rng
         An interval holding every value of ``code`` before its narrowing to the
         target's base type (None: unknown).
@@ -65,8 +66,10 @@ def checked_store(code: str, target: StType, const: object, rng: ir.Range | None
     assert isinstance(target, Elementary)
     lo, hi = bounds
     if isinstance(const, int) and not isinstance(const, bool):
-        if not lo <= const <= hi:
-            raise StSemanticError(f"value {const} outside the subrange {target}", where)
+        value = wrap(const, target.bits, target.signed)
+        if not lo <= value <= hi:
+            shown = str(value) if value == const else f"{const} ({value} as {target.name})"
+            raise StSemanticError(f"value {shown} outside the subrange {target}", where)
         return code
     # After the narrowing to the base type, the value is in ``rng`` only when ``rng``
     # fits the base type; a wrapped value can be anything the base type holds.
