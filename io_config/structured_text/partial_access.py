@@ -42,9 +42,9 @@ def read_code(code: str, offset: int, width: int) -> str:
     return f"((({code}) >> {offset}) & {(1 << width) - 1})"
 
 
-def store_code(code: str, part: PartSelect, value: str) -> str:
-    """A Python statement writing ``value`` (a BOOL for one bit, else an integer already
-    narrowed to the part's type) into ``part`` of the variable ``code``: its other bits
+def merged_value(code: str, part: PartSelect, value: str) -> str:
+    """The new value of the variable ``code`` with ``value`` (a BOOL for one bit, else an
+    integer already narrowed to the part's type) written into ``part``: its other bits
     stay, and a write of the sign bit of a signed type makes it negative or positive."""
     t = part.container
     has_sign_bit = t.signed and part.offset + part.width == t.bits
@@ -54,6 +54,6 @@ def store_code(code: str, part: PartSelect, value: str) -> str:
         put = f"({code} | {mask})"
         if has_sign_bit:
             put = wrap_code(put, t)
-        return f"{code} = {put} if {value} else {clear}"
+        return f"({put} if {value} else {clear})"
     merged = f"({code} & ~{mask}) | ({value} << {part.offset})"
-    return f"{code} = {wrap_code(merged, t) if has_sign_bit else f'({merged})'}"
+    return wrap_code(merged, t) if has_sign_bit else f"({merged})"

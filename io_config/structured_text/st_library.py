@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
 from io_config.structured_text.errors import StDiagnostics
 from io_config.structured_text.pou_compiler import LibraryCompiler, PouCode
 from io_config.structured_text.source import StSource, read_source
@@ -122,7 +123,7 @@ def _read(path: str, diag: StDiagnostics) -> StSource:
     if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL"):
         from io_config.structured_text.twincat_files import twincat_to_st
         try:
-            return read_source(path, diag, text=twincat_to_st(path))
+            return read_source(path, diag, text=twincat_to_st(path), cache_text=True)
         except ValueError as err:
             diag.add(path, 1, 1, str(err))
             return StSource(path, "", [])
@@ -194,7 +195,7 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
 
 def _assemble(comp: LibraryCompiler, files: list[str]
               ) -> tuple[str, dict[int, tuple[str, int]], dict[str, tuple[int, int]]]:
-    out = [_HEADER, RUNTIME_IMPORTS]
+    out = [_HEADER, RUNTIME_IMPORTS, CHECKED_RUNTIME_IMPORTS]
     for name in sorted(comp.std_used | {fb.name for fb in comp.library.fb_types.values()
                                         if fb.py_name.startswith("_std_")}):
         table = "_MOTION_BLOCKS" if name.upper().startswith("MC_") else "_STANDARD_BLOCKS"
