@@ -11,18 +11,15 @@ Infosys, "Enumerations", attribute 'strict').
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from io_config.structured_text.pou_context import PouContext
+from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import EnumType, StType
-
-if TYPE_CHECKING:
-    from io_config.structured_text.expressions import Expr
 
 
 def as_base(e: Expr) -> Expr:
     """An enumeration-typed expression as an integer of its base type."""
-    from io_config.structured_text.expressions import Expr
 
     assert isinstance(e.type, EnumType)
     return Expr(e.code, e.type.base, const=e.const)

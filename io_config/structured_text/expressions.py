@@ -11,12 +11,10 @@ operation.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any
 
 from blark import transform as tf
 
-from function_blocks.st_runtime.integers import wrap
 from io_config.structured_text import characters
 from io_config.structured_text import int_ranges as ir
 from io_config.structured_text.checked_store_code import (
@@ -27,10 +25,8 @@ from io_config.structured_text.checked_store_code import (
 from io_config.structured_text.construct_names import describe, unknown_name, unsupported
 from io_config.structured_text.conversion_code import (
     convert_code,
-    narrow_code,
     same_family,
     wrap_code,
-    wrap_register_code,
 )
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
@@ -38,13 +34,19 @@ from io_config.structured_text.literals import literal
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
+from io_config.structured_text.standard_calls import StandardCalls
 from io_config.structured_text.symbols import VarKind, py_field
+from io_config.structured_text.typed_expr import (
+    Expr,
+    int_result,
+    narrowed,
+    real_result,
+    register_const,
+    register_result,
+)
 from io_config.structured_text.types import (
     ANY_INT,
-    ANY_REAL,
     BOOL,
-    LREAL,
-    REAL,
     TIME,
     ArrayType,
     Elementary,
@@ -55,76 +57,6 @@ from io_config.structured_text.types import (
     is_scalar,
 )
 
-
-@dataclass
-class Expr:
-    """A compiled expression.
-
-    Attributes
-    ----------
-    code
-        Python expression text.
-    type
-        Its ST type.
-    const
-        The value, when known at compile time.
-    numpy
-        An element of a numpy port array (to convert to a Python scalar on reading).
-    var
-        The variable named, for l-values and checks.
-    """
-
-    code: str
-    type: StType
-    const: Any = None
-    numpy: bool = False
-    var: Any = None
-    readonly: str = ""
-    part: PartSelect | None = None  # l-value x.n, x.%B1: a part of integer x
-    range: ir.Range | None = None  # every value of an integer; None: its type's range
-
-    def int_range(self) -> ir.Range:
-        """An interval that holds every value of this integer expression."""
-        if isinstance(self.const, int) and not isinstance(self.const, bool):
-            return (self.const, self.const)
-        if self.range is not None:
-            return self.range
-        if isinstance(self.type, Elementary) and self.type.is_int:
-            return ir.type_range(self.type)
-        if isinstance(self.type, EnumType):
-            # Not its values' span: an integer stored in it may be any of the base's.
-            return ir.type_range(self.type.base)
-        return ir.SIGNED_64
-
-
-def narrowed(e: Expr) -> Expr:
-    """An integer expression narrowed to its own static type (the operand of a bit-string
-    operation, whose width is its type's)."""
-    t = e.type
-    if not (isinstance(t, Elementary) and t.is_int) or t.name == "ANY_INT":
-        return e
-    if isinstance(e.const, int):
-        value = wrap(e.const, t.bits, t.signed)
-        return Expr(repr(value), t, const=value)
-    return Expr(narrow_code(e.code, t, t, e.int_range()), t)
-
-
-def register_result(code: str, t: Elementary, rng: ir.Range) -> Expr:
-    """An integer intermediate of static type ``t`` whose exact values lie in ``rng``:
-    wrapped to its 64-bit register only when it can overflow it."""
-    reg = ir.register_range(t)
-    if ir.within(rng, reg):
-        return Expr(code, t, range=rng)
-    return Expr(wrap_register_code(code, t), t, range=reg)
-
-
-def register_const(value: int, t: Elementary) -> Expr:
-    """A folded integer constant, wrapped to its 64-bit register."""
-    lo, _ = ir.register_range(t)
-    value = wrap(value, 64, lo < 0)
-    return Expr(repr(value), t, const=value)
-
-
 _ARITH = {"+": "+", "-": "-", "*": "*", "/": "/"}
 _COMPARE = {"=": "==", "<>": "!=", "<": "<", ">": ">", "<=": "<=", ">=": ">="}
 
@@ -134,14 +66,13 @@ class ExpressionCompiler:
 
     def __init__(self, ctx: PouContext) -> None:
         self.ctx = ctx
-        from io_config.structured_text.standard_calls import StandardCalls
         self.std = StandardCalls(self)
 
     # -- entry points -------------------------------------------------------------
 
     def rvalue(self, node: Any) -> Expr:
         """An expression as a value."""
-        e = self._expr(node)
+        e = self.expr(node)
         if isinstance(e.type, FbType):
             raise self.ctx.error(f"expected a value, found the FB instance {shown(e, node)}",
                                  node)
@@ -197,7 +128,7 @@ class ExpressionCompiler:
         if not isinstance(node, (tf.SimpleVariable, tf.MultiElementVariable)):
             raise self.ctx.error(f"cannot assign to {describe(node)}: expected a variable",
                                  node)
-        e = self._expr(node, lvalue=True)
+        e = self.expr(node, lvalue=True)
         if e.readonly:
             raise self.ctx.error(e.readonly, node)
         if isinstance(e.type, FbType):
@@ -206,7 +137,9 @@ class ExpressionCompiler:
 
     # -- dispatch ----------------------------------------------------------------
 
-    def _expr(self, node: Any, lvalue: bool = False) -> Expr:
+    def expr(self, node: Any, lvalue: bool = False) -> Expr:
+        """An expression as it is: a value, an FB instance or an array, not yet checked
+        to be a value (:meth:`rvalue`) or a location (:meth:`lvalue`)."""
         lit = None
         try:
             lit = literal(node)
@@ -216,7 +149,7 @@ class ExpressionCompiler:
             value, t = lit
             return Expr(repr(value), t, const=value)
         if isinstance(node, tf.ParenthesizedExpression):
-            return self._expr(node.expr)
+            return self.expr(node.expr)
         if isinstance(node, tf.SimpleVariable):
             return self._name(node, lvalue)
         if isinstance(node, tf.MultiElementVariable):
@@ -228,7 +161,7 @@ class ExpressionCompiler:
         if isinstance(node, tf.FunctionCall):
             return self.call(node)
         if isinstance(node, tf.BracketedExpression):
-            return self._expr(node.expression)
+            return self.expr(node.expression)
         if isinstance(node, tf.EnumeratedValue):
             return self._enum_value(node)
         raise self.ctx.error(unsupported(node, "in expressions"), node)
@@ -464,7 +397,7 @@ class ExpressionCompiler:
             return Expr(f"({a.code} {sym} {b.code})", BOOL, const=_fold(sym, a, b))
         if isinstance(ta, Elementary) and ta.is_int and isinstance(tb, Elementary) and \
                 tb.is_int:
-            t = _int_result(ta, tb)
+            t = int_result(ta, tb)
             folded = _fold(sym, a, b)
             if folded is not None:
                 return register_const(folded, t)
@@ -483,7 +416,7 @@ class ExpressionCompiler:
                 tb.is_numeric and (ta.is_real or tb.is_real):
             # Compared as numbers of the common real type: the integer or the literal
             # is converted first (REAL r = 0.1 compares r with REAL#0.1).
-            t = _real_result(ta, tb)
+            t = real_result(ta, tb)
             return Expr(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})", BOOL)
         return Expr(f"({a.code} {py} {b.code})", BOOL)
 
@@ -498,7 +431,7 @@ class ExpressionCompiler:
             raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",
                                  node)
         if ta.is_int and tb.is_int:
-            t = _int_result(ta, tb)
+            t = int_result(ta, tb)
             if op == "/":
                 code = f"_rt_idiv({a.code}, {b.code})"
             elif op == "MOD":
@@ -526,7 +459,7 @@ class ExpressionCompiler:
         if op == "MOD":
             raise self.ctx.error(f"type mismatch: MOD needs integers, found {ta} and {tb}",
                                  node)
-        t = _real_result(ta, tb)
+        t = real_result(ta, tb)
         # Each operand is first converted to the result's type (an integer or a literal
         # in a REAL operation becomes a REAL), then the operation is rounded once.
         ca, cb = _real_operand(a, t), _real_operand(b, t)
@@ -630,7 +563,7 @@ class ExpressionCompiler:
                                            f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
             elif pname in sig.inouts:
-                e = self._expr(p.value)
+                e = self.expr(p.value)
                 args[pname] = e.code
             else:
                 args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
@@ -728,40 +661,6 @@ def _scalar_of_numpy(code: str, t: StType) -> str:
     if isinstance(t, EnumType):
         return f"int({code})"
     return f"float({code})"
-
-
-#: The signed type that holds both a signed and an unsigned type of one width.
-_SIGNED_WIDER = {8: "INT", 16: "DINT", 32: "LINT"}
-
-
-def _int_result(a: Elementary, b: Elementary) -> Elementary:
-    """Static type of a binary integer result: the wider operand's; a signed and an
-    unsigned type of one width give the next wider signed type, which holds both
-    (INT and UINT: DINT, so that MIN(INT#-5, UINT#3) is -5), LINT and ULINT a ULINT."""
-    if a.name == "ANY_INT":
-        return b
-    if b.name == "ANY_INT":
-        return a
-    if a.bits != b.bits:
-        return a if a.bits > b.bits else b
-    if a.signed == b.signed:
-        return a
-    if a.bits in _SIGNED_WIDER:
-        return Elementary(_SIGNED_WIDER[a.bits])
-    return a if not a.signed else b
-
-
-def _real_result(a: Elementary, b: Elementary) -> Elementary:
-    names = {a.name, b.name}
-    if "LREAL" in names:
-        return LREAL
-    if "REAL" in names:
-        return REAL
-    if a.is_int and b.is_int:
-        return ANY_INT
-    if names <= {"ANY_REAL", "ANY_INT"}:
-        return ANY_REAL
-    return LREAL
 
 
 def _fold(sym: str, a: Expr, b: Expr) -> Any:

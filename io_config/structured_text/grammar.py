@@ -30,6 +30,8 @@ import blark
 import lark
 from blark.parse import BlarkStartingRule
 
+from io_config.structured_text import grammar_nodes
+
 #: Type names that prefix a literal (``BOOL#TRUE``, ``T#1s``, ``STRING#'a'``): not an
 #: enumeration type in ``E#Value``.
 _LITERAL_PREFIXES = (
@@ -111,8 +113,6 @@ def parser() -> lark.Lark:
 def digest() -> str:
     """A key of everything a parse depends on: blark's version, the grammar text and the
     code that builds the new nodes (a change of either invalidates cached parses)."""
-    from io_config.structured_text import grammar_nodes
-
     h = hashlib.sha256()
     for part in (str(blark.__version__).encode(), grammar_text().encode(),
                  Path(grammar_nodes.__file__).read_bytes()):

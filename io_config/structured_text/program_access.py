@@ -8,19 +8,16 @@ instance, nor its constants), and calls it as a statement with an FB call's argu
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import VarKind
+from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import FbType
-
-if TYPE_CHECKING:
-    from io_config.structured_text.expressions import Expr
 
 
 def program_expr(ctx: PouContext, key: str) -> Expr | None:
     """The instance of the PROGRAM named ``key`` (upper case), None when it is none."""
-    from io_config.structured_text.expressions import Expr
 
     if key not in ctx.library.programs:
         return None
@@ -37,7 +34,6 @@ def program_variable(ctx: PouContext, prog: Expr, name: str, lvalue: bool,
     StSemanticError
         When the program has no such variable.
     """
-    from io_config.structured_text.expressions import Expr
 
     fb = prog.type
     if not isinstance(fb, FbType):

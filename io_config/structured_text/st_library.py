@@ -16,10 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
-from io_config.structured_text.errors import StDiagnostics
+from io_config.structured_text.errors import StCompileError, StDiagnostics
 from io_config.structured_text.pou_compiler import LibraryCompiler, PouCode
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
+from io_config.structured_text.twincat_files import twincat_to_st
 from io_config.structured_text.types import StructType
 from runtime.function_block import FunctionBlock
 
@@ -121,7 +122,6 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
 def _read(path: str, diag: StDiagnostics) -> StSource:
     """A plain ST file, or a TwinCAT 3 file (``.TcPOU``, ``.TcDUT``, ``.TcGVL``)."""
     if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL"):
-        from io_config.structured_text.twincat_files import twincat_to_st
         try:
             return read_source(path, diag, text=twincat_to_st(path), cache_text=True)
         except ValueError as err:
@@ -258,6 +258,5 @@ def _python_function(target: str) -> Any:
     try:
         return getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError) as err:
-        from io_config.structured_text.errors import StCompileError
         raise StCompileError([f"<st>:1:1: cannot import the platform function {target!r}: "
                               f"{err}"]) from err

@@ -12,6 +12,7 @@ from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text.conversion_code import convert_code, wrap_code
+from io_config.structured_text.typed_expr import Expr, int_result, narrowed, real_result
 from io_config.structured_text.types import (
     BOOL,
     DINT,
@@ -26,7 +27,7 @@ from io_config.structured_text.types import (
 )
 
 if TYPE_CHECKING:
-    from io_config.structured_text.expressions import Expr, ExpressionCompiler
+    from io_config.structured_text.expressions import ExpressionCompiler
 
 _CONVERSION = re.compile(r"^(?:(\w+?)_)?TO_(\w+)$")
 _FORMALS: dict[str, tuple[str, ...]] = {
@@ -81,7 +82,6 @@ class StandardCalls:
             if src_name in ELEMENTARY_NAMES and Elementary(src_name).is_int and isinstance(
                     args[0].type, Elementary) and args[0].type.is_int:
                 # INT_TO_DINT has an INT input: a 64-bit intermediate is narrowed there.
-                from io_config.structured_text.expressions import Expr
                 src_t = Elementary(src_name)
                 arg = args[0]
                 args[0] = Expr(self.exprs.convert(arg, src_t, node, f"input of {key}"),
@@ -157,7 +157,6 @@ class StandardCalls:
                                  "constants as its middle inputs", node)
         op = _COMPARISON_FUNCTIONS[key]
         parts = [self.exprs._compare(op, a, b, node) for a, b in itertools.pairwise(args)]
-        from io_config.structured_text.expressions import Expr
         # ``&``, not ``and``: a function evaluates all its inputs.
         return Expr("(" + " & ".join(p.code for p in parts) + ")", BOOL)
 
@@ -181,7 +180,6 @@ class StandardCalls:
     # -- conversions -------------------------------------------------------------
 
     def _convert(self, e: Expr, dst: Elementary, node: Any, trunc: bool = False) -> Expr:
-        from io_config.structured_text.expressions import Expr
         src = e.type
         if isinstance(src, EnumType):
             src = Elementary("INT")
@@ -246,7 +244,6 @@ class StandardCalls:
 
     def _f_PLC_TIME(self, node: Any, name: str = "PLC_TIME") -> Expr:
         """``PLC_TIME()``: TIME of the task clock at the start of this cycle."""
-        from io_config.structured_text.expressions import Expr
         self._args(name, node, 0)
         return Expr("ctx.now_s", TIME)
 
@@ -256,7 +253,6 @@ class StandardCalls:
 
     def _f_PLC_CYCLE_TIME(self, node: Any) -> Expr:
         """``PLC_CYCLE_TIME()``: the task interval as a TIME."""
-        from io_config.structured_text.expressions import Expr
         self._args("PLC_CYCLE_TIME", node, 0)
         return Expr("ctx.dt_s", TIME)
 
@@ -265,7 +261,6 @@ class StandardCalls:
         return self._convert(a, DINT, node, trunc=True)
 
     def _f_ROUND(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         (a,) = self._args("ROUND", node, 1)
         self._number(a, node, "ROUND")
         return Expr(f"float(_rt_round_half_away({a.code}))", LREAL)
@@ -273,14 +268,12 @@ class StandardCalls:
     # -- numeric -----------------------------------------------------------------
 
     def _real_func(self, fn: str, a: Expr, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         t = self._number(a, node, fn)
         if t.name == "REAL":
             return Expr(f"_rt_f32({fn}({a.code}))", REAL)
         return Expr(f"{fn}({a.code})", LREAL)
 
     def _f_ABS(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr, narrowed
         (a,) = self._args("ABS", node, 1)
         t = self._number(a, node, "ABS")
         a = narrowed(a)  # ABS takes its input's type, so INT is 16 bits again
@@ -294,7 +287,6 @@ class StandardCalls:
     def expt(self, a: Expr, b: Expr, node: Any) -> Expr:
         """``EXPT(a, b)`` and ``a ** b``: computed as LREAL, REAL (rounded once) when
         ``a`` is a REAL."""
-        from io_config.structured_text.expressions import Expr
         t = self._number(a, node, "EXPT")
         self._number(b, node, "EXPT")
         if t.name == "REAL":
@@ -302,12 +294,10 @@ class StandardCalls:
         return Expr(f"_rt_expt({a.code}, {b.code})", LREAL)
 
     def _f_ATAN2(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         y, x = self._args("ATAN2", node, 2)
         return Expr(f"_math.atan2({y.code}, {x.code})", LREAL)
 
     def _common(self, args: list[Expr], node: Any, what: str) -> StType:
-        from io_config.structured_text.expressions import _int_result, _real_result
         t0 = args[0].type
         result: StType = t0
         for e in args[1:]:
@@ -316,8 +306,8 @@ class StandardCalls:
                 result, t = _enum_base(result), _enum_base(t)
             if isinstance(result, Elementary) and isinstance(t, Elementary):
                 if result.is_numeric and t.is_numeric:
-                    result = (_int_result(result, t) if result.is_int and t.is_int
-                              else _real_result(result, t))
+                    result = (int_result(result, t) if result.is_int and t.is_int
+                              else real_result(result, t))
                     continue
                 if result.name == t.name or (result.is_string and t.is_string):
                     continue
@@ -332,7 +322,6 @@ class StandardCalls:
         return [self.exprs.convert(a, t, node, f"argument of {what}") for a in args]
 
     def _minmax(self, key: str, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         args = self._args(key, node, None)
         if len(args) < 2:
             raise self.ctx.error(f"{key} takes at least 2 arguments", node)
@@ -346,14 +335,12 @@ class StandardCalls:
         return self._minmax("MAX", node)
 
     def _f_LIMIT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         mn, x, mx = self._args("LIMIT", node, 3)
         t = self._common([x, mn, mx], node, "LIMIT")
         cx, cmn, cmx = self._typed([x, mn, mx], t, node, "LIMIT")
         return Expr(f"_rt_limit({cmn}, {cx}, {cmx})", t)
 
     def _f_SEL(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         g, a, b = self._args("SEL", node, 3)
         if not (isinstance(g.type, Elementary) and g.type.is_bool):
             raise self.ctx.error(f"type mismatch: SEL's G must be BOOL, found {g.type}", node)
@@ -363,7 +350,6 @@ class StandardCalls:
         return Expr(f"(({ca}, {cb})[{g.code}])", t)
 
     def _f_MUX(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         args = self._args("MUX", node, None)
         if len(args) < 2:
             raise self.ctx.error("MUX takes a selector and at least one input", node)
@@ -379,7 +365,6 @@ class StandardCalls:
     # -- bit strings ------------------------------------------------------------
 
     def _shift(self, key: str, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr, narrowed
         a, n = self._args(key, node, 2)
         t = a.type
         if not (isinstance(t, Elementary) and t.is_int):
@@ -418,7 +403,6 @@ class StandardCalls:
             if not ok:
                 want = "STRING" if k == "s" else "an integer"
                 raise self.ctx.error(f"type mismatch: {key} expected {want}, found {t}", node)
-        from io_config.structured_text.expressions import Expr
         int_t = Elementary("INT")
         strings = iter(self._one_kind([a for a, k in zip(args, kinds, strict=True)
                                        if k == "s"], key, node))
@@ -430,7 +414,6 @@ class StandardCalls:
     def _one_kind(self, args: list[Expr], key: str, node: Any) -> list[Expr]:
         """String inputs of one kind, STRING or WSTRING (a literal takes the kind of the
         others): the function's inputs and result are of that kind."""
-        from io_config.structured_text.expressions import Expr
         variable = [a for a in args if a.const is None] or args
         kind = variable[0].type
         assert isinstance(kind, Elementary)
@@ -446,47 +429,38 @@ class StandardCalls:
         return out
 
     def _f_LEN(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         (s,) = self._strings("LEN", node, "s")
         return Expr(f"len({s.code})", Elementary("INT"))
 
     def _f_LEFT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, n = self._strings("LEFT", node, "si")
         return Expr(f"_rt_left({s.code}, {n.code})", _string_value(s))
 
     def _f_RIGHT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, n = self._strings("RIGHT", node, "si")
         return Expr(f"_rt_right({s.code}, {n.code})", _string_value(s))
 
     def _f_MID(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("MID", node, "sii")
         return Expr(f"_rt_mid({s.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_FIND(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, t = self._strings("FIND", node, "ss")
         return Expr(f"_rt_find({s.code}, {t.code})", Elementary("INT"))
 
     def _f_INSERT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, t, p = self._strings("INSERT", node, "ssi")
         return Expr(f"_rt_insert({s.code}, {t.code}, {p.code})", _string_value(s))
 
     def _f_DELETE(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, n, p = self._strings("DELETE", node, "sii")
         return Expr(f"_rt_delete({s.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_REPLACE(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         s, t, n, p = self._strings("REPLACE", node, "ssii")
         return Expr(f"_rt_replace({s.code}, {t.code}, {n.code}, {p.code})", _string_value(s))
 
     def _f_CONCAT(self, node: Any) -> Expr:
-        from io_config.structured_text.expressions import Expr
         args = self._args("CONCAT", node, None)
         for a in args:
             if not (isinstance(a.type, Elementary) and a.type.is_string):

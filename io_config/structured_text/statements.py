@@ -87,7 +87,7 @@ class StatementCompiler:
     def _value_for(self, node: Any, target: Expr, st: Any) -> str:
         t = target.type
         if isinstance(t, (ArrayType, StructType)):
-            e = self.exprs._expr(node)
+            e = self.exprs.expr(node)
             # (str: an ARRAY OF INT is not an ARRAY OF INT(0..9), whose elements are checked)
             if (e.type != t or str(e.type) != str(t)) and e.type is not t:
                 raise self.ctx.error(f"type mismatch in assignment: expected {t}, found "
@@ -308,7 +308,7 @@ class StatementCompiler:
             self.ctx.scope and str(name.name).upper() not in self.ctx.library.globals
         if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)) and not called:
             try:
-                target = self.exprs._expr(name)
+                target = self.exprs.expr(name)
             except StSemanticError:
                 if isinstance(name, tf.MultiElementVariable) and isinstance(
                         name.elements[-1], tf.FieldSelector):
