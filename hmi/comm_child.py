@@ -16,14 +16,12 @@ import logging
 import os
 import signal
 from multiprocessing.connection import Connection
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from hmi.plc_proxy import PlcViewProxy
+from hmi.server_spec import ServerSpec
 from runtime.errors import is_address_in_use
 from runtime.snapshot_channel import SnapshotReader
-
-if TYPE_CHECKING:
-    from hmi.comm_process import ServerSpec
 
 _log = logging.getLogger(__name__)
 

@@ -36,13 +36,14 @@ import logging
 import multiprocessing
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 from typing import Any, Protocol
 
 from hmi.comm_protocol import MAX_REQUEST_BYTES, Op, ProtocolError, decode_request, encode_answer
 from hmi.plc_view import PlcView, Snapshot
+from hmi.server_spec import ServerSpec
 from runtime.errors import AddressInUse, PlcError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
@@ -73,25 +74,6 @@ class SnapshotSource(PlcView, Protocol):
     def report(self, fault: Fault) -> None:
         """Raise a fault (thread-safe)."""
         ...
-
-
-@dataclass(frozen=True)
-class ServerSpec:
-    """One server to run in the communication process.
-
-    Attributes
-    ----------
-    name
-        Short name (``"hmi"``), the key of its description.
-    factory
-        ``"module:callable"`` called as ``factory(view, **kwargs)``.
-    kwargs
-        Picklable keyword arguments.
-    """
-
-    name: str
-    factory: str
-    kwargs: dict[str, Any] = field(default_factory=dict)
 
 
 class CommProcessHost:

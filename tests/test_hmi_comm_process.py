@@ -23,7 +23,7 @@ from typing import Any
 import pytest
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost, ServerSpec
+from hmi.comm_process import CommProcessHost
 from hmi.comm_protocol import (
     Op,
     ProtocolError,
@@ -35,6 +35,7 @@ from hmi.comm_protocol import (
 )
 from hmi.plc_proxy import PlcViewProxy
 from hmi.plc_view import PlcView
+from hmi.server_spec import ServerSpec
 from runtime.errors import BindingError, PlcError, StateError
 from runtime.snapshot_channel import HEADER_BYTES, SnapshotReader, SnapshotWriter
 from tools.demo_plc import DEMO_LAYOUT, DemoPlc

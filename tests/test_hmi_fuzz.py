@@ -16,9 +16,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hmi.comm_process import CommProcessHost, ServerSpec
+from hmi.comm_process import CommProcessHost
 from hmi.comm_protocol import ERRORS, Op, ProtocolError, decode_answer, encode_request
 from hmi.server import HmiServer
+from hmi.server_spec import ServerSpec
 from runtime.errors import PlcError
 from tools.demo_plc import DEMO_LAYOUT, DemoPlc
 

@@ -27,9 +27,10 @@ import pytest
 from machine_rig import cycling_machine
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost, ServerSpec
+from hmi.comm_process import CommProcessHost
 from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
+from hmi.server_spec import ServerSpec
 from runtime.plc import Plc, PlcState
 from tools.chromium import CHROMIUM, launch_chromium
 from tools.project_loading import load

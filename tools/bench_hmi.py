@@ -100,7 +100,8 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
         messages: Callable[[], int] | None = None
         if with_hmi:
             from hmi.auth import resolve_token
-            from hmi.comm_process import CommProcessHost, ServerSpec
+            from hmi.comm_process import CommProcessHost
+            from hmi.server_spec import ServerSpec
 
             # In its own process, as ``plc run`` starts it.
             token = resolve_token(None)

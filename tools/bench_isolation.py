@@ -171,7 +171,8 @@ def _loads(target: Callable[..., None], args: tuple[Any, ...], count: int
 
 def run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
               config: Path, overrides: list[str]) -> dict[str, Any]:
-    from hmi.comm_process import CommProcessHost, ServerSpec
+    from hmi.comm_process import CommProcessHost
+    from hmi.server_spec import ServerSpec
     from tools.chromium import chromium_available
 
     if case is Case.CHROMIUM and not chromium_available():

@@ -146,7 +146,8 @@ def _start_modbus_server(plc: Plc, project: Any) -> Any:
     section = project.section("modbus_server")
     if not section or not section.get("enabled", True):
         return None
-    from hmi.comm_process import CommProcessHost, ServerSpec
+    from hmi.comm_process import CommProcessHost
+    from hmi.server_spec import ServerSpec
 
     # In a process of its own, as the HMI: a Modbus master polling hard costs the
     # cycle nothing; writes come back through the same checks and boundary rule.
@@ -184,8 +185,9 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
         The address cannot be bound (port in use, host not local): one line, exit 1.
     """
     from hmi.auth import network_exposure_problem, resolve_token
-    from hmi.comm_process import CommProcessHost, ServerSpec
+    from hmi.comm_process import CommProcessHost
     from hmi.layout import HmiLayout
+    from hmi.server_spec import ServerSpec
     from runtime.errors import AddressInUse, ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")

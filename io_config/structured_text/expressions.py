@@ -371,17 +371,19 @@ class ExpressionCompiler:
         a = self.rvalue(node.left)
         b = self.rvalue(node.right)
         if op in _COMPARE:
-            return self._compare(op, a, b, node)
+            return self.compare(op, a, b, node)
         a, b = enum_operand(self.ctx, a, node), enum_operand(self.ctx, b, node)
         if op in ("AND", "OR", "XOR", "AND_THEN", "OR_ELSE", "&"):
-            return self._logic(op, a, b, node)
+            return self.logic(op, a, b, node)
         if op in _ARITH or op == "MOD":
-            return self._arith(op, a, b, node)
+            return self.arith(op, a, b, node)
         if op == "**":
             return self.std.expt(a, b, node)  # the operator of EXPT
         raise self.ctx.error(f"operator {op} is not supported", node)
 
-    def _logic(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+    def logic(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        """``a AND b``, ``OR``, ``XOR``, ``AND_THEN``, ``OR_ELSE``, ``&`` (also the
+        functions ``AND(a, b, ...)``, ...)."""
         ta, tb = a.type, b.type
         both_bool = isinstance(ta, Elementary) and ta.is_bool and isinstance(
             tb, Elementary) and tb.is_bool
@@ -406,7 +408,8 @@ class ExpressionCompiler:
         raise self.ctx.error(f"type mismatch: {op} needs two BOOL or two bit strings, found "
                              f"{ta} and {tb}", node)
 
-    def _compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+    def compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        """``a = b``, ``<>``, ``<``, ... (also ``EQ(a, b)``, ...): a BOOL."""
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
@@ -420,7 +423,9 @@ class ExpressionCompiler:
             return Expr(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})", BOOL)
         return Expr(f"({a.code} {py} {b.code})", BOOL)
 
-    def _arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+    def arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
+        """``a + b``, ``-``, ``*``, ``/``, ``MOD`` (also ``ADD(a, b, ...)``, ...), with
+        TwinCAT's 64-bit intermediates."""
         ta, tb = a.type, b.type
         if not (isinstance(ta, Elementary) and isinstance(tb, Elementary)):
             raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",

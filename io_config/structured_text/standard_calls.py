@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import itertools
 import re
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text.conversion_code import convert_code, wrap_code
+from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.typed_expr import Expr, int_result, narrowed, real_result
 from io_config.structured_text.types import (
     BOOL,
@@ -25,9 +26,6 @@ from io_config.structured_text.types import (
     EnumType,
     StType,
 )
-
-if TYPE_CHECKING:
-    from io_config.structured_text.expressions import ExpressionCompiler
 
 _CONVERSION = re.compile(r"^(?:(\w+?)_)?TO_(\w+)$")
 _FORMALS: dict[str, tuple[str, ...]] = {
@@ -62,10 +60,30 @@ STANDARD_FUNCTIONS = frozenset([
 ])
 
 
-class StandardCalls:
-    """Compiles calls of standard functions for an :class:`ExpressionCompiler`."""
+class OperatorCompiler(Protocol):
+    """What the standard functions need of the expression compiler
+    (:class:`~io_config.structured_text.expressions.ExpressionCompiler`): its POU, its
+    values, conversions and operators (``ADD(a, b, c)`` is ``a + b + c``)."""
 
-    def __init__(self, exprs: ExpressionCompiler) -> None:
+    ctx: PouContext
+
+    def rvalue(self, node: Any) -> Expr: ...
+
+    def convert(self, e: Expr, target: StType, node: Any, what: str = "assignment") -> str: ...
+
+    def unary(self, op: str, e: Expr, node: Any) -> Expr: ...
+
+    def logic(self, op: str, a: Expr, b: Expr, node: Any) -> Expr: ...
+
+    def compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr: ...
+
+    def arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr: ...
+
+
+class StandardCalls:
+    """Compiles calls of standard functions for an :class:`OperatorCompiler`."""
+
+    def __init__(self, exprs: OperatorCompiler) -> None:
         self.exprs = exprs
         self.ctx = exprs.ctx
 
@@ -148,7 +166,7 @@ class StandardCalls:
         if key in _OPERATOR_FUNCTIONS:
             result = args[0]
             for b in args[1:]:
-                result = self.exprs._arith(_OPERATOR_FUNCTIONS[key], result, b, node)
+                result = self.exprs.arith(_OPERATOR_FUNCTIONS[key], result, b, node)
             return result
         middle = args[1:-1]
         if any(not (a.code.isidentifier() or a.const is not None) for a in middle):
@@ -156,7 +174,7 @@ class StandardCalls:
             raise self.ctx.error(f"{key} with more than 2 inputs needs variables or "
                                  "constants as its middle inputs", node)
         op = _COMPARISON_FUNCTIONS[key]
-        parts = [self.exprs._compare(op, a, b, node) for a, b in itertools.pairwise(args)]
+        parts = [self.exprs.compare(op, a, b, node) for a, b in itertools.pairwise(args)]
         # ``&``, not ``and``: a function evaluates all its inputs.
         return Expr("(" + " & ".join(p.code for p in parts) + ")", BOOL)
 
@@ -173,8 +191,8 @@ class StandardCalls:
             return self.exprs.unary("NOT", args[0], node)
         result = args[0]
         for b in args[1:]:
-            result = (self.exprs._arith(key, result, b, node) if key == "MOD" else
-                      self.exprs._logic(key, result, b, node))
+            result = (self.exprs.arith(key, result, b, node) if key == "MOD" else
+                      self.exprs.logic(key, result, b, node))
         return result
 
     # -- conversions -------------------------------------------------------------
