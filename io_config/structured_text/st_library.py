@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
+from io_config.structured_text.code_generation import PouCode
 from io_config.structured_text.errors import StCompileError, StDiagnostics
-from io_config.structured_text.pou_compiler import LibraryCompiler, PouCode
+from io_config.structured_text.pou_compiler import LibraryCompiler
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
 from io_config.structured_text.twincat_files import twincat_to_st

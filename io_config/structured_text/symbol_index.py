@@ -1,0 +1,497 @@
+"""Pass 1 of the ST compiler: index the symbols and resolve the types.
+
+Every TYPE, VAR_GLOBAL, FUNCTION_BLOCK, PROGRAM and FUNCTION of a set of parsed sources
+gets its entry in one :class:`~io_config.structured_text.symbols.Library` (types with
+their initial values, FB ports, function signatures, global constants) before any body
+is compiled, so that a POU may use what a later file declares. Problems are reported to
+the diagnostics with their position and the POU is marked broken; the other POUs go on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from blark import transform as tf
+
+from io_config.structured_text.construct_names import unsupported, unsupported_kind
+from io_config.structured_text.declarations import TypeResolver
+from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.source import StSource
+from io_config.structured_text.symbols import (
+    FunctionSig,
+    Library,
+    VarInfo,
+    VarKind,
+    py_field,
+    py_local,
+)
+from io_config.structured_text.types import (
+    ArrayType,
+    Elementary,
+    EnumType,
+    FbType,
+    PortInfo,
+    StructType,
+    StType,
+    is_scalar,
+    port_iec_type,
+)
+from runtime.function_block import FunctionBlock
+
+_SECTION_KIND = {
+    tf.InputDeclarations: VarKind.INPUT,
+    tf.OutputDeclarations: VarKind.OUTPUT,
+    tf.InputOutputDeclarations: VarKind.INOUT,
+    tf.TemporaryVariableDeclarations: VarKind.TEMP,
+    tf.FunctionVariableDeclarations: VarKind.LOCAL,
+    tf.StaticDeclarations: VarKind.LOCAL,
+}
+_RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_source",
+                                              "st_line", "st_init"}
+_PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*\}", re.I)
+_PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
+_STRICT_PRAGMA = re.compile(r"\{\s*attribute\s+'strict'\s*\}", re.I)
+_QUALIFIED_PRAGMA = re.compile(r"\{\s*attribute\s+'qualified_only'\s*\}", re.I)
+
+
+
+@dataclass
+class PouNode:
+    """One parsed POU and where it comes from (``kind``: FUNCTION_BLOCK, also for a
+    PROGRAM, or FUNCTION)."""
+
+    node: Any
+    file: str
+    kind: str
+    name: str
+
+
+class SymbolIndex:
+    """The symbols of all POUs of a set of parsed sources (pass 1)."""
+
+    def __init__(self, sources: list[StSource], diag: StDiagnostics) -> None:
+        self.sources = sources
+        self.diag = diag
+        self.library = Library()
+        self.pous: list[PouNode] = []
+        self.python_functions: dict[str, str] = {}
+        self.global_files: dict[str, str] = {}
+        self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
+        self.qualified_types: set[int] = set()  # ... and 'qualified_only'
+        self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
+
+    def collect(self) -> None:
+        """Register every type, constant, FB type and function signature."""
+        type_nodes: list[tuple[Any, str]] = []
+        global_nodes: list[tuple[Any, str]] = []
+        for src in self.sources:
+            for item in src.items:
+                if isinstance(item, tf.DataTypeDeclaration):
+                    if item.declaration is not None:
+                        type_nodes.append((item.declaration, src.path))
+                        for pragma, marked in ((_STRICT_PRAGMA, self.strict_types), (
+                                _QUALIFIED_PRAGMA, self.qualified_types)):
+                            if _has_pragma(item, pragma) or _has_pragma(item.declaration,
+                                                                        pragma):
+                                marked.add(id(item.declaration))
+                elif isinstance(item, (tf.FunctionBlock, tf.Program)):
+                    self._pou(item, src.path, "FUNCTION_BLOCK")
+                elif isinstance(item, tf.Function):
+                    self._pou(item, src.path, "FUNCTION")
+                elif isinstance(item, tf.GlobalVariableDeclarations):
+                    global_nodes.append((item, src.path))
+                else:
+                    line, col = position(item)
+                    self.diag.add(src.path, line, col, unsupported(item, "here"))
+        constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
+        for item, file in constants:  # array bounds and string lengths may use them
+            self._globals(item, file, scalars_only=True)
+        self._types(type_nodes)
+        self._standard_fbs()
+        for pou in self.pous:  # FB types first: a POU may hold instances of later ones
+            if pou.kind == "FUNCTION_BLOCK":
+                key = pou.name.upper()
+                self.library.fb_types[key] = FbType(pou.name, py_name=f"_fb_{key}")
+        for pou in self.pous:
+            ctx = self.ctx(pou.file)
+            before = len(self.diag.issues)
+            try:
+                if pou.kind == "FUNCTION_BLOCK":
+                    self._fb_signature(pou, ctx)
+                else:
+                    self._function_signature(pou, ctx)
+            except StSemanticError as err:
+                ctx.report(err, pou.node)
+            if len(self.diag.issues) > before:
+                self.library.broken.add(pou.name.upper())
+        for item, file in global_nodes:
+            self._globals(item, file)
+        self.globals_known = True
+
+    def _pou(self, node: Any, file: str, kind: str) -> None:
+        name = str(node.name)
+        key = name.upper()
+        if any(p.name.upper() == key for p in self.pous):
+            line, col = position(node)
+            self.diag.add(file, line, col, f"{name!r} is declared twice")
+            return
+        if getattr(node, "extends", None) is not None or getattr(node, "implements", None):
+            line, col = position(node)
+            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported: "
+                          "inheritance and interfaces are not")
+            return
+        self.pous.append(PouNode(node, file, kind, name))
+
+    def ctx(self, file: str, kind: str = "", name: str = "") -> PouContext:
+        """A fresh context for a POU (or a TYPE, a global) of ``file``."""
+        return PouContext(self.library, self.diag, file, name, kind)
+
+    def _types(self, nodes: list[tuple[Any, str]]) -> None:
+        lib = self.library
+        for decl, _file in nodes:
+            key = str(decl.name).upper()
+            if isinstance(decl, tf.StructureTypeDeclaration):
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+            elif isinstance(decl, tf.EnumeratedTypeDeclaration):
+                lib.types[key] = EnumType(str(decl.name))
+        for decl, file in nodes:
+            ctx = self.ctx(file)
+            resolver = TypeResolver(ctx)
+            key = str(decl.name).upper()
+            try:
+                if isinstance(decl, tf.EnumeratedTypeDeclaration):
+                    enum = lib.types[key]
+                    assert isinstance(enum, EnumType)
+                    enum.strict = id(decl) in self.strict_types
+                    enum.qualified_only = id(decl) in self.qualified_types
+                    resolver.fill_enum(enum, decl.init.spec)
+                    if getattr(decl.init, "value", None) is not None:
+                        enum.default = self.const_value(resolver, enum, decl.init.value,
+                                                         decl)
+            except StSemanticError as err:
+                ctx.report(err, decl)
+        pending = [(d, f) for d, f in nodes if not isinstance(
+            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration))]
+        for _ in range(3):  # aliases of aliases, in any order
+            left: list[tuple[Any, str, StSemanticError, PouContext]] = []
+            for decl, file in pending:
+                ctx = self.ctx(file)
+                try:
+                    lib.types[str(decl.name).upper()] = self._alias(decl, ctx)
+                except StSemanticError as problem:
+                    left.append((decl, file, problem, ctx))
+            pending = [(d, f) for d, f, _, _ in left]
+            if not left:
+                break
+        else:
+            for item in left:
+                item[3].report(item[2])
+        for decl, file in nodes:
+            if isinstance(decl, tf.StructureTypeDeclaration):
+                self._struct(decl, file)
+
+    def _alias(self, decl: Any, ctx: PouContext) -> StType:
+        """The type a ``TYPE name : ... END_TYPE`` names, with its initial value."""
+        resolver = TypeResolver(ctx)
+        if isinstance(decl, tf.StringTypeDeclaration):
+            t = resolver.resolve(decl.string_type, decl)
+            value = getattr(decl, "value", None)
+        else:
+            init = getattr(decl, "init", None)
+            spec = getattr(init, "spec", None)
+            if spec is None:
+                raise ctx.error(unsupported(decl, "as a TYPE"), decl)
+            t = resolver.resolve(spec, decl)
+            value = getattr(init, "value", None)
+        if value is not None and isinstance(t, Elementary):
+            # Every variable of the type starts there unless its declaration says else.
+            return dataclasses.replace(t, default=self.const_value(resolver, t, value, decl))
+        return t
+
+    def _struct(self, decl: Any, file: str) -> None:
+        st = self.library.types[str(decl.name).upper()]
+        assert isinstance(st, StructType)
+        ctx = self.ctx(file)
+        resolver = TypeResolver(ctx)
+        if decl.extends is not None:
+            ctx.report(ctx.error("STRUCT EXTENDS is not supported: inheritance is not", decl))
+        for el in decl.declarations:
+            try:
+                t, value = self._decl_type(el.init, resolver, el)
+                for var in el.variables:
+                    fname = _var_name(var)
+                    st.fields[fname.upper()] = (fname, t, value)
+            except StSemanticError as err:
+                ctx.report(err, el)
+
+    def _globals(self, item: Any, file: str, scalars_only: bool = False) -> None:
+        ctx = self.ctx(file)
+        resolver = TypeResolver(ctx)
+        constant = item.attrs is not None and "constant" in str(item.attrs).lower()
+        for g in item.items:
+            names = [str(v) for v in g.spec.variables]
+            try:
+                if scalars_only:
+                    try:
+                        t, value = self._decl_type(g.init, resolver, g)
+                    except StSemanticError:
+                        continue  # a type not known yet: the second pass has it
+                else:
+                    if all(n.upper() in self.library.constants for n in names):
+                        continue
+                    t, value = self._decl_type(g.init, resolver, g)
+                if scalars_only and not is_scalar(t):
+                    continue
+                if constant and is_scalar(t):
+                    e = resolver.exprs.rvalue(value) if value is not None else None
+                    if e is None or e.const is None:
+                        raise ctx.error("expected a constant value", g)
+                    for n in names:
+                        self.library.constants[n.upper()] = (t, e.const)
+                    continue
+                line, col = position(g)
+                kind = VarKind.CONSTANT if constant else VarKind.EXTERNAL
+                for n in names:
+                    # Shared by every POU of the library, as globals are on a PLC.
+                    self.library.globals[n.upper()] = VarInfo(
+                        n, t, kind, "", f"_G.{py_field(n)}", init=value, line=line,
+                        column=col)
+                    self.global_files[n.upper()] = file
+            except StSemanticError as err:
+                ctx.report(err, g)
+
+    def _standard_fbs(self) -> None:
+        from function_blocks.motion import MOTION_BLOCKS
+        from function_blocks.standard import STANDARD_BLOCKS
+        axis_ref = self._axis_ref()
+        for name, cls in {**STANDARD_BLOCKS, **MOTION_BLOCKS}.items():
+            key = name.upper()
+            if key in self.library.fb_types or any(p.name.upper() == key for p in self.pous):
+                continue
+            fb = FbType(name, py_name=f"_std_{key}")
+            for pname, port in cls.ports().items():
+                kind = port.kind if port.kind != "param" else "input"
+                t: StType = Elementary(port.iec_type.value)
+                if port.shape:
+                    t = ArrayType(t, ((0, port.shape[0] - 1),))
+                if name in MOTION_BLOCKS and pname == "Axis":
+                    # PLCopen: VAR_IN_OUT Axis : AXIS_REF.
+                    t, kind = axis_ref, "inout"
+                fb.ports[pname.upper()] = PortInfo(pname, t, kind)
+            self.library.fb_types[key] = fb
+
+    def _axis_ref(self) -> StType:
+        """The ``AXIS_REF`` structure of the motion blocks (the library's own, if it
+        declares one): ``AxisName`` names an axis of the project's ``axes:``."""
+        key = "AXIS_REF"
+        if key not in self.library.types:
+            self.library.types[key] = StructType(
+                key, {"AXISNAME": ("AxisName", Elementary("STRING", 80), None)},
+                py_name=f"_st_{key}")
+        return self.library.types[key]
+
+    def _decl_type(self, init: Any, resolver: TypeResolver, where: Any) -> tuple[StType, Any]:
+        """(type, initialiser node) of a declaration's ``init`` part."""
+        if isinstance(init, tf.InitializedStructure):
+            return resolver.resolve(init.name, where), init
+        spec = getattr(init, "spec", None)
+        if spec is None:
+            raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
+        if getattr(init, "indirection", None) is not None and str(init.indirection).strip():
+            raise resolver.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
+        return resolver.resolve(spec, where), getattr(init, "value", None)
+
+    # -- variables ---------------------------------------------------------------
+
+    def variables(self, pou: PouNode, ctx: PouContext) -> list[VarInfo]:
+        """The variables ``pou`` declares, in ``ctx``'s scope (the signature pass and
+        the code generator each declare them in a context of their own)."""
+        resolver = TypeResolver(ctx)
+        out: list[VarInfo] = []
+        # Constants first: array bounds may name a constant declared further down.
+        blocks = sorted(pou.node.declarations, key=lambda b: not (
+            isinstance(b, tf.VariableDeclarations) and "constant" in str(b.attrs or "").lower()))
+        for block in blocks:
+            kind = _SECTION_KIND.get(type(block))
+            if isinstance(block, tf.VariableDeclarations):
+                attrs = str(block.attrs or "").lower()
+                kind = VarKind.CONSTANT if "constant" in attrs else VarKind.LOCAL
+            if isinstance(block, tf.ExternalVariableDeclarations):
+                self._externals(block, ctx)
+                continue
+            if kind is None:
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col, unsupported(block, "as a declaration "
+                                                               "section"))
+                continue
+            marked = _parameter_items(block)
+            for decl in block.items:
+                try:
+                    out.extend(self._declare(decl, kind, resolver, ctx, pou,
+                                             id(decl) in marked))
+                except StSemanticError as err:
+                    ctx.report(err, decl)
+        return out
+
+    def _externals(self, block: Any, ctx: PouContext) -> None:
+        """``VAR_EXTERNAL``: names a ``VAR_GLOBAL`` (or global constant) of the library,
+        which the POU can use anyway; one that does not exist is an error."""
+        lib = self.library
+        if not self.globals_known:
+            return
+        for item in block.items:
+            key = str(item.name).upper()
+            if key not in lib.globals and key not in lib.constants:
+                line, col = position(item)
+                self.diag.add(ctx.file, line, col, f"VAR_EXTERNAL {item.name}: there is no "
+                              f"VAR_GLOBAL {item.name}")
+
+    def _declare(self, decl: Any, kind: VarKind, resolver: TypeResolver, ctx: PouContext,
+                 pou: PouNode, param: bool) -> list[VarInfo]:
+        line, col = position(decl)
+        if isinstance(decl, tf.FunctionBlockNameDeclaration):
+            t = resolver.resolve(decl.spec, decl)
+            names = [str(v) for v in decl.variables]
+            value: Any = decl.init
+        elif isinstance(decl, tf.FunctionBlockInvocationDeclaration):
+            t = resolver.resolve(decl.init.name.name, decl)
+            names = [str(v) for v in decl.variables]
+            value = decl.init
+        elif isinstance(decl, tf.EdgeDeclaration):
+            raise ctx.error("R_EDGE / F_EDGE declarations are not supported", decl)
+        else:
+            t, value = self._decl_type(decl.init, resolver, decl)
+            names = [_var_name(v) for v in decl.variables]
+            located = [v for v in decl.variables if getattr(v, "location", None) is not None]
+            if located:
+                # Not plain memory: ignoring the address would leave it unconnected.
+                where = located[0].location
+                kind_name = ("IncompleteLocatedVariableDeclarations" if isinstance(
+                    where, tf.IncompleteLocation) else "LocatedVariableDeclarations")
+                raise ctx.error(f"{_var_name(located[0])} {where}: "
+                                + unsupported_kind(kind_name), decl)
+        if isinstance(t, FbType) and pou.kind == "FUNCTION":
+            raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
+        out = []
+        for n in names:
+            key = n.upper()
+            if key in ctx.scope:
+                raise ctx.error(f"{n!r} is declared twice", decl)
+            port = (pou.kind == "FUNCTION_BLOCK" and kind in (VarKind.INPUT, VarKind.OUTPUT)
+                    and port_shape(t) is not None and n not in _RESERVED)
+            if pou.kind == "FUNCTION":
+                storage = ""
+            elif port or kind is VarKind.INOUT:
+                storage = n
+            else:
+                storage = f"_v_{key}"
+            info = VarInfo(n, t, kind, storage, py_local(n), port=port,
+                           param=param and kind is VarKind.INPUT, init=value, line=line,
+                           column=col)
+            if kind is VarKind.CONSTANT and is_scalar(t):
+                info.const = self.const_value(resolver, t, value, decl)
+            ctx.scope[key] = info
+            out.append(info)
+        return out
+
+    def const_value(self, resolver: TypeResolver, t: StType, value: Any, where: Any) -> Any:
+        """The value of the constant initialiser ``value`` of type ``t``."""
+        code = resolver.init_code(t, value, where)
+        try:
+            return eval(code, {"__builtins__": {}})
+        except Exception:
+            raise resolver.ctx.error("expected a constant value", where) from None
+
+    def _fb_signature(self, pou: PouNode, ctx: PouContext) -> None:
+        ctx.kind = pou.kind
+        key = pou.name.upper()
+        fb = self.library.fb_types[key]
+        variables = self.variables(pou, ctx)
+        if isinstance(pou.node, tf.Program):
+            self.library.programs[key] = {v.name.upper(): v for v in variables}
+        for v in variables:
+            if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
+                kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",
+                        VarKind.INOUT: "inout"}[v.kind]
+                fb.ports[v.name.upper()] = PortInfo(v.key, v.type, kind)
+
+    def _function_signature(self, pou: PouNode, ctx: PouContext) -> None:
+        ctx.kind = "FUNCTION"
+        resolver = TypeResolver(ctx)
+        node = pou.node
+        result: StType | None = None
+        if node.return_type is not None:
+            result = resolver.resolve(node.return_type, node)
+        sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        inouts: list[tuple[str, StType]] = []
+        for v in self.variables(pou, ctx):
+            if v.kind is VarKind.OUTPUT:
+                sig.copied_back.append((v.name.upper(), v.type))
+            if v.kind in (VarKind.INPUT, VarKind.INOUT):
+                sig.inputs.append((v.name.upper(), v.type))
+                if v.kind is VarKind.INOUT:
+                    sig.inouts.add(v.name.upper())
+                    if is_scalar(v.type):
+                        inouts.append((v.name.upper(), v.type))
+                elif is_scalar(v.type):
+                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+        sig.copied_back.extend(inouts)  # outputs first, then the scalar in-outs
+        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
+        m = _PYTHON_PRAGMA.search(comments)
+        if m:
+            if sig.copied_back:
+                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
+                                "scalar VAR_IN_OUT", node)
+            self.python_functions[sig.py_name] = m.group(1)
+        self.library.functions[pou.name.upper()] = sig
+
+
+def _parameter_items(block: Any) -> set[int]:
+    """Ids of the declarations of ``block`` that an ``{attribute 'parameter'}`` precedes.
+
+    blark attaches a pragma to the declaration when it starts the line and to the
+    section otherwise; either way it belongs to the next declaration after it.
+    """
+    items = list(block.items)
+    marked: set[int] = set()
+    for item in items:
+        if any(_PARAM_PRAGMA.search(str(c)) for c in (item.meta.comments or [])):
+            marked.add(id(item))
+    for c in getattr(block.meta, "comments", None) or []:
+        if not _PARAM_PRAGMA.search(str(c)):
+            continue
+        where = (getattr(c, "line", 0) or 0, getattr(c, "column", 0) or 0)
+        for item in items:
+            if position(item) > where:
+                marked.add(id(item))
+                break
+    return marked
+
+
+def _has_pragma(node: Any, pragma: re.Pattern[str]) -> bool:
+    """Whether a comment or pragma blark attached to ``node`` matches ``pragma``."""
+    meta = getattr(node, "meta", None)
+    return any(pragma.search(str(c)) for c in (getattr(meta, "comments", None) or []))
+
+
+def _var_name(var: Any) -> str:
+    if isinstance(var, tf.DeclaredVariable):
+        return str(var.variable.name)
+    if isinstance(var, tf.SimpleVariable):
+        return str(var.name)
+    return str(var)
+
+
+def port_shape(t: StType) -> tuple[int, ...] | None:
+    """Shape of a port of type ``t``; None when ``t`` cannot be a port."""
+    if isinstance(t, ArrayType):
+        if len(t.bounds) != 1 or port_iec_type(t.elem) is None or (
+                isinstance(t.elem, Elementary) and t.elem.is_string):
+            return None
+        lo, hi = t.bounds[0]
+        return (hi - lo + 1,)
+    return () if port_iec_type(t) is not None else None
