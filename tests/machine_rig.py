@@ -1,5 +1,5 @@
 """The whole simulated machine for end-to-end tests: project, virtual clock, simulators,
-physics twin and PLC, wired as ``plc run`` wires them (tools/run_session.py).
+physics twin and PLC, wired as ``plc run`` wires them (tools/run/session.py).
 
 Every run is on the virtual clock, with the shipped project unchanged unless a test
 passes overrides. (On the virtual clock a watchdog trip is only a WARNING, since
@@ -22,10 +22,10 @@ import numpy as np
 from io_config.builder import make_clock
 from runtime.faults import Fault, Severity
 from runtime.plc import Plc, PlcState
-from tools.machine import SimulatedMachine
-from tools.project_loading import load
+from tools.run.project_loading import load
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.modbus_drive import SimulatedModbusDrives
+from tools.simulation.machine import SimulatedMachine
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG_DIR = ROOT / "io_config"

@@ -14,7 +14,7 @@ from canopen_rig import unique_channel
 
 from io_config.builder import build_plc, make_clock
 from runtime.plc import Plc
-from tools.project_loading import load
+from tools.run.project_loading import load
 from tools.sim.canopen_drive import DEFAULT_EDS, SimulatedCanopenDrives
 
 PROJECT = """\

@@ -10,7 +10,7 @@ from canopen_rig import Capture, rig, settings_for, unique_channel
 
 from runtime.drivers.canopen.master import CanopenMaster
 from runtime.process_image import ProcessImage
-from tools.bench_canopen import bench_canopen_exchange
+from tools.bench.canopen import bench_canopen_exchange
 from tools.sim.canopen_drive import SimulatedCanopenDrives, run_drive_simulator
 
 

@@ -12,10 +12,10 @@ import pytest
 from io_config.builder import build_plc
 from runtime.clock import VirtualClock
 from runtime.task import Task, TaskConfig
-from tools.check_cycle import _install_warmup
 from tools.cli import main
-from tools.compliance import BUDGETS, Verdict, evaluate, passed
-from tools.project_loading import load
+from tools.compliance.budgets import BUDGETS, Verdict, evaluate, passed
+from tools.compliance.check_cycle import _install_warmup
+from tools.run.project_loading import load
 
 pytest_plugins = ["pytester"]
 
@@ -177,7 +177,7 @@ def test_a_run_that_leaves_run_fails_the_check(tmp_path: Path,
 def test_junit_has_the_shape_pytest_writes(tmp_path: Path, pytester: pytest.Pytester) -> None:
     import xml.etree.ElementTree as ET
 
-    from tools.junit_report import write_junit
+    from tools.compliance.junit_report import write_junit
 
     pytester.makepyfile(test_shape="def test_ok():\n    pass\n\ndef test_bad():\n"
                                    "    assert False, 'no'\n")

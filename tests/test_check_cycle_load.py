@@ -9,9 +9,15 @@ from pathlib import Path
 import pytest
 
 from runtime.errors import ConfigError
-from tools.background_load import LoadKind, LoadRecord, LoadSpec, machine_load, parse_loads
-from tools.chromium import chromium_available
 from tools.cli import main
+from tools.compliance.background_load import (
+    LoadKind,
+    LoadRecord,
+    LoadSpec,
+    machine_load,
+    parse_loads,
+)
+from tools.compliance.chromium import chromium_available
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = str(ROOT / "io_config" / "demo_standard_blocks.yaml")

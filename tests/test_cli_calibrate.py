@@ -16,7 +16,7 @@ import yaml
 from function_blocks.acquisition.calibration import parse_calibration
 from function_blocks.cdpr.geometry import CdprGeometry
 from io_config.project import load_project
-from tools.calibration_csv import write_calibration_csv
+from tools.calibration.recording_csv import write_calibration_csv
 from tools.cli import main
 from tools.twin.calibration_recording import CalibrationRecording, record_calibration_pattern
 from tools.twin.error_model import ErrorModel

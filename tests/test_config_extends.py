@@ -11,7 +11,7 @@ import yaml
 from io_config.project import load_project
 from io_config.section_settings import RetainSettings
 from runtime.errors import ConfigError
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 BASE = """\
 tasks:

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from tools.cli import main
-from tools.determinism import EXCLUDED, check_determinism, comparable
-from tools.project_run import RunSpec, run_spec
+from tools.compliance.determinism import EXCLUDED, check_determinism, comparable
+from tools.compliance.project_run import RunSpec, run_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 CAPSULE = str(ROOT / "io_config" / "capsule_tracking.yaml")

@@ -20,7 +20,7 @@ from hmi.plc_view import PlcView, Snapshot
 from hmi.server import HmiServer
 from runtime.errors import PlcError
 from runtime.plc_state import PlcState
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "s3cret-token"
 

@@ -15,8 +15,8 @@ from typing import Any
 import pytest
 
 from hmi.server import HmiServer
-from tools.chromium import CHROMIUM, launch_chromium
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.compliance.chromium import CHROMIUM, launch_chromium
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "browser-test-token"
 WAIT_MS = 10_000

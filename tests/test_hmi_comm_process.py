@@ -38,7 +38,7 @@ from hmi.plc_view import PlcView
 from hmi.server_spec import ServerSpec
 from runtime.errors import BindingError, PlcError, StateError
 from runtime.snapshot_channel import HEADER_BYTES, SnapshotReader, SnapshotWriter
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "comm-process-token"
 WAIT_S = 20.0

@@ -21,7 +21,7 @@ from hmi.comm_protocol import ERRORS, Op, ProtocolError, decode_answer, encode_r
 from hmi.server import HmiServer
 from hmi.server_spec import ServerSpec
 from runtime.errors import PlcError
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "fuzz-token"
 FUZZ = settings(max_examples=120, deadline=None,

@@ -27,7 +27,7 @@ from hmi.auth import TOKEN_ENV, network_exposure_problem
 from hmi.origin_policy import OriginPolicy, is_loopback, split_host
 from hmi.server import HmiServer
 from runtime.errors import PlcError
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "hardening-token"
 WAIT_S = 20.0

@@ -17,7 +17,7 @@ from hmi.modbus_server import PlcModbusServer
 from io_config.builder import build_plc, make_clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 PROJECT = """\
 tasks:

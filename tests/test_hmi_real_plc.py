@@ -32,8 +32,8 @@ from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
 from hmi.server_spec import ServerSpec
 from runtime.plc import Plc, PlcState
-from tools.chromium import CHROMIUM, launch_chromium
-from tools.project_loading import load
+from tools.compliance.chromium import CHROMIUM, launch_chromium
+from tools.run.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"

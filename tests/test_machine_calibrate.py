@@ -16,12 +16,12 @@ from machine_rig import CAPSULE
 from function_blocks.acquisition.adc import AdcToField
 from function_blocks.acquisition.calibration import parse_calibration
 from io_config.builder import make_clock
-from tools.calibration_output import stamp_calibration_ages
-from tools.calibration_procedure import TARGET_X, TARGET_Y, add_calibration_sequence
+from tools.calibration.output import stamp_calibration_ages
+from tools.calibration.procedure import TARGET_X, TARGET_Y, add_calibration_sequence
 from tools.cli import main
-from tools.machine import SimulatedMachine
-from tools.project_loading import load
-from tools.project_simulation import running_plc
+from tools.run.project_loading import load
+from tools.simulation.machine import SimulatedMachine
+from tools.simulation.project_simulation import running_plc
 from tools.twin.error_model import ErrorModel
 
 

@@ -21,7 +21,7 @@ from runtime.faults import Severity
 from runtime.plc import Plc, PlcState
 from runtime.process_image import Quality
 from tools.cli import main
-from tools.project_loading import load
+from tools.run.project_loading import load
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.conveyor_plant import ConveyorPlant
 from tools.sim.modbus_coupler import SimulatedIoCoupler

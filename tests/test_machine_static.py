@@ -1,6 +1,6 @@
 """The main job end to end on the virtual clock: ADC (Modbus) -> low-pass -> LM pose ->
 CDPR axis -> tracker -> four CiA 402 drives (CANopen, python-can virtual bus), with the
-simulators and the physics twin in-process (tools/machine.py), and the same in a
+simulators and the physics twin in-process (tools/simulation/machine.py), and the same in a
 process of their own (``simulation.devices: processes``)."""
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from function_blocks.magnetics.measurement_model import MeasurementModel
 from function_blocks.magnetics.pose import Pose
 from function_blocks.magnetics.sensor_array import SensorArray
 from runtime.errors import PlcError
-from tools.estimate_offline import POSES_HEADER, BadRowPolicy, ReadingsError, estimate_csv
+from tools.commands.estimate_offline import POSES_HEADER, BadRowPolicy, ReadingsError, estimate_csv
 
 NAMES = [f"hes{i:02d}" for i in range(25)]
 

@@ -29,7 +29,7 @@ from hmi.opcua.server import OpcUaServer
 from hmi.opcua.settings import OpcUaSettings
 from hmi.opcua.users import add_user
 from runtime.plc import Plc
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"

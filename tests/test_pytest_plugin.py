@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from tools import pytest_plugin
-from tools.plc_result import PlcResult
-from tools.project_run import RunOutcome, RunSpec
+from tools.compliance.plc_result import PlcResult
+from tools.compliance.project_run import RunOutcome, RunSpec
 
 pytest_plugins = ["pytester"]
 

@@ -20,7 +20,7 @@ from runtime.clock import VirtualClock
 from runtime.faults import Severity
 from runtime.retain import encode_slot, newest, read_slot, slot_paths
 from tools.cli import main
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 BLOCK = '''
 import numpy as np

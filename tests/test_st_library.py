@@ -17,7 +17,7 @@ from io_config.structured_text.source import read_source
 from io_config.structured_text.st_library import compile_sources
 from io_config.structured_text.twincat_files import twincat_to_st
 from runtime.function_block import CycleContext
-from tools.st_survey import survey
+from tools.commands.st_survey import survey
 
 TCPOU = """\
 <?xml version="1.0" encoding="utf-8"?>
@@ -90,7 +90,7 @@ def _f32(x: float) -> float:
 @needs_oscat
 def test_oscat_hysteresis_filter_pi_and_ramp_against_their_documentation() -> None:
     from io_config.structured_text.twincat_files import twincat_to_st as to_st
-    from tools.st_survey import TWINCAT_PLATFORM
+    from tools.commands.st_survey import TWINCAT_PLATFORM
 
     root = Path(OSCAT)
     names = ("HYST_1", "FT_PT1", "T_PLC_US", "T_PLC_MS", "FT_PI", "FT_INT", "INTEGRATE",

@@ -22,7 +22,7 @@ from runtime.iec_types import IecType
 from runtime.plc import PlcState
 from runtime.process_image import Variable
 from runtime.trace import ColumnKind, TraceError, TraceRecorder
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 DEMO = Path(__file__).resolve().parents[1] / "io_config" / "demo_standard_blocks.yaml"
 

@@ -30,7 +30,7 @@ from machine_rig import CAPSULE, DEMO, ROOT, free_tcp_port
 from io_config.builder import build_plc
 from runtime.clock import VirtualClock
 from runtime.plc import PlcState
-from tools.project_loading import load
+from tools.run.project_loading import load
 
 PLC = [sys.executable, "-m", "tools.cli"]
 START_S = 60.0

@@ -16,7 +16,7 @@ from types import FrameType
 from typing import Any
 
 from runtime.errors import AddressInUse, ConfigError, PlcError
-from tools.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
+from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED, EXIT_OK
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -226,7 +226,7 @@ def _interrupt(signum: int, frame: FrameType | None) -> None:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from tools.project_loading import check_startable, load
+    from tools.run.project_loading import check_startable, load
 
     project = load(args.config, args.overrides)
     check_startable(project)
@@ -237,7 +237,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from tools.run_session import RunOptions, run_project
+    from tools.run.session import RunOptions, run_project
 
     options = RunOptions(
         config=args.config, overrides=args.overrides, duration_s=args.duration,
@@ -250,7 +250,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _check_cycle(args: argparse.Namespace) -> int:
-    from tools.check_cycle import CheckCycleOptions, check_cycle
+    from tools.compliance.check_cycle import CheckCycleOptions, check_cycle
 
     return check_cycle(CheckCycleOptions(
         config=args.config, overrides=args.overrides, cycles=args.cycles,
@@ -259,7 +259,7 @@ def _check_cycle(args: argparse.Namespace) -> int:
 
 
 def _check_determinism(args: argparse.Namespace) -> int:
-    from tools.determinism import check_determinism_command
+    from tools.compliance.determinism import check_determinism_command
 
     if args.runs < 2 or args.cycles < 1:
         print("plc: check-determinism needs --runs >= 2 and --cycles >= 1", file=sys.stderr)
@@ -269,14 +269,14 @@ def _check_determinism(args: argparse.Namespace) -> int:
 
 
 def _estimate(args: argparse.Namespace) -> int:
-    from tools.estimate_command import estimate_command
+    from tools.commands.estimate import estimate_command
 
     return int(estimate_command(args.config, args.overrides, args.input, args.output,
                                 args.block, args.calibration))
 
 
 def _sim(args: argparse.Namespace) -> int:
-    from tools.sim_command import sim_adc, sim_canopen, sim_coupler, sim_drives
+    from tools.commands.sim import sim_adc, sim_canopen, sim_coupler, sim_drives
 
     if args.device == "adc":
         return int(sim_adc(args))
@@ -288,7 +288,7 @@ def _sim(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from tools.bench import run_bench
+    from tools.bench.suite import run_bench
 
     results = run_bench(quick=args.quick, only=args.only)
     if args.json:
@@ -298,28 +298,28 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _opcua_user(args: argparse.Namespace) -> int:
-    from tools.opcua_user_command import opcua_user_add
+    from tools.commands.opcua_user import opcua_user_add
 
     return opcua_user_add(args.users_file, args.name, args.password_stdin)
 
 def _st(args: argparse.Namespace) -> int:
-    from tools.st_command import st_check, st_show
+    from tools.commands.st import st_check, st_show
 
     if args.st_command == "survey":
-        from tools.st_survey import st_survey
+        from tools.commands.st_survey import st_survey
 
         return st_survey(args)
     return st_show(args) if args.st_command == "show" else st_check(args)
 
 
 def _baseline(args: argparse.Namespace) -> int:
-    from tools.baseline_command import capture_baseline
+    from tools.commands.baseline import capture_baseline
 
     return int(capture_baseline(args.config, args.overrides, args.output, args.samples))
 
 
 def _retain(args: argparse.Namespace) -> int:
-    from tools.retain_command import retain_clear, retain_show
+    from tools.commands.retain import retain_clear, retain_show
 
     if args.action == "show":
         return retain_show(args.config, args.overrides)
@@ -327,7 +327,7 @@ def _retain(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from tools.calibrate_command import CalibrateOptions, calibrate_command
+    from tools.commands.calibrate import CalibrateOptions, calibrate_command
 
     return calibrate_command(CalibrateOptions(
         config=args.config, output=args.output, overrides=args.overrides, input=args.input,

@@ -11,7 +11,7 @@ Fixtures
 ``plc_run(config, cycles=100, *, virtual=None, simulate=None, overrides=(),
 record=(), scenario=None)``
     Run a project for ``cycles`` cycles of its fastest task and return a
-    :class:`tools.plc_result.PlcResult`: ``report``, ``state``, ``faults``,
+    :class:`tools.compliance.plc_result.PlcResult`: ``report``, ``state``, ``faults``,
     ``stats(task)``, ``value(name, cycle)`` and ``assert_budgets``,
     ``assert_state``, ``assert_no_faults``, ``assert_fault``, ``assert_value``.
 
@@ -30,7 +30,7 @@ Command-line options
     Default clock of ``plc_run`` (default virtual: reproducible, fast).
 ``--plc-devices {simulated,real}``
     ``simulated`` (default) starts the project's simulated devices (its
-    ``simulation:`` or ``device_simulation:`` section, :mod:`tools.project_simulation`);
+    ``simulation:`` or ``device_simulation:`` section, :mod:`tools.simulation.project_simulation`);
     ``real`` runs against the devices of the YAML and ``--plc-set``
     (``devices.adc.host=...``).
 ``--plc-skip-realtime``
@@ -48,8 +48,8 @@ from typing import Any
 
 import pytest
 
-from tools.plc_result import PlcResult
-from tools.project_run import RunSpec, run_spec
+from tools.compliance.plc_result import PlcResult
+from tools.compliance.project_run import RunSpec, run_spec
 
 REALTIME_MARKER = "plc_realtime"
 
@@ -114,7 +114,7 @@ PlcRun = Callable[..., PlcResult]
 
 @pytest.fixture
 def plc_run(request: pytest.FixtureRequest) -> PlcRun:
-    """Run a project and return a :class:`~tools.plc_result.PlcResult`.
+    """Run a project and return a :class:`~tools.compliance.plc_result.PlcResult`.
 
     Call it as ``plc_run(config, cycles=100, virtual=None, simulate=None,
     overrides=(), record=(), scenario=None)``; ``virtual`` and ``simulate`` default
@@ -157,7 +157,7 @@ def plc_load(request: pytest.FixtureRequest) -> Callable[..., Any]:
 
     def load_project(config: str | os.PathLike[str], overrides: Sequence[str] = ()) -> Any:
         from runtime.errors import ConfigError
-        from tools.project_loading import load
+        from tools.run.project_loading import load
 
         try:
             return load(os.fspath(config), [*opts.plc_set, *overrides])

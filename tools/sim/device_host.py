@@ -5,7 +5,7 @@ A :class:`DeviceHost` is what stands where the real machine stands: the ADC modu
 TCP servers) and the twin that moves the magnet and turns the true robot position
 into the Hall counts the module serves. The PLC reaches it only through its drivers,
 plus one co-simulation call per cycle, :meth:`DeviceHost.step`, that advances the twin
-to the cycle's time (see :mod:`tools.machine`).
+to the cycle's time (see :mod:`tools.simulation.machine`).
 
 It runs in the PLC's process (``simulation.devices: in_process``, the default) or in
 a process of its own (``processes``, :mod:`tools.sim.device_process`); both build it

@@ -1,0 +1,3 @@
+"""Benchmarks of `plc bench`: one module per group, each beside its baseline measured in
+the same run.
+"""

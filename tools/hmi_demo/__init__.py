@@ -1,0 +1,1 @@
+"""`python -m tools.hmi_demo`: the HMI page against a synthetic PLC, without the runtime."""

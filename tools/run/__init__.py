@@ -1,0 +1,3 @@
+"""`plc run`: the session (PLC, simulated devices, servers), its start-up probe, stop
+signals and report.
+"""
