@@ -37,6 +37,9 @@ class Tally:
 
 
 def _same(ref: Any, got: Any) -> bool:
+    if isinstance(ref, list):
+        return (isinstance(got, list) and len(ref) == len(got)
+                and all(_same(a, b) for a, b in zip(ref, got, strict=True)))
     if isinstance(ref, bool) or isinstance(got, bool):
         return isinstance(ref, bool) and isinstance(got, bool) and ref == got
     if isinstance(ref, int):

@@ -25,6 +25,7 @@ from tests.st_reference.program import (
     INT_TYPES,
     Assign,
     AssignBit,
+    AssignIndex,
     AssignPart,
     Binary,
     BitRead,
@@ -35,6 +36,7 @@ from tests.st_reference.program import (
     FbCall,
     For,
     If,
+    Index,
     Lit,
     PartRead,
     Program,
@@ -133,6 +135,14 @@ class ProgramBuilder:
             variables.append((n, "BOOL", Lit(r.choice(["TRUE", "FALSE"]))))
         for n, t in self.reals:
             variables.append((n, t, real_literal(r) if _flag(r) else None))
+        self.arrays: list[tuple[str, str, int, int]] = []
+        for k in range(r.randint(0, 2)):
+            lo = r.randint(-3, 2)
+            elem = r.choice([*INT_NAMES, "REAL", "LREAL", "BOOL"])
+            self.arrays.append((f"a{k}", elem, lo, lo + r.randint(0, 5)))
+        for n, elem, lo, hi in self.arrays:
+            variables.append((n, f"ARRAY[{lo}..{hi}] OF {elem}",
+                              self.array_init(elem, hi - lo + 1) if _flag(r) else None))
         self.strings = [("s0", f"STRING[{r.randint(1, 12)}]"), ("s1", "STRING")]
         for n, t in self.strings:
             variables.append((n, t, string_literal(r) if _flag(r) else None))
@@ -149,12 +159,55 @@ class ProgramBuilder:
         """Static type (the reference's rules)."""
         return self.typer.type_of(e)
 
+    def array_init(self, elem: str, length: int) -> Lit:
+        """An initial list of at most ``length`` values of ``elem``, some repeated
+        (``2(7)``)."""
+        r = self.r
+        items: list[str] = []
+        left = r.randint(1, length)
+        while left > 0:
+            if elem == "BOOL":
+                value = r.choice(["TRUE", "FALSE"])
+            elif elem in ("REAL", "LREAL"):
+                value = real_literal(r).text
+            else:
+                value = int_literal(r, elem).text if _flag(r) else str(
+                    _value(r, *_range(elem)))
+            count = r.randint(1, left) if r.random() < 0.3 else 1
+            items.append(f"{count}({value})" if count > 1 else value)
+            left -= count
+        return Lit("[" + ",".join(items) + "]")
+
+    def element(self, kinds: tuple[str, ...], depth: int) -> Index | None:
+        """An element of an array whose element type is one of ``kinds`` (None when the
+        program has none): mostly at an index inside the bounds, a constant or one
+        clamped by ``LIMIT``; at times any integer (outside them, a run-time error)."""
+        r = self.r
+        arrays = [a for a in self.arrays if a[1] in kinds]
+        if not arrays:
+            return None
+        n, _, lo, hi = r.choice(arrays)
+        kind = r.randint(0, 9)
+        index: Expr
+        if kind <= 3:
+            index = Lit(str(r.randint(lo, hi)))
+        elif kind <= 7:
+            index = Call("LIMIT", (Lit(f"DINT#{lo}"), self.int_expr(depth),
+                                   Lit(f"DINT#{hi}")))
+        elif kind == 8:
+            index = Var(r.choice([v for v, _ in self.ints + self.loops]))
+        else:
+            index = self.not_constant(self.int_expr(depth))
+        return Index(n, index)
+
     # -- expressions ------------------------------------------------------------------
 
     def int_expr(self, depth: int) -> Expr:
         """An integer expression."""
         r = self.r
         names = [n for n, _ in self.ints + self.loops] + [n for n, _, _ in self.subs]
+        if r.random() < 0.1 and (el := self.element(INT_NAMES, depth - 1)) is not None:
+            return el
         if depth <= 0 or r.randint(0, 9) < 3:
             return Var(r.choice(names)) if _flag(r) else int_literal(r)
         kind = r.randint(0, 13)
@@ -228,6 +281,8 @@ class ProgramBuilder:
     def bool_expr(self, depth: int) -> Expr:
         """A BOOL expression."""
         r = self.r
+        if r.random() < 0.1 and (el := self.element(("BOOL",), depth - 1)) is not None:
+            return el
         if depth <= 0 or r.randint(0, 9) < 2:
             kind = r.randint(0, 3)
             if kind == 0:
@@ -297,6 +352,8 @@ class ProgramBuilder:
     def real_expr(self, depth: int) -> Expr:
         """A REAL or LREAL expression."""
         r = self.r
+        if r.random() < 0.1 and (el := self.element(("REAL", "LREAL"), depth - 1)):
+            return el
         if depth <= 0 or r.randint(0, 9) < 3:
             if _flag(r):
                 return Var(r.choice([n for n, _ in self.reals]))
@@ -369,6 +426,8 @@ class ProgramBuilder:
             return self.bounded_loop(depth, kind == 11)
         if kind == 9 and (store := self.subrange_store(edepth)) is not None:
             return [store]
+        if kind == 9 and self.arrays:
+            return [self.element_store(edepth)]
         if kind == 13 and free:
             q, _ = r.choice(free)
             w, wt = r.choice(free)
@@ -378,6 +437,20 @@ class ProgramBuilder:
                            (w, r.randint(0, INT_TYPES[wt][0] - 1)) if _flag(r) else None)]
         loop = self.loop(depth) if depth > 0 else []
         return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
+
+    def element_store(self, depth: int) -> Stmt:
+        """``a[i] := e;`` with a value of the element's kind."""
+        r = self.r
+        n, elem, _, _ = r.choice(self.arrays)
+        target = self.element((elem,), depth)
+        assert target is not None
+        if elem == "BOOL":
+            value = self.bool_expr(depth)
+        elif elem in ("REAL", "LREAL"):
+            value = self.real_or_int(depth)
+        else:
+            value = self.int_expr(depth) if r.randint(0, 5) else self.real_expr(depth)
+        return AssignIndex(n, target.index, value)
 
     def subrange_store(self, depth: int) -> Stmt | None:
         """A store in a subrange variable: mostly a value inside it, at times any value

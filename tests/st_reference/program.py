@@ -86,7 +86,15 @@ class PartRead:
     index: int
 
 
-Expr = Lit | Var | Unary | Binary | Call | BitRead | PartRead
+@dataclass(frozen=True)
+class Index:
+    """``a[i]``: an element of the one-dimensional array ``a``."""
+
+    var: str
+    index: Expr
+
+
+Expr = Lit | Var | Unary | Binary | Call | BitRead | PartRead | Index
 
 
 @dataclass(frozen=True)
@@ -113,6 +121,15 @@ class AssignPart:
     var: str
     width: int
     index: int
+    value: Expr
+
+
+@dataclass(frozen=True)
+class AssignIndex:
+    """``a[i] := e;``."""
+
+    var: str
+    index: Expr
     value: Expr
 
 
@@ -177,15 +194,19 @@ class FbCall:
     qb_to: tuple[str, int] | None
 
 
-Stmt = Assign | AssignBit | AssignPart | If | For | Exit | Case | While | Repeat | FbCall
+Stmt = (Assign | AssignBit | AssignPart | AssignIndex | If | For | Exit | Case | While | Repeat
+        | FbCall)
 
 
 @dataclass
 class Program:
     """Variables (name, type, initial literal) and a body, one FUNCTION_BLOCK.
 
-    A type may be a subrange, ``INT(-20..50)``. The variables named in ``inputs`` are
-    declared ``VAR_INPUT`` (the body assigns them as any other: TwinCAT allows it).
+    A type may be a subrange, ``INT(-20..50)``, or a one-dimensional array,
+    ``ARRAY[-2..3] OF INT``, whose initial value is a list ``[1, 2(7), -3]`` (``n(v)``
+    repeats ``v``; elements left out start at the type's initial value). The variables
+    named in ``inputs`` are declared ``VAR_INPUT`` (the body assigns them as any other:
+    TwinCAT allows it).
     """
 
     variables: list[tuple[str, str, Lit | None]] = field(default_factory=list)
@@ -206,6 +227,9 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
             out.add(e.name)
         elif isinstance(e, (BitRead, PartRead)):
             out.add(e.var)
+        elif isinstance(e, Index):
+            out.add(e.var)
+            expr(e.index)
         elif isinstance(e, Unary):
             expr(e.operand)
         elif isinstance(e, Binary):
@@ -218,6 +242,10 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
     for s in stmts:
         if isinstance(s, (Assign, AssignBit, AssignPart)):
             out.add(s.var)
+            expr(s.value)
+        elif isinstance(s, AssignIndex):
+            out.add(s.var)
+            expr(s.index)
             expr(s.value)
         elif isinstance(s, If):
             expr(s.cond)
@@ -275,6 +303,8 @@ def expr_text(e: Expr) -> str:
         return f"{e.var}.{e.bit}"
     if isinstance(e, PartRead):
         return f"{e.var}.%{PART_PREFIXES[e.width]}{e.index}"
+    if isinstance(e, Index):
+        return f"{e.var}[{expr_text(e.index)}]"
     if isinstance(e, Call):
         return f"{e.name}({','.join(expr_text(a) for a in e.args)})"
     if isinstance(e, Unary):
@@ -301,6 +331,8 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
         return [f"{indent}{s.var}.{s.bit}:={expr_text(s.value)};"]
     if isinstance(s, AssignPart):
         return [f"{indent}{s.var}.%{PART_PREFIXES[s.width]}{s.index}:={expr_text(s.value)};"]
+    if isinstance(s, AssignIndex):
+        return [f"{indent}{s.var}[{expr_text(s.index)}]:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
     if isinstance(s, FbCall):

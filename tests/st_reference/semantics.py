@@ -37,6 +37,11 @@ Rules, each implemented once below:
   narrowed to the base type, and one outside the bounds is a run-time error (IEC
   61131-3). Its initial value, when none is given, is the lower bound.
 * A ``VAR_INPUT`` is assigned in the body like any variable (TwinCAT allows it).
+* An **array** ``ARRAY[lo..hi] OF T`` holds ``hi - lo + 1`` values of ``T``; ``a[i]``
+  with ``i`` outside ``lo..hi`` (the index's exact value) is a run-time error, a read
+  as a write. A store in an element narrows as a store in a variable of ``T``. The
+  initial list ``[1, 2(7), -3]`` fills the elements from the first (``n(v)`` is ``n``
+  times ``v``); the elements left out start at ``T``'s initial value.
 """
 
 from __future__ import annotations
@@ -53,6 +58,7 @@ from tests.st_reference.program import (
     INT_TYPES,
     Assign,
     AssignBit,
+    AssignIndex,
     AssignPart,
     Binary,
     BitRead,
@@ -63,6 +69,7 @@ from tests.st_reference.program import (
     FbCall,
     For,
     If,
+    Index,
     Lit,
     PartRead,
     Program,
@@ -202,6 +209,15 @@ def split_subrange(t: str) -> tuple[str, tuple[int, int] | None]:
     return base, (int(lo), int(hi))
 
 
+def split_array(t: str) -> tuple[int, int, str] | None:
+    """``(lo, hi, element type)`` of ``ARRAY[lo..hi] OF T``; None for any other type."""
+    if not t.startswith("ARRAY["):
+        return None
+    bounds, _, elem = t[len("ARRAY["):].partition("] OF ")
+    lo, _, hi = bounds.partition("..")
+    return int(lo), int(hi), elem
+
+
 def real_to_int(x: float, t: str) -> int:
     """A real stored in an integer type: rounded half away from zero, narrowed."""
     if not math.isfinite(float(x)):
@@ -248,9 +264,15 @@ class Evaluator:
         self.values: dict[str, Value] = {}
         self.budget = budget
         self.fb_inputs: dict[str, Value] = {"i": 0, "b": False}  # fb0's state
+        self.arrays: dict[str, tuple[int, int, str]] = {}
         for name, _, init in program.variables:
             t = self.types[name]
             if t == "FB_Pass":
+                continue
+            array = split_array(t)
+            if array is not None:
+                self.arrays[name] = array
+                self.values[name] = self._initial_array(array, init)
                 continue
             if init is None:  # IEC's initial values: 0, FALSE, '', a subrange's low bound
                 self.values[name] = "" if string_length(t) is not None else (
@@ -260,6 +282,40 @@ class Evaluator:
             else:
                 self.put(name, to_type(*literal(init.text), t))
         self.body = program.body
+
+    def _initial_array(self, array: tuple[int, int, str], init: Lit | None) -> list[Value]:
+        lo, hi, elem = array
+        values: list[Value] = [self._initial(elem)] * (hi - lo + 1)
+        if init is not None:
+            given: list[Value] = []
+            for item in init.text.strip("[]").split(","):
+                count, _, inner = item.partition("(")
+                if inner:  # n(v)
+                    given += [to_type(*literal(inner.rstrip(")")), elem)] * int(count)
+                else:
+                    given.append(to_type(*literal(item), elem))
+            if len(given) > len(values):
+                raise ValueError(f"internal: {init.text} is longer than the array")
+            values[:len(given)] = given
+        return values
+
+    @staticmethod
+    def _initial(t: str) -> Value:
+        """IEC's initial value of an elementary type: 0, 0.0, FALSE, ''."""
+        if t == "BOOL":
+            return False
+        if string_length(t) is not None:
+            return ""
+        return to_type(0, ANY_INT, t)
+
+    def _element(self, name: str, index: Expr) -> int:
+        """The position in the array ``name`` of ``name[index]``."""
+        lo, hi, _ = self.arrays[name]
+        i = self.eval(index)
+        assert isinstance(i, int)
+        if not lo <= i <= hi:
+            raise StError(f"{name}[{i}]: outside {lo}..{hi}")
+        return i - lo
 
     def run(self) -> dict[str, Value]:
         """The variables after the body ran once."""
@@ -274,6 +330,8 @@ class Evaluator:
             return literal(e.text)[1]
         if isinstance(e, Var):
             return self.types[e.name]
+        if isinstance(e, Index):
+            return self.arrays[e.var][2]
         if isinstance(e, BitRead):
             return "BOOL"
         if isinstance(e, PartRead):
@@ -329,6 +387,10 @@ class Evaluator:
             return literal(e.text)[0]
         if isinstance(e, Var):
             return self.values[e.name]
+        if isinstance(e, Index):
+            array = self.values[e.var]
+            assert isinstance(array, list)
+            return array[self._element(e.var, e.index)]
         if isinstance(e, BitRead):
             t = self.types[e.var]
             pattern = self.values[e.var] % (1 << INT_TYPES[t][0])
@@ -472,6 +534,11 @@ class Evaluator:
             else:
                 pattern &= ~(1 << s.bit)
             self.put(s.var, narrow(pattern, t))
+        elif isinstance(s, AssignIndex):
+            array = self.values[s.var]
+            assert isinstance(array, list)
+            value = to_type(self.eval(s.value), self.type_of(s.value), self.arrays[s.var][2])
+            array[self._element(s.var, s.index)] = value
         elif isinstance(s, AssignPart):
             # The value is stored in the part as in a variable of the part's type.
             part = to_type(self.eval(s.value), self.type_of(s.value), PART_TYPES[s.width])
