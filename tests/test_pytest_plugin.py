@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import numpy.fft  # noqa: F401  (see below)
 import pytest
 
 from tools import pytest_plugin
@@ -11,6 +13,9 @@ from tools.compliance.plc_result import PlcResult
 from tools.compliance.project_run import RunOutcome, RunSpec
 
 pytest_plugins = ["pytester"]
+# pytester drops the modules an inner run imported; numpy.fft (which the projects' blocks
+# import through scipy) is an extension that cannot load twice in one process, so it is
+# imported here, before the first inner run.
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "io_config" / "demo_standard_blocks.yaml"
@@ -48,8 +53,9 @@ def test_bad_override(plc_run):
     res.assert_outcomes(passed=2, failed=4)
     out = res.stdout.str()
     assert "lamp after cycle 10: False, expected True" in out
-    assert "budget(s) missed: task main: exec max " in out
-    assert "> budget 0.000 ms" in out
+    # The YAML's own budgets may fail beside it on a loaded host: listed before it.
+    assert "budget(s) missed: task main: " in out
+    assert re.search(r"task main: exec max [0-9.]+ ms > budget 0\.000 ms", out)
     assert "PLC state RUN, expected ERROR" in out
     assert "--set:1:1: tasks.main.interval_ms: expected a number" in out
 
