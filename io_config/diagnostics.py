@@ -2,24 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from runtime.errors import ConfigError
-
-KeyPath = tuple[str | int, ...]
-
-
-def format_path(path: Sequence[str | int]) -> str:
-    """``("devices", "can0", "drives", 0)`` -> ``devices.can0.drives[0]``."""
-    out = ""
-    for part in path:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += ("." if out else "") + str(part)
-    return out or "<root>"
+from runtime.schema_walk import KeyPath, format_path
 
 
 @dataclass(frozen=True)
@@ -83,6 +70,10 @@ class Diagnostics:
         loc = self.locate(path)
         self.issues.append(f"{loc.file}:{loc.line}:{loc.column}: {format_path(path)}: {message}")
 
+    def trial(self) -> Diagnostics:
+        """An empty collector over the same locations (to try one form of several)."""
+        return Diagnostics(self.marks, self.default_file)
+
     def raise_if_any(self) -> None:
         """Raise one ConfigError carrying every problem, in file order."""
         if self.issues:
@@ -98,22 +89,3 @@ def _sort_key(issue: str) -> tuple[str, int, int, str]:
         return (parts[0], int(parts[1]), int(parts[2]), issue)
     except (IndexError, ValueError):
         return (issue, 0, 0, issue)
-
-
-_KINDS = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
-          list: "a list", dict: "a mapping", type(None): "nothing"}
-
-
-def kind_of(value: object) -> str:
-    """What a found value is, without quoting it (``a string``): for values read from
-    files that are not the project's, whose contents messages must not repeat."""
-    return _KINDS.get(type(value), type(value).__name__)
-
-
-def describe(value: object) -> str:
-    """Short description of a found value for messages: ``'abc' (a string)``."""
-    kind = kind_of(value)
-    text = repr(value)
-    if len(text) > 40:
-        text = text[:37] + "..."
-    return kind if value is None or isinstance(value, (list, dict)) else f"{text} ({kind})"

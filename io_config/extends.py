@@ -15,8 +15,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from io_config.diagnostics import Diagnostics, KeyPath, kind_of
+from io_config.diagnostics import Diagnostics
 from io_config.yaml_source import load_yaml_file
+from runtime.schema_walk import KeyPath, kind_of
 
 MAX_DEPTH = 8
 

@@ -12,8 +12,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from io_config.diagnostics import KeyPath
 from io_config.register_maps import load_register_map
+from runtime.schema_walk import KeyPath
 
 FileReader = Callable[[str, Path], dict[str, Any]]
 """Reads one named file (a name or a path relative to the project) into settings."""

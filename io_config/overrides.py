@@ -5,8 +5,9 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from io_config.diagnostics import Diagnostics, KeyPath, Location
+from io_config.diagnostics import Diagnostics, Location
 from io_config.yaml_source import load_yaml_text
+from runtime.schema_walk import KeyPath
 
 SET_FILE = "--set"
 _INDEX = re.compile(r"^(.*)\[(\d+)\]$")

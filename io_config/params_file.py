@@ -15,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from io_config.diagnostics import Diagnostics, KeyPath, Location, format_path, kind_of
+from io_config.diagnostics import Diagnostics, Location
 from io_config.yaml_source import load_yaml_file
 from runtime.function_block import Port
+from runtime.schema_walk import KeyPath, format_path, kind_of
 
 
 @dataclass

@@ -16,15 +16,15 @@ from pathlib import Path
 from typing import Any
 
 from io_config.checks import CheckContext, run_checks
-from io_config.diagnostics import Diagnostics, describe
+from io_config.diagnostics import Diagnostics
 from io_config.extends import load_with_extends
 from io_config.overrides import apply_overrides
 from io_config.project_schema import top_level
 from io_config.project_specs import AxisSpec, BlockSpec, DeviceSpec, TaskSpec, Wire
-from io_config.schema_check import check
 from runtime.errors import ConfigError
 from runtime.process_image import Variable
 from runtime.schema import MapOf, Record
+from runtime.schema_walk import describe, walk
 
 __all__ = ["AxisSpec", "BlockSpec", "DeviceSpec", "Project", "TaskSpec", "Wire", "load_project"]
 
@@ -101,7 +101,7 @@ def load_project(
         diag.add((), f"expected a mapping of sections, found {describe(raw)}")
         diag.raise_if_any()
     raw = apply_overrides(raw, overrides or [], diag)
-    data = check(top_level(extra_sections), raw, (), diag, p.parent)
+    data = walk(top_level(extra_sections), raw, (), diag, p.parent)
     if not isinstance(data, dict):
         diag.raise_if_any()
         raise ConfigError([f"{p}:1:1: <root>: expected a mapping of sections"])

@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from io_config.diagnostics import KeyPath
 from runtime.drivers.base import Driver
 from runtime.function_block import FunctionBlock
 from runtime.motion.axis_config import AxisConfig
+from runtime.schema_walk import KeyPath
 
 
 @dataclass

@@ -16,8 +16,9 @@ from yaml.composer import Composer
 from yaml.constructor import SafeConstructor
 from yaml.resolver import Resolver
 
-from io_config.diagnostics import Diagnostics, KeyPath, Location
+from io_config.diagnostics import Diagnostics, Location
 from runtime.bounded_read import FileRefused, read_bounded
+from runtime.schema_walk import KeyPath
 
 MAX_NODES = 200_000
 """Refuse documents that have, or expand (through aliases) to, more nodes than this.

@@ -9,7 +9,7 @@ from runtime.drivers.canopen.emcy import decode_emcy, encode_emcy, error_code_na
 from runtime.drivers.canopen.master import CanopenMaster
 from runtime.drivers.canopen.object_dictionary import load_eds, resolve_object
 from runtime.drivers.canopen.pdo_mapping import PdoDirection, build_layout
-from runtime.errors import DriverError
+from runtime.errors import ConfigError, DriverError
 from runtime.process_image import ProcessImage
 from tools.sim.canopen_drive import DEFAULT_EDS
 
@@ -151,9 +151,11 @@ def test_open_errors_name_what_is_wrong(tmp_path: object) -> None:
         m.open()
     m.close()
     settings = settings_for(unique_channel(), 1, drive_extra={"eds": "/nonexistent.eds"})
-    m = _master(settings)
-    with pytest.raises(DriverError, match=r"EDS file '/nonexistent\.eds' not found"):
-        m.open()
+    # The settings are checked by the loader's rules when the driver is made, a missing
+    # file included (as `plc validate` reports it, without the file position).
+    with pytest.raises(ConfigError, match=r"drives\.winch1\.eds: expected an existing file, "
+                                          r"found '/nonexistent\.eds'"):
+        _master(settings)
     settings = settings_for(unique_channel(), 1, interface="no_such_interface")
     m = _master(settings)
     with pytest.raises(DriverError, match="cannot open CAN interface 'no_such_interface'"):

@@ -257,7 +257,7 @@ def test_settings_errors_name_the_key() -> None:
         )
     text = str(info.value)
     assert "adc.colour: unknown key" in text
-    assert "adc.registers.channels: expected >= 1, found 0" in text
+    assert "adc.registers.channels: expected a value >= 1, found 0" in text
     assert "adc.registers.data_type: expected one of" in text
     with pytest.raises(ConfigError, match=r"adc.registers: scale: expected one number or 25"):
         ModbusAnalogInput.declare_variables(

@@ -7,8 +7,8 @@ with the declared ones too.
 from __future__ import annotations
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath
 from runtime.process_image import Variable
+from runtime.schema_walk import KeyPath
 
 
 def check_addresses(ctx: CheckContext) -> None:

@@ -13,10 +13,10 @@ import math
 from typing import Any
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath
 from io_config.project_specs import AxisSpec
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
 from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
+from runtime.schema_walk import KeyPath
 
 _POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
 

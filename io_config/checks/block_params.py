@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath
 from io_config.params_file import ParamsFile, expectation, file_issue, read_params_file
 from io_config.value_checks import non_finite_issue
 from runtime.function_block import FunctionBlock
+from runtime.schema_walk import KeyPath
 
 
 def check_params(ctx: CheckContext, cls: type[FunctionBlock], spec: dict[str, Any],

@@ -10,12 +10,12 @@ from __future__ import annotations
 from typing import Any
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath, describe
 from io_config.project_specs import Wire
 from io_config.value_checks import non_finite_issue
 from runtime.function_block import FunctionBlock, Port
 from runtime.iec_types import IecType
 from runtime.process_image import Variable
+from runtime.schema_walk import KeyPath, describe
 
 
 def check_wires(ctx: CheckContext, cls: type[FunctionBlock], wiring: dict[str, Any], kind: str,

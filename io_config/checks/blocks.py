@@ -13,11 +13,11 @@ from io_config.checks.block_params import check_params
 from io_config.checks.block_wires import check_wires
 from io_config.checks.context import CheckContext
 from io_config.checks.st_sources import StSources
-from io_config.diagnostics import KeyPath
 from io_config.project_specs import BlockSpec, Wire
 from io_config.structured_text.errors import StCompileError
 from runtime.address import Area
 from runtime.errors import PlcError
+from runtime.schema_walk import KeyPath
 
 
 def check_blocks(ctx: CheckContext, st: StSources) -> None:

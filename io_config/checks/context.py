@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from io_config.diagnostics import Diagnostics, KeyPath
+from io_config.diagnostics import Diagnostics
 from io_config.limits import ImageBudget
 from io_config.project_specs import AxisSpec, BlockSpec, DeviceSpec, TaskSpec
 from runtime.process_image import Variable
+from runtime.schema_walk import KeyPath
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 _NAME_DOC = "letters, digits and '_' separated by '.'"

@@ -11,14 +11,13 @@ import functools
 from pathlib import Path
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath, describe
 from io_config.named_files import resolve_named_files
 from io_config.overrides import parse_key_path
 from io_config.project_schema import DEVICE, DEVICE_COMMON, default_of
 from io_config.project_specs import DeviceSpec
-from io_config.schema_check import check
 from runtime.drivers.registry import load_driver_class
 from runtime.errors import ConfigError, PlcError
+from runtime.schema_walk import KeyPath, describe, walk
 
 
 def check_devices(ctx: CheckContext) -> None:
@@ -62,7 +61,7 @@ def check_devices(ctx: CheckContext) -> None:
                 for issue in err.issues:
                     ctx.diag.add(path, issue)
                 continue
-        settings = check(cls.settings_schema, own, path, ctx.diag, ctx.base_dir)
+        settings = walk(cls.settings_schema, own, path, ctx.diag, ctx.base_dir)
         task = ctx.task_of(path, raw.get("task"))
         n_before = len(ctx.diag.issues)
         for sub, message in cls.check_settings(settings):

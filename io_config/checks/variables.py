@@ -10,12 +10,12 @@ from __future__ import annotations
 from typing import Any
 
 from io_config.checks.context import CheckContext
-from io_config.diagnostics import KeyPath
 from io_config.project_schema import VARIABLE, default_of
 from io_config.value_checks import non_finite_issue, range_issue
 from runtime.address import Address, Area, parse_address
 from runtime.iec_types import IecType, parse_type
 from runtime.process_image import Variable
+from runtime.schema_walk import KeyPath
 
 _AREAS = {"input": Area.INPUT, "output": Area.OUTPUT, "memory": Area.MEMORY}
 

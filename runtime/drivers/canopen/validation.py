@@ -17,11 +17,10 @@ from runtime.drivers.canopen.settings import DriveSettings, Profile, parse_setti
 from runtime.drivers.cia402.roles import declare_drive_variables
 from runtime.errors import ConfigError, DriverError
 from runtime.process_image import Variable
+from runtime.schema_walk import SCHEMA_MESSAGE_STARTS
 
 Issue = tuple[str, str]
 
-_SCHEMA_MESSAGES = ("expected", "required key", "unknown key", "no form matches")
-"""How the settings resolver words a schema mismatch."""
 
 
 def _node_mapping(device: str, node: DriveSettings) -> tuple[NodeMapping | None, list[Issue]]:
@@ -52,7 +51,7 @@ def check_master_settings(settings: Mapping[str, Any]) -> list[Issue]:
         out = []
         for issue in err.issues:
             path, _, message = issue.partition(": ")
-            if not message.startswith(_SCHEMA_MESSAGES):
+            if not message.startswith(SCHEMA_MESSAGE_STARTS):
                 out.append((path, message))
         return out
     issues: list[Issue] = []
