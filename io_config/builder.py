@@ -25,7 +25,7 @@ from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
 from runtime.retain import RetainStore, items_for
 from runtime.task import Task, TaskBudgets, TaskConfig, WatchdogReaction
-from runtime.trace import TraceRecorder
+from runtime.trace import TraceRecorder, recorder_for_variables
 
 
 def plc_settings(project: Project) -> PlcSettings:
@@ -197,7 +197,7 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
         # From the trace's writer thread: the sink is thread-safe.
         plc.report(Fault("trace", "trace_write_failed", message, Severity.WARNING))
 
-    recorder = TraceRecorder.for_variables(target, variables, on_failure=failed)
+    recorder = recorder_for_variables(target, variables, on_failure=failed)
     every = trace.every_cycles
     task_name = trace.task or (plc.tasks[0].name if plc.tasks else "")
     task = next(t for t in plc.tasks if t.name == task_name)

@@ -33,13 +33,10 @@ from __future__ import annotations
 
 import atexit
 import logging
-import math
 import threading
 import time
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from enum import Enum
 from os import PathLike
 from types import TracebackType
 from typing import Any
@@ -50,6 +47,7 @@ import numpy.typing as npt
 from runtime.errors import PlcError
 from runtime.iec_types import IecType
 from runtime.process_image import Variable
+from runtime.trace_csv import ColumnKind, CsvRows, TraceColumn, column_layout
 
 logger = logging.getLogger(__name__)
 
@@ -62,41 +60,6 @@ SampleFn = Callable[[], Sequence[TraceValue]]
 
 class TraceError(PlcError):
     """A trace file could not be written, or a row does not fit the declared columns."""
-
-
-class ColumnKind(Enum):
-    """How a column's numbers are written."""
-
-    INTEGER = "integer"  # integers and booleans: "3", "1"
-    REAL = "real"  # shortest round-trip text: "0.1", "1e-05", "nan"
-
-
-@dataclass(frozen=True)
-class TraceColumn:
-    """One traced variable (scalar or array).
-
-    Attributes
-    ----------
-    name
-        Variable name; array elements become ``name[i]``.
-    width
-        0 for a scalar, n for an array of n elements.
-    kind
-        Formatting of the values.
-    unit
-        Unit text for the units line ("" for none).
-    """
-
-    name: str
-    width: int
-    kind: ColumnKind
-    unit: str = ""
-
-    def header_names(self) -> list[str]:
-        """CSV header fields of this column."""
-        if self.width == 0:
-            return [self.name]
-        return [f"{self.name}[{i}]" for i in range(self.width)]
 
 
 class _Chunk:
@@ -229,7 +192,7 @@ class TraceRecorder:
         self.rejected_after_close = 0
         self.peak_pending_rows = 0
         self._read_pos = 0
-        self._header_written = False
+        self._csv: CsvRows | None = None  # the writer thread's, once the layout is known
 
         self._open(path)
 
@@ -245,44 +208,6 @@ class TraceRecorder:
                                         daemon=True)
         self._thread.start()
         atexit.register(self._close_at_exit)
-
-    @classmethod
-    def for_variables(cls, path: str | PathLike[str], variables: Sequence[Variable],
-                      **options: Any) -> TraceRecorder:
-        """A recorder of process-image variables, with widths, units and a sample_fn.
-
-        Parameters
-        ----------
-        path
-            CSV file to create.
-        variables
-            Variables to trace, in column order; STRING variables are left out
-            (with a logged warning).
-        **options
-            Further keyword options of :class:`TraceRecorder`.
-        """
-        vs = []
-        for v in variables:
-            if v.iec_type is IecType.STRING:
-                # Text has no place in the numeric row buffer; leave it out, say so.
-                logger.warning("trace: STRING variable %r is not traced", v.name)
-            else:
-                vs.append(v)
-        widths = {v.name: (v.shape[0] if v.shape else 0) for v in vs}
-        for v in vs:
-            if len(v.shape) > 1:
-                raise TraceError(f"variable {v.name!r}: expected a scalar or a 1-D array, "
-                                 f"found shape {v.shape}")
-        units = {v.name: v.unit for v in vs}
-        kinds = {v.name: (ColumnKind.INTEGER if v.iec_type.is_integer
-                          or v.iec_type.dtype == np.bool_ else ColumnKind.REAL) for v in vs}
-
-        def sample() -> list[TraceValue]:
-            return [v.value for v in vs]
-
-        opts: dict[str, Any] = {"widths": widths, "units": units, "kinds": kinds}
-        opts.update(options)
-        return cls(path, [v.name for v in vs], sample, **opts)
 
     # ---------------------------------------------------------------- cycle thread
 
@@ -368,26 +293,11 @@ class TraceRecorder:
 
     def _set_layout(self, values: Sequence[TraceValue] | None) -> None:
         # Called once, under the lock or from the constructor.
-        layout: list[TraceColumn] = []
-        for k, name in enumerate(self.names):
-            v = values[k] if values is not None else None
-            if name in self._widths:
-                width = self._widths[name]
-            elif v is None:
-                width = 0
-            else:
-                shape = np.shape(v)
-                if len(shape) > 1:
-                    raise TraceError(f"trace column {name!r}: expected a scalar or a 1-D "
-                                     f"array, found shape {shape}")
-                width = shape[0] if shape else 0
-            if name in self._kinds:
-                kind = self._kinds[name]
-            elif v is None:
-                kind = ColumnKind.REAL
-            else:
-                kind = _infer_kind(v)
-            layout.append(TraceColumn(name, width, kind, self._units.get(name, "")))
+        try:
+            layout = column_layout(self.names, values, self._widths, self._kinds,
+                                   self._units)
+        except ValueError as err:
+            raise TraceError(str(err)) from None
         slots: list[tuple[int, int, int]] = []
         pos = 2
         for col in layout:
@@ -428,9 +338,10 @@ class TraceRecorder:
             layout = self._layout
         if layout is None:
             return
-        if not self._header_written:
-            self._write_header(layout)
-        fmts = self._formatters(layout)
+        if self._csv is None:
+            self._csv = CsvRows(layout, self._float_format)
+            self._file.write(self._csv.header(self._time_column, self._cycle_column,
+                                              with_units=any(self._units.values())))
         wrote = False
         while True:
             with self._lock:
@@ -449,11 +360,7 @@ class TraceRecorder:
                 self._warn_rows *= 2
             while self._read_pos < filled:
                 stop = min(filled, self._read_pos + _FORMAT_BATCH_ROWS)
-                block = head.data[self._read_pos:stop].tolist()
-                lines = [",".join([f(x) for f, x in zip(fmts, row, strict=True)])
-                         for row in block]
-                self._file.write("\n".join(lines))
-                self._file.write("\n")
+                self._file.write(self._csv.lines(head.data[self._read_pos:stop]))
                 self.rows_written += stop - self._read_pos
                 self._read_pos = stop
                 wrote = True
@@ -471,25 +378,6 @@ class TraceRecorder:
             break
         if wrote:
             self._file.flush()
-
-    def _write_header(self, layout: list[TraceColumn]) -> None:
-        fields = [self._time_column, self._cycle_column]
-        units = ["s", ""]
-        for col in layout:
-            fields.extend(col.header_names())
-            units.extend([col.unit] * max(col.width, 1))
-        self._file.write(",".join(fields) + "\n")
-        if any(self._units.values()):
-            self._file.write("# " + ",".join(units) + "\n")
-        self._header_written = True
-
-    def _formatters(self, layout: list[TraceColumn]) -> list[Callable[[float], str]]:
-        real = _real_formatter(self._float_format)
-        out: list[Callable[[float], str]] = [real, _format_integer]
-        for col in layout:
-            f = _format_integer if col.kind is ColumnKind.INTEGER else real
-            out.extend([f] * max(col.width, 1))
-        return out
 
     # ---------------------------------------------------------------- lifecycle
 
@@ -578,26 +466,39 @@ class TraceRecorder:
             logger.error("%s", err)
 
 
-def _infer_kind(value: object) -> ColumnKind:
-    if isinstance(value, (bool, int, np.bool_, np.integer)):
-        return ColumnKind.INTEGER
-    if isinstance(value, np.ndarray) and value.dtype.kind in "biu":
-        return ColumnKind.INTEGER
-    return ColumnKind.REAL
+def recorder_for_variables(path: str | PathLike[str], variables: Sequence[Variable],
+                           **options: Any) -> TraceRecorder:
+    """A recorder of process-image variables, with widths, units and a sample_fn.
 
+    Parameters
+    ----------
+    path
+        CSV file to create.
+    variables
+        Variables to trace, in column order; STRING variables are left out
+        (with a logged warning).
+    **options
+        Further keyword options of :class:`TraceRecorder`.
+    """
+    vs = []
+    for v in variables:
+        if v.iec_type is IecType.STRING:
+            # Text has no place in the numeric row buffer; leave it out, say so.
+            logger.warning("trace: STRING variable %r is not traced", v.name)
+        else:
+            vs.append(v)
+    widths = {v.name: (v.shape[0] if v.shape else 0) for v in vs}
+    for v in vs:
+        if len(v.shape) > 1:
+            raise TraceError(f"variable {v.name!r}: expected a scalar or a 1-D array, "
+                             f"found shape {v.shape}")
+    units = {v.name: v.unit for v in vs}
+    kinds = {v.name: (ColumnKind.INTEGER if v.iec_type.is_integer
+                      or v.iec_type.dtype == np.bool_ else ColumnKind.REAL) for v in vs}
 
-def _format_integer(x: float) -> str:
-    # Stored as float64; an integer column that received a fraction stays readable.
-    if x.is_integer():
-        return str(int(x))
-    return repr(x)
+    def sample() -> list[TraceValue]:
+        return [v.value for v in vs]
 
-
-def _real_formatter(spec: str | None) -> Callable[[float], str]:
-    if spec is None:
-        return float.__repr__
-
-    def fmt(x: float) -> str:
-        return format(x, spec) if math.isfinite(x) else repr(x)
-
-    return fmt
+    opts: dict[str, Any] = {"widths": widths, "units": units, "kinds": kinds}
+    opts.update(options)
+    return TraceRecorder(path, [v.name for v in vs], sample, **opts)

@@ -21,7 +21,8 @@ from runtime.faults import Severity
 from runtime.iec_types import IecType
 from runtime.plc import PlcState
 from runtime.process_image import Variable
-from runtime.trace import ColumnKind, TraceError, TraceRecorder
+from runtime.trace import TraceError, TraceRecorder, recorder_for_variables
+from runtime.trace_csv import ColumnKind
 from tools.run.project_loading import load
 
 DEMO = Path(__file__).resolve().parents[1] / "io_config" / "demo_standard_blocks.yaml"
@@ -200,7 +201,7 @@ def test_sample_fn_and_for_variables(tmp_path: Path) -> None:
     count = Variable("count", Area.MEMORY, IecType.DINT)
     text = Variable("state_text", Area.MEMORY, IecType.STRING, value="RUN")
     path = tmp_path / "v.csv"
-    with TraceRecorder.for_variables(path, [speed, text, bz, count]) as rec:
+    with recorder_for_variables(path, [speed, text, bz, count]) as rec:
         for k in range(3):
             speed.set(0.1 * k)
             bz.set([k, k + 1.0, k + 2.0])
