@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -59,6 +60,16 @@ def test_real_literals_are_float32() -> None:
     assert _r("", "r := REAL_TO_LINT(REAL#9.2233714871e+18);") == 9223371487098961920
     assert out("VAR_OUTPUT r : LREAL; END_VAR", "r := REAL#0.1;") == pytest.approx(
         0.10000000149011612, abs=0.0)
+
+
+def test_constants_folded_to_infinity_or_nan_compile() -> None:
+    # IEEE 754: a REAL product past 3.4e38 is infinite (found by the differential
+    # campaign: the folded constant was written into the Python as a bare ``inf``).
+    b = run_body("VAR_OUTPUT r : REAL; l : LREAL; n : BOOL; END_VAR",
+                 "r := -(-31193.0E+18 * REAL#-63181.0E+18);\nl := 1.0E308 * 10.0 - 1.0E308 * 10.0;"
+                 "\nn := l = l;")
+    assert b.__dict__["r"] == -math.inf
+    assert math.isnan(b.__dict__["l"]) and b.__dict__["n"] is False
 
 
 def test_bit_writes_are_read_modify_write_of_the_variable() -> None:

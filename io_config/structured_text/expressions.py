@@ -37,6 +37,7 @@ from io_config.structured_text.program_access import program_expr, program_varia
 from io_config.structured_text.standard_calls import StandardCalls
 from io_config.structured_text.symbols import VarKind, py_field
 from io_config.structured_text.typed_expr import (
+    CONSTANT_NAMES,
     Expr,
     int_result,
     narrowed,
@@ -471,7 +472,8 @@ class ExpressionCompiler:
         code = f"({ca} {op} {cb})"
         fx = fy = None
         if a.const is not None and b.const is not None:
-            fx, fy = float(eval(ca, {})), float(eval(cb, {}))  # reprs of two numbers
+            fx, fy = (float(eval(ca, dict(CONSTANT_NAMES))),  # reprs of two numbers
+                      float(eval(cb, dict(CONSTANT_NAMES))))
         if fx is not None and fy is not None and not (op == "/" and fy == 0.0):
             # (a divisor that is 0 as a REAL, REAL#1E-50 too, fails at run time)
             folded = (fx + fy if op == "+" else fx - fy if op == "-" else

@@ -28,6 +28,7 @@ from runtime.function_block import FunctionBlock
 _HEADER = """\
 # Python generated from Structured Text by capsule-plc (io_config/structured_text).
 import copy as _copy
+from math import inf, nan  # a folded REAL constant that overflowed reads as inf, -inf, nan
 from function_blocks.st_runtime.st_block import StRuntimeError as _StRuntimeError
 from function_blocks.standard import STANDARD_BLOCKS as _STANDARD_BLOCKS
 from function_blocks.motion import MOTION_BLOCKS as _MOTION_BLOCKS

@@ -29,6 +29,7 @@ from io_config.structured_text.symbols import (
     py_field,
     py_local,
 )
+from io_config.structured_text.typed_expr import CONSTANT_NAMES
 from io_config.structured_text.types import (
     ArrayType,
     Elementary,
@@ -402,7 +403,7 @@ class SymbolIndex:
         """The value of the constant initialiser ``value`` of type ``t``."""
         code = resolver.init_code(t, value, where)
         try:
-            return eval(code, {"__builtins__": {}})
+            return eval(code, {"__builtins__": {}, **CONSTANT_NAMES})
         except Exception:
             raise resolver.ctx.error("expected a constant value", where) from None
 

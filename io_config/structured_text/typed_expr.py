@@ -8,6 +8,7 @@ standard functions) so that both import it and neither imports the other.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,6 +25,11 @@ from io_config.structured_text.types import (
     EnumType,
     StType,
 )
+
+#: The names a constant's code may use besides literals: the IEEE 754 values a folded
+#: REAL constant can take (``repr`` writes them ``inf``, ``-inf``, ``nan``); the
+#: generated module imports them, and the compiler evaluates constants with them.
+CONSTANT_NAMES: dict[str, float] = {"inf": math.inf, "nan": math.nan}
 
 
 @dataclass
