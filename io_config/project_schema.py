@@ -53,10 +53,15 @@ VARIABLE = Record(
         "max": Scalar("float"),
         "writable": Scalar("bool", False),
         "retain": Scalar("bool", False, doc="survives stop, kill and power cut"),
+        "force": Scalar("str", choices=("allowed",),
+                        doc="forcing permitted on a drive's controlword or target; an "
+                            "entry of only 'force' (and 'description') names a variable "
+                            "a device declares"),
         "description": Scalar("str"),
     },
-    required=("type",),
 )
+"""A variable; ``type`` is required except in an entry that only annotates a device's
+variable with ``force`` (checked by :mod:`io_config.checks.force_annotations`)."""
 
 BLOCK = Record(
     {

@@ -21,6 +21,7 @@ from runtime.drivers.base import Driver
 from runtime.errors import BindingError, DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
+from runtime.forcing import ForceTable
 from runtime.function_block import FunctionBlock
 from runtime.plc_state import PlcCommand as PlcCommand  # re-exported: the PLC's API
 from runtime.plc_state import PlcState as PlcState
@@ -153,6 +154,10 @@ class Plc:
             c.block.name: c.block for t in tasks for c in t.calls
         }
         self._safe_outputs: list[tuple[Variable, Any]] = []
+        self.forces = ForceTable(image)
+        """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
+        for task in tasks:
+            task.forces = self.forces
 
     # -- faults -----------------------------------------------------------------
 
@@ -307,6 +312,50 @@ class Plc:
             block, param = self._param(name)
             block.set_param(param, value)
 
+    # -- forcing ----------------------------------------------------------------
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        """Force a process-image variable from the next cycle boundary on (thread-safe).
+
+        Checked like a write (type, ``min``/``max``) but on any variable of the image;
+        audited (``by``, wall and PLC time) in the log, the status and the report.
+
+        Returns
+        -------
+        dict
+            The force as :meth:`runtime.forcing.Force.as_dict`.
+
+        Raises
+        ------
+        BindingError
+            Unknown variable (block parameters are not forced: write them).
+        PermissionError
+            A drive's command variable without ``force: allowed``.
+        ValueError
+            Wrong type or outside the declared limits.
+        """
+        return self.forces.force(name, value, by).as_dict()
+
+    def release_force(self, name: str, by: str) -> None:
+        """Release one forced variable at the next cycle boundary (thread-safe, audited).
+
+        Raises
+        ------
+        BindingError
+            Unknown variable.
+        KeyError
+            The variable is not forced.
+        """
+        self.forces.release(name, by)
+
+    def release_all_forces(self, by: str) -> list[str]:
+        """Release every forced variable (thread-safe, audited); returns their names."""
+        return self.forces.release_all(by)
+
+    def force_list(self) -> list[dict[str, Any]]:
+        """The active forces (:meth:`runtime.forcing.Force.as_dict` each)."""
+        return [f.as_dict() for f in self.forces.forces()]
+
     # -- running ----------------------------------------------------------------
 
     def open(self) -> None:
@@ -455,12 +504,18 @@ class Plc:
             self.state = PlcState.RUN
 
     def _run_due_tasks(self, tick: int, lateness_s: float, virtual: bool) -> list[Task]:
-        """One base tick: faults and commands at the boundary, then each due task."""
+        """One base tick: faults, forces and commands at the boundary, then each due task."""
         self._handle_faults()
+        forces = self.forces
+        forces.plc_time_s = self.time_s
+        forces.sync()
+        if forces.active:
+            forces.restore()  # unforced values back, under the operator's writes
         self._apply_commands()
         due = self.scheduler.due(tick)
         for task in due:
             logic = self.state is PlcState.RUN
+            forces.outputs_enabled = self.state is not PlcState.ERROR
             if not logic:
                 for v, safe in self._safe_outputs:
                     v.set(safe, timestamp_s=self.time_s)
@@ -573,6 +628,7 @@ class Plc:
             "tasks": {t.name: t.stats() for t in self.tasks},
             "devices": {d.name: d.status() for d in self.drivers},
             "realtime": self.realtime_report.as_dict(),
+            "forces": self.forces.status(),
             **({"retain": self.retain.status()} if self.retain is not None else {}),
         }
 

@@ -70,6 +70,11 @@ class Variable:
         Value an output takes in STOP and ERROR (defaults to ``initial``).
     retain
         Survives a stop, a kill and a power cut (see :mod:`runtime.retain`).
+    drive_command
+        Commands a CiA 402 drive (its controlword or target): set by the drive's
+        declaration; forcing it needs ``force_allowed``.
+    force_allowed
+        The project declares ``force: allowed`` on it (see :mod:`runtime.forcing`).
     """
 
     name: str
@@ -88,6 +93,8 @@ class Variable:
     initial: Any = None
     safe_value: Any = None
     retain: bool = False
+    drive_command: bool = False
+    force_allowed: bool = False
 
     def __post_init__(self) -> None:
         if self.shape:
@@ -138,7 +145,9 @@ class Variable:
                                  f"{_short(value)}") from None
             if arr.shape != self.shape:
                 raise ValueError(f"expected an array of shape {self.shape}, found {arr.shape}")
-            values = [self.iec_type.coerce(v) for v in arr.tolist()]
+            as_bool = self.iec_type is IecType.BOOL  # 1.0 and 0.0 of the float array
+            values = [self.iec_type.coerce(int(v) if as_bool and v.is_integer() else v)
+                      for v in arr.tolist()]
             out = np.asarray(values, dtype=self.iec_type.dtype)
             if self.iec_type.is_real and not np.all(np.isfinite(out)):
                 raise OutOfRangeError("expected finite numbers, found NaN or an infinity")

@@ -1,8 +1,9 @@
 """A cyclic task: latch inputs, call blocks in order, publish outputs, watch the time.
 
 One cycle, as in TwinCAT: (1) latch inputs from the task's drivers into the process
-image, each with quality and timestamp; (2) call the task's function blocks in their
-configured order; (3) publish outputs to the drivers. The task measures its execution
+image, each with quality and timestamp, then set the forced inputs; (2) call the
+task's function blocks in their configured order; (3) set the forced outputs and
+publish outputs to the drivers. The task measures its execution
 time on the real clock (also on the virtual clock, so budgets can be checked faster
 than real time) and its start lateness against the absolute deadline.
 """
@@ -19,6 +20,7 @@ from runtime.binding import BlockCall
 from runtime.drivers.base import Driver
 from runtime.errors import NonFiniteOutputError
 from runtime.faults import Fault, Severity
+from runtime.forcing import ForceTable
 from runtime.function_block import CycleContext
 from runtime.stats import RunningStats
 
@@ -121,6 +123,9 @@ class Task:
         """Called after the blocks, before the publish, with the cycle's time: a
         co-simulated plant finishing what its input hook started (not timed as exec)."""
         self.cycle_observers: list[Callable[[Task, float], None]] = []
+        self.forces: ForceTable | None = None
+        """The PLC's force table: forced inputs set after the latch, forced outputs
+        before the publish hooks and the publish (:mod:`runtime.forcing`)."""
         self._report = report
         self.ctx = CycleContext(0.0, config.interval_s, 0, report)
         self.exec_stats = RunningStats()
@@ -189,9 +194,14 @@ class Task:
         t0 = time.perf_counter()
         plant_s = 0.0
         latched = self._exchange(self._latch, now_s)
+        forces = self.forces
+        if forces is not None and forces.active:
+            forces.apply_after_latch(now_s)
         # After a failed block nothing is published: the devices keep the last good
         # outputs until the PLC's safe state, taken right after this cycle.
         if not (latched and logic) or self._call_blocks(now_s):
+            if forces is not None and forces.active:
+                forces.apply_before_publish(now_s)
             if self.publish_hooks:
                 plant_s = self._run_hooks(self.publish_hooks, "publish", now_s)
             self._exchange(self._publish, now_s)

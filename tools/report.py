@@ -42,6 +42,7 @@ def base_report(plc: Plc, duration_s: float, wall_s: float) -> dict[str, Any]:
         "tasks": tasks,
         "devices": status["devices"],
         "realtime": status["realtime"],
+        "forces": plc.forces.report(),
         **({"retain": status["retain"]} if "retain" in status else {}),
     }
 
@@ -59,6 +60,12 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
         e, la = t["exec_ms"], t["lateness_ms"]
         lines.append(f"{name:<12}{t['cycles']:>8}{_ms(e['p50']):>10}{_ms(e['p99']):>8}"
                      f"{_ms(e['max']):>8}{_ms(la['p99']):>10}{t['overruns']:>10}")
+    forces = report.get("forces", {})
+    if forces.get("events"):
+        active = [f["name"] for f in forces.get("active", [])]
+        lines.append(f"forces: {len(forces['events'])} force/release event(s); "
+                     + (f"still forced at the end: {', '.join(active)}" if active
+                        else "none active at the end"))
     for f in report["faults"][:10]:
         lines.append(f"fault: {f['source']}: {f['code']}: {f['message']} "
                      f"(t={f['time_s']:.3f} s, {f['severity']})")

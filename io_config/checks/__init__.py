@@ -8,6 +8,7 @@ along:
 - :mod:`~io_config.checks.tasks`: names, intervals on the base tick
 - :mod:`~io_config.checks.variables`: types, areas, addresses, values and ranges
 - :mod:`~io_config.checks.devices`: drivers, their settings and declared variables
+- :mod:`~io_config.checks.force_annotations`: ``force: allowed`` on a device's variables
 - :mod:`~io_config.checks.addresses`: address sizes and overlaps across all variables
 - :mod:`~io_config.checks.axes`: the PLCopen axes and the drives they move
 - :mod:`~io_config.checks.st_sources`: the Structured Text files and their compilation
@@ -27,6 +28,7 @@ from io_config.checks.axis_blocks import check_axis_blocks
 from io_config.checks.blocks import check_blocks
 from io_config.checks.context import CheckContext
 from io_config.checks.devices import check_devices
+from io_config.checks.force_annotations import check_force_annotations
 from io_config.checks.retain import check_retain
 from io_config.checks.st_sources import check_st_sources
 from io_config.checks.task_blocks import check_task_block_lists
@@ -49,6 +51,7 @@ def run_checks(ctx: CheckContext) -> None:
     check_tasks(ctx)
     check_variables(ctx)
     check_devices(ctx)
+    check_force_annotations(ctx)
     check_addresses(ctx)
     check_axes(ctx)
     check_blocks(ctx, check_st_sources(ctx))

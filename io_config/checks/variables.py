@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from io_config.checks.context import CheckContext
+from io_config.checks.force_annotations import is_force_annotation
 from io_config.diagnostics import KeyPath
 from io_config.project_schema import VARIABLE, default_of
 from io_config.value_checks import non_finite_issue, range_issue
@@ -37,7 +38,9 @@ def check_variables(ctx: CheckContext) -> None:
         if not ctx.name_ok("variable", name, path):
             continue
         if "type" not in spec:
-            continue  # reported by the schema pass
+            if not is_force_annotation(spec):
+                ctx.diag.add(path, "missing required key 'type'")
+            continue  # an annotation of a device's variable: check_force_annotations
         try:
             iec_type, shape = parse_type(str(spec.get("type", "")))
         except ValueError as err:
@@ -60,7 +63,8 @@ def check_variables(ctx: CheckContext) -> None:
                        writable=bool(spec.get("writable", default_of(VARIABLE, "writable"))),
                        description=spec.get("description", ""),
                        safe_value=values.get("safe_value"),
-                       retain=bool(spec.get("retain", default_of(VARIABLE, "retain"))))
+                       retain=bool(spec.get("retain", default_of(VARIABLE, "retain"))),
+                       force_allowed=spec.get("force") == "allowed")
         ctx.add_variable(var, path)
 
 

@@ -84,6 +84,9 @@ def declare_drive_variables(device: str, drive: str) -> list[Variable]:
             unit=spec.unit,
             writable=spec.writable,
             description=spec.description,
+            # The outputs become the drive's controlword and target: not forced
+            # without the project's 'force: allowed' (runtime.forcing).
+            drive_command=spec.area is Area.OUTPUT,
         ))
     return out
 
