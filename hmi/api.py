@@ -21,6 +21,15 @@ Routes:
     409 not allowed in the current state.
 ``POST /api/variables/NAME``
     ``{"value": V}``: 200, 400 bad value, 403 not writable, 404 unknown name.
+``GET /api/forces``
+    ``{"count": N, "forces": [{name, value, area, point, by, since}]}``.
+``POST /api/forces``
+    ``{"name": NAME, "value": V[, "user": WHO]}``: force any process-image variable;
+    200 ``{"ok": true, "force": {...}}``, 400 bad value, 403 a drive's command without
+    ``force: allowed``, 404 unknown name. Audited as ``hmi ADDRESS (WHO)``.
+``POST /api/forces/release``
+    ``{"name": NAME[, "user": WHO]}`` or ``{"all": true[, "user": WHO]}``: 200
+    ``{"ok": true, "released": [names]}``, 404 unknown name, 409 not forced.
 """
 
 from __future__ import annotations
@@ -38,7 +47,7 @@ from aiohttp import web
 from hmi.auth import AuthResult, check_bearer
 from hmi.json_codec import to_json
 from hmi.layout import HmiLayout
-from hmi.plc_view import OPERATOR_COMMANDS, PlcCommand, PlcView
+from hmi.plc_view import OPERATOR_COMMANDS, ForceControl, PlcCommand, PlcView
 from runtime.errors import BindingError, PlcError, StateError
 
 _log = logging.getLogger(__name__)
@@ -74,6 +83,9 @@ def quality_name(quality: int) -> str:
 
 MAX_FILTER_CHARS = 200
 """Longest ``filter`` accepted (a variable name is far shorter)."""
+
+MAX_USER_CHARS = 64
+"""Longest ``user`` a force request may name itself with (for the audit)."""
 
 
 @functools.lru_cache(maxsize=32)
@@ -176,6 +188,9 @@ class HmiApi:
         app.router.add_get("/api/layout", self.get_layout)
         app.router.add_post("/api/command", self.post_command)
         app.router.add_post("/api/variables/{name}", self.post_variable)
+        app.router.add_get("/api/forces", self.get_forces)
+        app.router.add_post("/api/forces", self.post_force)
+        app.router.add_post("/api/forces/release", self.post_release)
 
     @web.middleware
     async def _error_middleware(self, request: web.Request, handler: Handler) -> web.StreamResponse:
@@ -286,3 +301,86 @@ class HmiApi:
         except StateError as err:
             return error_response(409, f"write to {name!r} not allowed now: {err}")
         return json_response({"ok": True, "name": name, "value": value})
+
+    # -- forces -------------------------------------------------------------------------
+
+    def _forces(self) -> ForceControl | web.Response:
+        plc = self._plc
+        if not isinstance(plc, ForceControl):
+            return error_response(501, "this PLC does not support forcing")
+        return plc
+
+    async def get_forces(self, request: web.Request) -> web.Response:
+        """``GET /api/forces``."""
+        plc = self._forces()
+        if isinstance(plc, web.Response):
+            return plc
+        forces = plc.force_list()
+        return json_response({"count": len(forces), "forces": forces})
+
+    async def post_force(self, request: web.Request) -> web.Response:
+        """``POST /api/forces`` with ``{"name": NAME, "value": V[, "user": WHO]}``."""
+        plc = self._forces()
+        if isinstance(plc, web.Response):
+            return plc
+        body = await _read_json_object(request)
+        if isinstance(body, web.Response):
+            return body
+        name = body.get("name")
+        if not isinstance(name, str) or not name:
+            return error_response(400, "expected a JSON object with a 'name' and a 'value', "
+                                       "e.g. {\"name\": \"sensors.ok\", \"value\": true}")
+        value = body.get("value")
+        if value is None or isinstance(value, dict):
+            return error_response(400, f"expected a number, boolean, string or list as "
+                                       f"'value' to force {name!r}")
+        by = _who(request, body)
+        if isinstance(by, web.Response):
+            return by
+        try:
+            entry = plc.force(name, value, by)
+        except BindingError as err:
+            return error_response(404, f"unknown variable {name!r}: {err}")
+        except PermissionError as err:
+            return error_response(403, f"forcing {name!r} refused: {err}")
+        except (ValueError, TypeError, OverflowError, RecursionError) as err:
+            return error_response(400, f"value refused for {name!r}: {str(err)[:300]}")
+        return json_response({"ok": True, "force": entry})
+
+    async def post_release(self, request: web.Request) -> web.Response:
+        """``POST /api/forces/release`` with ``{"name": NAME}`` or ``{"all": true}``."""
+        plc = self._forces()
+        if isinstance(plc, web.Response):
+            return plc
+        body = await _read_json_object(request)
+        if isinstance(body, web.Response):
+            return body
+        by = _who(request, body)
+        if isinstance(by, web.Response):
+            return by
+        name = body.get("name")
+        if body.get("all") is True and name is None:
+            return json_response({"ok": True, "released": plc.release_all_forces(by)})
+        if not isinstance(name, str) or not name:
+            return error_response(400, "expected {\"name\": NAME} or {\"all\": true}")
+        try:
+            plc.release_force(name, by)
+        except BindingError as err:
+            return error_response(404, f"unknown variable {name!r}: {err}")
+        except KeyError as err:
+            return error_response(409, str(err.args[0] if err.args else f"{name} is not "
+                                                                          "forced"))
+        return json_response({"ok": True, "released": [name]})
+
+
+def _who(request: web.Request, body: dict[str, Any]) -> str | web.Response:
+    """``hmi ADDRESS`` or ``hmi ADDRESS (USER)`` for the audit, or a 400 answer."""
+    who = f"hmi {request.remote or 'unknown'}"
+    user = body.get("user")
+    if user is None:
+        return who
+    if (not isinstance(user, str) or not 0 < len(user) <= MAX_USER_CHARS
+            or not user.isprintable()):
+        return error_response(400, f"expected 'user' to be 1 to {MAX_USER_CHARS} printable "
+                                   f"characters, found {str(user)[:80]!r}")
+    return f"{who} ({user})"

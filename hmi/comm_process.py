@@ -7,9 +7,9 @@ starts the servers in a separate process instead; the PLC side keeps only:
 - a snapshot sink on the cycle thread: one serialization and one copy into shared
   memory per published snapshot, whatever the number of clients
   (:mod:`runtime.snapshot_channel`);
-- a request thread that answers ``status``, ``variable_info``, ``command`` and
-  ``write`` by calling the real PLC, whose checks decide and whose queues apply them
-  at the next cycle boundary (:mod:`hmi.comm_protocol`);
+- a request thread that answers ``status``, ``variable_info``, ``command``,
+  ``write`` and the force requests by calling the real PLC, whose checks decide and
+  whose queues apply them at the next cycle boundary (:mod:`hmi.comm_protocol`);
 - a monitor thread: a communication process that dies is reported as a WARNING fault
   and started again (same ports, same token); the machine keeps running.
 
@@ -41,8 +41,15 @@ from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 from typing import Any, Protocol
 
-from hmi.comm_protocol import MAX_REQUEST_BYTES, Op, ProtocolError, decode_request, encode_answer
-from hmi.plc_view import PlcView, Snapshot
+from hmi.comm_protocol import (
+    FORCE_OPS,
+    MAX_REQUEST_BYTES,
+    Op,
+    ProtocolError,
+    decode_request,
+    encode_answer,
+)
+from hmi.plc_view import ForceControl, PlcView, Snapshot
 from runtime.errors import AddressInUse, PlcError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
@@ -327,6 +334,8 @@ class CommProcessHost:
                 return encode_answer(request_id, plc.status())
             if op is Op.VARIABLE_INFO:
                 return encode_answer(request_id, plc.variable_info())
+            if op in FORCE_OPS:
+                return encode_answer(request_id, self._answer_force(op, name, value))
             assert name is not None  # decode_request checks it for these
             if op is Op.COMMAND:
                 plc.command(name)
@@ -340,3 +349,19 @@ class CommProcessHost:
                               | KeyError):
                 _log.exception("%s request failed", self.name)
             return encode_answer(request_id, error=err)
+
+    def _answer_force(self, op: Op, name: str | None, value: Any) -> Any:
+        """Forces: the list, or a force or release (``value`` checked by decode_request)."""
+        plc = self._plc
+        if not isinstance(plc, ForceControl):
+            raise PlcError("this PLC does not support forcing")
+        if op is Op.FORCES:
+            return plc.force_list()
+        by = str(value["by"])
+        if op is Op.RELEASE_ALL:
+            return plc.release_all_forces(by)
+        assert name is not None  # decode_request checks it for these
+        if op is Op.FORCE:
+            return plc.force(name, value["value"], by)
+        plc.release_force(name, by)
+        return None

@@ -6,8 +6,10 @@ Answers go back pickled: they come from the trusted PLC process.
 
 Request (JSON object)::
 
-    {"id": int, "op": "status" | "variable_info" | "command" | "write",
-     "name": str (command and write), "value": any JSON (write)}
+    {"id": int, "op": "status" | "variable_info" | "command" | "write" | "forces"
+                      | "force" | "release" | "release_all",
+     "name": str (command, write, force, release), "value": any JSON (write),
+     "value": {"value": any JSON, "by": str} (force), {"by": str} (release, release_all)}
 
 Answer (pickled tuple; ``id`` is the request's, so a late answer is recognised)::
 
@@ -35,6 +37,19 @@ class Op(Enum):
     VARIABLE_INFO = "variable_info"
     COMMAND = "command"
     WRITE = "write"
+    FORCES = "forces"
+    """The active forces."""
+    FORCE = "force"
+    RELEASE = "release"
+    RELEASE_ALL = "release_all"
+
+
+FORCE_OPS = frozenset({Op.FORCES, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL})
+"""The requests of the force table (:class:`hmi.plc_view.ForceControl`)."""
+NAMED_OPS = frozenset({Op.COMMAND, Op.WRITE, Op.FORCE, Op.RELEASE})
+"""The requests that need a string ``name``."""
+MAX_BY_CHARS = 200
+"""Longest "who" of a force request."""
 
 
 MAX_REQUEST_BYTES = 1024 * 1024
@@ -65,7 +80,7 @@ def encode_request(request_id: int, op: Op, name: str | None = None, value: Any 
     body: dict[str, Any] = {"id": request_id, "op": op.value}
     if name is not None:
         body["name"] = name
-    if op is Op.WRITE:
+    if op in (Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL):
         body["value"] = value
     return json.dumps(body, separators=(",", ":"), allow_nan=False).encode()
 
@@ -96,9 +111,28 @@ def decode_request(raw: bytes) -> tuple[int, Op, str | None, Any]:
     if not isinstance(request_id, int) or isinstance(request_id, bool):
         raise ProtocolError("request without an integer 'id'")
     name = body.get("name")
-    if op in (Op.COMMAND, Op.WRITE) and not isinstance(name, str):
+    if op in NAMED_OPS and not isinstance(name, str):
         raise ProtocolError(f"{op.value} needs a string 'name'")
-    return request_id, op, name, body.get("value")
+    value = body.get("value")
+    if op in (Op.FORCE, Op.RELEASE, Op.RELEASE_ALL):
+        if not isinstance(value, dict):
+            raise ProtocolError(f"{op.value} needs a 'value' object with 'by'")
+        by = value.get("by")
+        if not isinstance(by, str) or not by or len(by) > MAX_BY_CHARS:
+            raise ProtocolError(f"{op.value} needs a 'by' of 1 to {MAX_BY_CHARS} characters")
+        if op is Op.FORCE and "value" not in value:
+            raise ProtocolError("force needs a 'value'")
+    return request_id, op, name, value
+
+
+def force_request(value: Any, by: str) -> dict[str, Any]:
+    """The ``value`` of a force request."""
+    return {"value": value, "by": by}
+
+
+def release_request(by: str) -> dict[str, Any]:
+    """The ``value`` of a release or release_all request."""
+    return {"by": by}
 
 
 def encode_answer(request_id: int, result: Any = None, error: BaseException | None = None

@@ -1,10 +1,10 @@
 """A :class:`~hmi.plc_view.PlcView` in a communication process, backed by the PLC process.
 
 Snapshots come from shared memory (:class:`runtime.snapshot_channel.SnapshotReader`),
-written by the PLC's cycle thread; status, variable info, commands and writes are
-requests over a pipe to a small thread in the PLC process that calls the real
-``Plc`` (whose checks raise the same exceptions here). Any server written against
-``PlcView`` runs on this proxy unchanged.
+written by the PLC's cycle thread; status, variable info, commands, writes and forces
+(a :class:`~hmi.plc_view.ForceControl`) are requests over a pipe to a small thread in
+the PLC process that calls the real ``Plc`` (whose checks raise the same exceptions
+here). Any server written against ``PlcView`` runs on this proxy unchanged.
 """
 
 from __future__ import annotations
@@ -15,7 +15,14 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
-from hmi.comm_protocol import Op, answer_id, decode_answer, encode_request
+from hmi.comm_protocol import (
+    Op,
+    answer_id,
+    decode_answer,
+    encode_request,
+    force_request,
+    release_request,
+)
 from hmi.plc_view import Snapshot
 from runtime.errors import PlcError
 from runtime.snapshot_channel import SnapshotReader
@@ -92,6 +99,30 @@ class PlcViewProxy:
     def write_variable(self, name: str, value: Any) -> None:
         """Check and queue a write in the PLC; raises what ``Plc.write_variable`` raises."""
         self._request(Op.WRITE, name, value)
+
+    def force_list(self) -> list[dict[str, Any]]:
+        """The PLC's active forces."""
+        result = self._request(Op.FORCES)
+        if not isinstance(result, list):
+            raise PlcError(f"forces answer is not a list: {type(result).__name__}")
+        return result
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        """Force a variable in the PLC; raises what ``Plc.force`` raises."""
+        result = self._request(Op.FORCE, name, force_request(value, by))
+        self._status = None
+        return dict(result)
+
+    def release_force(self, name: str, by: str) -> None:
+        """Release a forced variable in the PLC; raises what ``Plc.release_force`` raises."""
+        self._request(Op.RELEASE, name, release_request(by))
+        self._status = None
+
+    def release_all_forces(self, by: str) -> list[str]:
+        """Release every forced variable in the PLC; returns their names."""
+        result = self._request(Op.RELEASE_ALL, None, release_request(by))
+        self._status = None
+        return list(result)
 
     def close(self) -> None:
         """Release the snapshot block and the pipe (idempotent)."""

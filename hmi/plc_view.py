@@ -11,7 +11,8 @@ from typing import Any, Protocol, runtime_checkable
 
 from runtime.plc_state import OPERATOR_COMMANDS, PlcCommand
 
-__all__ = ["OPERATOR_COMMANDS", "PlcCommand", "PlcView", "Snapshot", "SnapshotValue"]
+__all__ = ["OPERATOR_COMMANDS", "ForceControl", "PlcCommand", "PlcView", "Snapshot",
+           "SnapshotValue"]
 
 SnapshotValue = tuple[Any, int, float]
 """One variable in a snapshot: (value, quality 0/1/2 = GOOD/STALE/BAD, timestamp_s).
@@ -80,4 +81,44 @@ class PlcView(Protocol):
         PermissionError
             The variable is not writable from the HMI.
         """
+        ...
+
+
+@runtime_checkable
+class ForceControl(Protocol):
+    """The force table of a PLC (``runtime.plc.Plc``, its proxy); every method is called
+    off the cycle thread and takes effect at the next cycle boundary."""
+
+    def force_list(self) -> list[dict[str, Any]]:
+        """The active forces: ``[{"name", "value", "area", "point", "by", "since"}]``."""
+        ...
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        """Force a process-image variable; ``by`` names who asks (audited).
+
+        Raises
+        ------
+        runtime.errors.BindingError
+            Unknown variable.
+        PermissionError
+            A drive's command variable the project does not declare ``force: allowed``.
+        ValueError
+            Wrong type or outside the declared limits (the message names the variable).
+        """
+        ...
+
+    def release_force(self, name: str, by: str) -> None:
+        """Release one forced variable.
+
+        Raises
+        ------
+        runtime.errors.BindingError
+            Unknown variable.
+        KeyError
+            Not forced.
+        """
+        ...
+
+    def release_all_forces(self, by: str) -> list[str]:
+        """Release every forced variable; returns their names."""
         ...

@@ -1,5 +1,5 @@
 """The ``plc`` command line: validate, run, check-cycle, estimate, sim, bench, baseline,
-calibrate, retain, st, opcua-user."""
+calibrate, retain, st, opcua-user, force."""
 
 from __future__ import annotations
 
@@ -149,6 +149,18 @@ def _parser() -> argparse.ArgumentParser:
     stv = stsub.add_parser("survey", help="share of an ST library's POUs that compile")
     stv.add_argument("root", metavar="DIR", help="folder of .st or TwinCAT .TcPOU files")
     stv.add_argument("--json", metavar="FILE", help="write the result as JSON")
+
+    fo = sub.add_parser("force", help="force, release or list forced variables of a "
+                                      "running PLC (through its HMI)")
+    fo.add_argument("name", nargs="?", metavar="NAME", help="process-image variable")
+    fo.add_argument("value", nargs="?", metavar="VALUE",
+                    help="1.5, 42, true, [1, 2, 3] or text (checked as a write)")
+    fo.add_argument("--release", metavar="NAME", help="release one forced variable")
+    fo.add_argument("--release-all", action="store_true", help="release every force")
+    fo.add_argument("--list", action="store_true", help="list the active forces")
+    fo.add_argument("--url", metavar="URL",
+                    help="the running PLC's HMI (default http://127.0.0.1:8080/)")
+    fo.add_argument("--token", help="the HMI's write token (else $PLC_HMI_TOKEN)")
 
     bl = sub.add_parser("baseline", help="capture the Hall baseline without the magnet")
     add_config(bl)
@@ -312,6 +324,18 @@ def _st(args: argparse.Namespace) -> int:
     return st_show(args) if args.st_command == "show" else st_check(args)
 
 
+def _force(args: argparse.Namespace) -> int:
+    from tools.force_command import ForceCommandError, force_command, options_from
+
+    try:
+        options = options_from(args.name, args.value, args.release, args.release_all,
+                               args.list, args.url, args.token)
+    except ForceCommandError as err:
+        print(str(err), file=sys.stderr)
+        return err.code
+    return force_command(options)
+
+
 def _baseline(args: argparse.Namespace) -> int:
     from tools.baseline_command import capture_baseline
 
@@ -340,7 +364,7 @@ _HANDLERS: dict[str, Any] = {
     "validate": _validate, "run": _run, "check-cycle": _check_cycle,
     "check-determinism": _check_determinism, "estimate": _estimate, "sim": _sim,
     "bench": _bench, "baseline": _baseline, "calibrate": _calibrate, "retain": _retain,
-    "st": _st, "opcua-user": _opcua_user,
+    "st": _st, "opcua-user": _opcua_user, "force": _force,
 }
 
 

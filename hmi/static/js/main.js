@@ -7,6 +7,7 @@ import { TrackingView } from "./tracking.js";
 import { SensorsView } from "./sensors.js";
 import { TrendsView } from "./trends.js";
 import { VariablesView } from "./variables.js";
+import { ForcesView } from "./forces.js";
 
 const store = { values: new Map(), status: null, timeS: 0, cycle: 0, messages: 0 };
 // Exposed for tests and for debugging from the console.
@@ -55,6 +56,7 @@ async function main() {
   else document.getElementById("trends").classList.add("unconfigured");
   const table = new VariablesView(info);
   table.update(store.values);
+  const forces = new ForcesView(info, table, controls);
 
   let dirty = true;
   const frame = () => {
@@ -80,6 +82,7 @@ async function main() {
     controls.update(store.values);
     for (const v of views) v.update(store.values, msg.time_s);
     table.update(msg.full ? store.values : fresh);
+    forces.update(msg.status, store.values);
     dirty = true;
   }, (live) => {
     setText(conn, live ? "live" : "offline");

@@ -52,6 +52,17 @@ export class VariablesView {
     this.applyFilter();
   }
 
+  // Rows of forced variables carry the class "forced" (and data-forced) until released.
+  markForced(names) {
+    for (const [name, r] of this.rows) {
+      const forced = names.has(name);
+      if (r.tr.classList.contains("forced") !== forced) {
+        r.tr.classList.toggle("forced", forced);
+        if (forced) r.tr.dataset.forced = "true"; else delete r.tr.dataset.forced;
+      }
+    }
+  }
+
   applyFilter() {
     const pattern = this.filter.value.trim();
     let shown = 0;
