@@ -7,8 +7,8 @@ the points of the cycle where that matters (README, "Changing a running machine"
   reads the forced value;
 - an **output** is forced right before the devices' publish (and the publish hooks of
   a co-simulated plant), so the device gets the forced value; in ERROR, the safe state
-  after a fault, the outputs keep their safe values and output forces wait
-  (``suspended``);
+  after a fault, and in the PLC's stop sequence the outputs keep their safe values and
+  output forces wait (``suspended``);
 - a **memory** variable is forced at both points.
 
 At each cycle boundary, before the operator's writes, the table puts back the value

@@ -154,6 +154,8 @@ class Plc:
             c.block.name: c.block for t in tasks for c in t.calls
         }
         self._safe_outputs: list[tuple[Variable, Any]] = []
+        self._stopping = False
+        """In :meth:`shut_down`: output forces wait, the devices get safe values."""
         self.forces = ForceTable(image)
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
         for task in tasks:
@@ -515,7 +517,8 @@ class Plc:
         due = self.scheduler.due(tick)
         for task in due:
             logic = self.state is PlcState.RUN
-            forces.outputs_enabled = self.state is not PlcState.ERROR
+            # The safe state and the stop sequence are not forced: outputs safe.
+            forces.outputs_enabled = self.state is not PlcState.ERROR and not self._stopping
             if not logic:
                 for v, safe in self._safe_outputs:
                     v.set(safe, timestamp_s=self.time_s)
@@ -546,9 +549,11 @@ class Plc:
         observers = [t.cycle_observers for t in self.tasks]
         for t in self.tasks:
             t.cycle_observers = []
+        self._stopping = True
         try:
             self.run(timeout_s, until=lambda: all(d.safe_state_reached() for d in self.drivers))
         finally:
+            self._stopping = False
             for t, kept in zip(self.tasks, observers, strict=True):
                 t.cycle_observers = kept
         return ShutdownReport(sum(t.cycles for t in self.tasks) - cycles0,

@@ -210,6 +210,17 @@ def test_output_forces_wait_in_error_and_the_safe_value_wins() -> None:
     assert device.published[-1] == 42.0  # STOP: forced outputs apply again
 
 
+def test_the_stop_sequence_publishes_safe_outputs_not_forced_ones() -> None:
+    plc, device, _ = make_plc()
+    plc.force("actuator", 42.0, "test")
+    cycles(plc)
+    assert device.published[-1] == 42.0
+    report = plc.shut_down()
+    assert report.cycles >= 1 and device.published[-1] == -1.0
+    assert plc.force_list()[0]["name"] == "actuator"  # still listed: the run just ends
+    plc.close()
+
+
 def test_forced_memory_and_array_and_writes_under_a_force() -> None:
     plc, _, _ = make_plc()
     plc.force("flags", [True, False, True], "test")

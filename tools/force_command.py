@@ -139,8 +139,8 @@ def _run(options: ForceOptions) -> list[str]:
         forces = api.call("GET", "api/forces")["forces"]
         if not forces:
             return ["no variables forced"]
-        return [f"{f['name']} = {_shown(f['value'])} ({_area(f['area'])}, forced by "
-                f"{f['by']} at {f['since']})" for f in forces]
+        return [f"{f['name']} = {_shown(f['value'])} ({_AREA_WORDS.get(f['area'], f['area'])}"
+                f", forced by {f['by']} since {f['since']})" for f in forces]
     user = who()
     if options.verb is ForceVerb.RELEASE_ALL:
         released = api.call("POST", "api/forces/release", {"all": True, "user": user},
@@ -160,6 +160,9 @@ def _run(options: ForceOptions) -> list[str]:
 
 def _shown(value: Any) -> str:
     return json.dumps(value) if not isinstance(value, str) else repr(value)
+
+
+_AREA_WORDS = {"I": "input", "Q": "output", "M": "memory"}
 
 
 def _area(area: str) -> str:
