@@ -342,3 +342,27 @@ def test_force_value_and_missing_type_are_reported(tmp_path: Path) -> None:
 def test_force_allowed_on_a_declared_variable(tmp_path: Path) -> None:
     project = load_project(_project(tmp_path, "  extra: {type: BOOL, force: allowed}\n"))
     assert project.variables["extra"].force_allowed
+
+
+def test_two_tasks_see_the_force_and_the_release_alike() -> None:
+    """An input latched by one task's device and read by the other task's block."""
+    image = ProcessImage()
+    sensor = image.add(Variable("sensor", Area.INPUT, IecType.LREAL))
+    image.add(Variable("actuator", Area.OUTPUT, IecType.LREAL))
+    out2 = image.add(Variable("out2", Area.MEMORY, IecType.LREAL))
+    sink = FaultSink()
+    device = Device(image, sink, every_cycle=False)
+    device.reading = 2.0
+    fast = Task(TaskConfig("fast", CYCLE_S, priority=1), [device], [], sink.report)
+    reader = Doubler("reader")
+    slow = Task(TaskConfig("slow", 2 * CYCLE_S, priority=2), [],
+                [BlockCall(reader, [PortBinding("x", (sensor,))],
+                           [PortBinding("y", (out2,))])], sink.report)
+    plc = Plc(image, [fast, slow], [device], clock=VirtualClock(), faults=sink)
+    plc.run(2 * CYCLE_S)
+    plc.force("sensor", 8.0, "t")
+    plc.run(4 * CYCLE_S)
+    assert reader.seen[-2:] == [8.0, 8.0]
+    plc.release_force("sensor", "t")
+    plc.run(2 * CYCLE_S)
+    assert reader.seen[-1] == 2.0 and image["sensor"].value == 2.0
