@@ -60,6 +60,7 @@ class FakeView:
         self.applied: list[tuple[str, Any]] = []
         self.commands: list[str] = []
         self.refuse_commands = False
+        self.forced: list[str] = []
         self._snapshot: Snapshot = (self.time_s, self.cycle, dict(self.values))
 
     def _declare(self, name: str, iec: str, shape: list[int], value: Any, *, unit: str = "",
@@ -83,6 +84,8 @@ class FakeView:
                                    "lateness_ms": stats}},
                 "devices": {"adc": {"kind": "modbus_ai", "quality": "GOOD",
                                     "stats": {"reads": 7, "timeouts": 1}}},
+                "forces": {"count": len(self.forced), "names": list(self.forced),
+                           "suspended": []},
             }
 
     def snapshot(self) -> Snapshot:

@@ -319,6 +319,63 @@ def test_refused_writes_have_their_status_codes(server: OpcUaServer, view: FakeV
     asyncio.run(go())
 
 
+def test_anonymous_batch_write_gets_one_status_per_item(server: OpcUaServer,
+                                                        view: FakeView) -> None:
+    """Part 4's Write: each WriteValue its own StatusCode, not a service fault."""
+    async def go() -> None:
+        idx = server.namespace_index
+        async with _client(server) as anonymous:
+            nodes = [_node(anonymous, idx, n) for n in
+                     ("tracker.deadband_mm", "tracker.gain", "pose.x_mm")]
+            nodes.append(anonymous.get_node(ua.NodeId(ua.ObjectIds.Server_ServerStatus_State)))
+            values = [ua.Variant(5.0, ua.VariantType.Double),
+                      ua.Variant(7, ua.VariantType.Int16),
+                      ua.Variant(1.0, ua.VariantType.Double),
+                      ua.Variant(0, ua.VariantType.Int32)]
+            results = await anonymous.write_values(nodes, values,
+                                                   raise_on_partial_error=False)
+            assert [r.value for r in results] == [ST.BadUserAccessDenied] * 4
+        async with _client(server, USER, PASSWORD) as client:
+            nodes = [_node(client, idx, n) for n in ("tracker.deadband_mm", "pose.x_mm")]
+            results = await client.write_values(
+                nodes, [ua.Variant(5.0, ua.VariantType.Double),
+                        ua.Variant(1.0, ua.VariantType.Double)],
+                raise_on_partial_error=False)
+            assert [r.value for r in results] == [ST.Good, ST.BadNotWritable]
+        assert view.pending == [("tracker.deadband_mm", 5.0)]
+
+    asyncio.run(go())
+
+
+def test_forced_values_carry_good_local_override(server: OpcUaServer, view: FakeView) -> None:
+    async def go() -> None:
+        idx = server.namespace_index
+        async with _client(server) as client:
+            x = _node(client, idx, "pose.x_mm")
+            count = _node(client, idx, "Diagnostics/ForcedCount")
+            view.forced = ["pose.x_mm"]
+
+            async def forced() -> bool:
+                view.advance()
+                dv = await x.read_data_value(raise_on_bad_status=False)
+                return bool(dv.StatusCode.value == ST.GoodLocalOverride
+                            and await count.read_value() == 1)
+
+            await _eventually("GoodLocalOverride on the forced variable", forced)
+            other = await _node(client, idx, "tracker.gain").read_data_value()
+            assert other.StatusCode.value == ST.Good
+            view.forced = []
+
+            async def released() -> bool:
+                view.advance()
+                dv = await x.read_data_value(raise_on_bad_status=False)
+                return bool(dv.StatusCode.value == ST.Good and await count.read_value() == 0)
+
+            await _eventually("Good again after the release", released)
+
+    asyncio.run(go())
+
+
 def test_wrong_password_or_unknown_user_is_refused(server: OpcUaServer) -> None:
     async def go() -> None:
         for user, password in ((USER, "wrong"), ("nobody", PASSWORD)):

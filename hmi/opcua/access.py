@@ -1,5 +1,7 @@
 """Who may do what: anonymous sessions browse, read and subscribe; users write and command.
 
+A forced variable's value carries ``GoodLocalOverride`` (see :mod:`hmi.opcua.server`).
+
 Writes to the PLC's nodes never touch the address space: they are checked and queued by
 ``PlcView.write_variable`` (applied at the next cycle boundary) and the new value comes
 back with the next snapshot, as for the HMI. The refusals map to OPC UA status codes.
@@ -67,14 +69,20 @@ ANONYMOUS_METHODS = frozenset({
 
 
 class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
-    """Anonymous: every user service but Write, and Call of reading methods only;
-    users: every user service."""
+    """Anonymous: every user service, Call of reading methods only; users: every user
+    service.
+
+    An anonymous Write passes this check so that each of its WriteValues gets its own
+    StatusCode (``BadUserAccessDenied``, from :class:`PlcAttributeService`), as OPC UA
+    Part 4 lists them for the Write service: a SCADA's batch write gets one result per
+    item instead of a service fault (on which node-opcua's client throws).
+    """
 
     def __init__(self) -> None:
         users = {ua.NodeId(t) for t in USER_TYPES}
         self._allowed = {
             UserRole.User: users,
-            UserRole.Anonymous: users - {_WRITE_REQUEST, _CALL_REQUEST},
+            UserRole.Anonymous: users - {_CALL_REQUEST},
             UserRole.Admin: users,
         }
 
@@ -137,7 +145,11 @@ class PlcAttributeService(AttributeService):  # type: ignore[misc]
     async def write(
         self, params: ua.WriteParameters, user: User = User(role=UserRole.Admin)  # noqa: B008
     ) -> list[ua.StatusCode]:
-        """One status per item, in order (the signature is asyncua's)."""
+        """One status per item, in order (the signature is asyncua's); an anonymous
+        session's items are each ``BadUserAccessDenied``, whatever node they name."""
+        if user.role is UserRole.Anonymous:  # (Admin: the server's own session)
+            return [ua.StatusCode(ua.StatusCodes.BadUserAccessDenied)
+                    for _ in params.NodesToWrite]
         results: list[ua.StatusCode] = []
         for item in params.NodesToWrite:
             if item.NodeId.NamespaceIndex == self._nodes.namespace_index:

@@ -231,6 +231,8 @@ def _diagnostics(
     add("Cycles", d.UInt64, ("cycles",), diag, "cycles of the first task")
     add("ActiveFaults", d.UInt32, ("faults", ACTIVE_FAULTS), diag,
         "faults not yet acknowledged")
+    add("ForcedCount", d.UInt32, ("forces", "count"), diag,
+        "variables forced now (their values: GoodLocalOverride)")
     tasks = b.folder("Diagnostics/Tasks", diag)
     for tname in status.get("tasks", {}):
         tfolder = b.folder(f"Diagnostics/Tasks/{tname}", tasks)

@@ -3,7 +3,9 @@
 Like the HMI it only reads the PLC's snapshots and status and queues commands and
 writes through :class:`~hmi.plc_view.PlcView`; it never runs on, nor waits for, the
 cycle thread. Values are copied from the snapshots every ``update_interval_s``;
-subscriptions see them at their own rate, never faster than that.
+subscriptions see them at their own rate, never faster than that. A forced variable's
+value goes out with the StatusCode ``GoodLocalOverride`` (from the status's forced
+names, every ``diagnostics_interval_s``); ``Diagnostics/ForcedCount`` counts them.
 
 Example
 -------
@@ -59,6 +61,9 @@ METHODS: dict[str, PlcCommand] = {
 FAULT_SEVERITY: dict[str, int] = {"ERROR": 800, "WARNING": 500, "INFO": 200}
 """UA event severity (1..1000) of the PLC's fault severities."""
 
+_FORCED = ua.StatusCode(ua.StatusCodes.GoodLocalOverride)
+"""Status of a forced variable's value (Part 4: "the value has been overridden")."""
+
 _BAD_TYPE = ua.StatusCode(ua.StatusCodes.BadTypeMismatch)
 """Status of a snapshot value that does not fit its declared type or shape."""
 
@@ -92,8 +97,10 @@ class OpcUaServer(LoopThreadServer):
         self._updater: asyncio.Task[None] | None = None
         self._fault_event: Any = None
         self._alarms = FaultAlarms(view)
-        self._published: dict[ua.NodeId, tuple[Any, int]] = {}
+        self._published: dict[ua.NodeId, tuple[Any, ...]] = {}
         self._seen_faults: set[tuple[Any, ...]] = set()
+        self._forced: frozenset[str] = frozenset()
+        """The names forced at the last status (their values go out GoodLocalOverride)."""
         self.updates = 0
         """Snapshots copied into the address space so far (for tests and benchmarks)."""
 
@@ -167,6 +174,7 @@ class OpcUaServer(LoopThreadServer):
         await self._alarms.setup(server, nodes)
         # Faults raised before the server started are history, not news.
         self._seen_faults = {_fault_key(f) for f in status.get("faults", [])}
+        self._forced = _forced_names(status)
         await self._copy_snapshot()
         await self._copy_status(status)
         await server.start()
@@ -266,7 +274,8 @@ class OpcUaServer(LoopThreadServer):
             node = self._nodes.variables.get(name)
             if node is None:
                 continue
-            key = (value, quality)
+            forced = name in self._forced
+            key = (value, quality, forced)
             if published.get(node.nodeid) == key:
                 continue
             published[node.nodeid] = key
@@ -275,7 +284,7 @@ class OpcUaServer(LoopThreadServer):
             source_ts = datetime.fromtimestamp(now - max(0.0, time_s - stamp), UTC)
             try:
                 variant = to_variant(value, node.vtype, node.is_array)
-                status = QUALITY_TO_STATUS[quality]
+                status = _FORCED if forced else QUALITY_TO_STATUS[quality]
             except (TypeError, ValueError, IndexError):  # not what variable_info declared
                 variant, status = ua.Variant(), _BAD_TYPE
             dv = ua.DataValue(variant, StatusCode=status, SourceTimestamp=source_ts,
@@ -286,6 +295,7 @@ class OpcUaServer(LoopThreadServer):
     async def _copy_status(self, status: dict[str, Any]) -> None:
         assert self._server is not None and self._nodes is not None
         now = datetime.now(UTC)
+        self._forced = _forced_names(status)
         write = self._server.iserver.aspace.write_attribute_value
         for diag in self._nodes.diagnostics:
             try:
@@ -320,6 +330,13 @@ class OpcUaServer(LoopThreadServer):
             event.Severity = FAULT_SEVERITY.get(str(fault.get("severity")), 500)
             await generator.trigger(
                 message=f"{event.FaultSource} {event.FaultCode}: {fault.get('message', '')}")
+
+
+def _forced_names(status: dict[str, Any]) -> frozenset[str]:
+    """The forced variables a status names (none for a PLC without forcing)."""
+    forces = status.get("forces")
+    names = forces.get("names", []) if isinstance(forces, dict) else []
+    return frozenset(str(n) for n in names)
 
 
 def _fault_key(fault: dict[str, Any]) -> tuple[Any, ...]:
