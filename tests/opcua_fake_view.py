@@ -61,6 +61,7 @@ class FakeView:
         self.commands: list[str] = []
         self.refuse_commands = False
         self.forced: list[str] = []
+        self.force_calls: list[tuple[str, Any, str]] = []
         self._snapshot: Snapshot = (self.time_s, self.cycle, dict(self.values))
 
     def _declare(self, name: str, iec: str, shape: list[int], value: Any, *, unit: str = "",
@@ -119,6 +120,43 @@ class FakeView:
                 raise OutOfRangeError(f"expected <= {meta['max']}, found {checked}")
         with self._lock:
             self.pending.append((name, checked))
+
+    # -- forcing (a ForceControl): checked as writes, but on any variable --------------
+
+    def force_list(self) -> list[dict[str, Any]]:
+        with self._lock:
+            return [{"name": n, "by": by} for n, _, by in self.force_calls
+                    if n in self.forced]
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        meta = self.info.get(name)
+        if meta is None:
+            raise BindingError(f"unknown variable {name!r}")
+        if name == "io.dint_v":
+            raise PermissionError(f"{name} commands a drive: declare 'force: allowed'")
+        checked = IecType(meta["type"]).coerce(value)
+        if not isinstance(checked, str) and meta["max"] is not None and checked > meta["max"]:
+            raise OutOfRangeError(f"cannot force {name}: expected <= {meta['max']}")
+        with self._lock:
+            self.force_calls.append((name, checked, by))
+            if name not in self.forced:
+                self.forced.append(name)
+        return {"name": name, "value": checked, "by": by}
+
+    def release_force(self, name: str, by: str) -> None:
+        if name not in self.info:
+            raise BindingError(f"unknown variable {name!r}")
+        with self._lock:
+            if name not in self.forced:
+                raise KeyError(f"{name} is not forced")
+            self.forced.remove(name)
+            self.force_calls.append((name, None, by))
+
+    def release_all_forces(self, by: str) -> list[str]:
+        with self._lock:
+            names, self.forced = list(self.forced), []
+            self.force_calls.append(("*", None, by))
+        return names
 
     # -- the test's side ---------------------------------------------------------------
 

@@ -179,6 +179,44 @@ def test_parameter_writes_reach_the_plc(rig: Rig) -> None:
     asyncio.run(go())
 
 
+def test_force_and_release_over_opcua_on_the_real_plc(rig: Rig) -> None:
+    async def go() -> None:
+        d = ua.VariantType
+        async with _client(rig, USER) as client:
+            idx = await client.get_namespace_index(URI)
+            plc = await client.nodes.objects.get_child([f"{idx}:capsule-tracking"])
+            reset = client.get_node(ua.NodeId("cmd.reset_track", idx))
+            count = client.get_node(ua.NodeId("Diagnostics/ForcedCount", idx))
+            await plc.call_method(f"{idx}:Force", ua.Variant("cmd.reset_track", d.String),
+                                  ua.Variant(True, d.Boolean))
+            assert rig.plc.force_list()[0]["by"] == f"opcua {USER}"
+
+            async def forced() -> bool:
+                dv = await reset.read_data_value(raise_on_bad_status=False)
+                return bool(dv.Value.Value is True
+                            and dv.StatusCode.value == ST.GoodLocalOverride
+                            and await count.read_value() == 1)
+
+            await _eventually("the forced value, GoodLocalOverride", forced)
+            with pytest.raises(UaStatusCodeError) as err:
+                await plc.call_method(f"{idx}:Force",
+                                      ua.Variant("drives.winch1.target_position", d.String),
+                                      ua.Variant(0, d.Int32))
+            assert err.value.code == ST.BadUserAccessDenied
+            await plc.call_method(f"{idx}:Release", ua.Variant("cmd.reset_track", d.String))
+
+            async def released() -> bool:
+                dv = await reset.read_data_value(raise_on_bad_status=False)
+                return bool(dv.StatusCode.value == ST.Good and await count.read_value() == 0)
+
+            await _eventually("Good again after the release", released)
+        events = rig.plc.forces.events()
+        assert [(e.action.value, e.by) for e in events[-2:]] == [
+            ("force", f"opcua {USER}"), ("release", f"opcua {USER}")]
+
+    asyncio.run(go())
+
+
 def test_stop_and_start_methods(rig: Rig) -> None:
     async def go() -> None:
         async with _client(rig, USER) as client:

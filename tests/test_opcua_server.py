@@ -376,6 +376,48 @@ def test_forced_values_carry_good_local_override(server: OpcUaServer, view: Fake
     asyncio.run(go())
 
 
+def test_force_methods(server: OpcUaServer, view: FakeView) -> None:
+    async def go() -> None:
+        idx = server.namespace_index
+        d = ua.VariantType
+
+        async def status(plc: Any, method: str, *args: ua.Variant) -> int:
+            try:
+                await plc.call_method(f"{idx}:{method}", *args)
+            except UaStatusCodeError as err:
+                return int(err.code)
+            return int(ST.Good)
+
+        async with _client(server, USER, PASSWORD) as client:
+            plc = await client.nodes.objects.get_child([f"{idx}:{PROJECT}"])
+            name = ua.Variant("pose.x_mm", d.String)
+            assert await status(plc, "Force", name, ua.Variant(1.5, d.Double)) == ST.Good
+            assert view.force_calls == [("pose.x_mm", 1.5, f"opcua {USER}")]
+            cases = [
+                (("no.such", ua.Variant(1.0, d.Double)), ST.BadInvalidArgument),
+                (("io.bool_in", ua.Variant(5, d.Int32)), ST.BadTypeMismatch),
+                (("pose.x_mm", ua.Variant(1e6, d.Double)), ST.BadOutOfRange),
+                (("io.dint_v", ua.Variant(1, d.Int32)), ST.BadUserAccessDenied),
+            ]
+            for (target, value), want in cases:
+                got = await status(plc, "Force", ua.Variant(target, d.String), value)
+                assert got == want, f"{target}: {ua.StatusCode(got).name}"
+            assert await status(plc, "Release", name) == ST.Good
+            assert await status(plc, "Release", name) == ST.BadInvalidState
+            assert await status(plc, "Force", name, ua.Variant(2.0, d.Double)) == ST.Good
+            assert await plc.call_method(f"{idx}:ReleaseAll") == ["pose.x_mm"]
+            assert view.forced == []
+        calls = len(view.force_calls)
+        async with _client(server) as anonymous:
+            plc = await anonymous.nodes.objects.get_child([f"{idx}:{PROJECT}"])
+            assert await status(plc, "Force", name, ua.Variant(1.0, d.Double)) \
+                == ST.BadUserAccessDenied
+            assert await status(plc, "ReleaseAll") == ST.BadUserAccessDenied
+        assert len(view.force_calls) == calls
+
+    asyncio.run(go())
+
+
 def test_wrong_password_or_unknown_user_is_refused(server: OpcUaServer) -> None:
     async def go() -> None:
         for user, password in ((USER, "wrong"), ("nobody", PASSWORD)):

@@ -9,6 +9,7 @@ back with the next snapshot, as for the HMI. The refusals map to OPC UA status c
 
 from __future__ import annotations
 
+import contextvars
 import logging
 from typing import Any
 
@@ -87,7 +88,13 @@ class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
         }
 
     def check_validity(self, user: User, action_type_id: ua.NodeId, body: Any) -> bool:
-        """Whether ``user`` may send this request (``body``: its undecoded Buffer)."""
+        """Whether ``user`` may send this request (``body``: its undecoded Buffer).
+
+        For a Call, also records the caller in :data:`CALLER` (asyncua does not hand
+        the session's user to a method; this check runs in the task that then calls it).
+        """
+        if action_type_id == _CALL_REQUEST:
+            CALLER.set(user)
         if action_type_id in self._allowed.get(user.role, set()):
             return True
         if user.role is UserRole.Anonymous and action_type_id == _CALL_REQUEST:
@@ -95,6 +102,11 @@ class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
             params = struct_from_binary(ua.CallParameters, body.copy())
             return all(m.MethodId in ANONYMOUS_METHODS for m in params.MethodsToCall)
         return False
+
+
+CALLER: contextvars.ContextVar[User | None] = contextvars.ContextVar("opcua_caller",
+                                                                   default=None)
+"""The user of the Call request being served (set by :class:`PlcPermissions`)."""
 
 
 def is_authenticated(user: User | None) -> bool:
