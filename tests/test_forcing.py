@@ -23,7 +23,7 @@ from runtime.iec_types import IecType
 from runtime.plc import Plc, PlcState
 from runtime.process_image import ProcessImage, Quality, Variable
 from runtime.task import Task, TaskConfig
-from tools.report import base_report, summary_lines
+from tools.run.report import base_report, summary_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 CYCLE_S = 0.010

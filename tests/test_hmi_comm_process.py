@@ -23,7 +23,7 @@ from typing import Any
 import pytest
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost, ServerSpec
+from hmi.comm_process import CommProcessHost
 from hmi.comm_protocol import (
     Op,
     ProtocolError,
@@ -35,9 +35,10 @@ from hmi.comm_protocol import (
 )
 from hmi.plc_proxy import PlcViewProxy
 from hmi.plc_view import PlcView
+from hmi.server_spec import ServerSpec
 from runtime.errors import BindingError, PlcError, StateError
 from runtime.snapshot_channel import HEADER_BYTES, SnapshotReader, SnapshotWriter
-from tools.demo_plc import DEMO_LAYOUT, DemoPlc
+from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "comm-process-token"
 WAIT_S = 20.0

@@ -25,10 +25,10 @@ from waiting import wait_for
 from hmi.comm_process import CommProcessHost, ServerSpec
 from hmi.plc_view import ForceControl
 from runtime.plc import Plc, PlcState
-from tools.chromium import CHROMIUM, launch_chromium
 from tools.cli import main
-from tools.force_command import parse_value
-from tools.project_loading import load
+from tools.commands.force import parse_value
+from tools.compliance.chromium import CHROMIUM, launch_chromium
+from tools.run.project_loading import load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ROOT / "io_config" / "capsule_tracking.yaml"
