@@ -21,7 +21,8 @@ Forces are checked like operator writes (type, ``min``/``max``), refused on the
 variables that command a CiA 402 drive (controlword, target) unless the project
 declares ``force: allowed`` on them, and audited: every force and release is one
 :class:`ForceEvent` (who, when, what), logged and kept for the report. The table
-lives in memory only: a restart begins without forces.
+lives in memory only: a restart begins without forces, and the retained values are
+captured without them.
 
 Threads: :meth:`ForceTable.force` and :meth:`ForceTable.release` are called from any
 thread (HMI, CLI through the HMI); they check, record and publish a new immutable
@@ -169,7 +170,8 @@ class _Slot:
     """Cycle-thread state of one forced variable: its forced value and the value the
     device or program gave it last (put back at each cycle start)."""
 
-    __slots__ = ("force", "forced", "has_kept", "kept", "kept_quality", "kept_time_s", "var")
+    __slots__ = ("applied_s", "force", "forced", "has_kept", "kept", "kept_quality",
+                 "kept_time_s", "var")
 
     def __init__(self, var: Variable, force: Force, forced: Value) -> None:
         self.var = var
@@ -179,6 +181,7 @@ class _Slot:
         self.kept: Any = np.array(var.value, copy=True) if var.shape else var.value
         self.kept_quality = var.quality
         self.kept_time_s = var.timestamp_s
+        self.applied_s = 0.0
 
     def apply(self, now_s: float) -> None:
         """Keep the value the device or program gave (unless it is still the forced value
@@ -192,6 +195,7 @@ class _Slot:
             self.kept_quality, self.kept_time_s = var.quality, var.timestamp_s
             self.has_kept = True
         var.set(self.forced, Quality.GOOD, now_s)
+        self.applied_s = now_s
 
     def _still_forced(self, now_s: float) -> bool:
         """Whether nothing wrote the variable since this slot forced it (at ``now_s``)."""
@@ -206,6 +210,11 @@ class _Slot:
         """Put back the kept value (once the force applied at least once)."""
         if self.has_kept:
             self.var.set(self.kept, self.kept_quality, self.kept_time_s)
+
+    def reapply(self) -> None:
+        """Undo :meth:`restore` between two cycles: the forced value as last applied."""
+        if self.has_kept:
+            self.var.set(self.forced, Quality.GOOD, self.applied_s)
 
 
 class ForceTable:
@@ -389,6 +398,12 @@ class ForceTable:
         unforced value, until the next apply."""
         for slot in self._slots.values():
             slot.restore()
+
+    def reapply(self) -> None:
+        """Between two cycles, after a :meth:`restore` for a reader that must see the
+        unforced values (the retain capture): the forced values back as they were."""
+        for slot in self._slots.values():
+            slot.reapply()
 
     def apply_after_latch(self, now_s: float) -> None:
         """After the devices' latch: forced inputs and memory variables."""

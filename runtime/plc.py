@@ -395,6 +395,7 @@ class Plc:
     def close(self) -> None:
         """Save the retained values, take the safe state, close every driver (idempotent)."""
         if self.retain is not None and self._booted:
+            self.forces.restore()  # retained are the unforced values: no force survives
             self.retain.close(self.time_s)
         if self._opened:
             self._enter(PlcState.STOP if self.state is not PlcState.ERROR else self.state)
@@ -470,7 +471,7 @@ class Plc:
                     not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
                 self._publish_snapshot()
             if self.retain is not None and self.retain.due(self.time_s):
-                self.retain.capture(self.time_s)
+                self._capture_retained()
             tick = sched.next_tick(tick)
             if until is not None and due and until():
                 self.ticks = tick
@@ -487,6 +488,19 @@ class Plc:
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))
         self._publish_snapshot()
+
+    def _capture_retained(self) -> None:
+        """Capture the retained values as they are without the forces (cycle thread)."""
+        assert self.retain is not None
+        forces = self.forces
+        if not forces.active:
+            self.retain.capture(self.time_s)
+            return
+        forces.restore()
+        try:
+            self.retain.capture(self.time_s)
+        finally:
+            forces.reapply()
 
     def _prepare_run(self) -> None:
         """Boot on the first run (open, retained values, autostart); OS settings."""

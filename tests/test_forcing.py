@@ -366,3 +366,45 @@ def test_two_tasks_see_the_force_and_the_release_alike() -> None:
     plc.release_force("sensor", "t")
     plc.run(2 * CYCLE_S)
     assert reader.seen[-1] == 2.0 and image["sensor"].value == 2.0
+
+
+class RecordingRetain:
+    """Stands in for the RetainStore: records the values it would save."""
+
+    def __init__(self, image: ProcessImage, name: str) -> None:
+        self.var = image[name]
+        self.captured: list[float] = []
+        self.closed: list[float] = []
+
+    def restore(self, image: ProcessImage, blocks: object, report: object) -> None:
+        pass
+
+    def start(self) -> None:
+        pass
+
+    def due(self, time_s: float) -> bool:
+        return True
+
+    def capture(self, time_s: float) -> None:
+        self.captured.append(float(self.var.value))
+
+    def close(self, time_s: float) -> None:
+        self.closed.append(float(self.var.value))
+
+    def status(self) -> dict[str, object]:
+        return {}
+
+
+def test_retained_values_are_captured_without_the_forces() -> None:
+    plc, device, block = make_plc()
+    retain = RecordingRetain(plc.image, "sensor")
+    plc.retain = retain  # type: ignore[assignment]
+    device.reading = 3.0
+    cycles(plc)
+    plc.force("sensor", 9.0, "t")
+    cycles(plc, 2)
+    assert retain.captured[-2:] == [3.0, 3.0]
+    assert block.seen[-2:] == [9.0, 9.0]
+    assert plc.image["sensor"].value == 9.0  # forced again after the capture
+    plc.close()
+    assert retain.closed == [3.0]
