@@ -336,6 +336,14 @@ class Plc:
         ValueError
             Wrong type or outside the declared limits.
         """
+        if name not in self.image:
+            try:
+                self._param(name)
+            except BindingError:
+                pass
+            else:
+                raise BindingError(f"{name} is a block parameter: parameters are written "
+                                   f"(within their limits), not forced")
         return self.forces.force(name, value, by).as_dict()
 
     def release_force(self, name: str, by: str) -> None:

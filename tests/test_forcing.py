@@ -130,6 +130,13 @@ def test_a_drive_command_needs_force_allowed() -> None:
     assert plc.force("drv.w1.target_position", 100, "test")["value"] == 100
 
 
+def test_a_block_parameter_is_written_not_forced(tmp_path: Path) -> None:
+    project = load_project(_project(tmp_path, "  extra: {type: BOOL}\n"))
+    plc = build_plc(project, VirtualClock())
+    with pytest.raises(BindingError, match=r"lowpass\.cutoff_hz is a block parameter"):
+        plc.force("lowpass.cutoff_hz", 10.0, "t")
+
+
 def test_release_of_a_variable_not_forced_is_refused() -> None:
     plc, _, _ = make_plc()
     with pytest.raises(KeyError, match="sensor is not forced"):
