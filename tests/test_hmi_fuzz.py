@@ -17,7 +17,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hmi.comm_process import CommProcessHost
-from hmi.comm_protocol import ERRORS, Op, ProtocolError, decode_answer, encode_request
+from hmi.comm_protocol import (
+    ERRORS,
+    Op,
+    ProtocolError,
+    decode_answer,
+    encode_request,
+    force_request,
+    release_request,
+)
 from hmi.server import HmiServer
 from hmi.server_spec import ServerSpec
 from runtime.errors import PlcError
@@ -35,12 +43,16 @@ trees = st.recursive(scalars, lambda children: st.one_of(
     st.dictionaries(st.text(max_size=10), children, max_size=4)), max_leaves=20)
 bodies = st.one_of(
     trees.map(lambda t: json.dumps(t).encode()),
-    st.dictionaries(st.sampled_from(["command", "value", "name"]), trees, max_size=3)
+    st.dictionaries(st.sampled_from(["command", "value", "name", "all", "user"]), trees,
+                    max_size=4)
     .map(lambda d: json.dumps(d).encode()),
+    st.fixed_dictionaries({"name": st.sampled_from(["tracking.enable", "lm.x_mm", "ghost"]),
+                           "value": trees}).map(lambda d: json.dumps(d).encode()),
     st.binary(max_size=200))
 paths = st.sampled_from(["/api/command", "/api/variables/lowpass.cutoff_hz",
                          "/api/variables/tracking.enable", "/api/variables/lm.x_mm",
-                         "/api/variables/ghost", "/api/variables/a%00b"])
+                         "/api/variables/ghost", "/api/variables/a%00b", "/api/forces",
+                         "/api/forces/release"])
 
 
 @pytest.fixture(scope="module")
@@ -89,9 +101,14 @@ def test_any_pipe_request_gets_a_well_formed_answer(host: CommProcessHost, raw: 
 
 
 @FUZZ
-@given(op=st.sampled_from([Op.COMMAND, Op.WRITE]), name=st.text(max_size=30), value=trees)
+@given(op=st.sampled_from([Op.COMMAND, Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL]),
+       name=st.text(max_size=30), value=trees)
 def test_pipe_commands_and_writes_are_checked_by_the_plc(
         host: CommProcessHost, op: Op, name: str, value: Any) -> None:
+    if op is Op.FORCE:
+        value = force_request(value, "fuzz")
+    elif op in (Op.RELEASE, Op.RELEASE_ALL):
+        value = release_request("fuzz")
     try:
         _answer(host, encode_request(1, op, name, value))
     except (PlcError, ValueError, TypeError, PermissionError, KeyError) as err:

@@ -5,7 +5,7 @@ runtime: a magnet circles above the workspace, the end-effector follows it with 
 deadband, the 5 x 5 array sees a dipole field, and commands and writes are queued and
 applied at the next :meth:`DemoPlc.advance` (the "cycle boundary"), as the real PLC
 does. Deterministic: the noise comes from a seeded generator and time advances only
-in explicit steps.
+in explicit steps. Forces (scalars) show in the snapshots over the computed values.
 """
 
 from __future__ import annotations
@@ -105,6 +105,9 @@ class DemoPlc:
         self._values["tracking.enable"] = True
         self._values["axis.state"] = "OPERATION_ENABLED"
         self._sinks: list[Callable[[Snapshot], object]] = []
+        self._forced: dict[str, dict[str, Any]] = {}
+        self.force_events: list[tuple[str, str, str]] = []
+        """``(action, name, by)`` of every force and release, in order."""
         self._quality: dict[str, int] = dict.fromkeys(self._info, 0)
         self._stamp: dict[str, float] = dict.fromkeys(self._info, 0.0)
         self._compute()
@@ -147,6 +150,8 @@ class DemoPlc:
                 "faults": [dict(f) for f in self.faults],
                 "tasks": {"capsule": task},
                 "devices": devices,
+                "forces": {"count": len(self._forced), "names": list(self._forced),
+                           "suspended": []},
             }
 
     def snapshot(self) -> Snapshot:
@@ -165,6 +170,8 @@ class DemoPlc:
                 )
                 for name, value in self._values.items()
             }
+            for name, entry in self._forced.items():
+                values[name] = (entry["value"], 0, self.time_s)
             return self.time_s, self.cycles, values
 
     def variable_info(self) -> dict[str, dict[str, Any]]:
@@ -194,6 +201,52 @@ class DemoPlc:
             raise BindingError(f"no variable named {name!r}")
         if not info["writable"]:
             raise PermissionError(f"{name} is read-only")
+        value = self._checked(name, info, value)
+        with self._lock:
+            self._pending.append((name, value))
+
+    # --- forcing (a ForceControl): the snapshots show the forced values ------------
+
+    def force_list(self) -> list[dict[str, Any]]:
+        """See :meth:`hmi.plc_view.ForceControl.force_list`."""
+        with self._lock:
+            return [dict(entry) for entry in self._forced.values()]
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        """See :meth:`hmi.plc_view.ForceControl.force` (any variable, checked as a write)."""
+        info = self._info.get(name)
+        if info is None or info["area"] == "P":
+            raise BindingError(f"no variable named {name!r}")
+        if info["shape"]:
+            raise ValueError(f"cannot force {name}: the demo forces scalars only")
+        checked = self._checked(name, info, value)
+        entry = {"name": name, "value": checked, "area": info["area"],
+                 "point": "after_latch" if info["area"] == "I" else "before_publish"
+                 if info["area"] == "Q" else "both", "by": by, "since": f"{self.time_s:.3f} s"}
+        with self._lock:
+            self._forced[name] = entry
+            self.force_events.append(("force", name, by))
+        return dict(entry)
+
+    def release_force(self, name: str, by: str) -> None:
+        """See :meth:`hmi.plc_view.ForceControl.release_force`."""
+        if name not in self._info:
+            raise BindingError(f"no variable named {name!r}")
+        with self._lock:
+            if self._forced.pop(name, None) is None:
+                raise KeyError(f"{name} is not forced")
+            self.force_events.append(("release", name, by))
+
+    def release_all_forces(self, by: str) -> list[str]:
+        """See :meth:`hmi.plc_view.ForceControl.release_all_forces`."""
+        with self._lock:
+            names, self._forced = list(self._forced), {}
+            self.force_events.append(("release_all", ",".join(names), by))
+        return names
+
+    @staticmethod
+    def _checked(name: str, info: dict[str, Any], value: Any) -> Any:
+        """``value`` as ``name``'s type within its limits (ValueError otherwise)."""
         if info["type"] == "BOOL":
             if not isinstance(value, bool):
                 raise ValueError(f"{name} is BOOL, found {type(value).__name__} {value!r}")
@@ -204,8 +257,7 @@ class DemoPlc:
             if (low is not None and value < low) or (high is not None and value > high):
                 raise ValueError(f"{name} must be within [{low}, {high}], found {value}")
             value = float(value)
-        with self._lock:
-            self._pending.append((name, value))
+        return value
 
     # --- simulation ----------------------------------------------------------------
 
