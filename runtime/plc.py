@@ -21,6 +21,7 @@ from runtime.drivers.base import Driver
 from runtime.errors import BindingError, DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
+from runtime.forcing import ForceTable
 from runtime.function_block import FunctionBlock
 from runtime.plc_state import PlcCommand as PlcCommand  # re-exported: the PLC's API
 from runtime.plc_state import PlcState as PlcState
@@ -153,6 +154,12 @@ class Plc:
             c.block.name: c.block for t in tasks for c in t.calls
         }
         self._safe_outputs: list[tuple[Variable, Any]] = []
+        self._stopping = False
+        """In :meth:`shut_down`: output forces wait, the devices get safe values."""
+        self.forces = ForceTable(image)
+        """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
+        for task in tasks:
+            task.forces = self.forces
 
     # -- faults -----------------------------------------------------------------
 
@@ -307,6 +314,58 @@ class Plc:
             block, param = self._param(name)
             block.set_param(param, value)
 
+    # -- forcing ----------------------------------------------------------------
+
+    def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
+        """Force a process-image variable from the next cycle boundary on (thread-safe).
+
+        Checked like a write (type, ``min``/``max``) but on any variable of the image;
+        audited (``by``, wall and PLC time) in the log, the status and the report.
+
+        Returns
+        -------
+        dict
+            The force as :meth:`runtime.forcing.Force.as_dict`.
+
+        Raises
+        ------
+        BindingError
+            Unknown variable (block parameters are not forced: write them).
+        PermissionError
+            A drive's command variable without ``force: allowed``.
+        ValueError
+            Wrong type or outside the declared limits.
+        """
+        if name not in self.image:
+            try:
+                self._param(name)
+            except BindingError:
+                pass
+            else:
+                raise BindingError(f"{name} is a block parameter: parameters are written "
+                                   f"(within their limits), not forced")
+        return self.forces.force(name, value, by).as_dict()
+
+    def release_force(self, name: str, by: str) -> None:
+        """Release one forced variable at the next cycle boundary (thread-safe, audited).
+
+        Raises
+        ------
+        BindingError
+            Unknown variable.
+        KeyError
+            The variable is not forced.
+        """
+        self.forces.release(name, by)
+
+    def release_all_forces(self, by: str) -> list[str]:
+        """Release every forced variable (thread-safe, audited); returns their names."""
+        return self.forces.release_all(by)
+
+    def force_list(self) -> list[dict[str, Any]]:
+        """The active forces (:meth:`runtime.forcing.Force.as_dict` each)."""
+        return [f.as_dict() for f in self.forces.forces()]
+
     # -- running ----------------------------------------------------------------
 
     def open(self) -> None:
@@ -344,6 +403,7 @@ class Plc:
     def close(self) -> None:
         """Save the retained values, take the safe state, close every driver (idempotent)."""
         if self.retain is not None and self._booted:
+            self.forces.restore()  # retained are the unforced values: no force survives
             self.retain.close(self.time_s)
         if self._opened:
             self._enter(PlcState.STOP if self.state is not PlcState.ERROR else self.state)
@@ -419,7 +479,7 @@ class Plc:
                     not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
                 self._publish_snapshot()
             if self.retain is not None and self.retain.due(self.time_s):
-                self.retain.capture(self.time_s)
+                self._capture_retained()
             tick = sched.next_tick(tick)
             if until is not None and due and until():
                 self.ticks = tick
@@ -436,6 +496,19 @@ class Plc:
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))
         self._publish_snapshot()
+
+    def _capture_retained(self) -> None:
+        """Capture the retained values as they are without the forces (cycle thread)."""
+        assert self.retain is not None
+        forces = self.forces
+        if not forces.active:
+            self.retain.capture(self.time_s)
+            return
+        forces.restore()
+        try:
+            self.retain.capture(self.time_s)
+        finally:
+            forces.reapply()
 
     def _prepare_run(self) -> None:
         """Boot on the first run (open, retained values, autostart); OS settings."""
@@ -455,12 +528,19 @@ class Plc:
             self.state = PlcState.RUN
 
     def _run_due_tasks(self, tick: int, lateness_s: float, virtual: bool) -> list[Task]:
-        """One base tick: faults and commands at the boundary, then each due task."""
+        """One base tick: faults, forces and commands at the boundary, then each due task."""
         self._handle_faults()
+        forces = self.forces
+        forces.plc_time_s = self.time_s
+        forces.sync()
+        if forces.active:
+            forces.restore()  # unforced values back, under the operator's writes
         self._apply_commands()
         due = self.scheduler.due(tick)
         for task in due:
             logic = self.state is PlcState.RUN
+            # The safe state and the stop sequence are not forced: outputs safe.
+            forces.outputs_enabled = self.state is not PlcState.ERROR and not self._stopping
             if not logic:
                 for v, safe in self._safe_outputs:
                     v.set(safe, timestamp_s=self.time_s)
@@ -491,9 +571,11 @@ class Plc:
         observers = [t.cycle_observers for t in self.tasks]
         for t in self.tasks:
             t.cycle_observers = []
+        self._stopping = True
         try:
             self.run(timeout_s, until=lambda: all(d.safe_state_reached() for d in self.drivers))
         finally:
+            self._stopping = False
             for t, kept in zip(self.tasks, observers, strict=True):
                 t.cycle_observers = kept
         return ShutdownReport(sum(t.cycles for t in self.tasks) - cycles0,
@@ -573,6 +655,7 @@ class Plc:
             "tasks": {t.name: t.stats() for t in self.tasks},
             "devices": {d.name: d.status() for d in self.drivers},
             "realtime": self.realtime_report.as_dict(),
+            "forces": self.forces.status(),
             **({"retain": self.retain.status()} if self.retain is not None else {}),
         }
 

@@ -1,5 +1,7 @@
 """Who may do what: anonymous sessions browse, read and subscribe; users write and command.
 
+A forced variable's value carries ``GoodLocalOverride`` (see :mod:`hmi.opcua.server`).
+
 Writes to the PLC's nodes never touch the address space: they are checked and queued by
 ``PlcView.write_variable`` (applied at the next cycle boundary) and the new value comes
 back with the next snapshot, as for the HMI. The refusals map to OPC UA status codes.
@@ -7,6 +9,7 @@ back with the next snapshot, as for the HMI. The refusals map to OPC UA status c
 
 from __future__ import annotations
 
+import contextvars
 import logging
 from typing import Any
 
@@ -67,19 +70,31 @@ ANONYMOUS_METHODS = frozenset({
 
 
 class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
-    """Anonymous: every user service but Write, and Call of reading methods only;
-    users: every user service."""
+    """Anonymous: every user service, Call of reading methods only; users: every user
+    service.
+
+    An anonymous Write passes this check so that each of its WriteValues gets its own
+    StatusCode (``BadUserAccessDenied``, from :class:`PlcAttributeService`), as OPC UA
+    Part 4 lists them for the Write service: a SCADA's batch write gets one result per
+    item instead of a service fault (on which node-opcua's client throws).
+    """
 
     def __init__(self) -> None:
         users = {ua.NodeId(t) for t in USER_TYPES}
         self._allowed = {
             UserRole.User: users,
-            UserRole.Anonymous: users - {_WRITE_REQUEST, _CALL_REQUEST},
+            UserRole.Anonymous: users - {_CALL_REQUEST},
             UserRole.Admin: users,
         }
 
     def check_validity(self, user: User, action_type_id: ua.NodeId, body: Any) -> bool:
-        """Whether ``user`` may send this request (``body``: its undecoded Buffer)."""
+        """Whether ``user`` may send this request (``body``: its undecoded Buffer).
+
+        For a Call, also records the caller in :data:`CALLER` (asyncua does not hand
+        the session's user to a method; this check runs in the task that then calls it).
+        """
+        if action_type_id == _CALL_REQUEST:
+            CALLER.set(user)
         if action_type_id in self._allowed.get(user.role, set()):
             return True
         if user.role is UserRole.Anonymous and action_type_id == _CALL_REQUEST:
@@ -87,6 +102,11 @@ class PlcPermissions(PermissionRuleset):  # type: ignore[misc]
             params = struct_from_binary(ua.CallParameters, body.copy())
             return all(m.MethodId in ANONYMOUS_METHODS for m in params.MethodsToCall)
         return False
+
+
+CALLER: contextvars.ContextVar[User | None] = contextvars.ContextVar("opcua_caller",
+                                                                   default=None)
+"""The user of the Call request being served (set by :class:`PlcPermissions`)."""
 
 
 def is_authenticated(user: User | None) -> bool:
@@ -137,7 +157,11 @@ class PlcAttributeService(AttributeService):  # type: ignore[misc]
     async def write(
         self, params: ua.WriteParameters, user: User = User(role=UserRole.Admin)  # noqa: B008
     ) -> list[ua.StatusCode]:
-        """One status per item, in order (the signature is asyncua's)."""
+        """One status per item, in order (the signature is asyncua's); an anonymous
+        session's items are each ``BadUserAccessDenied``, whatever node they name."""
+        if user.role is UserRole.Anonymous:  # (Admin: the server's own session)
+            return [ua.StatusCode(ua.StatusCodes.BadUserAccessDenied)
+                    for _ in params.NodesToWrite]
         results: list[ua.StatusCode] = []
         for item in params.NodesToWrite:
             if item.NodeId.NamespaceIndex == self._nodes.namespace_index:

@@ -21,6 +21,7 @@ from tools.cli import (
     check_cycle,
     check_determinism,
     estimate,
+    force,
     opcua_user,
     retain,
     run,
@@ -32,7 +33,7 @@ from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED
 
 #: The commands in the order ``plc --help`` lists them.
 COMMANDS = (validate, run, check_cycle, check_determinism, estimate, sim, bench, retain,
-            opcua_user, st, baseline, calibrate)
+            opcua_user, st, baseline, calibrate, force)
 
 
 def parser() -> argparse.ArgumentParser:
