@@ -3,7 +3,10 @@
 Every ``canopen`` device's nodes (CiA 402 drives, CiA 401 I/O modules) are served on
 the device's own bus and every ``modbus`` device by a simulated I/O coupler on its
 host at a port the OS assigns (passed to the PLC's driver, as the capsule machine
-does, so that runs side by side never meet on a port); an optional plant (the
+does, so that runs side by side never meet on a port), every ``modbus_drives``
+device's CiA 402 drives by simulated Modbus drives (also on OS-assigned ports,
+advanced by the cycle time at the start of every cycle of the device's task, as the
+capsule machine steps them); an optional plant (the
 conveyor belt) stands behind a coupler, and a scripted operator sets node objects at
 given times (buttons of a panel). The PLC reaches them only through its drivers, as
 it would real devices. Started by every command through
@@ -27,6 +30,7 @@ from tools.sim.answer_wait import wait_for_simulated_answers
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.conveyor_plant import ConveyorPlant
 from tools.sim.modbus_coupler import SimulatedIoCoupler
+from tools.sim.modbus_drive import SimulatedModbusDrives
 
 OPERATOR_STEP = Record(
     {
@@ -87,6 +91,8 @@ class DeviceSimulation:
         self.section = project.section("device_simulation")
         self.canopen: dict[str, SimulatedCanopenDrives] = {}
         self.couplers: dict[str, SimulatedIoCoupler] = {}
+        self.modbus_drives: dict[str, SimulatedModbusDrives] = {}
+        """The simulated Modbus drives of each ``modbus_drives`` device."""
         self.plant: ConveyorPlant | None = None
         self.device_settings: dict[str, dict[str, Any]] = {}
         """Per device, the settings that reach the simulators (the couplers'
@@ -158,6 +164,11 @@ class DeviceSimulation:
                         dev.settings, str(dev.settings.get("host", "127.0.0.1")), 0)
                     self.couplers[name] = coupler
                     self.device_settings[name] = {"port": coupler.port}
+                elif dev.driver.kind == "modbus_drives":
+                    drives = SimulatedModbusDrives(dev.settings, "127.0.0.1", 0, name=name)
+                    self.modbus_drives[name] = drives
+                    drives.start()
+                    self.device_settings[name] = drives.master_settings()
         except BaseException:
             self.stop()
             raise
@@ -182,6 +193,10 @@ class DeviceSimulation:
         plc.add_realtime_threads(self.threads)
         wait_for_simulated_answers(plc)
         plc.tasks[0].input_hooks.append(self._step)
+        for name, drives in self.modbus_drives.items():
+            task = next((t for t in plc.tasks if any(d.name == name for d in t.drivers)),
+                        plc.tasks[0])
+            task.input_hooks.append(_DriveStepper(drives).step)
 
     def _step(self, now_s: float) -> None:
         while self._steps and self._steps[0].at_s <= now_s + 1e-9:
@@ -204,5 +219,23 @@ class DeviceSimulation:
             sim.stop()
         for coupler in self.couplers.values():
             coupler.close()
+        for drives in self.modbus_drives.values():
+            drives.stop()
         self.canopen.clear()
         self.couplers.clear()
+        self.modbus_drives.clear()
+
+
+class _DriveStepper:
+    """Advances simulated Modbus drives by the time between two cycles of their task
+    (input hook: before the latch, when no exchange is in flight)."""
+
+    def __init__(self, drives: SimulatedModbusDrives) -> None:
+        self.drives = drives
+        self._last_s: float | None = None
+
+    def step(self, now_s: float) -> None:
+        """Advance the drives to ``now_s`` (s of PLC time)."""
+        last, self._last_s = self._last_s, now_s
+        if last is not None and now_s > last:
+            self.drives.step(now_s - last)
