@@ -101,6 +101,9 @@ def build_plc(project: Project, clock: Clock | None = None,
                                f"cannot create the driver: {err}"]) from err
     axes = {name: McAxis(name, DriveVariables.resolve(image, a.device, a.drive), a.config)
             for name, a in project.axes.items()}
+    for name, a in project.axes.items():
+        # The axis reacts to its drive's own faults (ErrorStop), not the whole PLC.
+        drivers[a.device].hand_drive_faults_to_axis(a.drive, name)
     tasks: list[Task] = []
     for tname, spec in project.tasks.items():
         s = spec.settings

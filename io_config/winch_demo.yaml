@@ -10,6 +10,11 @@
 # position, then moves it through MC_MoveAbsolute, MC_MoveRelative, MC_MoveVelocity,
 # MC_Halt, MC_MoveVelocity back at half the speed and MC_Stop; each winch has its own targets and
 # speeds, and all three run at once. "done" is TRUE when the three sequences ended.
+# When a drive faults, its axis goes to ErrorStop (a WARNING; the PLC stays in RUN) and
+# the program stops the other two with MC_Stop at their own deceleration ("stopped");
+# try it with a scripted fault of winch2 at 2 s:
+#   plc run io_config/winch_demo.yaml --virtual-time --duration 6 --no-hmi \
+#     --set 'device_simulation.drive_faults=[{at_s: 2.0, device: drives, drive: winch2}]'
 # Run it: plc run io_config/winch_demo.yaml --duration 20 --no-hmi (the
 # device_simulation section below serves the three drives in-process; add
 # --virtual-time to run faster than real time).
@@ -81,6 +86,7 @@ variables:
   start: {type: BOOL, initial: true, writable: true, description: "FALSE holds the sequences at step 0"}
   done:  {type: BOOL, description: every winch finished its sequence}
   error: {type: BOOL, description: a block of a sequence reported an error}
+  stopped: {type: BOOL, description: "an axis failed (ErrorStop) and every other one stopped"}
   winch1.step:        {type: INT, description: "sequence step (0 wait .. 100 done, 999 error)"}
   winch1.state:       {type: INT, description: "PLCopen state (0 Disabled .. 6 ErrorStop)"}
   winch1.position:    {type: LREAL, unit: mm}
@@ -110,6 +116,7 @@ blocks:
     outputs:
       done: done
       error: error
+      stopped: stopped
       w1_step: winch1.step
       w1_state: winch1.state
       w1_position: winch1.position

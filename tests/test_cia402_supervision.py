@@ -87,3 +87,40 @@ def test_a_rising_edge_of_fault_reset_acknowledges_this_drive() -> None:
     roles.fault_reset.set(True)
     sup.step(FAULT)
     assert not sup.axis_fault
+
+
+def test_a_drive_owned_by_an_axis_reports_its_own_faults_as_warnings() -> None:
+    from runtime.faults import Severity
+
+    for owner in (None, "winch1"):
+        sup, roles = make()
+        if owner is not None:
+            sup.hand_faults_to_axis(owner)
+        roles.enable.set(True)
+        sup.step(OE)
+        sup.step(OE | 0x2000)  # the drive's following error bit (csp)
+        sup.step(FAULT)
+        roles.fault_reset.set(True)  # a fault reset the drive does not obey
+        for _ in range(10):
+            sup.step(FAULT)
+        events = {e.kind.value: e for e in sup.take_events()}
+        assert set(events) >= {"following_error", "drive_fault", "fault_reset_failed"}
+        expected = Severity.ERROR if owner is None else Severity.WARNING
+        assert {e.severity for e in events.values()} == {expected}
+        assert sup.axis_fault is (owner is None)
+        if owner is not None:
+            assert "axis winch1 in ErrorStop" in events["drive_fault"].message
+
+
+def test_an_owned_drive_that_refuses_enable_is_still_an_error() -> None:
+    from runtime.faults import Severity
+
+    sup, roles = make()
+    sup.hand_faults_to_axis("winch1")
+    roles.enable.set(True)
+    for _ in range(6):
+        sup.step(SO)
+    events = sup.take_events()
+    assert [e.severity for e in events if e.kind.value == "enable_refused"] == [
+        Severity.ERROR]
+    assert sup.axis_fault

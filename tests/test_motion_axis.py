@@ -165,6 +165,23 @@ def test_following_error_stops_the_set_point_at_the_deceleration() -> None:
     assert max(steps) <= 1000.0 * DT_S * 1.02 + QUANTUM_V
 
 
+def test_the_drives_own_following_error_bit_is_error_stop_with_a_ramp() -> None:
+    rig = powered_rig()
+    rig.axis.move_velocity(100.0, 1)
+    rig.cycle(30)
+    # The drive sets statusword bit 13 (csp: following error) and still follows.
+    rig.drive.roles.statusword.value = 0x2027
+    rig.cycle()
+    assert rig.axis.state is S.ERROR_STOP
+    assert rig.axis.error_id is McErrorId.FOLLOWING_ERROR
+    start = len(rig.setpoints) - 2
+    rig.cycle(40)
+    v = velocities(rig.setpoints[start:])
+    assert abs(v[0]) > 90.0 and v[-1] == 0.0
+    steps = [abs(y - x) for x, y in itertools.pairwise(v)]
+    assert max(steps) <= 1000.0 * DT_S * 1.02 + QUANTUM_V
+
+
 def test_velocity_move_stops_on_the_software_limit() -> None:
     rig = powered_rig(position_max=30.0)
     run = rig.axis.move_velocity(100.0, 1)

@@ -1,17 +1,21 @@
 """``io_config/winch_demo.yaml`` on the virtual clock: two CANopen winches and one Modbus
 winch, homed and moved by the ST sequence through MC_MoveAbsolute, MC_MoveRelative,
-MC_MoveVelocity, MC_Halt, MC_MoveVelocity and MC_Stop, each on its simulated drive."""
+MC_MoveVelocity, MC_Halt, MC_MoveVelocity and MC_Stop, each on its simulated drive;
+and a scripted drive fault of one winch during its move: that axis alone in ErrorStop,
+the PLC in RUN, the other two stopped by the program at their own deceleration."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
-from itertools import groupby
+from itertools import groupby, pairwise
 from pathlib import Path
 from typing import Any
 
 import pytest
 from canopen_rig import unique_channel
 
+from runtime.drivers.cia402.state import Cia402State
 from runtime.motion.state_diagram import AxisState
 from tools.plc_result import PlcResult
 from tools.project_run import RunSpec, run_spec
@@ -99,3 +103,84 @@ def test_each_axis_reaches_the_positions_of_its_sequence(run: Any, winch: Winch)
     counts = run.value(f"{winch.drive}.position_actual", cycle=-1)
     assert counts == round((at("at_stop") - winch.home) * winch.counts_per_mm)
     assert at("position") == at("at_stop")
+
+
+DECELERATION = {"winch1": 2000.0, "winch2": 1000.0, "winch3": 800.0}
+"""The axes' deceleration limits (mm/s^2), as the project gives them."""
+FAULT_AT_S = 2.0
+"""In the relative move of every winch (see the sequence's states above)."""
+DT_S = 0.01
+
+
+def fault_run(faulted: Winch) -> PlcResult:
+    device, drive = faulted.drive.split(".")
+    record = ["done", "error", "stopped"] + [
+        f"{w.name}.{k}" for w in WINCHES for k in ("step", "state")] + [
+        f"{w.drive}.{role}" for w in WINCHES for role in ("state", "target_position",
+                                                          "position_actual")]
+    script = f"[{{at_s: {FAULT_AT_S}, device: {device}, drive: {drive}}}]"
+    spec = RunSpec(config=str(DEMO), cycles=320, virtual=True, simulate=True,
+                   overrides=(f"devices.drives.channel={unique_channel('winch')}",
+                              f"device_simulation.drive_faults={script}"),
+                   scenario=None, record=tuple(record))
+    return PlcResult(spec, run_spec(spec))
+
+
+FAULT_STATES = (Cia402State.FAULT.value, Cia402State.FAULT_REACTION_ACTIVE.value)
+
+
+@pytest.mark.parametrize("faulted", [WINCHES[1], WINCHES[2]], ids=["canopen", "modbus"])
+def test_a_drive_fault_stops_its_axis_alone_and_the_program_stops_the_others(
+        faulted: Winch) -> None:
+    run = fault_run(faulted)
+    # No PLC fault: the drive's fault is its axis's ErrorStop, WARNINGs only.
+    run.assert_state("run")
+    run.assert_no_faults("error")
+    run.assert_fault("axis_error_stop", source=f"axis.{faulted.name}")
+    # ErrorStop in the cycle that latches the drive's Fault statusword.
+    drive_states = run.values(f"{faulted.drive}.state")
+    latched = next(k for k, s in enumerate(drive_states) if s in FAULT_STATES)
+    states = run.values(f"{faulted.name}.state")
+    assert states[latched - 1] != S.ERROR_STOP.value
+    assert states[latched] == S.ERROR_STOP.value
+    run.assert_value(f"{faulted.name}.step", cycle=-1, expected=999)
+    run.assert_value("stopped", cycle=-1, expected=True)
+    for w in WINCHES:
+        if w is faulted:
+            continue
+        # The program gave MC_Stop in that same cycle ...
+        steps = run.values(f"{w.name}.step")
+        assert steps[latched - 1] == 30 and steps[latched] == 90
+        run.assert_value(f"{w.name}.state", cycle=-1, expected=S.STOPPING.value)
+        run.assert_value(f"{w.name}.step", cycle=-1, expected=95)
+        # ... and the axis stopped at its own deceleration (from the counts sent).
+        counts = run.values(f"{w.drive}.target_position")[latched - 2:]
+        v = [(b - a) / w.counts_per_mm / DT_S for a, b in pairwise(counts)]
+        a = [(y - x) / DT_S for x, y in pairwise(v)]
+        count_step = 1.0 / w.counts_per_mm / DT_S / DT_S
+        assert max(abs(x) for x in a) <= DECELERATION[w.name] * 1.02 + 2.0 * count_step
+        assert v[-20:] == [0.0] * 20
+        # The drive stands where the last set-point is: no quick stop of the PLC.
+        assert run.value(f"{w.drive}.position_actual", cycle=-1) == counts[-1]
+        assert run.value(f"{w.drive}.state", cycle=-1) == \
+            Cia402State.OPERATION_ENABLED.value
+
+
+@pytest.mark.parametrize(("fault", "key", "needle"), [
+    ("{at_s: 1.0, device: drives, drive: winch9}", "drive_faults[0].drive",
+     "device 'drives' has no drive 'winch9' (its drives: winch1, winch2)"),
+    ("{at_s: 1.0, device: nowhere, drive: winch1}", "drive_faults[0].device",
+     "expected a canopen or modbus_drives device, found 'nowhere'"),
+])
+def test_a_scripted_drive_fault_that_does_not_fit_is_a_validate_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], fault: str, key: str,
+        needle: str) -> None:
+    from tools.cli import main
+
+    overlay = tmp_path / "faulty.yaml"
+    overlay.write_text(f"extends: {DEMO}\ndevice_simulation:\n  drive_faults:\n"
+                       f"    - {fault}\n")
+    assert main(["validate", str(overlay)]) == 2
+    err = capsys.readouterr().err
+    line = re.escape(f"device_simulation.{key}: {needle}")
+    assert re.search(rf"^{re.escape(str(overlay))}:4:\d+: {line}$", err, re.M), err

@@ -8,8 +8,9 @@ device's CiA 402 drives by simulated Modbus drives (also on OS-assigned ports,
 advanced by the cycle time at the start of every cycle of the device's task, as the
 capsule machine steps them); an optional plant (the
 conveyor belt) stands behind a coupler, and a scripted operator sets node objects at
-given times (buttons of a panel). The PLC reaches them only through its drivers, as
-it would real devices. Started by every command through
+given times (buttons of a panel), and scripted drive faults start a drive's fault
+reaction at given times (``drive_faults``). The PLC reaches them only through its
+drivers, as it would real devices. Started by every command through
 :mod:`tools.project_simulation`.
 """
 
@@ -43,6 +44,18 @@ OPERATOR_STEP = Record(
     required=("at_s", "device", "node_id", "object", "value"),
 )
 
+DRIVE_FAULT_STEP = Record(
+    {
+        "at_s": Scalar("float", minimum=0.0, doc="PLC time of the fault (s)"),
+        "device": Scalar("str", doc="canopen or modbus_drives device"),
+        "drive": Scalar("str", doc="CiA 402 drive of the device"),
+        "error_code": Scalar("int", 0x2310, minimum=1, maximum=0xFFFF,
+                             doc="0x603F error code (CANopen: the EMCY's), default "
+                                 "0x2310 over-current"),
+    },
+    required=("at_s", "device", "drive"),
+)
+
 DEVICE_SIMULATION_SCHEMA = Record(
     {
         "enabled": Scalar("bool", True),
@@ -50,6 +63,8 @@ DEVICE_SIMULATION_SCHEMA = Record(
                          "device": Scalar("str", doc="modbus device the plant is wired to")},
                         required=("device",)),
         "operator": ListOf(OPERATOR_STEP, doc="scripted operator actions"),
+        "drive_faults": ListOf(DRIVE_FAULT_STEP, doc="scripted drive faults: the drive "
+                               "starts its fault reaction (CANopen: with an EMCY)"),
     },
     doc="simulated generic devices (plc run, check-cycle, check-determinism, plc_run)",
 )
@@ -67,6 +82,18 @@ class _Step:
     value: int
 
 
+@dataclass(frozen=True)
+class _DriveFault:
+    """One scripted drive fault, checked against the project at construction."""
+
+    at_s: float
+    device: str
+    drive: str
+    node_id: int
+    """The drive's node id (CANopen; 0 on Modbus)."""
+    error_code: int
+
+
 class DeviceSimulation:
     """The simulators of a project's generic devices (see the module docstring).
 
@@ -81,8 +108,9 @@ class DeviceSimulation:
     Raises
     ------
     ConfigError
-        The plant or an operator step names a device of the wrong kind, or an
-        operator step's object is not ``0xINDEX.SUB``.
+        The plant, an operator step or a drive fault names a device of the wrong
+        kind, an operator step's object is not ``0xINDEX.SUB``, or a drive fault
+        names a drive its device does not have.
     """
 
     def __init__(self, project: Project, clock: Clock) -> None:
@@ -104,6 +132,10 @@ class DeviceSimulation:
         self._plant_device = self._checked_plant_device()
         self._script = self._checked_script()
         self._steps: list[_Step] = []
+        self._fault_script = self._checked_drive_faults()
+        self._faults: list[_DriveFault] = []
+        self.faults_done = 0
+        """Scripted drive faults injected so far."""
 
     @classmethod
     def from_project(cls, project: Project, clock: Clock) -> DeviceSimulation | None:
@@ -150,6 +182,31 @@ class DeviceSimulation:
                                int(step["value"])))
         return sorted(steps, key=lambda s: s.at_s)
 
+    def _checked_drive_faults(self) -> list[_DriveFault]:
+        faults = []
+        diag = self.project.diagnostics
+        for k, step in enumerate(self.section.get("drive_faults") or []):
+            name, drive = str(step["device"]), str(step["drive"])
+            kind = self._kind(name)
+            path = ("device_simulation", "drive_faults", k)
+            if kind not in ("canopen", "modbus_drives"):
+                loc = diag.locate((*path, "device"))
+                raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: "
+                                   f"device_simulation.drive_faults[{k}].device: expected a "
+                                   f"canopen or modbus_drives device, found {name!r}"])
+            drives = self.project.devices[name].settings.get("drives") or {}
+            spec = drives.get(drive)
+            if not isinstance(spec, dict):
+                loc = diag.locate((*path, "drive"))
+                raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: "
+                                   f"device_simulation.drive_faults[{k}].drive: device "
+                                   f"{name!r} has no drive {drive!r} (its drives: "
+                                   f"{', '.join(sorted(drives)) or 'none'})"])
+            node_id = int(spec.get("node_id", 0)) if kind == "canopen" else 0
+            faults.append(_DriveFault(float(step["at_s"]), name, drive, node_id,
+                                      int(step["error_code"])))
+        return sorted(faults, key=lambda f: f.at_s)
+
     def start(self) -> None:
         """Start every simulator before the PLC opens its devices."""
         before = set(threading.enumerate())
@@ -178,6 +235,8 @@ class DeviceSimulation:
             self.plant = ConveyorPlant(self.couplers[self._plant_device])
         self._steps = list(self._script)
         self.steps_done = 0
+        self._faults = list(self._fault_script)
+        self.faults_done = 0
 
     def build_plc(self) -> Plc:
         """The project's PLC, its devices pointed at the simulators (after :meth:`start`)."""
@@ -203,12 +262,21 @@ class DeviceSimulation:
             s = self._steps.pop(0)
             self.canopen[s.device].set_object(s.node_id, s.index, s.subindex, s.value)
             self.steps_done += 1
+        while self._faults and self._faults[0].at_s <= now_s + 1e-9:
+            f = self._faults.pop(0)
+            if f.device in self.canopen:
+                self.canopen[f.device].inject_emcy(f.node_id, f.error_code)
+            else:
+                self.modbus_drives[f.device].inject_fault(f.drive, f.error_code)
+            self.faults_done += 1
         if self.plant is not None:
             self.plant.step(now_s)
 
     def report(self) -> dict[str, Any]:
         """The operator steps applied and, with a plant, the boxes it delivered."""
         part: dict[str, Any] = {"operator_steps": self.steps_done}
+        if self._fault_script:
+            part["drive_faults"] = self.faults_done
         if self.plant is not None:
             part["plant"] = {"kind": "conveyor", "delivered": self.plant.delivered}
         return {"device_simulation": part}

@@ -12,6 +12,8 @@ END_VAR
 (* One winch's sequence. step: 0 waiting for power and start, 10 homing, 20 absolute
    move, 30 relative move, 40 velocity up, 50 halt, 60 velocity down, 70 stop held,
    80 stop released, 100 done; 999 an error (error_id the failing block's ErrorID).
+   others_failed (another axis in ErrorStop) stops a running sequence with MC_Stop at
+   the axis's own deceleration: step 90, then 95 stopped (held in Stopping).
    The odd steps 25, 35, 55, 75 dwell settle_time at rest and then record the actual
    position in at_absolute, at_relative, at_halt, at_stop. *)
 FUNCTION_BLOCK FB_WinchSequence
@@ -20,6 +22,7 @@ VAR_IN_OUT
 END_VAR
 VAR_INPUT
     start : BOOL;
+    others_failed : BOOL;        (* another axis is in ErrorStop: stop this one *)
     home_position : LREAL;       (* mm *)
     absolute_target : LREAL;     (* mm *)
     relative_distance : LREAL;   (* mm *)
@@ -33,6 +36,7 @@ VAR_OUTPUT
     done : BOOL;
     error : BOOL;
     error_id : WORD;
+    stopped : BOOL;              (* stopped because another axis failed *)
     state : INT;                 (* MC_ReadStatus.State: 0 Disabled .. 6 ErrorStop *)
     position : LREAL;            (* mm *)
     velocity : LREAL;            (* mm/s *)
@@ -70,7 +74,10 @@ run_up(Axis := Axis, Execute := step = 40, Velocity := run_velocity, Direction :
 halt(Axis := Axis, Execute := step = 50);
 run_down(Axis := Axis, Execute := step = 60, Velocity := 0.5 * run_velocity,
          Direction := 3);
-stop(Axis := Axis, Execute := step = 70);
+IF others_failed AND step >= 10 AND step <= 60 THEN
+    step := 90;
+END_IF;
+stop(Axis := Axis, Execute := step = 70 OR step >= 90 AND step <= 95);
 cruise(IN := (step = 40 AND run_up.InVelocity) OR (step = 60 AND run_down.InVelocity),
        PT := cruise_time);
 settle(IN := step = 25 OR step = 35 OR step = 55 OR step = 75, PT := settle_time);
@@ -133,6 +140,10 @@ CASE step OF
         IF status.Standstill THEN
             step := 100;
         END_IF;
+    90:
+        IF stop.Done THEN
+            step := 95;
+        END_IF;
 END_CASE;
 
 IF power.Error THEN
@@ -157,6 +168,7 @@ IF error_id <> 0 AND step <> 999 THEN
 END_IF;
 error := step = 999;
 done := step = 100;
+stopped := step = 95;
 state := status.State;
 position := where.Position;
 velocity := speed.Velocity;
@@ -171,6 +183,7 @@ END_VAR
 VAR_OUTPUT
     done : BOOL;
     error : BOOL;
+    stopped : BOOL;              (* an axis failed; every other one stopped *)
     w1_step : INT;
     w1_state : INT;
     w1_position : LREAL;
@@ -197,20 +210,34 @@ VAR
     seq1 : FB_WinchSequence;
     seq2 : FB_WinchSequence;
     seq3 : FB_WinchSequence;
+    status1 : MC_ReadStatus;
+    status2 : MC_ReadStatus;
+    status3 : MC_ReadStatus;
+    failed1 : BOOL;
+    failed2 : BOOL;
+    failed3 : BOOL;
 END_VAR
-seq1(Axis := winch1, start := start, home_position := 100.0, absolute_target := 400.0,
+(* Which axes are in ErrorStop, before any sequence runs: the others stop in this same
+   cycle. *)
+status1(Axis := winch1, Enable := TRUE, ErrorStop => failed1);
+status2(Axis := winch2, Enable := TRUE, ErrorStop => failed2);
+status3(Axis := winch3, Enable := TRUE, ErrorStop => failed3);
+seq1(Axis := winch1, start := start, others_failed := failed2 OR failed3,
+     home_position := 100.0, absolute_target := 400.0,
      relative_distance := -150.0, move_velocity := 200.0, run_velocity := 100.0,
      cruise_time := T#500ms, settle_time := T#100ms,
      step => w1_step, state => w1_state, position => w1_position,
      at_absolute => w1_at_absolute, at_relative => w1_at_relative,
      at_halt => w1_at_halt, at_stop => w1_at_stop);
-seq2(Axis := winch2, start := start, home_position := 50.0, absolute_target := 250.0,
+seq2(Axis := winch2, start := start, others_failed := failed1 OR failed3,
+     home_position := 50.0, absolute_target := 250.0,
      relative_distance := 80.0, move_velocity := 150.0, run_velocity := 60.0,
      cruise_time := T#500ms, settle_time := T#100ms,
      step => w2_step, state => w2_state, position => w2_position,
      at_absolute => w2_at_absolute, at_relative => w2_at_relative,
      at_halt => w2_at_halt, at_stop => w2_at_stop);
-seq3(Axis := winch3, start := start, home_position := 0.0, absolute_target := 120.0,
+seq3(Axis := winch3, start := start, others_failed := failed1 OR failed2,
+     home_position := 0.0, absolute_target := 120.0,
      relative_distance := 30.0, move_velocity := 100.0, run_velocity := 40.0,
      cruise_time := T#500ms, settle_time := T#100ms,
      step => w3_step, state => w3_state, position => w3_position,
@@ -218,4 +245,6 @@ seq3(Axis := winch3, start := start, home_position := 0.0, absolute_target := 12
      at_halt => w3_at_halt, at_stop => w3_at_stop);
 done := seq1.done AND seq2.done AND seq3.done;
 error := seq1.error OR seq2.error OR seq3.error;
+stopped := error AND (seq1.error OR seq1.stopped) AND (seq2.error OR seq2.stopped)
+           AND (seq3.error OR seq3.stopped);
 END_PROGRAM

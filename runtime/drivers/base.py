@@ -197,6 +197,19 @@ class Driver(ABC):
         """Operator acknowledge: reset device faults so it can be enabled again."""
         return None
 
+    def hand_drive_faults_to_axis(self, drive: str, axis: str) -> None:
+        """A PLCopen axis owns CiA 402 drive ``drive`` of this device: the faults the
+        drive signals itself become that axis's ErrorStop (WARNING faults), not the
+        PLC's ERROR (the builder calls this for every axis of the ``axes:`` section).
+
+        Raises
+        ------
+        KeyError
+            The device has no CiA 402 drive ``drive`` (a device without drives has
+            none; the ``axes`` check refuses such an axis before).
+        """
+        raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+
     @abstractmethod
     def close(self) -> None:
         """Release the bus or socket; must be safe to call more than once."""

@@ -11,7 +11,8 @@ the last set-point and sent from the next cycle on.
 Errors go to ErrorStop in the cycle their input was latched: the drive in Fault, the
 drive's supervision reporting a fault (lost communication, enable refused), the drive
 leaving Operation enabled while powered, position feedback of BAD quality, a following
-error beyond the window, a velocity move about to pass a software limit. An error
+error beyond the window or reported by the drive (statusword bit 13 in csp), a velocity
+move about to pass a software limit. An error
 the drive itself did not cause (following error, software limit) stops the set-point
 at the axis's deceleration; otherwise the set-point follows the actual position.
 """
@@ -22,7 +23,7 @@ import math
 from collections import deque
 
 from runtime.drivers.cia402.roles import DriveVariables
-from runtime.drivers.cia402.state import Cia402State
+from runtime.drivers.cia402.state import FOLLOWING_ERROR_BIT, Cia402State
 from runtime.motion.axis_config import AxisConfig
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.direction import Direction
@@ -313,8 +314,12 @@ class McAxis:
             self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
         elif not self.powered:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
-        elif self._following_error_exceeded():
+        elif self._following_error_exceeded() or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
+
+    def _drive_following_error(self) -> bool:
+        """The drive's own following error: statusword bit 13 in csp."""
+        return bool(int(self.drive.statusword.value) & FOLLOWING_ERROR_BIT)
 
     def _following_error_exceeded(self) -> bool:
         window = self.following_error_window

@@ -718,7 +718,13 @@ class CanopenMaster(Driver):
             self.report("EMCY 0x0000", f"{link.label}: {msg.describe()}", Severity.INFO)
             return
         link.error_code = msg.error_code
-        self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()}")
+        owner = link.sup.owner if link.sup is not None else None
+        if owner is None:
+            self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()}")
+        else:
+            # A drive that faults on it goes to Fault: its axis's ErrorStop.
+            self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()} "
+                        f"(drive of axis {owner})", Severity.WARNING)
 
     def _publish_inputs(self, link: _Link, now_s: float) -> None:
         lost = link.comm_lost
@@ -878,6 +884,15 @@ class CanopenMaster(Driver):
         nodes without a CiA 402 axis (I/O modules) have no stop to wait for."""
         return all(link.axis is None or link.comm_lost or not link.state.active
                    or link.axis.de_energized for link in self._links)
+
+    def hand_drive_faults_to_axis(self, drive: str, axis: str) -> None:
+        """The drive's own faults (its Fault state, statusword bit 13, its EMCY) are
+        the ErrorStop of PLCopen axis ``axis``: reported as WARNINGs."""
+        link = next((k for k in self._links
+                     if k.settings.name == drive and k.sup is not None), None)
+        if link is None or link.sup is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        link.sup.hand_faults_to_axis(axis)
 
     def acknowledge(self) -> None:
         """Operator acknowledge: fault reset (bit 7 edge) and re-arm fault reporting."""

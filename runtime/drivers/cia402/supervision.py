@@ -13,17 +13,28 @@ One rule set for the CANopen master and the Modbus drives:
 - until the drive reports OPERATION ENABLED the target follows the actual position,
   so that enabling never makes it jump;
 - a rising edge of the drive's ``fault_reset`` variable acknowledges this drive alone
-  (what ``MC_Reset`` of an axis on it sends).
+  (what ``MC_Reset`` of an axis on it sends);
+- a drive that a PLCopen axis owns (:meth:`DriveSupervision.hand_faults_to_axis`)
+  reports the errors the drive itself signals in its statusword (Fault, following
+  error bit 13, a fault that a reset does not clear) as WARNINGs: its axis goes to
+  ErrorStop on them and the program reacts (``MC_ReadStatus``, ``MC_Stop`` of the
+  other axes), while the drive performs its own fault reaction. Lost communication
+  and a refused enable stay ERRORs: the PLC cannot know that drive stopped.
 """
 
 from __future__ import annotations
 
-from runtime.drivers.cia402.axis import AxisEvent, Cia402Axis
+from runtime.drivers.cia402.axis import AxisEvent, AxisEventKind, Cia402Axis
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State
 from runtime.faults import Severity
 
 _DISABLED = (Cia402State.SWITCH_ON_DISABLED, Cia402State.FAULT)
+
+AXIS_HANDLED_EVENTS = frozenset({AxisEventKind.DRIVE_FAULT, AxisEventKind.FOLLOWING_ERROR,
+                                 AxisEventKind.FAULT_RESET_FAILED})
+"""What the drive signals itself and a PLCopen axis owning it reacts to (ErrorStop;
+``MC_Reset`` failing with RESET_FAILED): WARNINGs then, not the PLC's ERROR."""
 
 
 class DriveSupervision:
@@ -52,6 +63,13 @@ class DriveSupervision:
         self._ack = False
         self._reset_request = False
         self._events: list[AxisEvent] = []
+        self.owner: str | None = None
+        """The PLCopen axis that owns the drive (None: the PLC reacts to its faults)."""
+
+    def hand_faults_to_axis(self, axis: str) -> None:
+        """From now on the drive's own faults (:data:`AXIS_HANDLED_EVENTS`) are the
+        reaction of PLCopen axis ``axis`` (its ErrorStop), reported as WARNINGs."""
+        self.owner = axis
 
     @property
     def name(self) -> str:
@@ -83,6 +101,9 @@ class DriveSupervision:
         word = self.axis.step(statusword, enable, quick_stop=self.quick_stop or comm_lost,
                               acknowledge=ack)
         for event in self.axis.take_events():
+            if self.owner is not None and event.kind in AXIS_HANDLED_EVENTS:
+                event = AxisEvent(event.kind, f"{event.message} (axis {self.owner} in "
+                                  "ErrorStop; the PLC runs on)", Severity.WARNING)
             if event.severity >= Severity.ERROR:
                 self.axis_fault = True
             self._events.append(event)

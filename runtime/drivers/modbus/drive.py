@@ -331,6 +331,14 @@ class ModbusDrives(Driver):
             assert drive.link is not None
             drive.link.take(drive.transport.timeout_ms / 1000.0)
 
+    def hand_drive_faults_to_axis(self, drive: str, axis: str) -> None:
+        """The drive's own faults (its Fault state, statusword bit 13) are the
+        ErrorStop of PLCopen axis ``axis``: reported as WARNINGs."""
+        found = next((d for d in self.drives if d.name == drive), None)
+        if found is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        found.sup.hand_faults_to_axis(axis)
+
     def acknowledge(self) -> None:
         """Fault reset on the next publish (rising edge of controlword bit 7)."""
         for drive in self.drives:
