@@ -32,6 +32,7 @@ from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.pdo_mapping import COB_ID_INVALID, PdoDirection, PdoEntry, PdoLayout
 from runtime.drivers.canopen.sync import DEFAULT_SYNC_COB_ID
 from runtime.errors import DriverError
+from tools.sim.drive_homing import HomeSwitch
 from tools.sim.drive_model import Cia402DriveModel, DriveLimits
 
 NOTIFIER_POLL_S = 0.05
@@ -117,7 +118,8 @@ class _Drive:
     node (a CiA 401 I/O module) only serves its object dictionary and PDOs."""
 
 
-_LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D}
+_LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D,
+                  0x607C, 0x6098, 0x6099, 0x609A}
 _TIMING_OBJECTS = {0x1006, 0x1017}
 
 
@@ -142,6 +144,10 @@ class SimulatedCanopenDrives:
     on_sync
         Called with :meth:`positions_counts` after every drive processed a SYNC (from
         a receive thread: keep it short).
+    home_switches
+        Drive name -> the position (counts, in the drive's coordinates at start) of
+        the edge of its winch's home switch, active above it (homing mode 6,
+        methods 19 and 20); a drive not named has no switch.
     """
 
     def __init__(
@@ -154,6 +160,7 @@ class SimulatedCanopenDrives:
         initial_positions_counts: Sequence[float] | None = None,
         heartbeat_timing: HeartbeatTiming = HeartbeatTiming.SYNC_COUNT,
         on_sync: SyncCallback | None = None,
+        home_switches: Mapping[str, float] | None = None,
     ) -> None:
         if not drives:
             raise DriverError("simulated drives: expected at least one drive")
@@ -169,7 +176,9 @@ class SimulatedCanopenDrives:
         for k, (name, node_id) in enumerate(drives.items()):
             path = eds.get(name, DEFAULT_EDS) if isinstance(eds, Mapping) else (eds or DEFAULT_EDS)
             start = 0.0 if initial_positions_counts is None else initial_positions_counts[k]
-            model = Cia402DriveModel(DriveLimits(), start)
+            edge = (home_switches or {}).get(name)
+            model = Cia402DriveModel(DriveLimits(), start,
+                                     None if edge is None else HomeSwitch(float(edge)))
             od = load_eds(path, node_id)
             device_type = find_variable(od, 0x1000, 0)
             is_drive = device_type is None or not isinstance(device_type.default, int) or \
@@ -463,6 +472,12 @@ class SimulatedCanopenDrives:
         lim.quick_stop_option = int(get(0x605A, 0, lim.quick_stop_option))
         lim.min_position_counts = int(get(0x607D, 1, lim.min_position_counts))
         lim.max_position_counts = int(get(0x607D, 2, lim.max_position_counts))
+        hp = d.model.homing.parameters
+        hp.method = int(get(0x6098, 0, hp.method))
+        hp.switch_speed_counts_s = get(0x6099, 1, hp.switch_speed_counts_s)
+        hp.zero_speed_counts_s = get(0x6099, 2, hp.zero_speed_counts_s)
+        hp.acceleration_counts_s2 = get(0x609A, 0, hp.acceleration_counts_s2)
+        hp.home_offset_counts = int(get(0x607C, 0, hp.home_offset_counts))
         d.limits_dirty = False
 
     def _read_pdos(self, d: _Drive, direction: PdoDirection) -> list[_Pdo]:

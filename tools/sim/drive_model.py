@@ -11,7 +11,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from runtime.drivers.cia402.controlword import Command, decode_command, is_fault_reset_edge
+from runtime.drivers.cia402.controlword import (
+    Command,
+    ControlBit,
+    decode_command,
+    is_fault_reset_edge,
+)
 from runtime.drivers.cia402.state import (
     FOLLOWING_ERROR_BIT,
     TARGET_FOLLOWED_BIT,
@@ -20,9 +25,18 @@ from runtime.drivers.cia402.state import (
     state_statusword_bits,
 )
 from runtime.drivers.cia402.transitions import Transition, commanded_transition
+from tools.sim.drive_homing import (
+    HOMING_MODE,
+    HomeSwitch,
+    HomingParameters,
+    HomingPhase,
+    HomingProcedure,
+)
 
 S = Cia402State
 CSP_MODE = 8
+SUPPORTED_MODES = (CSP_MODE, HOMING_MODE)
+_HOMING_START = ControlBit.OPERATION_MODE_SPECIFIC_4
 FOLLOWING_ERROR_CODE = 0x8611
 ERROR_RESET_CODE = 0x0000
 
@@ -91,8 +105,12 @@ class Cia402DriveModel:
         Initial actual position (counts).
     """
 
-    def __init__(self, limits: DriveLimits | None = None, position_counts: float = 0.0) -> None:
+    def __init__(self, limits: DriveLimits | None = None, position_counts: float = 0.0,
+                 home_switch: HomeSwitch | None = None) -> None:
         self.limits = limits or DriveLimits()
+        self.homing = HomingProcedure(HomingParameters(), home_switch)
+        """Homing mode (6): its parameters (0x6098, 0x6099, 0x609A, 0x607C) and the
+        home switch of the simulated winch (None: none wired)."""
         self.state = S.NOT_READY_TO_SWITCH_ON
         self.position_counts = float(position_counts)
         self.velocity_counts_s = 0.0
@@ -133,10 +151,17 @@ class Cia402DriveModel:
         self.target_counts = round(self.position_counts)
 
     def set_mode(self, mode: int) -> None:
-        """Write 0x6060; only CSP (8) is supported, others leave the display at its value."""
+        """Write 0x6060; CSP (8) and homing (6) are supported, others leave the display
+        at its value. A mode change stops a homing procedure; CSP starts from where
+        the motor stands."""
         self.mode_requested = mode
-        if mode == CSP_MODE:
-            self.mode_display = mode
+        if mode not in SUPPORTED_MODES or mode == self.mode_display:
+            return
+        self.mode_display = mode
+        self.homing.phase = HomingPhase.IDLE
+        self.demand_counts = self.position_counts
+        self.target_counts = round(self.position_counts)
+        self._fe_time_s = 0.0
 
     def set_target(self, target_counts: int) -> None:
         """Write 0x607A (applied on the next :meth:`advance`)."""
@@ -151,6 +176,11 @@ class Cia402DriveModel:
             The transition taken (None when the command leaves the state unchanged).
         """
         previous, self.controlword = self.controlword, word & 0xFFFF
+        if self.mode_display == HOMING_MODE and self.state is S.OPERATION_ENABLED:
+            if word & _HOMING_START and not previous & _HOMING_START:
+                self._shift(self.homing.start(self.position_counts))
+            elif previous & _HOMING_START and not word & _HOMING_START:
+                self.homing.interrupt()
         taken: Transition | None = None
         if self.state is S.FAULT:
             if is_fault_reset_edge(previous, word):
@@ -169,6 +199,8 @@ class Cia402DriveModel:
         return taken
 
     def _enter(self, state: Cia402State) -> None:
+        if state is not S.OPERATION_ENABLED:
+            self.homing.phase = HomingPhase.IDLE  # a procedure ends with the enable
         if state is S.OPERATION_ENABLED and self.state is not S.OPERATION_ENABLED:
             # CSP starts from where the motor stands, as real drives do on enable.
             self.demand_counts = self.position_counts
@@ -183,6 +215,7 @@ class Cia402DriveModel:
         """Start the fault reaction with ``error_code`` (an EMCY is queued)."""
         if self.state in (S.FAULT, S.FAULT_REACTION_ACTIVE):
             return
+        self.homing.phase = HomingPhase.IDLE
         self.error_code = error_code & 0xFFFF
         self.error_register = _error_register(self.error_code)
         self._emcy.append((self.error_code, self.error_register))
@@ -222,6 +255,8 @@ class Cia402DriveModel:
         self._limit_flag = False
         if self.state is S.NOT_READY_TO_SWITCH_ON:
             self.state = S.SWITCH_ON_DISABLED  # transition 1: self-test done
+        elif self.state is S.OPERATION_ENABLED and self.mode_display == HOMING_MODE:
+            self._home(dt_s)
         elif self.state is S.OPERATION_ENABLED:
             self._follow(dt_s)
         elif self.state is S.QUICK_STOP_ACTIVE:
@@ -242,6 +277,34 @@ class Cia402DriveModel:
         self.velocity_counts_s = v_new
         self.acceleration_counts_s2 = (v_new - v) / dt_s
         return v_new == 0.0
+
+    def _home(self, dt_s: float) -> None:
+        """One period of homing mode: ramp to the procedure's velocity at the homing
+        acceleration; the drive's coordinates shift when the home is found."""
+        homing = self.homing
+        a = homing.parameters.acceleration_counts_s2
+        if not (math.isfinite(a) and a > 0.0):
+            a = self.limits.max_acceleration_counts_s2
+        v_cmd = homing.commanded_velocity()
+        v = self.velocity_counts_s
+        v_new = v + min(max(v_cmd - v, -a * dt_s), a * dt_s)
+        before = self.position_counts
+        self.position_counts += 0.5 * (v + v_new) * dt_s
+        self.velocity_counts_s = v_new
+        self.acceleration_counts_s2 = (v_new - v) / dt_s
+        self._shift(homing.advance(before, self.position_counts, v_new))
+        self.demand_counts = self.position_counts
+
+    def _shift(self, delta_counts: float | None) -> None:
+        """Move the drive's coordinates by ``delta_counts`` (homing): every position
+        reads that much more, the switch included; the motor does not move."""
+        if delta_counts is None:
+            return
+        self.position_counts += delta_counts
+        self.demand_counts += delta_counts
+        self.target_counts = round(self.target_counts + delta_counts)
+        if self.homing.switch is not None:
+            self.homing.switch.edge_counts += delta_counts
 
     def _follow(self, dt_s: float) -> None:
         lim = self.limits
@@ -297,9 +360,12 @@ class Cia402DriveModel:
         if self.state in (S.SWITCHED_ON, S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE,
                           S.FAULT_REACTION_ACTIVE):
             word |= StatusBit.VOLTAGE_ENABLED
+        stopped = self.velocity_counts_s == 0.0
+        if self.state is S.OPERATION_ENABLED and self.mode_display == HOMING_MODE:
+            # Bits 10, 12 and 13 are the homing mode's (13: homing error).
+            return int(word | self.homing.statusword_bits(self.velocity_counts_s)) & 0xFFFF
         if self.state is S.OPERATION_ENABLED and self.mode_display == CSP_MODE:
             word |= TARGET_FOLLOWED_BIT
-        stopped = self.velocity_counts_s == 0.0
         if self.state is S.QUICK_STOP_ACTIVE and stopped:
             word |= StatusBit.TARGET_REACHED
         if self.state is S.OPERATION_ENABLED and stopped and \

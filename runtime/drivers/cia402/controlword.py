@@ -13,6 +13,8 @@ class ControlBit(IntFlag):
     QUICK_STOP = 1 << 2
     """Active low: 0 requests a quick stop."""
     ENABLE_OPERATION = 1 << 3
+    OPERATION_MODE_SPECIFIC_4 = 1 << 4
+    """Homing mode: homing operation start (rising edge starts, 0 interrupts)."""
     FAULT_RESET = 1 << 7
     """Acts on its rising edge only."""
     HALT = 1 << 8
