@@ -20,6 +20,7 @@ from runtime.errors import ConfigError, PlcError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.motion.axis import McAxis
+from runtime.motion.axis_config import HomingMethod
 from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
@@ -104,6 +105,9 @@ def build_plc(project: Project, clock: Clock | None = None,
     for name, a in project.axes.items():
         # The axis reacts to its drive's own faults (ErrorStop), not the whole PLC.
         drivers[a.device].hand_drive_faults_to_axis(a.drive, name)
+        if a.config.homing is HomingMethod.DRIVE:
+            drivers[a.device].configure_drive_homing(
+                a.drive, a.config.drive_homing.setup(a.config.counts_per_unit))
     tasks: list[Task] = []
     for tname, spec in project.tasks.items():
         s = spec.settings

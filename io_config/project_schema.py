@@ -135,7 +135,20 @@ AXIS_HOMING = Record(
     {
         "method": Scalar("str", "set_position", choices=("set_position", "drive"),
                          doc="set_position: MC_Home sets the position where the axis "
-                             "stands; drive: CiA 402 homing mode 6 (not supported yet)"),
+                             "stands; drive: the drive's own homing, CiA 402 homing "
+                             "mode 6 (CANopen drives)"),
+        "drive_method": Scalar("int", 37, minimum=-128, maximum=127,
+                               doc="drive: 0x6098 homing method (19/20 home switch, "
+                                   "37 present position, ...)"),
+        "switch_speed": Scalar("float", 10.0,
+                               doc="drive: 0x6099.1 speed searching the switch, units/s"),
+        "zero_speed": Scalar("float", 1.0,
+                             doc="drive: 0x6099.2 speed searching the edge, units/s"),
+        "acceleration": Scalar("float", 100.0,
+                               doc="drive: 0x609A homing acceleration, units/s^2"),
+        "offset": Scalar("float", 0.0,
+                         doc="drive: 0x607C home offset, the drive's position at the "
+                             "home, units"),
     }
 )
 

@@ -91,7 +91,7 @@ class Rig:
 
 @contextmanager
 def rig(n_drives: int = 4, open_master: bool = True, capture: bool = False,
-        positions: list[float] | None = None,
+        positions: list[float] | None = None, sim_options: dict[str, Any] | None = None,
         **master: Any) -> Iterator[tuple[Rig, Capture | None]]:
     channel = unique_channel()
     settings = settings_for(channel, n_drives, **master)
@@ -100,7 +100,8 @@ def rig(n_drives: int = 4, open_master: bool = True, capture: bool = False,
         image.add(v)
     faults: list[Fault] = []
     cap = Capture(channel) if capture else None
-    sim = SimulatedCanopenDrives.from_settings(settings, initial_positions_counts=positions)
+    sim = SimulatedCanopenDrives.from_settings(settings, initial_positions_counts=positions,
+                                               **(sim_options or {}))
     drv = CanopenMaster("drives", settings, image, faults.append)
     try:
         sim.start()

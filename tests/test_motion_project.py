@@ -117,8 +117,8 @@ def test_the_project_loads_and_builds_with_bound_blocks(tmp_path: Path) -> None:
     ("position_max: 500.0", "position_max: -20.0", "axes.winch1.limits.position_max",
      "above position_min"),
     ("unit: mm", "unit: mm\n    mode: pp", "axes.winch1.mode", "not supported yet"),
-    ("unit: mm", "unit: mm\n    homing: {method: drive}", "axes.winch1.homing.method",
-     "not supported yet"),
+    ("unit: mm", "unit: mm\n    homing: {method: drive, zero_speed: 0.0}",
+     "axes.winch1.homing.zero_speed", "expected a finite number > 0"),
     ("unit: mm", "unit: mm\n    spin: 3", "axes.winch1.spin", "unknown key"),
     ("params: {Axis: winch1}\n    inputs: {Execute", "params: {Axis: winch7}\n    inputs: "
      "{Execute", "blocks.move.params.Axis", "expected an axis of the axes: section (winch1)"),

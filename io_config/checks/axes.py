@@ -4,7 +4,9 @@ An axis is ``drive: <device>.<drive>``; the drive must be one a device declares 
 role variables ``<device>.<drive>.<role>`` exist), of an enabled device, and no two
 axes may share it. In ``csp`` the drive's target position must be declared (a CANopen
 drive's PDO mapping without 0x607A is refused by the device check before this).
-Limits must be finite and > 0, the software limits ordered, the scaling not 0.
+Limits must be finite and > 0, the software limits ordered, the scaling not 0. An
+axis homed by its drive (``homing: {method: drive}``) needs a CANopen drive whose EDS
+has the homing objects.
 """
 
 from __future__ import annotations
@@ -14,9 +16,16 @@ from typing import Any
 
 from io_config.checks.context import CheckContext
 from io_config.diagnostics import KeyPath
-from io_config.project_specs import AxisSpec
+from io_config.project_specs import AxisSpec, DeviceSpec
+from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
+from runtime.drivers.canopen.settings import parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
-from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
+from runtime.errors import ConfigError, DriverError
+from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, OperatingMode
+
+HOMING_OBJECTS = ((0x6060, 0), (0x6061, 0), (0x6098, 0), (0x6099, 1), (0x6099, 2),
+                  (0x609A, 0), (0x607C, 0))
+"""The objects a drive's own homing writes or reads (CiA 402 homing mode)."""
 
 _POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
 
@@ -107,10 +116,7 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
     if mode != OperatingMode.CSP.value:
         ctx.diag.add((*path, "mode"), f"mode {mode!r} is not supported yet: only 'csp' (the "
                                       "PLC generates the set-point every cycle)")
-    method = (spec.get("homing") or {}).get("method", HomingMethod.SET_POSITION.value)
-    if method != HomingMethod.SET_POSITION.value:
-        ctx.diag.add((*path, "homing", "method"),
-                     f"homing method {method!r} is not supported yet: only 'set_position'")
+    homing = _drive_homing(ctx, spec, path)
     if cpu is None:
         return None  # the schema pass reported it
     required = ("velocity", "acceleration", "jerk")
@@ -130,4 +136,60 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         feedback_delay_cycles=int(spec.get("feedback_delay_cycles", 1)),
         power_timeout_s=float(spec.get("power_timeout_ms", 2000.0)) * 1e-3,
         reset_timeout_s=float(spec.get("reset_timeout_ms", 1000.0)) * 1e-3,
+        homing=HomingMethod.DRIVE if homing is not None else HomingMethod.SET_POSITION,
+        drive_homing=homing or DriveHoming(),
     )
+
+
+def _drive_homing(ctx: CheckContext, spec: dict[str, Any],
+                  path: KeyPath) -> DriveHoming | None:
+    """The drive's homing of ``homing: {method: drive}`` (None for set_position), after
+    checking the speeds and that the drive can run it: a CANopen drive whose EDS has
+    the homing objects. Problems are reported; the result is then unused."""
+    raw = spec.get("homing") or {}
+    if raw.get("method", HomingMethod.SET_POSITION.value) != HomingMethod.DRIVE.value:
+        return None
+    hpath = (*path, "homing")
+    for key in ("switch_speed", "zero_speed", "acceleration"):
+        value = raw.get(key)
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            ctx.diag.add((*hpath, key), f"expected a finite number > 0, found {value}")
+    offset = raw.get("offset", 0.0)
+    if not math.isfinite(offset):
+        ctx.diag.add((*hpath, "offset"), f"expected a finite number, found {offset}")
+    text = spec.get("drive")
+    name, _, drive = text.partition(".") if isinstance(text, str) else ("", "", "")
+    device = ctx.devices.get(name)
+    if device is not None:
+        problem = _drive_homing_support(device, drive)
+        if problem is not None:
+            ctx.diag.add((*hpath, "method"), problem)
+    defaults = DriveHoming()
+    return DriveHoming(int(raw.get("drive_method", defaults.drive_method)),
+                       float(raw.get("switch_speed", defaults.switch_speed)),
+                       float(raw.get("zero_speed", defaults.zero_speed)),
+                       float(raw.get("acceleration", defaults.acceleration)),
+                       float(offset))
+
+
+def _drive_homing_support(device: DeviceSpec, drive: str) -> str | None:
+    """Why ``drive`` of ``device`` cannot home by itself, or None."""
+    if device.driver.kind != "canopen":
+        return (f"homing by the drive runs on CANopen drives only; device {device.name!r} "
+                f"is {device.driver.kind!r} (use method: set_position)")
+    try:
+        config = parse_settings(device.settings)
+    except ConfigError:
+        return None  # the device check reported it
+    node = next((d for d in config.drives if d.name == drive), None)
+    if node is None:
+        return None  # the drive check reported it
+    try:
+        od = load_eds(node.eds, node.node_id)
+    except DriverError:
+        return None  # the device check reported it
+    missing = [describe(i, s) for i, s in HOMING_OBJECTS if find_variable(od, i, s) is None]
+    if missing:
+        return (f"the drive's EDS lacks what its homing needs: {', '.join(missing)} "
+                "(CiA 402 homing mode 6)")
+    return None

@@ -27,6 +27,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from runtime.drivers.cia402.homing import HomingSetup
 from runtime.faults import Fault, Severity
 from runtime.process_image import ProcessImage, Quality, Variable
 from runtime.schema import Record
@@ -209,6 +210,19 @@ class Driver(ABC):
             none; the ``axes`` check refuses such an axis before).
         """
         raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+
+    def configure_drive_homing(self, drive: str, setup: HomingSetup) -> None:
+        """Drive ``drive`` homes by itself (CiA 402 homing mode 6) with ``setup``
+        while its ``homing_start`` variable is TRUE (the builder calls this for every
+        axis with ``homing: {method: drive}``).
+
+        Raises
+        ------
+        KeyError
+            The device has no CiA 402 drive ``drive``, or its bus does not run drive
+            homing (the ``axes`` check refuses such an axis before).
+        """
+        raise KeyError(f"{self.name}: drive homing is not supported on this device")
 
     @abstractmethod
     def close(self) -> None:

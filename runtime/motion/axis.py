@@ -22,9 +22,10 @@ from __future__ import annotations
 import math
 from collections import deque
 
+from runtime.drivers.cia402.homing import HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import FOLLOWING_ERROR_BIT, Cia402State
-from runtime.motion.axis_config import AxisConfig
+from runtime.motion.axis_config import AxisConfig, HomingMethod
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.direction import Direction
 from runtime.motion.error_ids import McErrorId
@@ -104,6 +105,7 @@ class McAxis:
         self._reset_waited_s = 0.0
         self._fault_reset_pulse = False
         self._home_position: float | None = None
+        self._drive_homing_seen = False
         self._sent: deque[float] = deque(maxlen=config.feedback_delay_cycles)
         self._last_cycle: int | None = None
 
@@ -252,8 +254,10 @@ class McAxis:
         return command
 
     def home(self, position: float) -> MotionCommand:
-        """``MC_Home`` (set-position homing): the axis stands at ``position`` after the
-        next cycle, in Homing until then."""
+        """``MC_Home``: with set-position homing the axis stands at ``position`` after
+        the next cycle, in Homing until then; with the drive's homing (mode 6) it stays
+        in Homing until the drive's procedure is done, and its home reads
+        ``position``."""
         kind = CommandKind.HOME
         if next_state(self.state, E.HOME) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
@@ -261,6 +265,7 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         command = self._take_over(kind, E.HOME, None)
         self._home_position = position
+        self._drive_homing_seen = False
         return command
 
     # ------------------------------------------------------------------ the cycle
@@ -314,8 +319,28 @@ class McAxis:
             self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
         elif not self.powered:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
+        elif self._drive_moves_itself():
+            return  # the drive's homing: no set-point to follow, bit 13 is its error
         elif self._following_error_exceeded() or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
+
+    @property
+    def drive_homing_status(self) -> HomingStatus:
+        """Where the drive's own homing is (IDLE without drive homing)."""
+        if self.config.homing is not HomingMethod.DRIVE:
+            return HomingStatus.IDLE
+        try:
+            return HomingStatus(int(self.drive.homing_status.value or 0))
+        except ValueError:
+            return HomingStatus.ERROR
+
+    def _drive_moves_itself(self) -> bool:
+        """In Homing by the drive, or after it while the drive is still in homing mode
+        (an interrupted procedure going back to the cyclic mode)."""
+        if self.config.homing is not HomingMethod.DRIVE:
+            return False
+        return self.state is S.HOMING or self.drive_homing_status in (
+            HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS)
 
     def _drive_following_error(self) -> bool:
         """The drive's own following error: statusword bit 13 in csp."""
@@ -378,12 +403,22 @@ class McAxis:
             self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
             self._trajectory = None
             return
+        if self._drive_moves_itself():
+            # The drive moves on its own: the set-point follows it, so that it stands
+            # where the drive is when the cyclic mode is back.
+            self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+            self._trajectory = None
+            if state is S.HOMING:
+                self._advance_drive_homing()
+            return
         if state is S.HOMING:
             self._finish_homing()
             return
         trajectory = self._trajectory
         if trajectory is None:
             if state is S.STOPPING:
+                if self._command is not None:
+                    self._command.finish()  # at rest (after the drive's own stop)
                 self._release_if_stopped()
             return
         self._t_s += dt_s
@@ -425,6 +460,29 @@ class McAxis:
         self._end_command(aborted=False)
         self._fire(E.HOMING_DONE)
 
+    def _advance_drive_homing(self) -> None:
+        status = self.drive_homing_status
+        if status in (HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS):
+            self._drive_homing_seen = True
+            return
+        if not self._drive_homing_seen:
+            return  # the request has not reached the driver yet (an old outcome)
+        if status is not HomingStatus.ATTAINED:
+            self._error(McErrorId.HOMING_FAILED, ramp=False)
+            return
+        position = self._home_position if self._home_position is not None else 0.0
+        cpu = self.config.counts_per_unit
+        home_counts = self.config.drive_homing.setup(cpu).home_offset_counts
+        # The drive's home (its position actual = the home offset) reads ``position``.
+        self._offset_counts = home_counts - position * cpu
+        self.actual_position = (int(self.drive.position_actual.value)
+                                - self._offset_counts) / cpu
+        self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+        self._target = self.actual_position
+        self._sent.clear()
+        self._end_command(aborted=False)
+        self._fire(E.HOMING_DONE)
+
     def _passes_limit(self, sample: Kinematics) -> bool:
         stop_at = sample.position + stop_distance(sample, self.limits.deceleration,
                                                   self.limits.jerk)
@@ -433,6 +491,8 @@ class McAxis:
     def _write_outputs(self) -> None:
         d = self.drive
         d.enable.value = self.power_requested
+        d.homing_start.value = (self.state is S.HOMING
+                                and self.config.homing is HomingMethod.DRIVE)
         d.fault_reset.value = self._fault_reset_pulse
         self._fault_reset_pulse = False
         commanding = self.state is not S.DISABLED and (

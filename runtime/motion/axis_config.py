@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
+from runtime.drivers.cia402.homing import HomingSetup
 from runtime.motion.scurve import MoveLimits
 
 
@@ -21,6 +22,40 @@ class HomingMethod(Enum):
 
     SET_POSITION = "set_position"
     """The axis stands where ``MC_Home.Position`` is (an absolute encoder, a jig)."""
+    DRIVE = "drive"
+    """The drive's own homing (CiA 402 homing mode 6, :class:`DriveHoming`); the
+    home then reads ``MC_Home.Position``."""
+
+
+@dataclass(frozen=True)
+class DriveHoming:
+    """The drive's homing procedure, in axis units (the YAML ``homing:``).
+
+    Attributes
+    ----------
+    drive_method
+        0x6098 homing method of the drive (e.g. 19/20: home switch, 37: present
+        position); directions are the drive's.
+    switch_speed, zero_speed
+        0x6099.1 / 0x6099.2: speed searching for the switch and for the edge, units/s.
+    acceleration
+        0x609A homing acceleration, units/s^2.
+    offset
+        0x607C home offset: the drive's position at the home, units.
+    """
+
+    drive_method: int = 37
+    switch_speed: float = 10.0
+    zero_speed: float = 1.0
+    acceleration: float = 100.0
+    offset: float = 0.0
+
+    def setup(self, counts_per_unit: float) -> HomingSetup:
+        """The drive's homing objects in its counts."""
+        scale = abs(counts_per_unit)
+        return HomingSetup(self.drive_method, round(self.switch_speed * scale),
+                           round(self.zero_speed * scale), round(self.acceleration * scale),
+                           round(self.offset * counts_per_unit))
 
 
 @dataclass(frozen=True)
@@ -53,6 +88,8 @@ class AxisConfig:
         Operating mode.
     homing
         Homing method.
+    drive_homing
+        The drive's procedure (``homing`` DRIVE).
     """
 
     counts_per_unit: float
@@ -69,6 +106,7 @@ class AxisConfig:
     reset_timeout_s: float = 1.0
     mode: OperatingMode = OperatingMode.CSP
     homing: HomingMethod = HomingMethod.SET_POSITION
+    drive_homing: DriveHoming = DriveHoming()
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.counts_per_unit) and self.counts_per_unit != 0.0):

@@ -45,3 +45,6 @@ class McErrorId(IntEnum):
     SOFTWARE_LIMIT = 0x4204
     """A velocity move would have passed a software position limit; the axis stopped
     on it."""
+    HOMING_FAILED = 0x4205
+    """The drive's own homing (``homing: {method: drive}``) reported a homing error
+    (statusword bit 13), did not start, or the drive did not take homing mode."""

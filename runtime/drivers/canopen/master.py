@@ -40,6 +40,7 @@ from canopen.sdo.client import SdoClient
 from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
 from runtime.drivers.base import Driver, FaultReport
+from runtime.drivers.canopen.drive_homing import CanopenDriveHoming
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, EmcyRecord, decode_emcy
 from runtime.drivers.canopen.heartbeat import HeartbeatConsumer
 from runtime.drivers.canopen.identity import expected_identity, identity_mismatches
@@ -88,6 +89,8 @@ from runtime.drivers.canopen.settings import (
 from runtime.drivers.canopen.sync import SyncCounter
 from runtime.drivers.canopen.validation import check_master_settings, declare_master_variables
 from runtime.drivers.cia402.axis import Cia402Axis
+from runtime.drivers.cia402.controlword import Command, controlword
+from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.drivers.cia402.supervision import DriveSupervision
@@ -176,6 +179,8 @@ class _Link:
     pos_slot: tuple[int, int] = (0, 0)
     emcy_history: deque[EmcyRecord] = field(
         default_factory=lambda: deque(maxlen=EMCY_HISTORY))
+    homing: CanopenDriveHoming | None = None
+    """The drive's own homing (mode 6), when an axis homes by the drive."""
 
     @property
     def axis(self) -> Cia402Axis | None:
@@ -547,6 +552,9 @@ class CanopenMaster(Driver):
         for ch in self._channels:
             if ch.thread is not None:
                 ch.thread.join(max(0.0, deadline - time.monotonic()))
+        for link in self._links:
+            if link.homing is not None:
+                link.homing.join(deadline - time.monotonic())
         if self._tpdos_in(deadline):
             return True
         self.stats.timeouts += 1
@@ -767,6 +775,8 @@ class CanopenMaster(Driver):
         assert link.sup is not None
         v.fault.set(bool(faulted or link.comm_lost or link.sup.axis_fault), Quality.GOOD, now_s)
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
+        status = link.homing.status if link.homing is not None else HomingStatus.IDLE
+        v.homing_status.set(int(status), Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
         """One controlword per drive from its axis, the RPDOs, the master heartbeat,
@@ -791,8 +801,25 @@ class CanopenMaster(Driver):
         if link.sup is None:
             return 0
         fresh = link.missed == 0 and not link.comm_lost
-        word = link.sup.step(link.statusword if fresh else None, comm_lost=link.comm_lost)
+        homing = link.homing
+        if homing is not None:
+            # In homing mode statusword bit 13 is a homing error, not a following error.
+            link.sup.axis.csp = not homing.active
+        statusword = link.statusword if fresh else None
+        word = link.sup.step(statusword, comm_lost=link.comm_lost)
         self._report_axis_events(link)
+        if homing is not None and link.variables is not None:
+            before = homing.status
+            bits = homing.step(bool(link.variables.homing_start.value), statusword,
+                               link.sup.axis.operation_enabled and not link.comm_lost,
+                               link.sdo, link.od, lambda: self._sdo_transfer(link))
+            if word == controlword(Command.ENABLE_OPERATION):
+                word |= bits
+            if homing.status is HomingStatus.ERROR and before is not HomingStatus.ERROR:
+                detail = f": {homing.message}" if homing.message else ""
+                self.report("drive_homing_error", f"{link.label}: the drive's homing "
+                            f"(method {homing.sequencer.setup.method}) failed{detail}",
+                            Severity.WARNING)
         return word
 
     def _produce_heartbeat(self) -> None:
@@ -893,6 +920,15 @@ class CanopenMaster(Driver):
         if link is None or link.sup is None:
             raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
         link.sup.hand_faults_to_axis(axis)
+
+    def configure_drive_homing(self, drive: str, setup: HomingSetup) -> None:
+        """Drive ``drive`` homes by itself (mode 6) with ``setup`` while its
+        ``homing_start`` is TRUE (see :mod:`runtime.drivers.cia402.homing`)."""
+        link = next((k for k in self._links
+                     if k.settings.name == drive and k.sup is not None), None)
+        if link is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        link.homing = CanopenDriveHoming(link.label, setup, link.settings.mode.value)
 
     def acknowledge(self) -> None:
         """Operator acknowledge: fault reset (bit 7 edge) and re-arm fault reporting."""

@@ -27,6 +27,8 @@ class DriveRole(Enum):
     FAULT = "fault"
     ERROR_CODE = "error_code"
     FAULT_RESET = "fault_reset"
+    HOMING_START = "homing_start"
+    HOMING_STATUS = "homing_status"
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,12 @@ ROLE_SPECS: dict[DriveRole, RoleSpec] = {
         Area.OUTPUT, IecType.BOOL, "",
         "rising edge: acknowledge this drive (fault reset, latched faults cleared)",
         writable=True),
+    DriveRole.HOMING_START: RoleSpec(
+        Area.OUTPUT, IecType.BOOL, "",
+        "TRUE: run the drive's own homing (CiA 402 mode 6); FALSE interrupts it"),
+    DriveRole.HOMING_STATUS: RoleSpec(
+        Area.INPUT, IecType.USINT, "",
+        "drive homing: 0 idle, 1 switching mode, 2 in progress, 3 attained, 4 error"),
 }
 
 
@@ -101,6 +109,8 @@ class DriveVariables:
     fault: Variable
     error_code: Variable
     fault_reset: Variable
+    homing_start: Variable
+    homing_status: Variable
 
     @classmethod
     def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:
