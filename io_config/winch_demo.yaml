@@ -6,8 +6,9 @@
 # - winch3: a CiA 402 drive on Modbus TCP (register map generic_cia402), csp, 512
 #   counts per mm.
 #
-# The ST program (winch_logic/winch_sequence.st) powers each axis, homes it by set
-# position, then moves it through MC_MoveAbsolute, MC_MoveRelative, MC_MoveVelocity,
+# The ST program (winch_logic/winch_sequence.st) powers each axis, homes it (winch1
+# and winch2 by the drive's own homing on the home switch of the simulated winch,
+# CiA 402 homing mode 6; winch3 by set position), then moves it through MC_MoveAbsolute, MC_MoveRelative, MC_MoveVelocity,
 # MC_Halt, MC_MoveVelocity back at half the speed and MC_Stop; each winch has its own targets and
 # speeds, and all three run at once. "done" is TRUE when the three sequences ended.
 # When a drive faults, its axis goes to ErrorStop (a WARNING; the PLC stays in RUN) and
@@ -58,7 +59,11 @@ axes:
     limits: {velocity: 250.0, acceleration: 2000.0, deceleration: 2000.0,
              jerk: 40000.0, position_min: 0.0, position_max: 1000.0}
     following_error_window: 5.0
-    homing: {method: set_position}
+    # The drive's own homing (CiA 402 mode 6), method 19: up onto the home switch at
+    # switch_speed, back down through its edge at zero_speed; the edge then reads
+    # offset in the drive and MC_Home.Position (100 mm) in the axis.
+    homing: {method: drive, drive_method: 19, switch_speed: 50.0, zero_speed: 20.0,
+             acceleration: 500.0, offset: 0.0}
   winch2:
     drive: drives.winch2
     counts_per_unit: 1000.0
@@ -67,7 +72,9 @@ axes:
     limits: {velocity: 250.0, acceleration: 1500.0, deceleration: 1000.0,
              jerk: 30000.0, position_min: 0.0, position_max: 1000.0}
     following_error_window: 5.0
-    homing: {method: set_position}
+    # Method 20: up through the edge of the home switch at zero_speed.
+    homing: {method: drive, drive_method: 20, switch_speed: 50.0, zero_speed: 20.0,
+             acceleration: 500.0, offset: 0.0}
   winch3:
     drive: mb_drives.winch3
     counts_per_unit: 512.0
@@ -146,4 +153,7 @@ trace:
 # plc run serves the two CANopen drives (on python-can's in-process virtual bus) and
 # the Modbus drive (pymodbus on 127.0.0.1, a port the OS assigns) in-process. Without
 # this section plc run expects real drives.
-device_simulation: {}
+device_simulation:
+  home_switches:                  # one on each CANopen winch, at 10 mm from the start
+    - {device: drives, drive: winch1, edge_counts: 10000}
+    - {device: drives, drive: winch2, edge_counts: 10000}

@@ -134,6 +134,14 @@ def test_axis_errors_name_file_line_and_key(tmp_path: Path, old: str, new: str, 
     one(issues_of(tmp_path, edited(old, new)), key, needle)
 
 
+def test_homing_by_the_drive_needs_the_homing_objects_in_its_eds(tmp_path: Path) -> None:
+    vendor = EDS.parent / "nm_s200.eds"  # a vendor drive's EDS, without 0x6098
+    text = edited("unit: mm", "unit: mm\n    homing: {method: drive}").replace(
+        f"winch1: {{node_id: 1, eds: {EDS}}}", f"winch1: {{node_id: 1, eds: {vendor}}}")
+    one(issues_of(tmp_path, text), "axes.winch1.homing.method",
+        "the drive's EDS lacks what its homing needs: 0x6098sub0")
+
+
 def test_two_axes_on_one_drive(tmp_path: Path) -> None:
     text = project_text().replace(
         "    following_error_window: 5.0\n",

@@ -21,8 +21,8 @@ from tools.plc_result import PlcResult
 from tools.project_run import RunSpec, run_spec
 
 DEMO = Path(__file__).resolve().parents[1] / "io_config" / "winch_demo.yaml"
-CYCLES = 520
-"""10 ms cycles: the three sequences end by 4.5 s."""
+CYCLES = 560
+"""10 ms cycles: the three sequences end by 5.1 s."""
 
 S = AxisState
 
@@ -46,14 +46,15 @@ WINCHES = (
 )
 
 STATES = [S.DISABLED, S.STANDSTILL,             # power on
+          S.HOMING, S.STANDSTILL,               # MC_Home by the drive (CANopen)
           S.DISCRETE_MOTION, S.STANDSTILL,      # MC_MoveAbsolute
           S.DISCRETE_MOTION, S.STANDSTILL,      # MC_MoveRelative
           S.CONTINUOUS_MOTION,                  # MC_MoveVelocity, positive
           S.DISCRETE_MOTION, S.STANDSTILL,      # MC_Halt
           S.CONTINUOUS_MOTION,                  # MC_MoveVelocity, negative
           S.STOPPING, S.STANDSTILL]             # MC_Stop, then Execute FALSE
-"""The PLCopen states each axis goes through (homing by set position lasts one cycle
-between two reads of MC_ReadStatus)."""
+"""The PLCopen states each axis goes through. Homing by set position (winch3) lasts one
+cycle between two reads of MC_ReadStatus: no Homing seen there."""
 
 KEYS = ("step", "state", "position", "at_absolute", "at_relative", "at_halt", "at_stop")
 
@@ -80,7 +81,8 @@ def test_the_demo_runs_its_sequence_to_the_end_in_run(run: Any) -> None:
 @pytest.mark.parametrize("winch", WINCHES, ids=[w.name for w in WINCHES])
 def test_each_axis_goes_through_the_states_of_its_sequence(run: Any, winch: Winch) -> None:
     states = [AxisState(k) for k, _ in groupby(run.values(f"{winch.name}.state"))]
-    assert states == STATES
+    drive_homed = winch.drive.startswith("drives.")
+    assert states == (STATES if drive_homed else STATES[:2] + STATES[4:])
 
 
 @pytest.mark.parametrize("winch", WINCHES, ids=[w.name for w in WINCHES])
@@ -88,7 +90,8 @@ def test_each_axis_reaches_the_positions_of_its_sequence(run: Any, winch: Winch)
     def at(key: str) -> float:
         return float(run.value(f"{winch.name}.{key}", cycle=-1))
 
-    # The discrete moves land exactly on their target counts.
+    # The discrete moves land exactly on their target counts (from the home, which
+    # reads MC_Home.Position: the edge of the home switch for winch1 and winch2).
     assert at("at_absolute") == winch.absolute
     assert at("at_relative") == winch.absolute + winch.relative
     # The halt stops the positive velocity move beyond where it was given, the stop the
@@ -107,8 +110,9 @@ def test_each_axis_reaches_the_positions_of_its_sequence(run: Any, winch: Winch)
 
 DECELERATION = {"winch1": 2000.0, "winch2": 1000.0, "winch3": 800.0}
 """The axes' deceleration limits (mm/s^2), as the project gives them."""
-FAULT_AT_S = 2.0
-"""In the relative move of every winch (see the sequence's states above)."""
+FAULT_AT_S = 2.5
+"""While every winch moves: winch1 and winch2 in their relative move, winch3 in its
+velocity move."""
 DT_S = 0.01
 
 
@@ -119,7 +123,7 @@ def fault_run(faulted: Winch) -> PlcResult:
         f"{w.drive}.{role}" for w in WINCHES for role in ("state", "target_position",
                                                           "position_actual")]
     script = f"[{{at_s: {FAULT_AT_S}, device: {device}, drive: {drive}}}]"
-    spec = RunSpec(config=str(DEMO), cycles=320, virtual=True, simulate=True,
+    spec = RunSpec(config=str(DEMO), cycles=380, virtual=True, simulate=True,
                    overrides=(f"devices.drives.channel={unique_channel('winch')}",
                               f"device_simulation.drive_faults={script}"),
                    scenario=None, record=tuple(record))
@@ -150,7 +154,7 @@ def test_a_drive_fault_stops_its_axis_alone_and_the_program_stops_the_others(
             continue
         # The program gave MC_Stop in that same cycle ...
         steps = run.values(f"{w.name}.step")
-        assert steps[latched - 1] == 30 and steps[latched] == 90
+        assert steps[latched - 1] in (30, 40) and steps[latched] == 90
         run.assert_value(f"{w.name}.state", cycle=-1, expected=S.STOPPING.value)
         run.assert_value(f"{w.name}.step", cycle=-1, expected=95)
         # ... and the axis stopped at its own deceleration (from the counts sent).
@@ -166,20 +170,25 @@ def test_a_drive_fault_stops_its_axis_alone_and_the_program_stops_the_others(
             Cia402State.OPERATION_ENABLED.value
 
 
-@pytest.mark.parametrize(("fault", "key", "needle"), [
+@pytest.mark.parametrize(("entry", "key", "needle"), [
     ("{at_s: 1.0, device: drives, drive: winch9}", "drive_faults[0].drive",
      "device 'drives' has no drive 'winch9' (its drives: winch1, winch2)"),
     ("{at_s: 1.0, device: nowhere, drive: winch1}", "drive_faults[0].device",
      "expected a canopen or modbus_drives device, found 'nowhere'"),
+    ("{device: drives, drive: winch3, edge_counts: 5}", "home_switches[0].drive",
+     "device 'drives' has no drive 'winch3' (its drives: winch1, winch2)"),
+    ("{device: mb_drives, drive: winch3, edge_counts: 5}", "home_switches[0].device",
+     "expected a canopen device, found 'mb_drives'"),
 ])
-def test_a_scripted_drive_fault_that_does_not_fit_is_a_validate_error(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str], fault: str, key: str,
+def test_a_simulated_fault_or_switch_that_does_not_fit_is_a_validate_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], entry: str, key: str,
         needle: str) -> None:
     from tools.cli import main
 
+    section = key.partition("[")[0]
     overlay = tmp_path / "faulty.yaml"
-    overlay.write_text(f"extends: {DEMO}\ndevice_simulation:\n  drive_faults:\n"
-                       f"    - {fault}\n")
+    overlay.write_text(f"extends: {DEMO}\ndevice_simulation:\n  {section}:\n"
+                       f"    - {entry}\n")
     assert main(["validate", str(overlay)]) == 2
     err = capsys.readouterr().err
     line = re.escape(f"device_simulation.{key}: {needle}")

@@ -8,8 +8,9 @@ device's CiA 402 drives by simulated Modbus drives (also on OS-assigned ports,
 advanced by the cycle time at the start of every cycle of the device's task, as the
 capsule machine steps them); an optional plant (the
 conveyor belt) stands behind a coupler, and a scripted operator sets node objects at
-given times (buttons of a panel), and scripted drive faults start a drive's fault
-reaction at given times (``drive_faults``). The PLC reaches them only through its
+given times (buttons of a panel), scripted drive faults start a drive's fault
+reaction at given times (``drive_faults``), and a CANopen drive's winch may have a
+home switch (``home_switches``, for the drive's own homing). The PLC reaches them only through its
 drivers, as it would real devices. Started by every command through
 :mod:`tools.project_simulation`.
 """
@@ -56,6 +57,16 @@ DRIVE_FAULT_STEP = Record(
     required=("at_s", "device", "drive"),
 )
 
+HOME_SWITCH = Record(
+    {
+        "device": Scalar("str", doc="canopen device"),
+        "drive": Scalar("str", doc="CiA 402 drive of the device"),
+        "edge_counts": Scalar("float", doc="where the switch changes state, in the "
+                                           "drive's counts at start (active above)"),
+    },
+    required=("device", "drive", "edge_counts"),
+)
+
 DEVICE_SIMULATION_SCHEMA = Record(
     {
         "enabled": Scalar("bool", True),
@@ -65,6 +76,8 @@ DEVICE_SIMULATION_SCHEMA = Record(
         "operator": ListOf(OPERATOR_STEP, doc="scripted operator actions"),
         "drive_faults": ListOf(DRIVE_FAULT_STEP, doc="scripted drive faults: the drive "
                                "starts its fault reaction (CANopen: with an EMCY)"),
+        "home_switches": ListOf(HOME_SWITCH, doc="home switches of simulated CANopen "
+                                "drives' winches (homing mode 6, methods 19 and 20)"),
     },
     doc="simulated generic devices (plc run, check-cycle, check-determinism, plc_run)",
 )
@@ -133,6 +146,7 @@ class DeviceSimulation:
         self._script = self._checked_script()
         self._steps: list[_Step] = []
         self._fault_script = self._checked_drive_faults()
+        self._home_switches = self._checked_home_switches()
         self._faults: list[_DriveFault] = []
         self.faults_done = 0
         """Scripted drive faults injected so far."""
@@ -207,13 +221,36 @@ class DeviceSimulation:
                                       int(step["error_code"])))
         return sorted(faults, key=lambda f: f.at_s)
 
+    def _checked_home_switches(self) -> dict[str, dict[str, float]]:
+        """Device -> drive -> switch edge (counts)."""
+        out: dict[str, dict[str, float]] = {}
+        diag = self.project.diagnostics
+        for k, item in enumerate(self.section.get("home_switches") or []):
+            name, drive = str(item["device"]), str(item["drive"])
+            path = ("device_simulation", "home_switches", k)
+            if self._kind(name) != "canopen":
+                loc = diag.locate((*path, "device"))
+                raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: "
+                                   f"device_simulation.home_switches[{k}].device: expected "
+                                   f"a canopen device, found {name!r}"])
+            drives = self.project.devices[name].settings.get("drives") or {}
+            if drive not in drives:
+                loc = diag.locate((*path, "drive"))
+                raise ConfigError([f"{loc.file}:{loc.line}:{loc.column}: "
+                                   f"device_simulation.home_switches[{k}].drive: device "
+                                   f"{name!r} has no drive {drive!r} (its drives: "
+                                   f"{', '.join(sorted(drives)) or 'none'})"])
+            out.setdefault(name, {})[drive] = float(item["edge_counts"])
+        return out
+
     def start(self) -> None:
         """Start every simulator before the PLC opens its devices."""
         before = set(threading.enumerate())
         try:
             for name, dev in self.project.devices.items():
                 if dev.driver.kind == "canopen":
-                    sim = SimulatedCanopenDrives.from_settings(dev.settings)
+                    sim = SimulatedCanopenDrives.from_settings(
+                        dev.settings, home_switches=self._home_switches.get(name))
                     sim.start()
                     self.canopen[name] = sim
                 elif dev.driver.kind == "modbus":
