@@ -119,7 +119,7 @@ class _Drive:
 
 
 _LIMIT_OBJECTS = {0x6065, 0x6066, 0x6081, 0x6083, 0x6085, 0x605A, 0x607D,
-                  0x607C, 0x6098, 0x6099, 0x609A}
+                  0x607C, 0x6098, 0x6099, 0x609A, 0x6084, 0x607F}
 _TIMING_OBJECTS = {0x1006, 0x1017}
 
 
@@ -421,6 +421,7 @@ class SimulatedCanopenDrives:
             (0x6040, 0): lambda: m.controlword,
             (0x607A, 0): lambda: m.target_counts,
             (0x6060, 0): lambda: m.mode_requested,
+            (0x60FF, 0): lambda: round(m.pv.target_velocity),
         }
 
     def _value(self, d: _Drive, index: int, subindex: int) -> int:
@@ -449,6 +450,8 @@ class SimulatedCanopenDrives:
                 d.model.set_target(value)
             elif index == 0x6060:
                 d.model.set_mode(value)
+            elif index == 0x60FF:
+                d.model.set_target_velocity(value)
             elif 0x1400 <= index <= 0x1BFF or index == 0x1005:
                 d.config_dirty = True
             elif index in _LIMIT_OBJECTS:
@@ -472,6 +475,11 @@ class SimulatedCanopenDrives:
         lim.quick_stop_option = int(get(0x605A, 0, lim.quick_stop_option))
         lim.min_position_counts = int(get(0x607D, 1, lim.min_position_counts))
         lim.max_position_counts = int(get(0x607D, 2, lim.max_position_counts))
+        pp = d.model.profile
+        pp.profile_velocity_counts_s = get(0x6081, 0, pp.profile_velocity_counts_s)
+        pp.max_profile_velocity_counts_s = get(0x607F, 0, pp.max_profile_velocity_counts_s)
+        pp.acceleration_counts_s2 = get(0x6083, 0, pp.acceleration_counts_s2)
+        pp.deceleration_counts_s2 = get(0x6084, 0, pp.deceleration_counts_s2)
         hp = d.model.homing.parameters
         hp.method = int(get(0x6098, 0, hp.method))
         hp.switch_speed_counts_s = get(0x6099, 1, hp.switch_speed_counts_s)
@@ -598,6 +606,8 @@ class SimulatedCanopenDrives:
                 d.model.set_target(int(value))
             elif d.is_drive and (index, subindex) == (0x6060, 0):
                 d.model.set_mode(int(value))
+            elif d.is_drive and (index, subindex) == (0x60FF, 0):
+                d.model.set_target_velocity(int(value))
             elif d.local is not None and find_variable(d.od, index, subindex) is not None:
                 d.local.data_store.setdefault(index, {})[subindex] = \
                     PdoLayout(pdo.layout.direction, 1, 0, (e,)).pack([value])

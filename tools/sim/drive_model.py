@@ -32,10 +32,18 @@ from tools.sim.drive_homing import (
     HomingPhase,
     HomingProcedure,
 )
+from tools.sim.drive_profiles import (
+    PP_MODE,
+    PV_MODE,
+    Motion,
+    ProfileParameters,
+    ProfilePosition,
+    ProfileVelocity,
+)
 
 S = Cia402State
 CSP_MODE = 8
-SUPPORTED_MODES = (CSP_MODE, HOMING_MODE)
+SUPPORTED_MODES = (PP_MODE, PV_MODE, HOMING_MODE, CSP_MODE)
 _HOMING_START = ControlBit.OPERATION_MODE_SPECIFIC_4
 FOLLOWING_ERROR_CODE = 0x8611
 ERROR_RESET_CODE = 0x0000
@@ -111,6 +119,12 @@ class Cia402DriveModel:
         self.homing = HomingProcedure(HomingParameters(), home_switch)
         """Homing mode (6): its parameters (0x6098, 0x6099, 0x609A, 0x607C) and the
         home switch of the simulated winch (None: none wired)."""
+        self.profile = ProfileParameters()
+        """0x6081, 0x607F, 0x6083, 0x6084 of the profile modes."""
+        self.pp = ProfilePosition(self.profile)
+        """Profile position mode (1)."""
+        self.pv = ProfileVelocity(self.profile)
+        """Profile velocity mode (3); its target velocity is 0x60FF."""
         self.state = S.NOT_READY_TO_SWITCH_ON
         self.position_counts = float(position_counts)
         self.velocity_counts_s = 0.0
@@ -151,17 +165,23 @@ class Cia402DriveModel:
         self.target_counts = round(self.position_counts)
 
     def set_mode(self, mode: int) -> None:
-        """Write 0x6060; CSP (8) and homing (6) are supported, others leave the display
-        at its value. A mode change stops a homing procedure; CSP starts from where
-        the motor stands."""
+        """Write 0x6060; profile position (1), profile velocity (3), homing (6) and CSP
+        (8) are supported, others leave the display at its value. A mode change stops
+        a homing procedure and drops a profile set-point; CSP starts from where the
+        motor stands."""
         self.mode_requested = mode
         if mode not in SUPPORTED_MODES or mode == self.mode_display:
             return
         self.mode_display = mode
         self.homing.phase = HomingPhase.IDLE
+        self.pp.reset(self.position_counts)
         self.demand_counts = self.position_counts
         self.target_counts = round(self.position_counts)
         self._fe_time_s = 0.0
+
+    def set_target_velocity(self, velocity_counts_s: int) -> None:
+        """Write 0x60FF (profile velocity mode), counts/s."""
+        self.pv.target_velocity = float(velocity_counts_s)
 
     def set_target(self, target_counts: int) -> None:
         """Write 0x607A (applied on the next :meth:`advance`)."""
@@ -176,6 +196,11 @@ class Cia402DriveModel:
             The transition taken (None when the command leaves the state unchanged).
         """
         previous, self.controlword = self.controlword, word & 0xFFFF
+        if self.state is S.OPERATION_ENABLED and self.mode_display == PP_MODE:
+            self.pp.controlword(word, self.target_counts, self.position_counts,
+                                self.velocity_counts_s)
+        elif self.state is S.OPERATION_ENABLED and self.mode_display == PV_MODE:
+            self.pv.controlword(word)
         if self.mode_display == HOMING_MODE and self.state is S.OPERATION_ENABLED:
             if word & _HOMING_START and not previous & _HOMING_START:
                 self._shift(self.homing.start(self.position_counts))
@@ -201,6 +226,9 @@ class Cia402DriveModel:
     def _enter(self, state: Cia402State) -> None:
         if state is not S.OPERATION_ENABLED:
             self.homing.phase = HomingPhase.IDLE  # a procedure ends with the enable
+        elif self.state is not S.OPERATION_ENABLED:
+            # Enabled anew: no set-point of the profile position mode yet.
+            self.pp.reset(self.position_counts)
         if state is S.OPERATION_ENABLED and self.state is not S.OPERATION_ENABLED:
             # CSP starts from where the motor stands, as real drives do on enable.
             self.demand_counts = self.position_counts
@@ -257,6 +285,8 @@ class Cia402DriveModel:
             self.state = S.SWITCH_ON_DISABLED  # transition 1: self-test done
         elif self.state is S.OPERATION_ENABLED and self.mode_display == HOMING_MODE:
             self._home(dt_s)
+        elif self.state is S.OPERATION_ENABLED and self.mode_display in (PP_MODE, PV_MODE):
+            self._profile(dt_s)
         elif self.state is S.OPERATION_ENABLED:
             self._follow(dt_s)
         elif self.state is S.QUICK_STOP_ACTIVE:
@@ -293,6 +323,17 @@ class Cia402DriveModel:
         self.velocity_counts_s = v_new
         self.acceleration_counts_s2 = (v_new - v) / dt_s
         self._shift(homing.advance(before, self.position_counts, v_new))
+        self.demand_counts = self.position_counts
+
+    def _profile(self, dt_s: float) -> None:
+        """One period of profile position or profile velocity."""
+        m = Motion(self.position_counts, self.velocity_counts_s)
+        if self.mode_display == PP_MODE:
+            self.pp.advance(m, dt_s)
+        else:
+            self.pv.advance(m, dt_s)
+        self.acceleration_counts_s2 = (m.velocity - self.velocity_counts_s) / dt_s
+        self.position_counts, self.velocity_counts_s = m.position, m.velocity
         self.demand_counts = self.position_counts
 
     def _shift(self, delta_counts: float | None) -> None:
@@ -364,6 +405,15 @@ class Cia402DriveModel:
         if self.state is S.OPERATION_ENABLED and self.mode_display == HOMING_MODE:
             # Bits 10, 12 and 13 are the homing mode's (13: homing error).
             return int(word | self.homing.statusword_bits(self.velocity_counts_s)) & 0xFFFF
+        if self.state is S.OPERATION_ENABLED and self.mode_display in (PP_MODE, PV_MODE):
+            m = Motion(self.position_counts, self.velocity_counts_s)
+            mode = self.pp if self.mode_display == PP_MODE else self.pv
+            word |= mode.statusword_bits(m)
+            if self._limit_flag:
+                word |= StatusBit.INTERNAL_LIMIT_ACTIVE
+            if self._fe_flag:
+                word |= FOLLOWING_ERROR_BIT
+            return int(word) & 0xFFFF
         if self.state is S.OPERATION_ENABLED and self.mode_display == CSP_MODE:
             word |= TARGET_FOLLOWED_BIT
         if self.state is S.QUICK_STOP_ACTIVE and stopped:

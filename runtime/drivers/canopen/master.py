@@ -991,6 +991,26 @@ class CanopenMaster(Driver):
         result = int(decoded) if isinstance(decoded, (int, float)) else 0
         ch.finish(SdoAnswer(request, 0, result))
 
+    def sdo_download(self, node_id: int, index: int, subindex: int, data: bytes) -> None:
+        """Write one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
+
+        Between cycles only (a tool, a test), as :meth:`sdo_upload`.
+
+        Raises
+        ------
+        DriverError
+            Unknown node, closed master, SDO abort (with its CiA 301 code) or timeout.
+        """
+        link = self._by_node.get(node_id)
+        if link is None or link.sdo is None or self._network is None:
+            raise DriverError(f"{self.name}: no open node {node_id}")
+        try:
+            with self._sdo_transfer(link):
+                link.sdo.download(index, subindex, data)
+        except (SdoAbortedError, SdoCommunicationError) as err:
+            raise DriverError(f"{link.label} (node {node_id}): writing "
+                              f"0x{index:04X}sub{subindex}: {err}") from err
+
     def sdo_upload(self, node_id: int, index: int, subindex: int = 0) -> bytes:
         """Read one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
 
