@@ -116,7 +116,9 @@ def test_the_project_loads_and_builds_with_bound_blocks(tmp_path: Path) -> None:
     ("jerk: 40000.0", "jerk: -1.0", "axes.winch1.limits.jerk", "> 0"),
     ("position_max: 500.0", "position_max: -20.0", "axes.winch1.limits.position_max",
      "above position_min"),
-    ("unit: mm", "unit: mm\n    mode: pp", "axes.winch1.mode", "not supported yet"),
+    ("unit: mm", "unit: mm\n    mode: pv", "axes.winch1.mode", "not supported yet"),
+    ("unit: mm", "unit: mm\n    mode: pp", "axes.winch1.mode",
+     "needs the drive in profile position: set devices.drives.drives.winch1.mode: pp"),
     ("unit: mm", "unit: mm\n    homing: {method: drive, zero_speed: 0.0}",
      "axes.winch1.homing.zero_speed", "expected a finite number > 0"),
     ("unit: mm", "unit: mm\n    spin: 3", "axes.winch1.spin", "unknown key"),
@@ -162,6 +164,21 @@ def test_a_project_moves_its_axis_on_the_simulated_drive(tmp_path: Path,
     result.assert_value("done", cycle=-1, expected=True)
     result.assert_value("drives.winch1.position_actual", cycle=-1, expected=100000)
     assert result.value("position_mm", cycle=-1) == pytest.approx(100.0)
+
+
+def test_a_project_moves_an_axis_in_profile_position(tmp_path: Path, plc_run: Any) -> None:
+    text = project_text(channel=f"axes-{uuid.uuid4().hex[:10]}") + "device_simulation: {}\n"
+    text = text.replace("      winch2: {node_id: 2, eds: " + str(EDS) + "}\n", "")
+    text = text.replace(f"winch1: {{node_id: 1, eds: {EDS}}}",
+                        f"winch1: {{node_id: 1, eds: {EDS}, mode: pp}}")
+    text = text.replace("    unit: mm\n", "    unit: mm\n    mode: pp\n")
+    result = plc_run(write(tmp_path, text), cycles=150,
+                     record=["done", "busy", "drives.winch1.position_actual"])
+    result.assert_state("run")
+    result.assert_no_faults("error")
+    result.assert_value("busy", cycle=10, expected=True)
+    result.assert_value("done", cycle=-1, expected=True)
+    result.assert_value("drives.winch1.position_actual", cycle=-1, expected=100000)
 
 
 ST_PROGRAM = """

@@ -14,11 +14,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from canopen.objectdictionary import ObjectDictionary
+
 from io_config.checks.context import CheckContext
 from io_config.diagnostics import KeyPath
 from io_config.project_specs import AxisSpec, DeviceSpec
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
-from runtime.drivers.canopen.settings import parse_settings
+from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
 from runtime.errors import ConfigError, DriverError
 from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, OperatingMode
@@ -26,6 +28,8 @@ from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, Op
 HOMING_OBJECTS = ((0x6060, 0), (0x6061, 0), (0x6098, 0), (0x6099, 1), (0x6099, 2),
                   (0x609A, 0), (0x607C, 0))
 """The objects a drive's own homing writes or reads (CiA 402 homing mode)."""
+PROFILE_OBJECTS = ((0x6081, 0), (0x6083, 0), (0x6084, 0))
+"""The profile objects an axis in profile position writes."""
 
 _POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
 
@@ -113,9 +117,12 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         ctx.diag.add((*path, "counts_per_unit"),
                      f"expected a finite number other than 0, found {cpu}")
     mode = spec.get("mode", OperatingMode.CSP.value)
-    if mode != OperatingMode.CSP.value:
+    if mode == OperatingMode.PP.value:
+        _check_profile_position(ctx, spec, (*path, "mode"))
+    elif mode != OperatingMode.CSP.value:
         ctx.diag.add((*path, "mode"), f"mode {mode!r} is not supported yet: only 'csp' (the "
-                                      "PLC generates the set-point every cycle)")
+                                      "PLC generates the set-point every cycle) and 'pp' (the "
+                                      "drive's profile position)")
     homing = _drive_homing(ctx, spec, path)
     if cpu is None:
         return None  # the schema pass reported it
@@ -136,6 +143,7 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         feedback_delay_cycles=int(spec.get("feedback_delay_cycles", 1)),
         power_timeout_s=float(spec.get("power_timeout_ms", 2000.0)) * 1e-3,
         reset_timeout_s=float(spec.get("reset_timeout_ms", 1000.0)) * 1e-3,
+        mode=OperatingMode.PP if mode == OperatingMode.PP.value else OperatingMode.CSP,
         homing=HomingMethod.DRIVE if homing is not None else HomingMethod.SET_POSITION,
         drive_homing=homing or DriveHoming(),
     )
@@ -170,6 +178,48 @@ def _drive_homing(ctx: CheckContext, spec: dict[str, Any],
                        float(raw.get("zero_speed", defaults.zero_speed)),
                        float(raw.get("acceleration", defaults.acceleration)),
                        float(offset))
+
+
+def _check_profile_position(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> None:
+    """``mode: pp`` needs a CANopen drive configured in profile position whose EDS has
+    the profile objects."""
+    text = spec.get("drive")
+    name, _, drive = text.partition(".") if isinstance(text, str) else ("", "", "")
+    device = ctx.devices.get(name)
+    if device is None:
+        return  # the drive check reports it
+    if device.driver.kind != "canopen":
+        ctx.diag.add(path, f"mode 'pp' runs on CANopen drives only; device {name!r} is "
+                           f"{device.driver.kind!r} (use mode: csp)")
+        return
+    node, od = _node_and_eds(device, drive)
+    if node is None or od is None:
+        return
+    if node.mode is not DriveMode.PP:
+        ctx.diag.add(path, f"mode 'pp' needs the drive in profile position: set "
+                           f"devices.{name}.drives.{drive}.mode: pp (it is "
+                           f"{node.mode.name.lower()!r})")
+    missing = [describe(i, s) for i, s in PROFILE_OBJECTS if find_variable(od, i, s) is None]
+    if missing:
+        ctx.diag.add(path, f"the drive's EDS lacks what profile position needs: "
+                           f"{', '.join(missing)}")
+
+
+def _node_and_eds(device: DeviceSpec,
+                  drive: str) -> tuple[DriveSettings | None, ObjectDictionary | None]:
+    """The drive's parsed settings and its EDS, or (None, None) when another check
+    reports why they cannot be had."""
+    try:
+        config = parse_settings(device.settings)
+    except ConfigError:
+        return None, None
+    node = next((d for d in config.drives if d.name == drive), None)
+    if node is None:
+        return None, None
+    try:
+        return node, load_eds(node.eds, node.node_id)
+    except DriverError:
+        return None, None
 
 
 def _drive_homing_support(device: DeviceSpec, drive: str) -> str | None:

@@ -25,10 +25,16 @@ from collections import deque
 from runtime.drivers.cia402.homing import HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import FOLLOWING_ERROR_BIT, Cia402State
-from runtime.motion.axis_config import AxisConfig, HomingMethod
+from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.direction import Direction
 from runtime.motion.error_ids import McErrorId
+from runtime.motion.profile_mode import (
+    PpEvent,
+    PpPhase,
+    PpProfile,
+    ProfilePositionHandshake,
+)
 from runtime.motion.scurve import (
     MoveLimits,
     point_to_point,
@@ -106,6 +112,8 @@ class McAxis:
         self._fault_reset_pulse = False
         self._home_position: float | None = None
         self._drive_homing_seen = False
+        self._pp = ProfilePositionHandshake()
+        """The set-point handshake in profile position (``mode: pp``)."""
         self._sent: deque[float] = deque(maxlen=config.feedback_delay_cycles)
         self._last_cycle: int | None = None
 
@@ -135,6 +143,11 @@ class McAxis:
     def following_error_window(self) -> float:
         """The following-error window in force, units (0: off)."""
         return self.max_position_lag if self.lag_monitoring else 0.0
+
+    @property
+    def profile_position(self) -> bool:
+        """The drive's profile generator runs the moves (``mode: pp``)."""
+        return self.config.mode is OperatingMode.PP
 
     @property
     def command(self) -> MotionCommand | None:
@@ -193,6 +206,8 @@ class McAxis:
         kind = CommandKind.MOVE_VELOCITY
         if next_state(self.state, E.CONTINUOUS_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
+        if self.profile_position:
+            return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not (math.isfinite(velocity) and velocity >= 0.0):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         if direction == Direction.POSITIVE:
@@ -218,6 +233,10 @@ class McAxis:
         limits = self._move_limits(self.limits.velocity, 0.0, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
+        if self.profile_position:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pp.halt(self._counts_rate(limits.deceleration))
+            return command
         trajectory = stop_move(self.setpoint, limits)
         command = self._take_over(kind, E.DISCRETE_MOVE, trajectory)
         self._target = trajectory.end.position
@@ -232,7 +251,11 @@ class McAxis:
         limits = self._move_limits(self.limits.velocity, 0.0, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
+        if self.profile_position:
+            command = self._take_over(kind, E.STOP, None)
+            self._pp.halt(self._counts_rate(limits.deceleration))
+        else:
+            command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
         command.held = True
         return command
 
@@ -321,7 +344,8 @@ class McAxis:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
         elif self._drive_moves_itself():
             return  # the drive's homing: no set-point to follow, bit 13 is its error
-        elif self._following_error_exceeded() or self._drive_following_error():
+        elif (not self.profile_position and self._following_error_exceeded()) \
+                or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
 
     @property
@@ -398,6 +422,9 @@ class McAxis:
 
     def _advance_motion(self, dt_s: float) -> None:
         state = self.state
+        if self.profile_position:
+            self._advance_profile_position()
+            return
         if state is S.DISABLED or (state is S.ERROR_STOP and self._trajectory is None):
             # Not commanding: the set-point follows the drive, so power-on never jumps.
             self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
@@ -460,6 +487,44 @@ class McAxis:
         self._end_command(aborted=False)
         self._fire(E.HOMING_DONE)
 
+    def _advance_profile_position(self) -> None:
+        """``mode: pp``: the set-point follows the drive; the handshake of the command."""
+        state = self.state
+        counts = int(self.drive.position_actual.value)
+        self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+        pp = self._pp
+        if state is S.DISABLED or (state is S.ERROR_STOP and pp.phase is PpPhase.IDLE):
+            pp.stand(counts)
+            return
+        if self._drive_moves_itself():
+            pp.stand(counts)
+            if state is S.HOMING:
+                self._advance_drive_homing()
+            return
+        if state is S.HOMING:
+            pp.stand(counts)
+            self._finish_homing()
+            return
+        event = pp.step(int(self.drive.statusword.value or 0),
+                        bool(self.drive.profile_ready.value), counts,
+                        self.actual_velocity == 0.0)
+        if event is PpEvent.TIMEOUT and state is not S.ERROR_STOP:
+            self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
+            return
+        command = self._command
+        if event is PpEvent.REACHED and state is S.DISCRETE_MOTION:
+            self._end_command(aborted=False)
+            self._fire(E.MOTION_DONE)
+        elif state is S.STOPPING and pp.phase is PpPhase.IDLE:
+            if command is not None:
+                command.finish()  # Done; the axis stays in Stopping while it is held
+            self._release_if_stopped()
+
+    def _counts_rate(self, per_unit: float) -> int:
+        """A velocity, acceleration or deceleration (> 0, units) in whole drive counts
+        (at least 1), for the drive's profile objects."""
+        return max(1, round(per_unit * abs(self.config.counts_per_unit)))
+
     def _advance_drive_homing(self) -> None:
         status = self.drive_homing_status
         if status in (HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS):
@@ -495,6 +560,15 @@ class McAxis:
                                 and self.config.homing is HomingMethod.DRIVE)
         d.fault_reset.value = self._fault_reset_pulse
         self._fault_reset_pulse = False
+        if self.profile_position:
+            pp = self._pp
+            d.target_position.value = pp.target_counts
+            d.control_bits.value = pp.bits
+            d.profile_velocity.value = pp.profile.velocity
+            d.profile_acceleration.value = pp.profile.acceleration
+            d.profile_deceleration.value = pp.profile.deceleration
+            self._sent.append(self.setpoint.position)
+            return
         commanding = self.state is not S.DISABLED and (
             self.state is not S.ERROR_STOP or self._trajectory is not None)
         if commanding:
@@ -523,6 +597,13 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.TARGET_OUTSIDE_LIMITS)
         # Exactly on a count: the last set-point is then the target count itself.
         target = (round(counts) - self._offset_counts) / cpu
+        if self.profile_position:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pp.start(round(counts), PpProfile(
+                self._counts_rate(limits.velocity), self._counts_rate(limits.acceleration),
+                self._counts_rate(limits.deceleration)))
+            self._target = target
+            return command
         command = self._take_over(kind, E.DISCRETE_MOVE,
                                   point_to_point(self.setpoint, target, limits))
         self._target = target
@@ -573,7 +654,13 @@ class McAxis:
             command.fail(error_id)
         self.error_id = error_id
         self._fire(E.ERROR)
-        if ramp and self.powered:
+        if self.profile_position:
+            self._trajectory = None
+            if ramp and self.powered:
+                self._pp.halt(self._counts_rate(self.limits.deceleration))
+            else:
+                self._pp.stand(int(self.drive.position_actual.value))
+        elif ramp and self.powered:
             self._trajectory = stop_move(self.setpoint, self.limits)
             self._t_s = 0.0
         else:

@@ -15,6 +15,9 @@ class OperatingMode(Enum):
 
     CSP = "csp"
     """Cyclic synchronous position: the axis sends a set-point every cycle."""
+    PP = "pp"
+    """Profile position: the drive's profile generator runs each move, handed over as
+    one set-point (:mod:`runtime.motion.profile_mode`)."""
 
 
 class HomingMethod(Enum):

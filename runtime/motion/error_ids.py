@@ -33,11 +33,15 @@ class McErrorId(IntEnum):
     INVALID_PARAMETER_NUMBER = 0x4107
     """``MC_ReadParameter`` / ``MC_WriteParameter``: no such parameter number, or (to
     write) a read-only one."""
+    MODE_REFUSED = 0x4108
+    """The axis's operating mode cannot run the command (``MC_MoveVelocity`` on an
+    axis in ``pp``: profile velocity mode is not supported yet)."""
     DRIVE_FAULT = 0x4200
     """The drive reports Fault (or Fault reaction active)."""
     DRIVE_NOT_READY = 0x4201
     """The drive's supervision reports a fault without a drive Fault: lost
-    communication (PDO or heartbeat timeout), enable refused, position feedback BAD."""
+    communication (PDO or heartbeat timeout), enable refused, position feedback BAD;
+    in ``pp``, a profile not written or a set-point not acknowledged in time."""
     DRIVE_DISABLED = 0x4202
     """The drive left Operation enabled while the axis was powered."""
     FOLLOWING_ERROR = 0x4203

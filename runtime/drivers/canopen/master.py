@@ -59,6 +59,7 @@ from runtime.drivers.canopen.node_state import NodeState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.open_checks import interface_issues
 from runtime.drivers.canopen.pdo_mapping import PdoDirection
+from runtime.drivers.canopen.profile_writer import ProfileWriter
 from runtime.drivers.canopen.receive_guard import ReceiveGuard
 from runtime.drivers.canopen.sdo_channel import (
     ABORT_GENERAL,
@@ -80,6 +81,7 @@ from runtime.drivers.canopen.sdo_configuration import (
 )
 from runtime.drivers.canopen.settings import (
     MASTER_SCHEMA,
+    DriveMode,
     DriveSettings,
     MasterSettings,
     NmtReset,
@@ -181,6 +183,8 @@ class _Link:
         default_factory=lambda: deque(maxlen=EMCY_HISTORY))
     homing: CanopenDriveHoming | None = None
     """The drive's own homing (mode 6), when an axis homes by the drive."""
+    profile: ProfileWriter | None = None
+    """0x6081/0x6083/0x6084 kept as the axis asks (a drive in profile position)."""
 
     @property
     def axis(self) -> Cia402Axis | None:
@@ -250,6 +254,9 @@ class CanopenMaster(Driver):
                     enable_timeout_cycles=max(1, round(d.enable_timeout_ms / period_ms)),
                 ) if roles is not None else None,
             ))
+        for link in self._links:
+            if link.sup is not None and link.settings.mode is DriveMode.PP:
+                link.profile = ProfileWriter(link.label)
         self._by_node = {link.node_id: link for link in self._links}
         self._by_tpdo: dict[int, tuple[_Link, _RxPdo]] = {}
         self._cond = threading.Condition()
@@ -555,6 +562,8 @@ class CanopenMaster(Driver):
         for link in self._links:
             if link.homing is not None:
                 link.homing.join(deadline - time.monotonic())
+            if link.profile is not None:
+                link.profile.join(deadline - time.monotonic())
         if self._tpdos_in(deadline):
             return True
         self.stats.timeouts += 1
@@ -777,6 +786,8 @@ class CanopenMaster(Driver):
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
         status = link.homing.status if link.homing is not None else HomingStatus.IDLE
         v.homing_status.set(int(status), Quality.GOOD, now_s)
+        ready = link.profile is not None and link.profile.ready(_profile_of(v))
+        v.profile_ready.set(ready, Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
         """One controlword per drive from its axis, the RPDOs, the master heartbeat,
@@ -808,6 +819,9 @@ class CanopenMaster(Driver):
         statusword = link.statusword if fresh else None
         word = link.sup.step(statusword, comm_lost=link.comm_lost)
         self._report_axis_events(link)
+        if link.profile is not None and link.variables is not None:
+            link.profile.step(_profile_of(link.variables), link.sdo, link.od,
+                              lambda: self._sdo_transfer(link))
         if homing is not None and link.variables is not None:
             before = homing.status
             bits = homing.step(bool(link.variables.homing_start.value), statusword,
@@ -1067,3 +1081,9 @@ class CanopenMaster(Driver):
         out["safe_state"] = any(lk.sup is not None and (lk.sup.quick_stop or lk.sup.inhibited)
                                 for lk in self._links)
         return out
+
+
+def _profile_of(v: DriveVariables) -> tuple[int, int, int]:
+    """The profile (0x6081, 0x6083, 0x6084) the axis asks of its drive, counts."""
+    return (int(v.profile_velocity.value or 0), int(v.profile_acceleration.value or 0),
+            int(v.profile_deceleration.value or 0))

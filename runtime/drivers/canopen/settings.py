@@ -18,10 +18,16 @@ DEFAULT_TPDO: tuple[ObjectRef, ...] = (0x6041, 0x6064)
 CSP_MODE = 8
 
 
+PP_MODE = 1
+
+
 class DriveMode(Enum):
     """Modes of operation the master can run (value: 0x6060 code)."""
 
     CSP = CSP_MODE
+    PP = PP_MODE
+    """Profile position: the drive's own profile generator, set-points handed over
+    with controlword bits 4/5 (a PLCopen axis in ``mode: pp``)."""
 
 
 class Profile(Enum):
@@ -119,7 +125,9 @@ DRIVE_SCHEMA = Record(
                                                       "without an address (consecutive)"),
         "output_address": Scalar("int", minimum=0, doc="first %Q byte of the RPDO variables "
                                                        "without an address (consecutive)"),
-        "mode": Scalar("str", default="csp", choices=("csp",), doc="mode of operation"),
+        "mode": Scalar("str", default="csp", choices=("csp", "pp"),
+                       doc="mode of operation: csp (cyclic synchronous position) or pp "
+                           "(profile position, for an axis in mode: pp)"),
         "heartbeat_ms": Scalar("int", default=10, minimum=0, maximum=65535,
                                doc="producer heartbeat time written to 0x1017 (0 = off)"),
         "rpdo": ListOf(_OBJECT_REF, min_items=1, max_items=8,

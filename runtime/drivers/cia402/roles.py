@@ -29,6 +29,11 @@ class DriveRole(Enum):
     FAULT_RESET = "fault_reset"
     HOMING_START = "homing_start"
     HOMING_STATUS = "homing_status"
+    CONTROL_BITS = "control_bits"
+    PROFILE_VELOCITY = "profile_velocity"
+    PROFILE_ACCELERATION = "profile_acceleration"
+    PROFILE_DECELERATION = "profile_deceleration"
+    PROFILE_READY = "profile_ready"
 
 
 @dataclass(frozen=True)
@@ -71,6 +76,19 @@ ROLE_SPECS: dict[DriveRole, RoleSpec] = {
     DriveRole.HOMING_STATUS: RoleSpec(
         Area.INPUT, IecType.USINT, "",
         "drive homing: 0 idle, 1 switching mode, 2 in progress, 3 attained, 4 error"),
+    DriveRole.CONTROL_BITS: RoleSpec(
+        Area.OUTPUT, IecType.UINT, "",
+        "operation mode specific controlword bits 4, 5, 6, 8 (new set-point, change "
+        "immediately, relative, halt), added to the Enable operation word"),
+    DriveRole.PROFILE_VELOCITY: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s", "profile velocity 0x6081"),
+    DriveRole.PROFILE_ACCELERATION: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s^2", "profile acceleration 0x6083"),
+    DriveRole.PROFILE_DECELERATION: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s^2", "profile deceleration 0x6084"),
+    DriveRole.PROFILE_READY: RoleSpec(
+        Area.INPUT, IecType.BOOL, "",
+        "the drive holds the three profile values above (written by the driver)"),
 }
 
 
@@ -111,6 +129,11 @@ class DriveVariables:
     fault_reset: Variable
     homing_start: Variable
     homing_status: Variable
+    control_bits: Variable
+    profile_velocity: Variable
+    profile_acceleration: Variable
+    profile_deceleration: Variable
+    profile_ready: Variable
 
     @classmethod
     def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:

@@ -14,6 +14,8 @@ One rule set for the CANopen master and the Modbus drives:
   so that enabling never makes it jump;
 - a rising edge of the drive's ``fault_reset`` variable acknowledges this drive alone
   (what ``MC_Reset`` of an axis on it sends);
+- the drive's ``control_bits`` (bits 4, 5, 6, 8: a profile position set-point
+  handshake, halt) are added to the Enable operation word, never to another;
 - a drive that a PLCopen axis owns (:meth:`DriveSupervision.hand_faults_to_axis`)
   reports the errors the drive itself signals in its statusword (Fault, following
   error bit 13, a fault that a reset does not clear) as WARNINGs: its axis goes to
@@ -25,11 +27,17 @@ One rule set for the CANopen master and the Modbus drives:
 from __future__ import annotations
 
 from runtime.drivers.cia402.axis import AxisEvent, AxisEventKind, Cia402Axis
+from runtime.drivers.cia402.controlword import Command, controlword
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State
 from runtime.faults import Severity
 
 _DISABLED = (Cia402State.SWITCH_ON_DISABLED, Cia402State.FAULT)
+_ENABLE_OPERATION = controlword(Command.ENABLE_OPERATION)
+MODE_SPECIFIC_BITS = 0x0170
+"""Controlword bits 4, 5, 6 and 8 that the program's ``control_bits`` may set (profile
+position: new set-point, change set immediately, relative, halt), only on the Enable
+operation word."""
 
 AXIS_HANDLED_EVENTS = frozenset({AxisEventKind.DRIVE_FAULT, AxisEventKind.FOLLOWING_ERROR,
                                  AxisEventKind.FAULT_RESET_FAILED})
@@ -100,6 +108,8 @@ class DriveSupervision:
         ack, self._ack = self._ack, False
         word = self.axis.step(statusword, enable, quick_stop=self.quick_stop or comm_lost,
                               acknowledge=ack)
+        if word == _ENABLE_OPERATION:
+            word |= int(self.roles.control_bits.value or 0) & MODE_SPECIFIC_BITS
         for event in self.axis.take_events():
             if self.owner is not None and event.kind in AXIS_HANDLED_EVENTS:
                 event = AxisEvent(event.kind, f"{event.message} (axis {self.owner} in "
