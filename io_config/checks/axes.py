@@ -227,17 +227,9 @@ def _drive_homing_support(device: DeviceSpec, drive: str) -> str | None:
     if device.driver.kind != "canopen":
         return (f"homing by the drive runs on CANopen drives only; device {device.name!r} "
                 f"is {device.driver.kind!r} (use method: set_position)")
-    try:
-        config = parse_settings(device.settings)
-    except ConfigError:
-        return None  # the device check reported it
-    node = next((d for d in config.drives if d.name == drive), None)
-    if node is None:
-        return None  # the drive check reported it
-    try:
-        od = load_eds(node.eds, node.node_id)
-    except DriverError:
-        return None  # the device check reported it
+    _, od = _node_and_eds(device, drive)
+    if od is None:
+        return None  # the device or the drive check reported why
     missing = [describe(i, s) for i, s in HOMING_OBJECTS if find_variable(od, i, s) is None]
     if missing:
         return (f"the drive's EDS lacks what its homing needs: {', '.join(missing)} "
