@@ -159,8 +159,10 @@ AXIS = Record(
                                                "negative reverses)"),
         "unit": Scalar("str", "unit", doc="name of the unit (mm, deg, ...)"),
         "mode": Scalar("str", "csp", choices=("csp", "pp", "pv"),
-                       doc="csp: the PLC sends a set-point every cycle (pp and pv: "
-                           "not supported yet)"),
+                       doc="csp: the PLC sends a set-point every cycle; pp: the drive's "
+                           "profile position runs each move; pv: the drive's profile "
+                           "velocity (velocity moves, halt, stop); pp and pv on CANopen "
+                           "drives in the same mode"),
         "limits": AXIS_LIMITS,
         "following_error_window": Scalar("float", 0.0, minimum=0.0,
                                          doc="largest |set-point - actual|, units "

@@ -30,6 +30,8 @@ HOMING_OBJECTS = ((0x6060, 0), (0x6061, 0), (0x6098, 0), (0x6099, 1), (0x6099, 2
 """The objects a drive's own homing writes or reads (CiA 402 homing mode)."""
 PROFILE_OBJECTS = ((0x6081, 0), (0x6083, 0), (0x6084, 0))
 """The profile objects an axis in profile position writes."""
+VELOCITY_OBJECTS = ((0x6083, 0), (0x6084, 0), (0x60FF, 0))
+"""The objects an axis in profile velocity writes."""
 
 _POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
 
@@ -117,12 +119,8 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         ctx.diag.add((*path, "counts_per_unit"),
                      f"expected a finite number other than 0, found {cpu}")
     mode = spec.get("mode", OperatingMode.CSP.value)
-    if mode == OperatingMode.PP.value:
-        _check_profile_position(ctx, spec, (*path, "mode"))
-    elif mode != OperatingMode.CSP.value:
-        ctx.diag.add((*path, "mode"), f"mode {mode!r} is not supported yet: only 'csp' (the "
-                                      "PLC generates the set-point every cycle) and 'pp' (the "
-                                      "drive's profile position)")
+    if mode in (OperatingMode.PP.value, OperatingMode.PV.value):
+        _check_profile_mode(ctx, spec, (*path, "mode"), OperatingMode(mode))
     homing = _drive_homing(ctx, spec, path)
     if cpu is None:
         return None  # the schema pass reported it
@@ -143,7 +141,7 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         feedback_delay_cycles=int(spec.get("feedback_delay_cycles", 1)),
         power_timeout_s=float(spec.get("power_timeout_ms", 2000.0)) * 1e-3,
         reset_timeout_s=float(spec.get("reset_timeout_ms", 1000.0)) * 1e-3,
-        mode=OperatingMode.PP if mode == OperatingMode.PP.value else OperatingMode.CSP,
+        mode=OperatingMode(mode) if isinstance(mode, str) else OperatingMode.CSP,
         homing=HomingMethod.DRIVE if homing is not None else HomingMethod.SET_POSITION,
         drive_homing=homing or DriveHoming(),
     )
@@ -180,28 +178,32 @@ def _drive_homing(ctx: CheckContext, spec: dict[str, Any],
                        float(offset))
 
 
-def _check_profile_position(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> None:
-    """``mode: pp`` needs a CANopen drive configured in profile position whose EDS has
-    the profile objects."""
+def _check_profile_mode(ctx: CheckContext, spec: dict[str, Any], path: KeyPath,
+                        mode: OperatingMode) -> None:
+    """``mode: pp`` / ``pv`` needs a CANopen drive configured in the same mode whose EDS
+    has the objects the axis writes."""
     text = spec.get("drive")
     name, _, drive = text.partition(".") if isinstance(text, str) else ("", "", "")
     device = ctx.devices.get(name)
     if device is None:
         return  # the drive check reports it
     if device.driver.kind != "canopen":
-        ctx.diag.add(path, f"mode 'pp' runs on CANopen drives only; device {name!r} is "
-                           f"{device.driver.kind!r} (use mode: csp)")
+        ctx.diag.add(path, f"mode {mode.value!r} runs on CANopen drives only; device "
+                           f"{name!r} is {device.driver.kind!r} (use mode: csp)")
         return
     node, od = _node_and_eds(device, drive)
     if node is None or od is None:
         return
-    if node.mode is not DriveMode.PP:
-        ctx.diag.add(path, f"mode 'pp' needs the drive in profile position: set "
-                           f"devices.{name}.drives.{drive}.mode: pp (it is "
+    wanted = DriveMode.PP if mode is OperatingMode.PP else DriveMode.PV
+    if node.mode is not wanted:
+        kind = "profile position" if mode is OperatingMode.PP else "profile velocity"
+        ctx.diag.add(path, f"mode {mode.value!r} needs the drive in {kind}: set "
+                           f"devices.{name}.drives.{drive}.mode: {mode.value} (it is "
                            f"{node.mode.name.lower()!r})")
-    missing = [describe(i, s) for i, s in PROFILE_OBJECTS if find_variable(od, i, s) is None]
+    objects = PROFILE_OBJECTS if mode is OperatingMode.PP else VELOCITY_OBJECTS
+    missing = [describe(i, s) for i, s in objects if find_variable(od, i, s) is None]
     if missing:
-        ctx.diag.add(path, f"the drive's EDS lacks what profile position needs: "
+        ctx.diag.add(path, f"the drive's EDS lacks what mode {mode.value!r} needs: "
                            f"{', '.join(missing)}")
 
 

@@ -44,6 +44,12 @@ from runtime.motion.scurve import (
 )
 from runtime.motion.state_diagram import AxisEvent, AxisState, next_state
 from runtime.motion.trajectory import Kinematics, Trajectory
+from runtime.motion.velocity_mode import (
+    ProfileVelocityCommands,
+    PvCommand,
+    PvEvent,
+    PvPhase,
+)
 from runtime.process_image import Quality
 
 S = AxisState
@@ -114,6 +120,9 @@ class McAxis:
         self._drive_homing_seen = False
         self._pp = ProfilePositionHandshake()
         """The set-point handshake in profile position (``mode: pp``)."""
+        self._pv = ProfileVelocityCommands(PvCommand(
+            0, self._counts_rate(config.acceleration), self._counts_rate(config.deceleration)))
+        """The commands in profile velocity (``mode: pv``)."""
         self._sent: deque[float] = deque(maxlen=config.feedback_delay_cycles)
         self._last_cycle: int | None = None
 
@@ -148,6 +157,11 @@ class McAxis:
     def profile_position(self) -> bool:
         """The drive's profile generator runs the moves (``mode: pp``)."""
         return self.config.mode is OperatingMode.PP
+
+    @property
+    def profile_velocity(self) -> bool:
+        """The drive ramps to the commanded velocity (``mode: pv``)."""
+        return self.config.mode is OperatingMode.PV
 
     @property
     def command(self) -> MotionCommand | None:
@@ -222,6 +236,12 @@ class McAxis:
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         commanded = sign * min(velocity, limits.velocity)
+        if self.profile_velocity:
+            command = self._take_over(kind, E.CONTINUOUS_MOVE, None)
+            self._pv.start(PvCommand(round(commanded * self.config.counts_per_unit),
+                                     self._counts_rate(limits.acceleration),
+                                     self._counts_rate(limits.deceleration)))
+            return command
         trajectory = velocity_move(self.setpoint, commanded, limits)
         return self._take_over(kind, E.CONTINUOUS_MOVE, trajectory)
 
@@ -236,6 +256,10 @@ class McAxis:
         if self.profile_position:
             command = self._take_over(kind, E.DISCRETE_MOVE, None)
             self._pp.halt(self._counts_rate(limits.deceleration))
+            return command
+        if self.profile_velocity:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pv.start(self._pv_stop(limits.deceleration))
             return command
         trajectory = stop_move(self.setpoint, limits)
         command = self._take_over(kind, E.DISCRETE_MOVE, trajectory)
@@ -254,6 +278,9 @@ class McAxis:
         if self.profile_position:
             command = self._take_over(kind, E.STOP, None)
             self._pp.halt(self._counts_rate(limits.deceleration))
+        elif self.profile_velocity:
+            command = self._take_over(kind, E.STOP, None)
+            self._pv.start(self._pv_stop(limits.deceleration))
         else:
             command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
         command.held = True
@@ -344,7 +371,7 @@ class McAxis:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
         elif self._drive_moves_itself():
             return  # the drive's homing: no set-point to follow, bit 13 is its error
-        elif (not self.profile_position and self._following_error_exceeded()) \
+        elif (self.config.mode is OperatingMode.CSP and self._following_error_exceeded()) \
                 or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
 
@@ -424,6 +451,9 @@ class McAxis:
         state = self.state
         if self.profile_position:
             self._advance_profile_position()
+            return
+        if self.profile_velocity:
+            self._advance_profile_velocity(dt_s)
             return
         if state is S.DISABLED or (state is S.ERROR_STOP and self._trajectory is None):
             # Not commanding: the set-point follows the drive, so power-on never jumps.
@@ -520,6 +550,55 @@ class McAxis:
                 command.finish()  # Done; the axis stays in Stopping while it is held
             self._release_if_stopped()
 
+    def _advance_profile_velocity(self, dt_s: float) -> None:
+        """``mode: pv``: the set-point follows the drive; the command's progress; a
+        software limit ahead stops the axis."""
+        state = self.state
+        self.setpoint = Kinematics(self.actual_position, self.actual_velocity, 0.0)
+        pv = self._pv
+        if state is S.DISABLED or (state is S.ERROR_STOP and pv.phase is PvPhase.IDLE):
+            pv.stand()
+            return
+        if self._drive_moves_itself():
+            pv.stand()
+            if state is S.HOMING:
+                self._advance_drive_homing()
+            return
+        if state is S.HOMING:
+            pv.stand()
+            self._finish_homing()
+            return
+        event = pv.step(int(self.drive.statusword.value or 0),
+                        bool(self.drive.profile_ready.value))
+        if event is PvEvent.TIMEOUT and state is not S.ERROR_STOP:
+            self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
+            return
+        command = self._command
+        if state is S.CONTINUOUS_MOTION and self._pv_passes_limit(dt_s):
+            self._error(McErrorId.SOFTWARE_LIMIT, ramp=True)
+        elif event is PvEvent.REACHED and state is S.DISCRETE_MOTION:
+            self._end_command(aborted=False)
+            self._fire(E.MOTION_DONE)
+        elif event is PvEvent.REACHED and state is S.CONTINUOUS_MOTION and command:
+            command.in_velocity = True
+        elif state is S.STOPPING and pv.phase is PvPhase.IDLE:
+            if command is not None:
+                command.finish()  # Done; the axis stays in Stopping while it is held
+            self._release_if_stopped()
+
+    def _pv_passes_limit(self, dt_s: float) -> bool:
+        """Stopping from the present velocity at the deceleration, after the cycles the
+        command takes to reach the drive, would pass a software limit."""
+        v = self.actual_velocity
+        reach = v * dt_s * (2 + self.config.feedback_delay_cycles)
+        stop_at = self.actual_position + reach + v * abs(v) / (2.0 * self.limits.deceleration)
+        return not self.position_min <= stop_at <= self.position_max
+
+    def _pv_stop(self, deceleration: float) -> PvCommand:
+        """Velocity 0 at ``deceleration`` (units/s^2)."""
+        return PvCommand(0, self._pv.command.acceleration or 1,
+                         self._counts_rate(deceleration))
+
     def _counts_rate(self, per_unit: float) -> int:
         """A velocity, acceleration or deceleration (> 0, units) in whole drive counts
         (at least 1), for the drive's profile objects."""
@@ -560,6 +639,15 @@ class McAxis:
                                 and self.config.homing is HomingMethod.DRIVE)
         d.fault_reset.value = self._fault_reset_pulse
         self._fault_reset_pulse = False
+        if self.profile_velocity:
+            pv = self._pv
+            d.target_position.value = int(d.position_actual.value)
+            d.control_bits.value = 0
+            d.target_velocity.value = pv.command.velocity if self.power_requested else 0
+            d.profile_acceleration.value = pv.command.acceleration
+            d.profile_deceleration.value = pv.command.deceleration
+            self._sent.append(self.setpoint.position)
+            return
         if self.profile_position:
             pp = self._pp
             d.target_position.value = pp.target_counts
@@ -585,6 +673,8 @@ class McAxis:
                   acceleration: float, deceleration: float, jerk: float) -> MotionCommand:
         if next_state(self.state, E.DISCRETE_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
+        if self.profile_velocity:
+            return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not math.isfinite(target):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         limits = self._move_limits(velocity, acceleration, deceleration, jerk)
@@ -660,6 +750,12 @@ class McAxis:
                 self._pp.halt(self._counts_rate(self.limits.deceleration))
             else:
                 self._pp.stand(int(self.drive.position_actual.value))
+        elif self.profile_velocity:
+            self._trajectory = None
+            if ramp and self.powered:
+                self._pv.start(self._pv_stop(self.limits.deceleration))
+            else:
+                self._pv.stand()
         elif ramp and self.powered:
             self._trajectory = stop_move(self.setpoint, self.limits)
             self._t_s = 0.0

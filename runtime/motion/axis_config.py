@@ -18,6 +18,9 @@ class OperatingMode(Enum):
     PP = "pp"
     """Profile position: the drive's profile generator runs each move, handed over as
     one set-point (:mod:`runtime.motion.profile_mode`)."""
+    PV = "pv"
+    """Profile velocity: the drive ramps to the commanded velocity; velocity moves,
+    halt and stop only (:mod:`runtime.motion.velocity_mode`)."""
 
 
 class HomingMethod(Enum):

@@ -34,8 +34,8 @@ class McErrorId(IntEnum):
     """``MC_ReadParameter`` / ``MC_WriteParameter``: no such parameter number, or (to
     write) a read-only one."""
     MODE_REFUSED = 0x4108
-    """The axis's operating mode cannot run the command (``MC_MoveVelocity`` on an
-    axis in ``pp``: profile velocity mode is not supported yet)."""
+    """The axis's operating mode cannot run the command: ``MC_MoveVelocity`` on an
+    axis in ``pp``, a discrete move (absolute, relative, additive) in ``pv``."""
     DRIVE_FAULT = 0x4200
     """The drive reports Fault (or Fault reaction active)."""
     DRIVE_NOT_READY = 0x4201

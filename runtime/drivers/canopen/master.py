@@ -59,7 +59,7 @@ from runtime.drivers.canopen.node_state import NodeState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.open_checks import interface_issues
 from runtime.drivers.canopen.pdo_mapping import PdoDirection
-from runtime.drivers.canopen.profile_writer import ProfileWriter
+from runtime.drivers.canopen.profile_writer import PV_OBJECTS, ProfileWriter
 from runtime.drivers.canopen.receive_guard import ReceiveGuard
 from runtime.drivers.canopen.sdo_channel import (
     ABORT_GENERAL,
@@ -257,6 +257,8 @@ class CanopenMaster(Driver):
         for link in self._links:
             if link.sup is not None and link.settings.mode is DriveMode.PP:
                 link.profile = ProfileWriter(link.label)
+            elif link.sup is not None and link.settings.mode is DriveMode.PV:
+                link.profile = ProfileWriter(link.label, PV_OBJECTS, positive=2)
         self._by_node = {link.node_id: link for link in self._links}
         self._by_tpdo: dict[int, tuple[_Link, _RxPdo]] = {}
         self._cond = threading.Condition()
@@ -786,7 +788,8 @@ class CanopenMaster(Driver):
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
         status = link.homing.status if link.homing is not None else HomingStatus.IDLE
         v.homing_status.set(int(status), Quality.GOOD, now_s)
-        ready = link.profile is not None and link.profile.ready(_profile_of(v))
+        ready = link.profile is not None and link.profile.ready(
+            _profile_of(v, link.settings.mode))
         v.profile_ready.set(ready, Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
@@ -820,7 +823,8 @@ class CanopenMaster(Driver):
         word = link.sup.step(statusword, comm_lost=link.comm_lost)
         self._report_axis_events(link)
         if link.profile is not None and link.variables is not None:
-            link.profile.step(_profile_of(link.variables), link.sdo, link.od,
+            link.profile.step(_profile_of(link.variables, link.settings.mode),
+                              link.sdo, link.od,
                               lambda: self._sdo_transfer(link))
         if homing is not None and link.variables is not None:
             before = homing.status
@@ -1083,7 +1087,10 @@ class CanopenMaster(Driver):
         return out
 
 
-def _profile_of(v: DriveVariables) -> tuple[int, int, int]:
-    """The profile (0x6081, 0x6083, 0x6084) the axis asks of its drive, counts."""
-    return (int(v.profile_velocity.value or 0), int(v.profile_acceleration.value or 0),
-            int(v.profile_deceleration.value or 0))
+def _profile_of(v: DriveVariables, mode: DriveMode) -> tuple[int, int, int]:
+    """What the axis asks of its drive's profile objects, counts: (0x6081, 0x6083,
+    0x6084) in profile position, (0x6083, 0x6084, 0x60FF) in profile velocity."""
+    ramps = (int(v.profile_acceleration.value or 0), int(v.profile_deceleration.value or 0))
+    if mode is DriveMode.PV:
+        return (*ramps, int(v.target_velocity.value or 0))
+    return (int(v.profile_velocity.value or 0), *ramps)

@@ -19,6 +19,7 @@ CSP_MODE = 8
 
 
 PP_MODE = 1
+PV_MODE = 3
 
 
 class DriveMode(Enum):
@@ -28,6 +29,9 @@ class DriveMode(Enum):
     PP = PP_MODE
     """Profile position: the drive's own profile generator, set-points handed over
     with controlword bits 4/5 (a PLCopen axis in ``mode: pp``)."""
+    PV = PV_MODE
+    """Profile velocity: the drive ramps to the target velocity 0x60FF (a PLCopen axis
+    in ``mode: pv``)."""
 
 
 class Profile(Enum):
@@ -125,9 +129,10 @@ DRIVE_SCHEMA = Record(
                                                       "without an address (consecutive)"),
         "output_address": Scalar("int", minimum=0, doc="first %Q byte of the RPDO variables "
                                                        "without an address (consecutive)"),
-        "mode": Scalar("str", default="csp", choices=("csp", "pp"),
-                       doc="mode of operation: csp (cyclic synchronous position) or pp "
-                           "(profile position, for an axis in mode: pp)"),
+        "mode": Scalar("str", default="csp", choices=("csp", "pp", "pv"),
+                       doc="mode of operation: csp (cyclic synchronous position), pp "
+                           "(profile position) or pv (profile velocity), for an axis in "
+                           "the same mode"),
         "heartbeat_ms": Scalar("int", default=10, minimum=0, maximum=65535,
                                doc="producer heartbeat time written to 0x1017 (0 = off)"),
         "rpdo": ListOf(_OBJECT_REF, min_items=1, max_items=8,

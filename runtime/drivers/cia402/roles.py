@@ -34,6 +34,7 @@ class DriveRole(Enum):
     PROFILE_ACCELERATION = "profile_acceleration"
     PROFILE_DECELERATION = "profile_deceleration"
     PROFILE_READY = "profile_ready"
+    TARGET_VELOCITY = "target_velocity"
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,10 @@ ROLE_SPECS: dict[DriveRole, RoleSpec] = {
         Area.OUTPUT, IecType.UDINT, "counts/s^2", "profile deceleration 0x6084"),
     DriveRole.PROFILE_READY: RoleSpec(
         Area.INPUT, IecType.BOOL, "",
-        "the drive holds the three profile values above (written by the driver)"),
+        "the drive holds the profile values (and, in pv, the target velocity)"),
+    DriveRole.TARGET_VELOCITY: RoleSpec(
+        Area.OUTPUT, IecType.DINT, "counts/s", "profile velocity mode: target velocity "
+        "0x60FF"),
 }
 
 
@@ -134,6 +138,7 @@ class DriveVariables:
     profile_acceleration: Variable
     profile_deceleration: Variable
     profile_ready: Variable
+    target_velocity: Variable
 
     @classmethod
     def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:
