@@ -55,6 +55,8 @@ from runtime.process_image import Quality
 S = AxisState
 E = AxisEvent
 _DRIVE_FAULT_CODES = (Cia402State.FAULT.value, Cia402State.FAULT_REACTION_ACTIVE.value)
+_FOLLOWING_ERROR_BIT = int(FOLLOWING_ERROR_BIT)
+"""Statusword bit 13 as a plain int (an IntFlag operation costs the cycle)."""
 _DINT_MIN = -(2**31)
 _DINT_MAX = 2**31 - 1
 _EXACT_COUNTS = 2.0**52
@@ -78,6 +80,11 @@ class McAxis:
         self.name = name
         self.drive = drive
         self.config = config
+        # The mode and the homing, as plain flags: read several times every cycle.
+        self._csp = config.mode is OperatingMode.CSP
+        self._pp_mode = config.mode is OperatingMode.PP
+        self._pv_mode = config.mode is OperatingMode.PV
+        self._drive_homed = config.homing is HomingMethod.DRIVE
         self.cold_start()
 
     def cold_start(self) -> None:
@@ -156,12 +163,12 @@ class McAxis:
     @property
     def profile_position(self) -> bool:
         """The drive's profile generator runs the moves (``mode: pp``)."""
-        return self.config.mode is OperatingMode.PP
+        return self._pp_mode
 
     @property
     def profile_velocity(self) -> bool:
         """The drive ramps to the commanded velocity (``mode: pv``)."""
-        return self.config.mode is OperatingMode.PV
+        return self._pv_mode
 
     @property
     def command(self) -> MotionCommand | None:
@@ -371,7 +378,7 @@ class McAxis:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
         elif self._drive_moves_itself():
             return  # the drive's homing: no set-point to follow, bit 13 is its error
-        elif (self.config.mode is OperatingMode.CSP and self._following_error_exceeded()) \
+        elif (self._csp and self._following_error_exceeded()) \
                 or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
 
@@ -388,14 +395,14 @@ class McAxis:
     def _drive_moves_itself(self) -> bool:
         """In Homing by the drive, or after it while the drive is still in homing mode
         (an interrupted procedure going back to the cyclic mode)."""
-        if self.config.homing is not HomingMethod.DRIVE:
+        if not self._drive_homed:
             return False
         return self.state is S.HOMING or self.drive_homing_status in (
             HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS)
 
     def _drive_following_error(self) -> bool:
         """The drive's own following error: statusword bit 13 in csp."""
-        return bool(int(self.drive.statusword.value) & FOLLOWING_ERROR_BIT)
+        return bool(int(self.drive.statusword.value) & _FOLLOWING_ERROR_BIT)
 
     def _following_error_exceeded(self) -> bool:
         window = self.following_error_window
@@ -449,10 +456,10 @@ class McAxis:
 
     def _advance_motion(self, dt_s: float) -> None:
         state = self.state
-        if self.profile_position:
+        if self._pp_mode:
             self._advance_profile_position()
             return
-        if self.profile_velocity:
+        if self._pv_mode:
             self._advance_profile_velocity(dt_s)
             return
         if state is S.DISABLED or (state is S.ERROR_STOP and self._trajectory is None):
@@ -635,11 +642,10 @@ class McAxis:
     def _write_outputs(self) -> None:
         d = self.drive
         d.enable.value = self.power_requested
-        d.homing_start.value = (self.state is S.HOMING
-                                and self.config.homing is HomingMethod.DRIVE)
+        d.homing_start.value = self._drive_homed and self.state is S.HOMING
         d.fault_reset.value = self._fault_reset_pulse
         self._fault_reset_pulse = False
-        if self.profile_velocity:
+        if self._pv_mode:
             pv = self._pv
             d.target_position.value = int(d.position_actual.value)
             d.control_bits.value = 0
@@ -648,7 +654,7 @@ class McAxis:
             d.profile_deceleration.value = pv.command.deceleration
             self._sent.append(self.setpoint.position)
             return
-        if self.profile_position:
+        if self._pp_mode:
             pp = self._pp
             d.target_position.value = pp.target_counts
             d.control_bits.value = pp.bits
