@@ -143,3 +143,24 @@ def test_mc_stop_interrupts_the_drives_homing_without_a_jump() -> None:
         assert errors(ln) == []
 
 
+
+
+def test_a_drive_fault_during_the_homing_is_error_stop_and_the_drive_back_in_csp() -> None:
+    with homing_line(drive_method=19) as ln:
+        axis = ln.axes[0]
+        home = ln.add(MC_Home, 0, Execute=True, Position=0.0)
+        ln.cycle(20)
+        assert axis.state is S.HOMING
+        ln.bus.sim.inject_emcy(1, 0x2310)
+        ln.until(lambda: axis.state is S.ERROR_STOP, limit=5)
+        assert axis.error_id is McErrorId.DRIVE_FAULT
+        assert home.Error and home.ErrorID == McErrorId.DRIVE_FAULT  # type: ignore[attr-defined]
+        ln.until(lambda: axis.drive_homing_status is HomingStatus.IDLE, limit=20)
+        assert mode_display(ln) == CSP
+        assert errors(ln) == []  # the drive's fault is its axis's: WARNINGs only
+        reset = ln.add(MC_Reset, 0, Execute=True)
+        ln.until(lambda: reset.Done, limit=50)  # type: ignore[attr-defined]
+        ln.until(lambda: axis.state is S.STANDSTILL, limit=30)
+        again = ln.add(MC_Home, 0, Execute=True, Position=0.0)
+        ln.until(lambda: again.Done, limit=600)  # type: ignore[attr-defined]
+        assert axis.state is S.STANDSTILL and mode_display(ln) == CSP

@@ -152,3 +152,20 @@ def test_stop_holds_stopping_until_released_and_velocity_moves_are_refused() -> 
         assert velocity.Error  # type: ignore[attr-defined]
         assert velocity.ErrorID == McErrorId.MODE_REFUSED  # type: ignore[attr-defined]
         assert errors(ln) == []
+
+
+def test_power_off_during_a_move_and_on_again_stands_where_the_drive_stopped() -> None:
+    with pp_line() as ln:
+        axis = ln.axes[0]
+        power = ln.blocks[0]
+        move = ln.add(MC_MoveAbsolute, 0, Execute=True, Position=400.0, Velocity=200.0)
+        ln.cycle(30)
+        power.Enable = False  # type: ignore[attr-defined]
+        ln.until(lambda: axis.state is S.DISABLED, limit=5)
+        assert move.CommandAborted  # type: ignore[attr-defined]
+        ln.cycle(30)
+        stood = ln.bus.sim.model(1).position_actual_counts
+        power.Enable = True  # type: ignore[attr-defined]
+        ln.until(lambda: axis.state is S.STANDSTILL, limit=50)
+        assert positions(ln, 30)[-1] == stood  # enabled again: the old target is gone
+        assert errors(ln) == []
