@@ -193,3 +193,19 @@ def test_a_simulated_fault_or_switch_that_does_not_fit_is_a_validate_error(
     err = capsys.readouterr().err
     line = re.escape(f"device_simulation.{key}: {needle}")
     assert re.search(rf"^{re.escape(str(overlay))}:4:\d+: {line}$", err, re.M), err
+
+
+def test_a_modbus_axis_in_pp_needs_its_device_in_pp(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from tools.cli import main
+
+    overlay = tmp_path / "pp.yaml"
+    overlay.write_text(f"extends: {DEMO}\naxes:\n  winch3:\n    mode: pp\n")
+    assert main(["validate", str(overlay)]) == 2
+    err = capsys.readouterr().err
+    assert re.search(rf"^{re.escape(str(overlay))}:4:\d+: axes\.winch3\.mode: mode 'pp' "
+                     r"needs the device in that mode: set devices\.mb_drives\.mode: pp",
+                     err, re.M), err
+    overlay.write_text(f"extends: {DEMO}\naxes:\n  winch3:\n    mode: pp\n"
+                       "devices:\n  mb_drives:\n    mode: pp\n")
+    assert main(["validate", str(overlay)]) == 0

@@ -19,9 +19,12 @@ from canopen.objectdictionary import ObjectDictionary
 from io_config.checks.context import CheckContext
 from io_config.diagnostics import KeyPath
 from io_config.project_specs import AxisSpec, DeviceSpec
+from io_config.register_maps import load_register_map
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
 from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
+from runtime.drivers.modbus.drive_register_map import PP_OBJECTS as MODBUS_PP_OBJECTS
+from runtime.drivers.modbus.drive_register_map import PV_OBJECTS as MODBUS_PV_OBJECTS
 from runtime.errors import ConfigError, DriverError
 from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, OperatingMode
 
@@ -187,9 +190,12 @@ def _check_profile_mode(ctx: CheckContext, spec: dict[str, Any], path: KeyPath,
     device = ctx.devices.get(name)
     if device is None:
         return  # the drive check reports it
+    if device.driver.kind == "modbus_drives":
+        _check_modbus_profile_mode(ctx, device, drive, path, mode)
+        return
     if device.driver.kind != "canopen":
-        ctx.diag.add(path, f"mode {mode.value!r} runs on CANopen drives only; device "
-                           f"{name!r} is {device.driver.kind!r} (use mode: csp)")
+        ctx.diag.add(path, f"mode {mode.value!r} runs on CANopen and Modbus drives only; "
+                           f"device {name!r} is {device.driver.kind!r} (use mode: csp)")
         return
     node, od = _node_and_eds(device, drive)
     if node is None or od is None:
@@ -205,6 +211,32 @@ def _check_profile_mode(ctx: CheckContext, spec: dict[str, Any], path: KeyPath,
     if missing:
         ctx.diag.add(path, f"the drive's EDS lacks what mode {mode.value!r} needs: "
                            f"{', '.join(missing)}")
+
+
+def _check_modbus_profile_mode(ctx: CheckContext, device: DeviceSpec, drive: str,
+                               path: KeyPath, mode: OperatingMode) -> None:
+    """A Modbus drive in ``pp`` / ``pv``: the device in that mode, the drive's register
+    map placing the objects the mode writes every cycle."""
+    settings = device.settings
+    if settings.get("mode", "csp") != mode.value:
+        ctx.diag.add(path, f"mode {mode.value!r} needs the device in that mode: set "
+                           f"devices.{device.name}.mode: {mode.value} (it is "
+                           f"{settings.get('mode', 'csp')!r})")
+    spec = (settings.get("drives") or {}).get(drive) or {}
+    raw = spec.get("register_map") or settings.get("register_map")
+    if isinstance(raw, str):
+        try:
+            raw = load_register_map(raw)
+        except (ConfigError, OSError, ValueError):
+            return  # the device check reports it
+    objects = raw.get("objects") if isinstance(raw, dict) else None
+    if not isinstance(objects, dict):
+        return
+    wanted = MODBUS_PP_OBJECTS if mode is OperatingMode.PP else MODBUS_PV_OBJECTS
+    missing = [o.value for o in wanted if o.value not in objects]
+    if missing:
+        ctx.diag.add(path, f"the drive's register map lacks what mode {mode.value!r} "
+                           f"writes: {', '.join(missing)}")
 
 
 def _node_and_eds(device: DeviceSpec,

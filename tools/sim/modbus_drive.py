@@ -2,8 +2,9 @@
 
 Each drive is a bus-free :class:`~tools.sim.drive_model.Cia402DriveModel`; its objects
 live in holding registers laid out by the drive register map. A write of the
-controlword, target position or mode of operation reaches the model at once (target
-before controlword when one request carries both); the statusword, mode display,
+controlword, target position, mode of operation or a profile object (0x6081, 0x6083,
+0x6084, 0x60FF) reaches the model at once (the profile and the target before the
+controlword when one request carries them); the statusword, mode display,
 position actual and error code are refreshed after every write and every
 :meth:`SimulatedModbusDrives.step`. Time advances only by ``step(dt_s)`` (the
 simulation harness calls it once per cycle, when no exchange is in flight, i.e.
@@ -34,6 +35,15 @@ _REFRESHED = (
     DriveObject.ERROR_CODE,
 )
 
+
+_PROFILE_OBJECTS = (
+    DriveObject.PROFILE_VELOCITY,
+    DriveObject.PROFILE_ACCELERATION,
+    DriveObject.PROFILE_DECELERATION,
+    DriveObject.TARGET_VELOCITY,
+)
+"""Profile position / velocity objects a map may place (applied before the target and
+the controlword of the same write)."""
 
 WRITE_LOG_LENGTH = 1000
 """Writes kept in :attr:`SimulatedModbusDrives.write_log`."""
@@ -231,6 +241,7 @@ class SimulatedModbusDrives:
             DriveObject.TARGET_POSITION,
             DriveObject.MODES_OF_OPERATION,
             DriveObject.CONTROLWORD,
+            *_PROFILE_OBJECTS,
         ):
             slot = drive.reg_map.slot(obj)
             if slot is None or slot.address < address or slot.address + slot.registers > end:
@@ -238,6 +249,18 @@ class SimulatedModbusDrives:
             offset = slot.address - address
             values[obj] = slot.decode(registers[offset : offset + slot.registers])
         model = drive.model
+        profile = model.profile
+        for obj in _PROFILE_OBJECTS:
+            if obj in values:
+                touched = True
+                if obj is DriveObject.TARGET_VELOCITY:
+                    model.set_target_velocity(values[obj])
+                elif obj is DriveObject.PROFILE_VELOCITY:
+                    profile.profile_velocity_counts_s = float(values[obj])
+                elif obj is DriveObject.PROFILE_ACCELERATION:
+                    profile.acceleration_counts_s2 = float(values[obj])
+                else:
+                    profile.deceleration_counts_s2 = float(values[obj])
         if DriveObject.TARGET_POSITION in values:
             model.set_target(values[DriveObject.TARGET_POSITION])
             touched = True

@@ -44,6 +44,8 @@ from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.drivers.cia402.supervision import DriveSupervision
 from runtime.drivers.modbus.drive_register_map import (
+    PP_OBJECTS,
+    PV_OBJECTS,
     REGISTER_MAP_NODE,
     DriveObject,
     DriveRegisterMap,
@@ -59,8 +61,10 @@ from runtime.faults import Severity
 from runtime.process_image import ProcessImage, Quality, Variable
 from runtime.schema import AnyOf, MapOf, Record, Scalar
 
-MODES_OF_OPERATION = {"csp": 8}
+MODES_OF_OPERATION = {"csp": 8, "pp": 1, "pv": 3}
 """Value of 0x6060 for each supported mode."""
+PROFILE_WRITES = {"csp": (), "pp": PP_OBJECTS, "pv": PV_OBJECTS}
+"""The profile objects written every cycle in each mode (from the drive's roles)."""
 
 _MAP_NODE = AnyOf(
     (Scalar("str"), REGISTER_MAP_NODE),
@@ -96,6 +100,10 @@ class _Drive:
     latched: dict[DriveObject, int] = field(default_factory=dict)
     fresh: bool = False
     clip_reported: bool = False
+    sent_profile: tuple[int, ...] = ()
+    """The profile objects' values of the exchange in flight."""
+    held_profile: tuple[int, ...] | None = None
+    """The values the drive answered an exchange with (None: none yet)."""
 
     @property
     def axis(self) -> Cia402Axis:
@@ -198,7 +206,7 @@ class ModbusDrives(Driver):
                 )
                 continue
             try:
-                reg_map = DriveRegisterMap(raw_map)
+                reg_map = DriveRegisterMap(raw_map, PROFILE_WRITES[resolved["mode"]])
             except ValueError as err:
                 issues.append(f"{path}.register_map: {err}")
                 continue
@@ -374,10 +382,12 @@ class ModbusDrives(Driver):
             if outcome is not None:
                 self.stats.last_exchange_ms = max(self.stats.last_exchange_ms, outcome.duration_ms)
                 if outcome.ok:
+                    drive.held_profile = drive.sent_profile
                     self._latch(drive, outcome.value, now_s)
                 else:
                     assert outcome.failure is not None
                     self._miss(drive, outcome, now_s)
+            drive.roles.profile_ready.set(self._profile_ready(drive), Quality.GOOD, now_s)
             worst = max(worst, drive.health.quality)
         self.quality = worst
 
@@ -437,6 +447,27 @@ class ModbusDrives(Driver):
 
     # -- internals ---------------------------------------------------------------
 
+    def _profile_values(self, drive: _Drive) -> dict[DriveObject, int]:
+        """The profile objects of this mode from the drive's roles, clipped to the
+        map's types (a profile mode only)."""
+        out: dict[DriveObject, int] = {}
+        for obj in PROFILE_WRITES[self.settings["mode"]]:
+            slot = drive.reg_map.slots[obj]
+            lo, hi = slot.data_type.integer_range
+            value = int(getattr(drive.roles, _PROFILE_ROLES[obj]).value or 0)
+            out[obj] = min(max(value, lo), hi)
+        return out
+
+    def _profile_ready(self, drive: _Drive) -> bool:
+        """The drive answered an exchange that carried what its axis asks now, with
+        ramps (and, in pp, the velocity) > 0."""
+        mode = self.settings["mode"]
+        if mode == "csp" or drive.held_profile is None:
+            return False
+        asked = tuple(self._profile_values(drive).values())
+        positive = 3 if mode == "pp" else 2
+        return drive.held_profile == asked and all(v > 0 for v in asked[:positive])
+
     def _cycle_job(self, drive: _Drive, word: int, target: int) -> Any:
         slots = drive.reg_map.slots
         target_slot = slots[DriveObject.TARGET_POSITION]
@@ -452,6 +483,9 @@ class ModbusDrives(Driver):
                 )
             target = min(max(target, lo), hi)
         values = {DriveObject.CONTROLWORD: word, DriveObject.TARGET_POSITION: target}
+        profile = self._profile_values(drive)
+        values.update(profile)
+        drive.sent_profile = tuple(profile.values())
         writes = [
             (group.address, _encode_group(group, values).tolist())
             for group in drive.reg_map.write_groups
@@ -530,6 +564,14 @@ class ModbusDrives(Driver):
                 f"{drive.health.misses} cycles ({outcome.message})",
                 Severity.ERROR,
             )
+
+
+_PROFILE_ROLES = {
+    DriveObject.PROFILE_VELOCITY: "profile_velocity",
+    DriveObject.PROFILE_ACCELERATION: "profile_acceleration",
+    DriveObject.PROFILE_DECELERATION: "profile_deceleration",
+    DriveObject.TARGET_VELOCITY: "target_velocity",
+}
 
 
 def _encode_group(group: RegisterGroup, values: Mapping[DriveObject, int]) -> np.ndarray:

@@ -40,6 +40,10 @@ class DriveObject(Enum):
     TARGET_POSITION = "target_position"
     POSITION_ACTUAL = "position_actual"
     ERROR_CODE = "error_code"
+    PROFILE_VELOCITY = "profile_velocity"
+    PROFILE_ACCELERATION = "profile_acceleration"
+    PROFILE_DECELERATION = "profile_deceleration"
+    TARGET_VELOCITY = "target_velocity"
 
     @property
     def index(self) -> int:
@@ -60,8 +64,19 @@ _INDEX = {
     DriveObject.TARGET_POSITION: 0x607A,
     DriveObject.POSITION_ACTUAL: 0x6064,
     DriveObject.ERROR_CODE: 0x603F,
+    DriveObject.PROFILE_VELOCITY: 0x6081,
+    DriveObject.PROFILE_ACCELERATION: 0x6083,
+    DriveObject.PROFILE_DECELERATION: 0x6084,
+    DriveObject.TARGET_VELOCITY: 0x60FF,
 }
-_WRITTEN = {DriveObject.CONTROLWORD, DriveObject.MODES_OF_OPERATION, DriveObject.TARGET_POSITION}
+PP_OBJECTS = (DriveObject.PROFILE_VELOCITY, DriveObject.PROFILE_ACCELERATION,
+              DriveObject.PROFILE_DECELERATION)
+"""Written every cycle in profile position (optional in a map)."""
+PV_OBJECTS = (DriveObject.PROFILE_ACCELERATION, DriveObject.PROFILE_DECELERATION,
+              DriveObject.TARGET_VELOCITY)
+"""Written every cycle in profile velocity (optional in a map)."""
+_WRITTEN = {DriveObject.CONTROLWORD, DriveObject.MODES_OF_OPERATION, DriveObject.TARGET_POSITION,
+            *PP_OBJECTS, *PV_OBJECTS}
 
 MANDATORY_OBJECTS = (
     DriveObject.CONTROLWORD,
@@ -82,8 +97,13 @@ ALLOWED_TYPES: dict[DriveObject, tuple[ModbusDataType, ...]] = {
     DriveObject.TARGET_POSITION: _INTEGERS,
     DriveObject.POSITION_ACTUAL: _INTEGERS,
     DriveObject.ERROR_CODE: _I16,
+    DriveObject.PROFILE_VELOCITY: _INTEGERS,
+    DriveObject.PROFILE_ACCELERATION: _INTEGERS,
+    DriveObject.PROFILE_DECELERATION: _INTEGERS,
+    DriveObject.TARGET_VELOCITY: _INTEGERS,
 }
-"""Data types accepted per object (16-bit words; positions any integer type)."""
+"""Data types accepted per object (16-bit words; positions, velocities and
+accelerations any integer type)."""
 
 OBJECT_SCHEMA = Record(
     {
@@ -273,14 +293,19 @@ class DriveRegisterMap:
     ----------
     register_map
         The mapping (see the module docstring).
+    profile
+        The profile objects written every cycle besides the target and the
+        controlword (:data:`PP_OBJECTS` or :data:`PV_OBJECTS` in a profile mode).
 
     Raises
     ------
     ValueError
-        With every problem ``validate_register_map`` found, one per line.
+        With every problem ``validate_register_map`` found, one per line, or a
+        profile object the map does not place.
     """
 
-    def __init__(self, register_map: Mapping[str, Any]) -> None:
+    def __init__(self, register_map: Mapping[str, Any],
+                 profile: tuple[DriveObject, ...] = ()) -> None:
         issues = validate_register_map(register_map)
         if issues:
             raise ValueError("; ".join(f"{p}: {m}" if p else m for p, m in issues))
@@ -297,7 +322,11 @@ class DriveRegisterMap:
                 ByteOrder(spec.get("byte_order", bo.value)),
                 WordOrder(spec.get("word_order", wo.value)),
             )
-        cyclic_writes = (DriveObject.TARGET_POSITION, DriveObject.CONTROLWORD)
+        absent = [o.value for o in profile if o not in self.slots]
+        if absent:
+            raise ValueError(f"objects: the map does not place {', '.join(absent)}, which "
+                             "the drive's mode of operation writes")
+        cyclic_writes = (DriveObject.TARGET_POSITION, DriveObject.CONTROLWORD, *profile)
         self.write_groups = _groups([self.slots[o] for o in cyclic_writes])
         reads = [s for o, s in self.slots.items() if not o.written]
         self.read_groups = _groups(reads)
