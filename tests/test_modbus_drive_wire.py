@@ -34,8 +34,10 @@ def settings(**extra: Any) -> dict[str, Any]:
 class Rig:
     """Simulated drives, the driver on them and a virtual-time cycle."""
 
-    def __init__(self, port_per_drive: bool = False, **extra: Any) -> None:
-        self.sim = SimulatedModbusDrives(settings(**extra), port_per_drive=port_per_drive)
+    def __init__(self, port_per_drive: bool = False,
+                 sim_options: dict[str, Any] | None = None, **extra: Any) -> None:
+        self.sim = SimulatedModbusDrives(settings(**extra), port_per_drive=port_per_drive,
+                                         **(sim_options or {}))
         self.sim.start()
         self.image = ProcessImage()
         self.faults: list[Fault] = []

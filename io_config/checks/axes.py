@@ -23,6 +23,7 @@ from io_config.register_maps import load_register_map
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
 from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
+from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS as MODBUS_HOMING_OBJECTS
 from runtime.drivers.modbus.drive_register_map import PP_OBJECTS as MODBUS_PP_OBJECTS
 from runtime.drivers.modbus.drive_register_map import PV_OBJECTS as MODBUS_PV_OBJECTS
 from runtime.errors import ConfigError, DriverError
@@ -222,21 +223,29 @@ def _check_modbus_profile_mode(ctx: CheckContext, device: DeviceSpec, drive: str
         ctx.diag.add(path, f"mode {mode.value!r} needs the device in that mode: set "
                            f"devices.{device.name}.mode: {mode.value} (it is "
                            f"{settings.get('mode', 'csp')!r})")
-    spec = (settings.get("drives") or {}).get(drive) or {}
-    raw = spec.get("register_map") or settings.get("register_map")
-    if isinstance(raw, str):
-        try:
-            raw = load_register_map(raw)
-        except (ConfigError, OSError, ValueError):
-            return  # the device check reports it
-    objects = raw.get("objects") if isinstance(raw, dict) else None
-    if not isinstance(objects, dict):
+    objects = _modbus_map_objects(device, drive)
+    if objects is None:
         return
     wanted = MODBUS_PP_OBJECTS if mode is OperatingMode.PP else MODBUS_PV_OBJECTS
     missing = [o.value for o in wanted if o.value not in objects]
     if missing:
         ctx.diag.add(path, f"the drive's register map lacks what mode {mode.value!r} "
                            f"writes: {', '.join(missing)}")
+
+
+def _modbus_map_objects(device: DeviceSpec, drive: str) -> dict[str, Any] | None:
+    """The objects of a Modbus drive's register map (None: the device check reports
+    why there are none)."""
+    settings = device.settings
+    spec = (settings.get("drives") or {}).get(drive) or {}
+    raw = spec.get("register_map") or settings.get("register_map")
+    if isinstance(raw, str):
+        try:
+            raw = load_register_map(raw)
+        except (ConfigError, OSError, ValueError):
+            return None
+    objects = raw.get("objects") if isinstance(raw, dict) else None
+    return objects if isinstance(objects, dict) else None
 
 
 def _node_and_eds(device: DeviceSpec,
@@ -258,9 +267,18 @@ def _node_and_eds(device: DeviceSpec,
 
 def _drive_homing_support(device: DeviceSpec, drive: str) -> str | None:
     """Why ``drive`` of ``device`` cannot home by itself, or None."""
+    if device.driver.kind == "modbus_drives":
+        objects = _modbus_map_objects(device, drive)
+        if objects is None:
+            return None  # the device check reports the map
+        missing = [o.value for o in MODBUS_HOMING_OBJECTS if o.value not in objects]
+        if missing:
+            return (f"the drive's register map lacks what its homing writes: "
+                    f"{', '.join(missing)}")
+        return None
     if device.driver.kind != "canopen":
-        return (f"homing by the drive runs on CANopen drives only; device {device.name!r} "
-                f"is {device.driver.kind!r} (use method: set_position)")
+        return (f"homing by the drive runs on CANopen and Modbus drives only; device "
+                f"{device.name!r} is {device.driver.kind!r} (use method: set_position)")
     _, od = _node_and_eds(device, drive)
     if od is None:
         return None  # the device or the drive check reported why

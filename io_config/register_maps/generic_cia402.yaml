@@ -3,7 +3,8 @@
 # codes 3 and 16). In csp the master writes registers 0..2 and reads 10..14, so one
 # cycle is one write of controlword + target position and one read of everything it
 # latches; in profile position (pp) the write is 0..2 and 4..9 (the profile), in
-# profile velocity (pv) 0..2, 6..9 and 16..17 (the ramps and the target velocity).
+# profile velocity (pv) 0..2, 6..9 and 16..17 (the ramps and the target velocity); a
+# drive that homes by itself gets 3 (the mode) and 18..26 (the homing objects) too.
 name: generic_cia402
 description: CiA 402 objects in holding registers, 32-bit values most significant word first
 byte_order: big
@@ -20,3 +21,8 @@ objects:
   profile_acceleration:       {address: 6, data_type: uint32, index: 0x6083}
   profile_deceleration:       {address: 8, data_type: uint32, index: 0x6084}
   target_velocity:            {address: 16, data_type: int32, index: 0x60FF}
+  homing_method:              {address: 18, data_type: int16, index: 0x6098}
+  homing_speed_switch:        {address: 19, data_type: uint32, index: 0x6099}
+  homing_speed_zero:          {address: 21, data_type: uint32, index: 0x6099}
+  homing_acceleration:        {address: 23, data_type: uint32, index: 0x609A}
+  home_offset:                {address: 25, data_type: int32, index: 0x607C}

@@ -25,6 +25,7 @@ import numpy as np
 
 from runtime.drivers.modbus.drive import ModbusDrives
 from runtime.drivers.modbus.drive_register_map import DriveObject, DriveRegisterMap
+from tools.sim.drive_homing import HomeSwitch
 from tools.sim.drive_model import Cia402DriveModel, DriveLimits
 from tools.sim.modbus_server import RegisterImage, ThreadedModbusServer
 
@@ -44,6 +45,16 @@ _PROFILE_OBJECTS = (
 )
 """Profile position / velocity objects a map may place (applied before the target and
 the controlword of the same write)."""
+
+_HOMING_FIELDS = {
+    DriveObject.HOMING_METHOD: "method",
+    DriveObject.HOMING_SPEED_SWITCH: "switch_speed_counts_s",
+    DriveObject.HOMING_SPEED_ZERO: "zero_speed_counts_s",
+    DriveObject.HOMING_ACCELERATION: "acceleration_counts_s2",
+    DriveObject.HOME_OFFSET: "home_offset_counts",
+}
+_HOMING_OBJECTS = tuple(_HOMING_FIELDS)
+"""Homing objects a map may place (the drive model's homing parameters)."""
 
 WRITE_LOG_LENGTH = 1000
 """Writes kept in :attr:`SimulatedModbusDrives.write_log`."""
@@ -77,6 +88,9 @@ class SimulatedModbusDrives:
         Motion limits of every drive model.
     name
         Device name (for the settings check).
+    home_switches
+        Drive name -> the edge (counts at start) of its winch's home switch, active
+        above it (homing mode 6, methods 19 and 20).
 
     Raises
     ------
@@ -92,6 +106,7 @@ class SimulatedModbusDrives:
         port_per_drive: bool = False,
         limits: DriveLimits | None = None,
         name: str = "drives",
+        home_switches: Mapping[str, float] | None = None,
     ) -> None:
         resolved = ModbusDrives.resolved(name, settings)
         self.settings = resolved
@@ -125,7 +140,9 @@ class SimulatedModbusDrives:
                 key = 0
                 shared[device_id] = image
                 server = shared_server
-            model = Cia402DriveModel(DriveLimits(**(limits.__dict__ if limits else {})))
+            edge = (home_switches or {}).get(str(drive_name))
+            model = Cia402DriveModel(DriveLimits(**(limits.__dict__ if limits else {})),
+                                     home_switch=None if edge is None else HomeSwitch(edge))
             drive = _SimDrive(str(drive_name), device_id, reg_map, model, image, server)
             self.drives[str(drive_name)] = drive
             self._by_key[(key, device_id)] = drive
@@ -242,6 +259,7 @@ class SimulatedModbusDrives:
             DriveObject.MODES_OF_OPERATION,
             DriveObject.CONTROLWORD,
             *_PROFILE_OBJECTS,
+            *_HOMING_OBJECTS,
         ):
             slot = drive.reg_map.slot(obj)
             if slot is None or slot.address < address or slot.address + slot.registers > end:
@@ -261,6 +279,11 @@ class SimulatedModbusDrives:
                     profile.acceleration_counts_s2 = float(values[obj])
                 else:
                     profile.deceleration_counts_s2 = float(values[obj])
+        homing = model.homing.parameters
+        for obj in _HOMING_OBJECTS:
+            if obj in values:
+                touched = True
+                setattr(homing, _HOMING_FIELDS[obj], values[obj])
         if DriveObject.TARGET_POSITION in values:
             model.set_target(values[DriveObject.TARGET_POSITION])
             touched = True

@@ -40,9 +40,11 @@ from pymodbus.client.base import ModbusBaseSyncClient
 from runtime.drivers.base import Driver, FaultReport
 from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.controlword import Command, controlword
+from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.drivers.cia402.supervision import DriveSupervision
+from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS, ModbusDriveHoming
 from runtime.drivers.modbus.drive_register_map import (
     PP_OBJECTS,
     PV_OBJECTS,
@@ -104,6 +106,10 @@ class _Drive:
     """The profile objects' values of the exchange in flight."""
     held_profile: tuple[int, ...] | None = None
     """The values the drive answered an exchange with (None: none yet)."""
+    raw_map: Mapping[str, Any] = field(default_factory=dict)
+    """The drive's register map as configured (to lay out extra cyclic writes)."""
+    homing: ModbusDriveHoming | None = None
+    """The drive's own homing, when an axis homes by the drive."""
 
     @property
     def axis(self) -> Cia402Axis:
@@ -224,6 +230,7 @@ class ModbusDrives(Driver):
                     name=str(drive_name),
                     transport=transport,
                     reg_map=reg_map,
+                    raw_map=raw_map,
                     roles=roles,
                     sup=DriveSupervision(
                         f"{name}.{drive_name}", roles,
@@ -388,6 +395,8 @@ class ModbusDrives(Driver):
                     assert outcome.failure is not None
                     self._miss(drive, outcome, now_s)
             drive.roles.profile_ready.set(self._profile_ready(drive), Quality.GOOD, now_s)
+            status = drive.homing.status if drive.homing is not None else HomingStatus.IDLE
+            drive.roles.homing_status.set(int(status), Quality.GOOD, now_s)
             worst = max(worst, drive.health.quality)
         self.quality = worst
 
@@ -396,11 +405,17 @@ class ModbusDrives(Driver):
         self.now_s = now_s
         for drive in self.drives:
             statusword = drive.latched.get(DriveObject.STATUSWORD) if drive.fresh else None
+            homing = drive.homing
+            if homing is not None:
+                # In homing mode statusword bit 13 is a homing error, not a following error.
+                drive.axis.csp = not homing.active
             word = drive.sup.step(statusword)
             for event in drive.sup.take_events():
                 if event.severity >= Severity.ERROR:
                     drive.roles.fault.set(True, drive.roles.fault.quality, now_s)
                 self.report(event.kind.value, event.message, event.severity)
+            if homing is not None:
+                word = self._step_homing(drive, homing, statusword, word)
             target = drive.sup.target(drive.latched.get(DriveObject.POSITION_ACTUAL, 0))
             if drive.link is None:
                 continue
@@ -447,6 +462,39 @@ class ModbusDrives(Driver):
 
     # -- internals ---------------------------------------------------------------
 
+    def configure_drive_homing(self, drive: str, setup: HomingSetup) -> None:
+        """Drive ``drive`` homes by itself (mode 6) with ``setup`` while its
+        ``homing_start`` is TRUE; its cyclic write then carries the mode and the homing
+        objects (see :mod:`runtime.drivers.modbus.drive_homing`).
+
+        Raises
+        ------
+        KeyError
+            No such drive, or its register map does not place the homing objects.
+        """
+        found = next((d for d in self.drives if d.name == drive), None)
+        if found is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        extra = (*PROFILE_WRITES[self.settings["mode"]], *HOMING_OBJECTS)
+        try:
+            found.reg_map = DriveRegisterMap(found.raw_map, extra)
+        except ValueError as err:
+            raise KeyError(f"{self.name}.{drive}: {err}") from err
+        found.homing = ModbusDriveHoming(setup, self.mode)
+
+    def _step_homing(self, drive: _Drive, homing: ModbusDriveHoming,
+                     statusword: int | None, word: int) -> int:
+        """The homing sequencer's cycle; bit 4 onto the Enable operation word."""
+        before = homing.status
+        shown = drive.latched.get(DriveObject.MODES_OF_OPERATION_DISPLAY) if drive.fresh \
+            else None
+        bits = homing.step(bool(drive.roles.homing_start.value), statusword,
+                           drive.axis.operation_enabled and drive.fresh, shown)
+        if homing.status is HomingStatus.ERROR and before is not HomingStatus.ERROR:
+            self.report("drive_homing_error", f"{self.name}.{drive.name}: the drive's homing "
+                        f"(method {homing.sequencer.setup.method}) failed", Severity.WARNING)
+        return word | bits if word == controlword(Command.ENABLE_OPERATION) else word
+
     def _profile_values(self, drive: _Drive) -> dict[DriveObject, int]:
         """The profile objects of this mode from the drive's roles, clipped to the
         map's types (a profile mode only)."""
@@ -483,6 +531,8 @@ class ModbusDrives(Driver):
                 )
             target = min(max(target, lo), hi)
         values = {DriveObject.CONTROLWORD: word, DriveObject.TARGET_POSITION: target}
+        if drive.homing is not None:
+            values.update(drive.homing.values())
         profile = self._profile_values(drive)
         values.update(profile)
         drive.sent_profile = tuple(profile.values())

@@ -44,6 +44,11 @@ class DriveObject(Enum):
     PROFILE_ACCELERATION = "profile_acceleration"
     PROFILE_DECELERATION = "profile_deceleration"
     TARGET_VELOCITY = "target_velocity"
+    HOMING_METHOD = "homing_method"
+    HOMING_SPEED_SWITCH = "homing_speed_switch"
+    HOMING_SPEED_ZERO = "homing_speed_zero"
+    HOMING_ACCELERATION = "homing_acceleration"
+    HOME_OFFSET = "home_offset"
 
     @property
     def index(self) -> int:
@@ -68,6 +73,11 @@ _INDEX = {
     DriveObject.PROFILE_ACCELERATION: 0x6083,
     DriveObject.PROFILE_DECELERATION: 0x6084,
     DriveObject.TARGET_VELOCITY: 0x60FF,
+    DriveObject.HOMING_METHOD: 0x6098,
+    DriveObject.HOMING_SPEED_SWITCH: 0x6099,
+    DriveObject.HOMING_SPEED_ZERO: 0x6099,
+    DriveObject.HOMING_ACCELERATION: 0x609A,
+    DriveObject.HOME_OFFSET: 0x607C,
 }
 PP_OBJECTS = (DriveObject.PROFILE_VELOCITY, DriveObject.PROFILE_ACCELERATION,
               DriveObject.PROFILE_DECELERATION)
@@ -75,8 +85,12 @@ PP_OBJECTS = (DriveObject.PROFILE_VELOCITY, DriveObject.PROFILE_ACCELERATION,
 PV_OBJECTS = (DriveObject.PROFILE_ACCELERATION, DriveObject.PROFILE_DECELERATION,
               DriveObject.TARGET_VELOCITY)
 """Written every cycle in profile velocity (optional in a map)."""
+HOMING_PARAMETER_OBJECTS = (DriveObject.HOMING_METHOD, DriveObject.HOMING_SPEED_SWITCH,
+                            DriveObject.HOMING_SPEED_ZERO, DriveObject.HOMING_ACCELERATION,
+                            DriveObject.HOME_OFFSET)
+"""Written every cycle by a drive that homes by itself (optional in a map)."""
 _WRITTEN = {DriveObject.CONTROLWORD, DriveObject.MODES_OF_OPERATION, DriveObject.TARGET_POSITION,
-            *PP_OBJECTS, *PV_OBJECTS}
+            *PP_OBJECTS, *PV_OBJECTS, *HOMING_PARAMETER_OBJECTS}
 
 MANDATORY_OBJECTS = (
     DriveObject.CONTROLWORD,
@@ -101,6 +115,11 @@ ALLOWED_TYPES: dict[DriveObject, tuple[ModbusDataType, ...]] = {
     DriveObject.PROFILE_ACCELERATION: _INTEGERS,
     DriveObject.PROFILE_DECELERATION: _INTEGERS,
     DriveObject.TARGET_VELOCITY: _INTEGERS,
+    DriveObject.HOMING_METHOD: _I16,
+    DriveObject.HOMING_SPEED_SWITCH: _INTEGERS,
+    DriveObject.HOMING_SPEED_ZERO: _INTEGERS,
+    DriveObject.HOMING_ACCELERATION: _INTEGERS,
+    DriveObject.HOME_OFFSET: _INTEGERS,
 }
 """Data types accepted per object (16-bit words; positions, velocities and
 accelerations any integer type)."""
