@@ -116,9 +116,12 @@ def test_the_project_loads_and_builds_with_bound_blocks(tmp_path: Path) -> None:
     ("jerk: 40000.0", "jerk: -1.0", "axes.winch1.limits.jerk", "> 0"),
     ("position_max: 500.0", "position_max: -20.0", "axes.winch1.limits.position_max",
      "above position_min"),
-    ("unit: mm", "unit: mm\n    mode: pp", "axes.winch1.mode", "not supported yet"),
-    ("unit: mm", "unit: mm\n    homing: {method: drive}", "axes.winch1.homing.method",
-     "not supported yet"),
+    ("unit: mm", "unit: mm\n    mode: pv", "axes.winch1.mode",
+     "needs the drive in profile velocity: set devices.drives.drives.winch1.mode: pv"),
+    ("unit: mm", "unit: mm\n    mode: pp", "axes.winch1.mode",
+     "needs the drive in profile position: set devices.drives.drives.winch1.mode: pp"),
+    ("unit: mm", "unit: mm\n    homing: {method: drive, zero_speed: 0.0}",
+     "axes.winch1.homing.zero_speed", "expected a finite number > 0"),
     ("unit: mm", "unit: mm\n    spin: 3", "axes.winch1.spin", "unknown key"),
     ("params: {Axis: winch1}\n    inputs: {Execute", "params: {Axis: winch7}\n    inputs: "
      "{Execute", "blocks.move.params.Axis", "expected an axis of the axes: section (winch1)"),
@@ -132,6 +135,14 @@ def test_the_project_loads_and_builds_with_bound_blocks(tmp_path: Path) -> None:
 def test_axis_errors_name_file_line_and_key(tmp_path: Path, old: str, new: str, key: str,
                                             needle: str) -> None:
     one(issues_of(tmp_path, edited(old, new)), key, needle)
+
+
+def test_homing_by_the_drive_needs_the_homing_objects_in_its_eds(tmp_path: Path) -> None:
+    vendor = EDS.parent / "nm_s200.eds"  # a vendor drive's EDS, without 0x6098
+    text = edited("unit: mm", "unit: mm\n    homing: {method: drive}").replace(
+        f"winch1: {{node_id: 1, eds: {EDS}}}", f"winch1: {{node_id: 1, eds: {vendor}}}")
+    one(issues_of(tmp_path, text), "axes.winch1.homing.method",
+        "the drive's EDS lacks what its homing needs: 0x6098sub0")
 
 
 def test_two_axes_on_one_drive(tmp_path: Path) -> None:
@@ -154,6 +165,21 @@ def test_a_project_moves_its_axis_on_the_simulated_drive(tmp_path: Path,
     result.assert_value("done", cycle=-1, expected=True)
     result.assert_value("drives.winch1.position_actual", cycle=-1, expected=100000)
     assert result.value("position_mm", cycle=-1) == pytest.approx(100.0)
+
+
+def test_a_project_moves_an_axis_in_profile_position(tmp_path: Path, plc_run: Any) -> None:
+    text = project_text(channel=f"axes-{uuid.uuid4().hex[:10]}") + "device_simulation: {}\n"
+    text = text.replace("      winch2: {node_id: 2, eds: " + str(EDS) + "}\n", "")
+    text = text.replace(f"winch1: {{node_id: 1, eds: {EDS}}}",
+                        f"winch1: {{node_id: 1, eds: {EDS}, mode: pp}}")
+    text = text.replace("    unit: mm\n", "    unit: mm\n    mode: pp\n")
+    result = plc_run(write(tmp_path, text), cycles=150,
+                     record=["done", "busy", "drives.winch1.position_actual"])
+    result.assert_state("run")
+    result.assert_no_faults("error")
+    result.assert_value("busy", cycle=10, expected=True)
+    result.assert_value("done", cycle=-1, expected=True)
+    result.assert_value("drives.winch1.position_actual", cycle=-1, expected=100000)
 
 
 ST_PROGRAM = """

@@ -4,7 +4,9 @@ An axis is ``drive: <device>.<drive>``; the drive must be one a device declares 
 role variables ``<device>.<drive>.<role>`` exist), of an enabled device, and no two
 axes may share it. In ``csp`` the drive's target position must be declared (a CANopen
 drive's PDO mapping without 0x607A is refused by the device check before this).
-Limits must be finite and > 0, the software limits ordered, the scaling not 0.
+Limits must be finite and > 0, the software limits ordered, the scaling not 0. An
+axis homed by its drive (``homing: {method: drive}``) needs a CANopen drive whose EDS
+has the homing objects.
 """
 
 from __future__ import annotations
@@ -12,11 +14,28 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from canopen.objectdictionary import ObjectDictionary
+
 from io_config.checks.context import CheckContext
-from io_config.project_specs import AxisSpec
+from io_config.project_specs import AxisSpec, DeviceSpec
+from io_config.register_maps import load_register_map
+from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
+from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
-from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
+from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS as MODBUS_HOMING_OBJECTS
+from runtime.drivers.modbus.drive_register_map import PP_OBJECTS as MODBUS_PP_OBJECTS
+from runtime.drivers.modbus.drive_register_map import PV_OBJECTS as MODBUS_PV_OBJECTS
+from runtime.errors import ConfigError, DriverError
+from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, OperatingMode
 from runtime.schema_walk import KeyPath
+
+HOMING_OBJECTS = ((0x6060, 0), (0x6061, 0), (0x6098, 0), (0x6099, 1), (0x6099, 2),
+                  (0x609A, 0), (0x607C, 0))
+"""The objects a drive's own homing writes or reads (CiA 402 homing mode)."""
+PROFILE_OBJECTS = ((0x6081, 0), (0x6083, 0), (0x6084, 0))
+"""The profile objects an axis in profile position writes."""
+VELOCITY_OBJECTS = ((0x6083, 0), (0x6084, 0), (0x60FF, 0))
+"""The objects an axis in profile velocity writes."""
 
 _POSITIVE_LIMITS = ("velocity", "acceleration", "deceleration", "jerk")
 
@@ -104,13 +123,9 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         ctx.diag.add((*path, "counts_per_unit"),
                      f"expected a finite number other than 0, found {cpu}")
     mode = spec.get("mode", OperatingMode.CSP.value)
-    if mode != OperatingMode.CSP.value:
-        ctx.diag.add((*path, "mode"), f"mode {mode!r} is not supported yet: only 'csp' (the "
-                                      "PLC generates the set-point every cycle)")
-    method = (spec.get("homing") or {}).get("method", HomingMethod.SET_POSITION.value)
-    if method != HomingMethod.SET_POSITION.value:
-        ctx.diag.add((*path, "homing", "method"),
-                     f"homing method {method!r} is not supported yet: only 'set_position'")
+    if mode in (OperatingMode.PP.value, OperatingMode.PV.value):
+        _check_profile_mode(ctx, spec, (*path, "mode"), OperatingMode(mode))
+    homing = _drive_homing(ctx, spec, path)
     if cpu is None:
         return None  # the schema pass reported it
     required = ("velocity", "acceleration", "jerk")
@@ -130,4 +145,145 @@ def _config(ctx: CheckContext, spec: dict[str, Any], path: KeyPath) -> AxisConfi
         feedback_delay_cycles=int(spec.get("feedback_delay_cycles", 1)),
         power_timeout_s=float(spec.get("power_timeout_ms", 2000.0)) * 1e-3,
         reset_timeout_s=float(spec.get("reset_timeout_ms", 1000.0)) * 1e-3,
+        mode=OperatingMode(mode) if isinstance(mode, str) else OperatingMode.CSP,
+        homing=HomingMethod.DRIVE if homing is not None else HomingMethod.SET_POSITION,
+        drive_homing=homing or DriveHoming(),
     )
+
+
+def _drive_homing(ctx: CheckContext, spec: dict[str, Any],
+                  path: KeyPath) -> DriveHoming | None:
+    """The drive's homing of ``homing: {method: drive}`` (None for set_position), after
+    checking the speeds and that the drive can run it: a CANopen drive whose EDS has
+    the homing objects. Problems are reported; the result is then unused."""
+    raw = spec.get("homing") or {}
+    if raw.get("method", HomingMethod.SET_POSITION.value) != HomingMethod.DRIVE.value:
+        return None
+    hpath = (*path, "homing")
+    for key in ("switch_speed", "zero_speed", "acceleration"):
+        value = raw.get(key)
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            ctx.diag.add((*hpath, key), f"expected a finite number > 0, found {value}")
+    offset = raw.get("offset", 0.0)
+    if not math.isfinite(offset):
+        ctx.diag.add((*hpath, "offset"), f"expected a finite number, found {offset}")
+    text = spec.get("drive")
+    name, _, drive = text.partition(".") if isinstance(text, str) else ("", "", "")
+    device = ctx.devices.get(name)
+    if device is not None:
+        problem = _drive_homing_support(device, drive)
+        if problem is not None:
+            ctx.diag.add((*hpath, "method"), problem)
+    defaults = DriveHoming()
+    return DriveHoming(int(raw.get("drive_method", defaults.drive_method)),
+                       float(raw.get("switch_speed", defaults.switch_speed)),
+                       float(raw.get("zero_speed", defaults.zero_speed)),
+                       float(raw.get("acceleration", defaults.acceleration)),
+                       float(offset))
+
+
+def _check_profile_mode(ctx: CheckContext, spec: dict[str, Any], path: KeyPath,
+                        mode: OperatingMode) -> None:
+    """``mode: pp`` / ``pv`` needs a CANopen drive configured in the same mode whose EDS
+    has the objects the axis writes."""
+    text = spec.get("drive")
+    name, _, drive = text.partition(".") if isinstance(text, str) else ("", "", "")
+    device = ctx.devices.get(name)
+    if device is None:
+        return  # the drive check reports it
+    if device.driver.kind == "modbus_drives":
+        _check_modbus_profile_mode(ctx, device, drive, path, mode)
+        return
+    if device.driver.kind != "canopen":
+        ctx.diag.add(path, f"mode {mode.value!r} runs on CANopen and Modbus drives only; "
+                           f"device {name!r} is {device.driver.kind!r} (use mode: csp)")
+        return
+    node, od = _node_and_eds(device, drive)
+    if node is None or od is None:
+        return
+    wanted = DriveMode.PP if mode is OperatingMode.PP else DriveMode.PV
+    if node.mode is not wanted:
+        kind = "profile position" if mode is OperatingMode.PP else "profile velocity"
+        ctx.diag.add(path, f"mode {mode.value!r} needs the drive in {kind}: set "
+                           f"devices.{name}.drives.{drive}.mode: {mode.value} (it is "
+                           f"{node.mode.name.lower()!r})")
+    objects = PROFILE_OBJECTS if mode is OperatingMode.PP else VELOCITY_OBJECTS
+    missing = [describe(i, s) for i, s in objects if find_variable(od, i, s) is None]
+    if missing:
+        ctx.diag.add(path, f"the drive's EDS lacks what mode {mode.value!r} needs: "
+                           f"{', '.join(missing)}")
+
+
+def _check_modbus_profile_mode(ctx: CheckContext, device: DeviceSpec, drive: str,
+                               path: KeyPath, mode: OperatingMode) -> None:
+    """A Modbus drive in ``pp`` / ``pv``: the device in that mode, the drive's register
+    map placing the objects the mode writes every cycle."""
+    settings = device.settings
+    if settings.get("mode", "csp") != mode.value:
+        ctx.diag.add(path, f"mode {mode.value!r} needs the device in that mode: set "
+                           f"devices.{device.name}.mode: {mode.value} (it is "
+                           f"{settings.get('mode', 'csp')!r})")
+    objects = _modbus_map_objects(device, drive)
+    if objects is None:
+        return
+    wanted = MODBUS_PP_OBJECTS if mode is OperatingMode.PP else MODBUS_PV_OBJECTS
+    missing = [o.value for o in wanted if o.value not in objects]
+    if missing:
+        ctx.diag.add(path, f"the drive's register map lacks what mode {mode.value!r} "
+                           f"writes: {', '.join(missing)}")
+
+
+def _modbus_map_objects(device: DeviceSpec, drive: str) -> dict[str, Any] | None:
+    """The objects of a Modbus drive's register map (None: the device check reports
+    why there are none)."""
+    settings = device.settings
+    spec = (settings.get("drives") or {}).get(drive) or {}
+    raw = spec.get("register_map") or settings.get("register_map")
+    if isinstance(raw, str):
+        try:
+            raw = load_register_map(raw)
+        except (ConfigError, OSError, ValueError):
+            return None
+    objects = raw.get("objects") if isinstance(raw, dict) else None
+    return objects if isinstance(objects, dict) else None
+
+
+def _node_and_eds(device: DeviceSpec,
+                  drive: str) -> tuple[DriveSettings | None, ObjectDictionary | None]:
+    """The drive's parsed settings and its EDS, or (None, None) when another check
+    reports why they cannot be had."""
+    try:
+        config = parse_settings(device.settings)
+    except ConfigError:
+        return None, None
+    node = next((d for d in config.drives if d.name == drive), None)
+    if node is None:
+        return None, None
+    try:
+        return node, load_eds(node.eds, node.node_id)
+    except DriverError:
+        return None, None
+
+
+def _drive_homing_support(device: DeviceSpec, drive: str) -> str | None:
+    """Why ``drive`` of ``device`` cannot home by itself, or None."""
+    if device.driver.kind == "modbus_drives":
+        objects = _modbus_map_objects(device, drive)
+        if objects is None:
+            return None  # the device check reports the map
+        missing = [o.value for o in MODBUS_HOMING_OBJECTS if o.value not in objects]
+        if missing:
+            return (f"the drive's register map lacks what its homing writes: "
+                    f"{', '.join(missing)}")
+        return None
+    if device.driver.kind != "canopen":
+        return (f"homing by the drive runs on CANopen and Modbus drives only; device "
+                f"{device.name!r} is {device.driver.kind!r} (use method: set_position)")
+    _, od = _node_and_eds(device, drive)
+    if od is None:
+        return None  # the device or the drive check reported why
+    missing = [describe(i, s) for i, s in HOMING_OBJECTS if find_variable(od, i, s) is None]
+    if missing:
+        return (f"the drive's EDS lacks what its homing needs: {', '.join(missing)} "
+                "(CiA 402 homing mode 6)")
+    return None

@@ -11,7 +11,8 @@ the last set-point and sent from the next cycle on.
 Errors go to ErrorStop in the cycle their input was latched: the drive in Fault, the
 drive's supervision reporting a fault (lost communication, enable refused), the drive
 leaving Operation enabled while powered, position feedback of BAD quality, a following
-error beyond the window, a velocity move about to pass a software limit. An error
+error beyond the window or reported by the drive (statusword bit 13 in csp), a velocity
+move about to pass a software limit. An error
 the drive itself did not cause (following error, software limit) stops the set-point
 at the axis's deceleration; otherwise the set-point follows the actual position.
 """
@@ -21,12 +22,19 @@ from __future__ import annotations
 import math
 from collections import deque
 
+from runtime.drivers.cia402.homing import HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
-from runtime.drivers.cia402.state import Cia402State
-from runtime.motion.axis_config import AxisConfig
+from runtime.drivers.cia402.state import FOLLOWING_ERROR_BIT, Cia402State
+from runtime.motion.axis_config import AxisConfig, HomingMethod, OperatingMode
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.direction import Direction
 from runtime.motion.error_ids import McErrorId
+from runtime.motion.profile_mode import (
+    PpEvent,
+    PpPhase,
+    PpProfile,
+    ProfilePositionHandshake,
+)
 from runtime.motion.scurve import (
     MoveLimits,
     point_to_point,
@@ -36,11 +44,19 @@ from runtime.motion.scurve import (
 )
 from runtime.motion.state_diagram import AxisEvent, AxisState, next_state
 from runtime.motion.trajectory import Kinematics, Trajectory
+from runtime.motion.velocity_mode import (
+    ProfileVelocityCommands,
+    PvCommand,
+    PvEvent,
+    PvPhase,
+)
 from runtime.process_image import Quality
 
 S = AxisState
 E = AxisEvent
 _DRIVE_FAULT_CODES = (Cia402State.FAULT.value, Cia402State.FAULT_REACTION_ACTIVE.value)
+_FOLLOWING_ERROR_BIT = int(FOLLOWING_ERROR_BIT)
+"""Statusword bit 13 as a plain int (an IntFlag operation costs the cycle)."""
 _DINT_MIN = -(2**31)
 _DINT_MAX = 2**31 - 1
 _EXACT_COUNTS = 2.0**52
@@ -64,6 +80,11 @@ class McAxis:
         self.name = name
         self.drive = drive
         self.config = config
+        # The mode and the homing, as plain flags: read several times every cycle.
+        self._csp = config.mode is OperatingMode.CSP
+        self._pp_mode = config.mode is OperatingMode.PP
+        self._pv_mode = config.mode is OperatingMode.PV
+        self._drive_homed = config.homing is HomingMethod.DRIVE
         self.cold_start()
 
     def cold_start(self) -> None:
@@ -103,6 +124,12 @@ class McAxis:
         self._reset_waited_s = 0.0
         self._fault_reset_pulse = False
         self._home_position: float | None = None
+        self._drive_homing_seen = False
+        self._pp = ProfilePositionHandshake()
+        """The set-point handshake in profile position (``mode: pp``)."""
+        self._pv = ProfileVelocityCommands(PvCommand(
+            0, self._counts_rate(config.acceleration), self._counts_rate(config.deceleration)))
+        """The commands in profile velocity (``mode: pv``)."""
         self._sent: deque[float] = deque(maxlen=config.feedback_delay_cycles)
         self._last_cycle: int | None = None
 
@@ -132,6 +159,16 @@ class McAxis:
     def following_error_window(self) -> float:
         """The following-error window in force, units (0: off)."""
         return self.max_position_lag if self.lag_monitoring else 0.0
+
+    @property
+    def profile_position(self) -> bool:
+        """The drive's profile generator runs the moves (``mode: pp``)."""
+        return self._pp_mode
+
+    @property
+    def profile_velocity(self) -> bool:
+        """The drive ramps to the commanded velocity (``mode: pv``)."""
+        return self._pv_mode
 
     @property
     def command(self) -> MotionCommand | None:
@@ -190,6 +227,8 @@ class McAxis:
         kind = CommandKind.MOVE_VELOCITY
         if next_state(self.state, E.CONTINUOUS_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
+        if self.profile_position:
+            return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not (math.isfinite(velocity) and velocity >= 0.0):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         if direction == Direction.POSITIVE:
@@ -204,6 +243,12 @@ class McAxis:
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         commanded = sign * min(velocity, limits.velocity)
+        if self.profile_velocity:
+            command = self._take_over(kind, E.CONTINUOUS_MOVE, None)
+            self._pv.start(PvCommand(round(commanded * self.config.counts_per_unit),
+                                     self._counts_rate(limits.acceleration),
+                                     self._counts_rate(limits.deceleration)))
+            return command
         trajectory = velocity_move(self.setpoint, commanded, limits)
         return self._take_over(kind, E.CONTINUOUS_MOVE, trajectory)
 
@@ -215,6 +260,14 @@ class McAxis:
         limits = self._move_limits(self.limits.velocity, 0.0, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
+        if self.profile_position:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pp.halt(self._counts_rate(limits.deceleration))
+            return command
+        if self.profile_velocity:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pv.start(self._pv_stop(limits.deceleration))
+            return command
         trajectory = stop_move(self.setpoint, limits)
         command = self._take_over(kind, E.DISCRETE_MOVE, trajectory)
         self._target = trajectory.end.position
@@ -229,7 +282,14 @@ class McAxis:
         limits = self._move_limits(self.limits.velocity, 0.0, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
+        if self.profile_position:
+            command = self._take_over(kind, E.STOP, None)
+            self._pp.halt(self._counts_rate(limits.deceleration))
+        elif self.profile_velocity:
+            command = self._take_over(kind, E.STOP, None)
+            self._pv.start(self._pv_stop(limits.deceleration))
+        else:
+            command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
         command.held = True
         return command
 
@@ -251,8 +311,10 @@ class McAxis:
         return command
 
     def home(self, position: float) -> MotionCommand:
-        """``MC_Home`` (set-position homing): the axis stands at ``position`` after the
-        next cycle, in Homing until then."""
+        """``MC_Home``: with set-position homing the axis stands at ``position`` after
+        the next cycle, in Homing until then; with the drive's homing (mode 6) it stays
+        in Homing until the drive's procedure is done, and its home reads
+        ``position``."""
         kind = CommandKind.HOME
         if next_state(self.state, E.HOME) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
@@ -260,6 +322,7 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         command = self._take_over(kind, E.HOME, None)
         self._home_position = position
+        self._drive_homing_seen = False
         return command
 
     # ------------------------------------------------------------------ the cycle
@@ -313,8 +376,33 @@ class McAxis:
             self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
         elif not self.powered:
             self._error(McErrorId.DRIVE_DISABLED, ramp=False)
-        elif self._following_error_exceeded():
+        elif self._drive_moves_itself():
+            return  # the drive's homing: no set-point to follow, bit 13 is its error
+        elif (self._csp and self._following_error_exceeded()) \
+                or self._drive_following_error():
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
+
+    @property
+    def drive_homing_status(self) -> HomingStatus:
+        """Where the drive's own homing is (IDLE without drive homing)."""
+        if self.config.homing is not HomingMethod.DRIVE:
+            return HomingStatus.IDLE
+        try:
+            return HomingStatus(int(self.drive.homing_status.value or 0))
+        except ValueError:
+            return HomingStatus.ERROR
+
+    def _drive_moves_itself(self) -> bool:
+        """In Homing by the drive, or after it while the drive is still in homing mode
+        (an interrupted procedure going back to the cyclic mode)."""
+        if not self._drive_homed:
+            return False
+        return self.state is S.HOMING or self.drive_homing_status in (
+            HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS)
+
+    def _drive_following_error(self) -> bool:
+        """The drive's own following error: statusword bit 13 in csp."""
+        return bool(int(self.drive.statusword.value) & _FOLLOWING_ERROR_BIT)
 
     def _following_error_exceeded(self) -> bool:
         window = self.following_error_window
@@ -368,10 +456,24 @@ class McAxis:
 
     def _advance_motion(self, dt_s: float) -> None:
         state = self.state
+        if self._pp_mode:
+            self._advance_profile_position()
+            return
+        if self._pv_mode:
+            self._advance_profile_velocity(dt_s)
+            return
         if state is S.DISABLED or (state is S.ERROR_STOP and self._trajectory is None):
             # Not commanding: the set-point follows the drive, so power-on never jumps.
             self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
             self._trajectory = None
+            return
+        if self._drive_moves_itself():
+            # The drive moves on its own: the set-point follows it, so that it stands
+            # where the drive is when the cyclic mode is back.
+            self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+            self._trajectory = None
+            if state is S.HOMING:
+                self._advance_drive_homing()
             return
         if state is S.HOMING:
             self._finish_homing()
@@ -379,6 +481,8 @@ class McAxis:
         trajectory = self._trajectory
         if trajectory is None:
             if state is S.STOPPING:
+                if self._command is not None:
+                    self._command.finish()  # at rest (after the drive's own stop)
                 self._release_if_stopped()
             return
         self._t_s += dt_s
@@ -420,6 +524,116 @@ class McAxis:
         self._end_command(aborted=False)
         self._fire(E.HOMING_DONE)
 
+    def _advance_profile_position(self) -> None:
+        """``mode: pp``: the set-point follows the drive; the handshake of the command."""
+        state = self.state
+        counts = int(self.drive.position_actual.value)
+        self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+        pp = self._pp
+        if state is S.DISABLED or (state is S.ERROR_STOP and pp.phase is PpPhase.IDLE):
+            pp.stand(counts)
+            return
+        if self._drive_moves_itself():
+            pp.stand(counts)
+            if state is S.HOMING:
+                self._advance_drive_homing()
+            return
+        if state is S.HOMING:
+            pp.stand(counts)
+            self._finish_homing()
+            return
+        event = pp.step(int(self.drive.statusword.value or 0),
+                        bool(self.drive.profile_ready.value), counts,
+                        self.actual_velocity == 0.0)
+        if event is PpEvent.TIMEOUT and state is not S.ERROR_STOP:
+            self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
+            return
+        command = self._command
+        if event is PpEvent.REACHED and state is S.DISCRETE_MOTION:
+            self._end_command(aborted=False)
+            self._fire(E.MOTION_DONE)
+        elif state is S.STOPPING and pp.phase is PpPhase.IDLE:
+            if command is not None:
+                command.finish()  # Done; the axis stays in Stopping while it is held
+            self._release_if_stopped()
+
+    def _advance_profile_velocity(self, dt_s: float) -> None:
+        """``mode: pv``: the set-point follows the drive; the command's progress; a
+        software limit ahead stops the axis."""
+        state = self.state
+        self.setpoint = Kinematics(self.actual_position, self.actual_velocity, 0.0)
+        pv = self._pv
+        if state is S.DISABLED or (state is S.ERROR_STOP and pv.phase is PvPhase.IDLE):
+            pv.stand()
+            return
+        if self._drive_moves_itself():
+            pv.stand()
+            if state is S.HOMING:
+                self._advance_drive_homing()
+            return
+        if state is S.HOMING:
+            pv.stand()
+            self._finish_homing()
+            return
+        event = pv.step(int(self.drive.statusword.value or 0),
+                        bool(self.drive.profile_ready.value))
+        if event is PvEvent.TIMEOUT and state is not S.ERROR_STOP:
+            self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
+            return
+        command = self._command
+        if state is S.CONTINUOUS_MOTION and self._pv_passes_limit(dt_s):
+            self._error(McErrorId.SOFTWARE_LIMIT, ramp=True)
+        elif event is PvEvent.REACHED and state is S.DISCRETE_MOTION:
+            self._end_command(aborted=False)
+            self._fire(E.MOTION_DONE)
+        elif event is PvEvent.REACHED and state is S.CONTINUOUS_MOTION and command:
+            command.in_velocity = True
+        elif state is S.STOPPING and pv.phase is PvPhase.IDLE:
+            if command is not None:
+                command.finish()  # Done; the axis stays in Stopping while it is held
+            self._release_if_stopped()
+
+    def _pv_passes_limit(self, dt_s: float) -> bool:
+        """Stopping from the present velocity at the deceleration, after the cycles the
+        command takes to reach the drive, would pass a software limit."""
+        v = self.actual_velocity
+        reach = v * dt_s * (2 + self.config.feedback_delay_cycles)
+        stop_at = self.actual_position + reach + v * abs(v) / (2.0 * self.limits.deceleration)
+        return not self.position_min <= stop_at <= self.position_max
+
+    def _pv_stop(self, deceleration: float) -> PvCommand:
+        """Velocity 0 at ``deceleration`` (units/s^2)."""
+        return PvCommand(0, self._pv.command.acceleration or 1,
+                         self._counts_rate(deceleration))
+
+    def _counts_rate(self, per_unit: float) -> int:
+        """A velocity, acceleration or deceleration (> 0, units) in whole drive counts
+        (at least 1), for the drive's profile objects."""
+        return max(1, round(per_unit * abs(self.config.counts_per_unit)))
+
+    def _advance_drive_homing(self) -> None:
+        status = self.drive_homing_status
+        if status in (HomingStatus.SWITCHING_MODE, HomingStatus.IN_PROGRESS):
+            self._drive_homing_seen = True
+            return
+        if not self._drive_homing_seen:
+            return  # the request has not reached the driver yet (an old outcome)
+        if status is not HomingStatus.ATTAINED:
+            self._error(McErrorId.HOMING_FAILED, ramp=False)
+            return
+        position = self._home_position if self._home_position is not None else 0.0
+        cpu = self.config.counts_per_unit
+        home_counts = self.config.drive_homing.setup(cpu).home_offset_counts
+        # The drive's home (its position actual = the home offset) reads ``position``.
+        self._offset_counts = home_counts - position * cpu
+        self.actual_position = (int(self.drive.position_actual.value)
+                                - self._offset_counts) / cpu
+        self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
+        self._target = self.actual_position
+        self._sent.clear()
+        self._end_command(aborted=False)
+        self._fire(E.HOMING_DONE)
+
     def _passes_limit(self, sample: Kinematics) -> bool:
         stop_at = sample.position + stop_distance(sample, self.limits.deceleration,
                                                   self.limits.jerk)
@@ -428,8 +642,27 @@ class McAxis:
     def _write_outputs(self) -> None:
         d = self.drive
         d.enable.value = self.power_requested
+        d.homing_start.value = self._drive_homed and self.state is S.HOMING
         d.fault_reset.value = self._fault_reset_pulse
         self._fault_reset_pulse = False
+        if self._pv_mode:
+            pv = self._pv
+            d.target_position.value = int(d.position_actual.value)
+            d.control_bits.value = 0
+            d.target_velocity.value = pv.command.velocity if self.power_requested else 0
+            d.profile_acceleration.value = pv.command.acceleration
+            d.profile_deceleration.value = pv.command.deceleration
+            self._sent.append(self.setpoint.position)
+            return
+        if self._pp_mode:
+            pp = self._pp
+            d.target_position.value = pp.target_counts
+            d.control_bits.value = pp.bits
+            d.profile_velocity.value = pp.profile.velocity
+            d.profile_acceleration.value = pp.profile.acceleration
+            d.profile_deceleration.value = pp.profile.deceleration
+            self._sent.append(self.setpoint.position)
+            return
         commanding = self.state is not S.DISABLED and (
             self.state is not S.ERROR_STOP or self._trajectory is not None)
         if commanding:
@@ -446,6 +679,8 @@ class McAxis:
                   acceleration: float, deceleration: float, jerk: float) -> MotionCommand:
         if next_state(self.state, E.DISCRETE_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
+        if self.profile_velocity:
+            return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not math.isfinite(target):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         limits = self._move_limits(velocity, acceleration, deceleration, jerk)
@@ -458,6 +693,13 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.TARGET_OUTSIDE_LIMITS)
         # Exactly on a count: the last set-point is then the target count itself.
         target = (round(counts) - self._offset_counts) / cpu
+        if self.profile_position:
+            command = self._take_over(kind, E.DISCRETE_MOVE, None)
+            self._pp.start(round(counts), PpProfile(
+                self._counts_rate(limits.velocity), self._counts_rate(limits.acceleration),
+                self._counts_rate(limits.deceleration)))
+            self._target = target
+            return command
         command = self._take_over(kind, E.DISCRETE_MOVE,
                                   point_to_point(self.setpoint, target, limits))
         self._target = target
@@ -508,7 +750,19 @@ class McAxis:
             command.fail(error_id)
         self.error_id = error_id
         self._fire(E.ERROR)
-        if ramp and self.powered:
+        if self.profile_position:
+            self._trajectory = None
+            if ramp and self.powered:
+                self._pp.halt(self._counts_rate(self.limits.deceleration))
+            else:
+                self._pp.stand(int(self.drive.position_actual.value))
+        elif self.profile_velocity:
+            self._trajectory = None
+            if ramp and self.powered:
+                self._pv.start(self._pv_stop(self.limits.deceleration))
+            else:
+                self._pv.stand()
+        elif ramp and self.powered:
             self._trajectory = stop_move(self.setpoint, self.limits)
             self._t_s = 0.0
         else:

@@ -2,8 +2,9 @@
 
 Each drive is a bus-free :class:`~tools.sim.drive_model.Cia402DriveModel`; its objects
 live in holding registers laid out by the drive register map. A write of the
-controlword, target position or mode of operation reaches the model at once (target
-before controlword when one request carries both); the statusword, mode display,
+controlword, target position, mode of operation or a profile object (0x6081, 0x6083,
+0x6084, 0x60FF) reaches the model at once (the profile and the target before the
+controlword when one request carries them); the statusword, mode display,
 position actual and error code are refreshed after every write and every
 :meth:`SimulatedModbusDrives.step`. Time advances only by ``step(dt_s)`` (the
 simulation harness calls it once per cycle, when no exchange is in flight, i.e.
@@ -24,6 +25,7 @@ import numpy as np
 
 from runtime.drivers.modbus.drive import ModbusDrives
 from runtime.drivers.modbus.drive_register_map import DriveObject, DriveRegisterMap
+from tools.sim.drive_homing import HomeSwitch
 from tools.sim.drive_model import Cia402DriveModel, DriveLimits
 from tools.sim.modbus_server import RegisterImage, ThreadedModbusServer
 
@@ -34,6 +36,25 @@ _REFRESHED = (
     DriveObject.ERROR_CODE,
 )
 
+
+_PROFILE_OBJECTS = (
+    DriveObject.PROFILE_VELOCITY,
+    DriveObject.PROFILE_ACCELERATION,
+    DriveObject.PROFILE_DECELERATION,
+    DriveObject.TARGET_VELOCITY,
+)
+"""Profile position / velocity objects a map may place (applied before the target and
+the controlword of the same write)."""
+
+_HOMING_FIELDS = {
+    DriveObject.HOMING_METHOD: "method",
+    DriveObject.HOMING_SPEED_SWITCH: "switch_speed_counts_s",
+    DriveObject.HOMING_SPEED_ZERO: "zero_speed_counts_s",
+    DriveObject.HOMING_ACCELERATION: "acceleration_counts_s2",
+    DriveObject.HOME_OFFSET: "home_offset_counts",
+}
+_HOMING_OBJECTS = tuple(_HOMING_FIELDS)
+"""Homing objects a map may place (the drive model's homing parameters)."""
 
 WRITE_LOG_LENGTH = 1000
 """Writes kept in :attr:`SimulatedModbusDrives.write_log`."""
@@ -67,6 +88,9 @@ class SimulatedModbusDrives:
         Motion limits of every drive model.
     name
         Device name (for the settings check).
+    home_switches
+        Drive name -> the edge (counts at start) of its winch's home switch, active
+        above it (homing mode 6, methods 19 and 20).
 
     Raises
     ------
@@ -82,6 +106,7 @@ class SimulatedModbusDrives:
         port_per_drive: bool = False,
         limits: DriveLimits | None = None,
         name: str = "drives",
+        home_switches: Mapping[str, float] | None = None,
     ) -> None:
         resolved = ModbusDrives.resolved(name, settings)
         self.settings = resolved
@@ -115,7 +140,9 @@ class SimulatedModbusDrives:
                 key = 0
                 shared[device_id] = image
                 server = shared_server
-            model = Cia402DriveModel(DriveLimits(**(limits.__dict__ if limits else {})))
+            edge = (home_switches or {}).get(str(drive_name))
+            model = Cia402DriveModel(DriveLimits(**(limits.__dict__ if limits else {})),
+                                     home_switch=None if edge is None else HomeSwitch(edge))
             drive = _SimDrive(str(drive_name), device_id, reg_map, model, image, server)
             self.drives[str(drive_name)] = drive
             self._by_key[(key, device_id)] = drive
@@ -231,6 +258,8 @@ class SimulatedModbusDrives:
             DriveObject.TARGET_POSITION,
             DriveObject.MODES_OF_OPERATION,
             DriveObject.CONTROLWORD,
+            *_PROFILE_OBJECTS,
+            *_HOMING_OBJECTS,
         ):
             slot = drive.reg_map.slot(obj)
             if slot is None or slot.address < address or slot.address + slot.registers > end:
@@ -238,6 +267,23 @@ class SimulatedModbusDrives:
             offset = slot.address - address
             values[obj] = slot.decode(registers[offset : offset + slot.registers])
         model = drive.model
+        profile = model.profile
+        for obj in _PROFILE_OBJECTS:
+            if obj in values:
+                touched = True
+                if obj is DriveObject.TARGET_VELOCITY:
+                    model.set_target_velocity(values[obj])
+                elif obj is DriveObject.PROFILE_VELOCITY:
+                    profile.profile_velocity_counts_s = float(values[obj])
+                elif obj is DriveObject.PROFILE_ACCELERATION:
+                    profile.acceleration_counts_s2 = float(values[obj])
+                else:
+                    profile.deceleration_counts_s2 = float(values[obj])
+        homing = model.homing.parameters
+        for obj in _HOMING_OBJECTS:
+            if obj in values:
+                touched = True
+                setattr(homing, _HOMING_FIELDS[obj], values[obj])
         if DriveObject.TARGET_POSITION in values:
             model.set_target(values[DriveObject.TARGET_POSITION])
             touched = True

@@ -40,6 +40,7 @@ from canopen.sdo.client import SdoClient
 from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
 from runtime.drivers.base import Driver, FaultReport
+from runtime.drivers.canopen.drive_homing import CanopenDriveHoming
 from runtime.drivers.canopen.emcy import EMCY_COB_BASE, EmcyMessage, EmcyRecord, decode_emcy
 from runtime.drivers.canopen.heartbeat import HeartbeatConsumer
 from runtime.drivers.canopen.identity import expected_identity, identity_mismatches
@@ -58,6 +59,7 @@ from runtime.drivers.canopen.node_state import NodeState
 from runtime.drivers.canopen.object_dictionary import find_variable, load_eds
 from runtime.drivers.canopen.open_checks import interface_issues
 from runtime.drivers.canopen.pdo_mapping import PdoDirection
+from runtime.drivers.canopen.profile_writer import PV_OBJECTS, ProfileWriter
 from runtime.drivers.canopen.receive_guard import ReceiveGuard
 from runtime.drivers.canopen.sdo_channel import (
     ABORT_GENERAL,
@@ -79,6 +81,7 @@ from runtime.drivers.canopen.sdo_configuration import (
 )
 from runtime.drivers.canopen.settings import (
     MASTER_SCHEMA,
+    DriveMode,
     DriveSettings,
     MasterSettings,
     NmtReset,
@@ -88,6 +91,8 @@ from runtime.drivers.canopen.settings import (
 from runtime.drivers.canopen.sync import SyncCounter
 from runtime.drivers.canopen.validation import check_master_settings, declare_master_variables
 from runtime.drivers.cia402.axis import Cia402Axis
+from runtime.drivers.cia402.controlword import Command, controlword
+from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.drivers.cia402.supervision import DriveSupervision
@@ -176,6 +181,10 @@ class _Link:
     pos_slot: tuple[int, int] = (0, 0)
     emcy_history: deque[EmcyRecord] = field(
         default_factory=lambda: deque(maxlen=EMCY_HISTORY))
+    homing: CanopenDriveHoming | None = None
+    """The drive's own homing (mode 6), when an axis homes by the drive."""
+    profile: ProfileWriter | None = None
+    """0x6081/0x6083/0x6084 kept as the axis asks (a drive in profile position)."""
 
     @property
     def axis(self) -> Cia402Axis | None:
@@ -245,6 +254,11 @@ class CanopenMaster(Driver):
                     enable_timeout_cycles=max(1, round(d.enable_timeout_ms / period_ms)),
                 ) if roles is not None else None,
             ))
+        for link in self._links:
+            if link.sup is not None and link.settings.mode is DriveMode.PP:
+                link.profile = ProfileWriter(link.label)
+            elif link.sup is not None and link.settings.mode is DriveMode.PV:
+                link.profile = ProfileWriter(link.label, PV_OBJECTS, positive=2)
         self._by_node = {link.node_id: link for link in self._links}
         self._by_tpdo: dict[int, tuple[_Link, _RxPdo]] = {}
         self._cond = threading.Condition()
@@ -547,6 +561,11 @@ class CanopenMaster(Driver):
         for ch in self._channels:
             if ch.thread is not None:
                 ch.thread.join(max(0.0, deadline - time.monotonic()))
+        for link in self._links:
+            if link.homing is not None:
+                link.homing.join(deadline - time.monotonic())
+            if link.profile is not None:
+                link.profile.join(deadline - time.monotonic())
         if self._tpdos_in(deadline):
             return True
         self.stats.timeouts += 1
@@ -718,7 +737,13 @@ class CanopenMaster(Driver):
             self.report("EMCY 0x0000", f"{link.label}: {msg.describe()}", Severity.INFO)
             return
         link.error_code = msg.error_code
-        self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()}")
+        owner = link.sup.owner if link.sup is not None else None
+        if owner is None:
+            self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()}")
+        else:
+            # A drive that faults on it goes to Fault: its axis's ErrorStop.
+            self.report(f"EMCY 0x{msg.error_code:04X}", f"{link.label}: {msg.describe()} "
+                        f"(drive of axis {owner})", Severity.WARNING)
 
     def _publish_inputs(self, link: _Link, now_s: float) -> None:
         lost = link.comm_lost
@@ -761,6 +786,11 @@ class CanopenMaster(Driver):
         assert link.sup is not None
         v.fault.set(bool(faulted or link.comm_lost or link.sup.axis_fault), Quality.GOOD, now_s)
         v.error_code.set(link.error_code, Quality.GOOD, now_s)
+        status = link.homing.status if link.homing is not None else HomingStatus.IDLE
+        v.homing_status.set(int(status), Quality.GOOD, now_s)
+        ready = link.profile is not None and link.profile.ready(
+            _profile_of(v, link.settings.mode))
+        v.profile_ready.set(ready, Quality.GOOD, now_s)
 
     def write_outputs(self, now_s: float) -> None:
         """One controlword per drive from its axis, the RPDOs, the master heartbeat,
@@ -785,8 +815,29 @@ class CanopenMaster(Driver):
         if link.sup is None:
             return 0
         fresh = link.missed == 0 and not link.comm_lost
-        word = link.sup.step(link.statusword if fresh else None, comm_lost=link.comm_lost)
+        homing = link.homing
+        if homing is not None:
+            # In homing mode statusword bit 13 is a homing error, not a following error.
+            link.sup.axis.csp = not homing.active
+        statusword = link.statusword if fresh else None
+        word = link.sup.step(statusword, comm_lost=link.comm_lost)
         self._report_axis_events(link)
+        if link.profile is not None and link.variables is not None:
+            link.profile.step(_profile_of(link.variables, link.settings.mode),
+                              link.sdo, link.od,
+                              lambda: self._sdo_transfer(link))
+        if homing is not None and link.variables is not None:
+            before = homing.status
+            bits = homing.step(bool(link.variables.homing_start.value), statusword,
+                               link.sup.axis.operation_enabled and not link.comm_lost,
+                               link.sdo, link.od, lambda: self._sdo_transfer(link))
+            if word == controlword(Command.ENABLE_OPERATION):
+                word |= bits
+            if homing.status is HomingStatus.ERROR and before is not HomingStatus.ERROR:
+                detail = f": {homing.message}" if homing.message else ""
+                self.report("drive_homing_error", f"{link.label}: the drive's homing "
+                            f"(method {homing.sequencer.setup.method}) failed{detail}",
+                            Severity.WARNING)
         return word
 
     def _produce_heartbeat(self) -> None:
@@ -879,6 +930,24 @@ class CanopenMaster(Driver):
         return all(link.axis is None or link.comm_lost or not link.state.active
                    or link.axis.de_energized for link in self._links)
 
+    def hand_drive_faults_to_axis(self, drive: str, axis: str) -> None:
+        """The drive's own faults (its Fault state, statusword bit 13, its EMCY) are
+        the ErrorStop of PLCopen axis ``axis``: reported as WARNINGs."""
+        link = next((k for k in self._links
+                     if k.settings.name == drive and k.sup is not None), None)
+        if link is None or link.sup is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        link.sup.hand_faults_to_axis(axis)
+
+    def configure_drive_homing(self, drive: str, setup: HomingSetup) -> None:
+        """Drive ``drive`` homes by itself (mode 6) with ``setup`` while its
+        ``homing_start`` is TRUE (see :mod:`runtime.drivers.cia402.homing`)."""
+        link = next((k for k in self._links
+                     if k.settings.name == drive and k.sup is not None), None)
+        if link is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        link.homing = CanopenDriveHoming(link.label, setup, link.settings.mode.value)
+
     def acknowledge(self) -> None:
         """Operator acknowledge: fault reset (bit 7 edge) and re-arm fault reporting."""
         self._bus_error_reported = False
@@ -940,6 +1009,26 @@ class CanopenMaster(Driver):
         result = int(decoded) if isinstance(decoded, (int, float)) else 0
         ch.finish(SdoAnswer(request, 0, result))
 
+    def sdo_download(self, node_id: int, index: int, subindex: int, data: bytes) -> None:
+        """Write one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
+
+        Between cycles only (a tool, a test), as :meth:`sdo_upload`.
+
+        Raises
+        ------
+        DriverError
+            Unknown node, closed master, SDO abort (with its CiA 301 code) or timeout.
+        """
+        link = self._by_node.get(node_id)
+        if link is None or link.sdo is None or self._network is None:
+            raise DriverError(f"{self.name}: no open node {node_id}")
+        try:
+            with self._sdo_transfer(link):
+                link.sdo.download(index, subindex, data)
+        except (SdoAbortedError, SdoCommunicationError) as err:
+            raise DriverError(f"{link.label} (node {node_id}): writing "
+                              f"0x{index:04X}sub{subindex}: {err}") from err
+
     def sdo_upload(self, node_id: int, index: int, subindex: int = 0) -> bytes:
         """Read one object of a node by SDO; blocks up to ``sdo_timeout_ms``.
 
@@ -996,3 +1085,12 @@ class CanopenMaster(Driver):
         out["safe_state"] = any(lk.sup is not None and (lk.sup.quick_stop or lk.sup.inhibited)
                                 for lk in self._links)
         return out
+
+
+def _profile_of(v: DriveVariables, mode: DriveMode) -> tuple[int, int, int]:
+    """What the axis asks of its drive's profile objects, counts: (0x6081, 0x6083,
+    0x6084) in profile position, (0x6083, 0x6084, 0x60FF) in profile velocity."""
+    ramps = (int(v.profile_acceleration.value or 0), int(v.profile_deceleration.value or 0))
+    if mode is DriveMode.PV:
+        return (*ramps, int(v.target_velocity.value or 0))
+    return (int(v.profile_velocity.value or 0), *ramps)

@@ -27,6 +27,14 @@ class DriveRole(Enum):
     FAULT = "fault"
     ERROR_CODE = "error_code"
     FAULT_RESET = "fault_reset"
+    HOMING_START = "homing_start"
+    HOMING_STATUS = "homing_status"
+    CONTROL_BITS = "control_bits"
+    PROFILE_VELOCITY = "profile_velocity"
+    PROFILE_ACCELERATION = "profile_acceleration"
+    PROFILE_DECELERATION = "profile_deceleration"
+    PROFILE_READY = "profile_ready"
+    TARGET_VELOCITY = "target_velocity"
 
 
 @dataclass(frozen=True)
@@ -63,6 +71,28 @@ ROLE_SPECS: dict[DriveRole, RoleSpec] = {
         Area.OUTPUT, IecType.BOOL, "",
         "rising edge: acknowledge this drive (fault reset, latched faults cleared)",
         writable=True),
+    DriveRole.HOMING_START: RoleSpec(
+        Area.OUTPUT, IecType.BOOL, "",
+        "TRUE: run the drive's own homing (CiA 402 mode 6); FALSE interrupts it"),
+    DriveRole.HOMING_STATUS: RoleSpec(
+        Area.INPUT, IecType.USINT, "",
+        "drive homing: 0 idle, 1 switching mode, 2 in progress, 3 attained, 4 error"),
+    DriveRole.CONTROL_BITS: RoleSpec(
+        Area.OUTPUT, IecType.UINT, "",
+        "operation mode specific controlword bits 4, 5, 6, 8 (new set-point, change "
+        "immediately, relative, halt), added to the Enable operation word"),
+    DriveRole.PROFILE_VELOCITY: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s", "profile velocity 0x6081"),
+    DriveRole.PROFILE_ACCELERATION: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s^2", "profile acceleration 0x6083"),
+    DriveRole.PROFILE_DECELERATION: RoleSpec(
+        Area.OUTPUT, IecType.UDINT, "counts/s^2", "profile deceleration 0x6084"),
+    DriveRole.PROFILE_READY: RoleSpec(
+        Area.INPUT, IecType.BOOL, "",
+        "the drive holds the profile values (and, in pv, the target velocity)"),
+    DriveRole.TARGET_VELOCITY: RoleSpec(
+        Area.OUTPUT, IecType.DINT, "counts/s", "profile velocity mode: target velocity "
+        "0x60FF"),
 }
 
 
@@ -104,6 +134,14 @@ class DriveVariables:
     fault: Variable
     error_code: Variable
     fault_reset: Variable
+    homing_start: Variable
+    homing_status: Variable
+    control_bits: Variable
+    profile_velocity: Variable
+    profile_acceleration: Variable
+    profile_deceleration: Variable
+    profile_ready: Variable
+    target_velocity: Variable
 
     @classmethod
     def resolve(cls, image: ProcessImage, device: str, drive: str) -> DriveVariables:

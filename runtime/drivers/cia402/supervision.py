@@ -13,17 +13,36 @@ One rule set for the CANopen master and the Modbus drives:
 - until the drive reports OPERATION ENABLED the target follows the actual position,
   so that enabling never makes it jump;
 - a rising edge of the drive's ``fault_reset`` variable acknowledges this drive alone
-  (what ``MC_Reset`` of an axis on it sends).
+  (what ``MC_Reset`` of an axis on it sends);
+- the drive's ``control_bits`` (bits 4, 5, 6, 8: a profile position set-point
+  handshake, halt) are added to the Enable operation word, never to another;
+- a drive that a PLCopen axis owns (:meth:`DriveSupervision.hand_faults_to_axis`)
+  reports the errors the drive itself signals in its statusword (Fault, following
+  error bit 13, a fault that a reset does not clear) as WARNINGs: its axis goes to
+  ErrorStop on them and the program reacts (``MC_ReadStatus``, ``MC_Stop`` of the
+  other axes), while the drive performs its own fault reaction. Lost communication
+  and a refused enable stay ERRORs: the PLC cannot know that drive stopped.
 """
 
 from __future__ import annotations
 
-from runtime.drivers.cia402.axis import AxisEvent, Cia402Axis
+from runtime.drivers.cia402.axis import AxisEvent, AxisEventKind, Cia402Axis
+from runtime.drivers.cia402.controlword import Command, controlword
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.drivers.cia402.state import Cia402State
 from runtime.faults import Severity
 
 _DISABLED = (Cia402State.SWITCH_ON_DISABLED, Cia402State.FAULT)
+_ENABLE_OPERATION = controlword(Command.ENABLE_OPERATION)
+MODE_SPECIFIC_BITS = 0x0170
+"""Controlword bits 4, 5, 6 and 8 that the program's ``control_bits`` may set (profile
+position: new set-point, change set immediately, relative, halt), only on the Enable
+operation word."""
+
+AXIS_HANDLED_EVENTS = frozenset({AxisEventKind.DRIVE_FAULT, AxisEventKind.FOLLOWING_ERROR,
+                                 AxisEventKind.FAULT_RESET_FAILED})
+"""What the drive signals itself and a PLCopen axis owning it reacts to (ErrorStop;
+``MC_Reset`` failing with RESET_FAILED): WARNINGs then, not the PLC's ERROR."""
 
 
 class DriveSupervision:
@@ -52,6 +71,13 @@ class DriveSupervision:
         self._ack = False
         self._reset_request = False
         self._events: list[AxisEvent] = []
+        self.owner: str | None = None
+        """The PLCopen axis that owns the drive (None: the PLC reacts to its faults)."""
+
+    def hand_faults_to_axis(self, axis: str) -> None:
+        """From now on the drive's own faults (:data:`AXIS_HANDLED_EVENTS`) are the
+        reaction of PLCopen axis ``axis`` (its ErrorStop), reported as WARNINGs."""
+        self.owner = axis
 
     @property
     def name(self) -> str:
@@ -82,7 +108,12 @@ class DriveSupervision:
         ack, self._ack = self._ack, False
         word = self.axis.step(statusword, enable, quick_stop=self.quick_stop or comm_lost,
                               acknowledge=ack)
+        if word == _ENABLE_OPERATION:
+            word |= int(self.roles.control_bits.value or 0) & MODE_SPECIFIC_BITS
         for event in self.axis.take_events():
+            if self.owner is not None and event.kind in AXIS_HANDLED_EVENTS:
+                event = AxisEvent(event.kind, f"{event.message} (axis {self.owner} in "
+                                  "ErrorStop; the PLC runs on)", Severity.WARNING)
             if event.severity >= Severity.ERROR:
                 self.axis_fault = True
             self._events.append(event)

@@ -40,10 +40,14 @@ from pymodbus.client.base import ModbusBaseSyncClient
 from runtime.drivers.base import Driver, FaultReport
 from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.controlword import Command, controlword
+from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
 from runtime.drivers.cia402.supervision import DriveSupervision
+from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS, ModbusDriveHoming
 from runtime.drivers.modbus.drive_register_map import (
+    PP_OBJECTS,
+    PV_OBJECTS,
     REGISTER_MAP_NODE,
     DriveObject,
     DriveRegisterMap,
@@ -59,8 +63,10 @@ from runtime.faults import Severity
 from runtime.process_image import ProcessImage, Quality, Variable
 from runtime.schema import AnyOf, MapOf, Record, Scalar
 
-MODES_OF_OPERATION = {"csp": 8}
+MODES_OF_OPERATION = {"csp": 8, "pp": 1, "pv": 3}
 """Value of 0x6060 for each supported mode."""
+PROFILE_WRITES = {"csp": (), "pp": PP_OBJECTS, "pv": PV_OBJECTS}
+"""The profile objects written every cycle in each mode (from the drive's roles)."""
 
 _MAP_NODE = AnyOf(
     (Scalar("str"), REGISTER_MAP_NODE),
@@ -96,6 +102,14 @@ class _Drive:
     latched: dict[DriveObject, int] = field(default_factory=dict)
     fresh: bool = False
     clip_reported: bool = False
+    sent_profile: tuple[int, ...] = ()
+    """The profile objects' values of the exchange in flight."""
+    held_profile: tuple[int, ...] | None = None
+    """The values the drive answered an exchange with (None: none yet)."""
+    raw_map: Mapping[str, Any] = field(default_factory=dict)
+    """The drive's register map as configured (to lay out extra cyclic writes)."""
+    homing: ModbusDriveHoming | None = None
+    """The drive's own homing, when an axis homes by the drive."""
 
     @property
     def axis(self) -> Cia402Axis:
@@ -198,7 +212,7 @@ class ModbusDrives(Driver):
                 )
                 continue
             try:
-                reg_map = DriveRegisterMap(raw_map)
+                reg_map = DriveRegisterMap(raw_map, PROFILE_WRITES[resolved["mode"]])
             except ValueError as err:
                 issues.append(f"{path}.register_map: {err}")
                 continue
@@ -216,6 +230,7 @@ class ModbusDrives(Driver):
                     name=str(drive_name),
                     transport=transport,
                     reg_map=reg_map,
+                    raw_map=raw_map,
                     roles=roles,
                     sup=DriveSupervision(
                         f"{name}.{drive_name}", roles,
@@ -331,6 +346,14 @@ class ModbusDrives(Driver):
             assert drive.link is not None
             drive.link.take(drive.transport.timeout_ms / 1000.0)
 
+    def hand_drive_faults_to_axis(self, drive: str, axis: str) -> None:
+        """The drive's own faults (its Fault state, statusword bit 13) are the
+        ErrorStop of PLCopen axis ``axis``: reported as WARNINGs."""
+        found = next((d for d in self.drives if d.name == drive), None)
+        if found is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        found.sup.hand_faults_to_axis(axis)
+
     def acknowledge(self) -> None:
         """Fault reset on the next publish (rising edge of controlword bit 7)."""
         for drive in self.drives:
@@ -366,10 +389,14 @@ class ModbusDrives(Driver):
             if outcome is not None:
                 self.stats.last_exchange_ms = max(self.stats.last_exchange_ms, outcome.duration_ms)
                 if outcome.ok:
+                    drive.held_profile = drive.sent_profile
                     self._latch(drive, outcome.value, now_s)
                 else:
                     assert outcome.failure is not None
                     self._miss(drive, outcome, now_s)
+            drive.roles.profile_ready.set(self._profile_ready(drive), Quality.GOOD, now_s)
+            status = drive.homing.status if drive.homing is not None else HomingStatus.IDLE
+            drive.roles.homing_status.set(int(status), Quality.GOOD, now_s)
             worst = max(worst, drive.health.quality)
         self.quality = worst
 
@@ -378,11 +405,17 @@ class ModbusDrives(Driver):
         self.now_s = now_s
         for drive in self.drives:
             statusword = drive.latched.get(DriveObject.STATUSWORD) if drive.fresh else None
+            homing = drive.homing
+            if homing is not None:
+                # In homing mode statusword bit 13 is a homing error, not a following error.
+                drive.axis.csp = not homing.active
             word = drive.sup.step(statusword)
             for event in drive.sup.take_events():
                 if event.severity >= Severity.ERROR:
                     drive.roles.fault.set(True, drive.roles.fault.quality, now_s)
                 self.report(event.kind.value, event.message, event.severity)
+            if homing is not None:
+                word = self._step_homing(drive, homing, statusword, word)
             target = drive.sup.target(drive.latched.get(DriveObject.POSITION_ACTUAL, 0))
             if drive.link is None:
                 continue
@@ -429,6 +462,60 @@ class ModbusDrives(Driver):
 
     # -- internals ---------------------------------------------------------------
 
+    def configure_drive_homing(self, drive: str, setup: HomingSetup) -> None:
+        """Drive ``drive`` homes by itself (mode 6) with ``setup`` while its
+        ``homing_start`` is TRUE; its cyclic write then carries the mode and the homing
+        objects (see :mod:`runtime.drivers.modbus.drive_homing`).
+
+        Raises
+        ------
+        KeyError
+            No such drive, or its register map does not place the homing objects.
+        """
+        found = next((d for d in self.drives if d.name == drive), None)
+        if found is None:
+            raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
+        extra = (*PROFILE_WRITES[self.settings["mode"]], *HOMING_OBJECTS)
+        try:
+            found.reg_map = DriveRegisterMap(found.raw_map, extra)
+        except ValueError as err:
+            raise KeyError(f"{self.name}.{drive}: {err}") from err
+        found.homing = ModbusDriveHoming(setup, self.mode)
+
+    def _step_homing(self, drive: _Drive, homing: ModbusDriveHoming,
+                     statusword: int | None, word: int) -> int:
+        """The homing sequencer's cycle; bit 4 onto the Enable operation word."""
+        before = homing.status
+        shown = drive.latched.get(DriveObject.MODES_OF_OPERATION_DISPLAY) if drive.fresh \
+            else None
+        bits = homing.step(bool(drive.roles.homing_start.value), statusword,
+                           drive.axis.operation_enabled and drive.fresh, shown)
+        if homing.status is HomingStatus.ERROR and before is not HomingStatus.ERROR:
+            self.report("drive_homing_error", f"{self.name}.{drive.name}: the drive's homing "
+                        f"(method {homing.sequencer.setup.method}) failed", Severity.WARNING)
+        return word | bits if word == controlword(Command.ENABLE_OPERATION) else word
+
+    def _profile_values(self, drive: _Drive) -> dict[DriveObject, int]:
+        """The profile objects of this mode from the drive's roles, clipped to the
+        map's types (a profile mode only)."""
+        out: dict[DriveObject, int] = {}
+        for obj in PROFILE_WRITES[self.settings["mode"]]:
+            slot = drive.reg_map.slots[obj]
+            lo, hi = slot.data_type.integer_range
+            value = int(getattr(drive.roles, _PROFILE_ROLES[obj]).value or 0)
+            out[obj] = min(max(value, lo), hi)
+        return out
+
+    def _profile_ready(self, drive: _Drive) -> bool:
+        """The drive answered an exchange that carried what its axis asks now, with
+        ramps (and, in pp, the velocity) > 0."""
+        mode = self.settings["mode"]
+        if mode == "csp" or drive.held_profile is None:
+            return False
+        asked = tuple(self._profile_values(drive).values())
+        positive = 3 if mode == "pp" else 2
+        return drive.held_profile == asked and all(v > 0 for v in asked[:positive])
+
     def _cycle_job(self, drive: _Drive, word: int, target: int) -> Any:
         slots = drive.reg_map.slots
         target_slot = slots[DriveObject.TARGET_POSITION]
@@ -444,6 +531,11 @@ class ModbusDrives(Driver):
                 )
             target = min(max(target, lo), hi)
         values = {DriveObject.CONTROLWORD: word, DriveObject.TARGET_POSITION: target}
+        if drive.homing is not None:
+            values.update(drive.homing.values())
+        profile = self._profile_values(drive)
+        values.update(profile)
+        drive.sent_profile = tuple(profile.values())
         writes = [
             (group.address, _encode_group(group, values).tolist())
             for group in drive.reg_map.write_groups
@@ -522,6 +614,14 @@ class ModbusDrives(Driver):
                 f"{drive.health.misses} cycles ({outcome.message})",
                 Severity.ERROR,
             )
+
+
+_PROFILE_ROLES = {
+    DriveObject.PROFILE_VELOCITY: "profile_velocity",
+    DriveObject.PROFILE_ACCELERATION: "profile_acceleration",
+    DriveObject.PROFILE_DECELERATION: "profile_deceleration",
+    DriveObject.TARGET_VELOCITY: "target_velocity",
+}
 
 
 def _encode_group(group: RegisterGroup, values: Mapping[DriveObject, int]) -> np.ndarray:
