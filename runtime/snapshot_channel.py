@@ -20,7 +20,7 @@ only when it is slower than two publications (100 ms at the default interval), s
 retries are rare and bounded.
 
 Pickled data flows only from the trusted PLC process to the children it started;
-nothing a child sends back is unpickled (see ``hmi.comm_protocol``).
+nothing a child sends back is unpickled (see ``hmi.comm.protocol``).
 """
 
 from __future__ import annotations

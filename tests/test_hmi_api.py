@@ -14,10 +14,10 @@ from typing import Any
 import aiohttp
 import pytest
 
-from hmi.auth import TOKEN_ENV, AuthResult, check_bearer, resolve_token
-from hmi.json_codec import to_json
 from hmi.plc_view import PlcView, Snapshot
-from hmi.server import HmiServer
+from hmi.web.auth import TOKEN_ENV, AuthResult, check_bearer, resolve_token
+from hmi.web.json_codec import to_json
+from hmi.web.server import HmiServer
 from runtime.errors import PlcError
 from runtime.plc_state import PlcState
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc

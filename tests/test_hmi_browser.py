@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from hmi.server import HmiServer
+from hmi.web.server import HmiServer
 from tools.compliance.chromium import CHROMIUM, launch_chromium
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 

@@ -23,8 +23,9 @@ from typing import Any
 import pytest
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost
-from hmi.comm_protocol import (
+from hmi.comm.host import CommProcessHost
+from hmi.comm.plc_proxy import PlcViewProxy
+from hmi.comm.protocol import (
     Op,
     ProtocolError,
     answer_id,
@@ -33,9 +34,8 @@ from hmi.comm_protocol import (
     encode_answer,
     encode_request,
 )
-from hmi.plc_proxy import PlcViewProxy
+from hmi.comm.server_spec import ServerSpec
 from hmi.plc_view import PlcView
-from hmi.server_spec import ServerSpec
 from runtime.errors import BindingError, PlcError, StateError
 from runtime.snapshot_channel import HEADER_BYTES, SnapshotReader, SnapshotWriter
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
@@ -184,7 +184,7 @@ def plc() -> DemoPlc:
 
 @pytest.fixture
 def host(plc: DemoPlc) -> Iterator[CommProcessHost]:
-    spec = ServerSpec("hmi", "hmi.server:HmiServer",
+    spec = ServerSpec("hmi", "hmi.web.server:HmiServer",
                       {"layout": DEMO_LAYOUT, "port": 0, "token": TOKEN, "stream_hz": 20.0})
     host = CommProcessHost(plc, [spec], name="hmi", restart_delay_s=0.1)
     host.start()
@@ -252,7 +252,7 @@ def test_killed_hmi_process_is_a_warning_and_comes_back_on_the_same_port(
 def test_port_in_use_fails_the_start_with_the_servers_message(host: CommProcessHost,
                                                               plc: DemoPlc) -> None:
     port = int(host.info["hmi"]["port"])
-    spec = ServerSpec("hmi", "hmi.server:HmiServer", {"port": port, "token": TOKEN})
+    spec = ServerSpec("hmi", "hmi.web.server:HmiServer", {"port": port, "token": TOKEN})
     other = CommProcessHost(plc, [spec], name="hmi2")
     with pytest.raises(PlcError, match="cannot listen"):
         other.start()

@@ -22,7 +22,7 @@ import pytest
 from machine_rig import cycling_machine
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost, ServerSpec
+from hmi.comm.host import CommProcessHost, ServerSpec
 from hmi.plc_view import ForceControl
 from runtime.plc import Plc, PlcState
 from tools.cli import main
@@ -57,7 +57,7 @@ def rig() -> Iterator[Rig]:
                                   "tasks.capsule.watchdog_ms=250",
                                   "simulation.devices=in_process"])
     with cycling_machine(project, "static") as (plc, thread):
-        server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+        server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.web.server:HmiServer", {
             "layout": project.section("hmi"), "port": 0, "token": TOKEN,
             "stream_hz": 20.0})], name="hmi")
         server.start()
@@ -95,7 +95,7 @@ def _value(rig: Rig, name: str) -> Any:
 
 
 def test_the_plc_and_its_proxy_are_force_controls(rig: Rig) -> None:
-    from hmi.plc_proxy import PlcViewProxy
+    from hmi.comm.plc_proxy import PlcViewProxy
 
     assert isinstance(rig.plc, ForceControl)
     assert isinstance(PlcViewProxy.__new__(PlcViewProxy), ForceControl)

@@ -16,8 +16,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hmi.comm_process import CommProcessHost
-from hmi.comm_protocol import (
+from hmi.comm.host import CommProcessHost
+from hmi.comm.protocol import (
     ERRORS,
     Op,
     ProtocolError,
@@ -26,8 +26,8 @@ from hmi.comm_protocol import (
     force_request,
     release_request,
 )
-from hmi.server import HmiServer
-from hmi.server_spec import ServerSpec
+from hmi.comm.server_spec import ServerSpec
+from hmi.web.server import HmiServer
 from runtime.errors import PlcError
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
@@ -84,7 +84,7 @@ def test_api_bodies_get_2xx_or_4xx_json(server: HmiServer, path: str, body: byte
 @pytest.fixture(scope="module")
 def host() -> CommProcessHost:
     # Never started: the PLC side of the pipe is exercised directly.
-    return CommProcessHost(DemoPlc(seed=6), [ServerSpec("hmi", "hmi.server:HmiServer")])
+    return CommProcessHost(DemoPlc(seed=6), [ServerSpec("hmi", "hmi.web.server:HmiServer")])
 
 
 def _answer(host: CommProcessHost, raw: bytes) -> Any:

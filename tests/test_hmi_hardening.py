@@ -22,10 +22,10 @@ import aiohttp
 import pytest
 from waiting import wait_for
 
-from hmi import api
-from hmi.auth import TOKEN_ENV, network_exposure_problem
-from hmi.origin_policy import OriginPolicy, is_loopback, split_host
-from hmi.server import HmiServer
+from hmi.web import api
+from hmi.web.auth import TOKEN_ENV, network_exposure_problem
+from hmi.web.origin_policy import OriginPolicy, is_loopback, split_host
+from hmi.web.server import HmiServer
 from runtime.errors import PlcError
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 

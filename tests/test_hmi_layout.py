@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from hmi.layout import HMI_LAYOUT_SCHEMA, HmiLayout, LayoutError, trend_base_name
+from hmi.web.layout import HMI_LAYOUT_SCHEMA, HmiLayout, LayoutError, trend_base_name
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 FULL: dict[str, Any] = {

@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 from pymodbus.client import ModbusTcpClient
 
-from hmi.modbus_server import PlcModbusServer
+from hmi.modbus.server import PlcModbusServer
 from io_config.builder import build_plc, make_clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc

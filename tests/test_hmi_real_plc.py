@@ -2,7 +2,7 @@
 
 One PLC runs for the whole module in a background thread (``plc.run()`` until
 ``request_stop()``); the HMI server serves it on a free port from its own process, as
-``plc run`` starts it (:mod:`hmi.comm_process`). The HTTP checks use
+``plc run`` starts it (:mod:`hmi.comm.host`). The HTTP checks use
 ``urllib`` (no extra threads); the browser check uses Debian's Chromium through
 Playwright and is skipped without it. Waits are bounded waits for a state to appear,
 never timing assertions.
@@ -27,10 +27,10 @@ import pytest
 from machine_rig import cycling_machine
 from waiting import wait_for
 
-from hmi.comm_process import CommProcessHost
-from hmi.json_codec import to_json
+from hmi.comm.host import CommProcessHost
+from hmi.comm.server_spec import ServerSpec
 from hmi.plc_view import PlcView
-from hmi.server_spec import ServerSpec
+from hmi.web.json_codec import to_json
 from runtime.plc import Plc, PlcState
 from tools.compliance.chromium import CHROMIUM, launch_chromium
 from tools.run.project_loading import load
@@ -102,7 +102,7 @@ def rig(request: pytest.FixtureRequest) -> Iterator[Rig]:
     project = load(str(PROJECT), ["plc.watchdog_reaction=warn", "tasks.capsule.watchdog_ms=250",
                                   f"simulation.devices={request.param}"])
     with cycling_machine(project, "intestine") as (plc, thread):
-        server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+        server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.web.server:HmiServer", {
             "layout": project.section("hmi"), "port": 0, "token": TOKEN, "stream_hz": 20.0})],
             name="hmi")
         server.start()

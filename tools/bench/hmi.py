@@ -99,13 +99,13 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
         project, plc = stack.enter_context(simulated_plc(str(config), overrides, scenario))
         messages: Callable[[], int] | None = None
         if with_hmi:
-            from hmi.auth import resolve_token
-            from hmi.comm_process import CommProcessHost
-            from hmi.server_spec import ServerSpec
+            from hmi.comm.host import CommProcessHost
+            from hmi.comm.server_spec import ServerSpec
+            from hmi.web.auth import resolve_token
 
             # In its own process, as ``plc run`` starts it.
             token = resolve_token(None)
-            server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+            server = CommProcessHost(plc, [ServerSpec("hmi", "hmi.web.server:HmiServer", {
                 "layout": project.section("hmi"), "port": 0, "token": token})], name="hmi")
             url = str(server.start()["hmi"]["url"])
             stack.callback(server.stop)
@@ -120,7 +120,7 @@ def _run_once(duration_s: float, warmup_s: float, scenario: str, with_hmi: bool,
                              None if messages is None else lambda: at_window.append(messages()))
         if messages is not None:
             out["stream_messages"] = messages() - (at_window[0] if at_window else 0)
-            from hmi.server import DEFAULT_STREAM_HZ
+            from hmi.web.server import DEFAULT_STREAM_HZ
 
             out["stream_hz"] = DEFAULT_STREAM_HZ
     return out

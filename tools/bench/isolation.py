@@ -171,8 +171,8 @@ def _loads(target: Callable[..., None], args: tuple[Any, ...], count: int
 
 def run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
               config: Path, overrides: list[str]) -> dict[str, Any]:
-    from hmi.comm_process import CommProcessHost
-    from hmi.server_spec import ServerSpec
+    from hmi.comm.host import CommProcessHost
+    from hmi.comm.server_spec import ServerSpec
     from tools.compliance.chromium import chromium_available
 
     if case is Case.CHROMIUM and not chromium_available():
@@ -184,7 +184,7 @@ def run_case(case: Case, duration_s: float, warmup_s: float, scenario: str,
         collect: Callable[[], list[Any]] | None = None
         host: CommProcessHost | None = None
         if case in (Case.CHROMIUM, Case.WEBSOCKET_50):
-            host = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer", {
+            host = CommProcessHost(plc, [ServerSpec("hmi", "hmi.web.server:HmiServer", {
                 "layout": project.section("hmi"), "port": 0, "token": TOKEN})], name="hmi")
             host.start()
             stack.callback(host.stop)

@@ -129,8 +129,8 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
                                                          "intestine"))
         client: subprocess.Popen[str] | None = None
         if with_opcua:
-            from hmi.comm_process import CommProcessHost
-            from hmi.server_spec import ServerSpec
+            from hmi.comm.host import CommProcessHost
+            from hmi.comm.server_spec import ServerSpec
 
             snapshot_s = float(project.section("plc").get("snapshot_interval_ms", 50.0)) / 1e3
             settings = OpcUaSettings.from_section({"port": 0}, "capsule-tracking",

@@ -21,13 +21,13 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
-from hmi.auth import TOKEN_ENV
+from hmi.web.auth import TOKEN_ENV
 from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_OK
 
 DEFAULT_URL = "http://127.0.0.1:8080/"
 TIMEOUT_S = 10.0
 MAX_USER_CHARS = 64
-"""As the HMI API accepts (``hmi.api.MAX_USER_CHARS``)."""
+"""As the HMI API accepts (``hmi.web.api.MAX_USER_CHARS``)."""
 
 
 class ForceVerb(Enum):

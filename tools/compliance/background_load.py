@@ -222,7 +222,7 @@ def machine_load(specs: Sequence[LoadSpec], record: LoadRecord) -> Iterator[Mach
 @contextlib.contextmanager
 def hmi_load(plc: Any, project: Any, record: LoadRecord) -> Iterator[None]:
     """Serve the project's HMI for ``plc`` and keep it open in headless Chromium."""
-    from hmi.server import HmiServer
+    from hmi.web.server import HmiServer
     from tools.compliance.chromium import chromium_available
 
     if not chromium_available():

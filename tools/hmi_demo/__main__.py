@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import threading
 
-from hmi.server import HmiServer
+from hmi.web.server import HmiServer
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 

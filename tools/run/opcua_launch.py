@@ -6,9 +6,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from hmi.comm_process import CommProcessHost, SnapshotSource
+from hmi.comm.host import CommProcessHost, SnapshotSource
+from hmi.comm.server_spec import ServerSpec
 from hmi.opcua.settings import OpcUaSettings
-from hmi.server_spec import ServerSpec
 
 
 def opcua_settings(project: Any, address: str | None, config: str) -> OpcUaSettings | None:

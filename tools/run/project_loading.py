@@ -9,9 +9,9 @@ from runtime.schema import MapOf, Record
 def extra_sections() -> dict[str, MapOf | Record]:
     """Schemas of the sections owned by other layers: ``simulation``,
     ``device_simulation``, ``hmi``, ``opcua`` and ``modbus_server``."""
-    from hmi.layout import HMI_LAYOUT_SCHEMA
-    from hmi.modbus_server import MODBUS_SERVER_SCHEMA
+    from hmi.modbus.server import MODBUS_SERVER_SCHEMA
     from hmi.opcua.settings import OPCUA_SCHEMA
+    from hmi.web.layout import HMI_LAYOUT_SCHEMA
     from tools.simulation.device_simulation import DEVICE_SIMULATION_SCHEMA
     from tools.simulation.schema import SIMULATION_SCHEMA
 
@@ -57,7 +57,7 @@ def check_startable(project: Project) -> None:
 
 def _check_modbus_server(project: Project) -> None:
     """The ``modbus_server`` entries against the project's variables (FILE:LINE:COL)."""
-    from hmi.modbus_server import build_entries
+    from hmi.modbus.server import build_entries
 
     section = project.section("modbus_server")
     if not section:

@@ -146,12 +146,12 @@ def _start_modbus_server(plc: Plc, project: Any) -> Any:
     section = project.section("modbus_server")
     if not section or not section.get("enabled", True):
         return None
-    from hmi.comm_process import CommProcessHost
-    from hmi.server_spec import ServerSpec
+    from hmi.comm.host import CommProcessHost
+    from hmi.comm.server_spec import ServerSpec
 
     # In a process of its own, as the HMI: a Modbus master polling hard costs the
     # cycle nothing; writes come back through the same checks and boundary rule.
-    host = CommProcessHost(plc, [ServerSpec("modbus_server", "hmi.modbus_server:PlcModbusServer",
+    host = CommProcessHost(plc, [ServerSpec("modbus_server", "hmi.modbus.server:PlcModbusServer",
                                             {"section": dict(section)})],
                            name="modbus_server")
     from runtime.errors import AddressInUse
@@ -173,7 +173,7 @@ def _start_modbus_server(plc: Plc, project: Any) -> Any:
 def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     """Start the HMI on ``--hmi HOST:PORT`` in its own process and print the link.
 
-    The server runs in a communication process (:mod:`hmi.comm_process`), so that
+    The server runs in a communication process (:mod:`hmi.comm.host`), so that
     nothing it does in Python delays the cycle; a crashed HMI process is reported as a
     WARNING fault and started again on the same address with the same token.
 
@@ -184,10 +184,10 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     PlcError
         The address cannot be bound (port in use, host not local): one line, exit 1.
     """
-    from hmi.auth import network_exposure_problem, resolve_token
-    from hmi.comm_process import CommProcessHost
-    from hmi.layout import HmiLayout
-    from hmi.server_spec import ServerSpec
+    from hmi.comm.host import CommProcessHost
+    from hmi.comm.server_spec import ServerSpec
+    from hmi.web.auth import network_exposure_problem, resolve_token
+    from hmi.web.layout import HmiLayout
     from runtime.errors import AddressInUse, ConfigError, PlcError
 
     host, _, port_s = (opts.hmi or "").rpartition(":")
@@ -207,7 +207,7 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     HmiLayout.from_dict(layout)  # a bad layout is refused here, not in the child
     # Resolved once here, so that a restarted HMI process keeps the operator's link.
     token = resolve_token(opts.hmi_token)
-    spec = ServerSpec("hmi", "hmi.server:HmiServer", {
+    spec = ServerSpec("hmi", "hmi.web.server:HmiServer", {
         "layout": layout, "host": host, "port": port, "token": token,
         "allow_hosts": list(opts.hmi_allow_hosts)})
     server = CommProcessHost(plc, [spec], name="hmi")
@@ -224,7 +224,7 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     # The page takes the token from the fragment (never sent to the server) and forgets
     # it from the address bar.
     print(f"plc: HMI at {info['url']}#token={info['token']}", file=sys.stderr)
-    from hmi.origin_policy import is_loopback
+    from hmi.web.origin_policy import is_loopback
 
     if not is_loopback(host):
         print(f"plc: WARNING: the HMI listens on {opts.hmi} and is REACHABLE FROM THE "

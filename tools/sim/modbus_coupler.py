@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from hmi.modbus_tcp import MbapServer, frame
+from hmi.modbus.tcp_frames import MbapServer, frame
 
 Tamper = Callable[[int, int, int, bytes], tuple[int, int, int, bytes]]
 """``(transaction id, unit id, function code, data) -> the same, as sent``."""

@@ -15,7 +15,7 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
-from hmi.comm_protocol import (
+from hmi.comm.protocol import (
     Op,
     answer_id,
     decode_answer,

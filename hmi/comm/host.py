@@ -9,11 +9,11 @@ starts the servers in a separate process instead; the PLC side keeps only:
   (:mod:`runtime.snapshot_channel`);
 - a request thread that answers ``status``, ``variable_info``, ``command``,
   ``write`` and the force requests by calling the real PLC, whose checks decide and
-  whose queues apply them at the next cycle boundary (:mod:`hmi.comm_protocol`);
+  whose queues apply them at the next cycle boundary (:mod:`hmi.comm.protocol`);
 - a monitor thread: a communication process that dies is reported as a WARNING fault
   and started again (same ports, same token); the machine keeps running.
 
-In the communication process every server sees a :class:`~hmi.plc_proxy.PlcViewProxy`,
+In the communication process every server sees a :class:`~hmi.comm.plc_proxy.PlcViewProxy`,
 a :class:`~hmi.plc_view.PlcView`, so any server written against that protocol runs
 there unchanged. A server is named by an importable factory, called as
 ``factory(view, **kwargs)``, returning an object with ``start()`` and ``stop()`` and
@@ -22,7 +22,7 @@ reused on restart).
 
 Example
 -------
->>> host = CommProcessHost(plc, [ServerSpec("hmi", "hmi.server:HmiServer",
+>>> host = CommProcessHost(plc, [ServerSpec("hmi", "hmi.web.server:HmiServer",
 ...                                          {"port": 0, "token": "t"})])  # doctest: +SKIP
 >>> host.start()["hmi"]["url"]                                              # doctest: +SKIP
 >>> host.stop()                                                             # doctest: +SKIP
@@ -41,7 +41,7 @@ from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 from typing import Any, Protocol
 
-from hmi.comm_protocol import (
+from hmi.comm.protocol import (
     FORCE_OPS,
     MAX_REQUEST_BYTES,
     Op,
@@ -49,8 +49,8 @@ from hmi.comm_protocol import (
     decode_request,
     encode_answer,
 )
+from hmi.comm.server_spec import ServerSpec
 from hmi.plc_view import ForceControl, PlcView, Snapshot
-from hmi.server_spec import ServerSpec
 from runtime.errors import AddressInUse, PlcError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
@@ -176,7 +176,7 @@ class CommProcessHost:
 
     def _spawn(self) -> None:
         """Start one incarnation and wait for its servers (raises PlcError on failure)."""
-        from hmi.comm_child import child_main
+        from hmi.comm.child import child_main
 
         assert self._writer is not None
         ctx = multiprocessing.get_context("spawn")
@@ -249,7 +249,7 @@ class CommProcessHost:
         if process is not None:
             process.join(STOP_TIMEOUT_S)
             if process.is_alive():
-                process.kill()  # it ignores SIGTERM (see hmi.comm_child)
+                process.kill()  # it ignores SIGTERM (see hmi.comm.child)
                 process.join(STOP_TIMEOUT_S)
             process.close()
         if control is not None:

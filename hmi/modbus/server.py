@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
-from hmi.modbus_tcp import MbapServer
+from hmi.modbus.tcp_frames import MbapServer
 from hmi.plc_view import PlcView
 from runtime.drivers.modbus.data_type import ByteOrder, WordOrder
 from runtime.drivers.modbus.point import Point, PointType

@@ -7,7 +7,7 @@ import os
 import secrets
 from enum import Enum
 
-from hmi.origin_policy import is_loopback
+from hmi.web.origin_policy import is_loopback
 
 TOKEN_ENV = "PLC_HMI_TOKEN"
 """Environment variable read when no token is given explicitly."""

@@ -44,10 +44,10 @@ from typing import Any
 
 from aiohttp import web
 
-from hmi.auth import AuthResult, check_bearer
-from hmi.json_codec import to_json
-from hmi.layout import HmiLayout
 from hmi.plc_view import OPERATOR_COMMANDS, ForceControl, PlcCommand, PlcView
+from hmi.web.auth import AuthResult, check_bearer
+from hmi.web.json_codec import to_json
+from hmi.web.layout import HmiLayout
 from runtime.errors import BindingError, PlcError, StateError
 
 _log = logging.getLogger(__name__)
@@ -61,7 +61,7 @@ Handler = Callable[[web.Request], Awaitable[web.StreamResponse]]
 
 
 def json_response(payload: Any, status: int = 200) -> web.Response:
-    """A JSON answer encoded by :func:`hmi.json_codec.to_json` (NaN becomes null)."""
+    """A JSON answer encoded by :func:`hmi.web.json_codec.to_json` (NaN becomes null)."""
     return web.Response(
         text=to_json(payload),
         status=status,

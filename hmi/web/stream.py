@@ -30,9 +30,9 @@ from typing import Any
 
 from aiohttp import WSMsgType, web
 
-from hmi.api import error_response
-from hmi.json_codec import to_json
 from hmi.plc_view import PlcView
+from hmi.web.api import error_response
+from hmi.web.json_codec import to_json
 
 _log = logging.getLogger(__name__)
 

@@ -1,6 +1,6 @@
-"""Body of the communication process started by :class:`hmi.comm_process.CommProcessHost`.
+"""Body of the communication process started by :class:`hmi.comm.host.CommProcessHost`.
 
-It builds one :class:`~hmi.plc_proxy.PlcViewProxy`, starts every server on it, tells
+It builds one :class:`~hmi.comm.plc_proxy.PlcViewProxy`, starts every server on it, tells
 the PLC process what they listen on, and runs until the PLC process says ``stop`` or
 goes away (its pipe closes), then stops the servers. Ctrl-C, SIGTERM and SIGHUP are the
 PLC process's to handle: sent to the whole process group they reach this process too,
@@ -18,8 +18,8 @@ import signal
 from multiprocessing.connection import Connection
 from typing import Any
 
-from hmi.plc_proxy import PlcViewProxy
-from hmi.server_spec import ServerSpec
+from hmi.comm.plc_proxy import PlcViewProxy
+from hmi.comm.server_spec import ServerSpec
 from runtime.errors import is_address_in_use
 from runtime.snapshot_channel import SnapshotReader
 

@@ -20,14 +20,14 @@ from typing import Any
 
 from aiohttp import web
 
-from hmi.api import HmiApi, error_response
-from hmi.auth import network_exposure_problem, resolve_token
-from hmi.layout import HmiLayout
 from hmi.loop_thread import LoopThreadServer
-from hmi.origin_policy import WILDCARD_HOSTS, OriginPolicy
 from hmi.plc_view import PlcView
-from hmi.request_log import install_bad_request_filter
-from hmi.stream import StreamHub
+from hmi.web.api import HmiApi, error_response
+from hmi.web.auth import network_exposure_problem, resolve_token
+from hmi.web.layout import HmiLayout
+from hmi.web.origin_policy import WILDCARD_HOSTS, OriginPolicy
+from hmi.web.request_log import install_bad_request_filter
+from hmi.web.stream import StreamHub
 from runtime.errors import PlcError
 
 _log = logging.getLogger(__name__)
@@ -58,7 +58,7 @@ class HmiServer(LoopThreadServer):
     plc
         The PLC to show and command.
     layout
-        An :class:`~hmi.layout.HmiLayout`, or the parsed ``hmi:`` mapping of the
+        An :class:`~hmi.web.layout.HmiLayout`, or the parsed ``hmi:`` mapping of the
         project, or ``None`` for no views beyond overview, variables and controls.
     host
         Interface to bind; loopback unless told otherwise.
@@ -74,7 +74,7 @@ class HmiServer(LoopThreadServer):
 
     Raises
     ------
-    hmi.layout.LayoutError
+    hmi.web.layout.LayoutError
         ``layout`` is a mapping with invalid keys (a ``ValueError``).
     runtime.errors.PlcError
         ``host`` is beyond loopback and no explicit token was given (argument or

@@ -50,7 +50,7 @@ Keys (all optional)
     503.
 ``allow_hosts`` : list of str
     Host names the operator's browsers use besides loopback names, IP addresses and
-    this machine's name (see :mod:`hmi.origin_policy`); ``--hmi-allow-host`` adds more.
+    this machine's name (see :mod:`hmi.web.origin_policy`); ``--hmi-allow-host`` adds more.
 """
 
 from __future__ import annotations

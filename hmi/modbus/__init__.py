@@ -1,0 +1,3 @@
+"""The PLC as a Modbus TCP server: chosen variables at register and bit addresses, on a
+small MBAP frame server.
+"""
