@@ -21,6 +21,7 @@ from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.motion.axis import McAxis
 from runtime.motion.axis_config import HomingMethod
+from runtime.motion.axis_status import STATUS_PORTS, status_variable_name
 from runtime.plc import Plc, PlcSettings
 from runtime.process_image import ProcessImage
 from runtime.realtime import RealtimeSettings
@@ -134,7 +135,7 @@ def build_plc(project: Project, clock: Clock | None = None,
                 call.block.bind_axis(axes[call.block.Axis])
         # The axes first, as an NC task before the PLC task: the blocks see them as
         # they are in this cycle.
-        calls = [_axis_call(axes[name]) for name, a in project.axes.items()
+        calls = [_axis_call(axes[name], image) for name, a in project.axes.items()
                  if a.task == tname] + calls
         task_drivers = [drivers[d] for d in spec.devices]
         task = Task(config, task_drivers, calls, sink.report)
@@ -165,11 +166,14 @@ def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
                        str(project.section("project").get("name", project.path.stem)))
 
 
-def _axis_call(axis: McAxis) -> BlockCall:
-    """The block call that runs ``axis``'s cycle (named ``axis.<name>`` in the stats)."""
+def _axis_call(axis: McAxis, image: ProcessImage) -> BlockCall:
+    """The block call that runs ``axis``'s cycle (named ``axis.<name>`` in the stats),
+    its outputs wired to the axis's status variables."""
     block = AxisCycle(f"axis.{axis.name}")
     block.bind_axis(axis)
-    return BlockCall(block, [], [])
+    outputs = [PortBinding(port, (image[status_variable_name(axis.name, port)],), None,
+                           False) for port in STATUS_PORTS]
+    return BlockCall(block, [], outputs)
 
 
 def _block_call(project: Project, image: ProcessImage, name: str) -> BlockCall:

@@ -146,6 +146,13 @@ blocks:
       w3_at_halt: winch3.at_halt
       w3_at_stop: winch3.at_stop
 
+# The web HMI: each axis's status variables (written by the axis every cycle) in the
+# variables table, their positions and velocities as trends.
+hmi:
+  title: Winch demo
+  trends: [axes.winch1.position, axes.winch2.position, axes.winch3.position,
+           axes.winch1.velocity, axes.winch2.velocity, axes.winch3.velocity]
+
 trace:
   variables: [winch1.position, winch2.position, winch3.position, winch1.state,
               winch2.state, winch3.state, winch1.step, winch2.step, winch3.step, done]

@@ -170,7 +170,9 @@ def _record(node: Record, value: Any, path: KeyPath, report: Reporter,
         if isinstance(sub_node, Scalar):
             if sub_node.default is not None:
                 out[key] = sub_node.default
-        elif isinstance(sub_node, Record):
+        elif isinstance(sub_node, Record) and not sub_node.required:
+            # A record not given takes its defaults; one with required keys has no
+            # default (it stays absent: an HMI without a tracking view).
             out[key] = walk(sub_node, {}, (*path, key), report.trial(), base_dir)
     return out
 

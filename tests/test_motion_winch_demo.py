@@ -62,7 +62,8 @@ KEYS = ("step", "state", "position", "at_absolute", "at_relative", "at_halt", "a
 @pytest.fixture(scope="module")
 def run() -> PlcResult:
     record = ["done", "error"] + [f"{w.name}.{k}" for w in WINCHES for k in KEYS] + [
-        f"{w.drive}.position_actual" for w in WINCHES]
+        f"{w.drive}.position_actual" for w in WINCHES] + [
+        f"axes.{w.name}.{k}" for w in WINCHES for k in ("state", "position", "error_id")]
     spec = RunSpec(config=str(DEMO), cycles=CYCLES, virtual=True, simulate=True,
                    overrides=(f"devices.drives.channel={unique_channel('winch')}",),
                    scenario=None, record=tuple(record))
@@ -106,6 +107,19 @@ def test_each_axis_reaches_the_positions_of_its_sequence(run: Any, winch: Winch)
     counts = run.value(f"{winch.drive}.position_actual", cycle=-1)
     assert counts == round((at("at_stop") - winch.home) * winch.counts_per_mm)
     assert at("position") == at("at_stop")
+
+
+@pytest.mark.parametrize("winch", WINCHES, ids=[w.name for w in WINCHES])
+def test_the_axis_status_variables_show_what_the_program_reads(run: Any, winch: Winch) -> None:
+    # axes.<name>.state/.position are written by the axis's cycle, before the program's
+    # MC_ReadStatus and MC_ReadActualPosition read the same axis in the same cycle.
+    names = {S.DISABLED: "Disabled", S.STANDSTILL: "Standstill", S.HOMING: "Homing",
+             S.DISCRETE_MOTION: "DiscreteMotion", S.CONTINUOUS_MOTION: "ContinuousMotion",
+             S.STOPPING: "Stopping", S.ERROR_STOP: "ErrorStop"}
+    read = [names[AxisState(k)] for k in run.values(f"{winch.name}.state")]
+    assert run.values(f"axes.{winch.name}.state") == read
+    assert run.values(f"axes.{winch.name}.position") == run.values(f"{winch.name}.position")
+    assert set(run.values(f"axes.{winch.name}.error_id")) == {0}
 
 
 DECELERATION = {"winch1": 2000.0, "winch2": 1000.0, "winch3": 800.0}

@@ -27,6 +27,7 @@ from runtime.drivers.modbus.drive_register_map import PP_OBJECTS as MODBUS_PP_OB
 from runtime.drivers.modbus.drive_register_map import PV_OBJECTS as MODBUS_PV_OBJECTS
 from runtime.errors import ConfigError, DriverError
 from runtime.motion.axis_config import AxisConfig, DriveHoming, HomingMethod, OperatingMode
+from runtime.motion.axis_status import axis_status_variables
 from runtime.schema_walk import KeyPath
 
 HOMING_OBJECTS = ((0x6060, 0), (0x6061, 0), (0x6098, 0), (0x6099, 1), (0x6099, 2),
@@ -64,6 +65,8 @@ def check_axes(ctx: CheckContext) -> None:
         owners[located] = name
         device, drive = located
         ctx.axes[name] = AxisSpec(name, device, drive, config, ctx.devices[device].task, path)
+        for var in axis_status_variables(name, config.unit):
+            ctx.add_variable(var, path)
 
 
 def _drive_of(ctx: CheckContext, text: Any, path: KeyPath) -> tuple[str, str] | None:
