@@ -89,9 +89,12 @@ def _opcua(quick: bool) -> dict[str, Any]:
 
 
 def _st(quick: bool) -> dict[str, Any]:
-    from tools.bench_st import bench_st_tracker
+    from tools.bench_st import bench_st_method_call, bench_st_tracker
 
-    return bench_st_tracker(calls=500 if quick else 2000, rounds=5 if quick else 15)
+    result = bench_st_tracker(calls=500 if quick else 2000, rounds=5 if quick else 15)
+    result["method_call"] = bench_st_method_call(cycles=100 if quick else 400,
+                                                 rounds=5 if quick else 15)
+    return result
 
 
 def _motion(quick: bool) -> dict[str, Any]:

@@ -1,6 +1,7 @@
 """Benchmark of blocks compiled from Structured Text: cost per call of the ST tracking
 controller (io_config/st_logic/tracking_controller.st) beside the Python one
-(function_blocks/tracking/controller.py), same inputs, same run, interleaved."""
+(function_blocks/tracking/controller.py), same inputs, same run, interleaved; and the
+cost of a METHOD call beside the call of an FB instance doing the same work."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from function_blocks.tracking.controller import TrackingController
-from io_config.structured_text.st_library import load_library
+from io_config.structured_text.st_library import compile_text, load_library
 from runtime.function_block import CycleContext, FunctionBlock
 from runtime.stats import summarize
 
@@ -73,3 +74,73 @@ def bench_st_tracker(calls: int = 2000, rounds: int = 15) -> dict[str, Any]:
     return {"calls_per_round": calls, "rounds": rounds, "python_us": py_s, "st_us": st_s,
             "ratio_p50": round(st_s["p50"] / py_s["p50"], 3),
             "max_target_diff_mm": diff}
+
+
+#: The same work as a METHOD and as the body of an FB called with an input and an
+#: output: each driver makes ``CALLS_PER_CYCLE`` calls per cycle.
+METHOD_BENCH_ST = """\
+FUNCTION_BLOCK FB_Acc
+VAR_INPUT x : DINT; END_VAR
+VAR_OUTPUT y : DINT; END_VAR
+VAR acc : DINT; END_VAR
+acc := acc + x;
+y := acc;
+END_FUNCTION_BLOCK
+
+METHOD Add : DINT
+VAR_INPUT v : DINT; END_VAR
+acc := acc + v;
+Add := acc;
+END_METHOD
+
+FUNCTION_BLOCK FB_ByMethod
+VAR_OUTPUT r : DINT; END_VAR
+VAR a : FB_Acc; i : INT; END_VAR
+FOR i := 1 TO 50 DO
+  r := a.Add(i);
+END_FOR
+END_FUNCTION_BLOCK
+
+FUNCTION_BLOCK FB_ByCall
+VAR_OUTPUT r : DINT; END_VAR
+VAR a : FB_Acc; i : INT; END_VAR
+FOR i := 1 TO 50 DO
+  a(x := i, y => r);
+END_FOR
+END_FUNCTION_BLOCK
+"""
+CALLS_PER_CYCLE = 50
+
+
+def _cycles(block: FunctionBlock, ctxs: list[CycleContext]) -> float:
+    t0 = time.perf_counter()
+    for ctx in ctxs:
+        block.call(ctx)
+    return (time.perf_counter() - t0) / (len(ctxs) * CALLS_PER_CYCLE)
+
+
+def bench_st_method_call(cycles: int = 400, rounds: int = 15) -> dict[str, Any]:
+    """Cost (us) of ``r := a.Add(i)`` (a METHOD) beside ``a(x := i, y => r)`` (an FB
+    call), each in a loop of the generated code, rounds interleaved.
+
+    Returns
+    -------
+    dict
+        ``method_us`` and ``fb_call_us`` (median and p99 per call over ``rounds``
+        rounds), ``ratio_p50`` (method / FB call, the issue's target: <= 1.3) and
+        ``same_result`` (both drivers computed the same sums).
+    """
+    lib = compile_text(METHOD_BENCH_ST, "<bench_method>.st")
+    by_method = lib.block("FB_ByMethod")("m")
+    by_call = lib.block("FB_ByCall")("c")
+    ctxs = [CycleContext(now_s=k * 0.01, dt_s=0.01, cycle=k) for k in range(cycles)]
+    method_us: list[float] = []
+    call_us: list[float] = []
+    for _ in range(rounds):
+        method_us.append(_cycles(by_method, ctxs) * 1e6)
+        call_us.append(_cycles(by_call, ctxs) * 1e6)
+    m_s, c_s = summarize(method_us), summarize(call_us)
+    return {"calls_per_round": cycles * CALLS_PER_CYCLE, "rounds": rounds,
+            "method_us": m_s, "fb_call_us": c_s,
+            "ratio_p50": round(m_s["p50"] / c_s["p50"], 3),
+            "same_result": by_method.__dict__["r"] == by_call.__dict__["r"]}

@@ -24,6 +24,8 @@ from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.method_code import method_lines
+from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
@@ -133,6 +135,12 @@ class CodeGenerator:
 
     def _fb_code(self, pou: PouNode, ctx: PouContext) -> PouCode:
         variables = self.index.variables(pou, ctx)
+        key = pou.name.upper()
+        methods = self.index.library.methods.get(key, {})
+        ctx.this = self.index.library.fb_types[key]
+        ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
+        if calls_this(pou.node.body, methods):
+            in_place(variables)  # what its methods change is what the body reads next
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]
         exprs = ExpressionCompiler(ctx)
@@ -167,10 +175,18 @@ class CodeGenerator:
                 L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}", v.line))
             except StSemanticError as err:
                 ctx.report(err, v)
+        for sig in methods.values():
+            for v in sig.inst_vars:  # VAR_INST: kept in the instance between calls
+                try:
+                    L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}",
+                              v.line))
+                except StSemanticError as err:
+                    ctx.report(err, v)
         L.append((2, "return None", line0))
         L.append((1, "def call(self, ctx):", line0))
         L.append((2, "_d = self.__dict__", line0))
-        used = [v for v in variables if v.name.upper() in ctx.used and v.const is None]
+        used = [v for v in variables if v.name.upper() in ctx.used and v.const is None
+                and not is_in_place(v)]
         checked: list[Line] = []
         for v in used:
             if v.kind is VarKind.TEMP:  # starts at its initial value on every call
@@ -193,11 +209,15 @@ class CodeGenerator:
         L.append((2, "except Exception as _err:", line0))
         L.append((3, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
         back = [v for v in variables if v.name.upper() in ctx.assigned and is_scalar(v.type)
-                and v.kind is not VarKind.TEMP]
+                and v.kind is not VarKind.TEMP and not is_in_place(v)]
         if back:
             L.append((2, "finally:", line0))
             for v in back:
                 L.append((3, f"_d[{v.key!r}] = {v.local}", v.line))
+        for method in self.index.methods:
+            if method.owner == key and method.name.upper() in methods:
+                L.extend(method_lines(self.index, pou, method, methods[method.name.upper()],
+                                      self._init_code))
         L.append((0, f"{py}.__name__ = {py}.__qualname__ = {pou.name!r}", line0))
         for v in late_ports:
             port = f"_p_{v.name}"

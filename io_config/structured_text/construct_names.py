@@ -12,18 +12,17 @@ from typing import Any
 
 from io_config.structured_text.symbols import Library
 
-_OBJECT_ORIENTATION = "object orientation (methods, properties, actions, interfaces) is not"
+_OBJECT_ORIENTATION = ("object orientation beyond METHODs (properties, actions, interfaces, "
+                       "inheritance) is not")
 _POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
-    "Method": ("METHOD", _OBJECT_ORIENTATION),
     "Property": ("PROPERTY", _OBJECT_ORIENTATION),
     "Action": ("ACTION", _OBJECT_ORIENTATION),
     "Interface": ("INTERFACE", _OBJECT_ORIENTATION),
     "ChainedFunctionCall": ("a chained call a().b()", _OBJECT_ORIENTATION),
     "ChainedFunctionCallStatement": ("a chained call a().b()", _OBJECT_ORIENTATION),
-    "MethodInstanceVariableDeclarations": ("VAR_INST", _OBJECT_ORIENTATION),
     "UnionTypeDeclaration": ("UNION", "its fields overlay one another's memory, and "
                              "variables here are values, not memory"),
     "LocatedVariableDeclarations": ("a located variable (AT %I, %Q, %M)",

@@ -31,11 +31,12 @@ from io_config.structured_text.conversion_code import (
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
 from io_config.structured_text.literals import literal
+from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
 from io_config.structured_text.standard_calls import StandardCalls
-from io_config.structured_text.symbols import VarKind, py_field
+from io_config.structured_text.symbols import FunctionSig, VarKind, py_field
 from io_config.structured_text.typed_expr import (
     Expr,
     int_result,
@@ -171,6 +172,9 @@ class ExpressionCompiler:
     def _name(self, node: Any, lvalue: bool) -> Expr:
         name = str(node.name)
         key = name.upper()
+        this = this_expr(self.ctx, node)
+        if this is not None:
+            return this
         if node.dereferenced:
             raise self.ctx.error("pointers (^) are not supported", node)
         var = self.ctx.scope.get(key)
@@ -293,6 +297,9 @@ class ExpressionCompiler:
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
+        if isinstance(t, FbType) and is_this(self.ctx, e):
+            member = this_member(self.ctx, e, fname, el)
+            return member if member is not None else self._name(el.field, lvalue)
         prog_var = program_variable(self.ctx, e, fname, lvalue, el)
         if prog_var is not None:
             return prog_var
@@ -511,9 +518,12 @@ class ExpressionCompiler:
         """A function call in an expression (user FUNCTION or standard function)."""
         if getattr(node, "dereferenced", False):
             raise self.ctx.error("pointers (^) are not supported", node)
+        method = method_call(self, node)
+        if method is not None:
+            return method
         if not isinstance(node.name, tf.SimpleVariable):
-            raise self.ctx.error(f"calling {node.name} is not supported: it is a METHOD or "
-                                 "ACTION call, and object orientation is not supported",
+            raise self.ctx.error(f"cannot call {node.name}: it is no METHOD of an FB "
+                                 "instance (an ACTION call? actions are not supported)",
                                  node)
         name = str(node.name.name)
         key = name.upper()
@@ -525,7 +535,7 @@ class ExpressionCompiler:
             raise self.ctx.error(f"uses {name}, which does not compile", node)
         sig = self.ctx.library.functions.get(key)
         if sig is not None:
-            return self._user_call(sig, node)
+            return self.signature_call(sig, node)
         std = self.std.compile(key, node)
         if std is not None:
             return std
@@ -534,7 +544,10 @@ class ExpressionCompiler:
                                  "and call it as a statement", node)
         raise self.ctx.error(f"unknown function {name!r}", node)
 
-    def _user_call(self, sig: Any, node: Any) -> Expr:
+    def signature_call(self, sig: FunctionSig, node: Any) -> Expr:
+        """A call of the FUNCTION (or METHOD, ``py_name`` then bound to its instance)
+        of signature ``sig``: ``py_name(ctx, inputs...)``, outputs and scalar in-outs
+        stored right after it."""
         args: dict[str, str] = {}
         names = [n for n, _ in sig.inputs]
         types = dict(sig.inputs)

@@ -7,7 +7,7 @@ from typing import Any
 
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.symbols import Library, VarInfo
-from io_config.structured_text.types import EnumType
+from io_config.structured_text.types import EnumType, FbType
 
 
 @dataclass
@@ -41,6 +41,11 @@ class PouContext:
     #: Enumerations declared inside the POU (``state : (IDLE, RUN);``): their values
     #: are names of the POU.
     local_enums: list[EnumType] = field(default_factory=list)
+    #: The block whose body or METHOD this is (``THIS^``, calls of its own methods).
+    this: FbType | None = None
+    #: The block's own variables by upper-case name (``THIS^.name``, even when a
+    #: method's variable hides the name).
+    this_vars: dict[str, VarInfo] = field(default_factory=dict)
 
     def error(self, message: str, meta: Any = None) -> StSemanticError:
         """An error to raise that aborts the current statement."""

@@ -19,6 +19,7 @@ from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler
+from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
 from io_config.structured_text.types import (
@@ -304,6 +305,11 @@ class StatementCompiler:
         if prog is not None:  # ``prog(...)``: a PROGRAM called from another POU
             self._fb_call(prog, st, level)
             return
+        method = method_call(self.exprs, st) if isinstance(
+            name, tf.MultiElementVariable) else None
+        if method is not None:  # ``inst.M(...)``, ``THIS^.M(...)``: its result unused
+            self.emit(level, method.code, st)
+            return
         called = isinstance(name, tf.SimpleVariable) and str(name.name).upper() not in \
             self.ctx.scope and str(name.name).upper() not in self.ctx.library.globals
         if isinstance(name, (tf.SimpleVariable, tf.MultiElementVariable)) and not called:
@@ -312,9 +318,9 @@ class StatementCompiler:
             except StSemanticError:
                 if isinstance(name, tf.MultiElementVariable) and isinstance(
                         name.elements[-1], tf.FieldSelector):
-                    raise self.ctx.error(f"calling {name} is not supported: it is a METHOD "
-                                         "or ACTION call, and object orientation is not "
-                                         "supported", st) from None
+                    raise self.ctx.error(f"cannot call {name}: it is no METHOD of an FB "
+                                         "instance (an ACTION call? actions are not "
+                                         "supported)", st) from None
                 raise
             if isinstance(target.type, FbType):
                 self._fb_call(target, st, level)
@@ -323,8 +329,8 @@ class StatementCompiler:
             e = self.exprs.call(st)
             self.emit(level, e.code, st)
             return
-        raise self.ctx.error(f"cannot call {name}: it is neither an FB instance nor a "
-                             "FUNCTION (a METHOD or ACTION call? object orientation is not "
+        raise self.ctx.error(f"cannot call {name}: it is neither an FB instance, a METHOD "
+                             "of one nor a FUNCTION (an ACTION call? actions are not "
                              "supported)", st)
 
     def _fb_call(self, inst: Expr, st: Any, level: int) -> None:

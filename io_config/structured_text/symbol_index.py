@@ -19,11 +19,13 @@ from blark import transform as tf
 from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.methods import MethodNode, access_of, method_name
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.source import StSource
 from io_config.structured_text.symbols import (
     FunctionSig,
     Library,
+    MethodSig,
     VarInfo,
     VarKind,
     py_field,
@@ -49,6 +51,7 @@ _SECTION_KIND = {
     tf.TemporaryVariableDeclarations: VarKind.TEMP,
     tf.FunctionVariableDeclarations: VarKind.LOCAL,
     tf.StaticDeclarations: VarKind.LOCAL,
+    tf.MethodInstanceVariableDeclarations: VarKind.INST,
 }
 _RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_source",
                                               "st_line", "st_init"}
@@ -70,6 +73,14 @@ class PouNode:
     name: str
 
 
+@dataclass
+class _Declarations:
+    """A stand-in POU node for :meth:`SymbolIndex.variables`: a METHOD's sections."""
+
+    declarations: list[Any]
+    meta: Any = None
+
+
 class SymbolIndex:
     """The symbols of all POUs of a set of parsed sources (pass 1)."""
 
@@ -83,12 +94,14 @@ class SymbolIndex:
         self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
+        self.methods: list[MethodNode] = []
 
     def collect(self) -> None:
         """Register every type, constant, FB type and function signature."""
         type_nodes: list[tuple[Any, str]] = []
         global_nodes: list[tuple[Any, str]] = []
         for src in self.sources:
+            owner = ""  # the last FUNCTION_BLOCK or PROGRAM: a METHOD after it is its
             for item in src.items:
                 if isinstance(item, tf.DataTypeDeclaration):
                     if item.declaration is not None:
@@ -100,6 +113,9 @@ class SymbolIndex:
                                 marked.add(id(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
+                    owner = str(item.name)
+                elif isinstance(item, tf.Method):
+                    self._method(item, src.path, owner)
                 elif isinstance(item, tf.Function):
                     self._pou(item, src.path, "FUNCTION")
                 elif isinstance(item, tf.GlobalVariableDeclarations):
@@ -128,9 +144,68 @@ class SymbolIndex:
                 ctx.report(err, pou.node)
             if len(self.diag.issues) > before:
                 self.library.broken.add(pou.name.upper())
+        for method in self.methods:
+            self._method_signature(method)
         for item, file in global_nodes:
             self._globals(item, file)
         self.globals_known = True
+
+    def _method(self, node: Any, file: str, last_owner: str) -> None:
+        """Attach a METHOD to the block it names or, else, the one before it."""
+        owner, name = method_name(node)
+        owner = owner or last_owner
+        line, col = position(node)
+        if not owner:
+            self.diag.add(file, line, col, f"METHOD {name}: no FUNCTION_BLOCK before it "
+                          "to belong to (write it after its block, or METHOD Block.Name)")
+            return
+        if any(m.owner == owner.upper() and m.name.upper() == name.upper()
+               for m in self.methods):
+            self.diag.add(file, line, col, f"METHOD {owner}.{name} is declared twice")
+            return
+        self.methods.append(MethodNode(node, file, owner.upper(), name))
+
+    def _method_signature(self, method: MethodNode) -> None:
+        """Register the signature of ``method`` with its block's methods."""
+        ctx = self.ctx(method.file, "METHOD", method.name)
+        node = method.node
+        fb = self.library.fb_types.get(method.owner)
+        if fb is None or fb.py_name.startswith("_std_"):
+            line, col = position(node)
+            self.diag.add(method.file, line, col, f"METHOD {method.name}: there is no "
+                          f"FUNCTION_BLOCK {method.owner} to belong to")
+            return
+        key = method.name.upper()
+        if key in fb.ports:
+            line, col = position(node)
+            self.diag.add(method.file, line, col, f"METHOD {fb.name}.{method.name}: "
+                          f"{fb.name} has a variable {method.name!r} already")
+            return
+        line, col = position(node)
+        sig = MethodSig(method.name, None, py_name=f"m_{key}", owner=method.owner,
+                        access=access_of(node), attr=f"m_{key}", line=line, column=col)
+        before = len(self.diag.issues)
+        try:
+            if node.return_type is not None:
+                spec = getattr(node.return_type, "spec", node.return_type)
+                sig.result = TypeResolver(ctx).resolve(spec, node)
+                if isinstance(sig.result, FbType):
+                    raise ctx.error(f"METHOD {method.name}: an FB instance as a result is "
+                                    "not supported (return a value, or use VAR_IN_OUT)",
+                                    node)
+            shim = self.method_pou(method)
+            self._signature(shim, ctx, sig)
+            sig.inst_vars = [v for v in ctx.scope.values() if v.kind is VarKind.INST]
+        except StSemanticError as err:
+            ctx.report(err, node)
+        if len(self.diag.issues) > before:
+            self.library.broken.add(method.owner)
+        self.library.methods.setdefault(method.owner, {})[key] = sig
+
+    def method_pou(self, method: MethodNode) -> PouNode:
+        """A METHOD as a POU of its own, for :meth:`variables`."""
+        return PouNode(_Declarations(list(method.node.declarations), method.node.meta),
+                       method.file, "METHOD", method.name)
 
     def _pou(self, node: Any, file: str, kind: str) -> None:
         name = str(node.name)
@@ -323,6 +398,15 @@ class SymbolIndex:
             if isinstance(block, tf.ExternalVariableDeclarations):
                 self._externals(block, ctx)
                 continue
+            if isinstance(block, tf.StaticDeclarations) and pou.kind == "METHOD":
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col, "VAR_STAT in a METHOD is not supported: "
+                              "use VAR_INST (kept in the instance between calls)")
+                continue
+            if kind is VarKind.INST and pou.kind != "METHOD":
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col, "VAR_INST is only allowed in a METHOD")
+                continue
             if kind is None:
                 line, col = position(block)
                 self.diag.add(ctx.file, line, col, unsupported(block, "as a declaration "
@@ -383,7 +467,9 @@ class SymbolIndex:
                 raise ctx.error(f"{n!r} is declared twice", decl)
             port = (pou.kind == "FUNCTION_BLOCK" and kind in (VarKind.INPUT, VarKind.OUTPUT)
                     and port_shape(t) is not None and n not in _RESERVED)
-            if pou.kind == "FUNCTION":
+            if kind is VarKind.INST:
+                storage = f"_vi_{pou.name.upper()}_{key}"  # in the instance
+            elif pou.kind in ("FUNCTION", "METHOD"):
                 storage = ""
             elif port or kind is VarKind.INOUT:
                 storage = n
@@ -427,6 +513,21 @@ class SymbolIndex:
         if node.return_type is not None:
             result = resolver.resolve(node.return_type, node)
         sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        self._signature(pou, ctx, sig)
+        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
+        m = _PYTHON_PRAGMA.search(comments)
+        if m:
+            if sig.copied_back:
+                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
+                                "scalar VAR_IN_OUT", node)
+            self.python_functions[sig.py_name] = m.group(1)
+        self.library.functions[pou.name.upper()] = sig
+
+    def _signature(self, pou: PouNode, ctx: PouContext, sig: FunctionSig) -> None:
+        """The inputs, in-outs and outputs of a FUNCTION or METHOD ``pou`` into
+        ``sig``: inputs and in-outs in declaration order (the positional arguments),
+        the defaults of the scalar inputs, outputs then scalar in-outs copied back."""
+        resolver = TypeResolver(ctx)
         inouts: list[tuple[str, StType]] = []
         for v in self.variables(pou, ctx):
             if v.kind is VarKind.OUTPUT:
@@ -438,16 +539,9 @@ class SymbolIndex:
                     if is_scalar(v.type):
                         inouts.append((v.name.upper(), v.type))
                 elif is_scalar(v.type):
-                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init,
+                                                                      pou.node)
         sig.copied_back.extend(inouts)  # outputs first, then the scalar in-outs
-        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
-        m = _PYTHON_PRAGMA.search(comments)
-        if m:
-            if sig.copied_back:
-                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
-                                "scalar VAR_IN_OUT", node)
-            self.python_functions[sig.py_name] = m.group(1)
-        self.library.functions[pou.name.upper()] = sig
 
 
 def _parameter_items(block: Any) -> set[int]:

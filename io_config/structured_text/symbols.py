@@ -21,6 +21,7 @@ class VarKind(Enum):
     TEMP = "VAR_TEMP"
     RESULT = "function result"
     EXTERNAL = "VAR_EXTERNAL"
+    INST = "VAR_INST"
 
 
 @dataclass
@@ -78,6 +79,32 @@ class FunctionSig:
 
 
 @dataclass
+class MethodSig(FunctionSig):
+    """A METHOD's signature: a FUNCTION's, plus its owner and access.
+
+    Attributes
+    ----------
+    owner
+        Upper-case name of the FUNCTION_BLOCK (or PROGRAM) it belongs to.
+    access
+        ``PUBLIC`` (TwinCAT's default), ``PRIVATE``, ``PROTECTED`` or ``INTERNAL``.
+    attr
+        The Python attribute of the block's class (``m_NAME``).
+    inst_vars
+        Its ``VAR_INST`` variables (stored in the instance).
+    line, column
+        Where it is declared.
+    """
+
+    owner: str = ""
+    access: str = "PUBLIC"
+    attr: str = ""
+    inst_vars: list[VarInfo] = field(default_factory=list)
+    line: int = 0
+    column: int = 0
+
+
+@dataclass
 class Library:
     """Everything the POUs of a set of sources can name, by upper-case name."""
 
@@ -90,6 +117,8 @@ class Library:
     broken: set[str] = field(default_factory=set)
     #: The variables of each PROGRAM (``prog.var`` from other POUs), by upper-case names.
     programs: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
+    #: The METHODs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.
+    methods: dict[str, dict[str, MethodSig]] = field(default_factory=dict)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one

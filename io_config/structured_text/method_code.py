@@ -1,0 +1,122 @@
+"""The Python of a METHOD: a method ``m_NAME(self, ctx, inputs...)`` of its block's
+class (see :mod:`~io_config.structured_text.methods` for the semantics).
+
+Like a block's ``call``, it copies the instance variables it uses into Python locals
+and writes back the scalars it assigned when it returns (unless its body calls methods
+of its own instance: then they are used in place); its own VAR and VAR_TEMP start at
+their initial values, its inputs are its arguments and it returns its result, then its
+outputs and scalar in-outs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from io_config.structured_text.declarations import TypeResolver
+from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.methods import MethodNode, calls_this, in_place, is_in_place
+from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.statements import Line, StatementCompiler
+from io_config.structured_text.symbol_index import PouNode, SymbolIndex
+from io_config.structured_text.symbols import MethodSig, VarInfo, VarKind, py_local
+from io_config.structured_text.types import Elementary, FbType, is_scalar
+
+#: The code generator's initial value of a variable: (variable, resolver, context).
+InitCode = Callable[[VarInfo, TypeResolver, PouContext], str]
+
+
+def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
+                   sig: MethodSig) -> tuple[PouContext, list[VarInfo], list[VarInfo]]:
+    """The context of the body of ``method`` of ``pou``, its own variables and the
+    block's it sees: the block's (bar its VAR_TEMP) and its own VAR_INST, hidden by its
+    own declarations of the same names; its result variable is its name."""
+    fb = index.library.fb_types[pou.name.upper()]
+    # The declarations were checked (and reported) with the block and the signature.
+    quiet = PouContext(index.library, StDiagnostics(), pou.file, pou.name, pou.kind)
+    block = [v for v in index.variables(pou, quiet) if v.kind is not VarKind.TEMP]
+    block.extend(dataclasses.replace(v) for v in sig.inst_vars)
+    if calls_this(method.node.body, index.library.methods.get(pou.name.upper(), {})):
+        in_place(block)
+    own_ctx = PouContext(index.library, StDiagnostics(), method.file, method.name,
+                         "METHOD")
+    own = [v for v in index.variables(index.method_pou(method), own_ctx)
+           if v.kind is not VarKind.INST]
+    ctx = index.ctx(method.file, "METHOD", f"{pou.name}.{method.name}")
+    ctx.local_enums = quiet.local_enums + own_ctx.local_enums
+    ctx.this = fb
+    ctx.this_vars = {v.name.upper(): v for v in block}
+    ctx.scope = {**ctx.this_vars, **{v.name.upper(): v for v in own}}
+    if sig.result is not None:
+        ctx.scope[sig.name.upper()] = VarInfo(sig.name, sig.result, VarKind.RESULT, "",
+                                              py_local(sig.name))
+    return ctx, own, block
+
+
+def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: MethodSig,
+                 init_code: InitCode) -> list[Line]:
+    """The lines (at class level) of the Python method of ``method``.
+
+    Parameters
+    ----------
+    index
+        The symbols (pass 1).
+    pou
+        The block the method belongs to.
+    method, sig
+        The METHOD and its signature.
+    init_code
+        The code generator's initial value of a variable (FB instances included).
+    """
+    ctx, own, block = method_context(index, pou, method, sig)
+    line0 = position(method.node)[0]
+    result = py_local(sig.name)
+    ret = f"return {result}" if sig.result is not None else "return None"
+    if sig.copied_back:
+        returned = [result if sig.result is not None else "None",
+                    *(py_local(n) for n, _ in sig.copied_back)]
+        ret = f"return ({', '.join(returned)})"
+    exprs = ExpressionCompiler(ctx)
+    body = StatementCompiler(ctx, exprs, ret)
+    body.block(method.node.body, 3)
+    resolver = TypeResolver(ctx)
+    params = ", ".join(["self", "ctx", *(py_local(n) for n, _ in sig.inputs)])
+    L: list[Line] = [(1, f"def {sig.attr}({params}):", line0),
+                     (2, "_d = self.__dict__", line0)]
+    if sig.result is not None:
+        init = (resolver.init_code(sig.result, None, method.node)
+                if not isinstance(sig.result, FbType) else "None")
+        L.append((2, f"{result} = {init}", line0))
+    for v in own:
+        if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:
+            continue
+        try:
+            L.append((2, f"{v.local} = {init_code(v, resolver, ctx)}", v.line))
+        except StSemanticError as err:
+            ctx.report(err, v)
+    for v in own:
+        if v.kind is VarKind.INPUT and not is_scalar(v.type):
+            # Inputs are passed by value: the method must not change the caller's array.
+            L.append((2, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+    seen = [v for v in block if ctx.scope.get(v.name.upper()) is v and v.const is None
+            and not is_in_place(v)]
+    for v in seen:
+        if v.name.upper() in ctx.used:
+            src = f"_d[{v.key!r}]"
+            if v.port and isinstance(v.type, Elementary) and v.type.is_int:
+                src = f"int({src})"
+            L.append((2, f"{v.local} = {src}", v.line))
+    L.append((2, "try:", line0))
+    L.extend(body.lines)
+    L.append((2, "except _StRuntimeError:", line0))
+    L.append((3, "raise", line0))
+    L.append((2, "except Exception as _err:", line0))
+    L.append((3, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
+    back = [v for v in seen if v.name.upper() in ctx.assigned and is_scalar(v.type)]
+    if back:
+        L.append((2, "finally:", line0))
+        for v in back:
+            L.append((3, f"_d[{v.key!r}] = {v.local}", v.line))
+    L.append((2, ret, line0))
+    return L
