@@ -5,10 +5,13 @@ calls as statements and in expressions, from outside (``fb.M()``) and inside the
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from function_blocks.st_runtime.st_block import StRuntimeError
 from io_config.structured_text.errors import StCompileError
+from io_config.structured_text.st_library import load_library
 from runtime.function_block import CycleContext
 from tests.st_helpers import library
 
@@ -274,3 +277,43 @@ END_METHOD
          "a value, or use VAR_IN_OUT)",
          "test.st:6:1: VAR_STAT in a METHOD is not supported: use VAR_INST (kept in the "
          "instance between calls)"]
+
+
+TCPOU = """<?xml version="1.0" encoding="utf-8"?>
+<TcPlcObject Version="1.1.0.1" ProductVersion="3.1.4024.12">
+  <POU Name="FB_Lamp" Id="{00000000-0000-0000-0000-000000000001}" SpecialFunc="None">
+    <Declaration><![CDATA[FUNCTION_BLOCK FB_Lamp
+VAR_OUTPUT
+  on : BOOL;
+END_VAR]]></Declaration>
+    <Implementation>
+      <ST><![CDATA[]]></ST>
+    </Implementation>
+    <Method Name="Switch" Id="{00000000-0000-0000-0000-000000000002}">
+      <Declaration><![CDATA[METHOD PUBLIC Switch : BOOL
+VAR_INPUT
+  value : BOOL;
+END_VAR]]></Declaration>
+      <Implementation>
+        <ST><![CDATA[Switch := on <> value;
+on := value;]]></ST>
+      </Implementation>
+    </Method>
+    <LineIds Name="FB_Lamp">
+      <LineId Id="1" Count="0" />
+    </LineIds>
+  </POU>
+</TcPlcObject>
+"""
+
+
+def test_the_methods_of_a_twincat_pou_file(tmp_path: Path) -> None:
+    (tmp_path / "FB_Lamp.TcPOU").write_text(TCPOU, encoding="utf-8")
+    (tmp_path / "main.st").write_text("PROGRAM MAIN\nVAR l : FB_Lamp; a, b : BOOL; "
+                                      "END_VAR\na := l.Switch(TRUE);\nb := l.Switch(TRUE);"
+                                      "\nEND_PROGRAM\n", encoding="utf-8")
+    lib = load_library([tmp_path / "FB_Lamp.TcPOU", tmp_path / "main.st"])
+    m = lib.block("MAIN")("m")
+    m.call(CycleContext())
+    assert (m.__dict__["_v_A"], m.__dict__["_v_B"]) == (True, False)
+    assert m.__dict__["_v_L"].__dict__["on"] is True

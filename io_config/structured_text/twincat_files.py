@@ -2,7 +2,9 @@
 
 TwinCAT keeps a POU's declaration and its body in separate XML elements and writes no
 ``END_FUNCTION_BLOCK``; this joins them into the plain ST that the compiler reads,
-keeping the declaration's line numbers (the body follows it).
+keeping the declaration's line numbers (the body follows it). A block's ``Method``
+children follow it, each as ``METHOD ... END_METHOD`` (a method belongs to the block
+before it).
 """
 
 from __future__ import annotations
@@ -39,7 +41,19 @@ def twincat_to_st(path: str | Path) -> str:
         if not end and keyword:
             end = _ENDS.get(keyword, "")
         parts.append(f"{decl}\n{body or ''}\n{end}\n")
+        parts.extend(_child(child) for child in element if child.tag in _CHILD_ENDS)
     return "\n".join(parts)
+
+
+#: The children of a POU that are POUs of their own, and the keyword that ends each.
+_CHILD_ENDS = {"Method": "END_METHOD"}
+
+
+def _child(element: ET.Element) -> str:
+    """The ST of a ``Method`` child: its declaration, its body, its end keyword."""
+    decl = element.findtext("Declaration") or ""
+    body = element.findtext("Implementation/ST") or ""
+    return f"{decl}\n{body}\n{_CHILD_ENDS[element.tag]}\n"
 
 
 def _first_keyword(decl: str) -> str:
