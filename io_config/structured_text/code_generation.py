@@ -139,7 +139,7 @@ class CodeGenerator:
         methods = self.index.library.methods.get(key, {})
         ctx.this = self.index.library.fb_types[key]
         ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
-        if calls_this(pou.node.body, methods):
+        if calls_this(pou.node.body, methods, self.index.library.properties.get(key, {})):
             in_place(variables)  # what its methods change is what the body reads next
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]
@@ -218,6 +218,9 @@ class CodeGenerator:
             if method.owner == key and method.name.upper() in methods:
                 L.extend(method_lines(self.index, pou, method, methods[method.name.upper()],
                                       self._init_code))
+        for accessor, sig in self.index.accessors:  # the GET and SET of its properties
+            if accessor.owner == key:
+                L.extend(method_lines(self.index, pou, accessor, sig, self._init_code))
         L.append((0, f"{py}.__name__ = {py}.__qualname__ = {pou.name!r}", line0))
         for v in late_ports:
             port = f"_p_{v.name}"

@@ -12,13 +12,12 @@ from typing import Any
 
 from io_config.structured_text.symbols import Library
 
-_OBJECT_ORIENTATION = ("object orientation beyond METHODs (properties, actions, interfaces, "
-                       "inheritance) is not")
+_OBJECT_ORIENTATION = ("object orientation beyond METHODs and PROPERTYs (actions, "
+                       "interfaces, inheritance) is not")
 _POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
-    "Property": ("PROPERTY", _OBJECT_ORIENTATION),
     "Action": ("ACTION", _OBJECT_ORIENTATION),
     "Interface": ("INTERFACE", _OBJECT_ORIENTATION),
     "ChainedFunctionCall": ("a chained call a().b()", _OBJECT_ORIENTATION),

@@ -35,6 +35,11 @@ from io_config.structured_text.methods import is_this, method_call, this_expr, t
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
+from io_config.structured_text.properties import (
+    after_property,
+    property_expr,
+    this_property,
+)
 from io_config.structured_text.standard_calls import StandardCalls
 from io_config.structured_text.symbols import FunctionSig, VarKind, py_field
 from io_config.structured_text.typed_expr import (
@@ -191,6 +196,9 @@ class ExpressionCompiler:
                 elif is_scalar(var.type):
                     self.ctx.assigned.add(key)
             return Expr(var.local, var.type, numpy=False, var=var, readonly=readonly)
+        prop = this_property(self.ctx, name, lvalue, node)
+        if prop is not None:
+            return prop
         glob = self.ctx.library.globals.get(key)
         if glob is not None:
             readonly = ""
@@ -240,6 +248,9 @@ class ExpressionCompiler:
             value = etype.values[vname]
             return Expr(repr(value), etype, const=value)
         e = self._name(node.name, lvalue=False)
+        if lvalue and base_name not in self.ctx.scope:
+            # ``P.x := v`` of a property P of the block: a selection from a copy.
+            e = this_property(self.ctx, str(node.name.name), True, node) or e
         if lvalue and e.var is not None and not e.readonly and e.var.kind is VarKind.CONSTANT:
             e.readonly = f"cannot assign to the constant {e.var.name!r}"
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
@@ -247,6 +258,9 @@ class ExpressionCompiler:
         for el in elements:
             if getattr(el, "dereferenced", False):
                 raise self.ctx.error("pointers (^) are not supported", el)
+            from_property = bool(e.setter)
+            if from_property:
+                e = dataclasses.replace(e, setter="", readonly="")
             if isinstance(el, tf.SubscriptList):
                 e = self._subscript(e, el)
             elif isinstance(el, tf.FieldSelector):
@@ -255,6 +269,8 @@ class ExpressionCompiler:
                 e = self._part(e, el.index * el.width.value, el.width.value, el, lvalue)
             else:
                 raise self.ctx.error(unsupported(el, "after a variable"), el)
+            if from_property and lvalue:
+                e = after_property(e)
         return e
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
@@ -297,6 +313,10 @@ class ExpressionCompiler:
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
+        if isinstance(t, FbType):
+            prop = property_expr(self.ctx, e, fname, lvalue, el)
+            if prop is not None:
+                return prop
         if isinstance(t, FbType) and is_this(self.ctx, e):
             member = this_member(self.ctx, e, fname, el)
             return member if member is not None else self._name(el.field, lvalue)
@@ -577,6 +597,7 @@ class ExpressionCompiler:
             if pname in sig.inouts and pname in back_types:
                 # A scalar VAR_IN_OUT: passed in, and its final value stored back.
                 target = self.lvalue(p.value)
+                no_property(self.ctx, target, p)
                 args[pname] = self.convert(location_value(target), types[pname], p,
                                            f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
@@ -611,6 +632,20 @@ class ExpressionCompiler:
         return Expr(f"({', '.join(parts)})[-1]", result_t)
 
 
+def no_property(ctx: PouContext, target: Expr, where: Any) -> None:
+    """Refuse a PROPERTY passed to a VAR_IN_OUT (it is no variable: there is nothing
+    to refer to).
+
+    Raises
+    ------
+    StSemanticError
+        When ``target`` is a property.
+    """
+    if target.setter:
+        raise ctx.error("a PROPERTY cannot be passed to a VAR_IN_OUT: it is no variable",
+                        where)
+
+
 def _fitted(e: Expr, t: StType) -> Expr:
     """``e``, or the string constant ``e`` as a value of the character type ``t`` when
     it fits there (``c = 'a'`` compares two CHARs)."""
@@ -640,6 +675,8 @@ def _store_part(dest: Expr, value: str) -> str:
     """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
     :func:`~io_config.structured_text.statements.store_code` does, in place for an
     array or a struct (the block's state holds the object)."""
+    if dest.setter:
+        return f"{dest.setter}(ctx, {value})"
     if dest.part is not None:
         return store_expression(dest.code, part_store_value(dest.code, dest.part, value))
     if isinstance(dest.type, ArrayType):

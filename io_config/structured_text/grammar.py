@@ -16,6 +16,10 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
   them).
 * ``STRING#'...'``, ``WSTRING#"..."``, ``CHAR#'a'``, ``WCHAR#"a"`` (table 6) and the
   escapes ``$'`` and ``$"`` in either kind of string, hex digits in either case.
+* A ``PROPERTY`` with its accessors in one text, ``PROPERTY P : INT GET ... END_GET
+  SET ... END_SET END_PROPERTY`` (TwinCAT keeps ``Get`` and ``Set`` as separate XML
+  elements and has no plain-text form; this is the form RuSTy reads), each accessor
+  with its own access specifier, declarations and body.
 
 The new nodes are built by :mod:`~io_config.structured_text.grammar_nodes`.
 """
@@ -64,6 +68,16 @@ TYPED_ENUMERATED_VALUE: /\b(?!(?:LITERAL_PREFIXES)#)<NAME>#<NAME>\b/i
 // not NOT applied to the parenthesised assignment expression blark also allows.
 operator_function_call.2: OPERATOR_FUNCTION_NAME "(" param_assignment ( "," param_assignment )* ")"
 OPERATOR_FUNCTION_NAME: /\b(?:AND|OR|XOR|NOT|MOD)(?=\s*\()/i
+
+// PROPERTY P : T  GET ... END_GET  SET ... END_SET  END_PROPERTY.
+%extend _library_element_declaration: property_with_accessors
+property_with_accessors: _PROPERTY [ access_specifier ] DOTTED_IDENTIFIER _property_type _accessors
+_property_type: ":" property_return_type ";"*
+_accessors: property_accessor+ _END_PROPERTY ";"*
+property_accessor: PROPERTY_ACCESSOR [ access_specifier ] ";"* _accessor_body
+_accessor_body: property_var_declaration* [ function_block_body ] PROPERTY_ACCESSOR_END ";"*
+PROPERTY_ACCESSOR: /\b(?:GET|SET)\b/i
+PROPERTY_ACCESSOR_END: /\bEND_(?:GET|SET)\b/i
 
 // VAR_TEMP in a FUNCTION.
 %extend function_var_block: temp_var_decls

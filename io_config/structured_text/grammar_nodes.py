@@ -53,6 +53,33 @@ class TypedCharacterLiteral:
         return f"{self.type_name}#{self.value}"
 
 
+@dataclass
+class PropertyAccessor:
+    """The ``GET`` or ``SET`` of a property: ``kind`` is ``GET`` or ``SET``."""
+
+    kind: str
+    access: Any  # blark's AccessSpecifier or None
+    declarations: list[Any]
+    body: Any
+    meta: Any = field(default=None, repr=False, compare=False)  # blark's Meta
+
+
+@dataclass
+class PropertyWithAccessors:
+    """``PROPERTY [access] name : type`` with its ``GET`` and ``SET`` (either may be
+    missing: a read-only or write-only property)."""
+
+    access: Any
+    name: lark.Token
+    return_type: Any
+    get: PropertyAccessor | None
+    set: PropertyAccessor | None
+    meta: Any = field(default=None, repr=False, compare=False)  # blark's Meta
+
+    def __str__(self) -> str:
+        return f"PROPERTY {self.name}"
+
+
 _Node = TypeVar("_Node")
 
 
@@ -103,6 +130,26 @@ class ExtendedTransformer(GrammarTransformer):  # type: ignore[misc]  # blark ha
         """``WCHAR#"a"``."""
         prefix, quoted = children
         return _with_meta(TypedCharacterLiteral(str(prefix)[:-1].upper(), quoted), meta)
+
+
+    def property_accessor(self, data: str, children: list[Any],
+                          meta: lark.tree.Meta) -> PropertyAccessor:
+        """``GET [access] declarations body END_GET``."""
+        kind, access, *rest = children
+        *declarations, body, _end = rest
+        return _with_meta(PropertyAccessor(str(kind).upper(), access, list(declarations),
+                                           body), meta)
+
+    def property_with_accessors(self, data: str, children: list[Any],
+                                meta: lark.tree.Meta) -> PropertyWithAccessors:
+        """``PROPERTY P : T GET ... END_GET SET ... END_SET END_PROPERTY``."""
+        access, name, return_type, *accessors = children
+        found: dict[str, PropertyAccessor] = {}
+        for acc in accessors:
+            if isinstance(acc, PropertyAccessor):
+                found.setdefault(acc.kind, acc)
+        return _with_meta(PropertyWithAccessors(access, name, return_type, found.get("GET"),
+                                                found.get("SET")), meta)
 
 
 def transform(result: Any) -> Any:

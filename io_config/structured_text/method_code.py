@@ -37,7 +37,9 @@ def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
     quiet = PouContext(index.library, StDiagnostics(), pou.file, pou.name, pou.kind)
     block = [v for v in index.variables(pou, quiet) if v.kind is not VarKind.TEMP]
     block.extend(dataclasses.replace(v) for v in sig.inst_vars)
-    if calls_this(method.node.body, index.library.methods.get(pou.name.upper(), {})):
+    key = pou.name.upper()
+    if calls_this(method.node.body, index.library.methods.get(key, {}),
+                  index.library.properties.get(key, {})):
         in_place(block)
     own_ctx = PouContext(index.library, StDiagnostics(), method.file, method.name,
                          "METHOD")
@@ -51,6 +53,10 @@ def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
     if sig.result is not None:
         ctx.scope[sig.name.upper()] = VarInfo(sig.name, sig.result, VarKind.RESULT, "",
                                               py_local(sig.name))
+    declared = {v.name.upper() for v in own}
+    for n, t in sig.inputs:
+        if n not in declared:  # a property's SET: the value, named as the property
+            ctx.scope[n] = VarInfo(sig.name, t, VarKind.INPUT, "", py_local(n))
     return ctx, own, block
 
 

@@ -19,6 +19,7 @@ changes is what the body sees next.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -69,9 +70,11 @@ def method_name(node: Any) -> tuple[str, str]:
 # -- the body of a method ---------------------------------------------------------
 
 
-def calls_this(body: Any, methods: dict[str, MethodSig]) -> bool:
-    """Whether ``body`` calls a method of its own instance or names ``THIS^`` /
-    ``SUPER^`` (then the instance's variables are read and written in place)."""
+def calls_this(body: Any, methods: dict[str, MethodSig],
+               properties: Collection[str] = ()) -> bool:
+    """Whether ``body`` calls a method of its own instance, names one of its properties
+    or ``THIS^`` / ``SUPER^`` (then the instance's variables are read and written in
+    place)."""
     found = False
 
     def visit(node: Any) -> None:
@@ -87,7 +90,9 @@ def calls_this(body: Any, methods: dict[str, MethodSig]) -> bool:
             found = True  # M(...): a method of the instance itself
             return
         if isinstance(node, tf.SimpleVariable):
-            found = bool(node.dereferenced) and str(node.name).upper() in ("THIS", "SUPER")
+            key = str(node.name).upper()
+            found = (bool(node.dereferenced) and key in ("THIS", "SUPER")) or \
+                key in properties
             return
         if dataclasses.is_dataclass(node):
             for f in dataclasses.fields(node):
@@ -170,8 +175,10 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
                                 node)
 
 
-def check_access(ctx: PouContext, sig: MethodSig, where: Any) -> None:
-    """Refuse a call of a PRIVATE or PROTECTED method from outside its block.
+def check_access(ctx: PouContext, sig: MethodSig, where: Any, what: str = "METHOD"
+                 ) -> None:
+    """Refuse a call of a PRIVATE or PROTECTED method (or property accessor, ``what``)
+    from outside its block.
 
     Raises
     ------
@@ -181,7 +188,7 @@ def check_access(ctx: PouContext, sig: MethodSig, where: Any) -> None:
     inside = ctx.this is not None and ctx.this.name.upper() == sig.owner
     if sig.access in ("PRIVATE", "PROTECTED") and not inside:
         owner = ctx.library.fb_types[sig.owner].name
-        raise ctx.error(f"the METHOD {owner}.{sig.name} is {sig.access}: it can only be "
+        raise ctx.error(f"the {what} {owner}.{sig.name} is {sig.access}: it can only be "
                         f"called inside {owner}" + (" and the blocks that extend it" if
                                                     sig.access == "PROTECTED" else ""),
                         where)

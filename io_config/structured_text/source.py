@@ -26,7 +26,8 @@ from io_config.structured_text import grammar, grammar_nodes
 from io_config.structured_text.errors import StDiagnostics
 
 _POU_START = re.compile(
-    r"^\s*(FUNCTION_BLOCK|FUNCTION|PROGRAM|TYPE|INTERFACE)\b", re.IGNORECASE | re.MULTILINE
+    r"^\s*(FUNCTION_BLOCK|FUNCTION|PROGRAM|TYPE|INTERFACE|METHOD|PROPERTY)\b",
+    re.IGNORECASE | re.MULTILINE
 )
 _TOKEN_WORDS = {
     "SEMICOLON": "';'", "LPAR": "'('", "RPAR": "')'", "ASSIGNMENT": "':='",

@@ -18,7 +18,7 @@ from io_config.structured_text.checked_store_code import part_store_value, subra
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
-from io_config.structured_text.expressions import Expr, ExpressionCompiler
+from io_config.structured_text.expressions import Expr, ExpressionCompiler, no_property
 from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
@@ -367,6 +367,7 @@ class StatementCompiler:
                                      "variable", p)
             if port.kind == "inout":
                 target = self.exprs.lvalue(p.value)
+                no_property(self.ctx, target, p)
                 if target.type != port.type and not (is_scalar(port.type) and is_scalar(
                         target.type)):
                     raise self.ctx.error(f"type mismatch for VAR_IN_OUT {pname}", p)
@@ -389,6 +390,8 @@ def store_code(target: Expr, value: str) -> str:
     ``target``. A bit ``x.n`` or part ``x.%B1`` is a read-modify-write of ``x``: the
     other bits stay."""
     t = target.type
+    if target.setter:  # a PROPERTY: its SET (a copy of an array or a struct)
+        return f"{target.setter}(ctx, {value if is_scalar(t) else f'_copy.deepcopy({value})'})"
     if target.part is not None:
         return f"{target.code} = {part_store_value(target.code, target.part, value)}"
     if isinstance(t, ArrayType):

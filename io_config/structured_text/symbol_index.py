@@ -19,13 +19,16 @@ from blark import transform as tf
 from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.grammar_nodes import PropertyWithAccessors
 from io_config.structured_text.methods import MethodNode, access_of, method_name
 from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.properties import ACCESSOR_ATTR
 from io_config.structured_text.source import StSource
 from io_config.structured_text.symbols import (
     FunctionSig,
     Library,
     MethodSig,
+    PropertySig,
     VarInfo,
     VarKind,
     py_field,
@@ -95,6 +98,9 @@ class SymbolIndex:
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
         self.methods: list[MethodNode] = []
+        self.properties: list[MethodNode] = []
+        #: The GET and SET of every property, each compiled as a method.
+        self.accessors: list[tuple[MethodNode, MethodSig]] = []
 
     def collect(self) -> None:
         """Register every type, constant, FB type and function signature."""
@@ -116,6 +122,13 @@ class SymbolIndex:
                     owner = str(item.name)
                 elif isinstance(item, tf.Method):
                     self._method(item, src.path, owner)
+                elif isinstance(item, PropertyWithAccessors):
+                    self._method(item, src.path, owner, self.properties, "PROPERTY")
+                elif isinstance(item, tf.Property):
+                    line, col = position(item)
+                    self.diag.add(src.path, line, col, f"PROPERTY {item.name}: write its "
+                                  "accessors, PROPERTY P : T GET ... END_GET SET ... "
+                                  "END_SET END_PROPERTY")
                 elif isinstance(item, tf.Function):
                     self._pou(item, src.path, "FUNCTION")
                 elif isinstance(item, tf.GlobalVariableDeclarations):
@@ -146,41 +159,54 @@ class SymbolIndex:
                 self.library.broken.add(pou.name.upper())
         for method in self.methods:
             self._method_signature(method)
+        for prop in self.properties:
+            self._property_signature(prop)
         for item, file in global_nodes:
             self._globals(item, file)
         self.globals_known = True
 
-    def _method(self, node: Any, file: str, last_owner: str) -> None:
-        """Attach a METHOD to the block it names or, else, the one before it."""
+    def _method(self, node: Any, file: str, last_owner: str,
+                into: list[MethodNode] | None = None, what: str = "METHOD") -> None:
+        """Attach a METHOD (or PROPERTY) to the block it names or, else, the one before
+        it."""
         owner, name = method_name(node)
         owner = owner or last_owner
         line, col = position(node)
         if not owner:
-            self.diag.add(file, line, col, f"METHOD {name}: no FUNCTION_BLOCK before it "
-                          "to belong to (write it after its block, or METHOD Block.Name)")
+            self.diag.add(file, line, col, f"{what} {name}: no FUNCTION_BLOCK before it "
+                          f"to belong to (write it after its block, or {what} Block.Name)")
             return
         if any(m.owner == owner.upper() and m.name.upper() == name.upper()
-               for m in self.methods):
-            self.diag.add(file, line, col, f"METHOD {owner}.{name} is declared twice")
+               for m in self.methods + self.properties):
+            self.diag.add(file, line, col, f"{what} {owner}.{name} is declared twice")
             return
-        self.methods.append(MethodNode(node, file, owner.upper(), name))
+        (self.methods if into is None else into).append(
+            MethodNode(node, file, owner.upper(), name))
+
+    def _member_owner(self, method: MethodNode, what: str) -> FbType | None:
+        """The block a METHOD or PROPERTY belongs to; None (reported) when there is no
+        such block or the name is one of its variables."""
+        node = method.node
+        line, col = position(node)
+        fb = self.library.fb_types.get(method.owner)
+        if fb is None or fb.py_name.startswith("_std_"):
+            self.diag.add(method.file, line, col, f"{what} {method.name}: there is no "
+                          f"FUNCTION_BLOCK {method.owner} to belong to")
+            return None
+        key = method.name.upper()
+        if key in fb.ports or key in self.library.programs.get(method.owner, {}):
+            self.diag.add(method.file, line, col, f"{what} {fb.name}.{method.name}: "
+                          f"{fb.name} has a variable {method.name!r} already")
+            return None
+        return fb
 
     def _method_signature(self, method: MethodNode) -> None:
         """Register the signature of ``method`` with its block's methods."""
         ctx = self.ctx(method.file, "METHOD", method.name)
         node = method.node
-        fb = self.library.fb_types.get(method.owner)
-        if fb is None or fb.py_name.startswith("_std_"):
-            line, col = position(node)
-            self.diag.add(method.file, line, col, f"METHOD {method.name}: there is no "
-                          f"FUNCTION_BLOCK {method.owner} to belong to")
+        if self._member_owner(method, "METHOD") is None:
             return
         key = method.name.upper()
-        if key in fb.ports:
-            line, col = position(node)
-            self.diag.add(method.file, line, col, f"METHOD {fb.name}.{method.name}: "
-                          f"{fb.name} has a variable {method.name!r} already")
-            return
         line, col = position(node)
         sig = MethodSig(method.name, None, py_name=f"m_{key}", owner=method.owner,
                         access=access_of(node), attr=f"m_{key}", line=line, column=col)
@@ -201,6 +227,47 @@ class SymbolIndex:
         if len(self.diag.issues) > before:
             self.library.broken.add(method.owner)
         self.library.methods.setdefault(method.owner, {})[key] = sig
+
+    def _property_signature(self, prop_node: MethodNode) -> None:
+        """Register a PROPERTY and its accessors (each a method of the block)."""
+        node = prop_node.node
+        if self._member_owner(prop_node, "PROPERTY") is None:
+            return
+        ctx = self.ctx(prop_node.file, "METHOD", prop_node.name)
+        key = prop_node.name.upper()
+        line, col = position(node)
+        try:
+            spec = getattr(node.return_type, "spec", node.return_type)
+            t = TypeResolver(ctx).resolve(spec, node)
+            if isinstance(t, FbType):
+                raise ctx.error(f"PROPERTY {prop_node.name}: an FB instance as a property "
+                                "is not supported", node)
+        except StSemanticError as err:
+            ctx.report(err, node)
+            self.library.broken.add(prop_node.owner)
+            return
+        prop = PropertySig(prop_node.name, t, prop_node.owner, access_of(node))
+        for kind, acc in (("GET", node.get), ("SET", node.set)):
+            if acc is None:
+                continue
+            attr = ACCESSOR_ATTR[kind].format(key)
+            sig = MethodSig(prop_node.name, t if kind == "GET" else None, py_name=attr,
+                            owner=prop_node.owner, attr=attr, line=line, column=col,
+                            access=access_of(acc) if acc.access is not None else
+                            prop.access)
+            if kind == "SET":
+                sig.inputs.append((key, t))
+            accessor = MethodNode(acc, prop_node.file, prop_node.owner, prop_node.name)
+            own = self.ctx(prop_node.file, "METHOD", prop_node.name)
+            for v in self.variables(self.method_pou(accessor), own):
+                if v.kind not in (VarKind.LOCAL, VarKind.TEMP, VarKind.CONSTANT):
+                    self.diag.add(prop_node.file, v.line, v.column, f"the {kind} of "
+                                  f"PROPERTY {prop_node.name} declares {v.kind.value} "
+                                  f"{v.name}: an accessor has VAR sections only")
+                    self.library.broken.add(prop_node.owner)
+            setattr(prop, kind.lower(), sig)
+            self.accessors.append((accessor, sig))
+        self.library.properties.setdefault(prop_node.owner, {})[key] = prop
 
     def method_pou(self, method: MethodNode) -> PouNode:
         """A METHOD as a POU of its own, for :meth:`variables`."""

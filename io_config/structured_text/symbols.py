@@ -105,6 +105,19 @@ class MethodSig(FunctionSig):
 
 
 @dataclass
+class PropertySig:
+    """A PROPERTY of a FUNCTION_BLOCK: its type and its accessors, each a method (GET
+    returns the value, SET takes it as its one input, named as the property)."""
+
+    name: str
+    type: StType
+    owner: str
+    access: str = "PUBLIC"
+    get: MethodSig | None = None
+    set: MethodSig | None = None
+
+
+@dataclass
 class Library:
     """Everything the POUs of a set of sources can name, by upper-case name."""
 
@@ -119,6 +132,8 @@ class Library:
     programs: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
     #: The METHODs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.
     methods: dict[str, dict[str, MethodSig]] = field(default_factory=dict)
+    #: The PROPERTYs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.
+    properties: dict[str, dict[str, PropertySig]] = field(default_factory=dict)
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one

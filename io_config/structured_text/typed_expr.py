@@ -52,6 +52,7 @@ class Expr:
     readonly: str = ""
     part: PartSelect | None = None  # l-value x.n, x.%B1: a part of integer x
     range: ir.Range | None = None  # every value of an integer; None: its type's range
+    setter: str = ""  # l-value PROPERTY: the bound SET method a store calls
 
     def int_range(self) -> ir.Range:
         """An interval that holds every value of this integer expression."""
