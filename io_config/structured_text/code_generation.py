@@ -150,8 +150,10 @@ class CodeGenerator:
         py = f"_fb_{pou.name.upper()}"
         L = code.lines
         program = isinstance(pou.node, tf.Program)
-        L.append((0, f"class {py}({'_StProgram' if program else '_StFunctionBlock'}):",
-                  line0))
+        base = ctx.this.base
+        parent = base.py_name if base is not None else (
+            "_StProgram" if program else "_StFunctionBlock")
+        L.append((0, f"class {py}({parent}):", line0))
         L.append((1, f"st_pou = {pou.name!r}", line0))
         if program:
             L.append((1, "st_instance = None", line0))

@@ -12,8 +12,8 @@ from typing import Any
 
 from io_config.structured_text.symbols import Library
 
-_OBJECT_ORIENTATION = ("object orientation beyond METHODs and PROPERTYs (actions, "
-                       "interfaces, inheritance) is not")
+_OBJECT_ORIENTATION = ("object orientation beyond METHODs, PROPERTYs and EXTENDS "
+                       "(actions, interfaces) is not")
 _POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).

@@ -30,6 +30,7 @@ from io_config.structured_text.conversion_code import (
 )
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
+from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
@@ -177,7 +178,7 @@ class ExpressionCompiler:
     def _name(self, node: Any, lvalue: bool) -> Expr:
         name = str(node.name)
         key = name.upper()
-        this = this_expr(self.ctx, node)
+        this = this_expr(self.ctx, node) or super_expr(self.ctx, node)
         if this is not None:
             return this
         if node.dereferenced:

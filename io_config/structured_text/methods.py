@@ -171,6 +171,10 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
     else:
         return None
     check_access(ctx, sig, node)
+    if sig.abstract and inst.code.startswith("super("):
+        raise ctx.error(f"SUPER^.{sig.name}: the METHOD "
+                        f"{ctx.library.fb_types[sig.owner].name}.{sig.name} is ABSTRACT, "
+                        "it has no body to call", node)
     return exprs.signature_call(dataclasses.replace(sig, py_name=f"{inst.code}.{sig.attr}"),
                                 node)
 
@@ -185,7 +189,8 @@ def check_access(ctx: PouContext, sig: MethodSig, where: Any, what: str = "METHO
     StSemanticError
         Naming the method, its access and where it may be called from.
     """
-    inside = ctx.this is not None and ctx.this.name.upper() == sig.owner
+    inside = ctx.this is not None and (ctx.this.name.upper() == sig.owner or (
+        sig.access == "PROTECTED" and ctx.this.derives_from(sig.owner)))
     if sig.access in ("PRIVATE", "PROTECTED") and not inside:
         owner = ctx.library.fb_types[sig.owner].name
         raise ctx.error(f"the {what} {owner}.{sig.name} is {sig.access}: it can only be "

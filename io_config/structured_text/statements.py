@@ -19,6 +19,7 @@ from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import Expr, ExpressionCompiler, no_property
+from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
@@ -300,6 +301,13 @@ class StatementCompiler:
 
     def _FunctionCallStatement(self, st: Any, level: int) -> None:
         name = st.name
+        base = super_expr(self.ctx, name) if isinstance(name, tf.SimpleVariable) else None
+        if base is not None:  # ``SUPER^()``: the body of the block this one extends
+            if st.parameters:
+                raise self.ctx.error("SUPER^() takes no arguments: set the inputs, then "
+                                     "call it", st)
+            self.emit(level, f"{base.code}.call(ctx)", st)
+            return
         prog = program_expr(self.ctx, str(name.name).upper()) if isinstance(
             name, tf.SimpleVariable) and str(name.name).upper() not in self.ctx.scope else None
         if prog is not None:  # ``prog(...)``: a PROGRAM called from another POU

@@ -20,6 +20,12 @@ from io_config.structured_text.construct_names import unsupported, unsupported_k
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.grammar_nodes import PropertyWithAccessors
+from io_config.structured_text.inheritance import (
+    flags,
+    instance_check,
+    link_bases,
+    merge_members,
+)
 from io_config.structured_text.methods import MethodNode, access_of, method_name
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.properties import ACCESSOR_ATTR
@@ -98,6 +104,7 @@ class SymbolIndex:
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
         self.methods: list[MethodNode] = []
+        self._pou_nodes: dict[str, PouNode] = {}
         self.properties: list[MethodNode] = []
         #: The GET and SET of every property, each compiled as a method.
         self.accessors: list[tuple[MethodNode, MethodSig]] = []
@@ -145,6 +152,13 @@ class SymbolIndex:
             if pou.kind == "FUNCTION_BLOCK":
                 key = pou.name.upper()
                 self.library.fb_types[key] = FbType(pou.name, py_name=f"_fb_{key}")
+        blocks = [p for p in self.pous if p.kind == "FUNCTION_BLOCK"]
+        order = link_bases(self.library, [(p.name, p.node, p.file) for p in blocks],
+                           self.diag)
+        by_name = {p.name: p for p in blocks}
+        # Bases first: a derived block's class is made after its base's.
+        self.pous = [by_name[n] for n in order] + [p for p in self.pous if p not in blocks]
+        self._pou_nodes = {p.name.upper(): p for p in self.pous}
         for pou in self.pous:
             ctx = self.ctx(pou.file)
             before = len(self.diag.issues)
@@ -161,6 +175,8 @@ class SymbolIndex:
             self._method_signature(method)
         for prop in self.properties:
             self._property_signature(prop)
+        merge_members(self.library, order, {p.name.upper(): (p.node, p.file)
+                                            for p in blocks}, self.diag)
         for item, file in global_nodes:
             self._globals(item, file)
         self.globals_known = True
@@ -208,8 +224,10 @@ class SymbolIndex:
             return
         key = method.name.upper()
         line, col = position(node)
+        abstract, final = flags(node)
         sig = MethodSig(method.name, None, py_name=f"m_{key}", owner=method.owner,
-                        access=access_of(node), attr=f"m_{key}", line=line, column=col)
+                        access=access_of(node), attr=f"m_{key}", line=line, column=col,
+                        abstract=abstract, final=final)
         before = len(self.diag.issues)
         try:
             if node.return_type is not None:
@@ -272,7 +290,7 @@ class SymbolIndex:
     def method_pou(self, method: MethodNode) -> PouNode:
         """A METHOD as a POU of its own, for :meth:`variables`."""
         return PouNode(_Declarations(list(method.node.declarations), method.node.meta),
-                       method.file, "METHOD", method.name)
+                       method.file, "METHOD", f"{method.owner}_{method.name}")
 
     def _pou(self, node: Any, file: str, kind: str) -> None:
         name = str(node.name)
@@ -281,10 +299,10 @@ class SymbolIndex:
             line, col = position(node)
             self.diag.add(file, line, col, f"{name!r} is declared twice")
             return
-        if getattr(node, "extends", None) is not None or getattr(node, "implements", None):
+        if getattr(node, "implements", None):
             line, col = position(node)
-            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported: "
-                          "inheritance and interfaces are not")
+            self.diag.add(file, line, col, "IMPLEMENTS is not supported: interfaces are "
+                          "not")
             return
         self.pous.append(PouNode(node, file, kind, name))
 
@@ -332,9 +350,25 @@ class SymbolIndex:
         else:
             for item in left:
                 item[3].report(item[2])
-        for decl, file in nodes:
-            if isinstance(decl, tf.StructureTypeDeclaration):
-                self._struct(decl, file)
+        structs = {str(d.name).upper(): (d, f) for d, f in nodes
+                   if isinstance(d, tf.StructureTypeDeclaration)}
+        done: set[str] = set()
+        for key in structs:
+            self._struct_with_base(key, structs, done, [])
+
+    def _struct_with_base(self, key: str, structs: dict[str, tuple[Any, str]],
+                          done: set[str], path: list[str]) -> None:
+        """Fill the struct ``key`` after the struct it EXTENDS (whose fields come
+        first)."""
+        if key in done:
+            return
+        decl, file = structs[key]
+        base = str(decl.extends.interfaces[0]).upper() if decl.extends is not None and \
+            decl.extends.interfaces else ""
+        if base in structs and base not in path:
+            self._struct_with_base(base, structs, done, [*path, key])
+        done.add(key)
+        self._struct(decl, file)
 
     def _alias(self, decl: Any, ctx: PouContext) -> StType:
         """The type a ``TYPE name : ... END_TYPE`` names, with its initial value."""
@@ -359,8 +393,14 @@ class SymbolIndex:
         assert isinstance(st, StructType)
         ctx = self.ctx(file)
         resolver = TypeResolver(ctx)
-        if decl.extends is not None:
-            ctx.report(ctx.error("STRUCT EXTENDS is not supported: inheritance is not", decl))
+        if decl.extends is not None and decl.extends.interfaces:
+            base_name = str(decl.extends.interfaces[0])
+            base = self.library.struct(base_name.upper())
+            if base is None or base is st:
+                ctx.report(ctx.error(f"{decl.name} EXTENDS {base_name}: there is no "
+                                     f"STRUCT {base_name} to extend", decl))
+            else:
+                st.fields.update(base.fields)  # the base's fields first
         for el in decl.declarations:
             try:
                 t, value = self._decl_type(el.init, resolver, el)
@@ -453,7 +493,7 @@ class SymbolIndex:
         """The variables ``pou`` declares, in ``ctx``'s scope (the signature pass and
         the code generator each declare them in a context of their own)."""
         resolver = TypeResolver(ctx)
-        out: list[VarInfo] = []
+        out: list[VarInfo] = self._inherited(pou, ctx)
         # Constants first: array bounds may name a constant declared further down.
         blocks = sorted(pou.node.declarations, key=lambda b: not (
             isinstance(b, tf.VariableDeclarations) and "constant" in str(b.attrs or "").lower()))
@@ -487,6 +527,21 @@ class SymbolIndex:
                 except StSemanticError as err:
                     ctx.report(err, decl)
         return out
+
+    def _inherited(self, pou: PouNode, ctx: PouContext) -> list[VarInfo]:
+        """The variables a block has from the block it EXTENDS (and that one's base),
+        bar their VAR_TEMP, declared in ``ctx`` before its own (checked with the base)."""
+        fb = self.library.fb_types.get(pou.name.upper()) if pou.kind == \
+            "FUNCTION_BLOCK" else None
+        if fb is None or fb.base is None:
+            return []
+        base = self._pou_nodes[fb.base.name.upper()]
+        quiet = PouContext(self.library, StDiagnostics(), base.file, base.name, base.kind)
+        found = [v for v in self.variables(base, quiet) if v.kind is not VarKind.TEMP]
+        ctx.local_enums.extend(quiet.local_enums)
+        for v in found:
+            ctx.scope[v.name.upper()] = v
+        return found
 
     def _externals(self, block: Any, ctx: PouContext) -> None:
         """``VAR_EXTERNAL``: names a ``VAR_GLOBAL`` (or global constant) of the library,
@@ -525,6 +580,8 @@ class SymbolIndex:
                     where, tf.IncompleteLocation) else "LocatedVariableDeclarations")
                 raise ctx.error(f"{_var_name(located[0])} {where}: "
                                 + unsupported_kind(kind_name), decl)
+        if isinstance(t, FbType) and kind is not VarKind.INOUT:
+            instance_check(ctx, t, ", ".join(names), decl)
         if isinstance(t, FbType) and pou.kind == "FUNCTION":
             raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []

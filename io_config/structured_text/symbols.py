@@ -102,6 +102,8 @@ class MethodSig(FunctionSig):
     inst_vars: list[VarInfo] = field(default_factory=list)
     line: int = 0
     column: int = 0
+    abstract: bool = False
+    final: bool = False
 
 
 @dataclass

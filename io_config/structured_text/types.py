@@ -140,9 +140,24 @@ class FbType:
     name: str
     ports: dict[str, PortInfo] = field(default_factory=dict)
     py_name: str = ""
+    #: The block it EXTENDS, and whether it is ABSTRACT (no instances) or FINAL (no
+    #: block extends it).
+    base: FbType | None = None
+    abstract: bool = False
+    final: bool = False
 
     def __str__(self) -> str:
         return self.name
+
+    def derives_from(self, key: str) -> bool:
+        """Whether this block is the block ``key`` (upper case) or extends it, directly
+        or through others."""
+        fb: FbType | None = self
+        while fb is not None:
+            if fb.name.upper() == key:
+                return True
+            fb = fb.base
+        return False
 
 
 StType = Elementary | ArrayType | StructType | EnumType | FbType
