@@ -24,7 +24,7 @@ from io_config.structured_text.st_library import compile_sources
 from io_config.structured_text.twincat_files import twincat_to_st
 from runtime.function_block import CycleContext, FunctionBlock
 
-_SUFFIXES = (".st", ".TcPOU", ".TcDUT", ".TcGVL")
+_SUFFIXES = (".st", ".TcPOU", ".TcDUT", ".TcGVL", ".TcIO")
 _POINTER = re.compile(r"POINTER|pointers|REFERENCE|ADR|SIZEOF|PVOID", re.I)
 
 #: TwinCAT system-library items that OSCAT's TwinCAT port names: a platform shim, in

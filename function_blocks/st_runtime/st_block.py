@@ -105,3 +105,21 @@ def index_offset(index: int, low: int, high: int) -> int:
     if low <= index <= high:
         return index - low
     raise IndexError(f"index {index} outside [{low}..{high}]")
+
+
+class UnassignedInterface(Exception):
+    """A method or property called through an interface variable that holds no
+    instance (TwinCAT's page fault, here a block error naming the ST line)."""
+
+    st_kind = "unassigned interface"
+
+
+def no_instance(interface: str) -> Any:
+    """Raise the error of a call through an interface variable that holds no instance.
+
+    Raises
+    ------
+    UnassignedInterface
+        Always; the compiled block turns it into :class:`StRuntimeError`.
+    """
+    raise UnassignedInterface(f"the {interface} variable holds no instance (it is 0)")

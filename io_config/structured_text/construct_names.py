@@ -12,14 +12,13 @@ from typing import Any
 
 from io_config.structured_text.symbols import Library
 
-_OBJECT_ORIENTATION = ("object orientation beyond METHODs, PROPERTYs and EXTENDS "
-                       "(actions, interfaces) is not")
+_OBJECT_ORIENTATION = ("object orientation beyond METHODs, PROPERTYs, EXTENDS and "
+                       "INTERFACEs (actions, chained calls) is not")
 _POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
     "Action": ("ACTION", _OBJECT_ORIENTATION),
-    "Interface": ("INTERFACE", _OBJECT_ORIENTATION),
     "ChainedFunctionCall": ("a chained call a().b()", _OBJECT_ORIENTATION),
     "ChainedFunctionCallStatement": ("a chained call a().b()", _OBJECT_ORIENTATION),
     "UnionTypeDeclaration": ("UNION", "its fields overlay one another's memory, and "

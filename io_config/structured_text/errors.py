@@ -35,7 +35,8 @@ class StDiagnostics:
         self.issues.append(StIssue(file, line or 1, column or 1, message))
 
     def raise_if_any(self) -> None:
-        """Raise :class:`StCompileError` with every issue, in file and line order.
+        """Raise :class:`StCompileError` with every issue, in file and line order (the
+        issues of one position in the order they were found).
 
         Raises
         ------
@@ -43,7 +44,8 @@ class StDiagnostics:
             When at least one issue was recorded.
         """
         if self.issues:
-            ordered = sorted(set(self.issues), key=lambda i: (i.file, i.line, i.column))
+            ordered = sorted(dict.fromkeys(self.issues), key=lambda i: (i.file, i.line,
+                                                                         i.column))
             raise StCompileError([str(i) for i in ordered])
 
 

@@ -31,6 +31,7 @@ from io_config.structured_text.conversion_code import (
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
 from io_config.structured_text.inheritance import super_expr
+from io_config.structured_text.interfaces import interface_compare, interface_value
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
@@ -59,6 +60,7 @@ from io_config.structured_text.types import (
     Elementary,
     EnumType,
     FbType,
+    InterfaceType,
     StructType,
     StType,
     is_scalar,
@@ -99,11 +101,15 @@ class ExpressionCompiler:
         StSemanticError
             For a type mismatch.
         """
+        if isinstance(target, InterfaceType):  # an instance, not a value, may go there
+            return interface_value(self.ctx, self.expr(node), target, node)
         e = self.rvalue(node)
         return self.convert(e, target, node, what)
 
     def convert(self, e: Expr, target: StType, node: Any, what: str = "assignment") -> str:
         """``e`` converted to ``target``, or a type-mismatch error."""
+        if isinstance(target, InterfaceType):
+            return interface_value(self.ctx, e, target, node)
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
@@ -314,10 +320,13 @@ class ExpressionCompiler:
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
-        if isinstance(t, FbType):
+        if isinstance(t, (FbType, InterfaceType)):
             prop = property_expr(self.ctx, e, fname, lvalue, el)
             if prop is not None:
                 return prop
+        if isinstance(t, InterfaceType):
+            raise self.ctx.error(f"{t.name} has no PROPERTY {fname!r} (an interface has "
+                                 "methods and properties only)", el)
         if isinstance(t, FbType) and is_this(self.ctx, e):
             member = this_member(self.ctx, e, fname, el)
             return member if member is not None else self._name(el.field, lvalue)
@@ -438,6 +447,9 @@ class ExpressionCompiler:
 
     def compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
         """``a = b``, ``<>``, ``<``, ... (also ``EQ(a, b)``, ...): a BOOL."""
+        same = interface_compare(self.ctx, op, a, b, node)
+        if same is not None:
+            return same
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)

@@ -144,15 +144,21 @@ def _check_override(library: Library, fb: FbType, sig: MethodSig, over: MethodSi
     problem = ""
     if over.final:
         problem = f"{base}.{over.name} is FINAL: it cannot be overridden"
-    elif (str(sig.result), [(n, str(t)) for n, t in sig.inputs],
-          [(n, str(t)) for n, t in sig.copied_back]) != (
-            str(over.result), [(n, str(t)) for n, t in over.inputs],
-            [(n, str(t)) for n, t in over.copied_back]):
+    elif not same_signature(sig, over):
         problem = (f"it overrides {base}.{over.name} with another signature (the same "
                    "inputs, outputs, in-outs and result are needed)")
     if problem:
         diag.add(file, sig.line, sig.column, f"METHOD {fb.name}.{sig.name}: {problem}")
         library.broken.add(fb.name.upper())
+
+
+def same_signature(a: MethodSig, b: MethodSig) -> bool:
+    """Whether two methods take the same inputs and in-outs (names and types, in order)
+    and give the same outputs and result."""
+    def shape(m: MethodSig) -> tuple[Any, ...]:
+        return (str(m.result), [(n, str(t)) for n, t in m.inputs],
+                [(n, str(t)) for n, t in m.copied_back], sorted(m.inouts))
+    return shape(a) == shape(b)
 
 
 def super_expr(ctx: PouContext, node: Any) -> Expr | None:

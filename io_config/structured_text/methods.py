@@ -26,10 +26,11 @@ from typing import Any, Protocol
 from blark import transform as tf
 
 from io_config.structured_text.errors import StSemanticError
+from io_config.structured_text.interfaces import instance_code, owner_name
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import FunctionSig, MethodSig, VarInfo, VarKind
 from io_config.structured_text.typed_expr import Expr
-from io_config.structured_text.types import Elementary, FbType
+from io_config.structured_text.types import Elementary, FbType, InterfaceType
 
 #: The Python name of the instance in a block's ``call`` and in its methods.
 THIS_CODE = "self"
@@ -161,22 +162,21 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
             inst = exprs.expr(prefix)
         except StSemanticError:
             return None
-        if not isinstance(inst.type, FbType):
+        if not isinstance(inst.type, (FbType, InterfaceType)):
             return None
-        fb = inst.type
         mname = str(getattr(elements[-1].field, "name", elements[-1].field))
-        sig = lib.methods.get(fb.name.upper(), {}).get(mname.upper())
+        sig = lib.methods.get(inst.type.name.upper(), {}).get(mname.upper())
         if sig is None:
-            raise ctx.error(f"{fb.name} has no METHOD {mname!r}", node)
+            raise ctx.error(f"{inst.type.name} has no METHOD {mname!r}", node)
     else:
         return None
     check_access(ctx, sig, node)
     if sig.abstract and inst.code.startswith("super("):
         raise ctx.error(f"SUPER^.{sig.name}: the METHOD "
-                        f"{ctx.library.fb_types[sig.owner].name}.{sig.name} is ABSTRACT, "
+                        f"{owner_name(ctx.library, sig.owner)}.{sig.name} is ABSTRACT, "
                         "it has no body to call", node)
-    return exprs.signature_call(dataclasses.replace(sig, py_name=f"{inst.code}.{sig.attr}"),
-                                node)
+    bound = f"{instance_code(inst)}.{sig.attr}"  # an interface: its instance's method
+    return exprs.signature_call(dataclasses.replace(sig, py_name=bound), node)
 
 
 def check_access(ctx: PouContext, sig: MethodSig, where: Any, what: str = "METHOD"
@@ -192,7 +192,7 @@ def check_access(ctx: PouContext, sig: MethodSig, where: Any, what: str = "METHO
     inside = ctx.this is not None and (ctx.this.name.upper() == sig.owner or (
         sig.access == "PROTECTED" and ctx.this.derives_from(sig.owner)))
     if sig.access in ("PRIVATE", "PROTECTED") and not inside:
-        owner = ctx.library.fb_types[sig.owner].name
+        owner = owner_name(ctx.library, sig.owner)
         raise ctx.error(f"the {what} {owner}.{sig.name} is {sig.access}: it can only be "
                         f"called inside {owner}" + (" and the blocks that extend it" if
                                                     sig.access == "PROTECTED" else ""),

@@ -14,19 +14,21 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from io_config.structured_text.interfaces import instance_code, owner_name
 from io_config.structured_text.methods import THIS_CODE, check_access
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import PropertySig
 from io_config.structured_text.typed_expr import Expr
-from io_config.structured_text.types import FbType
+from io_config.structured_text.types import FbType, InterfaceType
 
 #: The accessor methods of property ``P``: ``p_get_P(self, ctx)``, ``p_set_P(self, ctx,
 #: value)``.
 ACCESSOR_ATTR = {"GET": "p_get_{}", "SET": "p_set_{}"}
 
 
-def property_of(ctx: PouContext, fb: FbType, name: str) -> PropertySig | None:
-    """The PROPERTY ``name`` of ``fb``, None when it has none."""
+def property_of(ctx: PouContext, fb: FbType | InterfaceType, name: str
+                ) -> PropertySig | None:
+    """The PROPERTY ``name`` of a block or interface, None when it has none."""
     return ctx.library.properties.get(fb.name.upper(), {}).get(name.upper())
 
 
@@ -41,12 +43,13 @@ def property_expr(ctx: PouContext, inst: Expr, name: str, lvalue: bool,
         For a property that cannot be read, or an accessor its access forbids here.
     """
     fb = inst.type
-    assert isinstance(fb, FbType)
+    assert isinstance(fb, (FbType, InterfaceType))
     prop = property_of(ctx, fb, name)
     if prop is None:
         return None
-    owner = ctx.library.fb_types[prop.owner].name
-    get_code = f"{inst.code}.{prop.get.attr}(ctx)" if prop.get is not None else "None"
+    owner = owner_name(ctx.library, prop.owner)
+    code = instance_code(inst)  # through an interface: the instance it holds
+    get_code = f"{code}.{prop.get.attr}(ctx)" if prop.get is not None else "None"
     if not lvalue:
         if prop.get is None:
             raise ctx.error(f"the PROPERTY {owner}.{prop.name} has no GET: it cannot be "
@@ -57,7 +60,7 @@ def property_expr(ctx: PouContext, inst: Expr, name: str, lvalue: bool,
         return Expr(get_code, prop.type, readonly=f"the PROPERTY {owner}.{prop.name} has "
                     "no SET: it cannot be assigned")
     check_access(ctx, prop.set, where, "PROPERTY")
-    return Expr(get_code, prop.type, setter=f"{inst.code}.{prop.set.attr}")
+    return Expr(get_code, prop.type, setter=f"{code}.{prop.set.attr}")
 
 
 def this_property(ctx: PouContext, name: str, lvalue: bool, where: Any) -> Expr | None:

@@ -121,8 +121,9 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
 
 
 def _read(path: str, diag: StDiagnostics) -> StSource:
-    """A plain ST file, or a TwinCAT 3 file (``.TcPOU``, ``.TcDUT``, ``.TcGVL``)."""
-    if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL"):
+    """A plain ST file, or a TwinCAT 3 file (``.TcPOU``, ``.TcDUT``, ``.TcGVL``,
+    ``.TcIO``)."""
+    if Path(path).suffix in (".TcPOU", ".TcDUT", ".TcGVL", ".TcIO"):
         try:
             return read_source(path, diag, text=twincat_to_st(path), cache_text=True)
         except ValueError as err:

@@ -26,6 +26,7 @@ from io_config.structured_text.inheritance import (
     link_bases,
     merge_members,
 )
+from io_config.structured_text.interfaces import check_implements, link_interfaces
 from io_config.structured_text.methods import MethodNode, access_of, method_name
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.properties import ACCESSOR_ATTR
@@ -45,6 +46,7 @@ from io_config.structured_text.types import (
     Elementary,
     EnumType,
     FbType,
+    InterfaceType,
     PortInfo,
     StructType,
     StType,
@@ -104,6 +106,7 @@ class SymbolIndex:
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
         self.methods: list[MethodNode] = []
+        self.interfaces: list[tuple[str, Any, str]] = []
         self._pou_nodes: dict[str, PouNode] = {}
         self.properties: list[MethodNode] = []
         #: The GET and SET of every property, each compiled as a method.
@@ -126,6 +129,9 @@ class SymbolIndex:
                                 marked.add(id(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
+                    owner = str(item.name)
+                elif isinstance(item, tf.Interface):
+                    self._interface(item, src.path)
                     owner = str(item.name)
                 elif isinstance(item, tf.Method):
                     self._method(item, src.path, owner)
@@ -175,8 +181,11 @@ class SymbolIndex:
             self._method_signature(method)
         for prop in self.properties:
             self._property_signature(prop)
+        link_interfaces(self.library, self.interfaces, self.diag)
         merge_members(self.library, order, {p.name.upper(): (p.node, p.file)
                                             for p in blocks}, self.diag)
+        check_implements(self.library, [(p.name, p.node, p.file) for p in self.pous
+                                        if p.kind == "FUNCTION_BLOCK"], self.diag)
         for item, file in global_nodes:
             self._globals(item, file)
         self.globals_known = True
@@ -199,11 +208,34 @@ class SymbolIndex:
         (self.methods if into is None else into).append(
             MethodNode(node, file, owner.upper(), name))
 
-    def _member_owner(self, method: MethodNode, what: str) -> FbType | None:
-        """The block a METHOD or PROPERTY belongs to; None (reported) when there is no
-        such block or the name is one of its variables."""
+    def _interface(self, node: Any, file: str) -> None:
+        """Register an INTERFACE (its methods and properties follow it)."""
+        name = str(node.name)
+        key = name.upper()
+        line, col = position(node)
+        if key in self.library.types or any(p.name.upper() == key for p in self.pous):
+            self.diag.add(file, line, col, f"{name!r} is declared twice")
+            return
+        if node.declarations:
+            self.diag.add(file, line, col, f"INTERFACE {name}: an interface declares "
+                          "methods and properties only, no variables")
+        self.library.types[key] = InterfaceType(name)
+        self.interfaces.append((name, node, file))
+
+    def _member_owner(self, method: MethodNode, what: str) -> FbType | InterfaceType | None:
+        """The block (or interface) a METHOD or PROPERTY belongs to; None (reported)
+        when there is none or the name is one of its variables."""
         node = method.node
         line, col = position(node)
+        itf = self.library.types.get(method.owner)
+        if isinstance(itf, InterfaceType):
+            body = getattr(node, "body", None)
+            bodies = [getattr(a, "body", None) for a in (getattr(node, "get", None),
+                                                         getattr(node, "set", None))]
+            if any(getattr(b, "statements", None) for b in [body, *bodies]):
+                self.diag.add(method.file, line, col, f"{what} {itf.name}.{method.name}: "
+                              "a member of an INTERFACE has no body")
+            return itf
         fb = self.library.fb_types.get(method.owner)
         if fb is None or fb.py_name.startswith("_std_"):
             self.diag.add(method.file, line, col, f"{what} {method.name}: there is no "
@@ -298,11 +330,6 @@ class SymbolIndex:
         if any(p.name.upper() == key for p in self.pous):
             line, col = position(node)
             self.diag.add(file, line, col, f"{name!r} is declared twice")
-            return
-        if getattr(node, "implements", None):
-            line, col = position(node)
-            self.diag.add(file, line, col, "IMPLEMENTS is not supported: interfaces are "
-                          "not")
             return
         self.pous.append(PouNode(node, file, kind, name))
 

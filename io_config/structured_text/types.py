@@ -145,9 +145,21 @@ class FbType:
     base: FbType | None = None
     abstract: bool = False
     final: bool = False
+    #: The interfaces it IMPLEMENTS (its base's are its too).
+    interfaces: list[InterfaceType] = field(default_factory=list)
 
     def __str__(self) -> str:
         return self.name
+
+    def implements(self, key: str) -> bool:
+        """Whether this block, or a block it extends, implements the interface ``key``
+        (upper case) or one that extends it."""
+        fb: FbType | None = self
+        while fb is not None:
+            if any(i.extends(key) for i in fb.interfaces):
+                return True
+            fb = fb.base
+        return False
 
     def derives_from(self, key: str) -> bool:
         """Whether this block is the block ``key`` (upper case) or extends it, directly
@@ -160,7 +172,24 @@ class FbType:
         return False
 
 
-StType = Elementary | ArrayType | StructType | EnumType | FbType
+@dataclass(eq=False)
+class InterfaceType:
+    """An INTERFACE: a variable of the type holds an instance of a block that
+    implements it, or nothing (0); its methods and properties are in the library's
+    tables under its name."""
+
+    name: str
+    bases: list[InterfaceType] = field(default_factory=list)
+
+    def __str__(self) -> str:
+        return self.name
+
+    def extends(self, key: str) -> bool:
+        """Whether this interface is ``key`` (upper case) or extends it."""
+        return self.name.upper() == key or any(b.extends(key) for b in self.bases)
+
+
+StType = Elementary | ArrayType | StructType | EnumType | FbType | InterfaceType
 
 BOOL = Elementary("BOOL")
 ANY_INT = Elementary("ANY_INT")
@@ -197,7 +226,10 @@ def port_iec_type(t: StType) -> IecType | None:
 
 
 def default_value(t: StType) -> Any:
-    """The IEC initial value of a scalar type (0, 0.0, FALSE, '', '$00', T#0s)."""
+    """The IEC initial value of a scalar type (0, 0.0, FALSE, '', '$00', T#0s; no
+    instance for an interface)."""
+    if isinstance(t, InterfaceType):
+        return None
     if isinstance(t, EnumType):
         if t.default is not None:
             return t.default
@@ -218,5 +250,6 @@ def default_value(t: StType) -> Any:
 
 
 def is_scalar(t: StType) -> bool:
-    """Elementary or enumeration: held in a Python local, copied on assignment."""
-    return isinstance(t, (Elementary, EnumType))
+    """Elementary, enumeration or interface (a reference): held in a Python local,
+    copied on assignment."""
+    return isinstance(t, (Elementary, EnumType, InterfaceType))
