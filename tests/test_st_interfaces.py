@@ -190,7 +190,7 @@ END_PROGRAM
         "test.st:83:6: type mismatch: an I_Shape holds an instance of a block that "
         "implements it (or 0), found INT",
         "test.st:84:7: type mismatch: FB_Square does not IMPLEMENT I_Named",
-        "test.st:85:6: I_Shape has no METHOD 'Perimeter'",
+        "test.st:85:6: I_Shape has no METHOD or ACTION 'Perimeter'",
         "test.st:86:4: type mismatch: interfaces are compared with = and <> only, not <"]
 
 

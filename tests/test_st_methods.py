@@ -222,7 +222,7 @@ END_PROGRAM
         "inside FB_Counter",
         "test.st:52:1: the METHOD FB_Counter.Guarded is PROTECTED: it can only be called "
         "inside FB_Counter and the blocks that extend it",
-        "test.st:53:6: FB_Counter has no METHOD 'Nope'"]
+        "test.st:53:6: FB_Counter has no METHOD or ACTION 'Nope'"]
 
 
 def test_private_methods_are_called_inside_their_block() -> None:

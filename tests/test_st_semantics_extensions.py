@@ -360,7 +360,7 @@ REFUSED = [  # (declaration, statement, what the message says: construct and rea
     ("", "r := %IW0;", "a direct address (%IX, %QW, %MD) is not supported: I/O is wired "
      "in the project's YAML, not by address"),
     ("", "r REF= r;", "REF= is not supported: pointers and references are not"),
-    ("o : FB_Other;", "o.Reset();", "FB_Other has no METHOD 'Reset'"),
+    ("o : FB_Other;", "o.Reset();", "FB_Other has no METHOD or ACTION 'Reset'"),
 ]
 
 

@@ -12,15 +12,13 @@ from typing import Any
 
 from io_config.structured_text.symbols import Library
 
-_OBJECT_ORIENTATION = ("object orientation beyond METHODs, PROPERTYs, EXTENDS and "
-                       "INTERFACEs (actions, chained calls) is not")
+_CHAINED = "keep the first call's result (an interface) in a variable and call that"
 _POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
-    "Action": ("ACTION", _OBJECT_ORIENTATION),
-    "ChainedFunctionCall": ("a chained call a().b()", _OBJECT_ORIENTATION),
-    "ChainedFunctionCallStatement": ("a chained call a().b()", _OBJECT_ORIENTATION),
+    "ChainedFunctionCall": ("a chained call a().b()", _CHAINED),
+    "ChainedFunctionCallStatement": ("a chained call a().b()", _CHAINED),
     "UnionTypeDeclaration": ("UNION", "its fields overlay one another's memory, and "
                              "variables here are values, not memory"),
     "LocatedVariableDeclarations": ("a located variable (AT %I, %Q, %M)",

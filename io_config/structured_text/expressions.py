@@ -555,9 +555,8 @@ class ExpressionCompiler:
         if method is not None:
             return method
         if not isinstance(node.name, tf.SimpleVariable):
-            raise self.ctx.error(f"cannot call {node.name}: it is no METHOD of an FB "
-                                 "instance (an ACTION call? actions are not supported)",
-                                 node)
+            raise self.ctx.error(f"cannot call {node.name}: it is no METHOD or ACTION of an "
+                                 "FB instance or interface", node)
         name = str(node.name.name)
         key = name.upper()
         var = self.ctx.scope.get(key)

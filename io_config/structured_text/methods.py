@@ -49,6 +49,24 @@ class MethodNode:
     name: str
 
 
+@dataclass
+class ActionNode:
+    """An ``ACTION`` as a method without variables, arguments or result: it runs on
+    the variables of its block (``fb.A();``, ``A();`` inside the block)."""
+
+    name: Any
+    body: Any
+    meta: Any = None
+    declarations: list[Any] = dataclasses.field(default_factory=list)
+    return_type: Any = None
+    access: Any = None
+
+
+def action_node(node: Any) -> ActionNode:
+    """The method form of blark's ``ACTION`` node."""
+    return ActionNode(node.name, node.body, node.meta)
+
+
 def access_of(node: Any) -> str:
     """The access specifier of a METHOD (or PROPERTY) node: ``PUBLIC`` by default."""
     flags = getattr(node, "access", None)
@@ -167,7 +185,7 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
         mname = str(getattr(elements[-1].field, "name", elements[-1].field))
         sig = lib.methods.get(inst.type.name.upper(), {}).get(mname.upper())
         if sig is None:
-            raise ctx.error(f"{inst.type.name} has no METHOD {mname!r}", node)
+            raise ctx.error(f"{inst.type.name} has no METHOD or ACTION {mname!r}", node)
     else:
         return None
     check_access(ctx, sig, node)

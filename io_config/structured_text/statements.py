@@ -326,9 +326,8 @@ class StatementCompiler:
             except StSemanticError:
                 if isinstance(name, tf.MultiElementVariable) and isinstance(
                         name.elements[-1], tf.FieldSelector):
-                    raise self.ctx.error(f"cannot call {name}: it is no METHOD of an FB "
-                                         "instance (an ACTION call? actions are not "
-                                         "supported)", st) from None
+                    raise self.ctx.error(f"cannot call {name}: it is no METHOD or ACTION "
+                                         "of an FB instance or interface", st) from None
                 raise
             if isinstance(target.type, FbType):
                 self._fb_call(target, st, level)
@@ -338,8 +337,7 @@ class StatementCompiler:
             self.emit(level, e.code, st)
             return
         raise self.ctx.error(f"cannot call {name}: it is neither an FB instance, a METHOD "
-                             "of one nor a FUNCTION (an ACTION call? actions are not "
-                             "supported)", st)
+                             "or ACTION of one nor a FUNCTION", st)
 
     def _fb_call(self, inst: Expr, st: Any, level: int) -> None:
         fb = inst.type

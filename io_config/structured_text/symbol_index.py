@@ -27,7 +27,12 @@ from io_config.structured_text.inheritance import (
     merge_members,
 )
 from io_config.structured_text.interfaces import check_implements, link_interfaces
-from io_config.structured_text.methods import MethodNode, access_of, method_name
+from io_config.structured_text.methods import (
+    MethodNode,
+    access_of,
+    action_node,
+    method_name,
+)
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.properties import ACCESSOR_ATTR
 from io_config.structured_text.source import StSource
@@ -135,6 +140,8 @@ class SymbolIndex:
                     owner = str(item.name)
                 elif isinstance(item, tf.Method):
                     self._method(item, src.path, owner)
+                elif isinstance(item, tf.Action):
+                    self._method(action_node(item), src.path, owner, what="ACTION")
                 elif isinstance(item, PropertyWithAccessors):
                     self._method(item, src.path, owner, self.properties, "PROPERTY")
                 elif isinstance(item, tf.Property):

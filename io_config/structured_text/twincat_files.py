@@ -2,9 +2,10 @@
 
 TwinCAT keeps a POU's declaration and its body in separate XML elements and writes no
 ``END_FUNCTION_BLOCK``; this joins them into the plain ST that the compiler reads,
-keeping the declaration's line numbers (the body follows it). A block's ``Method`` and
-``Property`` children follow it, as ``METHOD ... END_METHOD`` and ``PROPERTY ...
-GET ... END_GET SET ... END_SET END_PROPERTY`` (they belong to the block before them).
+keeping the declaration's line numbers (the body follows it). A block's ``Method``,
+``Property`` and ``Action`` children follow it, as ``METHOD ... END_METHOD``,
+``PROPERTY ... GET ... END_GET SET ... END_SET END_PROPERTY`` and ``ACTION name: ...
+END_ACTION`` (they belong to the block before them).
 """
 
 from __future__ import annotations
@@ -46,14 +47,16 @@ def twincat_to_st(path: str | Path) -> str:
 
 
 #: The children of a POU that are POUs of their own, and the keyword that ends each.
-_CHILD_ENDS = {"Method": "END_METHOD", "Property": "END_PROPERTY"}
+_CHILD_ENDS = {"Method": "END_METHOD", "Property": "END_PROPERTY", "Action": "END_ACTION"}
 
 
 def _child(element: ET.Element) -> str:
-    """The ST of a ``Method`` child (its declaration, its body, its end keyword) or a
-    ``Property`` (its declaration, then its ``Get`` and ``Set`` as ``GET ... END_GET``
+    """The ST of a ``Method`` or ``Action`` child (its declaration, its body, its end
+    keyword) or a ``Property`` (its declaration, then its ``Get`` and ``Set`` as ``GET ... END_GET``
     and ``SET ... END_SET``)."""
     decl = element.findtext("Declaration") or ""
+    if element.tag == "Action":  # no declaration: its name is the element's
+        decl = f"ACTION {element.get('Name', '')}:"
     if element.tag == "Property":
         accessors = [f"{part.tag.upper()}\n{part.findtext('Declaration') or ''}\n"
                      f"{part.findtext('Implementation/ST') or ''}\nEND_{part.tag.upper()}"
