@@ -12,7 +12,7 @@ import traceback
 from typing import Any, ClassVar
 
 from runtime.errors import PlcError
-from runtime.function_block import FunctionBlock
+from runtime.function_block import CycleContext, FunctionBlock
 
 
 class StRuntimeError(PlcError):
@@ -48,13 +48,18 @@ class StFunctionBlock(FunctionBlock):
         self.st_init()
 
     def reset(self) -> None:
-        """Cold start: outputs and internal state to their initial values."""
+        """Cold start: the block's ``FB_exit`` (if it has one), then outputs and internal
+        state to their initial values and its ``FB_init``."""
+        self.st_exit()
         for port in self.ports_of("output").values():
             self.__dict__[port.name] = port.initial_value()
         self.st_init()
 
     def st_init(self) -> None:
-        """Initialise internal variables (generated)."""
+        """Initialise internal variables and call ``FB_init`` (generated)."""
+
+    def st_exit(self) -> None:
+        """Call ``FB_exit`` (generated when the block has one)."""
 
 
 def st_error(err: BaseException, filename: str,
@@ -123,3 +128,9 @@ def no_instance(interface: str) -> Any:
         Always; the compiled block turns it into :class:`StRuntimeError`.
     """
     raise UnassignedInterface(f"the {interface} variable holds no instance (it is 0)")
+
+
+def init_context() -> CycleContext:
+    """The context of an ``FB_init`` or ``FB_exit`` call: outside any cycle, at time 0
+    of the virtual clock."""
+    return CycleContext()

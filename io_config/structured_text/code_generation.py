@@ -24,6 +24,7 @@ from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.lifecycle import exit_calls, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.pou_context import PouContext, position
@@ -184,7 +185,13 @@ class CodeGenerator:
                               v.line))
                 except StSemanticError as err:
                     ctx.report(err, v)
+        for call in init_calls(self.index.library, ctx.this):  # FB_init, bases first
+            L.append((2, call, line0))
         L.append((2, "return None", line0))
+        exits = exit_calls(self.index.library, ctx.this)
+        if exits:
+            L.append((1, "def st_exit(self):", line0))  # FB_exit, before a cold start
+            L.extend((2, call, line0) for call in exits)
         L.append((1, "def call(self, ctx):", line0))
         L.append((2, "_d = self.__dict__", line0))
         used = [v for v in variables if v.name.upper() in ctx.used and v.const is None

@@ -27,6 +27,7 @@ from io_config.structured_text.inheritance import (
     merge_members,
 )
 from io_config.structured_text.interfaces import check_implements, link_interfaces
+from io_config.structured_text.lifecycle import lifecycle_problem
 from io_config.structured_text.methods import (
     MethodNode,
     access_of,
@@ -279,6 +280,9 @@ class SymbolIndex:
             shim = self.method_pou(method)
             self._signature(shim, ctx, sig)
             sig.inst_vars = [v for v in ctx.scope.values() if v.kind is VarKind.INST]
+            problem = lifecycle_problem(sig)
+            if problem:
+                raise ctx.error(problem, node)
         except StSemanticError as err:
             ctx.report(err, node)
         if len(self.diag.issues) > before:
