@@ -103,3 +103,15 @@ def test_the_actions_of_a_twincat_pou_file(tmp_path: Path) -> None:
     m.call(CycleContext())
     lamp = m.__dict__["_v_L"].__dict__
     assert (lamp["on"], lamp["toggles"]) == (True, 3)
+
+
+def test_a_comment_before_a_twincat_pou_s_keyword_does_not_choose_its_end(
+        tmp_path: Path) -> None:
+    text = TCPOU.replace("<![CDATA[FUNCTION_BLOCK FB_Lamp", "<![CDATA[(* This function "
+                         "block switches a lamp *)\nFUNCTION_BLOCK FB_Lamp")
+    (tmp_path / "FB_Lamp.TcPOU").write_text(text, encoding="utf-8")
+    (tmp_path / "main.st").write_text("PROGRAM MAIN\nVAR l : FB_Lamp; END_VAR\n"
+                                      "l.Toggle();\nEND_PROGRAM\n", encoding="utf-8")
+    m = load_library([tmp_path / "FB_Lamp.TcPOU", tmp_path / "main.st"]).block("MAIN")("m")
+    m.call(CycleContext())
+    assert m.__dict__["_v_L"].__dict__["toggles"] == 1

@@ -13,6 +13,8 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from io_config.structured_text.source import mask_comments
+
 _ENDS = {"FUNCTION_BLOCK": "END_FUNCTION_BLOCK", "FUNCTION": "END_FUNCTION",
          "PROGRAM": "END_PROGRAM", "INTERFACE": "END_INTERFACE"}
 
@@ -36,8 +38,9 @@ def twincat_to_st(path: str | Path) -> str:
             parts.append(decl)
             continue
         body = element.findtext("Implementation/ST")
-        keyword = decl.lstrip().split(None, 1)[0].upper() if decl.strip() else ""
-        first = _first_keyword(decl)
+        code = mask_comments(decl)  # a comment before the keyword may name another
+        keyword = code.lstrip().split(None, 1)[0].upper() if code.strip() else ""
+        first = _first_keyword(code)
         end = _ENDS.get(first, "")
         if not end and keyword:
             end = _ENDS.get(keyword, "")
