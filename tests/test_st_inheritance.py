@@ -189,3 +189,56 @@ def test_blocks_that_extend_each_other_are_an_error() -> None:
     assert _issues("FUNCTION_BLOCK FB_A EXTENDS FB_B\nEND_FUNCTION_BLOCK\n"
                    "FUNCTION_BLOCK FB_B EXTENDS FB_A\nEND_FUNCTION_BLOCK\n") == [
         "test.st:1:1: FB_A EXTENDS FB_B: the blocks extend each other in a circle"]
+
+
+REFS = """\
+FUNCTION_BLOCK FB_B
+VAR_OUTPUT n : INT; END_VAR
+END_FUNCTION_BLOCK
+METHOD Bump
+n := n + 10;
+END_METHOD
+FUNCTION_BLOCK FB_D EXTENDS FB_B
+END_FUNCTION_BLOCK
+METHOD Bump
+n := n + 100;
+END_METHOD
+FUNCTION_BLOCK FB_Other
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_User
+VAR_IN_OUT b : FB_B; END_VAR
+b.Bump();
+END_FUNCTION_BLOCK
+METHOD Twice
+VAR_IN_OUT t : FB_B; END_VAR
+t.Bump();
+t.Bump();
+END_METHOD
+"""
+
+
+def test_a_derived_instance_passed_as_its_base_runs_its_overrides() -> None:
+    m = library(REFS + """
+PROGRAM MAIN
+VAR u : FB_User; x : FB_B; y : FB_D; END_VAR
+u(b := x);
+u(b := y);
+u.Twice(t := y);
+END_PROGRAM
+""").block("MAIN")("m")
+    m.call(CycleContext())
+    assert (m.__dict__["_v_X"].__dict__["n"], m.__dict__["_v_Y"].__dict__["n"]) == (10, 300)
+
+
+def test_an_instance_of_another_block_is_no_base_instance() -> None:
+    assert _issues(REFS + """
+PROGRAM MAIN
+VAR u : FB_User; o : FB_Other; k : INT; END_VAR
+u(b := o);
+u.Twice(t := k);
+END_PROGRAM
+""") == [
+        "test.st:26:8: type mismatch for VAR_IN_OUT b: expected an instance of FB_B (or "
+        "of a block that EXTENDS it), found FB_Other",
+        "test.st:27:14: type mismatch for VAR_IN_OUT T: expected an instance of FB_B (or "
+        "of a block that EXTENDS it), found INT"]

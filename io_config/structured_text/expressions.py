@@ -613,6 +613,8 @@ class ExpressionCompiler:
                 args[pname] = self.convert(location_value(target), types[pname], p,
                                            f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
+            elif pname in sig.inouts and isinstance(types[pname], FbType):
+                args[pname] = instance_argument(self, p.value, types[pname], pname)
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code
@@ -642,6 +644,23 @@ class ExpressionCompiler:
             parts.append(_store_part(dest, value))
         parts.append(f"{tmp}[0]")
         return Expr(f"({', '.join(parts)})[-1]", result_t)
+
+
+def instance_argument(exprs: ExpressionCompiler, node: Any, fb: FbType, name: str) -> str:
+    """The code of an FB instance passed to the VAR_IN_OUT ``name`` of type ``fb``: an
+    instance of ``fb`` or of a block that extends it (its overrides then run).
+
+    Raises
+    ------
+    StSemanticError
+        For anything else.
+    """
+    e = exprs.expr(node)
+    if not (isinstance(e.type, FbType) and e.type.derives_from(fb.name.upper())):
+        raise exprs.ctx.error(f"type mismatch for VAR_IN_OUT {name}: expected an instance "
+                              f"of {fb.name} (or of a block that EXTENDS it), found "
+                              f"{e.type}", node)
+    return e.code
 
 
 def no_property(ctx: PouContext, target: Expr, where: Any) -> None:

@@ -18,7 +18,12 @@ from io_config.structured_text.checked_store_code import part_store_value, subra
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
-from io_config.structured_text.expressions import Expr, ExpressionCompiler, no_property
+from io_config.structured_text.expressions import (
+    Expr,
+    ExpressionCompiler,
+    instance_argument,
+    no_property,
+)
 from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
@@ -371,6 +376,11 @@ class StatementCompiler:
             if port.kind == "output":
                 raise self.ctx.error(f"{pname!r} of {fb.name} is an output: use {pname} => "
                                      "variable", p)
+            if port.kind == "inout" and isinstance(port.type, FbType):
+                # An instance by reference: of the type, or of a block that extends it.
+                ref = instance_argument(self.exprs, p.value, port.type, pname)
+                self.emit(level, f"{d}[{port.name!r}] = {ref}", p)
+                continue
             if port.kind == "inout":
                 target = self.exprs.lvalue(p.value)
                 no_property(self.ctx, target, p)
