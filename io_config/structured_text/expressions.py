@@ -613,8 +613,8 @@ class ExpressionCompiler:
                 args[pname] = self.convert(location_value(target), types[pname], p,
                                            f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
-            elif pname in sig.inouts and isinstance(types[pname], FbType):
-                args[pname] = instance_argument(self, p.value, types[pname], pname)
+            elif pname in sig.inouts and isinstance(fb_type := types[pname], FbType):
+                args[pname] = instance_argument(self, p.value, fb_type, pname)
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code
