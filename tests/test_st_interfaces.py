@@ -231,3 +231,37 @@ END_PROGRAM
     m = lib.block("MAIN")("m")
     m.call(CycleContext())
     assert (m.__dict__["_v_A"], m.__dict__["_v_B"]) == (True, False)
+
+
+def test_queryinterface_finds_the_interfaces_of_the_instance_s_block() -> None:
+    d = _main("""
+shapes[1] := ci;
+shapes[2] := sq;
+isnull := __QUERYINTERFACE(shapes[1], named);
+same := __QUERYINTERFACE(shapes[2], c);
+differ := __QUERYINTERFACE(shapes[2], named);
+named.Rename('q');
+names := shapes[1].Name;
+n := c.Count();
+""")
+    # ci implements I_Named (which extends I_Shape); sq implements I_Counted, not
+    # I_Named: named keeps ci.
+    assert (d["_v_ISNULL"], d["_v_SAME"], d["_v_DIFFER"]) == (True, True, False)
+    assert d["_v_NAMES"] == "q" and d["_v_N"] == 0
+
+
+def test_queryinterface_needs_interfaces() -> None:
+    assert _issues(SHAPES + """
+PROGRAM MAIN
+VAR s : I_Shape; k : INT; ok : BOOL; END_VAR
+ok := __QUERYINTERFACE(k, s);
+ok := __QUERYINTERFACE(s, k);
+ok := __QUERYINTERFACE(s);
+END_PROGRAM
+""") == [
+        "test.st:71:7: __QUERYINTERFACE: the source must be an interface or an instance, "
+        "found INT",
+        "test.st:72:7: __QUERYINTERFACE: the destination must be an interface variable, "
+        "found INT",
+        "test.st:73:7: __QUERYINTERFACE takes two arguments: the source interface and the "
+        "destination interface variable"]

@@ -24,6 +24,7 @@ from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.interfaces import implemented
 from io_config.structured_text.lifecycle import exit_calls, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
@@ -160,6 +161,9 @@ class CodeGenerator:
             L.append((1, "st_instance = None", line0))
         L.append((1, f"st_file = {pou.file!r}", line0))
         L.append((1, f"st_line = {line0}", line0))
+        queried = implemented(ctx.this)
+        if queried:  # what __QUERYINTERFACE finds in an instance
+            L.append((1, f"st_interfaces = frozenset({queried!r})", line0))
         late_ports = []
         for v in variables:
             if v.port and keyword.iskeyword(v.name):

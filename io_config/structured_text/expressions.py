@@ -31,7 +31,11 @@ from io_config.structured_text.conversion_code import (
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
 from io_config.structured_text.inheritance import super_expr
-from io_config.structured_text.interfaces import interface_compare, interface_value
+from io_config.structured_text.interfaces import (
+    interface_compare,
+    interface_value,
+    query_interface,
+)
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
@@ -568,6 +572,8 @@ class ExpressionCompiler:
         sig = self.ctx.library.functions.get(key)
         if sig is not None:
             return self.signature_call(sig, node)
+        if key == "__QUERYINTERFACE":
+            return self._query_interface(node)
         std = self.std.compile(key, node)
         if std is not None:
             return std
@@ -575,6 +581,18 @@ class ExpressionCompiler:
             raise self.ctx.error(f"{name!r} is a FUNCTION_BLOCK type: declare an instance "
                                  "and call it as a statement", node)
         raise self.ctx.error(f"unknown function {name!r}", node)
+
+    def _query_interface(self, node: Any) -> Expr:
+        """``__QUERYINTERFACE(itfSource, itfDest)`` (see
+        :func:`~io_config.structured_text.interfaces.query_interface`)."""
+        params = list(node.parameters)
+        if len(params) != 2 or any(getattr(p, "name", None) is not None for p in params):
+            raise self.ctx.error("__QUERYINTERFACE takes two arguments: the source "
+                                 "interface and the destination interface variable", node)
+        src = self.expr(params[0].value)
+        dest = self.lvalue(params[1].value)
+        tmp = self.ctx.temp()
+        return query_interface(self.ctx, src, dest, _store_part(dest, tmp), tmp, node)
 
     def signature_call(self, sig: FunctionSig, node: Any) -> Expr:
         """A call of the FUNCTION (or METHOD, ``py_name`` then bound to its instance)

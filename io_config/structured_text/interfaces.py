@@ -88,6 +88,52 @@ def interface_compare(ctx: PouContext, op: str, a: Expr, b: Expr, node: Any) -> 
     return Expr(f"({codes[0]} {'is' if op == '=' else 'is not'} {codes[1]})", BOOL)
 
 
+def implemented(fb: FbType) -> list[str]:
+    """The interfaces (upper case) an instance of ``fb`` can be queried for: those it
+    and its bases implement, and the interfaces they extend."""
+    found: list[str] = []
+
+    def add(itf: InterfaceType) -> None:
+        if itf.name.upper() not in found:
+            found.append(itf.name.upper())
+        for base in itf.bases:
+            add(base)
+
+    for itf in _all_interfaces(fb):
+        add(itf)
+    return found
+
+
+def query_interface(ctx: PouContext, src: Expr, dest: Expr, store: str, tmp: str,
+                    node: Any) -> Expr:
+    """``__QUERYINTERFACE(itfSource, itfDest)``: TRUE, and ``itfDest`` given the
+    instance, when the instance ``itfSource`` holds implements ``itfDest``'s interface;
+    FALSE otherwise (``itfDest`` unchanged).
+
+    Parameters
+    ----------
+    store
+        The expression that stores ``tmp`` in ``dest``.
+    tmp
+        A fresh temporary, the instance.
+
+    Raises
+    ------
+    StSemanticError
+        When the source is no interface or instance, or the destination no interface.
+    """
+    if not isinstance(src.type, (InterfaceType, FbType)):
+        raise ctx.error(f"__QUERYINTERFACE: the source must be an interface or an "
+                        f"instance, found {src.type}", node)
+    if not isinstance(dest.type, InterfaceType):
+        raise ctx.error(f"__QUERYINTERFACE: the destination must be an interface "
+                        f"variable, found {dest.type}", node)
+    name = dest.type.name.upper()
+    test = (f"(({tmp} := {src.code}) is not None and {name!r} in "
+            f"getattr(type({tmp}), 'st_interfaces', ()))")
+    return Expr(f"({test} and ({store}, True)[-1])", BOOL)
+
+
 # -- the declarations ---------------------------------------------------------------
 
 
