@@ -265,3 +265,38 @@ END_PROGRAM
         "found INT",
         "test.st:73:7: __QUERYINTERFACE takes two arguments: the source interface and the "
         "destination interface variable"]
+
+
+def test_a_block_called_back_through_an_interface_sees_what_the_call_changed() -> None:
+    m = library("""
+INTERFACE I_Listener
+END_INTERFACE
+METHOD Notify
+END_METHOD
+FUNCTION_BLOCK FB_Child
+VAR_INPUT cb : I_Listener; END_VAR
+IF cb <> 0 THEN cb.Notify(); END_IF
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_Parent IMPLEMENTS I_Listener
+VAR_OUTPUT count : INT; END_VAR
+VAR child : FB_Child; END_VAR
+count := count + 1;
+child();
+count := count + 1;
+END_FUNCTION_BLOCK
+METHOD Notify
+count := count + 10;
+END_METHOD
+METHOD Attach
+VAR_INPUT l : I_Listener; END_VAR
+child.cb := l;
+END_METHOD
+PROGRAM MAIN
+VAR p : FB_Parent; me : I_Listener; END_VAR
+me := p;
+p.Attach(me);
+p();
+END_PROGRAM
+""").block("MAIN")("m")
+    m.call(CycleContext())
+    assert m.__dict__["_v_P"].__dict__["count"] == 12  # 1, + 10 by the call back, + 1

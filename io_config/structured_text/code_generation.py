@@ -141,7 +141,8 @@ class CodeGenerator:
         methods = self.index.library.methods.get(key, {})
         ctx.this = self.index.library.fb_types[key]
         ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
-        if calls_this(pou.node.body, methods, self.index.library.properties.get(key, {})):
+        properties = self.index.library.properties.get(key, {})
+        if calls_this(pou.node.body, methods, properties, bool(methods or properties)):
             in_place(variables)  # what its methods change is what the body reads next
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]

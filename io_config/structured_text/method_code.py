@@ -38,8 +38,9 @@ def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
     block = [v for v in index.variables(pou, quiet) if v.kind is not VarKind.TEMP]
     block.extend(dataclasses.replace(v) for v in sig.inst_vars)
     key = pou.name.upper()
-    if calls_this(method.node.body, index.library.methods.get(key, {}),
-                  index.library.properties.get(key, {})):
+    methods = index.library.methods.get(key, {})
+    properties = index.library.properties.get(key, {})
+    if calls_this(method.node.body, methods, properties, True):
         in_place(block)
     own_ctx = PouContext(index.library, StDiagnostics(), method.file, method.name,
                          "METHOD")

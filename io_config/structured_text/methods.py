@@ -90,10 +90,12 @@ def method_name(node: Any) -> tuple[str, str]:
 
 
 def calls_this(body: Any, methods: dict[str, MethodSig],
-               properties: Collection[str] = ()) -> bool:
-    """Whether ``body`` calls a method of its own instance, names one of its properties
-    or ``THIS^`` / ``SUPER^`` (then the instance's variables are read and written in
-    place)."""
+               properties: Collection[str] = (), any_call: bool = False) -> bool:
+    """Whether ``body`` may run code of its own instance while it runs: it calls a
+    method of its instance, names one of its properties or ``THIS^`` / ``SUPER^``, or
+    (``any_call``: the block has methods or properties, which another instance may
+    call back through an interface) calls anything. Then the instance's variables are
+    read and written in place."""
     found = False
 
     def visit(node: Any) -> None:
@@ -104,9 +106,9 @@ def calls_this(body: Any, methods: dict[str, MethodSig],
             for item in node:
                 visit(item)
             return
-        if isinstance(node, tf.FunctionCall) and isinstance(node.name, tf.SimpleVariable) \
-                and str(node.name.name).upper() in methods:
-            found = True  # M(...): a method of the instance itself
+        if isinstance(node, tf.FunctionCall) and (any_call or (isinstance(
+                node.name, tf.SimpleVariable) and str(node.name.name).upper() in methods)):
+            found = True  # M(...): a method of the instance itself; or any call
             return
         if isinstance(node, tf.SimpleVariable):
             key = str(node.name).upper()
