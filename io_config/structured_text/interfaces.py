@@ -21,7 +21,7 @@ from typing import Any
 from io_config.structured_text.errors import StDiagnostics
 from io_config.structured_text.inheritance import same_signature
 from io_config.structured_text.pou_context import PouContext, position
-from io_config.structured_text.symbols import Library, MethodSig
+from io_config.structured_text.symbols import Library
 from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import BOOL, FbType, InterfaceType
 
@@ -229,8 +229,3 @@ def _all_interfaces(fb: FbType) -> list[InterfaceType]:
         found.extend(block.interfaces)
         block = block.base
     return found
-
-
-def interface_method(library: Library, itf: InterfaceType, name: str) -> MethodSig | None:
-    """The METHOD ``name`` of ``itf`` (its own or one it inherits)."""
-    return library.methods.get(itf.name.upper(), {}).get(name.upper())

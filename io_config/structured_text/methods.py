@@ -7,13 +7,15 @@ its VAR_INPUTs and VAR_IN_OUTs are the arguments (in declaration order, unassign
 inputs at their initial values), it returns ``(result, *outputs, *scalar in-outs)``
 when it has outputs to copy back and the bare result otherwise. Its ``VAR`` and
 ``VAR_TEMP`` start at their initial values on every call; ``VAR_INST`` lives in the
-instance (``_vi_METHOD_NAME``) and keeps its value between calls.
+instance (``_vi_OWNER_METHOD_NAME``) and keeps its value between calls. An ACTION is
+a method without variables.
 
 The method sees the variables of its block (not the block's VAR_TEMP) as the block's
 body does; its own declarations hide them, ``THIS^.name`` still reaches them. A body
-that calls methods of its own instance (``M()``, ``THIS^.M()``) reads and writes the
-instance's variables in place instead of in Python locals, so that what the method
-changes is what the body sees next.
+that may run code of its own instance (it calls ``M()``, names ``THIS^``, or, in a
+block with methods or properties, calls anything, which might call back through an
+interface) reads and writes the instance's variables in place instead of in Python
+locals, so that what the other code changes is what the body sees next.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from io_config.structured_text.interfaces import instance_code, owner_name
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import FunctionSig, MethodSig, VarInfo, VarKind
 from io_config.structured_text.typed_expr import Expr
-from io_config.structured_text.types import Elementary, FbType, InterfaceType
+from io_config.structured_text.types import FbType, InterfaceType
 
 #: The Python name of the instance in a block's ``call`` and in its methods.
 THIS_CODE = "self"
@@ -255,8 +257,3 @@ def this_expr(ctx: PouContext, node: Any) -> Expr | None:
     if ctx.this is None or str(node.name).upper() != "THIS" or not node.dereferenced:
         return None
     return Expr(THIS_CODE, ctx.this)
-
-
-def int_port(v: VarInfo) -> bool:
-    """A port of an integer type (read as ``int`` from the process image)."""
-    return v.port and isinstance(v.type, Elementary) and v.type.is_int
