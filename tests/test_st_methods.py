@@ -317,3 +317,9 @@ def test_the_methods_of_a_twincat_pou_file(tmp_path: Path) -> None:
     m.call(CycleContext())
     assert (m.__dict__["_v_A"], m.__dict__["_v_B"]) == (True, False)
     assert m.__dict__["_v_L"].__dict__["on"] is True
+
+
+def test_a_method_of_an_unknown_instance_names_the_unknown_name() -> None:
+    assert _issues("PROGRAM MAIN\nVAR r : INT; END_VAR\nnofb.M();\nr := nofb.M();\n"
+                   "END_PROGRAM\n") == ["test.st:3:1: unknown identifier 'nofb'",
+                                        "test.st:4:6: unknown identifier 'nofb'"]

@@ -27,7 +27,6 @@ from typing import Any, Protocol
 
 from blark import transform as tf
 
-from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.interfaces import instance_code, owner_name
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import FunctionSig, MethodSig, VarInfo, VarKind
@@ -180,10 +179,7 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
         elements = list(name.elements)
         prefix: Any = name.name if len(elements) == 1 else tf.MultiElementVariable(
             name=name.name, dereferenced=False, elements=elements[:-1], meta=name.meta)
-        try:
-            inst = exprs.expr(prefix)
-        except StSemanticError:
-            return None
+        inst = exprs.expr(prefix)  # (an unknown name is reported as such)
         if not isinstance(inst.type, (FbType, InterfaceType)):
             return None
         mname = str(getattr(elements[-1].field, "name", elements[-1].field))
