@@ -375,7 +375,8 @@ class ProgramBuilder:
             return [FbCall(self.int_expr(edepth) if r.random() < 0.8 else None,
                            self.bool_expr(edepth) if r.random() < 0.8 else None,
                            q if _flag(r) else None,
-                           (w, r.randint(0, INT_TYPES[wt][0] - 1)) if _flag(r) else None)]
+                           (w, r.randint(0, INT_TYPES[wt][0] - 1)) if _flag(r) else None,
+                           method=_flag(r))]
         loop = self.loop(depth) if depth > 0 else []
         return loop or [Assign(r.choice(self.bools), self.bool_expr(edepth))]
 

@@ -169,12 +169,16 @@ class Repeat:
 @dataclass(frozen=True)
 class FbCall:
     """``fb0(i := e, b := c, q => v, qb => w.n)`` of the prelude's ``FB_Pass`` (``q := i;
-    qb := b;``); an input left out keeps its last value."""
+    qb := b;``); an input left out keeps its last value. With ``method``, ``v :=
+    fb0.Acc(x := e);`` (or the call alone) of its METHOD ``Acc``: ``n`` (a VAR_INST)
+    ``:= n + x``, ``t`` (a VAR, 1 at every call) ``:= t + 1``, the result ``n * t``, all
+    DINT; ``x`` left out is 0."""
 
     i: Expr | None
     b: Expr | None
     q_to: str | None
     qb_to: tuple[str, int] | None
+    method: bool = False
 
 
 Stmt = Assign | AssignBit | AssignPart | If | For | Exit | Case | While | Repeat | FbCall
@@ -303,6 +307,9 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
         return [f"{indent}{s.var}.%{PART_PREFIXES[s.width]}{s.index}:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
+    if isinstance(s, FbCall) and s.method:
+        arg = f"x:={expr_text(s.i)}" if s.i is not None else ""
+        return [f"{indent}{s.q_to + ':=' if s.q_to else ''}fb0.Acc({arg});"]
     if isinstance(s, FbCall):
         args = ([f"i:={expr_text(s.i)}"] if s.i is not None else []) + (
             [f"b:={expr_text(s.b)}"] if s.b is not None else []) + (
@@ -351,14 +358,18 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
 
 #: Functions every program may call: ``F_T(x)`` returns its input ``x : T`` (a typed
 #: input, where a 64-bit intermediate is narrowed); ``FLEN5(s)`` is the length of its
-#: ``STRING[5]`` input (truncated there); ``FB_Pass`` copies its inputs to its outputs.
+#: ``STRING[5]`` input (truncated there); ``FB_Pass`` copies its inputs to its outputs,
+#: its METHOD ``Acc`` accumulates (see :class:`FbCall`).
 PRELUDE = "".join(
     f"FUNCTION F_{t} : {t}\nVAR_INPUT x : {t}; END_VAR\nF_{t} := x;\nEND_FUNCTION\n"
     for t in INT_TYPES) + (
     "FUNCTION FLEN5 : INT\nVAR_INPUT s : STRING[5]; END_VAR\nFLEN5 := LEN(s);\n"
     "END_FUNCTION\n"
     "FUNCTION_BLOCK FB_Pass\nVAR_INPUT i : DINT; b : BOOL; END_VAR\n"
-    "VAR_OUTPUT q : DINT; qb : BOOL; END_VAR\nq := i;\nqb := b;\nEND_FUNCTION_BLOCK\n")
+    "VAR_OUTPUT q : DINT; qb : BOOL; END_VAR\nq := i;\nqb := b;\nEND_FUNCTION_BLOCK\n"
+    "METHOD Acc : DINT\nVAR_INPUT x : DINT; END_VAR\nVAR t : DINT := 1; END_VAR\n"
+    "VAR_INST n : DINT; END_VAR\nn := n + x;\nt := t + 1;\nAcc := n * t;\nq := Acc;\n"
+    "END_METHOD\n")
 
 
 def program_text(p: Program, name: str = "FB_T") -> str:

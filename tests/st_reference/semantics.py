@@ -248,6 +248,7 @@ class Evaluator:
         self.values: dict[str, Value] = {}
         self.budget = budget
         self.fb_inputs: dict[str, Value] = {"i": 0, "b": False}  # fb0's state
+        self.fb_acc = 0  # the VAR_INST n of fb0's METHOD Acc
         for name, _, init in program.variables:
             t = self.types[name]
             if t == "FB_Pass":
@@ -498,7 +499,15 @@ class Evaluator:
 
     def _fb_call(self, s: FbCall) -> None:
         """``FB_Pass``: inputs stored (narrowed to DINT), ``q := i; qb := b``, outputs
-        stored in their targets (a bit target is a read-modify-write)."""
+        stored in their targets (a bit target is a read-modify-write). Its METHOD
+        ``Acc``: ``n := n + x``, the result ``n * 2`` (``t`` is 1 again at every call),
+        each narrowed to DINT, stored in the target."""
+        if s.method:
+            x = to_type(self.eval(s.i), self.type_of(s.i), "DINT") if s.i is not None else 0
+            self.fb_acc = narrow(self.fb_acc + int(x), "DINT")
+            if s.q_to is not None:
+                self.store(s.q_to, narrow(self.fb_acc * 2, "DINT"), "DINT")
+            return
         if s.i is not None:
             self.fb_inputs["i"] = to_type(self.eval(s.i), self.type_of(s.i), "DINT")
         if s.b is not None:
