@@ -300,3 +300,31 @@ END_PROGRAM
 """).block("MAIN")("m")
     m.call(CycleContext())
     assert m.__dict__["_v_P"].__dict__["count"] == 12  # 1, + 10 by the call back, + 1
+
+
+def test_a_struct_field_of_an_interface_type_is_copied_as_a_reference() -> None:
+    m = library("""
+INTERFACE I_V
+END_INTERFACE
+METHOD V : INT
+END_METHOD
+TYPE ST_H : STRUCT h : I_V; k : INT; END_STRUCT END_TYPE
+FUNCTION_BLOCK FB_A IMPLEMENTS I_V
+VAR n : INT; END_VAR
+END_FUNCTION_BLOCK
+METHOD V : INT
+n := n + 1;
+V := n;
+END_METHOD
+PROGRAM MAIN
+VAR a : FB_A; s, t : ST_H; r : INT; ok : BOOL; END_VAR
+ok := s.h = 0;
+s.h := a;
+t := s;
+r := t.h.V() + s.h.V() * 10;
+END_PROGRAM
+""").block("MAIN")("m")
+    m.call(CycleContext())
+    d = m.__dict__
+    assert d["_v_OK"] is True and d["_v_R"] == 1 + 2 * 10  # one instance, called twice
+    assert d["_v_T"].f_H is d["_v_A"]
