@@ -323,3 +323,14 @@ def test_a_method_of_an_unknown_instance_names_the_unknown_name() -> None:
     assert _issues("PROGRAM MAIN\nVAR r : INT; END_VAR\nnofb.M();\nr := nofb.M();\n"
                    "END_PROGRAM\n") == ["test.st:3:1: unknown identifier 'nofb'",
                                         "test.st:4:6: unknown identifier 'nofb'"]
+
+
+def test_a_method_in_another_file_than_its_block_is_an_error(tmp_path: Path) -> None:
+    (tmp_path / "a.st").write_text("FUNCTION_BLOCK FB_A\nEND_FUNCTION_BLOCK\n",
+                                   encoding="utf-8")
+    (tmp_path / "b.st").write_text("METHOD FB_A.M : INT\nM := 1;\nEND_METHOD\n",
+                                   encoding="utf-8")
+    with pytest.raises(StCompileError) as info:
+        load_library([tmp_path / "a.st", tmp_path / "b.st"])
+    assert info.value.issues == [f"{tmp_path / 'b.st'}:1:1: METHOD FB_A.M: it must be in "
+                                 f"the file of FB_A ({tmp_path / 'a.st'})"]

@@ -254,6 +254,12 @@ class SymbolIndex:
             self.diag.add(method.file, line, col, f"{what} {fb.name}.{method.name}: "
                           f"{fb.name} has a variable {method.name!r} already")
             return None
+        owner = self._pou_nodes.get(method.owner)
+        if owner is not None and owner.file != method.file:
+            # Its code is part of the block's class, whose lines name the block's file.
+            self.diag.add(method.file, line, col, f"{what} {fb.name}.{method.name}: it "
+                          f"must be in the file of {fb.name} ({owner.file})")
+            return None
         return fb
 
     def _method_signature(self, method: MethodNode) -> None:
