@@ -24,6 +24,10 @@ from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
+from io_config.structured_text.interfaces import implemented
+from io_config.structured_text.lifecycle import exit_calls, init_calls
+from io_config.structured_text.method_code import method_lines
+from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
@@ -133,6 +137,13 @@ class CodeGenerator:
 
     def _fb_code(self, pou: PouNode, ctx: PouContext) -> PouCode:
         variables = self.index.variables(pou, ctx)
+        key = pou.name.upper()
+        methods = self.index.library.methods.get(key, {})
+        ctx.this = self.index.library.fb_types[key]
+        ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
+        properties = self.index.library.properties.get(key, {})
+        if calls_this(pou.node.body, methods, properties, bool(methods or properties)):
+            in_place(variables)  # what its methods change is what the body reads next
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]
         exprs = ExpressionCompiler(ctx)
@@ -142,13 +153,18 @@ class CodeGenerator:
         py = f"_fb_{pou.name.upper()}"
         L = code.lines
         program = isinstance(pou.node, tf.Program)
-        L.append((0, f"class {py}({'_StProgram' if program else '_StFunctionBlock'}):",
-                  line0))
+        base = ctx.this.base
+        parent = base.py_name if base is not None else (
+            "_StProgram" if program else "_StFunctionBlock")
+        L.append((0, f"class {py}({parent}):", line0))
         L.append((1, f"st_pou = {pou.name!r}", line0))
         if program:
             L.append((1, "st_instance = None", line0))
         L.append((1, f"st_file = {pou.file!r}", line0))
         L.append((1, f"st_line = {line0}", line0))
+        queried = implemented(ctx.this)
+        if queried:  # what __QUERYINTERFACE finds in an instance
+            L.append((1, f"st_interfaces = frozenset({queried!r})", line0))
         late_ports = []
         for v in variables:
             if v.port and keyword.iskeyword(v.name):
@@ -167,10 +183,24 @@ class CodeGenerator:
                 L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}", v.line))
             except StSemanticError as err:
                 ctx.report(err, v)
+        for sig in methods.values():
+            for v in sig.inst_vars:  # VAR_INST: kept in the instance between calls
+                try:
+                    L.append((2, f"_d[{v.key!r}] = {self._init_code(v, resolver, ctx)}",
+                              v.line))
+                except StSemanticError as err:
+                    ctx.report(err, v)
+        for call in init_calls(self.index.library, ctx.this):  # FB_init, bases first
+            L.append((2, call, line0))
         L.append((2, "return None", line0))
+        exits = exit_calls(self.index.library, ctx.this)
+        if exits:
+            L.append((1, "def st_exit(self):", line0))  # FB_exit, before a cold start
+            L.extend((2, call, line0) for call in exits)
         L.append((1, "def call(self, ctx):", line0))
         L.append((2, "_d = self.__dict__", line0))
-        used = [v for v in variables if v.name.upper() in ctx.used and v.const is None]
+        used = [v for v in variables if v.name.upper() in ctx.used and v.const is None
+                and not is_in_place(v)]
         checked: list[Line] = []
         for v in used:
             if v.kind is VarKind.TEMP:  # starts at its initial value on every call
@@ -193,11 +223,18 @@ class CodeGenerator:
         L.append((2, "except Exception as _err:", line0))
         L.append((3, "raise _rt_st_error(_err, _FILE, _LINES) from _err", line0))
         back = [v for v in variables if v.name.upper() in ctx.assigned and is_scalar(v.type)
-                and v.kind is not VarKind.TEMP]
+                and v.kind is not VarKind.TEMP and not is_in_place(v)]
         if back:
             L.append((2, "finally:", line0))
             for v in back:
                 L.append((3, f"_d[{v.key!r}] = {v.local}", v.line))
+        for method in self.index.methods:
+            if method.owner == key and method.name.upper() in methods:
+                L.extend(method_lines(self.index, pou, method, methods[method.name.upper()],
+                                      self._init_code))
+        for accessor, sig in self.index.accessors:  # the GET and SET of its properties
+            if accessor.owner == key:
+                L.extend(method_lines(self.index, pou, accessor, sig, self._init_code))
         L.append((0, f"{py}.__name__ = {py}.__qualname__ = {pou.name!r}", line0))
         for v in late_ports:
             port = f"_p_{v.name}"

@@ -30,12 +30,24 @@ from io_config.structured_text.conversion_code import (
 )
 from io_config.structured_text.enum_values import enum_operand, enum_source
 from io_config.structured_text.grammar_nodes import PartialAccess
+from io_config.structured_text.inheritance import super_expr
+from io_config.structured_text.interfaces import (
+    interface_compare,
+    interface_value,
+    query_interface,
+)
 from io_config.structured_text.literals import literal
+from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
+from io_config.structured_text.properties import (
+    after_property,
+    property_expr,
+    this_property,
+)
 from io_config.structured_text.standard_calls import StandardCalls
-from io_config.structured_text.symbols import VarKind, py_field
+from io_config.structured_text.symbols import FunctionSig, VarKind, py_field
 from io_config.structured_text.typed_expr import (
     CONSTANT_NAMES,
     Expr,
@@ -53,6 +65,7 @@ from io_config.structured_text.types import (
     Elementary,
     EnumType,
     FbType,
+    InterfaceType,
     StructType,
     StType,
     is_scalar,
@@ -93,11 +106,15 @@ class ExpressionCompiler:
         StSemanticError
             For a type mismatch.
         """
+        if isinstance(target, InterfaceType):  # an instance, not a value, may go there
+            return interface_value(self.ctx, self.expr(node), target, node)
         e = self.rvalue(node)
         return self.convert(e, target, node, what)
 
     def convert(self, e: Expr, target: StType, node: Any, what: str = "assignment") -> str:
         """``e`` converted to ``target``, or a type-mismatch error."""
+        if isinstance(target, InterfaceType):
+            return interface_value(self.ctx, e, target, node)
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
@@ -172,6 +189,9 @@ class ExpressionCompiler:
     def _name(self, node: Any, lvalue: bool) -> Expr:
         name = str(node.name)
         key = name.upper()
+        this = this_expr(self.ctx, node) or super_expr(self.ctx, node)
+        if this is not None:
+            return this
         if node.dereferenced:
             raise self.ctx.error("pointers (^) are not supported", node)
         var = self.ctx.scope.get(key)
@@ -188,6 +208,9 @@ class ExpressionCompiler:
                 elif is_scalar(var.type):
                     self.ctx.assigned.add(key)
             return Expr(var.local, var.type, numpy=False, var=var, readonly=readonly)
+        prop = this_property(self.ctx, name, lvalue, node)
+        if prop is not None:
+            return prop
         glob = self.ctx.library.globals.get(key)
         if glob is not None:
             readonly = ""
@@ -237,6 +260,9 @@ class ExpressionCompiler:
             value = etype.values[vname]
             return Expr(repr(value), etype, const=value)
         e = self._name(node.name, lvalue=False)
+        if lvalue and base_name not in self.ctx.scope:
+            # ``P.x := v`` of a property P of the block: a selection from a copy.
+            e = this_property(self.ctx, str(node.name.name), True, node) or e
         if lvalue and e.var is not None and not e.readonly and e.var.kind is VarKind.CONSTANT:
             e.readonly = f"cannot assign to the constant {e.var.name!r}"
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
@@ -244,6 +270,9 @@ class ExpressionCompiler:
         for el in elements:
             if getattr(el, "dereferenced", False):
                 raise self.ctx.error("pointers (^) are not supported", el)
+            from_property = bool(e.setter)
+            if from_property:
+                e = dataclasses.replace(e, setter="", readonly="")
             if isinstance(el, tf.SubscriptList):
                 e = self._subscript(e, el)
             elif isinstance(el, tf.FieldSelector):
@@ -252,6 +281,8 @@ class ExpressionCompiler:
                 e = self._part(e, el.index * el.width.value, el.width.value, el, lvalue)
             else:
                 raise self.ctx.error(unsupported(el, "after a variable"), el)
+            if from_property and lvalue:
+                e = after_property(e)
         return e
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
@@ -294,6 +325,16 @@ class ExpressionCompiler:
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
+        if isinstance(t, (FbType, InterfaceType)):
+            prop = property_expr(self.ctx, e, fname, lvalue, el)
+            if prop is not None:
+                return prop
+        if isinstance(t, InterfaceType):
+            raise self.ctx.error(f"{t.name} has no PROPERTY {fname!r} (an interface has "
+                                 "methods and properties only)", el)
+        if isinstance(t, FbType) and is_this(self.ctx, e):
+            member = this_member(self.ctx, e, fname, el)
+            return member if member is not None else self._name(el.field, lvalue)
         prog_var = program_variable(self.ctx, e, fname, lvalue, el)
         if prog_var is not None:
             return prog_var
@@ -411,6 +452,9 @@ class ExpressionCompiler:
 
     def compare(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
         """``a = b``, ``<>``, ``<``, ... (also ``EQ(a, b)``, ...): a BOOL."""
+        same = interface_compare(self.ctx, op, a, b, node)
+        if same is not None:
+            return same
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
@@ -513,10 +557,12 @@ class ExpressionCompiler:
         """A function call in an expression (user FUNCTION or standard function)."""
         if getattr(node, "dereferenced", False):
             raise self.ctx.error("pointers (^) are not supported", node)
+        method = method_call(self, node)
+        if method is not None:
+            return method
         if not isinstance(node.name, tf.SimpleVariable):
-            raise self.ctx.error(f"calling {node.name} is not supported: it is a METHOD or "
-                                 "ACTION call, and object orientation is not supported",
-                                 node)
+            raise self.ctx.error(f"cannot call {node.name}: it is no METHOD or ACTION of an "
+                                 "FB instance or interface", node)
         name = str(node.name.name)
         key = name.upper()
         var = self.ctx.scope.get(key)
@@ -527,7 +573,9 @@ class ExpressionCompiler:
             raise self.ctx.error(f"uses {name}, which does not compile", node)
         sig = self.ctx.library.functions.get(key)
         if sig is not None:
-            return self._user_call(sig, node)
+            return self.signature_call(sig, node)
+        if key == "__QUERYINTERFACE":
+            return self._query_interface(node)
         std = self.std.compile(key, node)
         if std is not None:
             return std
@@ -536,7 +584,22 @@ class ExpressionCompiler:
                                  "and call it as a statement", node)
         raise self.ctx.error(f"unknown function {name!r}", node)
 
-    def _user_call(self, sig: Any, node: Any) -> Expr:
+    def _query_interface(self, node: Any) -> Expr:
+        """``__QUERYINTERFACE(itfSource, itfDest)`` (see
+        :func:`~io_config.structured_text.interfaces.query_interface`)."""
+        params = list(node.parameters)
+        if len(params) != 2 or any(getattr(p, "name", None) is not None for p in params):
+            raise self.ctx.error("__QUERYINTERFACE takes two arguments: the source "
+                                 "interface and the destination interface variable", node)
+        src = self.expr(params[0].value)
+        dest = self.lvalue(params[1].value)
+        tmp = self.ctx.temp()
+        return query_interface(self.ctx, src, dest, _store_part(dest, tmp), tmp, node)
+
+    def signature_call(self, sig: FunctionSig, node: Any) -> Expr:
+        """A call of the FUNCTION (or METHOD, ``py_name`` then bound to its instance)
+        of signature ``sig``: ``py_name(ctx, inputs...)``, outputs and scalar in-outs
+        stored right after it."""
         args: dict[str, str] = {}
         names = [n for n, _ in sig.inputs]
         types = dict(sig.inputs)
@@ -566,9 +629,12 @@ class ExpressionCompiler:
             if pname in sig.inouts and pname in back_types:
                 # A scalar VAR_IN_OUT: passed in, and its final value stored back.
                 target = self.lvalue(p.value)
+                no_property(self.ctx, target, p)
                 args[pname] = self.convert(location_value(target), types[pname], p,
                                            f"VAR_IN_OUT {pname}")
                 stores[pname] = (target, False)
+            elif pname in sig.inouts and isinstance(fb_type := types[pname], FbType):
+                args[pname] = instance_argument(self, p.value, fb_type, pname)
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code
@@ -600,6 +666,37 @@ class ExpressionCompiler:
         return Expr(f"({', '.join(parts)})[-1]", result_t)
 
 
+def instance_argument(exprs: ExpressionCompiler, node: Any, fb: FbType, name: str) -> str:
+    """The code of an FB instance passed to the VAR_IN_OUT ``name`` of type ``fb``: an
+    instance of ``fb`` or of a block that extends it (its overrides then run).
+
+    Raises
+    ------
+    StSemanticError
+        For anything else.
+    """
+    e = exprs.expr(node)
+    if not (isinstance(e.type, FbType) and e.type.derives_from(fb.name.upper())):
+        raise exprs.ctx.error(f"type mismatch for VAR_IN_OUT {name}: expected an instance "
+                              f"of {fb.name} (or of a block that EXTENDS it), found "
+                              f"{e.type}", node)
+    return e.code
+
+
+def no_property(ctx: PouContext, target: Expr, where: Any) -> None:
+    """Refuse a PROPERTY passed to a VAR_IN_OUT (it is no variable: there is nothing
+    to refer to).
+
+    Raises
+    ------
+    StSemanticError
+        When ``target`` is a property.
+    """
+    if target.setter:
+        raise ctx.error("a PROPERTY cannot be passed to a VAR_IN_OUT: it is no variable",
+                        where)
+
+
 def _fitted(e: Expr, t: StType) -> Expr:
     """``e``, or the string constant ``e`` as a value of the character type ``t`` when
     it fits there (``c = 'a'`` compares two CHARs)."""
@@ -629,6 +726,8 @@ def _store_part(dest: Expr, value: str) -> str:
     """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
     :func:`~io_config.structured_text.statements.store_code` does, in place for an
     array or a struct (the block's state holds the object)."""
+    if dest.setter:
+        return f"{dest.setter}(ctx, {value})"
     if dest.part is not None:
         return store_expression(dest.code, part_store_value(dest.code, dest.part, value))
     if isinstance(dest.type, ArrayType):

@@ -18,7 +18,14 @@ from io_config.structured_text.checked_store_code import part_store_value, subra
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
-from io_config.structured_text.expressions import Expr, ExpressionCompiler
+from io_config.structured_text.expressions import (
+    Expr,
+    ExpressionCompiler,
+    instance_argument,
+    no_property,
+)
+from io_config.structured_text.inheritance import super_expr
+from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
 from io_config.structured_text.types import (
@@ -299,10 +306,22 @@ class StatementCompiler:
 
     def _FunctionCallStatement(self, st: Any, level: int) -> None:
         name = st.name
+        base = super_expr(self.ctx, name) if isinstance(name, tf.SimpleVariable) else None
+        if base is not None:  # ``SUPER^()``: the body of the block this one extends
+            if st.parameters:
+                raise self.ctx.error("SUPER^() takes no arguments: set the inputs, then "
+                                     "call it", st)
+            self.emit(level, f"{base.code}.call(ctx)", st)
+            return
         prog = program_expr(self.ctx, str(name.name).upper()) if isinstance(
             name, tf.SimpleVariable) and str(name.name).upper() not in self.ctx.scope else None
         if prog is not None:  # ``prog(...)``: a PROGRAM called from another POU
             self._fb_call(prog, st, level)
+            return
+        method = method_call(self.exprs, st) if isinstance(
+            name, tf.MultiElementVariable) else None
+        if method is not None:  # ``inst.M(...)``, ``THIS^.M(...)``: its result unused
+            self.emit(level, method.code, st)
             return
         called = isinstance(name, tf.SimpleVariable) and str(name.name).upper() not in \
             self.ctx.scope and str(name.name).upper() not in self.ctx.library.globals
@@ -312,9 +331,8 @@ class StatementCompiler:
             except StSemanticError:
                 if isinstance(name, tf.MultiElementVariable) and isinstance(
                         name.elements[-1], tf.FieldSelector):
-                    raise self.ctx.error(f"calling {name} is not supported: it is a METHOD "
-                                         "or ACTION call, and object orientation is not "
-                                         "supported", st) from None
+                    raise self.ctx.error(f"cannot call {name}: it is no METHOD or ACTION "
+                                         "of an FB instance or interface", st) from None
                 raise
             if isinstance(target.type, FbType):
                 self._fb_call(target, st, level)
@@ -323,9 +341,8 @@ class StatementCompiler:
             e = self.exprs.call(st)
             self.emit(level, e.code, st)
             return
-        raise self.ctx.error(f"cannot call {name}: it is neither an FB instance nor a "
-                             "FUNCTION (a METHOD or ACTION call? object orientation is not "
-                             "supported)", st)
+        raise self.ctx.error(f"cannot call {name}: it is neither an FB instance, a METHOD "
+                             "or ACTION of one nor a FUNCTION", st)
 
     def _fb_call(self, inst: Expr, st: Any, level: int) -> None:
         fb = inst.type
@@ -359,8 +376,14 @@ class StatementCompiler:
             if port.kind == "output":
                 raise self.ctx.error(f"{pname!r} of {fb.name} is an output: use {pname} => "
                                      "variable", p)
+            if port.kind == "inout" and isinstance(port.type, FbType):
+                # An instance by reference: of the type, or of a block that extends it.
+                ref = instance_argument(self.exprs, p.value, port.type, pname)
+                self.emit(level, f"{d}[{port.name!r}] = {ref}", p)
+                continue
             if port.kind == "inout":
                 target = self.exprs.lvalue(p.value)
+                no_property(self.ctx, target, p)
                 if target.type != port.type and not (is_scalar(port.type) and is_scalar(
                         target.type)):
                     raise self.ctx.error(f"type mismatch for VAR_IN_OUT {pname}", p)
@@ -383,6 +406,8 @@ def store_code(target: Expr, value: str) -> str:
     ``target``. A bit ``x.n`` or part ``x.%B1`` is a read-modify-write of ``x``: the
     other bits stay."""
     t = target.type
+    if target.setter:  # a PROPERTY: its SET (a copy of an array or a struct)
+        return f"{target.setter}(ctx, {value if is_scalar(t) else f'_copy.deepcopy({value})'})"
     if target.part is not None:
         return f"{target.code} = {part_store_value(target.code, target.part, value)}"
     if isinstance(t, ArrayType):

@@ -19,11 +19,29 @@ from blark import transform as tf
 from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
+from io_config.structured_text.grammar_nodes import PropertyWithAccessors
+from io_config.structured_text.inheritance import (
+    flags,
+    instance_check,
+    link_bases,
+    merge_members,
+)
+from io_config.structured_text.interfaces import check_implements, link_interfaces
+from io_config.structured_text.lifecycle import lifecycle_problem
+from io_config.structured_text.methods import (
+    MethodNode,
+    access_of,
+    action_node,
+    method_name,
+)
 from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.properties import ACCESSOR_ATTR
 from io_config.structured_text.source import StSource
 from io_config.structured_text.symbols import (
     FunctionSig,
     Library,
+    MethodSig,
+    PropertySig,
     VarInfo,
     VarKind,
     py_field,
@@ -35,6 +53,7 @@ from io_config.structured_text.types import (
     Elementary,
     EnumType,
     FbType,
+    InterfaceType,
     PortInfo,
     StructType,
     StType,
@@ -50,6 +69,7 @@ _SECTION_KIND = {
     tf.TemporaryVariableDeclarations: VarKind.TEMP,
     tf.FunctionVariableDeclarations: VarKind.LOCAL,
     tf.StaticDeclarations: VarKind.LOCAL,
+    tf.MethodInstanceVariableDeclarations: VarKind.INST,
 }
 _RESERVED = frozenset(dir(FunctionBlock)) | {"name", "st_file", "st_pou", "st_source",
                                               "st_line", "st_init"}
@@ -71,6 +91,14 @@ class PouNode:
     name: str
 
 
+@dataclass
+class _Declarations:
+    """A stand-in POU node for :meth:`SymbolIndex.variables`: a METHOD's sections."""
+
+    declarations: list[Any]
+    meta: Any = None
+
+
 class SymbolIndex:
     """The symbols of all POUs of a set of parsed sources (pass 1)."""
 
@@ -84,12 +112,19 @@ class SymbolIndex:
         self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
+        self.methods: list[MethodNode] = []
+        self.interfaces: list[tuple[str, Any, str]] = []
+        self._pou_nodes: dict[str, PouNode] = {}
+        self.properties: list[MethodNode] = []
+        #: The GET and SET of every property, each compiled as a method.
+        self.accessors: list[tuple[MethodNode, MethodSig]] = []
 
     def collect(self) -> None:
         """Register every type, constant, FB type and function signature."""
         type_nodes: list[tuple[Any, str]] = []
         global_nodes: list[tuple[Any, str]] = []
         for src in self.sources:
+            owner = ""  # the last FUNCTION_BLOCK or PROGRAM: a METHOD after it is its
             for item in src.items:
                 if isinstance(item, tf.DataTypeDeclaration):
                     if item.declaration is not None:
@@ -101,6 +136,21 @@ class SymbolIndex:
                                 marked.add(id(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
+                    owner = str(item.name)
+                elif isinstance(item, tf.Interface):
+                    self._interface(item, src.path)
+                    owner = str(item.name)
+                elif isinstance(item, tf.Method):
+                    self._method(item, src.path, owner)
+                elif isinstance(item, tf.Action):
+                    self._method(action_node(item), src.path, owner, what="ACTION")
+                elif isinstance(item, PropertyWithAccessors):
+                    self._method(item, src.path, owner, self.properties, "PROPERTY")
+                elif isinstance(item, tf.Property):
+                    line, col = position(item)
+                    self.diag.add(src.path, line, col, f"PROPERTY {item.name}: write its "
+                                  "accessors, PROPERTY P : T GET ... END_GET SET ... "
+                                  "END_SET END_PROPERTY")
                 elif isinstance(item, tf.Function):
                     self._pou(item, src.path, "FUNCTION")
                 elif isinstance(item, tf.GlobalVariableDeclarations):
@@ -117,6 +167,13 @@ class SymbolIndex:
             if pou.kind == "FUNCTION_BLOCK":
                 key = pou.name.upper()
                 self.library.fb_types[key] = FbType(pou.name, py_name=f"_fb_{key}")
+        blocks = [p for p in self.pous if p.kind == "FUNCTION_BLOCK"]
+        order = link_bases(self.library, [(p.name, p.node, p.file) for p in blocks],
+                           self.diag)
+        by_name = {p.name: p for p in blocks}
+        # Bases first: a derived block's class is made after its base's.
+        self.pous = [by_name[n] for n in order] + [p for p in self.pous if p not in blocks]
+        self._pou_nodes = {p.name.upper(): p for p in self.pous}
         for pou in self.pous:
             ctx = self.ctx(pou.file)
             before = len(self.diag.issues)
@@ -129,9 +186,161 @@ class SymbolIndex:
                 ctx.report(err, pou.node)
             if len(self.diag.issues) > before:
                 self.library.broken.add(pou.name.upper())
+        for method in self.methods:
+            self._method_signature(method)
+        for prop in self.properties:
+            self._property_signature(prop)
+        link_interfaces(self.library, self.interfaces, self.diag)
+        merge_members(self.library, order, {p.name.upper(): (p.node, p.file)
+                                            for p in blocks}, self.diag)
+        check_implements(self.library, [(p.name, p.node, p.file) for p in self.pous
+                                        if p.kind == "FUNCTION_BLOCK"], self.diag)
         for item, file in global_nodes:
             self._globals(item, file)
         self.globals_known = True
+
+    def _method(self, node: Any, file: str, last_owner: str,
+                into: list[MethodNode] | None = None, what: str = "METHOD") -> None:
+        """Attach a METHOD (or PROPERTY) to the block it names or, else, the one before
+        it."""
+        owner, name = method_name(node)
+        owner = owner or last_owner
+        line, col = position(node)
+        if not owner:
+            self.diag.add(file, line, col, f"{what} {name}: no FUNCTION_BLOCK before it "
+                          f"to belong to (write it after its block, or {what} Block.Name)")
+            return
+        if any(m.owner == owner.upper() and m.name.upper() == name.upper()
+               for m in self.methods + self.properties):
+            self.diag.add(file, line, col, f"{what} {owner}.{name} is declared twice")
+            return
+        (self.methods if into is None else into).append(
+            MethodNode(node, file, owner.upper(), name))
+
+    def _interface(self, node: Any, file: str) -> None:
+        """Register an INTERFACE (its methods and properties follow it)."""
+        name = str(node.name)
+        key = name.upper()
+        line, col = position(node)
+        if key in self.library.types or any(p.name.upper() == key for p in self.pous):
+            self.diag.add(file, line, col, f"{name!r} is declared twice")
+            return
+        if node.declarations:
+            self.diag.add(file, line, col, f"INTERFACE {name}: an interface declares "
+                          "methods and properties only, no variables")
+        self.library.types[key] = InterfaceType(name)
+        self.interfaces.append((name, node, file))
+
+    def _member_owner(self, method: MethodNode, what: str) -> FbType | InterfaceType | None:
+        """The block (or interface) a METHOD or PROPERTY belongs to; None (reported)
+        when there is none or the name is one of its variables."""
+        node = method.node
+        line, col = position(node)
+        itf = self.library.types.get(method.owner)
+        if isinstance(itf, InterfaceType):
+            body = getattr(node, "body", None)
+            bodies = [getattr(a, "body", None) for a in (getattr(node, "get", None),
+                                                         getattr(node, "set", None))]
+            if any(getattr(b, "statements", None) for b in [body, *bodies]):
+                self.diag.add(method.file, line, col, f"{what} {itf.name}.{method.name}: "
+                              "a member of an INTERFACE has no body")
+            return itf
+        fb = self.library.fb_types.get(method.owner)
+        if fb is None or fb.py_name.startswith("_std_"):
+            self.diag.add(method.file, line, col, f"{what} {method.name}: there is no "
+                          f"FUNCTION_BLOCK {method.owner} to belong to")
+            return None
+        key = method.name.upper()
+        if key in fb.ports or key in self.library.programs.get(method.owner, {}):
+            self.diag.add(method.file, line, col, f"{what} {fb.name}.{method.name}: "
+                          f"{fb.name} has a variable {method.name!r} already")
+            return None
+        owner = self._pou_nodes.get(method.owner)
+        if owner is not None and owner.file != method.file:
+            # Its code is part of the block's class, whose lines name the block's file.
+            self.diag.add(method.file, line, col, f"{what} {fb.name}.{method.name}: it "
+                          f"must be in the file of {fb.name} ({owner.file})")
+            return None
+        return fb
+
+    def _method_signature(self, method: MethodNode) -> None:
+        """Register the signature of ``method`` with its block's methods."""
+        ctx = self.ctx(method.file, "METHOD", method.name)
+        node = method.node
+        if self._member_owner(method, "METHOD") is None:
+            return
+        key = method.name.upper()
+        line, col = position(node)
+        abstract, final = flags(node)
+        sig = MethodSig(method.name, None, py_name=f"m_{key}", owner=method.owner,
+                        access=access_of(node), attr=f"m_{key}", line=line, column=col,
+                        abstract=abstract, final=final)
+        before = len(self.diag.issues)
+        try:
+            if node.return_type is not None:
+                spec = getattr(node.return_type, "spec", node.return_type)
+                sig.result = TypeResolver(ctx).resolve(spec, node)
+                if isinstance(sig.result, FbType):
+                    raise ctx.error(f"METHOD {method.name}: an FB instance as a result is "
+                                    "not supported (return a value, or use VAR_IN_OUT)",
+                                    node)
+            shim = self.method_pou(method)
+            self._signature(shim, ctx, sig)
+            sig.inst_vars = [v for v in ctx.scope.values() if v.kind is VarKind.INST]
+            problem = lifecycle_problem(sig)
+            if problem:
+                raise ctx.error(problem, node)
+        except StSemanticError as err:
+            ctx.report(err, node)
+        if len(self.diag.issues) > before:
+            self.library.broken.add(method.owner)
+        self.library.methods.setdefault(method.owner, {})[key] = sig
+
+    def _property_signature(self, prop_node: MethodNode) -> None:
+        """Register a PROPERTY and its accessors (each a method of the block)."""
+        node = prop_node.node
+        if self._member_owner(prop_node, "PROPERTY") is None:
+            return
+        ctx = self.ctx(prop_node.file, "METHOD", prop_node.name)
+        key = prop_node.name.upper()
+        line, col = position(node)
+        try:
+            spec = getattr(node.return_type, "spec", node.return_type)
+            t = TypeResolver(ctx).resolve(spec, node)
+            if isinstance(t, FbType):
+                raise ctx.error(f"PROPERTY {prop_node.name}: an FB instance as a property "
+                                "is not supported", node)
+        except StSemanticError as err:
+            ctx.report(err, node)
+            self.library.broken.add(prop_node.owner)
+            return
+        prop = PropertySig(prop_node.name, t, prop_node.owner, access_of(node))
+        for kind, acc in (("GET", node.get), ("SET", node.set)):
+            if acc is None:
+                continue
+            attr = ACCESSOR_ATTR[kind].format(key)
+            sig = MethodSig(prop_node.name, t if kind == "GET" else None, py_name=attr,
+                            owner=prop_node.owner, attr=attr, line=line, column=col,
+                            access=access_of(acc) if acc.access is not None else
+                            prop.access)
+            if kind == "SET":
+                sig.inputs.append((key, t))
+            accessor = MethodNode(acc, prop_node.file, prop_node.owner, prop_node.name)
+            own = self.ctx(prop_node.file, "METHOD", prop_node.name)
+            for v in self.variables(self.method_pou(accessor), own):
+                if v.kind not in (VarKind.LOCAL, VarKind.TEMP, VarKind.CONSTANT):
+                    self.diag.add(prop_node.file, v.line, v.column, f"the {kind} of "
+                                  f"PROPERTY {prop_node.name} declares {v.kind.value} "
+                                  f"{v.name}: an accessor has VAR sections only")
+                    self.library.broken.add(prop_node.owner)
+            setattr(prop, kind.lower(), sig)
+            self.accessors.append((accessor, sig))
+        self.library.properties.setdefault(prop_node.owner, {})[key] = prop
+
+    def method_pou(self, method: MethodNode) -> PouNode:
+        """A METHOD as a POU of its own, for :meth:`variables`."""
+        return PouNode(_Declarations(list(method.node.declarations), method.node.meta),
+                       method.file, "METHOD", f"{method.owner}_{method.name}")
 
     def _pou(self, node: Any, file: str, kind: str) -> None:
         name = str(node.name)
@@ -139,11 +348,6 @@ class SymbolIndex:
         if any(p.name.upper() == key for p in self.pous):
             line, col = position(node)
             self.diag.add(file, line, col, f"{name!r} is declared twice")
-            return
-        if getattr(node, "extends", None) is not None or getattr(node, "implements", None):
-            line, col = position(node)
-            self.diag.add(file, line, col, "EXTENDS / IMPLEMENTS are not supported: "
-                          "inheritance and interfaces are not")
             return
         self.pous.append(PouNode(node, file, kind, name))
 
@@ -191,9 +395,25 @@ class SymbolIndex:
         else:
             for item in left:
                 item[3].report(item[2])
-        for decl, file in nodes:
-            if isinstance(decl, tf.StructureTypeDeclaration):
-                self._struct(decl, file)
+        structs = {str(d.name).upper(): (d, f) for d, f in nodes
+                   if isinstance(d, tf.StructureTypeDeclaration)}
+        done: set[str] = set()
+        for key in structs:
+            self._struct_with_base(key, structs, done, [])
+
+    def _struct_with_base(self, key: str, structs: dict[str, tuple[Any, str]],
+                          done: set[str], path: list[str]) -> None:
+        """Fill the struct ``key`` after the struct it EXTENDS (whose fields come
+        first)."""
+        if key in done:
+            return
+        decl, file = structs[key]
+        base = str(decl.extends.interfaces[0]).upper() if decl.extends is not None and \
+            decl.extends.interfaces else ""
+        if base in structs and base not in path:
+            self._struct_with_base(base, structs, done, [*path, key])
+        done.add(key)
+        self._struct(decl, file)
 
     def _alias(self, decl: Any, ctx: PouContext) -> StType:
         """The type a ``TYPE name : ... END_TYPE`` names, with its initial value."""
@@ -218,8 +438,14 @@ class SymbolIndex:
         assert isinstance(st, StructType)
         ctx = self.ctx(file)
         resolver = TypeResolver(ctx)
-        if decl.extends is not None:
-            ctx.report(ctx.error("STRUCT EXTENDS is not supported: inheritance is not", decl))
+        if decl.extends is not None and decl.extends.interfaces:
+            base_name = str(decl.extends.interfaces[0])
+            base = self.library.struct(base_name.upper())
+            if base is None or base is st:
+                ctx.report(ctx.error(f"{decl.name} EXTENDS {base_name}: there is no "
+                                     f"STRUCT {base_name} to extend", decl))
+            else:
+                st.fields.update(base.fields)  # the base's fields first
         for el in decl.declarations:
             try:
                 t, value = self._decl_type(el.init, resolver, el)
@@ -312,7 +538,7 @@ class SymbolIndex:
         """The variables ``pou`` declares, in ``ctx``'s scope (the signature pass and
         the code generator each declare them in a context of their own)."""
         resolver = TypeResolver(ctx)
-        out: list[VarInfo] = []
+        out: list[VarInfo] = self._inherited(pou, ctx)
         # Constants first: array bounds may name a constant declared further down.
         blocks = sorted(pou.node.declarations, key=lambda b: not (
             isinstance(b, tf.VariableDeclarations) and "constant" in str(b.attrs or "").lower()))
@@ -323,6 +549,15 @@ class SymbolIndex:
                 kind = VarKind.CONSTANT if "constant" in attrs else VarKind.LOCAL
             if isinstance(block, tf.ExternalVariableDeclarations):
                 self._externals(block, ctx)
+                continue
+            if isinstance(block, tf.StaticDeclarations) and pou.kind == "METHOD":
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col, "VAR_STAT in a METHOD is not supported: "
+                              "use VAR_INST (kept in the instance between calls)")
+                continue
+            if kind is VarKind.INST and pou.kind != "METHOD":
+                line, col = position(block)
+                self.diag.add(ctx.file, line, col, "VAR_INST is only allowed in a METHOD")
                 continue
             if kind is None:
                 line, col = position(block)
@@ -337,6 +572,21 @@ class SymbolIndex:
                 except StSemanticError as err:
                     ctx.report(err, decl)
         return out
+
+    def _inherited(self, pou: PouNode, ctx: PouContext) -> list[VarInfo]:
+        """The variables a block has from the block it EXTENDS (and that one's base),
+        bar their VAR_TEMP, declared in ``ctx`` before its own (checked with the base)."""
+        fb = self.library.fb_types.get(pou.name.upper()) if pou.kind == \
+            "FUNCTION_BLOCK" else None
+        if fb is None or fb.base is None:
+            return []
+        base = self._pou_nodes[fb.base.name.upper()]
+        quiet = PouContext(self.library, StDiagnostics(), base.file, base.name, base.kind)
+        found = [v for v in self.variables(base, quiet) if v.kind is not VarKind.TEMP]
+        ctx.local_enums.extend(quiet.local_enums)
+        for v in found:
+            ctx.scope[v.name.upper()] = v
+        return found
 
     def _externals(self, block: Any, ctx: PouContext) -> None:
         """``VAR_EXTERNAL``: names a ``VAR_GLOBAL`` (or global constant) of the library,
@@ -375,6 +625,8 @@ class SymbolIndex:
                     where, tf.IncompleteLocation) else "LocatedVariableDeclarations")
                 raise ctx.error(f"{_var_name(located[0])} {where}: "
                                 + unsupported_kind(kind_name), decl)
+        if isinstance(t, FbType) and kind is not VarKind.INOUT:
+            instance_check(ctx, t, ", ".join(names), decl)
         if isinstance(t, FbType) and pou.kind == "FUNCTION":
             raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []
@@ -384,7 +636,9 @@ class SymbolIndex:
                 raise ctx.error(f"{n!r} is declared twice", decl)
             port = (pou.kind == "FUNCTION_BLOCK" and kind in (VarKind.INPUT, VarKind.OUTPUT)
                     and port_shape(t) is not None and n not in _RESERVED)
-            if pou.kind == "FUNCTION":
+            if kind is VarKind.INST:
+                storage = f"_vi_{pou.name.upper()}_{key}"  # in the instance
+            elif pou.kind in ("FUNCTION", "METHOD"):
                 storage = ""
             elif port or kind is VarKind.INOUT:
                 storage = n
@@ -428,6 +682,21 @@ class SymbolIndex:
         if node.return_type is not None:
             result = resolver.resolve(node.return_type, node)
         sig = FunctionSig(pou.name, result, py_name=f"_fn_{pou.name.upper()}")
+        self._signature(pou, ctx, sig)
+        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
+        m = _PYTHON_PRAGMA.search(comments)
+        if m:
+            if sig.copied_back:
+                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
+                                "scalar VAR_IN_OUT", node)
+            self.python_functions[sig.py_name] = m.group(1)
+        self.library.functions[pou.name.upper()] = sig
+
+    def _signature(self, pou: PouNode, ctx: PouContext, sig: FunctionSig) -> None:
+        """The inputs, in-outs and outputs of a FUNCTION or METHOD ``pou`` into
+        ``sig``: inputs and in-outs in declaration order (the positional arguments),
+        the defaults of the scalar inputs, outputs then scalar in-outs copied back."""
+        resolver = TypeResolver(ctx)
         inouts: list[tuple[str, StType]] = []
         for v in self.variables(pou, ctx):
             if v.kind is VarKind.OUTPUT:
@@ -439,16 +708,9 @@ class SymbolIndex:
                     if is_scalar(v.type):
                         inouts.append((v.name.upper(), v.type))
                 elif is_scalar(v.type):
-                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init, node)
+                    sig.defaults[v.name.upper()] = resolver.init_code(v.type, v.init,
+                                                                      pou.node)
         sig.copied_back.extend(inouts)  # outputs first, then the scalar in-outs
-        comments = " ".join(str(c) for c in (getattr(node.meta, "comments", None) or []))
-        m = _PYTHON_PRAGMA.search(comments)
-        if m:
-            if sig.copied_back:
-                raise ctx.error("a FUNCTION supplied in Python cannot have VAR_OUTPUT or "
-                                "scalar VAR_IN_OUT", node)
-            self.python_functions[sig.py_name] = m.group(1)
-        self.library.functions[pou.name.upper()] = sig
 
 
 def _parameter_items(block: Any) -> set[int]:
