@@ -17,6 +17,7 @@ from canopen_rig import unique_channel
 
 from runtime.drivers.cia402.state import Cia402State
 from runtime.motion.state_diagram import AxisState
+from tools.cli import main
 from tools.compliance.plc_result import PlcResult
 from tools.compliance.project_run import RunSpec, run_spec
 
@@ -63,7 +64,8 @@ KEYS = ("step", "state", "position", "at_absolute", "at_relative", "at_halt", "a
 def run() -> PlcResult:
     record = ["done", "error"] + [f"{w.name}.{k}" for w in WINCHES for k in KEYS] + [
         f"{w.drive}.position_actual" for w in WINCHES] + [
-        f"axes.{w.name}.{k}" for w in WINCHES for k in ("state", "position", "error_id")]
+        f"axes.{w.name}.{k}" for w in WINCHES for k in ("state", "position", "velocity",
+                                                        "error_id")]
     spec = RunSpec(config=str(DEMO), cycles=CYCLES, virtual=True, simulate=True,
                    overrides=(f"devices.drives.channel={unique_channel('winch')}",),
                    scenario=None, record=tuple(record))
@@ -120,6 +122,14 @@ def test_the_axis_status_variables_show_what_the_program_reads(run: Any, winch: 
     assert run.values(f"axes.{winch.name}.state") == read
     assert run.values(f"axes.{winch.name}.position") == run.values(f"{winch.name}.position")
     assert set(run.values(f"axes.{winch.name}.error_id")) == {0}
+    # Within the axis's velocity limit all along, the drive's homing included (its
+    # position redefined at the home is a jump of the counts, not a motion).
+    limit = VELOCITY_LIMIT[winch.name]
+    assert max(abs(v) for v in run.values(f"axes.{winch.name}.velocity")) <= limit * 1.01
+
+
+VELOCITY_LIMIT = {"winch1": 250.0, "winch2": 250.0, "winch3": 150.0}
+"""The axes' velocity limits (mm/s), as the project gives them."""
 
 
 DECELERATION = {"winch1": 2000.0, "winch2": 1000.0, "winch3": 800.0}
@@ -223,3 +233,28 @@ def test_a_modbus_axis_in_pp_needs_its_device_in_pp(
     overlay.write_text(f"extends: {DEMO}\naxes:\n  winch3:\n    mode: pp\n"
                        "devices:\n  mb_drives:\n    mode: pp\n")
     assert main(["validate", str(overlay)]) == 0
+
+
+def test_plc_run_plot_draws_the_axes_moves(tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "axes.png"
+    code = main(["run", str(DEMO), "--virtual-time", "--duration", "3", "--no-hmi",
+                 "--quiet", "--set", f"devices.drives.channel={unique_channel('plot')}",
+                 "--plot", str(png)])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert f"plc: wrote {png}" in err
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png.stat().st_size > 20_000  # two panels of three curves, not an empty frame
+
+
+def test_plc_run_plot_without_axes_or_simulation_is_refused_before_running(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "none.png"
+    code = main(["run", str(DEMO.parent / "conveyor_demo.yaml"), "--virtual-time",
+                 "--duration", "1", "--no-hmi", "--quiet", "--plot", str(png)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "no simulation section and no axes" in err
+    assert "Traceback" not in err
+    assert not png.exists()

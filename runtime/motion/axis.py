@@ -359,6 +359,13 @@ class McAxis:
         cpu = self.config.counts_per_unit
         self.actual_velocity = 0.0 if previous is None else (counts - previous) / cpu / dt_s
         self.actual_position = (counts - self._offset_counts) / cpu
+        if self._drive_homed and self.state is S.HOMING:
+            homing = self.config.drive_homing
+            plausible = max(homing.switch_speed, homing.zero_speed) + homing.acceleration * dt_s
+            if abs(self.actual_velocity) > 2.0 * plausible:
+                # The drive set its position to the home offset (CiA 402 homing): a
+                # jump of its counts, not a motion.
+                self.actual_velocity = 0.0
 
     def _supervise(self) -> None:
         if self.state is S.ERROR_STOP:

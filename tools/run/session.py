@@ -12,6 +12,7 @@ from typing import Any
 from io_config.builder import attach_trace, make_clock
 from runtime.plc import Plc, PlcState
 from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_OK
+from tools.run.axis_plot import AxisPlot
 from tools.run.project_loading import load
 from tools.run.report import base_report, summary_lines
 from tools.run.startup_probe import StartupProbe
@@ -61,6 +62,10 @@ def run_project(opts: RunOptions) -> int:
         print(f"plc: --scenario needs a project with a simulation section; "
               f"{opts.config} has none", file=sys.stderr)
         return 2
+    if opts.plot and machine is None and not project.axes:
+        print(f"plc: --plot draws the simulated machine's paths or the axes' moves; "
+              f"{opts.config} has no simulation section and no axes", file=sys.stderr)
+        return 2
     duration = opts.duration_s
     if duration is None and machine is not None and opts.scenario:
         duration = machine.scenario_duration_s()
@@ -74,6 +79,8 @@ def run_project(opts: RunOptions) -> int:
         try:
             stop.attach(plc)
             attach_trace(plc, project, opts.trace)
+            axis_plot = (AxisPlot(plc, project) if opts.plot and machine is None
+                         else None)
             if opts.hmi and not stop.requested:
                 server = _start_hmi(plc, project, opts)
             if not stop.requested:
@@ -109,8 +116,11 @@ def run_project(opts: RunOptions) -> int:
                 report["stopped_by"] = stop.received.name
             if simulation is not None:
                 report.update(simulation.report())
-            if machine is not None and opts.plot:
-                machine.plot(opts.plot)
+            if opts.plot:
+                if machine is not None:
+                    machine.plot(opts.plot)
+                elif axis_plot is not None:
+                    axis_plot.draw(opts.plot, Path(opts.config).stem)
                 print(f"plc: wrote {opts.plot}", file=sys.stderr)
             # The run's figures above cover the run; the stop is reported on its own.
             shutdown = plc.shut_down()
