@@ -21,6 +21,7 @@ from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
 from runtime.drivers.canopen.object_dictionary import find_variable
 from runtime.drivers.cia402.homing import HomingSequencer, HomingSetup, HomingStatus, HomingStep
+from runtime.drivers.cia402.objects import Cia402Object
 
 MODE_DISPLAY_READS = 10
 """0x6061 reads after a mode write before the change counts as refused."""
@@ -102,14 +103,14 @@ class CanopenDriveHoming:
         """Helper thread: the parameters (if asked), the mode, its confirmation."""
         assert step.mode is not None
         writes = list(self.sequencer.setup.writes()) if step.write_parameters else []
-        writes.append((0x6060, 0, step.mode))
+        writes.append((Cia402Object.MODES_OF_OPERATION, 0, step.mode))
         try:
             with transfer():
                 for index, sub, value in writes:
                     sdo.download(index, sub, _encoded(od, index, sub, value))
-                display = find_variable(od, 0x6061, 0)
+                display = find_variable(od, Cia402Object.MODES_OF_OPERATION_DISPLAY, 0)
                 for _ in range(MODE_DISPLAY_READS):
-                    raw = bytes(sdo.upload(0x6061, 0))
+                    raw = bytes(sdo.upload(Cia402Object.MODES_OF_OPERATION_DISPLAY, 0))
                     shown = display.decode_raw(raw) if display is not None else \
                         int.from_bytes(raw, "little", signed=True)
                     if shown == step.mode:

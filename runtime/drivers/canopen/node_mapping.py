@@ -33,13 +33,14 @@ from runtime.drivers.canopen.settings import (
     PdoSettings,
     Profile,
 )
+from runtime.drivers.cia402.objects import Cia402Object
 from runtime.errors import DriverError
 from runtime.iec_types import IecType
 from runtime.process_image import Variable
 
 ROLE_OBJECTS: dict[PdoDirection, tuple[tuple[int, int], ...]] = {
-    PdoDirection.RPDO: ((0x6040, 0), (0x607A, 0)),
-    PdoDirection.TPDO: ((0x6041, 0), (0x6064, 0)),
+    PdoDirection.RPDO: ((Cia402Object.CONTROLWORD, 0), (Cia402Object.TARGET_POSITION, 0)),
+    PdoDirection.TPDO: ((Cia402Object.STATUSWORD, 0), (Cia402Object.POSITION_ACTUAL, 0)),
 }
 """Objects a CiA 402 drive's role variables carry (controlword, target, statusword,
 position): the master drives them, they get no variable of their own."""

@@ -23,11 +23,7 @@ from canopen.sdo.client import SdoClient
 from canopen.sdo.exceptions import SdoAbortedError, SdoCommunicationError
 
 from runtime.drivers.canopen.object_dictionary import find_variable
-
-PP_OBJECTS = (0x6081, 0x6083, 0x6084)
-"""Profile position: profile velocity, acceleration, deceleration (subindex 0)."""
-PV_OBJECTS = (0x6083, 0x6084, 0x60FF)
-"""Profile velocity: acceleration, deceleration, target velocity (subindex 0)."""
+from runtime.drivers.cia402.objects import PP_OBJECTS
 
 Profile = tuple[int, int, int]
 Transfer = Callable[[], AbstractContextManager[None]]
@@ -41,7 +37,8 @@ class ProfileWriter:
     label
         The drive's name (thread names).
     objects
-        The three objects written, :data:`PP_OBJECTS` or :data:`PV_OBJECTS`; the first
+        The three objects written, :data:`~runtime.drivers.cia402.objects.PP_OBJECTS` or
+        :data:`~runtime.drivers.cia402.objects.PV_OBJECTS`; the first
         ``positive`` of them must be > 0 to be written (a ramp of 0 stops nothing).
     positive
         How many leading objects must be > 0.

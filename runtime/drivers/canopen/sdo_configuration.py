@@ -18,15 +18,12 @@ from runtime.drivers.canopen.pdo_mapping import (
 )
 from runtime.drivers.canopen.sdo_write import SdoWrite, encoded_write
 from runtime.drivers.canopen.settings import DriveSettings, MasterSettings, Profile
+from runtime.drivers.cia402.objects import CSP_OBJECTS, Cia402Object
 from runtime.errors import DriverError, DriverTimeout
 
 SYNC_TRANSMISSION = 1
 """PDO transmission type: synchronous, every SYNC."""
 
-CONTROLWORD = (0x6040, 0)
-TARGET_POSITION = (0x607A, 0)
-STATUSWORD = (0x6041, 0)
-POSITION_ACTUAL = (0x6064, 0)
 
 
 class SdoClientLike(Protocol):
@@ -117,9 +114,9 @@ def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSetting
     if issues:
         raise DriverError("\n".join(message for _, message in issues))
     if drive.profile is Profile.CIA402:
-        for index in (0x6040, 0x6041, 0x6060, 0x6064, 0x607A):
-            if find_variable(od, index, 0) is None:
-                raise DriverError(f"node {n}: CiA 402 object {describe(index, 0)} is not in "
+        for obj in CSP_OBJECTS:
+            if find_variable(od, obj, 0) is None:
+                raise DriverError(f"node {n}: CiA 402 object {describe(obj, 0)} is not in "
                                   "the EDS")
     problem = heartbeat_issue(drive, master)
     if problem is not None:
@@ -158,19 +155,23 @@ def plan_drive(od: ObjectDictionary, drive: DriveSettings, master: MasterSetting
 def _cia402_writes(od: ObjectDictionary, drive: DriveSettings,
                    master: MasterSettings) -> list[SdoWrite]:
     n = drive.node_id
-    w = [encoded_write(od, n, 0x6060, 0, drive.mode.value, "modes of operation")]
-    if find_variable(od, 0x60C2, 1) is not None and find_variable(od, 0x60C2, 2) is not None:
+    w = [encoded_write(od, n, Cia402Object.MODES_OF_OPERATION, 0, drive.mode.value,
+                       "modes of operation")]
+    period = Cia402Object.INTERPOLATION_TIME_PERIOD
+    if find_variable(od, period, 1) is not None and find_variable(od, period, 2) is not None:
         try:
             units, index = interpolation_period(master.sync_period_ms)
         except ValueError as err:
             raise DriverError(f"node {n}: 0x60C2: {err}") from err
-        w.append(encoded_write(od, n, 0x60C2, 1, units, "interpolation time period value"))
-        w.append(encoded_write(od, n, 0x60C2, 2, index, "interpolation time index"))
+        w.append(encoded_write(od, n, period, 1, units, "interpolation time period value"))
+        w.append(encoded_write(od, n, period, 2, index, "interpolation time index"))
     if drive.following_error_window is not None:
-        w.append(encoded_write(od, n, 0x6065, 0, drive.following_error_window,
+        w.append(encoded_write(od, n, Cia402Object.FOLLOWING_ERROR_WINDOW, 0,
+                               drive.following_error_window,
                                "following error window (counts)"))
     if drive.following_error_timeout_ms is not None:
-        w.append(encoded_write(od, n, 0x6066, 0, drive.following_error_timeout_ms,
+        w.append(encoded_write(od, n, Cia402Object.FOLLOWING_ERROR_TIMEOUT, 0,
+                               drive.following_error_timeout_ms,
                                "following error time out (ms)"))
     return w
 

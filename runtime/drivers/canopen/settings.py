@@ -9,12 +9,15 @@ from pathlib import Path
 from typing import Any
 
 from runtime.drivers.canopen.object_dictionary import ObjectRef
+from runtime.drivers.cia402.objects import Cia402Object
 from runtime.drivers.settings_resolver import resolve_settings
 from runtime.errors import ConfigError
 from runtime.schema import AnyOf, ListOf, MapOf, Record, Scalar
 
-DEFAULT_RPDO: tuple[ObjectRef, ...] = (0x6040, 0x607A)
-DEFAULT_TPDO: tuple[ObjectRef, ...] = (0x6041, 0x6064)
+DEFAULT_RPDO: tuple[ObjectRef, ...] = (int(Cia402Object.CONTROLWORD),
+                                       int(Cia402Object.TARGET_POSITION))
+DEFAULT_TPDO: tuple[ObjectRef, ...] = (int(Cia402Object.STATUSWORD),
+                                       int(Cia402Object.POSITION_ACTUAL))
 CSP_MODE = 8
 
 

@@ -25,6 +25,11 @@ from dataclasses import dataclass
 from enum import Enum, IntEnum
 
 from runtime.drivers.cia402.controlword import ControlBit
+from runtime.drivers.cia402.objects import (
+    HOMING_SPEED_SWITCH_SUB,
+    HOMING_SPEED_ZERO_SUB,
+    Cia402Object,
+)
 
 HOMING_MODE = 6
 """0x6060 value of homing mode."""
@@ -76,10 +81,12 @@ class HomingSetup:
 
     def writes(self) -> tuple[tuple[int, int, int], ...]:
         """The (index, subindex, value) writes of the parameters, in order."""
-        return ((0x6098, 0, self.method), (0x6099, 1, self.switch_speed_counts_s),
-                (0x6099, 2, self.zero_speed_counts_s),
-                (0x609A, 0, self.acceleration_counts_s2),
-                (0x607C, 0, self.home_offset_counts))
+        o = Cia402Object
+        return ((o.HOMING_METHOD, 0, self.method),
+                (o.HOMING_SPEEDS, HOMING_SPEED_SWITCH_SUB, self.switch_speed_counts_s),
+                (o.HOMING_SPEEDS, HOMING_SPEED_ZERO_SUB, self.zero_speed_counts_s),
+                (o.HOMING_ACCELERATION, 0, self.acceleration_counts_s2),
+                (o.HOME_OFFSET, 0, self.home_offset_counts))
 
 
 class _Phase(Enum):

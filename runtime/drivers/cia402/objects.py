@@ -51,6 +51,10 @@ HOMING_SPEED_SWITCH_SUB = 1
 HOMING_SPEED_ZERO_SUB = 2
 """Subindex of 0x6099: speed during search for zero."""
 
+CSP_OBJECTS = (Cia402Object.CONTROLWORD, Cia402Object.STATUSWORD,
+               Cia402Object.MODES_OF_OPERATION, Cia402Object.POSITION_ACTUAL,
+               Cia402Object.TARGET_POSITION)
+"""What a drive in cyclic synchronous position must have (subindex 0)."""
 PP_OBJECTS = (Cia402Object.PROFILE_VELOCITY, Cia402Object.PROFILE_ACCELERATION,
               Cia402Object.PROFILE_DECELERATION)
 """The profile of a set-point in profile position."""

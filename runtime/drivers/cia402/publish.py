@@ -7,9 +7,10 @@ The bus layer says what it latched (:class:`DriveReading`) or that nothing came
   quality; ``operation_enabled`` is False while communication is lost;
 - ``fault`` is the drive's Fault (or fault reaction), lost communication or a
   master-side axis fault (:class:`~runtime.drivers.cia402.supervision.DriveSupervision`);
-  it and ``error_code`` are GOOD: the master knows them whatever the link does;
-- a reading that did not come keeps the last values with the link's quality; a link
-  that is BAD shows the drive not enabled and faulted;
+  with a reading, it and ``error_code`` are GOOD (what the master latched, even the
+  last values of a lost drive, is known);
+- a bus that had no reading this cycle (Modbus: no answer) keeps the last values with
+  the link's quality; a link that is BAD shows the drive not enabled and faulted;
 - ``homing_status`` and ``profile_ready`` are the master's own state, GOOD every cycle
   (:func:`publish_master_state`).
 """

@@ -41,8 +41,14 @@ from runtime.drivers.base import Driver, FaultReport
 from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.controlword import Command, controlword
 from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
+from runtime.drivers.cia402.publish import (
+    DriveReading,
+    publish_master_state,
+    publish_missed,
+    publish_reading,
+)
 from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
-from runtime.drivers.cia402.state import Cia402State, decode_state, state_code
+from runtime.drivers.cia402.state import Cia402State
 from runtime.drivers.cia402.supervision import DriveSupervision
 from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS, ModbusDriveHoming
 from runtime.drivers.modbus.drive_register_map import (
@@ -394,9 +400,8 @@ class ModbusDrives(Driver):
                 else:
                     assert outcome.failure is not None
                     self._miss(drive, outcome, now_s)
-            drive.roles.profile_ready.set(self._profile_ready(drive), Quality.GOOD, now_s)
             status = drive.homing.status if drive.homing is not None else HomingStatus.IDLE
-            drive.roles.homing_status.set(int(status), Quality.GOOD, now_s)
+            publish_master_state(drive.roles, status, self._profile_ready(drive), now_s)
             worst = max(worst, drive.health.quality)
         self.quality = worst
 
@@ -572,16 +577,10 @@ class ModbusDrives(Driver):
     def _latch(self, drive: _Drive, values: dict[DriveObject, int], stamp_s: float) -> None:
         drive.latched = dict(values)
         drive.fresh = True
-        roles = drive.roles
-        statusword = values[DriveObject.STATUSWORD] & 0xFFFF
-        state = decode_state(statusword)
-        faulted = state in (Cia402State.FAULT, Cia402State.FAULT_REACTION_ACTIVE)
-        roles.statusword.set(statusword, Quality.GOOD, stamp_s)
-        roles.position_actual.set(values[DriveObject.POSITION_ACTUAL], Quality.GOOD, stamp_s)
-        roles.state.set(state_code(state), Quality.GOOD, stamp_s)
-        roles.operation_enabled.set(state is Cia402State.OPERATION_ENABLED, Quality.GOOD, stamp_s)
-        roles.fault.set(faulted or drive.sup.axis_fault, Quality.GOOD, stamp_s)
-        roles.error_code.set(values.get(DriveObject.ERROR_CODE, 0) & 0xFFFF, Quality.GOOD, stamp_s)
+        reading = DriveReading(values[DriveObject.STATUSWORD] & 0xFFFF,
+                               values[DriveObject.POSITION_ACTUAL],
+                               values.get(DriveObject.ERROR_CODE, 0) & 0xFFFF)
+        publish_reading(drive.roles, drive.sup, reading, stamp_s)
         self.stats.reads += 1
         if drive.health.good(self.now_s) is HealthEvent.RECOVERED:
             self.report(
@@ -597,16 +596,7 @@ class ModbusDrives(Driver):
         else:
             self.stats.errors += 1
         event = drive.health.missed(now_s, outcome.failure, outcome.message)
-        quality = drive.health.quality
-        roles = drive.roles
-        for var in (roles.statusword, roles.position_actual, roles.state, roles.error_code):
-            var.quality = quality
-        if quality is Quality.BAD:
-            roles.operation_enabled.set(False, Quality.BAD, now_s)
-            roles.fault.set(True, Quality.BAD, now_s)
-        else:
-            roles.operation_enabled.quality = quality
-            roles.fault.quality = quality
+        publish_missed(drive.roles, drive.health.quality, now_s)
         if event is HealthEvent.LOST:
             self.report(
                 FAULT_CODES[outcome.failure],

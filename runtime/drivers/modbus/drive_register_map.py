@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from runtime.drivers.cia402.objects import Cia402Object
 from runtime.drivers.modbus.data_type import ByteOrder, ModbusDataType, WordOrder
 from runtime.drivers.modbus.register_codec import decode_registers, encode_values
 from runtime.drivers.modbus.register_map import MAX_REGISTERS_PER_READ
@@ -53,7 +54,7 @@ class DriveObject(Enum):
     @property
     def index(self) -> int:
         """CiA 402 object index (e.g. 0x6040)."""
-        return _INDEX[self]
+        return int(_INDEX[self])
 
     @property
     def written(self) -> bool:
@@ -62,22 +63,22 @@ class DriveObject(Enum):
 
 
 _INDEX = {
-    DriveObject.CONTROLWORD: 0x6040,
-    DriveObject.STATUSWORD: 0x6041,
-    DriveObject.MODES_OF_OPERATION: 0x6060,
-    DriveObject.MODES_OF_OPERATION_DISPLAY: 0x6061,
-    DriveObject.TARGET_POSITION: 0x607A,
-    DriveObject.POSITION_ACTUAL: 0x6064,
-    DriveObject.ERROR_CODE: 0x603F,
-    DriveObject.PROFILE_VELOCITY: 0x6081,
-    DriveObject.PROFILE_ACCELERATION: 0x6083,
-    DriveObject.PROFILE_DECELERATION: 0x6084,
-    DriveObject.TARGET_VELOCITY: 0x60FF,
-    DriveObject.HOMING_METHOD: 0x6098,
-    DriveObject.HOMING_SPEED_SWITCH: 0x6099,
-    DriveObject.HOMING_SPEED_ZERO: 0x6099,
-    DriveObject.HOMING_ACCELERATION: 0x609A,
-    DriveObject.HOME_OFFSET: 0x607C,
+    DriveObject.CONTROLWORD: Cia402Object.CONTROLWORD,
+    DriveObject.STATUSWORD: Cia402Object.STATUSWORD,
+    DriveObject.MODES_OF_OPERATION: Cia402Object.MODES_OF_OPERATION,
+    DriveObject.MODES_OF_OPERATION_DISPLAY: Cia402Object.MODES_OF_OPERATION_DISPLAY,
+    DriveObject.TARGET_POSITION: Cia402Object.TARGET_POSITION,
+    DriveObject.POSITION_ACTUAL: Cia402Object.POSITION_ACTUAL,
+    DriveObject.ERROR_CODE: Cia402Object.ERROR_CODE,
+    DriveObject.PROFILE_VELOCITY: Cia402Object.PROFILE_VELOCITY,
+    DriveObject.PROFILE_ACCELERATION: Cia402Object.PROFILE_ACCELERATION,
+    DriveObject.PROFILE_DECELERATION: Cia402Object.PROFILE_DECELERATION,
+    DriveObject.TARGET_VELOCITY: Cia402Object.TARGET_VELOCITY,
+    DriveObject.HOMING_METHOD: Cia402Object.HOMING_METHOD,
+    DriveObject.HOMING_SPEED_SWITCH: Cia402Object.HOMING_SPEEDS,
+    DriveObject.HOMING_SPEED_ZERO: Cia402Object.HOMING_SPEEDS,
+    DriveObject.HOMING_ACCELERATION: Cia402Object.HOMING_ACCELERATION,
+    DriveObject.HOME_OFFSET: Cia402Object.HOME_OFFSET,
 }
 PP_OBJECTS = (DriveObject.PROFILE_VELOCITY, DriveObject.PROFILE_ACCELERATION,
               DriveObject.PROFILE_DECELERATION)
