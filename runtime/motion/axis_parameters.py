@@ -50,14 +50,15 @@ def read_parameter(axis: McAxis, number: int) -> float | None:
     if number not in _NUMBERS:
         return None
     system = axis.config.limits()
+    sup = axis.supervision
     values = {
         P.COMMANDED_POSITION: axis.setpoint.position,
-        P.SW_LIMIT_POS: axis.sw_limit_pos,
-        P.SW_LIMIT_NEG: axis.sw_limit_neg,
-        P.ENABLE_LIMIT_POS: float(axis.sw_limit_pos_enabled),
-        P.ENABLE_LIMIT_NEG: float(axis.sw_limit_neg_enabled),
-        P.ENABLE_POS_LAG_MONITORING: float(axis.lag_monitoring),
-        P.MAX_POSITION_LAG: axis.max_position_lag,
+        P.SW_LIMIT_POS: sup.sw_limit_pos,
+        P.SW_LIMIT_NEG: sup.sw_limit_neg,
+        P.ENABLE_LIMIT_POS: float(sup.sw_limit_pos_enabled),
+        P.ENABLE_LIMIT_NEG: float(sup.sw_limit_neg_enabled),
+        P.ENABLE_POS_LAG_MONITORING: float(sup.lag_monitoring),
+        P.MAX_POSITION_LAG: sup.max_position_lag,
         P.MAX_VELOCITY_SYSTEM: system.velocity,
         P.MAX_VELOCITY_APPL: axis.limits.velocity,
         P.ACTUAL_VELOCITY: axis.actual_velocity,
@@ -77,6 +78,7 @@ def write_parameter(axis: McAxis, number: int, value: float) -> McErrorId:
     if number not in _NUMBERS:
         return McErrorId.INVALID_PARAMETER_NUMBER
     parameter = AxisParameter(number)
+    sup = axis.supervision
     if not math.isfinite(value):
         return McErrorId.INVALID_PARAMETER
     if parameter in _APPL_LIMITS:
@@ -85,29 +87,29 @@ def write_parameter(axis: McAxis, number: int, value: float) -> McErrorId:
             return McErrorId.INVALID_PARAMETER
         axis.limits = replace(axis.limits, **{field: value})
     elif parameter is P.SW_LIMIT_POS:
-        if not value > axis.sw_limit_neg:
+        if not value > sup.sw_limit_neg:
             return McErrorId.INVALID_PARAMETER
-        axis.sw_limit_pos = value
+        sup.sw_limit_pos = value
     elif parameter is P.SW_LIMIT_NEG:
-        if not value < axis.sw_limit_pos:
+        if not value < sup.sw_limit_pos:
             return McErrorId.INVALID_PARAMETER
-        axis.sw_limit_neg = value
+        sup.sw_limit_neg = value
     elif parameter is P.ENABLE_LIMIT_POS:
-        if value and not math.isfinite(axis.sw_limit_pos):
+        if value and not math.isfinite(sup.sw_limit_pos):
             return McErrorId.INVALID_PARAMETER
-        axis.sw_limit_pos_enabled = bool(value)
+        sup.sw_limit_pos_enabled = bool(value)
     elif parameter is P.ENABLE_LIMIT_NEG:
-        if value and not math.isfinite(axis.sw_limit_neg):
+        if value and not math.isfinite(sup.sw_limit_neg):
             return McErrorId.INVALID_PARAMETER
-        axis.sw_limit_neg_enabled = bool(value)
+        sup.sw_limit_neg_enabled = bool(value)
     elif parameter is P.ENABLE_POS_LAG_MONITORING:
-        if value and not axis.max_position_lag > 0.0:
+        if value and not sup.max_position_lag > 0.0:
             return McErrorId.INVALID_PARAMETER
-        axis.lag_monitoring = bool(value)
+        sup.lag_monitoring = bool(value)
     elif parameter is P.MAX_POSITION_LAG:
         if not value > 0.0:
             return McErrorId.INVALID_PARAMETER
-        axis.max_position_lag = value
+        sup.max_position_lag = value
     else:
         return McErrorId.INVALID_PARAMETER_NUMBER
     return McErrorId.NONE
