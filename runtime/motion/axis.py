@@ -26,10 +26,11 @@ from runtime.drivers.cia402.roles import DriveVariables
 from runtime.motion.axis_config import AxisConfig, OperatingMode
 from runtime.motion.axis_feedback import DINT_MAX, DINT_MIN, AxisFeedback
 from runtime.motion.axis_homing import AxisHoming, HomingOutcome
+from runtime.motion.axis_reset import AxisReset, ResetOutcome
 from runtime.motion.axis_supervision import AxisSupervision, drive_faulted
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.command_limits import capped_limits
-from runtime.motion.direction import Direction
+from runtime.motion.direction import velocity_sign
 from runtime.motion.drive_mode import ModeEvent, ProfilePositionMode, ProfileVelocityMode
 from runtime.motion.error_ids import McErrorId
 from runtime.motion.profile_mode import PpProfile
@@ -94,9 +95,7 @@ class McAxis:
         self._t_s = 0.0
         self._command: MotionCommand | None = None
         self._target = 0.0
-        self._reset: MotionCommand | None = None
-        self._reset_waited_s = 0.0
-        self._fault_reset_pulse = False
+        self._reset = AxisReset(config.reset_timeout_s)
         rate = self._feedback.counts_rate
         self._mode: ProfilePositionMode | ProfileVelocityMode | None = None
         """The drive's profile mode (None: csp, the axis generates the set-points)."""
@@ -130,31 +129,6 @@ class McAxis:
         return self.power_waited_s > self.config.power_timeout_s
 
     @property
-    def position_min(self) -> float:
-        """The negative software limit in force, units (-inf: none)."""
-        return self.supervision.position_min
-
-    @property
-    def position_max(self) -> float:
-        """The positive software limit in force, units (inf: none)."""
-        return self.supervision.position_max
-
-    @property
-    def following_error_window(self) -> float:
-        """The following-error window in force, units (0: off)."""
-        return self.supervision.following_error_window
-
-    @property
-    def profile_position(self) -> bool:
-        """The drive's profile generator runs the moves (``mode: pp``)."""
-        return isinstance(self._mode, ProfilePositionMode)
-
-    @property
-    def profile_velocity(self) -> bool:
-        """The drive ramps to the commanded velocity (``mode: pv``)."""
-        return isinstance(self._mode, ProfileVelocityMode)
-
-    @property
     def drive_homing_status(self) -> HomingStatus:
         """Where the drive's own homing is (IDLE without drive homing)."""
         return self._homing.status
@@ -175,19 +149,8 @@ class McAxis:
 
         Outside ErrorStop it completes at once and changes nothing.
         """
-        command = MotionCommand(CommandKind.RESET)
-        if next_state(self.state, E.RESET) is None:
-            command.fail(McErrorId.STATE_REFUSED)
-            return command
-        if self.state is not S.ERROR_STOP:
-            command.finish()
-            return command
-        if self._reset is not None:
-            self._reset.abort()
-        self._reset = command
-        self._reset_waited_s = 0.0
-        self._fault_reset_pulse = True
-        return command
+        return self._reset.request(next_state(self.state, E.RESET) is None,
+                                   self.state is S.ERROR_STOP)
 
     def move_absolute(self, position: float, velocity: float, acceleration: float = 0.0,
                       deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
@@ -216,17 +179,10 @@ class McAxis:
         kind = CommandKind.MOVE_VELOCITY
         if next_state(self.state, E.CONTINUOUS_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self.profile_position:
+        if self._mode is not None and not self._mode.velocity:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
-        if not (math.isfinite(velocity) and velocity >= 0.0):
-            return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        if direction == Direction.POSITIVE:
-            sign = 1.0
-        elif direction == Direction.NEGATIVE:
-            sign = -1.0
-        elif direction == Direction.CURRENT:
-            sign = -1.0 if self.setpoint.velocity < 0.0 else 1.0
-        else:
+        sign = velocity_sign(direction, self.setpoint.velocity)
+        if not (math.isfinite(velocity) and velocity >= 0.0) or sign is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         limits = capped_limits(self.limits, self.limits.velocity, acceleration, deceleration, jerk)
         if limits is None:
@@ -350,24 +306,14 @@ class McAxis:
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
 
     def _advance_reset(self, dt_s: float) -> None:
-        command = self._reset
-        if command is None:
+        if not self._reset.pending:
             return
-        if self.state is not S.ERROR_STOP:
-            command.finish()
-            self._reset = None
-            return
-        self._reset_waited_s += dt_s
         at_rest = self._trajectory is None or self._trajectory.finished(self._t_s)
-        if not drive_faulted(self.drive) and at_rest:
+        ready = at_rest and not drive_faulted(self.drive)
+        if self._reset.advance(self.state is S.ERROR_STOP, ready, dt_s) is ResetOutcome.RESET:
             self._fire(E.RESET)
             self.error_id = McErrorId.NONE
             self._trajectory = None
-            command.finish()
-            self._reset = None
-        elif self._reset_waited_s > self.config.reset_timeout_s:
-            command.fail(McErrorId.RESET_FAILED)
-            self._reset = None
 
     def _power(self, dt_s: float) -> None:
         enabled = self.powered
@@ -520,8 +466,7 @@ class McAxis:
         d = self.drive
         d.enable.value = self.power_requested
         d.homing_start.value = self._homing.by_drive and self.state is S.HOMING
-        d.fault_reset.value = self._fault_reset_pulse
-        self._fault_reset_pulse = False
+        d.fault_reset.value = self._reset.take_pulse()
         if self._mode is not None:
             self._mode.write(d, self.power_requested)
         else:
@@ -537,7 +482,7 @@ class McAxis:
                   acceleration: float, deceleration: float, jerk: float) -> MotionCommand:
         if next_state(self.state, E.DISCRETE_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self.profile_velocity:
+        if self._mode is not None and self._mode.velocity:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not math.isfinite(target):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
