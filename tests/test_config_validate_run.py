@@ -324,3 +324,26 @@ def test_unknown_can_interface_fails_validate(tmp_path: Path) -> None:
     assert issues[0].startswith("--set:1:1: devices.can0.interface: expected a python-can "
                                 "interface (")
     assert issues[0].endswith("found 'sockcan'") and "socketcan" in issues[0]
+
+
+# -- the HMI section's variable names ---------------------------------------------------
+
+def test_an_hmi_view_naming_an_unknown_variable_is_a_validate_and_run_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    project = write(tmp_path, HEAD + textwrap.dedent("""\
+        variables:
+          level: {type: REAL}
+          pump_on: {type: BOOL}
+        hmi:
+          trends: [level, levle, "pump_on"]
+          parameters: [pump_on]
+        """))
+    assert main(["validate", str(project)]) == 2
+    err = capsys.readouterr().err
+    assert f"{project}:7:19: hmi.trends[1]: no variable or block parameter 'levle' " \
+           f"(did you mean level?)" in err
+    assert "trends[0]" not in err and "trends[2]" not in err and "parameters" not in err
+    code = main(["run", str(project), "--virtual-time", "--duration", "0.1", "--hmi",
+                 "127.0.0.1:0", "--quiet"])
+    assert code == 2
+    assert "hmi.trends[1]: no variable or block parameter 'levle'" in capsys.readouterr().err

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
+from typing import Any
+
 from io_config.project import Project, load_project
 from runtime.schema import MapOf, Record
 
@@ -52,7 +55,38 @@ def check_startable(project: Project) -> None:
 
     clock = VirtualClock()
     simulation_of(project, clock)
-    build_plc(project, clock)
+    plc = build_plc(project, clock)
+    check_hmi_names(project, plc.variable_info())
+
+
+def check_hmi_names(project: Project, known: dict[str, Any]) -> None:
+    """Every variable the ``hmi`` section's views name against the built PLC's variables
+    and block parameters (what the page would otherwise list as missing), FILE:LINE:COL."""
+    from hmi.web.layout import HmiLayout, trend_base_name
+
+    section = project.section("hmi")
+    if not section:
+        return
+    missing = set(HmiLayout.from_dict(section).missing_names(known))
+    if not missing:
+        return
+    close = sorted(known)
+
+    def visit(value: Any, path: tuple[str | int, ...]) -> None:
+        if isinstance(value, dict):
+            for key, item in value.items():
+                visit(item, (*path, key))
+        elif isinstance(value, list):
+            for i, item in enumerate(value):
+                visit(item, (*path, i))
+        elif isinstance(value, str) and trend_base_name(value) in missing:
+            name = trend_base_name(value)
+            hint = difflib.get_close_matches(name, close, n=3)
+            also = f" (did you mean {', '.join(hint)}?)" if hint else ""
+            project.diagnostics.add(path, f"no variable or block parameter '{name}'{also}")
+
+    visit(section, ("hmi",))
+    project.diagnostics.raise_if_any()
 
 
 def _check_modbus_server(project: Project) -> None:

@@ -199,7 +199,9 @@ def _start_hmi(plc: Plc, project: Any, opts: RunOptions) -> Any:
     from hmi.web.auth import network_exposure_problem, resolve_token
     from hmi.web.layout import HmiLayout
     from runtime.errors import AddressInUse, ConfigError, PlcError
+    from tools.run.project_loading import check_hmi_names
 
+    check_hmi_names(project, plc.variable_info())
     host, _, port_s = (opts.hmi or "").rpartition(":")
     host = host.strip("[]")  # [::1]:8080
     try:
