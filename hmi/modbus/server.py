@@ -15,40 +15,27 @@ only in part), 3 illegal data value (the PLC refused the value: type or limits).
 from __future__ import annotations
 
 import math
-import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
-from enum import Enum
 from typing import Any
 
+from hmi.modbus.request_pdu import (
+    ExceptionCode,
+    ReadRequest,
+    RequestRefused,
+    Table,
+    WriteRequest,
+    exception_response,
+    parse_request,
+    read_response,
+    write_response,
+)
 from hmi.modbus.tcp_frames import MbapServer
 from hmi.plc_view import PlcView
 from runtime.drivers.modbus.data_type import ByteOrder, WordOrder
 from runtime.drivers.modbus.point import Point, PointType
 from runtime.errors import BindingError
 from runtime.schema import ListOf, Record, Scalar
-
-ILLEGAL_FUNCTION, ILLEGAL_ADDRESS, ILLEGAL_VALUE = 1, 2, 3
-
-
-class Table(Enum):
-    """The four Modbus data tables (value: the YAML key)."""
-
-    COILS = "coils"
-    DISCRETE_INPUTS = "discrete_inputs"
-    HOLDING_REGISTERS = "holding_registers"
-    INPUT_REGISTERS = "input_registers"
-
-    @property
-    def bits(self) -> bool:
-        """Coils and discrete inputs hold bits."""
-        return self in (Table.COILS, Table.DISCRETE_INPUTS)
-
-    @property
-    def writable(self) -> bool:
-        """Coils and holding registers may be written by a client."""
-        return self in (Table.COILS, Table.HOLDING_REGISTERS)
-
 
 _ENTRY = Record(
     {
@@ -211,42 +198,20 @@ class PlcModbusServer:
         if self.unit_id not in (0, unit) or not pdu:
             return None
         self.requests += 1
-        fc = pdu[0]
         try:
-            if fc in (1, 2, 3, 4):
-                return self._read(fc, pdu)
-            if fc in (5, 6, 15, 16):
-                return self._write(fc, pdu)
-            return self._exception(fc, ILLEGAL_FUNCTION)
-        except _Refused as err:
+            request = parse_request(pdu)
+            if isinstance(request, ReadRequest):
+                cells = self._cells(request.table, request.address, request.count,
+                                    self._values())
+                return read_response(request, cells)
+            self._write(request)
+            return write_response(pdu)
+        except RequestRefused as err:
             self.refused += 1
-            return self._exception(fc, err.code)
-        except (struct.error, IndexError):
-            self.refused += 1
-            return self._exception(fc, ILLEGAL_VALUE)
-
-    @staticmethod
-    def _exception(fc: int, code: int) -> bytes:
-        return bytes((fc | 0x80, code))
+            return exception_response(pdu[0], err.code)
 
     def _values(self) -> dict[str, Any]:
         return {name: v[0] for name, v in self.view.snapshot()[2].items()}
-
-    def _read(self, fc: int, pdu: bytes) -> bytes:
-        table = {1: Table.COILS, 2: Table.DISCRETE_INPUTS, 3: Table.HOLDING_REGISTERS,
-                 4: Table.INPUT_REGISTERS}[fc]
-        address, count = struct.unpack(">HH", pdu[1:5])
-        if not 1 <= count <= (2000 if table.bits else 125):
-            raise _Refused(ILLEGAL_VALUE)
-        values = self._values()
-        cells = self._cells(table, address, count, values)
-        if table.bits:
-            data = bytearray((count + 7) // 8)
-            for k, bit in enumerate(cells):
-                if bit:
-                    data[k // 8] |= 1 << (k % 8)
-            return bytes((fc, len(data))) + bytes(data)
-        return bytes((fc, 2 * count)) + b"".join(struct.pack(">H", r) for r in cells)
 
     def _cells(self, table: Table, address: int, count: int,
                values: Mapping[str, Any]) -> list[int]:
@@ -258,7 +223,7 @@ class PlcModbusServer:
         while a < address + count:
             entry = at.get(a) or self._covering(table, a)
             if entry is None:
-                raise _Refused(ILLEGAL_ADDRESS)
+                raise RequestRefused(ExceptionCode.ILLEGAL_DATA_ADDRESS)
             value = values.get(entry.variable, 0)
             if table.bits:
                 out.append(int(bool(value)))
@@ -279,37 +244,18 @@ class PlcModbusServer:
                 return e
         return None
 
-    def _write(self, fc: int, pdu: bytes) -> bytes:
-        if fc == 5:
-            address, raw = struct.unpack(">HH", pdu[1:5])
-            if raw not in (0x0000, 0xFF00):
-                raise _Refused(ILLEGAL_VALUE)
-            self._write_bits(address, [raw == 0xFF00])
-            return pdu[:5]
-        if fc == 6:
-            address, value = struct.unpack(">HH", pdu[1:5])
-            self._write_registers(address, [value])
-            return pdu[:5]
-        address, count, nbytes = struct.unpack(">HHB", pdu[1:6])
-        data = pdu[6:6 + nbytes]
-        if fc == 15:
-            if not 1 <= count <= 1968 or nbytes != (count + 7) // 8 or len(data) != nbytes:
-                raise _Refused(ILLEGAL_VALUE)
-            self._write_bits(address, [bool(data[k // 8] >> (k % 8) & 1)
-                                       for k in range(count)])
+    def _write(self, request: WriteRequest) -> None:
+        if request.table is Table.COILS:
+            self._write_bits(request.address, [bool(v) for v in request.values])
         else:
-            if not 1 <= count <= 123 or nbytes != 2 * count or len(data) != nbytes:
-                raise _Refused(ILLEGAL_VALUE)
-            self._write_registers(address, [struct.unpack(">H", data[2 * k:2 * k + 2])[0]
-                                            for k in range(count)])
-        return pdu[:5]
+            self._write_registers(request.address, [int(v) for v in request.values])
 
     def _write_bits(self, address: int, bits: list[bool]) -> None:
         writes = []
         for k, bit in enumerate(bits):
             entry = self._at[Table.COILS].get(address + k)
             if entry is None or not entry.writable:
-                raise _Refused(ILLEGAL_ADDRESS)
+                raise RequestRefused(ExceptionCode.ILLEGAL_DATA_ADDRESS)
             writes.append((entry.variable, bit))
         self._apply(writes)
 
@@ -320,7 +266,7 @@ class PlcModbusServer:
         while a < end:
             entry = self._at[Table.HOLDING_REGISTERS].get(a)
             if entry is None or not entry.writable or a + entry.width > end:
-                raise _Refused(ILLEGAL_ADDRESS)
+                raise RequestRefused(ExceptionCode.ILLEGAL_DATA_ADDRESS)
             regs = registers[a - address:a - address + entry.width]
             writes.append((entry.variable, entry.point.decode(regs)))
             a += entry.width
@@ -333,12 +279,7 @@ class PlcModbusServer:
             try:
                 self.view.write_variable(name, value)
             except ValueError as err:
-                raise _Refused(ILLEGAL_VALUE) from err
+                raise RequestRefused(ExceptionCode.ILLEGAL_DATA_VALUE) from err
             except (PermissionError, BindingError) as err:
-                raise _Refused(ILLEGAL_ADDRESS) from err
+                raise RequestRefused(ExceptionCode.ILLEGAL_DATA_ADDRESS) from err
 
-
-class _Refused(Exception):
-    def __init__(self, code: int) -> None:
-        super().__init__(code)
-        self.code = code

@@ -9,12 +9,21 @@ project's ``modbus`` device.
 
 from __future__ import annotations
 
-import struct
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from hmi.modbus.request_pdu import (
+    ExceptionCode,
+    ReadRequest,
+    RequestRefused,
+    Table,
+    exception_response,
+    parse_request,
+    read_response,
+    write_response,
+)
 from hmi.modbus.tcp_frames import MbapServer, frame
 
 Tamper = Callable[[int, int, int, bytes], tuple[int, int, int, bytes]]
@@ -27,18 +36,6 @@ class Unit:
     discrete: list[bool] = field(default_factory=lambda: [False] * 1024)
     holding: list[int] = field(default_factory=lambda: [0] * 1024)
     input: list[int] = field(default_factory=lambda: [0] * 1024)
-
-
-def _pack_bits(bits: list[bool]) -> bytes:
-    out = bytearray((len(bits) + 7) // 8)
-    for k, b in enumerate(bits):
-        if b:
-            out[k // 8] |= 1 << (k % 8)
-    return bytes(out)
-
-
-def _unpack_bits(data: bytes, count: int) -> list[bool]:
-    return [bool(data[k // 8] >> (k % 8) & 1) for k in range(count)]
 
 
 class SimulatedIoCoupler:
@@ -81,45 +78,35 @@ class SimulatedIoCoupler:
         with self.lock:
             self.requests.append((unit_id, pdu))
             unit = self.units.get(unit_id)
-            fc = pdu[0]
             if unit is None or unit_id in self.silent:
                 return None  # no such unit: silence, as a gateway without target
-            data = self._execute(unit, fc, pdu[1:])
-            if fc not in (1, 2, 3, 4, 5, 6, 15, 16):
-                fc |= 0x80
+            data = self._execute(unit, pdu)
             if self.tamper is not None:
-                tid, unit_id, fc, data = self.tamper(tid, unit_id, fc, data)
-        return frame(tid, unit_id, bytes((fc,)) + data)
+                tid, unit_id, fc, data = self.tamper(tid, unit_id, data[0], data[1:])
+                data = bytes((fc,)) + data
+        return frame(tid, unit_id, data)
 
     @staticmethod
-    def _execute(unit: Unit, fc: int, args: bytes) -> bytes:
-        if fc in (1, 2):
-            addr, count = struct.unpack(">HH", args[:4])
-            bits = (unit.coils if fc == 1 else unit.discrete)[addr:addr + count]
-            packed = _pack_bits(bits)
-            return bytes((len(packed),)) + packed
-        if fc in (3, 4):
-            addr, count = struct.unpack(">HH", args[:4])
-            regs = (unit.holding if fc == 3 else unit.input)[addr:addr + count]
-            return bytes((2 * len(regs),)) + b"".join(struct.pack(">H", r) for r in regs)
-        if fc == 5:
-            addr, value = struct.unpack(">HH", args[:4])
-            unit.coils[addr] = value == 0xFF00
-            return args[:4]
-        if fc == 6:
-            addr, value = struct.unpack(">HH", args[:4])
-            unit.holding[addr] = value
-            return args[:4]
-        if fc == 15:
-            addr, count, _n = struct.unpack(">HHB", args[:5])
-            unit.coils[addr:addr + count] = _unpack_bits(args[5:], count)
-            return args[:4]
-        if fc == 16:
-            addr, count, _n = struct.unpack(">HHB", args[:5])
-            unit.holding[addr:addr + count] = [
-                struct.unpack(">H", args[5 + 2 * k:7 + 2 * k])[0] for k in range(count)]
-            return args[:4]
-        return bytes((1,))  # exception 1: illegal function (fc | 0x80 set by the caller)
+    def _execute(unit: Unit, pdu: bytes) -> bytes:
+        """The response PDU, the tables changed by a write."""
+        try:
+            request = parse_request(pdu)
+        except RequestRefused as err:
+            return exception_response(pdu[0], err.code)
+        if isinstance(request, ReadRequest):
+            tables: dict[Table, list[Any]] = {
+                Table.COILS: unit.coils, Table.DISCRETE_INPUTS: unit.discrete,
+                Table.HOLDING_REGISTERS: unit.holding, Table.INPUT_REGISTERS: unit.input}
+            table = tables[request.table]
+            cells = table[request.address:request.address + request.count]
+            if len(cells) < request.count:
+                return exception_response(pdu[0], ExceptionCode.ILLEGAL_DATA_ADDRESS)
+            return read_response(request, cells)
+        target: list[Any] = unit.coils if request.table is Table.COILS else unit.holding
+        if request.address + len(request.values) > len(target):
+            return exception_response(pdu[0], ExceptionCode.ILLEGAL_DATA_ADDRESS)
+        target[request.address:request.address + len(request.values)] = request.values
+        return write_response(pdu)
 
 
 def run_coupler_simulator(settings: Mapping[str, Any], host: str, port: int,
