@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from io_config.register_maps import load_register_map
+from io_config.register_map_files import load_register_map
 from runtime.schema_walk import KeyPath
 
 FileReader = Callable[[str, Path], dict[str, Any]]

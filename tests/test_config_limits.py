@@ -18,7 +18,7 @@ from io_config import yaml_source
 from io_config.diagnostics import Diagnostics
 from io_config.limits import DEFAULT_MAX_ARRAY_ELEMENTS, ImageBudget
 from io_config.project import load_project
-from io_config.register_maps import load_register_map
+from io_config.register_map_files import load_register_map
 from io_config.yaml_source import MAX_FILE_BYTES, MAX_NODES, load_yaml_file, load_yaml_text
 from runtime.bounded_read import FileRefused, read_bounded
 from runtime.errors import ConfigError

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from io_config.named_files import resolve_named_files
-from io_config.register_maps import (
+from io_config.register_map_files import (
     load_register_map,
     register_map_issues,
     shipped_map_names,

@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from io_config.register_maps import load_register_map
+from io_config.register_map_files import load_register_map
 from runtime.drivers.cia402.state import Cia402State
 from runtime.drivers.modbus.drive import ModbusDrives
 from runtime.errors import ConfigError

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pymodbus.client import ModbusTcpClient
 
-from io_config.register_maps import load_register_map
+from io_config.register_map_files import load_register_map
 from tools.bench.modbus import bench_modbus_read
 from tools.sim.modbus_adc import run_adc_simulator
 from tools.sim.modbus_drive import run_drive_simulator

@@ -18,7 +18,7 @@ from canopen.objectdictionary import ObjectDictionary
 
 from io_config.checks.context import CheckContext
 from io_config.project_specs import AxisSpec, DeviceSpec
-from io_config.register_maps import load_register_map
+from io_config.register_map_files import load_register_map
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
 from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name

@@ -1,4 +1,5 @@
-"""Shipped register maps of Modbus CiA 402 drives, and how to load one by name or path."""
+"""How a project's ``register_map:`` is found and read: a shipped map of a Modbus CiA 402
+drive by name (the data files in ``io_config/register_maps/``) or a file by path."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from io_config.diagnostics import Diagnostics
 from io_config.yaml_source import load_yaml_file
 from runtime.errors import ConfigError
 
-MAPS_DIR = Path(__file__).resolve().parent
+MAPS_DIR = Path(__file__).resolve().parent / "register_maps"
 """Folder of the shipped ``*.yaml`` maps."""
 
 
