@@ -24,7 +24,7 @@ left high). ``acknowledge`` sends a fault reset.
 
 Register maps: a mapping (see :mod:`.drive_register_map`); a shipped map name such as
 ``generic_cia402`` is resolved to its mapping by the project loader with
-``io_config.register_maps.load_register_map`` before the driver is built.
+``io_config.register_map_files.load_register_map`` before the driver is built.
 """
 
 from __future__ import annotations
@@ -208,7 +208,7 @@ class ModbusDrives(Driver):
             if isinstance(raw_map, str):
                 issues.append(
                     f"{path}.register_map: map {raw_map!r} must be resolved to a mapping by the "
-                    "project loader (io_config.register_maps.load_register_map)"
+                    "project loader (io_config.register_map_files.load_register_map)"
                 )
                 continue
             try:
