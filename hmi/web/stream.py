@@ -3,7 +3,8 @@
 One snapshot, one ``status()`` and one JSON encoding per tick are shared by all
 clients, and nothing is read while no page is connected, so the cost on the PLC does
 not grow with the number of browsers. Each tick carries the variables the layout's
-views need; every ``full_every``-th tick carries all variables, for the table.
+views need and those any connected client watches (the page's watch window, ``plc
+watch``); every ``full_every``-th tick carries all variables, for the table.
 
 Memory per client is bounded: each page has a send queue of :data:`SEND_QUEUE`
 messages and a kernel send buffer of :data:`SOCKET_SEND_BUFFER` bytes; a page whose
@@ -17,12 +18,22 @@ Message (JSON text)::
     {"type": "update", "time_s": float, "cycle": int, "full": bool,
      "status": {...PlcView.status()...},
      "values": {name: [value, quality 0/1/2, timestamp_s]}}
+
+A client may send (JSON text) the variables it watches, replacing what it sent before;
+from the next tick on every message carries them (names the PLC lacks are left out)::
+
+    {"type": "watch", "names": [name, ...]}
+
+At most :data:`MAX_WATCH_NAMES` names of at most :data:`MAX_NAME_CHARS` characters;
+anything else is answered ``{"type": "watch_refused", "error": "..."}`` and changes
+nothing. A message longer than :data:`MAX_CLIENT_MESSAGE` bytes closes the socket.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
 import logging
 import socket
 from dataclasses import dataclass, field
@@ -49,6 +60,12 @@ HEARTBEAT_S = 6.0
 A browser answers pings by itself; a client that never reads never does, and the
 pings catch it once the kernel buffers (on its side too) hide the backlog from the
 send queue."""
+MAX_WATCH_NAMES = 64
+"""Variables one client may watch."""
+MAX_NAME_CHARS = 200
+"""Longest name a client may watch (a variable name is far shorter)."""
+MAX_CLIENT_MESSAGE = 32 * 1024
+"""Longest message a client may send (bytes); a longer one closes its socket."""
 
 
 @dataclass(eq=False)
@@ -59,6 +76,8 @@ class _Client:
     request: web.Request
     queue: asyncio.Queue[str] = field(default_factory=lambda: asyncio.Queue(SEND_QUEUE))
     sender: asyncio.Task[None] | None = None
+    watched: frozenset[str] = frozenset()
+    """The variables this client asked for on every tick."""
 
 
 def trim_histograms(status: dict[str, Any]) -> dict[str, Any]:
@@ -125,6 +144,8 @@ class StreamHub:
         self._admitted = 0
         self._plc = plc
         self._names = list(names)
+        self._tick_names = list(self._names)
+        """``names`` and then what the clients watch beyond them: the names of a tick."""
         self.rate_hz = rate_hz
         """Ticks per second."""
         self._period_s = 1.0 / rate_hz
@@ -154,7 +175,7 @@ class StreamHub:
     def build_message(self, full: bool) -> str:
         """Encode one tick: status plus the chosen variables of a fresh snapshot."""
         time_s, cycle, values = self._plc.snapshot()
-        chosen = values if full else {n: values[n] for n in self._names if n in values}
+        chosen = values if full else {n: values[n] for n in self._tick_names if n in values}
         message: dict[str, Any] = {
             "type": "update",
             "time_s": time_s,
@@ -175,7 +196,8 @@ class StreamHub:
         try:
             # timeout: how long a close waits for the page's close frame (aiohttp's
             # default, 10 s, held a stuck page's handler and so the HMI's stop).
-            ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, timeout=CLOSE_TIMEOUT_S)
+            ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, timeout=CLOSE_TIMEOUT_S,
+                                       max_msg_size=MAX_CLIENT_MESSAGE)
             _limit_send_buffer(request)
             await ws.prepare(request)
             client = _Client(ws, request)
@@ -187,11 +209,15 @@ class StreamHub:
             self._clients.add(client)
             try:
                 async for msg in ws:
-                    # The stream is one-way; reading only lets close frames through.
+                    # Besides close frames, a client sends only what it watches.
                     if msg.type == WSMsgType.ERROR:
                         break
+                    if msg.type == WSMsgType.TEXT:
+                        self._on_client_text(client, msg.data)
             finally:
                 self._clients.discard(client)
+                if client.watched:
+                    self._update_tick_names()
                 client.sender.cancel()
                 with contextlib.suppress(asyncio.CancelledError):
                     await client.sender
@@ -203,6 +229,30 @@ class StreamHub:
         finally:
             self._admitted -= 1
         return ws
+
+    def _on_client_text(self, client: _Client, text: str) -> None:
+        """Take a client's ``watch`` message, or queue the reason it is refused."""
+        names, problem = parse_watch(text)
+        if names is None:
+            with contextlib.suppress(asyncio.QueueFull):
+                # Behind by a full queue already: the sender drops it anyway.
+                client.queue.put_nowait(to_json({"type": "watch_refused", "error": problem}))
+            return
+        if names != client.watched:
+            client.watched = names
+            self._update_tick_names()
+
+    def _update_tick_names(self) -> None:
+        """The names of a tick: the views' and, after them, every client's watched ones."""
+        watched: set[str] = set()
+        for client in self._clients:
+            watched |= client.watched
+        self._tick_names = [*self._names, *sorted(watched.difference(self._names))]
+
+    @property
+    def tick_names(self) -> list[str]:
+        """The variables every tick carries now (the views' and the watched ones)."""
+        return list(self._tick_names)
 
     async def _on_startup(self, app: web.Application) -> None:
         self._stopping = False
@@ -281,6 +331,26 @@ class StreamHub:
             transport = client.request.transport
             if transport is not None:
                 transport.abort()
+
+
+def parse_watch(text: str) -> tuple[frozenset[str], None] | tuple[None, str]:
+    """The names of a client's ``watch`` message, or ``(None, why it is refused)``."""
+    try:
+        message = json.loads(text)
+    except (ValueError, RecursionError):
+        return None, "expected a JSON object {\"type\": \"watch\", \"names\": [...]}"
+    if not isinstance(message, dict) or message.get("type") != "watch":
+        return None, "expected {\"type\": \"watch\", \"names\": [...]}"
+    names = message.get("names")
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        return None, "expected 'names' to be a list of variable names"
+    if len(names) > MAX_WATCH_NAMES:
+        return None, f"{len(names)} names: a client watches {MAX_WATCH_NAMES} at most"
+    long = next((n for n in names if not 0 < len(n) <= MAX_NAME_CHARS), None)
+    if long is not None:
+        return None, f"expected names of 1 to {MAX_NAME_CHARS} characters, found " \
+                     f"{long[:40]!r}"
+    return frozenset(names), None
 
 
 def _limit_send_buffer(request: web.Request) -> None:

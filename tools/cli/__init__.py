@@ -28,12 +28,13 @@ from tools.cli import (
     sim,
     st,
     validate,
+    watch,
 )
 from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED
 
 #: The commands in the order ``plc --help`` lists them.
 COMMANDS = (validate, run, check_cycle, check_determinism, estimate, sim, bench, retain,
-            opcua_user, st, baseline, calibrate, force)
+            opcua_user, st, baseline, calibrate, force, watch)
 
 
 def parser() -> argparse.ArgumentParser:

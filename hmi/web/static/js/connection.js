@@ -41,11 +41,15 @@ export async function postJson(path, body) {
 }
 
 // Keep a WebSocket to /api/stream open, reconnecting with a growing delay (max 5 s).
+// Returns {send(obj)}: sends a JSON message now if connected (onConnection(true) is the
+// moment to send what a new connection must know).
 export function openStream(onMessage, onConnection) {
   let delayMs = 500;
+  let current = null;
   const connect = () => {
     const scheme = location.protocol === "https:" ? "wss:" : "ws:";
     const ws = new WebSocket(`${scheme}//${location.host}/api/stream`);
+    current = ws;
     ws.onopen = () => { delayMs = 500; onConnection(true); };
     ws.onmessage = (ev) => {
       let msg;
@@ -53,10 +57,16 @@ export function openStream(onMessage, onConnection) {
       onMessage(msg);
     };
     ws.onclose = () => {
+      current = null;
       onConnection(false);
       setTimeout(connect, delayMs);
       delayMs = Math.min(5000, delayMs * 2);
     };
   };
   connect();
+  return {
+    send(obj) {
+      if (current && current.readyState === WebSocket.OPEN) current.send(JSON.stringify(obj));
+    },
+  };
 }

@@ -8,6 +8,7 @@ import { SensorsView } from "./sensors.js";
 import { TrendsView } from "./trends.js";
 import { VariablesView } from "./variables.js";
 import { ForcesView } from "./forces.js";
+import { WatchView } from "./watch.js";
 
 const store = { values: new Map(), status: null, timeS: 0, cycle: 0, messages: 0 };
 // Exposed for tests and for debugging from the console.
@@ -57,12 +58,14 @@ async function main() {
   const table = new VariablesView(info);
   table.update(store.values);
   const forces = new ForcesView(info, table, controls);
+  const watch = new WatchView(info, store.values, layout.title, (text, ok) => controls.show(text, ok));
 
   let dirty = true;
   const frame = () => {
     if (dirty) {
       dirty = false;
       for (const v of views) v.draw();
+      watch.draw();
     }
     requestAnimationFrame(frame);
   };
@@ -70,7 +73,8 @@ async function main() {
   window.addEventListener("resize", () => { dirty = true; });
 
   const conn = document.getElementById("conn");
-  openStream((msg) => {
+  const stream = openStream((msg) => {
+    if (msg.type === "watch_refused") controls.show(`watch refused: ${msg.error}`, false);
     if (msg.type !== "update") return;
     store.messages += 1;
     store.status = msg.status;
@@ -83,11 +87,15 @@ async function main() {
     for (const v of views) v.update(store.values, msg.time_s);
     table.update(msg.full ? store.values : fresh);
     forces.update(msg.status, store.values);
+    watch.update(fresh, msg.time_s, msg.status);
     dirty = true;
   }, (live) => {
     setText(conn, live ? "live" : "offline");
     conn.className = `conn ${live ? "conn-live" : "conn-offline"}`;
+    // A new connection knows nothing of this page's list.
+    if (live) watch.subscribe();
   });
+  watch.attach(stream);
 }
 
 main().catch((err) => {
