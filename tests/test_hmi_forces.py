@@ -181,6 +181,17 @@ def test_plc_force_cli(rig: Rig, capsys: pytest.CaptureFixture[str]) -> None:
     assert rig.plc.force_list() == []
 
 
+def test_plc_watch_shows_the_forced_flag_through_the_comm_process(
+        rig: Rig, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["force", "cmd.reset_track", "TRUE", "--url", rig.url, "--token", TOKEN]) == 0
+    capsys.readouterr()
+    assert main(["watch", "cmd.reset_track", "adc.ok", "--url", rig.url,
+                 "--duration", "0.5"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert re.search(r"  cmd\.reset_track  TRUE  GOOD  FORCED$", out[0]), out
+    assert re.search(r"  adc\.ok +TRUE  GOOD$", out[1]), out
+
+
 @pytest.mark.parametrize(("argv", "code", "needle"), [
     (["force", "adc.ok", "5"], 2, "cannot force adc.ok: expected a BOOL"),
     (["force", "no.such", "1"], 2, "unknown variable 'no.such'"),
