@@ -127,7 +127,10 @@ Printer = Callable[[str], None]
 
 def watch_command(options: WatchOptions, out: Printer | None = None,
                   clock: Callable[[], float] = time.monotonic) -> int:
-    """Run ``plc watch``: the lines on ``out`` (stdout), the exit code."""
+    """Run ``plc watch``: the lines on ``out`` (else stdout), the exit code.
+
+    ``clock`` (s, monotonic) paces the rate and the duration.
+    """
     printer = out or _print_line
     throttle = ChangeThrottle(options.names, options.rate_hz)
     width = max(len(n) for n in options.names)
