@@ -33,7 +33,7 @@ EMCY_QUEUE = 64
 EMCY_HISTORY = 16
 """EMCY frames kept per node for the status (newest last)."""
 
-Slots = list[tuple[int, Variable, int | None]]
+EntryBindings = list[tuple[int, Variable, int | None]]
 """(entry slot, variable, bit or None for the whole entry) of one PDO."""
 
 
@@ -42,7 +42,7 @@ class ReceivedPdo:
     """One TPDO as the master receives it."""
 
     plan: PdoPlan
-    variables: Slots
+    variables: EntryBindings
     # Written by the receive thread (under the receiver's lock).
     rx_count: int = 0
     rx_data: bytes = b""
@@ -62,7 +62,7 @@ class SentPdo:
     """One RPDO as the master sends it (cycle thread only)."""
 
     plan: PdoPlan
-    variables: Slots
+    variables: EntryBindings
     values: list[int | float]
 
     def take_outputs(self) -> None:
@@ -194,5 +194,5 @@ class NodeLink:
         self.malformed.warned = False  # frames after the acknowledge warn again
 
 
-def _slots(plan: PdoPlan, image: ProcessImage) -> Slots:
+def _slots(plan: PdoPlan, image: ProcessImage) -> EntryBindings:
     return [(b.slot, image[b.variable.name], b.bit) for b in plan.bindings]
