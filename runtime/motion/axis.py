@@ -48,9 +48,9 @@ _AT_REST = Kinematics(0.0, 0.0, 0.0)
 class McAxis:
     """The PLCopen state diagram and csp set-point generation of one drive.
 
-    A thin composite: :class:`AxisFeedback` (scaling, actual position and velocity),
+    Composed of :class:`AxisFeedback` (scaling, actual position and velocity),
     :class:`AxisSupervision` (drive faults, software limits, following error),
-    :class:`AxisHoming` and, in a profile mode, :class:`ProfilePositionMode` or
+    :class:`AxisHoming`, :class:`AxisReset` and, in a profile mode, :class:`ProfilePositionMode` or
     :class:`ProfileVelocityMode` (the drive runs the motion). The commands and the
     state diagram are here.
 
@@ -179,7 +179,7 @@ class McAxis:
         kind = CommandKind.MOVE_VELOCITY
         if next_state(self.state, E.CONTINUOUS_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self._mode is not None and not self._mode.velocity:
+        if self._mode is not None and not self._mode.velocity_moves:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         sign = velocity_sign(direction, self.setpoint.velocity)
         if not (math.isfinite(velocity) and velocity >= 0.0) or sign is None:
@@ -410,7 +410,7 @@ class McAxis:
             self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
             return
         command = self._command
-        if state is S.CONTINUOUS_MOTION and mode.velocity \
+        if state is S.CONTINUOUS_MOTION and mode.velocity_moves \
                 and self.supervision.velocity_passes_limit(
                     self.actual_position, self.actual_velocity, dt_s,
                     self.limits.deceleration):
@@ -482,7 +482,7 @@ class McAxis:
                   acceleration: float, deceleration: float, jerk: float) -> MotionCommand:
         if next_state(self.state, E.DISCRETE_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self._mode is not None and self._mode.velocity:
+        if self._mode is not None and not self._mode.discrete_moves:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not math.isfinite(target):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)

@@ -35,8 +35,9 @@ _PV_EVENTS = {PvEvent.NONE: ModeEvent.NONE, PvEvent.REACHED: ModeEvent.REACHED,
 class ProfilePositionMode:
     """``mode: pp``: discrete moves by the drive's set-point handshake."""
 
-    velocity = False
-    """Velocity moves are refused in this mode."""
+    velocity_moves = False
+    """``MC_MoveVelocity`` is refused in this mode."""
+    discrete_moves = True
 
     def __init__(self) -> None:
         self.handshake = ProfilePositionHandshake()
@@ -86,8 +87,9 @@ class ProfileVelocityMode:
         The ramps of the first command (the axis's, in counts).
     """
 
-    velocity = True
-    """Velocity moves run in this mode (discrete moves are refused)."""
+    velocity_moves = True
+    discrete_moves = False
+    """``MC_MoveAbsolute``/``Relative``/``Additive`` are refused in this mode."""
 
     def __init__(self, acceleration_counts_s2: int, deceleration_counts_s2: int) -> None:
         self.commands = ProfileVelocityCommands(
