@@ -23,6 +23,7 @@ from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.forcing import ForceTable
 from runtime.function_block import FunctionBlock
+from runtime.online_swap import OnlineChanger, SwapHandoff, SwapOutcome, apply_swap, measured
 from runtime.plc_state import PlcCommand as PlcCommand  # re-exported: the PLC's API
 from runtime.plc_state import PlcState as PlcState
 from runtime.process_image import ProcessImage, Variable
@@ -160,6 +161,12 @@ class Plc:
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
         for task in tasks:
             task.forces = self.forces
+        self.swaps = SwapHandoff()
+        """The one-slot handoff of a prepared online change (:mod:`runtime.online_swap`)."""
+        self.online_changer: OnlineChanger | None = None
+        """What loads, checks and prepares an online change from a project file (set by
+        ``plc run``, which knows the project); None: no online change."""
+        self.last_switch: SwapOutcome | None = None
 
     # -- faults -----------------------------------------------------------------
 
@@ -536,6 +543,8 @@ class Plc:
         if forces.active:
             forces.restore()  # unforced values back, under the operator's writes
         self._apply_commands()
+        if self.swaps.pending:
+            self._switch_program()
         due = self.scheduler.due(tick)
         for task in due:
             logic = self.state is PlcState.RUN
@@ -548,6 +557,53 @@ class Plc:
                 self._watchdog_tripped(task)
             self._handle_faults()
         return due
+
+    def _switch_program(self) -> None:
+        """Apply the pending online change in one step, at this cycle boundary."""
+        t0 = time.perf_counter()
+        swap = self.swaps.take()
+        if swap is None:
+            return
+        warnings: list[str] = []
+        try:
+            blocks, warnings = apply_swap(swap, self.image, self.tasks, self.report,
+                                          self.time_s)
+            self._blocks = blocks
+            self._snapshot_params = None
+            if self.retain is not None:
+                self.retain.rebind(self.image, blocks)
+        except Exception as err:  # a bug of ours, mid-switch: the program is not whole
+            warnings.append(f"switch failed: {type(err).__name__}: {err}")
+            self.report(Fault("plc", "online_change_failed", warnings[-1], Severity.ERROR,
+                              self.time_s))
+        outcome = SwapOutcome(measured(t0), self.time_s,
+                              self.tasks[0].cycles if self.tasks else 0, tuple(warnings))
+        self.last_switch = outcome
+        self.swaps.finish(outcome)
+
+    # -- online change ------------------------------------------------------------
+
+    def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+        """Load a changed project, check it, and switch to it at a cycle boundary.
+
+        Called off the cycle thread (the HMI's request thread); the work is the
+        :attr:`online_changer`'s (:mod:`tools.run.online_change_service`).
+
+        Returns
+        -------
+        dict
+            The change set, and whether it was applied.
+
+        Raises
+        ------
+        StateError
+            This PLC has no online changer (it was not started from a project file).
+        """
+        changer = self.online_changer
+        if changer is None:
+            raise StateError("online change needs a PLC started from a project file "
+                             "(plc run)")
+        return changer.change(config, dry_run, by)
 
     def shut_down(self, timeout_s: float = 1.0) -> ShutdownReport:
         """Take the safe state and keep the I/O cycling until every device is safe.
@@ -656,6 +712,8 @@ class Plc:
             "devices": {d.name: d.status() for d in self.drivers},
             "realtime": self.realtime_report.as_dict(),
             "forces": self.forces.status(),
+            **({"online_change": self.online_changer.status()}
+               if self.online_changer is not None else {}),
             **({"retain": self.retain.status()} if self.retain is not None else {}),
         }
 

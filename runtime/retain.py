@@ -263,6 +263,11 @@ class RetainStore:
             block = blocks[bname]
             block.set_param(pname, block.validate_param(pname, value))
 
+    def rebind(self, image: ProcessImage, blocks: dict[str, FunctionBlock]) -> None:
+        """Capture from these variables and block instances from now on (the switch of
+        an online change; the retained items themselves do not change online)."""
+        self._bind(image, blocks)
+
     def _bind(self, image: ProcessImage, blocks: dict[str, FunctionBlock]) -> None:
         getters: list[tuple[RetainItem, Callable[[], Any]]] = []
         for item in self.items:

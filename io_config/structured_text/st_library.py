@@ -117,6 +117,10 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
     diag = StDiagnostics()
     sources = [_read(f, diag) for f in files]
     lib = compile_sources(sources, diag)
+    # One library per set of files: the one of their older versions goes (a running
+    # PLC's online changes compile the same files again and again).
+    for old in [k for k in _CACHE if [f for f, _ in k] == files]:
+        del _CACHE[old]
     _CACHE[key] = lib
     return lib
 

@@ -1,0 +1,294 @@
+"""Online change of a running ``plc run``: load, check, diff, prepare, switch, audit.
+
+:class:`OnlineChangeService` is the PLC's :class:`~runtime.online_swap.OnlineChanger`:
+the HMI's request thread (``POST /api/online-change``, ``plc online-change``) calls
+:meth:`OnlineChangeService.change`, which, off the cycle thread:
+
+1. reads the project file again (the running project's, or another YAML file in its
+   folder), with the same ``--set`` overrides, and reloads the Python modules of
+   project-defined blocks whose source changed; ST sources are compiled again when
+   they changed; every check of ``plc validate`` runs;
+2. diffs it against the running project (:mod:`io_config.change_set`) and refuses
+   what cannot change online, before anything changes;
+3. prepares the new program (:mod:`io_config.online_preparation`) and, unless a dry
+   run, hands it to the cycle thread, which switches at the next cycle boundary
+   (:mod:`runtime.online_swap`), and waits for the switch;
+4. logs the change (a WARNING line of this module's logger: who, when, what, the
+   files' hashes) and keeps it for ``/api/status`` and the run report.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib
+import importlib.util
+import inspect
+import logging
+import sys
+import threading
+from datetime import UTC, datetime
+from enum import Enum
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from io_config.change_set import ChangeSet, diff_projects
+from io_config.online_preparation import prepare_swap
+from io_config.project import Project
+from runtime.errors import ConfigError, StateError
+from runtime.plc import Plc
+
+_log = logging.getLogger(__name__)
+
+SWITCH_TIMEOUT_S = 5.0
+"""Longest wait for the cycle thread to reach a boundary and switch (s)."""
+MAX_HISTORY = 100
+"""Change records kept in memory (every one is logged)."""
+
+
+class ChangeOutcome(Enum):
+    """How an online change request ended."""
+
+    APPLIED = "applied"
+    DRY_RUN = "dry_run"
+    UNCHANGED = "unchanged"
+    """Nothing differs: nothing to switch."""
+    REFUSED = "refused"
+    """Something that needs a restart; the PLC is untouched."""
+    INVALID = "invalid"
+    """The changed project does not load or check; the PLC is untouched."""
+    FAILED = "failed"
+    """The switch did not happen (the cycle is not running)."""
+
+
+class OnlineChangeService:
+    """Online changes of one running PLC built from ``project``.
+
+    Parameters
+    ----------
+    plc
+        The running PLC (its cycle thread applies the switch).
+    project
+        The project it was built from.
+    config
+        The project file as ``plc run`` was given it.
+    overrides
+        The ``--set`` overrides of the run, applied to every changed project too.
+    """
+
+    def __init__(self, plc: Plc, project: Project, config: str,
+                 overrides: list[str] | None = None) -> None:
+        self._plc = plc
+        self.project = project
+        self._config = Path(config)
+        self._overrides = list(overrides or [])
+        self._lock = threading.Lock()
+        self.history: list[dict[str, Any]] = []
+        self.applied = 0
+        self._module_hashes = {m.__name__: _file_hash(m.__file__)
+                               for m in _block_modules(project) if m.__file__}
+
+    def install(self) -> None:
+        """Make this the PLC's online changer."""
+        self._plc.online_changer = self
+
+    def status(self) -> dict[str, Any]:
+        """``{"count": changes applied, "last": the last record or None}``."""
+        last = self.history[-1] if self.history else None
+        return {"count": self.applied, "last": _summary(last) if last else None}
+
+    def report(self) -> dict[str, Any]:
+        """The run report's ``online_changes``: every record kept."""
+        return {"applied": self.applied, "changes": list(self.history)}
+
+    def change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+        """Load ``config`` (None: the running project's file), diff, and unless
+        ``dry_run`` switch to it. Never raises for a bad project: the answer says.
+
+        Raises
+        ------
+        ValueError
+            ``config`` is not a YAML file in the running project's folder.
+        StateError
+            Another online change is in progress.
+        """
+        path = self._resolve(config)
+        if not self._lock.acquire(blocking=False):
+            raise StateError("another online change is in progress")
+        try:
+            return self._change(path, dry_run, by)
+        finally:
+            self._lock.release()
+
+    def _resolve(self, config: str | None) -> Path:
+        if config is None or not config.strip():
+            return self._config
+        path = Path(config)
+        if not path.is_absolute():
+            path = self._config.parent / path
+        folder = self._config.resolve().parent
+        resolved = path.resolve()
+        if resolved.parent != folder or resolved.suffix not in (".yaml", ".yml") \
+                or not resolved.is_file():
+            raise ValueError(f"expected the running project's file or another .yaml file "
+                             f"in its folder {folder}, found {config!r}")
+        return path
+
+    def _change(self, path: Path, dry_run: bool, by: str) -> dict[str, Any]:
+        record: dict[str, Any] = {
+            "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
+            "by": by, "config": str(path), "dry_run": dry_run}
+        try:
+            self._reload_changed_modules()
+            new = _load(path, self._overrides)
+            _keep_start_stamps(self.project, new)
+        except ConfigError as err:
+            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        record["files"] = _project_hashes(new)
+        change = diff_projects(self.project, new)
+        record["change"] = change.as_dict()
+        if change.restart_reasons:
+            return self._finish(record, ChangeOutcome.REFUSED, errors=change.restart_reasons)
+        try:
+            prep = prepare_swap(self._plc, self.project, new, change)
+        except ConfigError as err:
+            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        record["state"] = {name: t.as_dict() for name, t in prep.state.items()}
+        record["kept_instances"] = prep.kept_instances
+        if prep.refusals:
+            return self._finish(record, ChangeOutcome.REFUSED, errors=prep.refusals)
+        if change.empty:
+            return self._finish(record, ChangeOutcome.UNCHANGED)
+        if dry_run:
+            return self._finish(record, ChangeOutcome.DRY_RUN)
+        handoff = self._plc.swaps
+        handoff.offer(prep.swap)
+        outcome = handoff.wait(SWITCH_TIMEOUT_S)
+        if outcome is None and handoff.withdraw():
+            return self._finish(record, ChangeOutcome.FAILED, errors=[
+                f"the PLC's cycle did not reach a boundary within {SWITCH_TIMEOUT_S:g} s "
+                f"(is it running?); nothing changed"])
+        if outcome is None:  # taken just now: the switch is under way
+            outcome = handoff.wait(SWITCH_TIMEOUT_S)
+        assert outcome is not None
+        record["switch"] = outcome.as_dict()
+        self.project = new
+        self.applied += 1
+        return self._finish(record, ChangeOutcome.APPLIED)
+
+    def _finish(self, record: dict[str, Any], outcome: ChangeOutcome,
+                errors: list[str] | None = None) -> dict[str, Any]:
+        record["outcome"] = outcome.value
+        record["applied"] = outcome is ChangeOutcome.APPLIED
+        record["errors"] = errors or []
+        if outcome is not ChangeOutcome.DRY_RUN:
+            self.history.append(record)
+            del self.history[:-MAX_HISTORY]
+        _log.warning("online change: %s by %s at %s from %s (%s)%s", outcome.value,
+                     record["by"], record["wall_time"], record["config"],
+                     ", ".join(f"{Path(f).name} {h}" for f, h in
+                               record.get("files", {}).items()) or "not loaded",
+                     "".join(f"; {e}" for e in record["errors"][:5])
+                     or _what(record.get("change")))
+        return record
+
+    def _reload_changed_modules(self) -> None:
+        """Reload the modules of project-defined Python blocks whose file changed."""
+        for name, digest in list(self._module_hashes.items()):
+            module = sys.modules.get(name)
+            if module is None or module.__file__ is None:
+                continue
+            now = _file_hash(module.__file__)
+            if now == digest:
+                continue
+            # The bytecode cache is keyed on the source's mtime in seconds and its size:
+            # an edit within the same second of the same length would load stale code.
+            with contextlib.suppress(OSError, ValueError):
+                Path(importlib.util.cache_from_source(module.__file__)).unlink()
+            try:
+                importlib.reload(module)
+            except Exception as err:  # a syntax error in the edited block module
+                raise ConfigError([f"{module.__file__}:1:1: reloading {name} failed: "
+                                   f"{type(err).__name__}: {err}"]) from err
+            self._module_hashes[name] = now
+
+
+def _load(path: Path, overrides: list[str]) -> Project:
+    from tools.run.project_loading import load
+
+    return load(str(path), overrides)
+
+
+def _keep_start_stamps(old: Project, new: Project) -> None:
+    """Values ``plc run`` stamps into the project at start (a calibration's age) stay
+    the running project's: they are not a change."""
+    for name, spec in new.blocks.items():
+        before = old.blocks.get(name)
+        if before is not None and "calibration_age_at_start_s" in before.params:
+            spec.params.setdefault("calibration_age_at_start_s",
+                                   before.params["calibration_age_at_start_s"])
+
+
+def _block_modules(project: Project) -> list[ModuleType]:
+    """The modules of the project's own Python blocks (not the shipped libraries)."""
+    out: dict[str, ModuleType] = {}
+    for spec in project.blocks.values():
+        name = spec.cls.__module__
+        if name.startswith(("function_blocks.", "st_generated_", "runtime.")):
+            continue
+        module = sys.modules.get(name)
+        if module is not None:
+            out[name] = module
+    return list(out.values())
+
+
+def _file_hash(path: str | Path | None) -> str:
+    """The first 16 hex digits of a file's SHA-256 ('' when it cannot be read)."""
+    if path is None:
+        return ""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    except OSError:
+        return ""
+
+
+def _project_hashes(project: Project) -> dict[str, str]:
+    """The project file's, its ST sources' and its Python block modules' hashes."""
+    files = [str(project.path)]
+    for spec in project.blocks.values():
+        st_file = getattr(spec.cls, "st_file", "")
+        if isinstance(st_file, str) and st_file and not st_file.startswith("<"):
+            files.append(st_file)
+        elif not spec.cls.__module__.startswith(("function_blocks.", "runtime.")):
+            try:
+                source = inspect.getsourcefile(spec.cls)
+            except TypeError:
+                source = None
+            if source:
+                files.append(source)
+    return {f: _file_hash(f) for f in dict.fromkeys(files)}
+
+
+def _what(change: dict[str, Any] | None) -> str:
+    if not change:
+        return ""
+    b, v = change["blocks"], change["variables"]
+    parts = [f"{key.replace('_', ' ')} {', '.join(b[key])}" for key in
+             ("added", "removed", "code_changed", "wiring_changed") if b[key]]
+    if b["params_changed"]:
+        parts.append("parameters of " + ", ".join(b["params_changed"]))
+    parts += [f"variables {key} {', '.join(v[key])}" for key in ("added", "removed",
+                                                                   "retyped") if v[key]]
+    if change["tasks"]:
+        parts.append("task lists of " + ", ".join(change["tasks"]))
+    return ": " + "; ".join(parts) if parts else ""
+
+
+def _summary(record: dict[str, Any]) -> dict[str, Any]:
+    """A record without its per-variable detail, for ``/api/status``."""
+    return {k: record[k] for k in ("wall_time", "by", "config", "outcome", "errors",
+                                   "switch", "files") if k in record}
+
+
+__all__ = ["ChangeOutcome", "ChangeSet", "OnlineChangeService"]
