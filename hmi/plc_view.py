@@ -11,8 +11,8 @@ from typing import Any, Protocol, runtime_checkable
 
 from runtime.plc_state import OPERATOR_COMMANDS, PlcCommand
 
-__all__ = ["OPERATOR_COMMANDS", "ForceControl", "PlcCommand", "PlcView", "Snapshot",
-           "SnapshotValue"]
+__all__ = ["OPERATOR_COMMANDS", "ForceControl", "OnlineChangeControl", "PlcCommand",
+           "PlcView", "Snapshot", "SnapshotValue"]
 
 SnapshotValue = tuple[Any, int, float]
 """One variable in a snapshot: (value, quality 0/1/2 = GOOD/STALE/BAD, timestamp_s).
@@ -121,4 +121,30 @@ class ForceControl(Protocol):
 
     def release_all_forces(self, by: str) -> list[str]:
         """Release every forced variable; returns their names."""
+        ...
+
+
+@runtime_checkable
+class OnlineChangeControl(Protocol):
+    """Online change of a PLC (``runtime.plc.Plc`` started by ``plc run``, its proxy);
+    called off the cycle thread, it returns once the switch happened (or was refused)."""
+
+    def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+        """Load ``config`` (None: the running project's file), answer the change set and
+        unless ``dry_run`` switch to it at a cycle boundary; ``by`` is audited.
+
+        Returns
+        -------
+        dict
+            ``{"outcome": "applied"|"dry_run"|"unchanged"|"refused"|"invalid"|"failed",
+            "errors": [...], "change": {...}, "state": {...}, "switch": {...}, ...}``
+            (:mod:`tools.run.online_change_service`).
+
+        Raises
+        ------
+        ValueError
+            ``config`` is not a YAML file of the running project's folder.
+        runtime.errors.StateError
+            Another change is in progress, or the PLC has no project to change.
+        """
         ...

@@ -33,6 +33,7 @@ SERIAL_MODULES = {
     # tests run on the virtual clock and on ports the OS assigns: parallel.)
     "test_runtime_realtime", "test_check_cycle_compliance", "test_check_cycle_load",
     "test_trust_path", "test_retain", "test_machine_conveyor", "test_cli_too_slow",
+    "test_online_change_cli",
 }
 """Test modules marked ``serial`` (see tools/setup_and_test.sh)."""
 

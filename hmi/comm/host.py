@@ -8,8 +8,9 @@ starts the servers in a separate process instead; the PLC side keeps only:
   memory per published snapshot, whatever the number of clients
   (:mod:`runtime.snapshot_channel`);
 - a request thread that answers ``status``, ``variable_info``, ``command``,
-  ``write`` and the force requests by calling the real PLC, whose checks decide and
-  whose queues apply them at the next cycle boundary (:mod:`hmi.comm.protocol`);
+  ``write``, the force requests and ``online_change`` by calling the real PLC, whose
+  checks decide and whose queues apply them at the next cycle boundary
+  (:mod:`hmi.comm.protocol`);
 - a monitor thread: a communication process that dies is reported as a WARNING fault
   and started again (same ports, same token); the machine keeps running.
 
@@ -50,7 +51,7 @@ from hmi.comm.protocol import (
     encode_answer,
 )
 from hmi.comm.server_spec import ServerSpec
-from hmi.plc_view import ForceControl, PlcView, Snapshot
+from hmi.plc_view import ForceControl, OnlineChangeControl, PlcView, Snapshot
 from runtime.errors import AddressInUse, PlcError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
@@ -318,6 +319,11 @@ class CommProcessHost:
                 return encode_answer(request_id, plc.variable_info())
             if op in FORCE_OPS:
                 return encode_answer(request_id, self._answer_force(op, name, value))
+            if op is Op.ONLINE_CHANGE:
+                if not isinstance(plc, OnlineChangeControl):
+                    raise PlcError("this PLC does not support online change")
+                return encode_answer(request_id, plc.online_change(
+                    value["config"], value["dry_run"], str(value["by"])))
             assert name is not None  # decode_request checks it for these
             if op is Op.COMMAND:
                 plc.command(name)

@@ -21,6 +21,7 @@ from hmi.comm.protocol import (
     decode_answer,
     encode_request,
     force_request,
+    online_change_request,
     release_request,
 )
 from hmi.plc_view import Snapshot
@@ -29,6 +30,8 @@ from runtime.snapshot_channel import SnapshotReader
 
 REQUEST_TIMEOUT_S = 5.0
 """A request the PLC process has not answered within this time fails (PlcError)."""
+ONLINE_CHANGE_TIMEOUT_S = 120.0
+"""An online change loads and compiles a project before it answers: its own bound (s)."""
 
 STATUS_MAX_AGE_S = 0.05
 """Status answers are shared by callers for this long (one request per stream tick)."""
@@ -63,6 +66,8 @@ class PlcViewProxy:
         self._status: dict[str, Any] | None = None
         self._status_at = -1e9
         self._info: dict[str, dict[str, Any]] | None = None
+        self._program = 0
+        """Online changes seen in the status: a new one makes the variable info stale."""
 
     def status(self) -> dict[str, Any]:
         """The PLC's status (at most ``status_max_age_s`` old)."""
@@ -74,6 +79,9 @@ class PlcViewProxy:
         if not isinstance(result, dict):
             raise PlcError(f"status answer is not a mapping: {type(result).__name__}")
         self._status, self._status_at = result, time.monotonic()
+        program = result.get("online_change", {}).get("count", 0)
+        if program != self._program:
+            self._program, self._info = program, None
         return result
 
     def snapshot(self) -> Snapshot:
@@ -82,7 +90,7 @@ class PlcViewProxy:
         return _EMPTY if snapshot is None else snapshot
 
     def variable_info(self) -> dict[str, dict[str, Any]]:
-        """Static variable description, asked once (it does not change while running)."""
+        """Static variable description, asked again only after an online change."""
         info = self._info
         if info is None:
             result = self._request(Op.VARIABLE_INFO)
@@ -124,12 +132,22 @@ class PlcViewProxy:
         self._status = None
         return list(result)
 
+    def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+        """Ask the PLC for an online change; raises what ``Plc.online_change`` raises."""
+        result = self._request(Op.ONLINE_CHANGE, None,
+                               online_change_request(config, dry_run, by),
+                               timeout_s=ONLINE_CHANGE_TIMEOUT_S)
+        self._status, self._info = None, None
+        return dict(result)
+
     def close(self) -> None:
         """Release the snapshot block and the pipe (idempotent)."""
         self._reader.close()
         self._conn.close()
 
-    def _request(self, op: Op, name: str | None = None, value: Any = None) -> Any:
+    def _request(self, op: Op, name: str | None = None, value: Any = None,
+                 timeout_s: float | None = None) -> Any:
+        timeout_s = self._timeout_s if timeout_s is None else timeout_s
         with self._lock:
             request_id = next(self._ids)
             try:
@@ -141,12 +159,12 @@ class PlcViewProxy:
                 raise ValueError(f"cannot pass {value!r} to the PLC: {err}") from err
             try:
                 self._conn.send_bytes(request)
-                deadline = time.monotonic() + self._timeout_s
+                deadline = time.monotonic() + timeout_s
                 while True:
                     left = deadline - time.monotonic()
                     if left <= 0 or not self._conn.poll(left):
                         raise PlcError(f"the PLC process did not answer {op.value} within "
-                                       f"{self._timeout_s:g} s")
+                                       f"{timeout_s:g} s")
                     raw = self._conn.recv_bytes()
                     if answer_id(raw) == request_id:
                         break

@@ -7,9 +7,10 @@ Answers go back pickled: they come from the trusted PLC process.
 Request (JSON object)::
 
     {"id": int, "op": "status" | "variable_info" | "command" | "write" | "forces"
-                      | "force" | "release" | "release_all",
+                      | "force" | "release" | "release_all" | "online_change",
      "name": str (command, write, force, release), "value": any JSON (write),
-     "value": {"value": any JSON, "by": str} (force), {"by": str} (release, release_all)}
+     "value": {"value": any JSON, "by": str} (force), {"by": str} (release, release_all),
+     "value": {"config": str | null, "dry_run": bool, "by": str} (online_change)}
 
 Answer (pickled tuple; ``id`` is the request's, so a late answer is recognised)::
 
@@ -42,6 +43,8 @@ class Op(Enum):
     FORCE = "force"
     RELEASE = "release"
     RELEASE_ALL = "release_all"
+    ONLINE_CHANGE = "online_change"
+    """Load a changed project and switch to it (``hmi.plc_view.OnlineChangeControl``)."""
 
 
 FORCE_OPS = frozenset({Op.FORCES, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL})
@@ -50,6 +53,8 @@ NAMED_OPS = frozenset({Op.COMMAND, Op.WRITE, Op.FORCE, Op.RELEASE})
 """The requests that need a string ``name``."""
 MAX_BY_CHARS = 200
 """Longest "who" of a force request."""
+MAX_PATH_CHARS = 4096
+"""Longest project file name of an online_change request."""
 
 
 MAX_REQUEST_BYTES = 1024 * 1024
@@ -80,7 +85,7 @@ def encode_request(request_id: int, op: Op, name: str | None = None, value: Any 
     body: dict[str, Any] = {"id": request_id, "op": op.value}
     if name is not None:
         body["name"] = name
-    if op in (Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL):
+    if op in (Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL, Op.ONLINE_CHANGE):
         body["value"] = value
     return json.dumps(body, separators=(",", ":"), allow_nan=False).encode()
 
@@ -114,6 +119,8 @@ def decode_request(raw: bytes) -> tuple[int, Op, str | None, Any]:
     if op in NAMED_OPS and not isinstance(name, str):
         raise ProtocolError(f"{op.value} needs a string 'name'")
     value = body.get("value")
+    if op is Op.ONLINE_CHANGE:
+        _check_online_change(value)
     if op in (Op.FORCE, Op.RELEASE, Op.RELEASE_ALL):
         if not isinstance(value, dict):
             raise ProtocolError(f"{op.value} needs a 'value' object with 'by'")
@@ -123,6 +130,25 @@ def decode_request(raw: bytes) -> tuple[int, Op, str | None, Any]:
         if op is Op.FORCE and "value" not in value:
             raise ProtocolError("force needs a 'value'")
     return request_id, op, name, value
+
+
+def _check_online_change(value: Any) -> None:
+    """The ``value`` of an online_change request: config, dry_run, by."""
+    if not isinstance(value, dict):
+        raise ProtocolError("online_change needs a 'value' object")
+    config, dry_run, by = value.get("config"), value.get("dry_run"), value.get("by")
+    if config is not None and (not isinstance(config, str) or len(config) > MAX_PATH_CHARS):
+        raise ProtocolError(f"online_change needs a 'config' of at most {MAX_PATH_CHARS} "
+                            f"characters, or null")
+    if not isinstance(dry_run, bool):
+        raise ProtocolError("online_change needs a boolean 'dry_run'")
+    if not isinstance(by, str) or not by or len(by) > MAX_BY_CHARS:
+        raise ProtocolError(f"online_change needs a 'by' of 1 to {MAX_BY_CHARS} characters")
+
+
+def online_change_request(config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+    """The ``value`` of an online_change request."""
+    return {"config": config, "dry_run": dry_run, "by": by}
 
 
 def force_request(value: Any, by: str) -> dict[str, Any]:

@@ -30,10 +30,19 @@ Routes:
 ``POST /api/forces/release``
     ``{"name": NAME[, "user": WHO]}`` or ``{"all": true[, "user": WHO]}``: 200
     ``{"ok": true, "released": [names]}``, 404 unknown name, 409 not forced.
+``POST /api/online-change``
+    ``{["config": FILE,] ["dry_run": true,] ["user": WHO]}``: load the changed project
+    (default: the running project's file; else a YAML file in its folder), answer its
+    change set and, unless a dry run, switch to it at a cycle boundary. The body is the
+    change record (``outcome``, ``errors``, ``change``, ``state``, ``switch``, ``files``)
+    with 200 applied, dry run or unchanged; 409 refused (needs a restart) or another
+    change in progress; 400 invalid project or file; 503 the switch did not happen.
+    Audited as ``hmi ADDRESS (WHO)``.
 """
 
 from __future__ import annotations
 
+import asyncio
 import fnmatch
 import functools
 import json
@@ -44,7 +53,13 @@ from typing import Any
 
 from aiohttp import web
 
-from hmi.plc_view import OPERATOR_COMMANDS, ForceControl, PlcCommand, PlcView
+from hmi.plc_view import (
+    OPERATOR_COMMANDS,
+    ForceControl,
+    OnlineChangeControl,
+    PlcCommand,
+    PlcView,
+)
 from hmi.web.auth import AuthResult, check_bearer
 from hmi.web.json_codec import to_json
 from hmi.web.layout import HmiLayout
@@ -191,6 +206,7 @@ class HmiApi:
         app.router.add_get("/api/forces", self.get_forces)
         app.router.add_post("/api/forces", self.post_force)
         app.router.add_post("/api/forces/release", self.post_release)
+        app.router.add_post("/api/online-change", self.post_online_change)
 
     @web.middleware
     async def _error_middleware(self, request: web.Request, handler: Handler) -> web.StreamResponse:
@@ -371,6 +387,52 @@ class HmiApi:
             return error_response(409, str(err.args[0] if err.args else f"{name} is not "
                                                                           "forced"))
         return json_response({"ok": True, "released": [name]})
+
+
+    # -- online change ------------------------------------------------------------------
+
+    async def post_online_change(self, request: web.Request) -> web.Response:
+        """``POST /api/online-change`` with ``{"config"?, "dry_run"?, "user"?}``."""
+        plc = self._plc
+        if not isinstance(plc, OnlineChangeControl):
+            return error_response(501, "this PLC does not support online change")
+        body = await _read_json_object(request)
+        if isinstance(body, web.Response):
+            return body
+        config = body.get("config")
+        if config is not None and (not isinstance(config, str) or not config
+                                   or len(config) > MAX_CONFIG_CHARS):
+            return error_response(400, f"expected 'config' to be a project file name of 1 "
+                                       f"to {MAX_CONFIG_CHARS} characters")
+        dry_run = body.get("dry_run", False)
+        if not isinstance(dry_run, bool):
+            return error_response(400, f"expected 'dry_run' to be true or false, found "
+                                       f"{str(dry_run)[:40]!r}")
+        by = _who(request, body)
+        if isinstance(by, web.Response):
+            return by
+        loop = asyncio.get_running_loop()
+        # Seconds of loading and compiling: not on the server's loop, which streams.
+        try:
+            record = await loop.run_in_executor(None, plc.online_change, config, dry_run, by)
+        except ValueError as err:
+            return error_response(400, str(err))
+        except StateError as err:
+            return error_response(409, f"online change not possible now: {err}")
+        status = _ONLINE_CHANGE_STATUS.get(str(record.get("outcome")), 500)
+        if status != 200:
+            errors = record.get("errors") or [str(record.get("outcome"))]
+            record = {**record, "error": f"online change {record.get('outcome')}: "
+                                         f"{errors[0]}"}
+        return json_response(record, status=status)
+
+
+_ONLINE_CHANGE_STATUS = {"applied": 200, "dry_run": 200, "unchanged": 200, "refused": 409,
+                         "invalid": 400, "failed": 503}
+"""HTTP status of each online-change outcome."""
+
+MAX_CONFIG_CHARS = 4096
+"""Longest project file name an online-change request may give."""
 
 
 def _who(request: web.Request, body: dict[str, Any]) -> str | web.Response:

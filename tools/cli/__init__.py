@@ -22,6 +22,7 @@ from tools.cli import (
     check_determinism,
     estimate,
     force,
+    online_change,
     opcua_user,
     retain,
     run,
@@ -33,7 +34,7 @@ from tools.commands.console import EXIT_CONFIG, EXIT_FAIL, EXIT_INTERRUPTED
 
 #: The commands in the order ``plc --help`` lists them.
 COMMANDS = (validate, run, check_cycle, check_determinism, estimate, sim, bench, retain,
-            opcua_user, st, baseline, calibrate, force)
+            opcua_user, st, baseline, calibrate, force, online_change)
 
 
 def parser() -> argparse.ArgumentParser:

@@ -66,6 +66,15 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
         lines.append(f"forces: {len(forces['events'])} force/release event(s); "
                      + (f"still forced at the end: {', '.join(active)}" if active
                         else "none active at the end"))
+    online = report.get("online_changes")
+    if online:
+        outcomes = [c["outcome"] for c in online["changes"]]
+        switches = [c["switch"]["switch_ms"] for c in online["changes"] if "switch" in c]
+        lines.append(f"online changes: {online['applied']} applied of {len(outcomes)} "
+                     f"asked" + (f", switch max {max(switches):.3f} ms" if switches else "")
+                     + "".join(f", {outcomes.count(o)} {o}" for o in ("refused", "invalid",
+                                                                       "failed")
+                               if o in outcomes))
     for f in report["faults"][:10]:
         lines.append(f"fault: {f['source']}: {f['code']}: {f['message']} "
                      f"(t={f['time_s']:.3f} s, {f['severity']})")

@@ -75,6 +75,10 @@ def run_project(opts: RunOptions) -> int:
     server: Any = None
     opcua_server: Any = None
     with StopSignals() as stop, running_plc(project, clock, simulation) as plc:
+        from tools.run.online_change_service import OnlineChangeService
+
+        online = OnlineChangeService(plc, project, opts.config, overrides)
+        online.install()
         modbus_server = _start_modbus_server(plc, project)
         try:
             stop.attach(plc)
@@ -114,6 +118,8 @@ def run_project(opts: RunOptions) -> int:
             report = base_report(plc, plc.scheduler.deadline_s(plc.ticks), wall)
             if stop.received is not None:
                 report["stopped_by"] = stop.received.name
+            if online.history:
+                report["online_changes"] = online.report()
             if simulation is not None:
                 report.update(simulation.report())
             if opts.plot:
