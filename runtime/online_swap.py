@@ -97,17 +97,22 @@ class SwapOutcome:
     warnings
         Problems met at the switch, also reported as WARNING faults (an ``FB_exit``
         that raised, a parameter the block refused).
+    first_cycle_exec_ms
+        Per task due at that boundary, the execution time (ms) of its first cycle of
+        the new program (first calls of new code included).
     """
 
     switch_ms: float
     time_s: float
     cycle: int
     warnings: tuple[str, ...] = ()
+    first_cycle_exec_ms: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-friendly form."""
         return {"switch_ms": round(self.switch_ms, 4), "time_s": round(self.time_s, 6),
-                "cycle": self.cycle, "warnings": list(self.warnings)}
+                "cycle": self.cycle, "warnings": list(self.warnings),
+                "first_cycle_exec_ms": dict(self.first_cycle_exec_ms)}
 
 
 class SwapHandoff:

@@ -13,7 +13,7 @@ import collections
 import threading
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from runtime.clock import Clock, RealClock
@@ -543,9 +543,9 @@ class Plc:
         if forces.active:
             forces.restore()  # unforced values back, under the operator's writes
         self._apply_commands()
-        if self.swaps.pending:
-            self._switch_program()
         due = self.scheduler.due(tick)
+        # At a tick where tasks run: the switch's cost is seen with their first cycle.
+        switched = self._switch_program() if self.swaps.pending and due else None
         for task in due:
             logic = self.state is PlcState.RUN
             # The safe state and the stop sequence are not forced: outputs safe.
@@ -556,14 +556,21 @@ class Plc:
             if task.run_cycle(self.time_s, lateness_s, virtual, logic):
                 self._watchdog_tripped(task)
             self._handle_faults()
+        if switched is not None:
+            # The outcome waits for the first cycles of the new program: their cost is
+            # the switch's too (first calls of new code).
+            outcome = replace(switched, first_cycle_exec_ms={t.name: round(t.last_exec_ms, 4)
+                                                             for t in due})
+            self.last_switch = outcome
+            self.swaps.finish(outcome)
         return due
 
-    def _switch_program(self) -> None:
+    def _switch_program(self) -> SwapOutcome | None:
         """Apply the pending online change in one step, at this cycle boundary."""
         t0 = time.perf_counter()
         swap = self.swaps.take()
         if swap is None:
-            return
+            return None
         warnings: list[str] = []
         try:
             blocks, warnings = apply_swap(swap, self.image, self.tasks, self.report,
@@ -576,10 +583,8 @@ class Plc:
             warnings.append(f"switch failed: {type(err).__name__}: {err}")
             self.report(Fault("plc", "online_change_failed", warnings[-1], Severity.ERROR,
                               self.time_s))
-        outcome = SwapOutcome(measured(t0), self.time_s,
-                              self.tasks[0].cycles if self.tasks else 0, tuple(warnings))
-        self.last_switch = outcome
-        self.swaps.finish(outcome)
+        return SwapOutcome(measured(t0), self.time_s,
+                           self.tasks[0].cycles if self.tasks else 0, tuple(warnings))
 
     # -- online change ------------------------------------------------------------
 

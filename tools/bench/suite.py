@@ -103,6 +103,12 @@ def _motion(quick: bool) -> dict[str, Any]:
     return bench_motion_axis(cycles=2000 if quick else 10000)
 
 
+def _online_change(quick: bool) -> dict[str, Any]:
+    from tools.bench.online_change import bench_online_change
+
+    return bench_online_change(changes=5 if quick else 20)
+
+
 GROUPS: dict[str, Group] = {
     "runtime": _runtime,
     "estimator": _estimator,
@@ -118,6 +124,7 @@ GROUPS: dict[str, Group] = {
     "opcua": _opcua,
     "st": _st,
     "motion": _motion,
+    "online_change": _online_change,
 }
 
 

@@ -1,0 +1,155 @@
+"""Online change on the running capsule machine: the switch cycle beside normal cycles.
+
+A copy of ``io_config/`` in a temporary folder is run as ``plc run
+capsule_tracking_st.yaml --scenario helical`` on the real clock (simulated devices,
+the HMI in its process); while it tracks, the tracking controller's ST code is edited
+``changes`` times (a statement added to its body, with a counter of the edits in a new
+internal variable) and each edit is applied through ``POST /api/online-change``. The
+figures, all from that one run: the switch (the cycle thread's work at the boundary),
+the exec time of the first cycle of each new program, and the task's normal exec
+p50/p99/max, overruns and watchdog trips from the run report; the tracking RMSE shows
+that tracking went on.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+TOKEN = "online-change-bench"
+_HEADER = "FUNCTION_BLOCK TrackingController\n"
+
+
+def _edit(source: str, n: int) -> str:
+    """The controller with edit ``n``: an internal counter of the edits, stepped by n
+    (the same source each time but for n: the same new variable, new code)."""
+    body_end = source.index("END_FUNCTION_BLOCK")
+    text = source[:body_end] + f"online_edits := online_edits + {n};\n" + source[body_end:]
+    return text.replace(_HEADER, _HEADER + "VAR online_edits : DINT; END_VAR\n", 1)
+
+
+def _request(url: str, body: dict[str, Any] | None = None) -> Any:
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(url, data=data, method="GET" if data is None else "POST")
+    req.add_header("Authorization", f"Bearer {TOKEN}")
+    req.add_header("Content-Type", "application/json")
+    try:
+        with urllib.request.urlopen(req, timeout=150) as response:
+            return json.loads(response.read().decode())
+    except urllib.error.HTTPError as err:
+        with err:
+            return json.loads(err.read().decode())
+
+
+def bench_online_change(changes: int = 10, settle_s: float = 1.0) -> dict[str, Any]:
+    """Run the capsule machine, apply ``changes`` ST edits, return the figures."""
+    with tempfile.TemporaryDirectory(prefix="plc-online-bench-") as tmp:
+        folder = Path(tmp) / "io_config"
+        shutil.copytree(ROOT / "io_config", folder,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        st_file = folder / "st_logic" / "tracking_controller.st"
+        original = st_file.read_text()
+        report_file = Path(tmp) / "report.json"
+        env = {**os.environ, "PLC_HMI_TOKEN": TOKEN}
+        process = subprocess.Popen(
+            [sys.executable, "-m", "tools.cli", "run", str(folder / "capsule_tracking_st.yaml"),
+             "--scenario", "helical", "--hmi", "127.0.0.1:0", "--quiet",
+             "--report", str(report_file)],
+            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        lines: list[str] = []
+        reader = threading.Thread(target=lambda: lines.extend(process.stderr or []),
+                                  name="bench-plc-run")
+        reader.start()
+        records: list[dict[str, Any]] = []
+        try:
+            url = _wait_url(lines, process)
+            _wait_cycles(url, 200)
+            for n in range(1, changes + 1):
+                st_file.write_text(_edit(original, n))
+                records.append(_request(url + "api/online-change", {"user": "bench"}))
+                time.sleep(settle_s)
+        finally:
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+            process.wait(120)
+            reader.join(10)
+            if process.stdout is not None:
+                process.stdout.close()
+        report = json.loads(report_file.read_text()) if report_file.exists() else {}
+    return _figures(records, report, lines)
+
+
+def _wait_url(lines: list[str], process: subprocess.Popen[str]) -> str:
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        found = re.search(r"HMI at (\S+?)#token=", "".join(lines))
+        if found:
+            return found.group(1)
+        time.sleep(0.1)
+    raise RuntimeError("plc run did not start its HMI: " + "".join(lines)[-2000:])
+
+
+def _wait_cycles(url: str, cycles: int) -> None:
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if int(_request(url + "api/status").get("cycles", 0)) >= cycles:
+            return
+        time.sleep(0.1)
+    raise RuntimeError("the PLC did not cycle")
+
+
+def _figures(records: list[dict[str, Any]], report: dict[str, Any], lines: list[str]
+             ) -> dict[str, Any]:
+    applied = [r for r in records if r.get("outcome") == "applied"]
+    # The controller's task (the project's first): its cycles beside its switch cycles.
+    tasks: dict[str, dict[str, Any]] = report.get("tasks", {})
+    name, task = next(iter(tasks.items()), ("", {}))
+    pairs = [(r["switch"]["switch_ms"], r["switch"]["first_cycle_exec_ms"][name])
+             for r in applied if name in r["switch"]["first_cycle_exec_ms"]]
+    switch = [s for s, _ in pairs]
+    first = [f for _, f in pairs]
+    p50 = task.get("exec_ms", {}).get("p50")
+    return {
+        "changes": len(records),
+        "applied": len(applied),
+        "outcomes": sorted({str(r.get("outcome")) for r in records}),
+        "switch_ms": {"median": _r(statistics.median(switch)) if switch else None,
+                      "max": _r(max(switch)) if switch else None},
+        "first_cycle_exec_ms": {"median": _r(statistics.median(first)) if first else None,
+                                "max": _r(max(first)) if first else None},
+        "task": name,
+        "switch_cycle_max_ms": _r(max(s + f for s, f in pairs)) if pairs else None,
+        "switch_cycle_minus_normal_p50_ms": _r(max(s + f for s, f in pairs) - p50)
+        if pairs and p50 else None,
+        "normal_exec_ms": {k: task.get("exec_ms", {}).get(k) for k in ("p50", "p99", "max")},
+        "interval_ms": task.get("interval_ms"),
+        "overruns": task.get("overruns"),
+        "watchdog_trips": task.get("watchdog_trips"),
+        "error_faults": [f"{f['source']}: {f['code']}" for f in report.get("faults", [])
+                         if f.get("severity") == "ERROR"],
+        "tracking": report.get("tracking", {}).get("rmse_mm"),
+        "plc_state": report.get("plc_state"),
+        "stderr_tail": "".join(lines)[-500:] if not report else "",
+    }
+
+
+def _r(value: float) -> float:
+    return round(value, 4)
+
+
+if __name__ == "__main__":
+    print(json.dumps(bench_online_change(int(sys.argv[1]) if len(sys.argv) > 1 else 10),
+                     indent=2))
