@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from runtime.clock import Clock, RealClock
+from runtime.cycle_gate import CycleGate
 from runtime.drivers.base import Driver
 from runtime.errors import BindingError, DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
@@ -161,6 +162,9 @@ class Plc:
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
         for task in tasks:
             task.forces = self.forces
+        self.cycle_gate = CycleGate()
+        """Where background work in this process (an online change's preparation) waits
+        for the cycle's idle time (:mod:`runtime.cycle_gate`)."""
         self.swaps = SwapHandoff()
         """The one-slot handoff of a prepared online change (:mod:`runtime.online_swap`)."""
         self.online_changer: OnlineChanger | None = None
@@ -470,35 +474,45 @@ class Plc:
         next_progress = time.perf_counter() + progress_interval_s
         interval_s = self.settings.snapshot_interval_s
         perf = time.perf_counter
-        while not self._stop_event.is_set():
-            deadline = start_s + sched.deadline_s(tick)
-            if end_s is not None and sched.deadline_s(tick) >= end_s:
-                break
-            clock.sleep_until(deadline)
-            now = clock.now()
-            lateness = 0.0 if virtual else now - deadline
-            self.time_s = sched.deadline_s(tick)
-            due = self._run_due_tasks(tick, lateness, virtual)
-            # The snapshot is for the HMI, which reads it in real time: on the virtual
-            # clock, whose cycles run faster than real time, one every interval of PLC
-            # time AND of wall time is as fresh as a reader can see.
-            if self.time_s - self._last_snapshot_s >= interval_s and (
-                    not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
-                self._publish_snapshot()
-            if self.retain is not None and self.retain.due(self.time_s):
-                self._capture_retained()
-            tick = sched.next_tick(tick)
-            if until is not None and due and until():
+        gate = self.cycle_gate
+        gate.enabled = not virtual
+        to_perf = time.perf_counter() - clock.now()  # clock time -> perf counter time
+        try:
+            while not self._stop_event.is_set():
+                deadline = start_s + sched.deadline_s(tick)
+                if end_s is not None and sched.deadline_s(tick) >= end_s:
+                    break
+                if gate.enabled:
+                    gate.idle_until(deadline + to_perf)
+                clock.sleep_until(deadline)
+                if gate.enabled:
+                    gate.tick_starts()
+                now = clock.now()
+                lateness = 0.0 if virtual else now - deadline
+                self.time_s = sched.deadline_s(tick)
+                due = self._run_due_tasks(tick, lateness, virtual)
+                # The snapshot is for the HMI, which reads it in real time: on the virtual
+                # clock, whose cycles run faster than real time, one every interval of PLC
+                # time AND of wall time is as fresh as a reader can see.
+                if self.time_s - self._last_snapshot_s >= interval_s and (
+                        not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
+                    self._publish_snapshot()
+                if self.retain is not None and self.retain.due(self.time_s):
+                    self._capture_retained()
+                tick = sched.next_tick(tick)
+                if until is not None and due and until():
+                    self.ticks = tick
+                    break
+                if not virtual:
+                    tick = sched.skip_to(tick, (clock.now() - start_s) / base)
+                    if self.realtime_report.gc_frozen:
+                        collect_in_idle()
                 self.ticks = tick
-                break
-            if not virtual:
-                tick = sched.skip_to(tick, (clock.now() - start_s) / base)
-                if self.realtime_report.gc_frozen:
-                    collect_in_idle()
-            self.ticks = tick
-            if progress is not None and time.perf_counter() >= next_progress:
-                next_progress = time.perf_counter() + progress_interval_s
-                progress(self)
+                if progress is not None and time.perf_counter() >= next_progress:
+                    next_progress = time.perf_counter() + progress_interval_s
+                    progress(self)
+        finally:
+            gate.close()
         self._stop_event.clear()
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))

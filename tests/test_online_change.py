@@ -6,6 +6,7 @@ The PLC cycles on the virtual clock while the change is prepared on another thre
 
 from __future__ import annotations
 
+import os
 import random
 import resource
 from collections.abc import Iterator
@@ -213,22 +214,36 @@ def test_internal_values_carried_by_kind() -> None:
 
 
 def _rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    """This process's resident set now (MB), from /proc (Linux)."""
+    pages = int(Path("/proc/self/statm").read_text().split()[1])
+    return pages * resource.getpagesize() / 1e6
+
+
+LOOPS = int(os.environ.get("PLC_ONLINE_CHANGE_LOOPS", "50"))
+"""Changes in a row (CI: 50; by hand: PLC_ONLINE_CHANGE_LOOPS=1000)."""
 
 
 def test_many_changes_in_a_row_keep_state_and_memory(rig: OnlineRig) -> None:
     rnd = random.Random(25)
     rss = []
-    for i in range(50):
-        step, k = rnd.randint(1, 4), float(rnd.randint(1, 5))
-        rig.write(step=step, k=k)
-        before = rig.value("count")
+    step = 1
+    for i in range(LOOPS):
+        new_step, k = rnd.randint(1, 4), float(rnd.randint(1, 5))
+        rig.write(step=new_step, k=k)
+        old = next(b for b in rig.plc.blocks() if b.name == "counter")
         answer = rig.change()
         assert answer["outcome"] in ("applied", "unchanged"), (i, answer)
-        at = rig.plc.tasks[0].cycles
+        new = next(b for b in rig.plc.blocks() if b.name == "counter")
+        if new_step != step:
+            assert new is not old and "_v_N" in answer["state"]["counter"]["copied"]
+        step = new_step
+        count = rig.value("count")
+        # The counter went on from its value, by the new step from the next cycle on.
+        assert new.__dict__["_v_N"] == count >= old.__dict__["_v_N"]
         rig.plc.run(0.01)
-        assert rig.value("count") >= before
-        assert rig.value("count") == rig.plc.blocks().__iter__().__next__().__dict__["_v_N"]
-        assert rig.plc.tasks[0].cycles == at + 1
+        assert rig.value("count") == count + step, i
+        assert rig.value("gain_out") == k * next(
+            b for b in rig.plc.blocks() if b.name == "gain").__dict__["calls"]
         rss.append(_rss_mb())
-    assert rss[-1] - rss[9] < 10.0, rss
+    assert not rig.plc.active_faults()
+    assert max(rss[9:]) - rss[9] < 10.0, (rss[9], max(rss[9:]), rss[-1])

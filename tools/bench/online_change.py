@@ -13,6 +13,7 @@ that tracking went on.
 
 from __future__ import annotations
 
+import http.client
 import json
 import os
 import re
@@ -54,7 +55,7 @@ def _request(url: str, body: dict[str, Any] | None = None) -> Any:
             return json.loads(err.read().decode())
 
 
-def bench_online_change(changes: int = 10, settle_s: float = 1.0) -> dict[str, Any]:
+def bench_online_change(changes: int = 10, settle_s: float = 0.4) -> dict[str, Any]:
     """Run the capsule machine, apply ``changes`` ST edits, return the figures."""
     with tempfile.TemporaryDirectory(prefix="plc-online-bench-") as tmp:
         folder = Path(tmp) / "io_config"
@@ -78,8 +79,13 @@ def bench_online_change(changes: int = 10, settle_s: float = 1.0) -> dict[str, A
             url = _wait_url(lines, process)
             _wait_cycles(url, 200)
             for n in range(1, changes + 1):
+                if process.poll() is not None:
+                    break  # the scenario ended: the figures cover the changes made
                 st_file.write_text(_edit(original, n))
-                records.append(_request(url + "api/online-change", {"user": "bench"}))
+                try:
+                    records.append(_request(url + "api/online-change", {"user": "bench"}))
+                except (OSError, http.client.HTTPException):
+                    break  # the scenario ended during the request
                 time.sleep(settle_s)
         finally:
             if process.poll() is None:
@@ -134,6 +140,7 @@ def _figures(records: list[dict[str, Any]], report: dict[str, Any], lines: list[
         "switch_cycle_max_ms": _r(max(s + f for s, f in pairs)) if pairs else None,
         "switch_cycle_minus_normal_p50_ms": _r(max(s + f for s, f in pairs) - p50)
         if pairs and p50 else None,
+        "prepare_wall_s": [r.get("prepare", {}).get("wall_s") for r in records],
         "normal_exec_ms": {k: task.get("exec_ms", {}).get(k) for k in ("p50", "p99", "max")},
         "interval_ms": task.get("interval_ms"),
         "overruns": task.get("overruns"),

@@ -25,8 +25,11 @@ import importlib
 import importlib.util
 import inspect
 import logging
+import os
+import subprocess
 import sys
 import threading
+import time
 from datetime import UTC, datetime
 from enum import Enum
 from pathlib import Path
@@ -34,7 +37,7 @@ from types import ModuleType
 from typing import Any
 
 from io_config.change_set import ChangeSet, diff_projects
-from io_config.online_preparation import prepare_swap
+from io_config.online_preparation import Preparation, prepare_swap
 from io_config.project import Project
 from runtime.errors import ConfigError, StateError
 from runtime.plc import Plc
@@ -43,6 +46,8 @@ _log = logging.getLogger(__name__)
 
 SWITCH_TIMEOUT_S = 5.0
 """Longest wait for the cycle thread to reach a boundary and switch (s)."""
+PARSE_TIMEOUT_S = 120.0
+"""Longest wait for the ST files to be parsed in a process of their own (s)."""
 MAX_HISTORY = 100
 """Change records kept in memory (every one is logged)."""
 
@@ -139,21 +144,19 @@ class OnlineChangeService:
         record: dict[str, Any] = {
             "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "by": by, "config": str(path), "dry_run": dry_run}
-        try:
-            self._reload_changed_modules()
-            new = _load(path, self._overrides)
-            _keep_start_stamps(self.project, new)
-        except ConfigError as err:
-            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
-        record["files"] = _project_hashes(new)
-        change = diff_projects(self.project, new)
-        record["change"] = change.as_dict()
-        if change.restart_reasons:
-            return self._finish(record, ChangeOutcome.REFUSED, errors=change.restart_reasons)
-        try:
-            prep = prepare_swap(self._plc, self.project, new, change)
-        except ConfigError as err:
-            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        # Loading, compiling and preparing is a few hundred ms of Python: in the cycle's
+        # idle time only (runtime.cycle_gate), the cycle thread never waits for it.
+        gate = self._plc.cycle_gate
+        t0, waits = time.perf_counter(), gate.waits
+        if not self._plc.clock.is_virtual:
+            _parse_st_elsewhere(_st_files(self.project))
+        with gate.background():
+            prepared = self._prepare(path, record)
+        record["prepare"] = {"wall_s": round(time.perf_counter() - t0, 3),
+                             "waits_for_the_cycle": gate.waits - waits}
+        if isinstance(prepared, dict):
+            return prepared
+        new, change, prep = prepared
         record["state"] = {name: t.as_dict() for name, t in prep.state.items()}
         record["kept_instances"] = prep.kept_instances
         if prep.refusals:
@@ -176,6 +179,26 @@ class OnlineChangeService:
         self.project = new
         self.applied += 1
         return self._finish(record, ChangeOutcome.APPLIED)
+
+    def _prepare(self, path: Path, record: dict[str, Any]
+                 ) -> tuple[Project, ChangeSet, Preparation] | dict[str, Any]:
+        """Load, check, diff and prepare; the finished record when it ends there."""
+        try:
+            self._reload_changed_modules()
+            new = _load(path, self._overrides)
+            _keep_start_stamps(self.project, new)
+        except ConfigError as err:
+            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        record["files"] = _project_hashes(new)
+        change = diff_projects(self.project, new)
+        record["change"] = change.as_dict()
+        if change.restart_reasons:
+            return self._finish(record, ChangeOutcome.REFUSED, errors=change.restart_reasons)
+        try:
+            prep = prepare_swap(self._plc, self.project, new, change)
+        except ConfigError as err:
+            return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        return new, change, prep
 
     def _finish(self, record: dict[str, Any], outcome: ChangeOutcome,
                 errors: list[str] | None = None) -> dict[str, Any]:
@@ -212,6 +235,30 @@ class OnlineChangeService:
                 raise ConfigError([f"{module.__file__}:1:1: reloading {name} failed: "
                                    f"{type(err).__name__}: {err}"]) from err
             self._module_hashes[name] = now
+
+
+def _st_files(project: Project) -> list[str]:
+    """The ST files the project's blocks come from."""
+    files = {getattr(spec.cls, "st_file", "") for spec in project.blocks.values()}
+    return sorted(f for f in files if isinstance(f, str) and f and Path(f).is_file())
+
+
+def _parse_st_elsewhere(files: list[str]) -> None:
+    """Parse ``files`` in a process of their own (``plc st check``), which fills the ST
+    parse cache (:mod:`io_config.structured_text.source`): blark's Earley parser takes
+    seconds of CPU per edited file, on another core than the cycle's, and never
+    holds this process's interpreter lock. Its verdict does not matter: the load that
+    follows parses whatever the cache lacks and reports every problem itself."""
+    if not files:
+        return
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(root), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    with contextlib.suppress(OSError, subprocess.SubprocessError):
+        subprocess.run([sys.executable, "-m", "tools.cli", "st", "check", *files],
+                       cwd=root, env=env, stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       timeout=PARSE_TIMEOUT_S, check=False)
 
 
 def _load(path: Path, overrides: list[str]) -> Project:
