@@ -322,7 +322,7 @@ def _what(change: dict[str, Any] | None) -> str:
         return ""
     b, v = change["blocks"], change["variables"]
     parts = [f"{key.replace('_', ' ')} {', '.join(b[key])}" for key in
-             ("added", "removed", "code_changed", "wiring_changed") if b[key]]
+             ("added", "removed", "code_changed", "recompiled", "wiring_changed") if b[key]]
     if b["params_changed"]:
         parts.append("parameters of " + ", ".join(b["params_changed"]))
     parts += [f"variables {key} {', '.join(v[key])}" for key in ("added", "removed",

@@ -8,6 +8,7 @@ import { SensorsView } from "./sensors.js";
 import { TrendsView } from "./trends.js";
 import { VariablesView } from "./variables.js";
 import { ForcesView } from "./forces.js";
+import { OnlineChangeView } from "./online_change.js";
 
 const store = { values: new Map(), status: null, timeS: 0, cycle: 0, messages: 0 };
 // Exposed for tests and for debugging from the console.
@@ -57,6 +58,7 @@ async function main() {
   const table = new VariablesView(info);
   table.update(store.values);
   const forces = new ForcesView(info, table, controls);
+  const onlineChange = new OnlineChangeView(controls);
 
   let dirty = true;
   const frame = () => {
@@ -83,6 +85,7 @@ async function main() {
     for (const v of views) v.update(store.values, msg.time_s);
     table.update(msg.full ? store.values : fresh);
     forces.update(msg.status, store.values);
+    onlineChange.update(msg.status);
     dirty = true;
   }, (live) => {
     setText(conn, live ? "live" : "offline");
