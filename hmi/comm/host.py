@@ -52,7 +52,7 @@ from hmi.comm.protocol import (
 )
 from hmi.comm.server_spec import ServerSpec
 from hmi.plc_view import ForceControl, OnlineChangeControl, PlcView, Snapshot
-from runtime.errors import AddressInUse, PlcError
+from runtime.errors import AddressInUse, PlcError, StateError
 from runtime.faults import Fault, Severity
 from runtime.snapshot_channel import SnapshotWriter, capacity_for
 
@@ -119,6 +119,10 @@ class CommProcessHost:
         """Requests answered for the communication process."""
         self.info: dict[str, dict[str, Any]] = {}
         """What each server's ``describe()`` said at its last start."""
+        self._online_lock = threading.Lock()
+        self._online_worker: threading.Thread | None = None
+        self._online_ticket = 0
+        self._online_outcome: tuple[int, tuple[bool, Any]] | None = None
 
     @property
     def pid(self) -> int | None:
@@ -320,10 +324,9 @@ class CommProcessHost:
             if op in FORCE_OPS:
                 return encode_answer(request_id, self._answer_force(op, name, value))
             if op is Op.ONLINE_CHANGE:
-                if not isinstance(plc, OnlineChangeControl):
-                    raise PlcError("this PLC does not support online change")
-                return encode_answer(request_id, plc.online_change(
-                    value["config"], value["dry_run"], str(value["by"])))
+                return encode_answer(request_id, self._start_online_change(value))
+            if op is Op.ONLINE_CHANGE_RESULT:
+                return encode_answer(request_id, self._online_change_result(value["ticket"]))
             assert name is not None  # decode_request checks it for these
             if op is Op.COMMAND:
                 plc.command(name)
@@ -337,6 +340,46 @@ class CommProcessHost:
                               | KeyError):
                 _log.exception("%s request failed", self.name)
             return encode_answer(request_id, error=err)
+
+    def _start_online_change(self, value: dict[str, Any]) -> int:
+        """Start an online change on a thread of its own; its ticket.
+
+        It loads and compiles for seconds: the request thread goes on answering the
+        status and the writes meanwhile, and the child asks for the outcome
+        (:meth:`_online_change_result`)."""
+        plc = self._plc
+        if not isinstance(plc, OnlineChangeControl):
+            raise PlcError("this PLC does not support online change")
+        with self._online_lock:
+            worker = self._online_worker
+            if worker is not None and worker.is_alive():
+                raise StateError("another online change is in progress")
+            self._online_ticket += 1
+            ticket = self._online_ticket
+
+            def work() -> None:
+                try:
+                    outcome: tuple[bool, Any] = (True, plc.online_change(
+                        value["config"], value["dry_run"], str(value["by"])))
+                except Exception as err:  # handed to the child with the outcome
+                    outcome = (False, err)
+                self._online_outcome = (ticket, outcome)
+
+            self._online_worker = threading.Thread(target=work, name=f"{self.name}-online-change",
+                                                   daemon=True)
+            self._online_worker.start()
+        return ticket
+
+    def _online_change_result(self, ticket: int) -> dict[str, Any]:
+        """``{"done": False}`` while ticket ``ticket`` runs, else its record (or its
+        error raised)."""
+        outcome = self._online_outcome
+        if outcome is None or outcome[0] != ticket:
+            return {"done": False}
+        ok, result = outcome[1]
+        if not ok:
+            raise result
+        return {"done": True, "record": result}
 
     def _answer_force(self, op: Op, name: str | None, value: Any) -> Any:
         """Forces: the list, or a force or release (``value`` checked by decode_request)."""

@@ -31,7 +31,9 @@ from runtime.snapshot_channel import SnapshotReader
 REQUEST_TIMEOUT_S = 5.0
 """A request the PLC process has not answered within this time fails (PlcError)."""
 ONLINE_CHANGE_TIMEOUT_S = 120.0
-"""An online change loads and compiles a project before it answers: its own bound (s)."""
+"""An online change loads and compiles a project before it ends: its own bound (s)."""
+ONLINE_CHANGE_POLL_S = 0.1
+"""How often the outcome of an online change is asked for (s)."""
 
 STATUS_MAX_AGE_S = 0.05
 """Status answers are shared by callers for this long (one request per stream tick)."""
@@ -134,20 +136,28 @@ class PlcViewProxy:
 
     def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
         """Ask the PLC for an online change; raises what ``Plc.online_change`` raises."""
-        result = self._request(Op.ONLINE_CHANGE, None,
-                               online_change_request(config, dry_run, by),
-                               timeout_s=ONLINE_CHANGE_TIMEOUT_S)
-        self._status, self._info = None, None
-        return dict(result)
+        ticket = self._request(Op.ONLINE_CHANGE, None,
+                               online_change_request(config, dry_run, by))
+        # Asked for its outcome between other requests: the pipe is never held for the
+        # seconds a change takes to load and compile.
+        deadline = time.monotonic() + ONLINE_CHANGE_TIMEOUT_S
+        while True:
+            answer = self._request(Op.ONLINE_CHANGE_RESULT, None, {"ticket": ticket})
+            if answer.get("done"):
+                self._status, self._info = None, None
+                return dict(answer["record"])
+            if time.monotonic() > deadline:
+                raise PlcError(f"the online change did not end within "
+                               f"{ONLINE_CHANGE_TIMEOUT_S:g} s")
+            time.sleep(ONLINE_CHANGE_POLL_S)
 
     def close(self) -> None:
         """Release the snapshot block and the pipe (idempotent)."""
         self._reader.close()
         self._conn.close()
 
-    def _request(self, op: Op, name: str | None = None, value: Any = None,
-                 timeout_s: float | None = None) -> Any:
-        timeout_s = self._timeout_s if timeout_s is None else timeout_s
+    def _request(self, op: Op, name: str | None = None, value: Any = None) -> Any:
+        timeout_s = self._timeout_s
         with self._lock:
             request_id = next(self._ids)
             try:

@@ -10,7 +10,8 @@ Request (JSON object)::
                       | "force" | "release" | "release_all" | "online_change",
      "name": str (command, write, force, release), "value": any JSON (write),
      "value": {"value": any JSON, "by": str} (force), {"by": str} (release, release_all),
-     "value": {"config": str | null, "dry_run": bool, "by": str} (online_change)}
+     "value": {"config": str | null, "dry_run": bool, "by": str} (online_change),
+     "value": {"ticket": int} (online_change_result)}
 
 Answer (pickled tuple; ``id`` is the request's, so a late answer is recognised)::
 
@@ -44,7 +45,10 @@ class Op(Enum):
     RELEASE = "release"
     RELEASE_ALL = "release_all"
     ONLINE_CHANGE = "online_change"
-    """Load a changed project and switch to it (``hmi.plc_view.OnlineChangeControl``)."""
+    """Start loading a changed project and switching to it
+    (``hmi.plc_view.OnlineChangeControl``); the answer is a ticket."""
+    ONLINE_CHANGE_RESULT = "online_change_result"
+    """The outcome of a ticket: ``{"done": false}`` while it runs, else the record."""
 
 
 FORCE_OPS = frozenset({Op.FORCES, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL})
@@ -85,7 +89,8 @@ def encode_request(request_id: int, op: Op, name: str | None = None, value: Any 
     body: dict[str, Any] = {"id": request_id, "op": op.value}
     if name is not None:
         body["name"] = name
-    if op in (Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL, Op.ONLINE_CHANGE):
+    if op in (Op.WRITE, Op.FORCE, Op.RELEASE, Op.RELEASE_ALL, Op.ONLINE_CHANGE,
+              Op.ONLINE_CHANGE_RESULT):
         body["value"] = value
     return json.dumps(body, separators=(",", ":"), allow_nan=False).encode()
 
@@ -121,6 +126,10 @@ def decode_request(raw: bytes) -> tuple[int, Op, str | None, Any]:
     value = body.get("value")
     if op is Op.ONLINE_CHANGE:
         _check_online_change(value)
+    if op is Op.ONLINE_CHANGE_RESULT and not (
+            isinstance(value, dict) and isinstance(value.get("ticket"), int)
+            and not isinstance(value.get("ticket"), bool)):
+        raise ProtocolError("online_change_result needs a 'value' with an integer 'ticket'")
     if op in (Op.FORCE, Op.RELEASE, Op.RELEASE_ALL):
         if not isinstance(value, dict):
             raise ProtocolError(f"{op.value} needs a 'value' object with 'by'")
