@@ -121,3 +121,53 @@ def test_browser_checks_and_applies_a_change(hmi: HmiRig) -> None:
             assert not errors, errors
         finally:
             browser.close()
+
+
+def test_opcua_online_change_method(tmp_path: Path) -> None:
+    import asyncio
+
+    from asyncua import Client, ua
+
+    from hmi.opcua.server import OpcUaServer
+    from hmi.opcua.settings import OpcUaSettings
+    from hmi.opcua.users import add_user
+
+    (tmp_path / "project").mkdir()
+    online = make_rig(tmp_path / "project")
+    plc = online.plc
+    plc.open()
+    thread = threading.Thread(target=plc.run, name="plc-cycle", daemon=True)
+    thread.start()
+    users = tmp_path / "users.yaml"
+    add_user(users, "engineer", "pw-for-tests")
+    settings = OpcUaSettings.from_section({"port": 0, "users_file": str(users)}, "oc",
+                                          snapshot_interval_s=0.05)
+    server = OpcUaServer(plc, settings)
+    try:
+        wait_for("the first snapshot", lambda: plc.snapshot()[1] > 0, WAIT_S)
+        server.start()
+        online.write(step=3)
+
+        async def go() -> None:
+            client = Client(server.url, timeout=WAIT_S)
+            async with client:  # anonymous: refused
+                idx = await client.get_namespace_index("urn:capsule-plc:oc")
+                obj = await client.nodes.objects.get_child([f"{idx}:oc"])
+                with pytest.raises(ua.UaStatusCodeError):
+                    await obj.call_method(f"{idx}:OnlineChange", "", True)
+            client = Client(server.url, timeout=WAIT_S)
+            client.set_user("engineer")
+            client.set_password("pw-for-tests")
+            async with client:
+                obj = await client.nodes.objects.get_child([f"{idx}:oc"])
+                outcome, record = await obj.call_method(f"{idx}:OnlineChange", "", False)
+                assert outcome == "applied", record
+                assert json.loads(record)["by"] == "opcua engineer"
+
+        asyncio.run(go())
+        assert plc.status()["online_change"]["count"] == 1
+    finally:
+        server.stop()
+        plc.request_stop()
+        thread.join(30.0)
+        drop_rig(online)

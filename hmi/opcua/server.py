@@ -38,10 +38,11 @@ from hmi.opcua.address_space import PlcNodes, build_nodes, status_value
 from hmi.opcua.alarms import FaultAlarms
 from hmi.opcua.certificate import ensure_certificate
 from hmi.opcua.force_methods import add_force_methods
+from hmi.opcua.online_change_method import add_online_change_method
 from hmi.opcua.settings import OpcUaSettings, SecurityMode
 from hmi.opcua.type_mapping import QUALITY_TO_STATUS, to_variant
 from hmi.opcua.users import UserBook
-from hmi.plc_view import ForceControl, PlcCommand, PlcView
+from hmi.plc_view import ForceControl, OnlineChangeControl, PlcCommand, PlcView
 from runtime.errors import PlcError
 
 _log = logging.getLogger(__name__)
@@ -173,6 +174,8 @@ class OpcUaServer(LoopThreadServer):
         await self._add_methods(server, nodes)
         if isinstance(self._view, ForceControl):
             await add_force_methods(server, nodes, self._view)
+        if isinstance(self._view, OnlineChangeControl):
+            await add_online_change_method(server, nodes, self._view)
         await self._add_fault_events(server, nodes)
         await self._alarms.setup(server, nodes)
         # Faults raised before the server started are history, not news.

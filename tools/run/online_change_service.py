@@ -254,11 +254,21 @@ def _parse_st_elsewhere(files: list[str]) -> None:
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(
         [str(root), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    with contextlib.suppress(OSError, subprocess.SubprocessError):
-        subprocess.run([sys.executable, "-m", "tools.cli", "st", "check", *files],
-                       cwd=root, env=env, stdin=subprocess.DEVNULL,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       timeout=PARSE_TIMEOUT_S, check=False)
+    try:
+        process = subprocess.Popen([sys.executable, "-m", "tools.cli", "st", "check", *files],
+                                   cwd=root, env=env, stdin=subprocess.DEVNULL,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return
+    # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
+    # real devices' processes the cycle waits on.
+    with contextlib.suppress(OSError):
+        os.setpriority(os.PRIO_PROCESS, process.pid, 19)
+    try:
+        process.wait(PARSE_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
 
 
 def _load(path: Path, overrides: list[str]) -> Project:
