@@ -144,8 +144,8 @@ class OnlineChangeService:
         record: dict[str, Any] = {
             "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "by": by, "config": str(path), "dry_run": dry_run}
-        # Loading, compiling and preparing is a few hundred ms of Python: in the cycle's
-        # idle time only (runtime.cycle_gate), the cycle thread never waits for it.
+        # Loading, compiling and preparing is seconds of Python: the ST parse in a process
+        # of its own, the rest in the cycle's idle time only (runtime.cycle_gate).
         gate = self._plc.cycle_gate
         t0, waits = time.perf_counter(), gate.waits
         if not self._plc.clock.is_virtual:
