@@ -8,6 +8,7 @@ import { SensorsView } from "./sensors.js";
 import { TrendsView } from "./trends.js";
 import { VariablesView } from "./variables.js";
 import { ForcesView } from "./forces.js";
+import { OnlineChangeView } from "./online_change.js";
 import { WatchView } from "./watch.js";
 
 const store = { values: new Map(), status: null, timeS: 0, cycle: 0, messages: 0 };
@@ -58,6 +59,7 @@ async function main() {
   const table = new VariablesView(info);
   table.update(store.values);
   const forces = new ForcesView(info, table, controls);
+  const onlineChange = new OnlineChangeView(controls);
   const watch = new WatchView(info, store.values, layout.title, (text, ok) => controls.show(text, ok));
 
   let dirty = true;
@@ -87,6 +89,7 @@ async function main() {
     for (const v of views) v.update(store.values, msg.time_s);
     table.update(msg.full ? store.values : fresh);
     forces.update(msg.status, store.values);
+    onlineChange.update(msg.status);
     watch.update(fresh, msg.time_s, msg.status);
     dirty = true;
   }, (live) => {
