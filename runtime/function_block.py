@@ -21,7 +21,6 @@ numpy arrays that the block updates in place.
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Generic, Self, TypeVar, overload
@@ -32,6 +31,7 @@ from runtime.errors import OutOfRangeError
 from runtime.faults import Fault, Severity
 from runtime.iec_types import IecType
 from runtime.process_image import Quality
+from runtime.value_check import finite_problem, range_problem
 
 T = TypeVar("T")
 
@@ -175,12 +175,10 @@ class Port(Generic[T]):
                 allowed = ", ".join(repr(c) for c in self.choices)
                 raise ValueError(f"expected one of {allowed}, found {v!r}")
             return v
-        if isinstance(v, float) and not math.isfinite(v) and not self.allow_nonfinite:
-            raise OutOfRangeError(f"expected a finite number, found {v}")
-        if self.minimum is not None and v < self.minimum:
-            raise OutOfRangeError(f"expected >= {self.minimum}, found {v}")
-        if self.maximum is not None and v > self.maximum:
-            raise OutOfRangeError(f"expected <= {self.maximum}, found {v}")
+        problem = None if self.allow_nonfinite else finite_problem(v)
+        problem = problem or range_problem(v, self.minimum, self.maximum)
+        if problem is not None:
+            raise OutOfRangeError(problem)
         return v
 
 

@@ -8,7 +8,6 @@ copy and never reallocate on the cycle.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -19,6 +18,7 @@ import numpy as np
 from runtime.address import Address, Area
 from runtime.errors import BindingError, OutOfRangeError
 from runtime.iec_types import IecType
+from runtime.value_check import finite_problem, range_problem
 
 
 class Quality(IntEnum):
@@ -149,23 +149,19 @@ class Variable:
             values = [self.iec_type.coerce(int(v) if as_bool and v.is_integer() else v)
                       for v in arr.tolist()]
             out = np.asarray(values, dtype=self.iec_type.dtype)
-            if self.iec_type.is_real and not np.all(np.isfinite(out)):
-                raise OutOfRangeError("expected finite numbers, found NaN or an infinity")
-            self._check_limits(float(out.min()), float(out.max()))
+            self._check_limits(out)
             return out
         v = self.iec_type.coerce(value)
         if isinstance(v, str):
             return v
-        if isinstance(v, float) and not math.isfinite(v):
-            raise OutOfRangeError(f"expected a finite number, found {v}")
-        self._check_limits(float(v), float(v))
+        self._check_limits(v)
         return v
 
-    def _check_limits(self, lo: float, hi: float) -> None:
-        if self.minimum is not None and lo < self.minimum:
-            raise OutOfRangeError(f"expected >= {self.minimum}, found {lo}")
-        if self.maximum is not None and hi > self.maximum:
-            raise OutOfRangeError(f"expected <= {self.maximum}, found {hi}")
+    def _check_limits(self, value: Any) -> None:
+        problem = (finite_problem(value, self.iec_type)
+                   or range_problem(value, self.minimum, self.maximum))
+        if problem is not None:
+            raise OutOfRangeError(problem)
 
     def reset(self) -> None:
         """Restore the initial value (used at cold start)."""

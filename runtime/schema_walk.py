@@ -10,12 +10,12 @@ was written in and checked to exist. Where the problems go is the caller's
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
 from runtime.schema import AnyOf, ListOf, MapOf, Node, Record, Scalar
+from runtime.value_check import finite_problem, range_problem
 
 KeyPath = tuple[str | int, ...]
 """Where a value is: ``("devices", "can0", "drives", 0)``."""
@@ -192,8 +192,9 @@ def _scalar(node: Scalar, value: Any, path: KeyPath, report: Reporter,
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
         if ok:
             value = float(value)
-            if not math.isfinite(value):
-                report.add(path, f"expected a finite number, found {value}")
+            problem = finite_problem(value)
+            if problem is not None:
+                report.add(path, problem)
                 return INVALID
     elif kind in ("str", "path"):
         ok = isinstance(value, str)
@@ -205,11 +206,9 @@ def _scalar(node: Scalar, value: Any, path: KeyPath, report: Reporter,
         report.add(path, f"expected one of {allowed}, found {describe(value)}")
         return INVALID
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if node.minimum is not None and value < node.minimum:
-            report.add(path, f"expected a value >= {node.minimum:g}, found {shown}")
-            return INVALID
-        if node.maximum is not None and value > node.maximum:
-            report.add(path, f"expected a value <= {node.maximum:g}, found {shown}")
+        problem = range_problem(shown, node.minimum, node.maximum)
+        if problem is not None:
+            report.add(path, problem)
             return INVALID
     if kind == "path":
         p = Path(value)

@@ -179,7 +179,7 @@ def test_array_cap_is_configurable(tmp_path: Path) -> None:
 def test_limits_have_hard_bounds(tmp_path: Path) -> None:
     p = write(tmp_path, HEAD + "plc:\n  limits: {max_array_elements: 1000000000000000000}\n")
     issue = only(issues_of(p), "plc.limits.max_array_elements")
-    assert "expected a value <= 1e+07" in issue
+    assert "expected a value <= 10000000" in issue
 
 
 def test_total_image_size_is_capped(tmp_path: Path) -> None:

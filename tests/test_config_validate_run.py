@@ -184,13 +184,13 @@ def test_non_finite_array_element(tmp_path: Path) -> None:
     ("{type: LREAL, initial: .nan, min: 0, max: 1}", "initial: expected a finite number, "
                                                      "found nan"),
     ("{type: LREAL, initial: .inf}", "initial: expected a finite number, found inf"),
-    ("{type: LREAL, initial: 5, min: 0, max: 1}", "initial: expected a value <= max 1, "
+    ("{type: LREAL, initial: 5, min: 0, max: 1}", "initial: expected a value <= 1, "
                                                   "found 5"),
-    ("{type: DINT, initial: -3, min: 0}", "initial: expected a value >= min 0, found -3"),
-    ("{type: 'LREAL[2]', initial: [0.5, 2], max: 1}", "initial: expected a value <= max 1, "
+    ("{type: DINT, initial: -3, min: 0}", "initial: expected a value >= 0, found -3"),
+    ("{type: 'LREAL[2]', initial: [0.5, 2], max: 1}", "initial: expected a value <= 1, "
                                                       "found 2"),
     ("{type: LREAL, area: output, safe_value: 9, max: 1}", "safe_value: expected a value <= "
-                                                           "max 1, found 9"),
+                                                           "1, found 9"),
 ])
 def test_initial_and_safe_value_within_limits(tmp_path: Path, spec: str, message: str) -> None:
     p = write(tmp_path, HEAD + f"variables:\n  v: {spec}\n")

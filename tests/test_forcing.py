@@ -108,7 +108,7 @@ def test_force_is_checked_like_a_write_and_names_the_variable() -> None:
     plc, _, _ = make_plc()
     with pytest.raises(BindingError, match="nope"):
         plc.force("nope", 1.0, "test")
-    with pytest.raises(OutOfRangeError, match=r"cannot force sensor: expected <= 10"):
+    with pytest.raises(OutOfRangeError, match=r"cannot force sensor: expected a value <= 10, found 11"):
         plc.force("sensor", 11.0, "test")
     with pytest.raises(ValueError, match=r"cannot force sensor: expected a number"):
         plc.force("sensor", "high", "test")

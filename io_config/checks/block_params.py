@@ -6,9 +6,9 @@ from typing import Any
 
 from io_config.checks.context import CheckContext
 from io_config.params_file import ParamsFile, expectation, file_issue, read_params_file
-from io_config.value_checks import non_finite_issue
 from runtime.function_block import FunctionBlock
 from runtime.schema_walk import KeyPath
+from runtime.value_check import finite_problem
 
 
 def check_params(ctx: CheckContext, cls: type[FunctionBlock], spec: dict[str, Any],
@@ -51,7 +51,7 @@ def check_params(ctx: CheckContext, cls: type[FunctionBlock], spec: dict[str, An
             _param_issue(ctx, path, key, source, str(err) if source is None
                          else expectation(declared[key], value))
             continue
-        problem = non_finite_issue(declared[key].iec_type, checked)
+        problem = finite_problem(checked, declared[key].iec_type)
         if problem is not None:
             _param_issue(ctx, path, key, source, problem)
             continue

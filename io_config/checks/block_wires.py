@@ -11,11 +11,11 @@ from typing import Any
 
 from io_config.checks.context import CheckContext
 from io_config.project_specs import Wire
-from io_config.value_checks import non_finite_issue
 from runtime.function_block import FunctionBlock, Port
 from runtime.iec_types import IecType
 from runtime.process_image import Variable
 from runtime.schema_walk import KeyPath, describe
+from runtime.value_check import finite_problem
 
 
 def check_wires(ctx: CheckContext, cls: type[FunctionBlock], wiring: dict[str, Any], kind: str,
@@ -129,7 +129,7 @@ def _constant_wire(ctx: CheckContext, port: Port[Any], target: Any,
     except (ValueError, TypeError) as err:
         ctx.diag.add(path, f"constant: {err}")
         return None
-    problem = non_finite_issue(port.iec_type, value)
+    problem = finite_problem(value, port.iec_type)
     if problem is not None:
         ctx.diag.add(path, f"constant: {problem}")
         return None

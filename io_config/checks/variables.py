@@ -12,11 +12,11 @@ from typing import Any
 from io_config.checks.context import CheckContext
 from io_config.checks.force_annotations import is_force_annotation
 from io_config.project_schema import VARIABLE, default_of
-from io_config.value_checks import non_finite_issue, range_issue
 from runtime.address import Address, Area, parse_address
 from runtime.iec_types import IecType, parse_type
 from runtime.process_image import Variable
 from runtime.schema_walk import KeyPath
+from runtime.value_check import finite_problem, range_problem
 
 _AREAS = {"input": Area.INPUT, "output": Area.OUTPUT, "memory": Area.MEMORY}
 
@@ -113,7 +113,7 @@ def _drop_bad_values(ctx: CheckContext, values: dict[str, Any], iec_type: IecTyp
                      lo: float | None, hi: float | None, path: KeyPath) -> None:
     """Report and remove the ``values`` that are not finite or outside ``[lo, hi]``."""
     for key in list(values):
-        problem = non_finite_issue(iec_type, values[key]) or range_issue(values[key], lo, hi)
+        problem = finite_problem(values[key], iec_type) or range_problem(values[key], lo, hi)
         if problem is not None:
             ctx.diag.add((*path, key), problem)
             del values[key]
