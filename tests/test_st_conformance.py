@@ -313,8 +313,9 @@ def test_mixed_signedness_at_one_width_takes_the_wider_signed_type(expr: str,
 @pytest.mark.parametrize(("decls", "body", "value"), [
     # LIMIT is MAX(MN, MIN(IN, MX)): MN wins when MN > MX
     ("VAR a : INT := 0; END_VAR", "r := LIMIT(a, a, -4);", 0),
-    # FOR stores its start before it evaluates the end (which may read the control)
-    ("VAR i : INT; n : INT; END_VAR", "FOR i := 2 TO i + 3 DO n := n + 1; END_FOR r := n;", 4),
+    # FOR stores its start before it evaluates the end (which may read the control),
+    # and evaluates the end again before each pass, as TwinCAT does: 2..6, not 2..10
+    ("VAR i : INT; n : INT; END_VAR", "FOR i := 2 TO 12 - i DO n := n + 1; END_FOR r := n;", 5),
     # a comparison function evaluates all its inputs (the third divides by zero)
     ("VAR z : INT; b : BOOL; END_VAR", "b := LE(1, 0, 1 / z); r := 1;", None),
     # an integer compared with a REAL is converted to REAL first

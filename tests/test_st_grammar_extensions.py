@@ -302,3 +302,21 @@ def test_the_reference_evaluates_the_new_constructs_as_the_standard_says() -> No
     values = run(program)
     assert values["w"] == 0xAB35 and values["i"] == 0x7FFF and values["b"] == 0xB5
     assert values["q"] == 9.0 and values["n"] == -9.0
+
+
+@pytest.mark.parametrize(("decls", "body", "value"), [
+    # & is the standard's other spelling of AND (table 71), on BOOL and on bit strings
+    ("VAR a : BOOL := TRUE; c : BOOL; END_VAR", "r := BOOL_TO_LREAL(a & NOT c & a);", 1.0),
+    ("VAR w : WORD := 16#0FF0; END_VAR", "r := WORD_TO_LREAL(w & 16#00FF);", 240.0),
+    ("VAR a, c : BOOL := TRUE; END_VAR", "r := BOOL_TO_LREAL(FALSE OR a & c);", 1.0),
+    # a typed real literal written as an integer has the integer's value, typed
+    ("", "r := (REAL#10 / 3) * 100;", float(np.float32(np.float32(10.0) / 3) * 100)),
+    ("", "r := LREAL#-3 + REAL#2;", -1.0),
+    ("", "r := LREAL#3 ** REAL#0.2;", 3.0 ** float(np.float32(0.2))),
+])
+def test_ampersand_and_integer_typed_reals(decls: str, body: str, value: float) -> None:
+    lib = compile_text(f"FUNCTION_BLOCK FB_T\n{decls}\nVAR_OUTPUT r : LREAL; END_VAR\n"
+                       f"{body}\nEND_FUNCTION_BLOCK\n", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == value

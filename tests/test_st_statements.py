@@ -290,3 +290,31 @@ def test_for_control_value_after_exit_and_after_an_empty_loop() -> None:
     assert out(decls, "FOR i := 5 TO 1 DO r := 99; END_FOR r := i;") == 5
     assert out(decls, "FOR i := 10 TO 0 BY -5 DO r := r + 1; END_FOR r := r * 100 + i;") \
         == 295
+
+
+@pytest.mark.parametrize(("body", "value"), [
+    # the end is compared before each pass (Beckhoff, "ST instruction FOR"): raised in
+    # the body, the loop goes on to it (RuSTy's control_flow.rs has this case, 110)
+    ("n := 2; FOR i := 1 TO n DO r := r + 1; n := 10; END_FOR", 10),
+    ("n := 10; FOR i := 1 TO n DO r := r + 1; n := 3; END_FOR", 3),
+    # the step is read after each pass
+    ("s := 1; FOR i := 1 TO 20 BY s DO r := r * 100 + i; s := 5; END_FOR", 1061116),
+    # the counter is the variable: a body that writes it moves the loop on
+    ("FOR i := 1 TO 10 DO r := r + 1; i := i + 1; END_FOR", 5),
+    ("FOR i := 1 TO 10 DO r := r + 1; IF i = 2 THEN i := 8; CONTINUE; END_IF END_FOR", 4),
+    ("FOR i := 1 TO 10 DO r := r + 1; k := i; inc(x := i, y => i); END_FOR", 5),
+])
+def test_for_reads_end_step_and_counter_as_the_body_leaves_them(body: str, value: int) -> None:
+    text = ("FUNCTION inc : BOOL VAR_INPUT x : DINT; END_VAR VAR_OUTPUT y : DINT; END_VAR "
+            "y := x + 1; END_FUNCTION\n"
+            "FUNCTION_BLOCK FB_T VAR_OUTPUT r : DINT; END_VAR VAR i, n, s, k : DINT; END_VAR\n"
+            f"{body}\nEND_FUNCTION_BLOCK\n")
+    block = library(text).block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == value
+
+
+def test_for_over_a_variable_end_the_body_leaves_alone_keeps_its_end() -> None:
+    decls = "VAR_OUTPUT r : DINT; END_VAR VAR i, n : DINT := 4; END_VAR"
+    b = run_body(decls, "FOR i := 1 TO n DO r := r + i; END_FOR n := i;")
+    assert (b.__dict__["r"], b.__dict__["_v_N"]) == (10, 5)

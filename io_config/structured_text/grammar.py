@@ -11,6 +11,9 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
 * ``E#Value``: an enumeration value with its type, in expressions (blark has it only in
   CASE labels and initialisers).
 * ``VAR_TEMP`` sections in a FUNCTION.
+* ``&``, the other spelling of ``AND`` (table 71).
+* ``REAL#10``, ``LREAL#-3``: a typed real literal written as an integer (blark wants a
+  decimal point or an exponent after ``REAL#``); its value is the integer's.
 * ``AND(...)``, ``OR(...)``, ``XOR(...)``, ``NOT(...)``, ``MOD(...)``: the operators
   written as functions (their names are keywords, so blark's ``function_call`` misses
   them).
@@ -81,6 +84,12 @@ PROPERTY_ACCESSOR_END: /\bEND_(?:GET|SET)\b/i
 
 // VAR_TEMP in a FUNCTION.
 %extend function_var_block: temp_var_decls
+
+// & is AND (IEC 61131-3 table 71).
+%override LOGICAL_AND: _AND | "&"
+
+// REAL#10: a typed real literal written as an integer.
+%extend real_literal: REAL_TYPE_NAME "#" /(\+|\-)?[0-9](_?[0-9])*(?![.0-9_eE#])/
 
 // Typed character and string literals.
 %extend constant: typed_character_literal

@@ -1,7 +1,9 @@
 """Compile ST statements to indented Python lines, each tagged with its ST line.
 
-``FOR`` with a constant step becomes a ``for`` over ``range`` (a ``while`` loop for a
-variable step), the control variable ending one step past the end as on a PLC;
+``FOR`` with a constant step, whose body changes neither the end nor the control
+variable, becomes a ``for`` over ``range`` (else a ``while`` loop that evaluates the end
+before each pass and the step after it), the control variable ending one step past the
+end as on a PLC;
 ``REPEAT`` runs its body once before the first test; ``EXIT`` is ``break``;
 ``CASE`` an ``if``/``elif`` chain on a temporary; an FB call sets the instance's
 inputs, calls it with the task's ``ctx`` and copies its outputs (``=>``).
@@ -9,6 +11,7 @@ inputs, calls it with the task's ``ctx`` and copies its outputs (``=>``).
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from blark import transform as tf
@@ -175,13 +178,15 @@ class StatementCompiler:
         return int(e.const)
 
     def _ForStatement(self, st: Any, level: int) -> None:
-        """``FOR``: the values start, start + step, ... up to the end (down to it for a
-        negative step), computed exactly, so that a step of -1 over an unsigned counter
-        runs and every loop ends. Start is stored as an assignment; end and step are
-        64-bit intermediates, not narrowed to the control variable's type (``BY -1``
-        over a USINT is -1, not 255). After a loop that ran to its end the control
-        variable holds the first value past it (narrowed to its type); after EXIT, the
-        value it had."""
+        """``FOR`` as TwinCAT runs it: the start is stored, then before each pass the
+        control variable is compared with the end, evaluated again each time, and after
+        each pass it is incremented by the step (evaluated then): a body that changes the
+        end, the step or the control variable changes the loop. Unlike TwinCAT the next
+        value is computed exactly (a 64-bit intermediate, not narrowed to the control
+        variable's type), so that a step of -1 over an unsigned counter runs and every
+        loop ends; ``BY -1`` over a USINT is -1, not 255. After a loop that ran to its
+        end the control variable holds the first value past it (narrowed to its type);
+        after EXIT, the value it had."""
         control = self.exprs.lvalue(st.control)
         if control.part is not None:
             raise self.ctx.error("a FOR control variable must be a whole variable, not a "
@@ -198,15 +203,20 @@ class StatementCompiler:
         step_const = 1 if step_e is None else step_e.const
         if step_const == 0:
             raise self.ctx.error("FOR step must not be 0", st.step)
-        end_code = end_e.code
-        if end_e.const is None:
-            end_code = self.ctx.temp()
-            self.emit(level, f"{end_code} = {end_e.code}", st)
+        body = " ".join(str(x) for x in (getattr(st.statements, "statements", None) or []))
         bounds = subrange_of(ct)
         # (A subrange control variable takes the checked path: each value is checked.)
         in_type = ir.within(end_e.int_range(), ir.type_range(ct)) and bounds is None
-        if step_const is not None and control.code.isidentifier() and in_type:
-            # Python's range: every value lies between start and end, so in the type.
+        fixed_end = end_e.const is not None or (
+            isinstance(st.to, tf.SymbolicVariable) and not _writes(body, str(st.to)))
+        if (step_const is not None and control.code.isidentifier() and in_type
+                and fixed_end and not _writes(body, str(st.control))):
+            # Nothing in the body changes the end or the control variable: Python's
+            # range, every value of which lies between start and end, so in the type.
+            end_code = end_e.code
+            if end_e.const is None:
+                end_code = self.ctx.temp()
+                self.emit(level, f"{end_code} = {end_e.code}", st)
             step = repr(step_const)
             ran = self.ctx.temp()
             cmp = "<=" if step_const > 0 else ">="
@@ -229,25 +239,32 @@ class StatementCompiler:
             self.emit(level + 2, f"{control.code} = "
                       f"{self.exprs.convert(after, ct, st, 'FOR')}", st)
             return
+        current = self.exprs.rvalue(st.control).code
         value = self.ctx.temp()
-        self.emit(level, f"{value} = {control.code}", st)
+        self.emit(level, f"{value} = {current}", st)
         if step_const is None:
             step = self.ctx.temp()
             assert step_e is not None
             self.emit(level, f"{step} = {step_e.code}", st)
-            test = f"({value} <= {end_code}) if {step} > 0 else ({value} >= {end_code})"
+            test = f"({value} <= {end_e.code}) if {step} > 0 else ({value} >= {end_e.code})"
         else:
             step = repr(step_const)
-            test = f"{value} {'<=' if step_const > 0 else '>='} {end_code}"
-        # The next value is computed before the body, so CONTINUE keeps the step.
+            test = f"{value} {'<=' if step_const > 0 else '>='} {end_e.code}"
         wide = Expr(value, ct, range=ir.SIGNED_64)
         narrow = self.exprs.convert(wide, ct, st, "FOR")
         self.emit(level, f"while {test}:", st)
         self._store(control, narrow, level + 1, st)
-        self.emit(level + 1, f"{value} = {value} + {step}", st)
+        # The increment follows the body however it ends (CONTINUE too; after EXIT the
+        # value is not stored), reading the control variable the body may have changed.
+        self.emit(level + 1, "try:", st)
         self.loops.append("for")
-        self.block(st.statements, level + 1)
+        self.block(st.statements, level + 2)
         self.loops.pop()
+        self.emit(level + 1, "finally:", st)
+        if step_const is None:
+            assert step_e is not None
+            self.emit(level + 2, f"{step} = {step_e.code}", st)
+        self.emit(level + 2, f"{value} = {current} + {step}", st)
         self.emit(level, "else:", st)
         if bounds is None:
             self._store(control, narrow, level + 1, st)
@@ -417,3 +434,13 @@ def store_code(target: Expr, value: str) -> str:
     if isinstance(t, StructType):
         return f"{target.code}.assign({value})"
     return f"{target.code} = {value}"
+
+
+def _writes(body: str, name: str) -> bool:
+    """Whether the text of a FOR body may change the variable ``name`` (assigned, an
+    output ``=> name``, set or reset, or passed whole to a call, perhaps to a
+    VAR_IN_OUT): a conservative look at the text, which only decides whether the loop can
+    take Python's ``range``."""
+    n = re.escape(name)
+    return re.search(rf"(?<![\w.])(?:{n}\s*(?::=|S=|R=|REF=)|=>\s*{n}\b"
+                     rf"|[(,]\s*(?:\w+\s*:=\s*)?{n}\s*[,)])", body, re.IGNORECASE) is not None

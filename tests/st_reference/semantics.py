@@ -21,7 +21,8 @@ Rules, each implemented once below:
   untyped real literal takes the other operand's real type, LREAL beside an integer;
   a real stored in an integer is rounded half away from zero (0 when not finite).
 * ``FOR`` runs start, start + step, ... while not past the end (exact values: a loop
-  always ends); the control variable holds the current value narrowed, and after a
+  always ends), the end evaluated before each pass and the step after it, as TwinCAT
+  does; the control variable holds the current value narrowed, and after a
   loop that ran out the first value past the end, narrowed (for a subrange control
   variable only when that value is in the subrange; else it keeps its last value).
 * ``a ** b`` is ``EXPT(a, b)``: binds tighter than ``*`` and less than unary ``-`` and
@@ -613,18 +614,20 @@ class Evaluator:
     def _for(self, s: For) -> None:
         self.store(s.var, self.eval(s.start), self.type_of(s.start))
         current = self.values[s.var]
-        end = self.eval(s.end)
         step = 1 if s.step is None else self.eval(s.step)
-        while (step > 0 and current <= end) or (step < 0 and current >= end):
+        while (step > 0 and current <= self.eval(s.end)) or (
+                step < 0 and current >= self.eval(s.end)):
             self.budget -= 1
             if self.budget < 0:
                 raise TooLong
             self.put(s.var, narrow(current, self.types[s.var]))
-            current += step
             try:
                 self.block(s.body)
             except _ExitLoop:
                 return
+            # The end before each pass, the step after it, the variable as the body left it.
+            step = 1 if s.step is None else self.eval(s.step)
+            current = self.values[s.var] + step
         after = narrow(current, self.types[s.var])
         bounds = self.bounds.get(s.var)
         if bounds is None or bounds[0] <= after <= bounds[1]:
