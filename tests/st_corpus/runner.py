@@ -208,7 +208,9 @@ def _path(obj: Any, rest: str) -> Any:
 
 
 def _field(obj: Any, name: str) -> Any:
-    fields = vars(obj)
+    fields = dict(vars(obj)) if hasattr(obj, "__dict__") else {}
+    for slot in getattr(type(obj), "__slots__", ()):
+        fields[slot] = getattr(obj, slot)
     for key in (name, f"_v_{name.upper()}", f"f_{name.upper()}", name.upper()):
         if key in fields:
             return fields[key]
