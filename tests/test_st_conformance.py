@@ -342,3 +342,14 @@ def test_what_the_differential_campaign_found(decls: str, body: str,
             _r(decls, body)
     else:
         assert _r(decls, body) == value
+
+
+def test_comparisons_of_constants_are_constants() -> None:
+    # RuSTy's constants.rs: cB : BOOL := (cI - 5 = 5) in a VAR_GLOBAL CONSTANT
+    text = ("VAR_GLOBAL CONSTANT cI : DINT := 2 * 5; cB : BOOL := (cI - 5 = 5);\n"
+            "cR : BOOL := REAL#0.5 < cI; cS : BOOL := 'ab' <> 'ab'; END_VAR\n"
+            "FUNCTION_BLOCK FB_T VAR_OUTPUT b, r, s : BOOL; END_VAR\n"
+            "b := cB; r := cR; s := cS;\nEND_FUNCTION_BLOCK\n")
+    block = compile_text(text, "t.st").block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert (block.__dict__["b"], block.__dict__["r"], block.__dict__["s"]) == (True, True, False)

@@ -320,3 +320,24 @@ def test_ampersand_and_integer_typed_reals(decls: str, body: str, value: float) 
     block = lib.block("FB_T")("t")
     block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
     assert block.__dict__["r"] == value
+
+
+@pytest.mark.parametrize(("k", "value"), [(16, 3), (12, 4), (8, 2), (3, 1), (7, 0), (5, 5)])
+def test_case_labels_may_be_constant_sums_and_products(k: int, value: int) -> None:
+    # IEC 61131-3 3rd ed.: Case_List_Elem : Subrange | Constant_Expr (RuSTy's
+    # constants.rs checks the same labels)
+    text = ("VAR_GLOBAL CONSTANT n2 : DINT := 4; n3 : DINT := 8; END_VAR\n"
+            "FUNCTION_BLOCK FB_T VAR_INPUT k : DINT; END_VAR VAR_OUTPUT r : DINT; END_VAR\n"
+            "CASE k OF 1, 2, 3, 4: r := 1; n3: r := 2; 2 * n3: r := 3; n2 + n3: r := 4;\n"
+            "n3 - n2 + 1: r := 5; ELSE r := 0; END_CASE\nEND_FUNCTION_BLOCK\n")
+    block = compile_text(text, "t.st").block("FB_T")("t")
+    block.__dict__["k"] = k
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == value
+
+
+def test_a_case_label_that_is_no_constant_is_refused_by_position() -> None:
+    with pytest.raises(StCompileError, match=r"t\.st:3:\d+: expected a constant integer"):
+        compile_text("FUNCTION_BLOCK FB_T VAR_INPUT k, a : DINT; END_VAR\n"
+                      "VAR_OUTPUT r : DINT; END_VAR\n"
+                      "CASE k OF a + 1: r := 1; END_CASE\nEND_FUNCTION_BLOCK\n", "t.st")

@@ -465,8 +465,9 @@ class ExpressionCompiler:
             # Compared as numbers of the common real type: the integer or the literal
             # is converted first (REAL r = 0.1 compares r with REAL#0.1).
             t = real_result(ta, tb)
-            return Expr(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})", BOOL)
-        return Expr(f"({a.code} {py} {b.code})", BOOL)
+            return _folded_compare(f"({_real_operand(a, t)} {py} {_real_operand(b, t)})",
+                                   a, b)
+        return _folded_compare(f"({a.code} {py} {b.code})", a, b)
 
     def arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
         """``a + b``, ``-``, ``*``, ``/``, ``MOD`` (also ``ADD(a, b, ...)``, ...), with
@@ -780,3 +781,15 @@ def _fold(sym: str, a: Expr, b: Expr) -> Any:
 
 
 __all__ = ["ANY_INT", "Expr", "ExpressionCompiler"]
+
+
+def _folded_compare(code: str, a: Expr, b: Expr) -> Expr:
+    """A comparison, a constant when both operands are (``c : BOOL := (n - 5 = 5)`` in a
+    VAR CONSTANT, a CASE label); its code is then made of the constants' reprs."""
+    if a.const is None or b.const is None:
+        return Expr(code, BOOL)
+    try:
+        value = bool(eval(code, dict(CONSTANT_NAMES)))
+    except Exception:  # an operand's code that is not a plain repr: left to run time
+        return Expr(code, BOOL)
+    return Expr(repr(value), BOOL, const=value)

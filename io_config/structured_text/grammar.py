@@ -12,6 +12,8 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
   CASE labels and initialisers).
 * ``VAR_TEMP`` sections in a FUNCTION.
 * ``&``, the other spelling of ``AND`` (table 71).
+* A constant expression as a CASE label (``2 * c:``, ``c1 + c2:``; the 3rd edition's
+  ``Case_List_Elem : Subrange | Constant_Expr``), a sum or a product of constants.
 * ``REAL#10``, ``LREAL#-3``: a typed real literal written as an integer (blark wants a
   decimal point or an exponent after ``REAL#``); its value is the integer's.
 * ``AND(...)``, ``OR(...)``, ``XOR(...)``, ``NOT(...)``, ``MOD(...)``: the operators
@@ -87,6 +89,10 @@ PROPERTY_ACCESSOR_END: /\bEND_(?:GET|SET)\b/i
 
 // & is AND (IEC 61131-3 table 71).
 %override LOGICAL_AND: _AND | "&"
+
+// A sum or a product of constants as a CASE label (blark's labels are single values).
+%extend case_list_element: expression_term ( ADD_OPERATOR expression_term )+ -> add_expression
+    | exponent_expression ( MULTIPLY_OPERATOR exponent_expression )+ -> expression_term
 
 // REAL#10: a typed real literal written as an integer.
 %extend real_literal: REAL_TYPE_NAME "#" /(\+|\-)?[0-9](_?[0-9])*(?![.0-9_eE#])/
