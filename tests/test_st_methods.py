@@ -334,3 +334,50 @@ def test_a_method_in_another_file_than_its_block_is_an_error(tmp_path: Path) -> 
         load_library([tmp_path / "a.st", tmp_path / "b.st"])
     assert info.value.issues == [f"{tmp_path / 'b.st'}:1:1: METHOD FB_A.M: it must be in "
                                  f"the file of FB_A ({tmp_path / 'a.st'})"]
+
+
+NESTED = """\
+FUNCTION_BLOCK FB_Acc
+VAR total : DINT := 40; END_VAR
+VAR_OUTPUT seen : DINT; END_VAR
+    METHOD Add : DINT
+    VAR_INPUT n : INT := 2; END_VAR
+        total := total + n;
+        Add := total;
+    END_METHOD
+    PROPERTY Sum : DINT
+    GET
+        Sum := total;
+    END_GET
+    END_PROPERTY
+Add();
+seen := total;
+END_FUNCTION_BLOCK
+
+PROGRAM P_Main
+VAR acc : FB_Acc; r1, r2, r3 : DINT; END_VAR
+    METHOD Twice : DINT
+    VAR_INPUT x : DINT; END_VAR
+        Twice := 2 * x;
+    END_METHOD
+acc();
+r1 := acc.seen;
+r2 := Twice(acc.Add(8));
+r3 := acc.Sum;
+END_PROGRAM
+"""
+
+
+def test_methods_and_properties_declared_inside_their_block() -> None:
+    # IEC 61131-3 3rd ed. (and RuSTy's, CODESYS's text): members inside the POU,
+    # before its body; they are the same as members that follow it
+    prog = library(NESTED).block("P_Main")("p")
+    prog.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert (prog.__dict__["_v_R1"], prog.__dict__["_v_R2"], prog.__dict__["_v_R3"]) == (
+        42, 100, 50)
+
+
+def test_an_error_inside_a_nested_method_names_its_own_line() -> None:
+    text = NESTED.replace("Add := total;", "Add := missing;")
+    with pytest.raises(StCompileError, match=r"test\.st:7:16: unknown identifier 'missing'"):
+        library(text)

@@ -318,3 +318,14 @@ def test_for_over_a_variable_end_the_body_leaves_alone_keeps_its_end() -> None:
     decls = "VAR_OUTPUT r : DINT; END_VAR VAR i, n : DINT := 4; END_VAR"
     b = run_body(decls, "FOR i := 1 TO n DO r := r + i; END_FOR n := i;")
     assert (b.__dict__["r"], b.__dict__["_v_N"]) == (10, 5)
+
+
+def test_for_over_a_global_end_that_a_call_in_the_body_raises() -> None:
+    text = ("VAR_GLOBAL gN : DINT; END_VAR\n"
+            "FUNCTION grow : BOOL IF gN < 6 THEN gN := gN + 1; END_IF grow := TRUE; END_FUNCTION\n"
+            "FUNCTION_BLOCK FB_T VAR_OUTPUT r : DINT; END_VAR VAR i : DINT; END_VAR\n"
+            "gN := 2; FOR i := 1 TO gN DO r := r + ABS(i); grow(); END_FOR\n"
+            "END_FUNCTION_BLOCK\n")
+    block = library(text).block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 21   # 1 + ... + 6: the end is read before each pass

@@ -152,8 +152,32 @@ class ExtendedTransformer(GrammarTransformer):  # type: ignore[misc]  # blark ha
                                                 found.get("SET")), meta)
 
 
+#: The members a FUNCTION_BLOCK or PROGRAM may declare inside it (IEC 61131-3 3rd ed.).
+_NESTED_MEMBERS = ("function_block_method_declaration", "function_block_property_declaration",
+                   "property_with_accessors")
+
+
+def _members_after_their_pou(tree: lark.Tree[Any]) -> None:
+    """Move the methods and properties declared inside a POU to just after it, in order:
+    the form TwinCAT's export writes, which the compiler reads (a member that follows a
+    POU belongs to it). The nodes keep their positions in the text."""
+    out: list[Any] = []
+    for child in tree.children:
+        out.append(child)
+        if isinstance(child, lark.Tree) and child.data in (
+                "function_block_type_declaration", "program_declaration"):
+            members = [c for c in child.children
+                       if isinstance(c, lark.Tree) and c.data in _NESTED_MEMBERS]
+            if members:
+                child.children = [c for c in child.children if not any(c is m for m in members)]
+                out.extend(members)
+    tree.children = out
+
+
 def transform(result: Any) -> Any:
     """The nodes of a successful :func:`blark.parse_source_code` result (``tree`` set)."""
+    if isinstance(result.tree, lark.Tree):
+        _members_after_their_pou(result.tree)
     transformer = ExtendedTransformer(comments=list(result.comments or []),
                                       fn=result.filename, source_code=result.source_code)
     return transformer.transform(result.tree, line_map=result.line_map)

@@ -31,6 +31,7 @@ from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.methods import method_call
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
+from io_config.structured_text.standard_calls import STANDARD_FUNCTIONS
 from io_config.structured_text.types import (
     BOOL,
     ArrayType,
@@ -208,7 +209,8 @@ class StatementCompiler:
         # (A subrange control variable takes the checked path: each value is checked.)
         in_type = ir.within(end_e.int_range(), ir.type_range(ct)) and bounds is None
         fixed_end = end_e.const is not None or (
-            isinstance(st.to, tf.SymbolicVariable) and not _writes(body, str(st.to)))
+            isinstance(st.to, tf.SymbolicVariable) and not _writes(body, str(st.to))
+            and not _calls_a_pou(body))
         if (step_const is not None and control.code.isidentifier() and in_type
                 and fixed_end and not _writes(body, str(st.control))):
             # Nothing in the body changes the end or the control variable: Python's
@@ -444,3 +446,19 @@ def _writes(body: str, name: str) -> bool:
     n = re.escape(name)
     return re.search(rf"(?<![\w.])(?:{n}\s*(?::=|S=|R=|REF=)|=>\s*{n}\b"
                      rf"|[(,]\s*(?:\w+\s*:=\s*)?{n}\s*[,)])", body, re.IGNORECASE) is not None
+
+
+#: Words that may stand before a parenthesis in a FOR body without calling a POU.
+_NOT_POU_CALLS = frozenset(["IF", "ELSIF", "WHILE", "UNTIL", "CASE", "OF", "TO", "BY", "DO",
+                            "THEN", "RETURN", "AND_THEN", "OR_ELSE"]) | STANDARD_FUNCTIONS
+_CONVERSION_CALL = re.compile(r"^(?:\w+_)?TO_\w+$", re.IGNORECASE)
+
+
+def _calls_a_pou(body: str) -> bool:
+    """Whether the text of a FOR body calls anything but a standard function (a POU, a
+    method or an action may change a global or a member that is the loop's end)."""
+    for name in re.findall(r"([A-Za-z_][\w.^]*)\s*\(", body):
+        key = name.upper()
+        if key not in _NOT_POU_CALLS and not _CONVERSION_CALL.match(key):
+            return True
+    return False

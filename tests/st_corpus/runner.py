@@ -223,6 +223,8 @@ def _field(obj: Any, name: str) -> Any:
 
 def _same(actual: Any, expected: Any, approx: bool) -> bool:
     if isinstance(expected, list):
+        if hasattr(actual, "tolist"):  # an array port is a numpy array
+            actual = actual.tolist()
         actual = list(actual) if isinstance(actual, (list, tuple)) else actual
         return (isinstance(actual, list) and len(actual) == len(expected)
                 and all(_same(a, b, approx) for a, b in zip(actual, expected, strict=True)))
