@@ -353,3 +353,51 @@ def test_comparisons_of_constants_are_constants() -> None:
     block = compile_text(text, "t.st").block("FB_T")("t")
     block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
     assert (block.__dict__["b"], block.__dict__["r"], block.__dict__["s"]) == (True, True, False)
+
+
+def test_an_array_type_with_an_initial_value_starts_there() -> None:
+    # RuSTy's lit test init/array_multiplied_mixed_init.st: [5(10), 3(20), 99, 100]
+    text = ("TYPE T10 : ARRAY[0..9] OF DINT := [5(10), 3(20), 99, 100]; END_TYPE\n"
+            "TYPE T10b : T10; END_TYPE\n"
+            "FUNCTION_BLOCK FB_T VAR_OUTPUT r : LINT; END_VAR VAR a : T10; b : T10b; END_VAR\n"
+            "r := a[0] + a[4] * 10 + a[5] * 1000 + a[8] * 100000 + b[9] * 10000000;\n"
+            "a[0] := 0;\nEND_FUNCTION_BLOCK\n")
+    block = compile_text(text, "t.st").block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 10 + 100 + 20000 + 9900000 + 1000000000
+    block.reset()
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 10 + 100 + 20000 + 9900000 + 1000000000
+
+
+def test_an_initial_value_of_a_struct_alias_type_is_refused_not_ignored() -> None:
+    text = ("TYPE P : STRUCT x : INT; END_STRUCT END_TYPE\nTYPE P2 : P := (x := 3); END_TYPE\n"
+            "FUNCTION_BLOCK FB_T VAR p : P2; END_VAR\nEND_FUNCTION_BLOCK\n")
+    with pytest.raises(StCompileError, match=r"t\.st:2:6: an initial value of the TYPE P2"):
+        compile_text(text, "t.st")
+
+
+@pytest.mark.parametrize(("expr", "value"), [
+    ("REAL_TRUNC_SINT(5.6)", 5), ("REAL_TRUNC_UDINT(5.6)", 5), ("REAL_TRUNC_INT(-5.6)", -5),
+    ("LREAL_TRUNC_LINT(LREAL#-7.9)", -7), ("LREAL_TRUNC_DINT(2.5E9)", -1794967296),
+    ("REAL_TRUNC_INT(LREAL#70000.9)", 4464)])
+def test_typed_truncations(expr: str, value: int) -> None:
+    # IEC 61131-3 3rd ed. table 22 (RuSTy's lit test conversion/real_trunc_int.st); the
+    # result is narrowed to its type like every conversion
+    assert _r("", f"r := {expr};") == value
+
+
+@pytest.mark.parametrize(("body", "value"), [
+    ("r := TIME_TO_DINT(ADD_TIME(t, T#3s));", 3100),
+    ("r := TIME_TO_DINT(SUB_TIME(t, T#1s));", -900),
+    ("r := TIME_TO_DINT(MUL_TIME(t, 3));", 300), ("r := TIME_TO_DINT(DIV_TIME(T#1s, 4));", 250),
+    ("r := BOOL_TO_DINT(ADD_TIME(t, T#200ms) = T#0.3s);", 1)])
+def test_the_time_functions_of_table_30(body: str, value: int) -> None:
+    # ADD_TIME, SUB_TIME, MUL_TIME, DIV_TIME: the operators on TIME (RuSTy's lit test
+    # builtin/datetime_arithmetic_time.st)
+    assert out("VAR_OUTPUT r : DINT; END_VAR VAR t : TIME := T#100ms; END_VAR", body) == value
+
+
+def test_add_time_of_a_number_is_a_type_mismatch() -> None:
+    with pytest.raises(StCompileError, match=r"ADD_TIME needs \(TIME, TIME\), found TIME and"):
+        out("VAR_OUTPUT r : TIME; END_VAR VAR t : TIME; END_VAR", "r := ADD_TIME(t, 5);")

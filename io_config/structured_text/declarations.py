@@ -205,6 +205,8 @@ class TypeResolver:
         for n in shape:
             total *= n
         if value is None:
+            value = t.default
+        if value is None:
             flat = [self.init_code(t.elem, None, where)] if not isinstance(
                 t.elem, (StructType, ArrayType)) else None
             if flat is not None:

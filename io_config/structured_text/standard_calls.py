@@ -28,6 +28,7 @@ from io_config.structured_text.types import (
 )
 
 _CONVERSION = re.compile(r"^(?:(\w+?)_)?TO_(\w+)$")
+_TYPED_TRUNC = re.compile(r"^(REAL|LREAL)_TRUNC_(\w+)$")
 _FORMALS: dict[str, tuple[str, ...]] = {
     "LIMIT": ("MN", "IN", "MX"), "SEL": ("G", "IN0", "IN1"),
     "LEFT": ("IN", "L"), "RIGHT": ("IN", "L"), "MID": ("IN", "L", "P"),
@@ -55,7 +56,8 @@ STANDARD_FUNCTIONS = frozenset([
     "EXPT", "ATAN2",
     "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
     "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
-    "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "X_TO_Y conversions", "PLC_TIME", "TIME",
+    "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "ADD_TIME", "SUB_TIME", "MUL_TIME",
+    "DIV_TIME", "X_TO_Y conversions", "PLC_TIME", "TIME",
     "PLC_CYCLE_TIME",
 ])
 
@@ -109,6 +111,14 @@ class StandardCalls:
         if key.startswith("TRUNC_") and key[6:] in ELEMENTARY_NAMES:
             args = self._args(key, node, 1)
             return self._convert(args[0], Elementary(key[6:]), node, trunc=True)
+        typed_trunc = _TYPED_TRUNC.match(key)
+        if typed_trunc and typed_trunc.group(2) in ELEMENTARY_NAMES and Elementary(
+                typed_trunc.group(2)).is_int:
+            # REAL_TRUNC_INT (IEC 61131-3 3rd ed. table 22): its input is a REAL.
+            (arg,) = self._args(key, node, 1)
+            src_t = Elementary(typed_trunc.group(1))
+            arg = Expr(self.exprs.convert(arg, src_t, node, f"input of {key}"), src_t)
+            return self._convert(arg, Elementary(typed_trunc.group(2)), node, trunc=True)
         if key in _OPERATOR_FUNCTIONS or key in _COMPARISON_FUNCTIONS:
             return self._operator_function(key, node)
         if key in _KEYWORD_FUNCTIONS:
@@ -277,6 +287,32 @@ class StandardCalls:
     def _f_TRUNC(self, node: Any) -> Expr:
         (a,) = self._args("TRUNC", node, 1)
         return self._convert(a, DINT, node, trunc=True)
+
+    def _time_function(self, key: str, op: str, node: Any) -> Expr:
+        """``ADD_TIME``, ``SUB_TIME`` (two TIMEs), ``MUL_TIME``, ``DIV_TIME`` (a TIME and a
+        number): IEC 61131-3 table 30, the operators on TIME."""
+        a, b = self._args(key, node, 2)
+        second_is_time = key in ("ADD_TIME", "SUB_TIME")
+        for e, want_time in ((a, True), (b, second_is_time)):
+            is_time = isinstance(e.type, Elementary) and e.type.name == "TIME"
+            numeric = isinstance(e.type, Elementary) and e.type.is_numeric
+            if is_time != want_time or not (is_time or numeric):
+                raise self.ctx.error(f"type mismatch: {key} needs (TIME, "
+                                     f"{'TIME' if second_is_time else 'ANY_NUM'}), found "
+                                     f"{a.type} and {b.type}", node)
+        return self.exprs.arith(op, a, b, node)
+
+    def _f_ADD_TIME(self, node: Any) -> Expr:
+        return self._time_function("ADD_TIME", "+", node)
+
+    def _f_SUB_TIME(self, node: Any) -> Expr:
+        return self._time_function("SUB_TIME", "-", node)
+
+    def _f_MUL_TIME(self, node: Any) -> Expr:
+        return self._time_function("MUL_TIME", "*", node)
+
+    def _f_DIV_TIME(self, node: Any) -> Expr:
+        return self._time_function("DIV_TIME", "/", node)
 
     def _f_ROUND(self, node: Any) -> Expr:
         (a,) = self._args("ROUND", node, 1)

@@ -431,6 +431,13 @@ class SymbolIndex:
         if value is not None and isinstance(t, Elementary):
             # Every variable of the type starts there unless its declaration says else.
             return dataclasses.replace(t, default=self.const_value(resolver, t, value, decl))
+        if value is not None and isinstance(t, ArrayType):
+            resolver.init_code(t, value, decl)  # checked here, at the TYPE
+            return dataclasses.replace(t, default=value)
+        if value is not None:
+            # (not ignored: a variable of the type would start elsewhere than written)
+            raise ctx.error(f"an initial value of the TYPE {decl.name} ({t}) is not "
+                            "supported: give it in each declaration", decl)
         return t
 
     def _struct(self, decl: Any, file: str) -> None:

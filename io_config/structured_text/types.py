@@ -84,6 +84,9 @@ class ArrayType:
 
     elem: StType
     bounds: tuple[tuple[int, int], ...]
+    #: The initialiser of an array TYPE (``TYPE T : ARRAY[0..2] OF INT := [1, 2, 3];``),
+    #: a variable's when its declaration has none.
+    default: Any = field(default=None, compare=False)
 
     def __str__(self) -> str:
         dims = ", ".join(f"{lo}..{hi}" for lo, hi in self.bounds)
