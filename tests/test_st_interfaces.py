@@ -328,3 +328,32 @@ END_PROGRAM
     d = m.__dict__
     assert d["_v_OK"] is True and d["_v_R"] == 1 + 2 * 10  # one instance, called twice
     assert d["_v_T"].f_H is d["_v_A"]
+
+
+def test_an_interface_and_blocks_with_their_methods_inside() -> None:
+    # IEC 61131-3 3rd ed. form (RuSTy's lit test polymorphism/interfaces/basic.st):
+    # INTERFACE ... METHOD ... END_METHOD ... END_INTERFACE, the same as TwinCAT's
+    text = """INTERFACE I_Id
+    METHOD Id : INT
+    END_METHOD
+END_INTERFACE
+FUNCTION_BLOCK FB_One IMPLEMENTS I_Id
+    METHOD Id : INT
+        Id := 1;
+    END_METHOD
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_Two IMPLEMENTS I_Id
+    METHOD Id : INT
+        Id := 2;
+    END_METHOD
+END_FUNCTION_BLOCK
+FUNCTION_BLOCK FB_T
+VAR a : FB_One; b : FB_Two; ref : I_Id; END_VAR
+VAR_OUTPUT r : INT; END_VAR
+ref := a; r := ref.Id() * 10;
+ref := b; r := r + ref.Id();
+END_FUNCTION_BLOCK
+"""
+    block = library(text).block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 12

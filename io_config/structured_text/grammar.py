@@ -11,8 +11,8 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
 * ``E#Value``: an enumeration value with its type, in expressions (blark has it only in
   CASE labels and initialisers).
 * ``VAR_TEMP`` sections in a FUNCTION.
-* METHODs and PROPERTYs declared inside their ``FUNCTION_BLOCK`` or
-  ``PROGRAM`` (the 3rd edition's form, RuSTy's and CODESYS's text), before the body;
+* METHODs and PROPERTYs declared inside their ``FUNCTION_BLOCK``, ``PROGRAM`` or
+  ``INTERFACE`` (the 3rd edition's form, RuSTy's and CODESYS's text), before the body;
   :func:`~io_config.structured_text.grammar_nodes.transform` moves them after their
   POU, where TwinCAT's export writes them, so the compiler sees one form.
 * ``&``, the other spelling of ``AND`` (table 71).
@@ -88,13 +88,16 @@ _accessor_body: property_var_declaration* [ function_block_body ] PROPERTY_ACCES
 PROPERTY_ACCESSOR: /\b(?:GET|SET)\b/i
 PROPERTY_ACCESSOR_END: /\bEND_(?:GET|SET)\b/i
 
-// METHODs and PROPERTYs inside their FUNCTION_BLOCK or PROGRAM, before the body.
+// METHODs and PROPERTYs inside their FUNCTION_BLOCK, PROGRAM or INTERFACE (before the body).
 %override function_block_type_declaration: FUNCTION_BLOCK _fb_head _fb_members _fb_tail
 _fb_head: [ access_specifier ] derived_function_block_name [ extends ] [ implements ]
 _fb_members: ( fb_var_declaration | _nested_member )*
 _fb_tail: [ function_block_body ] END_FUNCTION_BLOCK ";"*
 %override program_declaration: _PROGRAM program_type_name program_var_declarations _prg_tail
 _prg_tail: _nested_member* [ function_block_body ] _END_PROGRAM ";"*
+%override interface_declaration: _INTERFACE IDENTIFIER [ extends ] _itf_vars _itf_tail
+_itf_vars: interface_var_declaration*
+_itf_tail: _END_INTERFACE? ";"* | _nested_member+ _END_INTERFACE ";"*
 _nested_member: function_block_method_declaration
               | function_block_property_declaration
               | property_with_accessors

@@ -152,7 +152,8 @@ class ExtendedTransformer(GrammarTransformer):  # type: ignore[misc]  # blark ha
                                                 found.get("SET")), meta)
 
 
-#: The members a FUNCTION_BLOCK or PROGRAM may declare inside it (IEC 61131-3 3rd ed.).
+#: The members a FUNCTION_BLOCK, PROGRAM or INTERFACE may declare inside it (IEC 61131-3
+#: 3rd ed.).
 _NESTED_MEMBERS = ("function_block_method_declaration", "function_block_property_declaration",
                    "property_with_accessors")
 
@@ -165,7 +166,8 @@ def _members_after_their_pou(tree: lark.Tree[Any]) -> None:
     for child in tree.children:
         out.append(child)
         if isinstance(child, lark.Tree) and child.data in (
-                "function_block_type_declaration", "program_declaration"):
+                "function_block_type_declaration", "program_declaration",
+                "interface_declaration"):
             members = [c for c in child.children
                        if isinstance(c, lark.Tree) and c.data in _NESTED_MEMBERS]
             if members:
