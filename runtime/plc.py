@@ -13,16 +13,18 @@ import collections
 import threading
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from runtime.clock import Clock, RealClock
+from runtime.cycle_gate import CycleGate
 from runtime.drivers.base import Driver
 from runtime.errors import BindingError, DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.forcing import ForceTable
 from runtime.function_block import FunctionBlock
+from runtime.online_swap import OnlineChanger, SwapHandoff, SwapOutcome, apply_swap, measured
 from runtime.plc_state import PlcCommand as PlcCommand  # re-exported: the PLC's API
 from runtime.plc_state import PlcState as PlcState
 from runtime.process_image import ProcessImage, Variable
@@ -160,6 +162,15 @@ class Plc:
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
         for task in tasks:
             task.forces = self.forces
+        self.cycle_gate = CycleGate()
+        """Where background work in this process (an online change's preparation) waits
+        for the cycle's idle time (:mod:`runtime.cycle_gate`)."""
+        self.swaps = SwapHandoff()
+        """The one-slot handoff of a prepared online change (:mod:`runtime.online_swap`)."""
+        self.online_changer: OnlineChanger | None = None
+        """What loads, checks and prepares an online change from a project file (set by
+        ``plc run``, which knows the project); None: no online change."""
+        self.last_switch: SwapOutcome | None = None
 
     # -- faults -----------------------------------------------------------------
 
@@ -463,35 +474,45 @@ class Plc:
         next_progress = time.perf_counter() + progress_interval_s
         interval_s = self.settings.snapshot_interval_s
         perf = time.perf_counter
-        while not self._stop_event.is_set():
-            deadline = start_s + sched.deadline_s(tick)
-            if end_s is not None and sched.deadline_s(tick) >= end_s:
-                break
-            clock.sleep_until(deadline)
-            now = clock.now()
-            lateness = 0.0 if virtual else now - deadline
-            self.time_s = sched.deadline_s(tick)
-            due = self._run_due_tasks(tick, lateness, virtual)
-            # The snapshot is for the HMI, which reads it in real time: on the virtual
-            # clock, whose cycles run faster than real time, one every interval of PLC
-            # time AND of wall time is as fresh as a reader can see.
-            if self.time_s - self._last_snapshot_s >= interval_s and (
-                    not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
-                self._publish_snapshot()
-            if self.retain is not None and self.retain.due(self.time_s):
-                self._capture_retained()
-            tick = sched.next_tick(tick)
-            if until is not None and due and until():
+        gate = self.cycle_gate
+        gate.enabled = not virtual
+        to_perf = time.perf_counter() - clock.now()  # clock time -> perf counter time
+        try:
+            while not self._stop_event.is_set():
+                deadline = start_s + sched.deadline_s(tick)
+                if end_s is not None and sched.deadline_s(tick) >= end_s:
+                    break
+                if gate.enabled:
+                    gate.idle_until(deadline + to_perf)
+                clock.sleep_until(deadline)
+                if gate.enabled:
+                    gate.tick_starts()
+                now = clock.now()
+                lateness = 0.0 if virtual else now - deadline
+                self.time_s = sched.deadline_s(tick)
+                due = self._run_due_tasks(tick, lateness, virtual)
+                # The snapshot is for the HMI, which reads it in real time: on the virtual
+                # clock, whose cycles run faster than real time, one every interval of PLC
+                # time AND of wall time is as fresh as a reader can see.
+                if self.time_s - self._last_snapshot_s >= interval_s and (
+                        not virtual or perf() - self._last_snapshot_wall_s >= interval_s):
+                    self._publish_snapshot()
+                if self.retain is not None and self.retain.due(self.time_s):
+                    self._capture_retained()
+                tick = sched.next_tick(tick)
+                if until is not None and due and until():
+                    self.ticks = tick
+                    break
+                if not virtual:
+                    tick = sched.skip_to(tick, (clock.now() - start_s) / base)
+                    if self.realtime_report.gc_frozen:
+                        collect_in_idle()
                 self.ticks = tick
-                break
-            if not virtual:
-                tick = sched.skip_to(tick, (clock.now() - start_s) / base)
-                if self.realtime_report.gc_frozen:
-                    collect_in_idle()
-            self.ticks = tick
-            if progress is not None and time.perf_counter() >= next_progress:
-                next_progress = time.perf_counter() + progress_interval_s
-                progress(self)
+                if progress is not None and time.perf_counter() >= next_progress:
+                    next_progress = time.perf_counter() + progress_interval_s
+                    progress(self)
+        finally:
+            gate.close()
         self._stop_event.clear()
         if virtual:
             clock.sleep_until(start_s + sched.deadline_s(tick))
@@ -537,6 +558,8 @@ class Plc:
             forces.restore()  # unforced values back, under the operator's writes
         self._apply_commands()
         due = self.scheduler.due(tick)
+        # At a tick where tasks run: the switch's cost is seen with their first cycle.
+        switched = self._switch_program() if self.swaps.pending and due else None
         for task in due:
             logic = self.state is PlcState.RUN
             # The safe state and the stop sequence are not forced: outputs safe.
@@ -547,7 +570,59 @@ class Plc:
             if task.run_cycle(self.time_s, lateness_s, virtual, logic):
                 self._watchdog_tripped(task)
             self._handle_faults()
+        if switched is not None:
+            # The outcome waits for the first cycles of the new program: their cost is
+            # the switch's too (first calls of new code).
+            outcome = replace(switched, first_cycle_exec_ms={t.name: round(t.last_exec_ms, 4)
+                                                             for t in due})
+            self.last_switch = outcome
+            self.swaps.finish(outcome)
         return due
+
+    def _switch_program(self) -> SwapOutcome | None:
+        """Apply the pending online change in one step, at this cycle boundary."""
+        t0 = time.perf_counter()
+        swap = self.swaps.take()
+        if swap is None:
+            return None
+        warnings: list[str] = []
+        try:
+            blocks, warnings = apply_swap(swap, self.image, self.tasks, self.report,
+                                          self.time_s)
+            self._blocks = blocks
+            self._snapshot_params = None
+            if self.retain is not None:
+                self.retain.rebind(self.image, blocks)
+        except Exception as err:  # a bug of ours, mid-switch: the program is not whole
+            warnings.append(f"switch failed: {type(err).__name__}: {err}")
+            self.report(Fault("plc", "online_change_failed", warnings[-1], Severity.ERROR,
+                              self.time_s))
+        return SwapOutcome(measured(t0), self.time_s,
+                           self.tasks[0].cycles if self.tasks else 0, tuple(warnings))
+
+    # -- online change ------------------------------------------------------------
+
+    def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
+        """Load a changed project, check it, and switch to it at a cycle boundary.
+
+        Called off the cycle thread (the HMI's request thread); the work is the
+        :attr:`online_changer`'s (:mod:`tools.run.online_change_service`).
+
+        Returns
+        -------
+        dict
+            The change set, and whether it was applied.
+
+        Raises
+        ------
+        StateError
+            This PLC has no online changer (it was not started from a project file).
+        """
+        changer = self.online_changer
+        if changer is None:
+            raise StateError("online change needs a PLC started from a project file "
+                             "(plc run)")
+        return changer.change(config, dry_run, by)
 
     def shut_down(self, timeout_s: float = 1.0) -> ShutdownReport:
         """Take the safe state and keep the I/O cycling until every device is safe.
@@ -656,6 +731,8 @@ class Plc:
             "devices": {d.name: d.status() for d in self.drivers},
             "realtime": self.realtime_report.as_dict(),
             "forces": self.forces.status(),
+            **({"online_change": self.online_changer.status()}
+               if self.online_changer is not None else {}),
             **({"retain": self.retain.status()} if self.retain is not None else {}),
         }
 
