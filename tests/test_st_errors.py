@@ -253,3 +253,13 @@ def test_a_run_time_error_in_st_is_a_task_fault_naming_the_st_line() -> None:
     assert len(faults) == 2  # cycles 4 and 5
     assert faults[0].message == ("block div raised StRuntimeError: logic/div.st:7: division "
                                  "by zero: integer division or modulo by zero")
+
+
+def test_a_syntax_error_beside_a_block_with_methods_inside_is_the_only_issue() -> None:
+    # the file is parsed again POU by POU; a METHOD inside its FUNCTION_BLOCK (IEC 3rd
+    # ed.) stays with it, so the block is not cut into pieces that fail too
+    text = ("FUNCTION_BLOCK FB_A\nVAR x : INT; END_VAR\n  METHOD M : INT\n    M := x;\n"
+            "  END_METHOD\nx := M();\nEND_FUNCTION_BLOCK\n"
+            "FUNCTION_BLOCK FB_B\nVAR y : INT; END_VAR\ny := ;\nEND_FUNCTION_BLOCK\n")
+    issues = _issues(text)
+    assert len(issues) == 1 and issues[0].startswith("broken.st:10:"), issues

@@ -29,6 +29,7 @@ _POU_START = re.compile(
     r"^\s*(FUNCTION_BLOCK|FUNCTION|PROGRAM|TYPE|INTERFACE|METHOD|PROPERTY)\b",
     re.IGNORECASE | re.MULTILINE
 )
+_POU_END = re.compile(r"\bEND_(FUNCTION_BLOCK|PROGRAM|INTERFACE)\b", re.IGNORECASE)
 _TOKEN_WORDS = {
     "SEMICOLON": "';'", "LPAR": "'('", "RPAR": "')'", "ASSIGNMENT": "':='",
     "IDENTIFIER": "a name", "COLON": "':'", "COMMA": "','",
@@ -79,7 +80,7 @@ def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None,
         return StSource(name, text, items)
     good: list[Any] = []
     masked = mask_comments(text)
-    starts = [m.start() for m in _POU_START.finditer(masked)] or [0]
+    starts = _pou_starts(masked)
     if starts[0] != 0 and masked[: starts[0]].strip():
         starts.insert(0, 0)
     for i, start in enumerate(starts):
@@ -232,3 +233,31 @@ def _syntax_issue(exc: Exception, text: str, name: str, diag: StDiagnostics) -> 
         shown = ", ".join(words[:8]) + (", ..." if len(words) > 8 else "")
         message = f"syntax error: unexpected {found or 'end of file'!r}; expected {shown}"
     diag.add(name, line, column, message)
+
+
+def _pou_starts(masked: str) -> list[int]:
+    """Where the POUs of a text (comments masked) start, to parse them one by one; a
+    METHOD or PROPERTY declared inside its FUNCTION_BLOCK, PROGRAM or INTERFACE (closed by
+    its END_ before the next POU) stays with it."""
+    found = list(_POU_START.finditer(masked))
+    starts: list[int] = []
+    container: tuple[str, int] | None = None  # the open POU that may hold members
+    for k, m in enumerate(found):
+        kind = m.group(1).upper()
+        if kind in ("METHOD", "PROPERTY") and container is not None and _closed_after(
+                masked, container, m.start(), found, k):
+            continue
+        container = (kind, m.start()) if kind in ("FUNCTION_BLOCK", "PROGRAM",
+                                                  "INTERFACE") else None
+        starts.append(m.start())
+    return starts or [0]
+
+
+def _closed_after(masked: str, container: tuple[str, int], at: int,
+                  found: list[re.Match[str]], k: int) -> bool:
+    """Whether ``container``'s END_ comes after position ``at`` and before the next POU
+    that is no member (so that what is at ``at`` lies inside it)."""
+    kind, _ = container
+    nxt = next((m.start() for m in found[k + 1:]
+                if m.group(1).upper() not in ("METHOD", "PROPERTY")), len(masked))
+    return any(end.group(1).upper() == kind for end in _POU_END.finditer(masked, at, nxt))
