@@ -302,3 +302,42 @@ def test_the_reference_evaluates_the_new_constructs_as_the_standard_says() -> No
     values = run(program)
     assert values["w"] == 0xAB35 and values["i"] == 0x7FFF and values["b"] == 0xB5
     assert values["q"] == 9.0 and values["n"] == -9.0
+
+
+@pytest.mark.parametrize(("decls", "body", "value"), [
+    # & is the standard's other spelling of AND (table 71), on BOOL and on bit strings
+    ("VAR a : BOOL := TRUE; c : BOOL; END_VAR", "r := BOOL_TO_LREAL(a & NOT c & a);", 1.0),
+    ("VAR w : WORD := 16#0FF0; END_VAR", "r := WORD_TO_LREAL(w & 16#00FF);", 240.0),
+    ("VAR a, c : BOOL := TRUE; END_VAR", "r := BOOL_TO_LREAL(FALSE OR a & c);", 1.0),
+    # a typed real literal written as an integer has the integer's value, typed
+    ("", "r := (REAL#10 / 3) * 100;", float(np.float32(np.float32(10.0) / 3) * 100)),
+    ("", "r := LREAL#-3 + REAL#2;", -1.0),
+    ("", "r := LREAL#3 ** REAL#0.2;", 3.0 ** float(np.float32(0.2))),
+])
+def test_ampersand_and_integer_typed_reals(decls: str, body: str, value: float) -> None:
+    lib = compile_text(f"FUNCTION_BLOCK FB_T\n{decls}\nVAR_OUTPUT r : LREAL; END_VAR\n"
+                       f"{body}\nEND_FUNCTION_BLOCK\n", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == value
+
+
+@pytest.mark.parametrize(("k", "value"), [(16, 3), (12, 4), (8, 2), (3, 1), (7, 0), (5, 5)])
+def test_case_labels_may_be_constant_sums_and_products(k: int, value: int) -> None:
+    # IEC 61131-3 3rd ed.: Case_List_Elem : Subrange | Constant_Expr (RuSTy's
+    # constants.rs checks the same labels)
+    text = ("VAR_GLOBAL CONSTANT n2 : DINT := 4; n3 : DINT := 8; END_VAR\n"
+            "FUNCTION_BLOCK FB_T VAR_INPUT k : DINT; END_VAR VAR_OUTPUT r : DINT; END_VAR\n"
+            "CASE k OF 1, 2, 3, 4: r := 1; n3: r := 2; 2 * n3: r := 3; n2 + n3: r := 4;\n"
+            "n3 - n2 + 1: r := 5; ELSE r := 0; END_CASE\nEND_FUNCTION_BLOCK\n")
+    block = compile_text(text, "t.st").block("FB_T")("t")
+    block.__dict__["k"] = k
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == value
+
+
+def test_a_case_label_that_is_no_constant_is_refused_by_position() -> None:
+    with pytest.raises(StCompileError, match=r"t\.st:3:\d+: expected a constant integer"):
+        compile_text("FUNCTION_BLOCK FB_T VAR_INPUT k, a : DINT; END_VAR\n"
+                      "VAR_OUTPUT r : DINT; END_VAR\n"
+                      "CASE k OF a + 1: r := 1; END_CASE\nEND_FUNCTION_BLOCK\n", "t.st")
