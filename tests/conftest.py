@@ -49,6 +49,18 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "foreign_threads(prefix): threads of a third-party tool (the browser "
         "driver) that outlive a test by design")
+    try:
+        from playwright.sync_api import expect
+    except ImportError:
+        return
+    # Playwright's expect() gives up after 5 s unless told; what a page waits for here
+    # (a dry run that parses ST, a PLC process starting) takes longer on a loaded or
+    # slow machine. A bounded wait for a state, not a timing assertion.
+    expect.set_options(timeout=BROWSER_WAIT_MS)
+
+
+BROWSER_WAIT_MS = 60_000
+"""Longest wait of a browser test's expect() for the state it checks (ms)."""
 
 
 @pytest.fixture(autouse=True)
