@@ -81,7 +81,8 @@ def test_every_error_of_a_file_at_once_with_line_and_column() -> None:
     ("y := LIMIT(1, 2);", "6:6: LIMIT takes 3 argument(s), found 2"),
     ("EXIT;", "6:1: EXIT outside a loop"),
     ("CONTINUE;", "6:1: CONTINUE outside a loop"),
-    ("y := p^;", "6:6: pointers (^) are not supported"),
+    ("y := p^;", "6:6: cannot dereference p^: ^ needs a POINTER, found INT"),
+    ("p := ADR(K);", "6:6: ADR of the constant K: a constant has no address"),
 ])
 def test_semantic_error_classes(body: str, message: str) -> None:
     text = textwrap.dedent(f"""\
@@ -101,13 +102,13 @@ def test_semantic_error_classes(body: str, message: str) -> None:
 def test_declaration_errors() -> None:
     issues = _issues(textwrap.dedent("""\
         FUNCTION_BLOCK FB_T
-        VAR a : NO_SUCH_TYPE; b : INT; b : INT; c : POINTER TO INT; END_VAR
+        VAR a : NO_SUCH_TYPE; b : INT; b : INT; c : POINTER TO NO_TYPE_2; END_VAR
         END_FUNCTION_BLOCK
         """), "d.st")
     text = "\n".join(issues)
     assert "d.st:2:9: unknown type 'NO_SUCH_TYPE'" in text
     assert "'b' is declared twice" in text
-    assert "POINTER TO / REFERENCE TO are not supported" in text
+    assert "d.st:2:56: unknown type 'NO_TYPE_2'" in text
 
 
 def test_division_by_zero_at_run_time_names_the_st_line() -> None:

@@ -53,7 +53,7 @@ def test_twincat_pou_becomes_st_with_its_end_keyword(tmp_path: Path) -> None:
 
 def test_survey_counts_failures_by_cause_and_leaves_out_users(tmp_path: Path) -> None:
     _tcpou(tmp_path, "F_Ok", "FUNCTION F_Ok : INT\nVAR_INPUT a : INT; END_VAR", "F_Ok := a;")
-    _tcpou(tmp_path, "F_Ptr", "FUNCTION F_Ptr : INT\nVAR_INPUT p : POINTER TO INT; END_VAR",
+    _tcpou(tmp_path, "F_Ptr", "FUNCTION F_Ptr : INT\nVAR_INPUT p : POINTER TO PVOID; END_VAR",
            "F_Ptr := 1;")
     _tcpou(tmp_path, "F_User", "FUNCTION F_User : INT\nVAR_INPUT a : INT; END_VAR",
            "F_User := F_Ptr(0) + F_Ok(a);")
@@ -74,13 +74,12 @@ needs_oscat = pytest.mark.skipif(not OSCAT or not Path(OSCAT).is_dir(),
 @needs_oscat
 def test_oscat_basic_share_and_documented_behaviour() -> None:
     result = survey(OSCAT)
-    # Measured on OSCAT BASIC 3.33 for TwinCAT 3: 454 of 545 POUs; 74 of the rest use
-    # POINTER TO / REFERENCE TO, which this compiler does not have, and the other 17
-    # use one of those.
-    assert result["share"] >= 0.83
-    assert result["share_without_pointers"] >= 0.96
-    assert set(result["failed_by_cause"]) <= {"pointers or references",
-                                              "uses a POU that failed"}
+    # Measured on OSCAT BASIC 3.33 for TwinCAT 3: 546 of 548 POUs; the other two
+    # (_BUFFER_CLEAR, _BUFFER_INIT) take a pointer as an integer address (PVOID, a
+    # Tc2_System type, and its alignment bits), which a typed handle does not have.
+    assert result["share"] >= 0.99
+    assert result["share_without_pointers"] == 1.0
+    assert set(result["failed_by_cause"]) <= {"pointers or references"}
 
 
 def _f32(x: float) -> float:

@@ -359,7 +359,7 @@ REFUSED = [  # (declaration, statement, what the message says: construct and rea
      "a label is not supported: structured control flow only (IF, CASE, loops, EXIT)"),
     ("", "r := %IW0;", "a direct address (%IX, %QW, %MD) is not supported: I/O is wired "
      "in the project's YAML, not by address"),
-    ("", "r REF= r;", "REF= is not supported: pointers and references are not"),
+    ("", "r REF= r;", "REF= needs a REFERENCE TO variable on its left, found INT"),
     ("o : FB_Other;", "o.Reset();", "FB_Other has no METHOD or ACTION 'Reset'"),
 ]
 

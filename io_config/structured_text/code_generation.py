@@ -28,6 +28,7 @@ from io_config.structured_text.interfaces import implemented
 from io_config.structured_text.lifecycle import exit_calls, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
+from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
@@ -142,8 +143,11 @@ class CodeGenerator:
         ctx.this = self.index.library.fb_types[key]
         ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
         properties = self.index.library.properties.get(key, {})
-        if calls_this(pou.node.body, methods, properties, bool(methods or properties)):
-            in_place(variables)  # what its methods change is what the body reads next
+        if calls_this(pou.node.body, methods, properties, bool(methods or properties)) or \
+                uses_addresses(pou.node.body):
+            # What its methods change is what the body reads next; a pointer to one of
+            # its variables stays valid between cycles.
+            in_place(variables)
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]
         exprs = ExpressionCompiler(ctx)
@@ -215,6 +219,7 @@ class CodeGenerator:
                     check = checked_store(src, v.type, None, None, None)
                     checked.append((3, f"{v.local} = {check}", v.line))
             L.append((2, f"{v.local} = {src}", v.line))
+        L.extend(cell_lines(ctx, 2, line0))
         L.append((2, "try:", line0))
         L.extend(checked)
         L.extend(body.lines)
@@ -336,6 +341,7 @@ class CodeGenerator:
             if v.kind is VarKind.INPUT and not is_scalar(v.type):
                 # Inputs are passed by value: a callee must not change the caller's array.
                 L.append((1, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+        L.extend(cell_lines(ctx, 1, line0))
         L.append((1, "try:", line0))
         L.extend(body.lines)
         L.append((1, "except _StRuntimeError:", line0))

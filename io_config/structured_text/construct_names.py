@@ -13,7 +13,6 @@ from typing import Any
 from io_config.structured_text.symbols import Library
 
 _CHAINED = "keep the first call's result (an interface) in a variable and call that"
-_POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
@@ -31,7 +30,6 @@ _CONSTRUCTS: dict[str, tuple[str, str]] = {
     "JumpStatement": ("JMP", "structured control flow only (IF, CASE, loops, EXIT)"),
     "LabeledStatement": ("a label", "structured control flow only (IF, CASE, loops, "
                          "EXIT)"),
-    "ReferenceAssignmentStatement": ("REF=", _POINTERS),
     "EdgeDeclaration": ("R_EDGE / F_EDGE declarations", "use an R_TRIG or F_TRIG"),
 }
 

@@ -13,6 +13,7 @@ from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code, same_family
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.int_ranges import type_range
+from io_config.structured_text.pointer_code import wrap_indirection
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import py_field
 from io_config.structured_text.types import (
@@ -51,13 +52,9 @@ class TypeResolver:
         if isinstance(spec, (tf.SimpleSpecification,)):
             return self.resolve(spec.type, spec)
         if isinstance(spec, tf.IndirectSimpleSpecification):
-            if spec.indirection is not None and str(spec.indirection).strip():
-                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-            return self.resolve(spec.type, spec)
+            return wrap_indirection(self.resolve(spec.type, spec), spec.indirection)
         if isinstance(spec, tf.DataType):
-            if spec.indirection is not None and str(spec.indirection).strip():
-                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-            return self.resolve(spec.type_name, spec)
+            return wrap_indirection(self.resolve(spec.type_name, spec), spec.indirection)
         if isinstance(spec, tf.StringTypeSpecification):
             length = DEFAULT_STRING_LENGTH
             if spec.length is not None:

@@ -39,6 +39,13 @@ from io_config.structured_text.interfaces import (
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
+from io_config.structured_text.pointer_code import (
+    deref,
+    pointer_arith,
+    pointer_call,
+    pointer_compare,
+    pointer_value,
+)
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
 from io_config.structured_text.properties import (
@@ -66,6 +73,7 @@ from io_config.structured_text.types import (
     EnumType,
     FbType,
     InterfaceType,
+    PointerType,
     StructType,
     StType,
     is_scalar,
@@ -81,6 +89,9 @@ class ExpressionCompiler:
     def __init__(self, ctx: PouContext) -> None:
         self.ctx = ctx
         self.std = StandardCalls(self)
+        #: A REFERENCE TO variable is read as itself, not as its target (``REF=``,
+        #: ``__ISVALIDREF``).
+        self.raw_references = False
 
     # -- entry points -------------------------------------------------------------
 
@@ -115,6 +126,11 @@ class ExpressionCompiler:
         """``e`` converted to ``target``, or a type-mismatch error."""
         if isinstance(target, InterfaceType):
             return interface_value(self.ctx, e, target, node)
+        if isinstance(target, PointerType):
+            return pointer_value(self, e, target, node)
+        if isinstance(e.type, PointerType):
+            raise self.ctx.error(f"type mismatch in {what}: expected {target}, found "
+                                 f"{e.type}", node)
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
@@ -193,7 +209,15 @@ class ExpressionCompiler:
         if this is not None:
             return this
         if node.dereferenced:
-            raise self.ctx.error("pointers (^) are not supported", node)
+            return deref(self.ctx, self._name(dataclasses.replace(node, dereferenced=False),
+                                              False), node)
+        e = self._variable(node, name, key, lvalue)
+        if (isinstance(e.type, PointerType) and e.type.reference
+                and not self.raw_references):
+            return deref(self.ctx, e, node)  # a reference is read and written as its target
+        return e
+
+    def _variable(self, node: Any, name: str, key: str, lvalue: bool) -> Expr:
         var = self.ctx.scope.get(key)
         if var is not None:
             if var.const is not None and not lvalue:
@@ -268,8 +292,6 @@ class ExpressionCompiler:
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
             raise self.ctx.error(f"{base_name!r} is a constant, it has no elements", node)
         for el in elements:
-            if getattr(el, "dereferenced", False):
-                raise self.ctx.error("pointers (^) are not supported", el)
             from_property = bool(e.setter)
             if from_property:
                 e = dataclasses.replace(e, setter="", readonly="")
@@ -283,6 +305,11 @@ class ExpressionCompiler:
                 raise self.ctx.error(unsupported(el, "after a variable"), el)
             if from_property and lvalue:
                 e = after_property(e)
+            if isinstance(e.type, PointerType) and (
+                    getattr(el, "dereferenced", False)
+                    or getattr(getattr(el, "field", None), "dereferenced", False)
+                    or (e.type.reference and not self.raw_references)):
+                e = deref(self.ctx, e, el)
         return e
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
@@ -455,6 +482,9 @@ class ExpressionCompiler:
         same = interface_compare(self.ctx, op, a, b, node)
         if same is not None:
             return same
+        ptr = pointer_compare(self.ctx, _COMPARE[op], a, b, node)
+        if ptr is not None:
+            return ptr
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
@@ -471,6 +501,9 @@ class ExpressionCompiler:
     def arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
         """``a + b``, ``-``, ``*``, ``/``, ``MOD`` (also ``ADD(a, b, ...)``, ...), with
         TwinCAT's 64-bit intermediates."""
+        ptr = pointer_arith(self.ctx, op, a, b, node)
+        if ptr is not None:
+            return ptr
         ta, tb = a.type, b.type
         if not (isinstance(ta, Elementary) and isinstance(tb, Elementary)):
             raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",
@@ -556,7 +589,8 @@ class ExpressionCompiler:
     def call(self, node: Any) -> Expr:
         """A function call in an expression (user FUNCTION or standard function)."""
         if getattr(node, "dereferenced", False):
-            raise self.ctx.error("pointers (^) are not supported", node)
+            raise self.ctx.error("^ after a call is not supported: store the result in "
+                                 "a pointer variable first", node)
         method = method_call(self, node)
         if method is not None:
             return method
@@ -576,6 +610,9 @@ class ExpressionCompiler:
             return self.signature_call(sig, node)
         if key == "__QUERYINTERFACE":
             return self._query_interface(node)
+        pointer = pointer_call(self, key, node)
+        if pointer is not None:
+            return pointer
         std = self.std.compile(key, node)
         if std is not None:
             return std
@@ -726,6 +763,8 @@ def _store_part(dest: Expr, value: str) -> str:
     """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
     :func:`~io_config.structured_text.statements.store_code` does, in place for an
     array or a struct (the block's state holds the object)."""
+    if dest.deref:
+        return f"_rt_store({dest.deref}, {value})"
     if dest.setter:
         return f"{dest.setter}(ctx, {value})"
     if dest.part is not None:

@@ -17,6 +17,7 @@ from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.methods import MethodNode, calls_this, in_place, is_in_place
+from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex
@@ -40,7 +41,8 @@ def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
     key = pou.name.upper()
     methods = index.library.methods.get(key, {})
     properties = index.library.properties.get(key, {})
-    if calls_this(method.node.body, methods, properties, True):
+    if calls_this(method.node.body, methods, properties, True) or \
+            uses_addresses(method.node.body):
         in_place(block)
     own_ctx = PouContext(index.library, StDiagnostics(), method.file, method.name,
                          "METHOD")
@@ -114,6 +116,7 @@ def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: Meth
             if v.port and isinstance(v.type, Elementary) and v.type.is_int:
                 src = f"int({src})"
             L.append((2, f"{v.local} = {src}", v.line))
+    L.extend(cell_lines(ctx, 2, line0))
     L.append((2, "try:", line0))
     L.extend(body.lines)
     L.append((2, "except _StRuntimeError:", line0))

@@ -46,6 +46,9 @@ class PouContext:
     #: The block's own variables by upper-case name (``THIS^.name``, even when a
     #: method's variable hides the name).
     this_vars: dict[str, VarInfo] = field(default_factory=dict)
+    #: Python locals whose address is taken (``ADR``, ``REF=``): the generated function
+    #: defines a cell for each (:func:`~io_config.structured_text.pointer_code.cell_lines`).
+    cells: set[str] = field(default_factory=set)
 
     def error(self, message: str, meta: Any = None) -> StSemanticError:
         """An error to raise that aborts the current statement."""

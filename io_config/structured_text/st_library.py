@@ -18,6 +18,7 @@ from typing import Any
 from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
 from io_config.structured_text.code_generation import PouCode
 from io_config.structured_text.errors import StCompileError, StDiagnostics
+from io_config.structured_text.pointer_code import RUNTIME_IMPORTS as POINTER_RUNTIME_IMPORTS
 from io_config.structured_text.pou_compiler import LibraryCompiler
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
@@ -198,7 +199,7 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
 
 def _assemble(comp: LibraryCompiler, files: list[str]
               ) -> tuple[str, dict[int, tuple[str, int]], dict[str, tuple[int, int]]]:
-    out = [_HEADER, RUNTIME_IMPORTS, CHECKED_RUNTIME_IMPORTS]
+    out = [_HEADER, RUNTIME_IMPORTS, POINTER_RUNTIME_IMPORTS, CHECKED_RUNTIME_IMPORTS]
     for name in sorted(comp.std_used | {fb.name for fb in comp.library.fb_types.values()
                                         if fb.py_name.startswith("_std_")}):
         table = "_MOTION_BLOCKS" if name.upper().startswith("MC_") else "_STANDARD_BLOCKS"

@@ -26,6 +26,7 @@ from io_config.structured_text.expressions import (
 )
 from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.methods import method_call
+from io_config.structured_text.pointer_code import reference_assignment
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.program_access import program_expr
 from io_config.structured_text.types import (
@@ -103,6 +104,10 @@ class StatementCompiler:
         return self.exprs.as_type(node, t)
 
     def _store(self, target: Expr, value: str, level: int, st: Any) -> None:
+        self.emit(level, store_code(target, value), st)
+
+    def _ReferenceAssignmentStatement(self, st: Any, level: int) -> None:
+        target, value = reference_assignment(self.exprs, st)
         self.emit(level, store_code(target, value), st)
 
     def _SetStatement(self, st: Any, level: int) -> None:
@@ -406,6 +411,8 @@ def store_code(target: Expr, value: str) -> str:
     ``target``. A bit ``x.n`` or part ``x.%B1`` is a read-modify-write of ``x``: the
     other bits stay."""
     t = target.type
+    if target.deref:  # p^ of an elementary type: through the pointer
+        return f"_rt_store({target.deref}, {value})"
     if target.setter:  # a PROPERTY: its SET (a copy of an array or a struct)
         return f"{target.setter}(ctx, {value if is_scalar(t) else f'_copy.deepcopy({value})'})"
     if target.part is not None:

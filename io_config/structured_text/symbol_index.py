@@ -34,6 +34,7 @@ from io_config.structured_text.methods import (
     action_node,
     method_name,
 )
+from io_config.structured_text.pointer_code import wrap_indirection
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.properties import ACCESSOR_ATTR
 from io_config.structured_text.source import StSource
@@ -528,9 +529,8 @@ class SymbolIndex:
         spec = getattr(init, "spec", None)
         if spec is None:
             raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
-        if getattr(init, "indirection", None) is not None and str(init.indirection).strip():
-            raise resolver.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-        return resolver.resolve(spec, where), getattr(init, "value", None)
+        t = wrap_indirection(resolver.resolve(spec, where), getattr(init, "indirection", None))
+        return t, getattr(init, "value", None)
 
     # -- variables ---------------------------------------------------------------
 

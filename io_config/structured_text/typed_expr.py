@@ -59,6 +59,7 @@ class Expr:
     part: PartSelect | None = None  # l-value x.n, x.%B1: a part of integer x
     range: ir.Range | None = None  # every value of an integer; None: its type's range
     setter: str = ""  # l-value PROPERTY: the bound SET method a store calls
+    deref: str = ""  # l-value ``p^`` of an elementary type: ``pointer, layout`` to store at
 
     def int_range(self) -> ir.Range:
         """An interval that holds every value of this integer expression."""

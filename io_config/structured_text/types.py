@@ -189,7 +189,20 @@ class InterfaceType:
         return self.name.upper() == key or any(b.extends(key) for b in self.bases)
 
 
-StType = Elementary | ArrayType | StructType | EnumType | FbType | InterfaceType
+@dataclass(frozen=True)
+class PointerType:
+    """``POINTER TO target`` (``reference``: ``REFERENCE TO target``): a handle of a
+    location (see :mod:`function_blocks.st_runtime.pointers`), or 0."""
+
+    target: StType
+    reference: bool = False
+
+    def __str__(self) -> str:
+        return f"{'REFERENCE' if self.reference else 'POINTER'} TO {self.target}"
+
+
+StType = (Elementary | ArrayType | StructType | EnumType | FbType | InterfaceType
+          | PointerType)
 
 BOOL = Elementary("BOOL")
 ANY_INT = Elementary("ANY_INT")
@@ -230,6 +243,8 @@ def default_value(t: StType) -> Any:
     instance for an interface)."""
     if isinstance(t, InterfaceType):
         return None
+    if isinstance(t, PointerType):
+        return 0  # no location: TwinCAT's null pointer
     if isinstance(t, EnumType):
         if t.default is not None:
             return t.default
@@ -252,4 +267,4 @@ def default_value(t: StType) -> Any:
 def is_scalar(t: StType) -> bool:
     """Elementary, enumeration or interface (a reference): held in a Python local,
     copied on assignment."""
-    return isinstance(t, (Elementary, EnumType, InterfaceType))
+    return isinstance(t, (Elementary, EnumType, InterfaceType, PointerType))

@@ -4,8 +4,8 @@
 Every file is parsed, all are compiled together (POUs use each other), the files with
 errors are left out and the remaining module is executed; each FUNCTION_BLOCK is then
 instantiated. A POU counts as compiled when its file has no error and its code runs.
-Failures are sorted by their first cause: pointers and references (a CODESYS/TwinCAT
-extension this compiler does not have), a missing platform item, use of another POU
+Failures are sorted by their first cause: pointers and references (those the compiler
+refuses, such as a pointer used as an integer address), a missing platform item, use of another POU
 that failed, or another reason.
 """
 
