@@ -152,3 +152,33 @@ def test_load_library_reads_twincat_files_beside_st(tmp_path: Path) -> None:
     b = load_library([st, pou]).block("FB_U")("u")
     b.call(CycleContext())
     assert b.__dict__["q"] == 42
+
+
+@needs_oscat
+def test_oscat_pointer_users_against_their_documentation() -> None:
+    """OSCAT BASIC 3.33's manual: CODE(STR, POS) is the code of the character at POS,
+    MIRROR reverses a string, CHR_TO_STRING(C) is the one-character string, FILL(C, L)
+    L characters C; ARRAY_AVG/MAX/SUM take ADR and SIZEOF of an ARRAY OF REAL,
+    _ARRAY_SORT sorts it in place, ascending."""
+    from function_blocks.st_runtime.pointers import VALUE, address
+    from io_config.structured_text.twincat_files import twincat_to_st as to_st
+    from tools.commands.st_survey import TWINCAT_PLATFORM
+
+    root = Path(OSCAT)
+    names = ("CODE", "MIRROR", "CHR_TO_STRING", "FILL", "ARRAY_AVG", "ARRAY_MAX",
+             "ARRAY_SUM", "_ARRAY_SORT")
+    files = [next(root.rglob(f"{n}.TcPOU")) for n in names]
+    diag = StDiagnostics()
+    sources = [read_source(f, diag, text=to_st(f)) for f in files]
+    sources.append(read_source("<platform>.st", diag, text=TWINCAT_PLATFORM))
+    fn = compile_sources(sources, diag).functions
+    ctx = CycleContext()
+    assert fn["CODE"](ctx, "abc", 2) == 98
+    assert fn["MIRROR"](ctx, "Hello") == "olleH"
+    assert fn["CHR_TO_STRING"](ctx, 65) == "A"
+    assert fn["FILL"](ctx, 120, 3) == "xxx"
+    values = [1.0, 5.0, -2.0, 3.0]
+    p = address(values, None, VALUE, ("A", ("F", 4), 4))  # ADR(values) of ST
+    assert (fn["ARRAY_AVG"](ctx, p, 16), fn["ARRAY_MAX"](ctx, p, 16),
+            fn["ARRAY_SUM"](ctx, p, 16)) == (1.75, 5.0, 6.0)
+    assert fn["_ARRAY_SORT"](ctx, p, 16) is True and values == [-2.0, 1.0, 3.0, 5.0]

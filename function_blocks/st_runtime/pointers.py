@@ -324,9 +324,10 @@ def _write(spec: Spec, get: Callable[[], Any], put: Callable[[Any], None], off: 
 # -- what the generated code calls ----------------------------------------------------
 
 
-def address(holder: Any, key: Any, kind: int, spec: Spec) -> Pointer:
-    """``ADR(x)`` / ``REF= x``: a pointer to the start of ``x``."""
-    return Pointer(holder, key, kind, spec)
+def address(holder: Any, key: Any, kind: int, spec: Spec, start: int = 0) -> Pointer:
+    """``ADR(x)`` / ``REF= x``: a pointer to ``x``, ``start`` bytes into its root (an
+    array element: into the whole array)."""
+    return Pointer(holder, key, kind, spec, start)
 
 
 def load(p: Any, want: Spec) -> Any:

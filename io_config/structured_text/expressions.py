@@ -320,7 +320,9 @@ class ExpressionCompiler:
         if len(subs) > len(t.bounds):
             raise self.ctx.error(f"too many subscripts for {t}", el)
         code = e.code
-        for sub, (lo, hi) in zip(subs, t.bounds, strict=False):
+        element_of = None
+        for k, (sub, (lo, hi)) in enumerate(zip(subs, t.bounds, strict=False)):
+            row = code
             idx = self.rvalue(sub)
             if not (isinstance(idx.type, Elementary) and idx.type.is_int) and not isinstance(
                     idx.type, EnumType):
@@ -330,17 +332,19 @@ class ExpressionCompiler:
                 if not lo <= idx.const <= hi:
                     raise self.ctx.error(f"index {idx.const} outside the bounds "
                                          f"[{lo}..{hi}]", sub)
-                code = f"{code}[{idx.const - lo}]"
+                index = f"{idx.const - lo}"
             elif idx.code.isidentifier():
                 off = f"{idx.code} - {lo}" if lo else idx.code
-                code = (f"{code}[({off}) if {lo} <= {idx.code} <= {hi} "
-                        f"else _rt_oob({idx.code}, {lo}, {hi})]")
+                index = (f"({off}) if {lo} <= {idx.code} <= {hi} "
+                         f"else _rt_oob({idx.code}, {lo}, {hi})")
             else:
-                code = f"{code}[_rt_index({idx.code}, {lo}, {hi})]"
+                index = f"_rt_index({idx.code}, {lo}, {hi})"
+            code = f"{row}[{index}]"
+            element_of = (row, index, ArrayType(t.elem, t.bounds[k:]))
         rest = t.bounds[len(subs):]
         new_t: StType = ArrayType(t.elem, rest) if rest else t.elem
         return Expr(code, new_t, numpy=e.numpy or bool(e.var is not None and e.var.port),
-                    var=e.var, readonly=e.readonly)
+                    var=e.var, readonly=e.readonly, element_of=element_of)
 
     def _field(self, e: Expr, el: Any, lvalue: bool) -> Expr:
         fname = str(getattr(el.field, "name", el.field))

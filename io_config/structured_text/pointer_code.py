@@ -167,13 +167,20 @@ def address_of(exprs: PointerCompiler, node: Any, what: str = "ADR") -> Expr:
         raise ctx.error(str(err), node) from None
     item = _split_item(e.code)
     attr = _ATTR.match(e.code)
+    if e.element_of is not None and e.element_of[1] and e.code == \
+            f"{e.element_of[0]}[{e.element_of[1]}]":
+        row, index, row_t = e.element_of
+        size = sizeof(e.type)
+        return Expr(f"_rt_adr({row}, None, 2, {spec_code(row_t)}, ({index}) * {size})", ptr)
+    if isinstance(e.type, (ArrayType, StructType, FbType)):
+        # The object itself (stores into it are in place): ADR(a) and ADR(a[1]) name
+        # one root.
+        return Expr(f"_rt_adr({e.code}, None, 2, {spec})", ptr)
     if item is not None:
         holder, key = item
         return Expr(f"_rt_adr({holder}, {key}, 0, {spec})", ptr)
     if attr is not None:
         return Expr(f"_rt_adr({attr.group(1)}, {attr.group(2)!r}, 1, {spec})", ptr)
-    if isinstance(e.type, (ArrayType, StructType, FbType)):
-        return Expr(f"_rt_adr({e.code}, None, 2, {spec})", ptr)
     if not e.code.isidentifier():
         raise ctx.error(f"{what} of {node} is not supported here", node)
     ctx.cells.add(e.code)

@@ -60,6 +60,9 @@ class Expr:
     range: ir.Range | None = None  # every value of an integer; None: its type's range
     setter: str = ""  # l-value PROPERTY: the bound SET method a store calls
     deref: str = ""  # l-value ``p^`` of an elementary type: ``pointer, layout`` to store at
+    #: An array element: (the array's code, the element's 0-based index code, the
+    #: array's type), so that ADR of it points into the whole array.
+    element_of: tuple[str, str, Any] | None = None
 
     def int_range(self) -> ir.Range:
         """An interval that holds every value of this integer expression."""
