@@ -251,3 +251,18 @@ def test_misuse_is_a_compile_error_at_file_line_col() -> None:
         "integer or pointer - pointer, found POINTER TO INT * ANY_INT",
         "test.st:11:4: type mismatch: a pointer compares with a pointer or 0, found ANY_INT",
     ]
+
+
+def test_function_result_string_length_is_kept() -> None:
+    """``FUNCTION F : STRING(255)`` (blark reads the length as a parameter) holds 255
+    characters, and ADR(F) points to 256 bytes (was 80 and 81)."""
+    lib = library(textwrap.dedent("""\
+        FUNCTION F : STRING(255)
+        VAR_INPUT n : INT; END_VAR
+        VAR i : INT; p : POINTER TO ARRAY[0..255] OF BYTE; END_VAR
+        FOR i := 1 TO n DO F := CONCAT(F, 'x'); END_FOR;
+        p := ADR(F);
+        p^[n - 1] := 89;
+        END_FUNCTION
+        """))
+    assert lib.functions["F"](CycleContext(), 100) == "x" * 99 + "Y"

@@ -52,7 +52,13 @@ class TypeResolver:
         if isinstance(spec, (tf.SimpleSpecification,)):
             return self.resolve(spec.type, spec)
         if isinstance(spec, tf.IndirectSimpleSpecification):
-            return wrap_indirection(self.resolve(spec.type, spec), spec.indirection)
+            t = self.resolve(spec.type, spec)
+            params = list(getattr(spec, "init_parameters", None) or [])
+            if (isinstance(t, Elementary) and t.is_string and len(params) == 1
+                    and params[0].name is None):
+                # ``FUNCTION F : STRING(255)``: blark reads the length as a parameter.
+                t = Elementary(t.name, self._const_int(params[0].value, spec))
+            return wrap_indirection(t, spec.indirection)
         if isinstance(spec, tf.DataType):
             return wrap_indirection(self.resolve(spec.type_name, spec), spec.indirection)
         if isinstance(spec, tf.StringTypeSpecification):
