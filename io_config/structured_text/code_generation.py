@@ -28,6 +28,7 @@ from io_config.structured_text.interfaces import implemented
 from io_config.structured_text.lifecycle import exit_calls, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
+from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
@@ -341,6 +342,7 @@ class CodeGenerator:
             if v.kind is VarKind.INPUT and not is_scalar(v.type):
                 # Inputs are passed by value: a callee must not change the caller's array.
                 L.append((1, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+        L.extend(prologue_lines(variables, 1))
         L.extend(cell_lines(ctx, 1, line0))
         L.append((1, "try:", line0))
         L.extend(body.lines)

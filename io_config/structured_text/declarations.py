@@ -68,10 +68,14 @@ class TypeResolver:
             return Elementary(str(spec.type_name).upper(), length)
         if isinstance(spec, tf.ArraySpecification):
             bounds: list[tuple[int, int]] = []
+            if spec.subranges and all(isinstance(s, tf.FullSubrange) for s in spec.subranges):
+                elem = self.resolve(spec.type, spec)
+                if isinstance(elem, ArrayType):
+                    raise self.ctx.error("ARRAY[*] OF ARRAY is not supported", where)
+                return ArrayType(elem, tuple((0, -1) for _ in spec.subranges), open=True)
             for sub in spec.subranges:
                 if not isinstance(sub, tf.PartialSubrange):
-                    raise self.ctx.error("ARRAY[*] is not supported: an array's bounds are "
-                                         "constants here", where)
+                    raise self.ctx.error("ARRAY[*] needs * in every dimension", where)
                 lo = self._const_int(sub.start, spec)
                 hi = self._const_int(sub.stop, spec)
                 if hi < lo:

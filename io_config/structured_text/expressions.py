@@ -38,6 +38,7 @@ from io_config.structured_text.interfaces import (
 )
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
+from io_config.structured_text.open_arrays import bound_call, open_argument, open_index
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
 from io_config.structured_text.pointer_code import (
     deref,
@@ -328,7 +329,9 @@ class ExpressionCompiler:
                     idx.type, EnumType):
                 raise self.ctx.error(f"type mismatch: array index must be an integer, "
                                      f"found {idx.type}", sub)
-            if idx.const is not None:
+            if t.open:
+                index = open_index(e, k, idx.code)
+            elif idx.const is not None:
                 if not lo <= idx.const <= hi:
                     raise self.ctx.error(f"index {idx.const} outside the bounds "
                                          f"[{lo}..{hi}]", sub)
@@ -341,6 +344,8 @@ class ExpressionCompiler:
                 index = f"_rt_index({idx.code}, {lo}, {hi})"
             code = f"{row}[{index}]"
             element_of = (row, index, ArrayType(t.elem, t.bounds[k:]))
+        if t.open and len(subs) != len(t.bounds):
+            raise self.ctx.error(f"{t} needs {len(t.bounds)} subscripts", el)
         rest = t.bounds[len(subs):]
         new_t: StType = ArrayType(t.elem, rest) if rest else t.elem
         return Expr(code, new_t, numpy=e.numpy or bool(e.var is not None and e.var.port),
@@ -614,7 +619,7 @@ class ExpressionCompiler:
             return self.signature_call(sig, node)
         if key == "__QUERYINTERFACE":
             return self._query_interface(node)
-        pointer = pointer_call(self, key, node)
+        pointer = pointer_call(self, key, node) or bound_call(self, key, node)
         if pointer is not None:
             return pointer
         std = self.std.compile(key, node)
@@ -676,6 +681,9 @@ class ExpressionCompiler:
                 stores[pname] = (target, False)
             elif pname in sig.inouts and isinstance(fb_type := types[pname], FbType):
                 args[pname] = instance_argument(self, p.value, fb_type, pname)
+            elif pname in sig.inouts and isinstance(open_t := types[pname], ArrayType) \
+                    and open_t.open:
+                args[pname] = open_argument(self.ctx, self.expr(p.value), open_t, pname, p)
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code

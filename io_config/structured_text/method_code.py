@@ -17,6 +17,7 @@ from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.methods import MethodNode, calls_this, in_place, is_in_place
+from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
@@ -116,6 +117,7 @@ def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: Meth
             if v.port and isinstance(v.type, Elementary) and v.type.is_int:
                 src = f"int({src})"
             L.append((2, f"{v.local} = {src}", v.line))
+    L.extend(prologue_lines(own, 2))
     L.extend(cell_lines(ctx, 2, line0))
     L.append((2, "try:", line0))
     L.extend(body.lines)

@@ -36,6 +36,8 @@ def layout(t: StType) -> Spec:
     if isinstance(t, FbType):
         return ("O", t.name)
     if isinstance(t, ArrayType):
+        if t.open:
+            raise ValueError(f"no byte layout for {t}: its bounds are known at run time")
         spec = layout(t.elem)
         for lo, hi in reversed(t.bounds):
             spec = ("A", spec, hi - lo + 1)

@@ -84,8 +84,13 @@ class ArrayType:
 
     elem: StType
     bounds: tuple[tuple[int, int], ...]
+    #: ``ARRAY[*]`` (a VAR_IN_OUT of a FUNCTION or METHOD): the bounds are the caller's
+    #: array's, known at run time (``bounds`` only counts the dimensions).
+    open: bool = False
 
     def __str__(self) -> str:
+        if self.open:
+            return f"ARRAY[{', '.join('*' for _ in self.bounds)}] OF {self.elem}"
         dims = ", ".join(f"{lo}..{hi}" for lo, hi in self.bounds)
         return f"ARRAY[{dims}] OF {self.elem}"
 
