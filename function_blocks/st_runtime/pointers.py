@@ -206,6 +206,12 @@ class Pointer:
     def __hash__(self) -> int:
         return hash((id(self.holder), self.offset))
 
+    def __copy__(self) -> Pointer:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Pointer:
+        return self  # a copy of a pointer names the same place
+
     def __repr__(self) -> str:
         return f"<pointer +{self.offset} into {self.spec}>"
 

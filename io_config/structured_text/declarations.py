@@ -8,6 +8,7 @@ from typing import Any
 from blark import transform as tf
 
 from io_config.structured_text import characters
+from io_config.structured_text.any_inputs import generic_type
 from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code, same_family
@@ -106,6 +107,9 @@ class TypeResolver:
             if key in ELEMENTARY_NAMES:
                 return Elementary(key)
             lib = self.ctx.library
+            generic = generic_type(lib, key)
+            if generic is not None:
+                return generic
             if key in lib.types:
                 return lib.types[key]
             if key in lib.broken:

@@ -17,6 +17,7 @@ from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text import int_ranges as ir
+from io_config.structured_text.any_inputs import any_argument
 from io_config.structured_text.checked_store_code import (
     checked_store,
     part_store_value,
@@ -45,6 +46,7 @@ from io_config.structured_text.pointer_code import (
     pointer_arith,
     pointer_call,
     pointer_compare,
+    pointer_index,
     pointer_value,
 )
 from io_config.structured_text.pou_context import PouContext
@@ -274,6 +276,12 @@ class ExpressionCompiler:
     def _multi(self, node: Any, lvalue: bool) -> Expr:
         base_name = str(node.name.name).upper()
         elements = list(node.elements)
+        if base_name == "__SYSTEM" and elements and isinstance(elements[0], tf.FieldSelector):
+            # __SYSTEM.TYPE_CLASS.TYPE_INT
+            base_name = f"__SYSTEM.{str(elements[0].field.name).upper()}"
+            elements = elements[1:]
+            if base_name not in self.ctx.library.types:
+                raise self.ctx.error(f"unknown system name {base_name}", node)
         etype = self.ctx.library.types.get(base_name)
         if (isinstance(etype, EnumType) and base_name not in self.ctx.scope and elements
                 and isinstance(elements[0], tf.FieldSelector)):
@@ -315,6 +323,8 @@ class ExpressionCompiler:
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
         t = e.type
+        if isinstance(t, PointerType) and not t.reference:
+            return pointer_index(self, e, el)
         if not isinstance(t, ArrayType):
             raise self.ctx.error(f"cannot index {shown(e)} of type {t}: not an array", el)
         subs = list(el.subscripts)
@@ -687,6 +697,8 @@ class ExpressionCompiler:
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code
+            elif isinstance(generic := types[pname], StructType) and generic.generic:
+                args[pname] = any_argument(self, p.value, generic, pname)
             else:
                 args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
         for pname in names:

@@ -118,6 +118,24 @@ def deref(ctx: PouContext, p: Expr, node: Any) -> Expr:
     return Expr(f"_rt_load({p.code}, {spec})", target, deref=f"{p.code}, {spec}")
 
 
+def pointer_index(exprs: PointerCompiler, p: Expr, el: Any) -> Expr:
+    """``p[i]`` of a ``POINTER TO T``: ``(p + i * SIZEOF(T))^``, as TwinCAT allows."""
+    assert isinstance(p.type, PointerType)
+    subs = list(el.subscripts)
+    if len(subs) != 1:
+        raise exprs.ctx.error("a pointer takes one subscript", el)
+    idx = exprs.rvalue(subs[0])
+    if not (isinstance(idx.type, Elementary) and idx.type.is_int):
+        raise exprs.ctx.error(f"type mismatch: a pointer's index must be an integer, "
+                              f"found {idx.type}", subs[0])
+    try:
+        size = sizeof(p.type.target)
+    except ValueError as err:
+        raise exprs.ctx.error(str(err), el) from None
+    moved = Expr(f"_rt_ptr_offset({p.code}, ({idx.code}) * {size})", p.type)
+    return deref(exprs.ctx, moved, el)
+
+
 def _split_item(code: str) -> tuple[str, str] | None:
     """``holder[key]`` split at its last top-level subscript."""
     if not code.endswith("]"):

@@ -627,6 +627,10 @@ class SymbolIndex:
                                 + unsupported_kind(kind_name), decl)
         if isinstance(t, FbType) and kind is not VarKind.INOUT:
             instance_check(ctx, t, ", ".join(names), decl)
+        if isinstance(t, StructType) and t.generic and (
+                kind is not VarKind.INPUT or pou.kind not in ("FUNCTION", "METHOD")):
+            raise ctx.error(f"{t.generic} is only allowed as a VAR_INPUT of a FUNCTION or "
+                            "METHOD", decl)
         if isinstance(t, ArrayType) and t.open and (
                 kind is not VarKind.INOUT or pou.kind not in ("FUNCTION", "METHOD")):
             raise ctx.error("ARRAY[*] is only allowed in the VAR_IN_OUT of a FUNCTION or "

@@ -102,6 +102,8 @@ class StructType:
     name: str
     fields: dict[str, tuple[str, StType, Any]] = field(default_factory=dict)
     py_name: str = ""
+    #: A generic input (``ANY_NUM``, ...): the ``__SYSTEM.AnyType`` its caller builds.
+    generic: str = ""
 
     def __str__(self) -> str:
         return self.name
