@@ -18,8 +18,9 @@ Layouts are hashable specifications built by the compiler
 ``("B",)`` BOOL, ``("I", size, signed)`` integers and bit strings, ``("F", size)``
 REAL/LREAL, ``("T", size)`` TIME (UDINT ms) and LTIME (ULINT ns), ``("C", width)`` CHAR
 and WCHAR, ``("S", length, width)`` STRING[n]/WSTRING[n] (n + 1 characters),
-``("A", elem, count)`` arrays, ``("R", name, ((attr, field), ...))`` structs, ``("P",)``
-a pointer, ``("O", name)`` an FB instance (no byte image).
+``("A", elem, count)`` arrays, ``("R", name, ((attr, field), ...))`` structs,
+``("U", name, size, align)`` a UNION (its object holds the bytes, ``raw``), ``("P",)`` a
+pointer, ``("O", name)`` an FB instance (no byte image).
 """
 
 from __future__ import annotations
@@ -64,6 +65,8 @@ def size_of(spec: Spec) -> int:
         return 8
     if kind == "R":
         return _struct_layout(spec)[1]
+    if kind == "U":
+        return int(spec[2])
     return 0
 
 
@@ -78,6 +81,8 @@ def align_of(spec: Spec) -> int:
         return align_of(spec[1])
     if kind == "R":
         return max((align_of(f) for _, f in spec[2]), default=1)
+    if kind == "U":
+        return int(spec[3])
     return max(1, min(size_of(spec), MAX_ALIGN))
 
 
@@ -135,6 +140,8 @@ def pack(spec: Spec, value: Any) -> bytes:
             data = pack(fspec, getattr(value, attr))
             out[off:off + len(data)] = data
         return bytes(out)
+    if kind == "U":
+        return bytes(value.raw)
     raise PointerFault(f"a {'pointer' if kind == 'P' else spec[1]} has no byte image here")
 
 
@@ -293,8 +300,8 @@ def _read(spec: Spec, value: Any, off: int, n: int) -> bytes:
             out += data
             k, pos = k + 1, 0
         return bytes(out)
-    if kind == "R":
-        return pack(spec, value)[off:off + n]
+    if kind == "U":
+        return bytes(value.raw[off:off + n])
     return pack(spec, value)[off:off + n]
 
 
@@ -322,6 +329,9 @@ def _write(spec: Spec, get: Callable[[], Any], put: Callable[[Any], None], off: 
                 _write(fspec, partial(getattr, obj, attr), partial(setattr, obj, attr),
                        lo - foff, data[lo - off:hi - off])
         return  # padding bytes hold nothing
+    if kind == "U":
+        get().raw[off:off + len(data)] = data
+        return
     image = bytearray(pack(spec, get()))
     image[off:off + len(data)] = data
     put(unpack(spec, bytes(image)))

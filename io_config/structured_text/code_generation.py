@@ -30,6 +30,7 @@ from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
+from io_config.structured_text.pointer_layout import sizeof
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
@@ -102,7 +103,28 @@ class CodeGenerator:
                 ctx.report(err, v)
         return code
 
+    def _union_code(self, t: StructType) -> PouCode:
+        """A UNION's class: one byte image, ``raw``, that its members overlay."""
+        code = PouCode(t.name, "UNION", "")
+        size = sizeof(t)
+        code.lines.extend([
+            (0, f"class {t.py_name}:", 0),
+            (1, "__slots__ = ('raw',)", 0),
+            (1, "def __init__(self):", 0),
+            (2, f"self.raw = bytearray({size})", 0),
+            (1, "def assign(self, other):", 0),
+            (2, "self.raw[:] = other.raw", 0),
+            (2, "return None", 0),
+            (1, "def __eq__(self, other):", 0),
+            (2, "return self.raw == other.raw", 0),
+            (1, "def __repr__(self):", 0),
+            (2, f"return '{t.name}(' + self.raw.hex() + ')'", 0),
+        ])
+        return code
+
     def _struct_code(self, t: StructType) -> PouCode:
+        if t.union:
+            return self._union_code(t)
         code = PouCode(t.name, "STRUCT", "")
         ctx = self.index.ctx("")
         resolver = TypeResolver(ctx)

@@ -18,8 +18,6 @@ _CHAINED = "keep the first call's result (an interface) in a variable and call t
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
     "ChainedFunctionCall": ("a chained call a().b()", _CHAINED),
     "ChainedFunctionCallStatement": ("a chained call a().b()", _CHAINED),
-    "UnionTypeDeclaration": ("UNION", "its fields overlay one another's memory, and "
-                             "variables here are values, not memory"),
     "LocatedVariableDeclarations": ("a located variable (AT %I, %Q, %M)",
                                     "I/O is wired in the project's YAML, not by address"),
     "IncompleteLocatedVariableDeclarations": ("a located variable (AT %I*, %Q*)",

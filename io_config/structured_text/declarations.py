@@ -244,6 +244,9 @@ class TypeResolver:
     def _struct_init(self, t: StructType, value: Any, where: Any) -> str:
         if value is None:
             return f"{t.py_name}()"
+        if t.union:
+            raise self.ctx.error(f"an initial value of the UNION {t.name} is not supported: "
+                                 "assign a member in the body", where)
         init = value.init if isinstance(value, tf.InitializedStructure) else value
         if (isinstance(init, tf.ArrayInitialization) and len(init.elements) == 1
                 and init.elements[0].count is None

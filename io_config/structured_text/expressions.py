@@ -48,6 +48,7 @@ from io_config.structured_text.pointer_code import (
     pointer_compare,
     pointer_index,
     pointer_value,
+    union_member,
 )
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
@@ -370,6 +371,8 @@ class ExpressionCompiler:
             f = t.fields.get(fname.upper())
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
+            if t.union:  # a member: the union's bytes read as its type
+                return union_member(self.ctx, e, f[1], el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
         if isinstance(t, (FbType, InterfaceType)):
             prop = property_expr(self.ctx, e, fname, lvalue, el)

@@ -136,6 +136,18 @@ def pointer_index(exprs: PointerCompiler, p: Expr, el: Any) -> Expr:
     return deref(exprs.ctx, moved, el)
 
 
+def union_member(ctx: PouContext, u: Expr, t: StType, node: Any) -> Expr:
+    """A member of the UNION ``u``: its bytes from offset 0 read and written as ``t``."""
+    assert isinstance(u.type, StructType)
+    try:
+        at = Expr(f"_rt_adr({u.code}, None, 2, {spec_code(u.type)})", PointerType(t))
+    except ValueError as err:
+        raise ctx.error(str(err), node) from None
+    member = deref(ctx, at, node)
+    member.var, member.readonly = u.var, u.readonly
+    return member
+
+
 def _split_item(code: str) -> tuple[str, str] | None:
     """``holder[key]`` split at its last top-level subscript."""
     if not code.endswith("]"):

@@ -5,13 +5,14 @@ Sizes are TwinCAT 3's on x64: BOOL, SINT, USINT, BYTE, CHAR 1; INT, UINT, WORD, 
 DINT, UDINT, DWORD, REAL, TIME (ms), DATE, DT, TOD 4; LINT, ULINT, LWORD, LREAL, LTIME
 (ns) 8; STRING[n] n + 1, WSTRING[n] 2 (n + 1); a pointer or reference 8; an
 enumeration its base type's; an array its elements'; a struct its fields each aligned
-to its size (at most 8, a string to 1) and padded to its largest alignment.
+to its size (at most 8, a string to 1) and padded to its largest alignment; a UNION its
+largest member's, padded likewise.
 """
 
 from __future__ import annotations
 
 from function_blocks.st_runtime.integers import INT_TYPES
-from function_blocks.st_runtime.pointers import Spec, size_of
+from function_blocks.st_runtime.pointers import Spec, align_of, size_of
 from io_config.structured_text.symbols import py_field
 from io_config.structured_text.types import (
     ArrayType,
@@ -42,6 +43,11 @@ def layout(t: StType) -> Spec:
         for lo, hi in reversed(t.bounds):
             spec = ("A", spec, hi - lo + 1)
         return spec
+    if isinstance(t, StructType) and t.union:
+        members = [layout(ft) for _, ft, _ in t.fields.values()]
+        align = max((align_of(m) for m in members), default=1)
+        size = max((size_of(m) for m in members), default=0)
+        return ("U", t.name, (size + align - 1) // align * align, align)
     if isinstance(t, StructType):
         return ("R", t.name, tuple((py_field(k), layout(ft)) for k, (_, ft, _) in
                                    t.fields.items()))

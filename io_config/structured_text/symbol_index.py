@@ -362,6 +362,8 @@ class SymbolIndex:
             key = str(decl.name).upper()
             if isinstance(decl, tf.StructureTypeDeclaration):
                 lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+            elif isinstance(decl, tf.UnionTypeDeclaration):
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}", union=True)
             elif isinstance(decl, tf.EnumeratedTypeDeclaration):
                 lib.types[key] = EnumType(str(decl.name))
         for decl, file in nodes:
@@ -381,7 +383,8 @@ class SymbolIndex:
             except StSemanticError as err:
                 ctx.report(err, decl)
         pending = [(d, f) for d, f in nodes if not isinstance(
-            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration))]
+            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration,
+                tf.UnionTypeDeclaration))]
         for _ in range(3):  # aliases of aliases, in any order
             left: list[tuple[Any, str, StSemanticError, PouContext]] = []
             for decl, file in pending:
@@ -401,6 +404,25 @@ class SymbolIndex:
         done: set[str] = set()
         for key in structs:
             self._struct_with_base(key, structs, done, [])
+        for decl, file in nodes:
+            if isinstance(decl, tf.UnionTypeDeclaration):
+                self._union(decl, file)
+
+    def _union(self, decl: Any, file: str) -> None:
+        """A UNION's members (each an elementary type, an array, a struct or a
+        pointer: something with a byte image)."""
+        un = self.library.types[str(decl.name).upper()]
+        assert isinstance(un, StructType)
+        ctx = self.ctx(file)
+        resolver = TypeResolver(ctx)
+        for el in decl.declarations:
+            try:
+                t = resolver.resolve(el.spec, el)
+                if isinstance(t, (FbType, InterfaceType)):
+                    raise ctx.error(f"a UNION cannot hold {t} (it has no byte image)", el)
+                un.fields[str(el.name).upper()] = (str(el.name), t, None)
+            except StSemanticError as err:
+                ctx.report(err, el)
 
     def _struct_with_base(self, key: str, structs: dict[str, tuple[Any, str]],
                           done: set[str], path: list[str]) -> None:

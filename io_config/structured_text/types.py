@@ -104,6 +104,8 @@ class StructType:
     py_name: str = ""
     #: A generic input (``ANY_NUM``, ...): the ``__SYSTEM.AnyType`` its caller builds.
     generic: str = ""
+    #: A ``UNION``: its fields overlay one another at offset 0 of one byte image.
+    union: bool = False
 
     def __str__(self) -> str:
         return self.name
