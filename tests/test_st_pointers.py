@@ -266,3 +266,14 @@ def test_function_result_string_length_is_kept() -> None:
         END_FUNCTION
         """))
     assert lib.functions["F"](CycleContext(), 100) == "x" * 99 + "Y"
+
+
+def test_sizeof_has_the_smallest_unsigned_type_of_its_value() -> None:
+    """Beckhoff Infosys, TwinCAT 3 PLC, "SIZEOF": the constant is a USINT below 256, a
+    UINT below 65536, else a UDINT (XSIZEOF: ULINT on x64); so ``NOT`` works at that
+    width."""
+    b = run_body("VAR arr1 : ARRAY[0..4] OF INT; big : ARRAY[0..199] OF INT; "
+                 "n1, n2, n3 : ULINT; END_VAR",
+                 "n1 := NOT SIZEOF(arr1);\nn2 := NOT SIZEOF(big);\nn3 := NOT XSIZEOF(arr1);")
+    d = b.__dict__
+    assert (d["_v_N1"], d["_v_N2"], d["_v_N3"]) == (255 - 10, 65535 - 400, 2**64 - 1 - 10)

@@ -20,7 +20,6 @@ from io_config.structured_text.pointer_layout import layout, sizeof
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import (
-    ANY_INT,
     BOOL,
     ArrayType,
     Elementary,
@@ -40,7 +39,8 @@ from function_blocks.st_runtime.pointers import (
 
 _BYTE = Elementary("BYTE")
 _ATTR = re.compile(r"^(.*)\.(f_\w+)$")
-_POINTER_CALLS = frozenset({"ADR", "SIZEOF", "__ISVALIDREF", "MEMCPY", "MEMSET", "MEMCMP"})
+_POINTER_CALLS = frozenset({"ADR", "SIZEOF", "XSIZEOF", "__ISVALIDREF", "MEMCPY", "MEMSET",
+                            "MEMCMP"})
 
 
 class PointerCompiler(Protocol):
@@ -275,13 +275,13 @@ def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:
     if any(getattr(p, "name", None) is not None for p in params):
         raise ctx.error(f"{key} takes positional arguments", node)
     values = [p.value for p in params]
-    want = {"ADR": 1, "SIZEOF": 1, "__ISVALIDREF": 1}.get(key, 3)
+    want = {"ADR": 1, "SIZEOF": 1, "XSIZEOF": 1, "__ISVALIDREF": 1}.get(key, 3)
     if len(values) != want:
         raise ctx.error(f"{key} takes {want} argument{'s' if want > 1 else ''}", node)
     if key == "ADR":
         return address_of(exprs, values[0])
-    if key == "SIZEOF":
-        return _sizeof(exprs, values[0])
+    if key in ("SIZEOF", "XSIZEOF"):
+        return _sizeof(exprs, values[0], key == "XSIZEOF")
     if key == "__ISVALIDREF":
         exprs.raw_references = True
         try:
@@ -315,7 +315,7 @@ def _pointer_arg(exprs: PointerCompiler, node: Any, key: str) -> str:
     return e.code
 
 
-def _sizeof(exprs: PointerCompiler, node: Any) -> Expr:
+def _sizeof(exprs: PointerCompiler, node: Any, xsize: bool = False) -> Expr:
     ctx = exprs.ctx
     t: StType | None = None
     if isinstance(node, tf.SimpleVariable) and not node.dereferenced:
@@ -339,7 +339,10 @@ def _sizeof(exprs: PointerCompiler, node: Any) -> Expr:
         n = sizeof(t)
     except ValueError as err:
         raise ctx.error(str(err), node) from None
-    return Expr(repr(n), ANY_INT, const=n)
+    # Beckhoff: the smallest unsigned type that holds the size (XSIZEOF: ULINT on x64).
+    name = "ULINT" if xsize else ("USINT" if n < 256 else "UINT" if n < 65536 else "UDINT"
+                                  if n < 2**32 else "ULINT")
+    return Expr(repr(n), Elementary(name), const=n)
 
 
 def pointer_arith(ctx: PouContext, op: str, a: Expr, b: Expr, node: Any) -> Expr | None:

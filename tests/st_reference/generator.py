@@ -255,6 +255,9 @@ class ProgramBuilder:
             if fn == "FIND":
                 args += (string_literal(r, nonempty=True),)
             return Call(fn, args)
+        if kind == 11 and r.random() < 0.3:
+            every = [n for n, _, _ in self.program.variables if n != "fb0"]
+            return Call("SIZEOF", (Var(r.choice(every)),))
         if kind == 10:
             real = self.real_expr(depth - 1)
             return Call(f"{self.type_of(real).replace('ANY_REAL', 'LREAL')}_TO_"

@@ -364,6 +364,9 @@ class Evaluator:
 
     def _call_type(self, e: Call) -> str:
         name = e.name
+        if name == "SIZEOF":  # Beckhoff: the smallest unsigned type of the size
+            n = self._sizeof(e)
+            return "USINT" if n < 256 else "UINT" if n < 65536 else "UDINT"
         if name in STRING_FUNCTIONS:
             return STRING_FUNCTIONS[name]
         if name in OPERATOR_FUNCTIONS or name == "NOT":
@@ -454,8 +457,31 @@ class Evaluator:
             return {"+": lambda: x + y, "-": lambda: x - y, "*": lambda: x * y,
                     "/": lambda: x / y}[op]()
 
+    def _sizeof(self, e: Call) -> int:
+        """Bytes of the variable ``e.args[0]`` (TwinCAT 3, x64): the integer types their
+        width, BOOL 1, REAL 4, LREAL 8, STRING[n] n + 1, an array its elements'."""
+        arg = e.args[0]
+        assert isinstance(arg, Var)
+
+        def size(t: str) -> int:
+            array = split_array(t)
+            if array is not None:
+                lo, hi, elem = array
+                return (hi - lo + 1) * size(elem)
+            length = string_length(t)
+            if length is not None:
+                return length + 1
+            base = split_subrange(t)[0]
+            if base in INT_TYPES:
+                return INT_TYPES[base][0] // 8
+            return {"BOOL": 1, "REAL": 4, "LREAL": 8}[base]
+
+        return size(self.types[arg.name])
+
     def _call(self, e: Call) -> Value:
         name = e.name
+        if name == "SIZEOF":
+            return self._sizeof(e)
         if name in STRING_FUNCTIONS:
             return _string_function(name, [
                 self.eval(a) if string_length(self.type_of(a)) is not None else
