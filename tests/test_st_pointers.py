@@ -237,6 +237,8 @@ def test_misuse_is_a_compile_error_at_file_line_col() -> None:
         x REF= x;
         p := p * 2;
         IF p = 3 THEN x := 1; END_IF;
+        r REF= K;
+        r REF= p;
         END_FUNCTION_BLOCK
         """)
     assert issues == [
@@ -250,6 +252,8 @@ def test_misuse_is_a_compile_error_at_file_line_col() -> None:
         "test.st:10:6: type mismatch: pointer arithmetic is pointer + integer, pointer - "
         "integer or pointer - pointer, found POINTER TO INT * ANY_INT",
         "test.st:11:4: type mismatch: a pointer compares with a pointer or 0, found ANY_INT",
+        "test.st:12:8: REF= of the constant K: a constant has no address",
+        "test.st:13:8: type mismatch in REF=: REFERENCE TO INT cannot refer to POINTER TO INT",
     ]
 
 
@@ -277,3 +281,36 @@ def test_sizeof_has_the_smallest_unsigned_type_of_its_value() -> None:
                  "n1 := NOT SIZEOF(arr1);\nn2 := NOT SIZEOF(big);\nn3 := NOT XSIZEOF(arr1);")
     d = b.__dict__
     assert (d["_v_N1"], d["_v_N2"], d["_v_N3"]) == (255 - 10, 65535 - 400, 2**64 - 1 - 10)
+
+
+def test_a_bit_of_a_dereferenced_pointer_is_written_in_place() -> None:
+    b = run_body("VAR w : WORD := 16#00F0; p : POINTER TO WORD; r : REFERENCE TO WORD; "
+                 "END_VAR",
+                 "p := ADR(w);\np^.0 := TRUE;\nr REF= w;\nr.%B1 := 16#AB;")
+    assert b.__dict__["_v_W"] == 0xABF1
+
+
+def test_reference_to_a_base_block_runs_the_instances_overrides() -> None:
+    lib = library(textwrap.dedent("""\
+        FUNCTION_BLOCK FB_Base
+        END_FUNCTION_BLOCK
+        METHOD Scale : INT
+        VAR_INPUT x : INT; END_VAR
+        Scale := x;
+        END_METHOD
+        FUNCTION_BLOCK FB_Double EXTENDS FB_Base
+        END_FUNCTION_BLOCK
+        METHOD Scale : INT
+        VAR_INPUT x : INT; END_VAR
+        Scale := 2 * x;
+        END_METHOD
+        FUNCTION_BLOCK FB_T
+        VAR_OUTPUT y : INT; END_VAR
+        VAR d : FB_Double; r : REFERENCE TO FB_Base; END_VAR
+        r REF= d;
+        y := r.Scale(21);
+        END_FUNCTION_BLOCK
+        """))
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    assert b.__dict__["y"] == 42

@@ -105,6 +105,8 @@ def _compatible(have: Spec, want: Spec) -> bool:
     itself (a STRING of any length over a STRING: up to the NUL)."""
     if have == want:
         return True
+    if have[0] == "O" == want[0]:
+        return True  # an instance of a derived block (the compiler checked it)
     return bool(have[0] == "S" == want[0] and have[2] == want[2])
 
 

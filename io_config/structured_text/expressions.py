@@ -414,12 +414,12 @@ class ExpressionCompiler:
             return Expr(read_code(code, offset, width), part_t)
         if e.part is not None:  # w.%B1.3: bit 3 of the byte, bit 11 of w
             return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
-                        part=e.part.within(offset, width))
+                        part=e.part.within(offset, width), deref=e.deref)
         if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
             # x.n := ... writes x: it must be written back after the call.
             self.ctx.assigned.add(e.var.name.upper())
         return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
-                    part=PartSelect(offset, width, t))
+                    part=PartSelect(offset, width, t), deref=e.deref)
 
     # -- operators -------------------------------------------------------------
 
@@ -790,7 +790,9 @@ def _store_part(dest: Expr, value: str) -> str:
     """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
     :func:`~io_config.structured_text.statements.store_code` does, in place for an
     array or a struct (the block's state holds the object)."""
-    if dest.deref:
+    if dest.deref:  # p^ (a bit of it: read, modify, write)
+        if dest.part is not None:
+            value = part_store_value(dest.code, dest.part, value)
         return f"_rt_store({dest.deref}, {value})"
     if dest.setter:
         return f"{dest.setter}(ctx, {value})"

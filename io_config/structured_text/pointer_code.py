@@ -262,7 +262,13 @@ def reference_assignment(exprs: PointerCompiler, st: Any) -> tuple[Expr, str]:
                 return target, exprs.expr(value).code
             finally:
                 exprs.raw_references = False
-    return target, address_of(exprs, value, "REF=").code
+    ptr = address_of(exprs, value, "REF=")
+    want, have = target.type.target, ptr.type.target if isinstance(ptr.type, PointerType) \
+        else None
+    if str(want) != str(have) and not (isinstance(want, FbType) and isinstance(have, FbType)
+                                       and have.derives_from(want.name.upper())):
+        raise ctx.error(f"type mismatch in REF=: {target.type} cannot refer to {have}", value)
+    return target, ptr.code
 
 
 def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:

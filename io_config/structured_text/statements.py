@@ -412,6 +412,8 @@ def store_code(target: Expr, value: str) -> str:
     other bits stay."""
     t = target.type
     if target.deref:  # p^ of an elementary type: through the pointer
+        if target.part is not None:  # a bit of it: read, modify, write
+            value = part_store_value(target.code, target.part, value)
         return f"_rt_store({target.deref}, {value})"
     if target.setter:  # a PROPERTY: its SET (a copy of an array or a struct)
         return f"{target.setter}(ctx, {value if is_scalar(t) else f'_copy.deepcopy({value})'})"
