@@ -314,3 +314,12 @@ def test_reference_to_a_base_block_runs_the_instances_overrides() -> None:
     b = lib.block("FB_T")("t")
     b.call(CycleContext())
     assert b.__dict__["y"] == 42
+
+
+def test_extensible_comparison_takes_references_and_variables_in_place() -> None:
+    """``GT(a, r, c)``: the middle inputs are read twice, which a reference, p^ and a
+    variable kept in the instance (a block that takes an address) allow."""
+    b = run_body("VAR a : INT := 3; m : INT := 2; c : INT := 1; r : REFERENCE TO INT; "
+                 "q1, q2 : BOOL; END_VAR",
+                 "r REF= m;\nq1 := GT(a, r, c);\nq2 := GT(a, m, c, 5);")
+    assert (b.__dict__["_v_Q1"], b.__dict__["_v_Q2"]) == (True, False)

@@ -169,8 +169,10 @@ class StandardCalls:
                 result = self.exprs.arith(_OPERATOR_FUNCTIONS[key], result, b, node)
             return result
         middle = args[1:-1]
-        if any(not (a.code.isidentifier() or a.const is not None) for a in middle):
-            # The middle inputs appear in two comparisons: they must not be computed twice.
+        if any(not (a.code.isidentifier() or a.const is not None or a.deref or (
+                a.var is not None and a.code == a.var.local)) for a in middle):
+            # The middle inputs appear in two comparisons: they must not be computed twice
+            # (a reference or p^ is read twice, as a variable is).
             raise self.ctx.error(f"{key} with more than 2 inputs needs variables or "
                                  "constants as its middle inputs", node)
         op = _COMPARISON_FUNCTIONS[key]

@@ -40,6 +40,7 @@ from tests.st_reference.program import (
     Lit,
     PartRead,
     Program,
+    RefAssign,
     Repeat,
     Stmt,
     Unary,
@@ -146,6 +147,11 @@ class ProgramBuilder:
         self.strings = [("s0", f"STRING[{r.randint(1, 12)}]"), ("s1", "STRING")]
         for n, t in self.strings:
             variables.append((n, t, string_literal(r) if _flag(r) else None))
+        # A reference to one of the integer variables of a type (REF= picks which).
+        ref_type = r.choice(self.ints)[1]
+        self.ref = ("rf0", ref_type)
+        self.ref_targets = [n for n, t in self.ints if t == ref_type]
+        variables.append(("rf0", f"REFERENCE TO {ref_type}", None))
         # Some integer variables are inputs, which the body may assign (as TwinCAT allows).
         inputs = {n for n, _ in self.ints if r.random() < 0.3}
         self.program = Program(variables, [], inputs)
@@ -209,6 +215,8 @@ class ProgramBuilder:
         if r.random() < 0.1 and (el := self.element(INT_NAMES, depth - 1)) is not None:
             return el
         if depth <= 0 or r.randint(0, 9) < 3:
+            if r.random() < 0.05:
+                return Var(self.ref[0])
             return Var(r.choice(names)) if _flag(r) else int_literal(r)
         kind = r.randint(0, 13)
         if kind <= 4:
@@ -395,6 +403,10 @@ class ProgramBuilder:
         """A statement (two when a loop's variable step is set first)."""
         r = self.r
         kind = r.randint(0, 13)
+        if r.random() < 0.06:  # through the reference: rebind it, or store into it
+            if _flag(r):
+                return [RefAssign(self.ref[0], r.choice(self.ref_targets))]
+            return [Assign(self.ref[0], self.int_expr(r.randint(0, 3)))]
         free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
         edepth = r.randint(0, 4)
         if kind <= 3 and free:
@@ -562,6 +574,8 @@ def program_from_seed(seed: int) -> Program:
     builder = ProgramBuilder(r)
     program = builder.program
     program.body = builder.statements(r.randint(1, 3), False)
+    if r.random() < 0.8:  # mostly bound before use (unbound: both sides must fail)
+        program.body.insert(0, RefAssign(builder.ref[0], r.choice(builder.ref_targets)))
     used = names_used(program.body)  # fewer characters for blark to parse
     program.variables = [v for v in program.variables if v[0] in used]
     return program

@@ -198,8 +198,16 @@ class FbCall:
     method: bool = False
 
 
+@dataclass(frozen=True)
+class RefAssign:
+    """``r REF= v;`` (``r`` a ``REFERENCE TO`` the type of the variable ``v``)."""
+
+    ref: str
+    target: str
+
+
 Stmt = (Assign | AssignBit | AssignPart | AssignIndex | If | For | Exit | Case | While | Repeat
-        | FbCall)
+        | FbCall | RefAssign)
 
 
 @dataclass
@@ -247,6 +255,8 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
         if isinstance(s, (Assign, AssignBit, AssignPart)):
             out.add(s.var)
             expr(s.value)
+        elif isinstance(s, RefAssign):
+            out |= {s.ref, s.target}
         elif isinstance(s, AssignIndex):
             out.add(s.var)
             expr(s.index)
@@ -339,6 +349,8 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
         return [f"{indent}{s.var}[{expr_text(s.index)}]:={expr_text(s.value)};"]
     if isinstance(s, Exit):
         return [f"{indent}EXIT;"]
+    if isinstance(s, RefAssign):
+        return [f"{indent}{s.ref} REF= {s.target};"]
     if isinstance(s, FbCall) and s.method:
         arg = f"x:={expr_text(s.i)}" if s.i is not None else ""
         return [f"{indent}{s.q_to + ':=' if s.q_to else ''}fb0.Acc({arg});"]

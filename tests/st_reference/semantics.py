@@ -73,6 +73,7 @@ from tests.st_reference.program import (
     Lit,
     PartRead,
     Program,
+    RefAssign,
     Repeat,
     Stmt,
     Unary,
@@ -258,7 +259,11 @@ class Evaluator:
 
     def __init__(self, program: Program, budget: int = 5000) -> None:
         declared = program.types()
-        self.types = {n: split_subrange(t)[0] for n, t in declared.items()}
+        #: ``REFERENCE TO T`` variables: the variable each refers to (None: unbound).
+        self.refs: dict[str, str | None] = {
+            n: None for n, t in declared.items() if t.startswith("REFERENCE TO ")}
+        self.types = {n: split_subrange(t.removeprefix("REFERENCE TO "))[0]
+                      for n, t in declared.items()}
         self.bounds = {n: b for n, t in declared.items()
                        if (b := split_subrange(t)[1]) is not None}
         self.values: dict[str, Value] = {}
@@ -268,7 +273,7 @@ class Evaluator:
         self.fb_acc = 0  # the VAR_INST n of fb0's METHOD Acc
         for name, _, init in program.variables:
             t = self.types[name]
-            if t == "FB_Pass":
+            if t == "FB_Pass" or name in self.refs:
                 continue
             array = split_array(t)
             if array is not None:
@@ -390,7 +395,7 @@ class Evaluator:
         if isinstance(e, Lit):
             return literal(e.text)[0]
         if isinstance(e, Var):
-            return self.values[e.name]
+            return self.values[self.referred(e.name)]
         if isinstance(e, Index):
             array = self.values[e.var]
             assert isinstance(array, list)
@@ -537,8 +542,19 @@ class Evaluator:
         """The bit pattern of an integer variable: its two's complement, non-negative."""
         return self.values[name] % (1 << INT_TYPES[self.types[name]][0])
 
+    def referred(self, name: str) -> str:
+        """The variable ``name`` is, or refers to (a REFERENCE TO); an unbound reference
+        fails."""
+        if name not in self.refs:
+            return name
+        target = self.refs[name]
+        if target is None:
+            raise StError(f"{name} refers to nothing")
+        return target
+
     def store(self, name: str, value: Value, src: str) -> None:
         """Assignment: the value narrowed / converted to the variable's type."""
+        name = self.referred(name)
         self.put(name, to_type(value, src, self.types[name]))
 
     def put(self, name: str, value: Value) -> None:
@@ -552,6 +568,8 @@ class Evaluator:
         """Run one statement."""
         if isinstance(s, Assign):
             self.store(s.var, self.eval(s.value), self.type_of(s.value))
+        elif isinstance(s, RefAssign):
+            self.refs[s.ref] = s.target
         elif isinstance(s, AssignBit):
             t = self.types[s.var]
             bits = INT_TYPES[t][0]
