@@ -305,15 +305,17 @@ def test_reference_to_a_base_block_runs_the_instances_overrides() -> None:
         Scale := 2 * x;
         END_METHOD
         FUNCTION_BLOCK FB_T
-        VAR_OUTPUT y : INT; END_VAR
-        VAR d : FB_Double; r : REFERENCE TO FB_Base; END_VAR
+        VAR_OUTPUT y, z : INT; END_VAR
+        VAR d : FB_Double; r : REFERENCE TO FB_Base; p : POINTER TO FB_Base; END_VAR
         r REF= d;
         y := r.Scale(21);
+        p := ADR(d);
+        z := p^.Scale(5);
         END_FUNCTION_BLOCK
         """))
     b = lib.block("FB_T")("t")
     b.call(CycleContext())
-    assert b.__dict__["y"] == 42
+    assert (b.__dict__["y"], b.__dict__["z"]) == (42, 10)
 
 
 def test_extensible_comparison_takes_references_and_variables_in_place() -> None:
@@ -323,3 +325,28 @@ def test_extensible_comparison_takes_references_and_variables_in_place() -> None
                  "q1, q2 : BOOL; END_VAR",
                  "r REF= m;\nq1 := GT(a, r, c);\nq2 := GT(a, m, c, 5);")
     assert (b.__dict__["_v_Q1"], b.__dict__["_v_Q2"]) == (True, False)
+
+
+def test_isvalidref_of_an_interface() -> None:
+    """Beckhoff Infosys, TwinCAT 3 PLC, "__ISVALIDREF": also for an interface variable,
+    TRUE once it holds an instance."""
+    lib = library(textwrap.dedent("""\
+        INTERFACE I_Run
+        END_INTERFACE
+        METHOD Go : INT
+        END_METHOD
+        FUNCTION_BLOCK FB_R IMPLEMENTS I_Run
+        END_FUNCTION_BLOCK
+        METHOD Go : INT
+        Go := 1;
+        END_METHOD
+        FUNCTION_BLOCK FB_T
+        VAR r : FB_R; i : I_Run; before, after : BOOL; END_VAR
+        before := __ISVALIDREF(i);
+        i := r;
+        after := __ISVALIDREF(i);
+        END_FUNCTION_BLOCK
+        """))
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    assert (b.__dict__["_v_BEFORE"], b.__dict__["_v_AFTER"]) == (False, True)

@@ -24,6 +24,7 @@ from io_config.structured_text.types import (
     ArrayType,
     Elementary,
     FbType,
+    InterfaceType,
     PointerType,
     StructType,
     StType,
@@ -294,9 +295,11 @@ def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:
             e = exprs.expr(values[0])
         finally:
             exprs.raw_references = False
+        if isinstance(e.type, InterfaceType):  # holds an instance, or nothing (0)
+            return Expr(f"({e.code} is not None)", BOOL)
         if not isinstance(e.type, PointerType):
-            raise ctx.error(f"__ISVALIDREF needs a REFERENCE TO (or POINTER TO), found "
-                            f"{e.type}", node)
+            raise ctx.error(f"__ISVALIDREF needs a REFERENCE TO (or POINTER TO, or an "
+                            f"interface), found {e.type}", node)
         return Expr(f"_rt_isvalidref({e.code})", BOOL)
     ptrs = [_pointer_arg(exprs, values[0], key)]
     if key in ("MEMCPY", "MEMCMP"):
