@@ -350,3 +350,10 @@ def test_isvalidref_of_an_interface() -> None:
     b = lib.block("FB_T")("t")
     b.call(CycleContext())
     assert (b.__dict__["_v_BEFORE"], b.__dict__["_v_AFTER"]) == (False, True)
+
+
+def test_adr_of_a_dereference_is_the_pointer() -> None:
+    b = run_body("VAR a : ARRAY[0..3] OF INT; p, q : POINTER TO INT; i : INT := 2; "
+                 "same : BOOL; END_VAR",
+                 "p := ADR(a);\nq := ADR(p[i]);\nq^ := 9;\nsame := q = p + 4;")
+    assert b.__dict__["_v_A"] == [0, 0, 9, 0] and b.__dict__["_v_SAME"] is True

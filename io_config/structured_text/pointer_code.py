@@ -21,6 +21,9 @@ from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import (
     BOOL,
+    DEFAULT_STRING_LENGTH,
+    ELEMENTARY_NAMES,
+    TYPE_ALIASES,
     ArrayType,
     Elementary,
     FbType,
@@ -190,8 +193,8 @@ def address_of(exprs: PointerCompiler, node: Any, what: str = "ADR") -> Expr:
     if e.setter or e.part is not None:
         raise ctx.error(f"{what} of {node}: a property or a bit has no address", node)
     ptr = PointerType(e.type)
-    if e.deref:  # ADR(p^) is p
-        return Expr(e.deref.split(", (")[0], ptr)
+    if e.deref:  # ADR(p^) is p (``deref`` is "pointer code, layout", the layout last)
+        return Expr(e.deref.rsplit(", (", 1)[0], ptr)
     try:
         spec = spec_code(e.type)
     except ValueError as err:
@@ -330,11 +333,7 @@ def _sizeof(exprs: PointerCompiler, node: Any, xsize: bool = False) -> Expr:
     if isinstance(node, tf.SimpleVariable) and not node.dereferenced:
         key = str(node.name).upper()
         if key not in ctx.scope and key not in ctx.library.globals:
-            from io_config.structured_text.declarations import TypeResolver
-            try:
-                t = TypeResolver(ctx).resolve(str(node.name), node)
-            except Exception:
-                t = None
+            t = _type_named(ctx, key)
     if t is None:
         saved = exprs.raw_references
         exprs.raw_references = True  # SIZEOF of a reference is its target's (below)
@@ -352,6 +351,16 @@ def _sizeof(exprs: PointerCompiler, node: Any, xsize: bool = False) -> Expr:
     name = "ULINT" if xsize else ("USINT" if n < 256 else "UINT" if n < 65536 else "UDINT"
                                   if n < 2**32 else "ULINT")
     return Expr(repr(n), Elementary(name), const=n)
+
+
+def _type_named(ctx: PouContext, key: str) -> StType | None:
+    """The type ``SIZEOF(T)`` names (upper case), None when ``key`` names none."""
+    key = TYPE_ALIASES.get(key, key)
+    if key in ("STRING", "WSTRING"):
+        return Elementary(key, DEFAULT_STRING_LENGTH)
+    if key in ELEMENTARY_NAMES or key in ("DATE", "DT", "TOD"):
+        return Elementary(key)
+    return ctx.library.types.get(key) or ctx.library.fb_types.get(key)
 
 
 def pointer_arith(ctx: PouContext, op: str, a: Expr, b: Expr, node: Any) -> Expr | None:
