@@ -28,6 +28,9 @@ from io_config.structured_text.interfaces import implemented
 from io_config.structured_text.lifecycle import exit_calls, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
+from io_config.structured_text.open_arrays import prologue_lines
+from io_config.structured_text.pointer_code import cell_lines, uses_addresses
+from io_config.structured_text.pointer_layout import sizeof
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
@@ -100,7 +103,28 @@ class CodeGenerator:
                 ctx.report(err, v)
         return code
 
+    def _union_code(self, t: StructType) -> PouCode:
+        """A UNION's class: one byte image, ``raw``, that its members overlay."""
+        code = PouCode(t.name, "UNION", "")
+        size = sizeof(t)
+        code.lines.extend([
+            (0, f"class {t.py_name}:", 0),
+            (1, "__slots__ = ('raw',)", 0),
+            (1, "def __init__(self):", 0),
+            (2, f"self.raw = bytearray({size})", 0),
+            (1, "def assign(self, other):", 0),
+            (2, "self.raw[:] = other.raw", 0),
+            (2, "return None", 0),
+            (1, "def __eq__(self, other):", 0),
+            (2, "return self.raw == other.raw", 0),
+            (1, "def __repr__(self):", 0),
+            (2, f"return '{t.name}(' + self.raw.hex() + ')'", 0),
+        ])
+        return code
+
     def _struct_code(self, t: StructType) -> PouCode:
+        if t.union:
+            return self._union_code(t)
         code = PouCode(t.name, "STRUCT", "")
         ctx = self.index.ctx("")
         resolver = TypeResolver(ctx)
@@ -142,8 +166,11 @@ class CodeGenerator:
         ctx.this = self.index.library.fb_types[key]
         ctx.this_vars = {v.name.upper(): v for v in variables if v.kind is not VarKind.TEMP}
         properties = self.index.library.properties.get(key, {})
-        if calls_this(pou.node.body, methods, properties, bool(methods or properties)):
-            in_place(variables)  # what its methods change is what the body reads next
+        if calls_this(pou.node.body, methods, properties, bool(methods or properties)) or \
+                uses_addresses(pou.node.body):
+            # What its methods change is what the body reads next; a pointer to one of
+            # its variables stays valid between cycles.
+            in_place(variables)
         code = PouCode(pou.name, pou.kind, pou.file)
         line0 = position(pou.node)[0]
         exprs = ExpressionCompiler(ctx)
@@ -215,6 +242,7 @@ class CodeGenerator:
                     check = checked_store(src, v.type, None, None, None)
                     checked.append((3, f"{v.local} = {check}", v.line))
             L.append((2, f"{v.local} = {src}", v.line))
+        L.extend(cell_lines(ctx, 2, line0))
         L.append((2, "try:", line0))
         L.extend(checked)
         L.extend(body.lines)
@@ -336,6 +364,8 @@ class CodeGenerator:
             if v.kind is VarKind.INPUT and not is_scalar(v.type):
                 # Inputs are passed by value: a callee must not change the caller's array.
                 L.append((1, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+        L.extend(prologue_lines(variables, 1))
+        L.extend(cell_lines(ctx, 1, line0))
         L.append((1, "try:", line0))
         L.extend(body.lines)
         L.append((1, "except _StRuntimeError:", line0))

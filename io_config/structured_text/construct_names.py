@@ -13,14 +13,11 @@ from typing import Any
 from io_config.structured_text.symbols import Library
 
 _CHAINED = "keep the first call's result (an interface) in a variable and call that"
-_POINTERS = "pointers and references are not"
 
 #: blark class name -> (the construct as written in ST, the reason it is refused).
 _CONSTRUCTS: dict[str, tuple[str, str]] = {
     "ChainedFunctionCall": ("a chained call a().b()", _CHAINED),
     "ChainedFunctionCallStatement": ("a chained call a().b()", _CHAINED),
-    "UnionTypeDeclaration": ("UNION", "its fields overlay one another's memory, and "
-                             "variables here are values, not memory"),
     "LocatedVariableDeclarations": ("a located variable (AT %I, %Q, %M)",
                                     "I/O is wired in the project's YAML, not by address"),
     "IncompleteLocatedVariableDeclarations": ("a located variable (AT %I*, %Q*)",
@@ -31,7 +28,6 @@ _CONSTRUCTS: dict[str, tuple[str, str]] = {
     "JumpStatement": ("JMP", "structured control flow only (IF, CASE, loops, EXIT)"),
     "LabeledStatement": ("a label", "structured control flow only (IF, CASE, loops, "
                          "EXIT)"),
-    "ReferenceAssignmentStatement": ("REF=", _POINTERS),
     "EdgeDeclaration": ("R_EDGE / F_EDGE declarations", "use an R_TRIG or F_TRIG"),
 }
 

@@ -8,11 +8,13 @@ from typing import Any
 from blark import transform as tf
 
 from io_config.structured_text import characters
+from io_config.structured_text.any_inputs import generic_type
 from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code, same_family
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.int_ranges import type_range
+from io_config.structured_text.pointer_code import wrap_indirection
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import py_field
 from io_config.structured_text.types import (
@@ -51,13 +53,15 @@ class TypeResolver:
         if isinstance(spec, (tf.SimpleSpecification,)):
             return self.resolve(spec.type, spec)
         if isinstance(spec, tf.IndirectSimpleSpecification):
-            if spec.indirection is not None and str(spec.indirection).strip():
-                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-            return self.resolve(spec.type, spec)
+            t = self.resolve(spec.type, spec)
+            params = list(getattr(spec, "init_parameters", None) or [])
+            if (isinstance(t, Elementary) and t.is_string and len(params) == 1
+                    and params[0].name is None):
+                # ``FUNCTION F : STRING(255)``: blark reads the length as a parameter.
+                t = Elementary(t.name, self._const_int(params[0].value, spec))
+            return wrap_indirection(t, spec.indirection)
         if isinstance(spec, tf.DataType):
-            if spec.indirection is not None and str(spec.indirection).strip():
-                raise self.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-            return self.resolve(spec.type_name, spec)
+            return wrap_indirection(self.resolve(spec.type_name, spec), spec.indirection)
         if isinstance(spec, tf.StringTypeSpecification):
             length = DEFAULT_STRING_LENGTH
             if spec.length is not None:
@@ -65,10 +69,14 @@ class TypeResolver:
             return Elementary(str(spec.type_name).upper(), length)
         if isinstance(spec, tf.ArraySpecification):
             bounds: list[tuple[int, int]] = []
+            if spec.subranges and all(isinstance(s, tf.FullSubrange) for s in spec.subranges):
+                elem = self.resolve(spec.type, spec)
+                if isinstance(elem, ArrayType):
+                    raise self.ctx.error("ARRAY[*] OF ARRAY is not supported", where)
+                return ArrayType(elem, tuple((0, -1) for _ in spec.subranges), open=True)
             for sub in spec.subranges:
                 if not isinstance(sub, tf.PartialSubrange):
-                    raise self.ctx.error("ARRAY[*] is not supported: an array's bounds are "
-                                         "constants here", where)
+                    raise self.ctx.error("ARRAY[*] needs * in every dimension", where)
                 lo = self._const_int(sub.start, spec)
                 hi = self._const_int(sub.stop, spec)
                 if hi < lo:
@@ -99,6 +107,9 @@ class TypeResolver:
             if key in ELEMENTARY_NAMES:
                 return Elementary(key)
             lib = self.ctx.library
+            generic = generic_type(lib, key)
+            if generic is not None:
+                return generic
             if key in lib.types:
                 return lib.types[key]
             if key in lib.broken:
@@ -235,6 +246,9 @@ class TypeResolver:
     def _struct_init(self, t: StructType, value: Any, where: Any) -> str:
         if value is None:
             return f"{t.py_name}()"
+        if t.union:
+            raise self.ctx.error(f"an initial value of the UNION {t.name} is not supported: "
+                                 "assign a member in the body", where)
         init = value.init if isinstance(value, tf.InitializedStructure) else value
         if (isinstance(init, tf.ArrayInitialization) and len(init.elements) == 1
                 and init.elements[0].count is None

@@ -17,6 +17,7 @@ from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text import int_ranges as ir
+from io_config.structured_text.any_inputs import any_argument
 from io_config.structured_text.checked_store_code import (
     checked_store,
     part_store_value,
@@ -38,7 +39,17 @@ from io_config.structured_text.interfaces import (
 )
 from io_config.structured_text.literals import literal
 from io_config.structured_text.methods import is_this, method_call, this_expr, this_member
+from io_config.structured_text.open_arrays import bound_call, open_argument, open_index
 from io_config.structured_text.partial_access import PART_TYPES, PartSelect, read_code
+from io_config.structured_text.pointer_code import (
+    deref,
+    pointer_arith,
+    pointer_call,
+    pointer_compare,
+    pointer_index,
+    pointer_value,
+    union_member,
+)
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.program_access import program_expr, program_variable
 from io_config.structured_text.properties import (
@@ -66,6 +77,7 @@ from io_config.structured_text.types import (
     EnumType,
     FbType,
     InterfaceType,
+    PointerType,
     StructType,
     StType,
     is_scalar,
@@ -81,6 +93,9 @@ class ExpressionCompiler:
     def __init__(self, ctx: PouContext) -> None:
         self.ctx = ctx
         self.std = StandardCalls(self)
+        #: A REFERENCE TO variable is read as itself, not as its target (``REF=``,
+        #: ``__ISVALIDREF``).
+        self.raw_references = False
 
     # -- entry points -------------------------------------------------------------
 
@@ -115,6 +130,11 @@ class ExpressionCompiler:
         """``e`` converted to ``target``, or a type-mismatch error."""
         if isinstance(target, InterfaceType):
             return interface_value(self.ctx, e, target, node)
+        if isinstance(target, PointerType):
+            return pointer_value(self, e, target, node)
+        if isinstance(e.type, PointerType):
+            raise self.ctx.error(f"type mismatch in {what}: expected {target}, found "
+                                 f"{e.type}", node)
         if (isinstance(target, Elementary) and target.is_bool and e.const in (0, 1)
                 and isinstance(e.type, Elementary) and e.type.name == "ANY_INT"):
             return repr(bool(e.const))  # CODESYS and TwinCAT take 0 and 1 for BOOL
@@ -193,7 +213,15 @@ class ExpressionCompiler:
         if this is not None:
             return this
         if node.dereferenced:
-            raise self.ctx.error("pointers (^) are not supported", node)
+            return deref(self.ctx, self._name(dataclasses.replace(node, dereferenced=False),
+                                              False), node)
+        e = self._variable(node, name, key, lvalue)
+        if (isinstance(e.type, PointerType) and e.type.reference
+                and not self.raw_references):
+            return deref(self.ctx, e, node)  # a reference is read and written as its target
+        return e
+
+    def _variable(self, node: Any, name: str, key: str, lvalue: bool) -> Expr:
         var = self.ctx.scope.get(key)
         if var is not None:
             if var.const is not None and not lvalue:
@@ -249,6 +277,12 @@ class ExpressionCompiler:
     def _multi(self, node: Any, lvalue: bool) -> Expr:
         base_name = str(node.name.name).upper()
         elements = list(node.elements)
+        if base_name == "__SYSTEM" and elements and isinstance(elements[0], tf.FieldSelector):
+            # __SYSTEM.TYPE_CLASS.TYPE_INT
+            base_name = f"__SYSTEM.{str(elements[0].field.name).upper()}"
+            elements = elements[1:]
+            if base_name not in self.ctx.library.types:
+                raise self.ctx.error(f"unknown system name {base_name}", node)
         etype = self.ctx.library.types.get(base_name)
         if (isinstance(etype, EnumType) and base_name not in self.ctx.scope and elements
                 and isinstance(elements[0], tf.FieldSelector)):
@@ -268,8 +302,6 @@ class ExpressionCompiler:
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
             raise self.ctx.error(f"{base_name!r} is a constant, it has no elements", node)
         for el in elements:
-            if getattr(el, "dereferenced", False):
-                raise self.ctx.error("pointers (^) are not supported", el)
             from_property = bool(e.setter)
             if from_property:
                 e = dataclasses.replace(e, setter="", readonly="")
@@ -283,37 +315,52 @@ class ExpressionCompiler:
                 raise self.ctx.error(unsupported(el, "after a variable"), el)
             if from_property and lvalue:
                 e = after_property(e)
+            if isinstance(e.type, PointerType) and (
+                    getattr(el, "dereferenced", False)
+                    or getattr(getattr(el, "field", None), "dereferenced", False)
+                    or (e.type.reference and not self.raw_references)):
+                e = deref(self.ctx, e, el)
         return e
 
     def _subscript(self, e: Expr, el: Any) -> Expr:
         t = e.type
+        if isinstance(t, PointerType) and not t.reference:
+            return pointer_index(self, e, el)
         if not isinstance(t, ArrayType):
             raise self.ctx.error(f"cannot index {shown(e)} of type {t}: not an array", el)
         subs = list(el.subscripts)
         if len(subs) > len(t.bounds):
             raise self.ctx.error(f"too many subscripts for {t}", el)
         code = e.code
-        for sub, (lo, hi) in zip(subs, t.bounds, strict=False):
+        element_of = None
+        for k, (sub, (lo, hi)) in enumerate(zip(subs, t.bounds, strict=False)):
+            row = code
             idx = self.rvalue(sub)
             if not (isinstance(idx.type, Elementary) and idx.type.is_int) and not isinstance(
                     idx.type, EnumType):
                 raise self.ctx.error(f"type mismatch: array index must be an integer, "
                                      f"found {idx.type}", sub)
-            if idx.const is not None:
+            if t.open:
+                index = open_index(e, k, idx.code)
+            elif idx.const is not None:
                 if not lo <= idx.const <= hi:
                     raise self.ctx.error(f"index {idx.const} outside the bounds "
                                          f"[{lo}..{hi}]", sub)
-                code = f"{code}[{idx.const - lo}]"
+                index = f"{idx.const - lo}"
             elif idx.code.isidentifier():
                 off = f"{idx.code} - {lo}" if lo else idx.code
-                code = (f"{code}[({off}) if {lo} <= {idx.code} <= {hi} "
-                        f"else _rt_oob({idx.code}, {lo}, {hi})]")
+                index = (f"({off}) if {lo} <= {idx.code} <= {hi} "
+                         f"else _rt_oob({idx.code}, {lo}, {hi})")
             else:
-                code = f"{code}[_rt_index({idx.code}, {lo}, {hi})]"
+                index = f"_rt_index({idx.code}, {lo}, {hi})"
+            code = f"{row}[{index}]"
+            element_of = (row, index, ArrayType(t.elem, t.bounds[k:]))
+        if t.open and len(subs) != len(t.bounds):
+            raise self.ctx.error(f"{t} needs {len(t.bounds)} subscripts", el)
         rest = t.bounds[len(subs):]
         new_t: StType = ArrayType(t.elem, rest) if rest else t.elem
         return Expr(code, new_t, numpy=e.numpy or bool(e.var is not None and e.var.port),
-                    var=e.var, readonly=e.readonly)
+                    var=e.var, readonly=e.readonly, element_of=element_of)
 
     def _field(self, e: Expr, el: Any, lvalue: bool) -> Expr:
         fname = str(getattr(el.field, "name", el.field))
@@ -324,6 +371,8 @@ class ExpressionCompiler:
             f = t.fields.get(fname.upper())
             if f is None:
                 raise self.ctx.error(f"{t.name} has no field {fname!r}", el)
+            if t.union:  # a member: the union's bytes read as its type
+                return union_member(self.ctx, e, f[1], el)
             return Expr(f"{e.code}.{py_field(fname)}", f[1], var=e.var, readonly=e.readonly)
         if isinstance(t, (FbType, InterfaceType)):
             prop = property_expr(self.ctx, e, fname, lvalue, el)
@@ -365,12 +414,12 @@ class ExpressionCompiler:
             return Expr(read_code(code, offset, width), part_t)
         if e.part is not None:  # w.%B1.3: bit 3 of the byte, bit 11 of w
             return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
-                        part=e.part.within(offset, width))
+                        part=e.part.within(offset, width), deref=e.deref)
         if e.var is not None and is_scalar(e.var.type) and e.code == e.var.local:
             # x.n := ... writes x: it must be written back after the call.
             self.ctx.assigned.add(e.var.name.upper())
         return Expr(e.code, part_t, var=e.var, readonly=e.readonly,
-                    part=PartSelect(offset, width, t))
+                    part=PartSelect(offset, width, t), deref=e.deref)
 
     # -- operators -------------------------------------------------------------
 
@@ -455,6 +504,9 @@ class ExpressionCompiler:
         same = interface_compare(self.ctx, op, a, b, node)
         if same is not None:
             return same
+        ptr = pointer_compare(self.ctx, _COMPARE[op], a, b, node)
+        if ptr is not None:
+            return ptr
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)
@@ -472,6 +524,9 @@ class ExpressionCompiler:
     def arith(self, op: str, a: Expr, b: Expr, node: Any) -> Expr:
         """``a + b``, ``-``, ``*``, ``/``, ``MOD`` (also ``ADD(a, b, ...)``, ...), with
         TwinCAT's 64-bit intermediates."""
+        ptr = pointer_arith(self.ctx, op, a, b, node)
+        if ptr is not None:
+            return ptr
         ta, tb = a.type, b.type
         if not (isinstance(ta, Elementary) and isinstance(tb, Elementary)):
             raise self.ctx.error(f"type mismatch: {op} needs numbers, found {ta} and {tb}",
@@ -557,7 +612,8 @@ class ExpressionCompiler:
     def call(self, node: Any) -> Expr:
         """A function call in an expression (user FUNCTION or standard function)."""
         if getattr(node, "dereferenced", False):
-            raise self.ctx.error("pointers (^) are not supported", node)
+            raise self.ctx.error("^ after a call is not supported: store the result in "
+                                 "a pointer variable first", node)
         method = method_call(self, node)
         if method is not None:
             return method
@@ -577,6 +633,9 @@ class ExpressionCompiler:
             return self.signature_call(sig, node)
         if key == "__QUERYINTERFACE":
             return self._query_interface(node)
+        pointer = pointer_call(self, key, node) or bound_call(self, key, node)
+        if pointer is not None:
+            return pointer
         std = self.std.compile(key, node)
         if std is not None:
             return std
@@ -636,9 +695,14 @@ class ExpressionCompiler:
                 stores[pname] = (target, False)
             elif pname in sig.inouts and isinstance(fb_type := types[pname], FbType):
                 args[pname] = instance_argument(self, p.value, fb_type, pname)
+            elif pname in sig.inouts and isinstance(open_t := types[pname], ArrayType) \
+                    and open_t.open:
+                args[pname] = open_argument(self.ctx, self.expr(p.value), open_t, pname, p)
             elif pname in sig.inouts:
                 e = self.expr(p.value)
                 args[pname] = e.code
+            elif isinstance(generic := types[pname], StructType) and generic.generic:
+                args[pname] = any_argument(self, p.value, generic, pname)
             else:
                 args[pname] = self.as_type(p.value, types[pname], f"argument {pname}")
         for pname in names:
@@ -727,6 +791,10 @@ def _store_part(dest: Expr, value: str) -> str:
     """An expression that stores ``value`` (of the type of ``dest``) in ``dest``: as
     :func:`~io_config.structured_text.statements.store_code` does, in place for an
     array or a struct (the block's state holds the object)."""
+    if dest.deref:  # p^ (a bit of it: read, modify, write)
+        if dest.part is not None:
+            value = part_store_value(dest.code, dest.part, value)
+        return f"_rt_store({dest.deref}, {value})"
     if dest.setter:
         return f"{dest.setter}(ctx, {value})"
     if dest.part is not None:

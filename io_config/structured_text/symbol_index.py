@@ -34,6 +34,7 @@ from io_config.structured_text.methods import (
     action_node,
     method_name,
 )
+from io_config.structured_text.pointer_code import wrap_indirection
 from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.properties import ACCESSOR_ATTR
 from io_config.structured_text.source import StSource
@@ -361,6 +362,8 @@ class SymbolIndex:
             key = str(decl.name).upper()
             if isinstance(decl, tf.StructureTypeDeclaration):
                 lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+            elif isinstance(decl, tf.UnionTypeDeclaration):
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}", union=True)
             elif isinstance(decl, tf.EnumeratedTypeDeclaration):
                 lib.types[key] = EnumType(str(decl.name))
         for decl, file in nodes:
@@ -380,7 +383,8 @@ class SymbolIndex:
             except StSemanticError as err:
                 ctx.report(err, decl)
         pending = [(d, f) for d, f in nodes if not isinstance(
-            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration))]
+            d, (tf.EnumeratedTypeDeclaration, tf.StructureTypeDeclaration,
+                tf.UnionTypeDeclaration))]
         for _ in range(3):  # aliases of aliases, in any order
             left: list[tuple[Any, str, StSemanticError, PouContext]] = []
             for decl, file in pending:
@@ -400,6 +404,25 @@ class SymbolIndex:
         done: set[str] = set()
         for key in structs:
             self._struct_with_base(key, structs, done, [])
+        for decl, file in nodes:
+            if isinstance(decl, tf.UnionTypeDeclaration):
+                self._union(decl, file)
+
+    def _union(self, decl: Any, file: str) -> None:
+        """A UNION's members (each an elementary type, an array, a struct or a
+        pointer: something with a byte image)."""
+        un = self.library.types[str(decl.name).upper()]
+        assert isinstance(un, StructType)
+        ctx = self.ctx(file)
+        resolver = TypeResolver(ctx)
+        for el in decl.declarations:
+            try:
+                t = resolver.resolve(el.spec, el)
+                if isinstance(t, (FbType, InterfaceType)):
+                    raise ctx.error(f"a UNION cannot hold {t} (it has no byte image)", el)
+                un.fields[str(el.name).upper()] = (str(el.name), t, None)
+            except StSemanticError as err:
+                ctx.report(err, el)
 
     def _struct_with_base(self, key: str, structs: dict[str, tuple[Any, str]],
                           done: set[str], path: list[str]) -> None:
@@ -535,9 +558,8 @@ class SymbolIndex:
         spec = getattr(init, "spec", None)
         if spec is None:
             raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
-        if getattr(init, "indirection", None) is not None and str(init.indirection).strip():
-            raise resolver.ctx.error("POINTER TO / REFERENCE TO are not supported", where)
-        return resolver.resolve(spec, where), getattr(init, "value", None)
+        t = wrap_indirection(resolver.resolve(spec, where), getattr(init, "indirection", None))
+        return t, getattr(init, "value", None)
 
     # -- variables ---------------------------------------------------------------
 
@@ -634,6 +656,14 @@ class SymbolIndex:
                                 + unsupported_kind(kind_name), decl)
         if isinstance(t, FbType) and kind is not VarKind.INOUT:
             instance_check(ctx, t, ", ".join(names), decl)
+        if isinstance(t, StructType) and t.generic and (
+                kind is not VarKind.INPUT or pou.kind not in ("FUNCTION", "METHOD")):
+            raise ctx.error(f"{t.generic} is only allowed as a VAR_INPUT of a FUNCTION or "
+                            "METHOD", decl)
+        if isinstance(t, ArrayType) and t.open and (
+                kind is not VarKind.INOUT or pou.kind not in ("FUNCTION", "METHOD")):
+            raise ctx.error("ARRAY[*] is only allowed in the VAR_IN_OUT of a FUNCTION or "
+                            "METHOD (its bounds are the caller's array's)", decl)
         if isinstance(t, FbType) and pou.kind == "FUNCTION":
             raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []

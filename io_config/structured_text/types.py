@@ -84,11 +84,16 @@ class ArrayType:
 
     elem: StType
     bounds: tuple[tuple[int, int], ...]
+    #: ``ARRAY[*]`` (a VAR_IN_OUT of a FUNCTION or METHOD): the bounds are the caller's
+    #: array's, known at run time (``bounds`` only counts the dimensions).
+    open: bool = False
     #: The initialiser of an array TYPE (``TYPE T : ARRAY[0..2] OF INT := [1, 2, 3];``),
     #: a variable's when its declaration has none.
     default: Any = field(default=None, compare=False)
 
     def __str__(self) -> str:
+        if self.open:
+            return f"ARRAY[{', '.join('*' for _ in self.bounds)}] OF {self.elem}"
         dims = ", ".join(f"{lo}..{hi}" for lo, hi in self.bounds)
         return f"ARRAY[{dims}] OF {self.elem}"
 
@@ -100,6 +105,10 @@ class StructType:
     name: str
     fields: dict[str, tuple[str, StType, Any]] = field(default_factory=dict)
     py_name: str = ""
+    #: A generic input (``ANY_NUM``, ...): the ``__SYSTEM.AnyType`` its caller builds.
+    generic: str = ""
+    #: A ``UNION``: its fields overlay one another at offset 0 of one byte image.
+    union: bool = False
 
     def __str__(self) -> str:
         return self.name
@@ -192,7 +201,20 @@ class InterfaceType:
         return self.name.upper() == key or any(b.extends(key) for b in self.bases)
 
 
-StType = Elementary | ArrayType | StructType | EnumType | FbType | InterfaceType
+@dataclass(frozen=True)
+class PointerType:
+    """``POINTER TO target`` (``reference``: ``REFERENCE TO target``): a handle of a
+    location (see :mod:`function_blocks.st_runtime.pointers`), or 0."""
+
+    target: StType
+    reference: bool = False
+
+    def __str__(self) -> str:
+        return f"{'REFERENCE' if self.reference else 'POINTER'} TO {self.target}"
+
+
+StType = (Elementary | ArrayType | StructType | EnumType | FbType | InterfaceType
+          | PointerType)
 
 BOOL = Elementary("BOOL")
 ANY_INT = Elementary("ANY_INT")
@@ -233,6 +255,8 @@ def default_value(t: StType) -> Any:
     instance for an interface)."""
     if isinstance(t, InterfaceType):
         return None
+    if isinstance(t, PointerType):
+        return 0  # no location: TwinCAT's null pointer
     if isinstance(t, EnumType):
         if t.default is not None:
             return t.default
@@ -255,4 +279,4 @@ def default_value(t: StType) -> Any:
 def is_scalar(t: StType) -> bool:
     """Elementary, enumeration or interface (a reference): held in a Python local,
     copied on assignment."""
-    return isinstance(t, (Elementary, EnumType, InterfaceType))
+    return isinstance(t, (Elementary, EnumType, InterfaceType, PointerType))

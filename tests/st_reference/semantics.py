@@ -74,6 +74,7 @@ from tests.st_reference.program import (
     Lit,
     PartRead,
     Program,
+    RefAssign,
     Repeat,
     Stmt,
     Unary,
@@ -259,7 +260,11 @@ class Evaluator:
 
     def __init__(self, program: Program, budget: int = 5000) -> None:
         declared = program.types()
-        self.types = {n: split_subrange(t)[0] for n, t in declared.items()}
+        #: ``REFERENCE TO T`` variables: the variable each refers to (None: unbound).
+        self.refs: dict[str, str | None] = {
+            n: None for n, t in declared.items() if t.startswith("REFERENCE TO ")}
+        self.types = {n: split_subrange(t.removeprefix("REFERENCE TO "))[0]
+                      for n, t in declared.items()}
         self.bounds = {n: b for n, t in declared.items()
                        if (b := split_subrange(t)[1]) is not None}
         self.values: dict[str, Value] = {}
@@ -269,7 +274,7 @@ class Evaluator:
         self.fb_acc = 0  # the VAR_INST n of fb0's METHOD Acc
         for name, _, init in program.variables:
             t = self.types[name]
-            if t == "FB_Pass":
+            if t == "FB_Pass" or name in self.refs:
                 continue
             array = split_array(t)
             if array is not None:
@@ -365,6 +370,9 @@ class Evaluator:
 
     def _call_type(self, e: Call) -> str:
         name = e.name
+        if name == "SIZEOF":  # Beckhoff: the smallest unsigned type of the size
+            n = self._sizeof(e)
+            return "USINT" if n < 256 else "UINT" if n < 65536 else "UDINT"
         if name in STRING_FUNCTIONS:
             return STRING_FUNCTIONS[name]
         if name in OPERATOR_FUNCTIONS or name == "NOT":
@@ -388,7 +396,7 @@ class Evaluator:
         if isinstance(e, Lit):
             return literal(e.text)[0]
         if isinstance(e, Var):
-            return self.values[e.name]
+            return self.values[self.referred(e.name)]
         if isinstance(e, Index):
             array = self.values[e.var]
             assert isinstance(array, list)
@@ -455,8 +463,31 @@ class Evaluator:
             return {"+": lambda: x + y, "-": lambda: x - y, "*": lambda: x * y,
                     "/": lambda: x / y}[op]()
 
+    def _sizeof(self, e: Call) -> int:
+        """Bytes of the variable ``e.args[0]`` (TwinCAT 3, x64): the integer types their
+        width, BOOL 1, REAL 4, LREAL 8, STRING[n] n + 1, an array its elements'."""
+        arg = e.args[0]
+        assert isinstance(arg, Var)
+
+        def size(t: str) -> int:
+            array = split_array(t)
+            if array is not None:
+                lo, hi, elem = array
+                return (hi - lo + 1) * size(elem)
+            length = string_length(t)
+            if length is not None:
+                return length + 1
+            base = split_subrange(t)[0]
+            if base in INT_TYPES:
+                return INT_TYPES[base][0] // 8
+            return {"BOOL": 1, "REAL": 4, "LREAL": 8}[base]
+
+        return size(self.types[arg.name])
+
     def _call(self, e: Call) -> Value:
         name = e.name
+        if name == "SIZEOF":
+            return self._sizeof(e)
         if name in STRING_FUNCTIONS:
             return _string_function(name, [
                 self.eval(a) if string_length(self.type_of(a)) is not None else
@@ -512,8 +543,19 @@ class Evaluator:
         """The bit pattern of an integer variable: its two's complement, non-negative."""
         return self.values[name] % (1 << INT_TYPES[self.types[name]][0])
 
+    def referred(self, name: str) -> str:
+        """The variable ``name`` is, or refers to (a REFERENCE TO); an unbound reference
+        fails."""
+        if name not in self.refs:
+            return name
+        target = self.refs[name]
+        if target is None:
+            raise StError(f"{name} refers to nothing")
+        return target
+
     def store(self, name: str, value: Value, src: str) -> None:
         """Assignment: the value narrowed / converted to the variable's type."""
+        name = self.referred(name)
         self.put(name, to_type(value, src, self.types[name]))
 
     def put(self, name: str, value: Value) -> None:
@@ -527,6 +569,8 @@ class Evaluator:
         """Run one statement."""
         if isinstance(s, Assign):
             self.store(s.var, self.eval(s.value), self.type_of(s.value))
+        elif isinstance(s, RefAssign):
+            self.refs[s.ref] = s.target
         elif isinstance(s, AssignBit):
             t = self.types[s.var]
             bits = INT_TYPES[t][0]
