@@ -31,14 +31,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 from pymodbus.client.base import ModbusBaseSyncClient
 
 from runtime.drivers.base import Driver, FaultReport
-from runtime.drivers.cia402.axis import Cia402Axis
 from runtime.drivers.cia402.controlword import Command, controlword
 from runtime.drivers.cia402.homing import HomingSetup, HomingStatus
 from runtime.drivers.cia402.publish import (
@@ -47,79 +44,31 @@ from runtime.drivers.cia402.publish import (
     publish_missed,
     publish_reading,
 )
-from runtime.drivers.cia402.roles import DriveVariables, declare_drive_variables
 from runtime.drivers.cia402.state import Cia402State
-from runtime.drivers.cia402.supervision import DriveSupervision
+from runtime.drivers.modbus.drive_exchange import (
+    Exchange,
+    exchange,
+    profile_values,
+    read_groups,
+)
 from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS, ModbusDriveHoming
-from runtime.drivers.modbus.drive_register_map import (
-    PP_OBJECTS,
-    PV_OBJECTS,
-    REGISTER_MAP_NODE,
-    DriveObject,
-    DriveRegisterMap,
-    RegisterGroup,
-    validate_register_map,
+from runtime.drivers.modbus.drive_record import ModbusDrive
+from runtime.drivers.modbus.drive_register_map import DriveObject, DriveRegisterMap
+from runtime.drivers.modbus.drive_settings import (
+    MODBUS_DRIVES_SCHEMA,
+    MODES_OF_OPERATION,
+    PROFILE_WRITES,
+    drive_variables,
+    drives_of,
+    register_map_issues,
 )
 from runtime.drivers.modbus.link import Failure, ModbusLink, Outcome, checked
-from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent, LinkHealth
-from runtime.drivers.modbus.transport import TRANSPORT_FIELDS, TransportSettings, make_client
+from runtime.drivers.modbus.link_health import FAULT_CODES, HealthEvent
+from runtime.drivers.modbus.transport import make_client
 from runtime.drivers.settings_resolver import resolve_settings
-from runtime.errors import ConfigError, DriverError
+from runtime.errors import DriverError
 from runtime.faults import Severity
 from runtime.process_image import ProcessImage, Quality, Variable
-from runtime.schema import AnyOf, MapOf, Record, Scalar
-
-MODES_OF_OPERATION = {"csp": 8, "pp": 1, "pv": 3}
-"""Value of 0x6060 for each supported mode."""
-PROFILE_WRITES = {"csp": (), "pp": PP_OBJECTS, "pv": PV_OBJECTS}
-"""The profile objects written every cycle in each mode (from the drive's roles)."""
-
-_MAP_NODE = AnyOf(
-    (Scalar("str"), REGISTER_MAP_NODE),
-    doc="shipped map name (resolved by the loader) or an inline map",
-)
-
-_ENDPOINT_FIELDS = {k: TRANSPORT_FIELDS[k] for k in ("host", "port", "timeout_ms", "retries")}
-
-DRIVE_SCHEMA = Record(
-    {
-        "device_id": Scalar("int", default=1, minimum=0, maximum=255, doc="Modbus unit id"),
-        "host": Scalar("str", doc="overrides the device's host"),
-        "port": Scalar("int", minimum=0, maximum=65535, doc="overrides the device's port"),
-        "register_map": AnyOf(_MAP_NODE.options, doc="overrides the device's register map"),
-    },
-    doc="one drive",
-)
-
-
-@dataclass
-class _Drive:
-    """Everything the driver keeps per drive."""
-
-    name: str
-    transport: TransportSettings
-    reg_map: DriveRegisterMap
-    roles: DriveVariables
-    sup: DriveSupervision
-    health: LinkHealth
-    link: ModbusLink | None = None
-    pending: bool = False
-    stashed: Outcome | None = None
-    latched: dict[DriveObject, int] = field(default_factory=dict)
-    fresh: bool = False
-    clip_reported: bool = False
-    sent_profile: tuple[int, ...] = ()
-    """The profile objects' values of the exchange in flight."""
-    held_profile: tuple[int, ...] | None = None
-    """The values the drive answered an exchange with (None: none yet)."""
-    raw_map: Mapping[str, Any] = field(default_factory=dict)
-    """The drive's register map as configured (to lay out extra cyclic writes)."""
-    homing: ModbusDriveHoming | None = None
-    """The drive's own homing, when an axis homes by the drive."""
-
-    @property
-    def axis(self) -> Cia402Axis:
-        return self.sup.axis
 
 
 class ModbusDrives(Driver):
@@ -127,30 +76,7 @@ class ModbusDrives(Driver):
 
     kind = "modbus_drives"
     named_files = (("register_map", "register_map"), ("drives.*.register_map", "register_map"))
-    settings_schema = Record(
-        {
-            **{k: TRANSPORT_FIELDS[k] for k in ("host", "port", "reconnect_ms")},
-            **{k: v for k, v in _ENDPOINT_FIELDS.items() if k not in ("host", "port")},
-            "register_map": _MAP_NODE,
-            "mode": Scalar("str", default="csp", choices=tuple(MODES_OF_OPERATION)),
-            "fault_after_missed_cycles": Scalar(
-                "int",
-                default=2,
-                minimum=1,
-                maximum=3,
-                doc="consecutive unanswered cycles after which a drive is lost",
-            ),
-            "stale_after_ms": Scalar(
-                "float", default=100.0, minimum=0.0, doc="age (ms) beyond which inputs are BAD"
-            ),
-            "enable_timeout_cycles": Scalar(
-                "int", default=50, minimum=1, doc="cycles a drive may refuse to enable"
-            ),
-            "drives": MapOf(DRIVE_SCHEMA, min_items=1, doc="drive name -> settings"),
-        },
-        required=("drives", "register_map"),
-        doc="CiA 402 drives on Modbus TCP",
-    )
+    settings_schema = MODBUS_DRIVES_SCHEMA
 
     @classmethod
     def resolved(cls, name: str, settings: Mapping[str, Any]) -> dict[str, Any]:
@@ -159,41 +85,14 @@ class ModbusDrives(Driver):
 
     @classmethod
     def check_settings(cls, settings: Mapping[str, Any]) -> list[tuple[str, str]]:
-        """Problems of every register map (device-level and per-drive overrides).
-
-        Key paths are relative to the device settings, e.g.
-        ``register_map.objects.statusword.address``.
-        """
-        issues: list[tuple[str, str]] = []
-        maps: list[tuple[str, Any]] = []
-        if "register_map" in settings:
-            maps.append(("register_map", settings["register_map"]))
-        drives = settings.get("drives")
-        if isinstance(drives, Mapping):
-            maps += [(f"drives.{n}.register_map", spec["register_map"])
-                     for n, spec in drives.items()
-                     if isinstance(spec, Mapping) and "register_map" in spec]
-        for prefix, reg_map in maps:
-            if isinstance(reg_map, str):
-                issues.append((prefix, f"expected a register map, found the unresolved name "
-                                       f"{reg_map!r}"))
-                continue
-            issues += [(f"{prefix}.{p}" if p else prefix, m)
-                       for p, m in validate_register_map(reg_map)]
-        return issues
+        """Problems of every register map (see
+        :func:`~runtime.drivers.modbus.drive_settings.register_map_issues`)."""
+        return register_map_issues(settings)
 
     @classmethod
     def declare_variables(cls, name: str, settings: Mapping[str, Any]) -> list[Variable]:
         """The CiA 402 roles of every drive: ``<name>.<drive>.<role>``."""
-        drives = settings.get("drives")
-        if not isinstance(drives, Mapping) or not drives:
-            raise ConfigError(
-                [f"{name}.drives: expected a mapping of drive names, found {drives!r}"]
-            )
-        out: list[Variable] = []
-        for drive in drives:
-            out.extend(declare_drive_variables(name, str(drive)))
-        return out
+        return drive_variables(name, settings)
 
     def __init__(
         self,
@@ -205,50 +104,9 @@ class ModbusDrives(Driver):
         resolved = self.resolved(name, settings)
         super().__init__(name, resolved, image, report)
         self.mode = MODES_OF_OPERATION[resolved["mode"]]
+        self.profile_objects = PROFILE_WRITES[resolved["mode"]]
         self.fault_after_missed = int(resolved["fault_after_missed_cycles"])
-        self.drives: list[_Drive] = []
-        issues: list[str] = []
-        for drive_name, spec in resolved["drives"].items():
-            path = f"{name}.drives.{drive_name}"
-            raw_map = spec.get("register_map") or resolved["register_map"]
-            if isinstance(raw_map, str):
-                issues.append(
-                    f"{path}.register_map: map {raw_map!r} must be resolved to a mapping by the "
-                    "project loader (io_config.register_map_files.load_register_map)"
-                )
-                continue
-            try:
-                reg_map = DriveRegisterMap(raw_map, PROFILE_WRITES[resolved["mode"]])
-            except ValueError as err:
-                issues.append(f"{path}.register_map: {err}")
-                continue
-            transport = TransportSettings(
-                host=str(spec.get("host") or resolved["host"]),
-                port=int(spec["port"] if spec.get("port") is not None else resolved["port"]),
-                device_id=int(spec["device_id"]),
-                timeout_ms=float(resolved["timeout_ms"]),
-                retries=int(resolved["retries"]),
-                reconnect_ms=float(resolved["reconnect_ms"]),
-            )
-            roles = DriveVariables.resolve(image, name, str(drive_name))
-            self.drives.append(
-                _Drive(
-                    name=str(drive_name),
-                    transport=transport,
-                    reg_map=reg_map,
-                    raw_map=raw_map,
-                    roles=roles,
-                    sup=DriveSupervision(
-                        f"{name}.{drive_name}", roles,
-                        enable_timeout_cycles=int(resolved["enable_timeout_cycles"]),
-                    ),
-                    health=LinkHealth(
-                        float(resolved["stale_after_ms"]) / 1000.0, self.fault_after_missed
-                    ),
-                )
-            )
-        if issues:
-            raise ConfigError(issues)
+        self.drives: list[ModbusDrive] = drives_of(name, resolved, image)
         self._first_latch = True
 
     # -- lifecycle ---------------------------------------------------------------
@@ -269,7 +127,7 @@ class ModbusDrives(Driver):
             raise
         self._first_latch = True
 
-    def _open_drive(self, drive: _Drive) -> None:
+    def _open_drive(self, drive: ModbusDrive) -> None:
         if drive.link is not None:
             return
         where = f"{self.name}.{drive.name} ({drive.transport.describe()})"
@@ -289,7 +147,7 @@ class ModbusDrives(Driver):
             device_id = drive.transport.device_id
             rr = client.write_registers(mode_address, mode_regs.tolist(), device_id=device_id)
             checked(rr, f"write modes_of_operation = {self.mode} at {mode_address}")
-            return self._read_groups(client, drive)
+            return read_groups(client, drive)
 
         # Boot is not on the cycle: a first request lost to a busy host is tried again.
         for _attempt in range(3):
@@ -322,7 +180,7 @@ class ModbusDrives(Driver):
 
     def enter_safe_state(self) -> None:
         """Quick-stop every drive now (bounded) and keep doing so until it is disabled."""
-        waiting: list[_Drive] = []
+        waiting: list[ModbusDrive] = []
         word = controlword(Command.QUICK_STOP)
         for drive in self.drives:
             drive.sup.enter_safe_state()
@@ -480,14 +338,14 @@ class ModbusDrives(Driver):
         found = next((d for d in self.drives if d.name == drive), None)
         if found is None:
             raise KeyError(f"{self.name}: no CiA 402 drive {drive!r}")
-        extra = (*PROFILE_WRITES[self.settings["mode"]], *HOMING_OBJECTS)
+        extra = (*self.profile_objects, *HOMING_OBJECTS)
         try:
             found.reg_map = DriveRegisterMap(found.raw_map, extra)
         except ValueError as err:
             raise KeyError(f"{self.name}.{drive}: {err}") from err
         found.homing = ModbusDriveHoming(setup, self.mode)
 
-    def _step_homing(self, drive: _Drive, homing: ModbusDriveHoming,
+    def _step_homing(self, drive: ModbusDrive, homing: ModbusDriveHoming,
                      statusword: int | None, word: int) -> int:
         """The homing sequencer's cycle; bit 4 onto the Enable operation word."""
         before = homing.status
@@ -500,30 +358,18 @@ class ModbusDrives(Driver):
                         f"(method {homing.sequencer.setup.method}) failed", Severity.WARNING)
         return word | bits if word == controlword(Command.ENABLE_OPERATION) else word
 
-    def _profile_values(self, drive: _Drive) -> dict[DriveObject, int]:
-        """The profile objects of this mode from the drive's roles, clipped to the
-        map's types (a profile mode only)."""
-        out: dict[DriveObject, int] = {}
-        for obj in PROFILE_WRITES[self.settings["mode"]]:
-            slot = drive.reg_map.slots[obj]
-            lo, hi = slot.data_type.integer_range
-            value = int(getattr(drive.roles, _PROFILE_ROLES[obj]).value or 0)
-            out[obj] = min(max(value, lo), hi)
-        return out
-
-    def _profile_ready(self, drive: _Drive) -> bool:
+    def _profile_ready(self, drive: ModbusDrive) -> bool:
         """The drive answered an exchange that carried what its axis asks now, with
         ramps (and, in pp, the velocity) > 0."""
         mode = self.settings["mode"]
         if mode == "csp" or drive.held_profile is None:
             return False
-        asked = tuple(self._profile_values(drive).values())
+        asked = tuple(profile_values(drive, self.profile_objects).values())
         positive = 3 if mode == "pp" else 2
         return drive.held_profile == asked and all(v > 0 for v in asked[:positive])
 
-    def _cycle_job(self, drive: _Drive, word: int, target: int) -> Any:
-        slots = drive.reg_map.slots
-        target_slot = slots[DriveObject.TARGET_POSITION]
+    def _cycle_job(self, drive: ModbusDrive, word: int, target: int) -> Exchange:
+        target_slot = drive.reg_map.slots[DriveObject.TARGET_POSITION]
         lo, hi = target_slot.data_type.integer_range
         if not lo <= target <= hi:
             if not drive.clip_reported:
@@ -538,43 +384,12 @@ class ModbusDrives(Driver):
         values = {DriveObject.CONTROLWORD: word, DriveObject.TARGET_POSITION: target}
         if drive.homing is not None:
             values.update(drive.homing.values())
-        profile = self._profile_values(drive)
+        profile = profile_values(drive, self.profile_objects)
         values.update(profile)
         drive.sent_profile = tuple(profile.values())
-        writes = [
-            (group.address, _encode_group(group, values).tolist())
-            for group in drive.reg_map.write_groups
-        ]
-        device_id = drive.transport.device_id
+        return exchange(drive, values)
 
-        def job(client: ModbusBaseSyncClient) -> dict[DriveObject, int]:
-            for address, registers in writes:
-                rr = client.write_registers(address, registers, device_id=device_id)
-                checked(rr, f"write registers {address}..{address + len(registers) - 1}")
-            return self._read_groups(client, drive)
-
-        return job
-
-    @staticmethod
-    def _read_groups(client: ModbusBaseSyncClient, drive: _Drive) -> dict[DriveObject, int]:
-        out: dict[DriveObject, int] = {}
-        device_id = drive.transport.device_id
-        for group in drive.reg_map.read_groups:
-            rr = client.read_holding_registers(
-                group.address, count=group.count, device_id=device_id
-            )
-            what = f"read holding registers {group.address}..{group.address + group.count - 1}"
-            registers = np.asarray(checked(rr, what).registers, dtype=np.uint16)
-            if registers.shape != (group.count,):
-                raise ValueError(
-                    f"{what}: expected {group.count} registers, found {registers.size}"
-                )
-            for slot in group.slots:
-                offset = slot.address - group.address
-                out[slot.obj] = slot.decode(registers[offset : offset + slot.registers])
-        return out
-
-    def _latch(self, drive: _Drive, values: dict[DriveObject, int], stamp_s: float) -> None:
+    def _latch(self, drive: ModbusDrive, values: dict[DriveObject, int], stamp_s: float) -> None:
         drive.latched = dict(values)
         drive.fresh = True
         reading = DriveReading(values[DriveObject.STATUSWORD] & 0xFFFF,
@@ -589,7 +404,7 @@ class ModbusDrives(Driver):
                 Severity.INFO,
             )
 
-    def _miss(self, drive: _Drive, outcome: Outcome, now_s: float) -> None:
+    def _miss(self, drive: ModbusDrive, outcome: Outcome, now_s: float) -> None:
         assert outcome.failure is not None
         if outcome.failure in (Failure.TIMEOUT, Failure.BUSY):
             self.stats.timeouts += 1
@@ -605,19 +420,3 @@ class ModbusDrives(Driver):
                 Severity.ERROR,
             )
 
-
-_PROFILE_ROLES = {
-    DriveObject.PROFILE_VELOCITY: "profile_velocity",
-    DriveObject.PROFILE_ACCELERATION: "profile_acceleration",
-    DriveObject.PROFILE_DECELERATION: "profile_deceleration",
-    DriveObject.TARGET_VELOCITY: "target_velocity",
-}
-
-
-def _encode_group(group: RegisterGroup, values: Mapping[DriveObject, int]) -> np.ndarray:
-    """The registers of a write group holding ``values`` (uint16, ``(group.count,)``)."""
-    out = np.zeros(group.count, dtype=np.uint16)
-    for slot in group.slots:
-        offset = slot.address - group.address
-        out[offset : offset + slot.registers] = slot.encode(values[slot.obj])
-    return out
