@@ -155,7 +155,7 @@ def retain_store(project: Project, image: ProcessImage, tasks: list[Task],
     On the virtual clock a run is an experiment that must be reproducible: retain is
     used there only when ``plc.retain.virtual_clock`` is set.
     """
-    settings = RetainSettings.of(project)
+    settings = RetainSettings.from_project(project)
     variables = [v.name for v in image if v.retain]
     params = list(settings.parameters)
     if (not variables and not params) or (virtual and not settings.virtual_clock):
@@ -197,7 +197,7 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
     ``path`` overrides the project's ``trace.path``; without either, no trace. A file
     that cannot be written is a WARNING fault ``trace_write_failed`` (the run goes on).
     """
-    trace = TraceSettings.of(project)
+    trace = TraceSettings.from_project(project)
     target = path or trace.path
     if not target:
         return None
@@ -224,4 +224,4 @@ def attach_trace(plc: Plc, project: Project, path: str | Path | None) -> TraceRe
 
 def retain_file(project: Project) -> Path:
     """The project's retain file name (``~`` expanded, relative to the project file)."""
-    return RetainSettings.of(project).file
+    return RetainSettings.from_project(project).file

@@ -268,7 +268,7 @@ def _diff_blocks(old: Project, new: Project, change: ChangeSet) -> None:
 def _retained_params(project: Project) -> list[str]:
     from io_config.section_settings import RetainSettings
 
-    return list(RetainSettings.of(project).parameters)
+    return list(RetainSettings.from_project(project).parameters)
 
 
 def _wiring(spec: BlockSpec) -> tuple[Any, ...]:

@@ -64,7 +64,7 @@ class ImageBudget:
     used_bytes: int = 0
 
     @classmethod
-    def from_plc_section(cls, plc: Mapping[str, Any]) -> ImageBudget:
+    def from_settings(cls, plc: Mapping[str, Any]) -> ImageBudget:
         """The caps of a checked ``plc:`` section (defaults when absent)."""
         limits = plc.get("limits") or {}
         return cls(int(limits.get("max_array_elements", DEFAULT_MAX_ARRAY_ELEMENTS)),

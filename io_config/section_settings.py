@@ -43,7 +43,7 @@ class TraceSettings:
     every_cycles: int
 
     @classmethod
-    def of(cls, project: Project) -> TraceSettings:
+    def from_project(cls, project: Project) -> TraceSettings:
         """The project's trace settings."""
         s = project.section("trace")
         return cls(path=s.get("path") or None, task=s.get("task") or None,
@@ -74,7 +74,7 @@ class RetainSettings:
     virtual_clock: bool
 
     @classmethod
-    def of(cls, project: Project) -> RetainSettings:
+    def from_project(cls, project: Project) -> RetainSettings:
         """The project's retain settings."""
         s = project.section("plc").get("retain") or {}
         file = Path(str(s.get("file", ""))).expanduser()

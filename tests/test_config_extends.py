@@ -144,7 +144,7 @@ def test_relative_paths_are_relative_to_the_file_they_are_written_in(tmp_path: P
     project = load(str(overlay))
     assert project.devices["panel"].settings["nodes"]["panel"]["eds"] == str(
         CONFIG_DIR / "eds" / "io_module_401.eds")
-    assert RetainSettings.of(project).file == site / "state" / "retain"
+    assert RetainSettings.from_project(project).file == site / "state" / "retain"
     own = write(site, "own.yaml", f"""\
         extends: {CONFIG_DIR / "conveyor_demo.yaml"}
         devices:

@@ -140,7 +140,7 @@ def test_opcua_online_change_method(tmp_path: Path) -> None:
     thread.start()
     users = tmp_path / "users.yaml"
     add_user(users, "engineer", "pw-for-tests")
-    settings = OpcUaSettings.from_section({"port": 0, "users_file": str(users)}, "oc",
+    settings = OpcUaSettings.from_settings({"port": 0, "users_file": str(users)}, "oc",
                                           snapshot_interval_s=0.05)
     server = OpcUaServer(plc, settings)
     try:

@@ -73,7 +73,7 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
     add_user(users, USER, PASSWORD)
     with cycling_machine(project, "intestine") as (plc, _):
         _wait_for("the first snapshot", lambda: plc.snapshot()[1] > 0)
-        settings = OpcUaSettings.from_section(
+        settings = OpcUaSettings.from_settings(
             {"port": 0, "users_file": str(users), "diagnostics_interval_ms": 50.0},
             "capsule-tracking", snapshot_interval_s=0.05)
         server = OpcUaServer(plc, settings)

@@ -608,17 +608,17 @@ def test_a_plain_password_in_the_users_file_is_a_config_error(tmp_path: Path) ->
         add_user(path, "bad name", "x")
 
 
-def test_settings_from_section_and_address() -> None:
-    s = OpcUaSettings.from_section({"port": 4841, "update_interval_ms": 20.0}, "cell")
+def test_settings_from_settings_and_address() -> None:
+    s = OpcUaSettings.from_settings({"port": 4841, "update_interval_ms": 20.0}, "cell")
     assert (s.host, s.port, s.update_interval_s) == ("127.0.0.1", 4841, 0.02)
     assert s.namespace_uri == "urn:capsule-plc:cell"
-    s = OpcUaSettings.from_section({"port": 4841}, "cell", "127.0.0.1:4900")
+    s = OpcUaSettings.from_settings({"port": 4841}, "cell", "127.0.0.1:4900")
     assert s.port == 4900
     assert parse_address("[::1]:4840") == ("::1", 4840)
     assert parse_address(":0") == ("127.0.0.1", 0)
     with pytest.raises(ConfigError, match="HOST:PORT"):
         parse_address("localhost:99999")
-    s = OpcUaSettings.from_section({}, "cell", None, 0.02)
+    s = OpcUaSettings.from_settings({}, "cell", None, 0.02)
     assert (s.update_interval_s, s.snapshot_interval_s) == (0.005, 0.02)
     assert OPCUA_SCHEMA.fields["port"].default == 4840
 

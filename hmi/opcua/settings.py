@@ -95,7 +95,7 @@ class OpcUaSettings:
         return f"urn:capsule-plc:{self.project_name}"
 
     @classmethod
-    def from_section(
+    def from_settings(
         cls, section: dict[str, Any], project_name: str, address: str | None = None,
         snapshot_interval_s: float = 0.05,
     ) -> OpcUaSettings:

@@ -20,7 +20,7 @@ from io_config.checks.context import CheckContext
 from io_config.project_specs import AxisSpec, DeviceSpec
 from io_config.register_map_files import load_register_map
 from runtime.drivers.canopen.object_dictionary import describe, find_variable, load_eds
-from runtime.drivers.canopen.settings import DriveMode, DriveSettings, parse_settings
+from runtime.drivers.canopen.settings import DriveMode, DriveSettings, MasterSettings
 from runtime.drivers.cia402.roles import DriveRole, drive_variable_name
 from runtime.drivers.modbus.drive_homing import HOMING_OBJECTS as MODBUS_HOMING_OBJECTS
 from runtime.drivers.modbus.drive_register_map import PP_OBJECTS as MODBUS_PP_OBJECTS
@@ -256,7 +256,7 @@ def _node_and_eds(device: DeviceSpec,
     """The drive's parsed settings and its EDS, or (None, None) when another check
     reports why they cannot be had."""
     try:
-        config = parse_settings(device.settings)
+        config = MasterSettings.from_settings(device.settings)
     except ConfigError:
         return None, None
     node = next((d for d in config.drives if d.name == drive), None)

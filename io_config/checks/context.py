@@ -74,7 +74,7 @@ class CheckContext:
         diag
             Collector of problems (it already holds those of the schema pass).
         """
-        return cls(path, data, diag, ImageBudget.from_plc_section(data.get("plc", {})))
+        return cls(path, data, diag, ImageBudget.from_settings(data.get("plc", {})))
 
     @property
     def base_dir(self) -> Path:

@@ -133,7 +133,7 @@ def _run_once(duration_s: float, warmup_s: float, with_opcua: bool, items: int,
             from hmi.comm.server_spec import ServerSpec
 
             snapshot_s = float(project.section("plc").get("snapshot_interval_ms", 50.0)) / 1e3
-            settings = OpcUaSettings.from_section({"port": 0}, "capsule-tracking",
+            settings = OpcUaSettings.from_settings({"port": 0}, "capsule-tracking",
                                                   snapshot_interval_s=snapshot_s)
             # As `plc run --opcua` serves it: in a communication process of its own.
             host = CommProcessHost(plc, [ServerSpec(

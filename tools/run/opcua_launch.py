@@ -33,7 +33,7 @@ def opcua_settings(project: Any, address: str | None, config: str) -> OpcUaSetti
         return None
     name = str((project.data.get("project") or {}).get("name") or Path(config).stem)
     snapshot_ms = float(project.section("plc").get("snapshot_interval_ms") or 50.0)
-    return OpcUaSettings.from_section(section, name, address, snapshot_ms / 1e3)
+    return OpcUaSettings.from_settings(section, name, address, snapshot_ms / 1e3)
 
 
 def start_opcua(plc: SnapshotSource, project: Any, address: str | None, config: str

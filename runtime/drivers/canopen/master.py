@@ -52,7 +52,6 @@ from runtime.drivers.canopen.settings import (
     MASTER_SCHEMA,
     MasterSettings,
     Profile,
-    parse_settings,
 )
 from runtime.drivers.canopen.sync import SyncCounter
 from runtime.drivers.canopen.validation import check_master_settings, declare_master_variables
@@ -107,7 +106,7 @@ class CanopenMaster(Driver):
         report: FaultReport,
     ) -> None:
         super().__init__(name, settings, image, report)
-        self.config: MasterSettings = parse_settings(settings)
+        self.config: MasterSettings = MasterSettings.from_settings(settings)
         period_ms = self.config.sync_period_ms
         self._links: list[NodeLink] = []
         for d in self.config.drives:

@@ -266,6 +266,22 @@ class MasterSettings:
         DRIVE_SCHEMA, doc="node name -> node (profile cia402 by default)"), bound=False)
     """The nodes of both ``drives`` and ``nodes``, in that order."""
 
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, Any]) -> MasterSettings:
+        """Typed settings with the schema's defaults filled in.
+
+        The settings are resolved against :data:`MASTER_SCHEMA` by the resolver every
+        driver uses (:func:`runtime.drivers.settings_resolver.resolve_settings`), so
+        that a master built in code is checked like one built from YAML.
+
+        Raises
+        ------
+        ConfigError
+            Naming every key path that is wrong, no node at all, or two nodes on one
+            node id.
+        """
+        return _master_settings(settings)
+
 
 MASTER_SCHEMA = record_schema(
     MasterSettings, doc="CANopen master: CiA 402 drives and any other nodes",
@@ -310,19 +326,8 @@ def _drive(name: str, raw: Mapping[str, Any], group: str = "drives") -> DriveSet
         sdo=tuple(bind(ExtraSdo, e) for e in raw.get("sdo") or ()))
 
 
-def parse_settings(settings: Mapping[str, Any]) -> MasterSettings:
-    """Typed settings with the schema's defaults filled in.
-
-    The settings are resolved against :data:`MASTER_SCHEMA` by the resolver every
-    driver uses (:func:`runtime.drivers.settings_resolver.resolve_settings`), so that
-    a master built in code is checked like one built from YAML.
-
-    Raises
-    ------
-    ConfigError
-        Naming every key path that is wrong, no node at all, or two nodes on one
-        node id.
-    """
+def _master_settings(settings: Mapping[str, Any]) -> MasterSettings:
+    """See :meth:`MasterSettings.from_settings`."""
     resolved = resolve_settings(MASTER_SCHEMA, settings)
     drives: list[DriveSettings] = []
     for group in ("drives", "nodes"):

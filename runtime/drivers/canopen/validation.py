@@ -13,7 +13,7 @@ from runtime.drivers.canopen.node_mapping import NodeMapping, map_node
 from runtime.drivers.canopen.object_dictionary import load_eds
 from runtime.drivers.canopen.sdo_channel import sdo_channel_variables
 from runtime.drivers.canopen.sdo_configuration import eds_profile_issue, heartbeat_issue
-from runtime.drivers.canopen.settings import DriveSettings, Profile, parse_settings
+from runtime.drivers.canopen.settings import DriveSettings, MasterSettings, Profile
 from runtime.drivers.cia402.roles import declare_drive_variables
 from runtime.errors import ConfigError, DriverError
 from runtime.process_image import Variable
@@ -44,7 +44,7 @@ def check_master_settings(settings: Mapping[str, Any]) -> list[Issue]:
     list of (key path relative to the device, message)
     """
     try:
-        config = parse_settings(settings)
+        config = MasterSettings.from_settings(settings)
     except ConfigError as err:
         # Schema mismatches were reported by the YAML check already, with their
         # location; what is left are the checks across nodes (shared node ids...).
@@ -73,7 +73,7 @@ def declare_master_variables(name: str, settings: Mapping[str, Any]) -> list[Var
     """
     out: list[Variable] = []
     try:
-        config = parse_settings(settings)
+        config = MasterSettings.from_settings(settings)
     except ConfigError:
         return [v for drive in (settings.get("drives") or {})
                 for v in declare_drive_variables(name, str(drive))]
