@@ -27,8 +27,15 @@ def unique_channel(prefix: str = "t") -> str:
     return f"{prefix}-{uuid.uuid4().hex[:10]}"
 
 
+SDO_TIMEOUT_MS = 3000
+"""The rig's SDO timeout (the master's default is 300 ms): the simulated drive answers
+from a thread of the test's process, which a loaded CI machine may not run for longer
+than 0.3 s. A test of a silent node gives its own."""
+
+
 def settings_for(channel: str, n_drives: int = 4, **master: Any) -> dict[str, Any]:
     drive_extra = master.pop("drive_extra", {})
+    master.setdefault("sdo_timeout_ms", SDO_TIMEOUT_MS)
     return {
         "interface": "virtual",
         "channel": channel,
