@@ -236,7 +236,7 @@ class RunningStats:
                 inner = inner[first : last + 1]
                 edges = edges[first : last + 2]
             else:
-                inner, edges = [], []
+                inner, edges = [], edges[:1]  # no samples yet: len(edges) == len(counts) + 1
         return {"edges_ms": edges, "counts": inner,
                 "underflow": counts[0], "overflow": counts[-1]}
 

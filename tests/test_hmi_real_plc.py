@@ -283,8 +283,12 @@ _CANVAS_DRAWN = """(id) => {
 
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"Chromium not found at {CHROMIUM}")
-def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]) -> None:
-    screenshot = readme_picture("hmi-screenshot.png")
+def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path],
+                                 tmp_path: Path) -> None:
+    # The README's picture is the in-process machine's, with its long trail; the run
+    # with the devices in their own processes must not overwrite it.
+    screenshot = (readme_picture("hmi-screenshot.png") if rig.devices == "in_process"
+                  else tmp_path / "hmi-screenshot.png")
     assert _state(rig) is PlcState.RUN, _faults(rig)
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     expect = sync_api.expect
@@ -326,7 +330,8 @@ def test_browser_on_the_real_plc(rig: Rig, readme_picture: Callable[[str], Path]
                 t0 = page.evaluate("() => window.hmi.timeS")
                 writing = os.environ.get("PLC_UPDATE_README_PICTURES") == "1"
                 least = "Math.max(t0 + 20, 50)" if writing else "t0 + 2"
-                page.wait_for_function(f"(t0) => window.hmi.timeS > {least}", arg=t0)
+                page.wait_for_function(f"(t0) => window.hmi.timeS > {least}", arg=t0,
+                                       timeout=600_000 if writing else WAIT_MS)
             screenshot.parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=str(screenshot), full_page=True)
 

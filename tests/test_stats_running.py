@@ -172,3 +172,14 @@ def test_summarize_has_the_running_keys() -> None:
     d = summarize([2.0, 1.0, 4.0, 3.0])
     assert d == {"count": 4, "last": 3.0, "min": 1.0, "mean": 2.5, "max": 4.0,
                  "p50": 2.5, "p99": 3.97}
+
+
+def test_a_trimmed_histogram_without_samples_keeps_its_shape() -> None:
+    # The HMI's status of a PLC before its first cycle: one edge more than bins.
+    for trim in (False, True):
+        h = RunningStats(lo_ms=0.1, hi_ms=10.0, bins_per_decade=20).histogram(trim=trim)
+        assert len(h["edges_ms"]) == len(h["counts"]) + 1  # type: ignore[arg-type]
+    s = RunningStats(lo_ms=0.1, hi_ms=10.0)
+    s.add(50.0)  # only an overflow: no bin inside is occupied
+    h = s.histogram(trim=True)
+    assert len(h["edges_ms"]) == len(h["counts"]) + 1 and h["overflow"] == 1  # type: ignore[arg-type]
