@@ -76,3 +76,11 @@ def sink_installed(sink: LogSink) -> Iterator[None]:
         yield
     finally:
         set_sink(previous)
+
+
+def adslogstr(ctx: object, msg_ctrl_mask: int, msg_fmt_str: str, str_arg: str) -> int:
+    """``ADSLOGSTR(msgCtrlMask, msgFmtStr, strArg)`` as a platform function of the
+    ``{attribute 'python'}`` pragma: ``%s`` of the format takes ``strArg``; 0 (no
+    error) as TwinCAT returns."""
+    emit(int(msg_ctrl_mask), msg_fmt_str.replace("%s", str_arg, 1))
+    return 0

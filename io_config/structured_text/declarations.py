@@ -100,7 +100,7 @@ class TypeResolver:
             self.ctx.local_enums.append(enum)
             return enum
         if isinstance(spec, (str,)):
-            name = str(spec)
+            name = self.ctx.library.local_name(str(spec))
             key = TYPE_ALIASES.get(name.upper(), name.upper())
             if key == "STRING" or key == "WSTRING":
                 return Elementary(key, DEFAULT_STRING_LENGTH)

@@ -275,8 +275,15 @@ class ExpressionCompiler:
         return Expr(repr(value), etype, const=value)
 
     def _multi(self, node: Any, lvalue: bool) -> Expr:
+        local = unqualified(self.ctx, node)
+        if local is not node:
+            return self.expr(local, lvalue)
         base_name = str(node.name.name).upper()
         elements = list(node.elements)
+        gvl = self._gvl_member(node, base_name, elements, lvalue)
+        if gvl is not None:
+            e, elements = gvl
+            return self._selected(e, elements, lvalue)
         if base_name == "__SYSTEM" and elements and isinstance(elements[0], tf.FieldSelector):
             # __SYSTEM.TYPE_CLASS.TYPE_INT
             base_name = f"__SYSTEM.{str(elements[0].field.name).upper()}"
@@ -301,6 +308,28 @@ class ExpressionCompiler:
             e.readonly = f"cannot assign to the constant {e.var.name!r}"
         if e.const is not None and not isinstance(e.type, (ArrayType, StructType)):
             raise self.ctx.error(f"{base_name!r} is a constant, it has no elements", node)
+        return self._selected(e, elements, lvalue)
+
+    def _gvl_member(self, node: Any, base_name: str, elements: list[Any], lvalue: bool
+                    ) -> tuple[Expr, list[Any]] | None:
+        """``GVL.name...``: the variable ``name`` of the global variable list ``GVL``
+        and the selectors after it; None when ``base_name`` names no GVL (or a
+        variable of the POU hides it)."""
+        if (base_name in self.ctx.scope or base_name not in self.ctx.library.gvls
+                or not elements or not isinstance(elements[0], tf.FieldSelector)):
+            return None
+        field = str(elements[0].field.name)
+        key = self.ctx.library.gvl_key(base_name, field)
+        if key is None:
+            raise self.ctx.error(f"the GVL {node.name.name} has no variable {field!r}", node)
+        var = dataclasses.replace(elements[0].field, dereferenced=False)
+        e = self._variable(var, field, key, lvalue and len(elements) == 1)
+        if elements[0].field.dereferenced or elements[0].dereferenced:
+            e = deref(self.ctx, e, node)
+        return e, elements[1:]
+
+    def _selected(self, e: Expr, elements: list[Any], lvalue: bool) -> Expr:
+        """``e`` followed by the subscripts, field and bit selectors ``elements``."""
         for el in elements:
             from_property = bool(e.setter)
             if from_property:
@@ -614,6 +643,7 @@ class ExpressionCompiler:
         if getattr(node, "dereferenced", False):
             raise self.ctx.error("^ after a call is not supported: store the result in "
                                  "a pointer variable first", node)
+        node = unqualified_call(self.ctx, node)
         method = method_call(self, node)
         if method is not None:
             return method
@@ -861,3 +891,29 @@ def _folded_compare(code: str, a: Expr, b: Expr) -> Expr:
     except Exception:  # an operand's code that is not a plain repr: left to run time
         return Expr(code, BOOL)
     return Expr(repr(value), BOOL, const=value)
+
+
+def unqualified(ctx: PouContext, node: Any) -> Any:
+    """``Lib.name...`` with the library namespaces left out (``TcUnit.RUN`` -> ``RUN``,
+    ``TcUnit.GVL_Param_TcUnit.X`` -> ``GVL_Param_TcUnit.X``); ``node`` itself when it
+    starts with no namespace (or with a variable of the POU of that name)."""
+    if not isinstance(node, tf.MultiElementVariable):
+        return node
+    elements = list(node.elements)
+    base = node.name
+    while (str(base.name).upper() in ctx.library.namespaces
+           and str(base.name).upper() not in ctx.scope and not base.dereferenced
+           and elements and isinstance(elements[0], tf.FieldSelector)):
+        base, elements = elements[0].field, elements[1:]
+    if base is node.name:
+        return node
+    if not elements:
+        return base
+    return tf.MultiElementVariable(name=base, dereferenced=node.dereferenced,
+                                   elements=elements, meta=node.meta)
+
+
+def unqualified_call(ctx: PouContext, node: Any) -> Any:
+    """A call node whose POU name has its library namespaces left out."""
+    name = unqualified(ctx, node.name)
+    return node if name is node.name else dataclasses.replace(node, name=name)

@@ -54,7 +54,7 @@ def link_bases(library: Library, blocks: list[tuple[str, Any, str]],
         fb = library.fb_types[name.upper()]
         fb.abstract, fb.final = flags(node)
     for name, node, file in blocks:
-        base = base_name(node)
+        base = library.local_name(base_name(node))
         if not base:
             continue
         line, col = position(node)

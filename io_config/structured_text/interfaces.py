@@ -151,7 +151,7 @@ def link_interfaces(library: Library, declared: list[tuple[str, Any, str]],
         assert isinstance(itf, InterfaceType)
         extends = getattr(node, "extends", None)
         for base_token in (extends.interfaces if extends is not None else []):
-            base = library.types.get(str(base_token).upper())
+            base = library.types.get(library.local_name(str(base_token)).upper())
             line, col = position(node)
             if not isinstance(base, InterfaceType):
                 diag.add(file, line, col, f"{name} EXTENDS {base_token}: there is no "
@@ -185,7 +185,7 @@ def check_implements(library: Library, blocks: list[tuple[str, Any, str]],
         implements = getattr(node, "implements", None)
         line, col = position(node)
         for token in (implements.interfaces if implements is not None else []):
-            itf = library.types.get(str(token).upper())
+            itf = library.types.get(library.local_name(str(token)).upper())
             if not isinstance(itf, InterfaceType):
                 diag.add(file, line, col, f"{name} IMPLEMENTS {token}: there is no "
                          f"INTERFACE {token}")

@@ -31,7 +31,7 @@ from io_config.structured_text.interfaces import instance_code, owner_name
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.symbols import FunctionSig, MethodSig, VarInfo, VarKind
 from io_config.structured_text.typed_expr import Expr
-from io_config.structured_text.types import FbType, InterfaceType
+from io_config.structured_text.types import FbType, InterfaceType, PointerType
 
 #: The Python name of the instance in a block's ``call`` and in its methods.
 THIS_CODE = "self"
@@ -249,7 +249,12 @@ def is_this(ctx: PouContext, e: Expr) -> bool:
 
 
 def this_expr(ctx: PouContext, node: Any) -> Expr | None:
-    """``THIS^`` in a FUNCTION_BLOCK or its methods; None elsewhere."""
-    if ctx.this is None or str(node.name).upper() != "THIS" or not node.dereferenced:
+    """``THIS^`` in a FUNCTION_BLOCK or its methods, and ``THIS``, the pointer to the
+    instance (``suites[n] := THIS;``); None elsewhere."""
+    if ctx.this is None or str(node.name).upper() != "THIS" or "THIS" in ctx.scope:
         return None
+    if not node.dereferenced:
+        from io_config.structured_text.pointer_code import spec_code
+        return Expr(f"_rt_adr({THIS_CODE}, None, 2, {spec_code(ctx.this)})",
+                    PointerType(ctx.this))
     return Expr(THIS_CODE, ctx.this)

@@ -43,6 +43,9 @@ class StSource:
     path: str
     text: str
     items: list[Any]
+    #: The namespace of the library the file belongs to (``TcUnit``), '' for a
+    #: project's own files.
+    namespace: str = ""
 
 
 def read_source(path: str | Path, diag: StDiagnostics, text: str | None = None,

@@ -77,6 +77,9 @@ class StLibrary:
     pou_sources: dict[str, str] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
     names: dict[str, str] = field(default_factory=dict)
+    #: The library's VAR_GLOBALs (attributes ``f_NAME``; ``f_GVL__NAME`` for those of
+    #: a ``qualified_only`` GVL), as the generated code holds them.
+    global_variables: Any = None
 
     def block(self, name: str) -> type[FunctionBlock]:
         """The FunctionBlock class of a FUNCTION_BLOCK, by name (any case).
@@ -97,8 +100,15 @@ class StLibrary:
 _CACHE: dict[tuple[tuple[str, float], ...], StLibrary] = {}
 
 
-def load_library(paths: Iterable[str | Path]) -> StLibrary:
+def load_library(paths: Iterable[str | Path],
+                 namespaces: dict[str, str] | None = None) -> StLibrary:
     """Compile the ST files ``paths`` together (they may use each other's POUs).
+
+    Parameters
+    ----------
+    namespaces
+        The library namespace of files that belong to a library, by path as given
+        (``TcUnit``: its POUs are also ``TcUnit.Name``).
 
     Raises
     ------
@@ -106,24 +116,33 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
         With every problem of every file, each ``FILE:LINE:COL: message``.
     """
     files = [str(p) for p in paths]
+    spaces = {str(k): v for k, v in (namespaces or {}).items()}
     stamp = []
     for f in files:
         try:
             stamp.append((f, Path(f).stat().st_mtime))
         except OSError:
             stamp.append((f, -1.0))
+    stamp.extend((f"<namespace {spaces[f]}>", 0.0) for f in files if f in spaces)
     key = tuple(stamp)
     if key in _CACHE:
         return _CACHE[key]
     diag = StDiagnostics()
     sources = [_read(f, diag) for f in files]
+    for src in sources:
+        src.namespace = spaces.get(src.path, "")
     lib = compile_sources(sources, diag)
     # One library per set of files: the one of their older versions goes (a running
     # PLC's online changes compile the same files again and again).
-    for old in [k for k in _CACHE if [f for f, _ in k] == files]:
+    for old in [k for k in _CACHE if [f for f, _ in k] == [f for f, _ in key]]:
         del _CACHE[old]
     _CACHE[key] = lib
     return lib
+
+
+def read_st_file(path: str, diag: StDiagnostics) -> StSource:
+    """One ST file parsed (a TwinCAT file's ST), its problems in ``diag``."""
+    return _read(path, diag)
 
 
 def _read(path: str, diag: StDiagnostics) -> StSource:
@@ -184,7 +203,7 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
         namespace[py_name] = _python_function(target)
     linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
     exec(compile(text, filename, "exec"), namespace)
-    lib = StLibrary(source=text, files=files)
+    lib = StLibrary(source=text, files=files, global_variables=namespace["_G"])
     for name, fb in comp.library.fb_types.items():
         if fb.py_name.startswith("_fb_") and fb.py_name in namespace:
             lib.blocks[name] = namespace[fb.py_name]

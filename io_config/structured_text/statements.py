@@ -26,6 +26,7 @@ from io_config.structured_text.expressions import (
     ExpressionCompiler,
     instance_argument,
     no_property,
+    unqualified_call,
 )
 from io_config.structured_text.inheritance import super_expr
 from io_config.structured_text.methods import method_call
@@ -329,6 +330,7 @@ class StatementCompiler:
         self.emit(level, "pass", st)
 
     def _FunctionCallStatement(self, st: Any, level: int) -> None:
+        st = unqualified_call(self.ctx, st)
         name = st.name
         base = super_expr(self.ctx, name) if isinstance(name, tf.SimpleVariable) else None
         if base is not None:  # ``SUPER^()``: the body of the block this one extends

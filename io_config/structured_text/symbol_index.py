@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import re
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from blark import transform as tf
@@ -159,6 +160,8 @@ class SymbolIndex:
                 else:
                     line, col = position(item)
                     self.diag.add(src.path, line, col, unsupported(item, "here"))
+        self.library.namespaces |= {s.namespace.upper() for s in self.sources
+                                    if s.namespace}
         constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
         for item, file in constants:  # array bounds and string lengths may use them
             self._globals(item, file, scalars_only=True)
@@ -489,8 +492,14 @@ class SymbolIndex:
         ctx = self.ctx(file)
         resolver = TypeResolver(ctx)
         constant = item.attrs is not None and "constant" in str(item.attrs).lower()
+        gvl = (item.name or (Path(file).stem if file.endswith(".TcGVL") else "")).upper()
+        # A qualified_only GVL's variables are reached as GVL.name only.
+        prefix = f"{gvl}." if gvl and _has_pragma(item, _QUALIFIED_PRAGMA) else ""
         for g in item.items:
             names = [str(v) for v in g.spec.variables]
+            if gvl:
+                self.library.gvls.setdefault(gvl, set()).update(n.upper() for n in names)
+            names = [f"{prefix}{n}" for n in names]
             try:
                 if scalars_only:
                     try:
@@ -515,7 +524,8 @@ class SymbolIndex:
                 for n in names:
                     # Shared by every POU of the library, as globals are on a PLC.
                     self.library.globals[n.upper()] = VarInfo(
-                        n, t, kind, "", f"_G.{py_field(n)}", init=value, line=line,
+                        n, t, kind, "", f"_G.{py_field(n.replace('.', '__'))}", init=value,
+                        line=line,
                         column=col)
                     self.global_files[n.upper()] = file
             except StSemanticError as err:

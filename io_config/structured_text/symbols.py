@@ -136,6 +136,29 @@ class Library:
     methods: dict[str, dict[str, MethodSig]] = field(default_factory=dict)
     #: The PROPERTYs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.
     properties: dict[str, dict[str, PropertySig]] = field(default_factory=dict)
+    #: Library namespaces (upper case): ``TcUnit.FB_TestSuite`` names ``FB_TestSuite``.
+    namespaces: set[str] = field(default_factory=set)
+    #: The variables of each named GVL (a ``.TcGVL`` file's), by upper-case names;
+    #: those of a ``qualified_only`` GVL are in :attr:`globals` as ``GVL.NAME``.
+    gvls: dict[str, set[str]] = field(default_factory=dict)
+
+    def local_name(self, name: str) -> str:
+        """``name`` without the library namespaces it starts with (``TcUnit.RUN`` ->
+        ``RUN``); other dotted names as they are."""
+        parts = name.split(".")
+        while len(parts) > 1 and parts[0].upper() in self.namespaces:
+            parts = parts[1:]
+        return ".".join(parts)
+
+    def gvl_key(self, gvl: str, name: str) -> str | None:
+        """The key in :attr:`globals` (or :attr:`constants`) of ``GVL.name``; None when
+        the GVL has no such variable."""
+        names = self.gvls.get(gvl.upper())
+        if names is None or name.upper() not in names:
+            return None
+        qualified = f"{gvl.upper()}.{name.upper()}"
+        return qualified if qualified in self.globals or qualified in self.constants \
+            else name.upper()
 
     def enum_value(self, name: str) -> tuple[EnumType, int] | None:
         """An enumeration value named without its type (``RUN``), if exactly one

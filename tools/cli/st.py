@@ -1,4 +1,4 @@
-"""``plc st show|check|survey``: Structured Text tools."""
+"""``plc st show|check|survey|test``: Structured Text tools."""
 
 from __future__ import annotations
 
@@ -18,6 +18,19 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     stv = stsub.add_parser("survey", help="share of an ST library's POUs that compile")
     stv.add_argument("root", metavar="DIR", help="folder of .st or TwinCAT .TcPOU files")
     stv.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    stt = stsub.add_parser("test", help="run TcUnit test suites on the virtual clock; "
+                           "exit 1 when a test fails, 2 on a compile error")
+    stt.add_argument("paths", nargs="+", metavar="PATH",
+                     help="ST files or folders (a TwinCAT PLC project folder)")
+    stt.add_argument("--library", dest="libraries", action="append", default=[],
+                     metavar="DIR", help="a library folder (namespace: its .plcproj's "
+                     "DefaultNamespace, else the folder's name); repeatable")
+    stt.add_argument("--program", metavar="NAME",
+                     help="the PROGRAM to cycle (default: the one calling TcUnit.RUN())")
+    stt.add_argument("--junit", metavar="FILE", help="write a JUnit XML file for CI")
+    stt.add_argument("--log", metavar="FILE", help="write TcUnit's log lines to FILE")
+    stt.add_argument("--timeout-cycles", type=int, default=100_000, metavar="N",
+                     help="stop, failed, after N cycles of 10 ms (default 100000)")
     st.set_defaults(handler=run)
 
 
@@ -29,4 +42,8 @@ def run(args: argparse.Namespace) -> int:
         from tools.commands.st_survey import st_survey
 
         return st_survey(args)
+    if args.st_command == "test":
+        from tools.commands.st_test import st_test
+
+        return st_test(args)
     return st_show(args) if args.st_command == "show" else st_check(args)
