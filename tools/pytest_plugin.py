@@ -15,6 +15,12 @@ record=(), scenario=None)``
     ``stats(task)``, ``value(name, cycle)`` and ``assert_budgets``,
     ``assert_state``, ``assert_no_faults``, ``assert_fault``, ``assert_value``.
 
+``plc_st_test(paths, libraries=(), program="", timeout_cycles=100000)``
+    Compile ST sources with their libraries and run their TcUnit suites on the
+    virtual clock, as ``plc st test`` does; returns a
+    :class:`tools.commands.st_test_runner.StTestOutcome`: ``state``, ``report``
+    (suites, tests, failed), ``log``, ``failures()`` and ``assert_passed()``.
+
 Marker
 ------
 ``@pytest.mark.plc_realtime``
@@ -165,3 +171,21 @@ def plc_load(request: pytest.FixtureRequest) -> Callable[..., Any]:
             pytest.fail("project errors:\n" + "\n".join(err.issues), pytrace=False)
 
     return load_project
+
+
+@pytest.fixture
+def plc_st_test() -> Callable[..., Any]:
+    """Run ST test suites: ``plc_st_test(paths, libraries=(), program="",
+    timeout_cycles=100000)`` -> :class:`~tools.commands.st_test_runner.StTestOutcome`
+    (call its ``assert_passed()``)."""
+    from tools.commands.st_test_runner import StTestSpec, run_st_tests
+
+    def run(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+            libraries: Sequence[str | os.PathLike[str]] = (), program: str = "",
+            timeout_cycles: int = 100_000) -> Any:
+        given = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+        return run_st_tests(StTestSpec([os.fspath(p) for p in given],
+                                       [os.fspath(p) for p in libraries], program,
+                                       timeout_cycles))
+
+    return run

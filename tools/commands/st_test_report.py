@@ -23,7 +23,7 @@ _TOTAL = re.compile(r"^\| (Test suites|Tests|Successful tests|Failed tests|Durat
                     r"(.*)$")
 
 
-class TestStatus(enum.Enum):
+class CaseStatus(enum.Enum):
     """A test's outcome as TcUnit prints it."""
 
     PASS = "PASS"
@@ -37,7 +37,7 @@ class TestCaseResult:
 
     name: str
     class_name: str = ""
-    status: TestStatus = TestStatus.PASS
+    status: CaseStatus = CaseStatus.PASS
     asserts: int = 0
     message: str = ""
     assert_type: str = ""
@@ -69,7 +69,7 @@ class TcUnitReport:
     @property
     def failed(self) -> int:
         """Number of failed tests, from the totals (else those listed as FAIL)."""
-        listed = sum(c.status is TestStatus.FAIL for s in self.suites for c in s.cases)
+        listed = sum(c.status is CaseStatus.FAIL for s in self.suites for c in s.cases)
         return _int(self.totals.get("Failed tests"), listed)
 
 
@@ -121,8 +121,8 @@ class ReportReader:
                 case.class_name = value
             elif key == "status":
                 status, _, rest = value.partition(",")
-                case.status = TestStatus(status.strip()) if status.strip() in \
-                    TestStatus._value2member_map_ else TestStatus.FAIL
+                case.status = CaseStatus(status.strip()) if status.strip() in \
+                    CaseStatus._value2member_map_ else CaseStatus.FAIL
                 n = re.search(r"number of asserts=(\d+)", rest)
                 case.asserts = int(n.group(1)) if n else 0
             elif key == "assert message":
@@ -146,8 +146,8 @@ def write_junit(report: TcUnitReport, path: str | Path, seconds: float,
     root = ET.Element("testsuites", name="plc st test", tests=str(report.tests),
                       failures=str(report.failed), time=f"{seconds:.3f}")
     for suite in report.suites:
-        failed = sum(c.status is TestStatus.FAIL for c in suite.cases)
-        skipped = sum(c.status is TestStatus.SKIP for c in suite.cases)
+        failed = sum(c.status is CaseStatus.FAIL for c in suite.cases)
+        skipped = sum(c.status is CaseStatus.SKIP for c in suite.cases)
         el = ET.SubElement(root, "testsuite", name=suite.name, id=str(suite.identity),
                            tests=str(len(suite.cases)), failures=str(failed),
                            skipped=str(skipped))
@@ -155,10 +155,10 @@ def write_junit(report: TcUnitReport, path: str | Path, seconds: float,
             tc = ET.SubElement(el, "testcase", name=case.name,
                                classname=case.class_name or suite.name,
                                assertions=str(case.asserts))
-            if case.status is TestStatus.FAIL:
+            if case.status is CaseStatus.FAIL:
                 ET.SubElement(tc, "failure", message=case.message,
                               type=case.assert_type or "assertion").text = case.message
-            elif case.status is TestStatus.SKIP:
+            elif case.status is CaseStatus.SKIP:
                 ET.SubElement(tc, "skipped")
     if errors:
         el = ET.SubElement(root, "testsuite", name="plc st test", tests="1", errors="1")

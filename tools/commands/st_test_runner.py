@@ -30,7 +30,7 @@ from io_config.structured_text.st_folders import library_folder, st_files
 from io_config.structured_text.st_library import StLibrary, compile_sources, read_st_file
 from runtime.errors import PlcError
 from runtime.function_block import CycleContext, FunctionBlock
-from tools.commands.st_test_report import ReportReader, TcUnitReport
+from tools.commands.st_test_report import CaseStatus, ReportReader, TcUnitReport
 
 _RUN_CALL = re.compile(r"\b(?:\w+\.)*RUN(?:_IN_SEQUENCE)?\s*\(", re.I)
 
@@ -82,6 +82,19 @@ class StTestOutcome:
     cycles: int = 0
     seconds: float = 0.0
     program: str = ""
+
+    def failures(self) -> list[str]:
+        """The failed tests, ``suite@test: message``, and what stopped the run."""
+        failed = [f"{suite.name}@{case.name}: {case.message}" for suite in self.report.suites
+                  for case in suite.cases if case.status is CaseStatus.FAIL]
+        return [*self.errors, *failed]
+
+    def assert_passed(self) -> None:
+        """Raise AssertionError naming the failed tests (or the compile errors, the
+        timeout) unless every test passed."""
+        if self.state is not StTestState.PASSED:
+            raise AssertionError(f"plc st test: {self.state.value}:\n"
+                                 + "\n".join(self.failures()))
 
     @property
     def exit_code(self) -> int:

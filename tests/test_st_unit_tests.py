@@ -1,0 +1,200 @@
+"""``plc st test``: TcUnit suites compiled with their libraries and run on the virtual
+clock; the log lines, the JUnit file, exit codes, timeouts; the pytest fixture.
+
+The suites run on ``tests/st_tcunit_lite``, a stand-in for TcUnit with its public names
+(``FB_TestSuite``, ``TEST``, ``AssertEquals_INT``, ``RUN``...) written here, and, when
+``TCUNIT_DIR`` names a TcUnit checkout (its ``TcUnit/TcUnit`` library folder), on the
+real library.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from tools.cli import main
+from tools.commands.st_test_report import CaseStatus, ReportReader
+from tools.commands.st_test_runner import StTestSpec, StTestState, run_st_tests
+
+ROOT = Path(__file__).resolve().parents[1]
+LITE = ROOT / "tests" / "st_tcunit_lite"
+EXAMPLE = ROOT / "examples" / "st_unit_tests"
+
+pytest_plugins = ["pytester"]
+
+_SUITE = """FUNCTION_BLOCK FB_Math_Test EXTENDS TcUnit.FB_TestSuite
+Adds();
+Fails();
+Waits();
+END_FUNCTION_BLOCK
+
+METHOD Adds
+TEST('Adds');
+AssertEquals_INT(Expected := 4, Actual := 2 + 2, Message := 'sum');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Fails
+TEST('Fails');
+AssertEquals_DINT(Expected := 5, Actual := 4, Message := 'off by one');
+AssertTrue(Condition := FALSE, Message := 'second failure is not counted');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Waits
+VAR_INST
+    Cycles : INT;
+END_VAR
+TEST('Waits');
+Cycles := Cycles + 1;
+IF Cycles >= LIMIT THEN
+    AssertEquals_STRING(Expected := 'a', Actual := 'a', Message := 'text');
+    TEST_FINISHED();
+END_IF
+END_METHOD
+
+PROGRAM PRG_TEST
+VAR
+    MathTest : FB_Math_Test;
+END_VAR
+TcUnit.RUN();
+END_PROGRAM
+"""
+
+
+def _suite(tmp_path: Path, limit: int = 3, text: str = _SUITE) -> Path:
+    folder = tmp_path / "user"
+    folder.mkdir(exist_ok=True)
+    (folder / "tests.st").write_text(text, encoding="utf-8")
+    (folder / "limit.st").write_text(
+        f"VAR_GLOBAL CONSTANT\n    LIMIT : INT := {limit};\nEND_VAR\n", encoding="utf-8")
+    return folder
+
+
+def test_the_example_suite_passes_with_its_report() -> None:
+    outcome = run_st_tests(StTestSpec([EXAMPLE], [LITE]))
+    assert outcome.state is StTestState.PASSED, outcome.failures()
+    assert outcome.exit_code == 0
+    assert outcome.program == "PRG_TEST"
+    suite = outcome.report.suites[0]
+    assert suite.name == "PRG_TEST.CounterTest"
+    assert [(c.name, c.status, c.asserts) for c in suite.cases] == [
+        ("CountsRisingEdges", CaseStatus.PASS, 2), ("StopsAtLimit", CaseStatus.PASS, 2),
+        ("ClampsToRange", CaseStatus.PASS, 2)]
+    # The edge test needs 6 cycles: the run stops on TcUnit's closing summary line.
+    assert outcome.cycles == 6
+    assert outcome.log[-1] == "error: | ======================================"
+
+
+def test_a_failed_assert_fails_the_run_with_tcunit_message(tmp_path: Path) -> None:
+    outcome = run_st_tests(StTestSpec([_suite(tmp_path)], [LITE]))
+    assert outcome.state is StTestState.FAILED and outcome.exit_code == 1
+    assert ("error: FAILED TEST 'PRG_TEST.MathTest@Fails', EXP: 5, ACT: 4, MSG: off by one"
+            in outcome.log)
+    assert outcome.report.tests == 3 and outcome.report.failed == 1
+    assert outcome.failures() == ["PRG_TEST.MathTest@Fails: off by one"]
+    with pytest.raises(AssertionError, match="MathTest@Fails: off by one"):
+        outcome.assert_passed()
+
+
+def test_cli_prints_the_log_writes_junit_and_log_files(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    junit, log = tmp_path / "junit.xml", tmp_path / "tcunit.log"
+    code = main(["st", "test", str(_suite(tmp_path)), "--library", str(LITE),
+                 "--junit", str(junit), "--log", str(log)])
+    out = capsys.readouterr().out.splitlines()
+    assert code == 1
+    assert "hint: | Test name=Adds" in out and "error: | Failed tests: 1" in out
+    assert out[-1].startswith("plc st test: 3 test(s) in 1 suite(s), 1 failed, ")
+    assert log.read_text(encoding="utf-8").splitlines() == out[:-1]
+    root = ET.parse(junit).getroot()
+    assert (root.get("tests"), root.get("failures")) == ("3", "1")
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    assert set(cases) == {"Adds", "Fails", "Waits"}
+    failure = cases["Fails"].find("failure")
+    assert failure is not None and failure.get("message") == "off by one"
+    assert cases["Adds"].find("failure") is None
+
+
+def test_compile_error_exits_2_with_file_line_col(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    folder = _suite(tmp_path)
+    (folder / "broken.st").write_text("FUNCTION F : INT\nF := nothing;\nEND_FUNCTION\n",
+                                      encoding="utf-8")
+    junit = tmp_path / "junit.xml"
+    code = main(["st", "test", str(folder), "--library", str(LITE), "--junit", str(junit)])
+    captured = capsys.readouterr()
+    assert code == 2
+    assert f"{folder / 'broken.st'}:2:6: unknown identifier 'nothing'" in captured.err
+    assert ET.parse(junit).getroot().find("testsuite/testcase/error") is not None
+
+
+def test_a_test_that_never_finishes_times_out(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["st", "test", str(_suite(tmp_path, limit=1000)), "--library", str(LITE),
+                 "--timeout-cycles", "50"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "did not report all test suites finished within 50 cycles" in captured.err
+    assert captured.out.splitlines()[-1].startswith("plc st test: timed out, 50 cycle(s)")
+
+
+def test_no_test_program_or_a_missing_path_is_a_usage_error(tmp_path: Path) -> None:
+    text = _SUITE.replace("TcUnit.RUN();", "")
+    outcome = run_st_tests(StTestSpec([_suite(tmp_path, text=text)], [LITE]))
+    assert outcome.exit_code == 2
+    assert "found none: name it with --program NAME" in outcome.errors[0]
+    named = run_st_tests(StTestSpec([_suite(tmp_path, text=text)], [LITE],
+                                    program="PRG_TEST", timeout_cycles=5))
+    assert named.state is StTestState.TIMED_OUT  # RUN() is never called
+    missing = run_st_tests(StTestSpec([tmp_path / "nowhere"], [LITE]))
+    assert missing.exit_code == 2 and "no such file or folder" in missing.errors[0]
+
+
+def test_report_reader_takes_tcunit_extended_results() -> None:
+    reader = ReportReader()
+    for line in ["| Test suite ID=0 'PRG_TEST.fbSuite'",
+                 "| ID=0 number of tests=2, number of failed tests=1, duration=0.001",
+                 "| Test name=T1", "| Test class name=PRG_TEST.fbSuite",
+                 "| Test status=SKIP, number of asserts=0, duration=0",
+                 "| Test name=T2", "| Test class name=PRG_TEST.fbSuite",
+                 "| Test status=FAIL, number of asserts=3, duration=0.001",
+                 "| Test assert message=too low", "| Test assert type=INT",
+                 "| ==========TESTS FINISHED RUNNING==========", "| Test suites: 1",
+                 "| Tests: 2", "| Failed tests: 1"]:
+        reader.line(line)
+    assert not reader.report.finished
+    reader.line("| ======================================")
+    r = reader.report
+    assert r.finished and r.tests == 2 and r.failed == 1
+    t1, t2 = r.suites[0].cases
+    assert t1.status is CaseStatus.SKIP
+    assert (t2.status, t2.asserts, t2.message, t2.assert_type) == (
+        CaseStatus.FAIL, 3, "too low", "INT")
+
+
+def test_pytest_fixture_runs_the_suites(pytester: pytest.Pytester) -> None:
+    pytester.makepyfile(test_user=f"""
+def test_suites(plc_st_test):
+    plc_st_test({str(EXAMPLE)!r}, libraries=[{str(LITE)!r}]).assert_passed()
+""")
+    pytester.runpytest("-p", "tools.pytest_plugin", "-p", "no:cacheprovider").assert_outcomes(
+        passed=1)
+
+
+TCUNIT = os.environ.get("TCUNIT_DIR", "")
+needs_tcunit = pytest.mark.skipif(not TCUNIT or not Path(TCUNIT).is_dir(),
+                                  reason="set TCUNIT_DIR to a TcUnit checkout")
+
+
+@needs_tcunit
+def test_real_tcunit_library_compiles() -> None:
+    from io_config.structured_text.st_folders import library_folder
+
+    folder = Path(TCUNIT) / "TcUnit" / "TcUnit"
+    outcome = run_st_tests(StTestSpec([EXAMPLE], [folder]))
+    assert library_folder(folder).namespace == "TcUnit"
+    assert outcome.state is StTestState.PASSED, "\n".join(outcome.failures()[:20])
