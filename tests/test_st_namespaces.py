@@ -171,3 +171,26 @@ def _empty(tmp_path: Path) -> Path:
     empty = tmp_path / "empty"
     empty.mkdir()
     return empty
+
+
+def test_qualified_enum_values_as_case_labels_and_arrays_of_a_subrange() -> None:
+    from io_config.structured_text.st_library import compile_text
+
+    lib = compile_text("""{attribute 'qualified_only'}
+TYPE E_T : (A := 0, B, C); END_TYPE
+VAR_GLOBAL CONSTANT
+    N : INT := 3;
+END_VAR
+FUNCTION_BLOCK FB
+VAR_INPUT e : E_T; END_VAR
+VAR_OUTPUT o : UINT; END_VAR
+VAR a : ARRAY[1..N] OF UINT(1..N); END_VAR
+CASE e OF
+E_T.A: o := 10;
+E_T.B, E_T.C: o := a[2];
+END_CASE
+END_FUNCTION_BLOCK""")
+    fb = lib.block("FB")("f")
+    fb.e = 2
+    fb.call(CycleContext())
+    assert fb.o == 1  # an element of a subrange starts at its lower bound

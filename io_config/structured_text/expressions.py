@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+import lark
 from blark import transform as tf
 
 from io_config.structured_text import characters
@@ -260,6 +261,17 @@ class ExpressionCompiler:
         prog = program_expr(self.ctx, key)
         if prog is not None:
             return prog
+        if "." in name and all(name.split(".")):
+            # One dotted token (a CASE label ``E.Value``, ``GVL.x``): its parts.
+            first, *rest = name.split(".")
+            return self._multi(tf.MultiElementVariable(
+                name=tf.SimpleVariable(name=lark.Token("IDENTIFIER", first),
+                                       dereferenced=False, meta=node.meta),
+                dereferenced=False, elements=[tf.FieldSelector(
+                    field=tf.SimpleVariable(name=lark.Token("IDENTIFIER", part),
+                                            dereferenced=False, meta=node.meta),
+                    dereferenced=False, meta=node.meta) for part in rest],
+                meta=node.meta), lvalue)
         raise self.ctx.error(unknown_name(self.ctx.library, name), node)
 
     def _enum_value(self, node: Any) -> Expr:

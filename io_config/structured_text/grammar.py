@@ -16,6 +16,8 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
   :func:`~io_config.structured_text.grammar_nodes.transform` moves them after their
   POU, where TwinCAT's export writes them, so the compiler sees one form.
 * ``&``, the other spelling of ``AND`` (table 71).
+* ``ARRAY[1..n] OF UINT(1..m)``: an array of a subrange type (blark reads the element
+  type as a call).
 * A constant expression as a CASE label (``2 * c:``, ``c1 + c2:``; the 3rd edition's
   ``Case_List_Elem : Subrange | Constant_Expr``), a sum or a product of constants.
 * ``REAL#10``, ``LREAL#-3``: a typed real literal written as an integer (blark wants a
@@ -104,6 +106,10 @@ _nested_member: function_block_method_declaration
 
 // VAR_TEMP in a FUNCTION.
 %extend function_var_block: temp_var_decls
+
+// ARRAY[...] OF UINT(1..n): an array of a subrange type.
+%extend _array_spec_type: array_element_subrange
+array_element_subrange: INTEGER_TYPE_NAME "(" subrange ")" -> subrange_specification
 
 // & is AND (IEC 61131-3 table 71).
 %override LOGICAL_AND: _AND | "&"
