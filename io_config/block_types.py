@@ -12,7 +12,8 @@ ST_PREFIX = "st:"
 
 
 def resolve_block_type(name: str, base_dir: Path | None = None,
-                       st_sources: list[Path] | None = None) -> type[FunctionBlock]:
+                       st_sources: list[Path] | None = None,
+                       st_namespaces: dict[str, str] | None = None) -> type[FunctionBlock]:
     """An IEC standard block name (``TON``), a PLCopen motion block (``MC_Power``),
     ``package.module:ClassName``,
     ``st:path/file.st:FB_Name`` or the name of a FUNCTION_BLOCK in ``st_sources``.
@@ -25,6 +26,8 @@ def resolve_block_type(name: str, base_dir: Path | None = None,
         Folder that ``st:`` paths are relative to (the project's).
     st_sources
         The project's ``st_sources`` files, compiled together with an ``st:`` file.
+    st_namespaces
+        The library namespace of those of them that come from ``st_libraries``.
 
     Raises
     ------
@@ -41,11 +44,12 @@ def resolve_block_type(name: str, base_dir: Path | None = None,
     if name in MOTION_BLOCKS:
         return MOTION_BLOCKS[name]
     if name.startswith(ST_PREFIX):
-        return _st_block(name[len(ST_PREFIX):], base_dir or Path.cwd(), st_sources or [])
+        return _st_block(name[len(ST_PREFIX):], base_dir or Path.cwd(), st_sources or [],
+                         st_namespaces or {})
     if ":" not in name and st_sources:
         from io_config.structured_text.st_library import load_library
         try:
-            return load_library(st_sources).block(name)
+            return load_library(st_sources, st_namespaces).block(name)
         except KeyError as err:
             raise ValueError(f"expected a standard block, 'package.module:ClassName', "
                              f"'st:FILE.st:FB_NAME' or a FUNCTION_BLOCK of st_sources: "
@@ -60,7 +64,8 @@ def resolve_block_type(name: str, base_dir: Path | None = None,
     return cls
 
 
-def _st_block(spec: str, base_dir: Path, st_sources: list[Path]) -> type[FunctionBlock]:
+def _st_block(spec: str, base_dir: Path, st_sources: list[Path],
+              st_namespaces: dict[str, str]) -> type[FunctionBlock]:
     from io_config.structured_text.st_library import load_library
 
     file, sep, fb_name = spec.rpartition(":")
@@ -71,6 +76,6 @@ def _st_block(spec: str, base_dir: Path, st_sources: list[Path]) -> type[Functio
         raise ValueError(f"no ST file {str(path)!r}")
     files = [path, *(p for p in st_sources if p.resolve() != path.resolve())]
     try:
-        return load_library(files).block(fb_name)
+        return load_library(files, st_namespaces).block(fb_name)
     except KeyError as err:
         raise ValueError(str(err.args[0])) from None

@@ -236,6 +236,11 @@ def top_level(extra: dict[str, MapOf | Record] | None = None) -> Record:
         "st_sources": ListOf(Scalar("str"), doc="Structured Text files (globs, relative to "
                                                 "the project file) whose FUNCTION_BLOCKs "
                                                 "are block types"),
+        "st_libraries": ListOf(Scalar("str"), doc="ST library folders (relative to the "
+                                                  "project file) compiled with st_sources; "
+                                                  "their POUs are also Namespace.Name (the "
+                                                  ".plcproj's DefaultNamespace, else the "
+                                                  "folder's name)"),
         "trace": TRACE,
         "hmi": MapOf(Scalar("any")),
         "opcua": MapOf(Scalar("any")),

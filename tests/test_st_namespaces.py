@@ -194,3 +194,49 @@ END_FUNCTION_BLOCK""")
     fb.e = 2
     fb.call(CycleContext())
     assert fb.o == 1  # an element of a subrange starts at its lower bound
+
+
+def test_project_st_libraries_give_their_namespace_and_bad_folders_are_yaml_errors(
+        tmp_path: Path) -> None:
+    from runtime.errors import ConfigError
+    from tools.run.project_loading import load
+
+    lib = tmp_path / "libs" / "Counting"
+    lib.mkdir(parents=True)
+    (lib / "FB_Count.st").write_text("""FUNCTION_BLOCK FB_Count
+VAR_INPUT go : BOOL; END_VAR
+VAR_OUTPUT n : INT; END_VAR
+IF go THEN n := n + 1; END_IF
+END_FUNCTION_BLOCK
+""", encoding="utf-8")
+    (tmp_path / "logic").mkdir()
+    (tmp_path / "logic" / "main.st").write_text("""FUNCTION_BLOCK FB_Twice
+VAR_INPUT go : BOOL; END_VAR
+VAR_OUTPUT n : INT; END_VAR
+VAR c : Counting.FB_Count; END_VAR
+c(go := go); c(go := go);
+n := c.n;
+END_FUNCTION_BLOCK
+""", encoding="utf-8")
+    text = """\
+tasks:
+  main: {interval_ms: 10}
+st_sources: [logic/*.st]
+st_libraries: [libs/Counting]
+variables:
+  go: {type: BOOL}
+  n: {type: INT}
+blocks:
+  twice:
+    type: FB_Twice
+    inputs: {go: go}
+    outputs: {n: n}
+"""
+    project = tmp_path / "project.yaml"
+    project.write_text(text, encoding="utf-8")
+    assert load(str(project), []).blocks["twice"].cls.__name__ == "FB_Twice"
+    project.write_text(text.replace("libs/Counting", "libs/Nowhere"), encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        load(str(project), [])
+    assert f"{project}:4:16: st_libraries[0]: {tmp_path / 'libs' / 'Nowhere'}: a library " \
+        "is a folder, and there is none here" in info.value.issues, info.value.issues

@@ -40,7 +40,7 @@ def check_blocks(ctx: CheckContext, st: StSources) -> None:
             continue  # reported by the schema pass
         try:
             cls = resolve_block_type(spec.get("type", ""), ctx.folder_of((*path, "type")),
-                                     st.usable)
+                                     st.usable, dict(st.namespaces))
         except ValueError as err:
             # With broken ST sources their FBs are unknown types; the compile errors say why.
             if not st.broken:

@@ -1,4 +1,6 @@
-"""The ``st_sources`` check: every glob matches a file, the files compile together."""
+"""The ``st_sources`` check: every glob matches a file, every ``st_libraries`` entry is a
+library folder, the files compile together (a library's POUs also as
+``Namespace.Name``)."""
 
 from __future__ import annotations
 
@@ -16,13 +18,16 @@ class StSources:
     Attributes
     ----------
     files
-        The matched files, sorted per glob, each once.
+        The matched files, sorted per glob, each once, then the libraries' files.
     broken
         True when they do not compile (the compiler's issues are reported).
+    namespaces
+        (file, namespace) of the files of ``st_libraries``.
     """
 
     files: tuple[Path, ...]
     broken: bool
+    namespaces: tuple[tuple[str, str], ...] = ()
 
     @property
     def usable(self) -> list[Path]:
@@ -43,13 +48,36 @@ def check_st_sources(ctx: CheckContext) -> StSources:
     from io_config.structured_text.st_library import load_library
 
     files = _matched_files(ctx)
+    namespaces = _library_files(ctx, files)
     if files:
         try:
-            load_library(files)
+            load_library(files, dict(namespaces))
         except StCompileError as err:
             ctx.diag.issues.extend(err.issues)
-            return StSources(tuple(files), broken=True)
-    return StSources(tuple(files), broken=False)
+            return StSources(tuple(files), True, namespaces)
+    return StSources(tuple(files), False, namespaces)
+
+
+def _library_files(ctx: CheckContext, files: list[Path]) -> tuple[tuple[str, str], ...]:
+    """Add the files of each ``st_libraries`` folder to ``files``; (file, namespace) of
+    each. A folder that does not exist, or holds no ST file, is reported."""
+    from io_config.structured_text.st_folders import library_folder
+
+    namespaces: list[tuple[str, str]] = []
+    for i, entry in enumerate(ctx.data.get("st_libraries", []) or []):
+        folder = Path(entry)
+        if not folder.is_absolute():
+            folder = ctx.folder_of(("st_libraries", i)) / folder
+        try:
+            lib = library_folder(folder)
+        except ValueError as err:
+            ctx.diag.add(("st_libraries", i), str(err))
+            continue
+        for f in lib.files:
+            if f not in files:
+                files.append(f)
+                namespaces.append((str(f), lib.namespace))
+    return tuple(namespaces)
 
 
 def _matched_files(ctx: CheckContext) -> list[Path]:
