@@ -89,7 +89,6 @@ def _f32(x: float) -> float:
 @needs_oscat
 def test_oscat_hysteresis_filter_pi_and_ramp_against_their_documentation() -> None:
     from io_config.structured_text.twincat_files import twincat_to_st as to_st
-    from tools.commands.st_survey import TWINCAT_PLATFORM
 
     root = Path(OSCAT)
     names = ("HYST_1", "FT_PT1", "T_PLC_US", "T_PLC_MS", "FT_PI", "FT_INT", "INTEGRATE",
@@ -97,7 +96,6 @@ def test_oscat_hysteresis_filter_pi_and_ramp_against_their_documentation() -> No
     files = [next(root.rglob(f"{n}.TcPOU")) for n in names]
     diag = StDiagnostics()
     sources = [read_source(f, diag, text=to_st(f)) for f in files]
-    sources.append(read_source("<platform>.st", diag, text=TWINCAT_PLATFORM))
     lib = compile_sources(sources, diag)
     # HYST_1: Q rises above HIGH, falls below LOW; WIN between them.
     h = lib.block("HYST_1")("h")
@@ -162,7 +160,6 @@ def test_oscat_pointer_users_against_their_documentation() -> None:
     _ARRAY_SORT sorts it in place, ascending."""
     from function_blocks.st_runtime.pointers import VALUE, address
     from io_config.structured_text.twincat_files import twincat_to_st as to_st
-    from tools.commands.st_survey import TWINCAT_PLATFORM
 
     root = Path(OSCAT)
     names = ("CODE", "MIRROR", "CHR_TO_STRING", "FILL", "ARRAY_AVG", "ARRAY_MAX",
@@ -170,7 +167,6 @@ def test_oscat_pointer_users_against_their_documentation() -> None:
     files = [next(root.rglob(f"{n}.TcPOU")) for n in names]
     diag = StDiagnostics()
     sources = [read_source(f, diag, text=to_st(f)) for f in files]
-    sources.append(read_source("<platform>.st", diag, text=TWINCAT_PLATFORM))
     fn = compile_sources(sources, diag).functions
     ctx = CycleContext()
     assert fn["CODE"](ctx, "abc", 2) == 98

@@ -18,6 +18,7 @@ from typing import Any
 from io_config.structured_text.checked_store_code import CHECKED_RUNTIME_IMPORTS
 from io_config.structured_text.code_generation import PouCode
 from io_config.structured_text.errors import StCompileError, StDiagnostics
+from io_config.structured_text.platform_library import with_platform
 from io_config.structured_text.pointer_code import RUNTIME_IMPORTS as POINTER_RUNTIME_IMPORTS
 from io_config.structured_text.pou_compiler import LibraryCompiler
 from io_config.structured_text.source import StSource, read_source
@@ -138,8 +139,13 @@ def _read(path: str, diag: StDiagnostics) -> StSource:
     return read_source(path, diag)
 
 
-def compile_text(text: str, name: str = "<st>") -> StLibrary:
+def compile_text(text: str, name: str = "<st>", platform: bool = True) -> StLibrary:
     """Compile ST given as text (tests, ``plc st`` on stdin).
+
+    Parameters
+    ----------
+    platform
+        Add the platform library's items the text names (:mod:`platform_library`).
 
     Raises
     ------
@@ -147,11 +153,11 @@ def compile_text(text: str, name: str = "<st>") -> StLibrary:
         With every problem found.
     """
     diag = StDiagnostics()
-    return compile_sources([read_source(name, diag, text=text)], diag)
+    return compile_sources([read_source(name, diag, text=text)], diag, platform=platform)
 
 
 def compile_sources(sources: list[StSource], diag: StDiagnostics,
-                    partial: bool = False) -> StLibrary:
+                    partial: bool = False, platform: bool = True) -> StLibrary:
     """Check and compile parsed sources; raise with every issue when any.
 
     Parameters
@@ -159,12 +165,18 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
     partial
         Leave out the POUs of files with errors instead of raising (library
         surveys); ``diag`` keeps the issues.
+    platform
+        Add the platform library's files that the sources need (TwinCAT's
+        ``T_MaxString``, ``ADSLOGSTR``, ... by their bare names; see
+        :mod:`io_config.structured_text.platform_library`).
 
     Raises
     ------
     StCompileError
         With every problem found (unless ``partial``).
     """
+    if platform:
+        sources = with_platform(sources, diag)
     comp = LibraryCompiler(sources, diag)
     comp.collect()
     comp.compile_all()

@@ -36,6 +36,15 @@ _FORMALS: dict[str, tuple[str, ...]] = {
     "REPLACE": ("IN1", "IN2", "L", "P"), "SHL": ("IN", "N"), "SHR": ("IN", "N"),
     "ROL": ("IN", "N"), "ROR": ("IN", "N"), "EXPT": ("IN1", "IN2"), "ATAN2": ("Y", "X"),
 }
+#: TwinCAT's formal names of the string functions (Beckhoff Infosys, Tc2_Standard: e.g.
+#: ``FUNCTION REPLACE : STRING(255)`` with ``STR1, STR2 : STRING(255); L, P : INT``),
+#: accepted beside the IEC names above: ``CONCAT(STR1 := a, STR2 := b)``.
+_TWINCAT_FORMALS: dict[str, tuple[str, ...]] = {
+    "LEN": ("STR",), "LEFT": ("STR", "SIZE"), "RIGHT": ("STR", "SIZE"),
+    "MID": ("STR", "LEN", "POS"), "FIND": ("STR1", "STR2"), "CONCAT": ("STR1", "STR2"),
+    "INSERT": ("STR1", "STR2", "POS"), "DELETE": ("STR", "LEN", "POS"),
+    "REPLACE": ("STR1", "STR2", "L", "P"),
+}
 _REAL_FUNCS = {
     "SQRT": "_rt_sqrt", "LN": "_rt_ln", "LOG": "_rt_log10", "EXP": "_rt_exp",
     "SIN": "_math.sin", "COS": "_math.cos", "TAN": "_math.tan", "ASIN": "_rt_asin",
@@ -147,6 +156,9 @@ class StandardCalls:
                 named[str(p.name.name).upper()] = p.value
         if named:
             order = formals or tuple(f"IN{i}" for i in range(1, len(named) + 1))
+            twincat = _TWINCAT_FORMALS.get(key, ())
+            if set(named) <= set(twincat) and not set(named) <= set(order):
+                order = twincat
             if len(named) == 1 and "IN" in named and not formals:
                 order = ("IN",)
             for name in order:

@@ -27,20 +27,6 @@ from runtime.function_block import CycleContext, FunctionBlock
 _SUFFIXES = (".st", ".TcPOU", ".TcDUT", ".TcGVL", ".TcIO")
 _POINTER = re.compile(r"POINTER|pointers|REFERENCE|ADR|SIZEOF|PVOID", re.I)
 
-#: TwinCAT system-library items that OSCAT's TwinCAT port names: a platform shim, in
-#: the form a project would supply it (ST beside its own sources).
-TWINCAT_PLATFORM = """\
-TYPE T_MaxString : STRING(255); END_TYPE
-TYPE ST_LibVersion :
-STRUCT
-    iMajor : WORD; iMinor : WORD; iBuild : WORD; iRevision : WORD; nFlags : DWORD;
-    sVersion : STRING(23);
-END_STRUCT
-END_TYPE
-VAR_GLOBAL CONSTANT MAX_STRING_LENGTH : UDINT := 255; END_VAR
-"""
-
-
 def _read(path: Path, diag: StDiagnostics) -> StSource:
     if path.suffix == ".st":
         return read_source(path, diag)
@@ -52,8 +38,12 @@ def _read(path: Path, diag: StDiagnostics) -> StSource:
     return read_source(path, diag, text=text, cache_text=True)
 
 
-def survey(root: str | Path, platform: str = TWINCAT_PLATFORM) -> dict[str, Any]:
+def survey(root: str | Path, platform: str = "") -> dict[str, Any]:
     """Compile every ST file under ``root`` and count the POUs that made it.
+
+    TwinCAT's system items (``T_MaxString``, ``ADSLOGSTR``, ...) come from the platform
+    library (:mod:`io_config.structured_text.platform_library`); ``platform`` is more
+    ST to compile with the library (a shim of what else it names but does not declare).
 
     Returns
     -------
@@ -74,7 +64,7 @@ def survey(root: str | Path, platform: str = TWINCAT_PLATFORM) -> dict[str, Any]
 
 
 def survey_sources(sources: list[StSource], diag: StDiagnostics,
-                   platform: str = TWINCAT_PLATFORM) -> dict[str, Any]:
+                   platform: str = "") -> dict[str, Any]:
     """:func:`survey` of sources already parsed (``diag`` holds their syntax errors)."""
     sources = [*sources, read_source("<platform>.st", diag, text=platform)]
     t1 = time.perf_counter()
