@@ -167,6 +167,63 @@ def test_f_tolcase_and_f_toucase_in_code_page_1252() -> None:
         "TO UPPER CASE 1234567890 ÄÖÜß"
 
 
+_RING = """FUNCTION_BLOCK FB_T
+VAR_OUTPUT ok : ARRAY[1..8] OF BOOL; n, size, got : UDINT; END_VAR
+VAR rb : FB_MemRingBuffer; buf : ARRAY[0..29] OF BYTE; s : STRING(20);
+    res : ARRAY[1..4] OF STRING(20); END_VAR
+s := 'one';
+rb.A_AddTail(pWrite := ADR(s), cbWrite := LEN(s) + 1, pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+ok[1] := rb.bOk;
+s := 'two2';
+rb.A_AddTail(pWrite := ADR(s), cbWrite := LEN(s) + 1, pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+ok[2] := rb.bOk;
+s := 'three3333';
+rb.A_AddTail(pWrite := ADR(s), cbWrite := LEN(s) + 1, pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+ok[3] := rb.bOk;
+n := rb.nCount;
+size := rb.cbSize;
+rb.A_RemoveHead(pRead := ADR(res[1]), cbRead := SIZEOF(res[1]), pBuffer := ADR(buf),
+                cbBuffer := SIZEOF(buf));
+got := rb.cbReturn;
+s := 'four44444';
+rb.A_AddTail(pWrite := ADR(s), cbWrite := LEN(s) + 1, pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+ok[4] := rb.bOk;
+rb.A_GetHead(pRead := ADR(res[2]), cbRead := SIZEOF(res[2]), pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+rb.A_RemoveHead();
+rb.A_RemoveHead(pRead := ADR(res[3]), cbRead := SIZEOF(res[3]), pBuffer := ADR(buf),
+                cbBuffer := SIZEOF(buf));
+ok[5] := rb.bOk;
+rb.A_RemoveHead(pRead := ADR(res[4]), cbRead := SIZEOF(res[4]), pBuffer := ADR(buf),
+                cbBuffer := SIZEOF(buf));
+ok[6] := rb.bOk;
+rb.A_AddTail(pWrite := ADR(s), cbWrite := LEN(s) + 1, pBuffer := ADR(buf),
+             cbBuffer := SIZEOF(buf));
+rb.A_Reset();
+ok[7] := rb.bOk AND rb.nCount = 0 AND rb.cbSize = 0;
+END_FUNCTION_BLOCK
+"""
+
+
+def test_fb_memringbuffer_is_a_fifo_of_records_in_the_callers_buffer() -> None:
+    """Infosys, Tc2_Utilities, FB_MemRingBuffer (tcplclib_tc2_utilities/35010187.html):
+    A_AddTail writes a record of cbWrite bytes (bOk FALSE when it does not fit),
+    A_GetHead reads the oldest without removing it, A_RemoveHead reads and removes it
+    (cbReturn its size; bOk FALSE when empty), A_Reset empties; nCount records, cbSize
+    bytes in use. A record here takes its bytes and 4 for its length; the fourth record
+    wraps around the end of the 30-byte buffer."""
+    b = compile_text(_RING).block("FB_T")("t")
+    b.call(CycleContext())
+    assert [bool(x) for x in b.__dict__["ok"][:7]] == [True, True, False, True, True, False,
+                                                        True]
+    assert (b.__dict__["n"], b.__dict__["size"], b.__dict__["got"]) == (2, 17, 4)
+    assert b.__dict__["_v_RES"] == ["one", "two2", "four44444", ""]
+
+
 # -- Tc2_System file blocks -----------------------------------------------------------
 
 _FILE_FB = """FUNCTION_BLOCK FB_T
