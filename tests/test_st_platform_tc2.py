@@ -224,6 +224,27 @@ def test_fb_memringbuffer_is_a_fifo_of_records_in_the_callers_buffer() -> None:
     assert b.__dict__["_v_RES"] == ["one", "two2", "four44444", ""]
 
 
+def test_hexstr_functions() -> None:
+    """Infosys, Tc2_Utilities, DWORD_TO_HEXSTR (tcplclib_tc2_utilities/35088395.html):
+    43981 at precision 1 gives 'ABCD', with bLoCase 'abcd'; 15 at 4 '000F'; 0 at 0 ''.
+    BYTE_, WORD_ and LWORD_TO_HEXSTR (934060555.html, 934165003.html) alike."""
+    t = "T_MaxString"
+    assert _fn(t, "DWORD_TO_HEXSTR(43981, 1, FALSE)") == "ABCD"
+    assert _fn(t, "DWORD_TO_HEXSTR(in := 43981, iPrecision := 1, bLoCase := TRUE)") == "abcd"
+    assert _fn(t, "DWORD_TO_HEXSTR(15, 4, FALSE)") == "000F"
+    assert _fn(t, "DWORD_TO_HEXSTR(0, 0, FALSE)") == ""
+    assert _fn(t, "BYTE_TO_HEXSTR(in := 16#A, iPrecision := 2)") == "0A"
+    assert _fn(t, "WORD_TO_HEXSTR(16#BEEF, 2, TRUE)") == "beef"
+    assert _fn(t, "LWORD_TO_HEXSTR(16#123456789ABCDEF0, 0, FALSE)") == "123456789ABCDEF0"
+
+
+def test_wlen() -> None:
+    """Infosys, Tc2_Standard, WLEN (tcplclib_tc2_standard/2260773387.html):
+    WLEN("SUSI") is 4; its input is STR."""
+    assert _fn("INT", 'WLEN("SUSI")') == 4
+    assert _fn("INT", 'WLEN(STR := "SUSI")') == 4
+
+
 # -- Tc2_System file blocks -----------------------------------------------------------
 
 _FILE_FB = """FUNCTION_BLOCK FB_T

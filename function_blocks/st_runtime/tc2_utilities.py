@@ -44,3 +44,18 @@ def to_upper(ctx: CycleContext, text: str) -> str:
     """``F_ToUCase(in)``: the lower-case letters in upper case, within code page 1252
     (Infosys, Tc2_Utilities, F_ToUCase)."""
     return text.translate(_UPPER)
+
+
+def hex_string(ctx: CycleContext, value: int, precision: int, lo_case: bool) -> str:
+    """``BYTE_TO_HEXSTR``, ``WORD_TO_HEXSTR``, ``DWORD_TO_HEXSTR``, ``LWORD_TO_HEXSTR``:
+    ``value`` in base 16, left-padded with zeros to ``precision`` digits (never cut);
+    0 at precision 0 is the empty string.
+
+    Infosys, Tc2_Utilities, DWORD_TO_HEXSTR (https://infosys.beckhoff.com/content/1033/
+    tcplclib_tc2_utilities/35088395.html): 43981 at precision 1 gives 'ABCD' ('abcd'
+    with bLoCase), 15 at 4 gives '000F', 0 at 0 gives ''.
+    """
+    if value == 0 and precision <= 0:
+        return ""
+    digits = format(int(value), "x" if lo_case else "X")
+    return digits.rjust(max(int(precision), 0), "0")

@@ -40,7 +40,7 @@ _FORMALS: dict[str, tuple[str, ...]] = {
 #: ``FUNCTION REPLACE : STRING(255)`` with ``STR1, STR2 : STRING(255); L, P : INT``),
 #: accepted beside the IEC names above: ``CONCAT(STR1 := a, STR2 := b)``.
 _TWINCAT_FORMALS: dict[str, tuple[str, ...]] = {
-    "LEN": ("STR",), "LEFT": ("STR", "SIZE"), "RIGHT": ("STR", "SIZE"),
+    "LEN": ("STR",), "WLEN": ("STR",), "LEFT": ("STR", "SIZE"), "RIGHT": ("STR", "SIZE"),
     "MID": ("STR", "LEN", "POS"), "FIND": ("STR1", "STR2"), "CONCAT": ("STR1", "STR2"),
     "INSERT": ("STR1", "STR2", "POS"), "DELETE": ("STR", "LEN", "POS"),
     "REPLACE": ("STR1", "STR2", "L", "P"),
@@ -64,7 +64,7 @@ STANDARD_FUNCTIONS = frozenset([
     *_REAL_FUNCS, *_OPERATOR_FUNCTIONS, *_COMPARISON_FUNCTIONS, *_KEYWORD_FUNCTIONS, "ABS",
     "EXPT", "ATAN2",
     "MIN", "MAX", "LIMIT", "SEL", "MUX", "MOVE",
-    "SHL", "SHR", "ROL", "ROR", "LEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
+    "SHL", "SHR", "ROL", "ROR", "LEN", "WLEN", "LEFT", "RIGHT", "MID", "CONCAT", "FIND",
     "INSERT", "DELETE", "REPLACE", "TRUNC", "ROUND", "ADD_TIME", "SUB_TIME", "MUL_TIME",
     "DIV_TIME", "X_TO_Y conversions", "PLC_TIME", "TIME",
     "PLC_CYCLE_TIME",
@@ -498,6 +498,11 @@ class StandardCalls:
 
     def _f_LEN(self, node: Any) -> Expr:
         (s,) = self._strings("LEN", node, "s")
+        return Expr(f"len({s.code})", Elementary("INT"))
+
+    def _f_WLEN(self, node: Any) -> Expr:
+        """TwinCAT's LEN of a WSTRING (Tc2_Standard, WLEN); LEN takes either kind."""
+        (s,) = self._strings("WLEN", node, "s")
         return Expr(f"len({s.code})", Elementary("INT"))
 
     def _f_LEFT(self, node: Any) -> Expr:
