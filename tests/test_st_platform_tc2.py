@@ -90,6 +90,14 @@ def test_adslogstr_message_is_cut_to_253_characters(log: list[tuple[int, str]]) 
     assert log == [(4, "a" * 253)]
 
 
+def test_adslogdint_puts_the_number_at_percent_d(log: list[tuple[int, str]]) -> None:
+    """Infosys, Tc2_System, ADSLOGDINT (tcplclib_tc2_system/31030539.html): the format
+    string's %d is replaced by dintArg; returns 0."""
+    assert _fn("DINT", "ADSLOGDINT(msgCtrlMask := ADSLOG_MSGTYPE_WARN, "
+               "msgFmtStr := 'Error %d in step', dintArg := -42)") == 0
+    assert log == [(2, "Error -42 in step")]
+
+
 def test_adslog_msgtype_constants() -> None:
     """Infosys, Tc2_System, ADSLOGDINT: the control mask bits HINT, WARN, ERROR, LOG,
     MSGBOX, RESOURCE, STRING (16#01, 16#02, 16#04, 16#10, 16#20, 16#40, 16#80)."""

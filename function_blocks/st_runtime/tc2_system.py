@@ -30,6 +30,18 @@ def adslogstr(ctx: CycleContext, msg_ctrl_mask: int, msg_fmt_str: str, str_arg: 
     return 0
 
 
+def adslogdint(ctx: CycleContext, msg_ctrl_mask: int, msg_fmt_str: str, dint_arg: int) -> int:
+    """``ADSLOGDINT(msgCtrlMask, msgFmtStr, dintArg) : DINT``: the format string with
+    ``%d`` replaced by the decimal ``dintArg``, cut to 253 characters, to the run's log.
+
+    Infosys, Tc2_System, ADSLOGDINT (https://infosys.beckhoff.com/content/1033/
+    tcplclib_tc2_system/31030539.html). Returns 0 (no error).
+    """
+    text = msg_fmt_str.replace("%d", str(int(dint_arg)), 1)[:ADSLOG_MAX_CHARS]
+    platform_log.emit(int(msg_ctrl_mask), text)
+    return 0
+
+
 def cpu_counter(ctx: CycleContext) -> int:
     """The count behind ``GETCPUCOUNTER``: the task clock at the start of this cycle in
     100 ns ticks (an LWORD).

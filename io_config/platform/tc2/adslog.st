@@ -1,4 +1,4 @@
-(* ADSLOGSTR and the ADSLOG_MSGTYPE_* control mask bits (Beckhoff Infosys, Tc2_System,
+(* ADSLOGSTR, ADSLOGDINT and the ADSLOG_MSGTYPE_* control mask bits (Beckhoff Infosys, Tc2_System,
    ADSLOGSTR and ADSLOGDINT). The message goes to the run's log
    (function_blocks/st_runtime/platform_log.py). *)
 VAR_GLOBAL CONSTANT
@@ -17,5 +17,14 @@ VAR_INPUT
     msgCtrlMask : DWORD;
     msgFmtStr : T_MaxString;
     strArg : T_MaxString;
+END_VAR
+END_FUNCTION
+
+{attribute 'python' := 'function_blocks.st_runtime.tc2_system:adslogdint'}
+FUNCTION ADSLOGDINT : DINT
+VAR_INPUT
+    msgCtrlMask : DWORD;
+    msgFmtStr : T_MaxString;
+    dintArg : DINT;
 END_VAR
 END_FUNCTION
