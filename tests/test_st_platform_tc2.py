@@ -303,10 +303,10 @@ def test_file_open_write_puts_close_on_a_rising_edge(files: Path) -> None:
 def test_file_open_outside_the_allowed_folder_is_refused(files: Path, path: str) -> None:
     """A path outside the allowed folder: bError with nErrId 1796 (ADS "reading/writing
     not permitted", Infosys ADS Return Codes), no file, no exception; the later blocks
-    report the invalid handle (1803)."""
+    report the unknown handle (1795, 0x703, as Tc2_System's FB_EOF page lists it)."""
     b = _file_run(path, "FOPEN_MODEWRITE", "x")
     assert list(b.__dict__["err"]) == [True] * 4
-    assert list(b.__dict__["id"]) == [1796, 1803, 1803, 1803] and b.__dict__["h"] == 0
+    assert list(b.__dict__["id"]) == [1796, 1795, 1795, 1795] and b.__dict__["h"] == 0
     assert not (files.parent / "outside.txt").exists()
 
 
@@ -315,6 +315,29 @@ def test_file_open_for_reading_a_missing_file_reports_not_found(files: Path) -> 
     ADS 1804 "not found (files, ...)"."""
     b = _file_run("missing.txt", "FOPEN_MODEREAD", "")
     assert b.__dict__["id"][0] == 1804 and bool(b.__dict__["err"][0])
+
+
+def test_file_read_up_to_cbreadlen_and_eof(files: Path) -> None:
+    """Infosys, Tc2_System, FB_FileRead (tcplclib_tc2_system/30980619.html): reads up to
+    cbReadLen bytes to pReadBuff of a file opened with FOPEN_MODEREAD; cbRead the bytes
+    read, bEOF at the end of the file."""
+    files.mkdir(parents=True, exist_ok=True)
+    (files / "in.txt").write_bytes(b"abcdefgh")
+    lib = compile_text(
+        "FUNCTION_BLOCK FB_T\nVAR_OUTPUT n1, n2 : UDINT; eof1, eof2, e : BOOL;"
+        " s1, s2 : STRING(10); END_VAR\n"
+        "VAR o : FB_FileOpen; r1, r2 : FB_FileRead; END_VAR\n"
+        "o(sPathName := 'in.txt', nMode := FOPEN_MODEREAD OR FOPEN_MODEBINARY,"
+        " bExecute := TRUE);\n"
+        "r1(hFile := o.hFile, pReadBuff := ADR(s1), cbReadLen := 5, bExecute := TRUE);\n"
+        "r2(hFile := o.hFile, pReadBuff := ADR(s2), cbReadLen := 5, bExecute := TRUE);\n"
+        "n1 := r1.cbRead; eof1 := r1.bEOF; n2 := r2.cbRead; eof2 := r2.bEOF;"
+        " e := o.bError OR r1.bError OR r2.bError;\nEND_FUNCTION_BLOCK\n")
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    d = b.__dict__
+    assert (d["e"], d["n1"], d["eof1"], d["n2"], d["eof2"]) == (False, 5, False, 3, True)
+    assert (d["s1"], d["s2"]) == ("abcde", "fgh")
 
 
 def test_file_delete(files: Path) -> None:

@@ -6,7 +6,8 @@ Paths are taken relative to that folder (``\\`` counts as ``/``); a path that le
 outside it (``..``, an absolute path elsewhere, a drive letter) is refused with
 ADS error 1796 "reading/writing not permitted". Errors are returned as ADS return codes
 (Infosys, "ADS Return Codes": 1804 not found, 1803 invalid parameter, 1792 device
-error), never raised: the blocks report them on ``bError``/``nErrId``.
+error; 1795 "invalid or unknown file handle", as Tc2_System's FB_EOF page lists it),
+never raised: the blocks report them on ``bError``/``nErrId``.
 
 The folder is ``PLC_ST_FILE_ROOT`` when set, else ``capsule-plc-files`` in the system's
 temporary folder; :func:`set_file_root` changes it (tests, ``plc st test``).
@@ -19,12 +20,13 @@ import tempfile
 from pathlib import Path
 from typing import IO
 
-from function_blocks.st_runtime.pointers import PointerFault, read_bytes
+from function_blocks.st_runtime.pointers import PointerFault, read_bytes, write_bytes
 from runtime.function_block import CycleContext
 
 ERR_DEVICE = 1792  # 0x700 device error (an OSError other than the ones below)
+ERR_INVALID_HANDLE = 1795  # 0x703 invalid or unknown file handle
 ERR_NOT_PERMITTED = 1796  # 0x704 reading/writing not permitted (outside the folder)
-ERR_INVALID_PARAM = 1803  # 0x70B invalid parameter (unknown handle, bad mode)
+ERR_INVALID_PARAM = 1803  # 0x70B invalid parameter (bad mode, bad buffer)
 ERR_NOT_FOUND = 1804  # 0x70C not found (files, ...)
 
 # FOPEN_MODE* bits (Infosys, Tc2_System, FB_FileOpen).
@@ -92,7 +94,7 @@ def close_file(ctx: CycleContext, handle: int) -> int:
     """``FB_FileClose``'s work: 0, or an ADS error code."""
     f = _open.pop(int(handle), None)
     if f is None:
-        return ERR_INVALID_PARAM
+        return ERR_INVALID_HANDLE
     try:
         f.close()
     except OSError:
@@ -104,7 +106,7 @@ def write_file(ctx: CycleContext, handle: int, buffer: object, length: int) -> i
     """``FB_FileWrite``'s work: the bytes written, or minus an ADS error code."""
     f = _open.get(int(handle))
     if f is None:
-        return -ERR_INVALID_PARAM
+        return -ERR_INVALID_HANDLE
     try:
         data = read_bytes(buffer, int(length))
     except PointerFault:
@@ -115,11 +117,28 @@ def write_file(ctx: CycleContext, handle: int, buffer: object, length: int) -> i
         return -ERR_DEVICE
 
 
+def read_file(ctx: CycleContext, handle: int, buffer: object, length: int) -> int:
+    """``FB_FileRead``'s work: up to ``length`` bytes into ``buffer``; the bytes read
+    (fewer at the end of the file), or minus an ADS error code."""
+    f = _open.get(int(handle))
+    if f is None:
+        return -ERR_INVALID_HANDLE
+    try:
+        data = f.read(int(length))
+    except OSError:
+        return -ERR_DEVICE
+    try:
+        write_bytes(buffer, data)
+    except PointerFault:
+        return -ERR_INVALID_PARAM
+    return len(data)
+
+
 def puts_file(ctx: CycleContext, handle: int, line: str) -> int:
     """``FB_FilePuts``'s work: the string written as it is; 0, or an ADS error code."""
     f = _open.get(int(handle))
     if f is None:
-        return ERR_INVALID_PARAM
+        return ERR_INVALID_HANDLE
     try:
         f.write(line.encode("cp1252", errors="replace"))
     except OSError:

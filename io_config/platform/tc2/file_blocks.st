@@ -1,5 +1,5 @@
 (* Tc2_System file blocks (Beckhoff Infosys, Tc2_System: FB_FileOpen, FB_FileClose,
-   FB_FileWrite, FB_FilePuts, FB_FileDelete) over the local file system, only under the
+   FB_FileWrite, FB_FileRead, FB_FilePuts, FB_FileDelete) over the local file system, only under the
    allowed folder (function_blocks/st_runtime/tc2_files.py). Each block does its work
    in the cycle of the rising edge of bExecute: bBusy is never TRUE; bError and nErrID
    (an ADS return code) hold until the next rising edge. sNetId, ePath and tTimeout are
@@ -38,6 +38,15 @@ VAR_INPUT
     hFile : UINT;
     pWriteBuff : POINTER TO BYTE;
     cbWriteLen : UDINT;
+END_VAR
+END_FUNCTION
+
+{attribute 'python' := 'function_blocks.st_runtime.tc2_files:read_file'}
+FUNCTION PLATFORM_FILE_READ : DINT
+VAR_INPUT
+    hFile : UINT;
+    pReadBuff : POINTER TO BYTE;
+    cbReadLen : UDINT;
 END_VAR
 END_FUNCTION
 
@@ -139,6 +148,42 @@ IF bExecute AND NOT bLastExecute THEN
     ELSE
         nErrId := 0;
         cbWrite := DINT_TO_UDINT(nResult);
+    END_IF
+END_IF
+bLastExecute := bExecute;
+END_FUNCTION_BLOCK
+
+FUNCTION_BLOCK FB_FileRead
+VAR_INPUT
+    sNetId : T_AmsNetId;
+    hFile : UINT;
+    pReadBuff : POINTER TO BYTE;
+    cbReadLen : UDINT;
+    bExecute : BOOL;
+    tTimeout : TIME := DEFAULT_ADS_TIMEOUT;
+END_VAR
+VAR_OUTPUT
+    bBusy : BOOL;
+    bError : BOOL;
+    nErrId : UDINT;
+    cbRead : UDINT;
+    bEOF : BOOL;
+END_VAR
+VAR
+    bLastExecute : BOOL;
+    nResult : DINT;
+END_VAR
+IF bExecute AND NOT bLastExecute THEN
+    nResult := PLATFORM_FILE_READ(hFile, pReadBuff, cbReadLen);
+    bError := nResult < 0;
+    IF bError THEN
+        nErrId := DINT_TO_UDINT(-nResult);
+        cbRead := 0;
+        bEOF := FALSE;
+    ELSE
+        nErrId := 0;
+        cbRead := DINT_TO_UDINT(nResult);
+        bEOF := cbRead < cbReadLen;
     END_IF
 END_IF
 bLastExecute := bExecute;
