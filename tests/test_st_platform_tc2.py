@@ -377,6 +377,19 @@ def test_a_projects_own_definition_replaces_the_platforms() -> None:
     assert b.__dict__["r"] == "mine"
 
 
+def test_a_projects_own_type_replaces_only_the_file_that_declares_it() -> None:
+    """An OSCAT-like shim that declares T_MaxString itself keeps T_AmsNetId of the
+    platform (each platform type is a file of its own)."""
+    lib = compile_text("TYPE T_MaxString : STRING(80); END_TYPE\n"
+                       "FUNCTION_BLOCK FB_T\nVAR_OUTPUT s : T_MaxString; n : T_AmsNetId;"
+                       " END_VAR\nVAR i : INT; END_VAR\n"
+                       "FOR i := 1 TO 100 DO s := CONCAT(s, 'a'); n := CONCAT(n, 'b');"
+                       " END_FOR\nEND_FUNCTION_BLOCK\n")
+    b = lib.block("FB_T")("t")
+    b.call(CycleContext())
+    assert (len(b.__dict__["s"]), len(b.__dict__["n"])) == (80, 23)
+
+
 def test_without_the_platform_the_names_are_unknown() -> None:
     with pytest.raises(StCompileError, match="unknown type 'T_MaxString'"):
         compile_text("FUNCTION_BLOCK FB_T\nVAR_OUTPUT r : T_MaxString; END_VAR\n"
