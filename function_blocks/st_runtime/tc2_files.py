@@ -37,7 +37,7 @@ _open: dict[int, IO[bytes]] = {}
 
 
 def file_root() -> Path:
-    """The folder the file blocks may use (created on first use)."""
+    """The folder the file blocks may use (made when a file in it is opened to write)."""
     if _root is not None:
         return _root
     env = os.environ.get("PLC_ST_FILE_ROOT")
