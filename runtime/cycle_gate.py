@@ -48,6 +48,10 @@ class CycleGate:
         self._idle.set()
         self.waits = 0
         """Times a background thread waited for the cycle (counted, for the bench)."""
+        self.longest_stretch_s = 0.0
+        """Longest time between two checks of the last :meth:`background` run outside its
+        waits (s): an upper bound of its longest step the gate could not interrupt (a
+        single C call), the thread's time off the CPU included."""
 
     # -- cycle thread -------------------------------------------------------------------
 
@@ -85,10 +89,17 @@ class CycleGate:
         """Run the calling thread's Python only in the cycle's idle time."""
         previous = sys.getprofile()
         perf = time.perf_counter
+        self.longest_stretch_s = 0.0
+        last = [perf()]
 
         def hook(frame: FrameType, event: str, arg: Any) -> None:
-            if self.enabled and (self._busy or perf() >= self._idle_until):
+            now = perf()
+            if now - last[0] > self.longest_stretch_s:
+                self.longest_stretch_s = now - last[0]
+            if self.enabled and (self._busy or now >= self._idle_until):
                 self.wait_for_idle()
+                now = perf()
+            last[0] = now
 
         sys.setprofile(hook)
         try:

@@ -3,7 +3,8 @@
 The result, :class:`StLibrary`, maps POU names to the generated FunctionBlock classes
 and functions and keeps the generated text of each POU (``plc st show``). Libraries are
 cached by their files' paths and modification times, so a project that names the same
-sources for several blocks compiles them once.
+sources for several blocks compiles them once; a library compiled by another process
+(:mod:`io_config.structured_text.prebuilt`, an online change's) is only executed.
 """
 
 from __future__ import annotations
@@ -20,6 +21,13 @@ from io_config.structured_text.code_generation import PouCode
 from io_config.structured_text.errors import StCompileError, StDiagnostics
 from io_config.structured_text.pointer_code import RUNTIME_IMPORTS as POINTER_RUNTIME_IMPORTS
 from io_config.structured_text.pou_compiler import LibraryCompiler
+from io_config.structured_text.prebuilt import (
+    LibraryKey,
+    PrebuiltLibrary,
+    record_failure,
+    record_made,
+    take_prebuilt,
+)
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.standard_calls import RUNTIME_IMPORTS
 from io_config.structured_text.twincat_files import twincat_to_st
@@ -77,6 +85,8 @@ class StLibrary:
     pou_sources: dict[str, str] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
     names: dict[str, str] = field(default_factory=dict)
+    built: PrebuiltLibrary | None = None
+    """What :func:`instantiate` made it from (the compiled module, for another process)."""
 
     def block(self, name: str) -> type[FunctionBlock]:
         """The FunctionBlock class of a FUNCTION_BLOCK, by name (any case).
@@ -94,7 +104,7 @@ class StLibrary:
         return cls
 
 
-_CACHE: dict[tuple[tuple[str, float], ...], StLibrary] = {}
+_CACHE: dict[LibraryKey, StLibrary] = {}
 
 
 def load_library(paths: Iterable[str | Path]) -> StLibrary:
@@ -112,12 +122,24 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
             stamp.append((f, Path(f).stat().st_mtime))
         except OSError:
             stamp.append((f, -1.0))
-    key = tuple(stamp)
+    key: LibraryKey = tuple(stamp)
     if key in _CACHE:
         return _CACHE[key]
-    diag = StDiagnostics()
-    sources = [_read(f, diag) for f in files]
-    lib = compile_sources(sources, diag)
+    prebuilt = take_prebuilt(key)
+    if isinstance(prebuilt, PrebuiltLibrary):
+        lib = instantiate(prebuilt)
+    elif prebuilt is not None:  # the other process's compile errors
+        raise StCompileError(list(prebuilt))
+    else:
+        diag = StDiagnostics()
+        sources = [_read(f, diag) for f in files]
+        try:
+            lib = compile_sources(sources, diag)
+        except StCompileError as err:
+            record_failure(key, err.issues)
+            raise
+        if lib.built is not None:
+            record_made(key, lib.built)
     # One library per set of files: the one of their older versions goes (a running
     # PLC's online changes compile the same files again and again).
     for old in [k for k in _CACHE if [f for f, _ in k] == files]:
@@ -178,23 +200,45 @@ def compile_sources(sources: list[StSource], diag: StDiagnostics,
     digest = hashlib.sha1("\0".join(files).encode()).hexdigest()[:10]
     filename = f"<st {digest}>"
     text, line_map, spans = _assemble(comp, files)
-    namespace: dict[str, Any] = {"__name__": f"st_generated_{digest}", "_FILE": filename,
-                                 "_LINES": line_map, "_with_inputs": _with_inputs}
-    for py_name, target in comp.python_functions.items():
+    built = PrebuiltLibrary(
+        files=tuple(files), source=text, filename=filename,
+        module_name=f"st_generated_{digest}", code=compile(text, filename, "exec"),
+        line_map=line_map, spans=spans, python_functions=dict(comp.python_functions),
+        blocks={name: (fb.py_name, fb.name) for name, fb in comp.library.fb_types.items()
+                if fb.py_name.startswith("_fb_")},
+        functions={name: (sig.py_name, sig.name)
+                   for name, sig in comp.library.functions.items()})
+    return instantiate(built)
+
+
+def instantiate(built: PrebuiltLibrary) -> StLibrary:
+    """Run a compiled library's module (it only defines classes and functions) and
+    collect its POUs: no parsing, no compiling.
+
+    Raises
+    ------
+    StCompileError
+        A platform function it names cannot be imported.
+    """
+    namespace: dict[str, Any] = {"__name__": built.module_name, "_FILE": built.filename,
+                                 "_LINES": built.line_map, "_with_inputs": _with_inputs}
+    for py_name, target in built.python_functions.items():
         namespace[py_name] = _python_function(target)
-    linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
-    exec(compile(text, filename, "exec"), namespace)
-    lib = StLibrary(source=text, files=files)
-    for name, fb in comp.library.fb_types.items():
-        if fb.py_name.startswith("_fb_") and fb.py_name in namespace:
-            lib.blocks[name] = namespace[fb.py_name]
-            lib.names[name] = fb.name
-    for name, sig in comp.library.functions.items():
-        if sig.py_name in namespace:
-            lib.functions[name] = namespace[sig.py_name]
-            lib.names[name] = sig.name
+    text = built.source
+    linecache.cache[built.filename] = (len(text), None, text.splitlines(True),
+                                       built.filename)
+    exec(built.code, namespace)
+    lib = StLibrary(source=text, files=list(built.files), built=built)
+    for name, (py_name, display) in built.blocks.items():
+        if py_name in namespace:
+            lib.blocks[name] = namespace[py_name]
+            lib.names[name] = display
+    for name, (py_name, display) in built.functions.items():
+        if py_name in namespace:
+            lib.functions[name] = namespace[py_name]
+            lib.names[name] = display
     lines = text.splitlines()
-    for name, (a, b) in spans.items():
+    for name, (a, b) in built.spans.items():
         lib.pou_sources[name] = "\n".join(lines[a:b]) + "\n"
     for name, cls in lib.blocks.items():
         cls.st_source = lib.pou_sources.get(name, "")  # type: ignore[attr-defined]

@@ -28,6 +28,7 @@ import logging
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from datetime import UTC, datetime
@@ -39,6 +40,7 @@ from typing import Any
 from io_config.change_set import ChangeSet, diff_projects
 from io_config.online_preparation import Preparation, prepare_swap
 from io_config.project import Project
+from io_config.structured_text.prebuilt import from_wire, install
 from runtime.errors import ConfigError, StateError
 from runtime.plc import Plc
 
@@ -46,8 +48,8 @@ _log = logging.getLogger(__name__)
 
 SWITCH_TIMEOUT_S = 5.0
 """Longest wait for the cycle thread to reach a boundary and switch (s)."""
-PARSE_TIMEOUT_S = 120.0
-"""Longest wait for the ST files to be parsed in a process of their own (s)."""
+COMPILE_TIMEOUT_S = 120.0
+"""Longest wait for the ST files to be compiled in a process of their own (s)."""
 MAX_HISTORY = 100
 """Change records kept in memory (every one is logged)."""
 
@@ -80,11 +82,17 @@ class OnlineChangeService:
         The project file as ``plc run`` was given it.
     overrides
         The ``--set`` overrides of the run, applied to every changed project too.
+    compile_elsewhere
+        Compile the changed ST in a process of its own; default: on the real clock only
+        (the virtual clock has no deadline to protect, and the child costs seconds).
     """
 
     def __init__(self, plc: Plc, project: Project, config: str,
-                 overrides: list[str] | None = None) -> None:
+                 overrides: list[str] | None = None,
+                 compile_elsewhere: bool | None = None) -> None:
         self._plc = plc
+        self._compile_elsewhere = (not plc.clock.is_virtual if compile_elsewhere is None
+                                   else compile_elsewhere)
         self.project = project
         self._config = Path(config)
         self._overrides = list(overrides or [])
@@ -144,16 +152,24 @@ class OnlineChangeService:
         record: dict[str, Any] = {
             "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "by": by, "config": str(path), "dry_run": dry_run}
-        # Loading, compiling and preparing is seconds of Python: the ST parse in a process
-        # of its own, the rest in the cycle's idle time only (runtime.cycle_gate).
+        # Loading, compiling and preparing is seconds of Python: on the real clock the ST
+        # is parsed and compiled in a process of its own, the rest runs in the cycle's
+        # idle time only (runtime.cycle_gate). The virtual clock has no deadline: all of
+        # it here.
         gate = self._plc.cycle_gate
         t0, waits = time.perf_counter(), gate.waits
-        if not self._plc.clock.is_virtual:
-            _parse_st_elsewhere(_st_files(self.project))
+        timing: dict[str, Any] = {}
+        if self._compile_elsewhere:
+            timing["st_compiled_in"] = _compile_elsewhere(path, self._overrides)
+            timing["child_s"] = round(time.perf_counter() - t0, 3)
+        t1 = time.perf_counter()
         with gate.background():
-            prepared = self._prepare(path, record)
+            prepared = self._prepare(path, record, timing)
         record["prepare"] = {"wall_s": round(time.perf_counter() - t0, 3),
-                             "waits_for_the_cycle": gate.waits - waits}
+                             "in_plc_process_s": round(time.perf_counter() - t1, 3),
+                             "waits_for_the_cycle": gate.waits - waits,
+                             "longest_unchecked_ms": round(gate.longest_stretch_s * 1e3, 3),
+                             **timing}
         if isinstance(prepared, dict):
             return prepared
         new, change, prep = prepared
@@ -180,22 +196,34 @@ class OnlineChangeService:
         self.applied += 1
         return self._finish(record, ChangeOutcome.APPLIED)
 
-    def _prepare(self, path: Path, record: dict[str, Any]
+    def _prepare(self, path: Path, record: dict[str, Any], timing: dict[str, Any]
                  ) -> tuple[Project, ChangeSet, Preparation] | dict[str, Any]:
-        """Load, check, diff and prepare; the finished record when it ends there."""
+        """Load, check, diff and prepare; the finished record when it ends there.
+        ``timing`` gets each step's wall time (s)."""
+        steps: dict[str, float] = {}
+        timing["steps_s"] = steps
+        clock = time.perf_counter
         try:
+            t = clock()
             self._reload_changed_modules()
+            steps["reload_modules"] = round(clock() - t, 4)
+            t = clock()
             new = _load(path, self._overrides)
+            steps["load_and_check"] = round(clock() - t, 4)
             _keep_start_stamps(self.project, new)
         except ConfigError as err:
             return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        t = clock()
         record["files"] = _project_hashes(new)
         change = diff_projects(self.project, new)
         record["change"] = change.as_dict()
+        steps["diff"] = round(clock() - t, 4)
         if change.restart_reasons:
             return self._finish(record, ChangeOutcome.REFUSED, errors=change.restart_reasons)
         try:
+            t = clock()
             prep = prepare_swap(self._plc, self.project, new, change)
+            steps["instances_and_plans"] = round(clock() - t, 4)
         except ConfigError as err:
             return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
         return new, change, prep
@@ -237,38 +265,45 @@ class OnlineChangeService:
             self._module_hashes[name] = now
 
 
-def _st_files(project: Project) -> list[str]:
-    """The ST files the project's blocks come from."""
-    files = {getattr(spec.cls, "st_file", "") for spec in project.blocks.values()}
-    return sorted(f for f in files if isinstance(f, str) and f and Path(f).is_file())
-
-
-def _parse_st_elsewhere(files: list[str]) -> None:
-    """Parse ``files`` in a process of their own (``plc st check``), which fills the ST
-    parse cache (:mod:`io_config.structured_text.source`): blark's Earley parser takes
-    seconds of CPU per edited file, on another core than the cycle's, and never
-    holds this process's interpreter lock. Its verdict does not matter: the load that
-    follows parses whatever the cache lacks and reports every problem itself."""
-    if not files:
-        return
+def _compile_elsewhere(path: Path, overrides: list[str]) -> str:
+    """Load the changed project in a process of its own
+    (:mod:`tools.run.online_change_child`), which parses the ST files (blark's Earley
+    parser: seconds of CPU), compiles them to Python and to code objects, and sends the
+    libraries back; installed (:mod:`io_config.structured_text.prebuilt`), the load
+    that follows here only executes them. Returns where the ST will be compiled:
+    ``"child process"``, or ``"plc process"`` when the child gave no answer (the load
+    here then compiles what it needs itself)."""
     root = Path(__file__).resolve().parents[2]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(root), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    try:
-        process = subprocess.Popen([sys.executable, "-m", "tools.cli", "st", "check", *files],
-                                   cwd=root, env=env, stdin=subprocess.DEVNULL,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    except OSError:
-        return
-    # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
-    # real devices' processes the cycle waits on.
-    with contextlib.suppress(OSError):
-        os.setpriority(os.PRIO_PROCESS, process.pid, 19)
-    try:
-        process.wait(PARSE_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
+    # The child imports what this process can: the project's own block modules too.
+    paths = [str(root), *(p or os.getcwd() for p in sys.path)]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(dict.fromkeys(paths))}
+    with tempfile.TemporaryDirectory(prefix="plc-online-change-") as tmp:
+        out = Path(tmp) / "st.marshal"
+        command = [sys.executable, "-m", "tools.run.online_change_child", str(path),
+                   "--out", str(out), *(f"--set={o}" for o in overrides)]
+        try:
+            process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL,
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except OSError:
+            return "plc process"
+        # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
+        # real devices' processes the cycle waits on.
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, process.pid, 19)
+        try:
+            process.wait(COMPILE_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            return "plc process"
+        try:
+            outcomes = from_wire(out.read_bytes()) if process.returncode == 0 else None
+        except (OSError, ValueError):
+            outcomes = None
+    if outcomes is None:
+        return "plc process"
+    install(outcomes)
+    return "child process"
 
 
 def _load(path: Path, overrides: list[str]) -> Project:
