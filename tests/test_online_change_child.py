@@ -15,6 +15,7 @@ from online_change_rig import OnlineRig, drop_rig, make_rig
 
 from io_config.structured_text import source, st_library
 from io_config.structured_text.prebuilt import from_wire, to_wire
+from tools.run import online_change_service
 from tools.run.online_change_service import OnlineChangeService
 
 
@@ -62,7 +63,7 @@ def test_an_st_edit_compiled_in_the_child_is_applied(rig: OnlineRig) -> None:
     rig.write(step=3)
     answer = _change(rig)
     assert answer["outcome"] == "applied", answer
-    assert answer["prepare"]["st_compiled_in"] == "child process"
+    assert answer["prepare"]["loaded_in"] == "child process"
     assert answer["change"]["blocks"]["code_changed"] == ["counter"]
     at = answer["switch"]["cycle"]
     rig.plc.run(0.1)
@@ -70,12 +71,28 @@ def test_an_st_edit_compiled_in_the_child_is_applied(rig: OnlineRig) -> None:
     assert not rig.plc.active_faults()
 
 
+def test_the_project_loaded_here_uses_the_childs_st(rig: OnlineRig,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    # The child's pickled project refused: this process loads the YAML itself, with the
+    # ST libraries the child compiled.
+    def refuse(data: bytes, namespaces: dict[str, dict[str, Any]]) -> Any:
+        raise ValueError("refused by the test")
+
+    monkeypatch.setattr(online_change_service, "load_project_dump", refuse)
+    rig.write(step=4)
+    answer = _change(rig)
+    assert answer["outcome"] == "applied", answer
+    at = answer["switch"]["cycle"]
+    rig.plc.run(0.1)
+    assert rig.value("count") == at + 4 * (rig.plc.tasks[0].cycles - at)
+
+
 def test_an_st_syntax_error_found_by_the_child_is_reported(rig: OnlineRig) -> None:
     text = (rig.folder / "counter.st").read_text()
     (rig.folder / "counter.st").write_text(text.replace("count := n;", "count := n +;"))
     answer = _change(rig)
     assert answer["outcome"] == "invalid", answer
-    assert answer["prepare"]["st_compiled_in"] == "child process"
+    assert answer["prepare"]["loaded_in"] == "child process"
     assert any(e.startswith(f"{rig.folder / 'counter.st'}:8:") for e in answer["errors"]), \
         answer["errors"]
     n = rig.value("count")

@@ -87,6 +87,8 @@ class StLibrary:
     names: dict[str, str] = field(default_factory=dict)
     built: PrebuiltLibrary | None = None
     """What :func:`instantiate` made it from (the compiled module, for another process)."""
+    namespace: dict[str, Any] = field(default_factory=dict)
+    """The generated module's globals (its classes by their Python names)."""
 
     def block(self, name: str) -> type[FunctionBlock]:
         """The FunctionBlock class of a FUNCTION_BLOCK, by name (any case).
@@ -142,6 +144,17 @@ def load_library(paths: Iterable[str | Path]) -> StLibrary:
             record_made(key, lib.built)
     # One library per set of files: the one of their older versions goes (a running
     # PLC's online changes compile the same files again and again).
+    for old in [k for k in _CACHE if [f for f, _ in k] == files]:
+        del _CACHE[old]
+    _CACHE[key] = lib
+    return lib
+
+
+def adopt(key: LibraryKey, built: PrebuiltLibrary) -> StLibrary:
+    """Execute a library another process compiled from the files and times of ``key``
+    and cache it as :func:`load_library` would have (no parsing, no compiling)."""
+    lib = instantiate(built)
+    files = [f for f, _ in key]
     for old in [k for k in _CACHE if [f for f, _ in k] == files]:
         del _CACHE[old]
     _CACHE[key] = lib
@@ -228,7 +241,7 @@ def instantiate(built: PrebuiltLibrary) -> StLibrary:
     linecache.cache[built.filename] = (len(text), None, text.splitlines(True),
                                        built.filename)
     exec(built.code, namespace)
-    lib = StLibrary(source=text, files=list(built.files), built=built)
+    lib = StLibrary(source=text, files=list(built.files), built=built, namespace=namespace)
     for name, (py_name, display) in built.blocks.items():
         if py_name in namespace:
             lib.blocks[name] = namespace[py_name]

@@ -14,6 +14,7 @@ that tracking went on.
 from __future__ import annotations
 
 import http.client
+import itertools
 import json
 import os
 import re
@@ -75,19 +76,31 @@ def bench_online_change(changes: int = 10, settle_s: float = 0.4) -> dict[str, A
                                   name="bench-plc-run")
         reader.start()
         records: list[dict[str, Any]] = []
+        starts: list[float] = []
+        samples: list[tuple[float, int]] = []
+        stop = threading.Event()
+        poller: threading.Thread | None = None
         try:
             url = _wait_url(lines, process)
             _wait_cycles(url, 200)
+            poller = threading.Thread(target=_poll_overruns, args=(url, samples, stop),
+                                      name="bench-overruns")
+            poller.start()
             for n in range(1, changes + 1):
                 if process.poll() is not None:
                     break  # the scenario ended: the figures cover the changes made
                 st_file.write_text(_edit(original, n))
+                starts.append(time.monotonic())
                 try:
                     records.append(_request(url + "api/online-change", {"user": "bench"}))
                 except (OSError, http.client.HTTPException):
+                    starts.pop()
                     break  # the scenario ended during the request
                 time.sleep(settle_s)
         finally:
+            stop.set()
+            if poller is not None:
+                poller.join(10)
             if process.poll() is None:
                 process.send_signal(signal.SIGINT)
             process.wait(120)
@@ -95,7 +108,48 @@ def bench_online_change(changes: int = 10, settle_s: float = 0.4) -> dict[str, A
             if process.stdout is not None:
                 process.stdout.close()
         report = json.loads(report_file.read_text()) if report_file.exists() else {}
-    return _figures(records, report, lines)
+    figures = _figures(records, report, lines)
+    figures["overruns_by_phase"] = _overruns_by_phase(records, starts, samples, settle_s)
+    return figures
+
+
+def _poll_overruns(url: str, samples: list[tuple[float, int]], stop: threading.Event
+                   ) -> None:
+    """(monotonic time, the first task's overrun count) every 0.1 s until ``stop``."""
+    while not stop.wait(0.1):
+        try:
+            tasks = _request(url + "api/status").get("tasks", {})
+        except (OSError, http.client.HTTPException, ValueError):
+            return  # the run ended
+        if tasks:
+            samples.append((time.monotonic(), int(next(iter(tasks.values()))["overruns"])))
+
+
+def _overruns_by_phase(records: list[dict[str, Any]], starts: list[float],
+                       samples: list[tuple[float, int]], settle_s: float) -> dict[str, int]:
+    """The overruns seen (0.1 s samples of ``/api/status``, which lags the PLC by up to
+    its snapshot interval) while the child process compiled, while the PLC's process
+    prepared, from then to the next change's request (the switch and its settling),
+    and before the first change."""
+    phases = {"before_changes": 0, "child_process": 0, "plc_process": 0, "after": 0}
+    windows: list[tuple[float, float, str]] = []
+    for start, record in zip(starts, records, strict=False):
+        prepare = record.get("prepare", {})
+        child = float(prepare.get("child_s", 0.0))
+        wall = float(prepare.get("wall_s", child))
+        windows += [(start, start + child, "child_process"),
+                    (start + child, start + wall, "plc_process")]
+    for (t0, n0), (t1, n1) in itertools.pairwise(samples):
+        if n1 <= n0:
+            continue
+        phase = "after" if starts and t1 > starts[0] else "before_changes"
+        for a, b, name in windows:
+            # The sample interval overlaps the window (the snapshot lags up to 0.1 s).
+            if t1 >= a and t0 <= b + 0.1:
+                phase = name
+                break
+        phases[phase] += n1 - n0
+    return phases
 
 
 def _wait_url(lines: list[str], process: subprocess.Popen[str]) -> str:
@@ -141,9 +195,22 @@ def _figures(records: list[dict[str, Any]], report: dict[str, Any], lines: list[
         "switch_cycle_minus_normal_p50_ms": _r(max(s + f for s, f in pairs) - p50)
         if pairs and p50 else None,
         "prepare_wall_s": [r.get("prepare", {}).get("wall_s") for r in records],
+        "prepare_child_s": [r.get("prepare", {}).get("child_s") for r in records],
+        "prepare_in_plc_process_s": [r.get("prepare", {}).get("in_plc_process_s")
+                                     for r in records],
+        "prepare_steps_s": [r.get("prepare", {}).get("steps_s") for r in records],
+        "longest_unchecked_ms": [r.get("prepare", {}).get("longest_unchecked_ms")
+                                 for r in records],
+        "st_compiled_in": sorted({str(r.get("prepare", {}).get("st_compiled_in"))
+                                  for r in records}),
         "normal_exec_ms": {k: task.get("exec_ms", {}).get(k) for k in ("p50", "p99", "max")},
         "interval_ms": task.get("interval_ms"),
         "overruns": task.get("overruns"),
+        # Cycles not run at all because the cycle thread woke a whole interval late
+        # (counted as overruns too): the process was not scheduled, or waited for the
+        # interpreter lock.
+        "skipped": task.get("skipped"),
+        "lateness_ms": {k: task.get("lateness_ms", {}).get(k) for k in ("p50", "p99", "max")},
         "watchdog_trips": task.get("watchdog_trips"),
         "error_faults": [f"{f['source']}: {f['code']}" for f in report.get("faults", [])
                          if f.get("severity") == "ERROR"],

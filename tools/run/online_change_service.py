@@ -25,12 +25,14 @@ import importlib
 import importlib.util
 import inspect
 import logging
+import marshal
 import os
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from enum import Enum
 from pathlib import Path
@@ -40,9 +42,16 @@ from typing import Any
 from io_config.change_set import ChangeSet, diff_projects
 from io_config.online_preparation import Preparation, prepare_swap
 from io_config.project import Project
-from io_config.structured_text.prebuilt import from_wire, install
+from io_config.structured_text.prebuilt import (
+    LibraryKey,
+    Outcome,
+    PrebuiltLibrary,
+    from_wire,
+    install,
+)
 from runtime.errors import ConfigError, StateError
 from runtime.plc import Plc
+from tools.run.project_transfer import load_project_dump
 
 _log = logging.getLogger(__name__)
 
@@ -159,12 +168,15 @@ class OnlineChangeService:
         gate = self._plc.cycle_gate
         t0, waits = time.perf_counter(), gate.waits
         timing: dict[str, Any] = {}
+        child: ChildAnswer | None = None
         if self._compile_elsewhere:
-            timing["st_compiled_in"] = _compile_elsewhere(path, self._overrides)
+            child = _compile_elsewhere(path, self._overrides)
             timing["child_s"] = round(time.perf_counter() - t0, 3)
+            timing["loaded_in"] = "plc process" if child is None or (
+                child.project is None and child.errors is None) else "child process"
         t1 = time.perf_counter()
         with gate.background():
-            prepared = self._prepare(path, record, timing)
+            prepared = self._prepare(path, record, timing, child)
         record["prepare"] = {"wall_s": round(time.perf_counter() - t0, 3),
                              "in_plc_process_s": round(time.perf_counter() - t1, 3),
                              "waits_for_the_cycle": gate.waits - waits,
@@ -196,10 +208,11 @@ class OnlineChangeService:
         self.applied += 1
         return self._finish(record, ChangeOutcome.APPLIED)
 
-    def _prepare(self, path: Path, record: dict[str, Any], timing: dict[str, Any]
+    def _prepare(self, path: Path, record: dict[str, Any], timing: dict[str, Any],
+                 child: ChildAnswer | None
                  ) -> tuple[Project, ChangeSet, Preparation] | dict[str, Any]:
-        """Load, check, diff and prepare; the finished record when it ends there.
-        ``timing`` gets each step's wall time (s)."""
+        """Load (or take ``child``'s project), check, diff and prepare; the finished
+        record when it ends there. ``timing`` gets each step's wall time (s)."""
         steps: dict[str, float] = {}
         timing["steps_s"] = steps
         clock = time.perf_counter
@@ -208,7 +221,7 @@ class OnlineChangeService:
             self._reload_changed_modules()
             steps["reload_modules"] = round(clock() - t, 4)
             t = clock()
-            new = _load(path, self._overrides)
+            new = self._take_or_load(path, child, steps)
             steps["load_and_check"] = round(clock() - t, 4)
             _keep_start_stamps(self.project, new)
         except ConfigError as err:
@@ -227,6 +240,38 @@ class OnlineChangeService:
         except ConfigError as err:
             return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
         return new, change, prep
+
+    def _take_or_load(self, path: Path, child: ChildAnswer | None,
+                      steps: dict[str, float]) -> Project:
+        """The child's project (its ST libraries executed here first), else this
+        process's load (with the child's compiled ST libraries, when any).
+
+        Raises
+        ------
+        ConfigError
+            The project does not load (the child's errors, or this load's).
+        """
+        if child is None:
+            return _load(path, self._overrides)
+        if child.errors is not None:
+            raise ConfigError(child.errors)
+        if child.project is None:
+            install(child.libraries)
+            return _load(path, self._overrides)
+        from io_config.structured_text.st_library import adopt
+
+        t = time.perf_counter()
+        namespaces = {}
+        for key, built in child.libraries.items():
+            if isinstance(built, PrebuiltLibrary):
+                namespaces[built.module_name] = adopt(key, built).namespace
+        steps["st_modules_executed"] = round(time.perf_counter() - t, 4)
+        try:
+            return load_project_dump(child.project, namespaces)
+        except ValueError:
+            # Never expected (same interpreter, same files): load it here instead.
+            install(child.libraries)
+            return _load(path, self._overrides)
 
     def _finish(self, record: dict[str, Any], outcome: ChangeOutcome,
                 errors: list[str] | None = None) -> dict[str, Any]:
@@ -265,27 +310,45 @@ class OnlineChangeService:
             self._module_hashes[name] = now
 
 
-def _compile_elsewhere(path: Path, overrides: list[str]) -> str:
+@dataclass
+class ChildAnswer:
+    """What the online change's child process sent back.
+
+    Attributes
+    ----------
+    libraries
+        The ST libraries it compiled (or their errors), by files and times.
+    project
+        The loaded project, pickled (None: it did not load or pickle).
+    errors
+        The load's ``FILE:LINE:COL`` errors (None: it loaded).
+    """
+
+    libraries: dict[LibraryKey, Outcome]
+    project: bytes | None
+    errors: list[str] | None
+
+
+def _compile_elsewhere(path: Path, overrides: list[str]) -> ChildAnswer | None:
     """Load the changed project in a process of its own
-    (:mod:`tools.run.online_change_child`), which parses the ST files (blark's Earley
-    parser: seconds of CPU), compiles them to Python and to code objects, and sends the
-    libraries back; installed (:mod:`io_config.structured_text.prebuilt`), the load
-    that follows here only executes them. Returns where the ST will be compiled:
-    ``"child process"``, or ``"plc process"`` when the child gave no answer (the load
-    here then compiles what it needs itself)."""
+    (:mod:`tools.run.online_change_child`): it parses the ST files (blark's Earley
+    parser: seconds of CPU), compiles them to Python and to code objects, runs every
+    check and sends back the libraries and the loaded project; here the ST modules are
+    only executed and the project unpickled. None when the child gave no answer (the
+    load here then does it all)."""
     root = Path(__file__).resolve().parents[2]
     # The child imports what this process can: the project's own block modules too.
     paths = [str(root), *(p or os.getcwd() for p in sys.path)]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(dict.fromkeys(paths))}
     with tempfile.TemporaryDirectory(prefix="plc-online-change-") as tmp:
-        out = Path(tmp) / "st.marshal"
+        out = Path(tmp) / "answer.marshal"
         command = [sys.executable, "-m", "tools.run.online_change_child", str(path),
                    "--out", str(out), *(f"--set={o}" for o in overrides)]
         try:
             process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL,
                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         except OSError:
-            return "plc process"
+            return None
         # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
         # real devices' processes the cycle waits on.
         with contextlib.suppress(OSError):
@@ -295,15 +358,15 @@ def _compile_elsewhere(path: Path, overrides: list[str]) -> str:
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
-            return "plc process"
+            return None
+        if process.returncode != 0:
+            return None
         try:
-            outcomes = from_wire(out.read_bytes()) if process.returncode == 0 else None
-        except (OSError, ValueError):
-            outcomes = None
-    if outcomes is None:
-        return "plc process"
-    install(outcomes)
-    return "child process"
+            answer = marshal.loads(out.read_bytes())
+            return ChildAnswer(from_wire(answer["libraries"]), answer["project"],
+                               answer["errors"])
+        except (OSError, EOFError, ValueError, TypeError, KeyError):
+            return None
 
 
 def _load(path: Path, overrides: list[str]) -> Project:
