@@ -7,7 +7,10 @@ the HMI's request thread (``POST /api/online-change``, ``plc online-change``) ca
 1. reads the project file again (the running project's, or another YAML file in its
    folder), with the same ``--set`` overrides, and reloads the Python modules of
    project-defined blocks whose source changed; ST sources are compiled again when
-   they changed; every check of ``plc validate`` runs;
+   they changed; every check of ``plc validate`` runs. On the real clock that load
+   runs in a child process (:mod:`tools.run.online_change_child`), which sends back
+   the compiled ST modules and the loaded project; this process only executes those
+   modules and unpickles the project (:mod:`tools.run.project_transfer`);
 2. diffs it against the running project (:mod:`io_config.change_set`) and refuses
    what cannot change online, before anything changes;
 3. prepares the new program (:mod:`io_config.online_preparation`) and, unless a dry
@@ -353,12 +356,19 @@ def _compile_elsewhere(path: Path, overrides: list[str]) -> ChildAnswer | None:
         # real devices' processes the cycle waits on.
         with contextlib.suppress(OSError):
             os.setpriority(os.PRIO_PROCESS, process.pid, 19)
+        # A blocking wait, no polling: Popen.wait(timeout) wakes up every few ms to
+        # poll, and each wake-up of this normal-priority thread takes the interpreter
+        # lock, which a loaded machine can then keep it from handing back to the
+        # real-time cycle thread for a whole cycle (measured: 34 skipped cycles during
+        # one child's 21 s). The timeout is a timer's single wait.
+        timer = threading.Timer(COMPILE_TIMEOUT_S, process.kill)
+        timer.name = "online-change-child-timeout"
+        timer.start()
         try:
-            process.wait(COMPILE_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
             process.wait()
-            return None
+        finally:
+            timer.cancel()
+            timer.join()
         if process.returncode != 0:
             return None
         try:
