@@ -13,6 +13,7 @@ that tracking went on.
 
 from __future__ import annotations
 
+import contextlib
 import http.client
 import itertools
 import json
@@ -97,6 +98,9 @@ def bench_online_change(changes: int = 10, settle_s: float = 0.4) -> dict[str, A
                     starts.pop()
                     break  # the scenario ended during the request
                 time.sleep(settle_s)
+            # The whole scenario, with or without changes: the runs compare.
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                process.wait(120)
         finally:
             stop.set()
             if poller is not None:
