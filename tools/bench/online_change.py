@@ -95,8 +95,7 @@ def bench_online_change(changes: int = 10, settle_s: float = 0.4) -> dict[str, A
                 try:
                     records.append(_request(url + "api/online-change", {"user": "bench"}))
                 except (OSError, http.client.HTTPException):
-                    starts.pop()
-                    break  # the scenario ended during the request
+                    break  # the scenario ended during the request (its start stays)
                 time.sleep(settle_s)
             # The whole scenario, with or without changes: the runs compare.
             with contextlib.suppress(subprocess.TimeoutExpired):
@@ -133,14 +132,18 @@ def _overruns_by_phase(records: list[dict[str, Any]], starts: list[float],
                        samples: list[tuple[float, int]], settle_s: float) -> dict[str, int]:
     """The overruns seen (0.1 s samples of ``/api/status``, which lags the PLC by up to
     its snapshot interval) while the child process compiled, while the PLC's process
-    prepared, from then to the next change's request (the switch and its settling),
-    and before the first change."""
-    phases = {"before_changes": 0, "child_process": 0, "plc_process": 0, "after": 0}
+    prepared, during a request the run's end cut short, from then to the next change's
+    request (the switch and its settling), and before the first change."""
+    phases = {"before_changes": 0, "child_process": 0, "plc_process": 0,
+              "unanswered_request": 0, "after": 0}
     windows: list[tuple[float, float, str]] = []
-    for start, record in zip(starts, records, strict=False):
-        prepare = record.get("prepare", {})
-        child = float(prepare.get("child_s", 0.0))
-        wall = float(prepare.get("wall_s", child))
+    for i, start in enumerate(starts):
+        if i >= len(records):  # the run ended during it (in its child process, mostly)
+            windows.append((start, float("inf"), "unanswered_request"))
+            continue
+        prepare = records[i].get("prepare", {})
+        child = float(prepare.get("child_s") or 0.0)
+        wall = float(prepare.get("wall_s") or child)
         windows += [(start, start + child, "child_process"),
                     (start + child, start + wall, "plc_process")]
     for (t0, n0), (t1, n1) in itertools.pairwise(samples):
