@@ -47,7 +47,8 @@ class RunningPlc:
             return json.loads(response.read().decode())
 
     def count(self) -> int:
-        return int(self.get("api/variables/count")["count"]["value"])
+        # None until the PLC's first snapshot reaches the HMI (slow on a loaded machine).
+        return int(self.get("api/variables/count")["count"]["value"] or 0)
 
 
 def _wait(what: str, check: Any, timeout_s: float = WAIT_S) -> None:

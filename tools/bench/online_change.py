@@ -205,6 +205,8 @@ def _figures(records: list[dict[str, Any]], report: dict[str, Any], lines: list[
         "prepare_child_s": [r.get("prepare", {}).get("child_s") for r in records],
         "prepare_in_plc_process_s": [r.get("prepare", {}).get("in_plc_process_s")
                                      for r in records],
+        "prepare_in_plc_process_cpu_s": [r.get("prepare", {}).get("in_plc_process_cpu_s")
+                                         for r in records],
         "prepare_steps_s": [r.get("prepare", {}).get("steps_s") for r in records],
         "longest_unchecked_ms": [r.get("prepare", {}).get("longest_unchecked_ms")
                                  for r in records],

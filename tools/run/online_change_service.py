@@ -177,11 +177,12 @@ class OnlineChangeService:
             timing["child_s"] = round(time.perf_counter() - t0, 3)
             timing["loaded_in"] = "plc process" if child is None or (
                 child.project is None and child.errors is None) else "child process"
-        t1 = time.perf_counter()
+        t1, cpu = time.perf_counter(), time.thread_time()
         with gate.background():
             prepared = self._prepare(path, record, timing, child)
         record["prepare"] = {"wall_s": round(time.perf_counter() - t0, 3),
                              "in_plc_process_s": round(time.perf_counter() - t1, 3),
+                             "in_plc_process_cpu_s": round(time.thread_time() - cpu, 3),
                              "waits_for_the_cycle": gate.waits - waits,
                              "longest_unchecked_ms": round(gate.longest_stretch_s * 1e3, 3),
                              **timing}
