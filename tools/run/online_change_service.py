@@ -95,8 +95,9 @@ class OnlineChangeService:
     overrides
         The ``--set`` overrides of the run, applied to every changed project too.
     compile_elsewhere
-        Compile the changed ST in a process of its own; default: on the real clock only
-        (the virtual clock has no deadline to protect, and the child costs seconds).
+        Load the changed project (its ST parsed and compiled) in a process of its own;
+        default: on the real clock only (the virtual clock has no deadline to protect,
+        and the child costs seconds).
     """
 
     def __init__(self, plc: Plc, project: Project, config: str,
@@ -164,10 +165,10 @@ class OnlineChangeService:
         record: dict[str, Any] = {
             "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "by": by, "config": str(path), "dry_run": dry_run}
-        # Loading, compiling and preparing is seconds of Python: on the real clock the ST
-        # is parsed and compiled in a process of its own, the rest runs in the cycle's
-        # idle time only (runtime.cycle_gate). The virtual clock has no deadline: all of
-        # it here.
+        # Loading, compiling and preparing is seconds of Python: on the real clock the
+        # project is loaded (its ST parsed and compiled) in a process of its own; what is
+        # left here runs in the cycle's idle time only (runtime.cycle_gate). The virtual
+        # clock has no deadline: all of it here.
         gate = self._plc.cycle_gate
         t0, waits = time.perf_counter(), gate.waits
         timing: dict[str, Any] = {}
