@@ -64,6 +64,7 @@ def test_an_st_edit_compiled_in_the_child_is_applied(rig: OnlineRig) -> None:
     answer = _change(rig)
     assert answer["outcome"] == "applied", answer
     assert answer["prepare"]["loaded_in"] == "child process"
+    assert "unpickle_failed" not in answer["prepare"]["steps_s"]  # the child's project
     assert answer["change"]["blocks"]["code_changed"] == ["counter"]
     at = answer["switch"]["cycle"]
     rig.plc.run(0.1)

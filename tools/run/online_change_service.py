@@ -273,8 +273,11 @@ class OnlineChangeService:
         steps["st_modules_executed"] = round(time.perf_counter() - t, 4)
         try:
             return load_project_dump(child.project, namespaces)
-        except ValueError:
+        except ValueError as err:
             # Never expected (same interpreter, same files): load it here instead.
+            _log.warning("online change: the child's project did not unpickle (%s); "
+                         "loading it in the PLC's process", err)
+            steps["unpickle_failed"] = 1.0
             install(child.libraries)
             return _load(path, self._overrides)
 

@@ -29,8 +29,21 @@ class _ProjectPickler(pickle.Pickler):
         # Classes and functions only: an instance's __module__ is its class's.
         if isinstance(module, str) and module.startswith(_ST_MODULE) and isinstance(
                 obj, type | types.FunctionType):
-            return ("st", module, obj.__qualname__)
+            return ("st", module, _global_name(obj) or obj.__qualname__)
         return None
+
+
+def _global_name(obj: type | types.FunctionType) -> str | None:
+    """The generated module's name for ``obj`` (a class is named ``_fb_NAME`` there,
+    its ``__qualname__`` is the POU's declared name)."""
+    if isinstance(obj, types.FunctionType):
+        namespace: dict[str, Any] | None = obj.__globals__
+    else:
+        namespace = next((f.__globals__ for f in vars(obj).values()
+                          if isinstance(f, types.FunctionType)), None)
+    if namespace is None:
+        return None
+    return next((name for name, value in namespace.items() if value is obj), None)
 
 
 class _ProjectUnpickler(pickle.Unpickler):
@@ -39,16 +52,16 @@ class _ProjectUnpickler(pickle.Unpickler):
         self._namespaces = namespaces
 
     def persistent_load(self, pid: Any) -> Any:
-        _, module, qualname = pid
-        target: Any = self._namespaces.get(module)
-        if target is None:
-            raise pickle.UnpicklingError(f"no ST library {module} for {qualname}")
-        head, *rest = qualname.split(".")
-        obj = target.get(head)
-        for part in rest:
-            obj = getattr(obj, part, None)
+        _, module, name = pid
+        namespace = self._namespaces.get(module)
+        if namespace is None:
+            raise pickle.UnpicklingError(f"no ST library {module} for {name}")
+        obj = namespace.get(name)
+        if obj is None:  # not a module-level name: a class or function's __qualname__
+            obj = next((v for v in namespace.values() if isinstance(
+                v, type | types.FunctionType) and v.__qualname__ == name), None)
         if obj is None:
-            raise pickle.UnpicklingError(f"no {qualname} in the ST library {module}")
+            raise pickle.UnpicklingError(f"no {name} in the ST library {module}")
         return obj
 
 
