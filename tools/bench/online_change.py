@@ -210,8 +210,8 @@ def _figures(records: list[dict[str, Any]], report: dict[str, Any], lines: list[
         "prepare_steps_s": [r.get("prepare", {}).get("steps_s") for r in records],
         "longest_unchecked_ms": [r.get("prepare", {}).get("longest_unchecked_ms")
                                  for r in records],
-        "st_compiled_in": sorted({str(r.get("prepare", {}).get("st_compiled_in"))
-                                  for r in records}),
+        "loaded_in": sorted({str(r.get("prepare", {}).get("loaded_in"))
+                             for r in records if "prepare" in r}),
         "normal_exec_ms": {k: task.get("exec_ms", {}).get(k) for k in ("p50", "p99", "max")},
         "interval_ms": task.get("interval_ms"),
         "overruns": task.get("overruns"),
