@@ -7,7 +7,10 @@ the HMI's request thread (``POST /api/online-change``, ``plc online-change``) ca
 1. reads the project file again (the running project's, or another YAML file in its
    folder), with the same ``--set`` overrides, and reloads the Python modules of
    project-defined blocks whose source changed; ST sources are compiled again when
-   they changed; every check of ``plc validate`` runs;
+   they changed; every check of ``plc validate`` runs. On the real clock that load
+   runs in a child process (:mod:`tools.run.online_change_child`), which sends back
+   the compiled ST modules and the loaded project; this process only executes those
+   modules and unpickles the project (:mod:`tools.run.project_transfer`);
 2. diffs it against the running project (:mod:`io_config.change_set`) and refuses
    what cannot change online, before anything changes;
 3. prepares the new program (:mod:`io_config.online_preparation`) and, unless a dry
@@ -25,11 +28,14 @@ import importlib
 import importlib.util
 import inspect
 import logging
+import marshal
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 import time
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from enum import Enum
 from pathlib import Path
@@ -39,15 +45,23 @@ from typing import Any
 from io_config.change_set import ChangeSet, diff_projects
 from io_config.online_preparation import Preparation, prepare_swap
 from io_config.project import Project
+from io_config.structured_text.prebuilt import (
+    LibraryKey,
+    Outcome,
+    PrebuiltLibrary,
+    from_wire,
+    install,
+)
 from runtime.errors import ConfigError, StateError
 from runtime.plc import Plc
+from tools.run.project_transfer import load_project_dump
 
 _log = logging.getLogger(__name__)
 
 SWITCH_TIMEOUT_S = 5.0
 """Longest wait for the cycle thread to reach a boundary and switch (s)."""
-PARSE_TIMEOUT_S = 120.0
-"""Longest wait for the ST files to be parsed in a process of their own (s)."""
+COMPILE_TIMEOUT_S = 120.0
+"""Longest wait for the ST files to be compiled in a process of their own (s)."""
 MAX_HISTORY = 100
 """Change records kept in memory (every one is logged)."""
 
@@ -80,11 +94,18 @@ class OnlineChangeService:
         The project file as ``plc run`` was given it.
     overrides
         The ``--set`` overrides of the run, applied to every changed project too.
+    compile_elsewhere
+        Load the changed project (its ST parsed and compiled) in a process of its own;
+        default: on the real clock only (the virtual clock has no deadline to protect,
+        and the child costs seconds).
     """
 
     def __init__(self, plc: Plc, project: Project, config: str,
-                 overrides: list[str] | None = None) -> None:
+                 overrides: list[str] | None = None,
+                 compile_elsewhere: bool | None = None) -> None:
         self._plc = plc
+        self._compile_elsewhere = (not plc.clock.is_virtual if compile_elsewhere is None
+                                   else compile_elsewhere)
         self.project = project
         self._config = Path(config)
         self._overrides = list(overrides or [])
@@ -144,16 +165,28 @@ class OnlineChangeService:
         record: dict[str, Any] = {
             "wall_time": datetime.now(UTC).isoformat(timespec="milliseconds"),
             "by": by, "config": str(path), "dry_run": dry_run}
-        # Loading, compiling and preparing is seconds of Python: the ST parse in a process
-        # of its own, the rest in the cycle's idle time only (runtime.cycle_gate).
+        # Loading, compiling and preparing is seconds of Python: on the real clock the
+        # project is loaded (its ST parsed and compiled) in a process of its own; what is
+        # left here runs in the cycle's idle time only (runtime.cycle_gate). The virtual
+        # clock has no deadline: all of it here.
         gate = self._plc.cycle_gate
         t0, waits = time.perf_counter(), gate.waits
-        if not self._plc.clock.is_virtual:
-            _parse_st_elsewhere(_st_files(self.project))
+        timing: dict[str, Any] = {}
+        child: ChildAnswer | None = None
+        if self._compile_elsewhere:
+            child = _compile_elsewhere(path, self._overrides)
+            timing["child_s"] = round(time.perf_counter() - t0, 3)
+            timing["loaded_in"] = "plc process" if child is None or (
+                child.project is None and child.errors is None) else "child process"
+        t1, cpu = time.perf_counter(), time.thread_time()
         with gate.background():
-            prepared = self._prepare(path, record)
+            prepared = self._prepare(path, record, timing, child)
         record["prepare"] = {"wall_s": round(time.perf_counter() - t0, 3),
-                             "waits_for_the_cycle": gate.waits - waits}
+                             "in_plc_process_s": round(time.perf_counter() - t1, 3),
+                             "in_plc_process_cpu_s": round(time.thread_time() - cpu, 3),
+                             "waits_for_the_cycle": gate.waits - waits,
+                             "longest_unchecked_ms": round(gate.longest_stretch_s * 1e3, 3),
+                             **timing}
         if isinstance(prepared, dict):
             return prepared
         new, change, prep = prepared
@@ -180,25 +213,73 @@ class OnlineChangeService:
         self.applied += 1
         return self._finish(record, ChangeOutcome.APPLIED)
 
-    def _prepare(self, path: Path, record: dict[str, Any]
+    def _prepare(self, path: Path, record: dict[str, Any], timing: dict[str, Any],
+                 child: ChildAnswer | None
                  ) -> tuple[Project, ChangeSet, Preparation] | dict[str, Any]:
-        """Load, check, diff and prepare; the finished record when it ends there."""
+        """Load (or take ``child``'s project), check, diff and prepare; the finished
+        record when it ends there. ``timing`` gets each step's wall time (s)."""
+        steps: dict[str, float] = {}
+        timing["steps_s"] = steps
+        clock = time.perf_counter
         try:
+            t = clock()
             self._reload_changed_modules()
-            new = _load(path, self._overrides)
+            steps["reload_modules"] = round(clock() - t, 4)
+            t = clock()
+            new = self._take_or_load(path, child, steps)
+            steps["load_and_check"] = round(clock() - t, 4)
             _keep_start_stamps(self.project, new)
         except ConfigError as err:
             return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
+        t = clock()
         record["files"] = _project_hashes(new)
         change = diff_projects(self.project, new)
         record["change"] = change.as_dict()
+        steps["diff"] = round(clock() - t, 4)
         if change.restart_reasons:
             return self._finish(record, ChangeOutcome.REFUSED, errors=change.restart_reasons)
         try:
+            t = clock()
             prep = prepare_swap(self._plc, self.project, new, change)
+            steps["instances_and_plans"] = round(clock() - t, 4)
         except ConfigError as err:
             return self._finish(record, ChangeOutcome.INVALID, errors=list(err.issues))
         return new, change, prep
+
+    def _take_or_load(self, path: Path, child: ChildAnswer | None,
+                      steps: dict[str, float]) -> Project:
+        """The child's project (its ST libraries executed here first), else this
+        process's load (with the child's compiled ST libraries, when any).
+
+        Raises
+        ------
+        ConfigError
+            The project does not load (the child's errors, or this load's).
+        """
+        if child is None:
+            return _load(path, self._overrides)
+        if child.errors is not None:
+            raise ConfigError(child.errors)
+        if child.project is None:
+            install(child.libraries)
+            return _load(path, self._overrides)
+        from io_config.structured_text.st_library import adopt
+
+        t = time.perf_counter()
+        namespaces = {}
+        for key, built in child.libraries.items():
+            if isinstance(built, PrebuiltLibrary):
+                namespaces[built.module_name] = adopt(key, built).namespace
+        steps["st_modules_executed"] = round(time.perf_counter() - t, 4)
+        try:
+            return load_project_dump(child.project, namespaces)
+        except ValueError as err:
+            # Never expected (same interpreter, same files): load it here instead.
+            _log.warning("online change: the child's project did not unpickle (%s); "
+                         "loading it in the PLC's process", err)
+            steps["unpickle_failed"] = 1.0
+            install(child.libraries)
+            return _load(path, self._overrides)
 
     def _finish(self, record: dict[str, Any], outcome: ChangeOutcome,
                 errors: list[str] | None = None) -> dict[str, Any]:
@@ -237,38 +318,70 @@ class OnlineChangeService:
             self._module_hashes[name] = now
 
 
-def _st_files(project: Project) -> list[str]:
-    """The ST files the project's blocks come from."""
-    files = {getattr(spec.cls, "st_file", "") for spec in project.blocks.values()}
-    return sorted(f for f in files if isinstance(f, str) and f and Path(f).is_file())
+@dataclass
+class ChildAnswer:
+    """What the online change's child process sent back.
+
+    Attributes
+    ----------
+    libraries
+        The ST libraries it compiled (or their errors), by files and times.
+    project
+        The loaded project, pickled (None: it did not load or pickle).
+    errors
+        The load's ``FILE:LINE:COL`` errors (None: it loaded).
+    """
+
+    libraries: dict[LibraryKey, Outcome]
+    project: bytes | None
+    errors: list[str] | None
 
 
-def _parse_st_elsewhere(files: list[str]) -> None:
-    """Parse ``files`` in a process of their own (``plc st check``), which fills the ST
-    parse cache (:mod:`io_config.structured_text.source`): blark's Earley parser takes
-    seconds of CPU per edited file, on another core than the cycle's, and never
-    holds this process's interpreter lock. Its verdict does not matter: the load that
-    follows parses whatever the cache lacks and reports every problem itself."""
-    if not files:
-        return
+def _compile_elsewhere(path: Path, overrides: list[str]) -> ChildAnswer | None:
+    """Load the changed project in a process of its own
+    (:mod:`tools.run.online_change_child`): it parses the ST files (blark's Earley
+    parser: seconds of CPU), compiles them to Python and to code objects, runs every
+    check and sends back the libraries and the loaded project; here the ST modules are
+    only executed and the project unpickled. None when the child gave no answer (the
+    load here then does it all)."""
     root = Path(__file__).resolve().parents[2]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(root), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    try:
-        process = subprocess.Popen([sys.executable, "-m", "tools.cli", "st", "check", *files],
-                                   cwd=root, env=env, stdin=subprocess.DEVNULL,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    except OSError:
-        return
-    # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
-    # real devices' processes the cycle waits on.
-    with contextlib.suppress(OSError):
-        os.setpriority(os.PRIO_PROCESS, process.pid, 19)
-    try:
-        process.wait(PARSE_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
+    # The child imports what this process can: the project's own block modules too.
+    paths = [str(root), *(p or os.getcwd() for p in sys.path)]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(dict.fromkeys(paths))}
+    with tempfile.TemporaryDirectory(prefix="plc-online-change-") as tmp:
+        out = Path(tmp) / "answer.marshal"
+        command = [sys.executable, "-m", "tools.run.online_change_child", str(path),
+                   "--out", str(out), *(f"--set={o}" for o in overrides)]
+        try:
+            process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL,
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except OSError:
+            return None
+        # Lowest priority: on two cores its seconds of CPU must not delay the simulated or
+        # real devices' processes the cycle waits on.
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, process.pid, 19)
+        # A blocking wait, no polling: Popen.wait(timeout) wakes up every few ms to
+        # poll, and each wake-up of this normal-priority thread takes the interpreter
+        # lock, which a loaded machine can then keep it from handing back to the
+        # real-time cycle thread for a whole cycle (measured: 34 skipped cycles during
+        # one child's 21 s). The timeout is a timer's single wait.
+        timer = threading.Timer(COMPILE_TIMEOUT_S, process.kill)
+        timer.name = "online-change-child-timeout"
+        timer.start()
+        try:
+            process.wait()
+        finally:
+            timer.cancel()
+            timer.join()
+        if process.returncode != 0:
+            return None
+        try:
+            answer = marshal.loads(out.read_bytes())
+            return ChildAnswer(from_wire(answer["libraries"]), answer["project"],
+                               answer["errors"])
+        except (OSError, EOFError, ValueError, TypeError, KeyError):
+            return None
 
 
 def _load(path: Path, overrides: list[str]) -> Project:
