@@ -340,11 +340,16 @@ class ForceTable:
         return len(self._forces)
 
     def status(self) -> dict[str, Any]:
-        """``{"count", "names", "suspended"}``: what ``/api/status`` shows."""
-        forces = self._forces
+        """``{"count", "names", "suspended"}``: what ``/api/status`` shows.
+
+        The forces in effect since the last cycle boundary (a force asked since then is
+        not yet in the image, so a snapshot never marks a value FORCED before it holds
+        the forced value); :meth:`forces` lists the asked ones too.
+        """
+        slots = self._slots
         suspended = [] if self.outputs_enabled else [
-            f.name for f in forces.values() if f.point is ForcePoint.BEFORE_PUBLISH]
-        return {"count": len(forces), "names": list(forces), "suspended": suspended}
+            n for n, s in slots.items() if s.force.point is ForcePoint.BEFORE_PUBLISH]
+        return {"count": len(slots), "names": list(slots), "suspended": suspended}
 
     def report(self) -> dict[str, Any]:
         """Active forces and the audit, for the run report."""

@@ -290,6 +290,9 @@ def test_status_counts_and_names_the_forces() -> None:
     assert plc.status()["forces"] == {"count": 0, "names": [], "suspended": []}
     plc.force("sensor", 1.0, "t")
     plc.force("setpoint", 1.0, "t")
+    # In effect from the next cycle boundary on (the value and the mark together).
+    assert plc.status()["forces"]["count"] == 0
+    cycles(plc)
     assert plc.status()["forces"]["count"] == 2
     assert plc.status()["forces"]["names"] == ["sensor", "setpoint"]
 
