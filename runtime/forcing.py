@@ -343,8 +343,9 @@ class ForceTable:
         """``{"count", "names", "suspended"}``: what ``/api/status`` shows.
 
         The forces in effect since the last cycle boundary (a force asked since then is
-        not yet in the image, so a snapshot never marks a value FORCED before it holds
-        the forced value); :meth:`forces` lists the asked ones too.
+        not yet in the image); :meth:`forces` lists the asked ones too. A view that
+        joins this status with values sampled at another moment (the HMI's stream) may
+        still show the mark one snapshot before the value.
         """
         slots = self._slots
         suspended = [] if self.outputs_enabled else [

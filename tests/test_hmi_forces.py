@@ -186,10 +186,12 @@ def test_plc_watch_shows_the_forced_flag_through_the_comm_process(
     assert main(["force", "cmd.reset_track", "TRUE", "--url", rig.url, "--token", TOKEN]) == 0
     capsys.readouterr()
     assert main(["watch", "cmd.reset_track", "adc.ok", "--url", rig.url,
-                 "--duration", "0.5"]) == 0
+                 "--duration", "2"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert re.search(r"  cmd\.reset_track  TRUE  GOOD  FORCED$", out[0]), out
-    assert re.search(r"  adc\.ok +TRUE  GOOD$", out[1]), out
+    # The stream joins the status (the force marks) and the values of the snapshot,
+    # sampled apart: the mark may come one message before the value it marks.
+    assert any(re.search(r"  cmd\.reset_track  TRUE  GOOD  FORCED$", line) for line in out), out
+    assert any(re.search(r"  adc\.ok +TRUE  GOOD$", line) for line in out), out
 
 
 @pytest.mark.parametrize(("argv", "code", "needle"), [
