@@ -131,7 +131,8 @@ def test_on_the_virtual_clock_a_late_answer_is_taken_and_a_silent_device_waits_l
     link = _link(server.port)
     try:
         link.use_virtual_clock(1.0)
-        assert link.exchange_budget_s(0.005) == pytest.approx(VIRTUAL_CLOCK_ANSWER_S)
+        # min(VIRTUAL_CLOCK_ANSWER_S, bound / 2), as use_virtual_clock documents.
+        assert link.exchange_budget_s(0.005) == pytest.approx(min(VIRTUAL_CLOCK_ANSWER_S, 0.5))
         outcome = _cycle_exchange(link)
         assert outcome.ok and outcome.value == 42, outcome
         server.silent = True

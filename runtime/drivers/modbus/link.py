@@ -250,9 +250,10 @@ _EXCEPTION_NAMES = {
 }
 
 
-VIRTUAL_CLOCK_ANSWER_S = 0.25
+VIRTUAL_CLOCK_ANSWER_S = 1.0
 """Least real time (s) a device that answered its last request gets for the next
-answer on the virtual clock (a host stall, not the device, is the likely cause)."""
+answer on the virtual clock (a host stall, not the device, is the likely cause: 0.25 s
+was too short for a CI machine loaded by the suite itself, 4 timeouts in a 3 s run)."""
 
 BLOCKING_ANSWER_S = 1.0
 """Least real time (s) a device gets to answer an exchange of :meth:`ModbusLink.run_blocking`
