@@ -77,7 +77,7 @@ def test_a_silent_device_waits_its_timeout_on_the_virtual_clock(
     t0 = time.perf_counter()
     dev.virtual_cycle(20)
     wall = time.perf_counter() - t0
-    # 60 unanswered requests: the first may be a host stall (0.25 s on the virtual
+    # 60 unanswered requests: the first may be a host stall (0.5 s on the virtual
     # clock), the others wait the device's 20 ms (each waiting 0.25 s took 15 s).
     assert wall < 5.0
     assert dev.image["io.a"].quality is Quality.BAD
