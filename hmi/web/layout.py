@@ -56,7 +56,7 @@ Keys (all optional)
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -320,38 +320,32 @@ class _Reader:
         return value
 
     def names(self, data: Mapping[str, Any], key: str, path: str, allow_element: bool) -> list[str]:
+        expected = "a variable name or name[index]" if allow_element else "a variable name"
+        return self._strings(
+            data, key, path, "variable names", expected,
+            lambda item: _NAME_RE.match(item) is not None
+            or (allow_element and _ELEMENT_RE.match(item) is not None))
+
+    def hosts(self, data: Mapping[str, Any], key: str, path: str) -> list[str]:
+        found = self._strings(data, key, path, "host names", "a host name",
+                              lambda item: _HOST_RE.match(item) is not None)
+        return [item.lower() for item in found]
+
+    def _strings(self, data: Mapping[str, Any], key: str, path: str, plural: str,
+                 expected: str, accepts: Callable[[str], bool]) -> list[str]:
+        """The strings of the list at ``key`` that ``accepts``; one issue per other item."""
         value = data.get(key, [])
         if value is None:
             return []
         if isinstance(value, str) or not isinstance(value, Sequence):
-            self.fail(f"{path}.{key}", f"expected a list of variable names, found {_kind(value)}")
+            self.fail(f"{path}.{key}", f"expected a list of {plural}, found {_kind(value)}")
             return []
         found: list[str] = []
         for i, item in enumerate(value):
-            ok = isinstance(item, str) and (
-                _NAME_RE.match(item) is not None
-                or (allow_element and _ELEMENT_RE.match(item) is not None)
-            )
-            if not ok:
-                expected = "a variable name or name[index]" if allow_element else "a variable name"
+            if not isinstance(item, str) or not accepts(item):
                 self.fail(f"{path}.{key}[{i}]", f"expected {expected}, found {_kind(item)}")
                 continue
             found.append(item)
-        return found
-
-    def hosts(self, data: Mapping[str, Any], key: str, path: str) -> list[str]:
-        value = data.get(key, [])
-        if value is None:
-            return []
-        if isinstance(value, str) or not isinstance(value, Sequence):
-            self.fail(f"{path}.{key}", f"expected a list of host names, found {_kind(value)}")
-            return []
-        found: list[str] = []
-        for i, item in enumerate(value):
-            if not isinstance(item, str) or not _HOST_RE.match(item):
-                self.fail(f"{path}.{key}[{i}]", f"expected a host name, found {_kind(item)}")
-                continue
-            found.append(item.lower())
         return found
 
     def pair(self, first: str | None, second: str | None, path: str, keys: str) -> bool:
