@@ -12,6 +12,7 @@ from pymodbus.client.base import ModbusBaseSyncClient
 
 from runtime.errors import DriverError
 from runtime.schema import Node, Scalar
+from runtime.settings_record import bind, record_schema, setting
 
 ATTEMPT_SHARE = 0.9
 """Share of ``timeout_ms`` given to the request attempts (the rest is margin)."""
@@ -24,60 +25,15 @@ class TransportKind(Enum):
     RTU = "rtu"
 
 
-TRANSPORT_FIELDS: dict[str, Node] = {
-    "transport": Scalar(
-        "str",
-        default="tcp",
-        choices=("tcp", "rtu"),
-        doc="tcp (Modbus TCP) or rtu (Modbus RTU on a serial port)",
-    ),
-    "host": Scalar("str", default="127.0.0.1", doc="TCP: device host name or address"),
-    "port": Scalar("int", default=502, minimum=0, maximum=65535, doc="TCP: device port"),
-    "device_id": Scalar(
-        "int", default=1, minimum=0, maximum=255, doc="Modbus unit / slave id of the device"
-    ),
-    "serial_port": Scalar("str", default="", doc="RTU: serial port, e.g. /dev/ttyUSB0"),
-    "baudrate": Scalar(
-        "int", default=19200, minimum=300, maximum=4_000_000, doc="RTU: bit rate (bit/s)"
-    ),
-    "parity": Scalar(
-        "str", default="E", choices=("N", "E", "O"), doc="RTU: parity N (none), E (even) or O (odd)"
-    ),
-    "stopbits": Scalar("int", default=1, choices=(1, 2), doc="RTU: stop bits"),
-    "bytesize": Scalar("int", default=8, choices=(7, 8), doc="RTU: data bits"),
-    "timeout_ms": Scalar(
-        "float",
-        default=5.0,
-        minimum=0.1,
-        maximum=60_000.0,
-        doc="longest wait for one exchange, retries included (ms)",
-    ),
-    "retries": Scalar(
-        "int",
-        default=0,
-        minimum=0,
-        maximum=10,
-        doc="resends of an unanswered request within timeout_ms",
-    ),
-    "reconnect_ms": Scalar(
-        "float",
-        default=500.0,
-        minimum=1.0,
-        maximum=600_000.0,
-        doc="interval between reconnection attempts after a loss (ms)",
-    ),
-}
-"""Schema fields shared by every Modbus driver (merged into each driver's Record)."""
-
-
 @dataclass(frozen=True)
 class TransportSettings:
-    """Where and how to reach one Modbus device.
+    """Where and how to reach one Modbus device: the YAML keys every Modbus driver has,
+    each declared once (its schema node is the field's, see :mod:`runtime.settings_record`).
 
     Attributes
     ----------
     kind
-        TCP or RTU.
+        TCP or RTU (YAML key ``transport``).
     host, port
         TCP endpoint.
     device_id
@@ -93,36 +49,37 @@ class TransportSettings:
         Interval between reconnection attempts (ms).
     """
 
-    kind: TransportKind = TransportKind.TCP
-    host: str = "127.0.0.1"
-    port: int = 502
-    device_id: int = 1
-    serial_port: str = ""
-    baudrate: int = 19200
-    parity: str = "E"
-    stopbits: int = 1
-    bytesize: int = 8
-    timeout_ms: float = 5.0
-    retries: int = 0
-    reconnect_ms: float = 500.0
+    kind: TransportKind = setting(Scalar(
+        "str", default="tcp", choices=("tcp", "rtu"),
+        doc="tcp (Modbus TCP) or rtu (Modbus RTU on a serial port)"),
+        key="transport", default=TransportKind.TCP)
+    host: str = setting(Scalar("str", default="127.0.0.1",
+                               doc="TCP: device host name or address"))
+    port: int = setting(Scalar("int", default=502, minimum=0, maximum=65535,
+                               doc="TCP: device port"))
+    device_id: int = setting(Scalar("int", default=1, minimum=0, maximum=255,
+                                    doc="Modbus unit / slave id of the device"))
+    serial_port: str = setting(Scalar("str", default="",
+                                      doc="RTU: serial port, e.g. /dev/ttyUSB0"))
+    baudrate: int = setting(Scalar("int", default=19200, minimum=300, maximum=4_000_000,
+                                   doc="RTU: bit rate (bit/s)"))
+    parity: str = setting(Scalar("str", default="E", choices=("N", "E", "O"),
+                                 doc="RTU: parity N (none), E (even) or O (odd)"))
+    stopbits: int = setting(Scalar("int", default=1, choices=(1, 2), doc="RTU: stop bits"))
+    bytesize: int = setting(Scalar("int", default=8, choices=(7, 8), doc="RTU: data bits"))
+    timeout_ms: float = setting(Scalar(
+        "float", default=5.0, minimum=0.1, maximum=60_000.0,
+        doc="longest wait for one exchange, retries included (ms)"))
+    retries: int = setting(Scalar("int", default=0, minimum=0, maximum=10,
+                                  doc="resends of an unanswered request within timeout_ms"))
+    reconnect_ms: float = setting(Scalar(
+        "float", default=500.0, minimum=1.0, maximum=600_000.0,
+        doc="interval between reconnection attempts after a loss (ms)"))
 
     @classmethod
     def from_settings(cls, settings: Mapping[str, Any]) -> TransportSettings:
         """Build from resolved settings holding the :data:`TRANSPORT_FIELDS` keys."""
-        return cls(
-            kind=TransportKind(settings["transport"]),
-            host=str(settings["host"]),
-            port=int(settings["port"]),
-            device_id=int(settings["device_id"]),
-            serial_port=str(settings["serial_port"]),
-            baudrate=int(settings["baudrate"]),
-            parity=str(settings["parity"]),
-            stopbits=int(settings["stopbits"]),
-            bytesize=int(settings["bytesize"]),
-            timeout_ms=float(settings["timeout_ms"]),
-            retries=int(settings["retries"]),
-            reconnect_ms=float(settings["reconnect_ms"]),
-        )
+        return bind(cls, settings)
 
     @property
     def attempt_timeout_s(self) -> float:
@@ -139,6 +96,10 @@ class TransportSettings:
             return f"tcp {self.host}:{self.port} id {self.device_id}"
         line = f"{self.baudrate} {self.parity}{self.stopbits}"
         return f"rtu {self.serial_port} {line} id {self.device_id}"
+
+
+TRANSPORT_FIELDS: dict[str, Node] = record_schema(TransportSettings).fields
+"""Schema fields shared by every Modbus driver (merged into each driver's Record)."""
 
 
 def make_client(transport: TransportSettings) -> ModbusBaseSyncClient:
