@@ -7,6 +7,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -110,3 +111,33 @@ def readme_picture(tmp_path: Path) -> Callable[[str], Path]:
         return DOCS / name if os.environ.get(UPDATE_PICTURES) == "1" else tmp_path / name
 
     return where
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    """Debian's Chromium under Playwright, one per test module (skips without either).
+
+    Playwright's sync API keeps an event loop running on the main thread while it is
+    open, so a module whose other tests call ``asyncio.run`` opens its browser per test
+    instead.
+    """
+    from tools.compliance.chromium import CHROMIUM, launch_chromium
+
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"Chromium not found at {CHROMIUM} (CI installs it)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    with sync_api.sync_playwright() as pw:
+        chromium = launch_chromium(pw)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture
+def no_leaked_hmi_threads() -> Iterator[None]:
+    """Fails a test that leaves an HMI server thread running (``hmi-*``; Playwright's
+    own helper threads are not ours to check)."""
+    yield
+    leaked = [t for t in threading.enumerate() if t.name.startswith("hmi-")]
+    assert not leaked, f"HMI threads left running: {leaked}"

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 import re
-import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -15,7 +14,7 @@ from typing import Any
 import pytest
 
 from hmi.web.server import HmiServer
-from tools.compliance.chromium import CHROMIUM, launch_chromium
+from tools.compliance.chromium import CHROMIUM
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "browser-test-token"
@@ -27,25 +26,8 @@ sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not 
 expect = sync_api.expect
 # playwright's sync driver keeps an asyncio executor thread until the module's browser
 # fixture closes, after the last test's own check.
-pytestmark = pytest.mark.foreign_threads("asyncio_")
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with sync_api.sync_playwright() as pw:
-        chromium = launch_chromium(pw)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
-
-@pytest.fixture(autouse=True)
-def no_leaked_server_threads() -> Iterator[None]:
-    # Only our own threads: Playwright keeps helper threads for its driver process.
-    yield
-    leaked = [t for t in threading.enumerate() if t.name.startswith("hmi-")]
-    assert not leaked, f"HMI threads left running: {leaked}"
+pytestmark = [pytest.mark.foreign_threads("asyncio_"),
+              pytest.mark.usefixtures("no_leaked_hmi_threads")]
 
 
 @pytest.fixture

@@ -6,14 +6,13 @@ Waits are bounded waits for a state to appear, never timing assertions.
 from __future__ import annotations
 
 import os
-import threading
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 
 from hmi.web.server import HmiServer
-from tools.compliance.chromium import CHROMIUM, launch_chromium
+from tools.compliance.chromium import CHROMIUM
 from tools.hmi_demo.demo_plc import DEMO_LAYOUT, DemoPlc
 
 TOKEN = "watch-browser-token"
@@ -23,7 +22,8 @@ if not os.path.exists(CHROMIUM):
     pytest.skip(f"Chromium not found at {CHROMIUM} (CI installs it)", allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 expect = sync_api.expect
-pytestmark = pytest.mark.foreign_threads("asyncio_")
+pytestmark = [pytest.mark.foreign_threads("asyncio_"),
+              pytest.mark.usefixtures("no_leaked_hmi_threads")]
 
 SPARK_DRAWN = """(name) => {
     const c = document.querySelector(`#watch-body tr[data-watch="${name}"] canvas.spark`);
@@ -32,23 +32,6 @@ SPARK_DRAWN = """(name) => {
     for (let i = 3; i < d.length; i += 4) if (d[i] !== 0) return true;
     return false;
 }"""
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with sync_api.sync_playwright() as pw:
-        chromium = launch_chromium(pw)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
-
-@pytest.fixture(autouse=True)
-def no_leaked_server_threads() -> Iterator[None]:
-    yield
-    leaked = [t for t in threading.enumerate() if t.name.startswith("hmi-")]
-    assert not leaked, f"HMI threads left running: {leaked}"
 
 
 @pytest.fixture
