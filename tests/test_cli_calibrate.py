@@ -38,6 +38,15 @@ def _record(tmp_path: Path, seed: int, gain_pct: float = 2.0,
     return path, rec
 
 
+def _calibrate(tmp_path: Path, seed: int) -> Path:
+    """``plc calibrate`` of a pattern recorded without a baseline: its CAL.yaml."""
+    path, _ = _record(tmp_path, seed=seed, baseline_samples=0)
+    cal_yaml = tmp_path / "cal.yaml"
+    assert main(["calibrate", str(CAPSULE), "--input", str(path), "--output",
+                 str(cal_yaml)]) == 0
+    return cal_yaml
+
+
 def test_offline_calibration_recovers_the_gains(tmp_path: Path,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
     # The magnet of this seed does not sit under the home position: centre on it.
@@ -70,10 +79,7 @@ def test_offline_calibration_recovers_the_gains(tmp_path: Path,
 def test_estimate_with_calibration_removes_the_gain_errors(tmp_path: Path) -> None:
     seed = 8
     em = ErrorModel.standard(hall_gain_rel=0.02)
-    path, _ = _record(tmp_path, seed=seed, baseline_samples=0)
-    cal_yaml = tmp_path / "cal.yaml"
-    assert main(["calibrate", str(CAPSULE), "--input", str(path), "--output",
-                 str(cal_yaml)]) == 0
+    cal_yaml = _calibrate(tmp_path, seed)
     # A static magnet seen by the same sensors (same seed: same gains and offsets);
     # the offsets are left in the readings: the calibration removes them too.
     readings = record_scenario("static", error_model=em, seed=seed, duration_s=1.0,
@@ -103,10 +109,7 @@ def test_estimate_with_calibration_reaches_the_cramer_rao_bound(tmp_path: Path) 
 
     seed = 11
     em = ErrorModel.standard(hall_gain_rel=0.02)
-    path, _ = _record(tmp_path, seed=seed, baseline_samples=0)
-    cal_yaml = tmp_path / "cal.yaml"
-    assert main(["calibrate", str(CAPSULE), "--input", str(path), "--output",
-                 str(cal_yaml)]) == 0
+    cal_yaml = _calibrate(tmp_path, seed)
     helical = record_scenario("helical", error_model=em, seed=seed, duration_s=10.0,
                               baseline_samples=0)
     rpath = tmp_path / "helical.csv"
