@@ -127,6 +127,38 @@ def test_in_workspace(geom: CdprGeometry) -> None:
         in_workspace(geom, np.zeros(3))
 
 
+@pytest.mark.parametrize("max_cable_mm", [1200.0, 600.0])
+def test_contains_points_is_the_polygon_and_the_cable_limits(geom: CdprGeometry,
+                                                             max_cable_mm: float) -> None:
+    # Reference: the point-to-edge distance of the C_i polygon (its edges as segments,
+    # not the class's normals) and the cable lengths of the inverse kinematics.
+    g = dataclasses.replace(_perturbed(geom, seed=3), max_cable_length_mm=max_cable_mm)
+    rng = np.random.default_rng(4)
+    pts = np.concatenate([rng.uniform(-450.0, 450.0, (3000, 2)),
+                          [[math.nan, 0.0], [0.0, math.inf]]])
+    c = g.cable_constants_mm
+    order = np.argsort(np.arctan2(c[:, 1] - c[:, 1].mean(), c[:, 0] - c[:, 0].mean()))
+    ring = c[order]
+
+    def reference(p: np.ndarray) -> bool:
+        if not np.all(np.isfinite(p)):
+            return False
+        for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
+            edge, rel = b - a, p - a
+            cross = edge[0] * rel[1] - edge[1] * rel[0]  # > 0: left of a CCW edge, inside
+            if cross / np.linalg.norm(edge) < g.workspace_margin_mm - 1e-6:
+                return False
+        lengths = inverse_kinematics(g, p)
+        return bool(np.all(lengths >= g.min_cable_length_mm - 1e-6)
+                    and np.all(lengths <= g.max_cable_length_mm + 1e-6))
+
+    got = g.contains_points(pts)
+    assert got.shape == (len(pts),)
+    assert got.tolist() == [reference(p) for p in pts]
+    assert got.tolist() == [g.contains(p) for p in pts]
+    assert 0 < got.sum() < len(pts)
+
+
 def test_nearest_reachable(geom: CdprGeometry) -> None:
     assert nearest_reachable(geom, np.array([500.0, 100.0]), np.zeros(2)) == pytest.approx(
         [331.5, 100.0])

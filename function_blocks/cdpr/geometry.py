@@ -283,13 +283,32 @@ class CdprGeometry:
         y = float(ee_xy_mm[1])
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
+        return bool(self.contains_points(np.array([[x, y]]))[0])
+
+    def contains_points(self, points_mm: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+        """:meth:`contains` of many EE centres at once.
+
+        Parameters
+        ----------
+        points_mm
+            (N, 2) EE centres, mm.
+
+        Returns
+        -------
+        numpy.ndarray
+            (N,) bool; False for a non-finite centre.
+        """
+        p = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
+        x, y = p[:, :1], p[:, 1:]  # (N, 1): broadcast against the (4,) constants
         n = self.hull_normals
         limits = self.hull_offsets_mm + (self.workspace_margin_mm - 1e-9)
-        if np.any(n[:, 0] * x + n[:, 1] * y < limits):
-            return False
+        inside_hull = np.all(n[:, 0] * x + n[:, 1] * y >= limits, axis=1)
         dx = self.cable_constants_mm[:, 0] - x
         dy = self.cable_constants_mm[:, 1] - y
         lengths_sq = dx * dx + dy * dy
         lo = self.min_cable_length_mm
         hi = self.max_cable_length_mm
-        return bool(np.all(lengths_sq >= lo * lo - 1e-9) and np.all(lengths_sq <= hi * hi + 1e-9))
+        cables_ok = np.all((lengths_sq >= lo * lo - 1e-9) & (lengths_sq <= hi * hi + 1e-9),
+                           axis=1)
+        result: npt.NDArray[np.bool_] = inside_hull & cables_ok & np.all(np.isfinite(p), axis=1)
+        return result

@@ -125,11 +125,10 @@ def _crb(est: Any, noise_mT: float, true_array: np.ndarray,
 
 def _sensing_area(geom: Any) -> dict[str, Any]:
     """The area the robot can put the array under: its workspace polygon's box."""
-    from function_blocks.cdpr.kinematics import in_workspace
-
     xs = np.linspace(-500, 500, 201)
-    inside = [(x, y) for x in xs for y in xs if in_workspace(geom, np.array([x, y]))]
-    arr = np.array(inside) if inside else np.zeros((1, 2))
+    grid = np.stack(np.meshgrid(xs, xs, indexing="ij"), axis=-1).reshape(-1, 2)
+    inside = grid[geom.contains_points(grid)]
+    arr = inside if len(inside) else np.zeros((1, 2))
     return {"x_mm": [float(arr[:, 0].min()), float(arr[:, 0].max())],
             "y_mm": [float(arr[:, 1].min()), float(arr[:, 1].max())],
             "paper_mm": [-70.0, 70.0]}
