@@ -151,3 +151,40 @@ def test_on_the_virtual_clock_a_late_answer_is_taken_and_a_silent_device_waits_l
         assert link.exchange_budget_s(0.005) > 0.005
     finally:
         link.stop()
+
+
+def test_after_a_blocking_open_the_cycle_exchanges_wait_their_own_time(
+    server: SlowServer,
+) -> None:
+    """run_blocking's commissioning wait (BLOCKING_ANSWER_S per attempt) ends with it:
+    the cycle's inline exchanges of a device that went silent wait the configured
+    attempt, not a second each."""
+    link = _link(server.port)
+    waits: list[float] = []
+
+    def send(client: ModbusTcpClient) -> None:
+        waits.append(float(client.comm_params.timeout_connect or 0.0))
+
+    def receive(client: ModbusTcpClient, _token: object) -> int:
+        waits.append(float(client.comm_params.timeout_connect or 0.0))
+        return _read(client)
+
+    try:
+        link.use_virtual_clock(1.0)
+        assert link.run_blocking(_read, 0.01).ok
+        assert link.send_inline(send, receive)
+        link.finish_inline()
+        outcome = link.take(2.0)
+        assert outcome is not None and outcome.ok, outcome
+        server.silent = True
+        for _ in range(2):
+            assert link.send_inline(send, receive)
+            link.finish_inline()
+            outcome = link.take(2.0)
+            assert outcome is not None and outcome.failure is Failure.TIMEOUT, outcome
+        trusted = min(VIRTUAL_CLOCK_ANSWER_S, 0.5)
+        # answered, answered (then silent: one trusted wait), missed: the configured one
+        assert waits[:4] == [trusted] * 4, waits
+        assert waits[4] == waits[5] < trusted and waits[4] < BLOCKING_ANSWER_S, waits
+    finally:
+        link.stop()

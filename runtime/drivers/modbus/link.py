@@ -446,6 +446,7 @@ class ModbusLink:
             if self._in_flight or self._stop or self._thread is None:
                 return False
             self._in_flight = True
+            self._blocking = False  # not run_blocking's commissioning wait any more
             self._outcome = None
         t0 = time.perf_counter()
         outcome = self._execute_timed(send, answer=False)
