@@ -22,14 +22,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from runtime.clock import Clock, RealClock
-from runtime.cycle_gate import CycleGate
 from runtime.drivers.base import Driver
 from runtime.errors import DriverError, PlcError, StateError
 from runtime.fault_sink import FaultSink
 from runtime.faults import Fault, Severity
 from runtime.forcing import ForceTable
 from runtime.function_block import FunctionBlock
-from runtime.online_swap import OnlineChanger, SwapHandoff, SwapOutcome
+from runtime.online_swap import OnlineChanger, SwapOutcome
 from runtime.operator_access import OperatorAccess
 from runtime.plc_cycle import PlcCycle
 from runtime.plc_lifecycle import PlcLifecycle
@@ -124,19 +123,17 @@ class Plc:
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
         for task in tasks:
             task.forces = self.forces
-        self.cycle_gate = CycleGate()
-        """Where background work in this process (an online change's preparation) waits
-        for the cycle's idle time (:mod:`runtime.cycle_gate`)."""
-        self.swaps = SwapHandoff()
-        """The one-slot handoff of a prepared online change (:mod:`runtime.online_swap`)."""
         self.online_changer: OnlineChanger | None = None
         """What loads, checks and prepares an online change from a project file (set by
         ``plc run``, which knows the project); None: no online change."""
         self.scheduler = Scheduler(tasks, self.settings.base_tick_s)
         self.cycle = PlcCycle(image, tasks, self.scheduler, self.settings, self.lifecycle,
-                              self.access, self.snapshots, self.forces, self.cycle_gate,
-                              self.swaps)
+                              self.access, self.snapshots, self.forces)
         """The cycle loop and the work at its boundaries (:mod:`runtime.plc_cycle`)."""
+        self.cycle_gate = self.cycle.gate
+        """The cycle's idle time for background work (:attr:`PlcCycle.gate`)."""
+        self.swaps = self.cycle.swaps
+        """The handoff of a prepared online change (:attr:`PlcCycle.swaps`)."""
         self.realtime_report = RealtimeReport()
         self.end_hooks: list[Callable[[], None]] = []
         self._opened = False

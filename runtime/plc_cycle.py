@@ -52,16 +52,11 @@ class PlcCycle:
         The snapshot publisher (:mod:`runtime.plc_snapshots`).
     forces
         The force table.
-    gate
-        Where background work waits for the cycle's idle time.
-    swaps
-        The handoff of a prepared online change.
     """
 
     def __init__(self, image: ProcessImage, tasks: list[Task], scheduler: Scheduler,
                  settings: PlcSettings, lifecycle: PlcLifecycle, access: OperatorAccess,
-                 snapshots: SnapshotPublisher, forces: ForceTable, gate: CycleGate,
-                 swaps: SwapHandoff) -> None:
+                 snapshots: SnapshotPublisher, forces: ForceTable) -> None:
         self.image = image
         self.tasks = tasks
         self.scheduler = scheduler
@@ -70,8 +65,11 @@ class PlcCycle:
         self.access = access
         self.snapshots = snapshots
         self.forces = forces
-        self.gate = gate
-        self.swaps = swaps
+        self.gate = CycleGate()
+        """Where background work in this process (an online change's preparation) waits
+        for the cycle's idle time (:mod:`runtime.cycle_gate`)."""
+        self.swaps = SwapHandoff()
+        """The one-slot handoff of a prepared online change (:mod:`runtime.online_swap`)."""
         self.ticks = 0
         """Base ticks run so far (a resumed run goes on counting)."""
         self.time_s = 0.0

@@ -316,23 +316,21 @@ def _fill_excluded(fit: _Fit, model: FieldModel, array: SensorArray, ee: FloatAr
         fit.channel_rms[i] = first_rms[i]
 
 
+@dataclass(eq=False)
 class _Fit:
     """State of one bundle fit (gains and offsets for every channel, used or not)."""
 
-    def __init__(self, pose: Pose, gain: FloatArray, offset: FloatArray, normal: FloatArray,
-                 sigma2: float, channel_rms: FloatArray, rms: float, iterations: int,
-                 translation_map: FloatArray, centre: FloatArray, n_geo: int) -> None:
-        self.translation_map = translation_map
-        self.centre = centre
-        self.n_geo = n_geo
-        self.pose = pose
-        self.gain = gain
-        self.offset = offset
-        self.normal = normal
-        self.sigma2 = sigma2
-        self.channel_rms = channel_rms
-        self.rms = rms
-        self.iterations = iterations
+    pose: Pose
+    gain: FloatArray
+    offset: FloatArray
+    normal: FloatArray
+    sigma2: float
+    channel_rms: FloatArray
+    rms: float
+    iterations: int
+    translation_map: FloatArray
+    centre: FloatArray
+    n_geo: int
 
 
 def _initial_pose(model: FieldModel, array: SensorArray, ee: FloatArray, y: FloatArray,
