@@ -24,35 +24,45 @@ import math
 from runtime.drivers.cia402.homing import HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.motion.axis_config import AxisConfig, OperatingMode
-from runtime.motion.axis_feedback import DINT_MAX, DINT_MIN, AxisFeedback
+from runtime.motion.axis_feedback import AxisFeedback
 from runtime.motion.axis_homing import AxisHoming, HomingOutcome
+from runtime.motion.axis_motion import AxisMotion
 from runtime.motion.axis_reset import AxisReset, ResetOutcome
 from runtime.motion.axis_supervision import AxisSupervision, drive_faulted
 from runtime.motion.command import CommandKind, MotionCommand
 from runtime.motion.command_limits import capped_limits
 from runtime.motion.direction import velocity_sign
-from runtime.motion.drive_mode import ModeEvent, ProfilePositionMode, ProfileVelocityMode
+from runtime.motion.drive_mode import ModeEvent
 from runtime.motion.error_ids import McErrorId
-from runtime.motion.profile_mode import PpProfile
-from runtime.motion.scurve import point_to_point, stop_move, velocity_move
 from runtime.motion.state_diagram import AxisEvent, AxisState, next_state
-from runtime.motion.trajectory import Kinematics, Trajectory
-from runtime.motion.velocity_mode import PvCommand
+from runtime.motion.trajectory import Kinematics
 from runtime.process_image import Quality
 
 S = AxisState
 E = AxisEvent
-_AT_REST = Kinematics(0.0, 0.0, 0.0)
+
+# The states and events the cycle compares, as module constants: an enum member read
+# through its class (``AxisState.DISABLED``) costs several times a global name on
+# Python 3.11, and one cycle makes a dozen such comparisons.
+_CONTINUOUS_MOTION = S.CONTINUOUS_MOTION
+_DISABLED = S.DISABLED
+_DISCRETE_MOTION = S.DISCRETE_MOTION
+_ERROR_STOP = S.ERROR_STOP
+_HOMING = S.HOMING
+_STOPPING = S.STOPPING
+_LIMIT = ModeEvent.LIMIT
+_REACHED = ModeEvent.REACHED
+_TIMEOUT = ModeEvent.TIMEOUT
 
 
 class McAxis:
-    """The PLCopen state diagram and csp set-point generation of one drive.
+    """The PLCopen state diagram and commands of one axis over its drive.
 
     Composed of :class:`AxisFeedback` (scaling, actual position and velocity),
     :class:`AxisSupervision` (drive faults, software limits, following error),
-    :class:`AxisHoming`, :class:`AxisReset` and, in a profile mode, :class:`ProfilePositionMode` or
-    :class:`ProfileVelocityMode` (the drive runs the motion). The commands and the
-    state diagram are here.
+    :class:`AxisHoming`, :class:`AxisReset` and :class:`AxisMotion` (the set-points: a
+    planned trajectory in csp, the drive's profile mode in pp and pv). The commands and
+    the state diagram are here.
 
     Parameters
     ----------
@@ -83,30 +93,23 @@ class McAxis:
         """Software limits and following-error window (``MC_WriteParameter``)."""
         self._feedback = AxisFeedback(config.counts_per_unit)
         self._homing = AxisHoming(config, self.drive)
-        self.state = S.DISABLED
+        self._motion = AxisMotion(config, self._feedback, self.drive)
+        self.state = _DISABLED
         self.error_id = McErrorId.NONE
         """The axis error (``MC_ReadAxisError.AxisErrorID``), NONE outside ErrorStop."""
-        self.setpoint = _AT_REST
-        """The last set-point sent (units), its velocity and acceleration."""
         self.power_requested = False
         self.power_waited_s = 0.0
         """How long power has been requested without Operation enabled, s."""
-        self._trajectory: Trajectory | None = None
-        self._t_s = 0.0
         self._command: MotionCommand | None = None
-        self._target = 0.0
         self._reset = AxisReset(config.reset_timeout_s)
-        rate = self._feedback.counts_rate
-        self._mode: ProfilePositionMode | ProfileVelocityMode | None = None
-        """The drive's profile mode (None: csp, the axis generates the set-points)."""
-        if config.mode is OperatingMode.PP:
-            self._mode = ProfilePositionMode()
-        elif config.mode is OperatingMode.PV:
-            self._mode = ProfileVelocityMode(rate(config.acceleration),
-                                             rate(config.deceleration))
         self._last_cycle: int | None = None
 
     # ------------------------------------------------------------------ reading
+
+    @property
+    def setpoint(self) -> Kinematics:
+        """The last set-point sent (units), its velocity and acceleration."""
+        return self._motion.setpoint
 
     @property
     def actual_position(self) -> float:
@@ -150,7 +153,7 @@ class McAxis:
         Outside ErrorStop it completes at once and changes nothing.
         """
         return self._reset.request(next_state(self.state, E.RESET) is None,
-                                   self.state is S.ERROR_STOP)
+                                   self.state is _ERROR_STOP)
 
     def move_absolute(self, position: float, velocity: float, acceleration: float = 0.0,
                       deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
@@ -168,7 +171,8 @@ class McAxis:
                       deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
         """``MC_MoveAdditive``: ``distance`` (units) added to the target of the running
         discrete move, or to the set-point position in other states."""
-        base = self._target if self.state is S.DISCRETE_MOTION else self.setpoint.position
+        base = (self._motion.target if self.state is _DISCRETE_MOTION
+                else self._motion.setpoint.position)
         return self._discrete(CommandKind.MOVE_ADDITIVE, base + distance,
                               velocity, acceleration, deceleration, jerk)
 
@@ -179,7 +183,7 @@ class McAxis:
         kind = CommandKind.MOVE_VELOCITY
         if next_state(self.state, E.CONTINUOUS_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self._mode is not None and not self._mode.velocity_moves:
+        if not self._motion.velocity_moves:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         sign = velocity_sign(direction, self.setpoint.velocity)
         if not (math.isfinite(velocity) and velocity >= 0.0) or sign is None:
@@ -187,50 +191,18 @@ class McAxis:
         limits = capped_limits(self.limits, self.limits.velocity, acceleration, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        commanded = sign * min(velocity, limits.velocity)
-        mode = self._mode
-        if isinstance(mode, ProfileVelocityMode):
-            command = self._take_over(kind, E.CONTINUOUS_MOVE, None)
-            rate = self._feedback.counts_rate
-            mode.start(PvCommand(round(commanded * self.config.counts_per_unit),
-                                 rate(limits.acceleration), rate(limits.deceleration)))
-            return command
-        trajectory = velocity_move(self.setpoint, commanded, limits)
-        return self._take_over(kind, E.CONTINUOUS_MOVE, trajectory)
+        command = self._take_over(kind, E.CONTINUOUS_MOVE)
+        self._motion.start_velocity(sign * min(velocity, limits.velocity), limits)
+        return command
 
     def halt(self, deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
         """``MC_Halt``: stop at ``deceleration``; another move may take over."""
-        kind = CommandKind.HALT
-        if next_state(self.state, E.DISCRETE_MOVE) is None:
-            return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        limits = capped_limits(self.limits, self.limits.velocity, 0.0, deceleration, jerk)
-        if limits is None:
-            return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        if self._mode is not None:
-            command = self._take_over(kind, E.DISCRETE_MOVE, None)
-            self._mode.stop(self._feedback.counts_rate(limits.deceleration))
-            return command
-        trajectory = stop_move(self.setpoint, limits)
-        command = self._take_over(kind, E.DISCRETE_MOVE, trajectory)
-        self._target = trajectory.end.position
-        return command
+        return self._stop(CommandKind.HALT, E.DISCRETE_MOVE, deceleration, jerk)
 
     def stop(self, deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
         """``MC_Stop``: stop at ``deceleration`` and refuse motion while the stop is held
         (:meth:`release_stop`)."""
-        kind = CommandKind.STOP
-        if next_state(self.state, E.STOP) is None:
-            return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        limits = capped_limits(self.limits, self.limits.velocity, 0.0, deceleration, jerk)
-        if limits is None:
-            return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        if self._mode is not None:
-            command = self._take_over(kind, E.STOP, None)
-            self._mode.stop(self._feedback.counts_rate(limits.deceleration))
-        else:
-            command = self._take_over(kind, E.STOP, stop_move(self.setpoint, limits))
-        command.held = True
-        return command
+        return self._stop(CommandKind.STOP, E.STOP, deceleration, jerk)
 
     def release_stop(self, command: MotionCommand) -> None:
         """``MC_Stop.Execute`` fell: once stopped the axis goes to Standstill."""
@@ -259,7 +231,7 @@ class McAxis:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
         if not self._feedback.coordinate_ok(position):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        command = self._take_over(kind, E.HOME, None)
+        command = self._take_over(kind, E.HOME)
         self._homing.start(position)
         return command
 
@@ -277,7 +249,7 @@ class McAxis:
             The task interval, s.
         """
         gap = self._last_cycle is not None and cycle > self._last_cycle + 1
-        if gap and self.state is not S.ERROR_STOP:
+        if gap and self.state is not _ERROR_STOP:
             # Not called for some cycles: the PLC left RUN and the outputs took their
             # safe values (drive disabled). Start from Disabled, keeping an ErrorStop.
             self._end_command(aborted=True)
@@ -292,15 +264,16 @@ class McAxis:
         self._write_outputs()
 
     def _supervise(self) -> None:
-        if self.state is S.ERROR_STOP:
-            if self._trajectory is not None and not self.powered:
-                self._trajectory = None  # the drive no longer follows a stop ramp
+        if self.state is _ERROR_STOP:
+            motion = self._motion
+            if motion.trajectory is not None and not self.powered:
+                motion.trajectory = None  # the drive no longer follows a stop ramp
             return
         sup = self.supervision
-        found = sup.drive_error(self.drive, enabled=self.state is not S.DISABLED)
+        found = sup.drive_error(self.drive, enabled=self.state is not _DISABLED)
         if found is not None:
             self._error(*found)
-        elif self.state is S.DISABLED or self._homing.drive_moves_itself(self.state):
+        elif self.state is _DISABLED or self._homing.drive_moves_itself(self.state):
             return  # the drive's homing: no set-point to follow, bit 13 is its error
         elif sup.following_error(self.drive, self._csp, self.actual_position):
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
@@ -308,12 +281,11 @@ class McAxis:
     def _advance_reset(self, dt_s: float) -> None:
         if not self._reset.pending:
             return
-        at_rest = self._trajectory is None or self._trajectory.finished(self._t_s)
-        ready = at_rest and not drive_faulted(self.drive)
-        if self._reset.advance(self.state is S.ERROR_STOP, ready, dt_s) is ResetOutcome.RESET:
+        ready = self._motion.at_rest and not drive_faulted(self.drive)
+        if self._reset.advance(self.state is _ERROR_STOP, ready, dt_s) is ResetOutcome.RESET:
             self._fire(E.RESET)
             self.error_id = McErrorId.NONE
-            self._trajectory = None
+            self._motion.trajectory = None
 
     def _power(self, dt_s: float) -> None:
         enabled = self.powered
@@ -321,120 +293,61 @@ class McAxis:
             self.power_waited_s += dt_s
         else:
             self.power_waited_s = 0.0
-        if self.state is S.ERROR_STOP:
+        if self.state is _ERROR_STOP:
             return
         if not self.power_requested:
-            if self.state is not S.DISABLED:
+            if self.state is not _DISABLED:
                 self._end_command(aborted=True)
                 self._fire(E.POWER_OFF)
             return
-        if (self.state is S.DISABLED and enabled
+        if (self.state is _DISABLED and enabled
                 and self.drive.position_actual.quality is not Quality.BAD):
             self._stand_at_actual()
             self._fire(E.POWER_ON)
 
     def _advance_motion(self, dt_s: float) -> None:
         state = self.state
-        if self._mode is not None:
-            self._advance_profile_mode(self._mode, dt_s)
-            return
-        if state is S.DISABLED or (state is S.ERROR_STOP and self._trajectory is None):
-            # Not commanding: the set-point follows the drive, so power-on never jumps.
-            self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
-            self._trajectory = None
+        motion = self._motion
+        if state is _DISABLED or (state is _ERROR_STOP and motion.idle):
+            motion.stand()
             return
         if self._homing.drive_moves_itself(state):
             # The drive moves on its own: the set-point follows it, so that it stands
             # where the drive is when the cyclic mode is back.
-            self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
-            self._trajectory = None
-            if state is S.HOMING:
+            motion.stand()
+            if state is _HOMING:
                 self._advance_drive_homing()
             return
-        if state is S.HOMING:
+        if state is _HOMING:
+            motion.hold()
             self._finish_homing()
             return
-        trajectory = self._trajectory
-        if trajectory is None:
-            if state is S.STOPPING:
-                if self._command is not None:
-                    self._command.finish()  # at rest (after the drive's own stop)
-                self._release_if_stopped()
+        event = motion.step(state, dt_s, self.supervision, self.limits)
+        if event is _TIMEOUT:
+            if state is not _ERROR_STOP:
+                self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
             return
-        self._t_s += dt_s
-        sample = trajectory.sample(self._t_s)
-        if state is S.CONTINUOUS_MOTION and self.supervision.passes_limit(sample,
-                                                                         self.limits):
-            # Stop from the last set-point, whose own stop stayed inside the limits.
+        if event is _LIMIT:
             self._error(McErrorId.SOFTWARE_LIMIT, ramp=True)
-            if self._trajectory is not None:
-                self._t_s = dt_s
-                self.setpoint = self._trajectory.sample(dt_s)
-            return
-        self.setpoint = sample
-        if not trajectory.finished(self._t_s):
+            motion.restart_stop(dt_s)
             return
         command = self._command
-        if state is S.DISCRETE_MOTION:
-            self._trajectory = None
+        if event is _REACHED and state is _DISCRETE_MOTION:
             self._end_command(aborted=False)
             self._fire(E.MOTION_DONE)
-        elif state is S.CONTINUOUS_MOTION and command is not None:
-            command.in_velocity = True
-        elif state is S.STOPPING:
+        elif event is _REACHED and state is _CONTINUOUS_MOTION:
+            if command is not None:
+                command.in_velocity = True
+        elif state is _STOPPING and motion.stopped(event):
             if command is not None:
                 command.finish()  # Done; the axis stays in Stopping while it is held
-            self._release_if_stopped()
-
-    def _advance_profile_mode(self, mode: ProfilePositionMode | ProfileVelocityMode,
-                              dt_s: float) -> None:
-        """``mode: pp`` or ``pv``: the set-point follows the drive; the handshake of the
-        command; in pv a software limit ahead stops the axis."""
-        state = self.state
-        counts = int(self.drive.position_actual.value)
-        self.setpoint = mode.follow(self.actual_position, self.actual_velocity)
-        if state is S.DISABLED or (state is S.ERROR_STOP and mode.idle):
-            mode.stand(counts)
-            return
-        if self._homing.drive_moves_itself(state):
-            mode.stand(counts)
-            if state is S.HOMING:
-                self._advance_drive_homing()
-            return
-        if state is S.HOMING:
-            mode.stand(counts)
-            self._finish_homing()
-            return
-        event = mode.step(self.drive, counts, self.actual_velocity == 0.0)
-        if event is ModeEvent.TIMEOUT and state is not S.ERROR_STOP:
-            self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
-            return
-        command = self._command
-        if state is S.CONTINUOUS_MOTION and mode.velocity_moves \
-                and self.supervision.velocity_passes_limit(
-                    self.actual_position, self.actual_velocity, dt_s,
-                    self.limits.deceleration):
-            self._error(McErrorId.SOFTWARE_LIMIT, ramp=True)
-        elif event is ModeEvent.REACHED and state is S.DISCRETE_MOTION:
-            self._end_command(aborted=False)
-            self._fire(E.MOTION_DONE)
-        elif event is ModeEvent.REACHED and state is S.CONTINUOUS_MOTION and command:
-            command.in_velocity = True
-        elif state is S.STOPPING and mode.idle:
-            if command is not None:
-                command.finish()  # Done; the axis stays in Stopping while it is held
-            self._release_if_stopped()
-
-    def _release_if_stopped(self) -> None:
-        command = self._command
-        if command is None or not command.held:
-            self._trajectory = None
-            self._command = None
-            self._fire(E.STOP_RELEASED)
+            if command is None or not command.held:
+                motion.trajectory = None
+                self._command = None
+                self._fire(E.STOP_RELEASED)
 
     def _finish_homing(self) -> None:
         position = self._homing.position
-        self._homing.position = None
         if position is not None:
             self._shift(position - self.actual_position)
         self._end_command(aborted=False)
@@ -448,33 +361,24 @@ class McAxis:
         if outcome is HomingOutcome.FAILED:
             self._error(McErrorId.HOMING_FAILED, ramp=False)
             return
-        position = homing.position if homing.position is not None else 0.0
-        # The drive's home (its position actual = the home offset) reads ``position``.
-        self._feedback.home_at(homing.home_counts(), position,
-                               int(self.drive.position_actual.value))
+        homing.home(self._feedback)
         self._stand_at_actual()
         self._end_command(aborted=False)
         self._fire(E.HOMING_DONE)
 
     def _stand_at_actual(self) -> None:
         """The set-point and the target where the drive is; no lag history."""
-        self.setpoint = Kinematics(self.actual_position, 0.0, 0.0)
-        self._target = self.actual_position
+        self._motion.stand_at(self.actual_position)
         self.supervision.sent.clear()
 
     def _write_outputs(self) -> None:
         d = self.drive
         d.enable.value = self.power_requested
-        d.homing_start.value = self._homing.by_drive and self.state is S.HOMING
+        d.homing_start.value = self._homing.by_drive and self.state is _HOMING
         d.fault_reset.value = self._reset.take_pulse()
-        if self._mode is not None:
-            self._mode.write(d, self.power_requested)
-        else:
-            commanding = self.state is not S.DISABLED and (
-                self.state is not S.ERROR_STOP or self._trajectory is not None)
-            d.target_position.value = (self._feedback.target_counts(self.setpoint.position)
-                                       if commanding else int(d.position_actual.value))
-        self.supervision.sent.append(self.setpoint.position)
+        motion = self._motion
+        motion.write(self.power_requested, self.state)
+        self.supervision.sent.append(motion.setpoint.position)
 
     # ------------------------------------------------------------------ helpers
 
@@ -482,72 +386,61 @@ class McAxis:
                   acceleration: float, deceleration: float, jerk: float) -> MotionCommand:
         if next_state(self.state, E.DISCRETE_MOVE) is None:
             return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
-        if self._mode is not None and not self._mode.discrete_moves:
+        if not self._motion.discrete_moves:
             return MotionCommand.refused(kind, McErrorId.MODE_REFUSED)
         if not math.isfinite(target):
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
         limits = capped_limits(self.limits, velocity, acceleration, deceleration, jerk)
         if limits is None:
             return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
-        fb = self._feedback
-        counts = fb.counts(target)
-        if not (self.supervision.within(target) and DINT_MIN <= counts <= DINT_MAX):
+        if not (self.supervision.within(target) and self._feedback.in_dint(target)):
             return MotionCommand.refused(kind, McErrorId.TARGET_OUTSIDE_LIMITS)
-        # Exactly on a count: the last set-point is then the target count itself.
-        target = (round(counts) - fb.offset_counts) / fb.counts_per_unit
-        if isinstance(self._mode, ProfilePositionMode):
-            command = self._take_over(kind, E.DISCRETE_MOVE, None)
-            rate = fb.counts_rate
-            self._mode.start(round(counts), PpProfile(
-                rate(limits.velocity), rate(limits.acceleration), rate(limits.deceleration)))
-            self._target = target
-            return command
-        command = self._take_over(kind, E.DISCRETE_MOVE,
-                                  point_to_point(self.setpoint, target, limits))
-        self._target = target
+        command = self._take_over(kind, E.DISCRETE_MOVE)
+        self._motion.start_move(target, limits)
         return command
 
-    def _take_over(self, kind: CommandKind, event: AxisEvent,
-                   trajectory: Trajectory | None) -> MotionCommand:
-        """Give the axis to a new command (BufferMode Aborting)."""
+    def _stop(self, kind: CommandKind, event: AxisEvent, deceleration: float,
+              jerk: float) -> MotionCommand:
+        """``MC_Halt`` (``event`` DISCRETE_MOVE: the stop's end is the target) or
+        ``MC_Stop`` (STOP: held until released)."""
+        if next_state(self.state, event) is None:
+            return MotionCommand.refused(kind, McErrorId.STATE_REFUSED)
+        limits = capped_limits(self.limits, self.limits.velocity, 0.0, deceleration, jerk)
+        if limits is None:
+            return MotionCommand.refused(kind, McErrorId.INVALID_PARAMETER)
+        command = self._take_over(kind, event)
+        self._motion.stop(limits, aim=event is E.DISCRETE_MOVE)
+        command.held = event is E.STOP
+        return command
+
+    def _take_over(self, kind: CommandKind, event: AxisEvent) -> MotionCommand:
+        """Give the axis to a new command (BufferMode Aborting), nothing planned yet."""
         self._end_command(aborted=True)
         self._fire(event)
         command = MotionCommand(kind, active=True)
         self._command = command
-        self._trajectory = trajectory
-        self._t_s = 0.0
+        self._motion.drop()
         return command
 
-    def _end_command(self, aborted: bool) -> None:
+    def _end_command(self, aborted: bool, error_id: McErrorId | None = None) -> None:
+        """The command in control ends: done, aborted, or failed with ``error_id``."""
         command = self._command
         self._command = None
         self._homing.position = None
         if command is None:
             return
-        if aborted:
+        if error_id is not None:
+            command.fail(error_id)
+        elif aborted:
             command.abort()
         else:
             command.finish()
 
     def _error(self, error_id: McErrorId, ramp: bool) -> None:
-        command = self._command
-        self._command = None
-        self._homing.position = None
-        if command is not None:
-            command.fail(error_id)
+        self._end_command(aborted=True, error_id=error_id)
         self.error_id = error_id
         self._fire(E.ERROR)
-        if self._mode is not None:
-            self._trajectory = None
-            if ramp and self.powered:
-                self._mode.stop(self._feedback.counts_rate(self.limits.deceleration))
-            else:
-                self._mode.stand(int(self.drive.position_actual.value))
-        elif ramp and self.powered:
-            self._trajectory = stop_move(self.setpoint, self.limits)
-            self._t_s = 0.0
-        else:
-            self._trajectory = None
+        self._motion.stop_on_error(ramp and self.powered, self.limits)
 
     def _fire(self, event: AxisEvent) -> None:
         """Take the transition of ``event``; the callers checked that it is allowed."""
@@ -560,7 +453,5 @@ class McAxis:
     def _shift(self, delta: float) -> None:
         """Move the coordinates by ``delta`` units: positions read ``delta`` more."""
         self._feedback.shift(delta)
-        s = self.setpoint
-        self.setpoint = Kinematics(s.position + delta, s.velocity, s.acceleration)
-        self._target += delta
+        self._motion.shift(delta)
         self.supervision.shift(delta)

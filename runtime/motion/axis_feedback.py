@@ -50,6 +50,10 @@ class AxisFeedback:
         """Drive counts (unrounded) of axis position ``position`` (units)."""
         return position * self.counts_per_unit + self.offset_counts
 
+    def in_dint(self, position: float) -> bool:
+        """Axis position ``position`` (units) is a drive position (a DINT of counts)."""
+        return DINT_MIN <= self.counts(position) <= DINT_MAX
+
     def target_counts(self, position: float) -> int:
         """The DINT target of axis position ``position`` (units), rounded, clamped."""
         return min(max(round(self.counts(position)), DINT_MIN), DINT_MAX)

@@ -14,6 +14,7 @@ from enum import Enum
 from runtime.drivers.cia402.homing import HomingStatus
 from runtime.drivers.cia402.roles import DriveVariables
 from runtime.motion.axis_config import AxisConfig, HomingMethod
+from runtime.motion.axis_feedback import AxisFeedback
 from runtime.motion.state_diagram import AxisState
 
 
@@ -90,3 +91,9 @@ class AxisHoming:
     def home_counts(self) -> int:
         """The drive's position actual value at its home (the home offset, counts)."""
         return self.config.drive_homing.setup(self.config.counts_per_unit).home_offset_counts
+
+    def home(self, feedback: AxisFeedback) -> None:
+        """The drive attained its home: its home (position actual = the home offset)
+        reads the commanded position (0 when none was given)."""
+        position = self.position if self.position is not None else 0.0
+        feedback.home_at(self.home_counts(), position, int(self.drive.position_actual.value))

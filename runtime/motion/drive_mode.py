@@ -24,6 +24,8 @@ class ModeEvent(Enum):
     """At the target (a move), at the velocity (a velocity move) or at rest (a stop)."""
     TIMEOUT = "timeout"
     """The drive did not take the command in time."""
+    LIMIT = "limit"
+    """A velocity move about to pass a software limit (:mod:`runtime.motion.axis_motion`)."""
 
 
 _PP_EVENTS = {PpEvent.NONE: ModeEvent.NONE, PpEvent.REACHED: ModeEvent.REACHED,
