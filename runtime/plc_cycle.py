@@ -32,6 +32,11 @@ from runtime.retain import RetainStore
 from runtime.scheduler import Scheduler
 from runtime.task import Task
 
+# Compared for every due task: an enum member read through its class costs several times
+# a global name on Python 3.11.
+_RUN = PlcState.RUN
+_ERROR = PlcState.ERROR
+
 
 class PlcCycle:
     """The cycle loop of one PLC and the work at its boundaries.
@@ -183,9 +188,9 @@ class PlcCycle:
         switched = self._switch_program() if self.swaps.pending and due else None
         for task in due:
             state = lifecycle.state
-            logic = state is PlcState.RUN
+            logic = state is _RUN
             # The safe state and the stop sequence are not forced: outputs safe.
-            forces.outputs_enabled = state is not PlcState.ERROR and not self.stopping
+            forces.outputs_enabled = state is not _ERROR and not self.stopping
             if not logic:
                 for v, safe in self.safe_outputs:
                     v.set(safe, timestamp_s=time_s)
