@@ -142,11 +142,6 @@ class Plc:
         self._extra_rt_threads: list[threading.Thread] = []
 
     @property
-    def state(self) -> PlcState:
-        """STOP, RUN or ERROR."""
-        return self.lifecycle.state
-
-    @property
     def time_s(self) -> float:
         """PLC time (s): the deadline of the last tick run."""
         return self.cycle.time_s
@@ -156,27 +151,20 @@ class Plc:
         """Base ticks run so far."""
         return self.cycle.ticks
 
-    @property
-    def last_switch(self) -> SwapOutcome | None:
-        """How the last online change's switch went (None: no change yet)."""
-        return self.cycle.last_switch
+    # -- state, faults and commands ---------------------------------------------
 
-    # -- faults and commands ----------------------------------------------------
+    @property
+    def state(self) -> PlcState:
+        """STOP, RUN or ERROR."""
+        return self.lifecycle.state
 
     def report(self, fault: Fault) -> None:
         """Raise a fault; thread-safe, handled at the next cycle boundary."""
         self.sink.report(fault)
 
     def command(self, name: str) -> None:
-        """Queue an operator command by name (thread-safe).
-
-        Raises
-        ------
-        ValueError
-            For an unknown command.
-        StateError
-            When the command is not accepted in the present state.
-        """
+        """Queue an operator command by name (thread-safe), applied at the next cycle
+        boundary; raises as :meth:`PlcLifecycle.queue` (unknown, or not accepted now)."""
         self.lifecycle.queue(name)
 
     def active_faults(self) -> list[Fault]:
@@ -186,19 +174,9 @@ class Plc:
     # -- writes and forces from outside -----------------------------------------
 
     def write_variable(self, name: str, value: Any) -> None:
-        """Check a write now and apply it at the next cycle boundary (thread-safe).
-
-        ``name`` is a writable variable or a block parameter ``<block>.<param>``.
-
-        Raises
-        ------
-        BindingError
-            Unknown name.
-        PermissionError
-            Not writable.
-        ValueError
-            Wrong type or outside the declared limits.
-        """
+        """Check a write of a writable variable or a block parameter ``<block>.<param>``
+        now and apply it at the next cycle boundary (thread-safe); raises as
+        :meth:`OperatorAccess.queue_write` (unknown, not writable, wrong value)."""
         self.access.queue_write(name, value)
 
     def force(self, name: str, value: Any, by: str) -> dict[str, Any]:
@@ -353,6 +331,11 @@ class Plc:
             self.lifecycle.state = PlcState.RUN
 
     # -- online change ------------------------------------------------------------
+
+    @property
+    def last_switch(self) -> SwapOutcome | None:
+        """How the last online change's switch went (None: no change yet)."""
+        return self.cycle.last_switch
 
     def online_change(self, config: str | None, dry_run: bool, by: str) -> dict[str, Any]:
         """Load a changed project, check it, and switch to it at a cycle boundary.

@@ -34,22 +34,23 @@ from runtime.motion.command_limits import capped_limits
 from runtime.motion.direction import velocity_sign
 from runtime.motion.drive_mode import ModeEvent
 from runtime.motion.error_ids import McErrorId
-from runtime.motion.state_diagram import AxisEvent, AxisState, next_state
+from runtime.motion.state_diagram import (
+    CONTINUOUS_MOTION,
+    DISABLED,
+    DISCRETE_MOTION,
+    ERROR_STOP,
+    HOMING,
+    STOPPING,
+    AxisEvent,
+    next_state,
+)
 from runtime.motion.trajectory import Kinematics
 from runtime.process_image import Quality
 
-S = AxisState
 E = AxisEvent
 
-# The states and events the cycle compares, as module constants: an enum member read
-# through its class (``AxisState.DISABLED``) costs several times a global name on
-# Python 3.11, and one cycle makes a dozen such comparisons.
-_CONTINUOUS_MOTION = S.CONTINUOUS_MOTION
-_DISABLED = S.DISABLED
-_DISCRETE_MOTION = S.DISCRETE_MOTION
-_ERROR_STOP = S.ERROR_STOP
-_HOMING = S.HOMING
-_STOPPING = S.STOPPING
+# The mode's events as module constants, as state_diagram's states (the cycle compares
+# them every cycle; an enum member read through its class is slow on Python 3.11).
 _LIMIT = ModeEvent.LIMIT
 _REACHED = ModeEvent.REACHED
 _TIMEOUT = ModeEvent.TIMEOUT
@@ -94,7 +95,7 @@ class McAxis:
         self._feedback = AxisFeedback(config.counts_per_unit)
         self._homing = AxisHoming(config, self.drive)
         self._motion = AxisMotion(config, self._feedback, self.drive)
-        self.state = _DISABLED
+        self.state = DISABLED
         self.error_id = McErrorId.NONE
         """The axis error (``MC_ReadAxisError.AxisErrorID``), NONE outside ErrorStop."""
         self.power_requested = False
@@ -153,7 +154,7 @@ class McAxis:
         Outside ErrorStop it completes at once and changes nothing.
         """
         return self._reset.request(next_state(self.state, E.RESET) is None,
-                                   self.state is _ERROR_STOP)
+                                   self.state is ERROR_STOP)
 
     def move_absolute(self, position: float, velocity: float, acceleration: float = 0.0,
                       deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
@@ -171,7 +172,7 @@ class McAxis:
                       deceleration: float = 0.0, jerk: float = 0.0) -> MotionCommand:
         """``MC_MoveAdditive``: ``distance`` (units) added to the target of the running
         discrete move, or to the set-point position in other states."""
-        base = (self._motion.target if self.state is _DISCRETE_MOTION
+        base = (self._motion.target if self.state is DISCRETE_MOTION
                 else self._motion.setpoint.position)
         return self._discrete(CommandKind.MOVE_ADDITIVE, base + distance,
                               velocity, acceleration, deceleration, jerk)
@@ -249,7 +250,7 @@ class McAxis:
             The task interval, s.
         """
         gap = self._last_cycle is not None and cycle > self._last_cycle + 1
-        if gap and self.state is not _ERROR_STOP:
+        if gap and self.state is not ERROR_STOP:
             # Not called for some cycles: the PLC left RUN and the outputs took their
             # safe values (drive disabled). Start from Disabled, keeping an ErrorStop.
             self._end_command(aborted=True)
@@ -264,16 +265,16 @@ class McAxis:
         self._write_outputs()
 
     def _supervise(self) -> None:
-        if self.state is _ERROR_STOP:
+        if self.state is ERROR_STOP:
             motion = self._motion
             if motion.trajectory is not None and not self.powered:
                 motion.trajectory = None  # the drive no longer follows a stop ramp
             return
         sup = self.supervision
-        found = sup.drive_error(self.drive, enabled=self.state is not _DISABLED)
+        found = sup.drive_error(self.drive, enabled=self.state is not DISABLED)
         if found is not None:
             self._error(*found)
-        elif self.state is _DISABLED or self._homing.drive_moves_itself(self.state):
+        elif self.state is DISABLED or self._homing.drive_moves_itself(self.state):
             return  # the drive's homing: no set-point to follow, bit 13 is its error
         elif sup.following_error(self.drive, self._csp, self.actual_position):
             self._error(McErrorId.FOLLOWING_ERROR, ramp=True)
@@ -282,7 +283,7 @@ class McAxis:
         if not self._reset.pending:
             return
         ready = self._motion.at_rest and not drive_faulted(self.drive)
-        if self._reset.advance(self.state is _ERROR_STOP, ready, dt_s) is ResetOutcome.RESET:
+        if self._reset.advance(self.state is ERROR_STOP, ready, dt_s) is ResetOutcome.RESET:
             self._fire(E.RESET)
             self.error_id = McErrorId.NONE
             self._motion.trajectory = None
@@ -293,14 +294,14 @@ class McAxis:
             self.power_waited_s += dt_s
         else:
             self.power_waited_s = 0.0
-        if self.state is _ERROR_STOP:
+        if self.state is ERROR_STOP:
             return
         if not self.power_requested:
-            if self.state is not _DISABLED:
+            if self.state is not DISABLED:
                 self._end_command(aborted=True)
                 self._fire(E.POWER_OFF)
             return
-        if (self.state is _DISABLED and enabled
+        if (self.state is DISABLED and enabled
                 and self.drive.position_actual.quality is not Quality.BAD):
             self._stand_at_actual()
             self._fire(E.POWER_ON)
@@ -308,23 +309,23 @@ class McAxis:
     def _advance_motion(self, dt_s: float) -> None:
         state = self.state
         motion = self._motion
-        if state is _DISABLED or (state is _ERROR_STOP and motion.idle):
+        if state is DISABLED or (state is ERROR_STOP and motion.idle):
             motion.stand()
             return
         if self._homing.drive_moves_itself(state):
             # The drive moves on its own: the set-point follows it, so that it stands
             # where the drive is when the cyclic mode is back.
             motion.stand()
-            if state is _HOMING:
+            if state is HOMING:
                 self._advance_drive_homing()
             return
-        if state is _HOMING:
+        if state is HOMING:
             motion.hold()
             self._finish_homing()
             return
         event = motion.step(state, dt_s, self.supervision, self.limits)
         if event is _TIMEOUT:
-            if state is not _ERROR_STOP:
+            if state is not ERROR_STOP:
                 self._error(McErrorId.DRIVE_NOT_READY, ramp=False)
             return
         if event is _LIMIT:
@@ -332,13 +333,13 @@ class McAxis:
             motion.restart_stop(dt_s)
             return
         command = self._command
-        if event is _REACHED and state is _DISCRETE_MOTION:
+        if event is _REACHED and state is DISCRETE_MOTION:
             self._end_command(aborted=False)
             self._fire(E.MOTION_DONE)
-        elif event is _REACHED and state is _CONTINUOUS_MOTION:
+        elif event is _REACHED and state is CONTINUOUS_MOTION:
             if command is not None:
                 command.in_velocity = True
-        elif state is _STOPPING and motion.stopped(event):
+        elif state is STOPPING and motion.stopped(event):
             if command is not None:
                 command.finish()  # Done; the axis stays in Stopping while it is held
             if command is None or not command.held:
@@ -374,7 +375,7 @@ class McAxis:
     def _write_outputs(self) -> None:
         d = self.drive
         d.enable.value = self.power_requested
-        d.homing_start.value = self._homing.by_drive and self.state is _HOMING
+        d.homing_start.value = self._homing.by_drive and self.state is HOMING
         d.fault_reset.value = self._reset.take_pulse()
         motion = self._motion
         motion.write(self.power_requested, self.state)

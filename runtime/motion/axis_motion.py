@@ -17,20 +17,20 @@ from runtime.motion.axis_supervision import AxisSupervision
 from runtime.motion.drive_mode import ModeEvent, ProfilePositionMode, ProfileVelocityMode
 from runtime.motion.profile_mode import PpProfile
 from runtime.motion.scurve import MoveLimits, point_to_point, stop_move, velocity_move
-from runtime.motion.state_diagram import AxisState
+from runtime.motion.state_diagram import (
+    CONTINUOUS_MOTION,
+    DISABLED,
+    DISCRETE_MOTION,
+    ERROR_STOP,
+    AxisState,
+)
 from runtime.motion.trajectory import Kinematics, Trajectory
 from runtime.motion.velocity_mode import PvCommand
 
-S = AxisState
 _AT_REST = Kinematics(0.0, 0.0, 0.0)
 
-# The states and events the cycle compares, as module constants: an enum member read
-# through its class (``AxisState.DISABLED``) costs several times a global name on
-# Python 3.11, and one cycle makes a dozen such comparisons.
-_CONTINUOUS_MOTION = S.CONTINUOUS_MOTION
-_DISABLED = S.DISABLED
-_DISCRETE_MOTION = S.DISCRETE_MOTION
-_ERROR_STOP = S.ERROR_STOP
+# The mode's events as module constants, as state_diagram's states (the cycle compares
+# them every cycle; an enum member read through its class is slow on Python 3.11).
 _LIMIT = ModeEvent.LIMIT
 _NONE = ModeEvent.NONE
 _REACHED = ModeEvent.REACHED
@@ -192,7 +192,7 @@ class AxisMotion:
             event = mode.step(d, int(d.position_actual.value), fb.actual_velocity == 0.0)
             if event is _TIMEOUT:
                 return event
-            if state is _CONTINUOUS_MOTION and mode.velocity_moves \
+            if state is CONTINUOUS_MOTION and mode.velocity_moves \
                     and supervision.velocity_passes_limit(
                         fb.actual_position, fb.actual_velocity, dt_s, limits.deceleration):
                 return _LIMIT
@@ -202,12 +202,12 @@ class AxisMotion:
             return _NONE
         self.t_s += dt_s
         sample = trajectory.sample(self.t_s)
-        if state is _CONTINUOUS_MOTION and supervision.passes_limit(sample, limits):
+        if state is CONTINUOUS_MOTION and supervision.passes_limit(sample, limits):
             return _LIMIT
         self.setpoint = sample
         if not trajectory.finished(self.t_s):
             return _NONE
-        if state is _DISCRETE_MOTION:
+        if state is DISCRETE_MOTION:
             self.trajectory = None
         return _REACHED
 
@@ -230,8 +230,8 @@ class AxisMotion:
         if self.mode is not None:
             self.mode.write(d, power_requested)
             return
-        commanding = state is not _DISABLED and (
-            state is not _ERROR_STOP or self.trajectory is not None)
+        commanding = state is not DISABLED and (
+            state is not ERROR_STOP or self.trajectory is not None)
         d.target_position.value = (self._feedback.target_counts(self.setpoint.position)
                                    if commanding else int(d.position_actual.value))
 

@@ -23,6 +23,18 @@ class AxisState(Enum):
     ERROR_STOP = 6
 
 
+# The states as module constants, for the code that compares states every cycle (the
+# axis and its motion): an enum member read through its class (``AxisState.HOMING``)
+# costs several times a global name on Python 3.11.
+DISABLED = AxisState.DISABLED
+STANDSTILL = AxisState.STANDSTILL
+HOMING = AxisState.HOMING
+DISCRETE_MOTION = AxisState.DISCRETE_MOTION
+CONTINUOUS_MOTION = AxisState.CONTINUOUS_MOTION
+STOPPING = AxisState.STOPPING
+ERROR_STOP = AxisState.ERROR_STOP
+
+
 class AxisEvent(Enum):
     """What moves an axis from one state to another."""
 
