@@ -15,8 +15,7 @@ def extra_sections() -> dict[str, MapOf | Record]:
     from hmi.modbus.server import MODBUS_SERVER_SCHEMA
     from hmi.opcua.settings import OPCUA_SCHEMA
     from hmi.web.layout import HMI_LAYOUT_SCHEMA
-    from tools.simulation.device_simulation import DEVICE_SIMULATION_SCHEMA
-    from tools.simulation.schema import SIMULATION_SCHEMA
+    from tools.simulation.schema import DEVICE_SIMULATION_SCHEMA, SIMULATION_SCHEMA
 
     return {"simulation": SIMULATION_SCHEMA, "device_simulation": DEVICE_SIMULATION_SCHEMA,
             "hmi": HMI_LAYOUT_SCHEMA, "opcua": OPCUA_SCHEMA,

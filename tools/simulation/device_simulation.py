@@ -27,60 +27,12 @@ from io_config.section_settings import setting
 from runtime.clock import Clock
 from runtime.errors import ConfigError
 from runtime.plc import Plc
-from runtime.schema import ListOf, Record, Scalar
 from tools.sim.answer_wait import wait_for_simulated_answers
 from tools.sim.canopen_drive import SimulatedCanopenDrives
 from tools.sim.conveyor_plant import ConveyorPlant
 from tools.sim.modbus_coupler import SimulatedIoCoupler
 from tools.sim.modbus_drive import SimulatedModbusDrives
-
-OPERATOR_STEP = Record(
-    {
-        "at_s": Scalar("float", minimum=0.0, doc="PLC time of the action (s)"),
-        "device": Scalar("str", doc="canopen device"),
-        "node_id": Scalar("int", minimum=1, maximum=127),
-        "object": Scalar("str", doc="'0x6000.1' style object of the node"),
-        "value": Scalar("int"),
-    },
-    required=("at_s", "device", "node_id", "object", "value"),
-)
-
-DRIVE_FAULT_STEP = Record(
-    {
-        "at_s": Scalar("float", minimum=0.0, doc="PLC time of the fault (s)"),
-        "device": Scalar("str", doc="canopen or modbus_drives device"),
-        "drive": Scalar("str", doc="CiA 402 drive of the device"),
-        "error_code": Scalar("int", 0x2310, minimum=1, maximum=0xFFFF,
-                             doc="0x603F error code (CANopen: the EMCY's), default "
-                                 "0x2310 over-current"),
-    },
-    required=("at_s", "device", "drive"),
-)
-
-HOME_SWITCH = Record(
-    {
-        "device": Scalar("str", doc="canopen device"),
-        "drive": Scalar("str", doc="CiA 402 drive of the device"),
-        "edge_counts": Scalar("float", doc="where the switch changes state, in the "
-                                           "drive's counts at start (active above)"),
-    },
-    required=("device", "drive", "edge_counts"),
-)
-
-DEVICE_SIMULATION_SCHEMA = Record(
-    {
-        "enabled": Scalar("bool", True),
-        "plant": Record({"kind": Scalar("str", "conveyor", choices=("conveyor",)),
-                         "device": Scalar("str", doc="modbus device the plant is wired to")},
-                        required=("device",)),
-        "operator": ListOf(OPERATOR_STEP, doc="scripted operator actions"),
-        "drive_faults": ListOf(DRIVE_FAULT_STEP, doc="scripted drive faults: the drive "
-                               "starts its fault reaction (CANopen: with an EMCY)"),
-        "home_switches": ListOf(HOME_SWITCH, doc="home switches of simulated CANopen "
-                                "drives' winches (homing mode 6, methods 19 and 20)"),
-    },
-    doc="simulated generic devices (plc run, check-cycle, check-determinism, plc_run)",
-)
+from tools.simulation.schema import DEVICE_SIMULATION_SCHEMA
 
 
 @dataclass(frozen=True)
