@@ -343,14 +343,19 @@ class ForceTable:
         """``{"count", "names", "suspended"}``: what ``/api/status`` shows.
 
         The forces in effect since the last cycle boundary (a force asked since then is
-        not yet in the image); :meth:`forces` lists the asked ones too. A view that
-        joins this status with values sampled at another moment (the HMI's stream) may
-        still show the mark one snapshot before the value.
+        not yet in the image); :meth:`forces` lists the asked ones too. A view of
+        values marks them from the snapshot's own names
+        (:class:`runtime.plc_snapshots.SnapshotValues`), not from here.
         """
         slots = self._slots
         suspended = [] if self.outputs_enabled else [
             n for n, s in slots.items() if s.force.point is ForcePoint.BEFORE_PUBLISH]
         return {"count": len(slots), "names": list(slots), "suspended": suspended}
+
+    def applied(self) -> tuple[str, ...]:
+        """The names forced in the image since the last cycle boundary (what a snapshot
+        taken now shows forced)."""
+        return tuple(self._slots)
 
     def report(self) -> dict[str, Any]:
         """Active forces and the audit, for the run report."""

@@ -117,10 +117,11 @@ class Plc:
             image, {c.block.name: c.block for t in tasks for c in t.calls}, self.sink.report)
         """Variables and block parameters by name, the queued writes
         (:mod:`runtime.operator_access`)."""
-        self.snapshots = SnapshotPublisher(image, tasks, self.access, self.sink.report)
-        """The published snapshots (:mod:`runtime.plc_snapshots`)."""
         self.forces = ForceTable(image)
         """Forced variables and their audit (:mod:`runtime.forcing`); in memory only."""
+        self.snapshots = SnapshotPublisher(image, tasks, self.access, self.sink.report,
+                                           self.forces.applied)
+        """The published snapshots (:mod:`runtime.plc_snapshots`)."""
         for task in tasks:
             task.forces = self.forces
         self.online_changer: OnlineChanger | None = None

@@ -18,8 +18,20 @@ from runtime.operator_access import OperatorAccess
 from runtime.process_image import ProcessImage
 from runtime.task import Task
 
+
+class SnapshotValues(dict[str, tuple[Any, int, float]]):
+    """A snapshot's ``{name: (value, quality, timestamp_s)}``, with the names forced at
+    the boundary it was taken (:attr:`forced`): a reader that marks forced values
+    takes the marks from here, not from a status sampled at another moment, so a mark
+    never comes a snapshot before or after its value. Pickles with them (the
+    communication process reads snapshots from shared memory)."""
+
+    forced: tuple[str, ...] = ()
+
+
 Snapshot = tuple[float, int, dict[str, tuple[Any, int, float]]]
-"""(time_s, cycle, {name: (value, quality, timestamp_s)})."""
+"""(time_s, cycle, {name: (value, quality, timestamp_s)}); the mapping is a
+:class:`SnapshotValues` when a PLC made it."""
 
 
 class SnapshotPublisher:
@@ -35,11 +47,15 @@ class SnapshotPublisher:
         The block parameters a snapshot holds (:meth:`OperatorAccess.scalar_params`).
     report
         Where a sink that raised is reported.
+    forced
+        The names forced in the image now (:meth:`runtime.forcing.ForceTable.applied`).
     """
 
     def __init__(self, image: ProcessImage, tasks: list[Task], access: OperatorAccess,
-                 report: Callable[[Fault], None]) -> None:
+                 report: Callable[[Fault], None],
+                 forced: Callable[[], tuple[str, ...]] = tuple) -> None:
         self.image = image
+        self._forced = forced
         self.tasks = tasks
         self.access = access
         self._report = report
@@ -65,7 +81,8 @@ class SnapshotPublisher:
 
     def make(self, time_s: float) -> Snapshot:
         """A fresh snapshot at PLC time ``time_s`` (s), not published."""
-        values = self.image.snapshot()
+        values = SnapshotValues(self.image.snapshot())
+        values.forced = self._forced()
         for key, block, pname in self.access.scalar_params():
             values[key] = (block.__dict__[pname], 0, time_s)
         cycles = self.tasks[0].cycles if self.tasks else 0

@@ -419,3 +419,32 @@ def test_retained_values_are_captured_without_the_forces() -> None:
     assert plc.image["sensor"].value == 9.0  # forced again after the capture
     plc.close()
     assert retain.closed == [3.0]
+
+
+def test_a_snapshot_names_the_forces_of_its_own_values_and_the_stream_shows_those() -> None:
+    from hmi.web.stream import with_snapshot_forces
+
+    plc, device, _ = make_plc()
+    device.reading = 3.0
+    cycles(plc)
+    plc.force("sensor", 7.5, "test")
+    # Asked, not yet at a boundary: the status lists it among the asked forces, the
+    # published snapshot (value 3.0) does not mark it.
+    _, _, values = plc.snapshot()
+    assert values["sensor"][0] == 3.0 and getattr(values, "forced", None) == ()
+    status = {"forces": {"count": 1, "names": ["sensor"], "suspended": []}}
+    assert with_snapshot_forces(status, values)["forces"] == {
+        "count": 0, "names": [], "suspended": []}
+    cycles(plc)
+    _, _, values = plc.snapshot()
+    assert values["sensor"][0] == 7.5 and getattr(values, "forced", None) == ("sensor",)
+    shown = with_snapshot_forces(plc.status(), values)["forces"]
+    assert shown["names"] == ["sensor"] and shown["count"] == 1
+    # The marks travel with the values through the shared-memory channel's pickle.
+    import pickle
+
+    again = pickle.loads(pickle.dumps(values, protocol=5))
+    assert again == values and again.forced == ("sensor",)
+    # A view whose snapshots carry no names keeps its status.
+    assert with_snapshot_forces(status, dict(values)) is status
+    plc.close()

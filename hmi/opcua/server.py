@@ -276,11 +276,14 @@ class OpcUaServer(LoopThreadServer):
         server_ts = datetime.fromtimestamp(now, UTC)
         write = self._server.iserver.aspace.write_attribute_value
         published = self._published
+        # The snapshot's own forced names (a PLC's), else the last status's.
+        marks = getattr(values, "forced", None)
+        forced_names = self._forced if marks is None else frozenset(marks)
         for name, (value, quality, stamp) in values.items():
             node = self._nodes.variables.get(name)
             if node is None:
                 continue
-            forced = name in self._forced
+            forced = name in forced_names
             key = (value, quality, forced)
             if published.get(node.nodeid) == key:
                 continue

@@ -36,6 +36,7 @@ import contextlib
 import json
 import logging
 import socket
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -78,6 +79,22 @@ class _Client:
     sender: asyncio.Task[None] | None = None
     watched: frozenset[str] = frozenset()
     """The variables this client asked for on every tick."""
+
+
+def with_snapshot_forces(status: dict[str, Any], values: Mapping[str, Any]
+                         ) -> dict[str, Any]:
+    """``status`` whose forced names are those of the snapshot ``values`` (a
+    :class:`runtime.plc_snapshots.SnapshotValues`), so that the page marks a value
+    forced in the message that carries its forced value; as it is for a view whose
+    snapshots carry no names."""
+    forced = getattr(values, "forced", None)
+    forces = status.get("forces")
+    if forced is None or not isinstance(forces, dict):
+        return status
+    names = list(forced)
+    suspended = [n for n in forces.get("suspended", ()) if n in forced]
+    return {**status, "forces": {**forces, "count": len(names), "names": names,
+                                 "suspended": suspended}}
 
 
 def trim_histograms(status: dict[str, Any]) -> dict[str, Any]:
@@ -181,7 +198,7 @@ class StreamHub:
             "time_s": time_s,
             "cycle": cycle,
             "full": full,
-            "status": trim_histograms(self._plc.status()),
+            "status": with_snapshot_forces(trim_histograms(self._plc.status()), values),
             "values": {n: list(sample) for n, sample in chosen.items()},
         }
         return to_json(message)
