@@ -265,7 +265,8 @@ def test_a_method_before_any_block_is_an_error() -> None:
         "after its block, or METHOD Block.Name)"]
 
 
-def test_var_stat_and_instance_results_of_methods_are_refused() -> None:
+def test_var_stat_of_methods_is_refused() -> None:
+    # (An FB instance as a METHOD's result is allowed: tests/test_st_instance_values.py.)
     assert _issues("""FUNCTION_BLOCK FB_A
 END_FUNCTION_BLOCK
 METHOD M : TON
@@ -273,9 +274,7 @@ END_METHOD
 METHOD N
 VAR_STAT s : INT; END_VAR
 END_METHOD
-""") == ["test.st:3:1: METHOD M: an FB instance as a result is not supported (return "
-         "a value, or use VAR_IN_OUT)",
-         "test.st:6:1: VAR_STAT in a METHOD is not supported: use VAR_INST (kept in the "
+""") == ["test.st:6:1: VAR_STAT in a METHOD is not supported: use VAR_INST (kept in the "
          "instance between calls)"]
 
 

@@ -8,6 +8,7 @@ PLC's fault handling can say where the ST program failed.
 
 from __future__ import annotations
 
+import copy
 import traceback
 from typing import Any, ClassVar
 
@@ -128,6 +129,43 @@ def no_instance(interface: str) -> Any:
         Always; the compiled block turns it into :class:`StRuntimeError`.
     """
     raise UnassignedInterface(f"the {interface} variable holds no instance (it is 0)")
+
+
+def copy_instance(target: StFunctionBlock, source: StFunctionBlock) -> None:
+    """``a := b`` of two instances of one FB type: TwinCAT copies the instance's memory,
+    so every variable of ``b`` is copied into ``a`` (the instances it holds, and arrays
+    and structures, are copied element by element; pointers, references and interface
+    variables keep pointing where ``b``'s do)."""
+    for klass in type(source).__mro__:
+        embedded = klass.__dict__.get("st_embedded", ())
+        for key in klass.__dict__.get("st_variables", ()):
+            if key not in source.__dict__:
+                continue
+            value = source.__dict__[key]
+            if key in embedded:
+                target.__dict__[key] = _copied(target.__dict__.get(key), value)
+            else:
+                target.__dict__[key] = value
+
+
+def _copied(old: Any, value: Any) -> Any:
+    """An embedded value copied into ``old`` (an instance) or anew (an array, a struct)."""
+    if isinstance(value, StFunctionBlock) and isinstance(old, StFunctionBlock):
+        copy_instance(old, value)
+        return old
+    if isinstance(value, list) and isinstance(old, list) and len(old) == len(value):
+        return [_copied(o, v) for o, v in zip(old, value, strict=True)]
+    return copy.deepcopy(value)
+
+
+def with_init_args(block_class: type[StFunctionBlock], name: str,
+                   args: tuple[Any, ...]) -> StFunctionBlock:
+    """An instance of ``block_class`` whose FB_init gets ``args`` after ``bInitRetains,
+    bInCopyCode`` (TwinCAT's ``x : FB_X(a, b);``), at its making and at a cold start."""
+    block = block_class.__new__(block_class)
+    block.__dict__["st_fb_init_args"] = args  # read by the generated st_init
+    block.__init__(name)  # type: ignore[misc]
+    return block
 
 
 def init_context() -> CycleContext:

@@ -49,6 +49,11 @@ GENERICS = ("ANY", "ANY_NUM", "ANY_INT", "ANY_REAL", "ANY_BIT", "ANY_STRING", "A
 
 ANY_TYPE_KEY = "__SYSTEM.ANYTYPE"
 TYPE_CLASS_KEY = "__SYSTEM.TYPE_CLASS"
+#: CODESYS's Base Interfaces library names the same enumeration ``IBaseLibrary.TypeClass``
+#: (TcUnit declares its fields with it and compares them with an ANY's ``TypeClass``).
+BASE_LIBRARY_TYPE_CLASS_KEY = "IBASELIBRARY.TYPECLASS"
+#: The system namespaces whose types are named ``Namespace.Type`` (upper case).
+SYSTEM_NAMESPACES = ("__SYSTEM", "IBASELIBRARY")
 
 
 class AnyCompiler(Protocol):
@@ -72,6 +77,7 @@ def register(lib: Library) -> None:
     classes = EnumType("__SYSTEM.TYPE_CLASS", {k: i for i, k in enumerate(TYPE_CLASSES)},
                        base=Elementary("UDINT"), qualified_only=True)
     lib.types[TYPE_CLASS_KEY] = classes
+    lib.types[BASE_LIBRARY_TYPE_CLASS_KEY] = classes
     lib.types[ANY_TYPE_KEY] = StructType("__SYSTEM.AnyType", {
         "TYPECLASS": ("TypeClass", classes, None),
         "PVALUE": ("pValue", PointerType(Elementary("BYTE")), None),

@@ -24,8 +24,8 @@ from io_config.structured_text.checked_store_code import checked_store
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
-from io_config.structured_text.interfaces import implemented
-from io_config.structured_text.lifecycle import exit_calls, init_calls
+from io_config.structured_text.interfaces import implemented, interface_value
+from io_config.structured_text.lifecycle import REQUIRED, exit_calls, init_arguments, init_calls
 from io_config.structured_text.method_code import method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.open_arrays import prologue_lines
@@ -35,16 +35,20 @@ from io_config.structured_text.pou_context import PouContext, position
 from io_config.structured_text.statements import Line, StatementCompiler
 from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
 from io_config.structured_text.symbols import (
+    MethodSig,
     VarInfo,
     VarKind,
     py_field,
     py_local,
 )
+from io_config.structured_text.typed_expr import Expr
 from io_config.structured_text.types import (
     ArrayType,
     Elementary,
     FbType,
+    InterfaceType,
     StructType,
+    StType,
     is_scalar,
     port_iec_type,
 )
@@ -192,6 +196,13 @@ class CodeGenerator:
         queried = implemented(ctx.this)
         if queried:  # what __QUERYINTERFACE finds in an instance
             L.append((1, f"st_interfaces = frozenset({queried!r})", line0))
+        stored = [v for v in variables if v.kind is not VarKind.TEMP and v.const is None
+                  and v.key] + [v for sig in methods.values() for v in sig.inst_vars]
+        # What ``a := b`` copies (:func:`~function_blocks.st_runtime.st_block.copy_instance`).
+        L.append((1, f"st_variables = {tuple(v.key for v in stored)!r}", line0))
+        embedded = [v.key for v in stored if not is_scalar(v.type) and v.kind is not
+                    VarKind.INOUT]
+        L.append((1, f"st_embedded = frozenset({embedded!r})", line0))
         late_ports = []
         for v in variables:
             if v.port and keyword.iskeyword(v.name):
@@ -203,7 +214,9 @@ class CodeGenerator:
                     ctx.report(err, v)
         L.append((1, "def st_init(self):", line0))
         L.append((2, "_d = self.__dict__", line0))
-        for v in variables:
+        # An interface initialised with an instance of the block: after every instance.
+        for v in sorted(variables, key=lambda v: isinstance(v.type, InterfaceType)
+                        and v.init is not None):
             if v.port or v.const is not None:
                 continue
             try:
@@ -288,6 +301,8 @@ class CodeGenerator:
 
     def _init_code(self, v: VarInfo, resolver: TypeResolver, ctx: PouContext) -> str:
         t = v.type
+        if isinstance(t, InterfaceType) and v.init is not None:
+            return self._init_value(t, v.init, resolver, ctx)
         if isinstance(t, FbType):
             return self._instance_code(t, v.name, v.init, resolver, ctx)
         if isinstance(t, ArrayType) and isinstance(t.elem, FbType):
@@ -306,6 +321,9 @@ class CodeGenerator:
         make = f"{t.py_name}({name!r})"
         params = []
         elements = []
+        fb_init = init_arguments(self.index.library, t)
+        if isinstance(init, tf.FunctionCall) and fb_init is not None:
+            return self._fb_init_instance(t, name, init, fb_init, resolver, ctx)
         if isinstance(init, tf.FunctionCall):
             params = list(init.parameters)
         elif isinstance(init, tf.StructureInitialization):
@@ -327,6 +345,47 @@ class CodeGenerator:
             return make
         assigns = ", ".join(f"({k!r}, {val})" for k, val in sets)
         return f"_with_inputs({make}, [{assigns}])"
+
+    def _fb_init_instance(self, t: FbType, name: str, init: Any, fb_init: MethodSig,
+                          resolver: TypeResolver, ctx: PouContext) -> str:
+        """``x : FB_X(a, b);`` or ``x : FB_X(iName := a);``: an instance whose FB_init
+        gets these arguments after ``bInitRetains, bInCopyCode``."""
+        inputs = fb_init.inputs[len(REQUIRED["FB_INIT"]):]
+        params = list(init.parameters)
+        if len(params) > len(inputs):
+            raise ctx.error(f"FB_init of {t.name} takes {len(inputs)} argument(s), found "
+                            f"{len(params)}", init)
+        given: dict[str, Any] = {}
+        for k, p in enumerate(params):
+            if p.name is None:
+                given[inputs[k][0].upper()] = p.value
+                continue
+            pname = str(p.name.name).upper()
+            if pname not in {n.upper() for n, _ in inputs}:
+                raise ctx.error(f"FB_init of {t.name} has no input {str(p.name.name)!r}",
+                                init)
+            given[pname] = p.value
+        args = []
+        for n, it in inputs:
+            value = given.get(n.upper())
+            args.append(fb_init.defaults[n] if value is None else
+                        self._init_value(it, value, resolver, ctx))
+        return f"_rt_with_init_args({t.py_name}, {name!r}, ({''.join(a + ', ' for a in args)}))"
+
+    def _init_value(self, t: StType, node: Any, resolver: TypeResolver,
+                    ctx: PouContext) -> str:
+        """An initial value that may name an FB instance of the block being made (an
+        interface initialised with it, an FB_init argument): that instance, made
+        before; else a constant."""
+        if isinstance(node, tf.SimpleVariable) and not node.dereferenced and isinstance(
+                t, InterfaceType):
+            var = ctx.this_vars.get(str(node.name).upper())
+            if var is not None and var.key and isinstance(var.type, FbType):
+                return interface_value(ctx, Expr(f"_d[{var.key!r}]", var.type), t, node)
+            glob = ctx.library.globals.get(str(node.name).upper())
+            if var is None and glob is not None:
+                return interface_value(ctx, Expr(glob.local, glob.type), t, node)
+        return resolver.init_code(t, node, node)
 
     def _function_code(self, pou: PouNode, ctx: PouContext) -> PouCode:
         sig = self.index.library.functions[pou.name.upper()]
@@ -351,7 +410,8 @@ class CodeGenerator:
         L.append((0, f"def {sig.py_name}({params}):", line0))
         if sig.result is not None:
             init = (resolver.init_code(sig.result, None, pou.node)
-                    if not isinstance(sig.result, FbType) else "None")
+                    if not isinstance(sig.result, FbType) else
+                    f"{sig.result.py_name}({pou.name!r})")
             L.append((1, f"{result_local} = {init}", line0))
         for v in variables:
             if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:

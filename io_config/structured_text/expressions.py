@@ -18,7 +18,7 @@ from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text import int_ranges as ir
-from io_config.structured_text.any_inputs import any_argument
+from io_config.structured_text.any_inputs import SYSTEM_NAMESPACES, any_argument
 from io_config.structured_text.checked_store_code import (
     checked_store,
     part_store_value,
@@ -156,8 +156,9 @@ class ExpressionCompiler:
             raise self.ctx.error(f"type mismatch: {what} must be BOOL, found {e.type}", node)
         return e.code
 
-    def lvalue(self, node: Any) -> Expr:
-        """An assignable location; marks a scalar variable as assigned.
+    def lvalue(self, node: Any, instance: bool = False) -> Expr:
+        """An assignable location; marks a scalar variable as assigned. ``instance``:
+        an FB instance is one too (the target of ``a := b``, which copies ``b``).
 
         Raises
         ------
@@ -170,7 +171,7 @@ class ExpressionCompiler:
         e = self.expr(node, lvalue=True)
         if e.readonly:
             raise self.ctx.error(e.readonly, node)
-        if isinstance(e.type, FbType):
+        if isinstance(e.type, FbType) and not instance:
             raise self.ctx.error(f"cannot assign to the FB instance {shown(e, node)}", node)
         return e
 
@@ -296,9 +297,10 @@ class ExpressionCompiler:
         if gvl is not None:
             e, elements = gvl
             return self._selected(e, elements, lvalue)
-        if base_name == "__SYSTEM" and elements and isinstance(elements[0], tf.FieldSelector):
-            # __SYSTEM.TYPE_CLASS.TYPE_INT
-            base_name = f"__SYSTEM.{str(elements[0].field.name).upper()}"
+        if (base_name in SYSTEM_NAMESPACES and base_name not in self.ctx.scope and elements
+                and isinstance(elements[0], tf.FieldSelector)):
+            # __SYSTEM.TYPE_CLASS.TYPE_INT, IBaseLibrary.TypeClass.TYPE_INT
+            base_name = f"{base_name}.{str(elements[0].field.name).upper()}"
             elements = elements[1:]
             if base_name not in self.ctx.library.types:
                 raise self.ctx.error(f"unknown system name {base_name}", node)
@@ -346,9 +348,14 @@ class ExpressionCompiler:
             from_property = bool(e.setter)
             if from_property:
                 e = dataclasses.replace(e, setter="", readonly="")
+            before = False
             if isinstance(el, tf.SubscriptList):
                 e = self._subscript(e, el)
             elif isinstance(el, tf.FieldSelector):
+                if el.dereferenced and isinstance(e.type, PointerType) and \
+                        not e.type.reference:
+                    # blark reads ``p^.x[1]`` with the ``^`` on the ``.x``: before it.
+                    e, before = deref(self.ctx, e, el), True
                 e = self._field(e, el, lvalue)
             elif isinstance(el, PartialAccess):
                 e = self._part(e, el.index * el.width.value, el.width.value, el, lvalue)
@@ -357,7 +364,7 @@ class ExpressionCompiler:
             if from_property and lvalue:
                 e = after_property(e)
             if isinstance(e.type, PointerType) and (
-                    getattr(el, "dereferenced", False)
+                    (getattr(el, "dereferenced", False) and not before)
                     or getattr(getattr(el, "field", None), "dereferenced", False)
                     or (e.type.reference and not self.raw_references)):
                 e = deref(self.ctx, e, el)
@@ -431,13 +438,34 @@ class ExpressionCompiler:
         if isinstance(t, FbType):
             port = t.ports.get(fname.upper())
             if port is None:
-                raise self.ctx.error(f"{t.name} has no input or output {fname!r}", el)
+                return self._instance_local(e, t, fname, lvalue, el)
             readonly = ""
             if lvalue and port.kind == "output":
                 readonly = f"cannot assign to the output {port.name!r} of an instance"
             return Expr(f"{e.code}.__dict__[{port.name!r}]", port.type,
                         numpy=isinstance(port.type, ArrayType), var=e.var, readonly=readonly)
         raise self.ctx.error(f"{shown(e)} of type {t} has no field {fname!r}", el)
+
+    def _instance_local(self, e: Expr, t: FbType, fname: str, lvalue: bool,
+                        el: Any) -> Expr:
+        """``fb.local``: a VAR of another instance, which TwinCAT lets code outside the
+        block read, never write (Beckhoff Infosys, "Local Variables - VAR")."""
+        block: FbType | None = t
+        while block is not None:
+            v = self.ctx.library.locals_of.get(block.name.upper(), {}).get(fname.upper())
+            if v is not None:
+                break
+            block = block.base
+        if v is None or block is None:
+            raise self.ctx.error(f"{t.name} has no input or output {fname!r}", el)
+        if lvalue:
+            raise self.ctx.error(f"cannot assign to {fname!r} of an instance of {t.name}: "
+                                 "its local variables can be read from outside, not written",
+                                 el)
+        if v.const is not None:
+            return Expr(repr(v.const), v.type, const=v.const)
+        return Expr(f"{e.code}.__dict__[{v.key!r}]", v.type, var=e.var,
+                    readonly=f"cannot assign to {fname!r} of an instance of {t.name}")
 
     def _part(self, e: Expr, offset: int, width: int, el: Any, lvalue: bool) -> Expr:
         """Bits ``offset .. offset + width - 1`` of the integer ``e`` (``x.3``, ``x.%B1``):

@@ -7,7 +7,9 @@ have their initial values, before its first cycle, with ``bInitRetains := TRUE``
 (retain variables are being initialised: a cold start) and ``bInCopyCode := FALSE``
 (no online change); again at every cold start (``reset``). The instances a block
 holds are made, and initialised, before it; in a block that EXTENDS another the base's
-FB_init runs first, implicitly, then the block's own.
+FB_init runs first, implicitly, then the block's own. A declaration ``x : FB_X(a, b);``
+(or ``FB_X(iName := a)``) gives the further inputs of the chain's last FB_init; they are
+evaluated when the holding instance is made and given again at every cold start.
 
 ``METHOD FB_exit : BOOL`` with ``VAR_INPUT bInCopyCode : BOOL;`` runs before the
 instance's state is discarded, at a cold start (``reset``), with ``bInCopyCode :=
@@ -51,13 +53,34 @@ def _chain(fb: FbType) -> list[FbType]:
     return chain[::-1]
 
 
-def _calls(library: Library, fb: FbType, key: str, flags: tuple[str, ...]) -> list[str]:
-    out: list[str] = []
+def _own_methods(library: Library, fb: FbType, key: str) -> list[tuple[FbType, MethodSig]]:
+    """The blocks of ``fb``'s chain, first base first, that declare the method ``key``."""
+    out = []
     for block in _chain(fb):
         sig = library.methods.get(block.name.upper(), {}).get(key)
-        if sig is None or sig.owner != block.name.upper() or sig.abstract:
-            continue
+        if sig is not None and sig.owner == block.name.upper() and not sig.abstract:
+            out.append((block, sig))
+    return out
+
+
+def init_arguments(library: Library, fb: FbType) -> MethodSig | None:
+    """The FB_init that takes the arguments of a declaration ``x : FB_X(a, b);``: the
+    last one of ``fb``'s chain (a block without its own has its base's); None when none
+    has inputs past ``bInitRetains, bInCopyCode``."""
+    own = _own_methods(library, fb, "FB_INIT")
+    if not own or len(own[-1][1].inputs) <= len(REQUIRED["FB_INIT"]):
+        return None
+    return own[-1][1]
+
+
+def _calls(library: Library, fb: FbType, key: str, flags: tuple[str, ...]) -> list[str]:
+    out: list[str] = []
+    own = _own_methods(library, fb, key)
+    for k, (block, sig) in enumerate(own):
         extra = [sig.defaults[n] for n, _ in sig.inputs[len(flags):]]
+        if extra and key == "FB_INIT" and k == len(own) - 1:
+            # The declaration's arguments (``x : FB_X(a, b);``), kept for a cold start.
+            extra = [f"*(self.__dict__.get('st_fb_init_args') or ({', '.join(extra)},))"]
         args = ", ".join(["self", "_rt_init_ctx()", *flags, *extra])
         out.append(f"{block.py_name}.{sig.attr}({args})")
     return out

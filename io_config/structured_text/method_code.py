@@ -95,8 +95,10 @@ def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: Meth
     L: list[Line] = [(1, f"def {sig.attr}({params}):", line0),
                      (2, "_d = self.__dict__", line0)]
     if sig.result is not None:
+        # An FB instance as the result: a new one each call, that the body assigns.
         init = (resolver.init_code(sig.result, None, method.node)
-                if not isinstance(sig.result, FbType) else "None")
+                if not isinstance(sig.result, FbType) else
+                f"{sig.result.py_name}({sig.name!r})")
         L.append((2, f"{result} = {init}", line0))
     for v in own:
         if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:

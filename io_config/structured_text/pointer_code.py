@@ -202,7 +202,8 @@ def address_of(exprs: PointerCompiler, node: Any, what: str = "ADR") -> Expr:
     item = _split_item(e.code)
     attr = _ATTR.match(e.code)
     if e.element_of is not None and e.element_of[1] and e.code == \
-            f"{e.element_of[0]}[{e.element_of[1]}]":
+            f"{e.element_of[0]}[{e.element_of[1]}]" and not isinstance(e.type, FbType):
+        # (An FB instance has no byte image: the pointer holds the instance itself.)
         row, index, row_t = e.element_of
         size = sizeof(e.type)
         return Expr(f"_rt_adr({row}, None, 2, {spec_code(row_t)}, ({index}) * {size})", ptr)
@@ -266,13 +267,27 @@ def reference_assignment(exprs: PointerCompiler, st: Any) -> tuple[Expr, str]:
                 return target, exprs.expr(value).code
             finally:
                 exprs.raw_references = False
-    ptr = address_of(exprs, value, "REF=")
+    ptr = _called_reference(exprs, value)
+    if ptr is None:
+        ptr = address_of(exprs, value, "REF=")
     want, have = target.type.target, ptr.type.target if isinstance(ptr.type, PointerType) \
         else None
     if str(want) != str(have) and not (isinstance(want, FbType) and isinstance(have, FbType)
                                        and have.derives_from(want.name.upper())):
         raise ctx.error(f"type mismatch in REF=: {target.type} cannot refer to {have}", value)
     return target, ptr.code
+
+
+def _called_reference(exprs: PointerCompiler, value: Any) -> Expr | None:
+    """``r REF= M(...)``: the location a METHOD (or FUNCTION) returns as its ``REFERENCE
+    TO`` result; None when ``value`` is not such a call (a call of another result type
+    is reported as not a variable)."""
+    if not isinstance(value, tf.FunctionCall):
+        return None
+    result = exprs.expr(value)
+    if isinstance(result.type, PointerType) and result.type.reference:
+        return Expr(result.code, PointerType(result.type.target))
+    return None
 
 
 def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:
@@ -283,8 +298,9 @@ def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:
     ctx = exprs.ctx
     params = [p for p in node.parameters]
     if any(getattr(p, "name", None) is not None for p in params):
-        raise ctx.error(f"{key} takes positional arguments", node)
-    values = [p.value for p in params]
+        values = _formal_arguments(ctx, key, params, node)
+    else:
+        values = [p.value for p in params]
     want = {"ADR": 1, "SIZEOF": 1, "XSIZEOF": 1, "__ISVALIDREF": 1}.get(key, 3)
     if len(values) != want:
         raise ctx.error(f"{key} takes {want} argument{'s' if want > 1 else ''}", node)
@@ -317,6 +333,28 @@ def pointer_call(exprs: PointerCompiler, key: str, node: Any) -> Expr | None:
     if key == "MEMCPY":
         return Expr(f"_rt_memcpy({ptrs[0]}, {ptrs[1]}, {n})", PointerType(_BYTE))
     return Expr(f"_rt_memset({ptrs[0]}, {fill}, {n})", PointerType(_BYTE))
+
+
+#: Tc2_System's input names of its memory functions, in their order.
+_MEMORY_INPUTS = {"MEMCPY": ("DESTADDR", "SRCADDR", "N"),
+                  "MEMSET": ("DESTADDR", "FILLBYTE", "N"), "MEMCMP": ("PBUF1", "PBUF2", "N")}
+
+
+def _formal_arguments(ctx: PouContext, key: str, params: list[Any], node: Any) -> list[Any]:
+    """The values of a call with formal arguments (``MEMCPY(destAddr := ADR(a), srcAddr
+    := ADR(b), n := SIZEOF(a))``), in the function's order."""
+    names = _MEMORY_INPUTS.get(key)
+    if names is None or any(getattr(p, "name", None) is None for p in params):
+        raise ctx.error(f"{key} takes positional arguments", node)
+    given = {str(p.name.name).upper(): p.value for p in params}
+    unknown = sorted(set(given) - set(names))
+    if unknown:
+        raise ctx.error(f"{key} has no input {unknown[0]!r} (its inputs: "
+                        f"{', '.join(names)})", node)
+    missing = [n for n in names if n not in given]
+    if missing:
+        raise ctx.error(f"{key} needs its input {missing[0]}", node)
+    return [given[n] for n in names]
 
 
 def _pointer_arg(exprs: PointerCompiler, node: Any, key: str) -> str:

@@ -586,7 +586,8 @@ from function_blocks.st_runtime.strings import (
     mid as _rt_mid, replace as _rt_replace, right as _rt_right)
 from function_blocks.st_runtime.st_block import (
     StFunctionBlock as _StFunctionBlock, out_of_bounds as _rt_oob, index_offset as _rt_index,
-    st_error as _rt_st_error, no_instance as _rt_no_instance, init_context as _rt_init_ctx)
+    st_error as _rt_st_error, no_instance as _rt_no_instance, init_context as _rt_init_ctx,
+    with_init_args as _rt_with_init_args, copy_instance as _rt_copy_instance)
 from runtime.function_block import Input as _Input, Output as _Output, Param as _Param
 from runtime.iec_types import IecType as _IecType
 """

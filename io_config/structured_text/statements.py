@@ -86,8 +86,12 @@ class StatementCompiler:
         handler(st, level)
 
     def _AssignmentStatement(self, st: Any, level: int) -> None:
-        targets = [self.exprs.lvalue(v) for v in st.variables]
+        targets = [self.exprs.lvalue(v, instance=len(st.variables) == 1)
+                   for v in st.variables]
         first = targets[-1]
+        if isinstance(first.type, FbType):
+            self._instance_copy(first, st, level)
+            return
         value = self._value_for(st.expression, first, st)
         if len(targets) == 1:
             self._store(first, value, level, st)
@@ -96,6 +100,17 @@ class StatementCompiler:
         self.emit(level, f"{tmp} = {value}", st)
         for t in targets:
             self._store(t, tmp, level, st)
+
+    def _instance_copy(self, target: Expr, st: Any, level: int) -> None:
+        """``a := b`` of FB instances (Beckhoff Infosys: an instance may be assigned
+        another of the same type; its memory is copied)."""
+        assert isinstance(target.type, FbType)
+        e = self.exprs.expr(st.expression)
+        if not isinstance(e.type, FbType) or e.type.name.upper() != \
+                target.type.name.upper():
+            raise self.ctx.error(f"type mismatch in assignment: expected an instance of "
+                                 f"{target.type.name}, found {e.type}", st)
+        self.emit(level, f"_rt_copy_instance({target.code}, {e.code})", st)
 
     def _value_for(self, node: Any, target: Expr, st: Any) -> str:
         t = target.type

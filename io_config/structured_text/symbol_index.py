@@ -17,6 +17,7 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text.any_inputs import register as register_system_types
 from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
@@ -108,6 +109,7 @@ class SymbolIndex:
         self.sources = sources
         self.diag = diag
         self.library = Library()
+        register_system_types(self.library)  # a declaration may name __SYSTEM.TYPE_CLASS
         self.pous: list[PouNode] = []
         self.python_functions: dict[str, str] = {}
         self.global_files: dict[str, str] = {}
@@ -284,10 +286,6 @@ class SymbolIndex:
             if node.return_type is not None:
                 spec = getattr(node.return_type, "spec", node.return_type)
                 sig.result = TypeResolver(ctx).resolve(spec, node)
-                if isinstance(sig.result, FbType):
-                    raise ctx.error(f"METHOD {method.name}: an FB instance as a result is "
-                                    "not supported (return a value, or use VAR_IN_OUT)",
-                                    node)
             shim = self.method_pou(method)
             self._signature(shim, ctx, sig)
             sig.inst_vars = [v for v in ctx.scope.values() if v.kind is VarKind.INST]
@@ -569,6 +567,16 @@ class SymbolIndex:
         if spec is None:
             raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
         t = wrap_indirection(resolver.resolve(spec, where), getattr(init, "indirection", None))
+        params = getattr(spec, "init_parameters", None)
+        if isinstance(t, FbType) and params:
+            # ``x : FB_X(a, b)``, read by blark as a type with parameters: FB_init's.
+            if getattr(init, "value", None) is not None:
+                raise resolver.ctx.error("an instance declared with FB_init arguments takes "
+                                         "no initial value here", where)
+            return t, tf.FunctionCall(name=tf.SimpleVariable(name=spec.type.type,
+                                                             dereferenced=False),
+                                      parameters=list(params), dereferenced=False,
+                                      meta=getattr(spec, "meta", None))
         return t, getattr(init, "value", None)
 
     # -- variables ---------------------------------------------------------------
@@ -674,8 +682,6 @@ class SymbolIndex:
                 kind is not VarKind.INOUT or pou.kind not in ("FUNCTION", "METHOD")):
             raise ctx.error("ARRAY[*] is only allowed in the VAR_IN_OUT of a FUNCTION or "
                             "METHOD (its bounds are the caller's array's)", decl)
-        if isinstance(t, FbType) and pou.kind == "FUNCTION":
-            raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []
         for n in names:
             key = n.upper()
@@ -715,6 +721,9 @@ class SymbolIndex:
         variables = self.variables(pou, ctx)
         if isinstance(pou.node, tf.Program):
             self.library.programs[key] = {v.name.upper(): v for v in variables}
+        else:  # read from outside as ``fb.local`` (TwinCAT allows reading, not writing)
+            self.library.locals_of[key] = {v.name.upper(): v for v in variables
+                                           if v.kind in (VarKind.LOCAL, VarKind.CONSTANT)}
         for v in variables:
             if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
                 kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",

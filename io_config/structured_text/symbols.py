@@ -132,6 +132,8 @@ class Library:
     broken: set[str] = field(default_factory=set)
     #: The variables of each PROGRAM (``prog.var`` from other POUs), by upper-case names.
     programs: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
+    #: The VAR (and VAR CONSTANT) of each FUNCTION_BLOCK, by upper-case names.
+    locals_of: dict[str, dict[str, VarInfo]] = field(default_factory=dict)
     #: The METHODs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.
     methods: dict[str, dict[str, MethodSig]] = field(default_factory=dict)
     #: The PROPERTYs of each FUNCTION_BLOCK (and PROGRAM), by upper-case names.

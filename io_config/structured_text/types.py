@@ -237,8 +237,9 @@ ELEMENTARY_NAMES = frozenset(
     [*INT_TYPES, "BOOL", "REAL", "LREAL", "TIME", "LTIME", "STRING", "WSTRING", "CHAR",
      "WCHAR"]
 )
-#: Long spellings of the calendar types.
-TYPE_ALIASES = {"DATE_AND_TIME": "DT", "TIME_OF_DAY": "TOD"}
+#: Long spellings of the calendar types; TwinCAT's BIT (a struct or FB member of one
+#: bit) is a BOOL of its own byte here: consecutive BITs are not packed into one byte.
+TYPE_ALIASES = {"DATE_AND_TIME": "DT", "TIME_OF_DAY": "TOD", "BIT": "BOOL"}
 
 
 def port_iec_type(t: StType) -> IecType | None:
