@@ -191,19 +191,49 @@ needs_tcunit = pytest.mark.skipif(not TCUNIT or not Path(TCUNIT).is_dir(),
 
 
 @needs_tcunit
-def test_real_tcunit_library_how_far_it_gets() -> None:
-    import re
-
+def test_the_real_tcunit_library_compiles_whole() -> None:
     from io_config.structured_text.st_folders import library_folder
     from tools.commands.st_survey import survey
 
     folder = Path(TCUNIT) / "TcUnit" / "TcUnit"
     assert library_folder(folder).namespace == "TcUnit"
-    # Measured on TcUnit 1.3.2 (main before namespaces: 23 of 50 POUs); the rest waits
-    # for the Tc2 platform (ADSLOGSTR, GETCPUCOUNTER, file blocks, ...).
-    assert survey(folder)["compiled"] >= 26
-    outcome = run_st_tests(StTestSpec([EXAMPLE], [folder]))
-    if outcome.state is StTestState.COMPILE_ERROR:
-        assert all(re.match(r".+:\d+:\d+: ", e) for e in outcome.errors)
-    else:  # once TcUnit compiles, the example's suite passes on it
-        outcome.assert_passed()
+    # Measured on TcUnit 1.3.2: 23 of 50 POUs before namespaces, 33 with the platform,
+    # 50 with FB instances as values, FB_init arguments, FB_FormatString and SysFile.
+    result = survey(folder)
+    assert (result["compiled"], result["pous"]) == (50, 50)
+    assert result["block_run_errors"] == []
+
+
+@needs_tcunit
+def test_the_example_suite_passes_on_the_real_tcunit() -> None:
+    outcome = run_st_tests(StTestSpec([EXAMPLE], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.PASSED, (outcome.errors, outcome.failures())
+    suite = outcome.report.suites[0]
+    assert suite.name == "PRG_TEST.CounterTest"  # TcUnit takes the project name off
+    assert [(c.name, c.status, c.asserts) for c in suite.cases] == [
+        ("CountsRisingEdges", CaseStatus.PASS, 2), ("StopsAtLimit", CaseStatus.PASS, 2),
+        ("ClampsToRange", CaseStatus.PASS, 2)]
+    assert outcome.log[-1] == "error: | ======================================"
+
+
+@needs_tcunit
+def test_a_failed_assert_on_the_real_tcunit_with_junit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """TcUnit logs every failed assert (both of ``Fails``) and counts the test once."""
+    junit = tmp_path / "st-tests.xml"
+    code = main(["st", "test", str(_suite(tmp_path)), "--library",
+                 str(Path(TCUNIT) / "TcUnit" / "TcUnit"), "--junit", str(junit)])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert "error: FAILED TEST 'PRG_TEST.MathTest@Fails', EXP: 5, ACT: 4, MSG: off by one" \
+        in out
+    assert "error: FAILED TEST 'PRG_TEST.MathTest@Fails', EXP: TRUE, ACT: FALSE, MSG: " \
+        "second failure is not counted" in out
+    assert "error: | Failed tests: 1" in out
+    assert "3 test(s) in 1 suite(s), 1 failed" in out
+    root = ET.parse(junit).getroot()
+    assert (root.get("tests"), root.get("failures")) == ("3", "1")
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    failure = cases["Fails"].find("failure")
+    assert failure is not None and failure.get("message") == "off by one"
+    assert failure.get("type") == "DINT"

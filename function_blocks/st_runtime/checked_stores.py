@@ -20,6 +20,13 @@ class SubrangeViolation(ValueError):
     st_kind = "value out of range"
 
 
+def unchecked_subrange(value: int, low: int, high: int, type_text: str) -> int:
+    """``value`` as it is: TwinCAT stores a value outside a subrange unless the project
+    has the POUs for implicit checks (``CheckRangeSigned``, ``CheckRangeUnsigned``);
+    the code of a TwinCAT file without them calls this instead of :func:`in_subrange`."""
+    return value
+
+
 def in_subrange(value: int, low: int, high: int, type_text: str) -> int:
     """``value`` when ``low <= value <= high``.
 

@@ -4,7 +4,10 @@
   61131-3 makes a value outside a subrange an error. A constant out of range is a
   compile error; any other store whose value can leave the subrange (by the interval
   the compiler tracks) goes through ``_rt_in_subrange``, which fails at run time
-  naming the ST line.
+  naming the ST line. In a TwinCAT file (``.TcPOU``, ...) it does so only when the
+  project declares ``CheckRangeSigned`` or ``CheckRangeUnsigned`` (TwinCAT's POUs for
+  implicit checks, which themselves are not called): else the value is stored as it
+  is, as TwinCAT does.
 * **Stores inside an expression**: a FUNCTION's ``VAR_OUTPUT`` or scalar ``VAR_IN_OUT``
   is stored right after the call, inside the expression that called it, so the store
   is an expression too: a walrus for a local, ``setattr`` for a field or a global,
@@ -24,10 +27,24 @@ from io_config.structured_text.types import Elementary, StType
 #: Imports of the generated module for the helpers used here and by PROGRAM access.
 CHECKED_RUNTIME_IMPORTS = """\
 from function_blocks.st_runtime.checked_stores import (
-    in_subrange as _rt_in_subrange, store_item as _rt_store_item)
+    in_subrange as _rt_in_subrange, store_item as _rt_store_item,
+    unchecked_subrange as _rt_unchecked_subrange)
 from function_blocks.st_runtime.st_program import (
     StProgram as _StProgram, program_instance as _rt_program)
 """
+
+
+#: TwinCAT's POUs for implicit checks of subranges (Beckhoff Infosys, "POUs for
+#: implicit checks"): without one of them in the project, TwinCAT checks no subrange at
+#: run time.
+RANGE_CHECK_POUS = ("CHECKRANGESIGNED", "CHECKRANGEUNSIGNED")
+
+
+def without_range_checks(lines: list[tuple[int, str, int]]) -> list[tuple[int, str, int]]:
+    """Generated lines with their run-time subrange checks turned into plain stores,
+    for the code of a TwinCAT file in a project without :data:`RANGE_CHECK_POUS`."""
+    return [(level, text.replace("_rt_in_subrange(", "_rt_unchecked_subrange("), line)
+            for level, text, line in lines]
 
 
 def subrange_of(t: StType) -> ir.Range | None:

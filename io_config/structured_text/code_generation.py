@@ -20,8 +20,12 @@ from typing import Any
 
 from blark import transform as tf
 
-from io_config.structured_text.checked_store_code import checked_store
-from io_config.structured_text.declarations import TypeResolver
+from io_config.structured_text.checked_store_code import (
+    RANGE_CHECK_POUS,
+    checked_store,
+    without_range_checks,
+)
+from io_config.structured_text.declarations import TypeResolver, unbracketed_pairs
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.interfaces import implemented, interface_value
@@ -64,6 +68,11 @@ class PouCode:
     lines: list[Line] = field(default_factory=list)
 
 
+#: The suffixes of TwinCAT 3 project files, whose code follows TwinCAT where it
+#: differs from IEC 61131-3 (subrange checks).
+TWINCAT_SUFFIXES = (".TcPOU", ".TcDUT", ".TcGVL", ".TcIO")
+
+
 class CodeGenerator:
     """Generates the code of every STRUCT, POU and global of an index (pass 2)."""
 
@@ -94,6 +103,10 @@ class CodeGenerator:
                 ctx.report(err, pou.node)
         if self.index.library.globals:
             self.codes.append(self._globals_code())
+        if not any(k in self.index.library.functions for k in RANGE_CHECK_POUS):
+            for code in self.codes:
+                if code.file.endswith(TWINCAT_SUFFIXES):
+                    code.lines = without_range_checks(code.lines)
 
     def _globals_code(self) -> PouCode:
         code = PouCode("VAR_GLOBAL", "GLOBALS", "")
@@ -324,10 +337,15 @@ class CodeGenerator:
         fb_init = init_arguments(self.index.library, t)
         if isinstance(init, tf.FunctionCall) and fb_init is not None:
             return self._fb_init_instance(t, name, init, fb_init, resolver, ctx)
+        if isinstance(init, tf.InitializedStructure):  # ``t : TON := (IN := TRUE, ...)``
+            init = init.init
         if isinstance(init, tf.FunctionCall):
             params = list(init.parameters)
         elif isinstance(init, tf.StructureInitialization):
             elements = list(init.elements)
+        elif init is not None:
+            raise ctx.error(f"expected the inputs of {t.name} as (Name := value, ...)",
+                            init)
         sets = []
         for p in params:
             if p.name is None:
@@ -336,11 +354,12 @@ class CodeGenerator:
             if port is None:
                 raise ctx.error(f"{t.name} has no input {str(p.name.name)!r}", init)
             sets.append((port.name, resolver.init_code(port.type, p.value, init)))
-        for el in elements:
-            port = t.ports.get(str(el.name).upper())
+        pairs = [pair for el in elements for pair in unbracketed_pairs(el.name, el.value)]
+        for el_name, el_value in pairs:
+            port = t.ports.get(str(el_name).upper())
             if port is None:
-                raise ctx.error(f"{t.name} has no input {str(el.name)!r}", init)
-            sets.append((port.name, resolver.init_code(port.type, el.value, init)))
+                raise ctx.error(f"{t.name} has no input {str(el_name)!r}", init)
+            sets.append((port.name, resolver.init_code(port.type, el_value, init)))
         if not sets:
             return make
         assigns = ", ".join(f"({k!r}, {val})" for k, val in sets)

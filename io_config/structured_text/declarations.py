@@ -266,6 +266,7 @@ class TypeResolver:
             pairs = [(init.expr.left.name, init.expr.right)]
         else:
             raise self.ctx.error(f"expected a structure initialiser for {t.name}", where)
+        pairs = [pair for name, v in pairs for pair in unbracketed_pairs(name, v)]
         parts: list[str] = []
         for name, value_node in pairs:
             fname = str(name).upper() if name is not None else ""
@@ -274,6 +275,33 @@ class TypeResolver:
                 raise self.ctx.error(f"{t.name} has no field {str(name)!r}", where)
             parts.append(f"{py_field(fname)}={self.init_code(f[1], value_node, where)}")
         return f"{t.py_name}.make({', '.join(parts)})"
+
+
+def unbracketed_pairs(name: Any, value: Any) -> list[tuple[Any, Any]]:
+    """``(a := 1, b := 2, c := 3)`` as blark may read it: ``a`` given an array
+    initialisation without brackets (no ST array has none) that nests ``1`` and the
+    assignments ``b := 2``, ``c := 3``; back to the three pairs, in their order."""
+    if not (isinstance(value, tf.ArrayInitialization) and not value.brackets):
+        return [(name, value)]
+    leaves: list[Any] = []
+
+    def walk(node: Any) -> None:
+        if isinstance(node, tf.ArrayInitialization) and not node.brackets:
+            for el in node.elements:
+                walk(el)
+        elif isinstance(node, tf.ArrayInitialElement) and node.count is None:
+            walk(node.element)
+        else:
+            leaves.append(node)
+
+    walk(value)
+    out: list[tuple[Any, Any]] = [(name, leaves[0])] if leaves else []
+    for leaf in leaves[1:]:
+        if not (isinstance(leaf, tf.BinaryOperation) and str(leaf.op) == ":="
+                and isinstance(leaf.left, tf.SimpleVariable)):
+            return [(name, value)]  # not that shape: reported as it is
+        out.append((leaf.left.name, leaf.right))
+    return out
 
 
 def _line(node: Any) -> int:

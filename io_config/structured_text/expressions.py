@@ -736,8 +736,9 @@ class ExpressionCompiler:
         back_types = dict(sig.copied_back)
         # Outputs and scalar in-outs: where they go, and whether inverted (NOT q => x).
         stores: dict[str, tuple[Expr, bool]] = {}
-        positional = 0
-        for p in node.parameters:
+        # An argument without a name is the input at its own position in the list,
+        # after named ones too (``Write(BufferPointer := ADR(b), n)``: n is the second).
+        for positional, p in enumerate(node.parameters):
             if isinstance(p, tf.OutputParameterAssignment):
                 pname = str(p.name.name).upper() if p.name is not None else ""
                 if pname not in back_types or pname in types:
@@ -751,7 +752,8 @@ class ExpressionCompiler:
                     raise self.ctx.error(f"too many arguments for {sig.name} "
                                          f"(it takes {len(names)})", p)
                 pname = names[positional]
-                positional += 1
+                if pname in args:
+                    raise self.ctx.error(f"argument {pname} of {sig.name} is given twice", p)
             else:
                 pname = str(p.name.name).upper()
                 if pname not in types:

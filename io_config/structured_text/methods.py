@@ -177,6 +177,9 @@ def method_call(exprs: CallCompiler, node: Any) -> Expr | None:
     elif isinstance(name, tf.MultiElementVariable) and isinstance(
             name.elements[-1], tf.FieldSelector) and not name.elements[-1].dereferenced:
         elements = list(name.elements)
+        if len(elements) == 1 and str(name.name.name).upper() in lib.gvls and \
+                str(name.name.name).upper() not in ctx.scope:
+            return None  # ``GVL.fb(...)``: an instance of the GVL called, no method
         prefix: Any = name.name if len(elements) == 1 else tf.MultiElementVariable(
             name=name.name, dereferenced=False, elements=elements[:-1], meta=name.meta)
         inst = exprs.expr(prefix)  # (an unknown name is reported as such)

@@ -32,14 +32,21 @@ _GLOBAL_NAME = re.compile(r"^\s*([A-Za-z_]\w*)\s*:", re.MULTILINE)
 _COMMENT = re.compile(r"\(\*.*?\*\)|//[^\n]*", re.DOTALL)
 
 
+#: A first line ``// platform namespaces: SysFile SysTypes``: the library namespaces
+#: whose names reach the file's items (``SysFile.SysFileOpen`` is ``SysFileOpen``).
+_NAMESPACES = re.compile(r"\A//\s*platform namespaces:([^\n]*)")
+
+
 @dataclass(frozen=True)
 class PlatformFile:
-    """One platform ST file: what it declares and the words it uses (upper case)."""
+    """One platform ST file: what it declares and the words it uses (upper case), and
+    the namespaces it opens (space-separated, as :attr:`StSource.namespace` holds)."""
 
     path: Path
     pous: frozenset[str]
     globals: frozenset[str]
     words: frozenset[str]
+    namespaces: str = ""
 
 
 def declared_pous(text: str) -> set[str]:
@@ -53,8 +60,10 @@ def _scan(path: Path) -> PlatformFile:
     code = _COMMENT.sub(" ", text)
     names = {n.upper() for block in _GLOBAL_BLOCK.findall(code)
              for n in _GLOBAL_NAME.findall(block)}
+    spaces = _NAMESPACES.match(text)
     return PlatformFile(path, frozenset(declared_pous(text)), frozenset(names),
-                        frozenset(w.upper() for w in _WORD.findall(code)))
+                        frozenset(w.upper() for w in _WORD.findall(code)),
+                        " ".join(spaces.group(1).split()) if spaces else "")
 
 
 _FILES: list[PlatformFile] = []
@@ -81,4 +90,9 @@ def with_platform(sources: list[StSource], diag: StDiagnostics) -> list[StSource
         for f in new:
             wanted |= f.words
     chosen.sort(key=lambda f: f.path.name)
-    return [*(read_source(f.path, diag) for f in chosen), *sources]
+    platform = []
+    for f in chosen:
+        src = read_source(f.path, diag)
+        src.namespace = f.namespaces
+        platform.append(src)
+    return [*platform, *sources]

@@ -44,7 +44,8 @@ class StSource:
     text: str
     items: list[Any]
     #: The namespace of the library the file belongs to (``TcUnit``), '' for a
-    #: project's own files.
+    #: project's own files; a platform file may open several, space-separated
+    #: (``SysFile SysTypes``).
     namespace: str = ""
 
 

@@ -162,8 +162,8 @@ class SymbolIndex:
                 else:
                     line, col = position(item)
                     self.diag.add(src.path, line, col, unsupported(item, "here"))
-        self.library.namespaces |= {s.namespace.upper() for s in self.sources
-                                    if s.namespace}
+        self.library.namespaces |= {n.upper() for s in self.sources
+                                    for n in s.namespace.split()}
         constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
         for item, file in constants:  # array bounds and string lengths may use them
             self._globals(item, file, scalars_only=True)

@@ -9,7 +9,10 @@ cycle on the virtual clock until TcUnit's log has closed its summary of results
 
 TwinCAT's ``{attribute 'instance-path'}`` is emulated for a variable named
 ``InstancePath`` of an FB instance (TcUnit's ``FB_TestSuite`` has one): the runner
-writes the instance's path, ``PROGRAM.instance``, before the first cycle.
+writes the instance's path, ``PROGRAM.instance``, before the first cycle (TwinCAT's
+starts with the project's name, which TcUnit takes off again; the runner sets
+``TwinCAT_SystemInfoVarList._AppInfo.ProjectName`` to the folder of the first source
+path).
 """
 
 from __future__ import annotations
@@ -132,6 +135,7 @@ def run_st_tests(spec: StTestSpec, on_line: Callable[[str], None] | None = None
         try:
             instance = lib.block(program)(program)
             set_instance_paths(instance, program)
+            set_project_name(lib, project_name(spec))
             while cycle < spec.timeout_cycles and not reader.report.finished:
                 instance.call(CycleContext(now_s=cycle * spec.cycle_s, dt_s=spec.cycle_s,
                                            cycle=cycle))
@@ -181,6 +185,22 @@ def _compile(spec: StTestSpec) -> tuple[StLibrary, str]:
                          f"{', '.join(str(p) for p in spec.paths)}, found {found}: "
                          "name it with --program NAME")
     return lib, runners[0]
+
+
+def project_name(spec: StTestSpec) -> str:
+    """The PLC project's name: the folder of the first source path (a file's folder)."""
+    first = Path(spec.paths[0]).resolve() if spec.paths else Path("PLC")
+    return (first if first.is_dir() else first.parent).name or "PLC"
+
+
+def set_project_name(lib: StLibrary, name: str) -> None:
+    """``TwinCAT_SystemInfoVarList._AppInfo.ProjectName`` (when the sources use it):
+    TcUnit takes the project's name off a suite's instance path, which TwinCAT starts
+    with it, so that the suite is named ``PRG_TEST.suite`` as in TwinCAT."""
+    info = getattr(lib.global_variables, "f_TWINCAT_SYSTEMINFOVARLIST", None)
+    app = getattr(info, "f__APPINFO", None)
+    if app is not None:
+        app.f_PROJECTNAME = name[:63]
 
 
 def set_instance_paths(block: FunctionBlock, path: str) -> None:
