@@ -237,3 +237,63 @@ def test_a_failed_assert_on_the_real_tcunit_with_junit(
     failure = cases["Fails"].find("failure")
     assert failure is not None and failure.get("message") == "off by one"
     assert failure.get("type") == "DINT"
+
+
+_SEQUENCE_SUITES = """FUNCTION_BLOCK FB_A_Test EXTENDS TcUnit.FB_TestSuite
+First();
+Second();
+END_FUNCTION_BLOCK
+
+METHOD First
+TEST_ORDERED('First');
+AssertEquals_INT(Expected := 1, Actual := 1, Message := 'one');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Second
+IF TEST_ORDERED('Second') THEN
+    AssertEquals_STRING(Expected := 'b', Actual := 'c', Message := 'letters');
+    TEST_FINISHED();
+END_IF
+END_METHOD
+
+FUNCTION_BLOCK FB_B_Test EXTENDS TcUnit.FB_TestSuite
+Later();
+END_FUNCTION_BLOCK
+
+METHOD Later
+VAR_INST
+    n : INT;
+END_VAR
+TEST('Later');
+n := n + 1;
+IF n = 3 THEN
+    AssertTrue(Condition := IS_TEST_FINISHED('Later') = FALSE, Message := 'running');
+    TEST_FINISHED_NAMED('Later');
+END_IF
+END_METHOD
+
+PROGRAM PRG_TEST
+VAR
+    A : FB_A_Test;
+    B : FB_B_Test;
+END_VAR
+TcUnit.RUN_IN_SEQUENCE();
+END_PROGRAM
+"""
+
+
+@needs_tcunit
+def test_run_in_sequence_and_ordered_tests_on_the_real_tcunit(tmp_path: Path) -> None:
+    """RUN_IN_SEQUENCE, TEST_ORDERED, TEST_FINISHED_NAMED and IS_TEST_FINISHED, which the
+    stand-in does not have: two suites one after the other."""
+    folder = tmp_path / "seq"
+    folder.mkdir()
+    (folder / "suites.st").write_text(_SEQUENCE_SUITES, encoding="utf-8")
+    outcome = run_st_tests(StTestSpec([folder], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.FAILED, outcome.errors
+    assert [s.name for s in outcome.report.suites] == ["PRG_TEST.A", "PRG_TEST.B"]
+    assert (outcome.report.tests, outcome.report.failed) == (3, 1)
+    assert outcome.failures() == ["PRG_TEST.A@Second: letters"]
+    assert "error: FAILED TEST 'PRG_TEST.A@Second', EXP: b, ACT: c, MSG: letters" \
+        in outcome.log

@@ -573,7 +573,8 @@ class SymbolIndex:
             if getattr(init, "value", None) is not None:
                 raise resolver.ctx.error("an instance declared with FB_init arguments takes "
                                          "no initial value here", where)
-            return t, tf.FunctionCall(name=tf.SimpleVariable(name=spec.type.type,
+            type_name = getattr(spec.type, "type", spec.type)
+            return t, tf.FunctionCall(name=tf.SimpleVariable(name=type_name,
                                                              dereferenced=False),
                                       parameters=list(params), dereferenced=False,
                                       meta=getattr(spec, "meta", None))
