@@ -297,3 +297,76 @@ def test_run_in_sequence_and_ordered_tests_on_the_real_tcunit(tmp_path: Path) ->
     assert outcome.failures() == ["PRG_TEST.A@Second: letters"]
     assert "error: FAILED TEST 'PRG_TEST.A@Second', EXP: b, ACT: c, MSG: letters" \
         in outcome.log
+
+
+_ASSERT_KINDS = """FUNCTION_BLOCK FB_Any_Test EXTENDS TcUnit.FB_TestSuite
+AnyPasses();
+AnyFails();
+Arrays();
+Reals();
+Times();
+END_FUNCTION_BLOCK
+
+METHOD AnyPasses
+VAR a : INT := 5; b : INT := 5; s : STRING := 'x'; s2 : STRING := 'x'; w : WORD := 16#ABCD; END_VAR
+TEST('AnyPasses');
+AssertEquals(Expected := a, Actual := b, Message := 'ints');
+AssertEquals(Expected := s, Actual := s2, Message := 'strings');
+AssertEquals(Expected := w, Actual := WORD#16#ABCD, Message := 'words');
+TEST_FINISHED();
+END_METHOD
+
+METHOD AnyFails
+VAR a : DINT := 7; b : DINT := 8; END_VAR
+TEST('AnyFails');
+AssertEquals(Expected := a, Actual := b, Message := 'dints differ');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Arrays
+VAR x : ARRAY[1..3] OF INT := [1, 2, 3]; y : ARRAY[1..3] OF INT := [1, 9, 3]; END_VAR
+TEST('Arrays');
+AssertArrayEquals_INT(Expecteds := x, Actuals := y, Message := 'arrays');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Reals
+TEST('Reals');
+AssertEquals_LREAL(Expected := 1.0, Actual := 1.05, Delta := 0.1, Message := 'close');
+AssertEquals_REAL(Expected := 1.0, Actual := 2.0, Delta := 0.1, Message := 'far');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Times
+TEST('Times');
+AssertEquals_TIME(Expected := T#1S, Actual := T#1000MS, Message := 'same time');
+TEST_FINISHED();
+END_METHOD
+
+PROGRAM PRG_TEST
+VAR
+    AnyTest : FB_Any_Test;
+END_VAR
+TcUnit.RUN();
+END_PROGRAM
+"""
+
+
+@needs_tcunit
+def test_generic_array_real_and_time_asserts_on_the_real_tcunit(tmp_path: Path) -> None:
+    """TcUnit's AssertEquals of ANY (the type class, size and bytes of its arguments),
+    AssertArrayEquals_INT, AssertEquals_REAL/LREAL with their delta, AssertEquals_TIME."""
+    folder = tmp_path / "kinds"
+    folder.mkdir()
+    (folder / "suite.st").write_text(_ASSERT_KINDS, encoding="utf-8")
+    outcome = run_st_tests(StTestSpec([folder], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.FAILED, outcome.errors
+    cases = {c.name: (c.status, c.asserts) for c in outcome.report.suites[0].cases}
+    assert cases == {"AnyPasses": (CaseStatus.PASS, 3), "AnyFails": (CaseStatus.FAIL, 1),
+                     "Arrays": (CaseStatus.FAIL, 1), "Reals": (CaseStatus.FAIL, 2),
+                     "Times": (CaseStatus.PASS, 1)}
+    assert sorted(outcome.failures()) == [
+        "PRG_TEST.AnyTest@AnyFails: dints differ", "PRG_TEST.AnyTest@Arrays: arrays",
+        "PRG_TEST.AnyTest@Reals: far"]
+    assert "error: FAILED TEST 'PRG_TEST.AnyTest@Arrays', EXP: ARRAY[2] = 2, ACT: " \
+        "ARRAY[2] = 9, MSG: arrays" in outcome.log
