@@ -204,3 +204,39 @@ def test_sysfile_under_its_namespaces(files: Path) -> None:
     assert (d["_v_OK"], d["_v_MISSING"], d["_v_INVALID"]) == (True, True, True)
     assert d["_v_RES"][5] != 0
     assert not (files / "out" / "a.txt").exists()
+
+
+@pytest.mark.parametrize(("mode", "size"), [("0", 8), ("1", 8), ("2", 10), ("4", 12),
+                                            ("8", 12), ("", 12)])
+def test_pack_mode_sizes_from_beckhoffs_sample(mode: str, size: int) -> None:
+    """Beckhoff Infosys, "Attribute 'pack_mode'": str_Test (BYTE, DINT, BYTE, INT) is 8
+    bytes with pack mode 0, 10 with 2, 12 with 4; 8 changes nothing (12, the default)."""
+    pragma = f"{{attribute 'pack_mode' := '{mode}'}}\n" if mode else ""
+    b = library(pragma + """TYPE str_Test :
+    STRUCT
+        byTest1 : BYTE; iTest : DINT; byTest2 : BYTE; nValue : INT;
+    END_STRUCT
+    END_TYPE
+    FUNCTION_BLOCK FB_T
+    VAR s : str_Test; n : DINT; back : str_Test; bytes : ARRAY[0..11] OF BYTE; END_VAR
+    s.iTest := 16#01020304;
+    s.nValue := -2;
+    n := SIZEOF(s);
+    MEMCPY(ADR(bytes), ADR(s), SIZEOF(s));
+    MEMCPY(ADR(back), ADR(bytes), SIZEOF(s));
+    END_FUNCTION_BLOCK
+    """).block("FB_T")("t")
+    d = _call(b).__dict__
+    assert d["_v_N"] == size
+    back = d["_v_BACK"]
+    assert (back.f_ITEST, back.f_NVALUE) == (0x01020304, -2)  # type: ignore[attr-defined]
+    assert d["_v_BYTES"][1 if size == 8 else (2 if size == 10 else 4)] == 4  # low byte
+
+
+def test_a_bad_pack_mode_is_an_error() -> None:
+    from io_config.structured_text.errors import StCompileError
+
+    with pytest.raises(StCompileError, match=r"test.st:2:6: pack_mode '3': expected 0, 1, "
+                                             r"2, 4 or 8"):
+        library("{attribute 'pack_mode' := '3'}\nTYPE S : STRUCT a : BYTE; END_STRUCT "
+                "END_TYPE\n")

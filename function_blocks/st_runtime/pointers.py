@@ -18,7 +18,8 @@ Layouts are hashable specifications built by the compiler
 ``("B",)`` BOOL, ``("I", size, signed)`` integers and bit strings, ``("F", size)``
 REAL/LREAL, ``("T", size)`` TIME (UDINT ms) and LTIME (ULINT ns), ``("C", width)`` CHAR
 and WCHAR, ``("S", length, width)`` STRING[n]/WSTRING[n] (n + 1 characters),
-``("A", elem, count)`` arrays, ``("R", name, ((attr, field), ...))`` structs,
+``("A", elem, count)`` arrays, ``("R", name, ((attr, field), ...))`` structs (a 4th
+element: the largest member alignment of its ``pack_mode``),
 ``("U", name, size, align)`` a UNION (its object holds the bytes, ``raw``), ``("P",)`` a
 pointer, ``("O", name)`` an FB instance (no byte image).
 """
@@ -80,10 +81,16 @@ def align_of(spec: Spec) -> int:
     if kind == "A":
         return align_of(spec[1])
     if kind == "R":
-        return max((align_of(f) for _, f in spec[2]), default=1)
+        return min(max((align_of(f) for _, f in spec[2]), default=1), _pack(spec))
     if kind == "U":
         return int(spec[3])
     return max(1, min(size_of(spec), MAX_ALIGN))
+
+
+def _pack(spec: Spec) -> int:
+    """The largest member alignment of a struct: its ``pack_mode`` (a 4th element of
+    its ``R`` spec), else :data:`MAX_ALIGN`."""
+    return int(spec[3]) if len(spec) > 3 else MAX_ALIGN
 
 
 @cache
@@ -92,7 +99,7 @@ def _struct_layout(spec: Spec) -> tuple[tuple[tuple[str, int, Spec], ...], int]:
     fields = []
     offset = 0
     for attr, fspec in spec[2]:
-        a = align_of(fspec)
+        a = min(align_of(fspec), _pack(spec))
         offset = (offset + a - 1) // a * a
         fields.append((attr, offset, fspec))
         offset += size_of(fspec)

@@ -5,8 +5,9 @@ Sizes are TwinCAT 3's on x64: BOOL, SINT, USINT, BYTE, CHAR 1; INT, UINT, WORD, 
 DINT, UDINT, DWORD, REAL, TIME (ms), DATE, DT, TOD 4; LINT, ULINT, LWORD, LREAL, LTIME
 (ns) 8; STRING[n] n + 1, WSTRING[n] 2 (n + 1); a pointer or reference 8; an
 enumeration its base type's; an array its elements'; a struct its fields each aligned
-to its size (at most 8, a string to 1) and padded to its largest alignment; a UNION its
-largest member's, padded likewise.
+to its size (at most 8, a string to 1, at most n with ``{attribute 'pack_mode' :=
+'n'}``) and padded to its largest alignment; a UNION its largest member's, padded
+likewise.
 """
 
 from __future__ import annotations
@@ -49,8 +50,8 @@ def layout(t: StType) -> Spec:
         size = max((size_of(m) for m in members), default=0)
         return ("U", t.name, (size + align - 1) // align * align, align)
     if isinstance(t, StructType):
-        return ("R", t.name, tuple((py_field(k), layout(ft)) for k, (_, ft, _) in
-                                   t.fields.items()))
+        fields = tuple((py_field(k), layout(ft)) for k, (_, ft, _) in t.fields.items())
+        return ("R", t.name, fields, t.pack) if t.pack else ("R", t.name, fields)
     name = t.name
     if name == "BOOL":
         return ("B",)

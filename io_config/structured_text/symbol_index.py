@@ -80,6 +80,7 @@ _PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*
 _PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
 _STRICT_PRAGMA = re.compile(r"\{\s*attribute\s+'strict'\s*\}", re.I)
 _QUALIFIED_PRAGMA = re.compile(r"\{\s*attribute\s+'qualified_only'\s*\}", re.I)
+_PACK_PRAGMA = re.compile(r"\{\s*attribute\s+'pack_mode'\s*:=\s*'(\d+)'\s*\}", re.I)
 
 
 
@@ -115,6 +116,8 @@ class SymbolIndex:
         self.global_files: dict[str, str] = {}
         self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
+        #: ids of struct declarations with a 'pack_mode': (value, file, line, column).
+        self.packed_types: dict[int, tuple[str, str, int, int]] = {}
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
         self.methods: list[MethodNode] = []
         self.interfaces: list[tuple[str, Any, str]] = []
@@ -138,6 +141,11 @@ class SymbolIndex:
                             if _has_pragma(item, pragma) or _has_pragma(item.declaration,
                                                                         pragma):
                                 marked.add(id(item.declaration))
+                        pack = _pragma_value(item, _PACK_PRAGMA) or _pragma_value(
+                            item.declaration, _PACK_PRAGMA)
+                        if pack is not None:
+                            self.packed_types[id(item.declaration)] = (
+                                pack, src.path, *position(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
                     owner = str(item.name)
@@ -357,12 +365,26 @@ class SymbolIndex:
         """A fresh context for a POU (or a TYPE, a global) of ``file``."""
         return PouContext(self.library, self.diag, file, name, kind)
 
+    def _pack(self, decl: Any) -> int:
+        """The largest alignment of a struct's members its ``{attribute 'pack_mode' :=
+        'n'}`` allows (Beckhoff Infosys, "Attribute 'pack_mode'": 0 and 1 no gaps, 2, 4,
+        8); 0 without the attribute (TwinCAT's x64 default, 8)."""
+        given = self.packed_types.get(id(decl))
+        if given is None:
+            return 0
+        value, file, line, col = given
+        if value not in ("0", "1", "2", "4", "8"):
+            self.diag.add(file, line, col, f"pack_mode {value!r}: expected 0, 1, 2, 4 or 8")
+            return 0
+        return max(int(value), 1)
+
     def _types(self, nodes: list[tuple[Any, str]]) -> None:
         lib = self.library
         for decl, _file in nodes:
             key = str(decl.name).upper()
             if isinstance(decl, tf.StructureTypeDeclaration):
-                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}",
+                                            pack=self._pack(decl))
             elif isinstance(decl, tf.UnionTypeDeclaration):
                 lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}", union=True)
             elif isinstance(decl, tf.EnumeratedTypeDeclaration):
@@ -790,6 +812,16 @@ def _parameter_items(block: Any) -> set[int]:
                 marked.add(id(item))
                 break
     return marked
+
+
+def _pragma_value(node: Any, pragma: re.Pattern[str]) -> str | None:
+    """The first group of a pragma blark attached to ``node`` (None: no such pragma)."""
+    meta = getattr(node, "meta", None)
+    for c in getattr(meta, "comments", None) or []:
+        m = pragma.search(str(c))
+        if m:
+            return m.group(1)
+    return None
 
 
 def _has_pragma(node: Any, pragma: re.Pattern[str]) -> bool:

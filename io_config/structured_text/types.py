@@ -109,6 +109,8 @@ class StructType:
     generic: str = ""
     #: A ``UNION``: its fields overlay one another at offset 0 of one byte image.
     union: bool = False
+    #: The largest member alignment of ``{attribute 'pack_mode'}`` (0: the default).
+    pack: int = 0
 
     def __str__(self) -> str:
         return self.name

@@ -7,7 +7,8 @@
    function returns the handle or the byte count and puts its RTS_IEC_RESULT where
    pResult points (when it is not 0); ACCESS_MODE AM_READ, AM_WRITE, AM_APPEND and their
    _PLUS forms, every file opened in binary. The result codes: ERR_OK is 0, every other
-   one is not; their numbers are this library's (compare names, not numbers). The names
+   one is not; their numbers are this library's (compare names, not numbers), named
+   Errors.ERR_OK (qualified, so that no project's own ERR_OK clashes). The names
    of the four namespaces reach these items and nothing else is told apart: SysDir.X is
    X as SysFile.X is. *)
 TYPE RTS_IEC_HANDLE : LWORD; END_TYPE
@@ -21,6 +22,7 @@ END_VAR
 TYPE ACCESS_MODE : (AM_READ := 0, AM_WRITE := 1, AM_APPEND := 2, AM_READ_PLUS := 3,
     AM_WRITE_PLUS := 4, AM_APPEND_PLUS := 5) UDINT; END_TYPE
 
+{attribute 'qualified_only'}
 TYPE Errors : (ERR_OK := 0, ERR_FAILED := 1, ERR_PARAMETER := 2, ERR_NOBUFFER := 3,
     ERR_NO_OBJECT := 4, ERR_NO_ACCESS_RIGHTS := 5, ERR_INVALID_HANDLE := 6) UDINT; END_TYPE
 
