@@ -268,3 +268,34 @@ def test_type_class_names_bit_and_memcpy_formal_inputs() -> None:
     MEMCPY(dest := ADR(a), srcAddr := ADR(a), n := 4);
     END_FUNCTION_BLOCK
     """) == ["test.st:4:1: MEMCPY has no input 'DEST' (its inputs: DESTADDR, SRCADDR, N)"]
+
+
+def test_copying_an_instance_keeps_pointers_into_it_and_copies_python_blocks() -> None:
+    """After ``a := b`` a pointer taken to ``a`` still points to ``a``, which holds
+    ``b``'s values (the copy is made in place); the TON inside is copied, not shared."""
+    b = _run("""
+    FUNCTION_BLOCK FB_Box
+    VAR_INPUT go : BOOL; END_VAR
+    VAR vals : ARRAY[1..2] OF INT; t : TON; END_VAR
+    t(IN := go, PT := T#1S);
+    END_FUNCTION_BLOCK
+    METHOD Fill
+    VAR_INPUT v : INT; END_VAR
+    vals[1] := v;
+    END_METHOD
+    METHOD First : INT
+    First := vals[1];
+    END_METHOD
+    FUNCTION_BLOCK FB_T
+    VAR a : FB_Box; b : FB_Box; p : POINTER TO FB_Box; seen : INT; END_VAR
+    p := ADR(a);
+    b(go := TRUE);
+    b.Fill(9);
+    a := b;
+    seen := p^.First();
+    END_FUNCTION_BLOCK
+    """)
+    assert _v(b, "seen") == 9
+    assert _v(b, "a") is not _v(b, "b")
+    timers = [_v(b, n).__dict__["_v_T"] for n in ("a", "b")]  # type: ignore[attr-defined]
+    assert timers[0] is not timers[1] and timers[0].__dict__["IN"] is True

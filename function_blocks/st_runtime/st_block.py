@@ -131,11 +131,17 @@ def no_instance(interface: str) -> Any:
     raise UnassignedInterface(f"the {interface} variable holds no instance (it is 0)")
 
 
-def copy_instance(target: StFunctionBlock, source: StFunctionBlock) -> None:
+def copy_instance(target: FunctionBlock, source: FunctionBlock) -> None:
     """``a := b`` of two instances of one FB type: TwinCAT copies the instance's memory,
     so every variable of ``b`` is copied into ``a`` (the instances it holds, and arrays
     and structures, are copied element by element; pointers, references and interface
-    variables keep pointing where ``b``'s do)."""
+    variables keep pointing where ``b``'s do). A block written in Python (``TON``) has
+    its whole state copied."""
+    if not any("st_variables" in klass.__dict__ for klass in type(source).__mro__):
+        for key, value in source.__dict__.items():
+            if key != "name":
+                target.__dict__[key] = copy.deepcopy(value)
+        return
     for klass in type(source).__mro__:
         embedded = klass.__dict__.get("st_embedded", ())
         for key in klass.__dict__.get("st_variables", ()):
@@ -149,12 +155,17 @@ def copy_instance(target: StFunctionBlock, source: StFunctionBlock) -> None:
 
 
 def _copied(old: Any, value: Any) -> Any:
-    """An embedded value copied into ``old`` (an instance) or anew (an array, a struct)."""
-    if isinstance(value, StFunctionBlock) and isinstance(old, StFunctionBlock):
+    """An embedded value copied into ``old``, in place (a pointer into ``old`` stays
+    valid): an instance, an array element by element, a struct by its ``assign``."""
+    if isinstance(value, FunctionBlock) and type(old) is type(value):
         copy_instance(old, value)
         return old
     if isinstance(value, list) and isinstance(old, list) and len(old) == len(value):
-        return [_copied(o, v) for o, v in zip(old, value, strict=True)]
+        old[:] = [_copied(o, v) for o, v in zip(old, value, strict=True)]
+        return old
+    if type(old) is type(value) and callable(getattr(old, "assign", None)):
+        old.assign(value)  # a generated STRUCT or UNION class
+        return old
     return copy.deepcopy(value)
 
 
