@@ -814,20 +814,25 @@ def _parameter_items(block: Any) -> set[int]:
     return marked
 
 
-def _pragma_value(node: Any, pragma: re.Pattern[str]) -> str | None:
-    """The first group of a pragma blark attached to ``node`` (None: no such pragma)."""
+def _pragma_match(node: Any, pragma: re.Pattern[str]) -> re.Match[str] | None:
+    """The first comment or pragma blark attached to ``node`` that matches ``pragma``."""
     meta = getattr(node, "meta", None)
     for c in getattr(meta, "comments", None) or []:
         m = pragma.search(str(c))
         if m:
-            return m.group(1)
+            return m
     return None
+
+
+def _pragma_value(node: Any, pragma: re.Pattern[str]) -> str | None:
+    """The first group of a pragma attached to ``node`` (None: no such pragma)."""
+    m = _pragma_match(node, pragma)
+    return m.group(1) if m else None
 
 
 def _has_pragma(node: Any, pragma: re.Pattern[str]) -> bool:
     """Whether a comment or pragma blark attached to ``node`` matches ``pragma``."""
-    meta = getattr(node, "meta", None)
-    return any(pragma.search(str(c)) for c in (getattr(meta, "comments", None) or []))
+    return _pragma_match(node, pragma) is not None
 
 
 def _var_name(var: Any) -> str:
