@@ -191,19 +191,182 @@ needs_tcunit = pytest.mark.skipif(not TCUNIT or not Path(TCUNIT).is_dir(),
 
 
 @needs_tcunit
-def test_real_tcunit_library_how_far_it_gets() -> None:
-    import re
-
+def test_the_real_tcunit_library_compiles_whole() -> None:
     from io_config.structured_text.st_folders import library_folder
     from tools.commands.st_survey import survey
 
     folder = Path(TCUNIT) / "TcUnit" / "TcUnit"
     assert library_folder(folder).namespace == "TcUnit"
-    # Measured on TcUnit 1.3.2 (main before namespaces: 23 of 50 POUs); the rest waits
-    # for the Tc2 platform (ADSLOGSTR, GETCPUCOUNTER, file blocks, ...).
-    assert survey(folder)["compiled"] >= 26
-    outcome = run_st_tests(StTestSpec([EXAMPLE], [folder]))
-    if outcome.state is StTestState.COMPILE_ERROR:
-        assert all(re.match(r".+:\d+:\d+: ", e) for e in outcome.errors)
-    else:  # once TcUnit compiles, the example's suite passes on it
-        outcome.assert_passed()
+    # Measured on TcUnit 1.3.2: 23 of 50 POUs before namespaces, 33 with the platform,
+    # 50 with FB instances as values, FB_init arguments, FB_FormatString and SysFile.
+    result = survey(folder)
+    assert (result["compiled"], result["pous"]) == (50, 50)
+    assert result["block_run_errors"] == []
+
+
+@needs_tcunit
+def test_the_example_suite_passes_on_the_real_tcunit() -> None:
+    outcome = run_st_tests(StTestSpec([EXAMPLE], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.PASSED, (outcome.errors, outcome.failures())
+    suite = outcome.report.suites[0]
+    assert suite.name == "PRG_TEST.CounterTest"  # TcUnit takes the project name off
+    assert [(c.name, c.status, c.asserts) for c in suite.cases] == [
+        ("CountsRisingEdges", CaseStatus.PASS, 2), ("StopsAtLimit", CaseStatus.PASS, 2),
+        ("ClampsToRange", CaseStatus.PASS, 2)]
+    assert outcome.log[-1] == "error: | ======================================"
+
+
+@needs_tcunit
+def test_a_failed_assert_on_the_real_tcunit_with_junit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """TcUnit logs every failed assert (both of ``Fails``) and counts the test once."""
+    junit = tmp_path / "st-tests.xml"
+    code = main(["st", "test", str(_suite(tmp_path)), "--library",
+                 str(Path(TCUNIT) / "TcUnit" / "TcUnit"), "--junit", str(junit)])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert "error: FAILED TEST 'PRG_TEST.MathTest@Fails', EXP: 5, ACT: 4, MSG: off by one" \
+        in out
+    assert "error: FAILED TEST 'PRG_TEST.MathTest@Fails', EXP: TRUE, ACT: FALSE, MSG: " \
+        "second failure is not counted" in out
+    assert "error: | Failed tests: 1" in out
+    assert "3 test(s) in 1 suite(s), 1 failed" in out
+    root = ET.parse(junit).getroot()
+    assert (root.get("tests"), root.get("failures")) == ("3", "1")
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    failure = cases["Fails"].find("failure")
+    assert failure is not None and failure.get("message") == "off by one"
+    assert failure.get("type") == "DINT"
+
+
+_SEQUENCE_SUITES = """FUNCTION_BLOCK FB_A_Test EXTENDS TcUnit.FB_TestSuite
+First();
+Second();
+END_FUNCTION_BLOCK
+
+METHOD First
+TEST_ORDERED('First');
+AssertEquals_INT(Expected := 1, Actual := 1, Message := 'one');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Second
+IF TEST_ORDERED('Second') THEN
+    AssertEquals_STRING(Expected := 'b', Actual := 'c', Message := 'letters');
+    TEST_FINISHED();
+END_IF
+END_METHOD
+
+FUNCTION_BLOCK FB_B_Test EXTENDS TcUnit.FB_TestSuite
+Later();
+END_FUNCTION_BLOCK
+
+METHOD Later
+VAR_INST
+    n : INT;
+END_VAR
+TEST('Later');
+n := n + 1;
+IF n = 3 THEN
+    AssertTrue(Condition := IS_TEST_FINISHED('Later') = FALSE, Message := 'running');
+    TEST_FINISHED_NAMED('Later');
+END_IF
+END_METHOD
+
+PROGRAM PRG_TEST
+VAR
+    A : FB_A_Test;
+    B : FB_B_Test;
+END_VAR
+TcUnit.RUN_IN_SEQUENCE();
+END_PROGRAM
+"""
+
+
+@needs_tcunit
+def test_run_in_sequence_and_ordered_tests_on_the_real_tcunit(tmp_path: Path) -> None:
+    """RUN_IN_SEQUENCE, TEST_ORDERED, TEST_FINISHED_NAMED and IS_TEST_FINISHED, which the
+    stand-in does not have: two suites one after the other."""
+    folder = tmp_path / "seq"
+    folder.mkdir()
+    (folder / "suites.st").write_text(_SEQUENCE_SUITES, encoding="utf-8")
+    outcome = run_st_tests(StTestSpec([folder], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.FAILED, outcome.errors
+    assert [s.name for s in outcome.report.suites] == ["PRG_TEST.A", "PRG_TEST.B"]
+    assert (outcome.report.tests, outcome.report.failed) == (3, 1)
+    assert outcome.failures() == ["PRG_TEST.A@Second: letters"]
+    assert "error: FAILED TEST 'PRG_TEST.A@Second', EXP: b, ACT: c, MSG: letters" \
+        in outcome.log
+
+
+_ASSERT_KINDS = """FUNCTION_BLOCK FB_Any_Test EXTENDS TcUnit.FB_TestSuite
+AnyPasses();
+AnyFails();
+Arrays();
+Reals();
+Times();
+END_FUNCTION_BLOCK
+
+METHOD AnyPasses
+VAR a : INT := 5; b : INT := 5; s : STRING := 'x'; s2 : STRING := 'x'; w : WORD := 16#ABCD; END_VAR
+TEST('AnyPasses');
+AssertEquals(Expected := a, Actual := b, Message := 'ints');
+AssertEquals(Expected := s, Actual := s2, Message := 'strings');
+AssertEquals(Expected := w, Actual := WORD#16#ABCD, Message := 'words');
+TEST_FINISHED();
+END_METHOD
+
+METHOD AnyFails
+VAR a : DINT := 7; b : DINT := 8; END_VAR
+TEST('AnyFails');
+AssertEquals(Expected := a, Actual := b, Message := 'dints differ');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Arrays
+VAR x : ARRAY[1..3] OF INT := [1, 2, 3]; y : ARRAY[1..3] OF INT := [1, 9, 3]; END_VAR
+TEST('Arrays');
+AssertArrayEquals_INT(Expecteds := x, Actuals := y, Message := 'arrays');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Reals
+TEST('Reals');
+AssertEquals_LREAL(Expected := 1.0, Actual := 1.05, Delta := 0.1, Message := 'close');
+AssertEquals_REAL(Expected := 1.0, Actual := 2.0, Delta := 0.1, Message := 'far');
+TEST_FINISHED();
+END_METHOD
+
+METHOD Times
+TEST('Times');
+AssertEquals_TIME(Expected := T#1S, Actual := T#1000MS, Message := 'same time');
+TEST_FINISHED();
+END_METHOD
+
+PROGRAM PRG_TEST
+VAR
+    AnyTest : FB_Any_Test;
+END_VAR
+TcUnit.RUN();
+END_PROGRAM
+"""
+
+
+@needs_tcunit
+def test_generic_array_real_and_time_asserts_on_the_real_tcunit(tmp_path: Path) -> None:
+    """TcUnit's AssertEquals of ANY (the type class, size and bytes of its arguments),
+    AssertArrayEquals_INT, AssertEquals_REAL/LREAL with their delta, AssertEquals_TIME."""
+    folder = tmp_path / "kinds"
+    folder.mkdir()
+    (folder / "suite.st").write_text(_ASSERT_KINDS, encoding="utf-8")
+    outcome = run_st_tests(StTestSpec([folder], [Path(TCUNIT) / "TcUnit" / "TcUnit"]))
+    assert outcome.state is StTestState.FAILED, outcome.errors
+    cases = {c.name: (c.status, c.asserts) for c in outcome.report.suites[0].cases}
+    assert cases == {"AnyPasses": (CaseStatus.PASS, 3), "AnyFails": (CaseStatus.FAIL, 1),
+                     "Arrays": (CaseStatus.FAIL, 1), "Reals": (CaseStatus.FAIL, 2),
+                     "Times": (CaseStatus.PASS, 1)}
+    assert sorted(outcome.failures()) == [
+        "PRG_TEST.AnyTest@AnyFails: dints differ", "PRG_TEST.AnyTest@Arrays: arrays",
+        "PRG_TEST.AnyTest@Reals: far"]
+    assert "error: FAILED TEST 'PRG_TEST.AnyTest@Arrays', EXP: ARRAY[2] = 2, ACT: " \
+        "ARRAY[2] = 9, MSG: arrays" in outcome.log

@@ -17,6 +17,7 @@ from typing import Any
 
 from blark import transform as tf
 
+from io_config.structured_text.any_inputs import register as register_system_types
 from io_config.structured_text.construct_names import unsupported, unsupported_kind
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
@@ -79,6 +80,7 @@ _PYTHON_PRAGMA = re.compile(r"\{\s*attribute\s+'python'\s*:=\s*'([\w.]+:\w+)'\s*
 _PARAM_PRAGMA = re.compile(r"\{\s*attribute\s+'parameter'\s*\}", re.I)
 _STRICT_PRAGMA = re.compile(r"\{\s*attribute\s+'strict'\s*\}", re.I)
 _QUALIFIED_PRAGMA = re.compile(r"\{\s*attribute\s+'qualified_only'\s*\}", re.I)
+_PACK_PRAGMA = re.compile(r"\{\s*attribute\s+'pack_mode'\s*:=\s*'(\d+)'\s*\}", re.I)
 
 
 
@@ -108,11 +110,14 @@ class SymbolIndex:
         self.sources = sources
         self.diag = diag
         self.library = Library()
+        register_system_types(self.library)  # a declaration may name __SYSTEM.TYPE_CLASS
         self.pous: list[PouNode] = []
         self.python_functions: dict[str, str] = {}
         self.global_files: dict[str, str] = {}
         self.strict_types: set[int] = set()  # ids of enum declarations marked 'strict'
         self.qualified_types: set[int] = set()  # ... and 'qualified_only'
+        #: ids of struct declarations with a 'pack_mode': (value, file, line, column).
+        self.packed_types: dict[int, tuple[str, str, int, int]] = {}
         self.globals_known = False  # VAR_GLOBALs come after the POUs' signatures
         self.methods: list[MethodNode] = []
         self.interfaces: list[tuple[str, Any, str]] = []
@@ -136,6 +141,11 @@ class SymbolIndex:
                             if _has_pragma(item, pragma) or _has_pragma(item.declaration,
                                                                         pragma):
                                 marked.add(id(item.declaration))
+                        pack = _pragma_value(item, _PACK_PRAGMA) or _pragma_value(
+                            item.declaration, _PACK_PRAGMA)
+                        if pack is not None:
+                            self.packed_types[id(item.declaration)] = (
+                                pack, src.path, *position(item.declaration))
                 elif isinstance(item, (tf.FunctionBlock, tf.Program)):
                     self._pou(item, src.path, "FUNCTION_BLOCK")
                     owner = str(item.name)
@@ -160,8 +170,8 @@ class SymbolIndex:
                 else:
                     line, col = position(item)
                     self.diag.add(src.path, line, col, unsupported(item, "here"))
-        self.library.namespaces |= {s.namespace.upper() for s in self.sources
-                                    if s.namespace}
+        self.library.namespaces |= {n.upper() for s in self.sources
+                                    for n in s.namespace.split()}
         constants = [g for g in global_nodes if "constant" in str(g[0].attrs or "").lower()]
         for item, file in constants:  # array bounds and string lengths may use them
             self._globals(item, file, scalars_only=True)
@@ -284,10 +294,6 @@ class SymbolIndex:
             if node.return_type is not None:
                 spec = getattr(node.return_type, "spec", node.return_type)
                 sig.result = TypeResolver(ctx).resolve(spec, node)
-                if isinstance(sig.result, FbType):
-                    raise ctx.error(f"METHOD {method.name}: an FB instance as a result is "
-                                    "not supported (return a value, or use VAR_IN_OUT)",
-                                    node)
             shim = self.method_pou(method)
             self._signature(shim, ctx, sig)
             sig.inst_vars = [v for v in ctx.scope.values() if v.kind is VarKind.INST]
@@ -359,12 +365,26 @@ class SymbolIndex:
         """A fresh context for a POU (or a TYPE, a global) of ``file``."""
         return PouContext(self.library, self.diag, file, name, kind)
 
+    def _pack(self, decl: Any) -> int:
+        """The largest alignment of a struct's members its ``{attribute 'pack_mode' :=
+        'n'}`` allows (Beckhoff Infosys, "Attribute 'pack_mode'": 0 and 1 no gaps, 2, 4,
+        8); 0 without the attribute (TwinCAT's x64 default, 8)."""
+        given = self.packed_types.get(id(decl))
+        if given is None:
+            return 0
+        value, file, line, col = given
+        if value not in ("0", "1", "2", "4", "8"):
+            self.diag.add(file, line, col, f"pack_mode {value!r}: expected 0, 1, 2, 4 or 8")
+            return 0
+        return max(int(value), 1)
+
     def _types(self, nodes: list[tuple[Any, str]]) -> None:
         lib = self.library
         for decl, _file in nodes:
             key = str(decl.name).upper()
             if isinstance(decl, tf.StructureTypeDeclaration):
-                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}")
+                lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}",
+                                            pack=self._pack(decl))
             elif isinstance(decl, tf.UnionTypeDeclaration):
                 lib.types[key] = StructType(str(decl.name), py_name=f"_st_{key}", union=True)
             elif isinstance(decl, tf.EnumeratedTypeDeclaration):
@@ -569,6 +589,17 @@ class SymbolIndex:
         if spec is None:
             raise resolver.ctx.error(unsupported(init, "in a declaration"), where)
         t = wrap_indirection(resolver.resolve(spec, where), getattr(init, "indirection", None))
+        params = getattr(spec, "init_parameters", None)
+        if isinstance(t, FbType) and params:
+            # ``x : FB_X(a, b)``, read by blark as a type with parameters: FB_init's.
+            if getattr(init, "value", None) is not None:
+                raise resolver.ctx.error("an instance declared with FB_init arguments takes "
+                                         "no initial value here", where)
+            type_name = getattr(spec.type, "type", spec.type)
+            return t, tf.FunctionCall(name=tf.SimpleVariable(name=type_name,
+                                                             dereferenced=False),
+                                      parameters=list(params), dereferenced=False,
+                                      meta=getattr(spec, "meta", None))
         return t, getattr(init, "value", None)
 
     # -- variables ---------------------------------------------------------------
@@ -674,8 +705,6 @@ class SymbolIndex:
                 kind is not VarKind.INOUT or pou.kind not in ("FUNCTION", "METHOD")):
             raise ctx.error("ARRAY[*] is only allowed in the VAR_IN_OUT of a FUNCTION or "
                             "METHOD (its bounds are the caller's array's)", decl)
-        if isinstance(t, FbType) and pou.kind == "FUNCTION":
-            raise ctx.error("a FUNCTION cannot hold FB instances (they need memory)", decl)
         out = []
         for n in names:
             key = n.upper()
@@ -715,6 +744,9 @@ class SymbolIndex:
         variables = self.variables(pou, ctx)
         if isinstance(pou.node, tf.Program):
             self.library.programs[key] = {v.name.upper(): v for v in variables}
+        else:  # read from outside as ``fb.local`` (TwinCAT allows reading, not writing)
+            self.library.locals_of[key] = {v.name.upper(): v for v in variables
+                                           if v.kind in (VarKind.LOCAL, VarKind.CONSTANT)}
         for v in variables:
             if v.kind in (VarKind.INPUT, VarKind.OUTPUT, VarKind.INOUT):
                 kind = {VarKind.INPUT: "input", VarKind.OUTPUT: "output",
@@ -782,10 +814,25 @@ def _parameter_items(block: Any) -> set[int]:
     return marked
 
 
+def _pragma_match(node: Any, pragma: re.Pattern[str]) -> re.Match[str] | None:
+    """The first comment or pragma blark attached to ``node`` that matches ``pragma``."""
+    meta = getattr(node, "meta", None)
+    for c in getattr(meta, "comments", None) or []:
+        m = pragma.search(str(c))
+        if m:
+            return m
+    return None
+
+
+def _pragma_value(node: Any, pragma: re.Pattern[str]) -> str | None:
+    """The first group of a pragma attached to ``node`` (None: no such pragma)."""
+    m = _pragma_match(node, pragma)
+    return m.group(1) if m else None
+
+
 def _has_pragma(node: Any, pragma: re.Pattern[str]) -> bool:
     """Whether a comment or pragma blark attached to ``node`` matches ``pragma``."""
-    meta = getattr(node, "meta", None)
-    return any(pragma.search(str(c)) for c in (getattr(meta, "comments", None) or []))
+    return _pragma_match(node, pragma) is not None
 
 
 def _var_name(var: Any) -> str:
