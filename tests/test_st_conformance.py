@@ -166,6 +166,28 @@ END_FUNCTION_BLOCK
     assert block.__dict__["r"] == 1000 + 200 + 30 + 42
 
 
+
+@pytest.mark.parametrize("init", ["(x := 11, s := (f0 := 2), a := [7, 8])",
+                                  "(x:=11,s:=(f0:=2,f1:=5),a:=[7,8])",
+                                  "(a := [7, 8], x := 11, s := (f0 := 2))"])
+def test_a_struct_initialiser_with_a_nested_struct_before_an_array(init: str) -> None:
+    # blark reads ``x := 11, s := (...)`` as a bracketless array of two elements, the
+    # second an assignment (found by the differential test: refused as "an array
+    # initialization is not supported in expressions").
+    lib = compile_text(f"""
+TYPE S0 : STRUCT f0 : INT; f1 : INT; END_STRUCT END_TYPE
+TYPE S1 : STRUCT x : INT; s : S0; a : ARRAY[0..1] OF INT; END_STRUCT END_TYPE
+FUNCTION_BLOCK FB_T
+VAR st : S1 := {init}; END_VAR
+VAR_OUTPUT r : LINT; END_VAR
+r := st.x * 10000 + st.s.f0 * 1000 + st.a[0] * 10 + st.a[1];
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 110000 + 2000 + 78
+
+
 _BROKEN = """\
 (* A comment whose lines look like POU starts:
 FUNCTION F_Old : INT

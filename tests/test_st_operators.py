@@ -136,6 +136,26 @@ def test_time_literals_and_arithmetic() -> None:
 
 
 @pytest.mark.parametrize(("expr", "t", "expected"), [
+    # Beckhoff: LTIME counts nanoseconds, TIME milliseconds (found by the differential
+    # test: LTIME_TO_LINT gave ms, UDINT_TO_LTIME read ms).
+    ("LTIME_TO_LINT(LTIME#1d11h21m44s790ms)", "LINT", 127_304_790_000_000),
+    ("LTIME_TO_ULINT(LTIME#2us5ns)", "ULINT", 2005), ("TIME_TO_LINT(T#2s)", "LINT", 2000),
+    ("LTIME_TO_LINT(LTIME#1s2ms3us4ns)", "LINT", 1_002_003_004),
+    ("LTIME_TO_LREAL(LTIME#3ns)", "LREAL", 3.0),
+    ("LTIME_TO_LINT(UDINT_TO_LTIME(8))", "LINT", 8),
+    ("LTIME_TO_LINT(TIME_TO_LTIME(T#1s))", "LINT", 1_000_000_000),
+    # DATE and DT count seconds since 1970, TOD ms since midnight (DT_TO_DATE kept the
+    # time of day, DT_TO_TOD gave the seconds since 1970).
+    ("DATE_TO_UDINT(DT_TO_DATE(DT#2020-02-03-04:05:06))", "UDINT", 1_580_688_000),
+    ("TOD_TO_UDINT(DT_TO_TOD(DT#2020-02-03-04:05:06))", "UDINT", 14_706_000),
+    ("DT_TO_UDINT(DATE_TO_DT(D#2020-02-03))", "UDINT", 1_580_688_000),
+])
+def test_time_and_calendar_conversions_count_their_units(expr: str, t: str,
+                                                         expected: object) -> None:
+    assert out(f"VAR_OUTPUT r : {t}; END_VAR", f"r := {expr};") == expected
+
+
+@pytest.mark.parametrize(("expr", "t", "expected"), [
     ("REAL_TO_INT(2.5)", "INT", 3), ("REAL_TO_INT(-2.5)", "INT", -3),
     ("REAL_TO_INT(1.4)", "INT", 1), ("TRUNC(-2.7)", "DINT", -2),
     ("LREAL_TO_SINT(200.0)", "SINT", -56), ("INT_TO_BYTE(-1)", "BYTE", 255),

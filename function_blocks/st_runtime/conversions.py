@@ -86,6 +86,26 @@ def time_grid(seconds: float) -> float:
     return round(seconds * NS_PER_S) / NS_PER_S
 
 
+def time_to_ns(seconds: float) -> int:
+    """An LTIME (s) as integer nanoseconds, the IEC integer view of LTIME."""
+    return round(seconds * NS_PER_S)
+
+
+def ns_to_time(ns: float) -> float:
+    """Nanoseconds to an LTIME (s), on its grid."""
+    return round(ns) / NS_PER_S
+
+
+def dt_to_date(seconds: int) -> int:
+    """``DT_TO_DATE``: the midnight of the day (DATE and DT count seconds since 1970)."""
+    return seconds - seconds % 86_400
+
+
+def dt_to_tod(seconds: int) -> int:
+    """``DT_TO_TOD``: the time of day, in ms since midnight (TOD's count)."""
+    return seconds % 86_400 * 1000
+
+
 def time_ratio(a: float, b: float) -> int:
     """``TIME / TIME``: the quotient of the two nanosecond counts, toward zero.
 

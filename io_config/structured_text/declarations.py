@@ -257,7 +257,7 @@ class TypeResolver:
             init = init.elements[0].element
         pairs: list[tuple[Any, Any]]
         if isinstance(init, tf.StructureInitialization):
-            pairs = [(el.name, el.value) for el in init.elements]
+            pairs = [pair for el in init.elements for pair in _split_misread(el)]
         elif (isinstance(init, tf.ParenthesizedExpression)
               and isinstance(init.expr, tf.BinaryOperation) and str(init.expr.op) == ":="
               and isinstance(init.expr.left, tf.SimpleVariable)):
@@ -274,6 +274,28 @@ class TypeResolver:
                 raise self.ctx.error(f"{t.name} has no field {str(name)!r}", where)
             parts.append(f"{py_field(fname)}={self.init_code(f[1], value_node, where)}")
         return f"{t.py_name}.make({', '.join(parts)})"
+
+
+def _split_misread(el: Any) -> list[tuple[Any, Any]]:
+    """The field initialisers in one element of a structure initialiser.
+
+    blark can read ``(x := 1, s := (f := 2), a := [0])`` as ``x := 1, s := (f := 2)``,
+    an array without brackets whose second element is an assignment: each such
+    ``name := value`` is the next field's.
+    """
+    value = el.value
+    if not (isinstance(value, tf.ArrayInitialization) and not value.brackets
+            and len(value.elements) > 1 and value.elements[0].count is None
+            and all(_is_field_assignment(e) for e in value.elements[1:])):
+        return [(el.name, value)]
+    rest = [(e.element.left.name, e.element.right) for e in value.elements[1:]]
+    return [(el.name, value.elements[0].element), *rest]
+
+
+def _is_field_assignment(e: Any) -> bool:
+    node = e.element
+    return (e.count is None and isinstance(node, tf.BinaryOperation)
+            and str(node.op) == ":=" and isinstance(node.left, tf.SimpleVariable))
 
 
 def _line(node: Any) -> int:

@@ -27,6 +27,9 @@ its fixes along. The additions, each from IEC 61131-3 3rd edition:
   them).
 * ``STRING#'...'``, ``WSTRING#"..."``, ``CHAR#'a'``, ``WCHAR#"a"`` (table 6) and the
   escapes ``$'`` and ``$"`` in either kind of string, hex digits in either case.
+* ``LTIME#1s2ms3us4ns``: an LTIME's units below the second in sequence (blark ends an
+  LTIME at its milliseconds, so TwinCAT's ``LTIME#1000d15h23m12s34ms2us44ns`` was a
+  syntax error).
 * A ``PROPERTY`` with its accessors in one text, ``PROPERTY P : INT GET ... END_GET
   SET ... END_SET END_PROPERTY`` (TwinCAT keeps ``Get`` and ``Set`` as separate XML
   elements and has no plain-text form; this is the form RuSTy reads), each accessor
@@ -126,6 +129,21 @@ array_element_subrange: INTEGER_TYPE_NAME "(" subrange ")" -> subrange_specifica
 typed_character_literal: CHARACTER_TYPE_PREFIX SINGLE_BYTE_CHARACTER_STRING
                        | CHARACTER_TYPE_PREFIX DOUBLE_BYTE_CHARACTER_STRING
 CHARACTER_TYPE_PREFIX: /\b(?:W?STRING|W?CHAR)#/i
+
+// LTIME#1s2ms3us4ns: below the seconds of an LTIME, ms, us and ns follow each other as
+// the larger units do (blark stops after ms); TIME keeps its own chain, down to ms.
+%override _linterval: ldays | lhours | lminutes | lseconds | lmilliseconds | microseconds
+                    | nanoseconds
+ldays: FIXED_POINT "d"i -> days | INTEGER "d"i "_"? lhours -> days | INTEGER "d"i -> days
+lhours: FIXED_POINT "h"i -> hours | INTEGER "h"i "_"? lminutes -> hours
+      | INTEGER "h"i -> hours
+lminutes: FIXED_POINT "m"i -> minutes | INTEGER "m"i "_"? lseconds -> minutes
+        | INTEGER "m"i -> minutes
+lseconds: FIXED_POINT "s"i -> seconds | INTEGER "s"i "_"? lmilliseconds -> seconds
+        | INTEGER "s"i -> seconds
+lmilliseconds: FIXED_POINT "ms"i -> milliseconds
+             | INTEGER "ms"i "_"? microseconds -> milliseconds | INTEGER "ms"i -> milliseconds
+%override microseconds: FIXED_POINT "us"i | INTEGER "us"i "_"? nanoseconds | INTEGER "us"i
 
 // $' and $" in both kinds of string; $hh and $hhhh with hex digits in either case.
 %override SINGLE_BYTE_CHARACTER: /[^$']/

@@ -50,7 +50,9 @@ def literal(node: Any) -> tuple[Any, Elementary] | None:
         if tname is not None and str(tname).upper() == "REAL":
             return f32(real), REAL  # a REAL# literal is the nearest float32
         return real, (Elementary(str(tname).upper()) if tname else ANY_REAL)
-    if isinstance(node, (tf.Duration, tf.Lduration)):
+    if isinstance(node, tf.Lduration):  # LTIME#: an LTIME (its integer view counts ns)
+        return duration_s(node), Elementary("LTIME")
+    if isinstance(node, tf.Duration):
         return duration_s(node), TIME
     if isinstance(node, TypedCharacterLiteral):
         text = unescape(str(node.value))

@@ -230,6 +230,9 @@ class StandardCalls:
         c = e.code
         if dst.name == "LWORD" or dst.name == "ULINT":
             dst = Elementary(dst.name)
+        calendar = _CALENDAR_CONVERSIONS.get((src.name, dst.name))
+        if calendar is not None:
+            return Expr(calendar.format(c=c), dst)
         if characters.involved(src, dst):
             converted = characters.conversion_code(c, src, dst)
             if converted is None:
@@ -243,15 +246,17 @@ class StandardCalls:
                 return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_bool:
                 return Expr(f"int({c})", dst)
-            if src.is_time:
-                return Expr(wrap_code(f"_rt_time_to_ms({c})", dst), dst)
+            if src.is_time:  # TIME counts ms, LTIME ns
+                fn = "_rt_time_to_ns" if src.name == "LTIME" else "_rt_time_to_ms"
+                return Expr(wrap_code(f"{fn}({c})", dst), dst)
             if src.is_string:
                 return Expr(f"_rt_string_to_int({c}, {dst.bits}, {dst.signed})", dst)
         if dst.is_real:
             if src.is_int:
                 return Expr(convert_code(c, src, dst, e.const, e.int_range()), dst)
             if src.is_time:
-                code = f"({c} * 1000.0)"  # milliseconds, not rounded: TIME is float s
+                # milliseconds (LTIME: nanoseconds), not rounded: TIME is float s
+                code = f"({c} * {'1e9' if src.name == 'LTIME' else '1000.0'})"
             elif src.is_bool:
                 code = f"float({c})"
             elif src.is_string:
@@ -265,9 +270,10 @@ class StandardCalls:
             return Expr(f"({c} != 0)", BOOL)
         if dst.is_time:
             if src.is_time:
-                return Expr(c, TIME)
+                return Expr(c, dst)
             if src.is_numeric:
-                return Expr(f"_rt_ms_to_time({c})", TIME)
+                fn = "_rt_ns_to_time" if dst.name == "LTIME" else "_rt_ms_to_time"
+                return Expr(f"{fn}({c})", dst)
         if dst.is_string:
             value_t = Elementary(dst.name)  # of unknown length: storing it truncates it
             if src.is_string:
@@ -563,6 +569,11 @@ def _enum_base(t: StType) -> StType:
     return t.base if isinstance(t, EnumType) and not t.strict else t
 
 
+#: DT_TO_DATE, DT_TO_TOD, DATE_TO_DT (Beckhoff): DATE and DT count seconds since 1970,
+#: TOD milliseconds since midnight; a DATE is the midnight of its day.
+_CALENDAR_CONVERSIONS = {("DT", "DATE"): "_rt_dt_to_date({c})",
+                         ("DT", "TOD"): "_rt_dt_to_tod({c})", ("DATE", "DT"): "{c}"}
+
 RUNTIME_IMPORTS = """\
 import math as _math
 from function_blocks.st_runtime.characters import (
@@ -574,6 +585,8 @@ from function_blocks.st_runtime.conversions import (
     real_to_int as _rt_real_to_int, real_to_string as _rt_real_to_string,
     round_half_away as _rt_round_half_away, string_to_int as _rt_string_to_int,
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
+    time_to_ns as _rt_time_to_ns, ns_to_time as _rt_ns_to_time,
+    dt_to_date as _rt_dt_to_date, dt_to_tod as _rt_dt_to_tod,
     time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int)
 from function_blocks.st_runtime.integers import (
     idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, sar as _rt_sar,

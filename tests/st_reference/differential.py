@@ -12,8 +12,10 @@ from io_config.structured_text.errors import StCompileError, StDiagnostics
 from io_config.structured_text.source import StSource, read_source
 from io_config.structured_text.st_library import StLibrary, compile_sources
 from runtime.function_block import CycleContext
+from tests.st_reference.composites import split_dims
 from tests.st_reference.program import PRELUDE, Program, program_text
 from tests.st_reference.semantics import StError, TooLong, run
+from tests.st_reference.time_values import Undefined
 
 _FAILED = "failed"  # the reference's outcome of a program that fails at run time
 _prelude: list[StSource] = []
@@ -33,10 +35,43 @@ class Tally:
 
     compared: int = 0
     skipped: int = 0  # too long for the reference's budget
+    undefined: int = 0  # a TIME where TwinCAT and the project's documented rule part
     findings: list[str] = field(default_factory=list)
 
 
+#: Seconds per count of the types the compiled code holds in seconds (TIME, LTIME).
+_SECONDS = {"TIME": 1e-3, "LTIME": 1e-9}
+
+
+def as_reference(got: Any, t: str, program: Program) -> Any:
+    """A compiled value in the reference's form, by its declared type: a TIME or LTIME
+    (seconds) as its count of ms or ns (when on that grid; else as it is, which then
+    disagrees), a struct's fields as a dict, an array's elements."""
+    dims = split_dims(t)
+    if dims is not None and isinstance(got, list):
+        depth, elem = len(dims[0]), dims[1]
+
+        def nested(items: Any, level: int) -> Any:
+            if level == depth:
+                return as_reference(items, elem, program)
+            return [nested(x, level + 1) for x in items] if isinstance(items, list) else items
+
+        return nested(got, 0)
+    struct = next((s for s in program.structs if s.name == t), None)
+    if struct is not None:
+        return {f: as_reference(getattr(got, f"f_{f.upper()}", None), ft, program)
+                for f, ft, _ in struct.fields}
+    if t in _SECONDS and isinstance(got, (int, float)) and not isinstance(got, bool):
+        count = got / _SECONDS[t]
+        whole = round(count)
+        return whole if abs(count - whole) <= 1e-3 else got  # a double's error is far less
+    return got
+
+
 def _same(ref: Any, got: Any) -> bool:
+    if isinstance(ref, dict):
+        return (isinstance(got, dict) and ref.keys() == got.keys()
+                and all(_same(ref[k], got[k]) for k in ref))
     if isinstance(ref, list):
         return (isinstance(got, list) and len(ref) == len(got)
                 and all(_same(a, b) for a, b in zip(ref, got, strict=True)))
@@ -52,17 +87,21 @@ def _same(ref: Any, got: Any) -> bool:
     return r == g and math.copysign(1.0, r) == math.copysign(1.0, g)
 
 
-def _expected(program: Program) -> dict[str, Any] | str | None:
-    """The reference's variables, ``_FAILED``, or None when it ran out of budget."""
+def _expected(program: Program) -> dict[str, Any] | str | Undefined | None:
+    """The reference's variables, ``_FAILED``, None when it ran out of budget, or the
+    :class:`Undefined` it raised."""
     try:
         return run(program)
     except StError:
         return _FAILED
     except TooLong:
         return None
+    except Undefined as err:
+        return err
 
 
-def _check(block_cls: Any, expected: dict[str, Any] | str, program: Program) -> str | None:
+def _check(block_cls: Any, expected: dict[str, Any] | str, program: Program,
+           shared: Any) -> str | None:
     block = block_cls("t")
     try:
         block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
@@ -72,8 +111,14 @@ def _check(block_cls: Any, expected: dict[str, Any] | str, program: Program) -> 
         return "the reference failed (division by zero), the compiled program ran"
     state = block.__dict__
 
+    declared = program.types()
+
     def compiled(name: str) -> Any:  # an input is a port, under its own name
-        return state[name] if name in program.inputs else state[f"_v_{name.upper()}"]
+        if name in program.globals:
+            got = getattr(shared, f"f_{name.upper()}")
+        else:
+            got = state[name] if name in program.inputs else state[f"_v_{name.upper()}"]
+        return as_reference(got, declared[name], program)
 
     diffs = [f"{name}: reference {ref!r}, compiled {compiled(name)!r}"
              for name, ref in expected.items() if not _same(ref, compiled(name))]
@@ -83,9 +128,10 @@ def _check(block_cls: Any, expected: dict[str, Any] | str, program: Program) -> 
 def compare_batch(programs: list[Program], tally: Tally) -> None:
     """Compile ``programs`` as one ST file (one FUNCTION_BLOCK each: blark's parse is
     the cost), run each block once and compare with the reference into ``tally``."""
-    cases = [(p, _expected(p)) for p in programs]
-    tally.skipped += sum(1 for _, e in cases if e is None)
-    cases = [(p, e) for p, e in cases if e is not None]
+    outcomes = [(p, _expected(p)) for p in programs]
+    tally.skipped += sum(1 for _, e in outcomes if e is None)
+    tally.undefined += sum(1 for _, e in outcomes if isinstance(e, Undefined))
+    cases = [(p, e) for p, e in outcomes if e is not None and not isinstance(e, Undefined)]
     texts = [program_text(p, f"FB_T{i}") for i, (p, _) in enumerate(cases)]
     try:
         lib = _compile("".join(texts))
@@ -95,8 +141,9 @@ def compare_batch(programs: list[Program], tally: Tally) -> None:
         assert expected is not None
         tally.compared += 1
         try:
-            cls = (lib or _compile(texts[i])).block(f"FB_T{i}")
-            problem = _check(cls, expected, program)
+            own = lib or _compile(texts[i])
+            problem = _check(own.block(f"FB_T{i}"), expected, program,
+                             own.global_variables)
         except StCompileError as err:
             problem = f"refused: {err}"
         except Exception as err:  # a crash of the compiler or its code is a finding too

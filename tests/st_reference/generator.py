@@ -17,9 +17,11 @@ reproducible with ``derandomize``), the campaign counts them.
 from __future__ import annotations
 
 import random
+import re
 
 from hypothesis import strategies as st
 
+from tests.st_reference.generator_composites import CompositeDraws
 from tests.st_reference.program import (
     ANY_INT,
     INT_TYPES,
@@ -47,6 +49,7 @@ from tests.st_reference.program import (
     Var,
     While,
     names_used,
+    program_text,
 )
 from tests.st_reference.semantics import Evaluator
 
@@ -114,11 +117,13 @@ def real_literal(r: random.Random) -> Lit:
     return Lit(prefix + text)
 
 
-class ProgramBuilder:
-    """Draws one program: its variables first, then statements over them."""
+class ProgramBuilder(CompositeDraws):
+    """Draws one program: its variables first, then statements over them. ``tag``
+    makes the names of its types and globals its own in a batch."""
 
-    def __init__(self, r: random.Random) -> None:
+    def __init__(self, r: random.Random, tag: str = "x") -> None:
         self.r = r
+        self.tag = tag
         count = r.randint(2, 6)
         self.ints = [(f"v{k}", r.choice(INT_NAMES)) for k in range(count)]
         self.loops = [(f"i{k}", r.choice(INT_NAMES)) for k in range(2)]
@@ -154,7 +159,9 @@ class ProgramBuilder:
         variables.append(("rf0", f"REFERENCE TO {ref_type}", None))
         # Some integer variables are inputs, which the body may assign (as TwinCAT allows).
         inputs = {n for n, _ in self.ints if r.random() < 0.3}
-        self.program = Program(variables, [], inputs)
+        variables += self.draw_composites(self.ints)  # after the inputs: globals are not
+        self.program = Program(variables, [], inputs, self.global_names, self.enums,
+                               self.structs)
         self.typer = Evaluator(self.program)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
         variables.append((*self.counter, None))
@@ -214,6 +221,8 @@ class ProgramBuilder:
         names = [n for n, _ in self.ints + self.loops] + [n for n, _, _ in self.subs]
         if r.random() < 0.1 and (el := self.element(INT_NAMES, depth - 1)) is not None:
             return el
+        if depth > 0 and r.random() < 0.08:
+            return self.composite_int(depth)
         if depth <= 0 or r.randint(0, 9) < 3:
             if r.random() < 0.05:
                 return Var(self.ref[0])
@@ -294,6 +303,8 @@ class ProgramBuilder:
         r = self.r
         if r.random() < 0.1 and (el := self.element(("BOOL",), depth - 1)) is not None:
             return el
+        if depth > 0 and r.random() < 0.1:
+            return self.composite_bool(depth)
         if depth <= 0 or r.randint(0, 9) < 2:
             kind = r.randint(0, 3)
             if kind == 0:
@@ -409,6 +420,8 @@ class ProgramBuilder:
             return [Assign(self.ref[0], self.int_expr(r.randint(0, 3)))]
         free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
         edepth = r.randint(0, 4)
+        if r.random() < 0.25 and (composite := self.composite_statement(depth, in_loop)):
+            return composite
         if kind <= 3 and free:
             n, _ = r.choice(free)
             value = self.int_expr(edepth) if r.randint(0, 5) else self.real_expr(edepth)
@@ -571,14 +584,38 @@ def _subrange(r: random.Random) -> tuple[str, tuple[int, int]]:
 def program_from_seed(seed: int) -> Program:
     """The random well-typed program of ``seed``."""
     r = random.Random(seed)
-    builder = ProgramBuilder(r)
+    builder = ProgramBuilder(r, _base36(seed % 36**5))
     program = builder.program
     program.body = builder.statements(r.randint(1, 3), False)
     if r.random() < 0.8:  # mostly bound before use (unbound: both sides must fail)
         program.body.insert(0, RefAssign(builder.ref[0], r.choice(builder.ref_targets)))
     used = names_used(program.body)  # fewer characters for blark to parse
     program.variables = [v for v in program.variables if v[0] in used]
+    words = {w for _, t, init in program.variables
+             for w in re.findall(r"\w+", t + " " + (init.text if init else ""))}
+    for s in reversed(program.structs):  # an outer struct names the inner one
+        if s.name in words:
+            words |= {w for _, t, i in s.fields
+                      for w in re.findall(r"\w+", t + " " + (i.text if i else ""))}
+    program.structs = [s for s in program.structs if s.name in words]
+    words |= _enum_names(program.body)
+    program.enums = [e for e in program.enums if e.name in words]
     return program
+
+
+def _enum_names(body: list[Stmt]) -> set[str]:
+    """The enumerations the body names (``E.M`` of one not otherwise declared)."""
+    return {m.group(1) for m in re.finditer(r"(\w+)\.\w", program_text(Program([], body)))}
+
+
+def _base36(n: int) -> str:
+    digits = "0123456789abcdefghijklmnopqrstuvwxyz"
+    out = ""
+    while True:
+        n, d = divmod(n, 36)
+        out = digits[d] + out
+        if n == 0:
+            return out
 
 
 def programs() -> st.SearchStrategy[Program]:

@@ -94,7 +94,27 @@ class Index:
     index: Expr
 
 
-Expr = Lit | Var | Unary | Binary | Call | BitRead | PartRead | Index
+@dataclass(frozen=True)
+class EnumLit:
+    """``E.Member``: a value of the enumeration ``E`` (qualified, as TwinCAT writes it)."""
+
+    enum: str
+    member: str
+
+
+#: A step of an :class:`Access`: a field name, or the indices of one array subscript.
+Step = str | tuple["Expr", ...]
+
+
+@dataclass(frozen=True)
+class Access:
+    """``v.f[i, j].g``: fields of structs and elements of (multi-dimensional) arrays."""
+
+    var: str
+    steps: tuple[Step, ...]
+
+
+Expr = Lit | Var | Unary | Binary | Call | BitRead | PartRead | Index | EnumLit | Access
 
 
 @dataclass(frozen=True)
@@ -134,6 +154,15 @@ class AssignIndex:
 
 
 @dataclass(frozen=True)
+class AssignAccess:
+    """``v.f[i, j].g := e;``."""
+
+    var: str
+    steps: tuple[Step, ...]
+    value: Expr
+
+
+@dataclass(frozen=True)
 class If:
     """``IF c THEN ... ELSE ... END_IF``."""
 
@@ -163,7 +192,7 @@ class Case:
     """``CASE sel OF 1, 3..5: ... ELSE ... END_CASE`` (labels: literals and ranges)."""
 
     selector: Expr
-    arms: tuple[tuple[tuple[Lit | tuple[Lit, Lit], ...], tuple[Stmt, ...]], ...]
+    arms: tuple[tuple[tuple[Lit | EnumLit | tuple[Lit, Lit], ...], tuple[Stmt, ...]], ...]
     orelse: tuple[Stmt, ...] = ()
 
 
@@ -207,7 +236,25 @@ class RefAssign:
 
 
 Stmt = (Assign | AssignBit | AssignPart | AssignIndex | If | For | Exit | Case | While | Repeat
-        | FbCall | RefAssign)
+        | FbCall | RefAssign | AssignAccess)
+
+
+@dataclass(frozen=True)
+class EnumType:
+    """``TYPE E : (A, B := 5, C) base; END_TYPE``: members with their value as written
+    (None: the previous one plus 1, from 0); ``base`` None: none written (INT)."""
+
+    name: str
+    members: tuple[tuple[str, int | None], ...]
+    base: str | None = None
+
+
+@dataclass(frozen=True)
+class StructType:
+    """``TYPE S : STRUCT f : T := init; ... END_STRUCT END_TYPE``."""
+
+    name: str
+    fields: tuple[tuple[str, str, Lit | None], ...]
 
 
 @dataclass
@@ -218,12 +265,18 @@ class Program:
     ``ARRAY[-2..3] OF INT``, whose initial value is a list ``[1, 2(7), -3]`` (``n(v)``
     repeats ``v``; elements left out start at the type's initial value). The variables
     named in ``inputs`` are declared ``VAR_INPUT`` (the body assigns them as any other:
-    TwinCAT allows it).
+    TwinCAT allows it). A type may also be TIME, LTIME, TOD, DATE, DT, one of ``enums``
+    or ``structs`` (an initial value ``(a := 1, s := (x := 2))``) or a multi-dimensional
+    array ``ARRAY[1..2, 0..3] OF T`` (its list fills the elements row by row). The
+    variables named in ``globals`` are declared in a ``VAR_GLOBAL`` before the block.
     """
 
     variables: list[tuple[str, str, Lit | None]] = field(default_factory=list)
     body: list[Stmt] = field(default_factory=list)
     inputs: set[str] = field(default_factory=set)
+    globals: set[str] = field(default_factory=set)
+    enums: list[EnumType] = field(default_factory=list)
+    structs: list[StructType] = field(default_factory=list)
 
     def types(self) -> dict[str, str]:
         """Type of each variable, as declared."""
@@ -242,6 +295,9 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
         elif isinstance(e, Index):
             out.add(e.var)
             expr(e.index)
+        elif isinstance(e, Access):
+            out.add(e.var)
+            steps(e.steps)
         elif isinstance(e, Unary):
             expr(e.operand)
         elif isinstance(e, Binary):
@@ -251,8 +307,17 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
             for a in e.args:
                 expr(a)
 
+    def steps(path: tuple[Step, ...]) -> None:
+        for step in path:
+            for i in () if isinstance(step, str) else step:
+                expr(i)
+
     for s in stmts:
-        if isinstance(s, (Assign, AssignBit, AssignPart)):
+        if isinstance(s, AssignAccess):
+            out.add(s.var)
+            steps(s.steps)
+            expr(s.value)
+        elif isinstance(s, (Assign, AssignBit, AssignPart)):
             out.add(s.var)
             expr(s.value)
         elif isinstance(s, RefAssign):
@@ -319,6 +384,10 @@ def expr_text(e: Expr) -> str:
         return f"{e.var}.%{PART_PREFIXES[e.width]}{e.index}"
     if isinstance(e, Index):
         return f"{e.var}[{expr_text(e.index)}]"
+    if isinstance(e, EnumLit):
+        return f"{e.enum}.{e.member}"
+    if isinstance(e, Access):
+        return e.var + steps_text(e.steps)
     if isinstance(e, Call):
         return f"{e.name}({','.join(expr_text(a) for a in e.args)})"
     if isinstance(e, Unary):
@@ -338,7 +407,21 @@ def expr_text(e: Expr) -> str:
     return f"({text})" if e.paren else text
 
 
+def steps_text(steps: tuple[Step, ...]) -> str:
+    """``.f[i,j].g``."""
+    return "".join(f".{s}" if isinstance(s, str) else
+                   f"[{','.join(expr_text(i) for i in s)}]" for s in steps)
+
+
+def _label_text(x: Lit | EnumLit | tuple[Lit, Lit]) -> str:
+    if isinstance(x, tuple):
+        return f"{x[0].text}..{x[1].text}"
+    return expr_text(x)
+
+
 def _stmt_lines(s: Stmt, indent: str) -> list[str]:
+    if isinstance(s, AssignAccess):
+        return [f"{indent}{s.var}{steps_text(s.steps)}:={expr_text(s.value)};"]
     if isinstance(s, Assign):
         return [f"{indent}{s.var}:={expr_text(s.value)};"]
     if isinstance(s, AssignBit):
@@ -373,8 +456,7 @@ def _stmt_lines(s: Stmt, indent: str) -> list[str]:
     if isinstance(s, Case):
         lines = [f"{indent}CASE {expr_text(s.selector)} OF"]
         for labels, body in s.arms:
-            text = ",".join(f"{x[0].text}..{x[1].text}" if isinstance(x, tuple) else x.text
-                            for x in labels)
+            text = ",".join(_label_text(x) for x in labels)
             lines.append(f"{indent}{text}:")
             for t in body:
                 lines += _stmt_lines(t, inner)
@@ -419,9 +501,25 @@ PRELUDE = "".join(
 def program_text(p: Program, name: str = "FB_T") -> str:
     """The program as one FUNCTION_BLOCK whose state is its ``VAR_INPUT`` and ``VAR``
     sections."""
-    lines = [f"FUNCTION_BLOCK {name}"]
-    for section, inputs in (("VAR_INPUT", True), ("VAR", False)):
-        chosen = [v for v in p.variables if (v[0] in p.inputs) == inputs]
+    lines = []
+    for e in p.enums:
+        members = ",".join(m if v is None else f"{m}:={v}" for m, v in e.members)
+        lines.append(f"TYPE {e.name}:({members}){' ' + e.base if e.base else ''};END_TYPE")
+    for s in p.structs:
+        fields = "".join(f"{n}:{t}{'' if i is None else ':=' + i.text};"
+                         for n, t, i in s.fields)
+        lines.append(f"TYPE {s.name}:STRUCT {fields}END_STRUCT END_TYPE")
+    lines.append(f"FUNCTION_BLOCK {name}")
+    for section, kind in (("VAR_GLOBAL", "global"), ("VAR_INPUT", "input"), ("VAR", "")):
+        chosen = [v for v in p.variables
+                  if ("global" if v[0] in p.globals else "input" if v[0] in p.inputs
+                      else "") == kind]
+        if section == "VAR_GLOBAL":  # before the block: a library's shared variables
+            if chosen:
+                lines.insert(len(lines) - 1, "VAR_GLOBAL\n" + "".join(
+                    f"{n}:{t}{'' if i is None else ':=' + i.text};\n" for n, t, i in chosen)
+                    + "END_VAR")
+            continue
         if not chosen:
             continue
         lines.append(section)

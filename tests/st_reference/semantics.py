@@ -43,21 +43,36 @@ Rules, each implemented once below:
   as a write. A store in an element narrows as a store in a variable of ``T``. The
   initial list ``[1, 2(7), -3]`` fills the elements from the first (``n(v)`` is ``n``
   times ``v``); the elements left out start at ``T``'s initial value.
+* **Enumerations** (``TYPE E : (A, B := 5, C) UINT; END_TYPE``): a member without a
+  value is the previous one plus 1, from 0; a value is its base type's (INT when none
+  is written) wherever it is used, compared, computed or stored (TwinCAT converts
+  implicitly; an integer stored in an enumeration is narrowed to the base type); a
+  variable starts at the first member. ``CASE`` compares the selector with ``E.B``.
+* **Structs** are dicts, **arrays of any dimension** nested lists (see
+  :mod:`tests.st_reference.composites` for their initial values); an assignment of a
+  whole struct or array copies it (the two stay independent). SIZEOF lays structs out
+  as TwinCAT 3 on x64 does (pack mode 8).
+* **TIME and the calendar types**: see :mod:`tests.st_reference.time_values`.
+* A **VAR_GLOBAL** is a variable like the block's own (one block uses it).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
+from tests.st_reference.composites import InitTree, flat_items, parse_init, split_dims
 from tests.st_reference.program import (
     ANY_INT,
     ANY_REAL,
     INT_TYPES,
+    Access,
     Assign,
+    AssignAccess,
     AssignBit,
     AssignIndex,
     AssignPart,
@@ -65,6 +80,7 @@ from tests.st_reference.program import (
     BitRead,
     Call,
     Case,
+    EnumLit,
     Exit,
     Expr,
     FbCall,
@@ -80,6 +96,15 @@ from tests.st_reference.program import (
     Unary,
     Var,
     While,
+)
+from tests.st_reference.time_values import (
+    TIME_BITS,
+    TIME_TYPES,
+    checked,
+    time_binary,
+    time_conversion,
+    time_literal,
+    time_prefix,
 )
 
 Value = Any  # int, bool, np.float32 (REAL), float (LREAL)
@@ -160,6 +185,8 @@ def literal(text: str) -> tuple[Value, str]:
     t = ""
     body = text
     head, sep, rest = text.partition("#")
+    if sep and (tt := time_prefix(head)) is not None:
+        return time_literal(tt, rest), tt
     if sep and not head.isdigit():
         t, body = head.upper(), rest
     body = body.replace("_", "")
@@ -216,6 +243,8 @@ def split_array(t: str) -> tuple[int, int, str] | None:
     if not t.startswith("ARRAY["):
         return None
     bounds, _, elem = t[len("ARRAY["):].partition("] OF ")
+    if "," in bounds:
+        return None
     lo, _, hi = bounds.partition("..")
     return int(lo), int(hi), elem
 
@@ -236,6 +265,12 @@ def to_type(value: Value, src: str, dst: str) -> Value:
     length = string_length(dst)
     if length is not None:
         return str(value)[:length]  # a STRING[n] holds at most n characters
+    if src in TIME_TYPES and dst in TIME_TYPES:
+        return time_conversion(int(value), src, dst)
+    if src in TIME_TYPES:  # to an integer: the count, narrowed
+        return narrow(int(value), dst)
+    if dst in TIME_TYPES:  # from an integer: the count (see time_values: Undefined)
+        return checked(int(value), dst)
     if dst == "BOOL":
         return bool(value) if src == "BOOL" else value != 0
     if is_int(dst):
@@ -259,12 +294,26 @@ class Evaluator:
     """Runs one :class:`Program` on its variables."""
 
     def __init__(self, program: Program, budget: int = 5000) -> None:
+        #: Enumerations: each member's value, and the base type that holds them (INT
+        #: when none is written). A value of an enumeration is its base type's.
+        self.enum_values: dict[tuple[str, str], int] = {}
+        self.enum_base: dict[str, str] = {}
+        self.enum_first: dict[str, int] = {}
+        for enum in program.enums:
+            self.enum_base[enum.name] = enum.base or "INT"
+            value = -1
+            for member, given in enum.members:
+                value = value + 1 if given is None else given
+                self.enum_values[enum.name, member] = value
+            self.enum_first[enum.name] = self.enum_values[enum.name, enum.members[0][0]]
+        self.structs = {s.name: s.fields for s in program.structs}
         declared = program.types()
         #: ``REFERENCE TO T`` variables: the variable each refers to (None: unbound).
         self.refs: dict[str, str | None] = {
             n: None for n, t in declared.items() if t.startswith("REFERENCE TO ")}
-        self.types = {n: split_subrange(t.removeprefix("REFERENCE TO "))[0]
+        self.types = {n: self.resolve(split_subrange(t.removeprefix("REFERENCE TO "))[0])
                       for n, t in declared.items()}
+        self.declared = declared
         self.bounds = {n: b for n, t in declared.items()
                        if (b := split_subrange(t)[1]) is not None}
         self.values: dict[str, Value] = {}
@@ -279,41 +328,62 @@ class Evaluator:
             array = split_array(t)
             if array is not None:
                 self.arrays[name] = array
-                self.values[name] = self._initial_array(array, init)
-                continue
-            if init is None:  # IEC's initial values: 0, FALSE, '', a subrange's low bound
-                self.values[name] = "" if string_length(t) is not None else (
-                    to_type(0, ANY_INT, t) if t != "BOOL" else False)
-                if name in self.bounds:
-                    self.values[name] = self.bounds[name][0]
-            else:
+            if name in self.bounds and init is None:  # a subrange starts at its low bound
+                self.values[name] = self.bounds[name][0]
+            elif name in self.bounds:
                 self.put(name, to_type(*literal(init.text), t))
+            else:
+                self.values[name] = self.initial(
+                    declared[name], None if init is None else parse_init(init.text))
         self.body = program.body
 
-    def _initial_array(self, array: tuple[int, int, str], init: Lit | None) -> list[Value]:
-        lo, hi, elem = array
-        values: list[Value] = [self._initial(elem)] * (hi - lo + 1)
-        if init is not None:
-            given: list[Value] = []
-            for item in init.text.strip("[]").split(","):
-                count, _, inner = item.partition("(")
-                if inner:  # n(v)
-                    given += [to_type(*literal(inner.rstrip(")")), elem)] * int(count)
-                else:
-                    given.append(to_type(*literal(item), elem))
-            if len(given) > len(values):
-                raise ValueError(f"internal: {init.text} is longer than the array")
-            values[:len(given)] = given
-        return values
+    def resolve(self, t: str) -> str:
+        """``t`` as it computes: an enumeration is its base type."""
+        return self.enum_base.get(t, t)
 
-    @staticmethod
-    def _initial(t: str) -> Value:
-        """IEC's initial value of an elementary type: 0, 0.0, FALSE, ''."""
+    def initial(self, t: str, init: InitTree | None) -> Value:
+        """The initial value of a ``t`` (IEC's: 0, 0.0, FALSE, '', an enumeration's first
+        member, T#0s, a struct's declared field values, ...) with ``init`` applied."""
+        dims = split_dims(t)
+        if dims is not None:
+            shape, elem = dims
+            given = flat_items(init) if isinstance(init, list) else []
+            if len(given) > math.prod(hi - lo + 1 for lo, hi in shape):
+                raise ValueError(f"internal: {t} initial list too long")
+            flat = [self.initial(elem, given[i] if i < len(given) else None)
+                    for i in range(math.prod(hi - lo + 1 for lo, hi in shape))]
+
+            def nest(items: list[Value], sizes: list[int]) -> list[Value]:
+                if len(sizes) == 1:
+                    return items
+                step = len(items) // sizes[0]
+                return [nest(items[k * step:(k + 1) * step], sizes[1:])
+                        for k in range(sizes[0])]
+
+            return nest(flat, [hi - lo + 1 for lo, hi in shape])
+        if t in self.structs:
+            given_fields = init if isinstance(init, dict) else {}
+            return {f: self.initial(ft, given_fields[f] if f in given_fields else
+                                    None if fi is None else parse_init(fi.text))
+                    for f, ft, fi in self.structs[t]}
+        if isinstance(init, str):
+            return to_type(*self.literal(init), self.resolve(t))
+        if t in self.enum_first:
+            return self.enum_first[t]
         if t == "BOOL":
             return False
         if string_length(t) is not None:
             return ""
+        if t in TIME_TYPES:
+            return 0
         return to_type(0, ANY_INT, t)
+
+    def literal(self, text: str) -> tuple[Value, str]:
+        """Value and type of a literal or of an enumeration's ``E.Member``."""
+        enum, dot, member = text.partition(".")
+        if dot and (enum, member) in self.enum_values:
+            return self.enum_values[enum, member], self.enum_base[enum]
+        return literal(text)
 
     def _element(self, name: str, index: Expr) -> int:
         """The position in the array ``name`` of ``name[index]``."""
@@ -338,7 +408,11 @@ class Evaluator:
         if isinstance(e, Var):
             return self.types[e.name]
         if isinstance(e, Index):
-            return self.arrays[e.var][2]
+            return self.resolve(self.arrays[e.var][2])
+        if isinstance(e, EnumLit):
+            return self.enum_base[e.enum]
+        if isinstance(e, Access):
+            return self.resolve(self._path_type(e.var, e.steps))
         if isinstance(e, BitRead):
             return "BOOL"
         if isinstance(e, PartRead):
@@ -350,10 +424,51 @@ class Evaluator:
                 return "BOOL"
             if e.op == "**":
                 return "REAL" if self.type_of(e.left) == "REAL" else "LREAL"
-            return self._common(self.type_of(e.left), self.type_of(e.right))
+            ta, tb = self.type_of(e.left), self.type_of(e.right)
+            if ta in TIME_TYPES:  # TOD - TOD, DATE - DATE, DT - DT: a TIME
+                return "TIME" if ta == tb and ta in ("TOD", "DATE", "DT") else ta
+            return self._common(ta, tb)
         return self._call_type(e)
 
+    def _path_type(self, var: str, steps: tuple[Any, ...]) -> str:
+        """The declared type of ``var`` followed along fields and full subscripts."""
+        t = self.declared[var]
+        for step in steps:
+            if isinstance(step, str):
+                t = next(ft for f, ft, _ in self.structs[t] if f == step)
+            else:
+                dims = split_dims(t)
+                assert dims is not None and len(dims[0]) == len(step)
+                t = dims[1]
+        return t
+
+    def _locate(self, var: str, steps: tuple[Any, ...]) -> tuple[Any, Any]:
+        """The container (a dict or list) and key of ``var`` followed along ``steps``;
+        an index outside its bounds is a run-time error."""
+        holder: Any = self.values
+        key: Any = self.referred(var)
+        t = self.declared[var]
+        for step in steps:
+            holder = holder[key]
+            if isinstance(step, str):
+                key = step
+                t = next(ft for f, ft, _ in self.structs[t] if f == step)
+                continue
+            dims = split_dims(t)
+            assert dims is not None
+            for k, ((lo, hi), index) in enumerate(zip(dims[0], step, strict=True)):
+                i = self.eval(index)
+                if not lo <= i <= hi:
+                    raise StError(f"{var}: index {i} outside {lo}..{hi}")
+                if k > 0:
+                    holder = holder[key]
+                key = i - lo
+            t = dims[1]
+        return holder, key
+
     def _common(self, a: str, b: str) -> str:
+        if a == b and a in TIME_TYPES:
+            return a
         if a == "BOOL" and b == "BOOL":
             return "BOOL"
         if string_length(a) is not None:
@@ -397,6 +512,11 @@ class Evaluator:
             return literal(e.text)[0]
         if isinstance(e, Var):
             return self.values[self.referred(e.name)]
+        if isinstance(e, EnumLit):
+            return self.enum_values[e.enum, e.member]
+        if isinstance(e, Access):
+            holder, key = self._locate(e.var, e.steps)
+            return holder[key]
         if isinstance(e, Index):
             array = self.values[e.var]
             assert isinstance(array, list)
@@ -436,6 +556,13 @@ class Evaluator:
             return _power(a, b, "REAL" if ta == "REAL" else "LREAL")
         if string_length(ta) is not None:
             return _compare(op, a, b)  # character codes, lexicographic
+        if ta in TIME_TYPES:
+            if op in ("=", "<>", "<", ">", "<=", ">="):
+                return _compare(op, a, b)  # the counts, one type on both sides
+            try:
+                return time_binary(op, ta, a, tb, b)[1]
+            except ZeroDivisionError:
+                raise StError("division by zero") from None
         if ta == "BOOL" and tb == "BOOL":
             return {"AND": a and b, "OR": a or b, "XOR": a != b, "=": a == b,
                     "<>": a != b}[op]
@@ -469,20 +596,34 @@ class Evaluator:
         arg = e.args[0]
         assert isinstance(arg, Var)
 
-        def size(t: str) -> int:
-            array = split_array(t)
-            if array is not None:
-                lo, hi, elem = array
-                return (hi - lo + 1) * size(elem)
-            length = string_length(t)
-            if length is not None:
-                return length + 1
-            base = split_subrange(t)[0]
-            if base in INT_TYPES:
-                return INT_TYPES[base][0] // 8
-            return {"BOOL": 1, "REAL": 4, "LREAL": 8}[base]
+        return self._size(self.declared[arg.name])[0]
 
-        return size(self.types[arg.name])
+    def _size(self, t: str) -> tuple[int, int]:
+        """Bytes and alignment of a ``t`` (TwinCAT 3 x64, pack mode 8): a struct's fields
+        each at a multiple of its alignment (an elementary type's size up to 8, an
+        array's element's, a struct's largest), its size a multiple of its own."""
+        dims = split_dims(t)
+        if dims is not None:
+            n, align = self._size(dims[1])
+            return math.prod(hi - lo + 1 for lo, hi in dims[0]) * n, align
+        if t in self.structs:
+            at, largest = 0, 1
+            for _, ft, _ in self.structs[t]:
+                n, align = self._size(ft)
+                at = -(-at // align) * align + n
+                largest = max(largest, align)
+            return -(-at // largest) * largest, largest
+        length = string_length(t)
+        if length is not None:
+            return length + 1, 1
+        base = self.resolve(split_subrange(t)[0])
+        if base in INT_TYPES:
+            n = INT_TYPES[base][0] // 8
+        elif base in TIME_BITS:
+            n = TIME_BITS[base] // 8
+        else:
+            n = {"BOOL": 1, "REAL": 4, "LREAL": 8}[base]
+        return n, min(n, 8)
 
     def _call(self, e: Call) -> Value:
         name = e.name
@@ -556,7 +697,13 @@ class Evaluator:
     def store(self, name: str, value: Value, src: str) -> None:
         """Assignment: the value narrowed / converted to the variable's type."""
         name = self.referred(name)
-        self.put(name, to_type(value, src, self.types[name]))
+        self.put(name, self.converted(value, src, self.types[name]))
+
+    def converted(self, value: Value, src: str, dst: str) -> Value:
+        """``value`` stored in a ``dst``: a struct or an array is copied whole."""
+        if isinstance(value, (dict, list)):
+            return copy.deepcopy(value)
+        return to_type(value, src, self.resolve(dst))
 
     def put(self, name: str, value: Value) -> None:
         """Store a value of the variable's (base) type; outside its subrange it fails."""
@@ -569,6 +716,11 @@ class Evaluator:
         """Run one statement."""
         if isinstance(s, Assign):
             self.store(s.var, self.eval(s.value), self.type_of(s.value))
+        elif isinstance(s, AssignAccess):
+            value = self.eval(s.value)  # TwinCAT: the value first, then the place
+            holder, key = self._locate(s.var, s.steps)
+            holder[key] = self.converted(value, self.type_of(s.value),
+                                         self._path_type(s.var, s.steps))
         elif isinstance(s, RefAssign):
             self.refs[s.ref] = s.target
         elif isinstance(s, AssignBit):
@@ -583,7 +735,8 @@ class Evaluator:
         elif isinstance(s, AssignIndex):
             array = self.values[s.var]
             assert isinstance(array, list)
-            value = to_type(self.eval(s.value), self.type_of(s.value), self.arrays[s.var][2])
+            value = self.converted(self.eval(s.value), self.type_of(s.value),
+                                   self.arrays[s.var][2])
             array[self._element(s.var, s.index)] = value
         elif isinstance(s, AssignPart):
             # The value is stored in the part as in a variable of the part's type.
@@ -649,7 +802,7 @@ class Evaluator:
                 if isinstance(label, tuple):
                     hit = literal(label[0].text)[0] <= v <= literal(label[1].text)[0]
                 else:
-                    hit = v == literal(label.text)[0]
+                    hit = v == self.eval(label)
                 if hit:
                     self.block(body)
                     return
@@ -768,5 +921,7 @@ def run(program: Program, budget: int = 5000) -> dict[str, Value]:
         When the program fails (division by zero, MUX selector out of range).
     TooLong
         When its loops run more than ``budget`` iterations together.
+    Undefined
+        When a TIME leaves what TwinCAT and the project's documented rule agree on.
     """
     return Evaluator(program, budget).run()
