@@ -188,6 +188,24 @@ END_FUNCTION_BLOCK
     assert block.__dict__["r"] == 110000 + 2000 + 78
 
 
+
+def test_an_array_of_structs_initialised_with_several_fields_each() -> None:
+    # blark nests ``f0 := 0, f2 := FALSE, f3 := ...`` as bracketless arrays in arrays.
+    lib = compile_text("""
+TYPE S0 : STRUCT f0 : INT; f1 : INT; f2 : BOOL; f3 : TIME; END_STRUCT END_TYPE
+FUNCTION_BLOCK FB_T
+VAR sa : ARRAY[1..2] OF S0 := [(f0 := 4, f2 := TRUE, f3 := T#30m, f1 := 3), (f1 := 5)];
+END_VAR
+VAR_OUTPUT r : LREAL; END_VAR
+r := sa[1].f0 * 1000 + sa[1].f1 * 100 + sa[2].f1 * 10 + BOOL_TO_INT(sa[1].f2)
+     + TIME_TO_DINT(sa[1].f3) * 10000 + TIME_TO_DINT(sa[2].f3);
+END_FUNCTION_BLOCK
+""", "t.st")
+    block = lib.block("FB_T")("t")
+    block.call(CycleContext(now_s=0.0, dt_s=0.01, cycle=0))
+    assert block.__dict__["r"] == 4000 + 300 + 50 + 1 + 1_800_000 * 10000
+
+
 _BROKEN = """\
 (* A comment whose lines look like POU starts:
 FUNCTION F_Old : INT

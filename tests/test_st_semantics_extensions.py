@@ -174,6 +174,19 @@ def test_a_typed_enumeration_with_explicit_values_and_a_base_type() -> None:
     assert (d["d"], d["e"], d["f"], d["q"], d["g"]) == (500000, 6, 1, True, 8)
 
 
+def test_enumeration_values_in_the_operators_written_as_functions() -> None:
+    # ADD(c, 2) is c + 2: the value converts to the base type as it does for the
+    # operator (found by the differential test: MUL(e0, WORD#3, 9) was refused).
+    text = COLOR + _fb("VAR c : E_Color := E_Color.Green; END_VAR "
+                       "VAR_OUTPUT a, m, x, d : DINT; END_VAR",
+                       "a := ADD(c, 2, 3);\nm := MUL(c, WORD#3);\nx := XOR(c, 3);\n"
+                       "d := MOD(c, E_Color.Red + 1);")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    d = b.__dict__
+    assert (d["a"], d["m"], d["x"], d["d"]) == (10, 15, 6, 1)
+
+
 def test_enumeration_values_in_case_labels_and_between_variables() -> None:
     text = COLOR + "TYPE E_Other : (x, y); END_TYPE\n" + _fb(
         "VAR c, c2 : E_Color; END_VAR VAR_OUTPUT r, s : INT; END_VAR",

@@ -284,12 +284,28 @@ def _split_misread(el: Any) -> list[tuple[Any, Any]]:
     ``name := value`` is the next field's.
     """
     value = el.value
-    if not (isinstance(value, tf.ArrayInitialization) and not value.brackets
-            and len(value.elements) > 1 and value.elements[0].count is None
-            and all(_is_field_assignment(e) for e in value.elements[1:])):
+    if not (isinstance(value, tf.ArrayInitialization) and not value.brackets):
         return [(el.name, value)]
-    rest = [(e.element.left.name, e.element.right) for e in value.elements[1:]]
-    return [(el.name, value.elements[0].element), *rest]
+    elements = _bracketless_elements(value)
+    if not (len(elements) > 1 and elements[0].count is None
+            and all(_is_field_assignment(e) for e in elements[1:])):
+        return [(el.name, value)]
+    rest = [(e.element.left.name, e.element.right) for e in elements[1:]]
+    return [(el.name, elements[0].element), *rest]
+
+
+def _bracketless_elements(value: Any) -> list[Any]:
+    """The elements of a bracketless array, those of the bracketless arrays it nests
+    in place (blark nests ``x := 1, y := 2, z := 3`` so)."""
+    out: list[Any] = []
+    for e in value.elements:
+        inner = e.element
+        if (e.count is None and isinstance(inner, tf.ArrayInitialization)
+                and not inner.brackets):
+            out += _bracketless_elements(inner)
+        else:
+            out.append(e)
+    return out
 
 
 def _is_field_assignment(e: Any) -> bool:

@@ -12,6 +12,7 @@ from blark import transform as tf
 
 from io_config.structured_text import characters
 from io_config.structured_text.conversion_code import convert_code, wrap_code
+from io_config.structured_text.enum_values import enum_operand
 from io_config.structured_text.pou_context import PouContext
 from io_config.structured_text.typed_expr import Expr, int_result, narrowed, real_result
 from io_config.structured_text.types import (
@@ -186,6 +187,8 @@ class StandardCalls:
             raise self.ctx.error(f"{key} takes {'at least ' if extensible else ''}2 inputs, "
                                  f"found {len(args)}", node)
         if key in _OPERATOR_FUNCTIONS:
+            # An enumeration's value is its base type's here, as in ``a + b``.
+            args = [enum_operand(self.ctx, a, node) for a in args]
             result = args[0]
             for b in args[1:]:
                 result = self.exprs.arith(_OPERATOR_FUNCTIONS[key], result, b, node)
@@ -213,6 +216,7 @@ class StandardCalls:
                                  f"input{'s' if least > 1 else ''}, found {len(args)}", node)
         if key == "NOT":
             return self.exprs.unary("NOT", args[0], node)
+        args = [enum_operand(self.ctx, a, node) for a in args]
         result = args[0]
         for b in args[1:]:
             result = (self.exprs.arith(key, result, b, node) if key == "MOD" else
