@@ -10,17 +10,33 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tests.st_reference.differential import Tally, compare_batch
-from tests.st_reference.generator import programs
-from tests.st_reference.program import Assign, Binary, Lit, Program, Var
+from tests.st_reference.generator import program_from_seed
+from tests.st_reference.program import (
+    Access,
+    Assign,
+    AssignAccess,
+    Binary,
+    Call,
+    Case,
+    EnumLit,
+    EnumType,
+    Lit,
+    Program,
+    StructType,
+    Var,
+)
 from tests.st_reference.semantics import run
+from tests.st_reference.time_values import Undefined
 
 
 @settings(derandomize=True, max_examples=5, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(st.lists(programs(), min_size=6, max_size=6))
-def test_compiled_st_agrees_with_the_reference(batch: list[Program]) -> None:
+@given(st.lists(st.integers(0, 2**64 - 1), min_size=6, max_size=6, unique=True))
+def test_compiled_st_agrees_with_the_reference(seeds: list[int]) -> None:
+    # Distinct seeds: a program's types and globals are named by its seed, and a batch
+    # is one library.
     tally = Tally()
-    compare_batch(batch, tally)
+    compare_batch([program_from_seed(s) for s in seeds], tally)
     assert not tally.findings, "\n\n".join(tally.findings)
 
 
@@ -46,3 +62,70 @@ def test_the_reference_reads_literals_from_their_text(text: str, value: object,
                                                       type_: str) -> None:
     from tests.st_reference.semantics import literal
     assert literal(text) == (value, type_)
+
+
+#: A program of every newer kind: TIME, LTIME, DT/DATE/TOD, an enumeration with values
+#: and a base type, nested structs with initial values, a copy then a write, an array of
+#: structs, a multi-dimensional array, a global.
+_COMPOSITE = Program(
+    variables=[
+        ("t0", "TIME", Lit("T#1h2m")), ("n", "DINT", None), ("lt", "LTIME", Lit("LT#1s2ms3us")),
+        ("e0", "E_One", None), ("s0", "S_Two", Lit("(x := 4, s := (a := 9), e := E_One.B)")),
+        ("s1", "S_Two", None), ("m", "ARRAY[1..2, 0..3] OF INT", Lit("[1, 2, 3, 4(9)]")),
+        ("sa", "ARRAY[0..1] OF S_One", Lit("[(a := 1, b := TRUE, t := T#2s), (a := 2)]")),
+        ("x", "DINT", None), ("g0", "DINT", Lit("4")), ("sz", "UDINT", None),
+        ("dt", "DT", Lit("DT#2020-02-03-04:05:06")), ("d", "DATE", None), ("tod", "TOD", None)],
+    body=[
+        Assign("t0", Binary("+", Var("t0"), Binary("*", Lit("T#500ms"), Lit("3")))),
+        Assign("n", Call("TIME_TO_DINT", (Var("t0"),))),
+        Assign("x", Call("LTIME_TO_DINT", (Var("lt"),))),
+        Assign("s1", Var("s0")), AssignAccess("s1", ("s", "a"), Lit("77")),
+        AssignAccess("m", ((Lit("2"), Lit("3")),), Access("m", ((Lit("1"), Lit("1")),))),
+        Assign("e0", EnumLit("E_One", "C")),
+        AssignAccess("sa", ((Lit("1"),), "a"), Call("MUL", (Var("e0"), Lit("2")))),
+        Case(Var("e0"), (((EnumLit("E_One", "C"),),
+                          (Assign("g0", Binary("+", Var("g0"), Lit("100"))),)),)),
+        Assign("sz", Call("SIZEOF", (Var("s0"),))),
+        Assign("d", Call("DT_TO_DATE", (Var("dt"),))),
+        Assign("tod", Call("DT_TO_TOD", (Var("dt"),)))],
+    globals={"g0"},
+    enums=[EnumType("E_One", (("A", None), ("B", 5), ("C", None)), "UINT")],
+    structs=[StructType("S_One", (("a", "INT", Lit("3")), ("b", "BOOL", None),
+                                  ("t", "TIME", Lit("T#1s")))),
+             StructType("S_Two", (("x", "SINT", None), ("s", "S_One", None),
+                                  ("arr", "ARRAY[0..1] OF DINT", Lit("[7, 8]")),
+                                  ("e", "E_One", Lit("E_One.C"))))])
+
+
+def test_the_reference_computes_the_newer_types_as_beckhoff_documents() -> None:
+    v = run(_COMPOSITE)
+    assert (v["t0"], v["n"], v["x"]) == (3_721_500, 3_721_500, 1_002_003_000)
+    assert v["s0"] == {"x": 4, "s": {"a": 9, "b": False, "t": 1000}, "arr": [7, 8], "e": 5}
+    assert v["s1"]["s"]["a"] == 77 and v["s0"]["s"]["a"] == 9  # a copy, not an alias
+    assert v["m"] == [[1, 2, 3, 9], [9, 9, 9, 2]]  # row by row, the last index fastest
+    assert v["sa"][1] == {"a": 12, "b": False, "t": 1000} and v["sa"][0]["t"] == 2000
+    assert (v["e0"], v["g0"]) == (6, 104)
+    # x64 pack mode 8: SINT at 0, S_One (a 0, b 2, t 4: 8 bytes, 4-aligned) at 4, the
+    # array at 12, the UINT enumeration at 20, padded to 24.
+    assert v["sz"] == 24
+    assert (v["d"], v["tod"]) == (1_580_688_000, 14_706_000)
+
+
+def test_compiled_st_agrees_on_the_newer_types() -> None:
+    tally = Tally()
+    compare_batch([_COMPOSITE], tally)
+    assert tally.compared == 1 and not tally.findings, tally.findings
+
+
+@pytest.mark.parametrize("body", [
+    [Assign("t", Binary("-", Lit("T#1s"), Lit("T#2s")))],  # TwinCAT wraps, ours is -1 s
+    [Assign("t", Binary("/", Lit("T#1s"), Lit("3")))],  # TwinCAT 333 ms, ours on the ns grid
+    [Assign("t", Call("LTIME_TO_TIME", (Lit("LTIME#1ms5ns"),)))],
+])
+def test_a_time_outside_the_common_rule_is_not_compared(body: list[Assign]) -> None:
+    program = Program([("t", "TIME", None)], list(body))
+    with pytest.raises(Undefined):
+        run(program)
+    tally = Tally()
+    compare_batch([program], tally)
+    assert (tally.compared, tally.undefined) == (0, 1)

@@ -187,6 +187,17 @@ def test_enumeration_values_in_the_operators_written_as_functions() -> None:
     assert (d["a"], d["m"], d["x"], d["d"]) == (10, 15, 6, 1)
 
 
+def test_an_enumeration_value_compares_with_a_real() -> None:
+    # Beside a real it is its base type's integer, as in ``c + 1.5`` (found by the
+    # differential test: ``l0 < st.e`` was refused, "cannot compare LREAL with E").
+    text = COLOR + _fb("VAR c : E_Color := E_Color.Green; l : LREAL := 4.5; END_VAR "
+                       "VAR_OUTPUT p, q, e : BOOL; END_VAR",
+                       "p := l < c;\nq := c > REAL#5.5;\ne := c = 5.0;")
+    b = compile_fb(text)("t")
+    b.call(CycleContext())
+    assert (b.__dict__["p"], b.__dict__["q"], b.__dict__["e"]) == (True, False, True)
+
+
 def test_enumeration_values_in_case_labels_and_between_variables() -> None:
     text = COLOR + "TYPE E_Other : (x, y); END_TYPE\n" + _fb(
         "VAR c, c2 : E_Color; END_VAR VAR_OUTPUT r, s : INT; END_VAR",

@@ -548,6 +548,11 @@ class ExpressionCompiler:
         ptr = pointer_compare(self.ctx, _COMPARE[op], a, b, node)
         if ptr is not None:
             return ptr
+        # An enumeration beside a real is its base type's integer, as in ``e + 1.5``.
+        if isinstance(b.type, Elementary) and b.type.is_real:
+            a = enum_operand(self.ctx, a, node)
+        if isinstance(a.type, Elementary) and a.type.is_real:
+            b = enum_operand(self.ctx, b, node)
         a, b = _fitted(a, b.type), _fitted(b, a.type)
         if not same_family(a.type, b.type) or isinstance(a.type, (ArrayType, StructType)):
             raise self.ctx.error(f"type mismatch: cannot compare {a.type} with {b.type}", node)

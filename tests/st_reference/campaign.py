@@ -9,24 +9,48 @@ writes the findings there.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from tests.st_reference.differential import Tally, compare_batch
 from tests.st_reference.generator import program_from_seed
+from tests.st_reference.program import Program, program_text
+
+#: What a campaign counts the programs of (a program may have several).
+FEATURES = {
+    "TIME/LTIME": re.compile(r"\b(?:L?TIME|LT|T)#|:L?TIME;"),
+    "TOD/DATE/DT": re.compile(r"\b(?:TOD|D|DT|DATE|DATE_AND_TIME|TIME_OF_DAY)#"),
+    "enumerations": re.compile(r"^TYPE E\d", re.M),
+    "structs": re.compile(r"STRUCT "),
+    "multi-dimensional arrays": re.compile(r"ARRAY\[[^\]]*,"),
+    "globals": re.compile(r"^VAR_GLOBAL", re.M),
+}
 
 
-def campaign(count: int, batch: int, seed_value: int, report_every: float = 60.0) -> Tally:
+def features(program: Program, counts: Counter[str]) -> None:
+    """Count the features of ``program`` into ``counts``."""
+    text = program_text(program)
+    counts.update(name for name, pattern in FEATURES.items() if pattern.search(text))
+
+
+def campaign(count: int, batch: int, seed_value: int, report_every: float = 60.0,
+             counts: Counter[str] | None = None) -> Tally:
     """Compare the programs of seeds ``seed * 10**9 + 0 .. count - 1``, ``batch`` to a
-    file; print progress and each disagreement as it is found."""
+    file; print progress and each disagreement as it is found; count the programs of
+    each feature into ``counts``."""
     tally = Tally()
     started = last = time.monotonic()
     base = seed_value * 10**9
     for first in range(0, count, batch):
         known = len(tally.findings)
         seeds = range(base + first, base + min(first + batch, count))
-        compare_batch([program_from_seed(s) for s in seeds], tally)
+        programs = [program_from_seed(s) for s in seeds]
+        for p in programs:
+            features(p, counts if counts is not None else Counter())
+        compare_batch(programs, tally)
         for finding in tally.findings[known:]:
             print(f"DISAGREEMENT (seeds {seeds.start}..{seeds.stop - 1})\n{finding}",
                   flush=True)
@@ -47,11 +71,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, help="also write the findings here")
     args = parser.parse_args(argv)
     started = time.monotonic()
-    tally = campaign(args.count, args.batch, args.seed)
+    counts: Counter[str] = Counter()
+    tally = campaign(args.count, args.batch, args.seed, counts=counts)
     elapsed = time.monotonic() - started
     print(f"campaign seed {args.seed}: {tally.compared} programs compared, "
-          f"{tally.skipped} skipped (too long for the reference), "
-          f"{len(tally.findings)} disagreements, {elapsed:.0f} s")
+          f"{tally.skipped} skipped (too long for the reference), {tally.undefined} not "
+          f"compared (a TIME where TwinCAT and the README part), "
+          f"{len(tally.findings)} disagreements, {elapsed:.0f} s "
+          f"({(tally.compared + tally.skipped + tally.undefined) / elapsed:.2f} programs/s)")
+    print("programs with: " + ", ".join(f"{k} {counts[k]}" for k in FEATURES))
     text = "\n\n".join(tally.findings)
     if text:
         print(text)

@@ -39,8 +39,8 @@ class Tally:
     findings: list[str] = field(default_factory=list)
 
 
-#: Seconds per count of the types the compiled code holds in seconds (TIME, LTIME).
-_SECONDS = {"TIME": 1e-3, "LTIME": 1e-9}
+#: Counts per second of the types the compiled code holds in seconds (TIME, LTIME).
+_PER_SECOND = {"TIME": 1000, "LTIME": 10**9}
 
 
 def as_reference(got: Any, t: str, program: Program) -> Any:
@@ -61,10 +61,11 @@ def as_reference(got: Any, t: str, program: Program) -> Any:
     if struct is not None:
         return {f: as_reference(getattr(got, f"f_{f.upper()}", None), ft, program)
                 for f, ft, _ in struct.fields}
-    if t in _SECONDS and isinstance(got, (int, float)) and not isinstance(got, bool):
-        count = got / _SECONDS[t]
+    if t in _PER_SECOND and isinstance(got, (int, float)) and not isinstance(got, bool):
+        count = got * _PER_SECOND[t]
         whole = round(count)
-        return whole if abs(count - whole) <= 1e-3 else got  # a double's error is far less
+        # On the grid when within the double's own error (a few units in its last place).
+        return whole if abs(count - whole) <= 1e-3 + abs(count) * 1e-15 else got
     return got
 
 

@@ -126,7 +126,7 @@ class CompositeDraws:
         self.struct_vars: list[tuple[str, str]] = []
         if r.random() < 0.7:
             self._draw_structs(variables)
-        for k in range(r.randint(0, 2)):
+        for k in range(r.randint(1, 2)):
             dims = tuple((lo, lo + r.randint(0, 3)) for lo in
                          (r.randint(-2, 2) for _ in range(r.choice([2, 2, 3]))))
             elem = r.choice([*_INTS, "BOOL", "LREAL", "TIME",
@@ -246,8 +246,14 @@ class CompositeDraws:
         chosen = [p for p in self.places if p.type in kinds]
         if not chosen:
             return None
-        p = self.r.choice(chosen)
+        p = self.pick(chosen)
         return Access(p.var, self._steps(p, depth)) if p.steps else Var(p.var)
+
+    def pick(self, places: list[Place]) -> Place:
+        """A variable first, then one of its places (a struct has many: its variables
+        would else crowd out the others)."""
+        var = self.r.choice(sorted({p.var for p in places}))
+        return self.r.choice([p for p in places if p.var == var])
 
     def _steps(self, p: Place, depth: int) -> tuple[str | tuple[Expr, ...], ...]:
         """The place's steps with indices: mostly constants inside the bounds, some
@@ -386,7 +392,7 @@ class CompositeDraws:
             return [Case(selector, tuple(arms), orelse)]
         if not self.places:
             return []
-        p = r.choice(self.places)
+        p = self.pick(self.places)
         if p.type in TIME_KINDS:
             value = self.time_expr(p.type, r.randint(0, 3))
         elif p.type == "BOOL":

@@ -596,7 +596,7 @@ class Evaluator:
         arg = e.args[0]
         assert isinstance(arg, Var)
 
-        return self._size(self.declared[arg.name])[0]
+        return self._size(self.declared[arg.name].removeprefix("REFERENCE TO "))[0]
 
     def _size(self, t: str) -> tuple[int, int]:
         """Bytes and alignment of a ``t`` (TwinCAT 3 x64, pack mode 8): a struct's fields
