@@ -292,9 +292,10 @@ class ProgramBuilder(CompositeDraws):
         return PartRead(n, width, r.randint(0, INT_TYPES[t][0] // width - 1))
 
     def typed_int(self, depth: int) -> Expr:
-        """An integer expression of a concrete type (a shift's input)."""
+        """An integer expression of a concrete type, not an enumeration (a shift's input:
+        ANY_BIT)."""
         e = self.int_expr(depth)
-        if self.type_of(e) == ANY_INT:
+        if self.type_of(e) == ANY_INT or self.enum_typed(e):
             e = Call(f"TO_{self.r.choice(INT_NAMES)}", (e,))
         return e
 

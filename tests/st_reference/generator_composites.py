@@ -277,6 +277,19 @@ class CompositeDraws:
             out.append(tuple(indices))
         return tuple(out)
 
+    def enum_typed(self, e: Expr) -> bool:
+        """Whether ``e`` is of an enumeration type (the reference sees its base type)."""
+        if isinstance(e, EnumLit):
+            return True
+        if isinstance(e, Var):
+            return e.name in dict(self.enum_vars)
+        if isinstance(e, Access):
+            names = [s for s in e.steps if isinstance(s, str)]
+            return any(p.var == e.var and len(p.steps) == len(e.steps) and p.type in {
+                x.name for x in self.enums} and [s for s in p.steps if isinstance(s, str)]
+                == names for p in self.places)
+        return isinstance(e, Call) and e.name == "SEL" and self.enum_typed(e.args[1])
+
     def enum_expr(self, enum: str, depth: int) -> Expr:
         """A value of ``enum``: a member, a variable or field, ``SEL`` of two."""
         r = self.r
