@@ -20,6 +20,7 @@ from tests.st_reference.program import (
     Case,
     EnumLit,
     EnumType,
+    GlobalCall,
     Lit,
     Program,
     StructType,
@@ -66,7 +67,7 @@ def test_the_reference_reads_literals_from_their_text(text: str, value: object,
 
 #: A program of every newer kind: TIME, LTIME, DT/DATE/TOD, an enumeration with values
 #: and a base type, nested structs with initial values, a copy then a write, an array of
-#: structs, a multi-dimensional array, a global.
+#: structs, a multi-dimensional array, a global written by the block and by a FUNCTION.
 _COMPOSITE = Program(
     variables=[
         ("t0", "TIME", Lit("T#1h2m")), ("n", "DINT", None), ("lt", "LTIME", Lit("LT#1s2ms3us")),
@@ -74,7 +75,8 @@ _COMPOSITE = Program(
         ("s1", "S_Two", None), ("m", "ARRAY[1..2, 0..3] OF INT", Lit("[1, 2, 3, 4(9)]")),
         ("sa", "ARRAY[0..1] OF S_One", Lit("[(a := 1, b := TRUE, t := T#2s), (a := 2)]")),
         ("x", "DINT", None), ("g0", "DINT", Lit("4")), ("sz", "UDINT", None),
-        ("dt", "DT", Lit("DT#2020-02-03-04:05:06")), ("d", "DATE", None), ("tod", "TOD", None)],
+        ("dt", "DT", Lit("DT#2020-02-03-04:05:06")), ("d", "DATE", None), ("tod", "TOD", None),
+        ("q", "SINT", None)],
     body=[
         Assign("t0", Binary("+", Var("t0"), Binary("*", Lit("T#500ms"), Lit("3")))),
         Assign("n", Call("TIME_TO_DINT", (Var("t0"),))),
@@ -87,8 +89,9 @@ _COMPOSITE = Program(
                           (Assign("g0", Binary("+", Var("g0"), Lit("100"))),)),)),
         Assign("sz", Call("SIZEOF", (Var("s0"),))),
         Assign("d", Call("DT_TO_DATE", (Var("dt"),))),
-        Assign("tod", Call("DT_TO_TOD", (Var("dt"),)))],
-    globals={"g0"},
+        Assign("tod", Call("DT_TO_TOD", (Var("dt"),))),
+        GlobalCall("FG_c", "g0", Lit("30"), "q")],  # 134: -122 in the SINT
+    globals={"g0"}, global_functions={"FG_c": "g0"},
     enums=[EnumType("E_One", (("A", None), ("B", 5), ("C", None)), "UINT")],
     structs=[StructType("S_One", (("a", "INT", Lit("3")), ("b", "BOOL", None),
                                   ("t", "TIME", Lit("T#1s")))),
@@ -104,7 +107,7 @@ def test_the_reference_computes_the_newer_types_as_beckhoff_documents() -> None:
     assert v["s1"]["s"]["a"] == 77 and v["s0"]["s"]["a"] == 9  # a copy, not an alias
     assert v["m"] == [[1, 2, 3, 9], [9, 9, 9, 2]]  # row by row, the last index fastest
     assert v["sa"][1] == {"a": 12, "b": False, "t": 1000} and v["sa"][0]["t"] == 2000
-    assert (v["e0"], v["g0"]) == (6, 104)
+    assert (v["e0"], v["g0"], v["q"]) == (6, 134, -122)
     # x64 pack mode 8: SINT at 0, S_One (a 0, b 2, t 4: 8 bytes, 4-aligned) at 4, the
     # array at 12, the UINT enumeration at 20, padded to 24.
     assert v["sz"] == 24

@@ -37,6 +37,7 @@ from tests.st_reference.program import (
     Expr,
     FbCall,
     For,
+    GlobalCall,
     If,
     Index,
     Lit,
@@ -423,6 +424,10 @@ class ProgramBuilder(CompositeDraws):
         edepth = r.randint(0, 4)
         if r.random() < 0.25 and (composite := self.composite_statement(depth, in_loop)):
             return composite
+        if r.random() < 0.04:  # the global through the program's FUNCTION
+            glob = f"g0_{self.tag}"
+            target = r.choice(free)[0] if free and _flag(r) else None
+            return [GlobalCall(f"FG_{self.tag}", glob, self.int_expr(edepth), target)]
         if kind <= 3 and free:
             n, _ = r.choice(free)
             value = self.int_expr(edepth) if r.randint(0, 5) else self.real_expr(edepth)
@@ -600,6 +605,9 @@ def program_from_seed(seed: int) -> Program:
                       for w in re.findall(r"\w+", t + " " + (i.text if i else ""))}
     program.structs = [s for s in program.structs if s.name in words]
     words |= _enum_names(program.body)
+    fn = f"FG_{builder.tag}"
+    if fn in used:
+        program.global_functions = {fn: f"g0_{builder.tag}"}
     program.enums = [e for e in program.enums if e.name in words]
     return program
 

@@ -228,6 +228,18 @@ class FbCall:
 
 
 @dataclass(frozen=True)
+class GlobalCall:
+    """``v := FG(x := e);`` (or the call alone) of the program's FUNCTION ``fn``, which
+    adds its DINT input to the global ``glob`` and returns the global's new value as a
+    DINT: a VAR_GLOBAL written by another POU."""
+
+    fn: str
+    glob: str
+    value: Expr
+    q_to: str | None
+
+
+@dataclass(frozen=True)
 class RefAssign:
     """``r REF= v;`` (``r`` a ``REFERENCE TO`` the type of the variable ``v``)."""
 
@@ -236,7 +248,7 @@ class RefAssign:
 
 
 Stmt = (Assign | AssignBit | AssignPart | AssignIndex | If | For | Exit | Case | While | Repeat
-        | FbCall | RefAssign | AssignAccess)
+        | FbCall | RefAssign | AssignAccess | GlobalCall)
 
 
 @dataclass(frozen=True)
@@ -277,6 +289,8 @@ class Program:
     globals: set[str] = field(default_factory=set)
     enums: list[EnumType] = field(default_factory=list)
     structs: list[StructType] = field(default_factory=list)
+    #: The FUNCTIONs of :class:`GlobalCall`: name -> the global it adds to.
+    global_functions: dict[str, str] = field(default_factory=dict)
 
     def types(self) -> dict[str, str]:
         """Type of each variable, as declared."""
@@ -313,7 +327,10 @@ def names_used(stmts: list[Stmt] | tuple[Stmt, ...]) -> set[str]:
                 expr(i)
 
     for s in stmts:
-        if isinstance(s, AssignAccess):
+        if isinstance(s, GlobalCall):
+            out |= {s.fn, s.glob} | ({s.q_to} if s.q_to else set())
+            expr(s.value)
+        elif isinstance(s, AssignAccess):
             out.add(s.var)
             steps(s.steps)
             expr(s.value)
@@ -420,6 +437,8 @@ def _label_text(x: Lit | EnumLit | tuple[Lit, Lit]) -> str:
 
 
 def _stmt_lines(s: Stmt, indent: str) -> list[str]:
+    if isinstance(s, GlobalCall):
+        return [f"{indent}{s.q_to + ':=' if s.q_to else ''}{s.fn}(x:={expr_text(s.value)});"]
     if isinstance(s, AssignAccess):
         return [f"{indent}{s.var}{steps_text(s.steps)}:={expr_text(s.value)};"]
     if isinstance(s, Assign):
@@ -509,6 +528,9 @@ def program_text(p: Program, name: str = "FB_T") -> str:
         fields = "".join(f"{n}:{t}{'' if i is None else ':=' + i.text};"
                          for n, t, i in s.fields)
         lines.append(f"TYPE {s.name}:STRUCT {fields}END_STRUCT END_TYPE")
+    for fn, glob in p.global_functions.items():
+        lines.append(f"FUNCTION {fn}:DINT\nVAR_INPUT x:DINT;END_VAR\n{glob}:={glob}+x;\n"
+                     f"{fn}:={glob};\nEND_FUNCTION")
     lines.append(f"FUNCTION_BLOCK {name}")
     for section, kind in (("VAR_GLOBAL", "global"), ("VAR_INPUT", "input"), ("VAR", "")):
         chosen = [v for v in p.variables

@@ -53,7 +53,8 @@ Rules, each implemented once below:
   whole struct or array copies it (the two stay independent). SIZEOF lays structs out
   as TwinCAT 3 on x64 does (pack mode 8).
 * **TIME and the calendar types**: see :mod:`tests.st_reference.time_values`.
-* A **VAR_GLOBAL** is a variable like the block's own (one block uses it).
+* A **VAR_GLOBAL** is a variable like the block's own (one block uses it), which a
+  FUNCTION of the program also writes (:class:`GlobalCall`).
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ from tests.st_reference.program import (
     Expr,
     FbCall,
     For,
+    GlobalCall,
     If,
     Index,
     Lit,
@@ -716,6 +718,8 @@ class Evaluator:
         """Run one statement."""
         if isinstance(s, Assign):
             self.store(s.var, self.eval(s.value), self.type_of(s.value))
+        elif isinstance(s, GlobalCall):
+            self._global_call(s)
         elif isinstance(s, AssignAccess):
             value = self.eval(s.value)  # TwinCAT: the value first, then the place
             holder, key = self._locate(s.var, s.steps)
@@ -761,6 +765,16 @@ class Evaluator:
                 pass
         else:
             self._for(s)
+
+    def _global_call(self, s: GlobalCall) -> None:
+        """The function's input narrowed to DINT; ``g := g + x`` in the register of
+        their common type, narrowed to the global's; its result the global as a DINT."""
+        x = to_type(self.eval(s.value), self.type_of(s.value), "DINT")
+        t = self.types[s.glob]
+        self.put(s.glob, narrow(register(self.values[s.glob] + x, int_result_type(
+            t, "DINT")), t))
+        if s.q_to is not None:
+            self.store(s.q_to, to_type(self.values[s.glob], t, "DINT"), "DINT")
 
     def _fb_call(self, s: FbCall) -> None:
         """``FB_Pass``: inputs stored (narrowed to DINT), ``q := i; qb := b``, outputs
