@@ -89,6 +89,10 @@ class CompositeDraws:
         """Statements (the builder's)."""
         raise NotImplementedError
 
+    def not_constant(self, e: Expr) -> Expr:
+        """``e``, made to name a variable when it names none (the builder's)."""
+        raise NotImplementedError
+
     # -- declarations ---------------------------------------------------------------
 
     def draw_composites(self, int_scalars: list[tuple[str, str]]
@@ -272,8 +276,8 @@ class CompositeDraws:
                 elif kind < 19:
                     indices.append(Call("LIMIT", (Lit(str(lo)), self.int_expr(depth),
                                                   Lit(str(hi)))))
-                else:
-                    indices.append(self.int_expr(depth))
+                else:  # not a constant: a constant outside is a compile error
+                    indices.append(self.not_constant(self.int_expr(depth)))
             out.append(tuple(indices))
         return tuple(out)
 
