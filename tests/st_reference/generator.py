@@ -163,10 +163,10 @@ class ProgramBuilder(CompositeDraws):
         variables += self.draw_composites(self.ints)  # after the inputs: globals are not
         self.program = Program(variables, [], inputs, self.global_names, self.enums,
                                self.structs)
-        self.typer = Evaluator(self.program)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
         variables.append((*self.counter, None))
         variables.append(("fb0", "FB_Pass", None))
+        self.typer = Evaluator(self.program)  # after the last variable: SIZEOF names any
         self.protected: set[str] = {self.step_var[0], self.counter[0]}
 
     def type_of(self, e: Expr) -> str:
