@@ -49,6 +49,7 @@ from tests.st_reference.program import (
     Unary,
     Var,
     While,
+    expr_text,
     names_used,
     program_text,
 )
@@ -508,9 +509,10 @@ class ProgramBuilder(CompositeDraws):
         return Assign(n, Binary("+", Lit(str(lo)), inside))
 
     def not_constant(self, e: Expr) -> Expr:
-        """``e``, or ``e + 0 * v`` when it names no variable: a store of a constant outside
-        a subrange is a compile error, of any other value a run-time one."""
-        if names_used([Assign("_", e)]) - {"_"}:
+        """``e``, or ``e + 0 * v`` when it names no variable (``SIZEOF(v)`` is a constant):
+        a store of a constant outside a subrange is a compile error, of any other value a
+        run-time one."""
+        if names_used([Assign("_", e)]) - {"_"} and "SIZEOF(" not in expr_text(e):
             return e
         return Binary("+", e, Binary("*", Lit("0"), Var(self.ints[0][0])))
 
