@@ -58,7 +58,12 @@ def test_the_comparison_fails_on_a_wrong_compiled_value(monkeypatch: pytest.Monk
 
 @pytest.mark.parametrize(("text", "value", "type_"), [
     ("16#FF", 255, "ANY_INT"), ("BYTE#16#1_1", 17, "BYTE"), ("INT#-5", -5, "INT"),
-    ("2#1010", 10, "ANY_INT"), ("8#17", 15, "ANY_INT"), ("LREAL#1.5E3", 1500.0, "LREAL")])
+    ("2#1010", 10, "ANY_INT"), ("8#17", 15, "ANY_INT"), ("LREAL#1.5E3", 1500.0, "LREAL"),
+    # Counts as TwinCAT holds them: TIME ms, LTIME ns, TOD ms, DATE and DT s since 1970.
+    ("T#1h2m", 3_720_000, "TIME"), ("TIME#1d_2h", 93_600_000, "TIME"),
+    ("LT#1s2ms3us4ns", 1_002_003_004, "LTIME"), ("TOD#12:30:15.5", 45_015_500, "TOD"),
+    ("TIME_OF_DAY#0:0:1", 1000, "TOD"), ("D#2020-01-02", 1_577_923_200, "DATE"),
+    ("DT#2020-01-02-03:04:05", 1_577_934_245, "DT")])
 def test_the_reference_reads_literals_from_their_text(text: str, value: object,
                                                       type_: str) -> None:
     from tests.st_reference.semantics import literal
