@@ -477,7 +477,7 @@ class ProgramBuilder(CompositeDraws):
     def element_store(self, depth: int) -> Stmt:
         """``a[i] := e;`` with a value of the element's kind."""
         r = self.r
-        n, elem, _, _ = r.choice(self.arrays)
+        _, elem, _, _ = r.choice(self.arrays)
         target = self.element((elem,), depth)
         assert target is not None
         if elem == "BOOL":
@@ -486,7 +486,7 @@ class ProgramBuilder(CompositeDraws):
             value = self.real_or_int(depth)
         else:
             value = self.int_expr(depth) if r.randint(0, 5) else self.real_expr(depth)
-        return AssignIndex(n, target.index, value)
+        return AssignIndex(target.var, target.index, value)  # an array of that kind
 
     def subrange_store(self, depth: int) -> Stmt | None:
         """A store in a subrange variable: mostly a value inside it, at times any value
