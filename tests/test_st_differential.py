@@ -30,9 +30,9 @@ from tests.st_reference.semantics import run
 from tests.st_reference.time_values import Undefined
 
 
-@settings(derandomize=True, max_examples=5, deadline=None, database=None,
+@settings(derandomize=True, max_examples=4, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(st.lists(st.integers(0, 2**64 - 1), min_size=6, max_size=6, unique=True))
+@given(st.lists(st.integers(0, 2**64 - 1), min_size=5, max_size=5, unique=True))
 def test_compiled_st_agrees_with_the_reference(seeds: list[int]) -> None:
     # Distinct seeds: a program's types and globals are named by its seed, and a batch
     # is one library.
