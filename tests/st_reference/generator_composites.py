@@ -130,6 +130,7 @@ class CompositeDraws:
         self.struct_vars: list[tuple[str, str]] = []
         if r.random() < 0.7:
             self._draw_structs(variables)
+        self.arrays_md: list[tuple[str, str]] = []
         for k in range(r.randint(1, 2)):
             dims = tuple((lo, lo + r.randint(0, 3)) for lo in
                          (r.randint(-2, 2) for _ in range(r.choice([2, 2, 3]))))
@@ -139,7 +140,16 @@ class CompositeDraws:
             for lo, hi in dims:
                 size *= hi - lo + 1
             bounds = ",".join(f"{lo}..{hi}" for lo, hi in dims)
-            variables.append((f"m{k}", f"ARRAY[{bounds}] OF {elem}",
+            if k == 1 and r.random() < 0.3:  # the type of the first: one copies the other
+                dims, md_type = self.places[-1].steps[0], self.arrays_md[0][1]
+                elem = md_type.partition(" OF ")[2]
+                size = 1
+                for lo, hi in dims:
+                    size *= hi - lo + 1
+            else:
+                md_type = f"ARRAY[{bounds}] OF {elem}"
+            self.arrays_md.append((f"m{k}", md_type))
+            variables.append((f"m{k}", md_type,
                               self.list_init(elem, size) if r.random() < 0.6 else None))
             self.places.append(Place(f"m{k}", (dims,), elem))
         # Globals: an integer (among the integers the builder uses) and one of the above.
@@ -162,6 +172,7 @@ class CompositeDraws:
         self.times = [(new if n == old else n, t) for n, t in self.times]
         self.enum_vars = [(new if n == old else n, t) for n, t in self.enum_vars]
         self.struct_vars = [(new if n == old else n, t) for n, t in self.struct_vars]
+        self.arrays_md = [(new if n == old else n, t) for n, t in self.arrays_md]
 
     def _draw_structs(self, variables: list[tuple[str, str, Lit | None]]) -> None:
         r, tag = self.r, self.tag
@@ -380,20 +391,25 @@ class CompositeDraws:
 
     def composite_statement(self, depth: int, in_loop: bool) -> list[Stmt]:
         """A store in a time, enumeration, field or element; a copy of a whole struct
-        (or of its inner struct, or into an element of the array of structs); a CASE over
-        an enumeration."""
+        (or of its inner struct or array field, or into an element of the array of
+        structs) or of a whole multi-dimensional array; a CASE over an enumeration."""
         r = self.r
         kind = r.randint(0, 6)
         if kind == 0 and self.struct_vars:
             a, b = r.sample(self.struct_vars, 2)
-            if r.random() < 0.5:
+            if r.random() < 0.4:
                 return [Assign(a[0], Var(b[0]))]
+            if r.random() < 0.3:  # an array field, whole
+                return [AssignAccess(a[0], ("a",), Access(b[0], ("a",)))]
             source = Access(b[0], ("s",))
             if r.random() < 0.5 and any(p.var == "sa0" for p in self.places):
                 sa = next(p for p in self.places if p.var == "sa0")
                 index = self._steps(Place("sa0", sa.steps[:1], ""), depth)
                 return [AssignAccess("sa0", index, source)]
             return [AssignAccess(a[0], ("s",), source)]
+        md = self.arrays_md
+        if kind == 6 and len(md) == 2 and md[0][1] == md[1][1]:
+            return [Assign(md[0][0], Var(md[1][0]))]  # a whole array copied
         if kind == 1 and self.enum_vars and depth > 0:
             selector_var, e = r.choice(self.enum_vars)
             members = [m for m, _ in next(x for x in self.enums if x.name == e).members]
