@@ -7,7 +7,10 @@ functions, the operators as functions (``AND(a, b, c)``, ``MOD(a, b)``, ``NOT(a)
 partial access (``v.%B1``); statements assign, write bits and parts, branch and loop
 with any step, negative ones over unsigned counters included. Some variables are
 subranges (stores mostly inside their bounds, some outside: a run-time error) and some
-are ``VAR_INPUT``s the body assigns. Only what the README claims is generated.
+are ``VAR_INPUT``s the body assigns. TIME, LTIME and the calendar types,
+enumerations, structs, multi-dimensional arrays and globals are drawn by
+:mod:`tests.st_reference.generator_composites`. Only what the README claims is
+generated.
 
 A program is built from a seed with :class:`random.Random` (uniform choices at every
 level, so programs are as deep as asked); hypothesis draws the seeds (:func:`programs`,
