@@ -7,7 +7,10 @@ functions, the operators as functions (``AND(a, b, c)``, ``MOD(a, b)``, ``NOT(a)
 partial access (``v.%B1``); statements assign, write bits and parts, branch and loop
 with any step, negative ones over unsigned counters included. Some variables are
 subranges (stores mostly inside their bounds, some outside: a run-time error) and some
-are ``VAR_INPUT``s the body assigns. Only what the README claims is generated.
+are ``VAR_INPUT``s the body assigns. TIME, LTIME and the calendar types,
+enumerations, structs, multi-dimensional arrays and globals are drawn by
+:mod:`tests.st_reference.generator_composites`. Only what the README claims is
+generated.
 
 A program is built from a seed with :class:`random.Random` (uniform choices at every
 level, so programs are as deep as asked); hypothesis draws the seeds (:func:`programs`,
@@ -17,9 +20,11 @@ reproducible with ``derandomize``), the campaign counts them.
 from __future__ import annotations
 
 import random
+import re
 
 from hypothesis import strategies as st
 
+from tests.st_reference.generator_composites import CompositeDraws
 from tests.st_reference.program import (
     ANY_INT,
     INT_TYPES,
@@ -35,6 +40,7 @@ from tests.st_reference.program import (
     Expr,
     FbCall,
     For,
+    GlobalCall,
     If,
     Index,
     Lit,
@@ -46,7 +52,9 @@ from tests.st_reference.program import (
     Unary,
     Var,
     While,
+    expr_text,
     names_used,
+    program_text,
 )
 from tests.st_reference.semantics import Evaluator
 
@@ -114,11 +122,13 @@ def real_literal(r: random.Random) -> Lit:
     return Lit(prefix + text)
 
 
-class ProgramBuilder:
-    """Draws one program: its variables first, then statements over them."""
+class ProgramBuilder(CompositeDraws):
+    """Draws one program: its variables first, then statements over them. ``tag``
+    makes the names of its types and globals its own in a batch."""
 
-    def __init__(self, r: random.Random) -> None:
+    def __init__(self, r: random.Random, tag: str = "x") -> None:
         self.r = r
+        self.tag = tag
         count = r.randint(2, 6)
         self.ints = [(f"v{k}", r.choice(INT_NAMES)) for k in range(count)]
         self.loops = [(f"i{k}", r.choice(INT_NAMES)) for k in range(2)]
@@ -154,11 +164,13 @@ class ProgramBuilder:
         variables.append(("rf0", f"REFERENCE TO {ref_type}", None))
         # Some integer variables are inputs, which the body may assign (as TwinCAT allows).
         inputs = {n for n, _ in self.ints if r.random() < 0.3}
-        self.program = Program(variables, [], inputs)
-        self.typer = Evaluator(self.program)
+        variables += self.draw_composites(self.ints)  # after the inputs: globals are not
+        self.program = Program(variables, [], inputs, self.global_names, self.enums,
+                               self.structs)
         self.counter = ("n0", "INT")  # bounds WHILE and REPEAT: compiled code must end
         variables.append((*self.counter, None))
         variables.append(("fb0", "FB_Pass", None))
+        self.typer = Evaluator(self.program)  # after the last variable: SIZEOF names any
         self.protected: set[str] = {self.step_var[0], self.counter[0]}
 
     def type_of(self, e: Expr) -> str:
@@ -214,6 +226,8 @@ class ProgramBuilder:
         names = [n for n, _ in self.ints + self.loops] + [n for n, _, _ in self.subs]
         if r.random() < 0.1 and (el := self.element(INT_NAMES, depth - 1)) is not None:
             return el
+        if depth > 0 and r.random() < 0.08:
+            return self.composite_int(depth)
         if depth <= 0 or r.randint(0, 9) < 3:
             if r.random() < 0.05:
                 return Var(self.ref[0])
@@ -283,9 +297,10 @@ class ProgramBuilder:
         return PartRead(n, width, r.randint(0, INT_TYPES[t][0] // width - 1))
 
     def typed_int(self, depth: int) -> Expr:
-        """An integer expression of a concrete type (a shift's input)."""
+        """An integer expression of a concrete type, not an enumeration (a shift's input:
+        ANY_BIT)."""
         e = self.int_expr(depth)
-        if self.type_of(e) == ANY_INT:
+        if self.type_of(e) == ANY_INT or self.enum_typed(e):
             e = Call(f"TO_{self.r.choice(INT_NAMES)}", (e,))
         return e
 
@@ -294,6 +309,8 @@ class ProgramBuilder:
         r = self.r
         if r.random() < 0.1 and (el := self.element(("BOOL",), depth - 1)) is not None:
             return el
+        if depth > 0 and r.random() < 0.1:
+            return self.composite_bool(depth)
         if depth <= 0 or r.randint(0, 9) < 2:
             kind = r.randint(0, 3)
             if kind == 0:
@@ -409,6 +426,12 @@ class ProgramBuilder:
             return [Assign(self.ref[0], self.int_expr(r.randint(0, 3)))]
         free = [(n, t) for n, t in self.ints + self.loops if n not in self.protected]
         edepth = r.randint(0, 4)
+        if r.random() < 0.25 and (composite := self.composite_statement(depth, in_loop)):
+            return composite
+        if r.random() < 0.04:  # the global through the program's FUNCTION
+            glob = f"g0_{self.tag}"
+            target = r.choice(free)[0] if free and _flag(r) else None
+            return [GlobalCall(f"FG_{self.tag}", glob, self.int_expr(edepth), target)]
         if kind <= 3 and free:
             n, _ = r.choice(free)
             value = self.int_expr(edepth) if r.randint(0, 5) else self.real_expr(edepth)
@@ -457,7 +480,7 @@ class ProgramBuilder:
     def element_store(self, depth: int) -> Stmt:
         """``a[i] := e;`` with a value of the element's kind."""
         r = self.r
-        n, elem, _, _ = r.choice(self.arrays)
+        _, elem, _, _ = r.choice(self.arrays)
         target = self.element((elem,), depth)
         assert target is not None
         if elem == "BOOL":
@@ -466,7 +489,7 @@ class ProgramBuilder:
             value = self.real_or_int(depth)
         else:
             value = self.int_expr(depth) if r.randint(0, 5) else self.real_expr(depth)
-        return AssignIndex(n, target.index, value)
+        return AssignIndex(target.var, target.index, value)  # an array of that kind
 
     def subrange_store(self, depth: int) -> Stmt | None:
         """A store in a subrange variable: mostly a value inside it, at times any value
@@ -489,9 +512,10 @@ class ProgramBuilder:
         return Assign(n, Binary("+", Lit(str(lo)), inside))
 
     def not_constant(self, e: Expr) -> Expr:
-        """``e``, or ``e + 0 * v`` when it names no variable: a store of a constant outside
-        a subrange is a compile error, of any other value a run-time one."""
-        if names_used([Assign("_", e)]) - {"_"}:
+        """``e``, or ``e + 0 * v`` when it names no variable (``SIZEOF(v)`` is a constant):
+        a store of a constant outside a subrange is a compile error, of any other value a
+        run-time one."""
+        if names_used([Assign("_", e)]) - {"_"} and "SIZEOF(" not in expr_text(e):
             return e
         return Binary("+", e, Binary("*", Lit("0"), Var(self.ints[0][0])))
 
@@ -571,14 +595,41 @@ def _subrange(r: random.Random) -> tuple[str, tuple[int, int]]:
 def program_from_seed(seed: int) -> Program:
     """The random well-typed program of ``seed``."""
     r = random.Random(seed)
-    builder = ProgramBuilder(r)
+    builder = ProgramBuilder(r, _base36(seed % 36**5))
     program = builder.program
     program.body = builder.statements(r.randint(1, 3), False)
     if r.random() < 0.8:  # mostly bound before use (unbound: both sides must fail)
         program.body.insert(0, RefAssign(builder.ref[0], r.choice(builder.ref_targets)))
     used = names_used(program.body)  # fewer characters for blark to parse
     program.variables = [v for v in program.variables if v[0] in used]
+    words = {w for _, t, init in program.variables
+             for w in re.findall(r"\w+", t + " " + (init.text if init else ""))}
+    for s in reversed(program.structs):  # an outer struct names the inner one
+        if s.name in words:
+            words |= {w for _, t, i in s.fields
+                      for w in re.findall(r"\w+", t + " " + (i.text if i else ""))}
+    program.structs = [s for s in program.structs if s.name in words]
+    words |= _enum_names(program.body)
+    fn = f"FG_{builder.tag}"
+    if fn in used:
+        program.global_functions = {fn: f"g0_{builder.tag}"}
+    program.enums = [e for e in program.enums if e.name in words]
     return program
+
+
+def _enum_names(body: list[Stmt]) -> set[str]:
+    """The enumerations the body names (``E.M`` of one not otherwise declared)."""
+    return {m.group(1) for m in re.finditer(r"(\w+)\.\w", program_text(Program([], body)))}
+
+
+def _base36(n: int) -> str:
+    digits = "0123456789abcdefghijklmnopqrstuvwxyz"
+    out = ""
+    while True:
+        n, d = divmod(n, 36)
+        out = digits[d] + out
+        if n == 0:
+            return out
 
 
 def programs() -> st.SearchStrategy[Program]:
