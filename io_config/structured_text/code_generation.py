@@ -26,6 +26,7 @@ from io_config.structured_text.checked_store_code import (
     without_range_checks,
 )
 from io_config.structured_text.declarations import TypeResolver, unbracketed_pairs
+from io_config.structured_text.declared_variables import port_shape
 from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.interfaces import implemented, interface_value
@@ -36,8 +37,9 @@ from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pointer_layout import sizeof
 from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.pou_nodes import PouNode
 from io_config.structured_text.statements import Line, StatementCompiler
-from io_config.structured_text.symbol_index import PouNode, SymbolIndex, port_shape
+from io_config.structured_text.symbol_index import SymbolIndex
 from io_config.structured_text.symbols import (
     MethodSig,
     VarInfo,

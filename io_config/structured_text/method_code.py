@@ -20,8 +20,9 @@ from io_config.structured_text.methods import MethodNode, calls_this, in_place, 
 from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
 from io_config.structured_text.pou_context import PouContext, position
+from io_config.structured_text.pou_nodes import PouNode
 from io_config.structured_text.statements import Line, StatementCompiler
-from io_config.structured_text.symbol_index import PouNode, SymbolIndex
+from io_config.structured_text.symbol_index import SymbolIndex
 from io_config.structured_text.symbols import MethodSig, VarInfo, VarKind, py_local
 from io_config.structured_text.types import Elementary, FbType, is_scalar
 

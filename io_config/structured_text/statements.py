@@ -21,14 +21,10 @@ from io_config.structured_text.checked_store_code import part_store_value, subra
 from io_config.structured_text.construct_names import unsupported
 from io_config.structured_text.conversion_code import convert_code
 from io_config.structured_text.errors import StSemanticError
-from io_config.structured_text.expressions import (
-    Expr,
-    ExpressionCompiler,
-    instance_argument,
-    no_property,
-    unqualified_call,
-)
+from io_config.structured_text.expressions import Expr, ExpressionCompiler
+from io_config.structured_text.function_calls import instance_argument, no_property
 from io_config.structured_text.inheritance import super_expr
+from io_config.structured_text.library_namespaces import unqualified_call
 from io_config.structured_text.methods import method_call
 from io_config.structured_text.pointer_code import reference_assignment
 from io_config.structured_text.pou_context import PouContext, position
