@@ -31,7 +31,7 @@ from io_config.structured_text.errors import StSemanticError
 from io_config.structured_text.expressions import ExpressionCompiler
 from io_config.structured_text.interfaces import implemented, interface_value
 from io_config.structured_text.lifecycle import REQUIRED, exit_calls, init_arguments, init_calls
-from io_config.structured_text.method_code import method_lines
+from io_config.structured_text.method_code import local_lines, method_lines
 from io_config.structured_text.methods import calls_this, in_place, is_in_place
 from io_config.structured_text.open_arrays import prologue_lines
 from io_config.structured_text.pointer_code import cell_lines, uses_addresses
@@ -429,22 +429,8 @@ class CodeGenerator:
         L = code.lines
         params = ", ".join(["ctx", *(py_local(n) for n, _ in sig.inputs)])
         L.append((0, f"def {sig.py_name}({params}):", line0))
-        if sig.result is not None:
-            init = (resolver.init_code(sig.result, None, pou.node)
-                    if not isinstance(sig.result, FbType) else
-                    f"{sig.result.py_name}({pou.name!r})")
-            L.append((1, f"{result_local} = {init}", line0))
-        for v in variables:
-            if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:
-                continue
-            try:
-                L.append((1, f"{v.local} = {self._init_code(v, resolver, ctx)}", v.line))
-            except StSemanticError as err:
-                ctx.report(err, v)
-        for v in variables:
-            if v.kind is VarKind.INPUT and not is_scalar(v.type):
-                # Inputs are passed by value: a callee must not change the caller's array.
-                L.append((1, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+        L.extend(local_lines(sig.result, result_local, pou.name, pou.node, variables, 1,
+                             resolver, ctx, self._init_code))
         L.extend(prologue_lines(variables, 1))
         L.extend(cell_lines(ctx, 1, line0))
         L.append((1, "try:", line0))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from typing import Any
 
 from io_config.structured_text.declarations import TypeResolver
 from io_config.structured_text.errors import StDiagnostics, StSemanticError
@@ -65,6 +66,49 @@ def method_context(index: SymbolIndex, pou: PouNode, method: MethodNode,
     return ctx, own, block
 
 
+def local_lines(result_type: Any, result: str, name: str, node: Any,
+                variables: list[VarInfo], indent: int, resolver: TypeResolver,
+                ctx: PouContext, init_code: InitCode) -> list[Line]:
+    """The first lines of a FUNCTION's or METHOD's Python body: its result and its own
+    variables at their initial values, its array inputs copied.
+
+    Parameters
+    ----------
+    result_type
+        The result's type (None: no result); an FB type gives a new instance each call,
+        that the body assigns.
+    result
+        The result's Python local.
+    name
+        The POU's or METHOD's ST name (an FB result instance's name).
+    node
+        The POU's or METHOD's node (errors and the first line).
+    variables
+        Its own variables.
+    indent
+        Indent of the body's lines.
+    """
+    line0 = position(node)[0]
+    lines: list[Line] = []
+    if result_type is not None:
+        init = (resolver.init_code(result_type, None, node)
+                if not isinstance(result_type, FbType) else
+                f"{result_type.py_name}({name!r})")
+        lines.append((indent, f"{result} = {init}", line0))
+    for v in variables:
+        if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:
+            continue
+        try:
+            lines.append((indent, f"{v.local} = {init_code(v, resolver, ctx)}", v.line))
+        except StSemanticError as err:
+            ctx.report(err, v)
+    for v in variables:
+        if v.kind is VarKind.INPUT and not is_scalar(v.type):
+            # Inputs are passed by value: a callee must not change the caller's array.
+            lines.append((indent, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+    return lines
+
+
 def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: MethodSig,
                  init_code: InitCode) -> list[Line]:
     """The lines (at class level) of the Python method of ``method``.
@@ -95,23 +139,8 @@ def method_lines(index: SymbolIndex, pou: PouNode, method: MethodNode, sig: Meth
     params = ", ".join(["self", "ctx", *(py_local(n) for n, _ in sig.inputs)])
     L: list[Line] = [(1, f"def {sig.attr}({params}):", line0),
                      (2, "_d = self.__dict__", line0)]
-    if sig.result is not None:
-        # An FB instance as the result: a new one each call, that the body assigns.
-        init = (resolver.init_code(sig.result, None, method.node)
-                if not isinstance(sig.result, FbType) else
-                f"{sig.result.py_name}({sig.name!r})")
-        L.append((2, f"{result} = {init}", line0))
-    for v in own:
-        if v.kind in (VarKind.INPUT, VarKind.INOUT) or v.const is not None:
-            continue
-        try:
-            L.append((2, f"{v.local} = {init_code(v, resolver, ctx)}", v.line))
-        except StSemanticError as err:
-            ctx.report(err, v)
-    for v in own:
-        if v.kind is VarKind.INPUT and not is_scalar(v.type):
-            # Inputs are passed by value: the method must not change the caller's array.
-            L.append((2, f"{v.local} = _copy.deepcopy({v.local})", v.line))
+    L.extend(local_lines(sig.result, result, sig.name, method.node, own, 2, resolver, ctx,
+                         init_code))
     seen = [v for v in block if ctx.scope.get(v.name.upper()) is v and v.const is None
             and not is_in_place(v)]
     for v in seen:
