@@ -164,6 +164,20 @@ def test_time_and_calendar_conversions_count_their_units(expr: str, t: str,
     ("BOOL_TO_STRING(TRUE)", "STRING", "TRUE"), ("TIME_TO_STRING(T#1m2s5ms)", "STRING",
                                                  "T#1m2s5ms"),
     ("REAL_TO_STRING(1.5)", "STRING", "1.5"), ("INT_TO_BOOL(3)", "BOOL", True),
+    # As TwinCAT prints them (the messages TcUnit's own verifier expects of TwinCAT):
+    # a REAL by its float32 digits, a whole LREAL with its decimal point, the calendar
+    # types and LTIME as their literals.
+    ("REAL_TO_STRING(REAL#1234.4)", "STRING", "1234.4"),
+    ("REAL_TO_STRING(REAL#44.4)", "STRING", "44.4"),
+    ("LREAL_TO_STRING(-23.0)", "STRING", "-23.0"),
+    ("LREAL_TO_STRING(1.0E20)", "STRING", "1E+20"),
+    ("DATE_TO_STRING(D#1996-05-06)", "STRING", "D#1996-05-06"),
+    ("DT_TO_STRING(DT#1996-05-06-15:36:30)", "STRING", "DT#1996-05-06-15:36:30"),
+    ("TOD_TO_STRING(TOD#15:36:30.123)", "STRING", "TOD#15:36:30.123"),
+    ("TOD_TO_STRING(TOD#15:36:30)", "STRING", "TOD#15:36:30"),
+    ("LTIME_TO_STRING(LTIME#1d2h3m4s5ms6us7ns)", "STRING", "LTIME#1d2h3m4s5ms6us7ns"),
+    ("LTIME_TO_STRING(LTIME#0s)", "STRING", "LTIME#0ms"),
+    ("TIME_TO_STRING(T#0s)", "STRING", "T#0ms"),
     ("TO_DINT(3.7)", "DINT", 4),
 ])
 def test_type_conversions(expr: str, t: str, expected: object) -> None:

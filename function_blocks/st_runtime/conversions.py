@@ -6,6 +6,7 @@ TIME is held as float seconds, as in the process image (:class:`runtime.iec_type
 
 from __future__ import annotations
 
+import datetime
 import math
 import struct
 
@@ -125,24 +126,69 @@ def ms_to_time(ms: float) -> float:
 
 def time_to_string(seconds: float) -> str:
     """``T#1s500ms`` form of a TIME, down to the millisecond."""
-    ms = time_to_ms(seconds)
-    sign = "-" if ms < 0 else ""
-    ms = abs(ms)
+    return _duration_text("T#", time_to_ms(seconds), 1)
+
+
+def ltime_to_string(seconds: float) -> str:
+    """``LTIME#1s500ms20us3ns`` form of an LTIME, down to the nanosecond."""
+    return _duration_text("LTIME#", time_to_ns(seconds), 1_000_000)
+
+
+def _duration_text(prefix: str, count: int, per_ms: int) -> str:
+    """``count`` units of ``1 / per_ms`` ms as d h m s ms (us ns) parts, the zero ones
+    left out (0 is ``0ms``)."""
+    sign = "-" if count < 0 else ""
+    count = abs(count)
+    units = [("d", 86_400_000), ("h", 3_600_000), ("m", 60_000), ("s", 1000), ("ms", 1)]
+    sizes = [(u, size * per_ms) for u, size in units]
+    if per_ms == 1_000_000:
+        sizes += [("us", 1000), ("ns", 1)]
     parts = []
-    for unit, size in (("d", 86_400_000), ("h", 3_600_000), ("m", 60_000), ("s", 1000)):
-        if ms >= size:
-            parts.append(f"{ms // size}{unit}")
-            ms %= size
-    if ms or not parts:
-        parts.append(f"{ms}ms")
-    return f"T#{sign}{''.join(parts)}"
+    for unit, size in sizes:
+        if count >= size:
+            parts.append(f"{count // size}{unit}")
+            count %= size
+    return f"{prefix}{sign}{''.join(parts) or '0ms'}"
+
+
+def date_to_string(seconds: int) -> str:
+    """``D#1996-05-06``: a DATE (seconds since 1970, at midnight)."""
+    return "D#" + _utc(seconds).strftime("%Y-%m-%d")
+
+
+def dt_to_string(seconds: int) -> str:
+    """``DT#1996-05-06-15:36:30``: a DT (seconds since 1970)."""
+    return "DT#" + _utc(seconds).strftime("%Y-%m-%d-%H:%M:%S")
+
+
+def tod_to_string(ms: int) -> str:
+    """``TOD#15:36:30.123``: a TOD (ms since midnight); no fraction on a whole second."""
+    s, frac = divmod(int(ms) % 86_400_000, 1000)
+    text = f"TOD#{s // 3600:02d}:{s // 60 % 60:02d}:{s % 60:02d}"
+    return text + (f".{frac:03d}" if frac else "")
+
+
+def _utc(seconds: int) -> datetime.datetime:
+    return datetime.datetime(1970, 1, 1) + datetime.timedelta(seconds=int(seconds))
 
 
 def real_to_string(value: float) -> str:
-    """Shortest text that reads back as the same number (``1.5``, ``1E+20``)."""
-    if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
-        return f"{int(value)}"
-    return repr(value).upper()
+    """An LREAL as the shortest text that reads back as the same number, with its
+    decimal point (``1.5``, ``-23.0``, ``1E+20``), as TwinCAT's LREAL_TO_STRING."""
+    return repr(float(value)).upper()
+
+
+def single_to_string(value: float) -> str:
+    """A REAL as the shortest text that reads back as the same float32 (``1234.4``, not
+    the double ``1234.4000244140625``), as TwinCAT's REAL_TO_STRING."""
+    value = float(value)
+    if not math.isfinite(value):
+        return repr(value).upper()
+    for digits in range(1, 10):
+        text = f"{value:.{digits}g}"
+        if f32(float(text)) == value:
+            break
+    return repr(float(text)).upper()
 
 
 def bool_to_string(value: bool) -> str:

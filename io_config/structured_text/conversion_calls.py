@@ -121,12 +121,18 @@ class ConversionCalls(StandardFamily):
                 return Expr(c, value_t)
             if src.is_bool:
                 return Expr(f"_rt_bool_to_string({c})", value_t)
+            calendar = {"DATE": "_rt_date_to_string", "DT": "_rt_dt_to_string",
+                        "TOD": "_rt_tod_to_string"}.get(src.name)
+            if calendar is not None:
+                return Expr(f"{calendar}({c})", value_t)
             if src.is_int:
                 return Expr(f"str({c})", value_t)
             if src.is_real:
-                return Expr(f"_rt_real_to_string({c})", value_t)
+                fn = "_rt_single_to_string" if src.name == "REAL" else "_rt_real_to_string"
+                return Expr(f"{fn}({c})", value_t)
             if src.is_time:
-                return Expr(f"_rt_time_to_string({c})", value_t)
+                fn = "_rt_ltime_to_string" if src.name == "LTIME" else "_rt_time_to_string"
+                return Expr(f"{fn}({c})", value_t)
         raise self.ctx.error(f"type mismatch: cannot convert {src} to {dst}", node)
 
 

@@ -103,7 +103,10 @@ from function_blocks.st_runtime.conversions import (
     string_to_real as _rt_string_to_real, time_to_ms as _rt_time_to_ms,
     time_to_ns as _rt_time_to_ns, ns_to_time as _rt_ns_to_time,
     dt_to_date as _rt_dt_to_date, dt_to_tod as _rt_dt_to_tod,
-    time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int)
+    time_to_string as _rt_time_to_string, trunc_to_int as _rt_trunc_to_int,
+    ltime_to_string as _rt_ltime_to_string, single_to_string as _rt_single_to_string,
+    date_to_string as _rt_date_to_string, dt_to_string as _rt_dt_to_string,
+    tod_to_string as _rt_tod_to_string)
 from function_blocks.st_runtime.integers import (
     idiv as _rt_idiv, imod as _rt_imod, rol as _rt_rol, ror as _rt_ror, sar as _rt_sar,
     shl as _rt_shl, shr as _rt_shr)
