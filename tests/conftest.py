@@ -141,3 +141,15 @@ def no_leaked_hmi_threads() -> Iterator[None]:
     yield
     leaked = [t for t in threading.enumerate() if t.name.startswith("hmi-")]
     assert not leaked, f"HMI threads left running: {leaked}"
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> Iterator[Path]:
+    """The allowed folder of the platform library's file blocks for one test (closed
+    and reset after it)."""
+    from function_blocks.st_runtime import tc2_files
+
+    tc2_files.set_file_root(tmp_path / "run")
+    yield tmp_path / "run"
+    tc2_files.close_all()
+    tc2_files.set_file_root(None)

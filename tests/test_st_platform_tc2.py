@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from function_blocks.st_runtime import platform_log, tc2_files
+from function_blocks.st_runtime import platform_log
 from io_config.structured_text.errors import StCompileError
 from io_config.structured_text.st_library import compile_text
 from runtime.function_block import CycleContext
@@ -30,14 +30,6 @@ def log() -> Iterator[list[tuple[int, str]]]:
     lines: list[tuple[int, str]] = []
     with platform_log.sink_installed(lambda t, s: lines.append((t, s))):
         yield lines
-
-
-@pytest.fixture
-def files(tmp_path: Path) -> Iterator[Path]:
-    tc2_files.set_file_root(tmp_path / "run")
-    yield tmp_path / "run"
-    tc2_files.close_all()
-    tc2_files.set_file_root(None)
 
 
 # -- Tc2_Standard formal names ------------------------------------------------------
@@ -141,15 +133,21 @@ def test_getcurtaskindex_and_the_task_info_of_the_calling_task() -> None:
                     (1, 20_000, 2, False, 1)]
 
 
-def test_system_types() -> None:
-    """Infosys, Tc2_System: T_MaxString is STRING(255), T_AmsNetId STRING(23)."""
-    lib = compile_text("FUNCTION_BLOCK FB_T\nVAR_OUTPUT s : T_MaxString; n : T_AmsNetId;"
-                       " END_VAR\nVAR i : INT; END_VAR\n"
-                       "FOR i := 1 TO 300 DO s := CONCAT(s, 'a'); n := CONCAT(n, 'b');"
-                       " END_FOR\nEND_FUNCTION_BLOCK\n")
+def _filled_lengths(prefix: str, appends: int) -> tuple[int, int]:
+    """The lengths a T_MaxString and a T_AmsNetId keep after ``appends`` characters
+    each, compiled after ``prefix``."""
+    lib = compile_text(prefix + "FUNCTION_BLOCK FB_T\nVAR_OUTPUT s : T_MaxString; "
+                       "n : T_AmsNetId; END_VAR\nVAR i : INT; END_VAR\n"
+                       f"FOR i := 1 TO {appends} DO s := CONCAT(s, 'a'); "
+                       "n := CONCAT(n, 'b'); END_FOR\nEND_FUNCTION_BLOCK\n")
     b = lib.block("FB_T")("t")
     b.call(CycleContext())
-    assert (len(b.__dict__["s"]), len(b.__dict__["n"])) == (255, 23)
+    return len(b.__dict__["s"]), len(b.__dict__["n"])
+
+
+def test_system_types() -> None:
+    """Infosys, Tc2_System: T_MaxString is STRING(255), T_AmsNetId STRING(23)."""
+    assert _filled_lengths("", 300) == (255, 23)
 
 
 # -- Tc2_Utilities ------------------------------------------------------------------
@@ -380,14 +378,7 @@ def test_a_projects_own_definition_replaces_the_platforms() -> None:
 def test_a_projects_own_type_replaces_only_the_file_that_declares_it() -> None:
     """An OSCAT-like shim that declares T_MaxString itself keeps T_AmsNetId of the
     platform (each platform type is a file of its own)."""
-    lib = compile_text("TYPE T_MaxString : STRING(80); END_TYPE\n"
-                       "FUNCTION_BLOCK FB_T\nVAR_OUTPUT s : T_MaxString; n : T_AmsNetId;"
-                       " END_VAR\nVAR i : INT; END_VAR\n"
-                       "FOR i := 1 TO 100 DO s := CONCAT(s, 'a'); n := CONCAT(n, 'b');"
-                       " END_FOR\nEND_FUNCTION_BLOCK\n")
-    b = lib.block("FB_T")("t")
-    b.call(CycleContext())
-    assert (len(b.__dict__["s"]), len(b.__dict__["n"])) == (80, 23)
+    assert _filled_lengths("TYPE T_MaxString : STRING(80); END_TYPE\n", 100) == (80, 23)
 
 
 def test_without_the_platform_the_names_are_unknown() -> None:

@@ -9,12 +9,10 @@ SysFile library's documentation."""
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from function_blocks.st_runtime import tc2_files
 from function_blocks.st_runtime.st_block import StRuntimeError
 from io_config.structured_text.st_library import load_library
 from runtime.function_block import CycleContext, FunctionBlock
@@ -157,14 +155,6 @@ def test_subranges_of_twincat_files_are_checked_only_with_check_pous(
                       encoding="utf-8")
     with pytest.raises(StRuntimeError, match=r"FB_Range.TcPOU:\d+: value out of range"):
         _call(load_library([pou, checks]).block("FB_Range")("r"))
-
-
-@pytest.fixture
-def files(tmp_path: Path) -> Iterator[Path]:
-    tc2_files.set_file_root(tmp_path / "run")
-    yield tmp_path / "run"
-    tc2_files.close_all()
-    tc2_files.set_file_root(None)
 
 
 def test_sysfile_under_its_namespaces(files: Path) -> None:

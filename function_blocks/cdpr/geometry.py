@@ -283,7 +283,9 @@ class CdprGeometry:
         y = float(ee_xy_mm[1])
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
-        return bool(self.contains_points(np.array([[x, y]]))[0])
+        # Floats broadcast against the (4,) constants: the cycle's one-point call pays
+        # for no (N, 1) arrays.
+        return bool(self._within(x, y))
 
     def contains_points(self, points_mm: npt.ArrayLike) -> npt.NDArray[np.bool_]:
         """:meth:`contains` of many EE centres at once.
@@ -299,16 +301,21 @@ class CdprGeometry:
             (N,) bool; False for a non-finite centre.
         """
         p = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
-        x, y = p[:, :1], p[:, 1:]  # (N, 1): broadcast against the (4,) constants
+        # (N, 1) columns broadcast against the (4,) constants.
+        inside: npt.NDArray[np.bool_] = self._within(p[:, :1], p[:, 1:]) & np.all(
+            np.isfinite(p), axis=1)
+        return inside
+
+    def _within(self, x: Any, y: Any) -> Any:
+        """The workspace rule for EE centres ``x``, ``y`` (mm): floats, or (N, 1) arrays;
+        a bool, or an (N,) bool array."""
         n = self.hull_normals
         limits = self.hull_offsets_mm + (self.workspace_margin_mm - 1e-9)
-        inside_hull = np.all(n[:, 0] * x + n[:, 1] * y >= limits, axis=1)
         dx = self.cable_constants_mm[:, 0] - x
         dy = self.cable_constants_mm[:, 1] - y
         lengths_sq = dx * dx + dy * dy
         lo = self.min_cable_length_mm
         hi = self.max_cable_length_mm
-        cables_ok = np.all((lengths_sq >= lo * lo - 1e-9) & (lengths_sq <= hi * hi + 1e-9),
-                           axis=1)
-        result: npt.NDArray[np.bool_] = inside_hull & cables_ok & np.all(np.isfinite(p), axis=1)
-        return result
+        return np.all((n[:, 0] * x + n[:, 1] * y >= limits)
+                      & (lengths_sq >= lo * lo - 1e-9) & (lengths_sq <= hi * hi + 1e-9),
+                      axis=-1)

@@ -446,7 +446,6 @@ class ModbusLink:
             if self._in_flight or self._stop or self._thread is None:
                 return False
             self._in_flight = True
-            self._blocking = False  # not run_blocking's commissioning wait any more
             self._outcome = None
         t0 = time.perf_counter()
         outcome = self._execute_timed(send, answer=False)
@@ -482,6 +481,8 @@ class ModbusLink:
         with self._cond:
             self._outcome = outcome
             self._in_flight = False
+            # run_blocking's longer wait is its job's: not the inline exchanges' after it.
+            self._blocking = False
             self._cond.notify_all()
 
     # -- worker side --------------------------------------------------------------
